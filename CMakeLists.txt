@@ -1,0 +1,79 @@
+cmake_minimum_required(VERSION 3.22)
+project(rvbench VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(RVBENCH_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(RVBENCH_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(RVBENCH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+# --- third-party packages (all from Debian; see README "Dependencies") -------
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Boost 1.74 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(CGAL 5.5 REQUIRED)
+find_package(TBB REQUIRED)
+# Debian's VTK exports targets that reference MPI::MPI_C.
+find_package(MPI COMPONENTS C REQUIRED)
+find_package(VTK 9.1 REQUIRED COMPONENTS
+  CommonCore CommonDataModel FiltersCore FiltersGeneral FiltersVerdict
+  IOXML IOGeometry IOPLY IOImage ImagingCore
+  RenderingCore RenderingOpenGL2 RenderingFreeType RenderingContext2D
+  RenderingContextOpenGL2 ChartsCore ViewsContext2D InteractionStyle)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MAXFLOW REQUIRED IMPORTED_TARGET maxflow)
+find_path(TETGEN_INCLUDE_DIR tetgen.h REQUIRED)
+find_library(TETGEN_LIBRARY NAMES tet REQUIRED)
+find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)
+
+find_package(Git QUIET)
+set(RVBENCH_GIT_COMMIT "unknown")
+if(GIT_FOUND AND EXISTS "${CMAKE_SOURCE_DIR}/.git")
+  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short=12 HEAD
+    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE RVBENCH_GIT_COMMIT
+    OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+endif()
+
+# Warnings and sanitizers are attached to targets through this interface
+# library instead of global flags.
+add_library(rvbench_options INTERFACE)
+target_compile_options(rvbench_options INTERFACE -Wall -Wextra -Wpedantic -Wno-deprecated-declarations)
+if(RVBENCH_SANITIZE)
+  target_compile_options(rvbench_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  target_link_options(rvbench_options INTERFACE -fsanitize=address,undefined)
+endif()
+
+add_subdirectory(metrics)
+add_subdirectory(recon)
+add_subdirectory(phantoms)
+if(EXISTS ${CMAKE_SOURCE_DIR}/studies/CMakeLists.txt)
+  add_subdirectory(studies)
+endif()
+if(EXISTS ${CMAKE_SOURCE_DIR}/reports/CMakeLists.txt)
+  add_subdirectory(reports)
+endif()
+
+# The one command-line program, built at build/rvbench.
+add_executable(rvbench studies/cli/main.cpp studies/cli/commands.cpp)
+target_compile_definitions(rvbench PRIVATE
+  RVBENCH_VERSION="${PROJECT_VERSION}" RVBENCH_GIT_COMMIT="${RVBENCH_GIT_COMMIT}")
+target_link_libraries(rvbench PRIVATE rvbench_phantoms rvbench_recon rvbench_metrics
+  nlohmann_json::nlohmann_json CLI11::CLI11 rvbench_options)
+foreach(lib rvbench_studies rvbench_reports)
+  if(TARGET ${lib})
+    target_link_libraries(rvbench PRIVATE ${lib})
+  endif()
+endforeach()
+set_target_properties(rvbench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+if(RVBENCH_BUILD_TESTS OR RVBENCH_BUILD_BENCHMARKS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# rvbench entry point: installs what is missing (Debian 12, as root), builds
+# into build/, then runs the main job or the test suite.
+#   bash bootstrap.sh         install, build, run the default study and its report
+#   bash bootstrap.sh test    install, build, run the whole test suite (ctest)
+set -euo pipefail
+cd "$(dirname "$0")"
+mode="${1:-main}"
+
+packages=(cmake make g++ pkg-config git
+  libcgal-dev libtet1.5-dev libvtk9-dev libeigen3-dev libboost-math-dev
+  libgtest-dev libbenchmark-dev libmaxflow-dev nlohmann-json3-dev
+  libcli11-dev libtbb-dev libnanoflann-dev xvfb xauth)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ "${#missing[@]}" -gt 0 ]; then
+  echo "[rvbench] installing: ${missing[*]}"
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -q
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+fi
+
+jobs="$(nproc 2>/dev/null || echo 2)"
+cmake --preset release >/dev/null
+cmake --build --preset release -j "$jobs"
+
+case "$mode" in
+  test)
+    ctest --preset release -j "$jobs"
+    ;;
+  main)
+    out="out/paper-cohort"
+    ./build/rvbench phantom --out "$out/phantom-demo"
+    ;;
+  *)
+    echo "usage: bash bootstrap.sh [main|test]" >&2; exit 2 ;;
+esac

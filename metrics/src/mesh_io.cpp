@@ -1,0 +1,267 @@
+// Mesh I/O: VTK for .vtp/.stl/.ply/.obj, CGAL's polygon-soup I/O for .off.
+#include "metrics/mesh_io.h"
+
+#include <CGAL/IO/polygon_soup_io.h>
+#include <CGAL/Simple_cartesian.h>
+#include <vtkCellArray.h>
+#include <vtkDoubleArray.h>
+#include <vtkIdList.h>
+#include <vtkNew.h>
+#include <vtkOBJReader.h>
+#include <vtkOBJWriter.h>
+#include <vtkPLYReader.h>
+#include <vtkPLYWriter.h>
+#include <vtkPointData.h>
+#include <vtkCellData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkSTLReader.h>
+#include <vtkSTLWriter.h>
+#include <vtkSmartPointer.h>
+#include <vtkTriangleFilter.h>
+#include <vtkXMLPolyDataReader.h>
+#include <vtkXMLPolyDataWriter.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+
+#include "metrics/atomic_file.h"
+#include "metrics/errors.h"
+
+namespace rvbench {
+namespace fs = std::filesystem;
+
+std::pair<Eigen::Vector3d, Eigen::Vector3d> bounding_box(const std::vector<Eigen::Vector3d>& points) {
+  if (points.empty()) throw InvalidInputError("bounding_box: empty point list");
+  Eigen::Vector3d lo = points.front(), hi = points.front();
+  for (const auto& p : points) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  return {lo, hi};
+}
+
+MeshFormat mesh_format_from_string(const std::string& name_or_extension) {
+  std::string s = name_or_extension;
+  if (!s.empty() && s.front() == '.') s.erase(0, 1);
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (s == "vtp") return MeshFormat::Vtp;
+  if (s == "stl") return MeshFormat::Stl;
+  if (s == "ply") return MeshFormat::Ply;
+  if (s == "obj") return MeshFormat::Obj;
+  if (s == "off") return MeshFormat::Off;
+  throw InvalidInputError("unknown mesh format '" + name_or_extension + "' (expected vtp, stl, ply, obj or off)");
+}
+
+std::string extension_of(MeshFormat format) {
+  switch (format) {
+    case MeshFormat::Vtp: return ".vtp";
+    case MeshFormat::Stl: return ".stl";
+    case MeshFormat::Ply: return ".ply";
+    case MeshFormat::Obj: return ".obj";
+    case MeshFormat::Off: return ".off";
+  }
+  return ".vtp";
+}
+
+namespace {
+
+void add_array(vtkDataSetAttributes* attributes, const std::string& name, const std::vector<double>& values) {
+  vtkNew<vtkDoubleArray> array;
+  array->SetName(name.c_str());
+  array->SetNumberOfComponents(1);
+  array->SetNumberOfTuples(static_cast<vtkIdType>(values.size()));
+  for (std::size_t i = 0; i < values.size(); ++i) array->SetValue(static_cast<vtkIdType>(i), values[i]);
+  attributes->AddArray(array);
+}
+
+vtkSmartPointer<vtkPolyData> to_polydata(const TriangleMesh& mesh) {
+  auto poly = vtkSmartPointer<vtkPolyData>::New();
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(static_cast<vtkIdType>(mesh.vertices.size()));
+  for (std::size_t i = 0; i < mesh.vertices.size(); ++i)
+    points->SetPoint(static_cast<vtkIdType>(i), mesh.vertices[i].data());
+  vtkNew<vtkCellArray> cells;
+  for (const auto& t : mesh.triangles) {
+    const vtkIdType ids[3] = {t[0], t[1], t[2]};
+    cells->InsertNextCell(3, ids);
+  }
+  poly->SetPoints(points);
+  poly->SetPolys(cells);
+  for (const auto& [name, values] : mesh.point_data)
+    if (values.size() == mesh.vertices.size()) add_array(poly->GetPointData(), name, values);
+  for (const auto& [name, values] : mesh.cell_data)
+    if (values.size() == mesh.triangles.size()) add_array(poly->GetCellData(), name, values);
+  return poly;
+}
+
+TriangleMesh from_polydata(vtkPolyData* input, const fs::path& path) {
+  vtkNew<vtkTriangleFilter> triangulate;
+  triangulate->SetInputData(input);
+  triangulate->PassLinesOff();
+  triangulate->PassVertsOff();
+  triangulate->Update();
+  vtkPolyData* poly = triangulate->GetOutput();
+  TriangleMesh mesh;
+  mesh.vertices.resize(static_cast<std::size_t>(poly->GetNumberOfPoints()));
+  for (vtkIdType i = 0; i < poly->GetNumberOfPoints(); ++i) {
+    double p[3];
+    poly->GetPoint(i, p);
+    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
+      throw InvalidInputError("mesh '" + path.string() + "': vertex " + std::to_string(i) + " is not finite");
+    mesh.vertices[static_cast<std::size_t>(i)] = Eigen::Vector3d(p[0], p[1], p[2]);
+  }
+  vtkCellArray* polys = poly->GetPolys();
+  vtkNew<vtkIdList> ids;
+  polys->InitTraversal();
+  while (polys->GetNextCell(ids)) {
+    if (ids->GetNumberOfIds() != 3) continue;
+    mesh.triangles.push_back({static_cast<int>(ids->GetId(0)), static_cast<int>(ids->GetId(1)),
+                              static_cast<int>(ids->GetId(2))});
+  }
+  auto copy_arrays = [](vtkDataSetAttributes* attributes, std::map<std::string, std::vector<double>>& out,
+                        vtkIdType expected) {
+    for (int a = 0; a < attributes->GetNumberOfArrays(); ++a) {
+      vtkDataArray* array = attributes->GetArray(a);
+      if (!array || !array->GetName() || array->GetNumberOfComponents() != 1) continue;
+      if (array->GetNumberOfTuples() != expected) continue;
+      auto& values = out[array->GetName()];
+      values.resize(static_cast<std::size_t>(expected));
+      for (vtkIdType i = 0; i < expected; ++i) values[static_cast<std::size_t>(i)] = array->GetTuple1(i);
+    }
+  };
+  copy_arrays(poly->GetPointData(), mesh.point_data, poly->GetNumberOfPoints());
+  if (static_cast<vtkIdType>(mesh.triangles.size()) == poly->GetNumberOfCells())
+    copy_arrays(poly->GetCellData(), mesh.cell_data, poly->GetNumberOfCells());
+  if (mesh.triangles.empty()) throw InvalidInputError("mesh '" + path.string() + "' holds no triangles");
+  return mesh;
+}
+
+using SoupPoint = CGAL::Simple_cartesian<double>::Point_3;
+
+}  // namespace
+
+void write_mesh(const fs::path& path, const TriangleMesh& mesh) {
+  write_mesh(path, mesh, mesh_format_from_string(path.extension().string()));
+}
+
+void write_mesh(const fs::path& path, const TriangleMesh& mesh, MeshFormat format) {
+  write_atomically_with(path, [&](const fs::path& tmp) {
+    bool ok = true;
+    if (format == MeshFormat::Off) {
+      std::vector<SoupPoint> points;
+      points.reserve(mesh.vertices.size());
+      for (const auto& v : mesh.vertices) points.emplace_back(v.x(), v.y(), v.z());
+      std::vector<std::vector<std::size_t>> faces;
+      faces.reserve(mesh.triangles.size());
+      for (const auto& t : mesh.triangles)
+        faces.push_back({std::size_t(t[0]), std::size_t(t[1]), std::size_t(t[2])});
+      ok = CGAL::IO::write_polygon_soup(tmp.string(), points, faces, CGAL::parameters::stream_precision(17));
+    } else {
+      auto poly = to_polydata(mesh);
+      if (format == MeshFormat::Vtp) {
+        vtkNew<vtkXMLPolyDataWriter> writer;
+        writer->SetFileName(tmp.c_str());
+        writer->SetInputData(poly);
+        writer->SetDataModeToBinary();
+        ok = writer->Write() == 1;
+      } else if (format == MeshFormat::Stl) {
+        vtkNew<vtkSTLWriter> writer;
+        writer->SetFileName(tmp.c_str());
+        writer->SetInputData(poly);
+        writer->SetFileTypeToBinary();
+        ok = writer->Write() == 1;
+      } else if (format == MeshFormat::Ply) {
+        vtkNew<vtkPLYWriter> writer;
+        writer->SetFileName(tmp.c_str());
+        writer->SetInputData(poly);
+        writer->SetFileTypeToBinary();
+        ok = writer->Write() == 1;
+      } else {
+        vtkNew<vtkOBJWriter> writer;
+        writer->SetFileName(tmp.c_str());
+        writer->SetInputData(poly);
+        ok = writer->Write() == 1;
+      }
+    }
+    if (!ok) throw IoError("cannot write mesh '" + path.string() + "'");
+  });
+}
+
+TriangleMesh read_mesh(const fs::path& path) {
+  if (!fs::exists(path)) throw IoError("mesh file '" + path.string() + "' does not exist");
+  const MeshFormat format = mesh_format_from_string(path.extension().string());
+  if (format == MeshFormat::Off) {
+    std::vector<SoupPoint> points;
+    std::vector<std::vector<std::size_t>> faces;
+    if (!CGAL::IO::read_polygon_soup(path.string(), points, faces))
+      throw IoError("cannot read OFF mesh '" + path.string() + "'");
+    TriangleMesh mesh;
+    for (const auto& p : points) mesh.vertices.emplace_back(p.x(), p.y(), p.z());
+    for (const auto& f : faces) {
+      for (std::size_t k = 1; k + 1 < f.size(); ++k) {
+        for (std::size_t idx : {f[0], f[k], f[k + 1]})
+          if (idx >= points.size()) throw InvalidInputError("mesh '" + path.string() + "': face index out of range");
+        mesh.triangles.push_back({int(f[0]), int(f[k]), int(f[k + 1])});
+      }
+    }
+    for (std::size_t i = 0; i < mesh.vertices.size(); ++i)
+      if (!mesh.vertices[i].allFinite())
+        throw InvalidInputError("mesh '" + path.string() + "': vertex " + std::to_string(i) + " is not finite");
+    if (mesh.triangles.empty()) throw InvalidInputError("mesh '" + path.string() + "' holds no triangles");
+    return mesh;
+  }
+  vtkSmartPointer<vtkPolyData> poly;
+  if (format == MeshFormat::Vtp) {
+    vtkNew<vtkXMLPolyDataReader> reader;
+    if (!reader->CanReadFile(path.c_str())) throw IoError("'" + path.string() + "' is not a readable .vtp file");
+    reader->SetFileName(path.c_str());
+    reader->Update();
+    poly = reader->GetOutput();
+  } else if (format == MeshFormat::Stl) {
+    vtkNew<vtkSTLReader> reader;
+    reader->SetFileName(path.c_str());
+    reader->MergingOn();
+    reader->Update();
+    poly = reader->GetOutput();
+  } else if (format == MeshFormat::Ply) {
+    vtkNew<vtkPLYReader> reader;
+    if (!reader->CanReadFile(path.c_str())) throw IoError("'" + path.string() + "' is not a readable .ply file");
+    reader->SetFileName(path.c_str());
+    reader->Update();
+    poly = reader->GetOutput();
+  } else {
+    vtkNew<vtkOBJReader> reader;
+    reader->SetFileName(path.c_str());
+    reader->Update();
+    poly = reader->GetOutput();
+  }
+  if (!poly || poly->GetNumberOfPoints() == 0) throw IoError("cannot read mesh '" + path.string() + "' (no points)");
+  return from_polydata(poly, path);
+}
+
+void write_point_cloud_vtp(const fs::path& path, const PointCloud& cloud) {
+  write_atomically_with(path, [&](const fs::path& tmp) {
+    vtkNew<vtkPolyData> poly;
+    vtkNew<vtkPoints> points;
+    points->SetDataTypeToDouble();
+    vtkNew<vtkCellArray> verts;
+    for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+      const vtkIdType id = points->InsertNextPoint(cloud.points[i].data());
+      verts->InsertNextCell(1, &id);
+    }
+    poly->SetPoints(points);
+    poly->SetVerts(verts);
+    for (const auto& [name, values] : cloud.point_data)
+      if (values.size() == cloud.points.size()) add_array(poly->GetPointData(), name, values);
+    vtkNew<vtkXMLPolyDataWriter> writer;
+    writer->SetFileName(tmp.c_str());
+    writer->SetInputData(poly);
+    writer->SetDataModeToBinary();
+    if (writer->Write() != 1) throw IoError("cannot write point cloud '" + path.string() + "'");
+  });
+}
+
+}  // namespace rvbench

@@ -1,0 +1,35 @@
+#pragma once
+// Seeded contouring noise: what separates two observers drawing the same images.
+#include <cstdint>
+#include <vector>
+
+#include "recon/contours.h"
+
+namespace rvbench::phantoms {
+
+struct ObserverNoiseParams {
+  /// SD of a smooth radial (normal) displacement of each contour, mm: a sum of
+  /// Fourier modes 1..radial_modes of equal variance, new per frame and slice.
+  double radial_sd_mm = 0.0;
+  int radial_modes = 4;
+  /// SD per in-plane axis of a per-slice shift (breath-hold misregistration),
+  /// mm; the same for a slice in every frame.
+  double shift_sd_mm = 0.0;
+  /// Probability per frame that the observer leaves out the most basal
+  /// contoured slice (basal-slice ambiguity).
+  double basal_drop_probability = 0.0;
+
+  bool any() const { return radial_sd_mm > 0 || shift_sd_mm > 0 || basal_drop_probability > 0; }
+};
+
+/// A deterministic 64-bit seed from a root seed and integer keys (splitmix64).
+std::uint64_t derive_seed(std::uint64_t root, std::initializer_list<std::uint64_t> keys);
+
+/// Applies the noise to one frame's slices in place. `subject` and `frame`
+/// select the random streams, so results do not depend on call order or
+/// threads. Throws InvalidInputError for negative SDs or a probability
+/// outside [0, 1].
+void apply_observer_noise(std::vector<recon::Slice>& slices, const ObserverNoiseParams& params, std::uint64_t seed,
+                          int subject, int frame);
+
+}  // namespace rvbench::phantoms

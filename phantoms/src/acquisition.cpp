@@ -1,0 +1,218 @@
+#include "phantoms/acquisition.h"
+
+#include <vtkCellArray.h>
+#include <vtkDoubleArray.h>
+#include <vtkFlyingEdges2D.h>
+#include <vtkIdList.h>
+#include <vtkImageData.h>
+#include <vtkNew.h>
+#include <vtkPointData.h>
+#include <vtkPolyData.h>
+#include <vtkStripper.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include "metrics/errors.h"
+#include "recon/image_geometry.h"
+
+namespace rvbench::phantoms {
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+using recon::SliceGeometry;
+
+namespace {
+
+Plane plane_of(const SliceGeometry& g, double depth_mm = 0) {
+  Plane p;
+  p.normal = g.normal();
+  p.origin = g.image_position_patient + depth_mm * p.normal;
+  p.u = g.row_direction;
+  p.v = g.column_direction;
+  return p;
+}
+
+double signed_area(const std::vector<Vector2d>& loop) {
+  double a = 0;
+  for (std::size_t i = 0; i < loop.size(); ++i) {
+    const auto& p = loop[i];
+    const auto& q = loop[(i + 1) % loop.size()];
+    a += p.x() * q.y() - p.y() * q.x();
+  }
+  return 0.5 * a;
+}
+
+void check_in_matrix(const std::vector<Vector2d>& pts, const AcquisitionParams& p, const std::string& id) {
+  for (const auto& q : pts)
+    if (q.x() < 0 || q.y() < 0 || q.x() > p.columns - 1 || q.y() > p.rows - 1)
+      throw AlgorithmError("acquisition: the section on slice '" + id + "' leaves the " + std::to_string(p.columns) +
+                           "x" + std::to_string(p.rows) + " image matrix; enlarge rows/columns");
+}
+
+std::vector<recon::Contour> rasterised_contours(const Shape& shape, const SliceGeometry& g, const AcquisitionParams& p,
+                                                const std::string& id) {
+  const int cols = p.columns, rows = p.rows;
+  std::vector<double> coverage(static_cast<std::size_t>(cols) * rows, 0.0);
+  const int depths = p.raster_depth_samples, subrows = p.raster_subrows;
+  const double weight = 1.0 / (static_cast<double>(depths) * subrows);
+  bool any = false;
+  for (int m = 0; m < depths; ++m) {
+    const double depth = ((m + 0.5) / depths - 0.5) * g.slice_thickness_mm;
+    const auto loops3 = shape.section(plane_of(g, depth), 0.25);
+    std::vector<std::vector<Vector2d>> loops;
+    for (const auto& l : loops3) {
+      std::vector<Vector2d> px;
+      for (const auto& q : l.points) px.push_back(recon::patient_to_pixel(g, q));
+      check_in_matrix(px, p, id);
+      loops.push_back(std::move(px));
+    }
+    if (loops.empty()) continue;
+    any = true;
+    double ymin = 1e300, ymax = -1e300;
+    for (const auto& l : loops)
+      for (const auto& q : l) {
+        ymin = std::min(ymin, q.y());
+        ymax = std::max(ymax, q.y());
+      }
+    const int j0 = std::max(0, static_cast<int>(std::floor(ymin)) - 1);
+    const int j1 = std::min(rows - 1, static_cast<int>(std::ceil(ymax)) + 1);
+    std::vector<double> xs;
+    for (int j = j0; j <= j1; ++j) {
+      for (int s = 0; s < subrows; ++s) {
+        const double y = j - 0.5 + (s + 0.5) / subrows;
+        xs.clear();
+        for (const auto& l : loops)
+          for (std::size_t e = 0; e < l.size(); ++e) {
+            const Vector2d& a = l[e];
+            const Vector2d& b = l[(e + 1) % l.size()];
+            if ((a.y() > y) != (b.y() > y)) xs.push_back(a.x() + (y - a.y()) * (b.x() - a.x()) / (b.y() - a.y()));
+          }
+        std::sort(xs.begin(), xs.end());
+        for (std::size_t k = 0; k + 1 < xs.size(); k += 2) {
+          const double x0 = xs[k], x1 = xs[k + 1];
+          const int i0 = std::max(0, static_cast<int>(std::floor(x0 + 0.5)));
+          const int i1 = std::min(cols - 1, static_cast<int>(std::floor(x1 + 0.5)));
+          for (int i = i0; i <= i1; ++i) {
+            const double overlap = std::min(x1, i + 0.5) - std::max(x0, i - 0.5);
+            if (overlap > 0) coverage[static_cast<std::size_t>(j) * cols + i] += overlap * weight;
+          }
+        }
+      }
+    }
+  }
+  std::vector<recon::Contour> out;
+  if (!any) return out;
+  vtkNew<vtkImageData> image;
+  image->SetDimensions(cols, rows, 1);
+  image->SetOrigin(0, 0, 0);
+  image->SetSpacing(1, 1, 1);
+  vtkNew<vtkDoubleArray> values;
+  values->SetNumberOfTuples(static_cast<vtkIdType>(coverage.size()));
+  for (std::size_t k = 0; k < coverage.size(); ++k) values->SetValue(static_cast<vtkIdType>(k), coverage[k]);
+  image->GetPointData()->SetScalars(values);
+  vtkNew<vtkFlyingEdges2D> iso;
+  iso->SetInputData(image);
+  iso->SetValue(0, 0.5);
+  vtkNew<vtkStripper> stripper;
+  stripper->SetInputConnection(iso->GetOutputPort());
+  stripper->JoinContiguousSegmentsOn();
+  stripper->Update();
+  vtkPolyData* lines = stripper->GetOutput();
+  vtkNew<vtkIdList> ids;
+  lines->GetLines()->InitTraversal();
+  while (lines->GetLines()->GetNextCell(ids)) {
+    std::vector<Vector2d> loop;
+    for (vtkIdType k = 0; k < ids->GetNumberOfIds(); ++k) {
+      double q[3];
+      lines->GetPoint(ids->GetId(k), q);
+      loop.emplace_back(q[0], q[1]);
+    }
+    if (loop.size() > 1 && (loop.front() - loop.back()).norm() < 1e-9) loop.pop_back();
+    if (loop.size() < 3) continue;
+    const double a = signed_area(loop);
+    if (std::abs(a) < 0.25) continue;  // sub-pixel specks of partial volume
+    if (a < 0) std::reverse(loop.begin(), loop.end());
+    out.push_back({p.structure, std::move(loop)});
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<SliceGeometry> plan_short_axis_stack(const Shape& shape, const AcquisitionParams& p) {
+  if (!(p.slice_thickness_mm > 0)) throw InvalidInputError("acquisition: slice_thickness_mm must be > 0");
+  if (!(p.slice_gap_mm >= 0)) throw InvalidInputError("acquisition: slice_gap_mm must be >= 0");
+  if (!(p.pixel_spacing_mm.minCoeff() > 0) || !p.pixel_spacing_mm.allFinite())
+    throw InvalidInputError("acquisition: pixel spacing must be finite and > 0");
+  if (p.rows < 8 || p.columns < 8) throw InvalidInputError("acquisition: the image matrix must be at least 8x8");
+  if (p.slice_count < 0) throw InvalidInputError("acquisition: slice_count must be >= 0");
+  if (p.mode == ContourMode::Exact && !(p.contour_spacing_mm > 0))
+    throw InvalidInputError("acquisition: contour_spacing_mm must be > 0");
+  if (p.mode == ContourMode::Rasterised && (p.raster_subrows < 1 || p.raster_depth_samples < 1))
+    throw InvalidInputError("acquisition: raster sampling counts must be >= 1");
+  if (!(std::abs(p.stack_tilt_deg) < 60)) throw InvalidInputError("acquisition: |stack_tilt_deg| must be < 60");
+
+  Vector3d n = shape.long_axis();
+  if (p.stack_tilt_deg != 0) {
+    const Vector3d about = Plane::from_normal(Vector3d::Zero(), n).u;
+    n = Eigen::AngleAxisd(p.stack_tilt_deg * std::numbers::pi / 180.0, about) * n;
+  }
+  const auto [smin, smax] = shape.extent_along(n);
+  const double h = p.slice_thickness_mm + p.slice_gap_mm;
+  const int count = p.slice_count > 0 ? p.slice_count
+                                      : static_cast<int>(std::ceil((smax - smin - p.stack_offset_mm) / h)) + 1;
+  if (count < 1) throw InvalidInputError("acquisition: the stack offset places every slice beyond the apex");
+  const Plane basis = Plane::from_normal(Vector3d::Zero(), n);
+  // Image centre: on the line through the apex along the stack normal.
+  const Vector3d apex = shape.apex();
+  const double dx = p.pixel_spacing_mm[1], dy = p.pixel_spacing_mm[0];
+  std::vector<SliceGeometry> stack;
+  bool hits = false;
+  for (int k = 0; k < count; ++k) {
+    const double s = smin + (k + 0.5) * h + p.stack_offset_mm;
+    const Vector3d centre = apex + (s - apex.dot(n)) * n;
+    SliceGeometry g;
+    g.row_direction = basis.u;
+    g.column_direction = basis.v;
+    g.pixel_spacing = p.pixel_spacing_mm;
+    g.slice_thickness_mm = p.slice_thickness_mm;
+    g.slice_location_mm = s;
+    g.image_position_patient = centre - basis.u * dx * (p.columns - 1) / 2.0 - basis.v * dy * (p.rows - 1) / 2.0;
+    if (shape.section_area_mm2(plane_of(g)) > 0) hits = true;
+    stack.push_back(g);
+  }
+  if (!hits) throw InvalidInputError("acquisition: no planned slice intersects the shape (check stack_offset_mm)");
+  return stack;
+}
+
+std::vector<recon::Slice> acquire_contours(const Shape& shape, const std::vector<SliceGeometry>& stack,
+                                           const AcquisitionParams& p) {
+  std::vector<recon::Slice> out;
+  for (std::size_t k = 0; k < stack.size(); ++k) {
+    recon::Slice slice;
+    char id[16];
+    std::snprintf(id, sizeof id, "sax-%02zu", k);
+    slice.id = id;
+    slice.geometry = stack[k];
+    if (p.mode == ContourMode::Exact) {
+      for (const auto& loop : shape.section(plane_of(stack[k]), p.contour_spacing_mm)) {
+        if (loop.exact_signed_area_mm2 < 0)
+          throw AlgorithmError("acquisition: the section on slice '" + slice.id +
+                               "' has a hole, which closed contours cannot represent");
+        recon::Contour c;
+        c.structure = p.structure;
+        for (const auto& q : loop.points) c.points_px.push_back(recon::patient_to_pixel(stack[k], q));
+        check_in_matrix(c.points_px, p, slice.id);
+        slice.contours.push_back(std::move(c));
+      }
+    } else {
+      slice.contours = rasterised_contours(shape, stack[k], p, slice.id);
+    }
+    out.push_back(std::move(slice));
+  }
+  return out;
+}
+
+}  // namespace rvbench::phantoms

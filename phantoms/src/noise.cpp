@@ -1,0 +1,102 @@
+#include "phantoms/noise.h"
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "metrics/errors.h"
+
+namespace rvbench::phantoms {
+
+std::uint64_t derive_seed(std::uint64_t root, std::initializer_list<std::uint64_t> keys) {
+  auto mix = [](std::uint64_t z) {
+    z += 0x9e3779b97f4a7c15ULL;
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+  };
+  std::uint64_t h = mix(root);
+  for (auto k : keys) h = mix(h ^ mix(k + 0x632be59bd9b4e019ULL));
+  return h;
+}
+
+namespace {
+// Box-Muller on the engine's raw output: identical on every platform, unlike
+// std::normal_distribution whose algorithm is implementation-defined.
+double standard_normal(std::mt19937_64& rng) {
+  const double u1 = (static_cast<double>(rng() >> 11) + 0.5) * 0x1.0p-53;
+  const double u2 = static_cast<double>(rng() >> 11) * 0x1.0p-53;
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+}
+double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+}  // namespace
+
+void apply_observer_noise(std::vector<recon::Slice>& slices, const ObserverNoiseParams& p, std::uint64_t seed,
+                          int subject, int frame) {
+  if (p.radial_sd_mm < 0 || p.shift_sd_mm < 0) throw InvalidInputError("noise: standard deviations must be >= 0");
+  if (!(p.basal_drop_probability >= 0 && p.basal_drop_probability <= 1))
+    throw InvalidInputError("noise: basal_drop_probability must lie in [0, 1]");
+  if (p.radial_modes < 1) throw InvalidInputError("noise: radial_modes must be >= 1");
+  const auto s = static_cast<std::uint64_t>(subject);
+  const auto f = static_cast<std::uint64_t>(frame);
+  for (std::size_t k = 0; k < slices.size(); ++k) {
+    auto& slice = slices[k];
+    const Eigen::Vector2d spacing_xy(slice.geometry.pixel_spacing[1], slice.geometry.pixel_spacing[0]);
+    // Per-slice breath-hold shift: the same in every frame.
+    std::mt19937_64 shift_rng(derive_seed(seed, {1, s, k}));
+    const Eigen::Vector2d shift_mm(p.shift_sd_mm * standard_normal(shift_rng), p.shift_sd_mm * standard_normal(shift_rng));
+    for (std::size_t c = 0; c < slice.contours.size(); ++c) {
+      auto& pts = slice.contours[c].points_px;
+      const std::size_t n = pts.size();
+      std::vector<Eigen::Vector2d> mm(n);
+      for (std::size_t i = 0; i < n; ++i) mm[i] = pts[i].cwiseProduct(spacing_xy);
+      if (p.radial_sd_mm > 0) {
+        std::mt19937_64 rng(derive_seed(seed, {2, s, f, k, c}));
+        const double mode_sd = p.radial_sd_mm / std::sqrt(static_cast<double>(p.radial_modes));
+        std::vector<double> a(static_cast<std::size_t>(p.radial_modes)), b(a.size());
+        for (std::size_t m = 0; m < a.size(); ++m) {
+          a[m] = mode_sd * standard_normal(rng);
+          b[m] = mode_sd * standard_normal(rng);
+        }
+        std::vector<double> arc(n + 1, 0.0);
+        for (std::size_t i = 0; i < n; ++i) arc[i + 1] = arc[i] + (mm[(i + 1) % n] - mm[i]).norm();
+        double signed_area = 0;
+        for (std::size_t i = 0; i < n; ++i) {
+          const auto& p0 = mm[i];
+          const auto& p1 = mm[(i + 1) % n];
+          signed_area += p0.x() * p1.y() - p0.y() * p1.x();
+        }
+        const double orient = signed_area >= 0 ? 1.0 : -1.0;
+        std::vector<Eigen::Vector2d> moved(n);
+        for (std::size_t i = 0; i < n; ++i) {
+          const Eigen::Vector2d t = (mm[(i + 1) % n] - mm[(i + n - 1) % n]).normalized();
+          const Eigen::Vector2d outward = orient * Eigen::Vector2d(t.y(), -t.x());
+          const double u = arc[i] / arc[n];
+          double d = 0;
+          for (std::size_t m = 0; m < a.size(); ++m) {
+            const double w = 2 * std::numbers::pi * static_cast<double>(m + 1) * u;
+            d += a[m] * std::cos(w) + b[m] * std::sin(w);
+          }
+          moved[i] = mm[i] + d * outward;
+        }
+        mm = std::move(moved);
+      }
+      for (std::size_t i = 0; i < n; ++i) pts[i] = (mm[i] + shift_mm).cwiseQuotient(spacing_xy);
+    }
+  }
+  if (p.basal_drop_probability > 0) {
+    std::mt19937_64 rng(derive_seed(seed, {3, s, f}));
+    if (uniform01(rng) < p.basal_drop_probability) {
+      int contoured = 0;
+      for (const auto& sl : slices) contoured += sl.contours.empty() ? 0 : 1;
+      if (contoured > 2)
+        for (auto& sl : slices)
+          if (!sl.contours.empty()) {
+            sl.contours.clear();  // slices are ordered base first
+            break;
+          }
+    }
+  }
+}
+
+}  // namespace rvbench::phantoms

@@ -1,0 +1,10 @@
+#pragma once
+// Subcommands of the rvbench program. Each add_* registers its options and
+// a callback that runs it; failures surface as exceptions to main().
+#include <CLI/CLI.hpp>
+
+namespace rvbench::cli {
+
+void add_phantom_command(CLI::App& app);
+
+}  // namespace rvbench::cli

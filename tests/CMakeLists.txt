@@ -1,0 +1,38 @@
+# Tests mirror the source tree. Labels: unit (seconds), integration
+# (end to end on small inputs), gate (baseline comparison).
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+get_filename_component(RVBENCH_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" ABSOLUTE)
+
+function(rvbench_gtest name label)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE GTest::gtest_main rvbench_phantoms rvbench_recon rvbench_metrics
+    nlohmann_json::nlohmann_json rvbench_options)
+  foreach(lib rvbench_studies rvbench_reports)
+    if(TARGET ${lib})
+      target_link_libraries(${name} PRIVATE ${lib})
+    endif()
+  endforeach()
+  target_compile_definitions(${name} PRIVATE
+    RVBENCH_SHARED_DATA="${RVBENCH_SHARED_DATA}"
+    RVBENCH_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    RVBENCH_BINARY="$<TARGET_FILE:rvbench>")
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 120)
+endfunction()
+
+if(RVBENCH_BUILD_TESTS)
+  rvbench_gtest(test_phantoms unit
+    phantoms/test_solid.cpp
+    phantoms/test_acquisition.cpp
+    phantoms/test_series.cpp)
+  rvbench_gtest(test_recon unit
+    recon/test_contour_io.cpp
+    recon/test_image_geometry.cpp)
+
+  add_test(NAME cli.phantom_determinism
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/phantom_determinism.sh $<TARGET_FILE:rvbench>)
+  add_test(NAME cli.help_and_errors
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/help_and_errors.sh $<TARGET_FILE:rvbench> ${CMAKE_CURRENT_SOURCE_DIR}/data)
+  set_tests_properties(cli.phantom_determinism cli.help_and_errors PROPERTIES LABELS integration)
+endif()
