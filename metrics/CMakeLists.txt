@@ -3,6 +3,8 @@
 add_library(rvbench_metrics
   src/atomic_file.cpp
   src/mesh_io.cpp
+  src/volume.cpp
+  src/validity.cpp
 )
 target_include_directories(rvbench_metrics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rvbench_metrics

@@ -4,8 +4,20 @@ add_library(rvbench_recon
   src/image_geometry.cpp
   src/contour_json.cpp
   src/disc_summation.cpp
+  src/polygon.cpp
+  src/stack.cpp
+  src/iso_contour.cpp
+  src/medial_axis.cpp
+  src/point_set.cpp
+  src/delaunay_tetgen.cpp
+  src/delaunay_cgal.cpp
+  src/graph_cut.cpp
+  src/hc_laplacian.cpp
+  src/remeshing.cpp
+  src/reconstruct.cpp
 )
 target_include_directories(rvbench_recon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rvbench_recon
-  PUBLIC rvbench_metrics Eigen3::Eigen
-  PRIVATE nlohmann_json::nlohmann_json rvbench_options)
+  PUBLIC rvbench_metrics Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE nlohmann_json::nlohmann_json CGAL::CGAL ${VTK_LIBRARIES} PkgConfig::MAXFLOW ${TETGEN_LIBRARY} rvbench_options)
+target_include_directories(rvbench_recon PRIVATE ${TETGEN_INCLUDE_DIR} ${NANOFLANN_INCLUDE_DIR})

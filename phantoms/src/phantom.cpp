@@ -75,6 +75,8 @@ PhantomSeries generate_series(const PhantomSpec& spec, const Subject& subject, i
   set.metadata["family"] = spec.family;
   set.metadata["subject"] = subject.id;
   set.metadata["seed"] = std::to_string(spec.seed);
+  // The planner orders slices from the base toward the apex.
+  set.metadata["base_end"] = "first";
   auto& truth = series.truth;
   truth.subject = subject;
   truth.subject.edv_ml = edv;

@@ -1,0 +1,39 @@
+#pragma once
+// Topological and geometric validity of a triangle mesh.
+#include <string>
+
+#include "metrics/mesh.h"
+
+namespace rvbench {
+
+struct MeshValidity {
+  int vertices = 0, edges = 0, faces = 0;
+  int boundary_edges = 0;        ///< Edges with one face (holes).
+  int non_manifold_edges = 0;    ///< Edges with more than two faces.
+  int non_manifold_vertices = 0; ///< Vertices whose faces form more than one fan.
+  int inconsistent_edges = 0;    ///< Interior edges used twice in the same direction (flipped faces).
+  int degenerate_faces = 0;      ///< Repeated corners or area <= 1e-12 of the squared bounding-box diagonal.
+  int self_intersecting_pairs = -1;  ///< Pairs of faces that intersect (CGAL); -1 when not computed (non-manifold input).
+  int components = 0;
+  int euler_characteristic = 0;  ///< V - E + F.
+  int genus = -1;                ///< Total genus when closed and manifold, else -1.
+  bool outward = false;          ///< Every component encloses a positive signed volume.
+
+  bool closed() const { return boundary_edges == 0 && non_manifold_edges == 0; }
+  bool manifold() const { return non_manifold_edges == 0 && non_manifold_vertices == 0; }
+  bool oriented() const { return inconsistent_edges == 0; }
+  /// Closed, 2-manifold, consistently and outward oriented, no degenerate
+  /// faces and no self-intersections.
+  bool valid() const {
+    return closed() && manifold() && oriented() && outward && degenerate_faces == 0 && self_intersecting_pairs == 0;
+  }
+  /// A one-line list of the defects ("ok" when valid).
+  std::string summary() const;
+};
+
+/// Checks everything MeshValidity holds. Self-intersections are found with
+/// CGAL (PMP::self_intersections) when the mesh is manifold. Throws
+/// InvalidInputError for an empty mesh or out-of-range indices.
+MeshValidity check_validity(const TriangleMesh& mesh);
+
+}  // namespace rvbench

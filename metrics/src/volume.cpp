@@ -1,0 +1,51 @@
+#include "metrics/volume.h"
+
+#include <map>
+
+#include "metrics/errors.h"
+
+namespace rvbench {
+
+double mesh_volume_ml(const TriangleMesh& m, bool allow_open) {
+  if (m.empty()) throw InvalidInputError("volume: the mesh has no triangles");
+  if (!allow_open) {
+    std::map<std::pair<int, int>, int> uses;
+    for (const auto& t : m.triangles)
+      for (int k = 0; k < 3; ++k) {
+        const int a = t[static_cast<std::size_t>(k)], b = t[static_cast<std::size_t>((k + 1) % 3)];
+        ++uses[{std::min(a, b), std::max(a, b)}];
+      }
+    for (const auto& [e, c] : uses)
+      if (c != 2)
+        throw InvalidInputError("volume: the mesh is not closed (edge " + std::to_string(e.first) + "-" +
+                                std::to_string(e.second) + " has " + std::to_string(c) + " faces)");
+  }
+  // Relative to the centroid of the vertices: less cancellation far from the origin.
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const auto& v : m.vertices) c += v;
+  c /= static_cast<double>(m.vertices.size());
+  double six_v = 0;
+  for (const auto& t : m.triangles) {
+    const Eigen::Vector3d a = m.vertices[static_cast<std::size_t>(t[0])] - c;
+    const Eigen::Vector3d b = m.vertices[static_cast<std::size_t>(t[1])] - c;
+    const Eigen::Vector3d d = m.vertices[static_cast<std::size_t>(t[2])] - c;
+    six_v += a.dot(b.cross(d));
+  }
+  return six_v / 6000.0;
+}
+
+double mesh_area_mm2(const TriangleMesh& m) {
+  double a = 0;
+  for (const auto& t : m.triangles)
+    a += 0.5 * (m.vertices[static_cast<std::size_t>(t[1])] - m.vertices[static_cast<std::size_t>(t[0])])
+                   .cross(m.vertices[static_cast<std::size_t>(t[2])] - m.vertices[static_cast<std::size_t>(t[0])])
+                   .norm();
+  return a;
+}
+
+VolumeError volume_error(double measured, double truth) {
+  if (!(truth > 0)) throw InvalidInputError("volume error: the true volume must be > 0");
+  return {measured, truth, measured - truth, 100.0 * (measured - truth) / truth};
+}
+
+}  // namespace rvbench

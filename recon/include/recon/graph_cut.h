@@ -1,0 +1,59 @@
+#pragma once
+// Section II.C of the paper: the weighted minimal surface
+//   E(S) = sum over facets between differently labelled tets of (d_ij + alpha) s_ij
+// on the Delaunay tetrahedralisation of the dense point set plus a padded box,
+// minimised by max-flow/min-cut (Boykov-Kolmogorov, libmaxflow).
+#include "metrics/mesh.h"
+#include "recon/delaunay.h"
+#include "recon/point_set.h"
+
+namespace rvbench::recon {
+
+struct GraphCutParams {
+  /// Area regularisation alpha (mm) of the energy.
+  double alpha_mm = 1.0;
+  /// Padding of the bounding box around the point set (mm); box tets are sink.
+  double box_padding_mm = 10.0;
+  DelaunayBackend backend = DelaunayBackend::TetGen;
+  /// Points closer than this are merged before the tetrahedralisation (mm).
+  double merge_tolerance_mm = 1e-4;
+  /// Between-plane constraint: a tet between two consecutive planes whose
+  /// centroid lies inside (outside) the contours of both, farther than this
+  /// from either contour, is source (sink) (mm).
+  double between_plane_margin_mm = 0.25;
+};
+
+struct GraphCutResult {
+  TriangleMesh surface;     ///< Closed, outward-oriented 2-manifold (checked).
+  int tetrahedra = 0;
+  int graph_edges = 0;
+  int source_tets = 0;      ///< Constrained inside.
+  int sink_tets = 0;        ///< Constrained outside (box tets and outside-contour faces).
+  int repaired_tets = 0;    ///< Labels changed to make the surface manifold.
+  double flow = 0;
+  double delaunay_ms = 0, graph_ms = 0, maxflow_ms = 0, extract_ms = 0;
+};
+
+/// Runs the cut on a dense point set.
+///
+/// Capacity of the edge dual to facet f: (d_f + alpha) * area_f, with d_f the
+/// distance from f's centroid to the nearest point of the set (kd-tree,
+/// nanoflann). Terminal constraints (infinite capacity): a tet with a corner
+/// on the padded box is sink; a tet with a face lying in a constraint plane
+/// (all three corners from that plane), on the side toward another
+/// constraint plane, is source when the face centroid lies inside one of
+/// the plane's contours and sink otherwise. The plane cuts every tet lying
+/// between two consecutive planes: its centroid, seen on both, inside both
+/// contours (by more than between_plane_margin_mm) makes it source, outside
+/// both sink; the band near the wall stays free for the energy to decide.
+/// (The face rule alone left thin crescents nearly unconstrained and lost
+/// half their volume.) Tets beyond the end planes are left free
+/// (constraining them pulls the cut out to the box).
+/// The surface is the set of facets between source and sink tets, oriented
+/// from inside to outside; the inside is reduced to its largest component,
+/// enclosed cavities are filled, and labels around non-manifold edges and
+/// vertices are changed until the surface is a 2-manifold.
+/// Throws AlgorithmError when the cut is empty or cannot be made manifold.
+GraphCutResult graph_cut_surface(const DensePointSet& points, const GraphCutParams& params = {});
+
+}  // namespace rvbench::recon

@@ -1,0 +1,24 @@
+#pragma once
+// Iso-lines of a scalar field sampled on a regular 2D grid (VTK flying edges).
+#include <vector>
+
+#include "recon/polygon.h"
+
+namespace rvbench::recon {
+
+/// A regular grid: value(i, j) at origin + (i * spacing_x, j * spacing_y),
+/// i in [0, nx), j in [0, ny); values row-major (j * nx + i).
+struct ScalarGrid2 {
+  Eigen::Vector2d origin{0, 0};
+  Eigen::Vector2d spacing{1, 1};
+  int nx = 0, ny = 0;
+  std::vector<double> values;
+};
+
+/// Closed iso-lines at `level`, CCW around regions where value < level when
+/// `inside_below` (a signed distance), else around value > level (a
+/// coverage). Open lines (touching the grid border) and loops enclosing less
+/// than min_area are dropped. Holes come out clockwise.
+std::vector<Polygon2> iso_contours(const ScalarGrid2& grid, double level, bool inside_below, double min_area = 0.0);
+
+}  // namespace rvbench::recon

@@ -1,0 +1,76 @@
+#pragma once
+// Section II.B of the paper: matching, interpolation and apical
+// extrapolation, turning a contour stack into a dense 3D point set with the
+// per-plane inside/outside information the graph cut uses as constraints.
+#include <string>
+#include <vector>
+
+#include "metrics/mesh.h"
+#include "recon/stack.h"
+
+namespace rvbench::recon {
+
+enum class PointKind : int { Measured = 0, Interpolated = 1, Extrapolated = 2 };
+
+/// A plane of known contours (measured or interpolated): the graph cut's
+/// hard constraints. Contours in the stack's (u, v) frame, CCW.
+struct ConstraintPlane {
+  double position_mm = 0;
+  std::vector<Polygon2> contours;
+  bool measured = false;
+};
+
+struct PointSetParams {
+  /// Target distance between contour layers after interpolation (mm); about
+  /// the in-plane point spacing. <= 0: the stack's resampling spacing.
+  double layer_spacing_mm = 0;
+  bool interpolate = true;
+  bool extrapolate = true;
+  /// Which end of the stack is the base: "first" (lowest position), "last",
+  /// or "auto" (the end whose contour area is larger).
+  std::string base_end = "auto";
+  /// How far the surface reaches beyond the basal slice, as a fraction of the
+  /// slice spacing. 0.5 = the slab convention of disc summation (each contour
+  /// stands for a slab centred on its plane); see README for the phantom results.
+  double base_extension_fraction = 0.5;
+  /// Bounds of the extrapolated apex height beyond the apical slice, as
+  /// fractions of the slice spacing.
+  double apex_min_fraction = 0.1;
+  double apex_max_fraction = 1.0;
+  /// Grid spacing of the cap points (mm); <= 0: the resampling spacing.
+  double cap_grid_mm = 0;
+};
+
+/// Diagnostics of one matched gap between two layers.
+struct GapMatch {
+  int lower_layer = 0;
+  int pairs = 0;        ///< One-to-one correspondences.
+  int branchings = 0;   ///< One-to-many / many-to-one groups (shape-based interpolation).
+  int ends = 0;         ///< Contours without a partner (branch ends).
+};
+
+struct DensePointSet {
+  std::string group;
+  Eigen::Vector3d origin{0, 0, 0}, u{1, 0, 0}, v{0, 1, 0}, normal{0, 0, 1};
+  std::vector<Eigen::Vector3d> points;  ///< #P patient-space points (mm).
+  std::vector<PointKind> kinds;         ///< #P
+  std::vector<int> plane_of_point;      ///< #P: index into planes, -1 for cap points.
+  std::vector<ConstraintPlane> planes;  ///< Sorted by position.
+  std::vector<GapMatch> gaps;
+  double slice_spacing_mm = 0;
+  bool base_is_first = true;
+  bool has_apex = false;
+  Eigen::Vector3d apex{0, 0, 0};        ///< Extrapolated apex (patient space).
+  std::vector<Eigen::Vector3d> apex_medial_axis;  ///< Medial axis of the apical contour (patient space).
+
+  /// The points with arrays "kind" (0 measured, 1 interpolated, 2
+  /// extrapolated) and "plane", to write as .vtp.
+  PointCloud to_cloud() const;
+};
+
+/// Builds the dense point set of a stack. Throws InvalidInputError for a
+/// stack with fewer than two layers (one slice cannot be reconstructed in 3D)
+/// or a bad parameter; AlgorithmError when interpolation fails.
+DensePointSet build_point_set(const ContourStack& stack, const PointSetParams& params = {});
+
+}  // namespace rvbench::recon

@@ -1,0 +1,34 @@
+#pragma once
+// Planar polygon operations used by the reconstruction (2D, mm).
+#include <Eigen/Core>
+#include <vector>
+
+namespace rvbench::recon {
+
+/// A closed polygon: #N by 2 points, the last joined back to the first.
+using Polygon2 = std::vector<Eigen::Vector2d>;
+
+/// Signed area (mm^2): positive for counter-clockwise.
+double signed_area(const Polygon2& polygon);
+/// Area centroid. Precondition: non-zero area.
+Eigen::Vector2d area_centroid(const Polygon2& polygon);
+/// Perimeter (mm).
+double perimeter(const Polygon2& polygon);
+/// Even-odd point-in-polygon test.
+bool point_in_polygon(const Eigen::Vector2d& p, const Polygon2& polygon);
+/// Unsigned distance from p to the polygon boundary.
+double distance_to_boundary(const Eigen::Vector2d& p, const Polygon2& polygon);
+/// Index pair (i, j) of the first two non-adjacent edges that cross, or
+/// (-1, -1) when the polygon is simple. O(N^2).
+std::pair<int, int> find_self_intersection(const Polygon2& polygon);
+/// Removes consecutive points closer than tolerance_mm (and a closing duplicate).
+Polygon2 remove_duplicate_points(const Polygon2& polygon, double tolerance_mm);
+/// Resamples by arc length: `count` points, evenly spaced, starting at the
+/// point at arc-length fraction `start_fraction` of the original polygon.
+Polygon2 resample_count(const Polygon2& polygon, int count, double start_fraction = 0.0);
+/// Resamples to the point count nearest to perimeter / spacing_mm (>= 8).
+Polygon2 resample_spacing(const Polygon2& polygon, double spacing_mm);
+/// True when the regions of a and b overlap (an edge crossing or containment).
+bool regions_overlap(const Polygon2& a, const Polygon2& b);
+
+}  // namespace rvbench::recon

@@ -1,0 +1,76 @@
+#pragma once
+// The whole method for one frame: contours in, a closed remeshed surface,
+// its volume and per-stage wall times out.
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "metrics/mesh.h"
+#include "metrics/validity.h"
+#include "recon/contours.h"
+#include "recon/graph_cut.h"
+#include "recon/point_set.h"
+#include "recon/remeshing.h"
+#include "recon/smoothing.h"
+#include "recon/stack.h"
+
+namespace rvbench::recon {
+
+struct ReconParams {
+  GroupingParams grouping;
+  StackParams stack;
+  PointSetParams points;
+  GraphCutParams cut;
+  bool smooth = true;
+  HcSmoothingParams smoothing;
+  RemeshParams remesh;
+  /// Structures counted by the disc-summation baseline.
+  std::vector<std::string> disc_structures{"RV"};
+};
+
+nlohmann::json to_json(const ReconParams& params);
+/// Unknown keys or mistyped values give InvalidInputError naming `where`.
+ReconParams recon_params_from_json(const nlohmann::json& j, const std::string& where);
+
+/// Wall time of each stage, ms.
+struct StageTimings {
+  double stack_ms = 0, points_ms = 0, delaunay_ms = 0, graph_ms = 0, maxflow_ms = 0, extract_ms = 0,
+         smooth_ms = 0, remesh_ms = 0, union_ms = 0, validity_ms = 0, total_ms = 0;
+  nlohmann::json to_json() const;
+};
+
+struct GroupReconstruction {
+  std::string name;
+  int layers = 0;
+  int points = 0;
+  int tetrahedra = 0;
+  int repaired_tets = 0;
+  double volume_cut_ml = 0;       ///< Straight from the graph cut.
+  double volume_smoothed_ml = 0;  ///< After HC smoothing.
+  double volume_ml = 0;           ///< After remeshing.
+  bool has_apex = false;
+  Eigen::Vector3d apex{0, 0, 0};
+};
+
+struct FrameReconstruction {
+  int frame = 0;
+  TriangleMesh mesh;  ///< The combined model (union of the groups).
+  double volume_ml = 0;
+  double area_mm2 = 0;
+  MeshValidity validity;
+  double disc_volume_ml = 0;  ///< Disc summation on the same contours (-1 when not computable).
+  int contoured_slices = 0;
+  std::vector<GroupReconstruction> groups;
+  StageTimings timings;
+};
+
+/// Reconstructs one frame. `source` names the input in messages. Throws
+/// InvalidInputError for unusable contours (no group has two slices, ...)
+/// and AlgorithmError when the result would not be a closed, outward,
+/// self-intersection-free 2-manifold: an invalid mesh is never returned.
+FrameReconstruction reconstruct_frame(const ContourSet& contours, int frame_index, const ReconParams& params = {});
+
+/// The dense point sets (stage "points") of every non-empty group of a frame.
+std::vector<DensePointSet> frame_point_sets(const ContourSet& contours, int frame_index, const ReconParams& params = {});
+
+}  // namespace rvbench::recon

@@ -1,0 +1,436 @@
+#include "recon/graph_cut.h"
+
+#include <maxflow.h>
+#include <nanoflann.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <numeric>
+#include <unordered_map>
+
+#include "metrics/errors.h"
+
+namespace rvbench::recon {
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+struct Cloud {
+  const std::vector<Vector3d>* pts;
+  std::size_t kdtree_get_point_count() const { return pts->size(); }
+  double kdtree_get_pt(std::size_t i, std::size_t d) const { return (*pts)[i][static_cast<int>(d)]; }
+  template <class B>
+  bool kdtree_get_bbox(B&) const { return false; }
+};
+using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud, 3>;
+
+constexpr int kFace[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
+
+struct Labels {
+  const TetMesh& mesh;
+  std::vector<std::uint8_t> inside;
+  std::vector<std::int8_t> fixed;  // +1 source, -1 sink, 0 free
+};
+
+// Connected components of tets with the given label through shared faces.
+std::vector<int> components(const TetMesh& m, const std::vector<std::uint8_t>& inside, std::uint8_t label, int& count) {
+  std::vector<int> comp(m.tets.size(), -1);
+  count = 0;
+  std::vector<int> todo;
+  for (std::size_t s = 0; s < m.tets.size(); ++s) {
+    if (inside[s] != label || comp[s] >= 0) continue;
+    comp[s] = count;
+    todo.push_back(static_cast<int>(s));
+    while (!todo.empty()) {
+      const int t = todo.back();
+      todo.pop_back();
+      for (int n : m.neighbors[static_cast<std::size_t>(t)])
+        if (n >= 0 && inside[static_cast<std::size_t>(n)] == label && comp[static_cast<std::size_t>(n)] < 0) {
+          comp[static_cast<std::size_t>(n)] = count;
+          todo.push_back(n);
+        }
+    }
+    ++count;
+  }
+  return comp;
+}
+
+struct BoundaryFace {
+  std::array<int, 3> v;  // oriented outward
+  int inside_tet;
+};
+
+std::vector<BoundaryFace> boundary_faces(const TetMesh& m, const std::vector<std::uint8_t>& inside,
+                                         const std::vector<Vector3d>& pts) {
+  std::vector<BoundaryFace> faces;
+  for (std::size_t t = 0; t < m.tets.size(); ++t) {
+    if (!inside[t]) continue;
+    for (int j = 0; j < 4; ++j) {
+      const int n = m.neighbors[t][static_cast<std::size_t>(j)];
+      if (n >= 0 && inside[static_cast<std::size_t>(n)]) continue;
+      std::array<int, 3> f{m.tets[t][kFace[j][0]], m.tets[t][kFace[j][1]], m.tets[t][kFace[j][2]]};
+      const Vector3d& a = pts[static_cast<std::size_t>(f[0])];
+      const Vector3d nrm = (pts[static_cast<std::size_t>(f[1])] - a).cross(pts[static_cast<std::size_t>(f[2])] - a);
+      if (nrm.dot(pts[static_cast<std::size_t>(m.tets[t][static_cast<std::size_t>(j)])] - a) > 0) std::swap(f[1], f[2]);
+      faces.push_back({f, static_cast<int>(t)});
+    }
+  }
+  return faces;
+}
+
+// Vertices and edges where the boundary is not a 2-manifold.
+void non_manifold(const std::vector<BoundaryFace>& faces, std::vector<std::pair<int, int>>& bad_edges,
+                  std::vector<int>& bad_vertices) {
+  std::map<std::pair<int, int>, int> edge_count;
+  std::unordered_map<int, std::vector<int>> vertex_faces;
+  for (std::size_t f = 0; f < faces.size(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = faces[f].v[static_cast<std::size_t>(k)], b = faces[f].v[static_cast<std::size_t>((k + 1) % 3)];
+      ++edge_count[{std::min(a, b), std::max(a, b)}];
+      vertex_faces[a].push_back(static_cast<int>(f));
+    }
+  for (const auto& [e, c] : edge_count)
+    if (c != 2) bad_edges.push_back(e);
+  // A vertex is manifold when its faces form one fan (connected through edges at it).
+  for (const auto& [v, fs] : vertex_faces) {
+    std::vector<int> parent(fs.size());
+    std::iota(parent.begin(), parent.end(), 0);
+    std::function<int(int)> find = [&](int x) { return parent[static_cast<std::size_t>(x)] == x ? x : parent[static_cast<std::size_t>(x)] = find(parent[static_cast<std::size_t>(x)]); };
+    std::map<int, int> other_to_face;  // neighbour vertex -> first face index seen
+    for (std::size_t i = 0; i < fs.size(); ++i)
+      for (int k = 0; k < 3; ++k) {
+        const int w = faces[static_cast<std::size_t>(fs[i])].v[static_cast<std::size_t>(k)];
+        if (w == v) continue;
+        auto it = other_to_face.find(w);
+        if (it == other_to_face.end()) other_to_face[w] = static_cast<int>(i);
+        else parent[static_cast<std::size_t>(find(static_cast<int>(i)))] = find(it->second);
+      }
+    int roots = 0;
+    for (std::size_t i = 0; i < fs.size(); ++i) roots += find(static_cast<int>(i)) == static_cast<int>(i);
+    if (roots > 1) bad_vertices.push_back(v);
+  }
+}
+
+}  // namespace
+
+GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& params) {
+  if (!(params.alpha_mm >= 0)) throw InvalidInputError("graph cut: alpha_mm must be >= 0");
+  if (!(params.box_padding_mm > 0)) throw InvalidInputError("graph cut: box_padding_mm must be > 0");
+  if (ps.points.size() < 4) throw AlgorithmError("graph cut: fewer than 4 points");
+  GraphCutResult result;
+  auto t0 = Clock::now();
+
+  // Merge near-duplicate points (keeping the first, which carries the plane tag).
+  std::vector<Vector3d> pts;
+  std::vector<int> plane;
+  {
+    std::unordered_map<long long, std::vector<int>> grid;
+    const double cell = std::max(params.merge_tolerance_mm, 1e-9) * 4;
+    auto key = [&](long long i, long long j, long long k) { return (i * 73856093LL) ^ (j * 19349663LL) ^ (k * 83492791LL); };
+    for (std::size_t i = 0; i < ps.points.size(); ++i) {
+      const Vector3d& p = ps.points[i];
+      const long long gi = static_cast<long long>(std::floor(p.x() / cell)), gj = static_cast<long long>(std::floor(p.y() / cell)),
+                      gk = static_cast<long long>(std::floor(p.z() / cell));
+      bool dup = false;
+      for (long long a = -1; a <= 1 && !dup; ++a)
+        for (long long b = -1; b <= 1 && !dup; ++b)
+          for (long long c = -1; c <= 1 && !dup; ++c) {
+            auto it = grid.find(key(gi + a, gj + b, gk + c));
+            if (it == grid.end()) continue;
+            for (int q : it->second)
+              if ((pts[static_cast<std::size_t>(q)] - p).norm() < params.merge_tolerance_mm) dup = true;
+          }
+      if (dup) continue;
+      grid[key(gi, gj, gk)].push_back(static_cast<int>(pts.size()));
+      pts.push_back(p);
+      plane.push_back(ps.plane_of_point[i]);
+    }
+  }
+  const std::size_t n_data = pts.size();
+  // Padded box, in the stack frame so it hugs the stack.
+  Eigen::Matrix3d frame;
+  frame.col(0) = ps.u;
+  frame.col(1) = ps.v;
+  frame.col(2) = ps.normal;
+  Vector3d lo = Vector3d::Constant(1e300), hi = Vector3d::Constant(-1e300);
+  for (const auto& p : pts) {
+    const Vector3d q = frame.transpose() * (p - ps.origin);
+    lo = lo.cwiseMin(q);
+    hi = hi.cwiseMax(q);
+  }
+  lo -= Vector3d::Constant(params.box_padding_mm);
+  hi += Vector3d::Constant(params.box_padding_mm);
+  constexpr int kBoxGrid = 4;
+  for (int i = 0; i <= kBoxGrid; ++i)
+    for (int j = 0; j <= kBoxGrid; ++j)
+      for (int k = 0; k <= kBoxGrid; ++k) {
+        if (i != 0 && i != kBoxGrid && j != 0 && j != kBoxGrid && k != 0 && k != kBoxGrid) continue;
+        const Vector3d q = lo + (hi - lo).cwiseProduct(Vector3d(i, j, k) / kBoxGrid);
+        pts.push_back(ps.origin + frame * q);
+        plane.push_back(-2);
+      }
+
+  const TetMesh mesh = delaunay_tetrahedralize(pts, params.backend);
+  result.delaunay_ms = ms_since(t0);
+  auto t1 = Clock::now();
+  const std::size_t T = mesh.tets.size();
+  result.tetrahedra = static_cast<int>(T);
+
+  std::vector<Vector3d> data(pts.begin(), pts.begin() + static_cast<std::ptrdiff_t>(n_data));
+  Cloud cloud{&data};
+  KdTree tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(12));
+  tree.buildIndex();
+
+  // Sorted plane positions: an end plane is only constrained on its inner side.
+  double first_pos = 1e300, last_pos = -1e300;
+  for (const auto& p : ps.planes) {
+    first_pos = std::min(first_pos, p.position_mm);
+    last_pos = std::max(last_pos, p.position_mm);
+  }
+  auto position = [&](const Vector3d& x) { return ps.normal.dot(x - ps.origin); };
+  std::vector<int> order(ps.planes.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    return ps.planes[static_cast<std::size_t>(a)].position_mm < ps.planes[static_cast<std::size_t>(b)].position_mm;
+  });
+  std::vector<double> positions;
+  for (int i : order) positions.push_back(ps.planes[static_cast<std::size_t>(i)].position_mm);
+
+  using Graph = maxflow::Graph_DDD;
+  Graph g(static_cast<int>(T), static_cast<int>(2 * T));
+  g.add_node(static_cast<int>(T));
+  std::vector<std::int8_t> fixed(T, 0);
+  for (std::size_t t = 0; t < T; ++t) {
+    const auto& tet = mesh.tets[t];
+    bool box = false;
+    for (int v : tet) box = box || plane[static_cast<std::size_t>(v)] == -2;
+    if (box) {
+      fixed[t] = -1;
+      continue;
+    }
+    for (int j = 0; j < 4 && fixed[t] == 0; ++j) {
+      const int a = tet[kFace[j][0]], b = tet[kFace[j][1]], c = tet[kFace[j][2]];
+      const int pa = plane[static_cast<std::size_t>(a)];
+      if (pa < 0 || pa != plane[static_cast<std::size_t>(b)] || pa != plane[static_cast<std::size_t>(c)]) continue;
+      const ConstraintPlane& cp = ps.planes[static_cast<std::size_t>(pa)];
+      const double side = position(pts[static_cast<std::size_t>(tet[static_cast<std::size_t>(j)])]) - cp.position_mm;
+      const bool toward = (side > 0 && cp.position_mm < last_pos - 1e-9) || (side < 0 && cp.position_mm > first_pos + 1e-9);
+      if (!toward) continue;
+      const Vector3d centroid = (pts[static_cast<std::size_t>(a)] + pts[static_cast<std::size_t>(b)] + pts[static_cast<std::size_t>(c)]) / 3.0;
+      const Vector3d d = centroid - ps.origin;
+      const Vector2d w(d.dot(ps.u), d.dot(ps.v));
+      bool in = false;
+      for (const auto& poly : cp.contours) in = in || point_in_polygon(w, poly);
+      fixed[t] = in ? 1 : -1;
+    }
+    if (fixed[t] != 0 || order.size() < 2) continue;
+    // Planes that cut the tet: the centroid of the cross-section, tested
+    // against that plane's contours. A tet lying between two consecutive
+    // planes (touching both) is tested with its centroid on both. Votes
+    // closer than the margin to a contour abstain; conflicting votes leave
+    // the tet free for the energy to decide.
+    std::array<double, 4> sv{};
+    Vector3d centroid = Vector3d::Zero();
+    for (int q = 0; q < 4; ++q) {
+      sv[static_cast<std::size_t>(q)] = position(pts[static_cast<std::size_t>(tet[static_cast<std::size_t>(q)])]);
+      centroid += 0.25 * pts[static_cast<std::size_t>(tet[static_cast<std::size_t>(q)])];
+    }
+    const double s_lo = *std::min_element(sv.begin(), sv.end()), s_hi = *std::max_element(sv.begin(), sv.end());
+    int votes_in = 0, votes_out = 0;
+    auto vote = [&](std::size_t q, const Vector3d& x) {
+      const auto& cp = ps.planes[static_cast<std::size_t>(order[q])];
+      const Vector3d d = x - ps.origin;
+      const Vector2d w(d.dot(ps.u), d.dot(ps.v));
+      bool in = false;
+      double dist = 1e300;
+      for (const auto& poly : cp.contours) {
+        in = in || point_in_polygon(w, poly);
+        dist = std::min(dist, distance_to_boundary(w, poly));
+      }
+      if (dist < params.between_plane_margin_mm) return;
+      (in ? votes_in : votes_out)++;
+    };
+    const auto first = std::upper_bound(positions.begin(), positions.end(), s_lo + 1e-9);
+    const auto last = std::lower_bound(positions.begin(), positions.end(), s_hi - 1e-9);
+    for (auto it = first; it < last; ++it) {
+      // Strictly inside the tet's range: intersect its six edges with the plane.
+      const double sp = *it;
+      Vector3d sum = Vector3d::Zero();
+      int n = 0;
+      for (int a = 0; a < 4; ++a)
+        for (int c = a + 1; c < 4; ++c) {
+          const double sa = sv[static_cast<std::size_t>(a)] - sp, sc = sv[static_cast<std::size_t>(c)] - sp;
+          if ((sa < 0) == (sc < 0) || sa == sc) continue;
+          const double f = sa / (sa - sc);
+          sum += pts[static_cast<std::size_t>(tet[static_cast<std::size_t>(a)])] +
+                 f * (pts[static_cast<std::size_t>(tet[static_cast<std::size_t>(c)])] - pts[static_cast<std::size_t>(tet[static_cast<std::size_t>(a)])]);
+          ++n;
+        }
+      if (n > 0) vote(static_cast<std::size_t>(it - positions.begin()), sum / n);
+    }
+    if (first == last && first != positions.begin() && first != positions.end()) {
+      // No plane strictly inside: between the two consecutive planes around it.
+      const std::size_t k = static_cast<std::size_t>(first - positions.begin()) - 1;
+      if (s_hi <= positions[k + 1] + 1e-9) {
+        vote(k, centroid);
+        vote(k + 1, centroid);
+      }
+    }
+    if (votes_in > 0 && votes_out == 0) fixed[t] = 1;
+    else if (votes_out > 0 && votes_in == 0) fixed[t] = -1;
+  }
+  // Edges: one per interior facet.
+  double total_capacity = 0;
+  std::vector<std::tuple<int, int, double>> edges;
+  edges.reserve(2 * T);
+  for (std::size_t t = 0; t < T; ++t)
+    for (int j = 0; j < 4; ++j) {
+      const int n = mesh.neighbors[t][static_cast<std::size_t>(j)];
+      if (n <= static_cast<int>(t)) continue;  // hull face, or counted from the other side
+      const auto& tet = mesh.tets[t];
+      const Vector3d& a = pts[static_cast<std::size_t>(tet[kFace[j][0]])];
+      const Vector3d& b = pts[static_cast<std::size_t>(tet[kFace[j][1]])];
+      const Vector3d& c = pts[static_cast<std::size_t>(tet[kFace[j][2]])];
+      const double area = 0.5 * (b - a).cross(c - a).norm();
+      const Vector3d centroid = (a + b + c) / 3.0;
+      std::size_t idx = 0;
+      double d2 = 0;
+      nanoflann::KNNResultSet<double> rs(1);
+      rs.init(&idx, &d2);
+      tree.findNeighbors(rs, centroid.data(), nanoflann::SearchParams());
+      const double cap = (std::sqrt(d2) + params.alpha_mm) * area;
+      edges.emplace_back(static_cast<int>(t), n, cap);
+      total_capacity += cap;
+    }
+  for (const auto& [a, b, c] : edges) g.add_edge(a, b, c, c);
+  const double inf = 1e3 * (total_capacity + 1.0);
+  for (std::size_t t = 0; t < T; ++t) {
+    if (fixed[t] > 0) {
+      g.add_tweights(static_cast<int>(t), inf, 0);
+      ++result.source_tets;
+    } else if (fixed[t] < 0) {
+      g.add_tweights(static_cast<int>(t), 0, inf);
+      ++result.sink_tets;
+    }
+  }
+  result.graph_edges = static_cast<int>(edges.size());
+  result.graph_ms = ms_since(t1);
+  auto t2 = Clock::now();
+  if (result.source_tets == 0) throw AlgorithmError("graph cut: no tetrahedron is constrained inside (no contour face)");
+  result.flow = g.maxflow();
+  std::vector<std::uint8_t> inside(T, 0);
+  for (std::size_t t = 0; t < T; ++t) inside[t] = g.what_segment(static_cast<int>(t)) == Graph::SOURCE ? 1 : 0;
+  result.maxflow_ms = ms_since(t2);
+  auto t3 = Clock::now();
+
+  // Keep the largest inside component; fill enclosed outside cavities.
+  int count = 0;
+  auto comp = components(mesh, inside, 1, count);
+  if (count == 0) throw AlgorithmError("graph cut: the minimum cut is empty");
+  {
+    std::vector<double> volume(static_cast<std::size_t>(count), 0.0);
+    for (std::size_t t = 0; t < T; ++t)
+      if (inside[t]) {
+        const auto& q = mesh.tets[t];
+        const Vector3d& a = pts[static_cast<std::size_t>(q[0])];
+        volume[static_cast<std::size_t>(comp[t])] += std::abs((pts[static_cast<std::size_t>(q[1])] - a).dot(
+            (pts[static_cast<std::size_t>(q[2])] - a).cross(pts[static_cast<std::size_t>(q[3])] - a)));
+      }
+    const int keep = static_cast<int>(std::max_element(volume.begin(), volume.end()) - volume.begin());
+    for (std::size_t t = 0; t < T; ++t)
+      if (inside[t] && comp[t] != keep) inside[t] = 0;
+  }
+  {
+    auto out_comp = components(mesh, inside, 0, count);
+    std::vector<bool> touches_box(static_cast<std::size_t>(count), false);
+    for (std::size_t t = 0; t < T; ++t)
+      if (!inside[t] && fixed[t] < 0) {
+        bool box = false;
+        for (int v : mesh.tets[t]) box = box || plane[static_cast<std::size_t>(v)] == -2;
+        if (box) touches_box[static_cast<std::size_t>(out_comp[t])] = true;
+      }
+    for (std::size_t t = 0; t < T; ++t)
+      if (!inside[t] && !touches_box[static_cast<std::size_t>(out_comp[t])]) inside[t] = 1;
+  }
+
+  // Manifold repair: grow the inside across non-manifold edges and vertices
+  // (never into box tets); where growing is blocked, shrink instead.
+  std::vector<std::vector<int>> vertex_tets(pts.size());
+  for (std::size_t t = 0; t < T; ++t)
+    for (int v : mesh.tets[t]) vertex_tets[static_cast<std::size_t>(v)].push_back(static_cast<int>(t));
+  auto is_box_tet = [&](int t) {
+    for (int v : mesh.tets[static_cast<std::size_t>(t)])
+      if (plane[static_cast<std::size_t>(v)] == -2) return true;
+    return false;
+  };
+  std::vector<BoundaryFace> faces;
+  for (int iteration = 0;; ++iteration) {
+    faces = boundary_faces(mesh, inside, pts);
+    std::vector<std::pair<int, int>> bad_edges;
+    std::vector<int> bad_vertices;
+    non_manifold(faces, bad_edges, bad_vertices);
+    if (bad_edges.empty() && bad_vertices.empty()) break;
+    if (iteration >= 30)
+      throw AlgorithmError("graph cut: the surface could not be made manifold (" + std::to_string(bad_edges.size()) +
+                           " edges, " + std::to_string(bad_vertices.size()) + " vertices left)");
+    const bool grow = iteration < 20;
+    auto flip_around = [&](const std::vector<int>& tets) {
+      for (int t : tets) {
+        const auto ut = static_cast<std::size_t>(t);
+        if (grow && !inside[ut] && !is_box_tet(t)) {
+          inside[ut] = 1;
+          ++result.repaired_tets;
+        } else if (!grow && inside[ut]) {
+          inside[ut] = 0;
+          ++result.repaired_tets;
+        }
+      }
+    };
+    for (const auto& [a, b] : bad_edges) {
+      std::vector<int> around;
+      const auto& ta = vertex_tets[static_cast<std::size_t>(a)];
+      const auto& tb = vertex_tets[static_cast<std::size_t>(b)];
+      std::set_intersection(ta.begin(), ta.end(), tb.begin(), tb.end(), std::back_inserter(around));
+      flip_around(around);
+    }
+    for (int v : bad_vertices) flip_around(vertex_tets[static_cast<std::size_t>(v)]);
+    if (!grow) {
+      // Shrinking may split the inside: keep its largest component again.
+      auto c2 = components(mesh, inside, 1, count);
+      if (count == 0) throw AlgorithmError("graph cut: manifold repair removed the whole surface");
+      std::vector<int> sizes(static_cast<std::size_t>(count), 0);
+      for (std::size_t t = 0; t < T; ++t)
+        if (inside[t]) ++sizes[static_cast<std::size_t>(c2[t])];
+      const int keep = static_cast<int>(std::max_element(sizes.begin(), sizes.end()) - sizes.begin());
+      for (std::size_t t = 0; t < T; ++t)
+        if (inside[t] && c2[t] != keep) inside[t] = 0;
+    }
+  }
+  // Compact into a triangle mesh.
+  std::unordered_map<int, int> remap;
+  TriangleMesh& surface = result.surface;
+  for (const auto& f : faces) {
+    std::array<int, 3> tri{};
+    for (int k = 0; k < 3; ++k) {
+      const int v = f.v[static_cast<std::size_t>(k)];
+      auto it = remap.find(v);
+      if (it == remap.end()) {
+        it = remap.emplace(v, static_cast<int>(surface.vertices.size())).first;
+        surface.vertices.push_back(pts[static_cast<std::size_t>(v)]);
+      }
+      tri[static_cast<std::size_t>(k)] = it->second;
+    }
+    surface.triangles.push_back(tri);
+  }
+  if (surface.triangles.empty()) throw AlgorithmError("graph cut: no surface");
+  result.extract_ms = ms_since(t3);
+  return result;
+}
+
+}  // namespace rvbench::recon

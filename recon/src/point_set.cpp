@@ -1,0 +1,459 @@
+#include "recon/point_set.h"
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <numeric>
+
+#include "metrics/errors.h"
+#include "recon/iso_contour.h"
+#include "recon/medial_axis.h"
+
+namespace rvbench::recon {
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+
+PointCloud DensePointSet::to_cloud() const {
+  PointCloud c;
+  c.points = points;
+  auto& kind = c.point_data["kind"];
+  auto& plane = c.point_data["plane"];
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    kind.push_back(static_cast<double>(kinds[i]));
+    plane.push_back(plane_of_point[i]);
+  }
+  return c;
+}
+
+namespace {
+
+// A closed polyline evaluated by arc-length fraction.
+struct Curve {
+  Polygon2 pts;
+  std::vector<double> arc;  // normalised cumulative, arc[0] = 0, arc[n] = 1
+  explicit Curve(Polygon2 p) : pts(std::move(p)) {
+    const std::size_t n = pts.size();
+    arc.assign(n + 1, 0.0);
+    for (std::size_t i = 0; i < n; ++i) arc[i + 1] = arc[i] + (pts[(i + 1) % n] - pts[i]).norm();
+    for (auto& a : arc) a /= arc[n];
+  }
+  Vector2d at(double f) const {
+    f -= std::floor(f);
+    const auto it = std::upper_bound(arc.begin(), arc.end(), f);
+    const std::size_t seg = std::min<std::size_t>(static_cast<std::size_t>(it - arc.begin()) - 1, pts.size() - 1);
+    const double len = arc[seg + 1] - arc[seg];
+    const double t = len > 0 ? (f - arc[seg]) / len : 0;
+    return pts[seg] + t * (pts[(seg + 1) % pts.size()] - pts[seg]);
+  }
+};
+
+// Cyclic shift (as an arc fraction) aligning b to a: a(f) <-> b(f + shift).
+double best_shift(const Curve& a, const Curve& b) {
+  const int n = static_cast<int>(std::max(a.pts.size(), b.pts.size()));
+  std::vector<Vector2d> pa(n), pb(n);
+  for (int i = 0; i < n; ++i) {
+    pa[i] = a.at(static_cast<double>(i) / n);
+    pb[i] = b.at(static_cast<double>(i) / n);
+  }
+  double best = 1e300;
+  int best_s = 0;
+  for (int s = 0; s < n; ++s) {
+    double cost = 0;
+    for (int i = 0; i < n && cost < best; ++i) cost += (pa[i] - pb[(i + s) % n]).squaredNorm();
+    if (cost < best) {
+      best = cost;
+      best_s = s;
+    }
+  }
+  return static_cast<double>(best_s) / n;
+}
+
+struct Sdf {
+  ScalarGrid2 grid;
+};
+
+// Signed distance (negative inside) to the union of polygons on a grid.
+ScalarGrid2 signed_distance_grid(const std::vector<Polygon2>& polys, const Vector2d& lo, const Vector2d& hi, double h) {
+  ScalarGrid2 g;
+  g.origin = lo;
+  g.spacing = {h, h};
+  g.nx = static_cast<int>(std::ceil((hi.x() - lo.x()) / h)) + 1;
+  g.ny = static_cast<int>(std::ceil((hi.y() - lo.y()) / h)) + 1;
+  g.values.resize(static_cast<std::size_t>(g.nx) * g.ny);
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) {
+      const Vector2d w = lo + Vector2d(i * h, j * h);
+      double d = 1e300;
+      bool in = false;
+      for (const auto& p : polys) {
+        d = std::min(d, distance_to_boundary(w, p));
+        in = in || point_in_polygon(w, p);
+      }
+      g.values[static_cast<std::size_t>(j) * g.nx + i] = in ? -d : d;
+    }
+  return g;
+}
+
+void bounds_of(const std::vector<Polygon2>& polys, Vector2d& lo, Vector2d& hi) {
+  for (const auto& p : polys)
+    for (const auto& q : p) {
+      lo = lo.cwiseMin(q);
+      hi = hi.cwiseMax(q);
+    }
+}
+
+struct Builder {
+  const ContourStack& stack;
+  const PointSetParams& params;
+  DensePointSet out;
+  double spacing = 1.5;  // in-plane resampling spacing
+
+  void add_point(const Vector2d& w, double s, PointKind kind, int plane) {
+    out.points.push_back(stack.to_patient(w, s));
+    out.kinds.push_back(kind);
+    out.plane_of_point.push_back(plane);
+  }
+  int add_plane(double s, std::vector<Polygon2> contours, bool measured) {
+    out.planes.push_back({s, std::move(contours), measured});
+    return static_cast<int>(out.planes.size()) - 1;
+  }
+  void add_contour_points(const Polygon2& p, double s, PointKind kind, int plane) {
+    for (const auto& q : p) add_point(q, s, kind, plane);
+  }
+
+  // Dome over `contour` (at position s0) toward direction dir (+1/-1), height
+  // d, apex shifted laterally by `drift` at the top. Height over w:
+  // d * (delta/delta_max) * (2 - delta/delta_max), delta the distance to the
+  // boundary (its ridge is the medial axis): a paraboloid over the medial
+  // axis, exact for a paraboloidal apex.
+  void add_dome(const Polygon2& contour, double s0, int dir, double d, const Vector2d& drift) {
+    const double h = params.cap_grid_mm > 0 ? params.cap_grid_mm : spacing;
+    Vector2d lo = contour.front(), hi = contour.front();
+    bounds_of({contour}, lo, hi);
+    std::vector<std::pair<Vector2d, double>> inner;
+    double dmax = 0;
+    for (double y = lo.y() + 0.5 * h; y < hi.y(); y += h)
+      for (double x = lo.x() + 0.5 * h; x < hi.x(); x += h) {
+        const Vector2d w(x, y);
+        if (!point_in_polygon(w, contour)) continue;
+        const double delta = distance_to_boundary(w, contour);
+        if (delta < 0.3 * h) continue;  // too close to the rim: the rim points cover it
+        inner.emplace_back(w, delta);
+        dmax = std::max(dmax, delta);
+      }
+    if (inner.empty() || dmax <= 0) return;
+    for (const auto& [w, delta] : inner) {
+      const double r = delta / dmax;
+      const double height = d * r * (2 - r);
+      add_point(w + drift * (height / d), s0 + dir * height, PointKind::Extrapolated, -1);
+    }
+  }
+};
+
+}  // namespace
+
+DensePointSet build_point_set(const ContourStack& stack, const PointSetParams& params) {
+  if (stack.layers.size() < 2)
+    throw InvalidInputError("group " + stack.group + ": " + std::to_string(stack.layers.size()) +
+                            " contoured slice(s); at least two parallel slices are needed for a 3D reconstruction");
+  if (params.base_end != "auto" && params.base_end != "first" && params.base_end != "last")
+    throw InvalidInputError("base_end must be auto, first or last");
+  if (!(params.base_extension_fraction >= 0 && params.base_extension_fraction <= 2))
+    throw InvalidInputError("base_extension_fraction must lie in [0, 2]");
+  if (!(params.apex_min_fraction >= 0 && params.apex_max_fraction >= params.apex_min_fraction))
+    throw InvalidInputError("apex fractions must satisfy 0 <= min <= max");
+  Builder b{stack, params, {}};
+  auto& out = b.out;
+  out.group = stack.group;
+  out.origin = stack.origin;
+  out.u = stack.u;
+  out.v = stack.v;
+  out.normal = stack.normal;
+  const auto& layers = stack.layers;
+  const std::size_t K = layers.size();
+  // In-plane spacing from the resampled contours.
+  {
+    double len = 0;
+    std::size_t count = 0;
+    for (const auto& l : layers)
+      for (const auto& c : l.contours) {
+        len += perimeter(c);
+        count += c.size();
+      }
+    b.spacing = len / static_cast<double>(count);
+  }
+  std::vector<double> gaps;
+  for (std::size_t k = 1; k < K; ++k) gaps.push_back(layers[k].position_mm - layers[k - 1].position_mm);
+  {
+    auto g = gaps;
+    std::nth_element(g.begin(), g.begin() + g.size() / 2, g.end());
+    out.slice_spacing_mm = g[g.size() / 2];
+  }
+  const double layer_spacing = params.layer_spacing_mm > 0 ? params.layer_spacing_mm : b.spacing;
+
+  // Base end.
+  auto layer_area = [&](std::size_t k) {
+    double a = 0;
+    for (const auto& c : layers[k].contours) a += signed_area(c);
+    return a;
+  };
+  if (params.base_end == "first") out.base_is_first = true;
+  else if (params.base_end == "last") out.base_is_first = false;
+  else out.base_is_first = layer_area(0) + (K > 2 ? layer_area(1) : 0) >= layer_area(K - 1) + (K > 2 ? layer_area(K - 2) : 0);
+
+  // Measured layers: points and constraint planes.
+  std::vector<int> plane_of_layer(K);
+  for (std::size_t k = 0; k < K; ++k) {
+    plane_of_layer[k] = b.add_plane(layers[k].position_mm, layers[k].contours, true);
+    for (const auto& c : layers[k].contours) b.add_contour_points(c, layers[k].position_mm, PointKind::Measured, plane_of_layer[k]);
+  }
+
+  // Matching between neighbouring layers: overlap graph per gap.
+  // match[k][i] = index of the 1-1 partner in layer k+1 of contour i of layer k, or -1.
+  std::vector<std::vector<int>> up(K), down(K);
+  std::vector<std::vector<double>> shift_up(K);
+  std::vector<std::vector<std::pair<std::vector<int>, std::vector<int>>>> branch_groups(K);
+  for (std::size_t k = 0; k < K; ++k) {
+    up[k].assign(layers[k].contours.size(), -1);
+    down[k].assign(layers[k].contours.size(), -1);
+    shift_up[k].assign(layers[k].contours.size(), 0.0);
+  }
+  for (std::size_t k = 0; k + 1 < K; ++k) {
+    const auto& A = layers[k].contours;
+    const auto& B = layers[k + 1].contours;
+    const std::size_t na = A.size(), nb = B.size();
+    std::vector<std::vector<int>> adj(na + nb);
+    for (std::size_t i = 0; i < na; ++i)
+      for (std::size_t j = 0; j < nb; ++j)
+        if (regions_overlap(A[i], B[j])) {
+          adj[i].push_back(static_cast<int>(na + j));
+          adj[na + j].push_back(static_cast<int>(i));
+        }
+    GapMatch gm;
+    gm.lower_layer = static_cast<int>(k);
+    std::vector<int> comp(na + nb, -1);
+    for (std::size_t s = 0; s < na + nb; ++s) {
+      if (comp[s] >= 0) continue;
+      std::vector<int> todo{static_cast<int>(s)}, members;
+      comp[s] = static_cast<int>(s);
+      while (!todo.empty()) {
+        const int x = todo.back();
+        todo.pop_back();
+        members.push_back(x);
+        for (int y : adj[static_cast<std::size_t>(x)])
+          if (comp[static_cast<std::size_t>(y)] < 0) {
+            comp[static_cast<std::size_t>(y)] = static_cast<int>(s);
+            todo.push_back(y);
+          }
+      }
+      std::vector<int> ia, ib;
+      for (int x : members) (x < static_cast<int>(na) ? ia : ib).push_back(x < static_cast<int>(na) ? x : x - static_cast<int>(na));
+      if (ia.size() == 1 && ib.size() == 1) {
+        up[k][static_cast<std::size_t>(ia[0])] = ib[0];
+        down[k + 1][static_cast<std::size_t>(ib[0])] = ia[0];
+        shift_up[k][static_cast<std::size_t>(ia[0])] = best_shift(Curve(A[static_cast<std::size_t>(ia[0])]), Curve(B[static_cast<std::size_t>(ib[0])]));
+        ++gm.pairs;
+      } else if (!ia.empty() && !ib.empty()) {
+        branch_groups[k].push_back({ia, ib});
+        ++gm.branchings;
+      } else {
+        ++gm.ends;
+      }
+    }
+    out.gaps.push_back(gm);
+  }
+
+  // Interpolation.
+  if (params.interpolate) {
+    for (std::size_t k = 0; k + 1 < K; ++k) {
+      const double s0 = layers[k].position_mm, s1 = layers[k + 1].position_mm, h = s1 - s0;
+      const int n_int = std::max(0, static_cast<int>(std::lround(h / layer_spacing)) - 1);
+      if (n_int == 0) continue;
+      std::vector<std::vector<Polygon2>> inter(static_cast<std::size_t>(n_int));
+      // One-to-one: cubic Hermite through corresponding points of up to four layers.
+      for (std::size_t i = 0; i < layers[k].contours.size(); ++i) {
+        const int j = up[k][i];
+        if (j < 0) continue;
+        const Curve c0(layers[k].contours[i]);
+        const Curve c1(layers[k + 1].contours[static_cast<std::size_t>(j)]);
+        const double sh01 = shift_up[k][i];
+        const bool has_prev = k > 0 && down[k][i] >= 0;
+        const bool has_next = k + 2 < K && up[k + 1][static_cast<std::size_t>(j)] >= 0;
+        std::unique_ptr<Curve> cp, cn;
+        double sh_p = 0, sh_n = 0, sp = 0, sn = 0;
+        if (has_prev) {
+          const int ip = down[k][i];
+          cp = std::make_unique<Curve>(layers[k - 1].contours[static_cast<std::size_t>(ip)]);
+          sh_p = -shift_up[k - 1][static_cast<std::size_t>(ip)];
+          sp = layers[k - 1].position_mm;
+        }
+        if (has_next) {
+          const int jn = up[k + 1][static_cast<std::size_t>(j)];
+          cn = std::make_unique<Curve>(layers[k + 2].contours[static_cast<std::size_t>(jn)]);
+          sh_n = sh01 + shift_up[k + 1][static_cast<std::size_t>(j)];
+          sn = layers[k + 2].position_mm;
+        }
+        const int n = static_cast<int>(std::max(c0.pts.size(), c1.pts.size()));
+        std::vector<Vector2d> P0(n), P1(n), M0(n), M1(n);
+        for (int q = 0; q < n; ++q) {
+          const double f = static_cast<double>(q) / n;
+          P0[q] = c0.at(f);
+          P1[q] = c1.at(f + sh01);
+          const Vector2d chord = (P1[q] - P0[q]) / h;
+          M0[q] = has_prev ? Vector2d((P1[q] - cp->at(f + sh_p)) / (s1 - sp)) : chord;
+          M1[q] = has_next ? Vector2d((cn->at(f + sh_n) - P0[q]) / (sn - s0)) : chord;
+        }
+        for (int t = 1; t <= n_int; ++t) {
+          const double tt = static_cast<double>(t) / (n_int + 1);
+          const double h00 = 2 * tt * tt * tt - 3 * tt * tt + 1, h10 = tt * tt * tt - 2 * tt * tt + tt;
+          const double h01 = -2 * tt * tt * tt + 3 * tt * tt, h11 = tt * tt * tt - tt * tt;
+          Polygon2 cubic(n), linear(n);
+          for (int q = 0; q < n; ++q) {
+            cubic[q] = h00 * P0[q] + h10 * h * M0[q] + h01 * P1[q] + h11 * h * M1[q];
+            linear[q] = (1 - tt) * P0[q] + tt * P1[q];
+          }
+          // A cubic that overshoots into a self-intersection falls back to linear.
+          Polygon2 chosen = find_self_intersection(cubic).first < 0 ? cubic : linear;
+          if (signed_area(chosen) < 0 || find_self_intersection(chosen).first >= 0) continue;
+          inter[static_cast<std::size_t>(t - 1)].push_back(resample_spacing(chosen, b.spacing));
+        }
+      }
+      // Branching: shape-based interpolation of the signed distance of the union.
+      for (const auto& [ia, ib] : branch_groups[k]) {
+        std::vector<Polygon2> pa, pb;
+        for (int i : ia) pa.push_back(layers[k].contours[static_cast<std::size_t>(i)]);
+        for (int j : ib) pb.push_back(layers[k + 1].contours[static_cast<std::size_t>(j)]);
+        Vector2d lo = pa[0][0], hi = pa[0][0];
+        bounds_of(pa, lo, hi);
+        bounds_of(pb, lo, hi);
+        const double gh = 0.5 * b.spacing;
+        lo -= Vector2d::Constant(4 * gh);
+        hi += Vector2d::Constant(4 * gh);
+        const auto ga = signed_distance_grid(pa, lo, hi, gh);
+        const auto gb = signed_distance_grid(pb, lo, hi, gh);
+        for (int t = 1; t <= n_int; ++t) {
+          const double tt = static_cast<double>(t) / (n_int + 1);
+          ScalarGrid2 g = ga;
+          for (std::size_t q = 0; q < g.values.size(); ++q) g.values[q] = (1 - tt) * ga.values[q] + tt * gb.values[q];
+          for (auto& poly : iso_contours(g, 0.0, true, gh * gh))
+            if (signed_area(poly) > 0) inter[static_cast<std::size_t>(t - 1)].push_back(resample_spacing(poly, b.spacing));
+        }
+      }
+      for (int t = 1; t <= n_int; ++t) {
+        auto& polys = inter[static_cast<std::size_t>(t - 1)];
+        if (polys.empty()) continue;
+        const double s = s0 + h * t / (n_int + 1);
+        const int plane = b.add_plane(s, polys, false);
+        for (const auto& p : polys) b.add_contour_points(p, s, PointKind::Interpolated, plane);
+      }
+    }
+  }
+
+  // Extrapolation: the base gets a flat cap beyond its slice; the apex (and
+  // every branch end) a dome over the contour's medial axis.
+  if (params.extrapolate) {
+    const std::size_t base_k = out.base_is_first ? 0 : K - 1;
+    const int base_dir = out.base_is_first ? -1 : +1;  // direction from the stack toward outside the base
+    const double ext = params.base_extension_fraction * out.slice_spacing_mm;
+    const double cap_h = params.cap_grid_mm > 0 ? params.cap_grid_mm : b.spacing;
+    for (const auto& c : layers[base_k].contours) {
+      const double s_base = layers[base_k].position_mm;
+      const int rings = static_cast<int>(std::ceil(ext / layer_spacing));
+      for (int r = 1; r <= rings; ++r) b.add_contour_points(c, s_base + base_dir * ext * r / rings, PointKind::Extrapolated, -1);
+      if (ext > 0) {
+        Vector2d lo = c[0], hi = c[0];
+        bounds_of({c}, lo, hi);
+        for (double y = lo.y() + 0.5 * cap_h; y < hi.y(); y += cap_h)
+          for (double x = lo.x() + 0.5 * cap_h; x < hi.x(); x += cap_h)
+            if (point_in_polygon(Vector2d(x, y), c) && distance_to_boundary(Vector2d(x, y), c) > 0.3 * cap_h)
+              b.add_point(Vector2d(x, y), s_base + base_dir * ext, PointKind::Extrapolated, -1);
+      }
+    }
+    // Branch ends: every contour without a one-to-one or branching partner
+    // on one side, other than the base layer's side toward the base.
+    auto partnered = [&](std::size_t k, std::size_t i, int dir) {
+      if (dir > 0) {
+        if (k + 1 >= K) return false;
+        if (up[k][i] >= 0) return true;
+        for (const auto& [ia, ib] : branch_groups[k])
+          if (std::find(ia.begin(), ia.end(), static_cast<int>(i)) != ia.end()) return true;
+        return false;
+      }
+      if (k == 0) return false;
+      if (down[k][i] >= 0) return true;
+      for (const auto& [ia, ib] : branch_groups[k - 1])
+        if (std::find(ib.begin(), ib.end(), static_cast<int>(i)) != ib.end()) return true;
+      return false;
+    };
+    const std::size_t apex_k = out.base_is_first ? K - 1 : 0;
+    const int apex_dir = -base_dir;
+    for (std::size_t k = 0; k < K; ++k) {
+      for (std::size_t i = 0; i < layers[k].contours.size(); ++i) {
+        for (int dir : {-1, +1}) {
+          if (partnered(k, i, dir)) continue;
+          if (k == base_k && dir == base_dir) continue;  // the base cap handles it
+          const Polygon2& contour = layers[k].contours[i];
+          const double s0 = layers[k].position_mm;
+          const auto axis = medial_axis(contour, 0.5);
+          const MedialPoint pole = medial_pole(axis);
+          double d = 0.5 * out.slice_spacing_mm;
+          Vector2d drift(0, 0);
+          const bool is_apex = k == apex_k && dir == apex_dir;
+          if (is_apex) {
+            // Apex height from the shrinking areas of the chain toward the apex.
+            std::vector<std::pair<double, double>> sa{{s0, signed_area(contour)}};
+            std::size_t kk = k, ii = i;
+            for (int step = 0; step < 2; ++step) {
+              const int prev = dir > 0 ? down[kk][ii] : (kk + 1 < K ? up[kk][ii] : -1);
+              if (prev < 0 || (dir > 0 && kk == 0)) break;
+              kk = dir > 0 ? kk - 1 : kk + 1;
+              ii = static_cast<std::size_t>(prev);
+              sa.emplace_back(layers[kk].position_mm, signed_area(layers[kk].contours[ii]));
+            }
+            if (sa.size() >= 2 && sa[1].second > sa[0].second) {
+              // Distance beyond s0 where the area reaches zero: quadratic through
+              // three layers when it has a root in range, else linear.
+              const double dist1 = std::abs(sa[1].first - sa[0].first);
+              double est = sa[0].second * dist1 / (sa[1].second - sa[0].second);
+              if (sa.size() == 3) {
+                const double x0 = 0, x1 = -dist1, x2 = -std::abs(sa[2].first - sa[0].first);
+                const double y0 = sa[0].second, y1 = sa[1].second, y2 = sa[2].second;
+                // Lagrange quadratic A(x), x measured outward from s0.
+                const double a = y0 / ((x0 - x1) * (x0 - x2)) + y1 / ((x1 - x0) * (x1 - x2)) + y2 / ((x2 - x0) * (x2 - x1));
+                const double bq = -y0 * (x1 + x2) / ((x0 - x1) * (x0 - x2)) - y1 * (x0 + x2) / ((x1 - x0) * (x1 - x2)) -
+                                  y2 * (x0 + x1) / ((x2 - x0) * (x2 - x1));
+                const double c = y0;
+                const double disc = bq * bq - 4 * a * c;
+                if (std::abs(a) > 1e-12 && disc >= 0) {
+                  const double r1 = (-bq - std::sqrt(disc)) / (2 * a), r2 = (-bq + std::sqrt(disc)) / (2 * a);
+                  double root = 1e300;
+                  for (double r : {r1, r2})
+                    if (r > 0 && r < root) root = r;
+                  if (root < 1e300) est = root;
+                }
+              }
+              d = est;
+              // Lateral drift of the medial pole per mm toward the apex.
+              const std::size_t prev_layer = dir > 0 ? k - 1 : k + 1;
+              const auto prev_index = static_cast<std::size_t>(dir > 0 ? down[k][i] : up[k][i]);
+              const Polygon2& prev_contour = layers[prev_layer].contours[prev_index];
+              const MedialPoint prev_pole = medial_pole(medial_axis(prev_contour, 0.5));
+              drift = (pole.point - prev_pole.point) / dist1;
+            }
+            d = std::clamp(d, params.apex_min_fraction * out.slice_spacing_mm, params.apex_max_fraction * out.slice_spacing_mm);
+            drift *= d;
+            if (drift.norm() > pole.radius_mm) drift *= pole.radius_mm / drift.norm();
+            out.has_apex = true;
+            out.apex = stack.to_patient(pole.point + drift, s0 + dir * d);
+            for (const auto& m : axis) out.apex_medial_axis.push_back(stack.to_patient(m.point, s0));
+          }
+          b.add_dome(contour, s0, dir, d, drift);
+          b.add_point(pole.point + drift, s0 + dir * d, PointKind::Extrapolated, -1);
+        }
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace rvbench::recon

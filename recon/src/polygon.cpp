@@ -1,0 +1,129 @@
+#include "recon/polygon.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace rvbench::recon {
+using Eigen::Vector2d;
+
+double signed_area(const Polygon2& p) {
+  double a = 0;
+  for (std::size_t i = 0, n = p.size(); i < n; ++i) {
+    const auto& u = p[i];
+    const auto& v = p[(i + 1) % n];
+    a += u.x() * v.y() - u.y() * v.x();
+  }
+  return 0.5 * a;
+}
+
+Vector2d area_centroid(const Polygon2& p) {
+  double a = 0;
+  Vector2d c(0, 0);
+  for (std::size_t i = 0, n = p.size(); i < n; ++i) {
+    const auto& u = p[i];
+    const auto& v = p[(i + 1) % n];
+    const double cr = u.x() * v.y() - u.y() * v.x();
+    a += cr;
+    c += (u + v) * cr;
+  }
+  return c / (3 * a);
+}
+
+double perimeter(const Polygon2& p) {
+  double l = 0;
+  for (std::size_t i = 0, n = p.size(); i < n; ++i) l += (p[(i + 1) % n] - p[i]).norm();
+  return l;
+}
+
+bool point_in_polygon(const Vector2d& q, const Polygon2& p) {
+  bool in = false;
+  for (std::size_t i = 0, j = p.size() - 1; i < p.size(); j = i++) {
+    const auto& a = p[i];
+    const auto& b = p[j];
+    if ((a.y() > q.y()) != (b.y() > q.y()) && q.x() < (b.x() - a.x()) * (q.y() - a.y()) / (b.y() - a.y()) + a.x())
+      in = !in;
+  }
+  return in;
+}
+
+double distance_to_boundary(const Vector2d& q, const Polygon2& p) {
+  double best = 1e300;
+  for (std::size_t i = 0, n = p.size(); i < n; ++i) {
+    const Vector2d a = p[i], b = p[(i + 1) % n];
+    const Vector2d ab = b - a;
+    const double t = std::clamp((q - a).dot(ab) / std::max(ab.squaredNorm(), 1e-300), 0.0, 1.0);
+    best = std::min(best, (a + t * ab - q).squaredNorm());
+  }
+  return std::sqrt(best);
+}
+
+namespace {
+double orient(const Vector2d& a, const Vector2d& b, const Vector2d& c) {
+  return (b.x() - a.x()) * (c.y() - a.y()) - (b.y() - a.y()) * (c.x() - a.x());
+}
+bool segments_cross(const Vector2d& a, const Vector2d& b, const Vector2d& c, const Vector2d& d) {
+  const double o1 = orient(a, b, c), o2 = orient(a, b, d), o3 = orient(c, d, a), o4 = orient(c, d, b);
+  return ((o1 > 0) != (o2 > 0)) && ((o3 > 0) != (o4 > 0)) && o1 != 0 && o2 != 0 && o3 != 0 && o4 != 0;
+}
+}  // namespace
+
+std::pair<int, int> find_self_intersection(const Polygon2& p) {
+  const int n = static_cast<int>(p.size());
+  for (int i = 0; i < n; ++i) {
+    const Vector2d a = p[i], b = p[(i + 1) % n];
+    const Vector2d lo = a.cwiseMin(b), hi = a.cwiseMax(b);
+    for (int j = i + 2; j < n; ++j) {
+      if (i == 0 && j == n - 1) continue;  // adjacent through the closing edge
+      const Vector2d c = p[j], d = p[(j + 1) % n];
+      if (std::max(c.x(), d.x()) < lo.x() || std::min(c.x(), d.x()) > hi.x() || std::max(c.y(), d.y()) < lo.y() ||
+          std::min(c.y(), d.y()) > hi.y())
+        continue;
+      if (segments_cross(a, b, c, d)) return {i, j};
+    }
+  }
+  return {-1, -1};
+}
+
+Polygon2 remove_duplicate_points(const Polygon2& p, double tol) {
+  Polygon2 out;
+  for (const auto& q : p)
+    if (out.empty() || (q - out.back()).norm() > tol) out.push_back(q);
+  while (out.size() > 1 && (out.front() - out.back()).norm() <= tol) out.pop_back();
+  return out;
+}
+
+Polygon2 resample_count(const Polygon2& p, int count, double start_fraction) {
+  const std::size_t n = p.size();
+  std::vector<double> arc(n + 1, 0.0);
+  for (std::size_t i = 0; i < n; ++i) arc[i + 1] = arc[i] + (p[(i + 1) % n] - p[i]).norm();
+  const double total = arc[n];
+  Polygon2 out;
+  out.reserve(static_cast<std::size_t>(count));
+  std::size_t seg = 0;
+  double start = start_fraction - std::floor(start_fraction);
+  for (int k = 0; k < count; ++k) {
+    double s = (start + static_cast<double>(k) / count) * total;
+    if (s >= total) s -= total;
+    if (k == 0 || s < arc[seg]) seg = 0;
+    while (seg + 1 < n && arc[seg + 1] <= s) ++seg;
+    const double len = arc[seg + 1] - arc[seg];
+    const double t = len > 0 ? (s - arc[seg]) / len : 0.0;
+    out.push_back(p[seg] + t * (p[(seg + 1) % n] - p[seg]));
+  }
+  return out;
+}
+
+Polygon2 resample_spacing(const Polygon2& p, double spacing) {
+  const int count = std::max(8, static_cast<int>(std::lround(perimeter(p) / spacing)));
+  return resample_count(p, count, 0.0);
+}
+
+bool regions_overlap(const Polygon2& a, const Polygon2& b) {
+  if (point_in_polygon(a.front(), b) || point_in_polygon(b.front(), a)) return true;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    for (std::size_t j = 0; j < b.size(); ++j)
+      if (segments_cross(a[i], a[(i + 1) % a.size()], b[j], b[(j + 1) % b.size()])) return true;
+  return false;
+}
+
+}  // namespace rvbench::recon

@@ -1,0 +1,239 @@
+#include "recon/reconstruct.h"
+
+#include <chrono>
+#include <set>
+
+#include "metrics/errors.h"
+#include "metrics/volume.h"
+#include "recon/disc_summation.h"
+
+namespace rvbench::recon {
+using nlohmann::json;
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+PointSetParams effective_point_params(const ContourSet& set, const ReconParams& params) {
+  PointSetParams p = params.points;
+  // A phantom (or any writer) may say which end of the stack is the base.
+  if (p.base_end == "auto") {
+    auto it = set.metadata.find("base_end");
+    if (it != set.metadata.end() && (it->second == "first" || it->second == "last")) p.base_end = it->second;
+  }
+  return p;
+}
+}  // namespace
+
+json StageTimings::to_json() const {
+  return {{"stack_ms", stack_ms}, {"points_ms", points_ms}, {"delaunay_ms", delaunay_ms}, {"graph_ms", graph_ms},
+          {"maxflow_ms", maxflow_ms}, {"extract_ms", extract_ms}, {"smooth_ms", smooth_ms}, {"remesh_ms", remesh_ms},
+          {"union_ms", union_ms}, {"validity_ms", validity_ms}, {"total_ms", total_ms}};
+}
+
+std::vector<DensePointSet> frame_point_sets(const ContourSet& set, int frame_index, const ReconParams& params) {
+  const Frame& frame = set.frame(frame_index);
+  const PointSetParams pp = effective_point_params(set, params);
+  std::vector<DensePointSet> out;
+  for (const auto& group : params.grouping.groups) {
+    const ContourStack stack = build_stack(frame, group, set.source, params.stack);
+    if (stack.layers.empty()) continue;
+    out.push_back(build_point_set(stack, pp));
+  }
+  return out;
+}
+
+FrameReconstruction reconstruct_frame(const ContourSet& set, int frame_index, const ReconParams& params) {
+  const auto t_start = Clock::now();
+  const Frame& frame = set.frame(frame_index);
+  const std::string at = "'" + set.source + "': frame " + std::to_string(frame_index);
+  FrameReconstruction r;
+  r.frame = frame_index;
+  const PointSetParams pp = effective_point_params(set, params);
+  std::vector<TriangleMesh> meshes;
+  std::set<std::string> seen_structures;
+  for (const auto& group : params.grouping.groups) {
+    auto t = Clock::now();
+    const ContourStack stack = build_stack(frame, group, set.source, params.stack);
+    r.timings.stack_ms += ms_since(t);
+    if (stack.layers.empty()) continue;
+    // A group whose structures another group already covered entirely adds nothing.
+    GroupReconstruction g;
+    g.name = group.name;
+    g.layers = static_cast<int>(stack.layers.size());
+    t = Clock::now();
+    DensePointSet ps;
+    try {
+      ps = build_point_set(stack, pp);
+    } catch (const InvalidInputError& e) {
+      throw InvalidInputError(at + ": " + e.what());
+    }
+    r.timings.points_ms += ms_since(t);
+    g.points = static_cast<int>(ps.points.size());
+    g.has_apex = ps.has_apex;
+    g.apex = ps.apex;
+    GraphCutResult cut;
+    try {
+      cut = graph_cut_surface(ps, params.cut);
+    } catch (const AlgorithmError& e) {
+      throw AlgorithmError(at + ", group " + group.name + ": " + e.what());
+    }
+    r.timings.delaunay_ms += cut.delaunay_ms;
+    r.timings.graph_ms += cut.graph_ms;
+    r.timings.maxflow_ms += cut.maxflow_ms;
+    r.timings.extract_ms += cut.extract_ms;
+    g.tetrahedra = cut.tetrahedra;
+    g.repaired_tets = cut.repaired_tets;
+    TriangleMesh mesh = std::move(cut.surface);
+    g.volume_cut_ml = mesh_volume_ml(mesh);
+    t = Clock::now();
+    if (params.smooth) hc_laplacian_smooth(mesh, params.smoothing);
+    r.timings.smooth_ms += ms_since(t);
+    g.volume_smoothed_ml = mesh_volume_ml(mesh);
+    t = Clock::now();
+    if (params.remesh.enabled) mesh = isotropic_remesh(mesh, params.remesh);
+    r.timings.remesh_ms += ms_since(t);
+    g.volume_ml = mesh_volume_ml(mesh);
+    r.groups.push_back(g);
+    meshes.push_back(std::move(mesh));
+  }
+  if (meshes.empty())
+    throw InvalidInputError(at + ": no contours of any reconstruction group (structures: " + [&] {
+      std::string s;
+      for (const auto& g : params.grouping.groups)
+        for (const auto& st : g.structures) s += (s.empty() ? "" : ", ") + st;
+      return s;
+    }() + ")");
+  auto t = Clock::now();
+  r.mesh = meshes.size() == 1 ? std::move(meshes[0]) : mesh_union(meshes);
+  r.timings.union_ms = ms_since(t);
+  t = Clock::now();
+  r.validity = check_validity(r.mesh);
+  r.timings.validity_ms = ms_since(t);
+  if (!r.validity.valid())
+    throw AlgorithmError(at + ": the reconstructed surface is not valid (" + r.validity.summary() + ")");
+  r.volume_ml = mesh_volume_ml(r.mesh);
+  r.area_mm2 = mesh_area_mm2(r.mesh);
+  try {
+    DiscSummationParams dp;
+    dp.structures = params.disc_structures;
+    const auto ds = disc_summation_volume(frame, dp);
+    r.disc_volume_ml = ds.volume_ml;
+    r.contoured_slices = ds.contoured_slices;
+  } catch (const InvalidInputError&) {
+    r.disc_volume_ml = -1;
+  }
+  r.timings.total_ms = ms_since(t_start);
+  return r;
+}
+
+// ---- parameters as JSON -------------------------------------------------------
+
+json to_json(const ReconParams& p) {
+  json groups = json::array();
+  for (const auto& g : p.grouping.groups) groups.push_back({{"name", g.name}, {"structures", g.structures}});
+  return {{"groups", groups},
+          {"stack", {{"parallel_tolerance_deg", p.stack.parallel_tolerance_deg},
+                     {"duplicate_tolerance_mm", p.stack.duplicate_tolerance_mm},
+                     {"resample_spacing_mm", p.stack.resample_spacing_mm}}},
+          {"points", {{"layer_spacing_mm", p.points.layer_spacing_mm}, {"interpolate", p.points.interpolate},
+                      {"extrapolate", p.points.extrapolate}, {"base_end", p.points.base_end},
+                      {"base_extension_fraction", p.points.base_extension_fraction},
+                      {"apex_min_fraction", p.points.apex_min_fraction}, {"apex_max_fraction", p.points.apex_max_fraction},
+                      {"cap_grid_mm", p.points.cap_grid_mm}}},
+          {"cut", {{"alpha_mm", p.cut.alpha_mm}, {"box_padding_mm", p.cut.box_padding_mm},
+                   {"backend", to_string(p.cut.backend)}, {"merge_tolerance_mm", p.cut.merge_tolerance_mm},
+                   {"between_plane_margin_mm", p.cut.between_plane_margin_mm}}},
+          {"smooth", p.smooth},
+          {"smoothing", {{"iterations", p.smoothing.iterations}, {"alpha", p.smoothing.alpha}, {"beta", p.smoothing.beta}}},
+          {"remesh", {{"enabled", p.remesh.enabled}, {"target_edge_mm", p.remesh.target_edge_mm},
+                      {"iterations", p.remesh.iterations}, {"relaxation_steps", p.remesh.relaxation_steps}}},
+          {"disc_structures", p.disc_structures}};
+}
+
+namespace {
+void keys(const json& j, const std::set<std::string>& known, const std::string& where) {
+  if (!j.is_object()) throw InvalidInputError(where + " must be an object");
+  for (const auto& [k, v] : j.items())
+    if (!known.count(k)) throw InvalidInputError(where + ": unknown key '" + k + "'");
+}
+template <class T>
+void get(const json& j, const char* key, T& out, const std::string& where) {
+  if (!j.contains(key)) return;
+  try {
+    out = j.at(key).get<T>();
+  } catch (const json::exception&) {
+    throw InvalidInputError(where + ": '" + key + "' has the wrong type");
+  }
+}
+}  // namespace
+
+ReconParams recon_params_from_json(const json& j, const std::string& w) {
+  ReconParams p;
+  keys(j, {"groups", "stack", "points", "cut", "smooth", "smoothing", "remesh", "disc_structures"}, w);
+  if (j.contains("groups")) {
+    p.grouping.groups.clear();
+    if (!j["groups"].is_array()) throw InvalidInputError(w + ": 'groups' must be an array");
+    for (const auto& g : j["groups"]) {
+      StructureGroup sg;
+      keys(g, {"name", "structures"}, w + ".groups");
+      get(g, "name", sg.name, w + ".groups");
+      get(g, "structures", sg.structures, w + ".groups");
+      if (sg.structures.empty()) throw InvalidInputError(w + ": group '" + sg.name + "' has no structures");
+      p.grouping.groups.push_back(sg);
+    }
+  }
+  if (j.contains("stack")) {
+    const auto& s = j["stack"];
+    keys(s, {"parallel_tolerance_deg", "duplicate_tolerance_mm", "resample_spacing_mm"}, w + ".stack");
+    get(s, "parallel_tolerance_deg", p.stack.parallel_tolerance_deg, w + ".stack");
+    get(s, "duplicate_tolerance_mm", p.stack.duplicate_tolerance_mm, w + ".stack");
+    get(s, "resample_spacing_mm", p.stack.resample_spacing_mm, w + ".stack");
+    if (!(p.stack.resample_spacing_mm > 0)) throw InvalidInputError(w + ".stack: resample_spacing_mm must be > 0");
+  }
+  if (j.contains("points")) {
+    const auto& s = j["points"];
+    const std::string ww = w + ".points";
+    keys(s, {"layer_spacing_mm", "interpolate", "extrapolate", "base_end", "base_extension_fraction",
+             "apex_min_fraction", "apex_max_fraction", "cap_grid_mm"}, ww);
+    get(s, "layer_spacing_mm", p.points.layer_spacing_mm, ww);
+    get(s, "interpolate", p.points.interpolate, ww);
+    get(s, "extrapolate", p.points.extrapolate, ww);
+    get(s, "base_end", p.points.base_end, ww);
+    get(s, "base_extension_fraction", p.points.base_extension_fraction, ww);
+    get(s, "apex_min_fraction", p.points.apex_min_fraction, ww);
+    get(s, "apex_max_fraction", p.points.apex_max_fraction, ww);
+    get(s, "cap_grid_mm", p.points.cap_grid_mm, ww);
+  }
+  if (j.contains("cut")) {
+    const auto& s = j["cut"];
+    keys(s, {"alpha_mm", "box_padding_mm", "backend", "merge_tolerance_mm", "between_plane_margin_mm"}, w + ".cut");
+    get(s, "between_plane_margin_mm", p.cut.between_plane_margin_mm, w + ".cut");
+    get(s, "alpha_mm", p.cut.alpha_mm, w + ".cut");
+    get(s, "box_padding_mm", p.cut.box_padding_mm, w + ".cut");
+    get(s, "merge_tolerance_mm", p.cut.merge_tolerance_mm, w + ".cut");
+    std::string backend = to_string(p.cut.backend);
+    get(s, "backend", backend, w + ".cut");
+    p.cut.backend = delaunay_backend_from_string(backend);
+  }
+  get(j, "smooth", p.smooth, w);
+  if (j.contains("smoothing")) {
+    const auto& s = j["smoothing"];
+    keys(s, {"iterations", "alpha", "beta"}, w + ".smoothing");
+    get(s, "iterations", p.smoothing.iterations, w + ".smoothing");
+    get(s, "alpha", p.smoothing.alpha, w + ".smoothing");
+    get(s, "beta", p.smoothing.beta, w + ".smoothing");
+  }
+  if (j.contains("remesh")) {
+    const auto& s = j["remesh"];
+    keys(s, {"enabled", "target_edge_mm", "iterations", "relaxation_steps"}, w + ".remesh");
+    get(s, "enabled", p.remesh.enabled, w + ".remesh");
+    get(s, "target_edge_mm", p.remesh.target_edge_mm, w + ".remesh");
+    get(s, "iterations", p.remesh.iterations, w + ".remesh");
+    get(s, "relaxation_steps", p.remesh.relaxation_steps, w + ".remesh");
+  }
+  get(j, "disc_structures", p.disc_structures, w);
+  return p;
+}
+
+}  // namespace rvbench::recon

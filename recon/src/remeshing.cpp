@@ -1,0 +1,77 @@
+// CGAL Polygon Mesh Processing: isotropic remeshing and boolean union.
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/corefinement.h>
+#include <CGAL/Polygon_mesh_processing/remesh.h>
+#include <CGAL/Surface_mesh.h>
+
+#include <unordered_map>
+
+#include "metrics/errors.h"
+#include "recon/remeshing.h"
+
+namespace rvbench::recon {
+namespace PMP = CGAL::Polygon_mesh_processing;
+
+namespace {
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Mesh = CGAL::Surface_mesh<K::Point_3>;
+
+Mesh to_cgal(const TriangleMesh& m) {
+  Mesh out;
+  std::vector<Mesh::Vertex_index> v;
+  v.reserve(m.vertices.size());
+  for (const auto& p : m.vertices) v.push_back(out.add_vertex(K::Point_3(p.x(), p.y(), p.z())));
+  for (const auto& t : m.triangles)
+    if (out.add_face(v[static_cast<std::size_t>(t[0])], v[static_cast<std::size_t>(t[1])], v[static_cast<std::size_t>(t[2])]) ==
+        Mesh::null_face())
+      throw AlgorithmError("remeshing: the mesh is not a valid 2-manifold (a face could not be added)");
+  return out;
+}
+
+TriangleMesh from_cgal(const Mesh& m) {
+  TriangleMesh out;
+  std::unordered_map<Mesh::Vertex_index, int> idx;
+  for (auto v : m.vertices()) {
+    idx[v] = static_cast<int>(out.vertices.size());
+    const auto& p = m.point(v);
+    out.vertices.emplace_back(p.x(), p.y(), p.z());
+  }
+  for (auto f : m.faces()) {
+    std::array<int, 3> t{};
+    int k = 0;
+    for (auto v : CGAL::vertices_around_face(m.halfedge(f), m)) {
+      if (k < 3) t[static_cast<std::size_t>(k)] = idx[v];
+      ++k;
+    }
+    if (k == 3) out.triangles.push_back(t);
+  }
+  return out;
+}
+}  // namespace
+
+TriangleMesh isotropic_remesh(const TriangleMesh& mesh, const RemeshParams& p) {
+  if (mesh.empty()) throw InvalidInputError("remeshing: empty mesh");
+  if (!(p.target_edge_mm > 0)) throw InvalidInputError("remeshing: target_edge_mm must be > 0");
+  if (p.iterations < 1) throw InvalidInputError("remeshing: iterations must be >= 1");
+  Mesh m = to_cgal(mesh);
+  PMP::isotropic_remeshing(faces(m), p.target_edge_mm, m,
+                           CGAL::parameters::number_of_iterations(static_cast<unsigned>(p.iterations))
+                               .number_of_relaxation_steps(static_cast<unsigned>(p.relaxation_steps)));
+  m.collect_garbage();
+  return from_cgal(m);
+}
+
+TriangleMesh mesh_union(const std::vector<TriangleMesh>& meshes) {
+  if (meshes.empty()) throw InvalidInputError("union: no meshes");
+  Mesh acc = to_cgal(meshes[0]);
+  for (std::size_t k = 1; k < meshes.size(); ++k) {
+    Mesh other = to_cgal(meshes[k]);
+    Mesh out;
+    if (!PMP::corefine_and_compute_union(acc, other, out))
+      throw AlgorithmError("union: corefinement failed (self-intersecting input?)");
+    acc = std::move(out);
+  }
+  return from_cgal(acc);
+}
+
+}  // namespace rvbench::recon
