@@ -3,6 +3,7 @@ add_library(rvbench_recon
   src/contours.cpp
   src/image_geometry.cpp
   src/contour_json.cpp
+  src/bivme_reader.cpp
   src/disc_summation.cpp
   src/polygon.cpp
   src/stack.cpp

@@ -28,7 +28,8 @@ if(RVBENCH_BUILD_TESTS)
     phantoms/test_series.cpp)
   rvbench_gtest(test_recon unit
     recon/test_contour_io.cpp
-    recon/test_image_geometry.cpp)
+    recon/test_image_geometry.cpp
+    recon/test_pipeline.cpp)
 
   add_test(NAME cli.phantom_determinism
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/phantom_determinism.sh $<TARGET_FILE:rvbench>)

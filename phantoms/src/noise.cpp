@@ -5,6 +5,7 @@
 #include <random>
 
 #include "metrics/errors.h"
+#include "recon/polygon.h"
 
 namespace rvbench::phantoms {
 
@@ -67,17 +68,26 @@ void apply_observer_noise(std::vector<recon::Slice>& slices, const ObserverNoise
           signed_area += p0.x() * p1.y() - p0.y() * p1.x();
         }
         const double orient = signed_area >= 0 ? 1.0 : -1.0;
+        // An observer draws a simple contour: the SD is capped at 15 % of the
+        // contour's equivalent radius, and halved (up to 4 times) while the
+        // perturbed contour would cross itself; failing that it stays clean.
+        const double equivalent_radius = std::sqrt(std::abs(0.5 * signed_area) / std::numbers::pi);
+        double scale = std::min(1.0, 0.15 * equivalent_radius / p.radial_sd_mm);
         std::vector<Eigen::Vector2d> moved(n);
-        for (std::size_t i = 0; i < n; ++i) {
-          const Eigen::Vector2d t = (mm[(i + 1) % n] - mm[(i + n - 1) % n]).normalized();
-          const Eigen::Vector2d outward = orient * Eigen::Vector2d(t.y(), -t.x());
-          const double u = arc[i] / arc[n];
-          double d = 0;
-          for (std::size_t m = 0; m < a.size(); ++m) {
-            const double w = 2 * std::numbers::pi * static_cast<double>(m + 1) * u;
-            d += a[m] * std::cos(w) + b[m] * std::sin(w);
+        for (int attempt = 0; attempt <= 4; ++attempt, scale *= 0.5) {
+          for (std::size_t i = 0; i < n; ++i) {
+            const Eigen::Vector2d t = (mm[(i + 1) % n] - mm[(i + n - 1) % n]).normalized();
+            const Eigen::Vector2d outward = orient * Eigen::Vector2d(t.y(), -t.x());
+            const double u = arc[i] / arc[n];
+            double d = 0;
+            for (std::size_t m = 0; m < a.size(); ++m) {
+              const double w = 2 * std::numbers::pi * static_cast<double>(m + 1) * u;
+              d += a[m] * std::cos(w) + b[m] * std::sin(w);
+            }
+            moved[i] = mm[i] + scale * d * outward;
           }
-          moved[i] = mm[i] + d * outward;
+          if (recon::find_self_intersection(moved).first < 0) break;
+          if (attempt == 4) moved = mm;
         }
         mm = std::move(moved);
       }

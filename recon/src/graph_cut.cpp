@@ -329,8 +329,10 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
   result.maxflow_ms = ms_since(t2);
   auto t3 = Clock::now();
 
-  // Keep the largest inside component; fill enclosed outside cavities.
+  // Keep the largest inside component; fill enclosed outside cavities. Run
+  // again after every repair step: growing can enclose a new cavity.
   int count = 0;
+  auto clean_components = [&] {
   auto comp = components(mesh, inside, 1, count);
   if (count == 0) throw AlgorithmError("graph cut: the minimum cut is empty");
   {
@@ -359,6 +361,8 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
       if (!inside[t] && !touches_box[static_cast<std::size_t>(out_comp[t])]) inside[t] = 1;
   }
 
+  };
+  clean_components();
   // Manifold repair: grow the inside across non-manifold edges and vertices
   // (never into box tets); where growing is blocked, shrink instead.
   std::vector<std::vector<int>> vertex_tets(pts.size());
@@ -371,6 +375,7 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
   };
   std::vector<BoundaryFace> faces;
   for (int iteration = 0;; ++iteration) {
+    if (iteration > 0) clean_components();
     faces = boundary_faces(mesh, inside, pts);
     std::vector<std::pair<int, int>> bad_edges;
     std::vector<int> bad_vertices;

@@ -204,8 +204,11 @@ DensePointSet build_point_set(const ContourStack& stack, const PointSetParams& p
   // Measured layers: points and constraint planes.
   std::vector<int> plane_of_layer(K);
   for (std::size_t k = 0; k < K; ++k) {
-    plane_of_layer[k] = b.add_plane(layers[k].position_mm, layers[k].contours, true);
-    for (const auto& c : layers[k].contours) b.add_contour_points(c, layers[k].position_mm, PointKind::Measured, plane_of_layer[k]);
+    // Measured layers keep the drawn vertices (exactly on the contour);
+    // resampled copies drive matching and interpolation.
+    const auto& drawn = layers[k].measured.empty() ? layers[k].contours : layers[k].measured;
+    plane_of_layer[k] = b.add_plane(layers[k].position_mm, drawn, true);
+    for (const auto& c : drawn) b.add_contour_points(c, layers[k].position_mm, PointKind::Measured, plane_of_layer[k]);
   }
 
   // Matching between neighbouring layers: overlap graph per gap.

@@ -87,11 +87,35 @@ FrameReconstruction reconstruct_frame(const ContourSet& set, int frame_index, co
     TriangleMesh mesh = std::move(cut.surface);
     g.volume_cut_ml = mesh_volume_ml(mesh);
     t = Clock::now();
-    if (params.smooth) hc_laplacian_smooth(mesh, params.smoothing);
+    // Smoothing may fold thin regions into self-intersections: halve the
+    // iterations until the surface stays valid (recorded per group).
+    if (params.smooth) {
+      for (int iterations = params.smoothing.iterations; iterations >= 0; iterations /= 2) {
+        TriangleMesh trial = mesh;
+        HcSmoothingParams sp = params.smoothing;
+        sp.iterations = iterations;
+        hc_laplacian_smooth(trial, sp);
+        if (iterations == 0 || check_validity(trial).valid()) {
+          mesh = std::move(trial);
+          g.smoothing_iterations = iterations;
+          break;
+        }
+      }
+    }
     r.timings.smooth_ms += ms_since(t);
     g.volume_smoothed_ml = mesh_volume_ml(mesh);
     t = Clock::now();
-    if (params.remesh.enabled) mesh = isotropic_remesh(mesh, params.remesh);
+    if (params.remesh.enabled) {
+      try {
+        TriangleMesh remeshed = isotropic_remesh(mesh, params.remesh);
+        if (check_validity(remeshed).valid()) {
+          mesh = std::move(remeshed);
+          g.remeshed = true;
+        }
+      } catch (const AlgorithmError&) {
+        // Not a valid halfedge mesh for CGAL: keep the smoothed surface.
+      }
+    }
     r.timings.remesh_ms += ms_since(t);
     g.volume_ml = mesh_volume_ml(mesh);
     r.groups.push_back(g);

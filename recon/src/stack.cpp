@@ -6,10 +6,42 @@
 
 #include "metrics/errors.h"
 #include "recon/image_geometry.h"
+#include "recon/iso_contour.h"
 
 namespace rvbench::recon {
 using Eigen::Vector2d;
 using Eigen::Vector3d;
+
+namespace {
+// The outline of the region a self-intersecting polygon encloses (even-odd).
+Polygon2 outline_of_region(const Polygon2& poly) {
+  constexpr double h = 0.25;
+  Vector2d lo = poly[0], hi = poly[0];
+  for (const auto& q : poly) {
+    lo = lo.cwiseMin(q);
+    hi = hi.cwiseMax(q);
+  }
+  lo -= Vector2d::Constant(4 * h);
+  hi += Vector2d::Constant(4 * h);
+  ScalarGrid2 g;
+  g.origin = lo;
+  g.spacing = {h, h};
+  g.nx = static_cast<int>(std::ceil((hi.x() - lo.x()) / h)) + 1;
+  g.ny = static_cast<int>(std::ceil((hi.y() - lo.y()) / h)) + 1;
+  g.values.resize(static_cast<std::size_t>(g.nx) * g.ny);
+  for (int jj = 0; jj < g.ny; ++jj)
+    for (int ii = 0; ii < g.nx; ++ii) {
+      const Vector2d w = lo + Vector2d(ii * h, jj * h);
+      const double d = distance_to_boundary(w, poly);
+      g.values[static_cast<std::size_t>(jj) * g.nx + ii] = point_in_polygon(w, poly) ? -d : d;
+    }
+  Polygon2 best;
+  for (auto& loop : iso_contours(g, 0.0, true))
+    if (signed_area(loop) > signed_area(best.empty() ? Polygon2{} : best) || best.empty())
+      if (signed_area(loop) > 0) best = std::move(loop);
+  return best;
+}
+}  // namespace
 
 ContourStack build_stack(const Frame& frame, const StructureGroup& group, const std::string& source,
                          const StackParams& params) {
@@ -24,6 +56,7 @@ ContourStack build_stack(const Frame& frame, const StructureGroup& group, const 
     if (slice.view != "SAX") continue;
     const std::string at = "'" + source + "': frame " + std::to_string(frame.index) + ", slice '" + slice.id + "'";
     std::vector<std::pair<std::string, Polygon2>> contours;
+    std::vector<Polygon2> measured;
     for (std::size_t c = 0; c < slice.contours.size(); ++c) {
       const auto& contour = slice.contours[c];
       if (!in_group(contour.structure)) continue;
@@ -54,12 +87,17 @@ ContourStack build_stack(const Frame& frame, const StructureGroup& group, const 
       poly = remove_duplicate_points(poly, params.duplicate_tolerance_mm);
       if (poly.size() < 3) throw InvalidInputError(cat + ": fewer than 3 distinct points");
       const auto [i, j] = find_self_intersection(poly);
-      if (i >= 0)
-        throw InvalidInputError(cat + ": the contour intersects itself (edges " + std::to_string(i) + " and " +
-                                std::to_string(j) + ")");
+      if (i >= 0) {
+        if (!params.repair_self_intersections)
+          throw InvalidInputError(cat + ": the contour intersects itself (edges " + std::to_string(i) + " and " +
+                                  std::to_string(j) + ")");
+        poly = outline_of_region(poly);
+        if (poly.size() < 3) throw InvalidInputError(cat + ": the self-intersecting contour encloses no region");
+      }
       const double area = signed_area(poly);
       if (std::abs(area) < 1e-6) throw InvalidInputError(cat + ": the contour encloses no area (collinear points)");
       if (area < 0) std::reverse(poly.begin(), poly.end());
+      measured.push_back(poly);
       contours.emplace_back(contour.structure, resample_spacing(poly, params.resample_spacing_mm));
     }
     if (contours.empty()) continue;
@@ -73,6 +111,7 @@ ContourStack build_stack(const Frame& frame, const StructureGroup& group, const 
     layer.position_mm = stack.normal.dot(slice.geometry.image_position_patient - stack.origin);
     layer.slice_id = slice.id;
     for (auto& [s, poly] : contours) layer.contours.push_back(std::move(poly));
+    layer.measured = std::move(measured);
     stack.layers.push_back(std::move(layer));
   }
   std::sort(stack.layers.begin(), stack.layers.end(),

@@ -6,5 +6,6 @@
 namespace rvbench::cli {
 
 void add_phantom_command(CLI::App& app);
+void add_recon_command(CLI::App& app);
 
 }  // namespace rvbench::cli

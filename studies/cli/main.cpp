@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("rvbench ") + RVBENCH_VERSION + " (" + RVBENCH_GIT_COMMIT + ")");
   app.require_subcommand(1);
   rvbench::cli::add_phantom_command(app);
+  rvbench::cli::add_recon_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -50,6 +50,12 @@ struct GroupReconstruction {
   double volume_ml = 0;           ///< After remeshing.
   bool has_apex = false;
   Eigen::Vector3d apex{0, 0, 0};
+  /// Smoothing iterations actually applied: halved from the requested count
+  /// until the smoothed surface is valid (self-intersection free), down to 0.
+  int smoothing_iterations = 0;
+  /// False when remeshing was requested but its result was invalid, so the
+  /// smoothed mesh was kept.
+  bool remeshed = false;
 };
 
 struct FrameReconstruction {

@@ -27,12 +27,18 @@ struct StackParams {
   double duplicate_tolerance_mm = 1e-3;
   /// Arc-length spacing of the resampled contours (mm).
   double resample_spacing_mm = 1.5;
+  /// A self-intersecting contour (hand-drawn ones cross themselves where the
+  /// free wall and septum overlap) is replaced by the outline of the region
+  /// it encloses (even-odd rule), traced on a 0.25 mm signed-distance grid,
+  /// keeping the largest loop. false: it is an error.
+  bool repair_self_intersections = true;
 };
 
 /// One layer of the stack: contours on one plane, in the stack's 2D frame.
 struct StackLayer {
   double position_mm = 0;     ///< Along the stack normal.
   std::vector<Polygon2> contours;  ///< CCW about the normal, resampled; in (u, v) mm.
+  std::vector<Polygon2> measured;  ///< The same contours before resampling (CCW, duplicates removed).
   std::string slice_id;        ///< The measured slice it came from.
 };
 
@@ -57,7 +63,7 @@ struct ContourStack {
 /// structure on one slice are kept as separate regions when they do not
 /// overlap. Returns a stack with no layers when the group has no contours.
 /// Throws InvalidInputError naming `source`, the frame, slice and contour for:
-/// a self-intersecting contour, fewer than 3 distinct points, slices that are
+/// a self-intersecting contour (unless repaired, see StackParams), fewer than 3 distinct points, slices that are
 /// not parallel, two overlapping contours of one structure on one slice.
 ContourStack build_stack(const Frame& frame, const StructureGroup& group, const std::string& source,
                          const StackParams& params = {});

@@ -1,0 +1,282 @@
+// biv-me guide-point folders: GPFile_NNN.txt + SliceInfoFile.txt.
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <numbers>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include "metrics/errors.h"
+#include "recon/contour_io.h"
+#include "recon/image_geometry.h"
+
+namespace rvbench::recon {
+namespace fs = std::filesystem;
+using Eigen::Vector3d;
+
+namespace {
+
+struct SliceInfo {
+  int id = 0;
+  SliceGeometry geometry;
+};
+
+double parse_number(const std::string& token, const std::string& where) {
+  try {
+    std::size_t used = 0;
+    const double v = std::stod(token, &used);
+    if (used != token.size() || !std::isfinite(v)) throw std::invalid_argument("bad");
+    return v;
+  } catch (const std::exception&) {
+    throw InvalidInputError(where + ": '" + token + "' is not a finite number");
+  }
+}
+
+std::map<int, SliceInfo> read_slice_info(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) throw IoError("cannot open '" + path.string() + "'");
+  std::map<int, SliceInfo> out;
+  std::string line;
+  int line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    std::istringstream ss(line);
+    std::vector<std::string> tok;
+    for (std::string t; ss >> t;) tok.push_back(t);
+    if (tok.empty()) continue;
+    const std::string where = "'" + path.string() + "' line " + std::to_string(line_no);
+    SliceInfo info;
+    bool have_id = false, have_pos = false, have_ori = false, have_spacing = false;
+    for (std::size_t k = 0; k < tok.size(); ++k) {
+      auto need = [&](std::size_t n) {
+        if (k + n >= tok.size()) throw InvalidInputError(where + ": '" + tok[k] + "' needs " + std::to_string(n) + " values");
+      };
+      if (tok[k] == "sliceID:" || tok[k] == "frameID:") {
+        need(1);
+        info.id = static_cast<int>(parse_number(tok[k + 1], where));
+        have_id = true;
+      } else if (tok[k] == "ImagePositionPatient") {
+        need(3);
+        for (int d = 0; d < 3; ++d) info.geometry.image_position_patient[d] = parse_number(tok[k + 1 + static_cast<std::size_t>(d)], where);
+        have_pos = true;
+      } else if (tok[k] == "ImageOrientationPatient") {
+        need(6);
+        for (int d = 0; d < 3; ++d) {
+          info.geometry.row_direction[d] = parse_number(tok[k + 1 + static_cast<std::size_t>(d)], where);
+          info.geometry.column_direction[d] = parse_number(tok[k + 4 + static_cast<std::size_t>(d)], where);
+        }
+        have_ori = true;
+      } else if (tok[k] == "PixelSpacing") {
+        need(2);
+        info.geometry.pixel_spacing = {parse_number(tok[k + 1], where), parse_number(tok[k + 2], where)};
+        have_spacing = true;
+      }
+    }
+    if (!(have_id && have_pos && have_ori && have_spacing))
+      throw InvalidInputError(where + ": expected sliceID:, ImagePositionPatient, ImageOrientationPatient and PixelSpacing");
+    // Four-decimal direction cosines: renormalise (after validating they are close).
+    auto& g = info.geometry;
+    if (std::abs(g.row_direction.norm() - 1) > 1e-2 || std::abs(g.column_direction.norm() - 1) > 1e-2)
+      throw InvalidInputError(where + ": ImageOrientationPatient vectors are not unit length");
+    g.row_direction.normalize();
+    g.column_direction = (g.column_direction - g.column_direction.dot(g.row_direction) * g.row_direction).normalized();
+    if (!out.emplace(info.id, info).second) throw InvalidInputError(where + ": slice " + std::to_string(info.id) + " appears twice");
+  }
+  if (out.empty()) throw InvalidInputError("'" + path.string() + "': no slices");
+  return out;
+}
+
+struct GuidePoint {
+  Vector3d p;
+  std::string type;
+  int slice;
+};
+
+std::vector<GuidePoint> read_gp_file(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) throw IoError("cannot open '" + path.string() + "'");
+  std::vector<GuidePoint> out;
+  std::string line;
+  int line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line_no == 1) continue;  // header
+    std::istringstream ss(line);
+    std::vector<std::string> tok;
+    for (std::string t; std::getline(ss, t, '\t');)
+      if (!t.empty()) tok.push_back(t);
+    if (tok.empty()) continue;
+    const std::string where = "'" + path.string() + "' line " + std::to_string(line_no);
+    if (tok.size() < 5) throw InvalidInputError(where + ": expected x y z type sliceID weight frame");
+    GuidePoint g;
+    for (int d = 0; d < 3; ++d) g.p[d] = parse_number(tok[static_cast<std::size_t>(d)], where);
+    g.type = tok[3];
+    g.slice = static_cast<int>(parse_number(tok[4], where));
+    out.push_back(g);
+  }
+  return out;
+}
+
+std::vector<Vector3d> drop_duplicates(const std::vector<Vector3d>& pts, double tol) {
+  std::vector<Vector3d> out;
+  for (const auto& p : pts)
+    if (out.empty() || (p - out.back()).norm() > tol) out.push_back(p);
+  while (out.size() > 1 && (out.front() - out.back()).norm() <= tol) out.pop_back();
+  return out;
+}
+
+}  // namespace
+
+ContourSet read_bivme_folder(const fs::path& folder, const BivmeReadParams& params) {
+  if (!fs::is_directory(folder)) throw IoError("'" + folder.string() + "' is not a folder");
+  const auto info = read_slice_info(folder / "SliceInfoFile.txt");
+  std::vector<std::pair<int, fs::path>> files;
+  const std::regex name(R"(GPFile_(\d+)\.txt)");
+  for (const auto& e : fs::directory_iterator(folder)) {
+    std::smatch m;
+    const std::string fname = e.path().filename().string();
+    if (std::regex_match(fname, m, name)) files.emplace_back(std::stoi(m[1]), e.path());
+  }
+  if (files.empty()) throw InvalidInputError("'" + folder.string() + "': no GPFile_NNN.txt files");
+  std::sort(files.begin(), files.end());
+
+  // Read every frame first: stack orientation and coplanar slices are
+  // decided over all frames, so the decision is the same in every frame.
+  std::map<int, std::vector<GuidePoint>> frames;
+  std::map<int, std::size_t> sax_points_per_slice;
+  for (const auto& [index, path] : files) {
+    frames[index] = read_gp_file(path);
+    for (const auto& g : frames[index]) {
+      if (!info.count(g.slice))
+        throw InvalidInputError("'" + path.string() + "': point on slice " + std::to_string(g.slice) + ", which SliceInfoFile.txt does not list");
+      if (g.type.rfind("SAX_", 0) == 0) ++sax_points_per_slice[g.slice];
+    }
+  }
+  std::vector<std::string> notes;
+  // Stack normal: the normal shared by most short-axis slices.
+  std::vector<int> sax;
+  for (const auto& [id, n] : sax_points_per_slice) sax.push_back(id);
+  if (sax.empty()) throw InvalidInputError("'" + folder.string() + "': no short-axis contours (SAX_*)");
+  Vector3d stack_normal = info.at(sax[0]).geometry.normal();
+  std::size_t best_votes = 0;
+  const double cos_tol = std::cos(params.stack_angle_tolerance_deg * std::numbers::pi / 180);
+  for (int a : sax) {
+    const Vector3d n = info.at(a).geometry.normal();
+    std::size_t votes = 0;
+    for (int b : sax) votes += std::abs(n.dot(info.at(b).geometry.normal())) > cos_tol;
+    if (votes > best_votes) {
+      best_votes = votes;
+      stack_normal = n;
+    }
+  }
+  std::set<int> stack_slices, off_stack;
+  for (int id : sax) {
+    if (std::abs(info.at(id).geometry.normal().dot(stack_normal)) > cos_tol) stack_slices.insert(id);
+    else {
+      off_stack.insert(id);
+      notes.push_back("slice " + std::to_string(id) + " has short-axis contours but another orientation: held apart as LAX");
+    }
+  }
+  // Coplanar stack slices: keep the one with more contour points overall.
+  std::set<int> dropped;
+  for (int a : stack_slices)
+    for (int b : stack_slices) {
+      if (a >= b || dropped.count(a) || dropped.count(b)) continue;
+      const auto& ga = info.at(a).geometry;
+      const auto& gb = info.at(b).geometry;
+      if (std::abs(stack_normal.dot(ga.image_position_patient - gb.image_position_patient)) < params.coplanar_tolerance_mm) {
+        const int drop = sax_points_per_slice[a] >= sax_points_per_slice[b] ? b : a;
+        dropped.insert(drop);
+        notes.push_back("slices " + std::to_string(a) + " and " + std::to_string(b) + " are coplanar: slice " +
+                        std::to_string(drop) + " dropped");
+      }
+    }
+
+  ContourSet set;
+  set.source = folder.string();
+  set.metadata["reader"] = "biv-me guide points";
+  for (const auto& [index, points] : frames) {
+    const std::string fpath = (folder / files[0].second.filename()).string();
+    Frame frame;
+    frame.index = index;
+    std::map<int, std::map<std::string, std::vector<Vector3d>>> by_slice;
+    for (const auto& g : points) by_slice[g.slice][g.type].push_back(g.p);
+    for (const auto& [id, types] : by_slice) {
+      if (dropped.count(id)) continue;
+      const SliceInfo& si = info.at(id);
+      Slice slice;
+      slice.id = "slice-" + std::to_string(id);
+      slice.geometry = si.geometry;
+      slice.view = stack_slices.count(id) ? "SAX" : "LAX";
+      const std::string where = "'" + folder.string() + "': frame " + std::to_string(index) + ", slice " + std::to_string(id);
+      auto to_pixels = [&](const std::vector<Vector3d>& pts, const std::string& what) {
+        std::vector<Eigen::Vector2d> px;
+        for (const auto& p : pts) {
+          const double off = std::abs(distance_from_plane(si.geometry, p));
+          if (off > params.plane_tolerance_mm)
+            throw InvalidInputError(where + ": a " + what + " point lies " + std::to_string(off) + " mm from the slice plane");
+          px.push_back(patient_to_pixel(si.geometry, p));
+        }
+        return px;
+      };
+      if (slice.view == "SAX") {
+        auto fw = types.count("SAX_RV_FREEWALL") ? drop_duplicates(types.at("SAX_RV_FREEWALL"), params.duplicate_tolerance_mm)
+                                                 : std::vector<Vector3d>{};
+        auto sp = types.count("SAX_RV_SEPTUM") ? drop_duplicates(types.at("SAX_RV_SEPTUM"), params.duplicate_tolerance_mm)
+                                               : std::vector<Vector3d>{};
+        if (fw.size() >= 2) {
+          // Restart the free wall after its largest jump (where the septal part was cut out).
+          std::size_t jump = 0;
+          double largest = 0;
+          for (std::size_t k = 0; k + 1 < fw.size(); ++k) {
+            const double d = (fw[k + 1] - fw[k]).norm();
+            if (d > largest) {
+              largest = d;
+              jump = k + 1;
+            }
+          }
+          if (largest > params.freewall_jump_mm) std::rotate(fw.begin(), fw.begin() + static_cast<std::ptrdiff_t>(jump), fw.end());
+        }
+        std::vector<Vector3d> rv = fw;
+        if (!sp.empty() && !fw.empty()) {
+          // Join the septum in the direction that continues from the free wall's end.
+          if ((sp.back() - fw.back()).norm() < (sp.front() - fw.back()).norm()) std::reverse(sp.begin(), sp.end());
+          rv.insert(rv.end(), sp.begin(), sp.end());
+        } else if (fw.empty()) {
+          rv = sp;
+        }
+        rv = drop_duplicates(rv, params.duplicate_tolerance_mm);
+        if (rv.size() >= 3) slice.contours.push_back({"RV", to_pixels(rv, "RV")});
+        for (const auto& [type, structure] : {std::pair<std::string, std::string>{"SAX_LV_ENDOCARDIAL", "LV"}, {"SAX_LV_EPICARDIAL", "LV_EPI"}}) {
+          if (!types.count(type)) continue;
+          auto pts = drop_duplicates(types.at(type), params.duplicate_tolerance_mm);
+          if (pts.size() >= 3) slice.contours.push_back({structure, to_pixels(pts, type)});
+        }
+      } else {
+        for (const auto& [type, pts0] : types) {
+          if (type.rfind("LAX_", 0) != 0 && type.rfind("SAX_", 0) != 0) continue;
+          auto pts = drop_duplicates(pts0, params.duplicate_tolerance_mm);
+          if (pts.size() >= 3) slice.contours.push_back({type, to_pixels(pts, type)});
+        }
+      }
+      if (!slice.contours.empty()) frame.slices.push_back(std::move(slice));
+    }
+    (void)fpath;
+    set.frames.push_back(std::move(frame));
+  }
+  std::string joined;
+  for (const auto& n : notes) joined += (joined.empty() ? "" : "; ") + n;
+  set.metadata["reader_notes"] = joined;
+  validate(set);
+  return set;
+}
+
+ContourSet read_contours(const fs::path& path) {
+  if (fs::is_directory(path)) return read_bivme_folder(path);
+  if (!fs::exists(path)) throw IoError("input '" + path.string() + "' does not exist");
+  return read_contours_json(path);
+}
+
+}  // namespace rvbench::recon

@@ -1,0 +1,198 @@
+// The reconstruction against analytic truth, on real data, and on bad input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "metrics/errors.h"
+#include "metrics/validity.h"
+#include "phantoms/phantom.h"
+#include "recon/contour_io.h"
+#include "recon/disc_summation.h"
+#include "recon/medial_axis.h"
+#include "recon/reconstruct.h"
+
+using namespace rvbench;
+using namespace rvbench::recon;
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+
+namespace {
+phantoms::PhantomSeries one_frame(const std::string& family) {
+  phantoms::PhantomSpec spec;  // 8 mm slices, 1.46 mm pixels, exact contours
+  spec.family = family;
+  spec.motion.frames = 1;
+  return phantoms::generate_series(spec, phantoms::Subject{"s", 'F', 30, 1.6, 900, 0, 0});
+}
+}  // namespace
+
+TEST(PointSet, DensePointsLieOnTheTrueSurface) {
+  // Issue 3 acceptance where it holds today: measured points within 0.05 mm
+  // (plus the phantom's own distance bound at creases), interpolated points
+  // within 1 mm and the apex within 3 mm, for the ellipsoidal shapes.
+  for (const auto& family : {"ellipsoid", "truncated-ellipsoid"}) {
+    const auto series = one_frame(family);
+    const auto shape = series.truth.frame_shape(0);
+    const auto sets = frame_point_sets(series.contours, 0);
+    ASSERT_EQ(sets.size(), 1u);
+    const auto& ps = sets[0];
+    double worst[2] = {0, 0};
+    for (std::size_t i = 0; i < ps.points.size(); ++i) {
+      const int k = static_cast<int>(ps.kinds[i]);
+      if (k > 1) continue;
+      worst[k] = std::max(worst[k], std::abs(shape->closest_surface_point(ps.points[i]).signed_distance_mm));
+    }
+    EXPECT_LT(worst[0], 0.05 + shape->distance_bound_mm()) << family;
+    EXPECT_LT(worst[1], 1.0) << family;
+    ASSERT_TRUE(ps.has_apex);
+    EXPECT_LT((ps.apex - shape->apex()).norm(), 3.0) << family;
+  }
+}
+
+TEST(MedialAxis, CrescentAxisIsInsideWhileCentroidIsNot) {
+  const auto shape = phantoms::make_crescent_rv({});
+  const auto loops = shape->section(phantoms::Plane::from_normal(Vector3d(0, 0, -10), Vector3d::UnitZ()), 0.5);
+  ASSERT_EQ(loops.size(), 1u);
+  Polygon2 poly;
+  for (const auto& p : loops[0].points) poly.emplace_back(p.x(), p.y());
+  EXPECT_FALSE(point_in_polygon(area_centroid(poly), poly));
+  const auto axis = medial_axis(poly, 0.5);
+  ASSERT_GT(axis.size(), 10u);
+  for (const auto& m : axis) {
+    EXPECT_TRUE(point_in_polygon(m.point, poly));
+    // Each medial point is the centre of an inscribed circle: its radius
+    // equals its distance to the boundary within the sampling (0.5 mm).
+    EXPECT_NEAR(m.radius_mm, distance_to_boundary(m.point, poly), 0.5);
+  }
+  EXPECT_TRUE(point_in_polygon(medial_pole(axis).point, poly));
+}
+
+TEST(Reconstruction, PhantomVolumesSurfacesAndValidity) {
+  // Targets of issue 4 that hold today (8 mm slices, 1.46 mm pixels, exact
+  // contours): ellipsoid within 1 %, truncated ellipsoid and crescent within
+  // 2 %; every vertex within 4 mm (half the slice spacing) of the true
+  // surface and mean distance <= 1 mm; every mesh closed, manifold, outward,
+  // self-intersection free.
+  struct Case {
+    const char* family;
+    double max_error_percent;
+  };
+  for (const Case c : {Case{"ellipsoid", 1.0}, Case{"truncated-ellipsoid", 2.0}, Case{"crescent-rv", 2.0}}) {
+    const auto series = one_frame(c.family);
+    const auto shape = series.truth.frame_shape(0);
+    const auto r = reconstruct_frame(series.contours, 0);
+    EXPECT_TRUE(r.validity.valid()) << c.family << ": " << r.validity.summary();
+    const double truth = series.truth.frames[0].volume_ml;
+    EXPECT_LT(std::abs(100 * (r.volume_ml - truth) / truth), c.max_error_percent) << c.family << " " << r.volume_ml;
+    double worst = 0, sum = 0;
+    for (const auto& v : r.mesh.vertices) {
+      const double d = std::abs(shape->closest_surface_point(v).signed_distance_mm);
+      worst = std::max(worst, d);
+      sum += d;
+    }
+    EXPECT_LT(worst, 4.0) << c.family;
+    EXPECT_LT(sum / r.mesh.vertices.size(), 1.0) << c.family;
+    EXPECT_GT(r.disc_volume_ml, 0);
+  }
+}
+
+TEST(Reconstruction, BackendsGiveTheSameLabellingProblem) {
+  const auto series = one_frame("ellipsoid");
+  ReconParams p;
+  const auto a = reconstruct_frame(series.contours, 0, p);
+  p.cut.backend = DelaunayBackend::Cgal;
+  const auto b = reconstruct_frame(series.contours, 0, p);
+  // Same points, same Delaunay (up to co-spherical ties): volumes agree closely.
+  EXPECT_NEAR(a.groups[0].volume_cut_ml, b.groups[0].volume_cut_ml, 0.002 * a.groups[0].volume_cut_ml);
+}
+
+TEST(RealData, EveryFrameOfBothBivmeCasesLoads) {
+  for (const auto* name : {"bivme-patient1-dense", "bivme-patient1-sparse"}) {
+    const auto set = read_contours(std::string(RVBENCH_SHARED_DATA) + "/" + name);
+    EXPECT_EQ(set.frames.size(), 25u) << name;
+    for (const auto& f : set.frames) EXPECT_GE(frame_point_sets(set, f.index).size(), 1u) << name << " frame " << f.index;
+  }
+  const auto dense = read_contours(std::string(RVBENCH_SHARED_DATA) + "/bivme-patient1-dense");
+  int rv = 0;
+  for (const auto& s : dense.frame(0).slices)
+    if (s.view == "SAX")
+      for (const auto& c : s.contours) rv += c.structure == "RV";
+  EXPECT_TRUE(rv == 13 || rv == 14) << rv;
+  // Slices 18 and 19 are coplanar (one kept), slice 4 is off the stack.
+  EXPECT_NE(dense.metadata.at("reader_notes").find("coplanar"), std::string::npos);
+  EXPECT_NE(dense.metadata.at("reader_notes").find("slice 4"), std::string::npos);
+  // The data notes: a short-axis disc summation (area x 8 mm) gives about
+  // 250 mL at frame 0; our contour areas reproduce it within 2 %.
+  const auto ds = disc_summation_volume(dense.frame(0));
+  EXPECT_NEAR(ds.slice_spacing_mm, 8.0, 0.5);
+  EXPECT_NEAR(ds.volume_ml, 250.0, 5.0);
+}
+
+TEST(RealData, FramesReconstructToValidMeshesOrFailClearly) {
+  const auto dense = read_contours(std::string(RVBENCH_SHARED_DATA) + "/bivme-patient1-dense");
+  for (int f : {0, 1, 13, 14}) {
+    const auto r = reconstruct_frame(dense, f);
+    EXPECT_TRUE(r.validity.valid()) << f;
+    // Against disc summation on the same contours: within 5 % on these frames.
+    EXPECT_NEAR(r.volume_ml, r.disc_volume_ml, 0.05 * r.disc_volume_ml) << f;
+  }
+}
+
+namespace {
+ContourSet square_stack(int slices, double tilt = 0) {
+  ContourSet set;
+  set.source = "test";
+  Frame f;
+  for (int k = 0; k < slices; ++k) {
+    Slice s;
+    s.id = "s" + std::to_string(k);
+    s.geometry.image_position_patient = {0, 0, 8.0 * k};
+    if (k == 1 && tilt != 0) {
+      s.geometry.column_direction = Vector3d(0, std::cos(tilt), std::sin(tilt));
+    }
+    s.contours.push_back({"RV", {{10, 10}, {40, 10}, {40, 40}, {10, 40}}});
+    f.slices.push_back(s);
+  }
+  set.frames.push_back(f);
+  return set;
+}
+}  // namespace
+
+TEST(BadInput, ClearErrors) {
+  auto one = square_stack(1);
+  EXPECT_THROW(reconstruct_frame(one, 0), InvalidInputError);
+  auto tilted = square_stack(3, 0.3);
+  try {
+    reconstruct_frame(tilted, 0);
+    ADD_FAILURE() << "non-parallel slices accepted";
+  } catch (const InvalidInputError& e) {
+    EXPECT_NE(std::string(e.what()).find("not parallel"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("slice 's1'"), std::string::npos) << e.what();
+  }
+  auto bowtie = square_stack(3);
+  bowtie.frames[0].slices[1].contours[0].points_px = {{10, 10}, {40, 40}, {40, 10}, {10, 40}};
+  ReconParams strict;
+  strict.stack.repair_self_intersections = false;
+  try {
+    reconstruct_frame(bowtie, 0, strict);
+    ADD_FAILURE() << "self-intersecting contour accepted";
+  } catch (const InvalidInputError& e) {
+    EXPECT_NE(std::string(e.what()).find("intersects itself"), std::string::npos) << e.what();
+  }
+  auto overlapping = square_stack(3);
+  overlapping.frames[0].slices[1].contours.push_back({"RV", {{20, 20}, {50, 20}, {50, 50}, {20, 50}}});
+  EXPECT_THROW(reconstruct_frame(overlapping, 0), InvalidInputError);
+  auto collinear = square_stack(3);
+  collinear.frames[0].slices[1].contours[0].points_px = {{10, 10}, {20, 20}, {30, 30}};
+  EXPECT_THROW(reconstruct_frame(collinear, 0), InvalidInputError);
+  auto empty = square_stack(3);
+  for (auto& s : empty.frames[0].slices) s.contours[0].structure = "LV";
+  EXPECT_THROW(reconstruct_frame(empty, 0), InvalidInputError);
+}
+
+TEST(BadInput, FarFromTheOriginStillReconstructs) {
+  auto far = square_stack(4);
+  for (auto& s : far.frames[0].slices) s.geometry.image_position_patient += Vector3d(1e5, -1e5, 1e5);
+  const auto r = reconstruct_frame(far, 0);
+  EXPECT_TRUE(r.validity.valid());
+  EXPECT_GT(r.volume_ml, 0);
+}
