@@ -5,6 +5,7 @@ add_library(rvbench_metrics
   src/mesh_io.cpp
   src/volume.cpp
   src/validity.cpp
+  src/agreement.cpp
 )
 target_include_directories(rvbench_metrics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rvbench_metrics

@@ -31,6 +31,9 @@ if(RVBENCH_BUILD_TESTS)
     recon/test_image_geometry.cpp
     recon/test_pipeline.cpp)
 
+  rvbench_gtest(test_metrics unit
+    metrics/test_agreement.cpp)
+
   add_test(NAME cli.phantom_determinism
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/phantom_determinism.sh $<TARGET_FILE:rvbench>)
   add_test(NAME cli.help_and_errors
