@@ -6,6 +6,8 @@ add_library(rvbench_metrics
   src/volume.cpp
   src/validity.cpp
   src/agreement.cpp
+  src/distance.cpp
+  src/quality.cpp
 )
 target_include_directories(rvbench_metrics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rvbench_metrics

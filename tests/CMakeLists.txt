@@ -32,7 +32,8 @@ if(RVBENCH_BUILD_TESTS)
     recon/test_pipeline.cpp)
 
   rvbench_gtest(test_metrics unit
-    metrics/test_agreement.cpp)
+    metrics/test_agreement.cpp
+    metrics/test_mesh_metrics.cpp)
 
   add_test(NAME cli.phantom_determinism
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/phantom_determinism.sh $<TARGET_FILE:rvbench>)

@@ -7,5 +7,7 @@ namespace rvbench::cli {
 
 void add_phantom_command(CLI::App& app);
 void add_recon_command(CLI::App& app);
+void add_measure_command(CLI::App& app);
+void add_agree_command(CLI::App& app);
 
 }  // namespace rvbench::cli

@@ -13,6 +13,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   rvbench::cli::add_phantom_command(app);
   rvbench::cli::add_recon_command(app);
+  rvbench::cli::add_measure_command(app);
+  rvbench::cli::add_agree_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

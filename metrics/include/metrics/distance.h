@@ -1,0 +1,48 @@
+#pragma once
+// Surface distances between two meshes, or between a mesh and an exactly
+// known surface (a phantom), with stated error bounds.
+#include <functional>
+
+#include "metrics/mesh.h"
+
+namespace rvbench {
+
+struct SurfaceDistanceParams {
+  /// Grid spacing of the area samples used for the mean, RMS and 95th
+  /// percentile (mm).
+  double sample_spacing_mm = 0.5;
+  /// Error bound of the symmetric Hausdorff distance between two meshes (mm),
+  /// CGAL's bounded-error algorithm.
+  double hausdorff_bound_mm = 0.05;
+};
+
+struct SurfaceDistance {
+  double hausdorff_mm = 0;  ///< max of the two one-sided maxima
+  double a_to_b_max_mm = 0, b_to_a_max_mm = 0;
+  double mean_mm = 0, rms_mm = 0, p95_mm = 0;  ///< over area samples of both surfaces
+  /// |reported - exact| <= bound_mm for the Hausdorff values; the sample
+  /// statistics are area-sample estimates at sample_spacing_mm.
+  double bound_mm = 0;
+  int samples = 0;
+  std::vector<double> vertex_distance_mm;  ///< #V of mesh a: distance of each vertex to b (signed for truth)
+};
+
+/// Between two closed or open triangle meshes (CGAL AABB trees; symmetric
+/// Hausdorff by PMP::bounded_error_symmetric_Hausdorff_distance). Throws
+/// InvalidInputError for an empty mesh or a non-positive spacing or bound.
+SurfaceDistance surface_distance(const TriangleMesh& a, const TriangleMesh& b, const SurfaceDistanceParams& params = {});
+
+/// Between mesh `a` and an exact surface given by `signed_distance` (mm,
+/// negative inside; its own error bound truth_bound_mm) and a set of points
+/// on it (`truth_points`, e.g. a reference mesh's vertices, which must cover
+/// the surface with spacing truth_spacing_mm). a -> truth from area samples
+/// of a and its vertices evaluated exactly; truth -> a from the truth points
+/// by AABB distance. bound_mm = truth_bound_mm + max(sample spacing,
+/// truth_spacing_mm): the distance is 1-Lipschitz, so a maximum over points
+/// that cover a surface within s underestimates the true maximum by <= s.
+SurfaceDistance surface_distance_to_truth(const TriangleMesh& a,
+                                          const std::function<double(const Eigen::Vector3d&)>& signed_distance,
+                                          double truth_bound_mm, const std::vector<Eigen::Vector3d>& truth_points,
+                                          double truth_spacing_mm, const SurfaceDistanceParams& params = {});
+
+}  // namespace rvbench

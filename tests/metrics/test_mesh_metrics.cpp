@@ -1,0 +1,168 @@
+// Volume, distances, quality and validity on meshes with known answers.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "metrics/distance.h"
+#include "metrics/errors.h"
+#include "metrics/quality.h"
+#include "metrics/validity.h"
+#include "metrics/volume.h"
+#include "phantoms/shapes.h"
+
+using namespace rvbench;
+using Eigen::Vector3d;
+
+namespace {
+TriangleMesh tetrahedron(Vector3d offset = Vector3d::Zero(), double s = 1.0) {
+  TriangleMesh m;
+  m.vertices = {offset, offset + Vector3d(s, 0, 0), offset + Vector3d(0, s, 0), offset + Vector3d(0, 0, s)};
+  m.triangles = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+  return m;
+}
+TriangleMesh merged(const TriangleMesh& a, const TriangleMesh& b) {
+  TriangleMesh m = a;
+  const int n = static_cast<int>(a.vertices.size());
+  m.vertices.insert(m.vertices.end(), b.vertices.begin(), b.vertices.end());
+  for (auto t : b.triangles) m.triangles.push_back({t[0] + n, t[1] + n, t[2] + n});
+  return m;
+}
+TriangleMesh one_triangle(Vector3d a, Vector3d b, Vector3d c) {
+  TriangleMesh m;
+  m.vertices = {a, b, c};
+  m.triangles = {{0, 1, 2}};
+  return m;
+}
+}  // namespace
+
+TEST(Volume, TetrahedronAndErrors) {
+  EXPECT_NEAR(mesh_volume_ml(tetrahedron(Vector3d(100, 200, 300), 10.0)), 1000.0 / 6.0 / 1000.0, 1e-12);
+  TriangleMesh open = tetrahedron();
+  open.triangles.pop_back();
+  EXPECT_THROW(mesh_volume_ml(open), InvalidInputError);  // never a silent number for an open mesh
+  EXPECT_THROW(mesh_volume_ml(TriangleMesh{}), InvalidInputError);
+  const auto e = volume_error(105, 100);
+  EXPECT_DOUBLE_EQ(e.error_ml, 5);
+  EXPECT_DOUBLE_EQ(e.error_percent, 5);
+}
+
+TEST(Quality, MatchesVerdictVectors) {
+  // REFERENCE-VALUES.md, to the printed precision.
+  struct Case {
+    TriangleMesh m;
+    double edge, aspect, radius, frob, angle, jac;
+  };
+  const std::vector<Case> cases = {
+      {one_triangle({0, 0, 0}, {1, 0, 0}, {0, 1, 0}), 1.414214, 1.393847, 1.207107, 1.154701, 45, 0.816497},
+      {one_triangle({0, 0, 0}, {4, 0, 0}, {2, 1, 0}), 1.788854, 2.445695, 2.647542, 1.876388, 26.5651, 0.516398},
+      {one_triangle({0, 0, 0}, {1, 0, 0}, {0.5, std::sqrt(3.0) / 2, 0}), 1, 1, 1, 1, 60, 1},
+  };
+  for (const auto& c : cases) {
+    const auto q = mesh_quality(c.m);
+    EXPECT_NEAR(q.per_triangle.at("edge_ratio")[0], c.edge, 5e-7);
+    EXPECT_NEAR(q.per_triangle.at("aspect_ratio")[0], c.aspect, 5e-7);
+    EXPECT_NEAR(q.per_triangle.at("radius_ratio")[0], c.radius, 5e-7);
+    EXPECT_NEAR(q.per_triangle.at("aspect_frobenius")[0], c.frob, 5e-7);
+    EXPECT_NEAR(q.per_triangle.at("min_angle_deg")[0], c.angle, 5e-5);
+    EXPECT_NEAR(q.per_triangle.at("scaled_jacobian")[0], c.jac, 5e-7);
+  }
+  EXPECT_THROW(mesh_quality(TriangleMesh{}), InvalidInputError);
+}
+
+TEST(Distance, ConcentricSpheresDifferByTheRadii) {
+  const auto inner = phantoms::make_ellipsoid({Vector3d(20, 20, 20), {}})->reference_mesh(1.0);
+  const auto outer = phantoms::make_ellipsoid({Vector3d(23, 23, 23), {}})->reference_mesh(1.0);
+  const auto d = surface_distance(inner, outer);
+  // Vertices lie on the spheres; faces sag inward by at most h^2 / (8 R) with
+  // h <= 1.8 mm (marching-cubes edges up to sqrt(3) x 1 mm, projected): 0.02 mm.
+  const double sag = 1.8 * 1.8 / (8 * 20);
+  EXPECT_NEAR(d.hausdorff_mm, 3.0, d.bound_mm + sag);
+  EXPECT_NEAR(d.mean_mm, 3.0, 2 * sag);
+  EXPECT_EQ(d.vertex_distance_mm.size(), inner.vertices.size());
+}
+
+TEST(Distance, BoundHonouredAtAKnownWorstPoint) {
+  // A flat 10 x 10 grid and a copy whose centre vertex is lifted by 1 mm: the
+  // one-sided distance from the lifted surface is exactly 1 mm at that vertex.
+  TriangleMesh flat;
+  const int n = 11;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) flat.vertices.emplace_back(i, j, 0);
+  for (int j = 0; j + 1 < n; ++j)
+    for (int i = 0; i + 1 < n; ++i) {
+      const int a = j * n + i;
+      flat.triangles.push_back({a, a + 1, a + n + 1});
+      flat.triangles.push_back({a, a + n + 1, a + n});
+    }
+  TriangleMesh lifted = flat;
+  lifted.vertices[static_cast<std::size_t>(5 * n + 5)].z() = 1.0;
+  SurfaceDistanceParams p;
+  p.hausdorff_bound_mm = 0.05;
+  const auto d = surface_distance(lifted, flat, p);
+  EXPECT_NEAR(d.a_to_b_max_mm, 1.0, p.hausdorff_bound_mm);
+  EXPECT_LE(d.b_to_a_max_mm, 1.0 + p.hausdorff_bound_mm);
+  EXPECT_NEAR(d.hausdorff_mm, 1.0, p.hausdorff_bound_mm);
+}
+
+TEST(Distance, ToExactTruth) {
+  const auto shape = phantoms::make_ellipsoid({Vector3d(20, 20, 20), {}});
+  const auto mesh = phantoms::make_ellipsoid({Vector3d(21, 21, 21), {}})->reference_mesh(1.0);
+  const auto ref = shape->reference_mesh(0.5);
+  const auto d = surface_distance_to_truth(
+      mesh, [&](const Vector3d& p) { return shape->closest_surface_point(p).signed_distance_mm; },
+      shape->distance_bound_mm(), ref.vertices, 0.9);
+  EXPECT_NEAR(d.hausdorff_mm, 1.0, d.bound_mm);
+  for (double v : d.vertex_distance_mm) EXPECT_NEAR(v, 1.0, 1e-9);  // vertices exactly 1 mm outside
+}
+
+TEST(Validity, ClosedTetrahedronIsValid) {
+  const auto v = check_validity(tetrahedron());
+  EXPECT_TRUE(v.valid()) << v.summary();
+  EXPECT_EQ(v.euler_characteristic, 2);
+  EXPECT_EQ(v.genus, 0);
+  EXPECT_EQ(v.components, 1);
+}
+
+TEST(Validity, FlagsEachDefect) {
+  TriangleMesh hole = tetrahedron();
+  hole.triangles.pop_back();
+  EXPECT_GT(check_validity(hole).boundary_edges, 0);
+  EXPECT_FALSE(check_validity(hole).valid());
+
+  TriangleMesh flipped = tetrahedron();
+  std::swap(flipped.triangles[1][1], flipped.triangles[1][2]);
+  EXPECT_GT(check_validity(flipped).inconsistent_edges, 0);
+  EXPECT_FALSE(check_validity(flipped).valid());
+
+  TriangleMesh fin = tetrahedron();  // a third face on edge 0-1
+  fin.vertices.emplace_back(0.5, -1, 0.5);
+  fin.triangles.push_back({0, 1, 4});
+  EXPECT_GT(check_validity(fin).non_manifold_edges, 0);
+
+  // Two tetrahedra sharing one vertex only: the second's corner (-1,-1,-1)
+  // is replaced by the first's vertex 0 at the origin.
+  TriangleMesh bow = tetrahedron();
+  const TriangleMesh second = tetrahedron(Vector3d(-1, -1, -1));
+  bow.vertices.insert(bow.vertices.end(), second.vertices.begin() + 1, second.vertices.end());
+  for (auto t : second.triangles) {
+    for (auto& v : t) v = v == 0 ? 0 : v + 3;
+    bow.triangles.push_back(t);
+  }
+  const auto vb = check_validity(bow);
+  EXPECT_GT(vb.non_manifold_vertices, 0) << vb.summary();
+  EXPECT_FALSE(vb.valid());
+
+  const auto crossing = merged(tetrahedron(), tetrahedron(Vector3d(0.2, 0.2, 0.2)));
+  const auto vc = check_validity(crossing);
+  EXPECT_GT(vc.self_intersecting_pairs, 0) << vc.summary();
+  EXPECT_FALSE(vc.valid());
+
+  TriangleMesh degenerate = tetrahedron();
+  degenerate.vertices[3] = Vector3d(0.5, 0.5, 0);  // apex moved into the base plane: zero-area faces
+  degenerate.vertices[2] = Vector3d(0, 1, 0);
+  degenerate.triangles.push_back({0, 0, 1});
+  EXPECT_GT(check_validity(degenerate).degenerate_faces, 0);
+
+  EXPECT_THROW(check_validity(TriangleMesh{}), InvalidInputError);
+}
