@@ -61,7 +61,8 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/reports/CMakeLists.txt)
 endif()
 
 # The one command-line program, built at build/rvbench.
-add_executable(rvbench studies/cli/main.cpp studies/cli/commands.cpp studies/cli/recon_command.cpp studies/cli/metric_commands.cpp)
+add_executable(rvbench studies/cli/main.cpp studies/cli/commands.cpp studies/cli/recon_command.cpp studies/cli/metric_commands.cpp
+  studies/cli/study_commands.cpp)
 target_compile_definitions(rvbench PRIVATE
   RVBENCH_VERSION="${PROJECT_VERSION}" RVBENCH_GIT_COMMIT="${RVBENCH_GIT_COMMIT}")
 target_link_libraries(rvbench PRIVATE rvbench_phantoms rvbench_recon rvbench_metrics

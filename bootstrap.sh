@@ -31,13 +31,9 @@ case "$mode" in
     ctest --preset release -j "$jobs"
     ;;
   main)
-    # Until the study runner lands: the paper's cohort as phantoms (Table I,
-    # volumes from normal ranges, literature-level observer noise), then the
-    # whole method on the first subject, with disc summation beside it.
-    out="out/paper-cohort"
-    ./build/rvbench phantom --cohort paper --seed 1 --noise-radial-mm 0.8 --noise-shift-mm 1.0 \
-      --basal-drop 0.2 --out "$out/phantoms"
-    ./build/rvbench recon "$out/phantoms/patient-01/contours.json" --out "$out/recon/patient-01" --jobs "$jobs"
+    # The default study: the paper's cohort (Table I) as crescent phantoms,
+    # graph cut against disc summation and both against truth, then its report.
+    ./build/rvbench study run studies/paper-cohort.json --out out/paper-cohort --jobs "$jobs"
     ;;
   *)
     echo "usage: bash bootstrap.sh [main|test]" >&2; exit 2 ;;

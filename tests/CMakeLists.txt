@@ -39,5 +39,7 @@ if(RVBENCH_BUILD_TESTS)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/phantom_determinism.sh $<TARGET_FILE:rvbench>)
   add_test(NAME cli.help_and_errors
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/help_and_errors.sh $<TARGET_FILE:rvbench> ${CMAKE_CURRENT_SOURCE_DIR}/data)
-  set_tests_properties(cli.phantom_determinism cli.help_and_errors PROPERTIES LABELS integration)
+  add_test(NAME cli.study_runs
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/study_runs.sh $<TARGET_FILE:rvbench> ${CMAKE_SOURCE_DIR})
+  set_tests_properties(cli.phantom_determinism cli.help_and_errors cli.study_runs PROPERTIES LABELS integration)
 endif()

@@ -1,0 +1,71 @@
+// rvbench study run | merge | table
+#include <iostream>
+
+#include "commands.h"
+#include "metrics/errors.h"
+#include "studies/study.h"
+
+namespace rvbench::cli {
+namespace fs = std::filesystem;
+
+void add_study_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("study", "Run reproducible validation studies");
+  cmd->require_subcommand(1);
+  {
+    auto* run = cmd->add_subcommand("run", "Run every case of a study file (resumes a killed run)");
+    struct Options {
+      std::string file, out, shard;
+      int jobs = 1;
+      bool quiet = false;
+    };
+    auto o = std::make_shared<Options>();
+    run->add_option("file", o->file, "Study JSON file (see studies/README.md)")->required();
+    run->add_option("--out", o->out, "Run folder")->required();
+    run->add_option("--jobs,-j", o->jobs, "Cases run in parallel");
+    run->add_option("--shard", o->shard, "Run only shard I of N, as I/N (0-based), e.g. for a Slurm array");
+    run->add_flag("--quiet", o->quiet, "No progress output");
+    run->callback([o] {
+      const auto study = studies::read_study(o->file);
+      studies::RunOptions ro;
+      ro.jobs = o->jobs;
+      ro.progress = !o->quiet;
+      if (!o->shard.empty()) {
+        const auto slash = o->shard.find('/');
+        try {
+          if (slash == std::string::npos) throw std::invalid_argument("x");
+          ro.shard_index = std::stoi(o->shard.substr(0, slash));
+          ro.shard_count = std::stoi(o->shard.substr(slash + 1));
+        } catch (const std::exception&) {
+          throw InvalidInputError("--shard must look like I/N, e.g. 0/4");
+        }
+      }
+      const auto s = studies::run_study(study, o->out, ro);
+      std::cout << "study " << study.name << ": " << s.cases << " cases, " << s.ran * static_cast<int>(study.methods.size())
+                << " run now, " << s.skipped * static_cast<int>(study.methods.size()) << " already done, " << s.failed
+                << " failed -> " << o->out << "/results.csv\n";
+      if (ro.shard_count == 1) std::cout << studies::ed_es_table(studies::read_case_results(o->out), study.reference);
+    });
+  }
+  {
+    auto* merge = cmd->add_subcommand("merge", "Merge the run folders of several shards into one");
+    auto dirs = std::make_shared<std::vector<std::string>>();
+    auto out = std::make_shared<std::string>();
+    merge->add_option("folders", *dirs, "Shard run folders")->required();
+    merge->add_option("--out", *out, "Merged run folder")->required();
+    merge->callback([dirs, out] {
+      std::vector<fs::path> paths(dirs->begin(), dirs->end());
+      studies::merge_results(paths, *out);
+      std::cout << "merged " << paths.size() << " folders -> " << *out << "/results.csv\n";
+    });
+  }
+  {
+    auto* table = cmd->add_subcommand("table", "Print the ED/ES agreement table of a run folder");
+    auto dir = std::make_shared<std::string>();
+    auto ref = std::make_shared<std::string>("truth");
+    table->add_option("folder", *dir, "Run folder")->required();
+    table->add_option("--reference", *ref, "Reference method or truth");
+    table->callback([dir, ref] { std::cout << studies::ed_es_table(studies::read_case_results(*dir), *ref); });
+  }
+}
+
+}  // namespace rvbench::cli

@@ -1,0 +1,105 @@
+#pragma once
+// Reproducible validation studies: a study file names a cohort, phantom
+// family, acquisition and noise (or real inputs), the methods to compare and
+// the reference; the runner turns it into one result row per case
+// (subject x variant x frame x method).
+#include <cstdint>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "phantoms/phantom.h"
+#include "recon/reconstruct.h"
+
+namespace rvbench::studies {
+
+inline constexpr int kStudyFormatVersion = 1;
+
+enum class MethodKind { GraphCut, DiscSummation };
+
+struct Method {
+  std::string name;
+  MethodKind kind = MethodKind::GraphCut;
+  recon::ReconParams params;  ///< Graph cut only.
+};
+
+/// One phantom configuration; variants override parts of the base spec.
+struct Variant {
+  std::string name;
+  phantoms::PhantomSpec spec;
+};
+
+struct Study {
+  std::string name;
+  std::uint64_t seed = 1;
+  std::vector<phantoms::Subject> subjects;  ///< Phantom studies.
+  std::vector<Variant> variants;            ///< At least one for phantom studies.
+  std::vector<std::string> inputs;          ///< Real-input studies: contour files or biv-me folders.
+  std::vector<Method> methods;
+  std::string reference = "truth";          ///< "truth" or a method name.
+  /// Frames to run: "all" or "ed-es" (phantom ED and ES frames).
+  std::string frames = "all";
+  /// Surface distances to truth (phantoms only) on "ed-es", "all" or "none" frames.
+  std::string surface_frames = "ed-es";
+  double surface_sample_spacing_mm = 1.0;
+  nlohmann::json source;  ///< The study file as read.
+
+  bool has_truth() const { return inputs.empty(); }
+};
+
+/// Parses and validates a study; every error (malformed file, unknown key,
+/// method kind or reference, unreachable input path, bad phantom parameter)
+/// is an InvalidInputError naming `where`, raised before any case runs.
+Study parse_study(const nlohmann::json& j, const std::string& where, const std::filesystem::path& base_dir = ".");
+Study read_study(const std::filesystem::path& path);
+
+/// One case result: a flat record written as a CSV row and a JSON line.
+struct CaseResult {
+  std::string key;  ///< subject/variant/frame/method, unique and sortable
+  std::string subject, variant, method;
+  int frame = 0;
+  std::string status = "ok";
+  std::string error;
+  nlohmann::json values;  ///< volume_ml, truth_ml, error_percent, distances, quality, time_ms, ...
+};
+
+struct RunOptions {
+  int jobs = 1;
+  int shard_index = 0, shard_count = 1;
+  bool progress = true;
+};
+
+struct RunSummary {
+  int cases = 0, ran = 0, skipped = 0, failed = 0;
+};
+
+/// Runs every case not already finished in `out_dir/cases/` (resume), each
+/// written atomically as its own file, then writes `results.csv`,
+/// `results.jsonl`, `subjects.json` and `study.json` (the study as run).
+/// The same study gives the same files for any number of jobs.
+RunSummary run_study(const Study& study, const std::filesystem::path& out_dir, const RunOptions& options);
+
+/// Collects the case files of one or more run folders (shards) into
+/// out_dir's results files. Throws InvalidInputError when they disagree
+/// on the study.
+void merge_results(const std::vector<std::filesystem::path>& run_dirs, const std::filesystem::path& out_dir);
+
+/// Reads all case results of a run folder, sorted by key.
+std::vector<CaseResult> read_case_results(const std::filesystem::path& run_dir);
+
+/// Writes results.csv, results.jsonl and subjects.json from case results.
+void write_results(const std::vector<CaseResult>& results, const nlohmann::json& study_json,
+                   const std::filesystem::path& out_dir);
+
+/// Per subject and method: the volume curve, ED and ES frames, SV and EF,
+/// with truth beside when known.
+nlohmann::json subject_summaries(const std::vector<CaseResult>& results);
+
+/// The paper's ED/ES table: for ED and ES, each method against the
+/// reference (and against truth): n, mean and SD, Pearson r with exact p and
+/// CI, Bland-Altman bias and limits, ICC(3,1). Plain text.
+std::string ed_es_table(const std::vector<CaseResult>& results, const std::string& reference);
+
+}  // namespace rvbench::studies

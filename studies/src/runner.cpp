@@ -1,0 +1,442 @@
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <future>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "metrics/agreement.h"
+#include "metrics/atomic_file.h"
+#include "metrics/distance.h"
+#include "metrics/errors.h"
+#include "metrics/quality.h"
+#include "recon/contour_io.h"
+#include "recon/disc_summation.h"
+#include "studies/study.h"
+
+namespace rvbench::studies {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Unit {
+  std::string subject, variant;
+  int subject_index = 0, variant_index = 0, input_index = -1;
+  int frame = 0;
+  std::string key() const {
+    char f[16];
+    std::snprintf(f, sizeof f, "%03d", frame);
+    return subject + "/" + variant + "/" + f;
+  }
+  std::string file() const {
+    std::string k = key();
+    std::replace(k.begin(), k.end(), '/', '_');
+    return k + ".json";
+  }
+};
+
+json case_to_json(const CaseResult& c) {
+  return {{"key", c.key}, {"subject", c.subject}, {"variant", c.variant}, {"frame", c.frame}, {"method", c.method},
+          {"status", c.status}, {"error", c.error}, {"values", c.values}};
+}
+CaseResult case_from_json(const json& j) {
+  CaseResult c;
+  c.key = j.at("key").get<std::string>();
+  c.subject = j.at("subject").get<std::string>();
+  c.variant = j.at("variant").get<std::string>();
+  c.frame = j.at("frame").get<int>();
+  c.method = j.at("method").get<std::string>();
+  c.status = j.at("status").get<std::string>();
+  c.error = j.value("error", "");
+  c.values = j.value("values", json::object());
+  return c;
+}
+
+// Loads inputs once per (subject, variant) or input, shared between threads.
+class SeriesCache {
+ public:
+  explicit SeriesCache(const Study& s) : study_(s) {}
+  struct Entry {
+    recon::ContourSet contours;
+    std::optional<phantoms::Truth> truth;
+  };
+  std::shared_ptr<const Entry> get(const Unit& u) {
+    const std::string key = u.subject + "/" + u.variant;
+    std::shared_ptr<std::promise<std::shared_ptr<const Entry>>> promise;
+    std::shared_future<std::shared_ptr<const Entry>> fut;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      auto it = cache_.find(key);
+      if (it == cache_.end()) {
+        promise = std::make_shared<std::promise<std::shared_ptr<const Entry>>>();
+        fut = promise->get_future().share();
+        cache_.emplace(key, fut);
+      } else {
+        fut = it->second;
+      }
+    }
+    if (promise) {  // this thread builds it; others wait on the future
+      try {
+        promise->set_value(build(u));
+      } catch (...) {
+        promise->set_exception(std::current_exception());
+      }
+    }
+    return fut.get();
+  }
+
+ private:
+  std::shared_ptr<const Entry> build(const Unit& u) {
+    auto e = std::make_shared<Entry>();
+    if (u.input_index >= 0) {
+      e->contours = recon::read_contours(study_.inputs[static_cast<std::size_t>(u.input_index)]);
+    } else {
+      auto series = phantoms::generate_series(study_.variants[static_cast<std::size_t>(u.variant_index)].spec,
+                                              study_.subjects[static_cast<std::size_t>(u.subject_index)], u.subject_index);
+      e->contours = std::move(series.contours);
+      e->truth = std::move(series.truth);
+    }
+    return e;
+  }
+  const Study& study_;
+  std::mutex mutex_;
+  std::map<std::string, std::shared_future<std::shared_ptr<const Entry>>> cache_;
+};
+
+std::vector<CaseResult> run_unit(const Study& study, const Unit& u, const SeriesCache::Entry& e) {
+  std::vector<CaseResult> out;
+  const bool truth = e.truth.has_value();
+  double truth_ml = 0;
+  bool surface = false;
+  std::unique_ptr<phantoms::Shape> shape;
+  if (truth) {
+    for (const auto& f : e.truth->frames)
+      if (f.index == u.frame) truth_ml = f.volume_ml;
+    const bool ed_es = u.frame == e.truth->ed_frame || u.frame == e.truth->es_frame;
+    surface = study.surface_frames == "all" || (study.surface_frames == "ed-es" && ed_es);
+    if (surface) shape = e.truth->frame_shape(u.frame);
+  }
+  for (const auto& m : study.methods) {
+    CaseResult c;
+    c.subject = u.subject;
+    c.variant = u.variant;
+    c.frame = u.frame;
+    c.method = m.name;
+    c.key = u.key() + "/" + m.name;
+    const auto t0 = Clock::now();
+    try {
+      if (m.kind == MethodKind::DiscSummation) {
+        const auto ds = recon::disc_summation_volume(e.contours.frame(u.frame));
+        c.values["volume_ml"] = ds.volume_ml;
+        c.values["contoured_slices"] = ds.contoured_slices;
+      } else {
+        const auto r = recon::reconstruct_frame(e.contours, u.frame, m.params);
+        c.values["volume_ml"] = r.volume_ml;
+        c.values["valid"] = r.validity.valid();
+        c.values["triangles"] = r.mesh.triangles.size();
+        c.values["contoured_slices"] = r.contoured_slices;
+        c.values["stage_ms"] = r.timings.to_json();
+        const auto q = mesh_quality(r.mesh);
+        c.values["share_min_angle_30"] = q.share_min_angle_30;
+        c.values["min_angle_deg"] = q.summary.at("min_angle_deg").min;
+        c.values["angle_histogram_5deg"] = q.angle_histogram.counts;
+        c.values["radius_ratio_histogram"] = q.radius_ratio_histogram.counts;
+        if (surface) {
+          constexpr double edge = 1.0;
+          const auto ref = shape->reference_mesh(edge);
+          SurfaceDistanceParams sp;
+          sp.sample_spacing_mm = study.surface_sample_spacing_mm;
+          const auto d = surface_distance_to_truth(
+              r.mesh, [&](const Eigen::Vector3d& x) { return shape->closest_surface_point(x).signed_distance_mm; },
+              shape->distance_bound_mm(), ref.vertices, edge * std::sqrt(3.0), sp);
+          c.values["hausdorff_mm"] = d.hausdorff_mm;
+          c.values["mean_distance_mm"] = d.mean_mm;
+          c.values["p95_distance_mm"] = d.p95_mm;
+          c.values["distance_bound_mm"] = d.bound_mm;
+        }
+      }
+      if (truth) {
+        const double v = c.values["volume_ml"].get<double>();
+        c.values["truth_ml"] = truth_ml;
+        c.values["error_ml"] = v - truth_ml;
+        c.values["error_percent"] = 100 * (v - truth_ml) / truth_ml;
+      }
+    } catch (const std::exception& ex) {
+      c.status = "failed";
+      c.error = ex.what();
+    }
+    c.values["time_ms"] = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
+std::string csv_cell(const json& v) {
+  if (v.is_null()) return "";
+  if (v.is_boolean()) return v.get<bool>() ? "1" : "0";
+  if (v.is_number()) {
+    std::ostringstream os;
+    os << std::setprecision(10) << v.get<double>();
+    return os.str();
+  }
+  std::string s = v.is_string() ? v.get<std::string>() : v.dump();
+  std::replace(s.begin(), s.end(), '"', '\'');
+  return "\"" + s + "\"";
+}
+
+}  // namespace
+
+std::vector<CaseResult> read_case_results(const fs::path& run_dir) {
+  std::vector<CaseResult> out;
+  const fs::path dir = run_dir / "cases";
+  if (!fs::is_directory(dir)) throw InvalidInputError("'" + run_dir.string() + "' holds no cases/ folder: not a study run");
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (e.path().extension() != ".json" || e.path().filename().string().front() == '.') continue;
+    json j;
+    try {
+      j = json::parse(read_text_file(e.path()));
+      for (const auto& c : j.at("cases")) out.push_back(case_from_json(c));
+    } catch (const json::exception& ex) {
+      throw InvalidInputError("'" + e.path().string() + "': unreadable case file (" + ex.what() + ")");
+    }
+  }
+  std::sort(out.begin(), out.end(), [](const CaseResult& a, const CaseResult& b) { return a.key < b.key; });
+  return out;
+}
+
+json subject_summaries(const std::vector<CaseResult>& results) {
+  // (subject, variant, method) -> frame -> volume; truth likewise.
+  std::map<std::tuple<std::string, std::string, std::string>, std::map<int, double>> curves;
+  for (const auto& c : results) {
+    if (c.status != "ok") continue;
+    curves[{c.subject, c.variant, c.method}][c.frame] = c.values.at("volume_ml").get<double>();
+    if (c.values.contains("truth_ml")) curves[{c.subject, c.variant, "truth"}][c.frame] = c.values["truth_ml"].get<double>();
+  }
+  json out = json::array();
+  for (const auto& [k, curve] : curves) {
+    auto ed = std::max_element(curve.begin(), curve.end(), [](auto& a, auto& b) { return a.second < b.second; });
+    auto es = std::min_element(curve.begin(), curve.end(), [](auto& a, auto& b) { return a.second < b.second; });
+    json frames = json::array(), volumes = json::array();
+    for (const auto& [f, v] : curve) {
+      frames.push_back(f);
+      volumes.push_back(v);
+    }
+    out.push_back({{"subject", std::get<0>(k)}, {"variant", std::get<1>(k)}, {"method", std::get<2>(k)},
+                   {"frames", frames}, {"volume_ml", volumes}, {"ed_frame", ed->first}, {"es_frame", es->first},
+                   {"edv_ml", ed->second}, {"esv_ml", es->second}, {"sv_ml", ed->second - es->second},
+                   {"ef_percent", 100 * (ed->second - es->second) / ed->second}});
+  }
+  return out;
+}
+
+std::string ed_es_table(const std::vector<CaseResult>& results, const std::string& reference) {
+  const json summaries = subject_summaries(results);
+  std::map<std::string, std::map<std::string, std::pair<double, double>>> by_method;  // method -> subject/variant -> (edv, esv)
+  for (const auto& s : summaries)
+    by_method[s["method"].get<std::string>()][s["subject"].get<std::string>() + "/" + s["variant"].get<std::string>()] = {
+        s["edv_ml"].get<double>(), s["esv_ml"].get<double>()};
+  std::ostringstream os;
+  os << std::fixed;
+  auto row = [&](const std::string& m, const std::string& ref, bool ed) {
+    std::vector<double> x, y;
+    for (const auto& [id, v] : by_method[m]) {
+      auto it = by_method[ref].find(id);
+      if (it == by_method[ref].end()) continue;
+      x.push_back(ed ? v.first : v.second);
+      y.push_back(ed ? it->second.first : it->second.second);
+    }
+    os << std::left << std::setw(4) << (ed ? "ED" : "ES") << std::setw(16) << m << std::setw(14) << ref;
+    if (x.size() < 3) {
+      os << "n = " << x.size() << " (too few pairs)\n";
+      return;
+    }
+    try {
+      const auto a = agreement(x, y);
+      char p[32];
+      std::snprintf(p, sizeof p, "%.2g", a.pearson.p);
+      os << std::right << std::setw(3) << a.n << std::setprecision(1) << std::setw(8) << a.mean_x << " +-" << std::setw(5)
+         << a.sd_x << std::setw(8) << a.mean_y << " +-" << std::setw(5) << a.sd_y << std::setprecision(3) << std::setw(8)
+         << a.pearson.r << std::setw(10) << p << "  [" << a.pearson.ci_low << ", " << a.pearson.ci_high << "]"
+         << std::setprecision(1) << std::setw(8) << a.bland_altman.bias << " [" << a.bland_altman.lower_limit << ", "
+         << a.bland_altman.upper_limit << "]" << std::setprecision(3) << std::setw(8) << a.icc.icc_3_1 << "\n";
+    } catch (const InvalidInputError& e) {
+      os << e.what() << "\n";
+    }
+  };
+  os << "     method          against        n   mean +- SD      ref +- SD       r         p  95% CI of r       bias [limits of agreement]  ICC(3,1)\n";
+  std::vector<std::string> methods;
+  for (const auto& [m, v] : by_method)
+    if (m != "truth") methods.push_back(m);
+  for (bool ed : {true, false}) {
+    for (const auto& m : methods) {
+      if (m != reference && by_method.count(reference)) row(m, reference, ed);
+      if (reference != "truth" && by_method.count("truth")) row(m, "truth", ed);
+    }
+  }
+  return os.str();
+}
+
+void write_results(const std::vector<CaseResult>& results, const json& study_json, const fs::path& out_dir) {
+  static const std::vector<std::string> columns = {"volume_ml", "truth_ml", "error_ml", "error_percent", "hausdorff_mm",
+                                                   "mean_distance_mm", "p95_distance_mm", "distance_bound_mm",
+                                                   "share_min_angle_30", "min_angle_deg", "valid", "triangles",
+                                                   "contoured_slices"};
+  static const std::vector<std::string> stages = {"stack_ms", "points_ms", "delaunay_ms", "graph_ms", "maxflow_ms",
+                                                  "extract_ms", "smooth_ms", "remesh_ms", "validity_ms", "total_ms"};
+  // Wall times differ from run to run: they go to timings.csv, so that
+  // results.csv and results.jsonl are identical for the same study.
+  std::ostringstream csv, jsonl, timings;
+  timings << "key,method,time_ms";
+  for (const auto& st : stages) timings << "," << st;
+  timings << "\n";
+  csv << "key,subject,variant,frame,method,status";
+  for (const auto& c : columns) csv << "," << c;
+  csv << ",error\n";
+  for (const auto& c : results) {
+    csv << csv_cell(c.key) << "," << csv_cell(c.subject) << "," << csv_cell(c.variant) << "," << c.frame << ","
+        << csv_cell(c.method) << "," << c.status;
+    for (const auto& col : columns) csv << "," << (c.values.contains(col) ? csv_cell(c.values[col]) : "");
+    csv << "," << (c.error.empty() ? "" : csv_cell(c.error)) << "\n";
+    json j = case_to_json(c);
+    j["values"].erase("time_ms");
+    j["values"].erase("stage_ms");
+    jsonl << j.dump() << "\n";
+    timings << csv_cell(c.key) << "," << csv_cell(c.method) << "," << (c.values.contains("time_ms") ? csv_cell(c.values["time_ms"]) : "");
+    for (const auto& st : stages)
+      timings << "," << (c.values.contains("stage_ms") && c.values["stage_ms"].contains(st) ? csv_cell(c.values["stage_ms"][st]) : "");
+    timings << "\n";
+  }
+  write_file_atomically(out_dir / "timings.csv", timings.str());
+  write_file_atomically(out_dir / "results.csv", csv.str());
+  write_file_atomically(out_dir / "results.jsonl", jsonl.str());
+  write_file_atomically(out_dir / "subjects.json", subject_summaries(results).dump(1) + "\n");
+  write_file_atomically(out_dir / "study.json", study_json.dump(1) + "\n");
+}
+
+RunSummary run_study(const Study& study, const fs::path& out_dir, const RunOptions& o) {
+  if (o.jobs < 1) throw InvalidInputError("--jobs must be >= 1");
+  if (o.shard_count < 1 || o.shard_index < 0 || o.shard_index >= o.shard_count)
+    throw InvalidInputError("--shard I/N needs 0 <= I < N");
+  // A run folder belongs to one study: refuse to mix.
+  const fs::path study_file = out_dir / "study.json";
+  if (fs::exists(study_file)) {
+    const json previous = json::parse(read_text_file(study_file));
+    if (previous != study.source)
+      throw InvalidInputError("'" + out_dir.string() + "' holds results of a different study; use another --out");
+  }
+  write_file_atomically(study_file, study.source.dump(1) + "\n");
+  // Enumerate units (frames are known after loading; phantom frames from the motion spec).
+  std::vector<Unit> units;
+  if (study.has_truth()) {
+    for (std::size_t s = 0; s < study.subjects.size(); ++s)
+      for (std::size_t v = 0; v < study.variants.size(); ++v)
+        for (int f = 0; f < study.variants[v].spec.motion.frames; ++f) {
+          Unit u{study.subjects[s].id, study.variants[v].name, static_cast<int>(s), static_cast<int>(v), -1, f};
+          units.push_back(u);
+        }
+  } else {
+    for (std::size_t i = 0; i < study.inputs.size(); ++i) {
+      const auto set = recon::read_contours(study.inputs[i]);
+      std::string id = fs::path(study.inputs[i]).filename().string();
+      if (id.empty()) id = fs::path(study.inputs[i]).parent_path().filename().string();
+      for (const auto& f : set.frames) units.push_back(Unit{id, "input", 0, 0, static_cast<int>(i), f.index});
+    }
+  }
+  std::vector<Unit> mine;
+  for (std::size_t k = 0; k < units.size(); ++k)
+    if (static_cast<int>(k % static_cast<std::size_t>(o.shard_count)) == o.shard_index) mine.push_back(units[k]);
+
+  SeriesCache cache(study);
+  RunSummary summary;
+  summary.cases = static_cast<int>(mine.size() * study.methods.size());
+  std::atomic<std::size_t> next{0}, done{0};
+  std::atomic<int> ran{0}, skipped{0}, failed{0};
+  std::mutex io;
+  const bool tty = o.progress && ::isatty(STDERR_FILENO) != 0;
+  std::exception_ptr fatal;
+  auto worker = [&] {
+    for (std::size_t k = next++; k < mine.size(); k = next++) {
+      const Unit& u = mine[k];
+      const fs::path file = out_dir / "cases" / u.file();
+      std::string status = "skipped (done)";
+      if (fs::exists(file)) {
+        ++skipped;
+      } else {
+        try {
+          const auto entry = cache.get(u);
+          bool wanted = true;
+          if (study.frames == "ed-es" && entry->truth)
+            wanted = u.frame == entry->truth->ed_frame || u.frame == entry->truth->es_frame;
+          if (wanted) {
+            const auto cases = run_unit(study, u, *entry);
+            json j = {{"unit", u.key()}, {"cases", json::array()}};
+            for (const auto& c : cases) {
+              j["cases"].push_back(case_to_json(c));
+              if (c.status != "ok") ++failed;
+            }
+            write_file_atomically(file, j.dump() + "\n");
+            ++ran;
+            status = "ok";
+          } else {
+            status = "not an ED/ES frame";
+          }
+        } catch (...) {
+          std::lock_guard<std::mutex> lock(io);
+          if (!fatal) fatal = std::current_exception();
+          return;
+        }
+      }
+      const std::size_t n = ++done;
+      if (!o.progress) continue;
+      std::lock_guard<std::mutex> lock(io);
+      if (tty) {
+        const std::size_t w = 40 * n / mine.size();
+        std::cerr << "\r[" << std::string(w, '#') << std::string(40 - w, ' ') << "] " << n << "/" << mine.size() << std::flush;
+      } else {
+        std::cerr << "[" << n << "/" << mine.size() << "] " << u.key() << ": " << status << "\n";
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int j = 0; j < std::min<int>(o.jobs, std::max<int>(1, static_cast<int>(mine.size()))); ++j) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  if (tty) std::cerr << "\n";
+  if (fatal) std::rethrow_exception(fatal);
+  summary.ran = ran;
+  summary.skipped = skipped;
+  summary.failed = failed;
+  write_results(read_case_results(out_dir), study.source, out_dir);
+  return summary;
+}
+
+void merge_results(const std::vector<fs::path>& run_dirs, const fs::path& out_dir) {
+  if (run_dirs.empty()) throw InvalidInputError("merge: no run folders");
+  json study;
+  std::map<std::string, CaseResult> all;
+  for (const auto& d : run_dirs) {
+    const json s = json::parse(read_text_file(d / "study.json"));
+    if (study.is_null()) study = s;
+    else if (s != study) throw InvalidInputError("merge: '" + d.string() + "' holds a different study");
+    for (auto& c : read_case_results(d)) all[c.key] = c;
+  }
+  std::vector<CaseResult> results;
+  for (auto& [k, c] : all) results.push_back(c);
+  fs::create_directories(out_dir / "cases");
+  // Keep the merged folder a complete run folder: copy the case files.
+  for (const auto& d : run_dirs)
+    for (const auto& e : fs::directory_iterator(d / "cases"))
+      if (!fs::equivalent(d, out_dir)) fs::copy_file(e.path(), out_dir / "cases" / e.path().filename(), fs::copy_options::overwrite_existing);
+  write_results(results, study, out_dir);
+}
+
+}  // namespace rvbench::studies

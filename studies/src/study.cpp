@@ -1,0 +1,157 @@
+#include <set>
+
+#include "metrics/atomic_file.h"
+#include "metrics/errors.h"
+#include "studies/study.h"
+
+namespace rvbench::studies {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+void keys(const json& j, const std::set<std::string>& known, const std::string& where) {
+  if (!j.is_object()) throw InvalidInputError(where + " must be a JSON object");
+  for (const auto& [k, v] : j.items())
+    if (!known.count(k)) throw InvalidInputError(where + ": unknown key '" + k + "'");
+}
+template <class T>
+T get(const json& j, const char* key, T fallback, const std::string& where) {
+  if (!j.contains(key)) return fallback;
+  try {
+    return j.at(key).get<T>();
+  } catch (const json::exception&) {
+    throw InvalidInputError(where + ": '" + key + "' has the wrong type");
+  }
+}
+}  // namespace
+
+Study parse_study(const json& j, const std::string& where, const fs::path& base_dir) {
+  keys(j, {"format", "version", "name", "description", "seed", "cohort", "phantom", "variants", "inputs", "methods",
+           "reference", "frames", "surface_frames", "surface_sample_spacing_mm"}, where);
+  if (get<std::string>(j, "format", "", where) != "rvbench-study") throw InvalidInputError(where + ": 'format' must be \"rvbench-study\"");
+  const int version = get<int>(j, "version", -1, where);
+  if (version != kStudyFormatVersion)
+    throw InvalidInputError(where + ": unknown study version " + std::to_string(version) + " (this build reads version " +
+                            std::to_string(kStudyFormatVersion) + ")");
+  Study s;
+  s.source = j;
+  s.name = get<std::string>(j, "name", "", where);
+  if (s.name.empty()) throw InvalidInputError(where + ": 'name' is required");
+  s.seed = get<std::uint64_t>(j, "seed", 1, where);
+  s.reference = get<std::string>(j, "reference", "truth", where);
+  s.frames = get<std::string>(j, "frames", "all", where);
+  s.surface_frames = get<std::string>(j, "surface_frames", "ed-es", where);
+  s.surface_sample_spacing_mm = get<double>(j, "surface_sample_spacing_mm", 1.0, where);
+  if (s.frames != "all" && s.frames != "ed-es") throw InvalidInputError(where + ": 'frames' must be \"all\" or \"ed-es\"");
+  if (s.surface_frames != "all" && s.surface_frames != "ed-es" && s.surface_frames != "none")
+    throw InvalidInputError(where + ": 'surface_frames' must be \"all\", \"ed-es\" or \"none\"");
+  if (!(s.surface_sample_spacing_mm > 0)) throw InvalidInputError(where + ": 'surface_sample_spacing_mm' must be > 0");
+
+  // Methods.
+  if (!j.contains("methods") || !j["methods"].is_array() || j["methods"].empty())
+    throw InvalidInputError(where + ": 'methods' must be a non-empty array");
+  std::set<std::string> names;
+  for (const auto& jm : j["methods"]) {
+    const std::string w = where + ".methods";
+    keys(jm, {"name", "kind", "params"}, w);
+    Method m;
+    m.name = get<std::string>(jm, "name", "", w);
+    const std::string kind = get<std::string>(jm, "kind", "", w);
+    if (kind == "graph-cut") m.kind = MethodKind::GraphCut;
+    else if (kind == "disc-summation") m.kind = MethodKind::DiscSummation;
+    else throw InvalidInputError(w + ": unknown method kind '" + kind + "' (known: graph-cut, disc-summation)");
+    if (m.name.empty() || m.name.find('/') != std::string::npos || m.name.find(',') != std::string::npos)
+      throw InvalidInputError(w + ": every method needs a name without '/' or ','");
+    if (!names.insert(m.name).second) throw InvalidInputError(w + ": method name '" + m.name + "' appears twice");
+    if (jm.contains("params")) {
+      if (m.kind != MethodKind::GraphCut) throw InvalidInputError(w + ": method '" + m.name + "' takes no params");
+      m.params = recon::recon_params_from_json(jm["params"], w + "." + m.name + ".params");
+    }
+    s.methods.push_back(std::move(m));
+  }
+
+  // Inputs (real data) or phantoms.
+  if (j.contains("inputs")) {
+    for (const auto& in : j["inputs"]) {
+      if (!in.is_string()) throw InvalidInputError(where + ": 'inputs' must hold paths");
+      fs::path p = in.get<std::string>();
+      if (p.is_relative()) p = base_dir / p;
+      if (!fs::exists(p)) throw InvalidInputError(where + ": input '" + in.get<std::string>() + "' does not exist (looked at " + p.string() + ")");
+      s.inputs.push_back(p.string());
+    }
+    if (s.inputs.empty()) throw InvalidInputError(where + ": 'inputs' is empty");
+    if (j.contains("phantom") || j.contains("cohort") || j.contains("variants"))
+      throw InvalidInputError(where + ": a study has either 'inputs' or a phantom cohort, not both");
+    if (s.reference == "truth") throw InvalidInputError(where + ": real inputs have no truth; set 'reference' to a method name");
+  } else {
+    const json base = j.value("phantom", json::object());
+    const json cohort = j.value("cohort", json{{"kind", "single"}});
+    const std::string w = where + ".cohort";
+    keys(cohort, {"kind", "n", "female_fraction", "subjects"}, w);
+    const std::string kind = get<std::string>(cohort, "kind", "single", w);
+    if (kind == "paper-table1") {
+      s.subjects = phantoms::paper_table1_subjects();
+      phantoms::draw_normal_volumes(s.subjects, s.seed);
+    } else if (kind == "draw") {
+      s.subjects = phantoms::draw_cohort(get<int>(cohort, "n", 10, w), get<double>(cohort, "female_fraction", 0.5, w), s.seed);
+    } else if (kind == "single") {
+      s.subjects = {phantoms::Subject{"subject-01", 'F', 40, 1.7, 800, 0, 0}};
+    } else if (kind == "subjects") {
+      for (const auto& js : cohort.at("subjects")) {
+        phantoms::Subject sub;
+        sub.id = get<std::string>(js, "id", "", w);
+        sub.sex = get<std::string>(js, "sex", "F", w).at(0);
+        sub.age_years = get<int>(js, "age_years", 40, w);
+        sub.bsa_m2 = get<double>(js, "bsa_m2", 1.7, w);
+        sub.rr_ms = get<double>(js, "rr_ms", 800, w);
+        sub.edv_ml = get<double>(js, "edv_ml", 0, w);
+        sub.esv_ml = get<double>(js, "esv_ml", 0, w);
+        if (sub.id.empty()) throw InvalidInputError(w + ": every subject needs an id");
+        s.subjects.push_back(sub);
+      }
+    } else {
+      throw InvalidInputError(w + ": unknown cohort kind '" + kind + "' (known: paper-table1, draw, single, subjects)");
+    }
+    std::vector<std::pair<std::string, json>> variant_specs;
+    if (j.contains("variants")) {
+      for (const auto& jv : j["variants"]) {
+        keys(jv, {"name", "phantom"}, where + ".variants");
+        json spec = base;
+        spec.merge_patch(jv.value("phantom", json::object()));
+        const std::string name = get<std::string>(jv, "name", "", where + ".variants");
+        if (name.empty() || name.find('/') != std::string::npos) throw InvalidInputError(where + ".variants: every variant needs a name without '/'");
+        variant_specs.emplace_back(name, spec);
+      }
+    } else {
+      variant_specs.emplace_back("base", base);
+    }
+    std::set<std::string> vnames;
+    for (const auto& [name, spec] : variant_specs) {
+      if (!vnames.insert(name).second) throw InvalidInputError(where + ": variant '" + name + "' appears twice");
+      Variant v;
+      v.name = name;
+      v.spec = phantoms::spec_from_json(spec, where + ".variants." + name + ".phantom");
+      v.spec.seed = s.seed;
+      // Catch bad shape or acquisition parameters now, before any case runs.
+      const auto shape = phantoms::make_shape(v.spec.family, v.spec.shape_params);
+      phantoms::plan_short_axis_stack(*shape, v.spec.acquisition);
+      phantoms::filling_fraction(v.spec.motion, 0);
+      s.variants.push_back(std::move(v));
+    }
+  }
+  if (s.reference != "truth" && !names.count(s.reference))
+    throw InvalidInputError(where + ": reference '" + s.reference + "' is neither \"truth\" nor a method name");
+  return s;
+}
+
+Study read_study(const fs::path& path) {
+  json j;
+  try {
+    j = json::parse(read_text_file(path));
+  } catch (const json::exception& e) {
+    throw InvalidInputError("'" + path.string() + "': not valid JSON (" + e.what() + ")");
+  }
+  return parse_study(j, "'" + path.string() + "'", path.parent_path());
+}
+
+}  // namespace rvbench::studies
