@@ -26,7 +26,7 @@ find_package(VTK 9.1 REQUIRED COMPONENTS
   CommonCore CommonDataModel FiltersCore FiltersGeneral FiltersVerdict
   IOXML IOGeometry IOPLY IOImage ImagingCore
   RenderingCore RenderingOpenGL2 RenderingFreeType RenderingContext2D
-  RenderingContextOpenGL2 ChartsCore ViewsContext2D InteractionStyle)
+  RenderingContextOpenGL2 RenderingAnnotation ChartsCore ViewsContext2D InteractionStyle)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MAXFLOW REQUIRED IMPORTED_TARGET maxflow)
 find_path(TETGEN_INCLUDE_DIR tetgen.h REQUIRED)
@@ -62,7 +62,7 @@ endif()
 
 # The one command-line program, built at build/rvbench.
 add_executable(rvbench studies/cli/main.cpp studies/cli/commands.cpp studies/cli/recon_command.cpp studies/cli/metric_commands.cpp
-  studies/cli/study_commands.cpp)
+  studies/cli/study_commands.cpp studies/cli/report_command.cpp)
 target_compile_definitions(rvbench PRIVATE
   RVBENCH_VERSION="${PROJECT_VERSION}" RVBENCH_GIT_COMMIT="${RVBENCH_GIT_COMMIT}")
 target_link_libraries(rvbench PRIVATE rvbench_phantoms rvbench_recon rvbench_metrics

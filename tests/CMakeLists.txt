@@ -41,5 +41,7 @@ if(RVBENCH_BUILD_TESTS)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/help_and_errors.sh $<TARGET_FILE:rvbench> ${CMAKE_CURRENT_SOURCE_DIR}/data)
   add_test(NAME cli.study_runs
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/study_runs.sh $<TARGET_FILE:rvbench> ${CMAKE_SOURCE_DIR})
-  set_tests_properties(cli.phantom_determinism cli.help_and_errors cli.study_runs PROPERTIES LABELS integration)
+  add_test(NAME cli.report_checks
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/report_checks.sh $<TARGET_FILE:rvbench>)
+  set_tests_properties(cli.phantom_determinism cli.help_and_errors cli.study_runs cli.report_checks PROPERTIES LABELS integration)
 endif()

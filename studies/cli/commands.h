@@ -10,5 +10,6 @@ void add_recon_command(CLI::App& app);
 void add_measure_command(CLI::App& app);
 void add_agree_command(CLI::App& app);
 void add_study_command(CLI::App& app);
+void add_report_command(CLI::App& app);
 
 }  // namespace rvbench::cli

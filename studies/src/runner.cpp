@@ -239,15 +239,18 @@ json subject_summaries(const std::vector<CaseResult>& results) {
   return out;
 }
 
-std::string ed_es_table(const std::vector<CaseResult>& results, const std::string& reference) {
+std::vector<AgreementRow> ed_es_rows(const std::vector<CaseResult>& results, const std::string& reference) {
   const json summaries = subject_summaries(results);
   std::map<std::string, std::map<std::string, std::pair<double, double>>> by_method;  // method -> subject/variant -> (edv, esv)
   for (const auto& s : summaries)
     by_method[s["method"].get<std::string>()][s["subject"].get<std::string>() + "/" + s["variant"].get<std::string>()] = {
         s["edv_ml"].get<double>(), s["esv_ml"].get<double>()};
-  std::ostringstream os;
-  os << std::fixed;
+  std::vector<AgreementRow> rows;
   auto row = [&](const std::string& m, const std::string& ref, bool ed) {
+    AgreementRow r;
+    r.phase = ed ? "ED" : "ES";
+    r.method = m;
+    r.against = ref;
     std::vector<double> x, y;
     for (const auto& [id, v] : by_method[m]) {
       auto it = by_method[ref].find(id);
@@ -255,33 +258,43 @@ std::string ed_es_table(const std::vector<CaseResult>& results, const std::strin
       x.push_back(ed ? v.first : v.second);
       y.push_back(ed ? it->second.first : it->second.second);
     }
-    os << std::left << std::setw(4) << (ed ? "ED" : "ES") << std::setw(16) << m << std::setw(14) << ref;
-    if (x.size() < 3) {
-      os << "n = " << x.size() << " (too few pairs)\n";
-      return;
-    }
     try {
-      const auto a = agreement(x, y);
-      char p[32];
-      std::snprintf(p, sizeof p, "%.2g", a.pearson.p);
-      os << std::right << std::setw(3) << a.n << std::setprecision(1) << std::setw(8) << a.mean_x << " +-" << std::setw(5)
-         << a.sd_x << std::setw(8) << a.mean_y << " +-" << std::setw(5) << a.sd_y << std::setprecision(3) << std::setw(8)
-         << a.pearson.r << std::setw(10) << p << "  [" << a.pearson.ci_low << ", " << a.pearson.ci_high << "]"
-         << std::setprecision(1) << std::setw(8) << a.bland_altman.bias << " [" << a.bland_altman.lower_limit << ", "
-         << a.bland_altman.upper_limit << "]" << std::setprecision(3) << std::setw(8) << a.icc.icc_3_1 << "\n";
+      r.stats = agreement(x, y);
+      r.computed = true;
     } catch (const InvalidInputError& e) {
-      os << e.what() << "\n";
+      r.note = e.what();
     }
+    rows.push_back(r);
   };
-  os << "     method          against        n   mean +- SD      ref +- SD       r         p  95% CI of r       bias [limits of agreement]  ICC(3,1)\n";
   std::vector<std::string> methods;
   for (const auto& [m, v] : by_method)
     if (m != "truth") methods.push_back(m);
-  for (bool ed : {true, false}) {
+  for (bool ed : {true, false})
     for (const auto& m : methods) {
       if (m != reference && by_method.count(reference)) row(m, reference, ed);
       if (reference != "truth" && by_method.count("truth")) row(m, "truth", ed);
     }
+  return rows;
+}
+
+std::string ed_es_table(const std::vector<CaseResult>& results, const std::string& reference) {
+  std::ostringstream os;
+  os << std::fixed;
+  os << "     method          against        n   mean +- SD      ref +- SD       r         p  95% CI of r       bias [limits of agreement]  ICC(3,1)\n";
+  for (const auto& r : ed_es_rows(results, reference)) {
+    os << std::left << std::setw(4) << r.phase << std::setw(16) << r.method << std::setw(14) << r.against;
+    if (!r.computed) {
+      os << r.note << "\n";
+      continue;
+    }
+    const auto& a = r.stats;
+    char p[32];
+    std::snprintf(p, sizeof p, "%.2g", a.pearson.p);
+    os << std::right << std::setw(3) << a.n << std::setprecision(1) << std::setw(8) << a.mean_x << " +-" << std::setw(5)
+       << a.sd_x << std::setw(8) << a.mean_y << " +-" << std::setw(5) << a.sd_y << std::setprecision(3) << std::setw(8)
+       << a.pearson.r << std::setw(10) << p << "  [" << a.pearson.ci_low << ", " << a.pearson.ci_high << "]"
+       << std::setprecision(1) << std::setw(8) << a.bland_altman.bias << " [" << a.bland_altman.lower_limit << ", "
+       << a.bland_altman.upper_limit << "]" << std::setprecision(3) << std::setw(8) << a.icc.icc_3_1 << "\n";
   }
   return os.str();
 }
@@ -335,6 +348,11 @@ RunSummary run_study(const Study& study, const fs::path& out_dir, const RunOptio
       throw InvalidInputError("'" + out_dir.string() + "' holds results of a different study; use another --out");
   }
   write_file_atomically(study_file, study.source.dump(1) + "\n");
+  json cohort = json::array();
+  for (const auto& sub : study.subjects)
+    cohort.push_back({{"id", sub.id}, {"sex", std::string(1, sub.sex)}, {"age_years", sub.age_years}, {"bsa_m2", sub.bsa_m2},
+                      {"rr_ms", sub.rr_ms}, {"edv_ml", sub.edv_ml}, {"esv_ml", sub.esv_ml}});
+  write_file_atomically(out_dir / "cohort.json", cohort.dump(1) + "\n");
   // Enumerate units (frames are known after loading; phantom frames from the motion spec).
   std::vector<Unit> units;
   if (study.has_truth()) {

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "metrics/agreement.h"
 #include "phantoms/phantom.h"
 #include "recon/reconstruct.h"
 
@@ -96,6 +97,16 @@ void write_results(const std::vector<CaseResult>& results, const nlohmann::json&
 /// Per subject and method: the volume curve, ED and ES frames, SV and EF,
 /// with truth beside when known.
 nlohmann::json subject_summaries(const std::vector<CaseResult>& results);
+
+/// One row of the ED/ES table: a method against a reference at ED or ES.
+struct AgreementRow {
+  std::string phase;  ///< "ED" or "ES"
+  std::string method, against;
+  bool computed = false;
+  std::string note;   ///< why not computed
+  AgreementResult stats;
+};
+std::vector<AgreementRow> ed_es_rows(const std::vector<CaseResult>& results, const std::string& reference);
 
 /// The paper's ED/ES table: for ED and ES, each method against the
 /// reference (and against truth): n, mean and SD, Pearson r with exact p and

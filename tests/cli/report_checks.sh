@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# Reports: every referenced image exists and is a non-empty PNG; the tables
+# hold the numbers of the results files; rebuilding gives the same tables;
+# empty and foreign folders get a clear message.
+set -uo pipefail
+bin="$1"
+fail() { echo "FAIL: $*"; exit 1; }
+d="$(mktemp -d)"; trap 'rm -rf "$d"' EXIT
+cat > "$d/s.json" <<'JSON'
+{"format": "rvbench-study", "version": 1, "name": "report-check", "seed": 5,
+ "cohort": {"kind": "draw", "n": 4},
+ "phantom": {"family": "ellipsoid", "motion": {"frames": 4}, "noise": {"radial_sd_mm": 0.5}},
+ "methods": [{"name": "graph-cut", "kind": "graph-cut", "params": {"remesh": {"enabled": false}}},
+             {"name": "disc-summation", "kind": "disc-summation"}],
+ "reference": "disc-summation", "surface_frames": "none"}
+JSON
+"$bin" study run "$d/s.json" --out "$d/run" --jobs 2 --quiet >/dev/null || fail "study run"
+render=(env)
+command -v xvfb-run >/dev/null 2>&1 && render=(xvfb-run -a)
+"${render[@]}" "$bin" report "$d/run" > "$d/out.txt" || fail "report"
+html="$d/run/report/report.html"; md="$d/run/report/report.md"
+[ -s "$html" ] && [ -s "$md" ] || fail "report files missing"
+grep -o '!\[[^]]*\]([^)]*\.png)' "$md" | sed 's/.*(\(.*\))/\1/' > "$d/images.txt"
+if [ "${render[0]}" = "xvfb-run" ]; then
+  [ -s "$d/images.txt" ] || fail "no figures in the Markdown report"
+  while read -r img; do
+    f="$d/run/report/$img"
+    [ -s "$f" ] || fail "missing image $img"
+    head -c 8 "$f" | od -An -tx1 | tr -d ' \n' | grep -q '^89504e470d0a1a0a$' || fail "$img is not a PNG"
+  done < "$d/images.txt"
+  n_html=$(grep -o 'data:image/png;base64' "$html" | wc -l)
+  [ "$n_html" -eq "$(wc -l < "$d/images.txt")" ] || fail "HTML and Markdown hold different figure counts"
+else
+  grep -q "no display available" "$md" || fail "no note about the missing display"
+fi
+# The ED/ES table holds the numbers of the results: EDV of graph-cut by subject from subjects.json.
+python3 - "$d/run" <<'PY' || fail "table does not match the results"
+import json, sys, statistics, re
+run = sys.argv[1]
+subs = json.load(open(f"{run}/subjects.json"))
+ed = [s["edv_ml"] for s in subs if s["method"] == "graph-cut"]
+mean = statistics.mean(ed)
+md = open(f"{run}/report/report.md").read()
+row = [l for l in md.splitlines() if l.startswith("| ED | graph-cut | disc-summation |")]
+assert row, "no ED row"
+assert f"{mean:.1f}" in row[0], (mean, row[0])
+PY
+cp "$md" "$d/first.md"
+"$bin" report "$d/run" --no-model >/dev/null || fail "report rebuild"
+diff <(grep '^|' "$d/first.md" | grep -v -e generated -e machine) <(grep '^|' "$md" | grep -v -e generated -e machine) >/dev/null || fail "rebuilt tables differ"
+mkdir -p "$d/empty"
+out=$("$bin" report "$d/empty" 2>&1); [ $? -ne 0 ] || fail "empty folder accepted"
+echo "$out" | grep -q "not a study run folder" || fail "unclear message: $out"
+echo "report checks: ok"
