@@ -62,7 +62,8 @@ endif()
 
 # The one command-line program, built at build/rvbench.
 add_executable(rvbench studies/cli/main.cpp studies/cli/commands.cpp studies/cli/recon_command.cpp studies/cli/metric_commands.cpp
-  studies/cli/study_commands.cpp studies/cli/report_command.cpp)
+  studies/cli/study_commands.cpp studies/cli/report_command.cpp
+  studies/cli/gate_command.cpp)
 target_compile_definitions(rvbench PRIVATE
   RVBENCH_VERSION="${PROJECT_VERSION}" RVBENCH_GIT_COMMIT="${RVBENCH_GIT_COMMIT}")
 target_link_libraries(rvbench PRIVATE rvbench_phantoms rvbench_recon rvbench_metrics

@@ -44,4 +44,7 @@ if(RVBENCH_BUILD_TESTS)
   add_test(NAME cli.report_checks
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/report_checks.sh $<TARGET_FILE:rvbench>)
   set_tests_properties(cli.phantom_determinism cli.help_and_errors cli.study_runs cli.report_checks PROPERTIES LABELS integration)
+  add_test(NAME gate.baseline
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gate/run_gate.sh $<TARGET_FILE:rvbench> ${CMAKE_SOURCE_DIR})
+  set_tests_properties(gate.baseline PROPERTIES LABELS gate)
 endif()
