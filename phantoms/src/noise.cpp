@@ -34,12 +34,14 @@ double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11)
 
 void apply_observer_noise(std::vector<recon::Slice>& slices, const ObserverNoiseParams& p, std::uint64_t seed,
                           int subject, int frame) {
-  if (p.radial_sd_mm < 0 || p.shift_sd_mm < 0) throw InvalidInputError("noise: standard deviations must be >= 0");
+  if (p.radial_sd_mm < 0 || p.shift_sd_mm < 0 || p.bias_sd_mm < 0) throw InvalidInputError("noise: standard deviations must be >= 0");
   if (!(p.basal_drop_probability >= 0 && p.basal_drop_probability <= 1))
     throw InvalidInputError("noise: basal_drop_probability must lie in [0, 1]");
   if (p.radial_modes < 1) throw InvalidInputError("noise: radial_modes must be >= 1");
   const auto s = static_cast<std::uint64_t>(subject);
   const auto f = static_cast<std::uint64_t>(frame);
+  std::mt19937_64 bias_rng(derive_seed(seed, {4, s}));
+  const double bias_mm = p.bias_sd_mm * standard_normal(bias_rng);
   for (std::size_t k = 0; k < slices.size(); ++k) {
     auto& slice = slices[k];
     const Eigen::Vector2d spacing_xy(slice.geometry.pixel_spacing[1], slice.geometry.pixel_spacing[0]);
@@ -51,9 +53,10 @@ void apply_observer_noise(std::vector<recon::Slice>& slices, const ObserverNoise
       const std::size_t n = pts.size();
       std::vector<Eigen::Vector2d> mm(n);
       for (std::size_t i = 0; i < n; ++i) mm[i] = pts[i].cwiseProduct(spacing_xy);
-      if (p.radial_sd_mm > 0) {
+      if (p.radial_sd_mm > 0 || bias_mm != 0) {
         std::mt19937_64 rng(derive_seed(seed, {2, s, f, k, c}));
         const double mode_sd = p.radial_sd_mm / std::sqrt(static_cast<double>(p.radial_modes));
+        const double total_sd = std::max(p.radial_sd_mm + std::abs(bias_mm), 1e-12);
         std::vector<double> a(static_cast<std::size_t>(p.radial_modes)), b(a.size());
         for (std::size_t m = 0; m < a.size(); ++m) {
           a[m] = mode_sd * standard_normal(rng);
@@ -72,14 +75,14 @@ void apply_observer_noise(std::vector<recon::Slice>& slices, const ObserverNoise
         // contour's equivalent radius, and halved (up to 4 times) while the
         // perturbed contour would cross itself; failing that it stays clean.
         const double equivalent_radius = std::sqrt(std::abs(0.5 * signed_area) / std::numbers::pi);
-        double scale = std::min(1.0, 0.15 * equivalent_radius / p.radial_sd_mm);
+        double scale = std::min(1.0, 0.15 * equivalent_radius / total_sd);
         std::vector<Eigen::Vector2d> moved(n);
         for (int attempt = 0; attempt <= 4; ++attempt, scale *= 0.5) {
           for (std::size_t i = 0; i < n; ++i) {
             const Eigen::Vector2d t = (mm[(i + 1) % n] - mm[(i + n - 1) % n]).normalized();
             const Eigen::Vector2d outward = orient * Eigen::Vector2d(t.y(), -t.x());
             const double u = arc[i] / arc[n];
-            double d = 0;
+            double d = bias_mm;
             for (std::size_t m = 0; m < a.size(); ++m) {
               const double w = 2 * std::numbers::pi * static_cast<double>(m + 1) * u;
               d += a[m] * std::cos(w) + b[m] * std::sin(w);

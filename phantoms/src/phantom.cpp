@@ -176,6 +176,7 @@ json spec_to_json(const PhantomSpec& s) {
                            {"contour_spacing_mm", a.contour_spacing_mm}, {"raster_subrows", a.raster_subrows},
                            {"raster_depth_samples", a.raster_depth_samples}, {"structure", a.structure}}},
           {"noise", {{"radial_sd_mm", s.noise.radial_sd_mm}, {"radial_modes", s.noise.radial_modes},
+                     {"bias_sd_mm", s.noise.bias_sd_mm},
                      {"shift_sd_mm", s.noise.shift_sd_mm},
                      {"basal_drop_probability", s.noise.basal_drop_probability}}}};
 }
@@ -243,7 +244,8 @@ PhantomSpec spec_from_json(const json& j, const std::string& where) {
   if (j.contains("noise")) {
     const auto& n = j["noise"];
     const std::string w = where + ".noise";
-    check_keys(n, {"radial_sd_mm", "radial_modes", "shift_sd_mm", "basal_drop_probability"}, w);
+    check_keys(n, {"radial_sd_mm", "radial_modes", "bias_sd_mm", "shift_sd_mm", "basal_drop_probability"}, w);
+    get(n, "bias_sd_mm", s.noise.bias_sd_mm, w);
     get(n, "radial_sd_mm", s.noise.radial_sd_mm, w);
     get(n, "radial_modes", s.noise.radial_modes, w);
     get(n, "shift_sd_mm", s.noise.shift_sd_mm, w);

@@ -12,6 +12,12 @@ struct ObserverNoiseParams {
   /// Fourier modes 1..radial_modes of equal variance, new per frame and slice.
   double radial_sd_mm = 0.0;
   int radial_modes = 4;
+  /// SD of an observer's systematic outward (+) or inward (-) offset of every
+  /// contour, mm: one value per subject (seed, subject), the same in every
+  /// frame and slice. Observers differ mostly here (where they draw the
+  /// border of trabeculated myocardium); zero-mean radial modes barely change
+  /// a contour's area.
+  double bias_sd_mm = 0.0;
   /// SD per in-plane axis of a per-slice shift (breath-hold misregistration),
   /// mm; the same for a slice in every frame.
   double shift_sd_mm = 0.0;
@@ -19,7 +25,7 @@ struct ObserverNoiseParams {
   /// contoured slice (basal-slice ambiguity).
   double basal_drop_probability = 0.0;
 
-  bool any() const { return radial_sd_mm > 0 || shift_sd_mm > 0 || basal_drop_probability > 0; }
+  bool any() const { return radial_sd_mm > 0 || bias_sd_mm > 0 || shift_sd_mm > 0 || basal_drop_probability > 0; }
 };
 
 /// A deterministic 64-bit seed from a root seed and integer keys (splitmix64).
