@@ -71,7 +71,7 @@ json default_gate_rules() {
           {"valid_percent", {{"max_decrease", 0.0}}},
           {"share_min_angle_30_percent", {{"max_decrease", 1.0}}},
           {"failed_cases", {{"max_increase", 0.0}}},
-          {"median_time_ms", {{"max_ratio", 3.0}, {"floor", 50.0}}}};
+          {"median_time_ms", {{"report_only", true}}}};
 }
 
 bool GateResult::passed() const {
@@ -113,7 +113,10 @@ GateResult run_gate(const json& baseline, const json& now) {
       l.now = now[method][metric].get<double>();
       const json& rule = rules[metric];
       std::ostringstream rs;
-      if (rule.contains("max_increase")) {
+      if (rule.value("report_only", false)) {
+        l.passed = true;
+        rs << "shown, not gated";
+      } else if (rule.contains("max_increase")) {
         const double m = rule["max_increase"].get<double>();
         l.passed = l.now <= l.baseline + m + 1e-12;
         rs << "rise <= " << m;

@@ -29,9 +29,11 @@ struct GateResult {
 /// Default rules: mean |volume error| may rise by <= 0.2 percentage points;
 /// mean surface distance by <= 0.2 mm; valid meshes stay 100 % (no fewer
 /// than the baseline); the share of triangles with minimum angle >= 30 deg
-/// may fall by <= 1 point; failed cases may not increase; the median wall
-/// time per case may grow by at most 3x over max(baseline, 50 ms) (CI
-/// machines and concurrent tests vary; the benchmarks measure speed properly).
+/// may fall by <= 1 point; failed cases may not increase. The median wall
+/// time per case is shown but not gated: wall time in a test depends on the
+/// load of the machine (seen: 3x under concurrent runs); speed is measured
+/// by the Google Benchmark programs. A baseline may still set
+/// {"max_ratio": r, "floor": ms} for it on a quiet machine.
 nlohmann::json default_gate_rules();
 
 /// Compares; throws InvalidInputError for a malformed baseline or a method
