@@ -63,3 +63,37 @@ DiscSummationResult disc_summation_volume(const Frame& frame, const DiscSummatio
 }
 
 }  // namespace rvbench::recon
+
+#include <map>
+#include <set>
+
+namespace rvbench::recon {
+
+std::vector<int> incomplete_frames(const ContourSet& set, const std::vector<std::string>& structures) {
+  std::map<int, std::set<std::string>> contoured;
+  std::vector<int> order;
+  for (const auto& f : set.frames) {
+    order.push_back(f.index);
+    auto& ids = contoured[f.index];
+    for (const auto& s : f.slices)
+      if (s.view == "SAX")
+        for (const auto& c : s.contours)
+          if (std::find(structures.begin(), structures.end(), c.structure) != structures.end()) ids.insert(s.id);
+  }
+  std::sort(order.begin(), order.end());
+  std::vector<int> out;
+  if (order.size() < 3) return out;
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const auto& prev = contoured[order[(k + order.size() - 1) % order.size()]];
+    const auto& next = contoured[order[(k + 1) % order.size()]];
+    const auto& here = contoured[order[k]];
+    for (const auto& id : prev)
+      if (next.count(id) && !here.count(id)) {
+        out.push_back(order[k]);
+        break;
+      }
+  }
+  return out;
+}
+
+}  // namespace rvbench::recon

@@ -17,6 +17,7 @@
 #include "metrics/errors.h"
 #include "metrics/mesh_io.h"
 #include "recon/contour_io.h"
+#include "recon/disc_summation.h"
 #include "recon/reconstruct.h"
 
 namespace rvbench::cli {
@@ -144,27 +145,11 @@ void add_recon_command(CLI::App& app) {
     for (auto& t : pool) t.join();
     if (tty) std::cerr << "\n";
 
-    // A frame lacking a slice that both its neighbouring frames (cyclic) have
-    // contoured is not comparable with them: it is reported, not used for ED/ES.
-    std::map<int, std::set<std::string>> contoured;
-    for (const auto& f : set.frames)
-      for (const auto& s : f.slices)
-        if (s.view == "SAX")
-          for (const auto& c : s.contours)
-            if (std::find(params.disc_structures.begin(), params.disc_structures.end(), c.structure) != params.disc_structures.end())
-              contoured[f.index].insert(s.id);
-    std::vector<int> order;
-    for (const auto& f : set.frames) order.push_back(f.index);
-    std::sort(order.begin(), order.end());
+    // A frame lacking a slice that both its neighbouring frames have is not
+    // comparable with them: it is reported, not used for ED/ES.
+    const std::vector<int> lacking = recon::incomplete_frames(set, params.disc_structures);
     auto lacks_neighbours_slices = [&](int frame) {
-      const auto it = std::find(order.begin(), order.end(), frame);
-      if (order.size() < 3 || it == order.end()) return false;
-      const std::size_t k = static_cast<std::size_t>(it - order.begin());
-      const auto& prev = contoured[order[(k + order.size() - 1) % order.size()]];
-      const auto& next = contoured[order[(k + 1) % order.size()]];
-      for (const auto& id : prev)
-        if (next.count(id) && !contoured[frame].count(id)) return true;
-      return false;
+      return std::find(lacking.begin(), lacking.end(), frame) != lacking.end();
     };
     json summary = {{"input", o->input}, {"parameters", recon::to_json(params)}, {"frames", json::array()}};
     std::ostringstream csv;

@@ -11,6 +11,7 @@
 #include <mutex>
 #include <sstream>
 #include <thread>
+#include <set>
 
 #include "metrics/agreement.h"
 #include "metrics/atomic_file.h"
@@ -126,6 +127,8 @@ std::vector<CaseResult> run_unit(const Study& study, const Unit& u, const Series
     surface = study.surface_frames == "all" || (study.surface_frames == "ed-es" && ed_es);
     if (surface) shape = e.truth->frame_shape(u.frame);
   }
+  const auto lacking = recon::incomplete_frames(e.contours);
+  const bool complete = std::find(lacking.begin(), lacking.end(), u.frame) == lacking.end();
   for (const auto& m : study.methods) {
     CaseResult c;
     c.subject = u.subject;
@@ -175,6 +178,7 @@ std::vector<CaseResult> run_unit(const Study& study, const Unit& u, const Series
       c.status = "failed";
       c.error = ex.what();
     }
+    c.values["complete"] = complete;
     c.values["time_ms"] = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
     out.push_back(std::move(c));
   }
@@ -216,16 +220,26 @@ std::vector<CaseResult> read_case_results(const fs::path& run_dir) {
 
 json subject_summaries(const std::vector<CaseResult>& results) {
   // (subject, variant, method) -> frame -> volume; truth likewise.
+  // ED and ES come from frames that do not lack a slice both neighbours
+  // have (CaseResult "complete"); the excluded frames are listed.
   std::map<std::tuple<std::string, std::string, std::string>, std::map<int, double>> curves;
+  std::map<std::tuple<std::string, std::string, std::string>, std::set<int>> excluded;
   for (const auto& c : results) {
     if (c.status != "ok") continue;
+    const bool complete = c.values.value("complete", true);
     curves[{c.subject, c.variant, c.method}][c.frame] = c.values.at("volume_ml").get<double>();
+    if (!complete) excluded[{c.subject, c.variant, c.method}].insert(c.frame);
     if (c.values.contains("truth_ml")) curves[{c.subject, c.variant, "truth"}][c.frame] = c.values["truth_ml"].get<double>();
   }
   json out = json::array();
   for (const auto& [k, curve] : curves) {
-    auto ed = std::max_element(curve.begin(), curve.end(), [](auto& a, auto& b) { return a.second < b.second; });
-    auto es = std::min_element(curve.begin(), curve.end(), [](auto& a, auto& b) { return a.second < b.second; });
+    const auto& skip = excluded[k];
+    std::map<int, double> usable;
+    for (const auto& [f, v] : curve)
+      if (!skip.count(f)) usable[f] = v;
+    if (usable.empty()) usable = curve;
+    auto ed = std::max_element(usable.begin(), usable.end(), [](auto& a, auto& b) { return a.second < b.second; });
+    auto es = std::min_element(usable.begin(), usable.end(), [](auto& a, auto& b) { return a.second < b.second; });
     json frames = json::array(), volumes = json::array();
     for (const auto& [f, v] : curve) {
       frames.push_back(f);
@@ -234,7 +248,8 @@ json subject_summaries(const std::vector<CaseResult>& results) {
     out.push_back({{"subject", std::get<0>(k)}, {"variant", std::get<1>(k)}, {"method", std::get<2>(k)},
                    {"frames", frames}, {"volume_ml", volumes}, {"ed_frame", ed->first}, {"es_frame", es->first},
                    {"edv_ml", ed->second}, {"esv_ml", es->second}, {"sv_ml", ed->second - es->second},
-                   {"ef_percent", 100 * (ed->second - es->second) / ed->second}});
+                   {"ef_percent", 100 * (ed->second - es->second) / ed->second},
+                   {"excluded_frames", std::vector<int>(skip.begin(), skip.end())}});
   }
   return out;
 }

@@ -1,6 +1,7 @@
 // The reconstruction against analytic truth, on real data, and on bad input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "metrics/errors.h"
@@ -120,6 +121,11 @@ TEST(RealData, EveryFrameOfBothBivmeCasesLoads) {
   // Slices 18 and 19 are coplanar (one kept), slice 4 is off the stack.
   EXPECT_NE(dense.metadata.at("reader_notes").find("coplanar"), std::string::npos);
   EXPECT_NE(dense.metadata.at("reader_notes").find("slice 4"), std::string::npos);
+  // Frame 6 holds 6 slices where its neighbours hold about 13: flagged, so
+  // ED/ES detection skips it.
+  const auto lacking = incomplete_frames(dense);
+  EXPECT_NE(std::find(lacking.begin(), lacking.end(), 6), lacking.end());
+  EXPECT_EQ(std::find(lacking.begin(), lacking.end(), 0), lacking.end());
   // The data notes: a short-axis disc summation (area x 8 mm) gives about
   // 250 mL at frame 0; our contour areas reproduce it within 2 %.
   const auto ds = disc_summation_volume(dense.frame(0));

@@ -34,3 +34,12 @@ DiscSummationResult disc_summation_volume(const Frame& frame, const DiscSummatio
 double contour_area_mm2(const Contour& contour, const SliceGeometry& geometry);
 
 }  // namespace rvbench::recon
+
+namespace rvbench::recon {
+
+/// Frames that lack a short-axis slice which both neighbouring frames
+/// (cyclic order) have contoured with one of `structures`: their volumes are
+/// not comparable with the others', so ED/ES detection skips them.
+std::vector<int> incomplete_frames(const ContourSet& contours, const std::vector<std::string>& structures = {"RV"});
+
+}  // namespace rvbench::recon
