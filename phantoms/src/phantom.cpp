@@ -5,6 +5,7 @@
 
 #include "metrics/atomic_file.h"
 #include "metrics/errors.h"
+#include "metrics/json_fields.h"
 
 namespace rvbench::phantoms {
 using Eigen::Affine3d;
@@ -181,75 +182,59 @@ json spec_to_json(const PhantomSpec& s) {
                      {"basal_drop_probability", s.noise.basal_drop_probability}}}};
 }
 
-namespace {
-void check_keys(const json& j, const std::set<std::string>& known, const std::string& where) {
-  if (!j.is_object()) throw InvalidInputError(where + " must be a JSON object");
-  for (const auto& [k, v] : j.items())
-    if (!known.count(k)) throw InvalidInputError(where + ": unknown key '" + k + "'");
-}
-template <class T>
-void get(const json& j, const char* key, T& out, const std::string& where) {
-  if (!j.contains(key)) return;
-  try {
-    out = j.at(key).get<T>();
-  } catch (const json::exception&) {
-    throw InvalidInputError(where + ": '" + key + "' has the wrong type");
-  }
-}
-}  // namespace
 
 PhantomSpec spec_from_json(const json& j, const std::string& where) {
   PhantomSpec s;
-  check_keys(j, {"family", "shape_params", "seed", "motion", "acquisition", "noise"}, where);
-  get(j, "family", s.family, where);
+  require_known_keys(j, {"family", "shape_params", "seed", "motion", "acquisition", "noise"}, where);
+  read_field(j, "family", s.family, where);
   if (j.contains("shape_params")) s.shape_params = j["shape_params"];
-  get(j, "seed", s.seed, where);
+  read_field(j, "seed", s.seed, where);
   if (j.contains("motion")) {
     const auto& m = j["motion"];
-    check_keys(m, {"frames", "es_fraction", "longitudinal_share"}, where + ".motion");
-    get(m, "frames", s.motion.frames, where + ".motion");
-    get(m, "es_fraction", s.motion.es_fraction, where + ".motion");
-    get(m, "longitudinal_share", s.motion.longitudinal_share, where + ".motion");
+    require_known_keys(m, {"frames", "es_fraction", "longitudinal_share"}, where + ".motion");
+    read_field(m, "frames", s.motion.frames, where + ".motion");
+    read_field(m, "es_fraction", s.motion.es_fraction, where + ".motion");
+    read_field(m, "longitudinal_share", s.motion.longitudinal_share, where + ".motion");
   }
   if (j.contains("acquisition")) {
     const auto& a = j["acquisition"];
     const std::string w = where + ".acquisition";
-    check_keys(a, {"slice_thickness_mm", "slice_gap_mm", "pixel_spacing_mm", "rows", "columns", "slice_count",
+    require_known_keys(a, {"slice_thickness_mm", "slice_gap_mm", "pixel_spacing_mm", "rows", "columns", "slice_count",
                    "stack_offset_mm", "stack_tilt_deg", "mode", "contour_spacing_mm", "raster_subrows",
                    "raster_depth_samples", "structure"}, w);
     auto& q = s.acquisition;
-    get(a, "slice_thickness_mm", q.slice_thickness_mm, w);
-    get(a, "slice_gap_mm", q.slice_gap_mm, w);
+    read_field(a, "slice_thickness_mm", q.slice_thickness_mm, w);
+    read_field(a, "slice_gap_mm", q.slice_gap_mm, w);
     if (a.contains("pixel_spacing_mm")) {
       std::vector<double> ps;
-      get(a, "pixel_spacing_mm", ps, w);
+      read_field(a, "pixel_spacing_mm", ps, w);
       if (ps.size() != 2) throw InvalidInputError(w + ": 'pixel_spacing_mm' must hold [row, column] spacing");
       q.pixel_spacing_mm = {ps[0], ps[1]};
     }
-    get(a, "rows", q.rows, w);
-    get(a, "columns", q.columns, w);
-    get(a, "slice_count", q.slice_count, w);
-    get(a, "stack_offset_mm", q.stack_offset_mm, w);
-    get(a, "stack_tilt_deg", q.stack_tilt_deg, w);
+    read_field(a, "rows", q.rows, w);
+    read_field(a, "columns", q.columns, w);
+    read_field(a, "slice_count", q.slice_count, w);
+    read_field(a, "stack_offset_mm", q.stack_offset_mm, w);
+    read_field(a, "stack_tilt_deg", q.stack_tilt_deg, w);
     std::string mode = "exact";
-    get(a, "mode", mode, w);
+    read_field(a, "mode", mode, w);
     if (mode == "exact") q.mode = ContourMode::Exact;
     else if (mode == "rasterised" || mode == "rasterized") q.mode = ContourMode::Rasterised;
     else throw InvalidInputError(w + ": 'mode' must be \"exact\" or \"rasterised\"");
-    get(a, "contour_spacing_mm", q.contour_spacing_mm, w);
-    get(a, "raster_subrows", q.raster_subrows, w);
-    get(a, "raster_depth_samples", q.raster_depth_samples, w);
-    get(a, "structure", q.structure, w);
+    read_field(a, "contour_spacing_mm", q.contour_spacing_mm, w);
+    read_field(a, "raster_subrows", q.raster_subrows, w);
+    read_field(a, "raster_depth_samples", q.raster_depth_samples, w);
+    read_field(a, "structure", q.structure, w);
   }
   if (j.contains("noise")) {
     const auto& n = j["noise"];
     const std::string w = where + ".noise";
-    check_keys(n, {"radial_sd_mm", "radial_modes", "bias_sd_mm", "shift_sd_mm", "basal_drop_probability"}, w);
-    get(n, "bias_sd_mm", s.noise.bias_sd_mm, w);
-    get(n, "radial_sd_mm", s.noise.radial_sd_mm, w);
-    get(n, "radial_modes", s.noise.radial_modes, w);
-    get(n, "shift_sd_mm", s.noise.shift_sd_mm, w);
-    get(n, "basal_drop_probability", s.noise.basal_drop_probability, w);
+    require_known_keys(n, {"radial_sd_mm", "radial_modes", "bias_sd_mm", "shift_sd_mm", "basal_drop_probability"}, w);
+    read_field(n, "bias_sd_mm", s.noise.bias_sd_mm, w);
+    read_field(n, "radial_sd_mm", s.noise.radial_sd_mm, w);
+    read_field(n, "radial_modes", s.noise.radial_modes, w);
+    read_field(n, "shift_sd_mm", s.noise.shift_sd_mm, w);
+    read_field(n, "basal_drop_probability", s.noise.basal_drop_probability, w);
   }
   return s;
 }

@@ -17,6 +17,29 @@
 
 namespace rvbench::recon {
 
+ScalarGrid2 signed_distance_grid(const std::vector<Polygon2>& polys, const Eigen::Vector2d& lo,
+                                 const Eigen::Vector2d& hi, double h) {
+  if (!(h > 0)) throw InvalidInputError("signed_distance_grid: spacing must be > 0");
+  ScalarGrid2 g;
+  g.origin = lo;
+  g.spacing = {h, h};
+  g.nx = static_cast<int>(std::ceil((hi.x() - lo.x()) / h)) + 1;
+  g.ny = static_cast<int>(std::ceil((hi.y() - lo.y()) / h)) + 1;
+  g.values.resize(static_cast<std::size_t>(g.nx) * g.ny);
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) {
+      const Eigen::Vector2d w = lo + Eigen::Vector2d(i * h, j * h);
+      double d = 1e300;
+      bool in = false;
+      for (const auto& p : polys) {
+        d = std::min(d, distance_to_boundary(w, p));
+        in = in || point_in_polygon(w, p);
+      }
+      g.values[static_cast<std::size_t>(j) * g.nx + i] = in ? -d : d;
+    }
+  return g;
+}
+
 std::vector<Polygon2> iso_contours(const ScalarGrid2& g, double level, bool inside_below, double min_area) {
   if (g.nx < 2 || g.ny < 2 || g.values.size() != static_cast<std::size_t>(g.nx) * g.ny)
     throw InvalidInputError("iso_contours: grid size and value count disagree");

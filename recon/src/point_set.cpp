@@ -68,32 +68,6 @@ double best_shift(const Curve& a, const Curve& b) {
   return static_cast<double>(best_s) / n;
 }
 
-struct Sdf {
-  ScalarGrid2 grid;
-};
-
-// Signed distance (negative inside) to the union of polygons on a grid.
-ScalarGrid2 signed_distance_grid(const std::vector<Polygon2>& polys, const Vector2d& lo, const Vector2d& hi, double h) {
-  ScalarGrid2 g;
-  g.origin = lo;
-  g.spacing = {h, h};
-  g.nx = static_cast<int>(std::ceil((hi.x() - lo.x()) / h)) + 1;
-  g.ny = static_cast<int>(std::ceil((hi.y() - lo.y()) / h)) + 1;
-  g.values.resize(static_cast<std::size_t>(g.nx) * g.ny);
-  for (int j = 0; j < g.ny; ++j)
-    for (int i = 0; i < g.nx; ++i) {
-      const Vector2d w = lo + Vector2d(i * h, j * h);
-      double d = 1e300;
-      bool in = false;
-      for (const auto& p : polys) {
-        d = std::min(d, distance_to_boundary(w, p));
-        in = in || point_in_polygon(w, p);
-      }
-      g.values[static_cast<std::size_t>(j) * g.nx + i] = in ? -d : d;
-    }
-  return g;
-}
-
 void bounds_of(const std::vector<Polygon2>& polys, Vector2d& lo, Vector2d& hi) {
   for (const auto& p : polys)
     for (const auto& q : p) {

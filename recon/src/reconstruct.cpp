@@ -4,6 +4,7 @@
 #include <set>
 
 #include "metrics/errors.h"
+#include "metrics/json_fields.h"
 #include "metrics/volume.h"
 #include "recon/disc_summation.h"
 
@@ -175,88 +176,72 @@ json to_json(const ReconParams& p) {
           {"disc_structures", p.disc_structures}};
 }
 
-namespace {
-void keys(const json& j, const std::set<std::string>& known, const std::string& where) {
-  if (!j.is_object()) throw InvalidInputError(where + " must be an object");
-  for (const auto& [k, v] : j.items())
-    if (!known.count(k)) throw InvalidInputError(where + ": unknown key '" + k + "'");
-}
-template <class T>
-void get(const json& j, const char* key, T& out, const std::string& where) {
-  if (!j.contains(key)) return;
-  try {
-    out = j.at(key).get<T>();
-  } catch (const json::exception&) {
-    throw InvalidInputError(where + ": '" + key + "' has the wrong type");
-  }
-}
-}  // namespace
 
 ReconParams recon_params_from_json(const json& j, const std::string& w) {
   ReconParams p;
-  keys(j, {"groups", "stack", "points", "cut", "smooth", "smoothing", "remesh", "disc_structures"}, w);
+  require_known_keys(j, {"groups", "stack", "points", "cut", "smooth", "smoothing", "remesh", "disc_structures"}, w);
   if (j.contains("groups")) {
     p.grouping.groups.clear();
     if (!j["groups"].is_array()) throw InvalidInputError(w + ": 'groups' must be an array");
     for (const auto& g : j["groups"]) {
       StructureGroup sg;
-      keys(g, {"name", "structures"}, w + ".groups");
-      get(g, "name", sg.name, w + ".groups");
-      get(g, "structures", sg.structures, w + ".groups");
+      require_known_keys(g, {"name", "structures"}, w + ".groups");
+      read_field(g, "name", sg.name, w + ".groups");
+      read_field(g, "structures", sg.structures, w + ".groups");
       if (sg.structures.empty()) throw InvalidInputError(w + ": group '" + sg.name + "' has no structures");
       p.grouping.groups.push_back(sg);
     }
   }
   if (j.contains("stack")) {
     const auto& s = j["stack"];
-    keys(s, {"parallel_tolerance_deg", "duplicate_tolerance_mm", "resample_spacing_mm"}, w + ".stack");
-    get(s, "parallel_tolerance_deg", p.stack.parallel_tolerance_deg, w + ".stack");
-    get(s, "duplicate_tolerance_mm", p.stack.duplicate_tolerance_mm, w + ".stack");
-    get(s, "resample_spacing_mm", p.stack.resample_spacing_mm, w + ".stack");
+    require_known_keys(s, {"parallel_tolerance_deg", "duplicate_tolerance_mm", "resample_spacing_mm"}, w + ".stack");
+    read_field(s, "parallel_tolerance_deg", p.stack.parallel_tolerance_deg, w + ".stack");
+    read_field(s, "duplicate_tolerance_mm", p.stack.duplicate_tolerance_mm, w + ".stack");
+    read_field(s, "resample_spacing_mm", p.stack.resample_spacing_mm, w + ".stack");
     if (!(p.stack.resample_spacing_mm > 0)) throw InvalidInputError(w + ".stack: resample_spacing_mm must be > 0");
   }
   if (j.contains("points")) {
     const auto& s = j["points"];
     const std::string ww = w + ".points";
-    keys(s, {"layer_spacing_mm", "interpolate", "extrapolate", "base_end", "base_extension_fraction",
+    require_known_keys(s, {"layer_spacing_mm", "interpolate", "extrapolate", "base_end", "base_extension_fraction",
              "apex_min_fraction", "apex_max_fraction", "cap_grid_mm"}, ww);
-    get(s, "layer_spacing_mm", p.points.layer_spacing_mm, ww);
-    get(s, "interpolate", p.points.interpolate, ww);
-    get(s, "extrapolate", p.points.extrapolate, ww);
-    get(s, "base_end", p.points.base_end, ww);
-    get(s, "base_extension_fraction", p.points.base_extension_fraction, ww);
-    get(s, "apex_min_fraction", p.points.apex_min_fraction, ww);
-    get(s, "apex_max_fraction", p.points.apex_max_fraction, ww);
-    get(s, "cap_grid_mm", p.points.cap_grid_mm, ww);
+    read_field(s, "layer_spacing_mm", p.points.layer_spacing_mm, ww);
+    read_field(s, "interpolate", p.points.interpolate, ww);
+    read_field(s, "extrapolate", p.points.extrapolate, ww);
+    read_field(s, "base_end", p.points.base_end, ww);
+    read_field(s, "base_extension_fraction", p.points.base_extension_fraction, ww);
+    read_field(s, "apex_min_fraction", p.points.apex_min_fraction, ww);
+    read_field(s, "apex_max_fraction", p.points.apex_max_fraction, ww);
+    read_field(s, "cap_grid_mm", p.points.cap_grid_mm, ww);
   }
   if (j.contains("cut")) {
     const auto& s = j["cut"];
-    keys(s, {"alpha_mm", "box_padding_mm", "backend", "merge_tolerance_mm", "between_plane_margin_mm"}, w + ".cut");
-    get(s, "between_plane_margin_mm", p.cut.between_plane_margin_mm, w + ".cut");
-    get(s, "alpha_mm", p.cut.alpha_mm, w + ".cut");
-    get(s, "box_padding_mm", p.cut.box_padding_mm, w + ".cut");
-    get(s, "merge_tolerance_mm", p.cut.merge_tolerance_mm, w + ".cut");
+    require_known_keys(s, {"alpha_mm", "box_padding_mm", "backend", "merge_tolerance_mm", "between_plane_margin_mm"}, w + ".cut");
+    read_field(s, "between_plane_margin_mm", p.cut.between_plane_margin_mm, w + ".cut");
+    read_field(s, "alpha_mm", p.cut.alpha_mm, w + ".cut");
+    read_field(s, "box_padding_mm", p.cut.box_padding_mm, w + ".cut");
+    read_field(s, "merge_tolerance_mm", p.cut.merge_tolerance_mm, w + ".cut");
     std::string backend = to_string(p.cut.backend);
-    get(s, "backend", backend, w + ".cut");
+    read_field(s, "backend", backend, w + ".cut");
     p.cut.backend = delaunay_backend_from_string(backend);
   }
-  get(j, "smooth", p.smooth, w);
+  read_field(j, "smooth", p.smooth, w);
   if (j.contains("smoothing")) {
     const auto& s = j["smoothing"];
-    keys(s, {"iterations", "alpha", "beta"}, w + ".smoothing");
-    get(s, "iterations", p.smoothing.iterations, w + ".smoothing");
-    get(s, "alpha", p.smoothing.alpha, w + ".smoothing");
-    get(s, "beta", p.smoothing.beta, w + ".smoothing");
+    require_known_keys(s, {"iterations", "alpha", "beta"}, w + ".smoothing");
+    read_field(s, "iterations", p.smoothing.iterations, w + ".smoothing");
+    read_field(s, "alpha", p.smoothing.alpha, w + ".smoothing");
+    read_field(s, "beta", p.smoothing.beta, w + ".smoothing");
   }
   if (j.contains("remesh")) {
     const auto& s = j["remesh"];
-    keys(s, {"enabled", "target_edge_mm", "iterations", "relaxation_steps"}, w + ".remesh");
-    get(s, "enabled", p.remesh.enabled, w + ".remesh");
-    get(s, "target_edge_mm", p.remesh.target_edge_mm, w + ".remesh");
-    get(s, "iterations", p.remesh.iterations, w + ".remesh");
-    get(s, "relaxation_steps", p.remesh.relaxation_steps, w + ".remesh");
+    require_known_keys(s, {"enabled", "target_edge_mm", "iterations", "relaxation_steps"}, w + ".remesh");
+    read_field(s, "enabled", p.remesh.enabled, w + ".remesh");
+    read_field(s, "target_edge_mm", p.remesh.target_edge_mm, w + ".remesh");
+    read_field(s, "iterations", p.remesh.iterations, w + ".remesh");
+    read_field(s, "relaxation_steps", p.remesh.relaxation_steps, w + ".remesh");
   }
-  get(j, "disc_structures", p.disc_structures, w);
+  read_field(j, "disc_structures", p.disc_structures, w);
   return p;
 }
 

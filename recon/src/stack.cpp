@@ -23,18 +23,7 @@ Polygon2 outline_of_region(const Polygon2& poly) {
   }
   lo -= Vector2d::Constant(4 * h);
   hi += Vector2d::Constant(4 * h);
-  ScalarGrid2 g;
-  g.origin = lo;
-  g.spacing = {h, h};
-  g.nx = static_cast<int>(std::ceil((hi.x() - lo.x()) / h)) + 1;
-  g.ny = static_cast<int>(std::ceil((hi.y() - lo.y()) / h)) + 1;
-  g.values.resize(static_cast<std::size_t>(g.nx) * g.ny);
-  for (int jj = 0; jj < g.ny; ++jj)
-    for (int ii = 0; ii < g.nx; ++ii) {
-      const Vector2d w = lo + Vector2d(ii * h, jj * h);
-      const double d = distance_to_boundary(w, poly);
-      g.values[static_cast<std::size_t>(jj) * g.nx + ii] = point_in_polygon(w, poly) ? -d : d;
-    }
+  const ScalarGrid2 g = signed_distance_grid({poly}, lo, hi, h);
   Polygon2 best;
   for (auto& loop : iso_contours(g, 0.0, true))
     if (signed_area(loop) > signed_area(best.empty() ? Polygon2{} : best) || best.empty())

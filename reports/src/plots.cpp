@@ -23,6 +23,7 @@
 #include <vtkRenderWindow.h>
 #include <vtkRenderer.h>
 #include <vtkScalarBarActor.h>
+#include <vtkSmartPointer.h>
 #include <vtkTable.h>
 #include <vtkTextActor.h>
 #include <vtkTextProperty.h>
@@ -56,21 +57,30 @@ std::vector<unsigned char> grab(vtkRenderWindow* window) {
   return out;
 }
 
+struct ChartCanvas {
+  vtkSmartPointer<vtkContextView> view;
+  vtkSmartPointer<vtkChartXY> chart;
+};
+
+ChartCanvas new_chart(const PlotSpec& spec) {
+  ChartCanvas c{vtkSmartPointer<vtkContextView>::New(), vtkSmartPointer<vtkChartXY>::New()};
+  c.view->GetRenderWindow()->SetOffScreenRendering(1);
+  c.view->GetRenderWindow()->SetSize(spec.width, spec.height);
+  c.view->GetRenderer()->SetBackground(1, 1, 1);
+  c.view->GetScene()->AddItem(c.chart);
+  c.chart->SetTitle(spec.title);
+  c.chart->GetAxis(vtkAxis::BOTTOM)->SetTitle(spec.x_label);
+  c.chart->GetAxis(vtkAxis::LEFT)->SetTitle(spec.y_label);
+  return c;
+}
+
 const unsigned char kColours[][3] = {{31, 119, 180}, {214, 39, 40}, {44, 160, 44}, {255, 127, 14}, {148, 103, 189}, {140, 86, 75}, {127, 127, 127}};
 }  // namespace
 
 std::vector<unsigned char> plot_png(const PlotSpec& spec, const std::vector<Series>& series) {
   if (!can_render()) return {};
-  vtkNew<vtkContextView> view;
-  view->GetRenderWindow()->SetOffScreenRendering(1);
-  view->GetRenderWindow()->SetSize(spec.width, spec.height);
-  view->GetRenderer()->SetBackground(1, 1, 1);
-  vtkNew<vtkChartXY> chart;
-  view->GetScene()->AddItem(chart);
-  chart->SetTitle(spec.title);
+  auto [view, chart] = new_chart(spec);
   chart->SetShowLegend(true);
-  chart->GetAxis(vtkAxis::BOTTOM)->SetTitle(spec.x_label);
-  chart->GetAxis(vtkAxis::LEFT)->SetTitle(spec.y_label);
   std::vector<vtkSmartPointer<vtkTable>> tables;
   for (std::size_t k = 0; k < series.size(); ++k) {
     const auto& s = series[k];
@@ -97,15 +107,7 @@ std::vector<unsigned char> plot_png(const PlotSpec& spec, const std::vector<Seri
 
 std::vector<unsigned char> histogram_png(const PlotSpec& spec, const std::vector<int>& counts, double lo, double hi) {
   if (!can_render() || counts.empty()) return {};
-  vtkNew<vtkContextView> view;
-  view->GetRenderWindow()->SetOffScreenRendering(1);
-  view->GetRenderWindow()->SetSize(spec.width, spec.height);
-  view->GetRenderer()->SetBackground(1, 1, 1);
-  vtkNew<vtkChartXY> chart;
-  view->GetScene()->AddItem(chart);
-  chart->SetTitle(spec.title);
-  chart->GetAxis(vtkAxis::BOTTOM)->SetTitle(spec.x_label);
-  chart->GetAxis(vtkAxis::LEFT)->SetTitle(spec.y_label);
+  auto [view, chart] = new_chart(spec);
   vtkNew<vtkTable> table;
   vtkNew<vtkDoubleArray> x;
   vtkNew<vtkDoubleArray> y;

@@ -2,46 +2,31 @@
 
 #include "metrics/atomic_file.h"
 #include "metrics/errors.h"
+#include "metrics/json_fields.h"
 #include "studies/study.h"
 
 namespace rvbench::studies {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-namespace {
-void keys(const json& j, const std::set<std::string>& known, const std::string& where) {
-  if (!j.is_object()) throw InvalidInputError(where + " must be a JSON object");
-  for (const auto& [k, v] : j.items())
-    if (!known.count(k)) throw InvalidInputError(where + ": unknown key '" + k + "'");
-}
-template <class T>
-T get(const json& j, const char* key, T fallback, const std::string& where) {
-  if (!j.contains(key)) return fallback;
-  try {
-    return j.at(key).get<T>();
-  } catch (const json::exception&) {
-    throw InvalidInputError(where + ": '" + key + "' has the wrong type");
-  }
-}
-}  // namespace
 
 Study parse_study(const json& j, const std::string& where, const fs::path& base_dir) {
-  keys(j, {"format", "version", "name", "description", "seed", "cohort", "phantom", "variants", "inputs", "methods",
+  require_known_keys(j, {"format", "version", "name", "description", "seed", "cohort", "phantom", "variants", "inputs", "methods",
            "reference", "frames", "surface_frames", "surface_sample_spacing_mm"}, where);
-  if (get<std::string>(j, "format", "", where) != "rvbench-study") throw InvalidInputError(where + ": 'format' must be \"rvbench-study\"");
-  const int version = get<int>(j, "version", -1, where);
+  if (field_or<std::string>(j, "format", "", where) != "rvbench-study") throw InvalidInputError(where + ": 'format' must be \"rvbench-study\"");
+  const int version = field_or<int>(j, "version", -1, where);
   if (version != kStudyFormatVersion)
     throw InvalidInputError(where + ": unknown study version " + std::to_string(version) + " (this build reads version " +
                             std::to_string(kStudyFormatVersion) + ")");
   Study s;
   s.source = j;
-  s.name = get<std::string>(j, "name", "", where);
+  s.name = field_or<std::string>(j, "name", "", where);
   if (s.name.empty()) throw InvalidInputError(where + ": 'name' is required");
-  s.seed = get<std::uint64_t>(j, "seed", 1, where);
-  s.reference = get<std::string>(j, "reference", "truth", where);
-  s.frames = get<std::string>(j, "frames", "all", where);
-  s.surface_frames = get<std::string>(j, "surface_frames", "ed-es", where);
-  s.surface_sample_spacing_mm = get<double>(j, "surface_sample_spacing_mm", 1.0, where);
+  s.seed = field_or<std::uint64_t>(j, "seed", 1, where);
+  s.reference = field_or<std::string>(j, "reference", "truth", where);
+  s.frames = field_or<std::string>(j, "frames", "all", where);
+  s.surface_frames = field_or<std::string>(j, "surface_frames", "ed-es", where);
+  s.surface_sample_spacing_mm = field_or<double>(j, "surface_sample_spacing_mm", 1.0, where);
   if (s.frames != "all" && s.frames != "ed-es") throw InvalidInputError(where + ": 'frames' must be \"all\" or \"ed-es\"");
   if (s.surface_frames != "all" && s.surface_frames != "ed-es" && s.surface_frames != "none")
     throw InvalidInputError(where + ": 'surface_frames' must be \"all\", \"ed-es\" or \"none\"");
@@ -53,10 +38,10 @@ Study parse_study(const json& j, const std::string& where, const fs::path& base_
   std::set<std::string> names;
   for (const auto& jm : j["methods"]) {
     const std::string w = where + ".methods";
-    keys(jm, {"name", "kind", "params"}, w);
+    require_known_keys(jm, {"name", "kind", "params"}, w);
     Method m;
-    m.name = get<std::string>(jm, "name", "", w);
-    const std::string kind = get<std::string>(jm, "kind", "", w);
+    m.name = field_or<std::string>(jm, "name", "", w);
+    const std::string kind = field_or<std::string>(jm, "kind", "", w);
     if (kind == "graph-cut") m.kind = MethodKind::GraphCut;
     else if (kind == "disc-summation") m.kind = MethodKind::DiscSummation;
     else throw InvalidInputError(w + ": unknown method kind '" + kind + "' (known: graph-cut, disc-summation)");
@@ -87,25 +72,25 @@ Study parse_study(const json& j, const std::string& where, const fs::path& base_
     const json base = j.value("phantom", json::object());
     const json cohort = j.value("cohort", json{{"kind", "single"}});
     const std::string w = where + ".cohort";
-    keys(cohort, {"kind", "n", "female_fraction", "subjects"}, w);
-    const std::string kind = get<std::string>(cohort, "kind", "single", w);
+    require_known_keys(cohort, {"kind", "n", "female_fraction", "subjects"}, w);
+    const std::string kind = field_or<std::string>(cohort, "kind", "single", w);
     if (kind == "paper-table1") {
       s.subjects = phantoms::paper_table1_subjects();
       phantoms::draw_normal_volumes(s.subjects, s.seed);
     } else if (kind == "draw") {
-      s.subjects = phantoms::draw_cohort(get<int>(cohort, "n", 10, w), get<double>(cohort, "female_fraction", 0.5, w), s.seed);
+      s.subjects = phantoms::draw_cohort(field_or<int>(cohort, "n", 10, w), field_or<double>(cohort, "female_fraction", 0.5, w), s.seed);
     } else if (kind == "single") {
       s.subjects = {phantoms::Subject{"subject-01", 'F', 40, 1.7, 800, 0, 0}};
     } else if (kind == "subjects") {
       for (const auto& js : cohort.at("subjects")) {
         phantoms::Subject sub;
-        sub.id = get<std::string>(js, "id", "", w);
-        sub.sex = get<std::string>(js, "sex", "F", w).at(0);
-        sub.age_years = get<int>(js, "age_years", 40, w);
-        sub.bsa_m2 = get<double>(js, "bsa_m2", 1.7, w);
-        sub.rr_ms = get<double>(js, "rr_ms", 800, w);
-        sub.edv_ml = get<double>(js, "edv_ml", 0, w);
-        sub.esv_ml = get<double>(js, "esv_ml", 0, w);
+        sub.id = field_or<std::string>(js, "id", "", w);
+        sub.sex = field_or<std::string>(js, "sex", "F", w).at(0);
+        sub.age_years = field_or<int>(js, "age_years", 40, w);
+        sub.bsa_m2 = field_or<double>(js, "bsa_m2", 1.7, w);
+        sub.rr_ms = field_or<double>(js, "rr_ms", 800, w);
+        sub.edv_ml = field_or<double>(js, "edv_ml", 0, w);
+        sub.esv_ml = field_or<double>(js, "esv_ml", 0, w);
         if (sub.id.empty()) throw InvalidInputError(w + ": every subject needs an id");
         s.subjects.push_back(sub);
       }
@@ -115,10 +100,10 @@ Study parse_study(const json& j, const std::string& where, const fs::path& base_
     std::vector<std::pair<std::string, json>> variant_specs;
     if (j.contains("variants")) {
       for (const auto& jv : j["variants"]) {
-        keys(jv, {"name", "phantom"}, where + ".variants");
+        require_known_keys(jv, {"name", "phantom"}, where + ".variants");
         json spec = base;
         spec.merge_patch(jv.value("phantom", json::object()));
-        const std::string name = get<std::string>(jv, "name", "", where + ".variants");
+        const std::string name = field_or<std::string>(jv, "name", "", where + ".variants");
         if (name.empty() || name.find('/') != std::string::npos) throw InvalidInputError(where + ".variants: every variant needs a name without '/'");
         variant_specs.emplace_back(name, spec);
       }

@@ -15,6 +15,12 @@ struct ScalarGrid2 {
   std::vector<double> values;
 };
 
+/// Signed distance to the union of `polygons` (negative inside any of them,
+/// even-odd per polygon) sampled on the grid covering [lo, hi] at `spacing`
+/// (mm). Brute force over edges: for small grids (one slice's contours).
+ScalarGrid2 signed_distance_grid(const std::vector<Polygon2>& polygons, const Eigen::Vector2d& lo,
+                                 const Eigen::Vector2d& hi, double spacing);
+
 /// Closed iso-lines at `level`, CCW around regions where value < level when
 /// `inside_below` (a signed distance), else around value > level (a
 /// coverage). Open lines (touching the grid border) and loops enclosing less

@@ -1,0 +1,37 @@
+#pragma once
+// Strict reading of JSON settings: unknown keys and mistyped values are
+// errors that name where they are (every parameter file of rvbench).
+#include <nlohmann/json.hpp>
+#include <set>
+#include <string>
+
+#include "metrics/errors.h"
+
+namespace rvbench {
+
+/// Throws InvalidInputError when `j` is not an object or holds a key outside `known`.
+inline void require_known_keys(const nlohmann::json& j, const std::set<std::string>& known, const std::string& where) {
+  if (!j.is_object()) throw InvalidInputError(where + " must be a JSON object");
+  for (const auto& [k, v] : j.items())
+    if (!known.count(k)) throw InvalidInputError(where + ": unknown key '" + k + "'");
+}
+
+/// Reads j[key] into `out` when present; a value of the wrong type is an error.
+template <class T>
+void read_field(const nlohmann::json& j, const char* key, T& out, const std::string& where) {
+  if (!j.contains(key)) return;
+  try {
+    out = j.at(key).get<T>();
+  } catch (const nlohmann::json::exception&) {
+    throw InvalidInputError(where + ": '" + key + "' has the wrong type");
+  }
+}
+
+/// j[key] or `fallback` when absent; a value of the wrong type is an error.
+template <class T>
+T field_or(const nlohmann::json& j, const char* key, T fallback, const std::string& where) {
+  read_field(j, key, fallback, where);
+  return fallback;
+}
+
+}  // namespace rvbench
