@@ -28,6 +28,7 @@
 
 #include "metrics/atomic_file.h"
 #include "metrics/errors.h"
+#include "metrics/vtk_adapter.h"
 
 namespace rvbench {
 namespace fs = std::filesystem;
@@ -76,27 +77,6 @@ void add_array(vtkDataSetAttributes* attributes, const std::string& name, const 
   attributes->AddArray(array);
 }
 
-vtkSmartPointer<vtkPolyData> to_polydata(const TriangleMesh& mesh) {
-  auto poly = vtkSmartPointer<vtkPolyData>::New();
-  vtkNew<vtkPoints> points;
-  points->SetDataTypeToDouble();
-  points->SetNumberOfPoints(static_cast<vtkIdType>(mesh.vertices.size()));
-  for (std::size_t i = 0; i < mesh.vertices.size(); ++i)
-    points->SetPoint(static_cast<vtkIdType>(i), mesh.vertices[i].data());
-  vtkNew<vtkCellArray> cells;
-  for (const auto& t : mesh.triangles) {
-    const vtkIdType ids[3] = {t[0], t[1], t[2]};
-    cells->InsertNextCell(3, ids);
-  }
-  poly->SetPoints(points);
-  poly->SetPolys(cells);
-  for (const auto& [name, values] : mesh.point_data)
-    if (values.size() == mesh.vertices.size()) add_array(poly->GetPointData(), name, values);
-  for (const auto& [name, values] : mesh.cell_data)
-    if (values.size() == mesh.triangles.size()) add_array(poly->GetCellData(), name, values);
-  return poly;
-}
-
 TriangleMesh from_polydata(vtkPolyData* input, const fs::path& path) {
   vtkNew<vtkTriangleFilter> triangulate;
   triangulate->SetInputData(input);
@@ -143,6 +123,28 @@ using SoupPoint = CGAL::Simple_cartesian<double>::Point_3;
 
 }  // namespace
 
+vtkSmartPointer<vtkPolyData> to_vtk_polydata(const TriangleMesh& mesh, bool with_arrays) {
+  auto poly = vtkSmartPointer<vtkPolyData>::New();
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(static_cast<vtkIdType>(mesh.vertices.size()));
+  for (std::size_t i = 0; i < mesh.vertices.size(); ++i)
+    points->SetPoint(static_cast<vtkIdType>(i), mesh.vertices[i].data());
+  vtkNew<vtkCellArray> cells;
+  for (const auto& t : mesh.triangles) {
+    const vtkIdType ids[3] = {t[0], t[1], t[2]};
+    cells->InsertNextCell(3, ids);
+  }
+  poly->SetPoints(points);
+  poly->SetPolys(cells);
+  if (!with_arrays) return poly;
+  for (const auto& [name, values] : mesh.point_data)
+    if (values.size() == mesh.vertices.size()) add_array(poly->GetPointData(), name, values);
+  for (const auto& [name, values] : mesh.cell_data)
+    if (values.size() == mesh.triangles.size()) add_array(poly->GetCellData(), name, values);
+  return poly;
+}
+
 void write_mesh(const fs::path& path, const TriangleMesh& mesh) {
   write_mesh(path, mesh, mesh_format_from_string(path.extension().string()));
 }
@@ -160,7 +162,7 @@ void write_mesh(const fs::path& path, const TriangleMesh& mesh, MeshFormat forma
         faces.push_back({std::size_t(t[0]), std::size_t(t[1]), std::size_t(t[2])});
       ok = CGAL::IO::write_polygon_soup(tmp.string(), points, faces, CGAL::parameters::stream_precision(17));
     } else {
-      auto poly = to_polydata(mesh);
+      auto poly = to_vtk_polydata(mesh, true);
       if (format == MeshFormat::Vtp) {
         vtkNew<vtkXMLPolyDataWriter> writer;
         writer->SetFileName(tmp.c_str());

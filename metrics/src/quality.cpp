@@ -13,6 +13,7 @@
 #include <numbers>
 
 #include "metrics/errors.h"
+#include "metrics/vtk_adapter.h"
 
 namespace rvbench {
 
@@ -44,17 +45,7 @@ QualitySummary summarise(std::vector<double> v) {
 
 MeshQuality mesh_quality(const TriangleMesh& m) {
   if (m.empty()) throw InvalidInputError("mesh quality: the mesh has no triangles");
-  vtkNew<vtkPolyData> poly;
-  vtkNew<vtkPoints> pts;
-  pts->SetDataTypeToDouble();
-  for (const auto& p : m.vertices) pts->InsertNextPoint(p.data());
-  vtkNew<vtkCellArray> cells;
-  for (const auto& t : m.triangles) {
-    const vtkIdType ids[3] = {t[0], t[1], t[2]};
-    cells->InsertNextCell(3, ids);
-  }
-  poly->SetPoints(pts);
-  poly->SetPolys(cells);
+  const auto poly = to_vtk_polydata(m);
   MeshQuality q;
   const std::vector<std::pair<std::string, int>> measures = {
       {"min_angle_deg", VTK_QUALITY_MIN_ANGLE},       {"radius_ratio", VTK_QUALITY_RADIUS_RATIO},

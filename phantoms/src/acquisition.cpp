@@ -1,14 +1,5 @@
 #include "phantoms/acquisition.h"
 
-#include <vtkCellArray.h>
-#include <vtkDoubleArray.h>
-#include <vtkFlyingEdges2D.h>
-#include <vtkIdList.h>
-#include <vtkImageData.h>
-#include <vtkNew.h>
-#include <vtkPointData.h>
-#include <vtkPolyData.h>
-#include <vtkStripper.h>
 
 #include <algorithm>
 #include <cmath>
@@ -17,6 +8,8 @@
 
 #include "metrics/errors.h"
 #include "recon/image_geometry.h"
+#include "recon/iso_contour.h"
+#include "recon/polygon.h"
 
 namespace rvbench::phantoms {
 using Eigen::Vector2d;
@@ -32,16 +25,6 @@ Plane plane_of(const SliceGeometry& g, double depth_mm = 0) {
   p.u = g.row_direction;
   p.v = g.column_direction;
   return p;
-}
-
-double signed_area(const std::vector<Vector2d>& loop) {
-  double a = 0;
-  for (std::size_t i = 0; i < loop.size(); ++i) {
-    const auto& p = loop[i];
-    const auto& q = loop[(i + 1) % loop.size()];
-    a += p.x() * q.y() - p.y() * q.x();
-  }
-  return 0.5 * a;
 }
 
 void check_in_matrix(const std::vector<Vector2d>& pts, const AcquisitionParams& p, const std::string& id) {
@@ -104,36 +87,16 @@ std::vector<recon::Contour> rasterised_contours(const Shape& shape, const SliceG
   }
   std::vector<recon::Contour> out;
   if (!any) return out;
-  vtkNew<vtkImageData> image;
-  image->SetDimensions(cols, rows, 1);
-  image->SetOrigin(0, 0, 0);
-  image->SetSpacing(1, 1, 1);
-  vtkNew<vtkDoubleArray> values;
-  values->SetNumberOfTuples(static_cast<vtkIdType>(coverage.size()));
-  for (std::size_t k = 0; k < coverage.size(); ++k) values->SetValue(static_cast<vtkIdType>(k), coverage[k]);
-  image->GetPointData()->SetScalars(values);
-  vtkNew<vtkFlyingEdges2D> iso;
-  iso->SetInputData(image);
-  iso->SetValue(0, 0.5);
-  vtkNew<vtkStripper> stripper;
-  stripper->SetInputConnection(iso->GetOutputPort());
-  stripper->JoinContiguousSegmentsOn();
-  stripper->Update();
-  vtkPolyData* lines = stripper->GetOutput();
-  vtkNew<vtkIdList> ids;
-  lines->GetLines()->InitTraversal();
-  while (lines->GetLines()->GetNextCell(ids)) {
-    std::vector<Vector2d> loop;
-    for (vtkIdType k = 0; k < ids->GetNumberOfIds(); ++k) {
-      double q[3];
-      lines->GetPoint(ids->GetId(k), q);
-      loop.emplace_back(q[0], q[1]);
-    }
-    if (loop.size() > 1 && (loop.front() - loop.back()).norm() < 1e-9) loop.pop_back();
-    if (loop.size() < 3) continue;
-    const double a = signed_area(loop);
-    if (std::abs(a) < 0.25) continue;  // sub-pixel specks of partial volume
-    if (a < 0) std::reverse(loop.begin(), loop.end());
+  // Trace the 50 % iso-line of the slab coverage, in pixel units.
+  recon::ScalarGrid2 grid;
+  grid.nx = cols;
+  grid.ny = rows;
+  grid.values = std::move(coverage);
+  for (auto& loop : recon::iso_contours(grid, 0.5, false, 0.25)) {  // sub-pixel specks dropped
+    if (recon::signed_area(loop) < 0)
+      throw AlgorithmError("acquisition: the rasterised section on slice '" + id +
+                           "' has a hole, which closed contours cannot represent (area " +
+                           std::to_string(recon::signed_area(loop)) + " px^2, " + std::to_string(loop.size()) + " points)");
     out.push_back({p.structure, std::move(loop)});
   }
   return out;

@@ -20,13 +20,8 @@ std::vector<Subject> paper_table1_subjects() {
 }
 
 namespace {
-double normal(std::mt19937_64& rng) {
-  const double u1 = (static_cast<double>(rng() >> 11) + 0.5) * 0x1.0p-53;
-  const double u2 = static_cast<double>(rng() >> 11) * 0x1.0p-53;
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
-}
 double truncated(std::mt19937_64& rng, double mean, double sd) {
-  return mean + sd * std::clamp(normal(rng), -2.5, 2.5);
+  return mean + sd * std::clamp(standard_normal(rng), -2.5, 2.5);
 }
 }  // namespace
 
@@ -51,7 +46,7 @@ std::vector<Subject> draw_cohort(int n, double female_fraction, std::uint64_t se
     char id[32];
     std::snprintf(id, sizeof id, "subject-%02d", k + 1);
     s.id = id;
-    s.sex = (static_cast<double>(rng() >> 11) * 0x1.0p-53) < female_fraction ? 'F' : 'M';
+    s.sex = uniform01(rng) < female_fraction ? 'F' : 'M';
     s.age_years = 18 + static_cast<int>((rng() >> 11) % 53);
     s.bsa_m2 = std::round((truncated(rng, 1.7, 0.2) + (s.sex == 'M' ? 0.2 : 0.0)) * 100) / 100;
     s.rr_ms = std::round(truncated(rng, 850, 120));

@@ -16,6 +16,8 @@
 
 #include "metrics/errors.h"
 #include "metrics/mesh_io.h"
+#include "metrics/vtk_adapter.h"
+#include "recon/polygon.h"
 #include "phantoms/shapes.h"
 
 namespace rvbench::phantoms {
@@ -26,47 +28,11 @@ using nlohmann::json;
 
 namespace {
 
-vtkSmartPointer<vtkPolyData> polydata_of(const TriangleMesh& mesh) {
-  auto poly = vtkSmartPointer<vtkPolyData>::New();
-  vtkNew<vtkPoints> pts;
-  pts->SetDataTypeToDouble();
-  for (const auto& v : mesh.vertices) pts->InsertNextPoint(v.data());
-  vtkNew<vtkCellArray> cells;
-  for (const auto& t : mesh.triangles) {
-    const vtkIdType ids[3] = {t[0], t[1], t[2]};
-    cells->InsertNextCell(3, ids);
-  }
-  poly->SetPoints(pts);
-  poly->SetPolys(cells);
-  return poly;
-}
-
-double signed_area_2d(const std::vector<Vector2d>& loop) {
-  double a = 0;
-  for (std::size_t i = 0; i < loop.size(); ++i) {
-    const auto& p = loop[i];
-    const auto& q = loop[(i + 1) % loop.size()];
-    a += p.x() * q.y() - p.y() * q.x();
-  }
-  return 0.5 * a;
-}
-
-bool point_in_loop(const Vector2d& p, const std::vector<Vector2d>& loop) {
-  bool in = false;
-  for (std::size_t i = 0, j = loop.size() - 1; i < loop.size(); j = i++) {
-    const auto& a = loop[i];
-    const auto& b = loop[j];
-    if ((a.y() > p.y()) != (b.y() > p.y()) && p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x())
-      in = !in;
-  }
-  return in;
-}
-
 class MeshShape final : public Shape {
  public:
   MeshShape(TriangleMesh mesh, std::string path, Vector3d axis, Affine3d map)
       : mesh_(std::move(mesh)), path_(std::move(path)), axis_(axis.normalized()), map_(map) {
-    poly_ = polydata_of(mesh_);
+    poly_ = to_vtk_polydata(mesh_);
     vtkNew<vtkMassProperties> mass;
     mass->SetInputData(poly_);
     mass->Update();
@@ -122,11 +88,11 @@ class MeshShape final : public Shape {
       auto loop = loops2[i];
       int depth = 0;
       for (std::size_t j = 0; j < loops2.size(); ++j)
-        if (j != i && point_in_loop(loop.front(), loops2[j])) ++depth;
+        if (j != i && recon::point_in_polygon(loop.front(), loops2[j])) ++depth;
       const bool hole = depth % 2 == 1;
-      if ((signed_area_2d(loop) > 0) == hole) std::reverse(loop.begin(), loop.end());
+      if ((recon::signed_area(loop) > 0) == hole) std::reverse(loop.begin(), loop.end());
       SectionLoop sl;
-      sl.exact_signed_area_mm2 = signed_area_2d(loop);
+      sl.exact_signed_area_mm2 = recon::signed_area(loop);
       for (std::size_t k = 0; k < loop.size(); ++k) {
         const Vector2d a = loop[k], b = loop[(k + 1) % loop.size()];
         const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / max_spacing_mm)));

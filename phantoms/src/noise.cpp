@@ -21,16 +21,12 @@ std::uint64_t derive_seed(std::uint64_t root, std::initializer_list<std::uint64_
   return h;
 }
 
-namespace {
-// Box-Muller on the engine's raw output: identical on every platform, unlike
-// std::normal_distribution whose algorithm is implementation-defined.
 double standard_normal(std::mt19937_64& rng) {
   const double u1 = (static_cast<double>(rng() >> 11) + 0.5) * 0x1.0p-53;
   const double u2 = static_cast<double>(rng() >> 11) * 0x1.0p-53;
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
 }
 double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
-}  // namespace
 
 void apply_observer_noise(std::vector<recon::Slice>& slices, const ObserverNoiseParams& p, std::uint64_t seed,
                           int subject, int frame) {

@@ -78,22 +78,30 @@ std::vector<Polygon2> iso_contours(const ScalarGrid2& g, double level, bool insi
     }
     loop = remove_duplicate_points(loop, 1e-9);
     if (loop.size() < 3) continue;
-    // Orientation: CCW when the region is on the left. Probe a point just to
-    // the left of the first edge.
-    const Eigen::Vector2d a = loop[0], b = loop[1];
-    const Eigen::Vector2d mid = 0.5 * (a + b);
-    const Eigen::Vector2d left = Eigen::Vector2d(-(b - a).y(), (b - a).x()).normalized();
+    // Orientation: CCW when the region is on the left. Every edge votes,
+    // weighted by its length, with a probe just to its left (one probe beside
+    // one tiny edge could land on the wrong side).
     const double probe_step = 0.05 * std::min(g.spacing.x(), g.spacing.y());
-    const Eigen::Vector2d probe = mid + probe_step * left;
-    // Bilinear sample of the field at the probe.
-    const double fx = (probe.x() - g.origin.x()) / g.spacing.x(), fy = (probe.y() - g.origin.y()) / g.spacing.y();
-    const int i0 = std::clamp(static_cast<int>(std::floor(fx)), 0, g.nx - 2);
-    const int j0 = std::clamp(static_cast<int>(std::floor(fy)), 0, g.ny - 2);
-    const double tx = fx - i0, ty = fy - j0;
     auto at = [&](int i, int j) { return g.values[static_cast<std::size_t>(j) * g.nx + i]; };
-    const double v = (1 - tx) * (1 - ty) * at(i0, j0) + tx * (1 - ty) * at(i0 + 1, j0) + (1 - tx) * ty * at(i0, j0 + 1) +
-                     tx * ty * at(i0 + 1, j0 + 1);
-    const bool left_inside = inside_below ? v < level : v > level;
+    auto sample = [&](const Eigen::Vector2d& q) {
+      const double fx = (q.x() - g.origin.x()) / g.spacing.x(), fy = (q.y() - g.origin.y()) / g.spacing.y();
+      const int i0 = std::clamp(static_cast<int>(std::floor(fx)), 0, g.nx - 2);
+      const int j0 = std::clamp(static_cast<int>(std::floor(fy)), 0, g.ny - 2);
+      const double tx = fx - i0, ty = fy - j0;
+      return (1 - tx) * (1 - ty) * at(i0, j0) + tx * (1 - ty) * at(i0 + 1, j0) + (1 - tx) * ty * at(i0, j0 + 1) +
+             tx * ty * at(i0 + 1, j0 + 1);
+    };
+    double vote = 0;
+    for (std::size_t k = 0; k < loop.size(); ++k) {
+      const Eigen::Vector2d a = loop[k], b = loop[(k + 1) % loop.size()];
+      const double len = (b - a).norm();
+      if (len < 1e-6 * probe_step) continue;
+      const Eigen::Vector2d left(-(b - a).y() / len, (b - a).x() / len);
+      const double v = sample(0.5 * (a + b) + probe_step * left);
+      const bool inside = inside_below ? v < level : v > level;
+      vote += inside ? len : -len;
+    }
+    const bool left_inside = vote > 0;
     if (!left_inside) std::reverse(loop.begin(), loop.end());
     if (std::abs(signed_area(loop)) < min_area) continue;
     out.push_back(std::move(loop));

@@ -33,6 +33,8 @@
 
 #include <cstdlib>
 
+#include "metrics/vtk_adapter.h"
+
 namespace rvbench::reports {
 
 bool can_render() {
@@ -129,16 +131,7 @@ std::vector<unsigned char> histogram_png(const PlotSpec& spec, const std::vector
 std::vector<unsigned char> render_mesh_png(const TriangleMesh& mesh, const std::string& scalar, double lo, double hi,
                                            const std::string& title) {
   if (!can_render() || mesh.empty()) return {};
-  vtkNew<vtkPolyData> poly;
-  vtkNew<vtkPoints> pts;
-  for (const auto& v : mesh.vertices) pts->InsertNextPoint(v.data());
-  vtkNew<vtkCellArray> cells;
-  for (const auto& t : mesh.triangles) {
-    const vtkIdType ids[3] = {t[0], t[1], t[2]};
-    cells->InsertNextCell(3, ids);
-  }
-  poly->SetPoints(pts);
-  poly->SetPolys(cells);
+  const auto poly = to_vtk_polydata(mesh);
   const auto it = mesh.point_data.find(scalar);
   const bool coloured = it != mesh.point_data.end() && it->second.size() == mesh.vertices.size();
   if (coloured) {

@@ -1,6 +1,7 @@
 #pragma once
 // Seeded contouring noise: what separates two observers drawing the same images.
 #include <cstdint>
+#include <random>
 #include <vector>
 
 #include "recon/contours.h"
@@ -30,6 +31,12 @@ struct ObserverNoiseParams {
 
 /// A deterministic 64-bit seed from a root seed and integer keys (splitmix64).
 std::uint64_t derive_seed(std::uint64_t root, std::initializer_list<std::uint64_t> keys);
+
+/// Standard normal and uniform [0, 1) draws from the engine's raw output
+/// (Box-Muller): identical on every platform, unlike std::normal_distribution
+/// whose algorithm is implementation-defined.
+double standard_normal(std::mt19937_64& rng);
+double uniform01(std::mt19937_64& rng);
 
 /// Applies the noise to one frame's slices in place. `subject` and `frame`
 /// select the random streams, so results do not depend on call order or

@@ -1,0 +1,17 @@
+#pragma once
+// The one conversion of TriangleMesh to VTK, for the .cpp files that already
+// use VTK (mesh I/O, quality, mesh phantoms, renders). Not part of the small
+// public interfaces: include it only where VTK is used anyway.
+#include <vtkSmartPointer.h>
+
+#include "metrics/mesh.h"
+
+class vtkPolyData;
+
+namespace rvbench {
+
+/// Points (double precision) and triangles; point_data / cell_data arrays
+/// of matching length are attached when `with_arrays`.
+vtkSmartPointer<vtkPolyData> to_vtk_polydata(const TriangleMesh& mesh, bool with_arrays = false);
+
+}  // namespace rvbench
