@@ -12,6 +12,10 @@ endif()
 option(RVBENCH_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(RVBENCH_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(RVBENCH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(RVBENCH_FUZZ "Build the libFuzzer targets of the input parsers (needs clang)" OFF)
+if(RVBENCH_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "RVBENCH_FUZZ needs clang (libFuzzer): configure with the 'asan' preset or CXX=clang++")
+endif()
 
 # --- third-party packages (all from Debian; see README "Dependencies") -------
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -48,6 +52,10 @@ target_compile_options(rvbench_options INTERFACE -Wall -Wextra -Wpedantic -Wno-d
 if(RVBENCH_SANITIZE)
   target_compile_options(rvbench_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(rvbench_options INTERFACE -fsanitize=address,undefined)
+endif()
+if(RVBENCH_FUZZ)
+  # Coverage feedback for libFuzzer in every library; the fuzz targets add the driver.
+  target_compile_options(rvbench_options INTERFACE -fsanitize=fuzzer-no-link)
 endif()
 
 add_subdirectory(metrics)

@@ -41,9 +41,11 @@ if(RVBENCH_BUILD_TESTS)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/help_and_errors.sh $<TARGET_FILE:rvbench> ${CMAKE_CURRENT_SOURCE_DIR}/data)
   add_test(NAME cli.study_runs
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/study_runs.sh $<TARGET_FILE:rvbench> ${CMAKE_SOURCE_DIR})
+  add_test(NAME cli.malformed_inputs
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/malformed_inputs.sh $<TARGET_FILE:rvbench> ${CMAKE_CURRENT_SOURCE_DIR}/malformed)
   add_test(NAME cli.report_checks
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/report_checks.sh $<TARGET_FILE:rvbench>)
-  set_tests_properties(cli.phantom_determinism cli.help_and_errors cli.study_runs cli.report_checks PROPERTIES LABELS integration)
+  set_tests_properties(cli.phantom_determinism cli.help_and_errors cli.study_runs cli.malformed_inputs cli.report_checks PROPERTIES LABELS integration)
   add_test(NAME gate.baseline
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gate/run_gate.sh $<TARGET_FILE:rvbench> ${CMAKE_SOURCE_DIR})
   set_tests_properties(gate.baseline PROPERTIES LABELS gate)
@@ -54,5 +56,24 @@ if(RVBENCH_BUILD_BENCHMARKS)
   foreach(bench bench_recon bench_metrics)
     add_executable(${bench} bench/${bench}.cpp)
     target_link_libraries(${bench} PRIVATE benchmark::benchmark rvbench_phantoms rvbench_recon rvbench_metrics rvbench_options)
+  endforeach()
+endif()
+
+# libFuzzer targets of the input parsers (clang; the asan preset builds them),
+# each run for a bounded time by ctest (label fuzz) from the seed corpus:
+# valid examples plus the malformed-input corpus.
+if(RVBENCH_FUZZ)
+  set(RVBENCH_FUZZ_SECONDS 60 CACHE STRING "Seconds each fuzz target runs under ctest")
+  foreach(target contours_json bivme study)
+    add_executable(fuzz_${target} fuzz/fuzz_${target}.cpp)
+    target_link_libraries(fuzz_${target} PRIVATE rvbench_recon rvbench_metrics rvbench_options nlohmann_json::nlohmann_json)
+    if(target STREQUAL "study")
+      target_link_libraries(fuzz_${target} PRIVATE rvbench_studies)
+    endif()
+    target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
+    add_test(NAME fuzz.${target}
+      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh $<TARGET_FILE:fuzz_${target}> ${target}
+              ${CMAKE_SOURCE_DIR} ${RVBENCH_FUZZ_SECONDS})
+    set_tests_properties(fuzz.${target} PROPERTIES LABELS fuzz TIMEOUT 900)
   endforeach()
 endif()

@@ -8,7 +8,10 @@
 #include <vtkIdList.h>
 #include <vtkNew.h>
 #include <vtkOBJReader.h>
+#include <vtkLogger.h>
 #include <vtkOBJWriter.h>
+#include <vtkObjectFactory.h>
+#include <vtkOutputWindow.h>
 #include <vtkPLYReader.h>
 #include <vtkPLYWriter.h>
 #include <vtkPointData.h>
@@ -25,6 +28,8 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <fstream>
+#include <mutex>
 
 #include "metrics/atomic_file.h"
 #include "metrics/errors.h"
@@ -32,6 +37,90 @@
 
 namespace rvbench {
 namespace fs = std::filesystem;
+
+namespace {
+
+// VTK's readers report a malformed file on VTK's output window (a coloured
+// log line) and return an empty data set. While a mesh is read, this window
+// keeps the first error of the reading thread instead, so that the exception
+// can carry it; outside reads it passes everything on to the default window.
+thread_local bool t_capturing = false;
+thread_local std::string t_first_error;
+
+class CapturingOutputWindow : public vtkOutputWindow {
+ public:
+  static CapturingOutputWindow* New();
+  vtkTypeMacro(CapturingOutputWindow, vtkOutputWindow)
+  void DisplayText(const char* text) override {
+    if (t_capturing) {
+      if (t_first_error.empty() && text) t_first_error = text;
+      return;
+    }
+    vtkOutputWindow::DisplayText(text);
+  }
+};
+vtkStandardNewMacro(CapturingOutputWindow)
+
+// VTK's logger also prints errors on stderr by itself: it is quiet while any
+// thread captures (the error reaches the user inside the exception instead).
+std::mutex g_logger_mutex;
+int g_active_captures = 0;
+vtkLogger::Verbosity g_saved_verbosity = vtkLogger::VERBOSITY_ERROR;
+
+class VtkErrorCapture {
+ public:
+  VtkErrorCapture() {
+    static std::once_flag once;
+    std::call_once(once, [] {
+      vtkNew<CapturingOutputWindow> window;
+      vtkOutputWindow::SetInstance(window);
+    });
+    t_capturing = true;
+    t_first_error.clear();
+    std::lock_guard<std::mutex> lock(g_logger_mutex);
+    if (g_active_captures++ == 0) {
+      g_saved_verbosity = vtkLogger::GetCurrentVerbosityCutoff();
+      vtkLogger::SetStderrVerbosity(vtkLogger::VERBOSITY_OFF);
+    }
+  }
+  ~VtkErrorCapture() {
+    t_capturing = false;
+    std::lock_guard<std::mutex> lock(g_logger_mutex);
+    if (--g_active_captures == 0) vtkLogger::SetStderrVerbosity(g_saved_verbosity);
+  }
+  VtkErrorCapture(const VtkErrorCapture&) = delete;
+  VtkErrorCapture& operator=(const VtkErrorCapture&) = delete;
+  /// The first error text, without VTK's source-file prefix.
+  std::string error() const {
+    std::string e = t_first_error;
+    if (auto k = e.find("): "); k != std::string::npos) e = e.substr(k + 3);
+    while (!e.empty() && std::isspace(static_cast<unsigned char>(e.back()))) e.pop_back();
+    return e;
+  }
+};
+
+// CGAL's OFF reader reserves what the header declares: check the counts
+// against the file's size first (each vertex takes at least 6 bytes, each
+// face 8) so that a corrupt header is an error, not an allocation of
+// gigabytes.
+void check_off_header(const fs::path& path) {
+  std::ifstream in(path);
+  std::string magic;
+  in >> magic;
+  if (magic.size() < 3 || magic.substr(magic.size() - 3) != "OFF")
+    throw InvalidInputError("mesh '" + path.string() + "': not an OFF file (no OFF header)");
+  double nv = -1, nf = -1;
+  in >> nv >> nf;
+  if (!in || nv < 0 || nf < 0 || nv != std::floor(nv) || nf != std::floor(nf))
+    throw InvalidInputError("mesh '" + path.string() + "': the OFF header has no valid vertex and face counts");
+  const double bytes = static_cast<double>(fs::file_size(path));
+  if (6 * nv + 8 * nf > bytes + 64)
+    throw InvalidInputError("mesh '" + path.string() + "': the OFF header declares " + std::to_string(long(nv)) +
+                            " vertices and " + std::to_string(long(nf)) + " faces, more than the file's " +
+                            std::to_string(long(bytes)) + " bytes can hold (truncated or corrupt)");
+}
+
+}  // namespace
 
 std::pair<Eigen::Vector3d, Eigen::Vector3d> bounding_box(const std::vector<Eigen::Vector3d>& points) {
   if (points.empty()) throw InvalidInputError("bounding_box: empty point list");
@@ -194,12 +283,16 @@ void write_mesh(const fs::path& path, const TriangleMesh& mesh, MeshFormat forma
 
 TriangleMesh read_mesh(const fs::path& path) {
   if (!fs::exists(path)) throw IoError("mesh file '" + path.string() + "' does not exist");
+  if (!fs::is_regular_file(path)) throw IoError("mesh file '" + path.string() + "' is not a regular file");
   const MeshFormat format = mesh_format_from_string(path.extension().string());
   if (format == MeshFormat::Off) {
+    check_off_header(path);
     std::vector<SoupPoint> points;
     std::vector<std::vector<std::size_t>> faces;
     if (!CGAL::IO::read_polygon_soup(path.string(), points, faces))
-      throw IoError("cannot read OFF mesh '" + path.string() + "'");
+      throw InvalidInputError("mesh '" + path.string() +
+                              "': not a valid OFF mesh (CGAL's reader rejected it: truncated, a face index out of "
+                              "range or a value that is not a number?)");
     TriangleMesh mesh;
     for (const auto& p : points) mesh.vertices.emplace_back(p.x(), p.y(), p.z());
     for (const auto& f : faces) {
@@ -216,9 +309,10 @@ TriangleMesh read_mesh(const fs::path& path) {
     return mesh;
   }
   vtkSmartPointer<vtkPolyData> poly;
+  VtkErrorCapture capture;
   if (format == MeshFormat::Vtp) {
     vtkNew<vtkXMLPolyDataReader> reader;
-    if (!reader->CanReadFile(path.c_str())) throw IoError("'" + path.string() + "' is not a readable .vtp file");
+    if (!reader->CanReadFile(path.c_str())) throw InvalidInputError("mesh '" + path.string() + "': not a readable .vtp file");
     reader->SetFileName(path.c_str());
     reader->Update();
     poly = reader->GetOutput();
@@ -230,7 +324,7 @@ TriangleMesh read_mesh(const fs::path& path) {
     poly = reader->GetOutput();
   } else if (format == MeshFormat::Ply) {
     vtkNew<vtkPLYReader> reader;
-    if (!reader->CanReadFile(path.c_str())) throw IoError("'" + path.string() + "' is not a readable .ply file");
+    if (!reader->CanReadFile(path.c_str())) throw InvalidInputError("mesh '" + path.string() + "': not a readable .ply file");
     reader->SetFileName(path.c_str());
     reader->Update();
     poly = reader->GetOutput();
@@ -240,7 +334,10 @@ TriangleMesh read_mesh(const fs::path& path) {
     reader->Update();
     poly = reader->GetOutput();
   }
-  if (!poly || poly->GetNumberOfPoints() == 0) throw IoError("cannot read mesh '" + path.string() + "' (no points)");
+  if (!capture.error().empty())
+    throw InvalidInputError("mesh '" + path.string() + "': not a valid " + path.extension().string() + " file (" +
+                            capture.error() + ")");
+  if (!poly || poly->GetNumberOfPoints() == 0) throw InvalidInputError("mesh '" + path.string() + "' holds no points");
   return from_polydata(poly, path);
 }
 

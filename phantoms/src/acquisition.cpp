@@ -110,7 +110,15 @@ std::vector<SliceGeometry> plan_short_axis_stack(const Shape& shape, const Acqui
   if (!(p.pixel_spacing_mm.minCoeff() > 0) || !p.pixel_spacing_mm.allFinite())
     throw InvalidInputError("acquisition: pixel spacing must be finite and > 0");
   if (p.rows < 8 || p.columns < 8) throw InvalidInputError("acquisition: the image matrix must be at least 8x8");
-  if (p.slice_count < 0) throw InvalidInputError("acquisition: slice_count must be >= 0");
+  // Upper bounds keep a typo from asking for terabytes: a clinical matrix is
+  // at most 1024 x 1024 and a stack at most a few dozen slices.
+  if (p.rows > 4096 || p.columns > 4096)
+    throw InvalidInputError("acquisition: the image matrix may be at most 4096x4096 (rows " + std::to_string(p.rows) +
+                            ", columns " + std::to_string(p.columns) + ")");
+  if (p.slice_count < 0 || p.slice_count > 1000)
+    throw InvalidInputError("acquisition: slice_count must be between 0 and 1000, got " + std::to_string(p.slice_count));
+  if (p.mode == ContourMode::Rasterised && (p.raster_subrows > 64 || p.raster_depth_samples > 64))
+    throw InvalidInputError("acquisition: raster sampling counts may be at most 64");
   if (p.mode == ContourMode::Exact && !(p.contour_spacing_mm > 0))
     throw InvalidInputError("acquisition: contour_spacing_mm must be > 0");
   if (p.mode == ContourMode::Rasterised && (p.raster_subrows < 1 || p.raster_depth_samples < 1))

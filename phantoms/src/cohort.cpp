@@ -37,7 +37,8 @@ void draw_normal_volumes(std::vector<Subject>& subjects, std::uint64_t seed) {
 }
 
 std::vector<Subject> draw_cohort(int n, double female_fraction, std::uint64_t seed) {
-  if (n < 1) throw InvalidInputError("cohort: the number of subjects must be >= 1");
+  if (n < 1 || n > 100000)
+    throw InvalidInputError("cohort: the number of subjects must be between 1 and 100000, got " + std::to_string(n));
   if (!(female_fraction >= 0 && female_fraction <= 1)) throw InvalidInputError("cohort: female_fraction must lie in [0, 1]");
   std::vector<Subject> out;
   for (int k = 0; k < n; ++k) {

@@ -8,7 +8,9 @@
 namespace rvbench::phantoms {
 
 double filling_fraction(const CardiacMotionParams& p, int frame) {
-  if (p.frames < 1) throw InvalidInputError("motion: frames must be >= 1, got " + std::to_string(p.frames));
+  // A cine series has 20-50 frames; 1000 bounds memory and time for a typo.
+  if (p.frames < 1 || p.frames > 1000)
+    throw InvalidInputError("motion: frames must be between 1 and 1000, got " + std::to_string(p.frames));
   if (!(p.es_fraction > 0 && p.es_fraction < 1)) throw InvalidInputError("motion: es_fraction must lie in (0, 1)");
   if (frame < 0 || frame >= p.frames) throw InvalidInputError("motion: frame " + std::to_string(frame) + " out of range");
   const double phase = static_cast<double>(frame) / p.frames;

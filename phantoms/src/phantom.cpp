@@ -54,7 +54,8 @@ std::unique_ptr<Shape> Truth::frame_shape(int frame) const {
 }
 
 PhantomSeries generate_series(const PhantomSpec& spec, const Subject& subject, int subject_index) {
-  if (spec.motion.frames < 1) throw InvalidInputError("phantom: frames must be >= 1");
+  if (spec.motion.frames < 1 || spec.motion.frames > 1000)
+    throw InvalidInputError("phantom: frames must be between 1 and 1000, got " + std::to_string(spec.motion.frames));
   if (!(subject.rr_ms > 0)) throw InvalidInputError("phantom: subject '" + subject.id + "' needs an RR interval > 0");
   const auto base = make_shape(spec.family, spec.shape_params);
   const double v0 = base->volume_ml();

@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 
+#include "metrics/atomic_file.h"
 #include "metrics/errors.h"
 #include "recon/contour_io.h"
 #include "recon/image_geometry.h"
@@ -17,6 +18,9 @@ namespace fs = std::filesystem;
 using Eigen::Vector3d;
 
 namespace {
+
+// Slice numbers are small integers; a double-to-int cast of anything else is undefined.
+int parse_slice_id(const std::string& token, const std::string& where);
 
 struct SliceInfo {
   int id = 0;
@@ -34,9 +38,14 @@ double parse_number(const std::string& token, const std::string& where) {
   }
 }
 
-std::map<int, SliceInfo> read_slice_info(const fs::path& path) {
-  std::ifstream in(path);
-  if (!in) throw IoError("cannot open '" + path.string() + "'");
+int parse_slice_id(const std::string& token, const std::string& where) {
+  const double v = parse_number(token, where);
+  if (v != std::floor(v) || std::abs(v) > 1e6)
+    throw InvalidInputError(where + ": slice id '" + token + "' is not an integer slice number");
+  return static_cast<int>(v);
+}
+
+std::map<int, SliceInfo> parse_slice_info(std::istream& in, const std::string& name) {
   std::map<int, SliceInfo> out;
   std::string line;
   int line_no = 0;
@@ -46,7 +55,7 @@ std::map<int, SliceInfo> read_slice_info(const fs::path& path) {
     std::vector<std::string> tok;
     for (std::string t; ss >> t;) tok.push_back(t);
     if (tok.empty()) continue;
-    const std::string where = "'" + path.string() + "' line " + std::to_string(line_no);
+    const std::string where = "'" + name + "' line " + std::to_string(line_no);
     SliceInfo info;
     bool have_id = false, have_pos = false, have_ori = false, have_spacing = false;
     for (std::size_t k = 0; k < tok.size(); ++k) {
@@ -55,7 +64,7 @@ std::map<int, SliceInfo> read_slice_info(const fs::path& path) {
       };
       if (tok[k] == "sliceID:" || tok[k] == "frameID:") {
         need(1);
-        info.id = static_cast<int>(parse_number(tok[k + 1], where));
+        info.id = parse_slice_id(tok[k + 1], where);
         have_id = true;
       } else if (tok[k] == "ImagePositionPatient") {
         need(3);
@@ -84,7 +93,7 @@ std::map<int, SliceInfo> read_slice_info(const fs::path& path) {
     g.column_direction = (g.column_direction - g.column_direction.dot(g.row_direction) * g.row_direction).normalized();
     if (!out.emplace(info.id, info).second) throw InvalidInputError(where + ": slice " + std::to_string(info.id) + " appears twice");
   }
-  if (out.empty()) throw InvalidInputError("'" + path.string() + "': no slices");
+  if (out.empty()) throw InvalidInputError("'" + name + "': no slices");
   return out;
 }
 
@@ -94,9 +103,7 @@ struct GuidePoint {
   int slice;
 };
 
-std::vector<GuidePoint> read_gp_file(const fs::path& path) {
-  std::ifstream in(path);
-  if (!in) throw IoError("cannot open '" + path.string() + "'");
+std::vector<GuidePoint> parse_gp_file(std::istream& in, const std::string& name) {
   std::vector<GuidePoint> out;
   std::string line;
   int line_no = 0;
@@ -108,12 +115,12 @@ std::vector<GuidePoint> read_gp_file(const fs::path& path) {
     for (std::string t; std::getline(ss, t, '\t');)
       if (!t.empty()) tok.push_back(t);
     if (tok.empty()) continue;
-    const std::string where = "'" + path.string() + "' line " + std::to_string(line_no);
+    const std::string where = "'" + name + "' line " + std::to_string(line_no);
     if (tok.size() < 5) throw InvalidInputError(where + ": expected x y z type sliceID weight frame");
     GuidePoint g;
     for (int d = 0; d < 3; ++d) g.p[d] = parse_number(tok[static_cast<std::size_t>(d)], where);
     g.type = tok[3];
-    g.slice = static_cast<int>(parse_number(tok[4], where));
+    g.slice = parse_slice_id(tok[4], where);
     out.push_back(g);
   }
   return out;
@@ -131,26 +138,42 @@ std::vector<Vector3d> drop_duplicates(const std::vector<Vector3d>& pts, double t
 
 ContourSet read_bivme_folder(const fs::path& folder, const BivmeReadParams& params) {
   if (!fs::is_directory(folder)) throw IoError("'" + folder.string() + "' is not a folder");
-  const auto info = read_slice_info(folder / "SliceInfoFile.txt");
-  std::vector<std::pair<int, fs::path>> files;
+  const fs::path info_path = folder / "SliceInfoFile.txt";
+  const std::string info_text = read_text_file(info_path);
+  std::vector<BivmeFrameText> files;
   const std::regex name(R"(GPFile_(\d+)\.txt)");
   for (const auto& e : fs::directory_iterator(folder)) {
     std::smatch m;
     const std::string fname = e.path().filename().string();
-    if (std::regex_match(fname, m, name)) files.emplace_back(std::stoi(m[1]), e.path());
+    if (std::regex_match(fname, m, name)) {
+      if (m[1].length() > 6) throw InvalidInputError("'" + e.path().string() + "': frame number out of range");
+      files.push_back({std::stoi(m[1]), e.path().string(), read_text_file(e.path())});
+    }
   }
   if (files.empty()) throw InvalidInputError("'" + folder.string() + "': no GPFile_NNN.txt files");
-  std::sort(files.begin(), files.end());
+  return parse_bivme(info_text, info_path.string(), files, folder.string(), params);
+}
+
+ContourSet parse_bivme(const std::string& slice_info_text, const std::string& slice_info_name,
+                       std::vector<BivmeFrameText> files, const std::string& source, const BivmeReadParams& params) {
+  std::istringstream info_in(slice_info_text);
+  const auto info = parse_slice_info(info_in, slice_info_name);
+  std::sort(files.begin(), files.end(), [](const BivmeFrameText& a, const BivmeFrameText& b) { return a.index < b.index; });
+  for (std::size_t k = 1; k < files.size(); ++k)
+    if (files[k].index == files[k - 1].index)
+      throw InvalidInputError("'" + files[k].name + "': frame " + std::to_string(files[k].index) + " given twice");
 
   // Read every frame first: stack orientation and coplanar slices are
   // decided over all frames, so the decision is the same in every frame.
   std::map<int, std::vector<GuidePoint>> frames;
   std::map<int, std::size_t> sax_points_per_slice;
-  for (const auto& [index, path] : files) {
-    frames[index] = read_gp_file(path);
+  for (const auto& file : files) {
+    std::istringstream in(file.text);
+    const int index = file.index;
+    frames[index] = parse_gp_file(in, file.name);
     for (const auto& g : frames[index]) {
       if (!info.count(g.slice))
-        throw InvalidInputError("'" + path.string() + "': point on slice " + std::to_string(g.slice) + ", which SliceInfoFile.txt does not list");
+        throw InvalidInputError("'" + file.name + "': point on slice " + std::to_string(g.slice) + ", which SliceInfoFile.txt does not list");
       if (g.type.rfind("SAX_", 0) == 0) ++sax_points_per_slice[g.slice];
     }
   }
@@ -158,7 +181,7 @@ ContourSet read_bivme_folder(const fs::path& folder, const BivmeReadParams& para
   // Stack normal: the normal shared by most short-axis slices.
   std::vector<int> sax;
   for (const auto& [id, n] : sax_points_per_slice) sax.push_back(id);
-  if (sax.empty()) throw InvalidInputError("'" + folder.string() + "': no short-axis contours (SAX_*)");
+  if (sax.empty()) throw InvalidInputError("'" + source + "': no short-axis contours (SAX_*)");
   Vector3d stack_normal = info.at(sax[0]).geometry.normal();
   std::size_t best_votes = 0;
   const double cos_tol = std::cos(params.stack_angle_tolerance_deg * std::numbers::pi / 180);
@@ -195,10 +218,9 @@ ContourSet read_bivme_folder(const fs::path& folder, const BivmeReadParams& para
     }
 
   ContourSet set;
-  set.source = folder.string();
+  set.source = source;
   set.metadata["reader"] = "biv-me guide points";
   for (const auto& [index, points] : frames) {
-    const std::string fpath = (folder / files[0].second.filename()).string();
     Frame frame;
     frame.index = index;
     std::map<int, std::map<std::string, std::vector<Vector3d>>> by_slice;
@@ -210,7 +232,7 @@ ContourSet read_bivme_folder(const fs::path& folder, const BivmeReadParams& para
       slice.id = "slice-" + std::to_string(id);
       slice.geometry = si.geometry;
       slice.view = stack_slices.count(id) ? "SAX" : "LAX";
-      const std::string where = "'" + folder.string() + "': frame " + std::to_string(index) + ", slice " + std::to_string(id);
+      const std::string where = "'" + source + "': frame " + std::to_string(index) + ", slice " + std::to_string(id);
       auto to_pixels = [&](const std::vector<Vector3d>& pts, const std::string& what) {
         std::vector<Eigen::Vector2d> px;
         for (const auto& p : pts) {
@@ -263,7 +285,6 @@ ContourSet read_bivme_folder(const fs::path& folder, const BivmeReadParams& para
       }
       if (!slice.contours.empty()) frame.slices.push_back(std::move(slice));
     }
-    (void)fpath;
     set.frames.push_back(std::move(frame));
   }
   std::string joined;

@@ -2,6 +2,7 @@
 
 #include "metrics/atomic_file.h"
 #include "metrics/errors.h"
+#include "metrics/json_fields.h"
 #include "recon/contour_io.h"
 
 namespace rvbench::recon {
@@ -42,6 +43,12 @@ Eigen::Matrix<double, N, 1> vector_field(const Context& c, const json& obj, cons
   return out;
 }
 
+// A misspelt optional field would otherwise be ignored without a word.
+void known_keys(const Context& c, const json& obj, const std::set<std::string>& keys) {
+  if (!obj.is_object()) fail(c, "expected an object");
+  require_known_keys(obj, keys, c.prefix());
+}
+
 std::string string_field(const Context& c, const json& obj, const char* name) {
   const json& v = field(c, obj, name);
   if (!v.is_string()) fail(c, std::string("field '") + name + "' must be a string, got " + v.type_name());
@@ -59,6 +66,7 @@ ContourSet parse_contours_json(const std::string& text, const std::string& sourc
   }
   Context c{source, ""};
   if (!doc.is_object()) fail(c, "top level must be a JSON object");
+  known_keys(c, doc, {"format", "version", "metadata", "frames"});
   if (string_field(c, doc, "format") != "rvbench-contours")
     fail(c, "field 'format' must be \"rvbench-contours\"");
   const json& version = field(c, doc, "version");
@@ -79,6 +87,7 @@ ContourSet parse_contours_json(const std::string& text, const std::string& sourc
     const json& jf = frames[fi];
     c.at = "frames[" + std::to_string(fi) + "]";
     Frame frame;
+    known_keys(c, jf, {"index", "time_ms", "slices"});
     const json& index = field(c, jf, "index");
     if (!index.is_number_integer()) fail(c, "field 'index' must be an integer");
     frame.index = index.get<int>();
@@ -92,6 +101,8 @@ ContourSet parse_contours_json(const std::string& text, const std::string& sourc
       Slice slice;
       slice.id = string_field(c, js, "id");
       c.at = "frame " + std::to_string(frame.index) + ", slice '" + slice.id + "'";
+      known_keys(c, js, {"id", "view", "image_position_patient", "image_orientation_patient", "pixel_spacing",
+                         "slice_thickness_mm", "slice_location_mm", "contours"});
       if (js.contains("view")) slice.view = string_field(c, js, "view");
       auto& g = slice.geometry;
       g.image_position_patient = vector_field<3>(c, js, "image_position_patient");
@@ -106,6 +117,7 @@ ContourSet parse_contours_json(const std::string& text, const std::string& sourc
       for (std::size_t ci = 0; ci < contours.size(); ++ci) {
         Context cc{source, c.at + ", contour " + std::to_string(ci)};
         Contour contour;
+        known_keys(cc, contours[ci], {"structure", "points_px"});
         contour.structure = string_field(cc, contours[ci], "structure");
         const json& pts = field(cc, contours[ci], "points_px");
         if (!pts.is_array()) fail(cc, "field 'points_px' must be an array of [i, j] pairs");

@@ -39,6 +39,11 @@ void validate(const ContourSet& set) {
       const auto& g = s.geometry;
       if (!g.image_position_patient.allFinite())
         throw InvalidInputError(at + ": ImagePositionPatient is not finite");
+      // Plausibility bounds (a scanner's field of view is under 1 m; pixels
+      // under 100 mm): beyond them the geometry is a unit or typing error,
+      // and products of such numbers overflow later stages.
+      if (g.image_position_patient.cwiseAbs().maxCoeff() > kMaxPatientCoordinateMm)
+        throw InvalidInputError(at + ": ImagePositionPatient lies more than 100 m from the origin (unit error?)");
       if (!g.row_direction.allFinite() || !g.column_direction.allFinite())
         throw InvalidInputError(at + ": ImageOrientationPatient is not finite");
       if (std::abs(g.row_direction.norm() - 1.0) > 1e-3 || std::abs(g.column_direction.norm() - 1.0) > 1e-3)
@@ -53,6 +58,9 @@ void validate(const ContourSet& set) {
         if (!std::isfinite(g.pixel_spacing[k]) || g.pixel_spacing[k] <= 0)
           throw InvalidInputError(at + ": PixelSpacing[" + std::to_string(k) + "] must be finite and > 0, got " +
                                   std::to_string(g.pixel_spacing[k]));
+        else if (g.pixel_spacing[k] > kMaxPixelSpacingMm)
+          throw InvalidInputError(at + ": PixelSpacing[" + std::to_string(k) + "] = " + std::to_string(g.pixel_spacing[k]) +
+                                  " mm is implausible (at most 100 mm)");
       if (!std::isfinite(g.slice_thickness_mm) || g.slice_thickness_mm < 0)
         throw InvalidInputError(at + ": SliceThickness must be finite and >= 0");
       if (!std::isfinite(g.slice_location_mm)) throw InvalidInputError(at + ": slice location is not finite");
@@ -66,6 +74,8 @@ void validate(const ContourSet& set) {
         for (std::size_t p = 0; p < contour.points_px.size(); ++p)
           if (!contour.points_px[p].allFinite())
             throw InvalidInputError(cat + ": point " + std::to_string(p) + " is not finite");
+          else if (contour.points_px[p].cwiseAbs().maxCoeff() > kMaxPixelCoordinate)
+            throw InvalidInputError(cat + ": point " + std::to_string(p) + " lies more than 1e6 pixels from the image origin");
       }
     }
   }

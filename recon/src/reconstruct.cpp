@@ -1,5 +1,6 @@
 #include "recon/reconstruct.h"
 
+#include <algorithm>
 #include <chrono>
 #include <set>
 
@@ -57,6 +58,8 @@ FrameReconstruction reconstruct_frame(const ContourSet& set, int frame_index, co
     auto t = Clock::now();
     const ContourStack stack = build_stack(frame, group, set.source, params.stack);
     r.timings.stack_ms += ms_since(t);
+    for (const auto& w : stack.warnings)
+      if (std::find(r.warnings.begin(), r.warnings.end(), w) == r.warnings.end()) r.warnings.push_back(w);
     if (stack.layers.empty()) continue;
     // A group whose structures another group already covered entirely adds nothing.
     GroupReconstruction g;

@@ -82,6 +82,8 @@ ContourStack build_stack(const Frame& frame, const StructureGroup& group, const 
                                   std::to_string(j) + ")");
         poly = outline_of_region(poly);
         if (poly.size() < 3) throw InvalidInputError(cat + ": the self-intersecting contour encloses no region");
+        stack.warnings.push_back(cat + ": the contour intersects itself (edges " + std::to_string(i) + " and " +
+                                 std::to_string(j) + "); replaced by the outline of the region it encloses");
       }
       const double area = signed_area(poly);
       if (std::abs(area) < 1e-6) throw InvalidInputError(cat + ": the contour encloses no area (collinear points)");

@@ -29,6 +29,7 @@ namespace {
 struct FrameOutcome {
   int frame = 0;
   bool ok = false;
+  bool invalid_input = false;  ///< Failed on the input (exit 2) rather than in the method (exit 4).
   std::string error;
   recon::FrameReconstruction result;
 };
@@ -127,11 +128,15 @@ void add_recon_command(CLI::App& app) {
           std::snprintf(name, sizeof name, "frame_%03d", frames[k]);
           write_mesh(out / (std::string(name) + extension_of(format)), oc.result.mesh, format);
           oc.ok = true;
+        } catch (const InvalidInputError& e) {
+          oc.error = e.what();
+          oc.invalid_input = true;
         } catch (const std::exception& e) {
           oc.error = e.what();
         }
         const std::size_t n = ++done;
         std::lock_guard<std::mutex> lock(io);
+        for (const auto& w : oc.result.warnings) std::cerr << (tty ? "\r" : "") << "warning: " << w << "\n";
         if (tty) {
           std::cerr << "\r[" << std::string(n * 30 / frames.size(), '#') << std::string(30 - n * 30 / frames.size(), ' ')
                     << "] " << n << "/" << frames.size() << std::flush;
@@ -162,6 +167,7 @@ void add_recon_command(CLI::App& app) {
       json jf = {{"frame", oc.frame}, {"status", oc.ok ? "ok" : "failed"}};
       if (!oc.ok) {
         jf["error"] = oc.error;
+        jf["error_kind"] = oc.invalid_input ? "invalid input" : "algorithm";
         std::string err = oc.error;
         std::replace(err.begin(), err.end(), '"', '\'');
         csv << oc.frame << ",failed,,,,,,,,,,,,,,,,,,,\"" << err << "\"\n";
@@ -172,7 +178,7 @@ void add_recon_command(CLI::App& app) {
         jf.update({{"volume_ml", r.volume_ml}, {"area_mm2", r.area_mm2}, {"vertices", r.mesh.vertices.size()},
                    {"triangles", r.mesh.triangles.size()}, {"valid", r.validity.valid()},
                    {"disc_volume_ml", r.disc_volume_ml}, {"contoured_slices", r.contoured_slices},
-                   {"complete", complete}, {"timings", r.timings.to_json()}});
+                   {"complete", complete}, {"timings", r.timings.to_json()}, {"warnings", r.warnings}});
         json groups = json::array();
         for (const auto& g : r.groups)
           groups.push_back({{"name", g.name}, {"layers", g.layers}, {"points", g.points}, {"tetrahedra", g.tetrahedra},
@@ -202,8 +208,11 @@ void add_recon_command(CLI::App& app) {
     summary["incomplete_frames"] = incomplete;
     write_file_atomically(out / "summary.json", summary.dump(1) + "\n");
     write_file_atomically(out / "summary.csv", csv.str());
-    int failed = 0;
-    for (const auto& oc : outcomes) failed += oc.ok ? 0 : 1;
+    int failed = 0, invalid = 0;
+    for (const auto& oc : outcomes) {
+      failed += oc.ok ? 0 : 1;
+      invalid += oc.invalid_input ? 1 : 0;
+    }
     std::cout << std::fixed << std::setprecision(1);
     for (const auto& oc : outcomes)
       if (oc.ok)
@@ -221,6 +230,9 @@ void add_recon_command(CLI::App& app) {
       std::cout << "ED frame " << ed << " (" << edv << " mL), ES frame " << es << " (" << esv << " mL), stroke volume "
                 << edv - esv << " mL, ejection fraction " << 100 * (edv - esv) / edv << " %\n";
     }
+    if (invalid > 0)
+      throw InvalidInputError(std::to_string(failed) + " of " + std::to_string(outcomes.size()) +
+                              " frames failed, " + std::to_string(invalid) + " on their input (see summary.json)");
     if (failed > 0) throw AlgorithmError(std::to_string(failed) + " of " + std::to_string(outcomes.size()) + " frames failed (see summary.json)");
   });
 }

@@ -136,7 +136,15 @@ Study read_study(const fs::path& path) {
   } catch (const json::exception& e) {
     throw InvalidInputError("'" + path.string() + "': not valid JSON (" + e.what() + ")");
   }
-  return parse_study(j, "'" + path.string() + "'", path.parent_path());
+  const std::string where = "'" + path.string() + "'";
+  try {
+    return parse_study(j, where, path.parent_path());
+  } catch (const InvalidInputError& e) {
+    // Errors raised deeper (phantom, acquisition, cohort) do not know the file.
+    const std::string what = e.what();
+    if (what.find(where) != std::string::npos) throw;
+    throw InvalidInputError(where + ": " + what);
+  }
 }
 
 }  // namespace rvbench::studies

@@ -63,12 +63,18 @@ struct ContourSet {
   const Frame& frame(int index) const;
 };
 
+/// Plausibility bounds of validate(): beyond them a number is a unit or typing error.
+inline constexpr double kMaxPatientCoordinateMm = 1e5;
+inline constexpr double kMaxPixelSpacingMm = 100;
+inline constexpr double kMaxPixelCoordinate = 1e6;
+
 /// Checks every invariant of the model and throws InvalidInputError with a
 /// message that names `source`, the frame, slice and contour and what is
 /// wrong: orientation vectors not unit length (tolerance 1e-3) or not
 /// orthogonal (|X.Y| > 1e-3), zero/negative/non-finite spacing or thickness,
 /// contours with fewer than 3 points, non-finite coordinates, duplicate
-/// slice ids within a frame, empty structure names.
+/// slice ids within a frame, empty structure names, and numbers beyond the
+/// plausibility bounds above.
 void validate(const ContourSet& contours);
 
 }  // namespace rvbench::recon

@@ -68,6 +68,7 @@ struct FrameReconstruction {
   int contoured_slices = 0;
   std::vector<GroupReconstruction> groups;
   StageTimings timings;
+  std::vector<std::string> warnings;  ///< Input repairs (see ContourStack::warnings).
 };
 
 /// Reconstructs one frame. `source` names the input in messages. Throws

@@ -50,6 +50,9 @@ struct ContourStack {
   Eigen::Vector3d u{1, 0, 0}, v{0, 1, 0}, normal{0, 0, 1};
   std::vector<StackLayer> layers;  ///< Sorted by position, at least one contour each.
   double slice_thickness_mm = 0;
+  /// What was repaired on the way (a self-intersecting contour replaced by
+  /// its outline), each naming source, frame, slice and contour.
+  std::vector<std::string> warnings;
 
   Eigen::Vector3d to_patient(const Eigen::Vector2d& w, double position) const {
     return origin + u * w.x() + v * w.y() + normal * position;

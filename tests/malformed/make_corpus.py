@@ -1,0 +1,141 @@
+#!/usr/bin/env python3
+"""Writes the malformed-input corpus (files + cases.tsv) in this folder.
+
+Run by hand after changing it; its output is committed, CI only reads the
+files (tests/cli/malformed_inputs.sh). Each case: the command kind, the
+input, the exit code expected and a text the message must contain."""
+import json, copy, os, math
+import pathlib
+ROOT = str(pathlib.Path(__file__).resolve().parents[2])
+root = ROOT + "/tests/malformed"
+base = json.load(open(ROOT + "/recon/examples/two-slices.json"))
+cases = []  # (kind, path, rc, substring)
+def cj(name, obj=None, text=None, rc=2, sub=""):
+    p = f"contours/{name}.json"
+    os.makedirs(f"{root}/contours", exist_ok=True)
+    with open(f"{root}/{p}", "w") as f:
+        f.write(text if text is not None else json.dumps(obj, indent=1, allow_nan=True))
+    cases.append(("recon", p, rc, sub))
+def mod(fn):
+    o = copy.deepcopy(base); fn(o); return o
+full = json.dumps(base, indent=1)
+compact = json.dumps(base)
+cj("truncated", text=full[: len(full) // 2], sub="JSON")
+cj("empty-file", text="", sub="JSON")
+cj("not-an-object", text="[1,2,3]", sub="object")
+cj("wrong-format", mod(lambda o: o.update(format="something-else")), sub="format")
+cj("future-version", mod(lambda o: o.update(version=99)), sub="version")
+cj("version-as-string", mod(lambda o: o.update(version="1")), sub="version")
+cj("frames-not-array", mod(lambda o: o.update(frames={"a": 1})), sub="frames")
+cj("no-frames", mod(lambda o: o.update(frames=[])), sub="frame")
+cj("index-as-string", mod(lambda o: o["frames"][0].update(index="zero")), sub="index")
+cj("duplicate-frame-index", mod(lambda o: o["frames"].append(copy.deepcopy(o["frames"][0]))), sub="frame")
+cj("duplicate-slice-id", mod(lambda o: o["frames"][0]["slices"][1].update(id="sax-00")), sub="sax-00")
+cj("points-wrong-type", mod(lambda o: o["frames"][0]["slices"][0]["contours"][0].update(points_px="many")), sub="points_px")
+cj("point-with-three-coords", mod(lambda o: o["frames"][0]["slices"][0]["contours"][0]["points_px"].__setitem__(1, [1, 2, 3])), sub="points_px")
+cj("nan-coordinate", text=compact.replace("[100, 60]", "[NaN, 60]", 1), sub="JSON")
+cj("nan-as-string", mod(lambda o: o["frames"][0]["slices"][0]["contours"][0]["points_px"].__setitem__(1, ["NaN", 60])), sub="points_px")
+cj("inf-coordinate", text=compact.replace("[100, 60]", "[1e999, 60]", 1), sub="JSON")
+cj("huge-coordinate", text=compact.replace("[100, 60]", "[1e300, 60]", 1), sub="1e6 pixels")
+cj("far-position", mod(lambda o: o["frames"][0]["slices"][0].update(image_position_patient=[1e200, 0, 0])), sub="ImagePositionPatient")
+cj("negative-pixel-spacing", mod(lambda o: o["frames"][0]["slices"][0].update(pixel_spacing=[-1.5, 1.25])), sub="PixelSpacing")
+cj("zero-pixel-spacing", mod(lambda o: o["frames"][0]["slices"][0].update(pixel_spacing=[0, 0])), sub="PixelSpacing")
+cj("huge-pixel-spacing", mod(lambda o: o["frames"][0]["slices"][0].update(pixel_spacing=[1e300, 1e300])), sub="PixelSpacing")
+cj("non-unit-orientation", mod(lambda o: o["frames"][0]["slices"][0].update(image_orientation_patient=[2, 0, 0, 0, 1, 0])), sub="unit")
+cj("parallel-orientation", mod(lambda o: o["frames"][0]["slices"][0].update(image_orientation_patient=[1, 0, 0, 1, 0, 0])), sub="parallel")
+cj("non-orthogonal-orientation", mod(lambda o: o["frames"][0]["slices"][0].update(image_orientation_patient=[1, 0, 0, 0.5, math.sqrt(0.75), 0])), sub="orthogonal")
+cj("orientation-five-values", mod(lambda o: o["frames"][0]["slices"][0].update(image_orientation_patient=[1, 0, 0, 0, 1])), sub="image_orientation_patient")
+cj("two-points", mod(lambda o: o["frames"][0]["slices"][0]["contours"][0].update(points_px=[[1, 1], [5, 5]])), sub="3 points")
+cj("duplicate-points-only", mod(lambda o: o["frames"][0]["slices"][0]["contours"][0].update(points_px=[[7, 7]] * 50)), sub="distinct")
+cj("collinear-points", mod(lambda o: o["frames"][0]["slices"][0]["contours"][0].update(points_px=[[0, 0], [5, 5], [10, 10], [20, 20]])), sub="area")
+cj("unknown-field", mod(lambda o: o["frames"][0]["slices"][0].update(pixel_spcing=[1, 1])), sub="pixel_spcing")
+cj("huge-index", mod(lambda o: o["frames"][0].update(index=10**30)), sub="index")
+cj("negative-thickness", mod(lambda o: o["frames"][0]["slices"][0].update(slice_thickness_mm=-8)), sub="thickness")
+# Inconsistent geometry: both slices of the stack in one plane with different contours.
+cj("coplanar-slices", mod(lambda o: o["frames"][0]["slices"][1].update(image_position_patient=[-100.0, -100.0, 0.0], slice_location_mm=0.0)), sub="plane")
+# A figure-eight (self-intersecting) contour: repaired by the documented rule, with a warning naming it.
+cj("self-intersecting-contour", mod(lambda o: o["frames"][0]["slices"][0]["contours"][0].update(points_px=[[60, 60], [100, 100], [100, 60], [60, 100]])), rc=0, sub="self-intersect")
+# Deeply nested arrays (parser recursion).
+cj("deep-nesting", text='{"format":"rvbench-contours","version":1,"frames":' + "[" * 100000 + "]" * 100000 + "}", sub="JSON")
+
+# biv-me folders
+def bv(name, gp, si, rc=2, sub=""):
+    d = f"bivme/{name}"
+    os.makedirs(f"{root}/{d}", exist_ok=True)
+    if gp is not None:
+        open(f"{root}/{d}/GPFile_000.txt", "w").write(gp)
+    if si is not None:
+        open(f"{root}/{d}/SliceInfoFile.txt", "w").write(si)
+    cases.append(("recon", d, rc, sub))
+hdr = "x\ty\tz\tcontour type\tframeID\tweight\ttime frame\n"
+def ring(z, sid, r=20.0, n=24, typ=("SAX_RV_FREEWALL", "SAX_RV_SEPTUM")):
+    lines = []
+    for k in range(n):
+        t = 2 * math.pi * k / n
+        typ_k = typ[0] if k < n // 2 else typ[1]
+        lines.append(f"{r*math.cos(t):.5f}\t{r*math.sin(t):.5f}\t{z:.5f}\t{typ_k}\t{sid}\t1.0\t0")
+    return "\n".join(lines) + "\n"
+def si_line(sid, z, iop="1 0 0 0 1 0", ps="1.5 1.5"):
+    return f"uid-{sid}.dcm\tsliceID: \t{sid}\tImagePositionPatient\t-100\t-100\t{z}\tImageOrientationPatient\t" + "\t".join(iop.split()) + "\tPixelSpacing\t" + "\t".join(ps.split()) + "\n"
+good_gp = hdr + ring(0, 1) + ring(8, 2) + ring(16, 3, 15)
+good_si = si_line(1, 0) + si_line(2, 8) + si_line(3, 16)
+bv("truncated-gpfile", good_gp[: len(good_gp) // 2 - 17], good_si, sub="GPFile_000.txt")
+bv("missing-sliceinfo", good_gp, None, rc=3, sub="SliceInfoFile.txt")
+bv("missing-gpfiles", None, good_si, sub="GPFile")
+bv("nan-coordinate", good_gp.replace("20.00000", "nan", 1), good_si, sub="finite")
+bv("inf-coordinate", good_gp.replace("20.00000", "inf", 1), good_si, sub="finite")
+bv("text-in-number", good_gp.replace("20.00000", "twenty", 1), good_si, sub="twenty")
+bv("unknown-slice", good_gp + "1\t2\t3\tSAX_RV_FREEWALL\t77\t1.0\t0\n", good_si, sub="77")
+bv("sliceinfo-missing-orientation", good_gp, good_si.replace("ImageOrientationPatient", "Orientation"), sub="ImageOrientationPatient")
+bv("sliceinfo-non-unit-orientation", good_gp, si_line(1, 0, "3 0 0 0 1 0") + si_line(2, 8) + si_line(3, 16), sub="unit")
+bv("sliceinfo-duplicate-slice", good_gp, good_si + si_line(2, 8), sub="twice")
+bv("sliceinfo-empty", good_gp, "", sub="no slices")
+bv("point-off-plane", good_gp.replace("\t0.00000\tSAX_RV_FREEWALL\t1", "\t5.00000\tSAX_RV_FREEWALL\t1", 1), good_si, sub="slice plane")
+bv("huge-slice-id", hdr + ring(0, 1).replace("\t1\t1.0\t0\n", "\t1e30\t1.0\t0\n") + ring(8, 2), good_si, sub="slice id")
+bv("fractional-slice-id", good_gp.replace("\t2\t1.0\t0\n", "\t2.5\t1.0\t0\n", 1), good_si, sub="slice id")
+bv("only-lv-contours", hdr + ring(0, 1, typ=("SAX_LV_ENDOCARDIAL", "SAX_LV_ENDOCARDIAL")), good_si, sub="RV")
+bv("short-line", good_gp + "1\t2\t3\n", good_si, sub="expected")
+
+# study files
+def st(name, obj=None, text=None, sub=""):
+    p = f"studies/{name}.json"
+    os.makedirs(f"{root}/studies", exist_ok=True)
+    open(f"{root}/{p}", "w").write(text if text is not None else json.dumps(obj, indent=1))
+    cases.append(("study", p, 2, sub))
+gate = json.load(open(ROOT + "/studies/gate.json"))
+def smod(fn):
+    o = copy.deepcopy(gate); fn(o); return o
+st("truncated", text=json.dumps(gate)[:40], sub="JSON")
+st("unknown-method", smod(lambda o: o["methods"].append({"name": "x", "kind": "marching-cubes"})), sub="marching-cubes")
+st("unknown-key", smod(lambda o: o.update(metrcs=["volume_error"])), sub="metrcs")
+st("unknown-family", smod(lambda o: o.update(variants=[{"name": "v", "phantom": {"family": "banana"}}])), sub="banana")
+st("future-version", smod(lambda o: o.update(version=42)), sub="version")
+st("seed-as-string", smod(lambda o: o.update(seed="abc")), sub="seed")
+st("bad-frames", smod(lambda o: o.update(frames="some")), sub="frames")
+st("reference-not-a-method", smod(lambda o: o.update(reference="commercial")), sub="commercial")
+st("negative-slice-spacing", smod(lambda o: o.update(phantom={"motion": {"frames": 10}, "acquisition": {"slice_thickness_mm": -8}})), sub="thickness")
+st("huge-raster", smod(lambda o: o.update(phantom={"motion": {"frames": 10}, "acquisition": {"rows": 10**9, "columns": 10**9, "mode": "rasterised"}})), sub="rows")
+st("huge-slice-count", smod(lambda o: o.update(phantom={"motion": {"frames": 10}, "acquisition": {"slice_count": 2000000000}})), sub="slice")
+st("huge-frame-count", smod(lambda o: o.update(phantom={"motion": {"frames": 10**9}})), sub="frames")
+st("huge-cohort", smod(lambda o: o.update(cohort={"kind": "draw", "n": 10**12})), sub="n")
+st("method-params-typo", smod(lambda o: o["methods"][0].update(params={"alpah": 1})), sub="alpah")
+st("unreachable-input", {"format": "rvbench-study", "version": 1, "name": "r", "inputs": ["/nonexistent/folder"], "methods": [{"name": "disc", "kind": "disc-summation"}], "reference": "disc"}, sub="/nonexistent/folder")
+
+# meshes (rvbench measure)
+def me(name, text, rc=2, sub=""):
+    p = f"meshes/{name}"
+    os.makedirs(f"{root}/meshes", exist_ok=True)
+    open(f"{root}/{p}", "w").write(text)
+    cases.append(("measure", p, rc, sub))
+me("empty.off", "OFF\n0 0 0\n", sub="empty")
+me("face-index-out-of-range.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n", sub="out of range")
+me("nan-vertex.off", "OFF\n4 4 0\n0 0 0\n1 0 0\nnan 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 1 2 3\n3 0 3 2\n", sub="not a valid OFF")
+me("truncated.vtp", '<?xml version="1.0"?>\n<VTKFile type="PolyData" version="1.0">\n<PolyData>\n<Piece NumberOfPoints="4" NumberOfPolys="4">\n<Points>\n<DataArray type="Float32" NumberOfComponents="3" format="ascii">\n0 0 0 1 0', sub="truncated.vtp")
+me("not-a-mesh.stl", "this is not an STL file\n", sub="not-a-mesh.stl")
+me("huge-counts.off", "OFF\n2000000000 2000000000 0\n0 0 0\n", sub="more than the file")
+
+with open(f"{root}/cases.tsv", "w") as f:
+    f.write("# kind\tpath (relative to tests/malformed)\texpected exit code\texpected text in the message (case-insensitive)\n")
+    for c in cases:
+        f.write("\t".join(map(str, c)) + "\n")
+print(len(cases))
