@@ -53,10 +53,13 @@ if(RVBENCH_SANITIZE)
   target_compile_options(rvbench_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(rvbench_options INTERFACE -fsanitize=address,undefined)
 endif()
-if(RVBENCH_FUZZ)
-  # Coverage feedback for libFuzzer in every library; the fuzz targets add the driver.
-  target_compile_options(rvbench_options INTERFACE -fsanitize=fuzzer-no-link)
-endif()
+# libFuzzer's coverage feedback goes into the parsers' sources only (see
+# tests/fuzz): everywhere it would slow the sanitizer test run several-fold.
+set(RVBENCH_FUZZED_SOURCES
+  ${CMAKE_SOURCE_DIR}/recon/src/contour_json.cpp ${CMAKE_SOURCE_DIR}/recon/src/contours.cpp
+  ${CMAKE_SOURCE_DIR}/recon/src/bivme_reader.cpp ${CMAKE_SOURCE_DIR}/recon/src/image_geometry.cpp
+  ${CMAKE_SOURCE_DIR}/recon/src/reconstruct.cpp ${CMAKE_SOURCE_DIR}/studies/src/study.cpp
+  ${CMAKE_SOURCE_DIR}/phantoms/src/phantom.cpp ${CMAKE_SOURCE_DIR}/phantoms/src/shapes.cpp)
 
 add_subdirectory(metrics)
 add_subdirectory(recon)
@@ -67,11 +70,16 @@ endif()
 if(EXISTS ${CMAKE_SOURCE_DIR}/reports/CMakeLists.txt)
   add_subdirectory(reports)
 endif()
+if(RVBENCH_FUZZ)
+  set_source_files_properties(${RVBENCH_FUZZED_SOURCES}
+    DIRECTORY ${CMAKE_SOURCE_DIR}/recon ${CMAKE_SOURCE_DIR}/studies ${CMAKE_SOURCE_DIR}/phantoms
+    PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
+endif()
 
 # The one command-line program, built at build/rvbench.
 add_executable(rvbench studies/cli/main.cpp studies/cli/commands.cpp studies/cli/recon_command.cpp studies/cli/metric_commands.cpp
   studies/cli/study_commands.cpp studies/cli/report_command.cpp
-  studies/cli/gate_command.cpp)
+  studies/cli/gate_command.cpp studies/cli/bench_command.cpp)
 target_compile_definitions(rvbench PRIVATE
   RVBENCH_VERSION="${PROJECT_VERSION}" RVBENCH_GIT_COMMIT="${RVBENCH_GIT_COMMIT}")
 target_link_libraries(rvbench PRIVATE rvbench_phantoms rvbench_recon rvbench_metrics

@@ -2,7 +2,8 @@
 # rvbench entry point: installs what is missing (Debian 12, as root), builds
 # into build/, then runs the main job or the test suite.
 #   bash bootstrap.sh         install, build, run the default study and its report
-#   bash bootstrap.sh test    install, build, run the whole test suite (ctest)
+#   bash bootstrap.sh test    install, build, run the whole test suite (ctest), then
+#                             again under ASan+UBSan with the fuzz targets (build-asan/)
 set -euo pipefail
 cd "$(dirname "$0")"
 mode="${1:-main}"
@@ -10,7 +11,8 @@ mode="${1:-main}"
 packages=(cmake make g++ pkg-config git
   libcgal-dev libtet1.5-dev libvtk9-dev libeigen3-dev libboost-math-dev
   libgtest-dev libbenchmark-dev libmaxflow-dev nlohmann-json3-dev
-  libcli11-dev libtbb-dev libnanoflann-dev xvfb xauth)
+  libcli11-dev libtbb-dev libnanoflann-dev xvfb xauth
+  clang libclang-rt-14-dev)  # clang: the sanitizer and libFuzzer build of the test suite
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -29,6 +31,12 @@ cmake --build --preset release -j "$jobs"
 case "$mode" in
   test)
     ctest --preset release -j "$jobs"
+    # The same suite built with clang, AddressSanitizer and UBSan (build-asan/),
+    # then every input parser's libFuzzer target for a bounded time (label fuzz).
+    # The gate label runs in the release build only: it gates release numbers.
+    cmake --preset asan >/dev/null
+    cmake --build --preset asan -j "$jobs"
+    ctest --preset asan -j "$jobs"
     ;;
   main)
     # The default study: the paper's cohort (Table I) as crescent phantoms,

@@ -31,9 +31,13 @@ if(RVBENCH_BUILD_TESTS)
     recon/test_image_geometry.cpp
     recon/test_pipeline.cpp)
 
+  rvbench_gtest(test_studies unit
+    studies/test_bench_compare.cpp)
+
   rvbench_gtest(test_metrics unit
     metrics/test_agreement.cpp
-    metrics/test_mesh_metrics.cpp)
+    metrics/test_mesh_metrics.cpp
+    metrics/test_atomic_file.cpp)
 
   add_test(NAME cli.phantom_determinism
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/phantom_determinism.sh $<TARGET_FILE:rvbench>)
@@ -42,7 +46,7 @@ if(RVBENCH_BUILD_TESTS)
   add_test(NAME cli.study_runs
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/study_runs.sh $<TARGET_FILE:rvbench> ${CMAKE_SOURCE_DIR})
   add_test(NAME cli.malformed_inputs
-    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/malformed_inputs.sh $<TARGET_FILE:rvbench> ${CMAKE_CURRENT_SOURCE_DIR}/malformed)
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/malformed_inputs.sh $<TARGET_FILE:rvbench> ${CMAKE_CURRENT_SOURCE_DIR}/malformed ${RVBENCH_SANITIZE})
   add_test(NAME cli.report_checks
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/report_checks.sh $<TARGET_FILE:rvbench>)
   set_tests_properties(cli.phantom_determinism cli.help_and_errors cli.study_runs cli.malformed_inputs cli.report_checks PROPERTIES LABELS integration)

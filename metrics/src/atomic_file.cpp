@@ -67,6 +67,13 @@ void write_file_atomically(const fs::path& path, const std::string& content) {
 }
 
 std::string read_text_file(const fs::path& path) {
+  // A folder or a device (/dev/zero) would read as empty or without end.
+  std::error_code ec;
+  if (fs::exists(path, ec) && !fs::is_regular_file(path, ec))
+    throw IoError("'" + path.string() + "' is not a regular file");
+  if (const auto size = fs::file_size(path, ec); !ec && size > kMaxTextFileBytes)
+    throw InvalidInputError("'" + path.string() + "' is " + std::to_string(size >> 20) +
+                            " MiB, more than any rvbench text input can be (1 GiB)");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError("cannot open '" + path.string() + "' for reading");
   std::ostringstream ss;

@@ -12,5 +12,6 @@ void add_agree_command(CLI::App& app);
 void add_study_command(CLI::App& app);
 void add_report_command(CLI::App& app);
 void add_gate_command(CLI::App& app);
+void add_bench_command(CLI::App& app);
 
 }  // namespace rvbench::cli

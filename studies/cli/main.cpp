@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   rvbench::cli::add_study_command(app);
   rvbench::cli::add_report_command(app);
   rvbench::cli::add_gate_command(app);
+  rvbench::cli::add_bench_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

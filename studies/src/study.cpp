@@ -10,7 +10,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 
-Study parse_study(const json& j, const std::string& where, const fs::path& base_dir) {
+Study parse_study(const json& j, const std::string& where, const fs::path& base_dir, const StudyParseOptions& options) {
   require_known_keys(j, {"format", "version", "name", "description", "seed", "cohort", "phantom", "variants", "inputs", "methods",
            "reference", "frames", "surface_frames", "surface_sample_spacing_mm"}, where);
   if (field_or<std::string>(j, "format", "", where) != "rvbench-study") throw InvalidInputError(where + ": 'format' must be \"rvbench-study\"");
@@ -118,8 +118,10 @@ Study parse_study(const json& j, const std::string& where, const fs::path& base_
       v.spec = phantoms::spec_from_json(spec, where + ".variants." + name + ".phantom");
       v.spec.seed = s.seed;
       // Catch bad shape or acquisition parameters now, before any case runs.
-      const auto shape = phantoms::make_shape(v.spec.family, v.spec.shape_params);
-      phantoms::plan_short_axis_stack(*shape, v.spec.acquisition);
+      if (options.build_shapes) {
+        const auto shape = phantoms::make_shape(v.spec.family, v.spec.shape_params);
+        phantoms::plan_short_axis_stack(*shape, v.spec.acquisition);
+      }
       phantoms::filling_fraction(v.spec.motion, 0);
       s.variants.push_back(std::move(v));
     }

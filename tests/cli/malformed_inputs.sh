@@ -4,11 +4,11 @@
 # (signal), no hang (60 s limit), no unbounded memory (4 GiB address-space
 # limit), and nothing written to the output folder as if it had worked.
 set -uo pipefail
-bin="$1"; corpus="$2"
+bin="$1"; corpus="$2"; sanitized="${3:-OFF}"
 work="$(mktemp -d)"; trap 'rm -rf "$work"' EXIT
 failures=0; n=0
 # ASan reserves a large shadow address space: the memory limit applies to the plain build only.
-if ! nm -C "$bin" 2>/dev/null | grep -q __asan_init; then ulimit -v $((4 * 1024 * 1024)); fi
+if [ "$sanitized" != ON ]; then ulimit -v $((4 * 1024 * 1024)); fi
 while IFS=$'\t' read -r kind rel rc want; do
   [[ -z "$kind" || "$kind" == \#* ]] && continue
   n=$((n + 1))

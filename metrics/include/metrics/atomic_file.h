@@ -1,5 +1,6 @@
 #pragma once
 // Atomic file output: a killed run never leaves a half-written result.
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -17,7 +18,11 @@ void write_file_atomically(const std::filesystem::path& path, const std::string&
 void write_atomically_with(const std::filesystem::path& path,
                            const std::function<void(const std::filesystem::path&)>& writer);
 
-/// Reads a whole text file. Throws IoError naming the path.
+/// Reads a whole text file. Throws IoError naming the path (also for a
+/// folder or a device), InvalidInputError for a file over kMaxTextFileBytes.
 std::string read_text_file(const std::filesystem::path& path);
+
+/// Largest file read_text_file accepts (bytes).
+inline constexpr std::uintmax_t kMaxTextFileBytes = std::uintmax_t{1} << 30;
 
 }  // namespace rvbench

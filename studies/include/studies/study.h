@@ -50,10 +50,19 @@ struct Study {
   bool has_truth() const { return inputs.empty(); }
 };
 
+struct StudyParseOptions {
+  /// Build every variant's shape and plan its acquisition, so that a bad
+  /// shape or acquisition parameter is caught before any case runs. A shape's
+  /// volume integral takes up to a second: the fuzz target turns this off to
+  /// stay fast and fuzzes the rest of the file.
+  bool build_shapes = true;
+};
+
 /// Parses and validates a study; every error (malformed file, unknown key,
 /// method kind or reference, unreachable input path, bad phantom parameter)
 /// is an InvalidInputError naming `where`, raised before any case runs.
-Study parse_study(const nlohmann::json& j, const std::string& where, const std::filesystem::path& base_dir = ".");
+Study parse_study(const nlohmann::json& j, const std::string& where, const std::filesystem::path& base_dir = ".",
+                  const StudyParseOptions& options = {});
 Study read_study(const std::filesystem::path& path);
 
 /// One case result: a flat record written as a CSV row and a JSON line.

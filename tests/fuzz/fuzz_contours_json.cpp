@@ -1,0 +1,21 @@
+// libFuzzer target: the JSON contour reader. Any input must either parse into
+// a validated ContourSet or raise InvalidInputError; any other exception, a
+// crash or a sanitizer report is a bug.
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "metrics/errors.h"
+#include "recon/contour_io.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  try {
+    const auto set = rvbench::recon::parse_contours_json(text, "fuzz.json");
+    // A parsed set is valid: writing it and reading it back gives it again.
+    const auto again = rvbench::recon::parse_contours_json(rvbench::recon::contours_to_json(set), "round-trip.json");
+    if (again.frames.size() != set.frames.size()) __builtin_trap();
+  } catch (const rvbench::InvalidInputError&) {
+  }
+  return 0;
+}

@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# Runs one libFuzzer target for a bounded time from its seed corpus.
+#   run_fuzz.sh FUZZER TARGET SOURCE_DIR SECONDS
+# Seeds: tests/fuzz/seeds/TARGET plus, for the readers, the valid examples and
+# the malformed-input corpus. New inputs go to a scratch copy; a crash leaves
+# its reproducer in tests/fuzz/ of the build folder (crash-*), named in the log.
+set -euo pipefail
+fuzzer="$1"; target="$2"; src="$3"; seconds="$4"
+work="$(mktemp -d)"; trap 'rm -rf "$work"' EXIT
+mkdir -p "$work/corpus"
+cp -r "$src/tests/fuzz/seeds/$target/." "$work/corpus/" 2>/dev/null || true
+case "$target" in
+  contours_json) cp "$src"/recon/examples/*.json "$src"/tests/malformed/contours/*.json "$work/corpus/" ;;
+  study) cp "$src"/studies/*.json "$src"/tests/malformed/studies/*.json "$work/corpus/" ;;
+  bivme)
+    # One seed per malformed biv-me folder: SliceInfo, form feed, GPFile.
+    for d in "$src"/tests/malformed/bivme/*/; do
+      n="$(basename "$d")"
+      { cat "$d/SliceInfoFile.txt" 2>/dev/null || true; printf '\f'; cat "$d/GPFile_000.txt" 2>/dev/null || true; } > "$work/corpus/$n"
+    done ;;
+esac
+echo "fuzz_$target: $(ls "$work/corpus" | wc -l) seeds, ${seconds} s"
+# -rss_limit_mb bounds memory, -timeout flags a hang of a single input.
+"$fuzzer" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=2048 -max_len=65536 \
+  -print_final_stats=1 -artifact_prefix="$PWD/fuzz-$target-" "$work/corpus"
