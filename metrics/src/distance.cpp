@@ -10,6 +10,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
+#include <thread>
 
 #include "metrics/errors.h"
 
@@ -60,6 +62,54 @@ void finish(SurfaceDistance& r, std::vector<double>& all) {
 }
 }  // namespace
 
+namespace {
+// One direction. Face matching (CGAL's default) looks for faces the meshes
+// share, which two reconstructions or a reconstruction and a reference never
+// do: it is skipped (the result is the same, within the bound).
+double one_sided(const Mesh& from, const Mesh& to, double bound) {
+  return PMP::bounded_error_Hausdorff_distance<CGAL::Sequential_tag>(from, to, bound,
+                                                                     CGAL::parameters::match_faces(false),
+                                                                     CGAL::parameters::match_faces(false));
+}
+
+HausdorffDistance hausdorff_of(const Mesh& ma, const Mesh& mb, double bound, bool concurrent) {
+  HausdorffDistance h;
+  h.bound_mm = bound;
+  auto b_to_a = [&] { h.b_to_a_mm = one_sided(mb, ma, bound); };
+  if (concurrent) {
+    std::exception_ptr failure;
+    std::thread other([&] {
+      try {
+        b_to_a();
+      } catch (...) {
+        failure = std::current_exception();
+      }
+    });
+    try {
+      h.a_to_b_mm = one_sided(ma, mb, bound);
+    } catch (...) {
+      other.join();
+      throw;
+    }
+    other.join();
+    if (failure) std::rethrow_exception(failure);
+  } else {
+    h.a_to_b_mm = one_sided(ma, mb, bound);
+    b_to_a();
+  }
+  h.hausdorff_mm = std::max(h.a_to_b_mm, h.b_to_a_mm);
+  return h;
+}
+}  // namespace
+
+HausdorffDistance hausdorff_distance(const TriangleMesh& a, const TriangleMesh& b, double bound_mm, bool concurrent) {
+  check(a, "the first");
+  check(b, "the second");
+  if (!(bound_mm > 0)) throw InvalidInputError("Hausdorff distance: the error bound must be > 0");
+  const Mesh ma = to_cgal(a), mb = to_cgal(b);
+  return hausdorff_of(ma, mb, bound_mm, concurrent);
+}
+
 SurfaceDistance surface_distance(const TriangleMesh& a, const TriangleMesh& b, const SurfaceDistanceParams& p) {
   check(a, "the first");
   check(b, "the second");
@@ -70,9 +120,10 @@ SurfaceDistance surface_distance(const TriangleMesh& a, const TriangleMesh& b, c
   ta.accelerate_distance_queries();
   tb.accelerate_distance_queries();
   SurfaceDistance r;
-  r.a_to_b_max_mm = PMP::bounded_error_Hausdorff_distance<CGAL::Sequential_tag>(ma, mb, p.hausdorff_bound_mm);
-  r.b_to_a_max_mm = PMP::bounded_error_Hausdorff_distance<CGAL::Sequential_tag>(mb, ma, p.hausdorff_bound_mm);
-  r.hausdorff_mm = std::max(r.a_to_b_max_mm, r.b_to_a_max_mm);
+  const HausdorffDistance h = hausdorff_of(ma, mb, p.hausdorff_bound_mm, true);
+  r.a_to_b_max_mm = h.a_to_b_mm;
+  r.b_to_a_max_mm = h.b_to_a_mm;
+  r.hausdorff_mm = h.hausdorff_mm;
   r.bound_mm = p.hausdorff_bound_mm;
   std::vector<double> all;
   for (const auto& q : samples_of(ma, p.sample_spacing_mm)) all.push_back(std::sqrt(tb.squared_distance(q)));

@@ -4,9 +4,9 @@
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Surface_mesh.h>
 
-#include <functional>
+#include <algorithm>
+#include <cstdint>
 #include <iterator>
-#include <map>
 #include <numeric>
 #include <sstream>
 
@@ -43,81 +43,104 @@ MeshValidity check_validity(const TriangleMesh& m) {
       if (v < 0 || v >= nv) throw InvalidInputError("validity: a triangle index is out of range");
   MeshValidity r;
   r.faces = static_cast<int>(m.triangles.size());
-  // Directed edge uses.
-  std::map<std::pair<int, int>, std::pair<int, int>> uses;  // undirected -> (forward count, backward count)
+  // Edge records sorted by undirected edge: one run per edge. Sorting flat
+  // keys instead of ordered maps: this runs several times per reconstruction.
+  struct EdgeUse {
+    std::uint64_t key;  // min << 32 | max
+    int face;
+    bool forward;       // a < b in the face's orientation
+  };
+  std::vector<EdgeUse> uses;
+  uses.reserve(3 * m.triangles.size());
+  std::vector<std::pair<int, int>> vertex_face;  // (vertex, face)
+  vertex_face.reserve(3 * m.triangles.size());
   std::vector<char> used(m.vertices.size(), 0);
   auto [lo, hi] = bounding_box(m.vertices);
   const double diag2 = (hi - lo).squaredNorm();
-  for (const auto& t : m.triangles) {
+  for (std::size_t f = 0; f < m.triangles.size(); ++f) {
+    const auto& t = m.triangles[f];
     for (int k = 0; k < 3; ++k) {
       const int a = t[static_cast<std::size_t>(k)], b = t[static_cast<std::size_t>((k + 1) % 3)];
       used[static_cast<std::size_t>(a)] = 1;
-      auto& u = uses[{std::min(a, b), std::max(a, b)}];
-      (a < b ? u.first : u.second)++;
+      const auto lo_v = static_cast<std::uint64_t>(std::min(a, b)), hi_v = static_cast<std::uint64_t>(std::max(a, b));
+      uses.push_back({(lo_v << 32) | hi_v, static_cast<int>(f), a < b});
+      vertex_face.emplace_back(a, static_cast<int>(f));
     }
     const auto& A = m.vertices[static_cast<std::size_t>(t[0])];
     const double area2 = (m.vertices[static_cast<std::size_t>(t[1])] - A).cross(m.vertices[static_cast<std::size_t>(t[2])] - A).squaredNorm();
     if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2] || area2 <= 1e-24 * diag2 * diag2) ++r.degenerate_faces;
   }
-  r.edges = static_cast<int>(uses.size());
-  for (const auto& [e, c] : uses) {
-    const int total = c.first + c.second;
-    if (total == 1) ++r.boundary_edges;
-    else if (total > 2) ++r.non_manifold_edges;
-    else if (c.first != 1) ++r.inconsistent_edges;
-  }
-  r.vertices = static_cast<int>(std::count(used.begin(), used.end(), 1));
-  r.euler_characteristic = r.vertices - r.edges + r.faces;
-  // Fans around vertices, and face components, by union-find.
+  std::sort(uses.begin(), uses.end(), [](const EdgeUse& x, const EdgeUse& y) {
+    return x.key != y.key ? x.key < y.key : x.face < y.face;
+  });
+  // Face components by union-find through shared edges.
   std::vector<int> parent(m.triangles.size());
   std::iota(parent.begin(), parent.end(), 0);
-  std::function<int(int)> find = [&](int x) {
+  auto find = [&](int x) {
     while (parent[static_cast<std::size_t>(x)] != x) x = parent[static_cast<std::size_t>(x)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(x)])];
     return x;
   };
-  std::map<std::pair<int, int>, std::vector<int>> edge_faces;
-  std::vector<std::vector<int>> vertex_faces(m.vertices.size());
-  for (std::size_t f = 0; f < m.triangles.size(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const int a = m.triangles[f][static_cast<std::size_t>(k)], b = m.triangles[f][static_cast<std::size_t>((k + 1) % 3)];
-      edge_faces[{std::min(a, b), std::max(a, b)}].push_back(static_cast<int>(f));
-      vertex_faces[static_cast<std::size_t>(a)].push_back(static_cast<int>(f));
+  for (std::size_t i = 0; i < uses.size();) {
+    std::size_t j = i;
+    int forward = 0;
+    while (j < uses.size() && uses[j].key == uses[i].key) {
+      forward += uses[j].forward ? 1 : 0;
+      parent[static_cast<std::size_t>(find(uses[j].face))] = find(uses[i].face);
+      ++j;
     }
-  for (const auto& [e, fs] : edge_faces)
-    for (std::size_t i = 1; i < fs.size(); ++i) parent[static_cast<std::size_t>(find(fs[i]))] = find(fs[0]);
+    const int total = static_cast<int>(j - i);
+    ++r.edges;
+    if (total == 1) ++r.boundary_edges;
+    else if (total > 2) ++r.non_manifold_edges;
+    else if (forward != 1) ++r.inconsistent_edges;
+    i = j;
+  }
+  r.vertices = static_cast<int>(std::count(used.begin(), used.end(), 1));
+  r.euler_characteristic = r.vertices - r.edges + r.faces;
   for (std::size_t f = 0; f < parent.size(); ++f) r.components += find(static_cast<int>(f)) == static_cast<int>(f);
-  for (std::size_t v = 0; v < vertex_faces.size(); ++v) {
-    const auto& fs = vertex_faces[v];
-    if (fs.size() < 2) continue;
-    std::map<int, int> local;  // face -> local index
-    std::vector<int> lp(fs.size());
-    std::iota(lp.begin(), lp.end(), 0);
-    std::function<int(int)> lf = [&](int x) { return lp[static_cast<std::size_t>(x)] == x ? x : lp[static_cast<std::size_t>(x)] = lf(lp[static_cast<std::size_t>(x)]); };
-    for (std::size_t i = 0; i < fs.size(); ++i) local[fs[i]] = static_cast<int>(i);
-    for (std::size_t i = 0; i < fs.size(); ++i)
-      for (int k = 0; k < 3; ++k) {
-        const int w = m.triangles[static_cast<std::size_t>(fs[i])][static_cast<std::size_t>(k)];
-        if (w == static_cast<int>(v)) continue;
-        for (int g : edge_faces[{std::min<int>(static_cast<int>(v), w), std::max<int>(static_cast<int>(v), w)}]) {
-          auto it = local.find(g);
-          if (it != local.end()) lp[static_cast<std::size_t>(lf(static_cast<int>(i)))] = lf(it->second);
-        }
-      }
-    int roots = 0;
-    for (std::size_t i = 0; i < fs.size(); ++i) roots += lf(static_cast<int>(i)) == static_cast<int>(i);
-    if (roots > 1) ++r.non_manifold_vertices;
+  // Fans around vertices: the faces at a vertex, joined through the other
+  // vertex of each edge they share, must form one group.
+  std::sort(vertex_face.begin(), vertex_face.end());
+  std::vector<int> lp;
+  std::vector<std::pair<int, int>> other;  // (other vertex, local face index)
+  auto lf = [&](int x) {
+    while (lp[static_cast<std::size_t>(x)] != x) x = lp[static_cast<std::size_t>(x)] = lp[static_cast<std::size_t>(lp[static_cast<std::size_t>(x)])];
+    return x;
+  };
+  for (std::size_t i = 0; i < vertex_face.size();) {
+    std::size_t j = i;
+    while (j < vertex_face.size() && vertex_face[j].first == vertex_face[i].first) ++j;
+    const int v = vertex_face[i].first;
+    const int n = static_cast<int>(j - i);
+    if (n >= 2) {
+      lp.resize(static_cast<std::size_t>(n));
+      std::iota(lp.begin(), lp.end(), 0);
+      other.clear();
+      for (int l = 0; l < n; ++l)
+        for (int w : m.triangles[static_cast<std::size_t>(vertex_face[i + static_cast<std::size_t>(l)].second)])
+          if (w != v) other.emplace_back(w, l);
+      std::sort(other.begin(), other.end());
+      for (std::size_t k = 1; k < other.size(); ++k)
+        if (other[k].first == other[k - 1].first) lp[static_cast<std::size_t>(lf(other[k].second))] = lf(other[k - 1].second);
+      int roots = 0;
+      for (int l = 0; l < n; ++l) roots += lf(l) == l;
+      if (roots > 1) ++r.non_manifold_vertices;
+    }
+    i = j;
   }
   // Outward: every component has positive signed volume.
   {
-    std::map<int, double> vol;
+    std::vector<double> vol(m.triangles.size(), 0.0);
     const Eigen::Vector3d c = 0.5 * (lo + hi);
     for (std::size_t f = 0; f < m.triangles.size(); ++f) {
       const auto& t = m.triangles[f];
-      vol[find(static_cast<int>(f))] += (m.vertices[static_cast<std::size_t>(t[0])] - c)
-                                            .dot((m.vertices[static_cast<std::size_t>(t[1])] - c).cross(m.vertices[static_cast<std::size_t>(t[2])] - c));
+      vol[static_cast<std::size_t>(find(static_cast<int>(f)))] +=
+          (m.vertices[static_cast<std::size_t>(t[0])] - c)
+              .dot((m.vertices[static_cast<std::size_t>(t[1])] - c).cross(m.vertices[static_cast<std::size_t>(t[2])] - c));
     }
     r.outward = true;
-    for (const auto& [k, v] : vol) r.outward = r.outward && v > 0;
+    for (std::size_t f = 0; f < parent.size(); ++f)
+      if (find(static_cast<int>(f)) == static_cast<int>(f)) r.outward = r.outward && vol[f] > 0;
   }
   if (r.closed() && r.manifold()) r.genus = (2 * r.components - r.euler_characteristic) / 2;
   // Self-intersections with CGAL on a valid halfedge mesh.

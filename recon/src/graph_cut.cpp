@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <map>
 #include <numeric>
 #include <unordered_map>
 
@@ -84,36 +83,55 @@ std::vector<BoundaryFace> boundary_faces(const TetMesh& m, const std::vector<std
   return faces;
 }
 
-// Vertices and edges where the boundary is not a 2-manifold.
+// Vertices and edges where the boundary is not a 2-manifold. Sorting keys
+// instead of ordered maps: this runs after every repair step.
 void non_manifold(const std::vector<BoundaryFace>& faces, std::vector<std::pair<int, int>>& bad_edges,
                   std::vector<int>& bad_vertices) {
-  std::map<std::pair<int, int>, int> edge_count;
-  std::unordered_map<int, std::vector<int>> vertex_faces;
+  std::vector<std::uint64_t> edges;
+  edges.reserve(3 * faces.size());
+  std::vector<std::pair<int, int>> vertex_face;  // (vertex, face)
+  vertex_face.reserve(3 * faces.size());
   for (std::size_t f = 0; f < faces.size(); ++f)
     for (int k = 0; k < 3; ++k) {
-      const int a = faces[f].v[static_cast<std::size_t>(k)], b = faces[f].v[static_cast<std::size_t>((k + 1) % 3)];
-      ++edge_count[{std::min(a, b), std::max(a, b)}];
-      vertex_faces[a].push_back(static_cast<int>(f));
+      const auto a = static_cast<std::uint32_t>(faces[f].v[static_cast<std::size_t>(k)]);
+      const auto b = static_cast<std::uint32_t>(faces[f].v[static_cast<std::size_t>((k + 1) % 3)]);
+      edges.push_back((static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b));
+      vertex_face.emplace_back(static_cast<int>(a), static_cast<int>(f));
     }
-  for (const auto& [e, c] : edge_count)
-    if (c != 2) bad_edges.push_back(e);
-  // A vertex is manifold when its faces form one fan (connected through edges at it).
-  for (const auto& [v, fs] : vertex_faces) {
-    std::vector<int> parent(fs.size());
+  std::sort(edges.begin(), edges.end());
+  for (std::size_t i = 0; i < edges.size();) {
+    std::size_t j = i;
+    while (j < edges.size() && edges[j] == edges[i]) ++j;
+    if (j - i != 2) bad_edges.emplace_back(static_cast<int>(edges[i] >> 32), static_cast<int>(edges[i] & 0xffffffffu));
+    i = j;
+  }
+  // A vertex is manifold when its faces form one fan: faces at it joined
+  // through the other vertices they share.
+  std::sort(vertex_face.begin(), vertex_face.end());
+  std::vector<int> parent;
+  std::vector<std::pair<int, int>> other;  // (other vertex, local face index)
+  auto find = [&](int x) {
+    while (parent[static_cast<std::size_t>(x)] != x) x = parent[static_cast<std::size_t>(x)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(x)])];
+    return x;
+  };
+  for (std::size_t i = 0; i < vertex_face.size();) {
+    std::size_t j = i;
+    while (j < vertex_face.size() && vertex_face[j].first == vertex_face[i].first) ++j;
+    const int v = vertex_face[i].first;
+    const int n = static_cast<int>(j - i);
+    parent.resize(static_cast<std::size_t>(n));
     std::iota(parent.begin(), parent.end(), 0);
-    std::function<int(int)> find = [&](int x) { return parent[static_cast<std::size_t>(x)] == x ? x : parent[static_cast<std::size_t>(x)] = find(parent[static_cast<std::size_t>(x)]); };
-    std::map<int, int> other_to_face;  // neighbour vertex -> first face index seen
-    for (std::size_t i = 0; i < fs.size(); ++i)
-      for (int k = 0; k < 3; ++k) {
-        const int w = faces[static_cast<std::size_t>(fs[i])].v[static_cast<std::size_t>(k)];
-        if (w == v) continue;
-        auto it = other_to_face.find(w);
-        if (it == other_to_face.end()) other_to_face[w] = static_cast<int>(i);
-        else parent[static_cast<std::size_t>(find(static_cast<int>(i)))] = find(it->second);
-      }
+    other.clear();
+    for (int l = 0; l < n; ++l)
+      for (int w : faces[static_cast<std::size_t>(vertex_face[i + static_cast<std::size_t>(l)].second)].v)
+        if (w != v) other.emplace_back(w, l);
+    std::sort(other.begin(), other.end());
+    for (std::size_t k = 1; k < other.size(); ++k)
+      if (other[k].first == other[k - 1].first) parent[static_cast<std::size_t>(find(other[k].second))] = find(other[k - 1].second);
     int roots = 0;
-    for (std::size_t i = 0; i < fs.size(); ++i) roots += find(static_cast<int>(i)) == static_cast<int>(i);
+    for (int l = 0; l < n; ++l) roots += find(l) == l;
     if (roots > 1) bad_vertices.push_back(v);
+    i = j;
   }
 }
 

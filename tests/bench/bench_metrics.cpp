@@ -1,5 +1,7 @@
-// Symmetric Hausdorff of two ~20k-triangle meshes with a 0.05 mm bound
-// (issue target: <= 0.5 s here). Run: build/tests/bench_metrics
+// Surface distances of two ~20k-triangle meshes: the whole surface_distance
+// (Hausdorff with a 0.05 mm bound plus 2 mm area-sample statistics) and the
+// symmetric Hausdorff distance alone (issue target: <= 0.5 s here).
+// Run: build/tests/bench_metrics
 #include <benchmark/benchmark.h>
 
 #include "metrics/distance.h"
@@ -19,5 +21,29 @@ static void BM_SymmetricHausdorff20k(benchmark::State& state) {
   state.counters["triangles_b"] = static_cast<double>(b.triangles.size());
 }
 BENCHMARK(BM_SymmetricHausdorff20k)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The issue's target: the symmetric Hausdorff distance alone (both
+// directions, 0.05 mm bound), on two threads (arg 1) or one (arg 0).
+static void BM_HausdorffOnly20k(benchmark::State& state) {
+  const auto a = phantoms::make_ellipsoid({Eigen::Vector3d(30, 26, 40), {}})->reference_mesh(1.4);
+  const auto b = phantoms::make_ellipsoid({Eigen::Vector3d(31, 27, 41), {}})->reference_mesh(1.4);
+  for (auto _ : state) benchmark::DoNotOptimize(hausdorff_distance(a, b, 0.05, state.range(0) == 1).hausdorff_mm);
+  state.counters["triangles_a"] = static_cast<double>(a.triangles.size());
+  state.counters["triangles_b"] = static_cast<double>(b.triangles.size());
+}
+BENCHMARK(BM_HausdorffOnly20k)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Concentric ellipsoids 1 mm apart everywhere are the algorithm's worst case:
+// every triangle is near the maximum, so none can be culled. Two shapes
+// whose gap varies (0 to 2 mm, as a reconstruction against its truth) are
+// the usual case.
+static void BM_HausdorffOnly20kVaryingGap(benchmark::State& state) {
+  const auto a = phantoms::make_ellipsoid({Eigen::Vector3d(30, 26, 40), {}})->reference_mesh(1.4);
+  const auto b = phantoms::make_ellipsoid({Eigen::Vector3d(32, 26, 39), {}})->reference_mesh(1.4);
+  for (auto _ : state) benchmark::DoNotOptimize(hausdorff_distance(a, b, 0.05, state.range(0) == 1).hausdorff_mm);
+  state.counters["triangles_a"] = static_cast<double>(a.triangles.size());
+  state.counters["triangles_b"] = static_cast<double>(b.triangles.size());
+}
+BENCHMARK(BM_HausdorffOnly20kVaryingGap)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 BENCHMARK_MAIN();

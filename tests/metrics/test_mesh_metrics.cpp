@@ -105,6 +105,22 @@ TEST(Distance, BoundHonouredAtAKnownWorstPoint) {
   EXPECT_NEAR(d.hausdorff_mm, 1.0, p.hausdorff_bound_mm);
 }
 
+TEST(Distance, HausdorffSameOnOneOrTwoThreads) {
+  // Ellipsoids 20/21/22 and 21/22/24 mm: one-sided maxima differ, and the
+  // concurrent result must equal the sequential one bit for bit.
+  const auto a = phantoms::make_ellipsoid({Vector3d(20, 21, 22), {}})->reference_mesh(1.5);
+  const auto b = phantoms::make_ellipsoid({Vector3d(21, 22, 24), {}})->reference_mesh(1.5);
+  const auto one = hausdorff_distance(a, b, 0.05, false);
+  const auto two = hausdorff_distance(a, b, 0.05, true);
+  EXPECT_EQ(one.a_to_b_mm, two.a_to_b_mm);
+  EXPECT_EQ(one.b_to_a_mm, two.b_to_a_mm);
+  // The largest axis difference is 2 mm, along z; faces sag by <= 1.8^2/(8*20) mm.
+  EXPECT_NEAR(two.hausdorff_mm, 2.0, two.bound_mm + 1.8 * 1.8 / (8 * 20));
+  EXPECT_EQ(two.hausdorff_mm, surface_distance(a, b).hausdorff_mm);
+  EXPECT_THROW(hausdorff_distance(a, TriangleMesh{}, 0.05), InvalidInputError);
+  EXPECT_THROW(hausdorff_distance(a, b, 0.0), InvalidInputError);
+}
+
 TEST(Distance, ToExactTruth) {
   const auto shape = phantoms::make_ellipsoid({Vector3d(20, 20, 20), {}});
   const auto mesh = phantoms::make_ellipsoid({Vector3d(21, 21, 21), {}})->reference_mesh(1.0);

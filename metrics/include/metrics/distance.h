@@ -27,9 +27,24 @@ struct SurfaceDistance {
   std::vector<double> vertex_distance_mm;  ///< #V of mesh a: distance of each vertex to b (signed for truth)
 };
 
-/// Between two closed or open triangle meshes (CGAL AABB trees; symmetric
-/// Hausdorff by PMP::bounded_error_symmetric_Hausdorff_distance). Throws
-/// InvalidInputError for an empty mesh or a non-positive spacing or bound.
+struct HausdorffDistance {
+  double hausdorff_mm = 0;                    ///< max of the two one-sided distances
+  double a_to_b_mm = 0, b_to_a_mm = 0;        ///< max over a of the distance to b, and back
+  double bound_mm = 0;                        ///< |reported - exact| <= bound_mm for each
+};
+
+/// Symmetric Hausdorff distance between two triangle meshes within
+/// `bound_mm` (CGAL's bounded-error algorithm, PMP::
+/// bounded_error_Hausdorff_distance, one call per direction). With
+/// `concurrent` the two directions run on two threads; each is sequential,
+/// so the values do not depend on it. Throws InvalidInputError for an empty
+/// mesh or a non-positive bound.
+HausdorffDistance hausdorff_distance(const TriangleMesh& a, const TriangleMesh& b, double bound_mm = 0.05,
+                                     bool concurrent = true);
+
+/// Between two closed or open triangle meshes: hausdorff_distance() plus
+/// area-sample statistics from CGAL AABB trees. Throws InvalidInputError for
+/// an empty mesh or a non-positive spacing or bound.
 SurfaceDistance surface_distance(const TriangleMesh& a, const TriangleMesh& b, const SurfaceDistanceParams& params = {});
 
 /// Between mesh `a` and an exact surface given by `signed_distance` (mm,
