@@ -24,6 +24,7 @@
 #include <vtkRenderer.h>
 #include <vtkScalarBarActor.h>
 #include <vtkSmartPointer.h>
+#include <vtkStringArray.h>
 #include <vtkTable.h>
 #include <vtkTextActor.h>
 #include <vtkTextProperty.h>
@@ -73,6 +74,18 @@ ChartCanvas new_chart(const PlotSpec& spec) {
   c.chart->SetTitle(spec.title);
   c.chart->GetAxis(vtkAxis::BOTTOM)->SetTitle(spec.x_label);
   c.chart->GetAxis(vtkAxis::LEFT)->SetTitle(spec.y_label);
+  if (!spec.x_categories.empty()) {
+    vtkAxis* axis = c.chart->GetAxis(vtkAxis::BOTTOM);
+    vtkNew<vtkDoubleArray> positions;
+    vtkNew<vtkStringArray> labels;
+    for (std::size_t i = 0; i < spec.x_categories.size(); ++i) {
+      positions->InsertNextValue(static_cast<double>(i));
+      labels->InsertNextValue(spec.x_categories[i]);
+    }
+    axis->SetCustomTickPositions(positions, labels);
+    axis->SetBehavior(vtkAxis::FIXED);
+    axis->SetRange(-0.5, static_cast<double>(spec.x_categories.size()) - 0.5);
+  }
   return c;
 }
 

@@ -375,6 +375,53 @@ ReportSummary write_report(const fs::path& run_dir, const ReportParams& params) 
                   plot_png({"Volume error vs slice spacing", "slice spacing (mm)", "mean |volume error| (%)", 900, 560}, series));
     }
   }
+  // Sweep curves (sensitivity studies): mean |volume error| for each variant
+  // (noise and acquisition sweeps), one line per method; and for each method
+  // (parameter sweeps), one line per variant. Categories keep the order of
+  // the study file.
+  if (study_json.contains("variants") && study_json.contains("methods")) {
+    std::vector<std::string> variants, methods;
+    for (const auto& v : study_json["variants"]) variants.push_back(v.value("name", std::string()));
+    for (const auto& m : study_json["methods"]) methods.push_back(m.value("name", std::string()));
+    std::set<double> spacings;
+    for (const auto& v : study_json["variants"])
+      spacings.insert(v.value("phantom", json::object()).value("acquisition", json::object()).value("slice_thickness_mm", 0.0));
+    if (spacings.size() <= 1 && (variants.size() > 1 || methods.size() > 2)) {
+      std::map<std::pair<std::string, std::string>, std::pair<double, int>> acc;  // (variant, method) -> (sum |err|, n)
+      for (const auto& c : results) {
+        const double e = value(c, "error_percent");
+        if (c.status != "ok" || !std::isfinite(e)) continue;
+        auto& a = acc[{c.variant, c.method}];
+        a.first += std::abs(e);
+        a.second++;
+      }
+      auto curve = [&](const std::string& name, const std::vector<std::string>& along, bool along_variants) {
+        Series s{name, {}, {}, true};
+        for (std::size_t i = 0; i < along.size(); ++i) {
+          const auto key = along_variants ? std::make_pair(along[i], name) : std::make_pair(name, along[i]);
+          if (auto it = acc.find(key); it != acc.end()) {
+            s.x.push_back(static_cast<double>(i));
+            s.y.push_back(it->second.first / it->second.second);
+          }
+        }
+        return s;
+      };
+      if (variants.size() > 1) {
+        std::vector<Series> series;
+        for (const auto& m : methods) series.push_back(curve(m, variants, true));
+        PlotSpec spec{"Sweep over variants", "variant", "mean |volume error| (%)", 1000, 560, variants};
+        doc.image("sweep_variants", "Mean absolute volume error for each variant of the study, one line per method",
+                  plot_png(spec, series));
+      }
+      if (methods.size() > 2) {
+        std::vector<Series> series;
+        for (const auto& v : variants) series.push_back(curve(v, methods, false));
+        PlotSpec spec{"Sweep over methods", "method", "mean |volume error| (%)", 1000, 560, methods};
+        doc.image("sweep_methods", "Mean absolute volume error for each method of the study, one line per variant",
+                  plot_png(spec, series));
+      }
+    }
+  }
   // A rendered model with its distance to truth.
   if (params.render_model && study_json.contains("cohort") && can_render()) {
     try {

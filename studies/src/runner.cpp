@@ -295,9 +295,14 @@ std::vector<AgreementRow> ed_es_rows(const std::vector<CaseResult>& results, con
 std::string ed_es_table(const std::vector<CaseResult>& results, const std::string& reference) {
   std::ostringstream os;
   os << std::fixed;
-  os << "     method          against        n   mean +- SD      ref +- SD       r         p  95% CI of r       bias [limits of agreement]  ICC(3,1)\n";
-  for (const auto& r : ed_es_rows(results, reference)) {
-    os << std::left << std::setw(4) << r.phase << std::setw(16) << r.method << std::setw(14) << r.against;
+  const auto rows = ed_es_rows(results, reference);
+  // Columns as wide as the longest method name, so long names stay apart.
+  int width = 16;
+  for (const auto& r : rows) width = std::max(width, static_cast<int>(r.method.size()) + 2);
+  os << std::left << std::setw(4) << "" << std::setw(width) << "method" << std::setw(14) << "against"
+     << "  n   mean +- SD      ref +- SD       r         p  95% CI of r       bias [limits of agreement]  ICC(3,1)\n";
+  for (const auto& r : rows) {
+    os << std::left << std::setw(4) << r.phase << std::setw(width) << r.method << std::setw(14) << r.against;
     if (!r.computed) {
       os << r.note << "\n";
       continue;

@@ -3,6 +3,7 @@
 // VTK 9.1 on Debian renders only through X: every function here needs a
 // display (use xvfb-run) and returns an empty vector without one.
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "metrics/mesh.h"
@@ -19,8 +20,14 @@ struct Series {
 };
 
 struct PlotSpec {
+  PlotSpec(std::string title_, std::string x_label_, std::string y_label_, int width_ = 640, int height_ = 480,
+           std::vector<std::string> x_categories_ = {})
+      : title(std::move(title_)), x_label(std::move(x_label_)), y_label(std::move(y_label_)), width(width_),
+        height(height_), x_categories(std::move(x_categories_)) {}
   std::string title, x_label, y_label;
-  int width = 640, height = 480;
+  int width = 640, height = 480;  ///< pixels
+  /// When set, x is categorical: x = 0, 1, ... are labelled with these.
+  std::vector<std::string> x_categories;
 };
 
 /// Lines and point sets on one chart.
