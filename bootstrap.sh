@@ -12,7 +12,8 @@ packages=(cmake make g++ pkg-config git
   libcgal-dev libtet1.5-dev libvtk9-dev libeigen3-dev libboost-math-dev
   libgtest-dev libbenchmark-dev libmaxflow-dev nlohmann-json3-dev
   libcli11-dev libtbb-dev libnanoflann-dev xvfb xauth
-  clang libclang-rt-14-dev)  # clang: the sanitizer and libFuzzer build of the test suite
+  clang libclang-rt-14-dev   # clang: the sanitizer and libFuzzer build of the test suite
+  python3)                   # python3: table checks in tests/cli/report_checks.sh and tests/gate
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
