@@ -219,7 +219,7 @@ ReportSummary write_report(const fs::path& run_dir, const ReportParams& params) 
     std::vector<std::vector<std::string>> t;
     for (const auto& [k, cs] : groups) {
       double abs_err = 0, err = 0, haus = 0, meand = 0, share30 = 0;
-      int n = 0, nd = 0, nq = 0, valid = 0, ok = 0;
+      int n = 0, nd = 0, nq = 0, valid = 0, ok = 0, ng = 0, sphere = 0;
       for (const auto* c : cs) {
         if (c->status != "ok") continue;
         ++ok;
@@ -239,14 +239,19 @@ ReportSummary write_report(const fs::path& run_dir, const ReportParams& params) 
           ++nq;
         }
         if (c->values.value("valid", true)) ++valid;
+        if (c->values.contains("genus") && c->values["genus"].is_number()) {
+          ++ng;
+          sphere += c->values["genus"].get<int>() == 0 ? 1 : 0;
+        }
       }
       t.push_back({k.first, k.second, std::to_string(cs.size()), std::to_string(static_cast<int>(cs.size()) - ok),
                    n ? num(err / n, 2) : "-", n ? num(abs_err / n, 2) : "-", nd ? num(haus / nd, 2) : "-",
-                   nd ? num(meand / nd, 2) : "-", ok ? num(100.0 * valid / ok, 1) : "-", nq ? num(100 * share30 / nq, 1) : "-"});
+                   nd ? num(meand / nd, 2) : "-", ok ? num(100.0 * valid / ok, 1) : "-",
+                   ng ? num(100.0 * sphere / ng, 1) : "-", nq ? num(100 * share30 / nq, 1) : "-"});
     }
     doc.h(2, "Accuracy, validity and mesh quality per configuration");
     doc.table({"variant", "method", "cases", "failed", "mean error %", "mean |error| %", "mean Hausdorff mm",
-               "mean distance mm", "valid %", "triangles >= 30 deg %"},
+               "mean distance mm", "valid %", "genus 0 %", "triangles >= 30 deg %"},
               t);
   }
 

@@ -146,6 +146,9 @@ std::vector<CaseResult> run_unit(const Study& study, const Unit& u, const Series
         const auto r = recon::reconstruct_frame(e.contours, u.frame, m.params);
         c.values["volume_ml"] = r.volume_ml;
         c.values["valid"] = r.validity.valid();
+        // A ventricle is a topological sphere: a handle (genus > 0) is a
+        // topology error that volume and distance barely show.
+        c.values["genus"] = r.validity.genus;
         c.values["triangles"] = r.mesh.triangles.size();
         c.values["contoured_slices"] = r.contoured_slices;
         c.values["stage_ms"] = r.timings.to_json();
@@ -322,8 +325,8 @@ std::string ed_es_table(const std::vector<CaseResult>& results, const std::strin
 void write_results(const std::vector<CaseResult>& results, const json& study_json, const fs::path& out_dir) {
   static const std::vector<std::string> columns = {"volume_ml", "truth_ml", "error_ml", "error_percent", "hausdorff_mm",
                                                    "mean_distance_mm", "p95_distance_mm", "distance_bound_mm",
-                                                   "share_min_angle_30", "min_angle_deg", "valid", "triangles",
-                                                   "contoured_slices"};
+                                                   "share_min_angle_30", "min_angle_deg", "valid", "genus",
+                                                   "triangles", "contoured_slices"};
   static const std::vector<std::string> stages = {"stack_ms", "points_ms", "delaunay_ms", "graph_ms", "maxflow_ms",
                                                   "extract_ms", "smooth_ms", "remesh_ms", "validity_ms", "total_ms"};
   // Wall times differ from run to run: they go to timings.csv, so that
