@@ -35,6 +35,42 @@ std::string MeshValidity::summary() const {
   return os.str();
 }
 
+std::vector<int> non_manifold_fan_vertices(const std::vector<std::array<int, 3>>& triangles) {
+  std::vector<std::pair<int, int>> vertex_face;  // (vertex, face)
+  vertex_face.reserve(3 * triangles.size());
+  for (std::size_t f = 0; f < triangles.size(); ++f)
+    for (int v : triangles[f]) vertex_face.emplace_back(v, static_cast<int>(f));
+  std::sort(vertex_face.begin(), vertex_face.end());
+  std::vector<int> bad, lp;
+  std::vector<std::pair<int, int>> other;  // (other vertex, local face index)
+  auto lf = [&](int x) {
+    while (lp[static_cast<std::size_t>(x)] != x) x = lp[static_cast<std::size_t>(x)] = lp[static_cast<std::size_t>(lp[static_cast<std::size_t>(x)])];
+    return x;
+  };
+  for (std::size_t i = 0; i < vertex_face.size();) {
+    std::size_t j = i;
+    while (j < vertex_face.size() && vertex_face[j].first == vertex_face[i].first) ++j;
+    const int v = vertex_face[i].first;
+    const int n = static_cast<int>(j - i);
+    if (n >= 2) {
+      lp.resize(static_cast<std::size_t>(n));
+      std::iota(lp.begin(), lp.end(), 0);
+      other.clear();
+      for (int l = 0; l < n; ++l)
+        for (int w : triangles[static_cast<std::size_t>(vertex_face[i + static_cast<std::size_t>(l)].second)])
+          if (w != v) other.emplace_back(w, l);
+      std::sort(other.begin(), other.end());
+      for (std::size_t k = 1; k < other.size(); ++k)
+        if (other[k].first == other[k - 1].first) lp[static_cast<std::size_t>(lf(other[k].second))] = lf(other[k - 1].second);
+      int roots = 0;
+      for (int l = 0; l < n; ++l) roots += lf(l) == l;
+      if (roots > 1) bad.push_back(v);
+    }
+    i = j;
+  }
+  return bad;
+}
+
 MeshValidity check_validity(const TriangleMesh& m) {
   if (m.empty()) throw InvalidInputError("validity: the mesh has no triangles");
   const int nv = static_cast<int>(m.vertices.size());
@@ -52,8 +88,6 @@ MeshValidity check_validity(const TriangleMesh& m) {
   };
   std::vector<EdgeUse> uses;
   uses.reserve(3 * m.triangles.size());
-  std::vector<std::pair<int, int>> vertex_face;  // (vertex, face)
-  vertex_face.reserve(3 * m.triangles.size());
   std::vector<char> used(m.vertices.size(), 0);
   auto [lo, hi] = bounding_box(m.vertices);
   const double diag2 = (hi - lo).squaredNorm();
@@ -64,7 +98,6 @@ MeshValidity check_validity(const TriangleMesh& m) {
       used[static_cast<std::size_t>(a)] = 1;
       const auto lo_v = static_cast<std::uint64_t>(std::min(a, b)), hi_v = static_cast<std::uint64_t>(std::max(a, b));
       uses.push_back({(lo_v << 32) | hi_v, static_cast<int>(f), a < b});
-      vertex_face.emplace_back(a, static_cast<int>(f));
     }
     const auto& A = m.vertices[static_cast<std::size_t>(t[0])];
     const double area2 = (m.vertices[static_cast<std::size_t>(t[1])] - A).cross(m.vertices[static_cast<std::size_t>(t[2])] - A).squaredNorm();
@@ -98,36 +131,7 @@ MeshValidity check_validity(const TriangleMesh& m) {
   r.vertices = static_cast<int>(std::count(used.begin(), used.end(), 1));
   r.euler_characteristic = r.vertices - r.edges + r.faces;
   for (std::size_t f = 0; f < parent.size(); ++f) r.components += find(static_cast<int>(f)) == static_cast<int>(f);
-  // Fans around vertices: the faces at a vertex, joined through the other
-  // vertex of each edge they share, must form one group.
-  std::sort(vertex_face.begin(), vertex_face.end());
-  std::vector<int> lp;
-  std::vector<std::pair<int, int>> other;  // (other vertex, local face index)
-  auto lf = [&](int x) {
-    while (lp[static_cast<std::size_t>(x)] != x) x = lp[static_cast<std::size_t>(x)] = lp[static_cast<std::size_t>(lp[static_cast<std::size_t>(x)])];
-    return x;
-  };
-  for (std::size_t i = 0; i < vertex_face.size();) {
-    std::size_t j = i;
-    while (j < vertex_face.size() && vertex_face[j].first == vertex_face[i].first) ++j;
-    const int v = vertex_face[i].first;
-    const int n = static_cast<int>(j - i);
-    if (n >= 2) {
-      lp.resize(static_cast<std::size_t>(n));
-      std::iota(lp.begin(), lp.end(), 0);
-      other.clear();
-      for (int l = 0; l < n; ++l)
-        for (int w : m.triangles[static_cast<std::size_t>(vertex_face[i + static_cast<std::size_t>(l)].second)])
-          if (w != v) other.emplace_back(w, l);
-      std::sort(other.begin(), other.end());
-      for (std::size_t k = 1; k < other.size(); ++k)
-        if (other[k].first == other[k - 1].first) lp[static_cast<std::size_t>(lf(other[k].second))] = lf(other[k - 1].second);
-      int roots = 0;
-      for (int l = 0; l < n; ++l) roots += lf(l) == l;
-      if (roots > 1) ++r.non_manifold_vertices;
-    }
-    i = j;
-  }
+  r.non_manifold_vertices = static_cast<int>(non_manifold_fan_vertices(m.triangles).size());
   // Outward: every component has positive signed volume.
   {
     std::vector<double> vol(m.triangles.size(), 0.0);

@@ -10,6 +10,7 @@
 #include <unordered_map>
 
 #include "metrics/errors.h"
+#include "metrics/validity.h"
 
 namespace rvbench::recon {
 using Eigen::Vector2d;
@@ -89,14 +90,11 @@ void non_manifold(const std::vector<BoundaryFace>& faces, std::vector<std::pair<
                   std::vector<int>& bad_vertices) {
   std::vector<std::uint64_t> edges;
   edges.reserve(3 * faces.size());
-  std::vector<std::pair<int, int>> vertex_face;  // (vertex, face)
-  vertex_face.reserve(3 * faces.size());
   for (std::size_t f = 0; f < faces.size(); ++f)
     for (int k = 0; k < 3; ++k) {
       const auto a = static_cast<std::uint32_t>(faces[f].v[static_cast<std::size_t>(k)]);
       const auto b = static_cast<std::uint32_t>(faces[f].v[static_cast<std::size_t>((k + 1) % 3)]);
       edges.push_back((static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b));
-      vertex_face.emplace_back(static_cast<int>(a), static_cast<int>(f));
     }
   std::sort(edges.begin(), edges.end());
   for (std::size_t i = 0; i < edges.size();) {
@@ -105,34 +103,10 @@ void non_manifold(const std::vector<BoundaryFace>& faces, std::vector<std::pair<
     if (j - i != 2) bad_edges.emplace_back(static_cast<int>(edges[i] >> 32), static_cast<int>(edges[i] & 0xffffffffu));
     i = j;
   }
-  // A vertex is manifold when its faces form one fan: faces at it joined
-  // through the other vertices they share.
-  std::sort(vertex_face.begin(), vertex_face.end());
-  std::vector<int> parent;
-  std::vector<std::pair<int, int>> other;  // (other vertex, local face index)
-  auto find = [&](int x) {
-    while (parent[static_cast<std::size_t>(x)] != x) x = parent[static_cast<std::size_t>(x)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(x)])];
-    return x;
-  };
-  for (std::size_t i = 0; i < vertex_face.size();) {
-    std::size_t j = i;
-    while (j < vertex_face.size() && vertex_face[j].first == vertex_face[i].first) ++j;
-    const int v = vertex_face[i].first;
-    const int n = static_cast<int>(j - i);
-    parent.resize(static_cast<std::size_t>(n));
-    std::iota(parent.begin(), parent.end(), 0);
-    other.clear();
-    for (int l = 0; l < n; ++l)
-      for (int w : faces[static_cast<std::size_t>(vertex_face[i + static_cast<std::size_t>(l)].second)].v)
-        if (w != v) other.emplace_back(w, l);
-    std::sort(other.begin(), other.end());
-    for (std::size_t k = 1; k < other.size(); ++k)
-      if (other[k].first == other[k - 1].first) parent[static_cast<std::size_t>(find(other[k].second))] = find(other[k - 1].second);
-    int roots = 0;
-    for (int l = 0; l < n; ++l) roots += find(l) == l;
-    if (roots > 1) bad_vertices.push_back(v);
-    i = j;
-  }
+  std::vector<std::array<int, 3>> triangles;
+  triangles.reserve(faces.size());
+  for (const auto& f : faces) triangles.push_back(f.v);
+  bad_vertices = non_manifold_fan_vertices(triangles);
 }
 
 }  // namespace

@@ -1,6 +1,8 @@
 #pragma once
 // Topological and geometric validity of a triangle mesh.
+#include <array>
 #include <string>
+#include <vector>
 
 #include "metrics/mesh.h"
 
@@ -30,6 +32,11 @@ struct MeshValidity {
   /// A one-line list of the defects ("ok" when valid).
   std::string summary() const;
 };
+
+/// Vertices whose triangles do not form one fan (joined through the edges
+/// they share at the vertex): the non-manifold vertices, in increasing order.
+/// O(F log F); used by check_validity and by the graph cut's repair loop.
+std::vector<int> non_manifold_fan_vertices(const std::vector<std::array<int, 3>>& triangles);
 
 /// Checks everything MeshValidity holds. Self-intersections are found with
 /// CGAL (PMP::self_intersections) when the mesh is manifold. Throws
