@@ -10,7 +10,8 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 
-Study parse_study(const json& j, const std::string& where, const fs::path& base_dir, const StudyParseOptions& options) {
+namespace {
+Study parse_study_fields(const json& j, const std::string& where, const fs::path& base_dir, const StudyParseOptions& options) {
   require_known_keys(j, {"format", "version", "name", "description", "seed", "cohort", "phantom", "variants", "inputs", "methods",
            "reference", "frames", "surface_frames", "surface_sample_spacing_mm"}, where);
   if (field_or<std::string>(j, "format", "", where) != "rvbench-study") throw InvalidInputError(where + ": 'format' must be \"rvbench-study\"");
@@ -82,10 +83,14 @@ Study parse_study(const json& j, const std::string& where, const fs::path& base_
     } else if (kind == "single") {
       s.subjects = {phantoms::Subject{"subject-01", 'F', 40, 1.7, 800, 0, 0}};
     } else if (kind == "subjects") {
-      for (const auto& js : cohort.at("subjects")) {
+      if (!cohort.contains("subjects") || !cohort["subjects"].is_array() || cohort["subjects"].empty())
+        throw InvalidInputError(w + ": kind \"subjects\" needs a non-empty 'subjects' array");
+      for (const auto& js : cohort["subjects"]) {
         phantoms::Subject sub;
         sub.id = field_or<std::string>(js, "id", "", w);
-        sub.sex = field_or<std::string>(js, "sex", "F", w).at(0);
+        const std::string sex = field_or<std::string>(js, "sex", "F", w);
+        if (sex != "F" && sex != "M") throw InvalidInputError(w + ": 'sex' must be \"F\" or \"M\", got \"" + sex + "\"");
+        sub.sex = sex[0];
         sub.age_years = field_or<int>(js, "age_years", 40, w);
         sub.bsa_m2 = field_or<double>(js, "bsa_m2", 1.7, w);
         sub.rr_ms = field_or<double>(js, "rr_ms", 800, w);
@@ -129,6 +134,18 @@ Study parse_study(const json& j, const std::string& where, const fs::path& base_
   if (s.reference != "truth" && !names.count(s.reference))
     throw InvalidInputError(where + ": reference '" + s.reference + "' is neither \"truth\" nor a method name");
   return s;
+}
+
+}  // namespace
+
+Study parse_study(const json& j, const std::string& where, const fs::path& base_dir, const StudyParseOptions& options) {
+  try {
+    return parse_study_fields(j, where, base_dir, options);
+  } catch (const json::exception& e) {
+    // A value of an unexpected JSON type or shape that a field check missed
+    // (found by fuzz_study): still an input error naming the file.
+    throw InvalidInputError(where + ": malformed study (" + e.what() + ")");
+  }
 }
 
 Study read_study(const fs::path& path) {

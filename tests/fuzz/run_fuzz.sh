@@ -21,5 +21,6 @@ case "$target" in
 esac
 echo "fuzz_$target: $(ls "$work/corpus" | wc -l) seeds, ${seconds} s"
 # -rss_limit_mb bounds memory, -timeout flags a hang of a single input.
-"$fuzzer" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=2048 -max_len=65536 \
+# -seed=1: the same exploration on every CI run, so a finding reproduces.
+"$fuzzer" -seed=1 -max_total_time="$seconds" -timeout=20 -rss_limit_mb=2048 -max_len=65536 \
   -print_final_stats=1 -artifact_prefix="$PWD/fuzz-$target-" "$work/corpus"

@@ -118,6 +118,10 @@ st("huge-raster", smod(lambda o: o.update(phantom={"motion": {"frames": 10}, "ac
 st("huge-slice-count", smod(lambda o: o.update(phantom={"motion": {"frames": 10}, "acquisition": {"slice_count": 2000000000}})), sub="slice")
 st("huge-frame-count", smod(lambda o: o.update(phantom={"motion": {"frames": 10**9}})), sub="frames")
 st("huge-cohort", smod(lambda o: o.update(cohort={"kind": "draw", "n": 10**12})), sub="n")
+# Found by fuzz_study: kind "subjects" without its list escaped as a raw JSON exception.
+st("cohort-subjects-missing", smod(lambda o: o.update(cohort={"kind": "subjects"})), sub="subjects")
+st("subject-sex-empty", smod(lambda o: o.update(cohort={"kind": "subjects", "subjects": [{"id": "a", "sex": ""}]})), sub="sex")
+st("input-not-a-string", {"format": "rvbench-study", "version": 1, "name": "r", "inputs": [3], "methods": [{"name": "disc", "kind": "disc-summation"}], "reference": "disc"}, sub="must hold paths")
 st("method-params-typo", smod(lambda o: o["methods"][0].update(params={"alpah": 1})), sub="alpah")
 st("unreachable-input", {"format": "rvbench-study", "version": 1, "name": "r", "inputs": ["/nonexistent/folder"], "methods": [{"name": "disc", "kind": "disc-summation"}], "reference": "disc"}, sub="/nonexistent/folder")
 
