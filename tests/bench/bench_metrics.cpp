@@ -23,27 +23,24 @@ static void BM_SymmetricHausdorff20k(benchmark::State& state) {
 BENCHMARK(BM_SymmetricHausdorff20k)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The target: the symmetric Hausdorff distance alone (both
-// directions, 0.05 mm bound), on two threads (arg 1) or one (arg 0).
-static void BM_HausdorffOnly20k(benchmark::State& state) {
+// directions, 0.05 mm bound), on two threads (arg 1) or one (arg 0), from
+// the ellipsoid 30/26/40 mm to one with semi-axes `b_axes`.
+static void hausdorff_only(benchmark::State& state, const Eigen::Vector3d& b_axes) {
   const auto a = phantoms::make_ellipsoid({Eigen::Vector3d(30, 26, 40), {}})->reference_mesh(1.4);
-  const auto b = phantoms::make_ellipsoid({Eigen::Vector3d(31, 27, 41), {}})->reference_mesh(1.4);
+  const auto b = phantoms::make_ellipsoid({b_axes, {}})->reference_mesh(1.4);
   for (auto _ : state) benchmark::DoNotOptimize(hausdorff_distance(a, b, 0.05, state.range(0) == 1).hausdorff_mm);
   state.counters["triangles_a"] = static_cast<double>(a.triangles.size());
   state.counters["triangles_b"] = static_cast<double>(b.triangles.size());
 }
-BENCHMARK(BM_HausdorffOnly20k)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Concentric ellipsoids 1 mm apart everywhere are the algorithm's worst case:
-// every triangle is near the maximum, so none can be culled. Two shapes
-// whose gap varies (0 to 2 mm, as a reconstruction against its truth) are
-// the usual case.
-static void BM_HausdorffOnly20kVaryingGap(benchmark::State& state) {
-  const auto a = phantoms::make_ellipsoid({Eigen::Vector3d(30, 26, 40), {}})->reference_mesh(1.4);
-  const auto b = phantoms::make_ellipsoid({Eigen::Vector3d(32, 26, 39), {}})->reference_mesh(1.4);
-  for (auto _ : state) benchmark::DoNotOptimize(hausdorff_distance(a, b, 0.05, state.range(0) == 1).hausdorff_mm);
-  state.counters["triangles_a"] = static_cast<double>(a.triangles.size());
-  state.counters["triangles_b"] = static_cast<double>(b.triangles.size());
-}
+// every triangle is near the maximum, so none can be culled.
+static void BM_HausdorffOnly20k(benchmark::State& state) { hausdorff_only(state, Eigen::Vector3d(31, 27, 41)); }
+BENCHMARK(BM_HausdorffOnly20k)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Two shapes whose gap varies (0 to 2 mm, as a reconstruction against its
+// truth) are the usual case.
+static void BM_HausdorffOnly20kVaryingGap(benchmark::State& state) { hausdorff_only(state, Eigen::Vector3d(32, 26, 39)); }
 BENCHMARK(BM_HausdorffOnly20kVaryingGap)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 BENCHMARK_MAIN();
