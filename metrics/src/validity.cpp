@@ -71,6 +71,37 @@ std::vector<int> non_manifold_fan_vertices(const std::vector<std::array<int, 3>>
   return bad;
 }
 
+std::vector<std::pair<int, int>> self_intersecting_face_pairs(const TriangleMesh& m) {
+  using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+  using SM = CGAL::Surface_mesh<K::Point_3>;
+  SM sm;
+  sm.reserve(static_cast<SM::size_type>(m.vertices.size()), static_cast<SM::size_type>(3 * m.triangles.size() / 2),
+             static_cast<SM::size_type>(m.triangles.size()));
+  std::vector<SM::Vertex_index> vi;
+  vi.reserve(m.vertices.size());
+  for (const auto& p : m.vertices) vi.push_back(sm.add_vertex(K::Point_3(p.x(), p.y(), p.z())));
+  const int nv = static_cast<int>(m.vertices.size());
+  for (const auto& t : m.triangles) {
+    for (int v : t)
+      if (v < 0 || v >= nv) throw InvalidInputError("self-intersections: a triangle index is out of range");
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2] ||
+        sm.add_face(vi[static_cast<std::size_t>(t[0])], vi[static_cast<std::size_t>(t[1])], vi[static_cast<std::size_t>(t[2])]) ==
+            SM::null_face())
+      throw InvalidInputError("self-intersections: the mesh is not a consistently oriented 2-manifold");
+  }
+  // Surface_mesh numbers faces in insertion order, so face i is triangle i.
+  std::vector<std::pair<SM::Face_index, SM::Face_index>> pairs;
+  CGAL::Polygon_mesh_processing::self_intersections(sm, std::back_inserter(pairs));
+  std::vector<std::pair<int, int>> out;
+  out.reserve(pairs.size());
+  for (const auto& [a, b] : pairs) {
+    const int x = static_cast<int>(static_cast<SM::size_type>(a)), y = static_cast<int>(static_cast<SM::size_type>(b));
+    out.emplace_back(std::min(x, y), std::max(x, y));
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
 MeshValidity check_validity(const TriangleMesh& m) {
   if (m.empty()) throw InvalidInputError("validity: the mesh has no triangles");
   const int nv = static_cast<int>(m.vertices.size());
@@ -149,19 +180,10 @@ MeshValidity check_validity(const TriangleMesh& m) {
   if (r.closed() && r.manifold()) r.genus = (2 * r.components - r.euler_characteristic) / 2;
   // Self-intersections with CGAL on a valid halfedge mesh.
   if (r.manifold() && r.inconsistent_edges == 0) {
-    using K = CGAL::Exact_predicates_inexact_constructions_kernel;
-    CGAL::Surface_mesh<K::Point_3> sm;
-    std::vector<CGAL::Surface_mesh<K::Point_3>::Vertex_index> vi;
-    for (const auto& p : m.vertices) vi.push_back(sm.add_vertex(K::Point_3(p.x(), p.y(), p.z())));
-    bool ok = true;
-    for (const auto& t : m.triangles)
-      if (t[0] != t[1] && t[1] != t[2] && t[0] != t[2])
-        ok = ok && sm.add_face(vi[static_cast<std::size_t>(t[0])], vi[static_cast<std::size_t>(t[1])], vi[static_cast<std::size_t>(t[2])]) !=
-                       CGAL::Surface_mesh<K::Point_3>::null_face();
-    if (ok) {
-      std::vector<std::pair<CGAL::Surface_mesh<K::Point_3>::Face_index, CGAL::Surface_mesh<K::Point_3>::Face_index>> pairs;
-      CGAL::Polygon_mesh_processing::self_intersections(sm, std::back_inserter(pairs));
-      r.self_intersecting_pairs = static_cast<int>(pairs.size());
+    try {
+      r.self_intersecting_pairs = static_cast<int>(self_intersecting_face_pairs(m).size());
+    } catch (const InvalidInputError&) {
+      r.self_intersecting_pairs = -1;
     }
   }
   return r;

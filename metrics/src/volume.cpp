@@ -1,6 +1,8 @@
 #include "metrics/volume.h"
 
-#include <map>
+#include <algorithm>
+#include <cstdint>
+#include <vector>
 
 #include "metrics/errors.h"
 
@@ -9,16 +11,25 @@ namespace rvbench {
 double mesh_volume_ml(const TriangleMesh& m, bool allow_open) {
   if (m.empty()) throw InvalidInputError("volume: the mesh has no triangles");
   if (!allow_open) {
-    std::map<std::pair<int, int>, int> uses;
+    // Every undirected edge in exactly two faces; sorted flat keys (this runs
+    // several times per reconstruction).
+    std::vector<std::uint64_t> keys;
+    keys.reserve(3 * m.triangles.size());
     for (const auto& t : m.triangles)
       for (int k = 0; k < 3; ++k) {
-        const int a = t[static_cast<std::size_t>(k)], b = t[static_cast<std::size_t>((k + 1) % 3)];
-        ++uses[{std::min(a, b), std::max(a, b)}];
+        const auto a = static_cast<std::uint32_t>(t[static_cast<std::size_t>(k)]);
+        const auto b = static_cast<std::uint32_t>(t[static_cast<std::size_t>((k + 1) % 3)]);
+        keys.push_back((static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b));
       }
-    for (const auto& [e, c] : uses)
-      if (c != 2)
-        throw InvalidInputError("volume: the mesh is not closed (edge " + std::to_string(e.first) + "-" +
-                                std::to_string(e.second) + " has " + std::to_string(c) + " faces)");
+    std::sort(keys.begin(), keys.end());
+    for (std::size_t i = 0; i < keys.size();) {
+      std::size_t j = i;
+      while (j < keys.size() && keys[j] == keys[i]) ++j;
+      if (j - i != 2)
+        throw InvalidInputError("volume: the mesh is not closed (edge " + std::to_string(keys[i] >> 32) + "-" +
+                                std::to_string(keys[i] & 0xffffffffu) + " has " + std::to_string(j - i) + " faces)");
+      i = j;
+    }
   }
   // Relative to the centroid of the vertices: less cancellation far from the origin.
   Eigen::Vector3d c = Eigen::Vector3d::Zero();

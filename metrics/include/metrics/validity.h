@@ -2,6 +2,7 @@
 // Topological and geometric validity of a triangle mesh.
 #include <array>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "metrics/mesh.h"
@@ -37,6 +38,13 @@ struct MeshValidity {
 /// they share at the vertex): the non-manifold vertices, in increasing order.
 /// O(F log F); used by check_validity and by the graph cut's repair loop.
 std::vector<int> non_manifold_fan_vertices(const std::vector<std::array<int, 3>>& triangles);
+
+/// The pairs of faces (indices into mesh.triangles, first < second, sorted)
+/// that intersect other than in a shared vertex or edge, found with CGAL's
+/// PMP::self_intersections (exact predicates). Throws InvalidInputError when
+/// the triangles do not form a consistently oriented 2-manifold halfedge mesh
+/// (check_validity reports such meshes without this test).
+std::vector<std::pair<int, int>> self_intersecting_face_pairs(const TriangleMesh& mesh);
 
 /// Checks everything MeshValidity holds. Self-intersections are found with
 /// CGAL (PMP::self_intersections) when the mesh is manifold. Throws
