@@ -30,6 +30,13 @@ struct Cloud {
 };
 using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud, 3>;
 
+std::vector<std::vector<PolygonClassifier>> prepare(const std::vector<ConstraintPlane>& planes, double margin) {
+  std::vector<std::vector<PolygonClassifier>> out(planes.size());
+  for (std::size_t i = 0; i < planes.size(); ++i)
+    for (const auto& poly : planes[i].contours) out[i].emplace_back(poly, margin);
+  return out;
+}
+
 constexpr int kFace[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
 
 struct Labels {
@@ -193,6 +200,8 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
   });
   std::vector<double> positions;
   for (int i : order) positions.push_back(ps.planes[static_cast<std::size_t>(i)].position_mm);
+  const auto on_plane = prepare(ps.planes, 0.0);
+  const auto between = prepare(ps.planes, params.between_plane_margin_mm);
 
   using Graph = maxflow::Graph_DDD;
   Graph g(static_cast<int>(T), static_cast<int>(2 * T));
@@ -218,7 +227,7 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
       const Vector3d d = centroid - ps.origin;
       const Vector2d w(d.dot(ps.u), d.dot(ps.v));
       bool in = false;
-      for (const auto& poly : cp.contours) in = in || point_in_polygon(w, poly);
+      for (const auto& c : on_plane[static_cast<std::size_t>(pa)]) in = in || c.classify(w) > 0;
       fixed[t] = in ? 1 : -1;
     }
     if (fixed[t] != 0 || order.size() < 2) continue;
@@ -236,16 +245,14 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
     const double s_lo = *std::min_element(sv.begin(), sv.end()), s_hi = *std::max_element(sv.begin(), sv.end());
     int votes_in = 0, votes_out = 0;
     auto vote = [&](std::size_t q, const Vector3d& x) {
-      const auto& cp = ps.planes[static_cast<std::size_t>(order[q])];
       const Vector3d d = x - ps.origin;
       const Vector2d w(d.dot(ps.u), d.dot(ps.v));
       bool in = false;
-      double dist = 1e300;
-      for (const auto& poly : cp.contours) {
-        in = in || point_in_polygon(w, poly);
-        dist = std::min(dist, distance_to_boundary(w, poly));
+      for (const auto& c : between[static_cast<std::size_t>(order[q])]) {
+        const int k = c.classify(w);
+        if (k == 0) return;  // too close to a contour to vote
+        in = in || k > 0;
       }
-      if (dist < params.between_plane_margin_mm) return;
       (in ? votes_in : votes_out)++;
     };
     const auto first = std::upper_bound(positions.begin(), positions.end(), s_lo + 1e-9);
@@ -277,6 +284,17 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
     if (votes_in > 0 && votes_out == 0) fixed[t] = 1;
     else if (votes_out > 0 && votes_in == 0) fixed[t] = -1;
   }
+  // d_ij: the distance from a facet's centroid to the nearest data point
+  // (k-d tree). A greedy descent on the Delaunay graph is exact too but was
+  // 10x slower here: cap and apex vertices have thousands of neighbours.
+  auto nearest_data_distance2 = [&](const Vector3d& x) {
+    std::size_t idx = 0;
+    double d2 = 0;
+    nanoflann::KNNResultSet<double> rs(1);
+    rs.init(&idx, &d2);
+    tree.findNeighbors(rs, x.data(), nanoflann::SearchParams());
+    return d2;
+  };
   // Edges: one per interior facet.
   double total_capacity = 0;
   std::vector<std::tuple<int, int, double>> edges;
@@ -291,11 +309,7 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
       const Vector3d& c = pts[static_cast<std::size_t>(tet[kFace[j][2]])];
       const double area = 0.5 * (b - a).cross(c - a).norm();
       const Vector3d centroid = (a + b + c) / 3.0;
-      std::size_t idx = 0;
-      double d2 = 0;
-      nanoflann::KNNResultSet<double> rs(1);
-      rs.init(&idx, &d2);
-      tree.findNeighbors(rs, centroid.data(), nanoflann::SearchParams());
+      const double d2 = nearest_data_distance2(centroid);
       const double cap = (std::sqrt(d2) + params.alpha_mm) * area;
       edges.emplace_back(static_cast<int>(t), n, cap);
       total_capacity += cap;

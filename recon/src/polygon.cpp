@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+
+#include "metrics/errors.h"
 
 namespace rvbench::recon {
 using Eigen::Vector2d;
@@ -55,6 +58,60 @@ double distance_to_boundary(const Vector2d& q, const Polygon2& p) {
     best = std::min(best, (a + t * ab - q).squaredNorm());
   }
   return std::sqrt(best);
+}
+
+PolygonClassifier::PolygonClassifier(const Polygon2& poly, double margin) : polygon_(&poly), margin_(margin) {
+  if (!(margin >= 0)) throw InvalidInputError("polygon classifier: the margin must be >= 0");
+  if (poly.size() < 3) throw InvalidInputError("polygon classifier: fewer than 3 points");
+  lo_ = Vector2d::Constant(std::numeric_limits<double>::infinity());
+  hi_ = -lo_;
+  for (const auto& q : poly) {
+    lo_ = lo_.cwiseMin(q);
+    hi_ = hi_.cwiseMax(q);
+  }
+  const std::size_t n = poly.size();
+  const int bands = std::clamp(static_cast<int>(n / 4), 1, 4096);
+  band_mm_ = std::max((hi_.y() - lo_.y() + 2 * margin) / bands, 1e-9);
+  auto band_of = [&](double y) {
+    return std::clamp(static_cast<int>(std::floor((y - (lo_.y() - margin)) / band_mm_)), 0, bands - 1);
+  };
+  std::vector<std::pair<int, int>> entries;  // (band, edge)
+  for (std::size_t i = 0; i < n; ++i) {
+    const double y0 = std::min(poly[i].y(), poly[(i + 1) % n].y()) - margin;
+    const double y1 = std::max(poly[i].y(), poly[(i + 1) % n].y()) + margin;
+    for (int k = band_of(y0); k <= band_of(y1); ++k) entries.emplace_back(k, static_cast<int>(i));
+  }
+  std::sort(entries.begin(), entries.end());
+  start_.assign(static_cast<std::size_t>(bands) + 1, 0);
+  for (const auto& e : entries) ++start_[static_cast<std::size_t>(e.first) + 1];
+  for (int k = 0; k < bands; ++k) start_[static_cast<std::size_t>(k) + 1] += start_[static_cast<std::size_t>(k)];
+  edges_.reserve(entries.size());
+  for (const auto& e : entries) edges_.push_back(e.second);
+}
+
+int PolygonClassifier::classify(const Vector2d& q) const {
+  const double m = margin_;
+  if (q.x() < lo_.x() - m || q.y() < lo_.y() - m || q.x() > hi_.x() + m || q.y() > hi_.y() + m) return -1;
+  const Polygon2& p = *polygon_;
+  const std::size_t n = p.size();
+  const int bands = static_cast<int>(start_.size()) - 1;
+  const int k = std::clamp(static_cast<int>(std::floor((q.y() - (lo_.y() - m)) / band_mm_)), 0, bands - 1);
+  const double m2 = m * m;
+  bool in = false;
+  for (int e = start_[static_cast<std::size_t>(k)]; e < start_[static_cast<std::size_t>(k) + 1]; ++e) {
+    const std::size_t i = static_cast<std::size_t>(edges_[static_cast<std::size_t>(e)]);
+    // The same edge orientation and crossing rule as point_in_polygon.
+    const Vector2d& a = p[(i + 1) % n];
+    const Vector2d& b = p[i];
+    if ((a.y() > q.y()) != (b.y() > q.y()) && q.x() < (b.x() - a.x()) * (q.y() - a.y()) / (b.y() - a.y()) + a.x()) in = !in;
+    if (m > 0) {
+      const Vector2d ab = b - a;
+      const double len2 = ab.squaredNorm();
+      const double t = len2 > 0 ? std::clamp((q - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+      if ((a + t * ab - q).squaredNorm() < m2) return 0;
+    }
+  }
+  return in ? 1 : -1;
 }
 
 namespace {

@@ -28,6 +28,30 @@ Polygon2 remove_duplicate_points(const Polygon2& polygon, double tolerance_mm);
 Polygon2 resample_count(const Polygon2& polygon, int count, double start_fraction = 0.0);
 /// Resamples to the point count nearest to perimeter / spacing_mm (>= 8).
 Polygon2 resample_spacing(const Polygon2& polygon, double spacing_mm);
+/// Point-in-polygon and near-boundary queries in O(1) edges on average: the
+/// edges are bucketed into horizontal bands (about four edges per band),
+/// each holding every edge whose y-range, widened by the margin, overlaps
+/// it; a query visits its own band only. The answers equal point_in_polygon
+/// (bit for bit: the same crossing rule) and distance_to_boundary < margin
+/// (up to rounding in the last bit of the distance). Holds a reference: the polygon must
+/// outlive the classifier.
+class PolygonClassifier {
+ public:
+  /// margin_mm >= 0; throws InvalidInputError for a negative or NaN margin
+  /// or fewer than 3 points.
+  PolygonClassifier(const Polygon2& polygon, double margin_mm);
+  /// 0 when p is closer than the margin to the boundary (never with margin
+  /// 0), else +1 inside, -1 outside (even-odd rule).
+  int classify(const Eigen::Vector2d& p) const;
+
+ private:
+  const Polygon2* polygon_;
+  double margin_, band_mm_;
+  Eigen::Vector2d lo_, hi_;
+  std::vector<int> start_;  // CSR over bands
+  std::vector<int> edges_;  // edge i joins vertices i and i + 1 (cyclic)
+};
+
 /// True when the regions of a and b overlap (an edge crossing or containment).
 bool regions_overlap(const Polygon2& a, const Polygon2& b);
 
