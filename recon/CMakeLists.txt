@@ -15,6 +15,7 @@ add_library(rvbench_recon
   src/graph_cut.cpp
   src/hc_laplacian.cpp
   src/remeshing.cpp
+  src/safe_remeshing.cpp
   src/reconstruct.cpp
 )
 target_include_directories(rvbench_recon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

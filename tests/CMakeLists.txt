@@ -29,7 +29,8 @@ if(RVBENCH_BUILD_TESTS)
   rvbench_gtest(test_recon unit
     recon/test_contour_io.cpp
     recon/test_image_geometry.cpp
-    recon/test_pipeline.cpp)
+    recon/test_pipeline.cpp
+    recon/test_surface_repair.cpp)
 
   rvbench_gtest(test_studies unit
     studies/test_bench_compare.cpp)

@@ -2,31 +2,37 @@
 #include <vector>
 
 #include "metrics/errors.h"
+#include "metrics/validity.h"
 #include "recon/smoothing.h"
 
 namespace rvbench::recon {
 using Eigen::Vector3d;
 
-void hc_laplacian_smooth(TriangleMesh& mesh, const HcSmoothingParams& p) {
-  if (p.iterations < 0) throw InvalidInputError("HC smoothing: iterations must be >= 0");
-  if (!(p.alpha >= 0 && p.alpha <= 1) || !(p.beta >= 0 && p.beta <= 1))
-    throw InvalidInputError("HC smoothing: alpha and beta must lie in [0, 1]");
-  const std::size_t n = mesh.vertices.size();
-  std::vector<std::vector<int>> nb(n);
+namespace {
+std::vector<std::vector<int>> one_rings(const TriangleMesh& mesh) {
+  std::vector<std::vector<int>> nb(mesh.vertices.size());
   for (const auto& t : mesh.triangles)
-    for (int k = 0; k < 3; ++k) {
-      nb[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])].push_back(t[static_cast<std::size_t>((k + 1) % 3)]);
-      nb[static_cast<std::size_t>(t[static_cast<std::size_t>((k + 1) % 3)])].push_back(t[static_cast<std::size_t>(k)]);
+    for (std::size_t k = 0; k < 3; ++k) {
+      const int a = t[k], b = t[(k + 1) % 3];
+      nb[static_cast<std::size_t>(a)].push_back(b);
+      nb[static_cast<std::size_t>(b)].push_back(a);
     }
   for (auto& l : nb) {
     std::sort(l.begin(), l.end());
     l.erase(std::unique(l.begin(), l.end()), l.end());
   }
+  return nb;
+}
+
+void smooth(TriangleMesh& mesh, const HcSmoothingParams& p, const std::vector<std::vector<int>>& nb,
+            const std::vector<std::uint8_t>& fixed) {
+  const std::size_t n = mesh.vertices.size();
+  auto is_fixed = [&](std::size_t i) { return !fixed.empty() && fixed[i] != 0; };
   const std::vector<Vector3d> o = mesh.vertices;
   std::vector<Vector3d> q = mesh.vertices, pnew(n), b(n);
   for (int it = 0; it < p.iterations; ++it) {
     for (std::size_t i = 0; i < n; ++i) {
-      if (nb[i].empty()) {
+      if (nb[i].empty() || is_fixed(i)) {
         pnew[i] = q[i];
       } else {
         Vector3d s = Vector3d::Zero();
@@ -36,6 +42,10 @@ void hc_laplacian_smooth(TriangleMesh& mesh, const HcSmoothingParams& p) {
       b[i] = pnew[i] - (p.alpha * o[i] + (1 - p.alpha) * q[i]);
     }
     for (std::size_t i = 0; i < n; ++i) {
+      if (is_fixed(i)) {
+        q[i] = o[i];
+        continue;
+      }
       Vector3d mean_b = Vector3d::Zero();
       for (int j : nb[i]) mean_b += b[static_cast<std::size_t>(j)];
       if (!nb[i].empty()) mean_b /= static_cast<double>(nb[i].size());
@@ -43,6 +53,69 @@ void hc_laplacian_smooth(TriangleMesh& mesh, const HcSmoothingParams& p) {
     }
   }
   mesh.vertices = q;
+}
+
+void check_params(const HcSmoothingParams& p) {
+  if (p.iterations < 0) throw InvalidInputError("HC smoothing: iterations must be >= 0");
+  if (!(p.alpha >= 0 && p.alpha <= 1) || !(p.beta >= 0 && p.beta <= 1))
+    throw InvalidInputError("HC smoothing: alpha and beta must lie in [0, 1]");
+}
+}  // namespace
+
+void hc_laplacian_smooth(TriangleMesh& mesh, const HcSmoothingParams& p, const std::vector<std::uint8_t>& fixed) {
+  check_params(p);
+  if (!fixed.empty() && fixed.size() != mesh.vertices.size())
+    throw InvalidInputError("HC smoothing: 'fixed' needs one entry per vertex");
+  smooth(mesh, p, one_rings(mesh), fixed);
+}
+
+SafeSmoothingResult hc_smooth_intersection_free(TriangleMesh& mesh, const HcSmoothingParams& p, int freeze_rings,
+                                                int max_rounds) {
+  check_params(p);
+  if (freeze_rings < 0 || max_rounds < 1) throw InvalidInputError("HC smoothing: freeze_rings >= 0 and max_rounds >= 1");
+  SafeSmoothingResult r;
+  if (p.iterations == 0 || mesh.empty()) return r;
+  const auto nb = one_rings(mesh);
+  std::vector<std::uint8_t> fixed(mesh.vertices.size(), 0);
+  HcSmoothingParams sp = p;
+  for (int rings = freeze_rings;; ++rings) {
+    TriangleMesh trial = mesh;
+    smooth(trial, sp, nb, fixed);
+    ++r.rounds;
+    ++r.self_intersection_checks;
+    const auto pairs = self_intersecting_face_pairs(trial);
+    if (pairs.empty()) {
+      mesh = std::move(trial);
+      r.iterations = sp.iterations;
+      break;
+    }
+    // Freeze the intersecting faces' vertices and `rings` rings around them.
+    std::vector<int> frontier;
+    for (const auto& [f, g] : pairs)
+      for (int face : {f, g})
+        for (int v : mesh.triangles[static_cast<std::size_t>(face)]) frontier.push_back(v);
+    for (int v : frontier) fixed[static_cast<std::size_t>(v)] = 1;
+    for (int ring = 0; ring < rings; ++ring) {
+      std::vector<int> next;
+      for (int v : frontier)
+        for (int w : nb[static_cast<std::size_t>(v)])
+          if (!fixed[static_cast<std::size_t>(w)]) {
+            fixed[static_cast<std::size_t>(w)] = 1;
+            next.push_back(w);
+          }
+      frontier = std::move(next);
+    }
+    if (r.rounds >= max_rounds) {
+      sp.iterations /= 2;
+      if (sp.iterations == 0) {
+        r.iterations = 0;
+        std::fill(fixed.begin(), fixed.end(), 0);
+        break;
+      }
+    }
+  }
+  r.frozen_vertices = static_cast<int>(std::count(fixed.begin(), fixed.end(), 1));
+  return r;
 }
 
 }  // namespace rvbench::recon

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <optional>
 #include <set>
 
 #include "metrics/errors.h"
@@ -53,6 +54,7 @@ FrameReconstruction reconstruct_frame(const ContourSet& set, int frame_index, co
   r.frame = frame_index;
   const PointSetParams pp = effective_point_params(set, params);
   std::vector<TriangleMesh> meshes;
+  std::vector<std::optional<MeshValidity>> checked;
   std::set<std::string> seen_structures;
   for (const auto& group : params.grouping.groups) {
     auto t = Clock::now();
@@ -91,39 +93,31 @@ FrameReconstruction reconstruct_frame(const ContourSet& set, int frame_index, co
     TriangleMesh mesh = std::move(cut.surface);
     g.volume_cut_ml = mesh_volume_ml(mesh);
     t = Clock::now();
-    // Smoothing may fold thin regions into self-intersections: halve the
-    // iterations until the surface stays valid (recorded per group).
+    // Smoothing may fold thin wedges into self-intersections: the vertices
+    // there keep their cut positions (see hc_smooth_intersection_free).
     if (params.smooth) {
-      for (int iterations = params.smoothing.iterations; iterations >= 0; iterations /= 2) {
-        TriangleMesh trial = mesh;
-        HcSmoothingParams sp = params.smoothing;
-        sp.iterations = iterations;
-        hc_laplacian_smooth(trial, sp);
-        if (iterations == 0 || check_validity(trial).valid()) {
-          mesh = std::move(trial);
-          g.smoothing_iterations = iterations;
-          break;
-        }
-      }
+      const SafeSmoothingResult sr = hc_smooth_intersection_free(mesh, params.smoothing);
+      g.smoothing_iterations = sr.iterations;
+      g.smoothing_frozen_vertices = sr.frozen_vertices;
     }
     r.timings.smooth_ms += ms_since(t);
     g.volume_smoothed_ml = mesh_volume_ml(mesh);
     t = Clock::now();
+    std::optional<MeshValidity> validity;  // of `mesh`, when already checked
     if (params.remesh.enabled) {
-      try {
-        TriangleMesh remeshed = isotropic_remesh(mesh, params.remesh);
-        if (check_validity(remeshed).valid()) {
-          mesh = std::move(remeshed);
-          g.remeshed = true;
-        }
-      } catch (const AlgorithmError&) {
-        // Not a valid halfedge mesh for CGAL: keep the smoothed surface.
+      SafeRemeshResult rr = isotropic_remesh_intersection_free(mesh, params.remesh);
+      g.remeshed = rr.remeshed;
+      g.remesh_kept_faces = rr.kept_faces;
+      if (rr.remeshed) {
+        mesh = std::move(rr.mesh);
+        validity = rr.validity;
       }
     }
     r.timings.remesh_ms += ms_since(t);
     g.volume_ml = mesh_volume_ml(mesh);
     r.groups.push_back(g);
     meshes.push_back(std::move(mesh));
+    checked.push_back(validity);
   }
   if (meshes.empty())
     throw InvalidInputError(at + ": no contours of any reconstruction group (structures: " + [&] {
@@ -136,7 +130,8 @@ FrameReconstruction reconstruct_frame(const ContourSet& set, int frame_index, co
   r.mesh = meshes.size() == 1 ? std::move(meshes[0]) : mesh_union(meshes);
   r.timings.union_ms = ms_since(t);
   t = Clock::now();
-  r.validity = check_validity(r.mesh);
+  // A single group's remeshed surface was checked by the remeshing rule.
+  r.validity = checked.size() == 1 && checked[0] ? *checked[0] : check_validity(r.mesh);
   r.timings.validity_ms = ms_since(t);
   if (!r.validity.valid())
     throw AlgorithmError(at + ": the reconstructed surface is not valid (" + r.validity.summary() + ")");

@@ -49,12 +49,20 @@ TriangleMesh from_cgal(const Mesh& m) {
 }
 }  // namespace
 
-TriangleMesh isotropic_remesh(const TriangleMesh& mesh, const RemeshParams& p) {
+TriangleMesh isotropic_remesh(const TriangleMesh& mesh, const RemeshParams& p, const std::vector<std::uint8_t>& kept) {
   if (mesh.empty()) throw InvalidInputError("remeshing: empty mesh");
   if (!(p.target_edge_mm > 0)) throw InvalidInputError("remeshing: target_edge_mm must be > 0");
   if (p.iterations < 1) throw InvalidInputError("remeshing: iterations must be >= 1");
+  if (!kept.empty() && kept.size() != mesh.triangles.size())
+    throw InvalidInputError("remeshing: 'kept' needs one entry per triangle");
   Mesh m = to_cgal(mesh);
-  PMP::isotropic_remeshing(faces(m), p.target_edge_mm, m,
+  // Surface_mesh numbers faces in insertion order: face f is triangle f.
+  std::vector<Mesh::Face_index> range;
+  range.reserve(mesh.triangles.size());
+  for (auto f : m.faces())
+    if (kept.empty() || !kept[static_cast<std::size_t>(static_cast<Mesh::size_type>(f))]) range.push_back(f);
+  if (range.empty()) return mesh;
+  PMP::isotropic_remeshing(range, p.target_edge_mm, m,
                            CGAL::parameters::number_of_iterations(static_cast<unsigned>(p.iterations))
                                .number_of_relaxation_steps(static_cast<unsigned>(p.relaxation_steps)));
   m.collect_garbage();

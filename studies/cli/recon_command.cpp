@@ -184,7 +184,9 @@ void add_recon_command(CLI::App& app) {
           groups.push_back({{"name", g.name}, {"layers", g.layers}, {"points", g.points}, {"tetrahedra", g.tetrahedra},
                             {"repaired_tets", g.repaired_tets}, {"volume_cut_ml", g.volume_cut_ml},
                             {"volume_smoothed_ml", g.volume_smoothed_ml}, {"volume_ml", g.volume_ml},
-                            {"smoothing_iterations", g.smoothing_iterations}, {"remeshed", g.remeshed}});
+                            {"smoothing_iterations", g.smoothing_iterations},
+                            {"smoothing_frozen_vertices", g.smoothing_frozen_vertices}, {"remeshed", g.remeshed},
+                            {"remesh_kept_faces", g.remesh_kept_faces}});
         jf["groups"] = groups;
         const auto& t = r.timings;
         csv << std::setprecision(10) << oc.frame << ",ok," << r.volume_ml << "," << r.area_mm2 << "," << r.mesh.vertices.size()

@@ -50,12 +50,16 @@ struct GroupReconstruction {
   double volume_ml = 0;           ///< After remeshing.
   bool has_apex = false;
   Eigen::Vector3d apex{0, 0, 0};
-  /// Smoothing iterations actually applied: halved from the requested count
-  /// until the smoothed surface is valid (self-intersection free), down to 0.
+  /// Smoothing iterations actually applied (hc_smooth_intersection_free):
+  /// the request, or fewer when freezing vertices did not suffice.
   int smoothing_iterations = 0;
-  /// False when remeshing was requested but its result was invalid, so the
-  /// smoothed mesh was kept.
+  /// Vertices kept at their cut positions so that smoothing folds nothing.
+  int smoothing_frozen_vertices = 0;
+  /// False when remeshing was requested but no pass gave a valid result
+  /// (isotropic_remesh_intersection_free), so the smoothed mesh was kept.
   bool remeshed = false;
+  /// Smoothed faces left unremeshed around spots where remeshing folded.
+  int remesh_kept_faces = 0;
 };
 
 struct FrameReconstruction {

@@ -2,23 +2,61 @@
 // Section II.D: remeshing by edge split, collapse and flip toward a target
 // edge length with tangential relaxation and projection onto the input
 // surface (Botsch and Kobbelt 2004; CGAL's isotropic remeshing).
+#include <cstdint>
 #include <vector>
 
 #include "metrics/mesh.h"
+#include "metrics/validity.h"
 
 namespace rvbench::recon {
 
 struct RemeshParams {
   bool enabled = true;
   double target_edge_mm = 2.0;
-  int iterations = 5;
-  int relaxation_steps = 3;
+  /// Split/collapse/flip/relax/project passes. 3 against 5: the same share
+  /// of triangles >= 30 degrees within 0.05 % on the crescent (99.8 %), a
+  /// quarter less time.
+  int iterations = 3;
+  /// Tangential relaxation steps per pass. 1 (CGAL's default), not more:
+  /// on the crescent, 3 steps pushed vertices through thin wedges and made
+  /// every second frame need a retry with unremeshed faces.
+  int relaxation_steps = 1;
 };
 
-/// Isotropic remeshing of a closed triangle mesh. Throws InvalidInputError
-/// for an empty mesh or non-positive target; AlgorithmError when the input
-/// is not a valid polygon mesh.
-TriangleMesh isotropic_remesh(const TriangleMesh& mesh, const RemeshParams& params = {});
+/// Isotropic remeshing of a closed triangle mesh. Faces with kept[f] != 0
+/// are left as they are (`kept` is empty or has one entry per triangle); the
+/// border between kept and remeshed faces is a constraint that may be split
+/// but not moved. Throws InvalidInputError for an empty mesh, a non-positive
+/// target or a `kept` of the wrong size; AlgorithmError when the input is
+/// not a valid polygon mesh.
+TriangleMesh isotropic_remesh(const TriangleMesh& mesh, const RemeshParams& params = {},
+                              const std::vector<std::uint8_t>& kept = {});
+
+/// How intersection-free remeshing went (see isotropic_remesh_intersection_free).
+struct SafeRemeshResult {
+  TriangleMesh mesh;
+  MeshValidity validity;   ///< check_validity of `mesh` when remeshed (valid), else default.
+  bool remeshed = false;   ///< False when every attempt failed and the input was returned.
+  int rounds = 0;          ///< Remeshing passes run.
+  int kept_faces = 0;      ///< Input faces left as they were.
+  double keep_radius_mm = 0;
+};
+
+/// Remeshing that never introduces self-intersections. Where two sheets are
+/// closer than about the target edge (thin wedges), collapses and
+/// projections can push one through the other. The rule, for a closed,
+/// self-intersection-free 2-manifold input:
+///  1. remesh everything; if the result is valid (closed, manifold, outward,
+///     no degenerate faces, no self-intersections), done;
+///  2. otherwise keep unremeshed every input face with a vertex within
+///     `keep_radius` of a vertex of an intersecting (or degenerate) output
+///     face, starting at 2 target edges and growing by half per round, and
+///     remesh the rest again;
+///  3. after `max_rounds` passes, return the input (remeshed = false).
+/// A remeshing exception (the input is not a valid halfedge mesh) counts as
+/// a failed pass without a location and ends the attempts.
+SafeRemeshResult isotropic_remesh_intersection_free(const TriangleMesh& mesh, const RemeshParams& params = {},
+                                                    int max_rounds = 4);
 
 /// Union of closed meshes (CGAL corefinement), for combining reconstruction
 /// groups into one model. Throws AlgorithmError when corefinement fails.

@@ -1,0 +1,103 @@
+// The intersection-free remeshing rule around CGAL's isotropic remeshing.
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+
+#include "metrics/errors.h"
+#include "metrics/validity.h"
+#include "recon/remeshing.h"
+
+namespace rvbench::recon {
+using Eigen::Vector3d;
+
+namespace {
+// Output vertices of faces that intersect others or are degenerate: where
+// the pass went wrong.
+std::vector<Vector3d> trouble_points(const TriangleMesh& out) {
+  std::vector<int> faces;
+  try {
+    for (const auto& [a, b] : self_intersecting_face_pairs(out)) {
+      faces.push_back(a);
+      faces.push_back(b);
+    }
+  } catch (const InvalidInputError&) {
+    // Not a halfedge mesh at all: no location to protect.
+    return {};
+  }
+  auto [lo, hi] = bounding_box(out.vertices);
+  const double diag2 = (hi - lo).squaredNorm();
+  for (std::size_t f = 0; f < out.triangles.size(); ++f) {
+    const auto& t = out.triangles[f];
+    const Vector3d& a = out.vertices[static_cast<std::size_t>(t[0])];
+    const double area2 = (out.vertices[static_cast<std::size_t>(t[1])] - a).cross(out.vertices[static_cast<std::size_t>(t[2])] - a).squaredNorm();
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2] || area2 <= 1e-24 * diag2 * diag2) faces.push_back(static_cast<int>(f));
+  }
+  std::vector<Vector3d> pts;
+  for (int f : faces)
+    for (int v : out.triangles[static_cast<std::size_t>(f)]) pts.push_back(out.vertices[static_cast<std::size_t>(v)]);
+  return pts;
+}
+}  // namespace
+
+SafeRemeshResult isotropic_remesh_intersection_free(const TriangleMesh& mesh, const RemeshParams& p, int max_rounds) {
+  if (max_rounds < 1) throw InvalidInputError("remeshing: max_rounds must be >= 1");
+  SafeRemeshResult r;
+  std::vector<std::uint8_t> kept(mesh.triangles.size(), 0);
+  double radius = 2 * p.target_edge_mm;
+  std::vector<Vector3d> trouble;
+  for (int round = 0; round < max_rounds; ++round) {
+    ++r.rounds;
+    TriangleMesh out;
+    try {
+      out = isotropic_remesh(mesh, p, kept);
+    } catch (const AlgorithmError&) {
+      break;
+    }
+    const MeshValidity v = check_validity(out);
+    if (v.valid()) {
+      r.mesh = std::move(out);
+      r.validity = v;
+      r.remeshed = true;
+      r.kept_faces = static_cast<int>(std::count(kept.begin(), kept.end(), 1));
+      r.keep_radius_mm = r.kept_faces > 0 ? radius / 1.5 : 0;
+      return r;
+    }
+    if (!(v.closed() && v.manifold() && v.oriented() && v.outward)) break;  // not a local defect
+    const auto pts = trouble_points(out);
+    if (pts.empty()) break;
+    trouble.insert(trouble.end(), pts.begin(), pts.end());
+    // Keep every input face with a vertex near a trouble point (grid hash).
+    const double cell = radius;
+    auto key = [cell](const Vector3d& x) {
+      const auto i = static_cast<long long>(std::floor(x.x() / cell)), j = static_cast<long long>(std::floor(x.y() / cell)),
+                 k = static_cast<long long>(std::floor(x.z() / cell));
+      return (i * 73856093LL) ^ (j * 19349663LL) ^ (k * 83492791LL);
+    };
+    std::unordered_map<long long, std::vector<int>> grid;
+    for (std::size_t i = 0; i < trouble.size(); ++i) grid[key(trouble[i])].push_back(static_cast<int>(i));
+    std::vector<std::uint8_t> near(mesh.vertices.size(), 0);
+    for (std::size_t vi = 0; vi < mesh.vertices.size(); ++vi) {
+      const Vector3d& x = mesh.vertices[vi];
+      for (int a = -1; a <= 1 && !near[vi]; ++a)
+        for (int b = -1; b <= 1 && !near[vi]; ++b)
+          for (int c = -1; c <= 1 && !near[vi]; ++c) {
+            auto it = grid.find(key(x + cell * Vector3d(a, b, c)));
+            if (it == grid.end()) continue;
+            for (int q : it->second)
+              if ((trouble[static_cast<std::size_t>(q)] - x).norm() <= radius) {
+                near[vi] = 1;
+                break;
+              }
+          }
+    }
+    for (std::size_t f = 0; f < mesh.triangles.size(); ++f)
+      for (int vtx : mesh.triangles[f])
+        if (near[static_cast<std::size_t>(vtx)]) kept[f] = 1;
+    radius *= 1.5;
+  }
+  r.mesh = mesh;
+  r.remeshed = false;
+  return r;
+}
+
+}  // namespace rvbench::recon

@@ -1,0 +1,165 @@
+// The rules that keep smoothing and remeshing from folding thin wedges
+// (recon/smoothing.h, recon/remeshing.h), on the crescent RV whose septal
+// insertions are wedges between two ellipsoids.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <map>
+#include <random>
+
+#include "metrics/errors.h"
+#include "metrics/quality.h"
+#include "metrics/validity.h"
+#include "phantoms/phantom.h"
+#include "recon/polygon.h"
+#include "recon/reconstruct.h"
+
+using namespace rvbench;
+using namespace rvbench::recon;
+using Eigen::Vector3d;
+
+namespace {
+// The raw graph-cut surface of a crescent frame (8 mm slices, 1.46 mm pixels).
+const TriangleMesh& crescent_cut() {
+  static const TriangleMesh mesh = [] {
+    phantoms::PhantomSpec spec;
+    spec.family = "crescent-rv";
+    spec.motion.frames = 1;
+    const auto series = phantoms::generate_series(spec, phantoms::Subject{"s", 'F', 30, 1.6, 900, 0, 0});
+    const auto sets = frame_point_sets(series.contours, 0);
+    return graph_cut_surface(sets.at(0)).surface;
+  }();
+  return mesh;
+}
+}  // namespace
+
+TEST(SurfaceRepair, CutSurfaceIsValidAndPlainSmoothingFoldsIt) {
+  // Why the rules exist: the cut is intersection free, ten plain HC
+  // iterations are not (the wedges fold). Without this the tests below
+  // would check nothing.
+  ASSERT_TRUE(check_validity(crescent_cut()).valid());
+  TriangleMesh plain = crescent_cut();
+  hc_laplacian_smooth(plain);
+  EXPECT_FALSE(self_intersecting_face_pairs(plain).empty());
+}
+
+TEST(SurfaceRepair, FixedVerticesKeepTheirPositions) {
+  TriangleMesh m = crescent_cut();
+  std::vector<std::uint8_t> fixed(m.vertices.size(), 0);
+  for (std::size_t i = 0; i < fixed.size(); i += 3) fixed[i] = 1;
+  hc_laplacian_smooth(m, {}, fixed);
+  int moved = 0;
+  for (std::size_t i = 0; i < fixed.size(); ++i) {
+    if (fixed[i]) EXPECT_EQ(m.vertices[i], crescent_cut().vertices[i]) << i;
+    else moved += m.vertices[i] != crescent_cut().vertices[i];
+  }
+  EXPECT_GT(moved, static_cast<int>(0.9 * (fixed.size() - fixed.size() / 3)));
+  EXPECT_THROW(hc_laplacian_smooth(m, {}, std::vector<std::uint8_t>(3, 0)), InvalidInputError);
+}
+
+TEST(SurfaceRepair, IntersectionFreeSmoothingFreezesOnlyTheWedges) {
+  TriangleMesh m = crescent_cut();
+  const auto r = hc_smooth_intersection_free(m);
+  EXPECT_TRUE(self_intersecting_face_pairs(m).empty());
+  EXPECT_TRUE(check_validity(m).valid()) << check_validity(m).summary();
+  EXPECT_EQ(r.iterations, 10);  // freezing sufficed: no fallback
+  EXPECT_GT(r.rounds, 1);
+  EXPECT_GT(r.frozen_vertices, 0);
+  // The wedges are a small part of the surface (measured: about 1 %).
+  EXPECT_LT(r.frozen_vertices, static_cast<int>(0.05 * m.vertices.size()));
+  int unchanged = 0;
+  for (std::size_t i = 0; i < m.vertices.size(); ++i) unchanged += m.vertices[i] == crescent_cut().vertices[i];
+  EXPECT_EQ(unchanged, r.frozen_vertices);
+  // The same result again: the frozen set depends only on the mesh.
+  TriangleMesh again = crescent_cut();
+  hc_smooth_intersection_free(again);
+  EXPECT_EQ(again.vertices, m.vertices);
+}
+
+TEST(SurfaceRepair, IntersectionFreeRemeshingIsValidWithGoodTriangles) {
+  TriangleMesh smoothed = crescent_cut();
+  hc_smooth_intersection_free(smoothed);
+  const auto r = isotropic_remesh_intersection_free(smoothed);
+  ASSERT_TRUE(r.remeshed);
+  const auto v = check_validity(r.mesh);
+  EXPECT_TRUE(v.valid()) << v.summary();
+  EXPECT_LT(r.kept_faces, static_cast<int>(0.05 * smoothed.triangles.size()));
+  // Issue 4's quality target (95 % of triangles >= 30 degrees) holds even
+  // with the kept cut facets.
+  EXPECT_GT(mesh_quality(r.mesh).share_min_angle_30, 0.95);
+}
+
+TEST(Remeshing, KeptFacesAreLeftAsTheyWere) {
+  const TriangleMesh& m = crescent_cut();
+  auto [lo, hi] = bounding_box(m.vertices);
+  const double mid = 0.5 * (lo.x() + hi.x());
+  std::vector<std::uint8_t> kept(m.triangles.size(), 0);
+  for (std::size_t f = 0; f < m.triangles.size(); ++f) kept[f] = m.vertices[static_cast<std::size_t>(m.triangles[f][0])].x() < mid;
+  // Faces whose vertices are all away from the border of the kept region.
+  std::vector<std::uint8_t> border_vertex(m.vertices.size(), 0);
+  for (std::size_t f = 0; f < m.triangles.size(); ++f)
+    if (!kept[f])
+      for (int v : m.triangles[f]) border_vertex[static_cast<std::size_t>(v)] = 1;
+  const TriangleMesh out = isotropic_remesh(m, {}, kept);
+  std::map<std::array<double, 9>, int> out_faces;
+  for (const auto& t : out.triangles) {
+    std::array<std::array<double, 3>, 3> c;
+    for (int k = 0; k < 3; ++k) {
+      const auto& p = out.vertices[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])];
+      c[static_cast<std::size_t>(k)] = {p.x(), p.y(), p.z()};
+    }
+    std::sort(c.begin(), c.end());
+    out_faces[{c[0][0], c[0][1], c[0][2], c[1][0], c[1][1], c[1][2], c[2][0], c[2][1], c[2][2]}]++;
+  }
+  int interior = 0, found = 0;
+  for (std::size_t f = 0; f < m.triangles.size(); ++f) {
+    if (!kept[f]) continue;
+    const auto& t = m.triangles[f];
+    if (border_vertex[static_cast<std::size_t>(t[0])] || border_vertex[static_cast<std::size_t>(t[1])] ||
+        border_vertex[static_cast<std::size_t>(t[2])])
+      continue;
+    ++interior;
+    std::array<std::array<double, 3>, 3> c;
+    for (int k = 0; k < 3; ++k) {
+      const auto& p = m.vertices[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])];
+      c[static_cast<std::size_t>(k)] = {p.x(), p.y(), p.z()};
+    }
+    std::sort(c.begin(), c.end());
+    found += out_faces.count({c[0][0], c[0][1], c[0][2], c[1][0], c[1][1], c[1][2], c[2][0], c[2][1], c[2][2]}) > 0;
+  }
+  EXPECT_GT(interior, 1000);
+  EXPECT_EQ(found, interior);
+  EXPECT_THROW(isotropic_remesh(m, {}, std::vector<std::uint8_t>(2, 0)), InvalidInputError);
+}
+
+TEST(PolygonClassifier, AgreesWithTheDirectTests) {
+  // A crescent section (concave, with a centroid outside) and random queries
+  // over and around it, including points on the polygon's vertices.
+  const auto shape = phantoms::make_crescent_rv({});
+  const auto loops = shape->section(phantoms::Plane::from_normal(Vector3d(0, 0, -10), Vector3d::UnitZ()), 1.5);
+  ASSERT_EQ(loops.size(), 1u);
+  Polygon2 poly;
+  for (const auto& p : loops[0].points) poly.emplace_back(p.x(), p.y());
+  Eigen::Vector2d lo = poly[0], hi = poly[0];
+  for (const auto& p : poly) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> ux(lo.x() - 5, hi.x() + 5), uy(lo.y() - 5, hi.y() + 5);
+  std::vector<Eigen::Vector2d> queries(poly.begin(), poly.end());
+  for (int i = 0; i < 20000; ++i) queries.emplace_back(ux(rng), uy(rng));
+  for (double margin : {0.0, 0.25, 2.0}) {
+    const PolygonClassifier c(poly, margin);
+    int near = 0, in = 0;
+    for (const auto& q : queries) {
+      const double d = distance_to_boundary(q, poly);
+      if (margin > 0 && std::abs(d - margin) < 1e-9) continue;  // a rounding tie
+      const int expected = margin > 0 && d < margin ? 0 : point_in_polygon(q, poly) ? 1 : -1;
+      ASSERT_EQ(c.classify(q), expected) << "margin " << margin << " at " << q.transpose();
+      near += expected == 0;
+      in += expected == 1;
+    }
+    EXPECT_GT(in, 1000);  // the queries exercise every answer
+    if (margin > 0) EXPECT_GT(near, 100);
+  }
+  EXPECT_THROW(PolygonClassifier(poly, -1), InvalidInputError);
+  EXPECT_THROW(PolygonClassifier(Polygon2(2, Eigen::Vector2d::Zero()), 0), InvalidInputError);
+}
