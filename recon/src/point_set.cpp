@@ -189,6 +189,7 @@ DensePointSet build_point_set(const ContourStack& stack, const PointSetParams& p
   // match[k][i] = index of the 1-1 partner in layer k+1 of contour i of layer k, or -1.
   std::vector<std::vector<int>> up(K), down(K);
   std::vector<std::vector<double>> shift_up(K);
+  std::vector<std::vector<int>> proximity(K);  // lower contours of proximity pairs, per gap
   std::vector<std::vector<std::pair<std::vector<int>, std::vector<int>>>> branch_groups(K);
   for (std::size_t k = 0; k < K; ++k) {
     up[k].assign(layers[k].contours.size(), -1);
@@ -233,10 +234,41 @@ DensePointSet build_point_set(const ContourStack& stack, const PointSetParams& p
       } else if (!ia.empty() && !ib.empty()) {
         branch_groups[k].push_back({ia, ib});
         ++gm.branchings;
-      } else {
-        ++gm.ends;
       }
     }
+    // Proximity pairs among the contours that overlap nothing across the gap.
+    const double reach = params.proximity_match_fraction * (layers[k + 1].position_mm - layers[k].position_mm);
+    auto lonely = [&](std::size_t x) { return adj[x].empty(); };
+    auto gap_between = [&](const Polygon2& a, const Polygon2& c) {
+      double d = 1e300;
+      for (const auto& q : a) d = std::min(d, distance_to_boundary(q, c));
+      return d;
+    };
+    std::vector<int> near_b(na, -1), near_count_b(nb, 0), near_a(nb, -1);
+    std::vector<int> near_count_a(na, 0);
+    if (reach > 0)
+      for (std::size_t i = 0; i < na; ++i) {
+        if (!lonely(i)) continue;
+        for (std::size_t j = 0; j < nb; ++j) {
+          if (!lonely(na + j) || gap_between(A[i], B[j]) > reach) continue;
+          ++near_count_a[i];
+          ++near_count_b[j];
+          near_b[i] = static_cast<int>(j);
+          near_a[j] = static_cast<int>(i);
+        }
+      }
+    for (std::size_t i = 0; i < na; ++i) {
+      const int j = near_b[i];
+      if (near_count_a[i] != 1 || near_count_b[static_cast<std::size_t>(j)] != 1) continue;
+      up[k][i] = j;
+      down[k + 1][static_cast<std::size_t>(j)] = static_cast<int>(i);
+      shift_up[k][i] = best_shift(Curve(A[i]), Curve(B[static_cast<std::size_t>(j)]));
+      proximity[k].push_back(static_cast<int>(i));
+      ++gm.pairs;
+      ++gm.proximity_pairs;
+    }
+    for (std::size_t i = 0; i < na; ++i) gm.ends += lonely(i) && up[k][i] < 0;
+    for (std::size_t j = 0; j < nb; ++j) gm.ends += lonely(na + j) && down[k + 1][j] < 0;
     out.gaps.push_back(gm);
   }
 
@@ -247,6 +279,38 @@ DensePointSet build_point_set(const ContourStack& stack, const PointSetParams& p
       const int n_int = std::max(0, static_cast<int>(std::lround(h / layer_spacing)) - 1);
       if (n_int == 0) continue;
       std::vector<std::vector<Polygon2>> inter(static_cast<std::size_t>(n_int));
+      // Shape-based interpolation: the zero level of the blended signed
+      // distances of the two sides (Herman et al. 1992).
+      // For regions that do not overlap (proximity pairs), each side is first
+      // moved by its share of the offset between the area centroids, so the
+      // blend slides from one to the other instead of vanishing between them.
+      auto shape_based = [&](const std::vector<Polygon2>& pa, const std::vector<Polygon2>& pb, bool slide) {
+        auto moved = [](std::vector<Polygon2> polys, const Vector2d& d) {
+          for (auto& poly : polys)
+            for (auto& q : poly) q += d;
+          return polys;
+        };
+        const Vector2d delta = slide ? Vector2d(area_centroid(pb[0]) - area_centroid(pa[0])) : Vector2d::Zero();
+        Vector2d lo = pa[0][0], hi = pa[0][0];
+        bounds_of(pa, lo, hi);
+        bounds_of(pb, lo, hi);
+        bounds_of(moved(pa, delta), lo, hi);
+        bounds_of(moved(pb, -delta), lo, hi);
+        const double gh = 0.5 * b.spacing;
+        lo -= Vector2d::Constant(4 * gh);
+        hi += Vector2d::Constant(4 * gh);
+        const auto ga0 = signed_distance_grid(pa, lo, hi, gh);
+        const auto gb0 = signed_distance_grid(pb, lo, hi, gh);
+        for (int t = 1; t <= n_int; ++t) {
+          const double tt = static_cast<double>(t) / (n_int + 1);
+          const auto ga = slide ? signed_distance_grid(moved(pa, tt * delta), lo, hi, gh) : ga0;
+          const auto gb = slide ? signed_distance_grid(moved(pb, -(1 - tt) * delta), lo, hi, gh) : gb0;
+          ScalarGrid2 g = ga;
+          for (std::size_t q = 0; q < g.values.size(); ++q) g.values[q] = (1 - tt) * ga.values[q] + tt * gb.values[q];
+          for (auto& poly : iso_contours(g, 0.0, true, gh * gh))
+            if (signed_area(poly) > 0) inter[static_cast<std::size_t>(t - 1)].push_back(resample_spacing(poly, b.spacing));
+        }
+      };
       // One-to-one: cubic Hermite through corresponding points of up to four layers.
       for (std::size_t i = 0; i < layers[k].contours.size(); ++i) {
         const int j = up[k][i];
@@ -280,6 +344,11 @@ DensePointSet build_point_set(const ContourStack& stack, const PointSetParams& p
           M0[q] = has_prev ? Vector2d((P1[q] - cp->at(f + sh_p)) / (s1 - sp)) : chord;
           M1[q] = has_next ? Vector2d((cn->at(f + sh_n) - P0[q]) / (sn - s0)) : chord;
         }
+        // Every intermediate contour from the correspondence, or none: where
+        // one would self-intersect even linearly (a thin crescent shrinking
+        // toward the apex, its horns moving), the pair is interpolated by
+        // shape instead, so that the gap never goes without layers.
+        std::vector<Polygon2> by_correspondence;
         for (int t = 1; t <= n_int; ++t) {
           const double tt = static_cast<double>(t) / (n_int + 1);
           const double h00 = 2 * tt * tt * tt - 3 * tt * tt + 1, h10 = tt * tt * tt - 2 * tt * tt + tt;
@@ -291,8 +360,16 @@ DensePointSet build_point_set(const ContourStack& stack, const PointSetParams& p
           }
           // A cubic that overshoots into a self-intersection falls back to linear.
           Polygon2 chosen = find_self_intersection(cubic).first < 0 ? cubic : linear;
-          if (signed_area(chosen) < 0 || find_self_intersection(chosen).first >= 0) continue;
-          inter[static_cast<std::size_t>(t - 1)].push_back(resample_spacing(chosen, b.spacing));
+          if (signed_area(chosen) <= 0 || find_self_intersection(chosen).first >= 0) break;
+          by_correspondence.push_back(std::move(chosen));
+        }
+        if (static_cast<int>(by_correspondence.size()) == n_int) {
+          for (int t = 1; t <= n_int; ++t)
+            inter[static_cast<std::size_t>(t - 1)].push_back(resample_spacing(by_correspondence[static_cast<std::size_t>(t - 1)], b.spacing));
+        } else {
+          ++out.gaps[k].shape_interpolated;
+          const bool slide = std::find(proximity[k].begin(), proximity[k].end(), static_cast<int>(i)) != proximity[k].end();
+          shape_based({layers[k].contours[i]}, {layers[k + 1].contours[static_cast<std::size_t>(j)]}, slide);
         }
       }
       // Branching: shape-based interpolation of the signed distance of the union.
@@ -300,21 +377,7 @@ DensePointSet build_point_set(const ContourStack& stack, const PointSetParams& p
         std::vector<Polygon2> pa, pb;
         for (int i : ia) pa.push_back(layers[k].contours[static_cast<std::size_t>(i)]);
         for (int j : ib) pb.push_back(layers[k + 1].contours[static_cast<std::size_t>(j)]);
-        Vector2d lo = pa[0][0], hi = pa[0][0];
-        bounds_of(pa, lo, hi);
-        bounds_of(pb, lo, hi);
-        const double gh = 0.5 * b.spacing;
-        lo -= Vector2d::Constant(4 * gh);
-        hi += Vector2d::Constant(4 * gh);
-        const auto ga = signed_distance_grid(pa, lo, hi, gh);
-        const auto gb = signed_distance_grid(pb, lo, hi, gh);
-        for (int t = 1; t <= n_int; ++t) {
-          const double tt = static_cast<double>(t) / (n_int + 1);
-          ScalarGrid2 g = ga;
-          for (std::size_t q = 0; q < g.values.size(); ++q) g.values[q] = (1 - tt) * ga.values[q] + tt * gb.values[q];
-          for (auto& poly : iso_contours(g, 0.0, true, gh * gh))
-            if (signed_area(poly) > 0) inter[static_cast<std::size_t>(t - 1)].push_back(resample_spacing(poly, b.spacing));
-        }
+        shape_based(pa, pb, false);
       }
       for (int t = 1; t <= n_int; ++t) {
         auto& polys = inter[static_cast<std::size_t>(t - 1)];

@@ -49,6 +49,40 @@ TEST(PointSet, DensePointsLieOnTheTrueSurface) {
   }
 }
 
+TEST(PointSet, ObliqueApicalCrescentsArePairedByProximity) {
+  // The crescent's last two sections (8 mm apart, the apical one about 4 mm
+  // thick) do not overlap in projection: the apical shell is oblique. Paired
+  // by proximity, the gap gets interpolated layers and the apex is
+  // extrapolated from the right contour: within 3 mm of the true apex
+  // (measured 2.5 mm; 4.6 mm when the gap was left open), and the
+  // reconstructed surface reaches it within half a slice spacing.
+  const auto series = one_frame("crescent-rv");
+  const auto shape = series.truth.frame_shape(0);
+  const auto sets = frame_point_sets(series.contours, 0);
+  ASSERT_EQ(sets.size(), 1u);
+  const auto& ps = sets[0];
+  int proximity = 0, ends = 0;
+  for (const auto& g : ps.gaps) {
+    proximity += g.proximity_pairs;
+    ends += g.ends;
+  }
+  EXPECT_EQ(proximity, 1);
+  EXPECT_EQ(ends, 0);
+  ASSERT_TRUE(ps.has_apex);
+  EXPECT_LT((ps.apex - shape->apex()).norm(), 3.0);
+  const auto r = reconstruct_frame(series.contours, 0);
+  double nearest = 1e300;
+  for (const auto& v : r.mesh.vertices) nearest = std::min(nearest, (v - shape->apex()).norm());
+  EXPECT_LT(nearest, 4.0);
+  // Without proximity matching the apical contour is a branch end.
+  ReconParams p;
+  p.points.proximity_match_fraction = 0;
+  int ends_without = 0;
+  const auto without = frame_point_sets(series.contours, 0, p);
+  for (const auto& g : without.at(0).gaps) ends_without += g.ends;
+  EXPECT_EQ(ends_without, 2);
+}
+
 TEST(MedialAxis, CrescentAxisIsInsideWhileCentroidIsNot) {
   const auto shape = phantoms::make_crescent_rv({});
   const auto loops = shape->section(phantoms::Plane::from_normal(Vector3d(0, 0, -10), Vector3d::UnitZ()), 0.5);

@@ -39,6 +39,13 @@ struct PointSetParams {
   double apex_max_fraction = 1.0;
   /// Grid spacing of the cap points (mm); <= 0: the resampling spacing.
   double cap_grid_mm = 0;
+  /// Contours of neighbouring layers whose regions do not overlap are still
+  /// partners (one to one, both otherwise unmatched) when their boundaries
+  /// come within this fraction of the gap between the layers: a wall
+  /// inclined at up to atan(1 / fraction) from the long axis. Thin apical
+  /// crescents of an oblique shell do not overlap from slice to slice
+  /// (the crescent phantom's last two: 4 mm thick, 8 mm apart). 0: overlap only.
+  double proximity_match_fraction = 1.0;
 };
 
 /// Diagnostics of one matched gap between two layers.
@@ -47,6 +54,10 @@ struct GapMatch {
   int pairs = 0;        ///< One-to-one correspondences.
   int branchings = 0;   ///< One-to-many / many-to-one groups (shape-based interpolation).
   int ends = 0;         ///< Contours without a partner (branch ends).
+  int proximity_pairs = 0;  ///< Pairs matched by proximity, not overlap (see proximity_match_fraction).
+  /// One-to-one pairs interpolated by shape (signed distance) because an
+  /// interpolant from the point correspondence self-intersected.
+  int shape_interpolated = 0;
 };
 
 struct DensePointSet {
@@ -55,7 +66,7 @@ struct DensePointSet {
   std::vector<Eigen::Vector3d> points;  ///< #P patient-space points (mm).
   std::vector<PointKind> kinds;         ///< #P
   std::vector<int> plane_of_point;      ///< #P: index into planes, -1 for cap points.
-  std::vector<ConstraintPlane> planes;  ///< Sorted by position.
+  std::vector<ConstraintPlane> planes;  ///< Measured layers first, then interpolated ones (not sorted).
   std::vector<GapMatch> gaps;
   double slice_spacing_mm = 0;
   bool base_is_first = true;
