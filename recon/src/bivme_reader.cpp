@@ -1,5 +1,6 @@
 // biv-me guide-point folders: GPFile_NNN.txt + SliceInfoFile.txt.
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -134,6 +135,57 @@ std::vector<Vector3d> drop_duplicates(const std::vector<Vector3d>& pts, double t
   return out;
 }
 
+// The RV contour of a short-axis slice from its free-wall and septal
+// polylines. Each is split where consecutive points jump more than
+// `jump_mm` (the free wall usually once, where the septal part was cut out;
+// in 34 of 906 slices of the dense case twice or more, its pieces stored out
+// of order), and the pieces are chained into one loop: start with the
+// longest, then repeatedly append the piece, in whichever direction, whose
+// end is nearest to the chain's end. With one jump this is the free wall
+// restarted after it, followed by the septum.
+std::vector<Vector3d> join_rv_pieces(const std::vector<Vector3d>& fw, const std::vector<Vector3d>& sp, double jump_mm,
+                                     int& piece_count) {
+  auto split = [jump_mm](const std::vector<Vector3d>& line) {
+    std::vector<std::vector<Vector3d>> out;
+    for (const auto& p : line) {
+      if (out.empty() || (p - out.back().back()).norm() > jump_mm) out.emplace_back();
+      out.back().push_back(p);
+    }
+    return out;
+  };
+  auto pieces = split(fw);
+  // A free wall whose last point is next to its first wraps around the
+  // array's start: its last and first pieces are one.
+  if (pieces.size() >= 2 && (fw.back() - fw.front()).norm() <= jump_mm) {
+    pieces.back().insert(pieces.back().end(), pieces.front().begin(), pieces.front().end());
+    pieces.erase(pieces.begin());
+  }
+  for (auto& piece : split(sp)) pieces.push_back(std::move(piece));
+  piece_count = static_cast<int>(pieces.size());
+  if (pieces.empty()) return {};
+  std::size_t first = 0;
+  for (std::size_t i = 1; i < pieces.size(); ++i)
+    if (pieces[i].size() > pieces[first].size()) first = i;
+  std::vector<Vector3d> chain = pieces[first];
+  std::vector<bool> used(pieces.size(), false);
+  used[first] = true;
+  for (std::size_t round = 1; round < pieces.size(); ++round) {
+    std::size_t best = 0;
+    bool reverse = false;
+    double best_d = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < pieces.size(); ++i) {
+      if (used[i]) continue;
+      const double d_front = (pieces[i].front() - chain.back()).norm(), d_back = (pieces[i].back() - chain.back()).norm();
+      if (d_front < best_d) best_d = d_front, best = i, reverse = false;
+      if (d_back < best_d) best_d = d_back, best = i, reverse = true;
+    }
+    used[best] = true;
+    if (reverse) chain.insert(chain.end(), pieces[best].rbegin(), pieces[best].rend());
+    else chain.insert(chain.end(), pieces[best].begin(), pieces[best].end());
+  }
+  return chain;
+}
+
 }  // namespace
 
 ContourSet read_bivme_folder(const fs::path& folder, const BivmeReadParams& params) {
@@ -220,6 +272,7 @@ ContourSet parse_bivme(const std::string& slice_info_text, const std::string& sl
   ContourSet set;
   set.source = source;
   set.metadata["reader"] = "biv-me guide points";
+  int multi_piece = 0;  // RV contours joined from more than two polylines
   for (const auto& [index, points] : frames) {
     Frame frame;
     frame.index = index;
@@ -248,27 +301,9 @@ ContourSet parse_bivme(const std::string& slice_info_text, const std::string& sl
                                                  : std::vector<Vector3d>{};
         auto sp = types.count("SAX_RV_SEPTUM") ? drop_duplicates(types.at("SAX_RV_SEPTUM"), params.duplicate_tolerance_mm)
                                                : std::vector<Vector3d>{};
-        if (fw.size() >= 2) {
-          // Restart the free wall after its largest jump (where the septal part was cut out).
-          std::size_t jump = 0;
-          double largest = 0;
-          for (std::size_t k = 0; k + 1 < fw.size(); ++k) {
-            const double d = (fw[k + 1] - fw[k]).norm();
-            if (d > largest) {
-              largest = d;
-              jump = k + 1;
-            }
-          }
-          if (largest > params.freewall_jump_mm) std::rotate(fw.begin(), fw.begin() + static_cast<std::ptrdiff_t>(jump), fw.end());
-        }
-        std::vector<Vector3d> rv = fw;
-        if (!sp.empty() && !fw.empty()) {
-          // Join the septum in the direction that continues from the free wall's end.
-          if ((sp.back() - fw.back()).norm() < (sp.front() - fw.back()).norm()) std::reverse(sp.begin(), sp.end());
-          rv.insert(rv.end(), sp.begin(), sp.end());
-        } else if (fw.empty()) {
-          rv = sp;
-        }
+        int pieces = 0;
+        std::vector<Vector3d> rv = join_rv_pieces(fw, sp, params.freewall_jump_mm, pieces);
+        if (pieces > 2) ++multi_piece;
         rv = drop_duplicates(rv, params.duplicate_tolerance_mm);
         if (rv.size() >= 3) slice.contours.push_back({"RV", to_pixels(rv, "RV")});
         for (const auto& [type, structure] : {std::pair<std::string, std::string>{"SAX_LV_ENDOCARDIAL", "LV"}, {"SAX_LV_EPICARDIAL", "LV_EPI"}}) {
@@ -288,6 +323,10 @@ ContourSet parse_bivme(const std::string& slice_info_text, const std::string& sl
     set.frames.push_back(std::move(frame));
   }
   std::string joined;
+  if (multi_piece > 0)
+    notes.push_back(std::to_string(multi_piece) +
+                    " short-axis RV contours were stored in more than two pieces (free wall and septum split at jumps); "
+                    "joined by nearest ends");
   for (const auto& n : notes) joined += (joined.empty() ? "" : "; ") + n;
   set.metadata["reader_notes"] = joined;
   validate(set);

@@ -32,8 +32,9 @@ void write_contours_json(const std::filesystem::path& path, const ContourSet& co
 
 /// Settings of the biv-me reader.
 struct BivmeReadParams {
-  /// A jump larger than this between consecutive free-wall points marks where
-  /// the septal part was cut out; the free-wall polyline restarts after it (mm).
+  /// A jump larger than this between consecutive free-wall (or septal)
+  /// points splits the polyline; the pieces are chained into one closed RV
+  /// contour by nearest ends, starting with the longest (mm).
   double freewall_jump_mm = 5.0;
   /// Consecutive points closer than this are duplicates and dropped (mm).
   double duplicate_tolerance_mm = 1e-3;
