@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <unordered_map>
 
@@ -369,8 +370,15 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
 
   };
   clean_components();
-  // Manifold repair: grow the inside across non-manifold edges and vertices
-  // (never into box tets); where growing is blocked, shrink instead.
+  // Manifold repair, local and smallest first. Around a non-manifold edge
+  // (vertex), the tets sharing it split into inside and outside fans joined
+  // through their faces that contain the edge (vertex). The cheapest of
+  // these, by tet volume, is applied: fill every outside fan but the
+  // largest, fill all of them, empty every inside fan but the largest, or
+  // empty all of them. Box tets are never filled; other constrained tets
+  // count ten times their volume. Filling or emptying everything around a
+  // vertex with thousands of tets (an apex) was what inflated real frames.
+  // After kLocal rounds the old global rule takes over (below).
   std::vector<std::vector<int>> vertex_tets(pts.size());
   for (std::size_t t = 0; t < T; ++t)
     for (int v : mesh.tets[t]) vertex_tets[static_cast<std::size_t>(v)].push_back(static_cast<int>(t));
@@ -379,6 +387,89 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
       if (plane[static_cast<std::size_t>(v)] == -2) return true;
     return false;
   };
+  auto tet_volume = [&](int t) {
+    const auto& q = mesh.tets[static_cast<std::size_t>(t)];
+    const Vector3d& a = pts[static_cast<std::size_t>(q[0])];
+    return std::abs((pts[static_cast<std::size_t>(q[1])] - a).dot((pts[static_cast<std::size_t>(q[2])] - a).cross(pts[static_cast<std::size_t>(q[3])] - a))) / 6;
+  };
+  // `around`: sorted tets containing every vertex of `key` (one or two).
+  auto repair_locally = [&](const std::vector<int>& around, std::array<int, 2> key, int key_size) {
+    auto contains_key = [&](int t, int j) {  // face j of tet t (opposite corner j) holds the key
+      const auto& q = mesh.tets[static_cast<std::size_t>(t)];
+      for (int k = 0; k < key_size; ++k)
+        if (q[static_cast<std::size_t>(j)] == key[static_cast<std::size_t>(k)]) return false;
+      return true;
+    };
+    std::vector<int> comp(around.size(), -1);
+    std::vector<std::vector<int>> fans[2];  // [label] -> fans (indices into around)
+    for (std::size_t s0 = 0; s0 < around.size(); ++s0) {
+      if (comp[s0] >= 0) continue;
+      const std::uint8_t label = inside[static_cast<std::size_t>(around[s0])];
+      std::vector<int> fan{static_cast<int>(s0)}, todo{static_cast<int>(s0)};
+      comp[s0] = 1;
+      while (!todo.empty()) {
+        const int i = todo.back();
+        todo.pop_back();
+        const int t = around[static_cast<std::size_t>(i)];
+        for (int j = 0; j < 4; ++j) {
+          if (!contains_key(t, j)) continue;
+          const int n = mesh.neighbors[static_cast<std::size_t>(t)][static_cast<std::size_t>(j)];
+          if (n < 0 || inside[static_cast<std::size_t>(n)] != label) continue;
+          const auto it = std::lower_bound(around.begin(), around.end(), n);
+          if (it == around.end() || *it != n) continue;
+          const auto k = static_cast<std::size_t>(it - around.begin());
+          if (comp[k] >= 0) continue;
+          comp[k] = 1;
+          fan.push_back(static_cast<int>(k));
+          todo.push_back(static_cast<int>(k));
+        }
+      }
+      fans[label].push_back(std::move(fan));
+    }
+    if (fans[0].size() <= 1 && fans[1].size() <= 1) return;  // manifold here now
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    auto fan_cost = [&](const std::vector<int>& fan, bool to_inside) {
+      double c = 0;
+      for (int i : fan) {
+        const int t = around[static_cast<std::size_t>(i)];
+        if (to_inside && is_box_tet(t)) return kInf;
+        c += tet_volume(t) * (fixed[static_cast<std::size_t>(t)] != 0 ? 10.0 : 1.0);
+      }
+      return c;
+    };
+    // Options: (label to flip, keep the largest fan of that label?)
+    double best = kInf;
+    int best_label = -1;
+    bool best_keep = false;
+    for (int label = 0; label < 2; ++label) {
+      std::vector<double> costs;
+      for (const auto& fan : fans[label]) costs.push_back(fan_cost(fan, label == 0));
+      const double all = std::accumulate(costs.begin(), costs.end(), 0.0);
+      if (all < best) best = all, best_label = label, best_keep = false;
+      if (costs.size() >= 2) {
+        const double but_largest = all - *std::max_element(costs.begin(), costs.end());
+        if (but_largest < best) best = but_largest, best_label = label, best_keep = true;
+      }
+    }
+    if (best_label < 0) return;  // nothing allowed (box tets all around): the iteration limit reports it
+    auto& chosen = fans[best_label];
+    std::size_t keep = chosen.size();
+    if (best_keep) {
+      double largest = -1;
+      for (std::size_t f = 0; f < chosen.size(); ++f) {
+        const double c = fan_cost(chosen[f], best_label == 0);
+        if (c > largest) largest = c, keep = f;
+      }
+    }
+    for (std::size_t f = 0; f < chosen.size(); ++f) {
+      if (f == keep) continue;
+      for (int i : chosen[f]) {
+        inside[static_cast<std::size_t>(around[static_cast<std::size_t>(i)])] = best_label == 0 ? 1 : 0;
+        ++result.repaired_tets;
+      }
+    }
+  };
+  constexpr int kLocal = 12, kGrow = 20, kShrink = 10;
   std::vector<BoundaryFace> faces;
   for (int iteration = 0;; ++iteration) {
     if (iteration > 0) clean_components();
@@ -387,10 +478,23 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
     std::vector<int> bad_vertices;
     non_manifold(faces, bad_edges, bad_vertices);
     if (bad_edges.empty() && bad_vertices.empty()) break;
-    if (iteration >= 30)
+    if (iteration >= kLocal + kGrow + kShrink)
       throw AlgorithmError("graph cut: the surface could not be made manifold (" + std::to_string(bad_edges.size()) +
                            " edges, " + std::to_string(bad_vertices.size()) + " vertices left)");
-    const bool grow = iteration < 20;
+    if (iteration < kLocal) {
+      for (const auto& [a, b] : bad_edges) {
+        std::vector<int> around;
+        const auto& ta = vertex_tets[static_cast<std::size_t>(a)];
+        const auto& tb = vertex_tets[static_cast<std::size_t>(b)];
+        std::set_intersection(ta.begin(), ta.end(), tb.begin(), tb.end(), std::back_inserter(around));
+        repair_locally(around, {a, b}, 2);
+      }
+      for (int v : bad_vertices) repair_locally(vertex_tets[static_cast<std::size_t>(v)], {v, v}, 1);
+      continue;
+    }
+    // The local rule can cycle between two states; then fill everything
+    // around each defect (never box tets), and where that is blocked, empty it.
+    const bool grow = iteration < kLocal + kGrow;
     auto flip_around = [&](const std::vector<int>& tets) {
       for (int t : tets) {
         const auto ut = static_cast<std::size_t>(t);
@@ -412,7 +516,7 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
     }
     for (int v : bad_vertices) flip_around(vertex_tets[static_cast<std::size_t>(v)]);
     if (!grow) {
-      // Shrinking may split the inside: keep its largest component again.
+      // Emptying may split the inside: keep its largest component again.
       auto c2 = components(mesh, inside, 1, count);
       if (count == 0) throw AlgorithmError("graph cut: manifold repair removed the whole surface");
       std::vector<int> sizes(static_cast<std::size_t>(count), 0);

@@ -10,7 +10,9 @@
 #include "recon/contour_io.h"
 #include "recon/disc_summation.h"
 #include "recon/medial_axis.h"
+#include "recon/polygon.h"
 #include "recon/reconstruct.h"
+#include "recon/stack.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;
@@ -167,14 +169,39 @@ TEST(RealData, EveryFrameOfBothBivmeCasesLoads) {
   EXPECT_NEAR(ds.volume_ml, 250.0, 5.0);
 }
 
-TEST(RealData, FramesReconstructToValidMeshesOrFailClearly) {
-  const auto dense = read_contours(std::string(RVBENCH_SHARED_DATA) + "/bivme-patient1-dense");
-  for (int f : {0, 1, 13, 14}) {
-    const auto r = reconstruct_frame(dense, f);
-    EXPECT_TRUE(r.validity.valid()) << f;
-    // Against disc summation on the same contours: within 5 % on these frames.
-    EXPECT_NEAR(r.volume_ml, r.disc_volume_ml, 0.05 * r.disc_volume_ml) << f;
+namespace {
+// Issue 4: every frame of a real case reconstructs to a valid mesh, and its
+// volume agrees with disc summation on the same contours within 6 %
+// (measured: dense -4.4 to +2.9 %, sparse -3.3 to +0.1 %; the two methods
+// differ at the base and apex, where the slab convention and the dome
+// extrapolation part ways).
+void every_frame_reconstructs(const char* name) {
+  const auto set = read_contours(std::string(RVBENCH_SHARED_DATA) + "/" + name);
+  ASSERT_EQ(set.frames.size(), 25u);
+  for (const auto& frame : set.frames) {
+    const auto r = reconstruct_frame(set, frame.index);
+    EXPECT_TRUE(r.validity.valid()) << name << " frame " << frame.index << ": " << r.validity.summary();
+    EXPECT_NEAR(r.volume_ml, r.disc_volume_ml, 0.06 * r.disc_volume_ml) << name << " frame " << frame.index;
   }
+}
+}  // namespace
+
+TEST(RealData, EveryDenseFrameReconstructsToAValidMesh) { every_frame_reconstructs("bivme-patient1-dense"); }
+TEST(RealData, EverySparseFrameReconstructsToAValidMesh) { every_frame_reconstructs("bivme-patient1-sparse"); }
+
+TEST(RealData, RvContoursStoredInPiecesAreJoined) {
+  // Frame 24, slice 15 of the dense case: the free wall is stored in three
+  // pieces (jumps of 84 and 45 mm). Joined by nearest ends the contour is
+  // simple with the area of its neighbours; restarting after the largest
+  // jump only left a chord that collapsed it to ~0 mm^2 and cut the stack
+  // in two (119 mL against 212 mL by disc summation).
+  const auto dense = read_contours(std::string(RVBENCH_SHARED_DATA) + "/bivme-patient1-dense");
+  EXPECT_NE(dense.metadata.at("reader_notes").find("more than two pieces"), std::string::npos);
+  const auto& frame = dense.frame(24);
+  const auto stack = build_stack(frame, StructureGroup{"RV", {"RV"}}, dense.source);
+  for (const auto& layer : stack.layers)
+    for (const auto& c : layer.contours) EXPECT_GT(std::abs(signed_area(c)), 300.0) << "layer at " << layer.position_mm;
+  for (const auto& w : stack.warnings) EXPECT_EQ(w.find("slice-15'"), std::string::npos) << w;
 }
 
 namespace {

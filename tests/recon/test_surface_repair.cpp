@@ -19,13 +19,15 @@ using namespace rvbench::recon;
 using Eigen::Vector3d;
 
 namespace {
-// The raw graph-cut surface of a crescent frame (8 mm slices, 1.46 mm pixels).
+// The raw graph-cut surface of a crescent frame (8 mm slices, 1.46 mm
+// pixels): the gate's ED (150 mL), where ten plain HC iterations fold 12
+// face pairs.
 const TriangleMesh& crescent_cut() {
   static const TriangleMesh mesh = [] {
     phantoms::PhantomSpec spec;
     spec.family = "crescent-rv";
-    spec.motion.frames = 1;
-    const auto series = phantoms::generate_series(spec, phantoms::Subject{"s", 'F', 30, 1.6, 900, 0, 0});
+    spec.motion.frames = 10;
+    const auto series = phantoms::generate_series(spec, phantoms::Subject{"s", 'F', 30, 1.6, 900, 150, 60});
     const auto sets = frame_point_sets(series.contours, 0);
     return graph_cut_surface(sets.at(0)).surface;
   }();
@@ -65,7 +67,7 @@ TEST(SurfaceRepair, IntersectionFreeSmoothingFreezesOnlyTheWedges) {
   EXPECT_EQ(r.iterations, 10);  // freezing sufficed: no fallback
   EXPECT_GT(r.rounds, 1);
   EXPECT_GT(r.frozen_vertices, 0);
-  // The wedges are a small part of the surface (measured: about 1 %).
+  // The wedges are a small part of the surface (measured: 62 of 12k vertices).
   EXPECT_LT(r.frozen_vertices, static_cast<int>(0.05 * m.vertices.size()));
   int unchanged = 0;
   for (std::size_t i = 0; i < m.vertices.size(); ++i) unchanged += m.vertices[i] == crescent_cut().vertices[i];
