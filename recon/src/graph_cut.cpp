@@ -378,7 +378,7 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
   // empty all of them. Box tets are never filled; other constrained tets
   // count ten times their volume. Filling or emptying everything around a
   // vertex with thousands of tets (an apex) was what inflated real frames.
-  // After kLocal rounds the old global rule takes over (below).
+  // After kLocal rounds, or as soon as it stalls, the blunt rule takes over.
   std::vector<std::vector<int>> vertex_tets(pts.size());
   for (std::size_t t = 0; t < T; ++t)
     for (int v : mesh.tets[t]) vertex_tets[static_cast<std::size_t>(v)].push_back(static_cast<int>(t));
@@ -471,6 +471,9 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
   };
   constexpr int kLocal = 12, kGrow = 20, kShrink = 10;
   std::vector<BoundaryFace> faces;
+  std::size_t fewest = std::numeric_limits<std::size_t>::max();
+  int since_fewer = 0;
+  int blunt_from = kLocal;  // first iteration of the blunt rule
   for (int iteration = 0;; ++iteration) {
     if (iteration > 0) clean_components();
     faces = boundary_faces(mesh, inside, pts);
@@ -478,10 +481,17 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
     std::vector<int> bad_vertices;
     non_manifold(faces, bad_edges, bad_vertices);
     if (bad_edges.empty() && bad_vertices.empty()) break;
-    if (iteration >= kLocal + kGrow + kShrink)
+    // The local rule can stall (clean_components refills an enclosed fan it
+    // emptied, or a fix moves the defect next door): two rounds without
+    // fewer defects end it.
+    const std::size_t defects = bad_edges.size() + bad_vertices.size();
+    if (defects < fewest) fewest = defects, since_fewer = 0;
+    else ++since_fewer;
+    if (iteration < blunt_from && since_fewer >= 2) blunt_from = iteration;
+    if (iteration >= blunt_from + kGrow + kShrink)
       throw AlgorithmError("graph cut: the surface could not be made manifold (" + std::to_string(bad_edges.size()) +
                            " edges, " + std::to_string(bad_vertices.size()) + " vertices left)");
-    if (iteration < kLocal) {
+    if (iteration < blunt_from) {
       for (const auto& [a, b] : bad_edges) {
         std::vector<int> around;
         const auto& ta = vertex_tets[static_cast<std::size_t>(a)];
@@ -494,7 +504,7 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
     }
     // The local rule can cycle between two states; then fill everything
     // around each defect (never box tets), and where that is blocked, empty it.
-    const bool grow = iteration < kLocal + kGrow;
+    const bool grow = iteration < blunt_from + kGrow;
     auto flip_around = [&](const std::vector<int>& tets) {
       for (int t : tets) {
         const auto ut = static_cast<std::size_t>(t);
