@@ -64,7 +64,7 @@ TriangleMesh isotropic_remesh(const TriangleMesh& mesh, const RemeshParams& p, c
   if (range.empty()) return mesh;
   PMP::isotropic_remeshing(range, p.target_edge_mm, m,
                            CGAL::parameters::number_of_iterations(static_cast<unsigned>(p.iterations))
-                               .number_of_relaxation_steps(static_cast<unsigned>(p.relaxation_steps)));
+                               .number_of_relaxation_steps(static_cast<unsigned>(p.relaxation_steps)).do_project(false));
   m.collect_garbage();
   return from_cgal(m);
 }
