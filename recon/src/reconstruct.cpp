@@ -108,6 +108,7 @@ FrameReconstruction reconstruct_frame(const ContourSet& set, int frame_index, co
       SafeRemeshResult rr = isotropic_remesh_intersection_free(mesh, params.remesh);
       g.remeshed = rr.remeshed;
       g.remesh_kept_faces = rr.kept_faces;
+      g.remesh_refined_kept = rr.refined_kept;
       if (rr.remeshed) {
         mesh = std::move(rr.mesh);
         validity = rr.validity;

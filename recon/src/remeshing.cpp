@@ -49,22 +49,39 @@ TriangleMesh from_cgal(const Mesh& m) {
 }
 }  // namespace
 
-TriangleMesh isotropic_remesh(const TriangleMesh& mesh, const RemeshParams& p, const std::vector<std::uint8_t>& kept) {
+TriangleMesh isotropic_remesh(const TriangleMesh& mesh, const RemeshParams& p, const std::vector<std::uint8_t>& kept,
+                              double kept_target_mm) {
   if (mesh.empty()) throw InvalidInputError("remeshing: empty mesh");
   if (!(p.target_edge_mm > 0)) throw InvalidInputError("remeshing: target_edge_mm must be > 0");
   if (p.iterations < 1) throw InvalidInputError("remeshing: iterations must be >= 1");
   if (!kept.empty() && kept.size() != mesh.triangles.size())
     throw InvalidInputError("remeshing: 'kept' needs one entry per triangle");
+  if (!(kept_target_mm >= 0)) throw InvalidInputError("remeshing: kept_target_mm must be >= 0");
   Mesh m = to_cgal(mesh);
-  // Surface_mesh numbers faces in insertion order: face f is triangle f.
+  // Patch 1: the kept faces. The remesher keeps the patch of every face it
+  // splits, so the kept region can be found again for its own pass.
+  auto patch = m.add_property_map<Mesh::Face_index, int>("f:rvbench_patch", 0).first;
   std::vector<Mesh::Face_index> range;
   range.reserve(mesh.triangles.size());
-  for (auto f : m.faces())
-    if (kept.empty() || !kept[static_cast<std::size_t>(static_cast<Mesh::size_type>(f))]) range.push_back(f);
-  if (range.empty()) return mesh;
-  PMP::isotropic_remeshing(range, p.target_edge_mm, m,
-                           CGAL::parameters::number_of_iterations(static_cast<unsigned>(p.iterations))
-                               .number_of_relaxation_steps(static_cast<unsigned>(p.relaxation_steps)).do_project(false));
+  // Surface_mesh numbers faces in insertion order: face f is triangle f.
+  for (auto f : m.faces()) {
+    if (!kept.empty() && kept[static_cast<std::size_t>(static_cast<Mesh::size_type>(f))]) patch[f] = 1;
+    else range.push_back(f);
+  }
+  auto run = [&](const std::vector<Mesh::Face_index>& faces, double target) {
+    PMP::isotropic_remeshing(faces, target, m,
+                             CGAL::parameters::number_of_iterations(static_cast<unsigned>(p.iterations))
+                                 .number_of_relaxation_steps(static_cast<unsigned>(p.relaxation_steps))
+                                 .do_project(false)
+                                 .face_patch_map(patch));
+  };
+  if (!range.empty()) run(range, p.target_edge_mm);
+  if (kept_target_mm > 0) {
+    std::vector<Mesh::Face_index> rest;
+    for (auto f : m.faces())
+      if (patch[f] == 1) rest.push_back(f);
+    if (!rest.empty()) run(rest, kept_target_mm);
+  }
   m.collect_garbage();
   return from_cgal(m);
 }

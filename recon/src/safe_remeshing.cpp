@@ -60,6 +60,19 @@ SafeRemeshResult isotropic_remesh_intersection_free(const TriangleMesh& mesh, co
       r.remeshed = true;
       r.kept_faces = static_cast<int>(std::count(kept.begin(), kept.end(), 1));
       r.keep_radius_mm = r.kept_faces > 0 ? radius / 1.5 : 0;
+      if (r.kept_faces > 0) {
+        try {
+          TriangleMesh refined = isotropic_remesh(mesh, p, kept, 0.5 * p.target_edge_mm);
+          const MeshValidity rv = check_validity(refined);
+          if (rv.valid()) {
+            r.mesh = std::move(refined);
+            r.validity = rv;
+            r.refined_kept = true;
+          }
+        } catch (const AlgorithmError&) {
+          // Keep the unrefined result.
+        }
+      }
       return r;
     }
     if (!(v.closed() && v.manifold() && v.oriented() && v.outward)) break;  // not a local defect

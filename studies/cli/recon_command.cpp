@@ -186,7 +186,8 @@ void add_recon_command(CLI::App& app) {
                             {"volume_smoothed_ml", g.volume_smoothed_ml}, {"volume_ml", g.volume_ml},
                             {"smoothing_iterations", g.smoothing_iterations},
                             {"smoothing_frozen_vertices", g.smoothing_frozen_vertices}, {"remeshed", g.remeshed},
-                            {"remesh_kept_faces", g.remesh_kept_faces}});
+                            {"remesh_kept_faces", g.remesh_kept_faces},
+                            {"remesh_refined_kept", g.remesh_refined_kept}});
         jf["groups"] = groups;
         const auto& t = r.timings;
         csv << std::setprecision(10) << oc.frame << ",ok," << r.volume_ml << "," << r.area_mm2 << "," << r.mesh.vertices.size()

@@ -165,3 +165,36 @@ TEST(PolygonClassifier, AgreesWithTheDirectTests) {
   EXPECT_THROW(PolygonClassifier(poly, -1), InvalidInputError);
   EXPECT_THROW(PolygonClassifier(Polygon2(2, Eigen::Vector2d::Zero()), 0), InvalidInputError);
 }
+
+TEST(Remeshing, KeptFacesCanBeRemeshedFinerAfterwards) {
+  // kept_target_mm: the kept half is remeshed on its own toward 1 mm, the
+  // rest toward 2 mm, so its triangles are about a quarter of the size.
+  const TriangleMesh& m = crescent_cut();
+  auto [lo, hi] = bounding_box(m.vertices);
+  const double mid = 0.5 * (lo.x() + hi.x());
+  std::vector<std::uint8_t> kept(m.triangles.size(), 0);
+  for (std::size_t f = 0; f < m.triangles.size(); ++f) kept[f] = m.vertices[static_cast<std::size_t>(m.triangles[f][0])].x() < mid;
+  const TriangleMesh out = isotropic_remesh(m, {}, kept, 1.0);
+  // Closed and manifold; self-intersections at the wedges are the safe
+  // driver's business (this is the raw cut, which folds).
+  const auto v = check_validity(out);
+  EXPECT_TRUE(v.closed() && v.manifold() && v.oriented()) << v.summary();
+  double area[2] = {0, 0};
+  int count[2] = {0, 0};
+  for (const auto& t : out.triangles) {
+    const Vector3d& a = out.vertices[static_cast<std::size_t>(t[0])];
+    const Vector3d& b = out.vertices[static_cast<std::size_t>(t[1])];
+    const Vector3d& c = out.vertices[static_cast<std::size_t>(t[2])];
+    const double x = (a.x() + b.x() + c.x()) / 3;
+    if (std::abs(x - mid) < 5) continue;  // the border zone
+    const int side = x < mid ? 0 : 1;
+    area[side] += 0.5 * (b - a).cross(c - a).norm();
+    ++count[side];
+  }
+  ASSERT_GT(count[0], 100);
+  ASSERT_GT(count[1], 100);
+  const double ratio = (area[1] / count[1]) / (area[0] / count[0]);
+  EXPECT_GT(ratio, 2.5);  // ideal (2 / 1)^2 = 4
+  EXPECT_LT(ratio, 6.0);
+  EXPECT_THROW(isotropic_remesh(m, {}, kept, -1), InvalidInputError);
+}

@@ -60,6 +60,8 @@ struct GroupReconstruction {
   bool remeshed = false;
   /// Smoothed faces left unremeshed around spots where remeshing folded.
   int remesh_kept_faces = 0;
+  /// Those faces were then remeshed on their own at half the target edge.
+  bool remesh_refined_kept = false;
 };
 
 struct FrameReconstruction {

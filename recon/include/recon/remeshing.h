@@ -31,11 +31,13 @@ struct RemeshParams {
 /// Isotropic remeshing of a closed triangle mesh. Faces with kept[f] != 0
 /// are left as they are (`kept` is empty or has one entry per triangle); the
 /// border between kept and remeshed faces is a constraint that may be split
-/// but not moved. Throws InvalidInputError for an empty mesh, a non-positive
-/// target or a `kept` of the wrong size; AlgorithmError when the input is
-/// not a valid polygon mesh.
+/// but not moved. With kept_target_mm > 0 the kept region is remeshed
+/// afterwards on its own toward that (finer) edge length. Throws
+/// InvalidInputError for an empty mesh, a non-positive target or a `kept`
+/// of the wrong size; AlgorithmError when the input is not a valid polygon
+/// mesh.
 TriangleMesh isotropic_remesh(const TriangleMesh& mesh, const RemeshParams& params = {},
-                              const std::vector<std::uint8_t>& kept = {});
+                              const std::vector<std::uint8_t>& kept = {}, double kept_target_mm = 0);
 
 /// How intersection-free remeshing went (see isotropic_remesh_intersection_free).
 struct SafeRemeshResult {
@@ -43,7 +45,8 @@ struct SafeRemeshResult {
   MeshValidity validity;   ///< check_validity of `mesh` when remeshed (valid), else default.
   bool remeshed = false;   ///< False when every attempt failed and the input was returned.
   int rounds = 0;          ///< Remeshing passes run.
-  int kept_faces = 0;      ///< Input faces left as they were.
+  int kept_faces = 0;      ///< Input faces left out of the main pass.
+  bool refined_kept = false;  ///< The kept faces were remeshed at half the target afterwards.
   double keep_radius_mm = 0;
 };
 
@@ -57,7 +60,11 @@ struct SafeRemeshResult {
 ///     `keep_radius` of a vertex of an intersecting (or degenerate) output
 ///     face, starting at 2 target edges and growing by half per round, and
 ///     remesh the rest again;
-///  3. after `max_rounds` passes, return the input (remeshed = false).
+///  3. after `max_rounds` passes, return the input (remeshed = false);
+///  4. when faces were kept, try remeshing them too at half the target
+///     edge (a thin wedge tolerates shorter edges) and take that result
+///     if it is valid (refined_kept = true): the kept cut facets are the
+///     only triangles left below 10 degrees.
 /// A remeshing exception (the input is not a valid halfedge mesh) counts as
 /// a failed pass without a location and ends the attempts.
 SafeRemeshResult isotropic_remesh_intersection_free(const TriangleMesh& mesh, const RemeshParams& params = {},
