@@ -42,7 +42,7 @@ case "$mode" in
   main)
     # The default study: the paper's cohort (Table I) as crescent phantoms,
     # graph cut against disc summation and both against truth, then its report.
-    ./build/rvbench study run studies/paper-cohort.json --out out/paper-cohort --jobs "$jobs"
+    ./build/rvbench study run studies/paper-cohort.json --out out/paper-cohort --jobs "$jobs" --rerun-stale
     # Figures need a display: xvfb-run provides one (the report says so when none can be had).
     if command -v xvfb-run >/dev/null 2>&1; then
       xvfb-run -a ./build/rvbench report out/paper-cohort

@@ -1,4 +1,8 @@
 // rvbench study run | merge | table
+#include <array>
+#include <cstdint>
+#include <cstdio>
+#include <fstream>
 #include <iostream>
 
 #include "commands.h"
@@ -8,6 +12,29 @@
 namespace rvbench::cli {
 namespace fs = std::filesystem;
 
+namespace {
+// The running program's identity: its version and a 64-bit FNV-1a hash of
+// its executable. Two builds of different code differ; rebuilding the same
+// code gives the same bytes here (no timestamps are compiled in).
+std::string program_build_id() {
+  std::ifstream in("/proc/self/exe", std::ios::binary);
+  if (!in) return std::string(RVBENCH_VERSION) + "-unhashed";
+  std::uint64_t h = 1469598103934665603ULL;
+  std::array<char, 1 << 16> buf{};
+  while (in) {
+    in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
+    const auto n = static_cast<std::size_t>(in.gcount());
+    for (std::size_t i = 0; i < n; ++i) {
+      h ^= static_cast<unsigned char>(buf[i]);
+      h *= 1099511628211ULL;
+    }
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return std::string(RVBENCH_VERSION) + "-" + hex;
+}
+}  // namespace
+
 void add_study_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("study", "Run reproducible validation studies");
   cmd->require_subcommand(1);
@@ -16,10 +43,13 @@ void add_study_command(CLI::App& app) {
     struct Options {
       std::string file, out, shard;
       int jobs = 1;
-      bool quiet = false;
+      bool quiet = false, rerun_stale = false;
     };
     auto o = std::make_shared<Options>();
     run->add_option("file", o->file, "Study JSON file (see studies/README.md)")->required();
+    run->add_flag("--rerun-stale", o->rerun_stale,
+                  "When the folder holds cases computed by another rvbench build, delete them and run everything again "
+                  "(default: refuse)");
     run->add_option("--out", o->out, "Run folder")->required();
     run->add_option("--jobs,-j", o->jobs, "Cases run in parallel");
     run->add_option("--shard", o->shard, "Run only shard I of N, as I/N (0-based), e.g. for a Slurm array");
@@ -29,6 +59,8 @@ void add_study_command(CLI::App& app) {
       studies::RunOptions ro;
       ro.jobs = o->jobs;
       ro.progress = !o->quiet;
+      ro.build_id = program_build_id();
+      ro.rerun_stale = o->rerun_stale;
       if (!o->shard.empty()) {
         const auto slash = o->shard.find('/');
         try {

@@ -370,7 +370,28 @@ RunSummary run_study(const Study& study, const fs::path& out_dir, const RunOptio
     if (previous != study.source)
       throw InvalidInputError("'" + out_dir.string() + "' holds results of a different study; use another --out");
   }
+  // A run folder belongs to one build: resumed cases of another build would
+  // mix two methods' numbers silently.
+  if (!o.build_id.empty()) {
+    const fs::path build_file = out_dir / "build.json";
+    std::string recorded;
+    if (fs::exists(build_file)) {
+      const json b = json::parse(read_text_file(build_file));
+      recorded = b.value("build_id", std::string());
+    } else if (fs::exists(out_dir / "cases") && !fs::is_empty(out_dir / "cases")) {
+      recorded = "unrecorded";
+    }
+    if (!recorded.empty() && recorded != o.build_id) {
+      if (!o.rerun_stale)
+        throw InvalidInputError("'" + out_dir.string() + "' holds cases computed by another rvbench build (" + recorded +
+                                ", this one is " + o.build_id +
+                                "): their numbers may differ; use another --out, or --rerun-stale to compute them again");
+      for (const char* name : {"cases", "results.csv", "results.jsonl", "subjects.json", "timings.csv", "report"})
+        fs::remove_all(out_dir / name);
+    }
+  }
   write_file_atomically(study_file, study.source.dump(1) + "\n");
+  if (!o.build_id.empty()) write_file_atomically(out_dir / "build.json", json{{"build_id", o.build_id}}.dump(1) + "\n");
   json cohort = json::array();
   for (const auto& sub : study.subjects)
     cohort.push_back({{"id", sub.id}, {"sex", std::string(1, sub.sex)}, {"age_years", sub.age_years}, {"bsa_m2", sub.bsa_m2},
@@ -463,11 +484,18 @@ RunSummary run_study(const Study& study, const fs::path& out_dir, const RunOptio
 void merge_results(const std::vector<fs::path>& run_dirs, const fs::path& out_dir) {
   if (run_dirs.empty()) throw InvalidInputError("merge: no run folders");
   json study;
+  std::string build;
   std::map<std::string, CaseResult> all;
   for (const auto& d : run_dirs) {
     const json s = json::parse(read_text_file(d / "study.json"));
     if (study.is_null()) study = s;
     else if (s != study) throw InvalidInputError("merge: '" + d.string() + "' holds a different study");
+    // Shards of one study from different builds are not one run.
+    std::string b = "unrecorded";
+    if (fs::exists(d / "build.json")) b = json::parse(read_text_file(d / "build.json")).value("build_id", b);
+    if (build.empty()) build = b;
+    else if (b != build)
+      throw InvalidInputError("merge: '" + d.string() + "' was computed by another rvbench build (" + b + ", not " + build + ")");
     for (auto& c : read_case_results(d)) all[c.key] = c;
   }
   std::vector<CaseResult> results;
@@ -478,6 +506,7 @@ void merge_results(const std::vector<fs::path>& run_dirs, const fs::path& out_di
     for (const auto& e : fs::directory_iterator(d / "cases"))
       if (!fs::equivalent(d, out_dir)) fs::copy_file(e.path(), out_dir / "cases" / e.path().filename(), fs::copy_options::overwrite_existing);
   write_results(results, study, out_dir);
+  if (build != "unrecorded") write_file_atomically(out_dir / "build.json", json{{"build_id", build}}.dump(1) + "\n");
 }
 
 }  // namespace rvbench::studies

@@ -20,6 +20,19 @@ JSON
 cmp "$d/j1/results.jsonl" "$d/j2/results.jsonl" || fail "--jobs 1 and --jobs 2 differ"
 cmp "$d/j1/subjects.json" "$d/j2/subjects.json" || fail "subjects.json differs"
 [ "$(wc -l < "$d/j1/results.jsonl")" -eq 16 ] || fail "expected 16 cases"
+# A folder whose cases another build computed is refused (results left as
+# they were), or recomputed with --rerun-stale.
+[ -f "$d/j1/build.json" ] || fail "no build.json recorded"
+cp -r "$d/j1" "$d/stale"
+echo '{"build_id": "0.0.0-someotherbuild"}' > "$d/stale/build.json"
+out=$("$bin" study run "$d/small.json" --out "$d/stale" --quiet 2>&1); rc=$?
+[ $rc -eq 2 ] || fail "a stale folder was accepted (exit $rc)"
+echo "$out" | grep -q "another rvbench build (0.0.0-someotherbuild" || fail "unclear stale message: $out"
+cmp "$d/j1/results.jsonl" "$d/stale/results.jsonl" || fail "a refused run touched the results"
+out=$("$bin" study run "$d/small.json" --out "$d/stale" --rerun-stale --quiet 2>&1) || fail "--rerun-stale: $out"
+echo "$out" | grep -q "16 cases, 16 run now, 0 already done" || fail "--rerun-stale did not recompute: $out"
+cmp "$d/j1/results.jsonl" "$d/stale/results.jsonl" || fail "recomputed results differ"
+cmp "$d/j1/build.json" "$d/stale/build.json" || fail "build.json not updated"
 # Kill part-way, rerun: every case exactly once, same numbers.
 "$bin" study run "$d/small.json" --out "$d/k" --jobs 1 --quiet >/dev/null &
 pid=$!
@@ -38,6 +51,9 @@ cmp "$d/j1/results.jsonl" "$d/k/results.jsonl" || fail "resumed run differs from
 "$bin" study run "$d/small.json" --out "$d/s1" --shard 1/2 --quiet >/dev/null || fail "shard 1"
 "$bin" study merge "$d/s0" "$d/s1" --out "$d/m" >/dev/null || fail "merge"
 cmp "$d/j1/results.jsonl" "$d/m/results.jsonl" || fail "merged shards differ"
+echo '{"build_id": "0.0.0-someotherbuild"}' > "$d/s1/build.json"
+out=$("$bin" study merge "$d/s0" "$d/s1" --out "$d/m2" 2>&1) && fail "merged shards of two builds"
+echo "$out" | grep -q "another rvbench build" || fail "unclear merge message: $out"
 # Clear errors before any case runs.
 check_error() {
   local file="$1" text="$2"

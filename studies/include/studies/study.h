@@ -79,6 +79,14 @@ struct RunOptions {
   int jobs = 1;
   int shard_index = 0, shard_count = 1;
   bool progress = true;
+  /// Identity of the program that computes the cases (the CLI uses a hash
+  /// of its own executable). Recorded in `out_dir/build.json`; a folder whose
+  /// cases another build computed is refused (their numbers may differ from
+  /// this build's), unless rerun_stale. Empty: not checked, not recorded.
+  std::string build_id;
+  /// With a different build_id on record: delete the folder's cases and
+  /// results and run everything again.
+  bool rerun_stale = false;
 };
 
 struct RunSummary {
@@ -88,7 +96,9 @@ struct RunSummary {
 /// Runs every case not already finished in `out_dir/cases/` (resume), each
 /// written atomically as its own file, then writes `results.csv`,
 /// `results.jsonl`, `subjects.json` and `study.json` (the study as run).
-/// The same study gives the same files for any number of jobs.
+/// The same study gives the same files for any number of jobs. Throws
+/// InvalidInputError before any case runs when the folder holds another
+/// study, or cases of another build (see RunOptions::build_id).
 RunSummary run_study(const Study& study, const std::filesystem::path& out_dir, const RunOptions& options);
 
 /// Collects the case files of one or more run folders (shards) into
