@@ -68,19 +68,23 @@ TriangleMesh isotropic_remesh(const TriangleMesh& mesh, const RemeshParams& p, c
     if (!kept.empty() && kept[static_cast<std::size_t>(static_cast<Mesh::size_type>(f))]) patch[f] = 1;
     else range.push_back(f);
   }
-  auto run = [&](const std::vector<Mesh::Face_index>& faces, double target) {
+  auto run = [&](const std::vector<Mesh::Face_index>& faces, double target, int relaxation_steps) {
     PMP::isotropic_remeshing(faces, target, m,
                              CGAL::parameters::number_of_iterations(static_cast<unsigned>(p.iterations))
-                                 .number_of_relaxation_steps(static_cast<unsigned>(p.relaxation_steps))
+                                 .number_of_relaxation_steps(static_cast<unsigned>(relaxation_steps))
                                  .do_project(false)
                                  .face_patch_map(patch));
   };
-  if (!range.empty()) run(range, p.target_edge_mm);
+  if (!range.empty()) run(range, p.target_edge_mm, p.relaxation_steps);
   if (kept_target_mm > 0) {
     std::vector<Mesh::Face_index> rest;
     for (auto f : m.faces())
       if (patch[f] == 1) rest.push_back(f);
-    if (!rest.empty()) run(rest, kept_target_mm);
+    // Without tangential relaxation: in these thin wedges every face around
+    // a vertex can become degenerate, and CGAL 5.5's relaxation then reads
+    // through a null halfedge (CGAL issue #7345; a sensitivity case
+    // segfaulted here). Splits, collapses and flips still improve them.
+    if (!rest.empty()) run(rest, kept_target_mm, 0);
   }
   m.collect_garbage();
   return from_cgal(m);

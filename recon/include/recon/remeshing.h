@@ -32,7 +32,8 @@ struct RemeshParams {
 /// are left as they are (`kept` is empty or has one entry per triangle); the
 /// border between kept and remeshed faces is a constraint that may be split
 /// but not moved. With kept_target_mm > 0 the kept region is remeshed
-/// afterwards on its own toward that (finer) edge length. Throws
+/// afterwards on its own toward that (finer) edge length, without
+/// tangential relaxation (see the .cpp: CGAL issue #7345). Throws
 /// InvalidInputError for an empty mesh, a non-positive target or a `kept`
 /// of the wrong size; AlgorithmError when the input is not a valid polygon
 /// mesh.
