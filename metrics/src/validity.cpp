@@ -102,6 +102,20 @@ std::vector<std::pair<int, int>> self_intersecting_face_pairs(const TriangleMesh
   return out;
 }
 
+std::vector<int> degenerate_face_indices(const TriangleMesh& m) {
+  std::vector<int> out;
+  if (m.vertices.empty()) return out;
+  auto [lo, hi] = bounding_box(m.vertices);
+  const double diag2 = (hi - lo).squaredNorm();
+  for (std::size_t f = 0; f < m.triangles.size(); ++f) {
+    const auto& t = m.triangles[f];
+    const auto& A = m.vertices[static_cast<std::size_t>(t[0])];
+    const double area2 = (m.vertices[static_cast<std::size_t>(t[1])] - A).cross(m.vertices[static_cast<std::size_t>(t[2])] - A).squaredNorm();
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2] || area2 <= 1e-24 * diag2 * diag2) out.push_back(static_cast<int>(f));
+  }
+  return out;
+}
+
 MeshValidity check_validity(const TriangleMesh& m) {
   if (m.empty()) throw InvalidInputError("validity: the mesh has no triangles");
   const int nv = static_cast<int>(m.vertices.size());
@@ -121,7 +135,6 @@ MeshValidity check_validity(const TriangleMesh& m) {
   uses.reserve(3 * m.triangles.size());
   std::vector<char> used(m.vertices.size(), 0);
   auto [lo, hi] = bounding_box(m.vertices);
-  const double diag2 = (hi - lo).squaredNorm();
   for (std::size_t f = 0; f < m.triangles.size(); ++f) {
     const auto& t = m.triangles[f];
     for (int k = 0; k < 3; ++k) {
@@ -130,10 +143,8 @@ MeshValidity check_validity(const TriangleMesh& m) {
       const auto lo_v = static_cast<std::uint64_t>(std::min(a, b)), hi_v = static_cast<std::uint64_t>(std::max(a, b));
       uses.push_back({(lo_v << 32) | hi_v, static_cast<int>(f), a < b});
     }
-    const auto& A = m.vertices[static_cast<std::size_t>(t[0])];
-    const double area2 = (m.vertices[static_cast<std::size_t>(t[1])] - A).cross(m.vertices[static_cast<std::size_t>(t[2])] - A).squaredNorm();
-    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2] || area2 <= 1e-24 * diag2 * diag2) ++r.degenerate_faces;
   }
+  r.degenerate_faces = static_cast<int>(degenerate_face_indices(m).size());
   std::sort(uses.begin(), uses.end(), [](const EdgeUse& x, const EdgeUse& y) {
     return x.key != y.key ? x.key < y.key : x.face < y.face;
   });

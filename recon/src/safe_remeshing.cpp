@@ -24,14 +24,7 @@ std::vector<Vector3d> trouble_points(const TriangleMesh& out) {
     // Not a halfedge mesh at all: no location to protect.
     return {};
   }
-  auto [lo, hi] = bounding_box(out.vertices);
-  const double diag2 = (hi - lo).squaredNorm();
-  for (std::size_t f = 0; f < out.triangles.size(); ++f) {
-    const auto& t = out.triangles[f];
-    const Vector3d& a = out.vertices[static_cast<std::size_t>(t[0])];
-    const double area2 = (out.vertices[static_cast<std::size_t>(t[1])] - a).cross(out.vertices[static_cast<std::size_t>(t[2])] - a).squaredNorm();
-    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2] || area2 <= 1e-24 * diag2 * diag2) faces.push_back(static_cast<int>(f));
-  }
+  for (int f : degenerate_face_indices(out)) faces.push_back(f);
   std::vector<Vector3d> pts;
   for (int f : faces)
     for (int v : out.triangles[static_cast<std::size_t>(f)]) pts.push_back(out.vertices[static_cast<std::size_t>(v)]);

@@ -39,6 +39,11 @@ struct MeshValidity {
 /// O(F log F); used by check_validity and by the graph cut's repair loop.
 std::vector<int> non_manifold_fan_vertices(const std::vector<std::array<int, 3>>& triangles);
 
+/// Faces (indices into mesh.triangles, increasing) with a repeated corner or
+/// an area of at most 1e-12 of the squared bounding-box diagonal: what
+/// MeshValidity::degenerate_faces counts. Indices must be in range.
+std::vector<int> degenerate_face_indices(const TriangleMesh& mesh);
+
 /// The pairs of faces (indices into mesh.triangles, first < second, sorted)
 /// that intersect other than in a shared vertex or edge, found with CGAL's
 /// PMP::self_intersections (exact predicates). Throws InvalidInputError when
