@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <set>
 #include <unordered_map>
 
 #include "metrics/errors.h"
@@ -30,6 +31,76 @@ struct Cloud {
   bool kdtree_get_bbox(B&) const { return false; }
 };
 using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud, 3>;
+
+double squared(const Vector3d& p, const Vector3d& q) {
+  const double dx = p.x() - q.x(), dy = p.y() - q.y(), dz = p.z() - q.z();
+  return dx * dx + dy * dy + dz * dz;  // as nanoflann's L2_Simple_Adaptor sums it
+}
+
+// Points bucketed in a uniform grid (counting sort), for nearest-point
+// queries with a known upper bound on the distance: only the cells that
+// meet the ball of that radius are scanned, so the answer is exact.
+class PointGrid {
+ public:
+  PointGrid(const std::vector<Vector3d>& points, double cell) : points_(points) {
+    lo_ = Vector3d::Constant(1e300);
+    Vector3d hi = Vector3d::Constant(-1e300);
+    for (const auto& p : points) {
+      lo_ = lo_.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    const Vector3d extent = hi - lo_;
+    cell_ = cell;
+    // At most ~4M cells.
+    while ((std::floor(extent.x() / cell_) + 1) * (std::floor(extent.y() / cell_) + 1) * (std::floor(extent.z() / cell_) + 1) > 4e6) cell_ *= 1.5;
+    for (int a = 0; a < 3; ++a) n_[a] = static_cast<int>(std::floor(extent[a] / cell_)) + 1;
+    start_.assign(static_cast<std::size_t>(n_[0]) * n_[1] * n_[2] + 1, 0);
+    std::vector<std::size_t> of(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      of[i] = index(coord(points[i], 0), coord(points[i], 1), coord(points[i], 2));
+      ++start_[of[i] + 1];
+    }
+    for (std::size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
+    members_.resize(points.size());
+    std::vector<std::size_t> fill(start_.begin(), start_.end() - 1);
+    for (std::size_t i = 0; i < points.size(); ++i) members_[fill[of[i]]++] = static_cast<int>(i);
+  }
+  double cell() const { return cell_; }
+  /// Squared distance from x to the nearest point, given that one lies
+  /// within sqrt(bound2) (inclusive).
+  double nearest2(const Vector3d& x, double bound2) const {
+    const double r = std::sqrt(bound2);
+    int a0[3], a1[3];
+    for (int a = 0; a < 3; ++a) {
+      a0[a] = std::max(0, static_cast<int>(std::floor((x[a] - r - lo_[a]) / cell_)));
+      a1[a] = std::min(n_[a] - 1, static_cast<int>(std::floor((x[a] + r - lo_[a]) / cell_)));
+    }
+    double best = bound2;
+    for (int i = a0[0]; i <= a1[0]; ++i)
+      for (int j = a0[1]; j <= a1[1]; ++j)
+        for (int k = a0[2]; k <= a1[2]; ++k) {
+          const std::size_t c = index(i, j, k);
+          for (std::size_t m = start_[c]; m < start_[c + 1]; ++m)
+            best = std::min(best, squared(x, points_[static_cast<std::size_t>(members_[m])]));
+        }
+    return best;
+  }
+
+ private:
+  int coord(const Vector3d& p, int a) const {
+    return std::clamp(static_cast<int>(std::floor((p[a] - lo_[a]) / cell_)), 0, n_[a] - 1);
+  }
+  std::size_t index(int i, int j, int k) const {
+    return (static_cast<std::size_t>(i) * static_cast<std::size_t>(n_[1]) + static_cast<std::size_t>(j)) * static_cast<std::size_t>(n_[2]) +
+           static_cast<std::size_t>(k);
+  }
+  const std::vector<Vector3d>& points_;
+  Vector3d lo_;
+  double cell_ = 1;
+  int n_[3] = {1, 1, 1};
+  std::vector<std::size_t> start_;
+  std::vector<int> members_;
+};
 
 std::vector<std::vector<PolygonClassifier>> prepare(const std::vector<ConstraintPlane>& planes, double margin) {
   std::vector<std::vector<PolygonClassifier>> out(planes.size());
@@ -285,36 +356,71 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
     if (votes_in > 0 && votes_out == 0) fixed[t] = 1;
     else if (votes_out > 0 && votes_in == 0) fixed[t] = -1;
   }
-  // d_ij: the distance from a facet's centroid to the nearest data point
-  // (k-d tree). A greedy descent on the Delaunay graph is exact too but was
-  // 10x slower here: cap and apex vertices have thousands of neighbours.
-  auto nearest_data_distance2 = [&](const Vector3d& x) {
-    std::size_t idx = 0;
-    double d2 = 0;
-    nanoflann::KNNResultSet<double> rs(1);
-    rs.init(&idx, &d2);
-    tree.findNeighbors(rs, x.data(), nanoflann::SearchParams());
-    return d2;
+  // d_ij: the distance from a facet's centroid to the nearest data point.
+  // The nearest of the facet's own data vertices bounds it; within three
+  // grid cells a uniform grid answers, beyond that (facets near the padded
+  // box) the k-d tree, pruned by the bound. Both are exact and give the same
+  // value. (A greedy descent on the Delaunay graph is exact too but was 10x
+  // slower: cap and apex vertices have thousands of neighbours.)
+  struct Nearest {
+    double best;
+    bool full() const { return true; }
+    bool addPoint(double d2, unsigned int) {
+      best = std::min(best, d2);
+      return true;
+    }
+    double worstDist() const { return best; }
   };
-  // Edges: one per interior facet.
-  double total_capacity = 0;
-  std::vector<std::tuple<int, int, double>> edges;
-  edges.reserve(2 * T);
+  struct Facet {
+    int t, n;
+    double area;
+    Vector3d centroid;
+    double bound2;
+  };
+  std::vector<Facet> facets;
+  facets.reserve(2 * T);
   for (std::size_t t = 0; t < T; ++t)
     for (int j = 0; j < 4; ++j) {
       const int n = mesh.neighbors[t][static_cast<std::size_t>(j)];
       if (n <= static_cast<int>(t)) continue;  // hull face, or counted from the other side
       const auto& tet = mesh.tets[t];
-      const Vector3d& a = pts[static_cast<std::size_t>(tet[kFace[j][0]])];
-      const Vector3d& b = pts[static_cast<std::size_t>(tet[kFace[j][1]])];
-      const Vector3d& c = pts[static_cast<std::size_t>(tet[kFace[j][2]])];
-      const double area = 0.5 * (b - a).cross(c - a).norm();
-      const Vector3d centroid = (a + b + c) / 3.0;
-      const double d2 = nearest_data_distance2(centroid);
-      const double cap = (std::sqrt(d2) + params.alpha_mm) * area;
-      edges.emplace_back(static_cast<int>(t), n, cap);
-      total_capacity += cap;
+      const std::array<int, 3> corner{tet[kFace[j][0]], tet[kFace[j][1]], tet[kFace[j][2]]};
+      const Vector3d& a = pts[static_cast<std::size_t>(corner[0])];
+      const Vector3d& b = pts[static_cast<std::size_t>(corner[1])];
+      const Vector3d& c = pts[static_cast<std::size_t>(corner[2])];
+      Facet f{static_cast<int>(t), n, 0.5 * (b - a).cross(c - a).norm(), (a + b + c) / 3.0, std::numeric_limits<double>::infinity()};
+      for (int v : corner)
+        if (static_cast<std::size_t>(v) < n_data) f.bound2 = std::min(f.bound2, squared(f.centroid, pts[static_cast<std::size_t>(v)]));
+      facets.push_back(f);
     }
+  // Cell size: the median bound, so that most queries scan a 2x2x2 block.
+  double cell = 1.0;
+  {
+    std::vector<double> b;
+    for (std::size_t i = 0; i < facets.size(); i += 16)
+      if (std::isfinite(facets[i].bound2)) b.push_back(facets[i].bound2);
+    if (!b.empty()) {
+      std::nth_element(b.begin(), b.begin() + static_cast<std::ptrdiff_t>(b.size() / 2), b.end());
+      cell = std::max(2 * std::sqrt(b[b.size() / 2]), 1e-3);
+    }
+  }
+  const PointGrid grid(data, cell);
+  double total_capacity = 0;
+  std::vector<std::tuple<int, int, double>> edges;
+  edges.reserve(facets.size());
+  for (const auto& f : facets) {
+    double d2;
+    if (f.bound2 <= 9 * grid.cell() * grid.cell()) {
+      d2 = grid.nearest2(f.centroid, f.bound2);
+    } else {
+      Nearest rs{f.bound2};
+      tree.findNeighbors(rs, f.centroid.data(), nanoflann::SearchParams());
+      d2 = rs.best;
+    }
+    const double cap = (std::sqrt(d2) + params.alpha_mm) * f.area;
+    edges.emplace_back(f.t, f.n, cap);
+    total_capacity += cap;
+  }
   for (const auto& [a, b, c] : edges) g.add_edge(a, b, c, c);
   const double inf = 1e3 * (total_capacity + 1.0);
   for (std::size_t t = 0; t < T; ++t) {
@@ -474,12 +580,94 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
   std::size_t fewest = std::numeric_limits<std::size_t>::max();
   int since_fewer = 0;
   int blunt_from = kLocal;  // first iteration of the blunt rule
+  // Defects are found in full once, then updated where labels changed: the
+  // status of a vertex (an edge) depends only on the tets that contain it
+  // (both ends), so only the vertices of relabelled tets need a new look.
+  // The lists are the full detection's, in its order.
+  std::vector<std::uint8_t> vertex_bad(pts.size(), 0), candidate(pts.size(), 0);
+  std::set<std::uint64_t> edge_bad;
+  std::vector<std::uint8_t> detected;  // labels at the last detection
+  auto edge_key = [](int a, int b) {
+    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(std::min(a, b))) << 32) | static_cast<std::uint32_t>(std::max(a, b));
+  };
+  // The boundary fan around v from the tets that contain it.
+  std::vector<std::array<int, 2>> fan;  // the other two vertices of each face
+  std::vector<int> fan_parent;
+  std::vector<std::pair<int, int>> ends;  // (other vertex, fan face)
+  auto recheck_vertex = [&](int v) {
+    fan.clear();
+    for (int t : vertex_tets[static_cast<std::size_t>(v)]) {
+      if (!inside[static_cast<std::size_t>(t)]) continue;
+      const auto& q = mesh.tets[static_cast<std::size_t>(t)];
+      for (int j = 0; j < 4; ++j) {
+        if (q[static_cast<std::size_t>(j)] == v) continue;  // the face opposite v does not contain it
+        const int n = mesh.neighbors[static_cast<std::size_t>(t)][static_cast<std::size_t>(j)];
+        if (n >= 0 && inside[static_cast<std::size_t>(n)]) continue;
+        std::array<int, 2> o{};
+        int k = 0;
+        for (int c = 0; c < 3; ++c) {
+          const int w = q[static_cast<std::size_t>(kFace[j][c])];
+          if (w != v) o[static_cast<std::size_t>(k++)] = w;
+        }
+        fan.push_back(o);
+      }
+    }
+    ends.clear();
+    for (std::size_t f = 0; f < fan.size(); ++f)
+      for (int w : fan[f]) ends.emplace_back(w, static_cast<int>(f));
+    std::sort(ends.begin(), ends.end());
+    fan_parent.resize(fan.size());
+    std::iota(fan_parent.begin(), fan_parent.end(), 0);
+    auto root = [&](int x) {
+      while (fan_parent[static_cast<std::size_t>(x)] != x)
+        x = fan_parent[static_cast<std::size_t>(x)] = fan_parent[static_cast<std::size_t>(fan_parent[static_cast<std::size_t>(x)])];
+      return x;
+    };
+    for (std::size_t i = 0; i < ends.size();) {
+      std::size_t j = i;
+      while (j < ends.size() && ends[j].first == ends[i].first) ++j;
+      const auto key = edge_key(v, ends[i].first);
+      if (j - i != 2) edge_bad.insert(key);
+      else edge_bad.erase(key);
+      for (std::size_t k = i + 1; k < j; ++k) fan_parent[static_cast<std::size_t>(root(ends[k].second))] = root(ends[i].second);
+      i = j;
+    }
+    int roots = 0;
+    for (std::size_t f = 0; f < fan.size(); ++f) roots += root(static_cast<int>(f)) == static_cast<int>(f);
+    vertex_bad[static_cast<std::size_t>(v)] = fan.size() >= 2 && roots > 1;
+  };
   for (int iteration = 0;; ++iteration) {
     if (iteration > 0) clean_components();
-    faces = boundary_faces(mesh, inside, pts);
     std::vector<std::pair<int, int>> bad_edges;
     std::vector<int> bad_vertices;
-    non_manifold(faces, bad_edges, bad_vertices);
+    if (iteration == 0) {
+      faces = boundary_faces(mesh, inside, pts);
+      non_manifold(faces, bad_edges, bad_vertices);
+      for (const auto& [a, b] : bad_edges) edge_bad.insert(edge_key(a, b));
+      for (int v : bad_vertices) vertex_bad[static_cast<std::size_t>(v)] = 1;
+    } else {
+      std::vector<int> touched;
+      for (std::size_t t = 0; t < T; ++t)
+        if (inside[t] != detected[t])
+          for (int v : mesh.tets[t])
+            if (!candidate[static_cast<std::size_t>(v)]) {
+              candidate[static_cast<std::size_t>(v)] = 1;
+              touched.push_back(v);
+            }
+      for (int v : touched) {
+        // Edges at v that no longer bound anything are not revisited by the
+        // fan: drop v's edges (as the smaller end) first. An edge can only
+        // change when both its ends are touched, so each is looked at again.
+        const auto from = static_cast<std::uint64_t>(static_cast<std::uint32_t>(v)) << 32;
+        edge_bad.erase(edge_bad.lower_bound(from), edge_bad.lower_bound(from + (std::uint64_t{1} << 32)));
+        recheck_vertex(v);
+        candidate[static_cast<std::size_t>(v)] = 0;
+      }
+      for (const auto key : edge_bad) bad_edges.emplace_back(static_cast<int>(key >> 32), static_cast<int>(key & 0xffffffffu));
+      for (std::size_t v = 0; v < pts.size(); ++v)
+        if (vertex_bad[v]) bad_vertices.push_back(static_cast<int>(v));
+    }
+    detected = inside;
     if (bad_edges.empty() && bad_vertices.empty()) break;
     // The local rule can stall (clean_components refills an enclosed fan it
     // emptied, or a fix moves the defect next door): two rounds without
@@ -537,6 +725,7 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
         if (inside[t] && c2[t] != keep) inside[t] = 0;
     }
   }
+  faces = boundary_faces(mesh, inside, pts);
   // Compact into a triangle mesh.
   std::unordered_map<int, int> remap;
   TriangleMesh& surface = result.surface;
