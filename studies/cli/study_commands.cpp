@@ -74,7 +74,9 @@ void add_study_command(CLI::App& app) {
       const auto s = studies::run_study(study, o->out, ro);
       std::cout << "study " << study.name << ": " << s.cases << " cases, " << s.ran * static_cast<int>(study.methods.size())
                 << " run now, " << s.skipped * static_cast<int>(study.methods.size()) << " already done, " << s.failed
-                << " failed -> " << o->out << "/results.csv\n";
+                << " failed";
+      if (s.left_out > 0) std::cout << " (" << s.left_out << " cases of frames other than ED and ES left out)";
+      std::cout << " -> " << o->out << "/results.csv\n";
       if (ro.shard_count == 1) std::cout << studies::ed_es_table(studies::read_case_results(o->out), study.reference);
     });
   }

@@ -422,7 +422,7 @@ RunSummary run_study(const Study& study, const fs::path& out_dir, const RunOptio
   RunSummary summary;
   summary.cases = static_cast<int>(mine.size() * study.methods.size());
   std::atomic<std::size_t> next{0}, done{0};
-  std::atomic<int> ran{0}, skipped{0}, failed{0};
+  std::atomic<int> ran{0}, skipped{0}, failed{0}, left_out{0};
   std::mutex io;
   const bool tty = o.progress && ::isatty(STDERR_FILENO) != 0;
   std::exception_ptr fatal;
@@ -450,6 +450,7 @@ RunSummary run_study(const Study& study, const fs::path& out_dir, const RunOptio
             ++ran;
             status = "ok";
           } else {
+            ++left_out;
             status = "not an ED/ES frame";
           }
         } catch (...) {
@@ -474,6 +475,9 @@ RunSummary run_study(const Study& study, const fs::path& out_dir, const RunOptio
   for (auto& t : pool) t.join();
   if (tty) std::cerr << "\n";
   if (fatal) std::rethrow_exception(fatal);
+  const int methods = static_cast<int>(study.methods.size());
+  summary.left_out = left_out * methods;
+  summary.cases -= summary.left_out;
   summary.ran = ran;
   summary.skipped = skipped;
   summary.failed = failed;

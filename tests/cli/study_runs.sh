@@ -33,6 +33,12 @@ out=$("$bin" study run "$d/small.json" --out "$d/stale" --rerun-stale --quiet 2>
 echo "$out" | grep -q "16 cases, 16 run now, 0 already done" || fail "--rerun-stale did not recompute: $out"
 cmp "$d/j1/results.jsonl" "$d/stale/results.jsonl" || fail "recomputed results differ"
 cmp "$d/j1/build.json" "$d/stale/build.json" || fail "build.json not updated"
+# frames "ed-es": the summary counts only the ED and ES cases it runs.
+sed 's/"surface_frames": "none"}/"surface_frames": "none", "frames": "ed-es"}/' "$d/small.json" > "$d/edes.json"
+out=$("$bin" study run "$d/edes.json" --out "$d/edes" --quiet 2>&1) || fail "ed-es run: $out"
+echo "$out" | grep -q "8 cases, 8 run now, 0 already done, 0 failed (8 cases of frames other than ED and ES left out)" ||
+  fail "ed-es summary miscounts: $out"
+[ "$(wc -l < "$d/edes/results.jsonl")" -eq 8 ] || fail "expected 8 ED/ES cases"
 # Kill part-way, rerun: every case exactly once, same numbers.
 "$bin" study run "$d/small.json" --out "$d/k" --jobs 1 --quiet >/dev/null &
 pid=$!

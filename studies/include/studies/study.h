@@ -90,7 +90,9 @@ struct RunOptions {
 };
 
 struct RunSummary {
-  int cases = 0, ran = 0, skipped = 0, failed = 0;
+  /// Cases of this shard's selected frames (frames "ed-es" leaves the
+  /// others out; they are counted in left_out, not in cases).
+  int cases = 0, ran = 0, skipped = 0, failed = 0, left_out = 0;
 };
 
 /// Runs every case not already finished in `out_dir/cases/` (resume), each
