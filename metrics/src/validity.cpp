@@ -116,7 +116,8 @@ std::vector<int> degenerate_face_indices(const TriangleMesh& m) {
   return out;
 }
 
-MeshValidity check_validity(const TriangleMesh& m) {
+MeshValidity check_validity(const TriangleMesh& m, std::vector<std::pair<int, int>>* intersecting_pairs) {
+  if (intersecting_pairs) intersecting_pairs->clear();
   if (m.empty()) throw InvalidInputError("validity: the mesh has no triangles");
   const int nv = static_cast<int>(m.vertices.size());
   for (const auto& t : m.triangles)
@@ -192,7 +193,9 @@ MeshValidity check_validity(const TriangleMesh& m) {
   // Self-intersections with CGAL on a valid halfedge mesh.
   if (r.manifold() && r.inconsistent_edges == 0) {
     try {
-      r.self_intersecting_pairs = static_cast<int>(self_intersecting_face_pairs(m).size());
+      auto pairs = self_intersecting_face_pairs(m);
+      r.self_intersecting_pairs = static_cast<int>(pairs.size());
+      if (intersecting_pairs) *intersecting_pairs = std::move(pairs);
     } catch (const InvalidInputError&) {
       r.self_intersecting_pairs = -1;
     }

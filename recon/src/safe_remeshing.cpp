@@ -13,16 +13,12 @@ using Eigen::Vector3d;
 namespace {
 // Output vertices of faces that intersect others or are degenerate: where
 // the pass went wrong.
-std::vector<Vector3d> trouble_points(const TriangleMesh& out) {
+// `pairs`: its self-intersecting face pairs, from check_validity.
+std::vector<Vector3d> trouble_points(const TriangleMesh& out, const std::vector<std::pair<int, int>>& pairs) {
   std::vector<int> faces;
-  try {
-    for (const auto& [a, b] : self_intersecting_face_pairs(out)) {
-      faces.push_back(a);
-      faces.push_back(b);
-    }
-  } catch (const InvalidInputError&) {
-    // Not a halfedge mesh at all: no location to protect.
-    return {};
+  for (const auto& [a, b] : pairs) {
+    faces.push_back(a);
+    faces.push_back(b);
   }
   for (int f : degenerate_face_indices(out)) faces.push_back(f);
   std::vector<Vector3d> pts;
@@ -46,7 +42,8 @@ SafeRemeshResult isotropic_remesh_intersection_free(const TriangleMesh& mesh, co
     } catch (const AlgorithmError&) {
       break;
     }
-    const MeshValidity v = check_validity(out);
+    std::vector<std::pair<int, int>> pairs;
+    const MeshValidity v = check_validity(out, &pairs);
     if (v.valid()) {
       r.mesh = std::move(out);
       r.validity = v;
@@ -69,7 +66,8 @@ SafeRemeshResult isotropic_remesh_intersection_free(const TriangleMesh& mesh, co
       return r;
     }
     if (!(v.closed() && v.manifold() && v.oriented() && v.outward)) break;  // not a local defect
-    const auto pts = trouble_points(out);
+    if (v.self_intersecting_pairs < 0) break;  // not a halfedge mesh: no location to protect
+    const auto pts = trouble_points(out, pairs);
     if (pts.empty()) break;
     trouble.insert(trouble.end(), pts.begin(), pts.end());
     // Keep every input face with a vertex near a trouble point (grid hash).

@@ -160,7 +160,9 @@ TEST(PolygonClassifier, AgreesWithTheDirectTests) {
       in += expected == 1;
     }
     EXPECT_GT(in, 1000);  // the queries exercise every answer
-    if (margin > 0) EXPECT_GT(near, 100);
+    if (margin > 0) {
+      EXPECT_GT(near, 100);
+    }
   }
   EXPECT_THROW(PolygonClassifier(poly, -1), InvalidInputError);
   EXPECT_THROW(PolygonClassifier(Polygon2(2, Eigen::Vector2d::Zero()), 0), InvalidInputError);

@@ -52,8 +52,11 @@ std::vector<int> degenerate_face_indices(const TriangleMesh& mesh);
 std::vector<std::pair<int, int>> self_intersecting_face_pairs(const TriangleMesh& mesh);
 
 /// Checks everything MeshValidity holds. Self-intersections are found with
-/// CGAL (PMP::self_intersections) when the mesh is manifold. Throws
+/// CGAL (PMP::self_intersections) when the mesh is manifold; with
+/// `intersecting_pairs` non-null they are also stored there (as
+/// self_intersecting_face_pairs returns them; left empty when not checked),
+/// so a caller that needs their location does not search twice. Throws
 /// InvalidInputError for an empty mesh or out-of-range indices.
-MeshValidity check_validity(const TriangleMesh& mesh);
+MeshValidity check_validity(const TriangleMesh& mesh, std::vector<std::pair<int, int>>* intersecting_pairs = nullptr);
 
 }  // namespace rvbench
