@@ -356,6 +356,48 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
     if (votes_in > 0 && votes_out == 0) fixed[t] = 1;
     else if (votes_out > 0 && votes_in == 0) fixed[t] = -1;
   }
+  if (params.apex_axis_inside && ps.has_apex) {
+    // Every free tet the axis passes through becomes source (plane
+    // constraints are not overridden): the segment clipped against the tet's
+    // four face planes (Cyrus-Beck) keeps a part of its inner 90 %. Tets
+    // along a segment share faces, so the constrained chain is connected.
+    const Vector3d a = ps.apex_foot, ab = ps.apex - ps.apex_foot;
+    const Vector3d slo = (a + 0.05 * ab).cwiseMin(a + 0.95 * ab), shi = (a + 0.05 * ab).cwiseMax(a + 0.95 * ab);
+    auto orient = [](const Vector3d& p, const Vector3d& q, const Vector3d& r, const Vector3d& x) {
+      return (q - p).cross(r - p).dot(x - p);
+    };
+    for (std::size_t t = 0; t < T; ++t) {
+      if (fixed[t] != 0) continue;
+      const auto& q = mesh.tets[t];
+      Vector3d lo = pts[static_cast<std::size_t>(q[0])], hi = lo;
+      for (int v : q) {
+        lo = lo.cwiseMin(pts[static_cast<std::size_t>(v)]);
+        hi = hi.cwiseMax(pts[static_cast<std::size_t>(v)]);
+      }
+      if ((lo.array() > shi.array()).any() || (hi.array() < slo.array()).any()) continue;
+      double u0 = 0.05, u1 = 0.95;
+      for (int j = 0; j < 4 && u0 <= u1; ++j) {
+        const Vector3d& p0 = pts[static_cast<std::size_t>(q[kFace[j][0]])];
+        const Vector3d& p1 = pts[static_cast<std::size_t>(q[kFace[j][1]])];
+        const Vector3d& p2 = pts[static_cast<std::size_t>(q[kFace[j][2]])];
+        const double side = orient(p0, p1, p2, pts[static_cast<std::size_t>(q[static_cast<std::size_t>(j)])]);
+        if (side == 0) {
+          u1 = -1;  // flat tet
+          break;
+        }
+        // Inside: f(u) = f0 + u * df >= 0.
+        const double f0 = orient(p0, p1, p2, a) / side, df = orient(p0, p1, p2, a + ab) / side - f0;
+        if (df == 0) {
+          if (f0 < 0) u1 = -1;
+        } else if (df > 0) {
+          u0 = std::max(u0, -f0 / df);
+        } else {
+          u1 = std::min(u1, -f0 / df);
+        }
+      }
+      if (u0 <= u1) fixed[t] = 1;
+    }
+  }
   // d_ij: the distance from a facet's centroid to the nearest data point.
   // The nearest of the facet's own data vertices bounds it; within three
   // grid cells a uniform grid answers, beyond that (facets near the padded

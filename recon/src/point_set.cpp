@@ -96,11 +96,12 @@ struct Builder {
   }
 
   // Dome over `contour` (at position s0) toward direction dir (+1/-1), height
-  // d, apex shifted laterally by `drift` at the top. Height over w:
-  // d * (delta/delta_max) * (2 - delta/delta_max), delta the distance to the
-  // boundary (its ridge is the medial axis): a paraboloid over the medial
-  // axis, exact for a paraboloidal apex.
-  void add_dome(const Polygon2& contour, double s0, int dir, double d, const Vector2d& drift) {
+  // d. Height over w: d * (delta/delta_max) * (2 - delta/delta_max), delta
+  // the distance to the boundary (its ridge is the medial axis): a
+  // paraboloid over the medial axis, exact for a paraboloidal apex. With a
+  // `tip`, every point also moves toward it by its share of the height, so
+  // the ridge converges on the tip at the top (the apex; see medial_tip_centre).
+  void add_dome(const Polygon2& contour, double s0, int dir, double d, const Vector2d* tip = nullptr, const Vector2d* pole = nullptr) {
     const double h = params.cap_grid_mm > 0 ? params.cap_grid_mm : spacing;
     Vector2d lo = contour.front(), hi = contour.front();
     bounds_of({contour}, lo, hi);
@@ -119,7 +120,8 @@ struct Builder {
     for (const auto& [w, delta] : inner) {
       const double r = delta / dmax;
       const double height = d * r * (2 - r);
-      add_point(w + drift * (height / d), s0 + dir * height, PointKind::Extrapolated, -1);
+      const Vector2d at = tip ? Vector2d(w + (*tip - *pole) * (height / d)) : w;
+      add_point(at, s0 + dir * height, PointKind::Extrapolated, -1);
     }
   }
 };
@@ -136,6 +138,8 @@ DensePointSet build_point_set(const ContourStack& stack, const PointSetParams& p
     throw InvalidInputError("base_extension_fraction must lie in [0, 2]");
   if (!(params.apex_min_fraction >= 0 && params.apex_max_fraction >= params.apex_min_fraction))
     throw InvalidInputError("apex fractions must satisfy 0 <= min <= max");
+  if (!(params.apex_tip_fraction > 0 && params.apex_tip_fraction <= 1))
+    throw InvalidInputError("apex_tip_fraction must lie in (0, 1]");
   Builder b{stack, params, {}};
   auto& out = b.out;
   out.group = stack.group;
@@ -437,58 +441,63 @@ DensePointSet build_point_set(const ContourStack& stack, const PointSetParams& p
           const auto axis = medial_axis(contour, 0.5);
           const MedialPoint pole = medial_pole(axis);
           double d = 0.5 * out.slice_spacing_mm;
-          Vector2d drift(0, 0);
           const bool is_apex = k == apex_k && dir == apex_dir;
-          if (is_apex) {
-            // Apex height from the shrinking areas of the chain toward the apex.
-            std::vector<std::pair<double, double>> sa{{s0, signed_area(contour)}};
-            std::size_t kk = k, ii = i;
-            for (int step = 0; step < 2; ++step) {
-              const int prev = dir > 0 ? down[kk][ii] : (kk + 1 < K ? up[kk][ii] : -1);
-              if (prev < 0 || (dir > 0 && kk == 0)) break;
-              kk = dir > 0 ? kk - 1 : kk + 1;
-              ii = static_cast<std::size_t>(prev);
-              sa.emplace_back(layers[kk].position_mm, signed_area(layers[kk].contours[ii]));
-            }
-            if (sa.size() >= 2 && sa[1].second > sa[0].second) {
-              // Distance beyond s0 where the area reaches zero: quadratic through
-              // three layers when it has a root in range, else linear.
-              const double dist1 = std::abs(sa[1].first - sa[0].first);
-              double est = sa[0].second * dist1 / (sa[1].second - sa[0].second);
-              if (sa.size() == 3) {
-                const double x0 = 0, x1 = -dist1, x2 = -std::abs(sa[2].first - sa[0].first);
-                const double y0 = sa[0].second, y1 = sa[1].second, y2 = sa[2].second;
-                // Lagrange quadratic A(x), x measured outward from s0.
-                const double a = y0 / ((x0 - x1) * (x0 - x2)) + y1 / ((x1 - x0) * (x1 - x2)) + y2 / ((x2 - x0) * (x2 - x1));
-                const double bq = -y0 * (x1 + x2) / ((x0 - x1) * (x0 - x2)) - y1 * (x0 + x2) / ((x1 - x0) * (x1 - x2)) -
-                                  y2 * (x0 + x1) / ((x2 - x0) * (x2 - x1));
-                const double c = y0;
-                const double disc = bq * bq - 4 * a * c;
-                if (std::abs(a) > 1e-12 && disc >= 0) {
-                  const double r1 = (-bq - std::sqrt(disc)) / (2 * a), r2 = (-bq + std::sqrt(disc)) / (2 * a);
-                  double root = 1e300;
-                  for (double r : {r1, r2})
-                    if (r > 0 && r < root) root = r;
-                  if (root < 1e300) est = root;
-                }
-              }
-              d = est;
-              // Lateral drift of the medial pole per mm toward the apex.
-              const std::size_t prev_layer = dir > 0 ? k - 1 : k + 1;
-              const auto prev_index = static_cast<std::size_t>(dir > 0 ? down[k][i] : up[k][i]);
-              const Polygon2& prev_contour = layers[prev_layer].contours[prev_index];
-              const MedialPoint prev_pole = medial_pole(medial_axis(prev_contour, 0.5));
-              drift = (pole.point - prev_pole.point) / dist1;
-            }
-            d = std::clamp(d, params.apex_min_fraction * out.slice_spacing_mm, params.apex_max_fraction * out.slice_spacing_mm);
-            drift *= d;
-            if (drift.norm() > pole.radius_mm) drift *= pole.radius_mm / drift.norm();
-            out.has_apex = true;
-            out.apex = stack.to_patient(pole.point + drift, s0 + dir * d);
-            for (const auto& m : axis) out.apex_medial_axis.push_back(stack.to_patient(m.point, s0));
+          if (!is_apex) {
+            // Another branch end: a dome of half a slice spacing over it.
+            b.add_dome(contour, s0, dir, d);
+            b.add_point(pole.point, s0 + dir * d, PointKind::Extrapolated, -1);
+            continue;
           }
-          b.add_dome(contour, s0, dir, d, drift);
-          b.add_point(pole.point + drift, s0 + dir * d, PointKind::Extrapolated, -1);
+          // Apex height from the shrinking areas of the chain toward the apex.
+          std::vector<std::pair<double, double>> sa{{s0, signed_area(contour)}};
+          std::size_t kk = k, ii = i;
+          for (int step = 0; step < 2; ++step) {
+            const int prev = dir > 0 ? down[kk][ii] : (kk + 1 < K ? up[kk][ii] : -1);
+            if (prev < 0 || (dir > 0 && kk == 0)) break;
+            kk = dir > 0 ? kk - 1 : kk + 1;
+            ii = static_cast<std::size_t>(prev);
+            sa.emplace_back(layers[kk].position_mm, signed_area(layers[kk].contours[ii]));
+          }
+          if (sa.size() >= 2 && sa[1].second > sa[0].second) {
+            // Distance beyond s0 where the area reaches zero: quadratic through
+            // three layers when it has a root in range, else linear.
+            const double dist1 = std::abs(sa[1].first - sa[0].first);
+            double est = sa[0].second * dist1 / (sa[1].second - sa[0].second);
+            if (sa.size() == 3) {
+              const double x0 = 0, x1 = -dist1, x2 = -std::abs(sa[2].first - sa[0].first);
+              const double y0 = sa[0].second, y1 = sa[1].second, y2 = sa[2].second;
+              // Lagrange quadratic A(x), x measured outward from s0.
+              const double a = y0 / ((x0 - x1) * (x0 - x2)) + y1 / ((x1 - x0) * (x1 - x2)) + y2 / ((x2 - x0) * (x2 - x1));
+              const double bq = -y0 * (x1 + x2) / ((x0 - x1) * (x0 - x2)) - y1 * (x0 + x2) / ((x1 - x0) * (x1 - x2)) -
+                                y2 * (x0 + x1) / ((x2 - x0) * (x2 - x1));
+              const double c = y0;
+              const double disc = bq * bq - 4 * a * c;
+              if (std::abs(a) > 1e-12 && disc >= 0) {
+                const double r1 = (-bq - std::sqrt(disc)) / (2 * a), r2 = (-bq + std::sqrt(disc)) / (2 * a);
+                double root = 1e300;
+                for (double r : {r1, r2})
+                  if (r > 0 && r < root) root = r;
+                if (root < 1e300) est = root;
+              }
+            }
+            d = est;
+          }
+          d = std::clamp(d, params.apex_min_fraction * out.slice_spacing_mm, params.apex_max_fraction * out.slice_spacing_mm);
+          // The apex lies over the point where the medial axis' thin ends
+          // converge (medial_tip_centre): the gap between a crescent's horns.
+          // The pole, the thickest point, sits in the middle of a crescent's
+          // arc, up to 7 mm off on the phantoms. A round contour's thin ends
+          // are boundary noise, so its apex stays over the pole: the weight
+          // of the tip centre grows from 0 at elongation 2 to 1 at 4 (noisy
+          // circles reach 2.2 on the phantoms, apical crescents 7.5 to 10.7).
+          const double w = std::clamp((medial_elongation(axis) - 2.0) / 2.0, 0.0, 1.0);
+          const Vector2d tip = pole.point + w * (medial_tip_centre(axis, params.apex_tip_fraction) - pole.point);
+          out.has_apex = true;
+          out.apex = stack.to_patient(tip, s0 + dir * d);
+          for (const auto& m : axis) out.apex_medial_axis.push_back(stack.to_patient(m.point, s0));
+          out.apex_foot = stack.to_patient(pole.point, s0);
+          b.add_dome(contour, s0, dir, d, &tip, &pole.point);
+          b.add_point(tip, s0 + dir * d, PointKind::Extrapolated, -1);
         }
       }
     }

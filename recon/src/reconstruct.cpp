@@ -164,11 +164,13 @@ json to_json(const ReconParams& p) {
                       {"extrapolate", p.points.extrapolate}, {"base_end", p.points.base_end},
                       {"base_extension_fraction", p.points.base_extension_fraction},
                       {"apex_min_fraction", p.points.apex_min_fraction}, {"apex_max_fraction", p.points.apex_max_fraction},
+                      {"apex_tip_fraction", p.points.apex_tip_fraction},
                       {"cap_grid_mm", p.points.cap_grid_mm},
                       {"proximity_match_fraction", p.points.proximity_match_fraction}}},
           {"cut", {{"alpha_mm", p.cut.alpha_mm}, {"box_padding_mm", p.cut.box_padding_mm},
                    {"backend", to_string(p.cut.backend)}, {"merge_tolerance_mm", p.cut.merge_tolerance_mm},
-                   {"between_plane_margin_mm", p.cut.between_plane_margin_mm}}},
+                   {"between_plane_margin_mm", p.cut.between_plane_margin_mm},
+                   {"apex_axis_inside", p.cut.apex_axis_inside}}},
           {"smooth", p.smooth},
           {"smoothing", {{"iterations", p.smoothing.iterations}, {"alpha", p.smoothing.alpha}, {"beta", p.smoothing.beta}}},
           {"remesh", {{"enabled", p.remesh.enabled}, {"target_edge_mm", p.remesh.target_edge_mm},
@@ -204,7 +206,7 @@ ReconParams recon_params_from_json(const json& j, const std::string& w) {
     const auto& s = j["points"];
     const std::string ww = w + ".points";
     require_known_keys(s, {"layer_spacing_mm", "interpolate", "extrapolate", "base_end", "base_extension_fraction",
-             "apex_min_fraction", "apex_max_fraction", "cap_grid_mm", "proximity_match_fraction"}, ww);
+             "apex_min_fraction", "apex_max_fraction", "apex_tip_fraction", "cap_grid_mm", "proximity_match_fraction"}, ww);
     read_field(s, "layer_spacing_mm", p.points.layer_spacing_mm, ww);
     read_field(s, "interpolate", p.points.interpolate, ww);
     read_field(s, "extrapolate", p.points.extrapolate, ww);
@@ -212,14 +214,17 @@ ReconParams recon_params_from_json(const json& j, const std::string& w) {
     read_field(s, "base_extension_fraction", p.points.base_extension_fraction, ww);
     read_field(s, "apex_min_fraction", p.points.apex_min_fraction, ww);
     read_field(s, "apex_max_fraction", p.points.apex_max_fraction, ww);
+    read_field(s, "apex_tip_fraction", p.points.apex_tip_fraction, ww);
     read_field(s, "cap_grid_mm", p.points.cap_grid_mm, ww);
     read_field(s, "proximity_match_fraction", p.points.proximity_match_fraction, ww);
     if (!(p.points.proximity_match_fraction >= 0)) throw InvalidInputError(ww + ": proximity_match_fraction must be >= 0");
   }
   if (j.contains("cut")) {
     const auto& s = j["cut"];
-    require_known_keys(s, {"alpha_mm", "box_padding_mm", "backend", "merge_tolerance_mm", "between_plane_margin_mm"}, w + ".cut");
+    require_known_keys(s, {"alpha_mm", "box_padding_mm", "backend", "merge_tolerance_mm", "between_plane_margin_mm", "apex_axis_inside"},
+                       w + ".cut");
     read_field(s, "between_plane_margin_mm", p.cut.between_plane_margin_mm, w + ".cut");
+    read_field(s, "apex_axis_inside", p.cut.apex_axis_inside, w + ".cut");
     read_field(s, "alpha_mm", p.cut.alpha_mm, w + ".cut");
     read_field(s, "box_padding_mm", p.cut.box_padding_mm, w + ".cut");
     read_field(s, "merge_tolerance_mm", p.cut.merge_tolerance_mm, w + ".cut");

@@ -3,12 +3,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "metrics/errors.h"
 #include "metrics/validity.h"
 #include "phantoms/phantom.h"
 #include "recon/contour_io.h"
 #include "recon/disc_summation.h"
+#include "recon/graph_cut.h"
 #include "recon/medial_axis.h"
 #include "recon/polygon.h"
 #include "recon/reconstruct.h"
@@ -56,7 +58,7 @@ TEST(PointSet, ObliqueApicalCrescentsArePairedByProximity) {
   // thick) do not overlap in projection: the apical shell is oblique. Paired
   // by proximity, the gap gets interpolated layers and the apex is
   // extrapolated from the right contour: within 3 mm of the true apex
-  // (measured 2.5 mm; 4.6 mm when the gap was left open), and the
+  // (measured 0.4 mm; 4.6 mm when the gap was left open), and the
   // reconstructed surface reaches it within half a slice spacing.
   const auto series = one_frame("crescent-rv");
   const auto shape = series.truth.frame_shape(0);
@@ -101,6 +103,76 @@ TEST(MedialAxis, CrescentAxisIsInsideWhileCentroidIsNot) {
     EXPECT_NEAR(m.radius_mm, distance_to_boundary(m.point, poly), 0.5);
   }
   EXPECT_TRUE(point_in_polygon(medial_pole(axis).point, poly));
+}
+
+TEST(MedialAxis, TipCentreAndElongationOfEllipseAndCrescent) {
+  // An ellipse 30 x 12 mm: its thin ends are the two ends of the axis, so
+  // their midpoint is the centre (within the 0.5 mm sampling); elongation
+  // 2 (a/b - b/a) = 4.2 (the axis ends at the centres of curvature of the
+  // vertices, radius b^2/a = 0.4 b, above the 0.2 pruning), within 0.1 for
+  // the Voronoi vertices of 0.5 mm boundary samples.
+  Polygon2 ellipse;
+  for (int i = 0; i < 400; ++i) {
+    const double t = 2 * std::numbers::pi * i / 400;
+    ellipse.emplace_back(5 + 30 * std::cos(t), -3 + 12 * std::sin(t));
+  }
+  const auto ae = medial_axis(ellipse, 0.5);
+  EXPECT_LT((medial_tip_centre(ae) - Vector2d(5, -3)).norm(), 0.5);
+  EXPECT_NEAR(medial_elongation(ae), 4.2, 0.1);
+  // A circle: no thin end, the pole; elongation near 0.
+  Polygon2 circle;
+  for (int i = 0; i < 400; ++i) {
+    const double t = 2 * std::numbers::pi * i / 400;
+    circle.emplace_back(20 * std::cos(t), 20 * std::sin(t));
+  }
+  const auto ac = medial_axis(circle, 0.5);
+  EXPECT_LT(medial_tip_centre(ac).norm(), 0.5);
+  EXPECT_LT(medial_elongation(ac), 0.5);
+  // The crescent phantom near its apex: the tip centre lies between the
+  // horns, outside the crescent, the pole inside it.
+  const auto shape = phantoms::make_crescent_rv({});
+  const auto loops = shape->section(phantoms::Plane::from_normal(Vector3d(0, 0, -60), Vector3d::UnitZ()), 0.5);
+  ASSERT_EQ(loops.size(), 1u);
+  Polygon2 crescent;
+  for (const auto& p : loops[0].points) crescent.emplace_back(p.x(), p.y());
+  const auto ax = medial_axis(crescent, 0.5);
+  EXPECT_GT(medial_elongation(ax), 4.0);
+  EXPECT_FALSE(point_in_polygon(medial_tip_centre(ax), crescent));
+  EXPECT_TRUE(point_in_polygon(medial_pole(ax).point, crescent));
+  EXPECT_THROW(medial_tip_centre(ax, 0.0), InvalidInputError);
+  EXPECT_THROW(medial_tip_centre({}), InvalidInputError);
+}
+
+TEST(PointSet, ApexOfCrescentAndOutflowPhantoms) {
+  // Issue 3: the extrapolated apex within 3 mm of the true apex, here for
+  // the crescent and the RV with outflow tract at two sizes (the slices fall
+  // differently toward the apex). Measured 0.38-0.69 mm; 2.5-6.5 mm when
+  // the apex stood over the medial pole, the middle of the crescent's arc.
+  // The cut reaches it: the dome's axis is constrained inside.
+  for (const char* family : {"crescent-rv", "rv-outflow"})
+    for (double edv : {0.0, 150.0}) {
+      phantoms::PhantomSpec spec;
+      spec.family = family;
+      spec.motion.frames = 1;
+      const auto series = phantoms::generate_series(spec, phantoms::Subject{"s", 'F', 30, 1.6, 900, edv, 0.4 * edv});
+      const auto shape = series.truth.frame_shape(0);
+      const auto sets = frame_point_sets(series.contours, 0);
+      ASSERT_TRUE(sets.at(0).has_apex);
+      EXPECT_LT((sets[0].apex - shape->apex()).norm(), 3.0) << family << " " << edv;
+      const auto cut = graph_cut_surface(sets[0], GraphCutParams{});
+      double nearest = 1e300;
+      for (const auto& v : cut.surface.vertices) nearest = std::min(nearest, (v - shape->apex()).norm());
+      EXPECT_LT(nearest, 1.0) << family << " " << edv;
+      GraphCutParams off;
+      off.apex_axis_inside = false;
+      if (std::string(family) == "rv-outflow" && edv == 0) {
+        // Without the axis constraint the area term cut this dome 4 mm short.
+        const auto short_cut = graph_cut_surface(sets[0], off);
+        double n2 = 1e300;
+        for (const auto& v : short_cut.surface.vertices) n2 = std::min(n2, (v - shape->apex()).norm());
+        EXPECT_GT(n2, 3.0);
+      }
+    }
 }
 
 TEST(Reconstruction, PhantomVolumesSurfacesAndValidity) {

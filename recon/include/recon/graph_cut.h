@@ -21,6 +21,11 @@ struct GraphCutParams {
   /// centroid lies inside (outside) the contours of both, farther than this
   /// from either contour, is source (sink) (mm).
   double between_plane_margin_mm = 0.25;
+  /// Apex constraint: tets that contain a point of the apical dome's axis
+  /// (DensePointSet::apex_foot to apex, its inner 90 %) are source, so that
+  /// the cut reaches the extrapolated apex. Without it the area term cuts a
+  /// thin dome short: 10 mm short of the outflow phantom's apex.
+  bool apex_axis_inside = true;
 };
 
 struct GraphCutResult {

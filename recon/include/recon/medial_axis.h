@@ -24,4 +24,24 @@ std::vector<MedialPoint> medial_axis(const Polygon2& polygon, double sample_spac
 /// The medial point of largest inscribed radius (the pole of inaccessibility).
 MedialPoint medial_pole(const std::vector<MedialPoint>& axis);
 
+/// Where the axis' thin ends meet: the medial points whose inscribed radius
+/// is below `tip_fraction` of the largest (with medial_axis' default
+/// pruning at 0.2, the last stretch of each branch) are grouped into
+/// clusters (points within `link_mm` of each other), and the midpoint of the
+/// two largest clusters' centroids is returned (the centroid when there is
+/// one; the pole when no point is that thin). For an ellipse it is the
+/// centre; for a crescent the point between its horns, outside the crescent,
+/// where the sections of an oblique apical shell converge. Two clusters
+/// rather than all thin points: a horn sampled more densely would pull the
+/// mean toward it (3 mm on the crescent phantom). Throws InvalidInputError
+/// for an empty axis, a fraction outside (0, 1] or link_mm <= 0.
+Eigen::Vector2d medial_tip_centre(const std::vector<MedialPoint>& axis, double tip_fraction = 0.3, double link_mm = 1.5);
+
+/// Elongation of a contour from its medial axis: the largest distance
+/// between two medial points over the largest inscribed radius. About 0 for
+/// a circle, 2(a/b - b/a) for an ellipse, 7-10 for the phantoms' apical
+/// crescents; boundary noise lifts a circle's to about 2 (spurious branches).
+/// Throws InvalidInputError for an empty axis.
+double medial_elongation(const std::vector<MedialPoint>& axis);
+
 }  // namespace rvbench::recon

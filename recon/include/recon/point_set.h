@@ -37,6 +37,9 @@ struct PointSetParams {
   /// fractions of the slice spacing.
   double apex_min_fraction = 0.1;
   double apex_max_fraction = 1.0;
+  /// Lateral apex position: medial_tip_centre of the apical contour's
+  /// medial axis with this fraction of the largest inscribed radius.
+  double apex_tip_fraction = 0.3;
   /// Grid spacing of the cap points (mm); <= 0: the resampling spacing.
   double cap_grid_mm = 0;
   /// Contours of neighbouring layers whose regions do not overlap are still
@@ -73,6 +76,9 @@ struct DensePointSet {
   bool has_apex = false;
   Eigen::Vector3d apex{0, 0, 0};        ///< Extrapolated apex (patient space).
   std::vector<Eigen::Vector3d> apex_medial_axis;  ///< Medial axis of the apical contour (patient space).
+  /// The apical contour's medial pole on its plane (patient space): the
+  /// apical dome's axis runs from here to `apex`.
+  Eigen::Vector3d apex_foot{0, 0, 0};
 
   /// The points with arrays "kind" (0 measured, 1 interpolated, 2
   /// extrapolated) and "plane", to write as .vtp.
