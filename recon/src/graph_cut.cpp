@@ -1,5 +1,6 @@
 #include "recon/graph_cut.h"
 
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <maxflow.h>
 #include <nanoflann.hpp>
 
@@ -154,9 +155,15 @@ std::vector<BoundaryFace> boundary_faces(const TetMesh& m, const std::vector<std
       const int n = m.neighbors[t][static_cast<std::size_t>(j)];
       if (n >= 0 && inside[static_cast<std::size_t>(n)]) continue;
       std::array<int, 3> f{m.tets[t][kFace[j][0]], m.tets[t][kFace[j][1]], m.tets[t][kFace[j][2]]};
-      const Vector3d& a = pts[static_cast<std::size_t>(f[0])];
-      const Vector3d nrm = (pts[static_cast<std::size_t>(f[1])] - a).cross(pts[static_cast<std::size_t>(f[2])] - a);
-      if (nrm.dot(pts[static_cast<std::size_t>(m.tets[t][static_cast<std::size_t>(j)])] - a) > 0) std::swap(f[1], f[2]);
+      // Outward: the tet's opposite corner on the negative side, decided by
+      // CGAL's exact orientation predicate (a floating-point normal gets
+      // slivers wrong: TetGen leaves some between coplanar layers).
+      auto P = [&](int v) {
+        const Vector3d& x = pts[static_cast<std::size_t>(v)];
+        return CGAL::Epick::Point_3(x.x(), x.y(), x.z());
+      };
+      if (CGAL::orientation(P(f[0]), P(f[1]), P(f[2]), P(m.tets[t][static_cast<std::size_t>(j)])) == CGAL::POSITIVE)
+        std::swap(f[1], f[2]);
       faces.push_back({f, static_cast<int>(t)});
     }
   }

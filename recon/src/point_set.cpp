@@ -400,17 +400,24 @@ DensePointSet build_point_set(const ContourStack& stack, const PointSetParams& p
     const int base_dir = out.base_is_first ? -1 : +1;  // direction from the stack toward outside the base
     const double ext = params.base_extension_fraction * out.slice_spacing_mm;
     const double cap_h = params.cap_grid_mm > 0 ? params.cap_grid_mm : b.spacing;
+    // With base_cap_plane the cap level is a constraint plane holding the
+    // basal contours, so the slab between the basal slice and the cap is
+    // constrained like the slab between two slices; left free, the area term
+    // cut its rim (4.2 mm off the crescent phantom's basal corner).
+    const double s_cap = layers[base_k].position_mm + base_dir * ext;
+    const int cap_plane = ext > 0 && params.base_cap_plane ? b.add_plane(s_cap, layers[base_k].contours, false) : -1;
     for (const auto& c : layers[base_k].contours) {
       const double s_base = layers[base_k].position_mm;
       const int rings = static_cast<int>(std::ceil(ext / layer_spacing));
-      for (int r = 1; r <= rings; ++r) b.add_contour_points(c, s_base + base_dir * ext * r / rings, PointKind::Extrapolated, -1);
+      for (int r = 1; r <= rings; ++r)
+        b.add_contour_points(c, s_base + base_dir * ext * r / rings, PointKind::Extrapolated, r == rings ? cap_plane : -1);
       if (ext > 0) {
         Vector2d lo = c[0], hi = c[0];
         bounds_of({c}, lo, hi);
         for (double y = lo.y() + 0.5 * cap_h; y < hi.y(); y += cap_h)
           for (double x = lo.x() + 0.5 * cap_h; x < hi.x(); x += cap_h)
             if (point_in_polygon(Vector2d(x, y), c) && distance_to_boundary(Vector2d(x, y), c) > 0.3 * cap_h)
-              b.add_point(Vector2d(x, y), s_base + base_dir * ext, PointKind::Extrapolated, -1);
+              b.add_point(Vector2d(x, y), s_base + base_dir * ext, PointKind::Extrapolated, cap_plane);
       }
     }
     // Branch ends: every contour without a one-to-one or branching partner

@@ -33,6 +33,10 @@ struct PointSetParams {
   /// slice spacing. 0.5 = the slab convention of disc summation (each contour
   /// stands for a slab centred on its plane); see README for the phantom results.
   double base_extension_fraction = 0.5;
+  /// The cap level is a constraint plane with the basal contours: the slab
+  /// between the basal slice and the cap is constrained (inside the basal
+  /// contours source, outside sink) instead of left to the area term.
+  bool base_cap_plane = true;
   /// Bounds of the extrapolated apex height beyond the apical slice, as
   /// fractions of the slice spacing.
   double apex_min_fraction = 0.1;
