@@ -71,14 +71,18 @@ namespace rvbench::recon {
 
 std::vector<int> incomplete_frames(const ContourSet& set, const std::vector<std::string>& structures) {
   std::map<int, std::set<std::string>> contoured;
+  std::map<std::string, double> position;  // along the stack normal, per slice id
   std::vector<int> order;
   for (const auto& f : set.frames) {
     order.push_back(f.index);
     auto& ids = contoured[f.index];
-    for (const auto& s : f.slices)
-      if (s.view == "SAX")
-        for (const auto& c : s.contours)
-          if (std::find(structures.begin(), structures.end(), c.structure) != structures.end()) ids.insert(s.id);
+    for (const auto& s : f.slices) {
+      if (s.view != "SAX") continue;
+      const Eigen::Vector3d n = s.geometry.row_direction.cross(s.geometry.column_direction);
+      if (!position.count(s.id)) position[s.id] = n.dot(s.geometry.image_position_patient);
+      for (const auto& c : s.contours)
+        if (std::find(structures.begin(), structures.end(), c.structure) != structures.end()) ids.insert(s.id);
+    }
   }
   std::sort(order.begin(), order.end());
   std::vector<int> out;
@@ -87,11 +91,18 @@ std::vector<int> incomplete_frames(const ContourSet& set, const std::vector<std:
     const auto& prev = contoured[order[(k + order.size() - 1) % order.size()]];
     const auto& next = contoured[order[(k + 1) % order.size()]];
     const auto& here = contoured[order[k]];
+    double lo = 1e300, hi = -1e300;
+    for (const auto& id : here) {
+      lo = std::min(lo, position[id]);
+      hi = std::max(hi, position[id]);
+    }
+    int below = 0, above = 0, inside = 0;
     for (const auto& id : prev)
       if (next.count(id) && !here.count(id)) {
-        out.push_back(order[k]);
-        break;
+        const double p = position[id];
+        (here.empty() || (p > lo && p < hi) ? inside : p <= lo ? below : above)++;
       }
+    if (inside > 0 || below > 1 || above > 1) out.push_back(order[k]);
   }
   return out;
 }

@@ -150,8 +150,8 @@ void add_recon_command(CLI::App& app) {
     for (auto& t : pool) t.join();
     if (tty) std::cerr << "\n";
 
-    // A frame lacking a slice that both its neighbouring frames have is not
-    // comparable with them: it is reported, not used for ED/ES.
+    // An incompletely contoured frame (recon::incomplete_frames) is not
+    // comparable with its neighbours: it is reported, not used for ED/ES.
     const std::vector<int> lacking = recon::incomplete_frames(set, params.disc_structures);
     auto lacks_neighbours_slices = [&](int frame) {
       return std::find(lacking.begin(), lacking.end(), frame) != lacking.end();
@@ -225,7 +225,7 @@ void add_recon_command(CLI::App& app) {
       else
         std::cout << "frame " << std::setw(3) << oc.frame << ": FAILED: " << oc.error << "\n";
     if (!incomplete.empty()) {
-      std::cout << "note: frames lacking a slice both neighbouring frames have (not comparable, not used for ED/ES):";
+      std::cout << "note: incompletely contoured frames (a slice both neighbouring frames have is missing inside the stack, or two beyond one end; not comparable, not used for ED/ES):";
       for (int f : incomplete) std::cout << " " << f;
       std::cout << "\n";
     }

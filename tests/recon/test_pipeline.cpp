@@ -241,6 +241,41 @@ TEST(RealData, EveryFrameOfBothBivmeCasesLoads) {
   EXPECT_NEAR(ds.volume_ml, 250.0, 5.0);
 }
 
+TEST(DiscSummation, ShorteningAtEndSystoleIsNotAnIncompleteFrame) {
+  // The phantom-accuracy study's 5 mm ellipsoid (150 / 60 mL, 10 frames):
+  // at end-systole (frame 4) the apical slice loses its contour while
+  // frames 3 and 5 keep it. That is motion, so the frame stays in ED/ES
+  // detection (it used to be skipped, and ESV came out equal to EDV).
+  phantoms::PhantomSpec spec;
+  spec.family = "ellipsoid";
+  spec.motion.frames = 10;
+  spec.acquisition.slice_thickness_mm = 5;
+  const auto series = phantoms::generate_series(spec, phantoms::Subject{"phantom", 'F', 30, 1.6, 900, 150, 60});
+  auto count = [&](int f) {
+    int n = 0;
+    for (const auto& sl : series.contours.frame(f).slices) n += !sl.contours.empty();
+    return n;
+  };
+  const int es = series.truth.es_frame;
+  ASSERT_LT(count(es), std::min(count(es - 1), count(es + 1)));
+  EXPECT_TRUE(incomplete_frames(series.contours).empty());
+  // An observer who leaves out an interior slice, or two at one end, still
+  // makes the frame incomplete.
+  auto gap = series.contours;
+  auto& slices = gap.frames[2].slices;
+  slices[slices.size() / 2].contours.clear();
+  auto ends = series.contours;
+  auto& e = ends.frames[7].slices;
+  std::size_t cleared = 0;
+  for (auto it = e.rbegin(); it != e.rend() && cleared < 2; ++it)
+    if (!it->contours.empty()) {
+      it->contours.clear();
+      ++cleared;
+    }
+  EXPECT_EQ(incomplete_frames(gap), std::vector<int>{2});
+  EXPECT_EQ(incomplete_frames(ends), std::vector<int>{7});
+}
+
 namespace {
 // Issue 4: every frame of a real case reconstructs to a valid mesh, and its
 // volume agrees with disc summation on the same contours within 6 %

@@ -37,9 +37,15 @@ double contour_area_mm2(const Contour& contour, const SliceGeometry& geometry);
 
 namespace rvbench::recon {
 
-/// Frames that lack a short-axis slice which both neighbouring frames
-/// (cyclic order) have contoured with one of `structures`: their volumes are
-/// not comparable with the others', so ED/ES detection skips them.
+/// Frames whose contouring is incomplete: they lack, among the short-axis
+/// slices both neighbouring frames (cyclic order) have contoured with one of
+/// `structures`, one between their own first and last contoured slice (a
+/// gap), or two or more beyond the same end. Their volumes are not
+/// comparable with the others', so ED/ES detection skips them. One slice
+/// beyond an end is motion, not omission: at end-systole the ventricle
+/// shortens and its apical (or basal) slice can lose its contour for a frame
+/// (the phantom-accuracy study's ES frames), where the old rule, any such
+/// slice, made ESV equal EDV.
 std::vector<int> incomplete_frames(const ContourSet& contours, const std::vector<std::string>& structures = {"RV"});
 
 }  // namespace rvbench::recon
