@@ -98,10 +98,10 @@ struct Builder {
   // Dome over `contour` (at position s0) toward direction dir (+1/-1), height
   // d. Height over w: d * (delta/delta_max) * (2 - delta/delta_max), delta
   // the distance to the boundary (its ridge is the medial axis): a
-  // paraboloid over the medial axis, exact for a paraboloidal apex. With a
-  // `tip`, every point also moves toward it by its share of the height, so
-  // the ridge converges on the tip at the top (the apex; see medial_tip_centre).
-  void add_dome(const Polygon2& contour, double s0, int dir, double d, const Vector2d* tip = nullptr, const Vector2d* pole = nullptr) {
+  // paraboloid over the medial axis, exact for a paraboloidal apex. Every
+  // point also shifts by `lean` times its share of the height, so the dome
+  // leans and its top stands `lean` away (the apex's offset from the pole).
+  void add_dome(const Polygon2& contour, double s0, int dir, double d, const Vector2d& lean = Vector2d::Zero()) {
     const double h = params.cap_grid_mm > 0 ? params.cap_grid_mm : spacing;
     Vector2d lo = contour.front(), hi = contour.front();
     bounds_of({contour}, lo, hi);
@@ -120,8 +120,7 @@ struct Builder {
     for (const auto& [w, delta] : inner) {
       const double r = delta / dmax;
       const double height = d * r * (2 - r);
-      const Vector2d at = tip ? Vector2d(w + (*tip - *pole) * (height / d)) : w;
-      add_point(at, s0 + dir * height, PointKind::Extrapolated, -1);
+      add_point(w + lean * (height / d), s0 + dir * height, PointKind::Extrapolated, -1);
     }
   }
 };
@@ -503,7 +502,7 @@ DensePointSet build_point_set(const ContourStack& stack, const PointSetParams& p
           out.apex = stack.to_patient(tip, s0 + dir * d);
           for (const auto& m : axis) out.apex_medial_axis.push_back(stack.to_patient(m.point, s0));
           out.apex_foot = stack.to_patient(pole.point, s0);
-          b.add_dome(contour, s0, dir, d, &tip, &pole.point);
+          b.add_dome(contour, s0, dir, d, tip - pole.point);
           b.add_point(tip, s0 + dir * d, PointKind::Extrapolated, -1);
         }
       }
