@@ -1,63 +1,28 @@
 // CGAL Polygon Mesh Processing: isotropic remeshing and boolean union.
-#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/corefinement.h>
 #include <CGAL/Polygon_mesh_processing/remesh.h>
-#include <CGAL/Surface_mesh.h>
 
-#include <unordered_map>
-
+#include "cgal_surface_mesh.h"
 #include "metrics/errors.h"
 #include "recon/remeshing.h"
 
 namespace rvbench::recon {
 namespace PMP = CGAL::Polygon_mesh_processing;
 
-namespace {
-using K = CGAL::Exact_predicates_inexact_constructions_kernel;
-using Mesh = CGAL::Surface_mesh<K::Point_3>;
-
-Mesh to_cgal(const TriangleMesh& m) {
-  Mesh out;
-  std::vector<Mesh::Vertex_index> v;
-  v.reserve(m.vertices.size());
-  for (const auto& p : m.vertices) v.push_back(out.add_vertex(K::Point_3(p.x(), p.y(), p.z())));
-  for (const auto& t : m.triangles)
-    if (out.add_face(v[static_cast<std::size_t>(t[0])], v[static_cast<std::size_t>(t[1])], v[static_cast<std::size_t>(t[2])]) ==
-        Mesh::null_face())
-      throw AlgorithmError("remeshing: the mesh is not a valid 2-manifold (a face could not be added)");
-  return out;
-}
-
-TriangleMesh from_cgal(const Mesh& m) {
-  TriangleMesh out;
-  std::unordered_map<Mesh::Vertex_index, int> idx;
-  for (auto v : m.vertices()) {
-    idx[v] = static_cast<int>(out.vertices.size());
-    const auto& p = m.point(v);
-    out.vertices.emplace_back(p.x(), p.y(), p.z());
-  }
-  for (auto f : m.faces()) {
-    std::array<int, 3> t{};
-    int k = 0;
-    for (auto v : CGAL::vertices_around_face(m.halfedge(f), m)) {
-      if (k < 3) t[static_cast<std::size_t>(k)] = idx[v];
-      ++k;
-    }
-    if (k == 3) out.triangles.push_back(t);
-  }
-  return out;
-}
-}  // namespace
+using detail::from_surface_mesh;
+using detail::to_surface_mesh;
+using Mesh = detail::SurfaceMesh;
 
 TriangleMesh isotropic_remesh(const TriangleMesh& mesh, const RemeshParams& p, const std::vector<std::uint8_t>& kept,
-                              double kept_target_mm) {
+                              double kept_target_mm, std::vector<std::uint8_t>* from_kept) {
+  if (from_kept) from_kept->clear();
   if (mesh.empty()) throw InvalidInputError("remeshing: empty mesh");
   if (!(p.target_edge_mm > 0)) throw InvalidInputError("remeshing: target_edge_mm must be > 0");
   if (p.iterations < 1) throw InvalidInputError("remeshing: iterations must be >= 1");
   if (!kept.empty() && kept.size() != mesh.triangles.size())
     throw InvalidInputError("remeshing: 'kept' needs one entry per triangle");
   if (!(kept_target_mm >= 0)) throw InvalidInputError("remeshing: kept_target_mm must be >= 0");
-  Mesh m = to_cgal(mesh);
+  Mesh m = to_surface_mesh(mesh, "remeshing");
   // Patch 1: the kept faces. The remesher keeps the patch of every face it
   // splits, so the kept region can be found again for its own pass.
   auto patch = m.add_property_map<Mesh::Face_index, int>("f:rvbench_patch", 0).first;
@@ -87,20 +52,21 @@ TriangleMesh isotropic_remesh(const TriangleMesh& mesh, const RemeshParams& p, c
     if (!rest.empty()) run(rest, kept_target_mm, 0);
   }
   m.collect_garbage();
-  return from_cgal(m);
+  if (!from_kept) return from_surface_mesh(m);
+  return from_surface_mesh(m, [&](Mesh::Face_index f) { from_kept->push_back(patch[f] == 1 ? 1 : 0); });
 }
 
 TriangleMesh mesh_union(const std::vector<TriangleMesh>& meshes) {
   if (meshes.empty()) throw InvalidInputError("union: no meshes");
-  Mesh acc = to_cgal(meshes[0]);
+  Mesh acc = to_surface_mesh(meshes[0], "union");
   for (std::size_t k = 1; k < meshes.size(); ++k) {
-    Mesh other = to_cgal(meshes[k]);
+    Mesh other = to_surface_mesh(meshes[k], "union");
     Mesh out;
     if (!PMP::corefine_and_compute_union(acc, other, out))
       throw AlgorithmError("union: corefinement failed (self-intersecting input?)");
     acc = std::move(out);
   }
-  return from_cgal(acc);
+  return from_surface_mesh(acc);
 }
 
 }  // namespace rvbench::recon

@@ -11,20 +11,38 @@ namespace rvbench::recon {
 using Eigen::Vector3d;
 
 namespace {
-// Output vertices of faces that intersect others or are degenerate: where
-// the pass went wrong.
-// `pairs`: its self-intersecting face pairs, from check_validity.
-std::vector<Vector3d> trouble_points(const TriangleMesh& out, const std::vector<std::pair<int, int>>& pairs) {
+// Faces of `out` that intersect others or are degenerate: where the pass
+// went wrong. `pairs`: its self-intersecting face pairs, from check_validity.
+std::vector<int> trouble_faces(const TriangleMesh& out, const std::vector<std::pair<int, int>>& pairs) {
   std::vector<int> faces;
   for (const auto& [a, b] : pairs) {
     faces.push_back(a);
     faces.push_back(b);
   }
   for (int f : degenerate_face_indices(out)) faces.push_back(f);
-  std::vector<Vector3d> pts;
-  for (int f : faces)
-    for (int v : out.triangles[static_cast<std::size_t>(f)]) pts.push_back(out.vertices[static_cast<std::size_t>(v)]);
-  return pts;
+  return faces;
+}
+
+// One remeshing pass and its check.
+struct Attempt {
+  bool ran = false;  ///< False when the remesher threw (the input is not a valid halfedge mesh).
+  TriangleMesh out;
+  MeshValidity validity;
+  std::vector<std::pair<int, int>> pairs;
+  std::vector<std::uint8_t> from_kept;
+};
+
+Attempt attempt(const TriangleMesh& mesh, const RemeshParams& p, const std::vector<std::uint8_t>& kept,
+                double kept_target_mm) {
+  Attempt a;
+  try {
+    a.out = isotropic_remesh(mesh, p, kept, kept_target_mm, &a.from_kept);
+  } catch (const AlgorithmError&) {
+    return a;
+  }
+  a.ran = true;
+  a.validity = check_validity(a.out, &a.pairs);
+  return a;
 }
 }  // namespace
 
@@ -35,41 +53,44 @@ SafeRemeshResult isotropic_remesh_intersection_free(const TriangleMesh& mesh, co
   double radius = 2 * p.target_edge_mm;
   std::vector<Vector3d> trouble;
   for (int round = 0; round < max_rounds; ++round) {
+    const int kept_faces = static_cast<int>(std::count(kept.begin(), kept.end(), 1));
+    // With kept faces, the refined pass first: when it is valid (the usual
+    // case) it is the result, and the unrefined pass is not needed.
     ++r.rounds;
-    TriangleMesh out;
-    try {
-      out = isotropic_remesh(mesh, p, kept);
-    } catch (const AlgorithmError&) {
-      break;
-    }
-    std::vector<std::pair<int, int>> pairs;
-    const MeshValidity v = check_validity(out, &pairs);
-    if (v.valid()) {
-      r.mesh = std::move(out);
-      r.validity = v;
-      r.remeshed = true;
-      r.kept_faces = static_cast<int>(std::count(kept.begin(), kept.end(), 1));
-      r.keep_radius_mm = r.kept_faces > 0 ? radius / 1.5 : 0;
-      if (r.kept_faces > 0) {
-        try {
-          TriangleMesh refined = isotropic_remesh(mesh, p, kept, 0.5 * p.target_edge_mm);
-          const MeshValidity rv = check_validity(refined);
-          if (rv.valid()) {
-            r.mesh = std::move(refined);
-            r.validity = rv;
-            r.refined_kept = true;
-          }
-        } catch (const AlgorithmError&) {
-          // Keep the unrefined result.
-        }
+    Attempt a = attempt(mesh, p, kept, kept_faces > 0 ? 0.5 * p.target_edge_mm : 0);
+    bool refined = kept_faces > 0;
+    if (refined && !(a.ran && a.validity.valid())) {
+      // Did the refined faces take part in the failure? Then the same kept
+      // faces without refinement may still do; otherwise the main pass
+      // failed, which is the same with or without it.
+      bool in_refined = !a.ran;
+      if (a.ran)
+        for (int f : trouble_faces(a.out, a.pairs))
+          if (a.from_kept[static_cast<std::size_t>(f)]) in_refined = true;
+      if (in_refined) {
+        ++r.rounds;
+        a = attempt(mesh, p, kept, 0);
+        refined = false;
       }
+    }
+    if (!a.ran) break;
+    if (a.validity.valid()) {
+      r.mesh = std::move(a.out);
+      r.validity = a.validity;
+      r.remeshed = true;
+      r.kept_faces = kept_faces;
+      r.keep_radius_mm = kept_faces > 0 ? radius / 1.5 : 0;
+      r.refined_kept = refined;
       return r;
     }
+    const MeshValidity& v = a.validity;
     if (!(v.closed() && v.manifold() && v.oriented() && v.outward)) break;  // not a local defect
     if (v.self_intersecting_pairs < 0) break;  // not a halfedge mesh: no location to protect
-    const auto pts = trouble_points(out, pairs);
-    if (pts.empty()) break;
-    trouble.insert(trouble.end(), pts.begin(), pts.end());
+    const auto faces = trouble_faces(a.out, a.pairs);
+    if (faces.empty()) break;
+    for (int f : faces)
+      for (int vtx : a.out.triangles[static_cast<std::size_t>(f)])
+        trouble.push_back(a.out.vertices[static_cast<std::size_t>(vtx)]);
     // Keep every input face with a vertex near a trouble point (grid hash).
     const double cell = radius;
     auto key = [cell](const Vector3d& x) {
@@ -82,10 +103,10 @@ SafeRemeshResult isotropic_remesh_intersection_free(const TriangleMesh& mesh, co
     std::vector<std::uint8_t> near(mesh.vertices.size(), 0);
     for (std::size_t vi = 0; vi < mesh.vertices.size(); ++vi) {
       const Vector3d& x = mesh.vertices[vi];
-      for (int a = -1; a <= 1 && !near[vi]; ++a)
-        for (int b = -1; b <= 1 && !near[vi]; ++b)
-          for (int c = -1; c <= 1 && !near[vi]; ++c) {
-            auto it = grid.find(key(x + cell * Vector3d(a, b, c)));
+      for (int di = -1; di <= 1 && !near[vi]; ++di)
+        for (int dj = -1; dj <= 1 && !near[vi]; ++dj)
+          for (int dk = -1; dk <= 1 && !near[vi]; ++dk) {
+            auto it = grid.find(key(x + cell * Vector3d(di, dj, dk)));
             if (it == grid.end()) continue;
             for (int q : it->second)
               if ((trouble[static_cast<std::size_t>(q)] - x).norm() <= radius) {

@@ -36,16 +36,18 @@ struct RemeshParams {
 /// tangential relaxation (see the .cpp: CGAL issue #7345). Throws
 /// InvalidInputError for an empty mesh, a non-positive target or a `kept`
 /// of the wrong size; AlgorithmError when the input is not a valid polygon
-/// mesh.
+/// mesh. `from_kept`, when not null, receives one entry per output triangle:
+/// 1 where it lies in the kept region, else 0.
 TriangleMesh isotropic_remesh(const TriangleMesh& mesh, const RemeshParams& params = {},
-                              const std::vector<std::uint8_t>& kept = {}, double kept_target_mm = 0);
+                              const std::vector<std::uint8_t>& kept = {}, double kept_target_mm = 0,
+                              std::vector<std::uint8_t>* from_kept = nullptr);
 
 /// How intersection-free remeshing went (see isotropic_remesh_intersection_free).
 struct SafeRemeshResult {
   TriangleMesh mesh;
   MeshValidity validity;   ///< check_validity of `mesh` when remeshed (valid), else default.
   bool remeshed = false;   ///< False when every attempt failed and the input was returned.
-  int rounds = 0;          ///< Remeshing passes run.
+  int rounds = 0;          ///< Remeshing passes run (a round is one or two).
   int kept_faces = 0;      ///< Input faces left out of the main pass.
   bool refined_kept = false;  ///< The kept faces were remeshed at half the target afterwards.
   double keep_radius_mm = 0;
@@ -57,15 +59,16 @@ struct SafeRemeshResult {
 /// self-intersection-free 2-manifold input:
 ///  1. remesh everything; if the result is valid (closed, manifold, outward,
 ///     no degenerate faces, no self-intersections), done;
-///  2. otherwise keep unremeshed every input face with a vertex within
-///     `keep_radius` of a vertex of an intersecting (or degenerate) output
-///     face, starting at 2 target edges and growing by half per round, and
-///     remesh the rest again;
-///  3. after `max_rounds` passes, return the input (remeshed = false);
-///  4. when faces were kept, try remeshing them too at half the target
-///     edge (a thin wedge tolerates shorter edges) and take that result
-///     if it is valid (refined_kept = true): the kept cut facets are the
-///     only triangles left below 10 degrees.
+///  2. otherwise keep every input face with a vertex within `keep_radius`
+///     of a vertex of an intersecting (or degenerate) output face out of
+///     the main pass, starting at 2 target edges and growing by half per
+///     round, and remesh again: the rest toward the target, the kept faces
+///     on their own at half the target edge (a thin wedge tolerates shorter
+///     edges; refined_kept = true). If that fails and refined faces took
+///     part in the failure, the same pass without refining the kept faces
+///     (they stay the cut facets, the triangles most likely below 10
+///     degrees); when the main pass failed, the next round;
+///  3. after `max_rounds` rounds, return the input (remeshed = false).
 /// A remeshing exception (the input is not a valid halfedge mesh) counts as
 /// a failed pass without a location and ends the attempts.
 SafeRemeshResult isotropic_remesh_intersection_free(const TriangleMesh& mesh, const RemeshParams& params = {},
