@@ -16,6 +16,7 @@ add_library(rvbench_recon
   src/hc_laplacian.cpp
   src/remeshing.cpp
   src/safe_remeshing.cpp
+  src/low_angle_cleanup.cpp
   src/reconstruct.cpp
 )
 target_include_directories(rvbench_recon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -9,6 +9,7 @@
 #include <iterator>
 #include <numeric>
 #include <sstream>
+#include <unordered_map>
 
 #include "metrics/errors.h"
 
@@ -71,7 +72,61 @@ std::vector<int> non_manifold_fan_vertices(const std::vector<std::array<int, 3>>
   return bad;
 }
 
-std::vector<std::pair<int, int>> self_intersecting_face_pairs(const TriangleMesh& m) {
+namespace {
+// The faces whose bounding boxes overlap that of a face in `changed`
+// (including those), in increasing order. A uniform grid of the changed
+// boxes, cell = their largest extent, answers each face's box.
+std::vector<int> faces_near(const TriangleMesh& m, const std::vector<int>& changed) {
+  using Box = std::pair<Eigen::Vector3d, Eigen::Vector3d>;
+  auto box_of = [&](int f) {
+    const auto& t = m.triangles[static_cast<std::size_t>(f)];
+    Eigen::Vector3d lo = m.vertices[static_cast<std::size_t>(t[0])], hi = lo;
+    for (int k = 1; k < 3; ++k) {
+      lo = lo.cwiseMin(m.vertices[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])]);
+      hi = hi.cwiseMax(m.vertices[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])]);
+    }
+    return Box{lo, hi};
+  };
+  std::vector<Box> boxes;
+  double cell = 0;
+  for (int f : changed) {
+    if (f < 0 || f >= static_cast<int>(m.triangles.size())) throw InvalidInputError("validity: a changed face index is out of range");
+    boxes.push_back(box_of(f));
+    cell = std::max(cell, (boxes.back().second - boxes.back().first).maxCoeff());
+  }
+  std::vector<int> out;
+  if (boxes.empty()) return out;
+  cell = std::max(cell, 1e-9);
+  auto key = [cell](long long i, long long j, long long k) { return (i * 73856093LL) ^ (j * 19349663LL) ^ (k * 83492791LL); };
+  auto index = [cell](double x) { return static_cast<long long>(std::floor(x / cell)); };
+  std::unordered_map<long long, std::vector<int>> grid;
+  for (std::size_t b = 0; b < boxes.size(); ++b)
+    for (long long i = index(boxes[b].first.x()); i <= index(boxes[b].second.x()); ++i)
+      for (long long j = index(boxes[b].first.y()); j <= index(boxes[b].second.y()); ++j)
+        for (long long k = index(boxes[b].first.z()); k <= index(boxes[b].second.z()); ++k)
+          grid[key(i, j, k)].push_back(static_cast<int>(b));
+  for (std::size_t f = 0; f < m.triangles.size(); ++f) {
+    const Box fb = box_of(static_cast<int>(f));
+    bool hit = false;
+    for (long long i = index(fb.first.x()); i <= index(fb.second.x()) && !hit; ++i)
+      for (long long j = index(fb.first.y()); j <= index(fb.second.y()) && !hit; ++j)
+        for (long long k = index(fb.first.z()); k <= index(fb.second.z()) && !hit; ++k) {
+          auto it = grid.find(key(i, j, k));
+          if (it == grid.end()) continue;
+          for (int b : it->second) {
+            const Box& cb = boxes[static_cast<std::size_t>(b)];
+            if ((fb.first.array() <= cb.second.array()).all() && (cb.first.array() <= fb.second.array()).all()) {
+              hit = true;
+              break;
+            }
+          }
+        }
+    if (hit) out.push_back(static_cast<int>(f));
+  }
+  return out;
+}
+
+std::vector<std::pair<int, int>> self_intersecting_pairs_impl(const TriangleMesh& m, const std::vector<int>* changed) {
   using K = CGAL::Exact_predicates_inexact_constructions_kernel;
   using SM = CGAL::Surface_mesh<K::Point_3>;
   SM sm;
@@ -91,7 +146,13 @@ std::vector<std::pair<int, int>> self_intersecting_face_pairs(const TriangleMesh
   }
   // Surface_mesh numbers faces in insertion order, so face i is triangle i.
   std::vector<std::pair<SM::Face_index, SM::Face_index>> pairs;
-  CGAL::Polygon_mesh_processing::self_intersections(sm, std::back_inserter(pairs));
+  if (changed) {
+    std::vector<SM::Face_index> range;
+    for (int f : faces_near(m, *changed)) range.push_back(SM::Face_index(static_cast<SM::size_type>(f)));
+    CGAL::Polygon_mesh_processing::self_intersections(range, sm, std::back_inserter(pairs));
+  } else {
+    CGAL::Polygon_mesh_processing::self_intersections(sm, std::back_inserter(pairs));
+  }
   std::vector<std::pair<int, int>> out;
   out.reserve(pairs.size());
   for (const auto& [a, b] : pairs) {
@@ -100,6 +161,11 @@ std::vector<std::pair<int, int>> self_intersecting_face_pairs(const TriangleMesh
   }
   std::sort(out.begin(), out.end());
   return out;
+}
+}  // namespace
+
+std::vector<std::pair<int, int>> self_intersecting_face_pairs(const TriangleMesh& m) {
+  return self_intersecting_pairs_impl(m, nullptr);
 }
 
 std::vector<int> degenerate_face_indices(const TriangleMesh& m) {
@@ -116,9 +182,15 @@ std::vector<int> degenerate_face_indices(const TriangleMesh& m) {
   return out;
 }
 
-MeshValidity check_validity(const TriangleMesh& m, std::vector<std::pair<int, int>>* intersecting_pairs) {
+namespace {
+MeshValidity check_validity_impl(const TriangleMesh& m, std::vector<std::pair<int, int>>* intersecting_pairs,
+                                 const std::vector<int>* changed) {
   if (intersecting_pairs) intersecting_pairs->clear();
   if (m.empty()) throw InvalidInputError("validity: the mesh has no triangles");
+  if (changed)
+    for (int f : *changed)
+      if (f < 0 || f >= static_cast<int>(m.triangles.size()))
+        throw InvalidInputError("validity: a changed face index is out of range");
   const int nv = static_cast<int>(m.vertices.size());
   for (const auto& t : m.triangles)
     for (int v : t)
@@ -193,7 +265,7 @@ MeshValidity check_validity(const TriangleMesh& m, std::vector<std::pair<int, in
   // Self-intersections with CGAL on a valid halfedge mesh.
   if (r.manifold() && r.inconsistent_edges == 0) {
     try {
-      auto pairs = self_intersecting_face_pairs(m);
+      auto pairs = self_intersecting_pairs_impl(m, changed);
       r.self_intersecting_pairs = static_cast<int>(pairs.size());
       if (intersecting_pairs) *intersecting_pairs = std::move(pairs);
     } catch (const InvalidInputError&) {
@@ -201,6 +273,17 @@ MeshValidity check_validity(const TriangleMesh& m, std::vector<std::pair<int, in
     }
   }
   return r;
+}
+
+}  // namespace
+
+MeshValidity check_validity(const TriangleMesh& m, std::vector<std::pair<int, int>>* intersecting_pairs) {
+  return check_validity_impl(m, intersecting_pairs, nullptr);
+}
+
+MeshValidity check_validity_after_edit(const TriangleMesh& m, const std::vector<int>& changed_faces,
+                                       std::vector<std::pair<int, int>>* intersecting_pairs) {
+  return check_validity_impl(m, intersecting_pairs, &changed_faces);
 }
 
 }  // namespace rvbench

@@ -112,6 +112,13 @@ FrameReconstruction reconstruct_frame(const ContourSet& set, int frame_index, co
       if (rr.remeshed) {
         mesh = std::move(rr.mesh);
         validity = rr.validity;
+        if (params.low_angle.enabled) {
+          LowAngleCleanupResult lc = improve_low_angle_triangles(mesh, *validity, params.low_angle);
+          g.low_angle_before = lc.below_before;
+          g.low_angle_after = lc.below_after;
+          mesh = std::move(lc.mesh);
+          validity = lc.validity;
+        }
       }
     }
     r.timings.remesh_ms += ms_since(t);
@@ -175,13 +182,18 @@ json to_json(const ReconParams& p) {
           {"smoothing", {{"iterations", p.smoothing.iterations}, {"alpha", p.smoothing.alpha}, {"beta", p.smoothing.beta}}},
           {"remesh", {{"enabled", p.remesh.enabled}, {"target_edge_mm", p.remesh.target_edge_mm},
                       {"iterations", p.remesh.iterations}, {"relaxation_steps", p.remesh.relaxation_steps}}},
+          {"low_angle", {{"enabled", p.low_angle.enabled}, {"min_angle_deg", p.low_angle.min_angle_deg},
+                         {"max_normal_change_deg", p.low_angle.max_normal_change_deg},
+                         {"max_flip_dihedral_deg", p.low_angle.max_flip_dihedral_deg},
+                         {"max_surface_offset_mm", p.low_angle.max_surface_offset_mm},
+                         {"max_passes", p.low_angle.max_passes}}},
           {"disc_structures", p.disc_structures}};
 }
 
 
 ReconParams recon_params_from_json(const json& j, const std::string& w) {
   ReconParams p;
-  require_known_keys(j, {"groups", "stack", "points", "cut", "smooth", "smoothing", "remesh", "disc_structures"}, w);
+  require_known_keys(j, {"groups", "stack", "points", "cut", "smooth", "smoothing", "remesh", "low_angle", "disc_structures"}, w);
   if (j.contains("groups")) {
     p.grouping.groups.clear();
     if (!j["groups"].is_array()) throw InvalidInputError(w + ": 'groups' must be an array");
@@ -247,6 +259,17 @@ ReconParams recon_params_from_json(const json& j, const std::string& w) {
     read_field(s, "target_edge_mm", p.remesh.target_edge_mm, w + ".remesh");
     read_field(s, "iterations", p.remesh.iterations, w + ".remesh");
     read_field(s, "relaxation_steps", p.remesh.relaxation_steps, w + ".remesh");
+  }
+  if (j.contains("low_angle")) {
+    const auto& s = j["low_angle"];
+    const std::string wl = w + ".low_angle";
+    require_known_keys(s, {"enabled", "min_angle_deg", "max_normal_change_deg", "max_flip_dihedral_deg", "max_surface_offset_mm", "max_passes"}, wl);
+    read_field(s, "enabled", p.low_angle.enabled, wl);
+    read_field(s, "min_angle_deg", p.low_angle.min_angle_deg, wl);
+    read_field(s, "max_normal_change_deg", p.low_angle.max_normal_change_deg, wl);
+    read_field(s, "max_flip_dihedral_deg", p.low_angle.max_flip_dihedral_deg, wl);
+    read_field(s, "max_surface_offset_mm", p.low_angle.max_surface_offset_mm, wl);
+    read_field(s, "max_passes", p.low_angle.max_passes, wl);
   }
   read_field(j, "disc_structures", p.disc_structures, w);
   return p;

@@ -187,7 +187,8 @@ void add_recon_command(CLI::App& app) {
                             {"smoothing_iterations", g.smoothing_iterations},
                             {"smoothing_frozen_vertices", g.smoothing_frozen_vertices}, {"remeshed", g.remeshed},
                             {"remesh_kept_faces", g.remesh_kept_faces},
-                            {"remesh_refined_kept", g.remesh_refined_kept}});
+                            {"remesh_refined_kept", g.remesh_refined_kept},
+                            {"low_angle_before", g.low_angle_before}, {"low_angle_after", g.low_angle_after}});
         jf["groups"] = groups;
         const auto& t = r.timings;
         csv << std::setprecision(10) << oc.frame << ",ok," << r.volume_ml << "," << r.area_mm2 << "," << r.mesh.vertices.size()

@@ -59,4 +59,15 @@ std::vector<std::pair<int, int>> self_intersecting_face_pairs(const TriangleMesh
 /// InvalidInputError for an empty mesh or out-of-range indices.
 MeshValidity check_validity(const TriangleMesh& mesh, std::vector<std::pair<int, int>>* intersecting_pairs = nullptr);
 
+/// check_validity of a mesh made by local edits from one without
+/// self-intersections: intersections are searched only among the faces
+/// whose bounding boxes overlap that of a face in `changed_faces` (indices
+/// into mesh.triangles; the faces an edit made or moved). That is exact for
+/// such a mesh: a new intersection involves a changed face, and two faces
+/// can only meet where their boxes overlap. Everything else is checked as
+/// by check_validity. Throws InvalidInputError also for an out-of-range
+/// changed face.
+MeshValidity check_validity_after_edit(const TriangleMesh& mesh, const std::vector<int>& changed_faces,
+                                       std::vector<std::pair<int, int>>* intersecting_pairs = nullptr);
+
 }  // namespace rvbench

@@ -10,6 +10,7 @@
 #include "recon/contours.h"
 #include "recon/graph_cut.h"
 #include "recon/point_set.h"
+#include "recon/low_angle_cleanup.h"
 #include "recon/remeshing.h"
 #include "recon/smoothing.h"
 #include "recon/stack.h"
@@ -24,6 +25,7 @@ struct ReconParams {
   bool smooth = true;
   HcSmoothingParams smoothing;
   RemeshParams remesh;
+  LowAngleCleanupParams low_angle;
   /// Structures counted by the disc-summation baseline.
   std::vector<std::string> disc_structures{"RV"};
 };
@@ -62,6 +64,9 @@ struct GroupReconstruction {
   int remesh_kept_faces = 0;
   /// Those faces were then remeshed on their own at half the target edge.
   bool remesh_refined_kept = false;
+  /// Triangles below LowAngleCleanupParams::min_angle_deg before and after
+  /// the low-angle cleanup (both 0 when it did not run).
+  int low_angle_before = 0, low_angle_after = 0;
 };
 
 struct FrameReconstruction {

@@ -1,0 +1,67 @@
+#pragma once
+// Removal of the few triangles that isotropic remeshing leaves below a
+// minimum angle: needles (one short edge), caps (one angle near 180 degrees)
+// and the fans of valence-3 vertices, by local operations that each raise
+// the smallest angle where they act.
+//
+// CGAL 5.5's PMP::experimental::remove_almost_degenerate_faces flips and
+// collapses without asking whether the result is better: on the paper
+// cohort it removed 37 % of the triangles below 10 degrees and left the
+// rest. This pass takes an operation only when it raises the local minimum
+// angle and keeps the surface where it was.
+#include "metrics/mesh.h"
+#include "metrics/validity.h"
+
+namespace rvbench::recon {
+
+struct LowAngleCleanupParams {
+  /// Run after remeshing in reconstruct_frame (when remeshing succeeded).
+  bool enabled = true;
+  /// Triangles with a smallest angle below this are worked on (degrees).
+  double min_angle_deg = 10;
+  /// No face an operation leaves (or makes) may turn its normal by more
+  /// than this against the faces it replaces (degrees): the surface keeps
+  /// its shape, and no face folds over.
+  double max_normal_change_deg = 25;
+  /// An edge is flipped only between faces this close to coplanar
+  /// (degrees between their normals): a flip across a crease would move
+  /// the surface.
+  double max_flip_dihedral_deg = 15;
+  /// Collapses and valence-3 removals move the surface by at most this (mm).
+  double max_surface_offset_mm = 0.25;
+  /// Sweeps over the remaining low-angle triangles.
+  int max_passes = 6;
+};
+
+struct LowAngleCleanupResult {
+  TriangleMesh mesh;
+  MeshValidity validity;        ///< Of `mesh` (see improve_low_angle_triangles).
+  int below_before = 0;         ///< Triangles below min_angle_deg in the input.
+  int below_after = 0;          ///< ... and in `mesh`.
+  int flips = 0, collapses = 0, vertex_removals = 0, moves = 0;
+  int attempts = 0;             ///< Edit passes run (see improve_low_angle_triangles).
+  bool reverted = false;        ///< No attempt gave a valid mesh: `mesh` is the input.
+};
+
+/// For a valid (closed, 2-manifold, outward, intersection-free) mesh: for
+/// each triangle below min_angle_deg, in face order and for up to
+/// max_passes sweeps, the best of
+///  - flipping its edge opposite its largest angle (faces nearly coplanar),
+///  - collapsing its shortest edge to an end point or the midpoint,
+///  - removing a valence-3 corner (three faces become one),
+/// where "best" is the largest smallest angle of the faces afterwards, taken
+/// only when that beats the smallest angle of the faces before and every
+/// face keeps its orientation within max_normal_change_deg. Topology is
+/// kept (link condition; no vertex falls below valence 3). The result is
+/// checked: self-intersections among the faces near an edited face (any
+/// new intersection involves one), degenerate faces and the rest of
+/// check_validity. Where edits made faces intersect (a thin wedge), the
+/// edits start again from the input with every face within 3 mm of those
+/// faces left alone, up to three attempts; then the input is returned
+/// (reverted).
+/// `input_validity` is check_validity(mesh). Deterministic. Throws
+/// InvalidInputError for parameters out of range or an invalid input.
+LowAngleCleanupResult improve_low_angle_triangles(const TriangleMesh& mesh, const MeshValidity& input_validity,
+                                                  const LowAngleCleanupParams& params = {});
+
+}  // namespace rvbench::recon

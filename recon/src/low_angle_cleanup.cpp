@@ -1,0 +1,382 @@
+// Quality-driven local cleanup of low-angle triangles (see low_angle_cleanup.h).
+#include "recon/low_angle_cleanup.h"
+
+#include <CGAL/boost/graph/Euler_operations.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <unordered_set>
+
+#include "cgal_surface_mesh.h"
+#include "metrics/errors.h"
+
+namespace rvbench::recon {
+using Eigen::Vector3d;
+using detail::SurfaceMesh;
+using V = SurfaceMesh::Vertex_index;
+using H = SurfaceMesh::Halfedge_index;
+using F = SurfaceMesh::Face_index;
+
+namespace {
+constexpr double kDeg = 180.0 / 3.14159265358979323846;
+
+Vector3d pos(const SurfaceMesh& m, V v) {
+  const auto& p = m.point(v);
+  return {p.x(), p.y(), p.z()};
+}
+
+double min_angle_deg(const Vector3d& a, const Vector3d& b, const Vector3d& c) {
+  auto at = [](const Vector3d& p, const Vector3d& q, const Vector3d& r) {
+    const Vector3d u = q - p, w = r - p;
+    const double n = u.norm() * w.norm();
+    if (!(n > 0)) return 0.0;
+    return std::acos(std::clamp(u.dot(w) / n, -1.0, 1.0)) * kDeg;
+  };
+  return std::min({at(a, b, c), at(b, c, a), at(c, a, b)});
+}
+
+// Unit normal, or nullopt for a degenerate triangle.
+std::optional<Vector3d> normal(const Vector3d& a, const Vector3d& b, const Vector3d& c) {
+  const Vector3d n = (b - a).cross(c - a);
+  const double len = n.norm();
+  const double scale = std::max({(b - a).squaredNorm(), (c - a).squaredNorm(), (c - b).squaredNorm()});
+  if (!(len > 1e-12 * scale) || !(scale > 0)) return std::nullopt;
+  return n / len;
+}
+
+double angle_between_deg(const Vector3d& n1, const Vector3d& n2) {
+  return std::acos(std::clamp(n1.dot(n2), -1.0, 1.0)) * kDeg;
+}
+
+std::array<V, 3> corners(const SurfaceMesh& m, F f) {
+  const H h = m.halfedge(f);
+  return {m.source(h), m.target(h), m.target(m.next(h))};
+}
+
+double face_min_angle(const SurfaceMesh& m, F f) {
+  const auto c = corners(m, f);
+  return min_angle_deg(pos(m, c[0]), pos(m, c[1]), pos(m, c[2]));
+}
+
+std::optional<Vector3d> face_normal(const SurfaceMesh& m, F f) {
+  const auto c = corners(m, f);
+  return normal(pos(m, c[0]), pos(m, c[1]), pos(m, c[2]));
+}
+
+// Area-weighted vertex normal.
+Vector3d vertex_normal(const SurfaceMesh& m, V v) {
+  Vector3d n = Vector3d::Zero();
+  for (F f : CGAL::faces_around_target(m.halfedge(v), m)) {
+    if (f == SurfaceMesh::null_face()) continue;
+    const auto c = corners(m, f);
+    n += (pos(m, c[1]) - pos(m, c[0])).cross(pos(m, c[2]) - pos(m, c[0]));
+  }
+  const double len = n.norm();
+  return len > 0 ? Vector3d(n / len) : n;
+}
+
+// A proposed operation and the smallest angle of the faces it leaves.
+struct Op {
+  enum Kind { None, Flip, Collapse, Remove, Move } kind = None;
+  H h;               // Flip: the edge; Collapse: the edge (source u, target v); Remove, Move: a halfedge into the vertex
+  Vector3d p;        // Collapse: the merged vertex's position; Move: the new position
+  double score = -1; // smallest angle afterwards (degrees)
+};
+
+class Cleaner {
+ public:
+  Cleaner(SurfaceMesh& m, const LowAngleCleanupParams& p) : m_(m), p_(p) {}
+
+  // The best operation on face f: the one whose faces afterwards have the
+  // largest smallest angle, if that beats the faces it replaces.
+  Op best_for(F f) const {
+    Op best;
+    consider_flip(f, best);
+    consider_collapse(f, best);
+    consider_removals(f, best);
+    consider_moves(f, best);
+    return best;
+  }
+
+  // Applies `op`; records the vertices whose faces changed.
+  void apply(const Op& op, std::unordered_set<std::uint32_t>& touched, LowAngleCleanupResult& r) {
+    if (op.kind == Op::Flip) {
+      const H h = op.h, o = m_.opposite(op.h);
+      for (V v : {m_.source(h), m_.target(h), m_.target(m_.next(h)), m_.target(m_.next(o))}) touched.insert(v.idx());
+      CGAL::Euler::flip_edge(h, m_);
+      ++r.flips;
+    } else if (op.kind == Op::Collapse) {
+      const V kept = CGAL::Euler::collapse_edge(m_.edge(op.h), m_);
+      m_.point(kept) = detail::Kernel::Point_3(op.p.x(), op.p.y(), op.p.z());
+      touched.insert(kept.idx());
+      ++r.collapses;
+    } else if (op.kind == Op::Remove) {
+      for (H g : CGAL::halfedges_around_target(op.h, m_)) touched.insert(m_.source(g).idx());
+      CGAL::Euler::remove_center_vertex(op.h, m_);
+      ++r.vertex_removals;
+    } else if (op.kind == Op::Move) {
+      const V w = m_.target(op.h);
+      m_.point(w) = detail::Kernel::Point_3(op.p.x(), op.p.y(), op.p.z());
+      touched.insert(w.idx());
+      ++r.moves;
+    }
+  }
+
+ private:
+  // Flip the edge opposite f's largest angle.
+  void consider_flip(F f, Op& best) const {
+    H h = m_.halfedge(f), pick = h;
+    double largest = -1;
+    for (int k = 0; k < 3; ++k, h = m_.next(h)) {
+      // The angle at the corner opposite h.
+      const Vector3d c = pos(m_, m_.target(m_.next(h))), a = pos(m_, m_.source(h)), b = pos(m_, m_.target(h));
+      const Vector3d u = a - c, w = b - c;
+      const double ang = std::acos(std::clamp(u.dot(w) / (u.norm() * w.norm()), -1.0, 1.0));
+      if (ang > largest) {
+        largest = ang;
+        pick = h;
+      }
+    }
+    const H o = m_.opposite(pick);
+    if (m_.is_border(o)) return;
+    const V s = m_.source(pick), t = m_.target(pick), c = m_.target(m_.next(pick)), d = m_.target(m_.next(o));
+    if (c == d || CGAL::halfedge(c, d, m_).second) return;
+    if (m_.degree(s) <= 3 || m_.degree(t) <= 3) return;
+    const auto nf = face_normal(m_, f), ng = face_normal(m_, m_.face(o));
+    if (!nf || !ng || angle_between_deg(*nf, *ng) > p_.max_flip_dihedral_deg) return;
+    const Vector3d S = pos(m_, s), T = pos(m_, t), C = pos(m_, c), D = pos(m_, d);
+    const double old_min = std::min(min_angle_deg(S, T, C), min_angle_deg(T, S, D));
+    const auto n1 = normal(S, D, C), n2 = normal(D, T, C);
+    if (!n1 || !n2) return;
+    for (const Vector3d& n : {*n1, *n2})
+      for (const Vector3d& old : {*nf, *ng})
+        if (angle_between_deg(n, old) > p_.max_normal_change_deg) return;
+    const double score = std::min(min_angle_deg(S, D, C), min_angle_deg(D, T, C));
+    if (score > old_min && score > best.score) best = {Op::Flip, pick, Vector3d::Zero(), score};
+  }
+
+  // Collapse f's shortest edge to one of its ends or its midpoint.
+  void consider_collapse(F f, Op& best) const {
+    H h = m_.halfedge(f), pick = h;
+    double shortest = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < 3; ++k, h = m_.next(h)) {
+      const double len = (pos(m_, m_.target(h)) - pos(m_, m_.source(h))).norm();
+      if (len < shortest) {
+        shortest = len;
+        pick = h;
+      }
+    }
+    const H o = m_.opposite(pick);
+    if (m_.is_border(o) || m_.is_border(pick)) return;
+    if (!CGAL::Euler::does_satisfy_link_condition(m_.edge(pick), m_)) return;
+    const V u = m_.source(pick), v = m_.target(pick);
+    const V c = m_.target(m_.next(pick)), d = m_.target(m_.next(o));
+    if (m_.degree(c) <= 3 || m_.degree(d) <= 3) return;
+    // The faces around u and v; the two on the edge disappear.
+    std::vector<F> ring;
+    for (V x : {u, v})
+      for (F g : CGAL::faces_around_target(m_.halfedge(x), m_))
+        if (g != SurfaceMesh::null_face() && std::find(ring.begin(), ring.end(), g) == ring.end()) ring.push_back(g);
+    double old_min = 180;
+    for (F g : ring) old_min = std::min(old_min, face_min_angle(m_, g));
+    const Vector3d U = pos(m_, u), Vv = pos(m_, v);
+    const Vector3d nu = vertex_normal(m_, u), nv = vertex_normal(m_, v);
+    for (const Vector3d& P : {U, Vv, Vector3d(0.5 * (U + Vv))}) {
+      if (std::abs((P - U).dot(nu)) > p_.max_surface_offset_mm || std::abs((P - Vv).dot(nv)) > p_.max_surface_offset_mm)
+        continue;
+      double score = 180;
+      bool ok = true;
+      for (F g : ring) {
+        if (g == m_.face(pick) || g == m_.face(o)) continue;
+        auto cs = corners(m_, g);
+        std::array<Vector3d, 3> q;
+        for (int k = 0; k < 3; ++k) q[static_cast<std::size_t>(k)] = (cs[static_cast<std::size_t>(k)] == u || cs[static_cast<std::size_t>(k)] == v) ? P : pos(m_, cs[static_cast<std::size_t>(k)]);
+        const auto n_new = normal(q[0], q[1], q[2]);
+        const auto n_old = face_normal(m_, g);
+        if (!n_new || !n_old || angle_between_deg(*n_new, *n_old) > p_.max_normal_change_deg) {
+          ok = false;
+          break;
+        }
+        score = std::min(score, min_angle_deg(q[0], q[1], q[2]));
+      }
+      if (ok && score > old_min && score > best.score) best = {Op::Collapse, pick, P, score};
+    }
+  }
+
+  // Remove a valence-3 corner of f: its three faces become one.
+  void consider_removals(F f, Op& best) const {
+    for (V w : corners(m_, f)) {
+      if (m_.degree(w) != 3) continue;
+      std::vector<V> nb;
+      std::vector<F> fan;
+      bool border = false;
+      for (H g : CGAL::halfedges_around_target(m_.halfedge(w), m_)) {
+        if (m_.is_border(g)) border = true;
+        nb.push_back(m_.source(g));
+        fan.push_back(m_.face(g));
+      }
+      if (border || nb.size() != 3) continue;
+      bool low_valence = false;
+      for (V x : nb) low_valence = low_valence || m_.degree(x) <= 3;
+      if (low_valence) continue;
+      // The new face's boundary: the edges opposite w, x -> a for each
+      // face a -> w -> x; start with the first.
+      const H g0 = m_.halfedge(w);  // a -> w
+      const V a = m_.source(g0), x = m_.target(m_.next(g0));
+      V y = a;
+      for (V q : nb)
+        if (q != a && q != x) y = q;
+      const Vector3d X = pos(m_, x), A = pos(m_, a), Y = pos(m_, y), W = pos(m_, w);
+      const auto n_new = normal(X, A, Y);
+      if (!n_new) continue;
+      if (std::abs((W - X).dot(*n_new)) > p_.max_surface_offset_mm) continue;
+      double old_min = 180;
+      bool ok = true;
+      for (F g : fan) {
+        old_min = std::min(old_min, face_min_angle(m_, g));
+        const auto n_old = face_normal(m_, g);
+        if (!n_old || angle_between_deg(*n_new, *n_old) > p_.max_normal_change_deg) ok = false;
+      }
+        const double score = min_angle_deg(X, A, Y);
+      if (ok && score > old_min && score > best.score) best = {Op::Remove, m_.halfedge(w), Vector3d::Zero(), score};
+    }
+  }
+
+  // Move a corner of f within its tangent plane toward the centroid of its
+  // neighbours (the full step and half of it), staying within
+  // max_surface_offset_mm of the faces around it.
+  void consider_moves(F f, Op& best) const {
+    for (V w : corners(m_, f)) {
+      std::vector<F> ring;
+      Vector3d centroid = Vector3d::Zero();
+      int k = 0;
+      for (H g : CGAL::halfedges_around_target(m_.halfedge(w), m_)) {
+        if (m_.is_border(g)) return;
+        ring.push_back(m_.face(g));
+        centroid += pos(m_, m_.source(g));
+        ++k;
+      }
+      if (k < 3) continue;
+      centroid /= k;
+      const Vector3d W = pos(m_, w), n = vertex_normal(m_, w);
+      const Vector3d step = (centroid - W) - (centroid - W).dot(n) * n;
+      double old_min = 180;
+      for (F g : ring) old_min = std::min(old_min, face_min_angle(m_, g));
+      for (double t : {1.0, 0.5}) {
+        const Vector3d P = W + t * step;
+        // Distance from P to the faces it leaves: how far the surface moves.
+        double d2 = std::numeric_limits<double>::infinity();
+        for (F g : ring) {
+          const auto c = corners(m_, g);
+          d2 = std::min(d2, CGAL::squared_distance(detail::Kernel::Point_3(P.x(), P.y(), P.z()),
+                                                   detail::Kernel::Triangle_3(m_.point(c[0]), m_.point(c[1]), m_.point(c[2]))));
+        }
+        if (std::sqrt(d2) > p_.max_surface_offset_mm) continue;
+        double score = 180;
+        bool ok = true;
+        for (F g : ring) {
+          auto cs = corners(m_, g);
+          std::array<Vector3d, 3> q;
+          for (int j = 0; j < 3; ++j) q[static_cast<std::size_t>(j)] = cs[static_cast<std::size_t>(j)] == w ? P : pos(m_, cs[static_cast<std::size_t>(j)]);
+          const auto n_new = normal(q[0], q[1], q[2]), n_old = face_normal(m_, g);
+          if (!n_new || !n_old || angle_between_deg(*n_new, *n_old) > p_.max_normal_change_deg) {
+            ok = false;
+            break;
+          }
+          score = std::min(score, min_angle_deg(q[0], q[1], q[2]));
+        }
+        if (ok && score > old_min && score > best.score) best = {Op::Move, m_.halfedge(w), P, score};
+      }
+    }
+  }
+
+  SurfaceMesh& m_;
+  const LowAngleCleanupParams& p_;
+};
+
+int count_below(const TriangleMesh& mesh, double deg) {
+  int n = 0;
+  for (const auto& t : mesh.triangles)
+    n += min_angle_deg(mesh.vertices[static_cast<std::size_t>(t[0])], mesh.vertices[static_cast<std::size_t>(t[1])],
+                       mesh.vertices[static_cast<std::size_t>(t[2])]) < deg;
+  return n;
+}
+}  // namespace
+
+LowAngleCleanupResult improve_low_angle_triangles(const TriangleMesh& mesh, const MeshValidity& input_validity,
+                                                  const LowAngleCleanupParams& p) {
+  if (!(p.min_angle_deg > 0 && p.min_angle_deg < 60)) throw InvalidInputError("low-angle cleanup: min_angle_deg must be in (0, 60)");
+  if (!(p.max_normal_change_deg > 0 && p.max_normal_change_deg <= 90) || !(p.max_flip_dihedral_deg >= 0) ||
+      !(p.max_surface_offset_mm >= 0) || p.max_passes < 0)
+    throw InvalidInputError("low-angle cleanup: parameters out of range");
+  if (!input_validity.valid()) throw InvalidInputError("low-angle cleanup: the input mesh is not valid (" + input_validity.summary() + ")");
+  LowAngleCleanupResult r;
+  r.mesh = mesh;
+  r.validity = input_validity;
+  r.below_before = r.below_after = count_below(mesh, p.min_angle_deg);
+  if (r.below_before == 0 || p.max_passes == 0) return r;
+
+  // Points near which an earlier attempt's edits made faces intersect:
+  // faces with a corner within keep_out_mm of one are left alone.
+  std::vector<Vector3d> keep_out;
+  constexpr double keep_out_mm = 3.0;
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    SurfaceMesh m = detail::to_surface_mesh(mesh, "low-angle cleanup");
+    Cleaner cleaner(m, p);
+    LowAngleCleanupResult tr;
+    std::unordered_set<std::uint32_t> touched;
+    auto kept_out = [&](F f) {
+      for (V v : corners(m, f))
+        for (const Vector3d& q : keep_out)
+          if ((pos(m, v) - q).norm() <= keep_out_mm) return true;
+      return false;
+    };
+    for (int pass = 0; pass < p.max_passes; ++pass) {
+      std::vector<F> low;
+      for (F f : m.faces())
+        if (face_min_angle(m, f) < p.min_angle_deg && !kept_out(f)) low.push_back(f);
+      bool any = false;
+      for (F f : low) {
+        if (m.is_removed(f) || face_min_angle(m, f) >= p.min_angle_deg) continue;
+        const Op op = cleaner.best_for(f);
+        if (op.kind == Op::None) continue;
+        cleaner.apply(op, touched, tr);
+        any = true;
+      }
+      if (!any) break;
+    }
+    if (tr.flips + tr.collapses + tr.vertex_removals + tr.moves == 0) return r;
+    std::vector<int> changed;
+    int index = 0;
+    TriangleMesh out = detail::from_surface_mesh(m, [&](F f) {
+      for (V v : corners(m, f))
+        if (touched.count(v.idx())) {
+          changed.push_back(index);
+          break;
+        }
+      ++index;
+    });
+    std::vector<std::pair<int, int>> pairs;
+    const MeshValidity v = check_validity_after_edit(out, changed, &pairs);
+    if (v.valid() && v.genus == input_validity.genus && v.components == input_validity.components) {
+      tr.mesh = std::move(out);
+      tr.validity = v;
+      tr.below_before = r.below_before;
+      tr.below_after = count_below(tr.mesh, p.min_angle_deg);
+      tr.attempts = attempt + 1;
+      return tr;
+    }
+    // Only intersections are local; anything else (which local edits with
+    // the link condition should not produce) ends the attempts.
+    if (pairs.empty() || !(v.closed() && v.manifold() && v.oriented() && v.outward && v.degenerate_faces == 0)) break;
+    for (const auto& [f, g] : pairs)
+      for (int face : {f, g})
+        for (int c : out.triangles[static_cast<std::size_t>(face)]) keep_out.push_back(out.vertices[static_cast<std::size_t>(c)]);
+  }
+  r.reverted = true;
+  return r;
+}
+
+}  // namespace rvbench::recon

@@ -1,0 +1,198 @@
+// The low-angle cleanup after remeshing (recon/low_angle_cleanup.h): a
+// sphere mesh with one needle, one cap or one valence-3 fan made by hand
+// comes back without triangles below 10 degrees, valid, and on the sphere.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+
+#include "metrics/errors.h"
+#include "metrics/quality.h"
+#include "metrics/validity.h"
+#include "metrics/volume.h"
+#include "phantoms/phantom.h"
+#include "recon/low_angle_cleanup.h"
+#include "recon/reconstruct.h"
+
+using namespace rvbench;
+using namespace rvbench::recon;
+using Eigen::Vector3d;
+
+namespace {
+constexpr double kRadius = 20;
+
+Vector3d onto_sphere(const Vector3d& x) { return kRadius * x.normalized(); }
+
+// An icosahedron subdivided three times onto the sphere: 1280 faces, edges
+// 2.7-3.5 mm, smallest angle above 50 degrees.
+TriangleMesh sphere() {
+  const double g = (1 + std::sqrt(5.0)) / 2;
+  TriangleMesh m;
+  for (const Vector3d& v : {Vector3d(-1, g, 0), Vector3d(1, g, 0), Vector3d(-1, -g, 0), Vector3d(1, -g, 0),
+                            Vector3d(0, -1, g), Vector3d(0, 1, g), Vector3d(0, -1, -g), Vector3d(0, 1, -g),
+                            Vector3d(g, 0, -1), Vector3d(g, 0, 1), Vector3d(-g, 0, -1), Vector3d(-g, 0, 1)})
+    m.vertices.push_back(onto_sphere(v));
+  m.triangles = {{0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+                 {11, 10, 2}, {10, 7, 6}, {7, 1, 8}, {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8},
+                 {3, 8, 9}, {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}};
+  for (int level = 0; level < 3; ++level) {
+    std::map<std::pair<int, int>, int> mid;
+    auto midpoint = [&](int a, int b) {
+      const auto key = std::minmax(a, b);
+      auto it = mid.find(key);
+      if (it != mid.end()) return it->second;
+      m.vertices.push_back(onto_sphere(m.vertices[static_cast<std::size_t>(a)] + m.vertices[static_cast<std::size_t>(b)]));
+      return mid[key] = static_cast<int>(m.vertices.size()) - 1;
+    };
+    std::vector<std::array<int, 3>> next;
+    for (const auto& t : m.triangles) {
+      const int ab = midpoint(t[0], t[1]), bc = midpoint(t[1], t[2]), ca = midpoint(t[2], t[0]);
+      next.push_back({t[0], ab, ca});
+      next.push_back({t[1], bc, ab});
+      next.push_back({t[2], ca, bc});
+      next.push_back({ab, bc, ca});
+    }
+    m.triangles = std::move(next);
+  }
+  return m;
+}
+
+// A vertex of triangle 0 moved 90 % of the way to its neighbour: needles.
+TriangleMesh with_needle() {
+  TriangleMesh m = sphere();
+  const auto t = m.triangles[0];
+  auto& a = m.vertices[static_cast<std::size_t>(t[0])];
+  a = onto_sphere(a + 0.9 * (m.vertices[static_cast<std::size_t>(t[1])] - a));
+  return m;
+}
+
+// The corner of triangle 0 opposite its first edge moved to 5 % of its
+// height above that edge: an angle near 170 degrees.
+TriangleMesh with_cap() {
+  TriangleMesh m = sphere();
+  const auto t = m.triangles[0];
+  const Vector3d mid = 0.5 * (m.vertices[static_cast<std::size_t>(t[0])] + m.vertices[static_cast<std::size_t>(t[1])]);
+  auto& c = m.vertices[static_cast<std::size_t>(t[2])];
+  c = onto_sphere(mid + 0.05 * (c - mid));
+  return m;
+}
+
+// Triangle 0 split at a point close to its first edge: a valence-3 vertex.
+TriangleMesh with_valence3() {
+  TriangleMesh m = sphere();
+  const auto t = m.triangles[0];
+  const Vector3d mid = 0.5 * (m.vertices[static_cast<std::size_t>(t[0])] + m.vertices[static_cast<std::size_t>(t[1])]);
+  const int p = static_cast<int>(m.vertices.size());
+  m.vertices.push_back(onto_sphere(0.95 * mid + 0.05 * m.vertices[static_cast<std::size_t>(t[2])]));
+  m.triangles[0] = {t[0], t[1], p};
+  m.triangles.push_back({t[1], t[2], p});
+  m.triangles.push_back({t[2], t[0], p});
+  return m;
+}
+
+void expect_cleaned(const TriangleMesh& in, const char* what) {
+  SCOPED_TRACE(what);
+  const MeshValidity v = check_validity(in);
+  ASSERT_TRUE(v.valid()) << v.summary();
+  ASSERT_GT(mesh_quality(in).count_min_angle_below_10, 0);  // the defect is there
+  const LowAngleCleanupResult r = improve_low_angle_triangles(in, v);
+  EXPECT_FALSE(r.reverted);
+  EXPECT_GT(r.below_before, 0);
+  EXPECT_EQ(r.below_after, 0);
+  EXPECT_EQ(mesh_quality(r.mesh).count_min_angle_below_10, 0);
+  EXPECT_GT(r.flips + r.collapses + r.vertex_removals + r.moves, 0);
+  // The cleanup's own check agrees with a full one.
+  const MeshValidity full = check_validity(r.mesh);
+  EXPECT_TRUE(full.valid()) << full.summary();
+  EXPECT_TRUE(r.validity.valid());
+  EXPECT_EQ(full.genus, 0);
+  // On the surface: every vertex within max_surface_offset_mm (0.25) of the
+  // input faces, which lie within the chord depth of 3.5 mm edges on a 20 mm
+  // sphere (3.5^2 / (8 * 20) = 0.077 mm) inside it.
+  for (const auto& x : r.mesh.vertices) EXPECT_LE(std::abs(x.norm() - kRadius), 0.25 + 0.077);
+  EXPECT_NEAR(mesh_volume_ml(r.mesh), mesh_volume_ml(in), 1e-3 * mesh_volume_ml(in));
+}
+}  // namespace
+
+TEST(LowAngleCleanup, SphereMeshHasNoLowAngleTriangles) {
+  const TriangleMesh m = sphere();
+  ASSERT_TRUE(check_validity(m).valid());
+  EXPECT_EQ(mesh_quality(m).count_min_angle_below_10, 0);
+  // Nothing to do: the mesh comes back as it was.
+  const LowAngleCleanupResult r = improve_low_angle_triangles(m, check_validity(m));
+  EXPECT_EQ(r.below_before, 0);
+  EXPECT_EQ(r.attempts, 0);
+  EXPECT_EQ(r.mesh.vertices, m.vertices);
+  EXPECT_EQ(r.mesh.triangles, m.triangles);
+}
+
+TEST(LowAngleCleanup, RemovesNeedleCapAndValence3Fan) {
+  expect_cleaned(with_needle(), "needle");
+  expect_cleaned(with_cap(), "cap");
+  expect_cleaned(with_valence3(), "valence-3 fan");
+}
+
+TEST(LowAngleCleanup, IsDeterministic) {
+  const TriangleMesh in = with_needle();
+  const auto a = improve_low_angle_triangles(in, check_validity(in));
+  const auto b = improve_low_angle_triangles(in, check_validity(in));
+  EXPECT_EQ(a.mesh.vertices, b.mesh.vertices);
+  EXPECT_EQ(a.mesh.triangles, b.mesh.triangles);
+}
+
+TEST(LowAngleCleanup, RejectsInvalidInputAndParameters) {
+  const TriangleMesh in = with_needle();
+  const MeshValidity v = check_validity(in);
+  TriangleMesh open = in;
+  open.triangles.pop_back();
+  EXPECT_THROW(improve_low_angle_triangles(open, check_validity(open)), InvalidInputError);
+  LowAngleCleanupParams p;
+  p.min_angle_deg = 0;
+  EXPECT_THROW(improve_low_angle_triangles(in, v, p), InvalidInputError);
+  p = {};
+  p.max_normal_change_deg = 120;
+  EXPECT_THROW(improve_low_angle_triangles(in, v, p), InvalidInputError);
+  p = {};
+  p.max_surface_offset_mm = -1;
+  EXPECT_THROW(improve_low_angle_triangles(in, v, p), InvalidInputError);
+}
+
+TEST(LowAngleCleanup, ValidityAfterEditFindsAnIntersectionItWasToldAbout) {
+  // The local check must see an intersection that involves a changed face.
+  TriangleMesh m = sphere();
+  const auto t = m.triangles[0];
+  // Push a corner of face 0 through the sphere to the far side.
+  m.vertices[static_cast<std::size_t>(t[0])] *= -1.05;
+  std::vector<int> changed;
+  for (std::size_t f = 0; f < m.triangles.size(); ++f)
+    for (int c : m.triangles[f])
+      if (c == t[0]) changed.push_back(static_cast<int>(f));
+  const MeshValidity local = check_validity_after_edit(m, changed);
+  const MeshValidity full = check_validity(m);
+  ASSERT_GT(full.self_intersecting_pairs, 0);
+  EXPECT_EQ(local.self_intersecting_pairs, full.self_intersecting_pairs);
+  EXPECT_THROW(check_validity_after_edit(m, {static_cast<int>(m.triangles.size())}), InvalidInputError);
+}
+
+TEST(LowAngleCleanup, ReconstructionOfCrescentHasFewerLowAngleTriangles) {
+  // The gate's crescent at ED: the remeshed surface keeps 4 triangles below
+  // 10 degrees (thin wedges, the apical tip); the cleanup leaves 2 (on
+  // 2026-12-14) and the result stays valid.
+  phantoms::PhantomSpec spec;
+  spec.family = "crescent-rv";
+  spec.motion.frames = 10;
+  const auto series = phantoms::generate_series(spec, phantoms::Subject{"s", 'F', 30, 1.6, 900, 150, 60});
+  const FrameReconstruction r = reconstruct_frame(series.contours, 0);
+  ASSERT_EQ(r.groups.size(), 1u);
+  const auto& g = r.groups[0];
+  EXPECT_TRUE(r.validity.valid()) << r.validity.summary();
+  EXPECT_TRUE(check_validity(r.mesh).valid());
+  ASSERT_GT(g.low_angle_before, 0);
+  EXPECT_LT(g.low_angle_after, g.low_angle_before);
+  EXPECT_EQ(mesh_quality(r.mesh).count_min_angle_below_10, g.low_angle_after);
+  ReconParams off;
+  off.low_angle.enabled = false;
+  const FrameReconstruction r0 = reconstruct_frame(series.contours, 0, off);
+  EXPECT_EQ(r0.groups[0].low_angle_before, 0);
+  EXPECT_EQ(mesh_quality(r0.mesh).count_min_angle_below_10, g.low_angle_before);
+}
