@@ -77,6 +77,25 @@ Vector3d vertex_normal(const SurfaceMesh& m, V v) {
   return len > 0 ? Vector3d(n / len) : n;
 }
 
+using Tri = std::array<Vector3d, 3>;
+
+Tri face_points(const SurfaceMesh& m, F f) {
+  const auto c = corners(m, f);
+  return {pos(m, c[0]), pos(m, c[1]), pos(m, c[2])};
+}
+
+// Distance from x to the nearest of `tris` (mm).
+double distance_to(const Vector3d& x, const std::vector<Tri>& tris) {
+  using K = detail::Kernel;
+  double d2 = std::numeric_limits<double>::infinity();
+  for (const Tri& t : tris)
+    d2 = std::min(d2, CGAL::squared_distance(K::Point_3(x.x(), x.y(), x.z()),
+                                             K::Triangle_3(K::Point_3(t[0].x(), t[0].y(), t[0].z()),
+                                                           K::Point_3(t[1].x(), t[1].y(), t[1].z()),
+                                                           K::Point_3(t[2].x(), t[2].y(), t[2].z()))));
+  return std::sqrt(d2);
+}
+
 // A proposed operation and the smallest angle of the faces it leaves.
 struct Op {
   enum Kind { None, Flip, Collapse, Remove, Move } kind = None;
@@ -125,6 +144,24 @@ class Cleaner {
   }
 
  private:
+  // The normal a face's replacement is held to: its own, unless the face is
+  // itself below the minimum angle (a sliver's normal means little); then
+  // `ring_normal`.
+  std::optional<Vector3d> reference_normal(F g, const Vector3d& ring_normal) const {
+    if (face_min_angle(m_, g) >= p_.min_angle_deg) return face_normal(m_, g);
+    if (!(ring_normal.norm() > 0)) return std::nullopt;
+    return ring_normal;
+  }
+
+  Vector3d area_normal(const std::vector<F>& faces) const {
+    Vector3d n = Vector3d::Zero();
+    for (F g : faces) {
+      const Tri t = face_points(m_, g);
+      n += (t[1] - t[0]).cross(t[2] - t[0]);
+    }
+    return n.norm() > 0 ? Vector3d(n.normalized()) : n;
+  }
+
   // Flip the edge opposite f's largest angle.
   void consider_flip(F f, Op& best) const {
     H h = m_.halfedge(f), pick = h;
@@ -144,15 +181,21 @@ class Cleaner {
     const V s = m_.source(pick), t = m_.target(pick), c = m_.target(m_.next(pick)), d = m_.target(m_.next(o));
     if (c == d || CGAL::halfedge(c, d, m_).second) return;
     if (m_.degree(s) <= 3 || m_.degree(t) <= 3) return;
-    const auto nf = face_normal(m_, f), ng = face_normal(m_, m_.face(o));
-    if (!nf || !ng || angle_between_deg(*nf, *ng) > p_.max_flip_dihedral_deg) return;
     const Vector3d S = pos(m_, s), T = pos(m_, t), C = pos(m_, c), D = pos(m_, d);
     const double old_min = std::min(min_angle_deg(S, T, C), min_angle_deg(T, S, D));
     const auto n1 = normal(S, D, C), n2 = normal(D, T, C);
     if (!n1 || !n2) return;
+    // The pair's area-weighted normal: a cap's own normal means little.
+    const Vector3d area = (T - S).cross(C - S) + (S - T).cross(D - T);
+    if (!(area.norm() > 0)) return;
+    const Vector3d n_old = area.normalized();
     for (const Vector3d& n : {*n1, *n2})
-      for (const Vector3d& old : {*nf, *ng})
-        if (angle_between_deg(n, old) > p_.max_normal_change_deg) return;
+      if (angle_between_deg(n, n_old) > p_.max_normal_change_deg) return;
+    // The old and new pairs bound the tetrahedron S T C D; they are farthest
+    // apart at the middle of the new and of the old edge.
+    if (distance_to(0.5 * (C + D), {Tri{S, T, C}, Tri{T, S, D}}) > p_.max_surface_offset_mm ||
+        distance_to(0.5 * (S + T), {Tri{S, D, C}, Tri{D, T, C}}) > p_.max_surface_offset_mm)
+      return;
     const double score = std::min(min_angle_deg(S, D, C), min_angle_deg(D, T, C));
     if (score > old_min && score > best.score) best = {Op::Flip, pick, Vector3d::Zero(), score};
   }
@@ -183,6 +226,7 @@ class Cleaner {
     for (F g : ring) old_min = std::min(old_min, face_min_angle(m_, g));
     const Vector3d U = pos(m_, u), Vv = pos(m_, v);
     const Vector3d nu = vertex_normal(m_, u), nv = vertex_normal(m_, v);
+    const Vector3d ring_normal = area_normal(ring);
     for (const Vector3d& P : {U, Vv, Vector3d(0.5 * (U + Vv))}) {
       if (std::abs((P - U).dot(nu)) > p_.max_surface_offset_mm || std::abs((P - Vv).dot(nv)) > p_.max_surface_offset_mm)
         continue;
@@ -194,7 +238,7 @@ class Cleaner {
         std::array<Vector3d, 3> q;
         for (int k = 0; k < 3; ++k) q[static_cast<std::size_t>(k)] = (cs[static_cast<std::size_t>(k)] == u || cs[static_cast<std::size_t>(k)] == v) ? P : pos(m_, cs[static_cast<std::size_t>(k)]);
         const auto n_new = normal(q[0], q[1], q[2]);
-        const auto n_old = face_normal(m_, g);
+        const auto n_old = reference_normal(g, ring_normal);
         if (!n_new || !n_old || angle_between_deg(*n_new, *n_old) > p_.max_normal_change_deg) {
           ok = false;
           break;
@@ -234,12 +278,13 @@ class Cleaner {
       if (std::abs((W - X).dot(*n_new)) > p_.max_surface_offset_mm) continue;
       double old_min = 180;
       bool ok = true;
+      const Vector3d fan_normal = area_normal(fan);
       for (F g : fan) {
         old_min = std::min(old_min, face_min_angle(m_, g));
-        const auto n_old = face_normal(m_, g);
+        const auto n_old = reference_normal(g, fan_normal);
         if (!n_old || angle_between_deg(*n_new, *n_old) > p_.max_normal_change_deg) ok = false;
       }
-        const double score = min_angle_deg(X, A, Y);
+      const double score = min_angle_deg(X, A, Y);
       if (ok && score > old_min && score > best.score) best = {Op::Remove, m_.halfedge(w), Vector3d::Zero(), score};
     }
   }
@@ -262,25 +307,22 @@ class Cleaner {
       centroid /= k;
       const Vector3d W = pos(m_, w), n = vertex_normal(m_, w);
       const Vector3d step = (centroid - W) - (centroid - W).dot(n) * n;
+      const Vector3d ring_normal = area_normal(ring);
       double old_min = 180;
       for (F g : ring) old_min = std::min(old_min, face_min_angle(m_, g));
       for (double t : {1.0, 0.5}) {
         const Vector3d P = W + t * step;
         // Distance from P to the faces it leaves: how far the surface moves.
-        double d2 = std::numeric_limits<double>::infinity();
-        for (F g : ring) {
-          const auto c = corners(m_, g);
-          d2 = std::min(d2, CGAL::squared_distance(detail::Kernel::Point_3(P.x(), P.y(), P.z()),
-                                                   detail::Kernel::Triangle_3(m_.point(c[0]), m_.point(c[1]), m_.point(c[2]))));
-        }
-        if (std::sqrt(d2) > p_.max_surface_offset_mm) continue;
+        std::vector<Tri> old;
+        for (F g : ring) old.push_back(face_points(m_, g));
+        if (distance_to(P, old) > p_.max_surface_offset_mm) continue;
         double score = 180;
         bool ok = true;
         for (F g : ring) {
           auto cs = corners(m_, g);
           std::array<Vector3d, 3> q;
           for (int j = 0; j < 3; ++j) q[static_cast<std::size_t>(j)] = cs[static_cast<std::size_t>(j)] == w ? P : pos(m_, cs[static_cast<std::size_t>(j)]);
-          const auto n_new = normal(q[0], q[1], q[2]), n_old = face_normal(m_, g);
+          const auto n_new = normal(q[0], q[1], q[2]), n_old = reference_normal(g, ring_normal);
           if (!n_new || !n_old || angle_between_deg(*n_new, *n_old) > p_.max_normal_change_deg) {
             ok = false;
             break;
@@ -308,7 +350,7 @@ int count_below(const TriangleMesh& mesh, double deg) {
 LowAngleCleanupResult improve_low_angle_triangles(const TriangleMesh& mesh, const MeshValidity& input_validity,
                                                   const LowAngleCleanupParams& p) {
   if (!(p.min_angle_deg > 0 && p.min_angle_deg < 60)) throw InvalidInputError("low-angle cleanup: min_angle_deg must be in (0, 60)");
-  if (!(p.max_normal_change_deg > 0 && p.max_normal_change_deg <= 90) || !(p.max_flip_dihedral_deg >= 0) ||
+  if (!(p.max_normal_change_deg > 0 && p.max_normal_change_deg <= 90) ||
       !(p.max_surface_offset_mm >= 0) || p.max_passes < 0)
     throw InvalidInputError("low-angle cleanup: parameters out of range");
   if (!input_validity.valid()) throw InvalidInputError("low-angle cleanup: the input mesh is not valid (" + input_validity.summary() + ")");

@@ -184,7 +184,6 @@ json to_json(const ReconParams& p) {
                       {"iterations", p.remesh.iterations}, {"relaxation_steps", p.remesh.relaxation_steps}}},
           {"low_angle", {{"enabled", p.low_angle.enabled}, {"min_angle_deg", p.low_angle.min_angle_deg},
                          {"max_normal_change_deg", p.low_angle.max_normal_change_deg},
-                         {"max_flip_dihedral_deg", p.low_angle.max_flip_dihedral_deg},
                          {"max_surface_offset_mm", p.low_angle.max_surface_offset_mm},
                          {"max_passes", p.low_angle.max_passes}}},
           {"disc_structures", p.disc_structures}};
@@ -263,11 +262,10 @@ ReconParams recon_params_from_json(const json& j, const std::string& w) {
   if (j.contains("low_angle")) {
     const auto& s = j["low_angle"];
     const std::string wl = w + ".low_angle";
-    require_known_keys(s, {"enabled", "min_angle_deg", "max_normal_change_deg", "max_flip_dihedral_deg", "max_surface_offset_mm", "max_passes"}, wl);
+    require_known_keys(s, {"enabled", "min_angle_deg", "max_normal_change_deg", "max_surface_offset_mm", "max_passes"}, wl);
     read_field(s, "enabled", p.low_angle.enabled, wl);
     read_field(s, "min_angle_deg", p.low_angle.min_angle_deg, wl);
     read_field(s, "max_normal_change_deg", p.low_angle.max_normal_change_deg, wl);
-    read_field(s, "max_flip_dihedral_deg", p.low_angle.max_flip_dihedral_deg, wl);
     read_field(s, "max_surface_offset_mm", p.low_angle.max_surface_offset_mm, wl);
     read_field(s, "max_passes", p.low_angle.max_passes, wl);
   }

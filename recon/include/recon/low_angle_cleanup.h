@@ -20,14 +20,14 @@ struct LowAngleCleanupParams {
   /// Triangles with a smallest angle below this are worked on (degrees).
   double min_angle_deg = 10;
   /// No face an operation leaves (or makes) may turn its normal by more
-  /// than this against the faces it replaces (degrees): the surface keeps
-  /// its shape, and no face folds over.
+  /// than this against the face it replaces (degrees; against the faces'
+  /// area-weighted normal where that face is itself below min_angle_deg,
+  /// whose normal means little): no face folds over.
   double max_normal_change_deg = 25;
-  /// An edge is flipped only between faces this close to coplanar
-  /// (degrees between their normals): a flip across a crease would move
-  /// the surface.
-  double max_flip_dihedral_deg = 15;
-  /// Collapses and valence-3 removals move the surface by at most this (mm).
+  /// No operation moves the surface by more than this (mm): a flip the
+  /// distance between the old and new face pairs, a collapse or move the
+  /// moved vertex's distance from the faces it leaves, a valence-3 removal
+  /// the removed vertex's distance from the new face.
   double max_surface_offset_mm = 0.25;
   /// Sweeps over the remaining low-angle triangles.
   int max_passes = 6;
@@ -46,7 +46,7 @@ struct LowAngleCleanupResult {
 /// For a valid (closed, 2-manifold, outward, intersection-free) mesh: for
 /// each triangle below min_angle_deg, in face order and for up to
 /// max_passes sweeps, the best of
-///  - flipping its edge opposite its largest angle (faces nearly coplanar),
+///  - flipping its edge opposite its largest angle,
 ///  - collapsing its shortest edge to an end point or the midpoint,
 ///  - removing a valence-3 corner (three faces become one),
 /// where "best" is the largest smallest angle of the faces afterwards, taken
