@@ -13,6 +13,7 @@ add_library(rvbench_recon
   src/delaunay_tetgen.cpp
   src/delaunay_cgal.cpp
   src/graph_cut.cpp
+  src/tet_topology.cpp
   src/hc_laplacian.cpp
   src/remeshing.cpp
   src/safe_remeshing.cpp

@@ -31,7 +31,8 @@ if(RVBENCH_BUILD_TESTS)
     recon/test_image_geometry.cpp
     recon/test_pipeline.cpp
     recon/test_surface_repair.cpp
-    recon/test_low_angle_cleanup.cpp)
+    recon/test_low_angle_cleanup.cpp
+    recon/test_tet_topology.cpp)
 
   rvbench_gtest(test_studies unit
     studies/test_bench_compare.cpp)

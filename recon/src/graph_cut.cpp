@@ -1,4 +1,5 @@
 #include "recon/graph_cut.h"
+#include "recon/tet_topology.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <maxflow.h>
@@ -168,6 +169,24 @@ std::vector<BoundaryFace> boundary_faces(const TetMesh& m, const std::vector<std
     }
   }
   return faces;
+}
+
+// Genus of a closed, connected, manifold boundary: (2 - V + E - F) / 2.
+int boundary_genus(const std::vector<BoundaryFace>& faces) {
+  std::vector<int> verts;
+  std::vector<std::uint64_t> edges;
+  for (const auto& f : faces)
+    for (int k = 0; k < 3; ++k) {
+      const auto a = static_cast<std::uint32_t>(f.v[static_cast<std::size_t>(k)]);
+      const auto b = static_cast<std::uint32_t>(f.v[static_cast<std::size_t>((k + 1) % 3)]);
+      verts.push_back(static_cast<int>(a));
+      edges.push_back((static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b));
+    }
+  std::sort(verts.begin(), verts.end());
+  std::sort(edges.begin(), edges.end());
+  const auto V = static_cast<long>(std::unique(verts.begin(), verts.end()) - verts.begin());
+  const auto E = static_cast<long>(std::unique(edges.begin(), edges.end()) - edges.begin());
+  return static_cast<int>((2 - V + E - static_cast<long>(faces.size())) / 2);
 }
 
 // Vertices and edges where the boundary is not a 2-manifold. Sorting keys
@@ -525,6 +544,16 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
 
   };
   clean_components();
+  // Tunnels through thin parts (the crescent's horns) make handles; the
+  // outside is grown as a ball and what it cannot reach is inside.
+  std::vector<std::uint8_t> sink(T, 0);
+  for (std::size_t t = 0; t < T; ++t) sink[t] = fixed[t] < 0;
+  auto fill_tunnels = [&] {
+    const std::vector<std::uint8_t> before = inside;
+    result.tunnel_tets += fill_outside_tunnels(mesh, inside, sink);
+    for (std::size_t t = 0; t < T; ++t) result.tunnel_sink_tets += sink[t] && inside[t] && !before[t];
+  };
+  // (Filled only when the manifold surface turns out to have handles: see below.)
   // Manifold repair, local and smallest first. Around a non-manifold edge
   // (vertex), the tets sharing it split into inside and outside fans joined
   // through their faces that contain the edge (vertex). The cheapest of
@@ -629,6 +658,10 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
   std::size_t fewest = std::numeric_limits<std::size_t>::max();
   int since_fewer = 0;
   int blunt_from = kLocal;  // first iteration of the blunt rule
+  // The repair's fan flips can open a handle again (filling the outside fan
+  // at a pinch joins two inside fans): then the tunnels are filled again
+  // and the repair repeated, up to kTopologyRounds times.
+  constexpr int kTopologyRounds = 4;
   // Defects are found in full once, then updated where labels changed: the
   // status of a vertex (an edge) depends only on the tets that contain it
   // (both ends), so only the vertices of relabelled tets need a new look.
@@ -685,6 +718,12 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
     for (std::size_t f = 0; f < fan.size(); ++f) roots += root(static_cast<int>(f)) == static_cast<int>(f);
     vertex_bad[static_cast<std::size_t>(v)] = fan.size() >= 2 && roots > 1;
   };
+  for (int topology_round = 0;; ++topology_round) {
+  fewest = std::numeric_limits<std::size_t>::max();
+  since_fewer = 0;
+  blunt_from = kLocal;
+  std::fill(vertex_bad.begin(), vertex_bad.end(), 0);
+  edge_bad.clear();
   for (int iteration = 0;; ++iteration) {
     if (iteration > 0) clean_components();
     std::vector<std::pair<int, int>> bad_edges;
@@ -773,6 +812,12 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
       for (std::size_t t = 0; t < T; ++t)
         if (inside[t] && c2[t] != keep) inside[t] = 0;
     }
+  }
+  if (!params.fill_tunnels || topology_round + 1 >= kTopologyRounds) break;
+  faces = boundary_faces(mesh, inside, pts);
+  if (boundary_genus(faces) == 0) break;
+  fill_tunnels();
+  clean_components();
   }
   faces = boundary_faces(mesh, inside, pts);
   // Compact into a triangle mesh.

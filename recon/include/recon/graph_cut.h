@@ -26,6 +26,11 @@ struct GraphCutParams {
   /// the cut reaches the extrapolated apex. Without it the area term cuts a
   /// thin dome short: 10 mm short of the outflow phantom's apex.
   bool apex_axis_inside = true;
+  /// Fill the tunnels of the outside region after the cut
+  /// (fill_outside_tunnels): a ventricle is a topological sphere, and
+  /// without this the crescent's thin horns gave handles (genus 1-8 in 176
+  /// of the paper cohort's 250 frames).
+  bool fill_tunnels = true;
 };
 
 struct GraphCutResult {
@@ -35,6 +40,8 @@ struct GraphCutResult {
   int source_tets = 0;      ///< Constrained inside.
   int sink_tets = 0;        ///< Constrained outside (box tets and outside-contour faces).
   int repaired_tets = 0;    ///< Labels changed to make the surface manifold.
+  int tunnel_tets = 0;      ///< Outside tets set inside by fill_outside_tunnels.
+  int tunnel_sink_tets = 0; ///< ... of them constrained outside (a constraint given up to plug a tunnel).
   double flow = 0;
   double delaunay_ms = 0, graph_ms = 0, maxflow_ms = 0, extract_ms = 0;
 };

@@ -1,0 +1,34 @@
+#pragma once
+// Topology of a labelling of a tetrahedral mesh: tunnels through the inside
+// region, which make the cut surface a torus-like shape (genus > 0) where a
+// ventricle is a topological sphere.
+#include <cstdint>
+#include <vector>
+
+#include "recon/delaunay.h"
+
+namespace rvbench::recon {
+
+/// Fills the tunnels and cavities of the outside region. The outside is
+/// grown from the mesh's convex hull (as if the space beyond it were
+/// outside) one tetrahedron at a time, breadth first through faces, over
+/// tets with inside[t] == 0, taking a tet only when it is simple: its
+/// intersection with the closure of what was grown so far (and the hull) is
+/// a non-empty, connected subcomplex of its boundary with Euler
+/// characteristic 1 (contractible), so that the grown region stays a ball
+/// of the 3-sphere. Tets passed over are tried again until none can be
+/// taken. Every outside tet left is set inside: the grown outside is a
+/// ball, so the inside is its complement, also a ball (Alexander's theorem):
+/// without cavities, and without tunnels (each is plugged where the growth
+/// fronts met in it, one tet thick). Returns the number of tets set inside.
+/// Tets with prefer[t] != 0 (e.g. those constrained outside) are grown
+/// before the others whenever they are simple, so that plugs fall on the
+/// others where possible; `prefer` is empty or has one entry per tet.
+/// Deterministic (order of tet indices). `mesh.neighbors[t][j]` is the tet
+/// across the face opposite corner j, -1 on the hull. Throws
+/// InvalidInputError when `inside` or `prefer` does not have one entry per
+/// tet.
+int fill_outside_tunnels(const TetMesh& mesh, std::vector<std::uint8_t>& inside,
+                         const std::vector<std::uint8_t>& prefer = {});
+
+}  // namespace rvbench::recon

@@ -1,0 +1,195 @@
+// Simple-tetrahedron growth of the outside region (see tet_topology.h).
+#include "recon/tet_topology.h"
+
+#include <algorithm>
+#include <array>
+#include <deque>
+
+#include "metrics/errors.h"
+
+namespace rvbench::recon {
+
+namespace {
+// The other two corners (local indices) of a tet given two.
+std::array<int, 2> others(int i, int j) {
+  std::array<int, 2> o{};
+  int k = 0;
+  for (int c = 0; c < 4; ++c)
+    if (c != i && c != j) o[static_cast<std::size_t>(k++)] = c;
+  return o;
+}
+
+int local_index(const std::array<int, 4>& tet, int v) {
+  for (int c = 0; c < 4; ++c)
+    if (tet[static_cast<std::size_t>(c)] == v) return c;
+  return -1;
+}
+
+class OutsideGrowth {
+ public:
+  explicit OutsideGrowth(const TetMesh& m) : m_(m) {
+    std::size_t nv = 0;
+    for (const auto& t : m.tets)
+      for (int v : t) nv = std::max(nv, static_cast<std::size_t>(v) + 1);
+    in_closure_.assign(nv, 0);
+    grown_.assign(m.tets.size(), 0);
+    // The hull's vertices belong to the closure of the space beyond it.
+    for (std::size_t t = 0; t < m.tets.size(); ++t)
+      for (int j = 0; j < 4; ++j)
+        if (m.neighbors[t][static_cast<std::size_t>(j)] < 0)
+          for (int c = 0; c < 4; ++c)
+            if (c != j) in_closure_[static_cast<std::size_t>(m.tets[t][static_cast<std::size_t>(c)])] = 1;
+  }
+
+  bool grown(int t) const { return grown_[static_cast<std::size_t>(t)] != 0; }
+
+  void grow(int t) {
+    grown_[static_cast<std::size_t>(t)] = 1;
+    for (int v : m_.tets[static_cast<std::size_t>(t)]) in_closure_[static_cast<std::size_t>(v)] = 1;
+  }
+
+  // Whether adding tet t keeps the grown region (with the space beyond the
+  // hull) a ball: its intersection with their closure is contractible.
+  bool simple(int t) const {
+    const auto& tet = m_.tets[static_cast<std::size_t>(t)];
+    const auto& nb = m_.neighbors[static_cast<std::size_t>(t)];
+    std::array<bool, 4> face{};  // face opposite corner j
+    int faces = 0;
+    for (int j = 0; j < 4; ++j) {
+      const int n = nb[static_cast<std::size_t>(j)];
+      face[static_cast<std::size_t>(j)] = n < 0 || grown_[static_cast<std::size_t>(n)];
+      faces += face[static_cast<std::size_t>(j)];
+    }
+    if (faces == 4) return false;  // the whole boundary: adding t closes a cavity
+    std::array<bool, 4> vert{};
+    int verts = 0;
+    for (int c = 0; c < 4; ++c) {
+      vert[static_cast<std::size_t>(c)] = in_closure_[static_cast<std::size_t>(tet[static_cast<std::size_t>(c)])] != 0;
+      verts += vert[static_cast<std::size_t>(c)];
+    }
+    if (verts == 0) return false;  // touches nothing: adding t makes a new component
+    // Edges (i, j): in the closure when a face containing them is, else
+    // when some tet around them is grown or they lie on the hull.
+    std::array<std::array<bool, 4>, 4> edge{};
+    int edges = 0;
+    for (int i = 0; i < 4; ++i)
+      for (int j = i + 1; j < 4; ++j) {
+        if (!vert[static_cast<std::size_t>(i)] || !vert[static_cast<std::size_t>(j)]) continue;
+        const auto o = others(i, j);
+        const bool in = face[static_cast<std::size_t>(o[0])] || face[static_cast<std::size_t>(o[1])] ||
+                        edge_touched(t, tet[static_cast<std::size_t>(i)], tet[static_cast<std::size_t>(j)]);
+        edge[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] = edge[static_cast<std::size_t>(j)][static_cast<std::size_t>(i)] = in;
+        edges += in;
+      }
+    if (verts - edges + faces != 1) return false;
+    // Connected: the closure's vertices joined by its edges.
+    std::array<bool, 4> seen{};
+    int start = 0;
+    while (!vert[static_cast<std::size_t>(start)]) ++start;
+    seen[static_cast<std::size_t>(start)] = true;
+    int reached = 1;
+    for (bool changed = true; changed;) {
+      changed = false;
+      for (int i = 0; i < 4; ++i)
+        for (int j = 0; j < 4; ++j)
+          if (seen[static_cast<std::size_t>(i)] && !seen[static_cast<std::size_t>(j)] &&
+              edge[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)]) {
+            seen[static_cast<std::size_t>(j)] = true;
+            ++reached;
+            changed = true;
+          }
+    }
+    return reached == verts;
+  }
+
+ private:
+  // Whether a tet around edge (a, b) of tet t, other than t, is grown, or
+  // the edge lies on the hull: walk around the edge through the faces that
+  // contain it.
+  bool edge_touched(int t, int a, int b) const {
+    int prev = t, cur = t;
+    {
+      const auto& tet = m_.tets[static_cast<std::size_t>(t)];
+      const auto o = others(local_index(tet, a), local_index(tet, b));
+      cur = m_.neighbors[static_cast<std::size_t>(t)][static_cast<std::size_t>(o[0])];
+    }
+    for (int guard = 0; guard < 100000; ++guard) {
+      if (cur < 0) return true;
+      if (cur == t) return false;
+      if (grown_[static_cast<std::size_t>(cur)]) return true;
+      const auto& tet = m_.tets[static_cast<std::size_t>(cur)];
+      const auto o = others(local_index(tet, a), local_index(tet, b));
+      int next = m_.neighbors[static_cast<std::size_t>(cur)][static_cast<std::size_t>(o[0])];
+      if (next == prev) next = m_.neighbors[static_cast<std::size_t>(cur)][static_cast<std::size_t>(o[1])];
+      prev = cur;
+      cur = next;
+    }
+    throw AlgorithmError("tunnel filling: the tets around an edge do not close (inconsistent neighbours)");
+  }
+
+  const TetMesh& m_;
+  std::vector<std::uint8_t> in_closure_;
+  std::vector<std::uint8_t> grown_;
+};
+}  // namespace
+
+int fill_outside_tunnels(const TetMesh& mesh, std::vector<std::uint8_t>& inside, const std::vector<std::uint8_t>& prefer) {
+  if (inside.size() != mesh.tets.size() || mesh.neighbors.size() != mesh.tets.size() ||
+      (!prefer.empty() && prefer.size() != mesh.tets.size()))
+    throw InvalidInputError("tunnel filling: one label, one neighbour set (and one preference) per tet are needed");
+  const int T = static_cast<int>(mesh.tets.size());
+  OutsideGrowth g(mesh);
+  std::vector<std::uint8_t> queued(mesh.tets.size(), 0);
+  // Preferred tets first: `first` is drained before `queue`.
+  std::deque<int> first, queue;
+  auto enqueue = [&](int t) {
+    if (!prefer.empty() && prefer[static_cast<std::size_t>(t)]) first.push_back(t);
+    else queue.push_back(t);
+  };
+  for (int t = 0; t < T; ++t) {
+    if (inside[static_cast<std::size_t>(t)]) continue;
+    for (int n : mesh.neighbors[static_cast<std::size_t>(t)])
+      if (n < 0 && !queued[static_cast<std::size_t>(t)]) {
+        queued[static_cast<std::size_t>(t)] = 1;
+        enqueue(t);
+      }
+  }
+  std::vector<int> passed;
+  for (;;) {
+    while (!first.empty() || !queue.empty()) {
+      auto& q = first.empty() ? queue : first;
+      const int t = q.front();
+      q.pop_front();
+      if (!g.simple(t)) {
+        passed.push_back(t);
+        continue;
+      }
+      g.grow(t);
+      for (int n : mesh.neighbors[static_cast<std::size_t>(t)])
+        if (n >= 0 && !inside[static_cast<std::size_t>(n)] && !queued[static_cast<std::size_t>(n)]) {
+          queued[static_cast<std::size_t>(n)] = 1;
+          enqueue(n);
+        }
+    }
+    // Tets passed over may be simple now that more has grown around them.
+    // Each round grows at least the first of them: nothing changes between
+    // its test here and in the queue.
+    std::sort(passed.begin(), passed.end());
+    std::vector<int> still;
+    for (int t : passed) {
+      if (g.simple(t)) enqueue(t);
+      else still.push_back(t);
+    }
+    passed = std::move(still);
+    if (first.empty() && queue.empty()) break;
+  }
+  int filled = 0;
+  for (int t = 0; t < T; ++t)
+    if (!inside[static_cast<std::size_t>(t)] && !g.grown(t)) {
+      inside[static_cast<std::size_t>(t)] = 1;
+      ++filled;
+    }
+  return filled;
+}
+
+}  // namespace rvbench::recon

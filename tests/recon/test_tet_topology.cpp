@@ -1,0 +1,145 @@
+// Tunnel and cavity filling of a tet labelling (recon/tet_topology.h), on a
+// Delaunay mesh of a jittered grid labelled by a solid torus and by a
+// hollow ball, and end to end: crescent reconstructions are genus 0.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "metrics/errors.h"
+#include "metrics/validity.h"
+#include "phantoms/phantom.h"
+#include "recon/delaunay.h"
+#include "recon/reconstruct.h"
+#include "recon/tet_topology.h"
+
+using namespace rvbench;
+using namespace rvbench::recon;
+using Eigen::Vector3d;
+
+namespace {
+struct Grid {
+  std::vector<Vector3d> points;
+  TetMesh mesh;
+  std::vector<Vector3d> centroids;
+};
+
+// Points 1 mm apart over [-12, 12]^3, jittered by up to 0.2 mm (fixed seed).
+const Grid& grid() {
+  static const Grid g = [] {
+    Grid out;
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> jitter(-0.2, 0.2);
+    for (int i = -12; i <= 12; ++i)
+      for (int j = -12; j <= 12; ++j)
+        for (int k = -12; k <= 12; ++k) out.points.emplace_back(i + jitter(rng), j + jitter(rng), k + jitter(rng));
+    out.mesh = delaunay_tetrahedralize(out.points, DelaunayBackend::TetGen);
+    for (const auto& t : out.mesh.tets) {
+      Vector3d c = Vector3d::Zero();
+      for (int v : t) c += out.points[static_cast<std::size_t>(v)];
+      out.centroids.push_back(c / 4);
+    }
+    return out;
+  }();
+  return g;
+}
+
+// V - E + F of the faces between inside and outside tets.
+int boundary_euler_characteristic(const Grid& g, const std::vector<std::uint8_t>& inside) {
+  std::vector<std::array<int, 3>> faces;
+  for (std::size_t t = 0; t < g.mesh.tets.size(); ++t) {
+    if (!inside[t]) continue;
+    for (int j = 0; j < 4; ++j) {
+      const int n = g.mesh.neighbors[t][static_cast<std::size_t>(j)];
+      if (n >= 0 && inside[static_cast<std::size_t>(n)]) continue;
+      std::array<int, 3> f{};
+      int k = 0;
+      for (int c = 0; c < 4; ++c)
+        if (c != j) f[static_cast<std::size_t>(k++)] = g.mesh.tets[t][static_cast<std::size_t>(c)];
+      faces.push_back(f);
+    }
+  }
+  std::vector<int> verts;
+  std::vector<std::pair<int, int>> edges;
+  for (const auto& f : faces)
+    for (int k = 0; k < 3; ++k) {
+      verts.push_back(f[static_cast<std::size_t>(k)]);
+      edges.emplace_back(std::minmax(f[static_cast<std::size_t>(k)], f[static_cast<std::size_t>((k + 1) % 3)]));
+    }
+  std::sort(verts.begin(), verts.end());
+  std::sort(edges.begin(), edges.end());
+  const auto V = std::unique(verts.begin(), verts.end()) - verts.begin();
+  const auto E = std::unique(edges.begin(), edges.end()) - edges.begin();
+  return static_cast<int>(V - E + static_cast<long>(faces.size()));
+}
+}  // namespace
+
+TEST(TetTopology, PlugsTheHoleOfASolidTorus) {
+  const Grid& g = grid();
+  // Solid torus: ring radius 6 mm, tube radius 3 mm, about the z axis.
+  std::vector<std::uint8_t> inside(g.mesh.tets.size(), 0);
+  for (std::size_t t = 0; t < inside.size(); ++t) {
+    const Vector3d& c = g.centroids[t];
+    const double ring = std::hypot(c.x(), c.y()) - 6;
+    inside[t] = ring * ring + c.z() * c.z() < 9;
+  }
+  ASSERT_EQ(boundary_euler_characteristic(g, inside), 0);  // a torus: genus 1
+  const auto before = inside;
+  const int filled = fill_outside_tunnels(g.mesh, inside);
+  EXPECT_EQ(boundary_euler_characteristic(g, inside), 2);  // a sphere
+  // A plug, not the hole: the hole (radius 3 mm, 6 mm tall) holds about
+  // 170 mm^3, some 1000 tets of 1/6 mm^3; a plug one tet thick across it
+  // took 221 here (2026-12-14), under a third of the hole.
+  EXPECT_GT(filled, 0);
+  EXPECT_LT(filled, 300);
+  for (std::size_t t = 0; t < inside.size(); ++t)
+    if (before[t]) EXPECT_TRUE(inside[t]);  // only outside tets change
+}
+
+TEST(TetTopology, FillsTheCavityOfAHollowBall) {
+  const Grid& g = grid();
+  std::vector<std::uint8_t> inside(g.mesh.tets.size(), 0);
+  for (std::size_t t = 0; t < inside.size(); ++t) {
+    const double r = g.centroids[t].norm();
+    inside[t] = r > 4 && r < 8;
+  }
+  ASSERT_EQ(boundary_euler_characteristic(g, inside), 4);  // two spheres
+  fill_outside_tunnels(g.mesh, inside);
+  EXPECT_EQ(boundary_euler_characteristic(g, inside), 2);
+  for (std::size_t t = 0; t < inside.size(); ++t) {
+    const double r = g.centroids[t].norm();
+    if (r < 4) EXPECT_TRUE(inside[t]) << "cavity tet " << t << " at r = " << r;
+    if (r > 8.5) EXPECT_FALSE(inside[t]) << "outside tet " << t << " at r = " << r;
+  }
+}
+
+TEST(TetTopology, LeavesABallAloneAndRejectsWrongSizes) {
+  const Grid& g = grid();
+  std::vector<std::uint8_t> inside(g.mesh.tets.size(), 0);
+  for (std::size_t t = 0; t < inside.size(); ++t) inside[t] = g.centroids[t].norm() < 7;
+  const auto before = inside;
+  EXPECT_EQ(fill_outside_tunnels(g.mesh, inside), 0);
+  EXPECT_EQ(inside, before);
+  std::vector<std::uint8_t> wrong(3, 0);
+  EXPECT_THROW(fill_outside_tunnels(g.mesh, wrong), InvalidInputError);
+  EXPECT_THROW(fill_outside_tunnels(g.mesh, inside, wrong), InvalidInputError);
+}
+
+TEST(TetTopology, CrescentReconstructionsAreTopologicalSpheres) {
+  // The crescent's thin horns gave the cut surface handles (genus 2-3 on
+  // these frames before tunnels were filled); a ventricle has none.
+  phantoms::PhantomSpec spec;
+  spec.family = "crescent-rv";
+  spec.motion.frames = 10;
+  const auto series = phantoms::generate_series(spec, phantoms::Subject{"s", 'F', 30, 1.6, 900, 150, 60});
+  for (int frame : {0, 4}) {
+    const FrameReconstruction r = reconstruct_frame(series.contours, frame);
+    EXPECT_TRUE(r.validity.valid()) << frame << ": " << r.validity.summary();
+    EXPECT_EQ(r.validity.genus, 0) << "frame " << frame;
+    ReconParams off;
+    off.cut.fill_tunnels = false;
+    EXPECT_GT(reconstruct_frame(series.contours, frame, off).validity.genus, 0)
+        << "frame " << frame << " had no handle to remove: the test checks nothing";
+  }
+}
