@@ -722,9 +722,9 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
   fewest = std::numeric_limits<std::size_t>::max();
   since_fewer = 0;
   blunt_from = kLocal;
-  std::fill(vertex_bad.begin(), vertex_bad.end(), 0);
-  edge_bad.clear();
-  for (int iteration = 0;; ++iteration) {
+  // After a fill the defect lists (empty: the repair had finished) are
+  // brought up to date where labels changed, as in any later iteration.
+  for (int iteration = topology_round == 0 ? 0 : 1;; ++iteration) {
     if (iteration > 0) clean_components();
     std::vector<std::pair<int, int>> bad_edges;
     std::vector<int> bad_vertices;
@@ -817,7 +817,6 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
   faces = boundary_faces(mesh, inside, pts);
   if (boundary_genus(faces) == 0) break;
   fill_tunnels();
-  clean_components();
   }
   faces = boundary_faces(mesh, inside, pts);
   // Compact into a triangle mesh.
