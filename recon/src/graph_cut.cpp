@@ -718,12 +718,16 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
     for (std::size_t f = 0; f < fan.size(); ++f) roots += root(static_cast<int>(f)) == static_cast<int>(f);
     vertex_bad[static_cast<std::size_t>(v)] = fan.size() >= 2 && roots > 1;
   };
+  std::vector<std::uint8_t> before_fill;
+  int tunnel_tets_before = 0, tunnel_sink_tets_before = 0;
   for (int topology_round = 0;; ++topology_round) {
   fewest = std::numeric_limits<std::size_t>::max();
   since_fewer = 0;
   blunt_from = kLocal;
   // After a fill the defect lists (empty: the repair had finished) are
   // brought up to date where labels changed, as in any later iteration.
+  bool undone = false;
+  try {
   for (int iteration = topology_round == 0 ? 0 : 1;; ++iteration) {
     if (iteration > 0) clean_components();
     std::vector<std::pair<int, int>> bad_edges;
@@ -813,9 +817,23 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
         if (inside[t] && c2[t] != keep) inside[t] = 0;
     }
   }
-  if (!params.fill_tunnels || topology_round + 1 >= kTopologyRounds) break;
+  } catch (const AlgorithmError&) {
+    // A repair after a fill that fails gives way to the manifold surface
+    // before that fill (handles and all); the first repair's failure is
+    // the frame's.
+    if (topology_round == 0) throw;
+    inside = before_fill;
+    result.tunnel_tets = tunnel_tets_before;
+    result.tunnel_sink_tets = tunnel_sink_tets_before;
+    undone = true;
+    result.tunnel_fill_undone = true;
+  }
+  if (undone || !params.fill_tunnels || topology_round + 1 >= kTopologyRounds) break;
   faces = boundary_faces(mesh, inside, pts);
   if (boundary_genus(faces) == 0) break;
+  before_fill = inside;
+  tunnel_tets_before = result.tunnel_tets;
+  tunnel_sink_tets_before = result.tunnel_sink_tets;
   fill_tunnels();
   }
   faces = boundary_faces(mesh, inside, pts);

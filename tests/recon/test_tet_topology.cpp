@@ -13,6 +13,7 @@
 #include "recon/delaunay.h"
 #include "recon/reconstruct.h"
 #include "recon/tet_topology.h"
+#include "studies/study.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;
@@ -142,4 +143,25 @@ TEST(TetTopology, CrescentReconstructionsAreTopologicalSpheres) {
     EXPECT_GT(reconstruct_frame(series.contours, frame, off).validity.genus, 0)
         << "frame " << frame << " had no handle to remove: the test checks nothing";
   }
+}
+
+TEST(TetTopology, RepairFailingAfterAFillKeepsTheSurfaceBeforeIt) {
+  // The sensitivity study's subject 3 with a 3 mm breath-hold shift, ED,
+  // without interpolation: the repair after the first fill cannot make the
+  // surface manifold (83 edges, 10 vertices left); the cut must still give
+  // the manifold surface from before that fill (it failed the frame once).
+  const studies::Study study = studies::read_study(std::string(RVBENCH_SOURCE_DIR) + "/studies/sensitivity.json");
+  const auto variant = std::find_if(study.variants.begin(), study.variants.end(),
+                                    [](const studies::Variant& v) { return v.name == "shift-3mm"; });
+  ASSERT_NE(variant, study.variants.end());
+  ASSERT_GE(study.subjects.size(), 3u);
+  const auto series = phantoms::generate_series(variant->spec, study.subjects[2], 2);
+  ReconParams p;
+  p.points.interpolate = false;
+  const auto sets = frame_point_sets(series.contours, 0, p);
+  ASSERT_EQ(sets.size(), 1u);
+  const GraphCutResult cut = graph_cut_surface(sets[0], p.cut);
+  EXPECT_TRUE(cut.tunnel_fill_undone);
+  const MeshValidity v = check_validity(cut.surface);
+  EXPECT_TRUE(v.closed() && v.manifold() && v.oriented() && v.outward) << v.summary();
 }

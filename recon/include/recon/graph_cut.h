@@ -42,6 +42,9 @@ struct GraphCutResult {
   int repaired_tets = 0;    ///< Labels changed to make the surface manifold.
   int tunnel_tets = 0;      ///< Outside tets set inside by fill_outside_tunnels.
   int tunnel_sink_tets = 0; ///< ... of them constrained outside (a constraint given up to plug a tunnel).
+  /// The manifold repair after a fill failed, and the surface before that
+  /// fill was kept (manifold, but with handles).
+  bool tunnel_fill_undone = false;
   double flow = 0;
   double delaunay_ms = 0, graph_ms = 0, maxflow_ms = 0, extract_ms = 0;
 };
