@@ -719,7 +719,14 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
     vertex_bad[static_cast<std::size_t>(v)] = fan.size() >= 2 && roots > 1;
   };
   std::vector<std::uint8_t> before_fill;
-  int tunnel_tets_before = 0, tunnel_sink_tets_before = 0;
+  int tunnel_tets_before = 0, tunnel_sink_tets_before = 0, repaired_tets_before = 0;
+  double volume_before_fill = 0;
+  auto inside_volume = [&] {
+    double v = 0;
+    for (std::size_t t = 0; t < T; ++t)
+      if (inside[t]) v += tet_volume(static_cast<int>(t));
+    return v;
+  };
   for (int topology_round = 0;; ++topology_round) {
   fewest = std::numeric_limits<std::size_t>::max();
   since_fewer = 0;
@@ -825,14 +832,31 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
     inside = before_fill;
     result.tunnel_tets = tunnel_tets_before;
     result.tunnel_sink_tets = tunnel_sink_tets_before;
+    result.repaired_tets = repaired_tets_before;
     undone = true;
     result.tunnel_fill_undone = true;
+  }
+  if (!undone && topology_round > 0) {
+    // The repair after a fill may grow far beyond the plugs (its blunt
+    // rule fills everything around a stubborn defect): then the handle is
+    // the smaller error, and the surface before the fill is kept.
+    const double now = inside_volume();
+    if (std::abs(now - volume_before_fill) > params.max_tunnel_fill_volume_fraction * volume_before_fill) {
+      inside = before_fill;
+      result.tunnel_tets = tunnel_tets_before;
+      result.tunnel_sink_tets = tunnel_sink_tets_before;
+      result.repaired_tets = repaired_tets_before;
+      undone = true;
+      result.tunnel_fill_undone = true;
+    }
   }
   if (undone || !params.fill_tunnels || topology_round + 1 >= kTopologyRounds) break;
   faces = boundary_faces(mesh, inside, pts);
   if (boundary_genus(faces) == 0) break;
   before_fill = inside;
+  volume_before_fill = inside_volume();
   tunnel_tets_before = result.tunnel_tets;
+  repaired_tets_before = result.repaired_tets;
   tunnel_sink_tets_before = result.tunnel_sink_tets;
   fill_tunnels();
   }

@@ -177,7 +177,8 @@ json to_json(const ReconParams& p) {
           {"cut", {{"alpha_mm", p.cut.alpha_mm}, {"box_padding_mm", p.cut.box_padding_mm},
                    {"backend", to_string(p.cut.backend)}, {"merge_tolerance_mm", p.cut.merge_tolerance_mm},
                    {"between_plane_margin_mm", p.cut.between_plane_margin_mm},
-                   {"apex_axis_inside", p.cut.apex_axis_inside}, {"fill_tunnels", p.cut.fill_tunnels}}},
+                   {"apex_axis_inside", p.cut.apex_axis_inside}, {"fill_tunnels", p.cut.fill_tunnels},
+                   {"max_tunnel_fill_volume_fraction", p.cut.max_tunnel_fill_volume_fraction}}},
           {"smooth", p.smooth},
           {"smoothing", {{"iterations", p.smoothing.iterations}, {"alpha", p.smoothing.alpha}, {"beta", p.smoothing.beta}}},
           {"remesh", {{"enabled", p.remesh.enabled}, {"target_edge_mm", p.remesh.target_edge_mm},
@@ -233,11 +234,12 @@ ReconParams recon_params_from_json(const json& j, const std::string& w) {
   if (j.contains("cut")) {
     const auto& s = j["cut"];
     require_known_keys(s, {"alpha_mm", "box_padding_mm", "backend", "merge_tolerance_mm", "between_plane_margin_mm", "apex_axis_inside",
-                            "fill_tunnels"},
+                            "fill_tunnels", "max_tunnel_fill_volume_fraction"},
                        w + ".cut");
     read_field(s, "between_plane_margin_mm", p.cut.between_plane_margin_mm, w + ".cut");
     read_field(s, "apex_axis_inside", p.cut.apex_axis_inside, w + ".cut");
     read_field(s, "fill_tunnels", p.cut.fill_tunnels, w + ".cut");
+    read_field(s, "max_tunnel_fill_volume_fraction", p.cut.max_tunnel_fill_volume_fraction, w + ".cut");
     read_field(s, "alpha_mm", p.cut.alpha_mm, w + ".cut");
     read_field(s, "box_padding_mm", p.cut.box_padding_mm, w + ".cut");
     read_field(s, "merge_tolerance_mm", p.cut.merge_tolerance_mm, w + ".cut");

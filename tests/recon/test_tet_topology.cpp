@@ -9,6 +9,7 @@
 
 #include "metrics/errors.h"
 #include "metrics/validity.h"
+#include "metrics/volume.h"
 #include "phantoms/phantom.h"
 #include "recon/delaunay.h"
 #include "recon/reconstruct.h"
@@ -145,7 +146,7 @@ TEST(TetTopology, CrescentReconstructionsAreTopologicalSpheres) {
   }
 }
 
-TEST(TetTopology, RepairFailingAfterAFillKeepsTheSurfaceBeforeIt) {
+TEST(TetTopology, FillsWhoseRepairFailsOrInflatesAreUndone) {
   // The sensitivity study's subject 3 with a 3 mm breath-hold shift, ED,
   // without interpolation: the repair after the first fill cannot make the
   // surface manifold (83 edges, 10 vertices left); the cut must still give
@@ -164,4 +165,18 @@ TEST(TetTopology, RepairFailingAfterAFillKeepsTheSurfaceBeforeIt) {
   EXPECT_TRUE(cut.tunnel_fill_undone);
   const MeshValidity v = check_validity(cut.surface);
   EXPECT_TRUE(v.closed() && v.manifold() && v.oriented() && v.outward) << v.summary();
+
+  // The same series at ES (frame 8), alpha 1 mm: the repair after the second
+  // fill grew the inside by 5.7 % (its blunt rule, not the plugs); that fill
+  // is undone and the volume stays within 1 % of the cut without filling.
+  ReconParams q;
+  q.cut.alpha_mm = 1.0;
+  const auto es = frame_point_sets(series.contours, 8, q);
+  ASSERT_EQ(es.size(), 1u);
+  const GraphCutResult filled = graph_cut_surface(es[0], q.cut);
+  q.cut.fill_tunnels = false;
+  const GraphCutResult plain = graph_cut_surface(es[0], q.cut);
+  EXPECT_TRUE(filled.tunnel_fill_undone);
+  EXPECT_NEAR(mesh_volume_ml(filled.surface), mesh_volume_ml(plain.surface), 0.01 * mesh_volume_ml(plain.surface));
+  EXPECT_TRUE(check_validity(filled.surface).manifold());
 }

@@ -31,6 +31,11 @@ struct GraphCutParams {
   /// without this the crescent's thin horns gave handles (genus 1-8 in 176
   /// of the paper cohort's 250 frames).
   bool fill_tunnels = true;
+  /// A fill (with the repair after it) that changes the inside volume by
+  /// more than this fraction is undone: the repair's blunt rule can grow
+  /// far beyond the plugs (+5.7 % on a sensitivity frame), and then the
+  /// handle is the smaller error.
+  double max_tunnel_fill_volume_fraction = 0.01;
 };
 
 struct GraphCutResult {
@@ -42,8 +47,9 @@ struct GraphCutResult {
   int repaired_tets = 0;    ///< Labels changed to make the surface manifold.
   int tunnel_tets = 0;      ///< Outside tets set inside by fill_outside_tunnels.
   int tunnel_sink_tets = 0; ///< ... of them constrained outside (a constraint given up to plug a tunnel).
-  /// The manifold repair after a fill failed, and the surface before that
-  /// fill was kept (manifold, but with handles).
+  /// The manifold repair after a fill failed, or changed the volume by more
+  /// than max_tunnel_fill_volume_fraction, and the surface before that fill
+  /// was kept (manifold, but with handles).
   bool tunnel_fill_undone = false;
   double flow = 0;
   double delaunay_ms = 0, graph_ms = 0, maxflow_ms = 0, extract_ms = 0;
