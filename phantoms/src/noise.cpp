@@ -43,7 +43,12 @@ void apply_observer_noise(std::vector<recon::Slice>& slices, const ObserverNoise
     const Eigen::Vector2d spacing_xy(slice.geometry.pixel_spacing[1], slice.geometry.pixel_spacing[0]);
     // Per-slice breath-hold shift: the same in every frame.
     std::mt19937_64 shift_rng(derive_seed(seed, {1, s, k}));
-    const Eigen::Vector2d shift_mm(p.shift_sd_mm * standard_normal(shift_rng), p.shift_sd_mm * standard_normal(shift_rng));
+    // Two statements: the order in which a call's arguments are evaluated
+    // is unspecified (g++ went right to left, clang++ left to right, so the
+    // two builds drew different shifts). The first draw is y, as g++ did.
+    const double shift_y = p.shift_sd_mm * standard_normal(shift_rng);
+    const double shift_x = p.shift_sd_mm * standard_normal(shift_rng);
+    const Eigen::Vector2d shift_mm(shift_x, shift_y);
     for (std::size_t c = 0; c < slice.contours.size(); ++c) {
       auto& pts = slice.contours[c].points_px;
       const std::size_t n = pts.size();
