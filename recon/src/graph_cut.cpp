@@ -721,6 +721,14 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
   std::vector<std::uint8_t> before_fill;
   int tunnel_tets_before = 0, tunnel_sink_tets_before = 0, repaired_tets_before = 0;
   double volume_before_fill = 0;
+  // Back to the labels (and counts) from before the last fill.
+  auto undo_fill = [&] {
+    inside = before_fill;
+    result.tunnel_tets = tunnel_tets_before;
+    result.tunnel_sink_tets = tunnel_sink_tets_before;
+    result.repaired_tets = repaired_tets_before;
+    result.tunnel_fill_undone = true;
+  };
   auto inside_volume = [&] {
     double v = 0;
     for (std::size_t t = 0; t < T; ++t)
@@ -829,12 +837,8 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
     // before that fill (handles and all); the first repair's failure is
     // the frame's.
     if (topology_round == 0) throw;
-    inside = before_fill;
-    result.tunnel_tets = tunnel_tets_before;
-    result.tunnel_sink_tets = tunnel_sink_tets_before;
-    result.repaired_tets = repaired_tets_before;
+    undo_fill();
     undone = true;
-    result.tunnel_fill_undone = true;
   }
   if (!undone && topology_round > 0) {
     // The repair after a fill may grow far beyond the plugs (its blunt
@@ -842,12 +846,8 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
     // the smaller error, and the surface before the fill is kept.
     const double now = inside_volume();
     if (std::abs(now - volume_before_fill) > params.max_tunnel_fill_volume_fraction * volume_before_fill) {
-      inside = before_fill;
-      result.tunnel_tets = tunnel_tets_before;
-      result.tunnel_sink_tets = tunnel_sink_tets_before;
-      result.repaired_tets = repaired_tets_before;
+      undo_fill();
       undone = true;
-      result.tunnel_fill_undone = true;
     }
   }
   if (undone || !params.fill_tunnels || topology_round + 1 >= kTopologyRounds) break;
