@@ -63,7 +63,7 @@ json measure_json(const TriangleMesh& mesh, const MeshValidity& v) {
 void add_measure_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("measure", "Volume, area, validity, quality and distances of a mesh (JSON out)");
   struct Options {
-    std::string mesh, reference, phantom, out, distances;
+    std::string mesh, reference, phantom, out, distances, algorithm = "subdivision";
     int frame = -1;
     double bound = 0.05, spacing = 0.5;
   };
@@ -73,6 +73,9 @@ void add_measure_command(CLI::App& app) {
   cmd->add_option("--phantom", o->phantom, "Phantom truth.json: distances to the exact surface, volume error");
   cmd->add_option("--frame", o->frame, "Phantom frame (default: the truth's ED frame)");
   cmd->add_option("--bound", o->bound, "Hausdorff error bound between meshes (mm)");
+  cmd->add_option("--hausdorff-algorithm", o->algorithm,
+                  "Hausdorff between meshes: subdivision (default) or cgal (CGAL's bounded-error, a cross-check)")
+      ->check(CLI::IsMember({"subdivision", "cgal"}));
   cmd->add_option("--spacing", o->spacing, "Area sample spacing (mm)");
   cmd->add_option("--out", o->out, "Write the JSON here as well as to stdout");
   cmd->add_option("--write-distances", o->distances, "Write the mesh with per-vertex distance_mm (.vtp)");
@@ -84,6 +87,7 @@ void add_measure_command(CLI::App& app) {
     j["mesh"] = o->mesh;
     SurfaceDistanceParams p;
     p.hausdorff_bound_mm = o->bound;
+    p.hausdorff_algorithm = o->algorithm == "cgal" ? HausdorffAlgorithm::cgal : HausdorffAlgorithm::subdivision;
     p.sample_spacing_mm = o->spacing;
     std::vector<double> per_vertex;
     if (!o->reference.empty()) {

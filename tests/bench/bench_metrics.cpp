@@ -28,7 +28,10 @@ BENCHMARK(BM_SymmetricHausdorff20k)->Unit(benchmark::kMillisecond)->UseRealTime(
 static void hausdorff_only(benchmark::State& state, const Eigen::Vector3d& b_axes) {
   const auto a = phantoms::make_ellipsoid({Eigen::Vector3d(30, 26, 40), {}})->reference_mesh(1.4);
   const auto b = phantoms::make_ellipsoid({b_axes, {}})->reference_mesh(1.4);
-  for (auto _ : state) benchmark::DoNotOptimize(hausdorff_distance(a, b, 0.05, state.range(0) == 1).hausdorff_mm);
+  HausdorffDistance h;
+  for (auto _ : state) benchmark::DoNotOptimize(h = hausdorff_distance(a, b, 0.05, state.range(0) == 1));
+  state.counters["hausdorff_mm"] = h.hausdorff_mm;
+  state.counters["evaluated_points"] = static_cast<double>(h.evaluated_points);
   state.counters["triangles_a"] = static_cast<double>(a.triangles.size());
   state.counters["triangles_b"] = static_cast<double>(b.triangles.size());
 }

@@ -121,6 +121,47 @@ TEST(Distance, HausdorffSameOnOneOrTwoThreads) {
   EXPECT_THROW(hausdorff_distance(a, b, 0.0), InvalidInputError);
 }
 
+TEST(Distance, BoundHonouredWhereTheMaximumIsInsideATriangle) {
+  // From the square [0,10]^2 (z = 0, two triangles) to two large walls in the
+  // planes x = 0 and x = 10, the distance is min(x, 10 - x): 0 at every
+  // corner, exactly 5 mm along the line x = 5 inside both triangles. Each
+  // algorithm must report 5 within its bound; the subdivision one reports a
+  // distance it evaluated, so never above 5.
+  TriangleMesh square;
+  square.vertices = {Vector3d(0, 0, 0), Vector3d(10, 0, 0), Vector3d(10, 10, 0), Vector3d(0, 10, 0)};
+  square.triangles = {{0, 1, 2}, {0, 2, 3}};
+  TriangleMesh walls;
+  for (double x : {0.0, 10.0}) {
+    const int k = static_cast<int>(walls.vertices.size());
+    walls.vertices.insert(walls.vertices.end(), {Vector3d(x, -100, -100), Vector3d(x, 100, -100), Vector3d(x, 0, 100)});
+    walls.triangles.push_back({k, k + 1, k + 2});
+  }
+  for (double bound : {0.05, 0.01}) {
+    const auto sub = hausdorff_distance(square, walls, bound, false, HausdorffAlgorithm::subdivision);
+    EXPECT_LE(sub.a_to_b_mm, 5.0);
+    EXPECT_GE(sub.a_to_b_mm, 5.0 - bound);
+    EXPECT_GT(sub.evaluated_points, 4);
+    const auto cgal = hausdorff_distance(square, walls, bound, false, HausdorffAlgorithm::cgal);
+    EXPECT_NEAR(cgal.a_to_b_mm, 5.0, bound);
+  }
+}
+
+TEST(Distance, SubdivisionAgreesWithCgal) {
+  // Both algorithms are within the bound of the exact value, so within twice
+  // the bound of each other: on a uniform 1 mm gap (no triangle can be
+  // culled) and on a gap varying from 0 to 2 mm, in both directions.
+  const auto a = phantoms::make_ellipsoid({Vector3d(20, 21, 22), {}})->reference_mesh(1.5);
+  for (const Vector3d& axes : {Vector3d(21, 22, 23), Vector3d(22, 21, 20)}) {
+    const auto b = phantoms::make_ellipsoid({axes, {}})->reference_mesh(1.5);
+    const double bound = 0.05;
+    const auto sub = hausdorff_distance(a, b, bound, true, HausdorffAlgorithm::subdivision);
+    const auto cgal = hausdorff_distance(a, b, bound, true, HausdorffAlgorithm::cgal);
+    EXPECT_NEAR(sub.a_to_b_mm, cgal.a_to_b_mm, 2 * bound);
+    EXPECT_NEAR(sub.b_to_a_mm, cgal.b_to_a_mm, 2 * bound);
+    EXPECT_GT(sub.evaluated_points, static_cast<long long>(a.vertices.size() + b.vertices.size()) - 1);
+  }
+}
+
 TEST(Distance, ToExactTruth) {
   const auto shape = phantoms::make_ellipsoid({Vector3d(20, 20, 20), {}});
   const auto mesh = phantoms::make_ellipsoid({Vector3d(21, 21, 21), {}})->reference_mesh(1.0);
