@@ -219,6 +219,8 @@ void non_manifold(const std::vector<BoundaryFace>& faces, std::vector<std::pair<
 GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& params) {
   if (!(params.alpha_mm >= 0)) throw InvalidInputError("graph cut: alpha_mm must be >= 0");
   if (!(params.box_padding_mm > 0)) throw InvalidInputError("graph cut: box_padding_mm must be > 0");
+  if (!(params.apex_axis_end_fraction > 0.05 && params.apex_axis_end_fraction <= 1))
+    throw InvalidInputError("graph cut: apex_axis_end_fraction must be in (0.05, 1]");
   if (ps.points.size() < 4) throw AlgorithmError("graph cut: fewer than 4 points");
   GraphCutResult result;
   auto t0 = Clock::now();
@@ -385,10 +387,11 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
   if (params.apex_axis_inside && ps.has_apex) {
     // Every free tet the axis passes through becomes source (plane
     // constraints are not overridden): the segment clipped against the tet's
-    // four face planes (Cyrus-Beck) keeps a part of its inner 90 %. Tets
+    // four face planes (Cyrus-Beck) keeps a part of [0.05, end] of it. Tets
     // along a segment share faces, so the constrained chain is connected.
     const Vector3d a = ps.apex_foot, ab = ps.apex - ps.apex_foot;
-    const Vector3d slo = (a + 0.05 * ab).cwiseMin(a + 0.95 * ab), shi = (a + 0.05 * ab).cwiseMax(a + 0.95 * ab);
+    const double end = params.apex_axis_end_fraction;
+    const Vector3d slo = (a + 0.05 * ab).cwiseMin(a + end * ab), shi = (a + 0.05 * ab).cwiseMax(a + end * ab);
     auto orient = [](const Vector3d& p, const Vector3d& q, const Vector3d& r, const Vector3d& x) {
       return (q - p).cross(r - p).dot(x - p);
     };
@@ -401,7 +404,7 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
         hi = hi.cwiseMax(pts[static_cast<std::size_t>(v)]);
       }
       if ((lo.array() > shi.array()).any() || (hi.array() < slo.array()).any()) continue;
-      double u0 = 0.05, u1 = 0.95;
+      double u0 = 0.05, u1 = end;
       for (int j = 0; j < 4 && u0 <= u1; ++j) {
         const Vector3d& p0 = pts[static_cast<std::size_t>(q[kFace[j][0]])];
         const Vector3d& p1 = pts[static_cast<std::size_t>(q[kFace[j][1]])];

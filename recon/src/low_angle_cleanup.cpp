@@ -98,7 +98,7 @@ double distance_to(const Vector3d& x, const std::vector<Tri>& tris) {
 
 // A proposed operation and the smallest angle of the faces it leaves.
 struct Op {
-  enum Kind { None, Flip, Collapse, Remove, Move } kind = None;
+  enum Kind { None, Flip, Collapse, Remove, Move, Spike } kind = None;
   H h;               // Flip: the edge; Collapse: the edge (source u, target v); Remove, Move: a halfedge into the vertex
   Vector3d p;        // Collapse: the merged vertex's position; Move: the new position
   double score = -1; // smallest angle afterwards (degrees)
@@ -116,6 +116,7 @@ class Cleaner {
     consider_collapse(f, best);
     consider_removals(f, best);
     consider_moves(f, best);
+    consider_spikes(f, best);
     return best;
   }
 
@@ -131,10 +132,11 @@ class Cleaner {
       m_.point(kept) = detail::Kernel::Point_3(op.p.x(), op.p.y(), op.p.z());
       touched.insert(kept.idx());
       ++r.collapses;
-    } else if (op.kind == Op::Remove) {
+    } else if (op.kind == Op::Remove || op.kind == Op::Spike) {
       for (H g : CGAL::halfedges_around_target(op.h, m_)) touched.insert(m_.source(g).idx());
       CGAL::Euler::remove_center_vertex(op.h, m_);
       ++r.vertex_removals;
+      if (op.kind == Op::Spike) ++r.spikes_removed;
     } else if (op.kind == Op::Move) {
       const V w = m_.target(op.h);
       m_.point(w) = detail::Kernel::Point_3(op.p.x(), op.p.y(), op.p.z());
@@ -249,43 +251,101 @@ class Cleaner {
     }
   }
 
+  // A valence-3 vertex w that can be removed: its neighbours, its fan, and
+  // the new face x -> a -> y.
+  struct Fan3 {
+    std::vector<V> nb;
+    std::vector<F> fan;
+    V x, a, y;
+  };
+  std::optional<Fan3> removable_fan(V w) const {
+    if (m_.degree(w) != 3) return std::nullopt;
+    Fan3 r;
+    for (H g : CGAL::halfedges_around_target(m_.halfedge(w), m_)) {
+      if (m_.is_border(g)) return std::nullopt;
+      r.nb.push_back(m_.source(g));
+      r.fan.push_back(m_.face(g));
+    }
+    if (r.nb.size() != 3) return std::nullopt;
+    for (V x : r.nb)
+      if (m_.degree(x) <= 3) return std::nullopt;
+    // The new face's boundary: the edges opposite w, x -> a for each
+    // face a -> w -> x; start with the first.
+    const H g0 = m_.halfedge(w);  // a -> w
+    r.a = m_.source(g0);
+    r.x = m_.target(m_.next(g0));
+    r.y = r.a;
+    for (V q : r.nb)
+      if (q != r.a && q != r.x) r.y = q;
+    // The new face must not exist already (the fan and it would close a
+    // tetrahedron): no face beyond the fan's outer edges has all three.
+    for (F g : r.fan)
+      for (H h : CGAL::halfedges_around_face(m_.halfedge(g), m_)) {
+        if (m_.source(h) == w || m_.target(h) == w) continue;
+        const H o = m_.opposite(h);
+        if (!m_.is_border(o)) {
+          const V third = m_.target(m_.next(o));
+          if (third == r.x || third == r.a || third == r.y) return std::nullopt;
+        }
+      }
+    return r;
+  }
+
   // Remove a valence-3 corner of f: its three faces become one.
   void consider_removals(F f, Op& best) const {
     for (V w : corners(m_, f)) {
-      if (m_.degree(w) != 3) continue;
-      std::vector<V> nb;
-      std::vector<F> fan;
-      bool border = false;
-      for (H g : CGAL::halfedges_around_target(m_.halfedge(w), m_)) {
-        if (m_.is_border(g)) border = true;
-        nb.push_back(m_.source(g));
-        fan.push_back(m_.face(g));
-      }
-      if (border || nb.size() != 3) continue;
-      bool low_valence = false;
-      for (V x : nb) low_valence = low_valence || m_.degree(x) <= 3;
-      if (low_valence) continue;
-      // The new face's boundary: the edges opposite w, x -> a for each
-      // face a -> w -> x; start with the first.
-      const H g0 = m_.halfedge(w);  // a -> w
-      const V a = m_.source(g0), x = m_.target(m_.next(g0));
-      V y = a;
-      for (V q : nb)
-        if (q != a && q != x) y = q;
-      const Vector3d X = pos(m_, x), A = pos(m_, a), Y = pos(m_, y), W = pos(m_, w);
+      const auto fan = removable_fan(w);
+      if (!fan) continue;
+      const Vector3d X = pos(m_, fan->x), A = pos(m_, fan->a), Y = pos(m_, fan->y), W = pos(m_, w);
       const auto n_new = normal(X, A, Y);
       if (!n_new) continue;
       if (std::abs((W - X).dot(*n_new)) > p_.max_surface_offset_mm) continue;
       double old_min = 180;
       bool ok = true;
-      const Vector3d fan_normal = area_normal(fan);
-      for (F g : fan) {
+      const Vector3d fan_normal = area_normal(fan->fan);
+      for (F g : fan->fan) {
         old_min = std::min(old_min, face_min_angle(m_, g));
         const auto n_old = reference_normal(g, fan_normal);
         if (!n_old || angle_between_deg(*n_new, *n_old) > p_.max_normal_change_deg) ok = false;
       }
       const double score = min_angle_deg(X, A, Y);
       if (ok && score > old_min && score > best.score) best = {Op::Remove, m_.halfedge(w), Vector3d::Zero(), score};
+    }
+  }
+
+  // Remove a spike tip at a corner of f (see LowAngleCleanupParams::
+  // spike_angle_sum_deg): the new face is held, not to the spike's faces,
+  // whose normals point every way, but to the faces beyond its edges.
+  void consider_spikes(F f, Op& best) const {
+    if (!(p_.spike_angle_sum_deg > 0)) return;
+    for (V w : corners(m_, f)) {
+      const auto fan = removable_fan(w);
+      if (!fan) continue;
+      const Vector3d W = pos(m_, w);
+      double sum = 0, old_min = 180;
+      for (F g : fan->fan) {
+        const auto c = corners(m_, g);
+        for (std::size_t k = 0; k < 3; ++k)
+          if (c[k] == w) {
+            const Vector3d u = pos(m_, c[(k + 1) % 3]) - W, v = pos(m_, c[(k + 2) % 3]) - W;
+            sum += std::acos(std::clamp(u.dot(v) / (u.norm() * v.norm()), -1.0, 1.0)) * kDeg;
+          }
+        old_min = std::min(old_min, face_min_angle(m_, g));
+      }
+      if (!(sum < p_.spike_angle_sum_deg)) continue;
+      const Vector3d X = pos(m_, fan->x), A = pos(m_, fan->a), Y = pos(m_, fan->y);
+      const auto n_new = normal(X, A, Y);
+      if (!n_new) continue;
+      if (std::abs((W - X).dot((A - X).cross(Y - X))) / 6 > p_.max_spike_volume_mm3) continue;
+      // The faces across the fan's outer edges.
+      std::vector<F> beyond;
+      for (F g : fan->fan)
+        for (H h : CGAL::halfedges_around_face(m_.halfedge(g), m_))
+          if (m_.source(h) != w && m_.target(h) != w) beyond.push_back(m_.face(m_.opposite(h)));
+      const Vector3d around = area_normal(beyond);
+      if (!(around.norm() > 0) || angle_between_deg(*n_new, around) > 90) continue;
+      const double score = min_angle_deg(X, A, Y);
+      if (score > old_min && score > best.score) best = {Op::Spike, m_.halfedge(w), Vector3d::Zero(), score};
     }
   }
 
@@ -351,7 +411,8 @@ LowAngleCleanupResult improve_low_angle_triangles(const TriangleMesh& mesh, cons
                                                   const LowAngleCleanupParams& p) {
   if (!(p.min_angle_deg > 0 && p.min_angle_deg < 60)) throw InvalidInputError("low-angle cleanup: min_angle_deg must be in (0, 60)");
   if (!(p.max_normal_change_deg > 0 && p.max_normal_change_deg <= 90) ||
-      !(p.max_surface_offset_mm >= 0) || p.max_passes < 0)
+      !(p.max_surface_offset_mm >= 0) || p.max_passes < 0 || !(p.spike_angle_sum_deg >= 0 && p.spike_angle_sum_deg <= 360) ||
+      !(p.max_spike_volume_mm3 >= 0))
     throw InvalidInputError("low-angle cleanup: parameters out of range");
   if (!input_validity.valid()) throw InvalidInputError("low-angle cleanup: the input mesh is not valid (" + input_validity.summary() + ")");
   LowAngleCleanupResult r;

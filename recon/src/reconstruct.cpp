@@ -177,7 +177,8 @@ json to_json(const ReconParams& p) {
           {"cut", {{"alpha_mm", p.cut.alpha_mm}, {"box_padding_mm", p.cut.box_padding_mm},
                    {"backend", to_string(p.cut.backend)}, {"merge_tolerance_mm", p.cut.merge_tolerance_mm},
                    {"between_plane_margin_mm", p.cut.between_plane_margin_mm},
-                   {"apex_axis_inside", p.cut.apex_axis_inside}, {"fill_tunnels", p.cut.fill_tunnels},
+                   {"apex_axis_inside", p.cut.apex_axis_inside}, {"apex_axis_end_fraction", p.cut.apex_axis_end_fraction},
+                   {"fill_tunnels", p.cut.fill_tunnels},
                    {"max_tunnel_fill_volume_fraction", p.cut.max_tunnel_fill_volume_fraction}}},
           {"smooth", p.smooth},
           {"smoothing", {{"iterations", p.smoothing.iterations}, {"alpha", p.smoothing.alpha}, {"beta", p.smoothing.beta}}},
@@ -186,7 +187,8 @@ json to_json(const ReconParams& p) {
           {"low_angle", {{"enabled", p.low_angle.enabled}, {"min_angle_deg", p.low_angle.min_angle_deg},
                          {"max_normal_change_deg", p.low_angle.max_normal_change_deg},
                          {"max_surface_offset_mm", p.low_angle.max_surface_offset_mm},
-                         {"max_passes", p.low_angle.max_passes}}},
+                         {"max_passes", p.low_angle.max_passes}, {"spike_angle_sum_deg", p.low_angle.spike_angle_sum_deg},
+                         {"max_spike_volume_mm3", p.low_angle.max_spike_volume_mm3}}},
           {"disc_structures", p.disc_structures}};
 }
 
@@ -234,10 +236,11 @@ ReconParams recon_params_from_json(const json& j, const std::string& w) {
   if (j.contains("cut")) {
     const auto& s = j["cut"];
     require_known_keys(s, {"alpha_mm", "box_padding_mm", "backend", "merge_tolerance_mm", "between_plane_margin_mm", "apex_axis_inside",
-                            "fill_tunnels", "max_tunnel_fill_volume_fraction"},
+                            "apex_axis_end_fraction", "fill_tunnels", "max_tunnel_fill_volume_fraction"},
                        w + ".cut");
     read_field(s, "between_plane_margin_mm", p.cut.between_plane_margin_mm, w + ".cut");
     read_field(s, "apex_axis_inside", p.cut.apex_axis_inside, w + ".cut");
+    read_field(s, "apex_axis_end_fraction", p.cut.apex_axis_end_fraction, w + ".cut");
     read_field(s, "fill_tunnels", p.cut.fill_tunnels, w + ".cut");
     read_field(s, "max_tunnel_fill_volume_fraction", p.cut.max_tunnel_fill_volume_fraction, w + ".cut");
     read_field(s, "alpha_mm", p.cut.alpha_mm, w + ".cut");
@@ -266,12 +269,15 @@ ReconParams recon_params_from_json(const json& j, const std::string& w) {
   if (j.contains("low_angle")) {
     const auto& s = j["low_angle"];
     const std::string wl = w + ".low_angle";
-    require_known_keys(s, {"enabled", "min_angle_deg", "max_normal_change_deg", "max_surface_offset_mm", "max_passes"}, wl);
+    require_known_keys(s, {"enabled", "min_angle_deg", "max_normal_change_deg", "max_surface_offset_mm", "max_passes",
+                           "spike_angle_sum_deg", "max_spike_volume_mm3"}, wl);
     read_field(s, "enabled", p.low_angle.enabled, wl);
     read_field(s, "min_angle_deg", p.low_angle.min_angle_deg, wl);
     read_field(s, "max_normal_change_deg", p.low_angle.max_normal_change_deg, wl);
     read_field(s, "max_surface_offset_mm", p.low_angle.max_surface_offset_mm, wl);
     read_field(s, "max_passes", p.low_angle.max_passes, wl);
+    read_field(s, "spike_angle_sum_deg", p.low_angle.spike_angle_sum_deg, wl);
+    read_field(s, "max_spike_volume_mm3", p.low_angle.max_spike_volume_mm3, wl);
   }
   read_field(j, "disc_structures", p.disc_structures, w);
   return p;

@@ -196,3 +196,86 @@ TEST(LowAngleCleanup, ReconstructionOfCrescentHasFewerLowAngleTriangles) {
   EXPECT_EQ(r0.groups[0].low_angle_before, 0);
   EXPECT_EQ(mesh_quality(r0.mesh).count_min_angle_below_10, g.low_angle_before);
 }
+
+namespace {
+// Face 0 with a needle on it: a copy of the face shrunk to 10 % about its
+// centroid (edges about 0.3 mm) carries a valence-3 tip 3 mm out along the
+// normal; a ring of six faces joins it to the rest. The tip's corner angles
+// sum to about 17 degrees and it cuts off a tetrahedron of about 0.04 mm^3,
+// like the apical spikes of the paper cohort.
+struct Spiked {
+  TriangleMesh mesh;
+  int tip = -1;
+  double spike_volume_mm3 = 0;
+};
+Spiked with_spike() {
+  Spiked s;
+  TriangleMesh m = sphere();
+  const auto t = m.triangles[0];
+  std::array<Vector3d, 3> c;
+  for (int k = 0; k < 3; ++k) c[static_cast<std::size_t>(k)] = m.vertices[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])];
+  const Vector3d centroid = (c[0] + c[1] + c[2]) / 3;
+  std::array<int, 3> in{};
+  for (int k = 0; k < 3; ++k) {
+    in[static_cast<std::size_t>(k)] = static_cast<int>(m.vertices.size());
+    m.vertices.push_back(onto_sphere(centroid + 0.1 * (c[static_cast<std::size_t>(k)] - centroid)));
+  }
+  s.tip = static_cast<int>(m.vertices.size());
+  m.vertices.push_back(onto_sphere(centroid) + 3.0 * centroid.normalized());
+  std::vector<std::array<int, 3>> faces;
+  for (int k = 0; k < 3; ++k) faces.push_back({in[static_cast<std::size_t>(k)], in[static_cast<std::size_t>((k + 1) % 3)], s.tip});
+  for (int k = 0; k < 3; ++k) {
+    const int a = t[static_cast<std::size_t>(k)], b = t[static_cast<std::size_t>((k + 1) % 3)];
+    const int pa = in[static_cast<std::size_t>(k)], pb = in[static_cast<std::size_t>((k + 1) % 3)];
+    faces.push_back({a, b, pb});
+    faces.push_back({a, pb, pa});
+  }
+  for (std::size_t f = 1; f < m.triangles.size(); ++f) faces.push_back(m.triangles[f]);
+  m.triangles = std::move(faces);
+  const Vector3d& A = m.vertices[static_cast<std::size_t>(in[0])];
+  const Vector3d& B = m.vertices[static_cast<std::size_t>(in[1])];
+  const Vector3d& C = m.vertices[static_cast<std::size_t>(in[2])];
+  s.spike_volume_mm3 = std::abs((m.vertices[static_cast<std::size_t>(s.tip)] - A).dot((B - A).cross(C - A))) / 6;
+  s.mesh = std::move(m);
+  return s;
+}
+
+bool has_vertex_near(const TriangleMesh& m, const Vector3d& x) {
+  for (const auto& v : m.vertices)
+    if ((v - x).norm() < 1e-9) return true;
+  return false;
+}
+}  // namespace
+
+TEST(LowAngleCleanup, RemovesASpikeTipWhateverItsHeight) {
+  const Spiked s = with_spike();
+  const MeshValidity v = check_validity(s.mesh);
+  ASSERT_TRUE(v.valid()) << v.summary();
+  ASSERT_LT(s.spike_volume_mm3, 0.1);
+  const Vector3d tip = s.mesh.vertices[static_cast<std::size_t>(s.tip)];
+  // The tip stands 3 mm off its base: far beyond max_surface_offset_mm
+  // (0.25), so only the spike rule may remove it.
+  const LowAngleCleanupResult r = improve_low_angle_triangles(s.mesh, v);
+  EXPECT_EQ(r.spikes_removed, 1);
+  EXPECT_FALSE(has_vertex_near(r.mesh, tip));
+  EXPECT_TRUE(check_validity(r.mesh).valid()) << check_validity(r.mesh).summary();
+  // The volume falls by the tetrahedron cut off, and by the few other edits
+  // within max_surface_offset_mm of the ring (a small part of a mm^3).
+  const double removed_mm3 = 1000 * (mesh_volume_ml(s.mesh) - mesh_volume_ml(r.mesh));
+  EXPECT_GT(removed_mm3, 0.5 * s.spike_volume_mm3);
+  EXPECT_LT(removed_mm3, s.spike_volume_mm3 + 0.5);
+  for (const auto& x : r.mesh.vertices) EXPECT_LE(std::abs(x.norm() - kRadius), 0.25 + 0.077);
+
+  // Turned off, or with a volume limit below the spike's: the tip stays.
+  LowAngleCleanupParams off;
+  off.spike_angle_sum_deg = 0;
+  const LowAngleCleanupResult kept = improve_low_angle_triangles(s.mesh, v, off);
+  EXPECT_EQ(kept.spikes_removed, 0);
+  EXPECT_TRUE(has_vertex_near(kept.mesh, tip));
+  LowAngleCleanupParams small;
+  small.max_spike_volume_mm3 = 0.5 * s.spike_volume_mm3;
+  EXPECT_TRUE(has_vertex_near(improve_low_angle_triangles(s.mesh, v, small).mesh, tip));
+  LowAngleCleanupParams bad;
+  bad.spike_angle_sum_deg = 400;
+  EXPECT_THROW(improve_low_angle_triangles(s.mesh, v, bad), InvalidInputError);
+}

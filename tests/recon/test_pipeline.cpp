@@ -162,7 +162,14 @@ TEST(PointSet, ApexOfCrescentAndOutflowPhantoms) {
       const auto cut = graph_cut_surface(sets[0], GraphCutParams{});
       double nearest = 1e300;
       for (const auto& v : cut.surface.vertices) nearest = std::min(nearest, (v - shape->apex()).norm());
-      EXPECT_LT(nearest, 1.0) << family << " " << edv;
+      // The constraint ends at apex_axis_end_fraction of the foot-apex
+      // segment; beyond it the energy may round the tip off. So the cut
+      // comes within 1 mm of the true apex (measured 0.38-0.69 mm with the
+      // constraint to 95 %) plus that unconstrained stretch (measured
+      // 1.58 mm for the outflow phantom at its own size, against a bound of
+      // 1 + 0.15 x the segment's length).
+      const double unconstrained = (1 - GraphCutParams{}.apex_axis_end_fraction) * (sets[0].apex - sets[0].apex_foot).norm();
+      EXPECT_LT(nearest, 1.0 + unconstrained) << family << " " << edv << ", unconstrained end " << unconstrained << " mm";
       GraphCutParams off;
       off.apex_axis_inside = false;
       if (std::string(family) == "rv-outflow" && edv == 0) {
@@ -369,4 +376,21 @@ TEST(BadInput, FarFromTheOriginStillReconstructs) {
   const auto r = reconstruct_frame(far, 0);
   EXPECT_TRUE(r.validity.valid());
   EXPECT_GT(r.volume_ml, 0);
+}
+
+TEST(BadInput, ApexAxisAndSpikeParametersRoundTripAndAreChecked) {
+  ReconParams p;
+  p.cut.apex_axis_end_fraction = 0.7;
+  p.low_angle.spike_angle_sum_deg = 90;
+  p.low_angle.max_spike_volume_mm3 = 0.3;
+  const ReconParams q = recon_params_from_json(to_json(p), "test");
+  EXPECT_EQ(q.cut.apex_axis_end_fraction, 0.7);
+  EXPECT_EQ(q.low_angle.spike_angle_sum_deg, 90);
+  EXPECT_EQ(q.low_angle.max_spike_volume_mm3, 0.3);
+  auto stack = square_stack(3);
+  for (double bad : {0.0, 0.05, 1.5}) {
+    ReconParams r;
+    r.cut.apex_axis_end_fraction = bad;
+    EXPECT_THROW(reconstruct_frame(stack, 0, r), InvalidInputError) << bad;
+  }
 }

@@ -22,10 +22,19 @@ struct GraphCutParams {
   /// from either contour, is source (sink) (mm).
   double between_plane_margin_mm = 0.25;
   /// Apex constraint: tets that contain a point of the apical dome's axis
-  /// (DensePointSet::apex_foot to apex, its inner 90 %) are source, so that
+  /// (DensePointSet::apex_foot to apex, from 0.05 to
+  /// apex_axis_end_fraction of its length) are source, so that
   /// the cut reaches the extrapolated apex. Without it the area term cuts a
   /// thin dome short: 10 mm short of the outflow phantom's apex.
   bool apex_axis_inside = true;
+  /// How far along the axis, from the foot (0) to the apex (1), that
+  /// constraint reaches (its start is fixed at 0.05). 0.95 made a needle:
+  /// the last constrained tets are one thin chain beyond where the dome
+  /// closes, and after smoothing and remeshing a valence-3 spike 1-2 mm
+  /// long with folds around it held most of the paper cohort's triangles
+  /// below 10 degrees (158 of them; 77 with 0.85). Volumes moved by at most
+  /// 0.1 mL; the gate and phantom-accuracy figures did not change.
+  double apex_axis_end_fraction = 0.85;
   /// Fill the tunnels of the outside region after the cut
   /// (fill_outside_tunnels): a ventricle is a topological sphere, and
   /// without this the crescent's thin horns gave handles (genus 1-8 in 176

@@ -31,6 +31,18 @@ struct LowAngleCleanupParams {
   double max_surface_offset_mm = 0.25;
   /// Sweeps over the remaining low-angle triangles.
   int max_passes = 6;
+  /// A valence-3 vertex whose three corner angles sum to less than this is
+  /// a spike tip (degrees; a flat vertex has 360). On the paper cohort such
+  /// needles, 1-2 mm long and a few tenths of a millimetre wide, sit where
+  /// the apex-axis constraint pulls the cut to the extrapolated apex; with
+  /// the folds around them they held 95 % of the triangles below 10 degrees
+  /// that the other operations could not remove. A tip is removed (its three
+  /// faces become one) whatever its height, when the removed tetrahedron is
+  /// at most max_spike_volume_mm3 and the new face is not turned against
+  /// the faces around it by more than 90 degrees. 0 turns this off.
+  double spike_angle_sum_deg = 120;
+  /// Largest volume a spike removal may cut off (mm^3).
+  double max_spike_volume_mm3 = 1.0;
 };
 
 struct LowAngleCleanupResult {
@@ -39,6 +51,7 @@ struct LowAngleCleanupResult {
   int below_before = 0;         ///< Triangles below min_angle_deg in the input.
   int below_after = 0;          ///< ... and in `mesh`.
   int flips = 0, collapses = 0, vertex_removals = 0, moves = 0;
+  int spikes_removed = 0;       ///< Spike tips removed (also counted in vertex_removals).
   int attempts = 0;             ///< Edit passes run (see improve_low_angle_triangles).
   bool reverted = false;        ///< No attempt gave a valid mesh: `mesh` is the input.
 };
@@ -49,6 +62,8 @@ struct LowAngleCleanupResult {
 ///  - flipping its edge opposite its largest angle,
 ///  - collapsing its shortest edge to an end point or the midpoint,
 ///  - removing a valence-3 corner (three faces become one),
+///  - moving a corner tangentially toward its neighbours' centroid,
+///  - removing a spike tip (see spike_angle_sum_deg),
 /// where "best" is the largest smallest angle of the faces afterwards, taken
 /// only when that beats the smallest angle of the faces before and every
 /// face keeps its orientation within max_normal_change_deg. Topology is
