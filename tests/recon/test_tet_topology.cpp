@@ -102,7 +102,9 @@ TEST(TetTopology, PlugsTheHoleOfASolidTorus) {
   EXPECT_GT(filled, 0);
   EXPECT_LT(filled, 300);
   for (std::size_t t = 0; t < inside.size(); ++t)
-    if (before[t]) EXPECT_TRUE(inside[t]);  // only outside tets change
+    if (before[t]) {
+      EXPECT_TRUE(inside[t]);  // only outside tets change
+    }
 }
 
 TEST(TetTopology, FillsTheCavityOfAHollowBall) {
@@ -119,8 +121,12 @@ TEST(TetTopology, FillsTheCavityOfAHollowBall) {
   EXPECT_EQ(boundary_euler_characteristic(g, inside), 2);
   for (std::size_t t = 0; t < inside.size(); ++t) {
     const double r = g.centroids[t].norm();
-    if (r < 4) EXPECT_TRUE(inside[t]) << "cavity tet " << t << " at r = " << r;
-    if (r > 8.5) EXPECT_FALSE(inside[t]) << "outside tet " << t << " at r = " << r;
+    if (r < 4) {
+      EXPECT_TRUE(inside[t]) << "cavity tet " << t << " at r = " << r;
+    }
+    if (r > 8.5) {
+      EXPECT_FALSE(inside[t]) << "outside tet " << t << " at r = " << r;
+    }
   }
 }
 
@@ -134,7 +140,9 @@ TEST(TetTopology, LeavesABallAloneAndRejectsWrongSizes) {
   const int filled = fill_outside_tunnels(g.mesh, once);
   EXPECT_LE(filled, 5);
   for (std::size_t t = 0; t < inside.size(); ++t)
-    if (once[t] != inside[t]) EXPECT_NEAR(g.centroids[t].norm(), 7, 1.0) << "tet " << t;
+    if (once[t] != inside[t]) {
+      EXPECT_NEAR(g.centroids[t].norm(), 7, 1.0) << "tet " << t;
+    }
   EXPECT_EQ(boundary_euler_characteristic(g, once), 2);
   // Filling a ball changes nothing.
   auto twice = once;
