@@ -109,6 +109,7 @@ FrameReconstruction reconstruct_frame(const ContourSet& set, int frame_index, co
       g.remeshed = rr.remeshed;
       g.remesh_kept_faces = rr.kept_faces;
       g.remesh_refined_kept = rr.refined_kept;
+      g.remesh_unrefined_kept_faces = rr.unrefined_kept_faces;
       if (rr.remeshed) {
         mesh = std::move(rr.mesh);
         validity = rr.validity;

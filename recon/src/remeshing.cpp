@@ -30,7 +30,8 @@ TriangleMesh isotropic_remesh(const TriangleMesh& mesh, const RemeshParams& p, c
   range.reserve(mesh.triangles.size());
   // Surface_mesh numbers faces in insertion order: face f is triangle f.
   for (auto f : m.faces()) {
-    if (!kept.empty() && kept[static_cast<std::size_t>(static_cast<Mesh::size_type>(f))]) patch[f] = 1;
+    const std::uint8_t k = kept.empty() ? 0 : kept[static_cast<std::size_t>(static_cast<Mesh::size_type>(f))];
+    if (k != 0) patch[f] = k == 2 ? 2 : 1;  // 2: kept and never refined
     else range.push_back(f);
   }
   auto run = [&](const std::vector<Mesh::Face_index>& faces, double target, int relaxation_steps) {
@@ -53,7 +54,7 @@ TriangleMesh isotropic_remesh(const TriangleMesh& mesh, const RemeshParams& p, c
   }
   m.collect_garbage();
   if (!from_kept) return from_surface_mesh(m);
-  return from_surface_mesh(m, [&](Mesh::Face_index f) { from_kept->push_back(patch[f] == 1 ? 1 : 0); });
+  return from_surface_mesh(m, [&](Mesh::Face_index f) { from_kept->push_back(patch[f] != 0 ? 1 : 0); });
 }
 
 TriangleMesh mesh_union(const std::vector<TriangleMesh>& meshes) {

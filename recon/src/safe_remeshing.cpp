@@ -23,6 +23,38 @@ std::vector<int> trouble_faces(const TriangleMesh& out, const std::vector<std::p
   return faces;
 }
 
+// Faces of `mesh` with a vertex within `radius` of one of `points` (grid hash).
+std::vector<std::uint8_t> faces_near(const TriangleMesh& mesh, const std::vector<Vector3d>& points, double radius) {
+  const double cell = radius;
+  auto key = [cell](const Vector3d& x) {
+    const auto i = static_cast<long long>(std::floor(x.x() / cell)), j = static_cast<long long>(std::floor(x.y() / cell)),
+               k = static_cast<long long>(std::floor(x.z() / cell));
+    return (i * 73856093LL) ^ (j * 19349663LL) ^ (k * 83492791LL);
+  };
+  std::unordered_map<long long, std::vector<int>> grid;
+  for (std::size_t i = 0; i < points.size(); ++i) grid[key(points[i])].push_back(static_cast<int>(i));
+  std::vector<std::uint8_t> near(mesh.vertices.size(), 0);
+  for (std::size_t vi = 0; vi < mesh.vertices.size(); ++vi) {
+    const Vector3d& x = mesh.vertices[vi];
+    for (int di = -1; di <= 1 && !near[vi]; ++di)
+      for (int dj = -1; dj <= 1 && !near[vi]; ++dj)
+        for (int dk = -1; dk <= 1 && !near[vi]; ++dk) {
+          auto it = grid.find(key(x + cell * Vector3d(di, dj, dk)));
+          if (it == grid.end()) continue;
+          for (int q : it->second)
+            if ((points[static_cast<std::size_t>(q)] - x).norm() <= radius) {
+              near[vi] = 1;
+              break;
+            }
+        }
+  }
+  std::vector<std::uint8_t> faces(mesh.triangles.size(), 0);
+  for (std::size_t f = 0; f < mesh.triangles.size(); ++f)
+    for (int vtx : mesh.triangles[f])
+      if (near[static_cast<std::size_t>(vtx)]) faces[f] = 1;
+  return faces;
+}
+
 // One remeshing pass and its check.
 struct Attempt {
   bool ran = false;  ///< False when the remesher threw (the input is not a valid halfedge mesh).
@@ -59,6 +91,7 @@ SafeRemeshResult isotropic_remesh_intersection_free(const TriangleMesh& mesh, co
     ++r.rounds;
     Attempt a = attempt(mesh, p, kept, kept_faces > 0 ? 0.5 * p.target_edge_mm : 0);
     bool refined = kept_faces > 0;
+    int unrefined = 0;
     if (refined && !(a.ran && a.validity.valid())) {
       // Did the refined faces take part in the failure? Then the same kept
       // faces without refinement may still do; otherwise the main pass
@@ -67,7 +100,28 @@ SafeRemeshResult isotropic_remesh_intersection_free(const TriangleMesh& mesh, co
       if (a.ran)
         for (int f : trouble_faces(a.out, a.pairs))
           if (a.from_kept[static_cast<std::size_t>(f)]) in_refined = true;
-      if (in_refined) {
+      // Leave the kept faces near the intersecting refined ones unrefined
+      // (kept value 2) and try again, twice at most.
+      std::vector<std::uint8_t> mode = kept;
+      std::vector<Vector3d> bad_refined;
+      for (int retry = 0; retry < 2 && in_refined; ++retry) {
+        if (!a.ran) break;
+        for (int f : trouble_faces(a.out, a.pairs))
+          if (a.from_kept[static_cast<std::size_t>(f)])
+            for (int vtx : a.out.triangles[static_cast<std::size_t>(f)]) bad_refined.push_back(a.out.vertices[static_cast<std::size_t>(vtx)]);
+        const auto near = faces_near(mesh, bad_refined, p.target_edge_mm);
+        for (std::size_t f = 0; f < mesh.triangles.size(); ++f)
+          if (mode[f] == 1 && near[f]) mode[f] = 2;
+        ++r.rounds;
+        a = attempt(mesh, p, mode, 0.5 * p.target_edge_mm);
+        in_refined = !a.ran;
+        if (a.ran && !a.validity.valid())
+          for (int f : trouble_faces(a.out, a.pairs))
+            if (a.from_kept[static_cast<std::size_t>(f)]) in_refined = true;
+      }
+      if (a.ran && a.validity.valid()) {
+        unrefined = static_cast<int>(std::count(mode.begin(), mode.end(), 2));
+      } else if (in_refined) {
         ++r.rounds;
         a = attempt(mesh, p, kept, 0);
         refined = false;
@@ -81,6 +135,7 @@ SafeRemeshResult isotropic_remesh_intersection_free(const TriangleMesh& mesh, co
       r.kept_faces = kept_faces;
       r.keep_radius_mm = kept_faces > 0 ? radius / 1.5 : 0;
       r.refined_kept = refined;
+      r.unrefined_kept_faces = refined ? unrefined : kept_faces;
       return r;
     }
     const MeshValidity& v = a.validity;
@@ -91,33 +146,10 @@ SafeRemeshResult isotropic_remesh_intersection_free(const TriangleMesh& mesh, co
     for (int f : faces)
       for (int vtx : a.out.triangles[static_cast<std::size_t>(f)])
         trouble.push_back(a.out.vertices[static_cast<std::size_t>(vtx)]);
-    // Keep every input face with a vertex near a trouble point (grid hash).
-    const double cell = radius;
-    auto key = [cell](const Vector3d& x) {
-      const auto i = static_cast<long long>(std::floor(x.x() / cell)), j = static_cast<long long>(std::floor(x.y() / cell)),
-                 k = static_cast<long long>(std::floor(x.z() / cell));
-      return (i * 73856093LL) ^ (j * 19349663LL) ^ (k * 83492791LL);
-    };
-    std::unordered_map<long long, std::vector<int>> grid;
-    for (std::size_t i = 0; i < trouble.size(); ++i) grid[key(trouble[i])].push_back(static_cast<int>(i));
-    std::vector<std::uint8_t> near(mesh.vertices.size(), 0);
-    for (std::size_t vi = 0; vi < mesh.vertices.size(); ++vi) {
-      const Vector3d& x = mesh.vertices[vi];
-      for (int di = -1; di <= 1 && !near[vi]; ++di)
-        for (int dj = -1; dj <= 1 && !near[vi]; ++dj)
-          for (int dk = -1; dk <= 1 && !near[vi]; ++dk) {
-            auto it = grid.find(key(x + cell * Vector3d(di, dj, dk)));
-            if (it == grid.end()) continue;
-            for (int q : it->second)
-              if ((trouble[static_cast<std::size_t>(q)] - x).norm() <= radius) {
-                near[vi] = 1;
-                break;
-              }
-          }
-    }
+    // Keep every input face with a vertex near a trouble point.
+    const auto near = faces_near(mesh, trouble, radius);
     for (std::size_t f = 0; f < mesh.triangles.size(); ++f)
-      for (int vtx : mesh.triangles[f])
-        if (near[static_cast<std::size_t>(vtx)]) kept[f] = 1;
+      if (near[f]) kept[f] = 1;
     radius *= 1.5;
   }
   r.mesh = mesh;

@@ -188,6 +188,7 @@ void add_recon_command(CLI::App& app) {
                             {"smoothing_frozen_vertices", g.smoothing_frozen_vertices}, {"remeshed", g.remeshed},
                             {"remesh_kept_faces", g.remesh_kept_faces},
                             {"remesh_refined_kept", g.remesh_refined_kept},
+                            {"remesh_unrefined_kept_faces", g.remesh_unrefined_kept_faces},
                             {"low_angle_before", g.low_angle_before}, {"low_angle_after", g.low_angle_after}});
         jf["groups"] = groups;
         const auto& t = r.timings;

@@ -289,18 +289,37 @@ namespace {
 // (measured: dense -4.4 to +2.9 %, sparse -3.3 to +0.1 %; the two methods
 // differ at the base and apex, where the slab convention and the dome
 // extrapolation part ways).
-void every_frame_reconstructs(const char* name) {
+// Where remeshing folded, the faces kept out of its main pass are refined on
+// their own except near refined faces that folded too: on the dense case
+// 201 of 844 kept faces stay cut facets (2026-12-14); before, a fold among
+// the refined faces left all of a frame's kept faces unrefined (792).
+struct KeptFaces {
+  int kept = 0, unrefined = 0;
+};
+KeptFaces every_frame_reconstructs(const char* name) {
+  KeptFaces k;
   const auto set = read_contours(std::string(RVBENCH_SHARED_DATA) + "/" + name);
-  ASSERT_EQ(set.frames.size(), 25u);
+  EXPECT_EQ(set.frames.size(), 25u);
   for (const auto& frame : set.frames) {
     const auto r = reconstruct_frame(set, frame.index);
     EXPECT_TRUE(r.validity.valid()) << name << " frame " << frame.index << ": " << r.validity.summary();
     EXPECT_NEAR(r.volume_ml, r.disc_volume_ml, 0.06 * r.disc_volume_ml) << name << " frame " << frame.index;
+    for (const auto& g : r.groups) {
+      EXPECT_LE(g.remesh_unrefined_kept_faces, g.remesh_kept_faces);
+      if (!g.remesh_refined_kept) EXPECT_EQ(g.remesh_unrefined_kept_faces, g.remesh_kept_faces);
+      k.kept += g.remesh_kept_faces;
+      k.unrefined += g.remesh_unrefined_kept_faces;
+    }
   }
+  return k;
 }
 }  // namespace
 
-TEST(RealData, EveryDenseFrameReconstructsToAValidMesh) { every_frame_reconstructs("bivme-patient1-dense"); }
+TEST(RealData, EveryDenseFrameReconstructsToAValidMesh) {
+  const KeptFaces k = every_frame_reconstructs("bivme-patient1-dense");
+  EXPECT_GT(k.kept, 0);  // the dense case folds in a few frames
+  EXPECT_LT(k.unrefined, k.kept / 2);
+}
 TEST(RealData, EverySparseFrameReconstructsToAValidMesh) { every_frame_reconstructs("bivme-patient1-sparse"); }
 
 TEST(RealData, RvContoursStoredInPiecesAreJoined) {

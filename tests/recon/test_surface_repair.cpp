@@ -91,28 +91,27 @@ TEST(SurfaceRepair, IntersectionFreeRemeshingIsValidWithGoodTriangles) {
   EXPECT_GT(mesh_quality(r.mesh).share_min_angle_30, 0.95);
 }
 
-TEST(Remeshing, KeptFacesAreLeftAsTheyWere) {
-  const TriangleMesh& m = crescent_cut();
-  auto [lo, hi] = bounding_box(m.vertices);
-  const double mid = 0.5 * (lo.x() + hi.x());
-  std::vector<std::uint8_t> kept(m.triangles.size(), 0);
-  for (std::size_t f = 0; f < m.triangles.size(); ++f) kept[f] = m.vertices[static_cast<std::size_t>(m.triangles[f][0])].x() < mid;
-  // Faces whose vertices are all away from the border of the kept region.
+namespace {
+// Of the kept faces of `m` (kept[f] != 0) whose corners are all away from
+// the remeshed faces: how many there are, and how many come out unchanged
+// (the same three corners) in `out`.
+std::pair<int, int> kept_interior_unchanged(const TriangleMesh& m, const std::vector<std::uint8_t>& kept,
+                                            const TriangleMesh& out) {
   std::vector<std::uint8_t> border_vertex(m.vertices.size(), 0);
   for (std::size_t f = 0; f < m.triangles.size(); ++f)
     if (!kept[f])
       for (int v : m.triangles[f]) border_vertex[static_cast<std::size_t>(v)] = 1;
-  const TriangleMesh out = isotropic_remesh(m, {}, kept);
-  std::map<std::array<double, 9>, int> out_faces;
-  for (const auto& t : out.triangles) {
+  auto corners_of = [](const TriangleMesh& mesh, const std::array<int, 3>& t) {
     std::array<std::array<double, 3>, 3> c;
     for (int k = 0; k < 3; ++k) {
-      const auto& p = out.vertices[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])];
+      const auto& p = mesh.vertices[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])];
       c[static_cast<std::size_t>(k)] = {p.x(), p.y(), p.z()};
     }
     std::sort(c.begin(), c.end());
-    out_faces[{c[0][0], c[0][1], c[0][2], c[1][0], c[1][1], c[1][2], c[2][0], c[2][1], c[2][2]}]++;
-  }
+    return c;
+  };
+  std::map<std::array<std::array<double, 3>, 3>, int> out_faces;
+  for (const auto& t : out.triangles) out_faces[corners_of(out, t)]++;
   int interior = 0, found = 0;
   for (std::size_t f = 0; f < m.triangles.size(); ++f) {
     if (!kept[f]) continue;
@@ -121,17 +120,43 @@ TEST(Remeshing, KeptFacesAreLeftAsTheyWere) {
         border_vertex[static_cast<std::size_t>(t[2])])
       continue;
     ++interior;
-    std::array<std::array<double, 3>, 3> c;
-    for (int k = 0; k < 3; ++k) {
-      const auto& p = m.vertices[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])];
-      c[static_cast<std::size_t>(k)] = {p.x(), p.y(), p.z()};
-    }
-    std::sort(c.begin(), c.end());
-    found += out_faces.count({c[0][0], c[0][1], c[0][2], c[1][0], c[1][1], c[1][2], c[2][0], c[2][1], c[2][2]}) > 0;
+    found += out_faces.count(corners_of(m, t)) > 0;
   }
+  return {interior, found};
+}
+
+std::vector<std::uint8_t> left_half(const TriangleMesh& m, std::uint8_t value) {
+  auto [lo, hi] = bounding_box(m.vertices);
+  const double mid = 0.5 * (lo.x() + hi.x());
+  std::vector<std::uint8_t> kept(m.triangles.size(), 0);
+  for (std::size_t f = 0; f < m.triangles.size(); ++f)
+    kept[f] = m.vertices[static_cast<std::size_t>(m.triangles[f][0])].x() < mid ? value : 0;
+  return kept;
+}
+}  // namespace
+
+TEST(Remeshing, KeptFacesAreLeftAsTheyWere) {
+  const TriangleMesh& m = crescent_cut();
+  const auto kept = left_half(m, 1);
+  const auto [interior, found] = kept_interior_unchanged(m, kept, isotropic_remesh(m, {}, kept));
   EXPECT_GT(interior, 1000);
   EXPECT_EQ(found, interior);
   EXPECT_THROW(isotropic_remesh(m, {}, std::vector<std::uint8_t>(2, 0)), InvalidInputError);
+}
+
+TEST(Remeshing, KeptFacesMarkedTwoAreNotRefined) {
+  // kept[f] == 2: left as they are even when the kept region is refined
+  // (what the safe driver uses where refined faces folded); kept[f] == 1
+  // faces are refined, so hardly any of them survive.
+  const TriangleMesh& m = crescent_cut();
+  const auto raw = left_half(m, 2);
+  const auto [interior, found] = kept_interior_unchanged(m, raw, isotropic_remesh(m, {}, raw, 1.0));
+  EXPECT_GT(interior, 1000);
+  EXPECT_EQ(found, interior);
+  const auto refined = left_half(m, 1);
+  const auto [interior1, found1] = kept_interior_unchanged(m, refined, isotropic_remesh(m, {}, refined, 1.0));
+  EXPECT_EQ(interior1, interior);
+  EXPECT_LT(found1, interior1 / 10);
 }
 
 TEST(PolygonClassifier, AgreesWithTheDirectTests) {

@@ -62,8 +62,10 @@ struct GroupReconstruction {
   bool remeshed = false;
   /// Smoothed faces left unremeshed around spots where remeshing folded.
   int remesh_kept_faces = 0;
-  /// Those faces were then remeshed on their own at half the target edge.
+  /// Those faces were then remeshed on their own at half the target edge ...
   bool remesh_refined_kept = false;
+  /// ... except these, left as cut facets (all of them when not refined).
+  int remesh_unrefined_kept_faces = 0;
   /// Triangles below LowAngleCleanupParams::min_angle_deg before and after
   /// the low-angle cleanup (both 0 when it did not run).
   int low_angle_before = 0, low_angle_after = 0;

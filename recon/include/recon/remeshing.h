@@ -31,9 +31,10 @@ struct RemeshParams {
 /// Isotropic remeshing of a closed triangle mesh. Faces with kept[f] != 0
 /// are left as they are (`kept` is empty or has one entry per triangle); the
 /// border between kept and remeshed faces is a constraint that may be split
-/// but not moved. With kept_target_mm > 0 the kept region is remeshed
-/// afterwards on its own toward that (finer) edge length, without
-/// tangential relaxation (see the .cpp: CGAL issue #7345). Throws
+/// but not moved. With kept_target_mm > 0 the kept faces with kept[f] == 1
+/// are remeshed afterwards on their own toward that (finer) edge length,
+/// without tangential relaxation (see the .cpp: CGAL issue #7345); those
+/// with kept[f] == 2 stay as they are. Throws
 /// InvalidInputError for an empty mesh, a non-positive target or a `kept`
 /// of the wrong size; AlgorithmError when the input is not a valid polygon
 /// mesh. `from_kept`, when not null, receives one entry per output triangle:
@@ -49,7 +50,8 @@ struct SafeRemeshResult {
   bool remeshed = false;   ///< False when every attempt failed and the input was returned.
   int rounds = 0;          ///< Remeshing passes run (a round is one or two).
   int kept_faces = 0;      ///< Input faces left out of the main pass.
-  bool refined_kept = false;  ///< The kept faces were remeshed at half the target afterwards.
+  bool refined_kept = false;  ///< Kept faces were remeshed at half the target afterwards ...
+  int unrefined_kept_faces = 0;  ///< ... except these (all kept faces when !refined_kept).
   double keep_radius_mm = 0;
 };
 
@@ -65,8 +67,10 @@ struct SafeRemeshResult {
 ///     round, and remesh again: the rest toward the target, the kept faces
 ///     on their own at half the target edge (a thin wedge tolerates shorter
 ///     edges; refined_kept = true). If that fails and refined faces took
-///     part in the failure, the same pass without refining the kept faces
-///     (they stay the cut facets, the triangles most likely below 10
+///     part in the failure, the kept faces near the refined faces that
+///     intersect (within one target edge) are left unrefined and the pass
+///     is repeated, up to twice; then the pass without refining any kept
+///     face (they stay the cut facets, the triangles most likely below 10
 ///     degrees); when the main pass failed, the next round;
 ///  3. after `max_rounds` rounds, return the input (remeshed = false).
 /// A remeshing exception (the input is not a valid halfedge mesh) counts as
