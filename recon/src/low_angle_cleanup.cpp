@@ -256,6 +256,7 @@ class Cleaner {
   struct Fan3 {
     std::vector<V> nb;
     std::vector<F> fan;
+    std::vector<F> beyond;  ///< the faces across the fan's outer edges
     V x, a, y;
   };
   std::optional<Fan3> removable_fan(V w) const {
@@ -277,16 +278,17 @@ class Cleaner {
     r.y = r.a;
     for (V q : r.nb)
       if (q != r.a && q != r.x) r.y = q;
-    // The new face must not exist already (the fan and it would close a
-    // tetrahedron): no face beyond the fan's outer edges has all three.
+    // The faces beyond the fan's outer edges; none may have all three
+    // neighbours (the new face would exist already: the fan and it would
+    // close a tetrahedron).
     for (F g : r.fan)
       for (H h : CGAL::halfedges_around_face(m_.halfedge(g), m_)) {
         if (m_.source(h) == w || m_.target(h) == w) continue;
         const H o = m_.opposite(h);
-        if (!m_.is_border(o)) {
-          const V third = m_.target(m_.next(o));
-          if (third == r.x || third == r.a || third == r.y) return std::nullopt;
-        }
+        if (m_.is_border(o)) return std::nullopt;
+        const V third = m_.target(m_.next(o));
+        if (third == r.x || third == r.a || third == r.y) return std::nullopt;
+        r.beyond.push_back(m_.face(o));
       }
     return r;
   }
@@ -337,12 +339,7 @@ class Cleaner {
       const auto n_new = normal(X, A, Y);
       if (!n_new) continue;
       if (std::abs((W - X).dot((A - X).cross(Y - X))) / 6 > p_.max_spike_volume_mm3) continue;
-      // The faces across the fan's outer edges.
-      std::vector<F> beyond;
-      for (F g : fan->fan)
-        for (H h : CGAL::halfedges_around_face(m_.halfedge(g), m_))
-          if (m_.source(h) != w && m_.target(h) != w) beyond.push_back(m_.face(m_.opposite(h)));
-      const Vector3d around = area_normal(beyond);
+      const Vector3d around = area_normal(fan->beyond);
       if (!(around.norm() > 0) || angle_between_deg(*n_new, around) > 90) continue;
       const double score = min_angle_deg(X, A, Y);
       if (score > old_min && score > best.score) best = {Op::Spike, m_.halfedge(w), Vector3d::Zero(), score};
