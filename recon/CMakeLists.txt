@@ -9,6 +9,7 @@ add_library(rvbench_recon
   src/stack.cpp
   src/iso_contour.cpp
   src/medial_axis.cpp
+  src/correspondence.cpp
   src/point_set.cpp
   src/delaunay_tetgen.cpp
   src/delaunay_cgal.cpp

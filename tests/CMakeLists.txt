@@ -30,6 +30,7 @@ if(RVBENCH_BUILD_TESTS)
     recon/test_contour_io.cpp
     recon/test_image_geometry.cpp
     recon/test_pipeline.cpp
+    recon/test_correspondence.cpp
     recon/test_surface_repair.cpp
     recon/test_low_angle_cleanup.cpp
     recon/test_tet_topology.cpp)

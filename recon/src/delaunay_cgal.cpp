@@ -53,6 +53,11 @@ std::string to_string(DelaunayBackend b) { return b == DelaunayBackend::TetGen ?
 
 TetMesh delaunay_tetrahedralize(const std::vector<Eigen::Vector3d>& points, DelaunayBackend backend) {
   if (points.size() < 4) throw AlgorithmError("Delaunay: fewer than 4 points");
+  // TetGen's Hilbert sort never returns on a NaN coordinate.
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (!points[i].allFinite())
+      throw InvalidInputError("Delaunay: point " + std::to_string(i) + " of " + std::to_string(points.size()) +
+                              " has a non-finite coordinate");
   return backend == DelaunayBackend::TetGen ? tetgen_delaunay(points) : cgal_delaunay(points);
 }
 

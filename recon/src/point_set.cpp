@@ -6,6 +6,7 @@
 #include <numeric>
 
 #include "metrics/errors.h"
+#include "recon/correspondence.h"
 #include "recon/iso_contour.h"
 #include "recon/medial_axis.h"
 
@@ -26,47 +27,6 @@ PointCloud DensePointSet::to_cloud() const {
 }
 
 namespace {
-
-// A closed polyline evaluated by arc-length fraction.
-struct Curve {
-  Polygon2 pts;
-  std::vector<double> arc;  // normalised cumulative, arc[0] = 0, arc[n] = 1
-  explicit Curve(Polygon2 p) : pts(std::move(p)) {
-    const std::size_t n = pts.size();
-    arc.assign(n + 1, 0.0);
-    for (std::size_t i = 0; i < n; ++i) arc[i + 1] = arc[i] + (pts[(i + 1) % n] - pts[i]).norm();
-    for (auto& a : arc) a /= arc[n];
-  }
-  Vector2d at(double f) const {
-    f -= std::floor(f);
-    const auto it = std::upper_bound(arc.begin(), arc.end(), f);
-    const std::size_t seg = std::min<std::size_t>(static_cast<std::size_t>(it - arc.begin()) - 1, pts.size() - 1);
-    const double len = arc[seg + 1] - arc[seg];
-    const double t = len > 0 ? (f - arc[seg]) / len : 0;
-    return pts[seg] + t * (pts[(seg + 1) % pts.size()] - pts[seg]);
-  }
-};
-
-// Cyclic shift (as an arc fraction) aligning b to a: a(f) <-> b(f + shift).
-double best_shift(const Curve& a, const Curve& b) {
-  const int n = static_cast<int>(std::max(a.pts.size(), b.pts.size()));
-  std::vector<Vector2d> pa(n), pb(n);
-  for (int i = 0; i < n; ++i) {
-    pa[i] = a.at(static_cast<double>(i) / n);
-    pb[i] = b.at(static_cast<double>(i) / n);
-  }
-  double best = 1e300;
-  int best_s = 0;
-  for (int s = 0; s < n; ++s) {
-    double cost = 0;
-    for (int i = 0; i < n && cost < best; ++i) cost += (pa[i] - pb[(i + s) % n]).squaredNorm();
-    if (cost < best) {
-      best = cost;
-      best_s = s;
-    }
-  }
-  return static_cast<double>(best_s) / n;
-}
 
 void bounds_of(const std::vector<Polygon2>& polys, Vector2d& lo, Vector2d& hi) {
   for (const auto& p : polys)
@@ -139,6 +99,17 @@ DensePointSet build_point_set(const ContourStack& stack, const PointSetParams& p
     throw InvalidInputError("apex fractions must satisfy 0 <= min <= max");
   if (!(params.apex_tip_fraction > 0 && params.apex_tip_fraction <= 1))
     throw InvalidInputError("apex_tip_fraction must lie in (0, 1]");
+  if (params.correspondence != "matched-normals" && params.correspondence != "minimal-area" &&
+      params.correspondence != "arc-length")
+    throw InvalidInputError("correspondence must be matched-normals, minimal-area or arc-length, not '" +
+                            params.correspondence + "'");
+  CorrespondenceParams corr_params;
+  corr_params.method = params.correspondence == "arc-length"     ? CorrespondenceMethod::arc_length
+                       : params.correspondence == "minimal-area" ? CorrespondenceMethod::minimal_area
+                                                                 : CorrespondenceMethod::matched_normals;
+  if (!(params.normal_weight >= 0) || !std::isfinite(params.normal_weight))
+    throw InvalidInputError("normal_weight must be finite and >= 0");
+  corr_params.normal_weight = params.normal_weight;
   Builder b{stack, params, {}};
   auto& out = b.out;
   out.group = stack.group;
@@ -191,13 +162,14 @@ DensePointSet build_point_set(const ContourStack& stack, const PointSetParams& p
   // Matching between neighbouring layers: overlap graph per gap.
   // match[k][i] = index of the 1-1 partner in layer k+1 of contour i of layer k, or -1.
   std::vector<std::vector<int>> up(K), down(K);
-  std::vector<std::vector<double>> shift_up(K);
+  auto gap_of = [&](std::size_t k) { return layers[k + 1].position_mm - layers[k].position_mm; };
+  std::vector<std::vector<ContourCorrespondence>> corr_up(K);  // per 1-1 pair, indexed by the lower contour
   std::vector<std::vector<int>> proximity(K);  // lower contours of proximity pairs, per gap
   std::vector<std::vector<std::pair<std::vector<int>, std::vector<int>>>> branch_groups(K);
   for (std::size_t k = 0; k < K; ++k) {
     up[k].assign(layers[k].contours.size(), -1);
     down[k].assign(layers[k].contours.size(), -1);
-    shift_up[k].assign(layers[k].contours.size(), 0.0);
+    corr_up[k].resize(layers[k].contours.size());
   }
   for (std::size_t k = 0; k + 1 < K; ++k) {
     const auto& A = layers[k].contours;
@@ -232,7 +204,8 @@ DensePointSet build_point_set(const ContourStack& stack, const PointSetParams& p
       if (ia.size() == 1 && ib.size() == 1) {
         up[k][static_cast<std::size_t>(ia[0])] = ib[0];
         down[k + 1][static_cast<std::size_t>(ib[0])] = ia[0];
-        shift_up[k][static_cast<std::size_t>(ia[0])] = best_shift(Curve(A[static_cast<std::size_t>(ia[0])]), Curve(B[static_cast<std::size_t>(ib[0])]));
+        corr_up[k][static_cast<std::size_t>(ia[0])] =
+            correspond_contours(A[static_cast<std::size_t>(ia[0])], B[static_cast<std::size_t>(ib[0])], gap_of(k), corr_params);
         ++gm.pairs;
       } else if (!ia.empty() && !ib.empty()) {
         branch_groups[k].push_back({ia, ib});
@@ -265,7 +238,7 @@ DensePointSet build_point_set(const ContourStack& stack, const PointSetParams& p
       if (near_count_a[i] != 1 || near_count_b[static_cast<std::size_t>(j)] != 1) continue;
       up[k][i] = j;
       down[k + 1][static_cast<std::size_t>(j)] = static_cast<int>(i);
-      shift_up[k][i] = best_shift(Curve(A[i]), Curve(B[static_cast<std::size_t>(j)]));
+      corr_up[k][i] = correspond_contours(A[i], B[static_cast<std::size_t>(j)], gap_of(k), corr_params);
       proximity[k].push_back(static_cast<int>(i));
       ++gm.pairs;
       ++gm.proximity_pairs;
@@ -318,34 +291,35 @@ DensePointSet build_point_set(const ContourStack& stack, const PointSetParams& p
       for (std::size_t i = 0; i < layers[k].contours.size(); ++i) {
         const int j = up[k][i];
         if (j < 0) continue;
-        const Curve c0(layers[k].contours[i]);
-        const Curve c1(layers[k + 1].contours[static_cast<std::size_t>(j)]);
-        const double sh01 = shift_up[k][i];
+        const ArcLengthCurve c0(layers[k].contours[i]);
+        const ArcLengthCurve c1(layers[k + 1].contours[static_cast<std::size_t>(j)]);
+        const ContourCorrespondence& c01 = corr_up[k][i];
         const bool has_prev = k > 0 && down[k][i] >= 0;
         const bool has_next = k + 2 < K && up[k + 1][static_cast<std::size_t>(j)] >= 0;
-        std::unique_ptr<Curve> cp, cn;
-        double sh_p = 0, sh_n = 0, sp = 0, sn = 0;
+        std::unique_ptr<ArcLengthCurve> cp, cn;
+        const ContourCorrespondence *cprev = nullptr, *cnext = nullptr;
+        double sp = 0, sn = 0;
         if (has_prev) {
           const int ip = down[k][i];
-          cp = std::make_unique<Curve>(layers[k - 1].contours[static_cast<std::size_t>(ip)]);
-          sh_p = -shift_up[k - 1][static_cast<std::size_t>(ip)];
+          cp = std::make_unique<ArcLengthCurve>(layers[k - 1].contours[static_cast<std::size_t>(ip)]);
+          cprev = &corr_up[k - 1][static_cast<std::size_t>(ip)];
           sp = layers[k - 1].position_mm;
         }
         if (has_next) {
           const int jn = up[k + 1][static_cast<std::size_t>(j)];
-          cn = std::make_unique<Curve>(layers[k + 2].contours[static_cast<std::size_t>(jn)]);
-          sh_n = sh01 + shift_up[k + 1][static_cast<std::size_t>(j)];
+          cn = std::make_unique<ArcLengthCurve>(layers[k + 2].contours[static_cast<std::size_t>(jn)]);
+          cnext = &corr_up[k + 1][static_cast<std::size_t>(j)];
           sn = layers[k + 2].position_mm;
         }
-        const int n = static_cast<int>(std::max(c0.pts.size(), c1.pts.size()));
+        // One sample per correspondence node (the last node closes the turn).
+        const std::size_t n = c01.fa.size() - 1;
         std::vector<Vector2d> P0(n), P1(n), M0(n), M1(n);
-        for (int q = 0; q < n; ++q) {
-          const double f = static_cast<double>(q) / n;
-          P0[q] = c0.at(f);
-          P1[q] = c1.at(f + sh01);
+        for (std::size_t q = 0; q < n; ++q) {
+          P0[q] = c0.at(c01.fa[q]);
+          P1[q] = c1.at(c01.fb[q]);
           const Vector2d chord = (P1[q] - P0[q]) / h;
-          M0[q] = has_prev ? Vector2d((P1[q] - cp->at(f + sh_p)) / (s1 - sp)) : chord;
-          M1[q] = has_next ? Vector2d((cn->at(f + sh_n) - P0[q]) / (sn - s0)) : chord;
+          M0[q] = has_prev ? Vector2d((P1[q] - cp->at(cprev->a_of_b(c01.fa[q]))) / (s1 - sp)) : chord;
+          M1[q] = has_next ? Vector2d((cn->at(cnext->b_of_a(c01.fb[q])) - P0[q]) / (sn - s0)) : chord;
         }
         // Every intermediate contour from the correspondence, or none: where
         // one would self-intersect even linearly (a thin crescent shrinking
@@ -357,18 +331,23 @@ DensePointSet build_point_set(const ContourStack& stack, const PointSetParams& p
           const double h00 = 2 * tt * tt * tt - 3 * tt * tt + 1, h10 = tt * tt * tt - 2 * tt * tt + tt;
           const double h01 = -2 * tt * tt * tt + 3 * tt * tt, h11 = tt * tt * tt - tt * tt;
           Polygon2 cubic(n), linear(n);
-          for (int q = 0; q < n; ++q) {
+          for (std::size_t q = 0; q < n; ++q) {
             cubic[q] = h00 * P0[q] + h10 * h * M0[q] + h01 * P1[q] + h11 * h * M1[q];
             linear[q] = (1 - tt) * P0[q] + tt * P1[q];
           }
-          // A cubic that overshoots into a self-intersection falls back to linear.
-          Polygon2 chosen = find_self_intersection(cubic).first < 0 ? cubic : linear;
-          if (signed_area(chosen) <= 0 || find_self_intersection(chosen).first >= 0) break;
+          // Resampled to the in-plane spacing before the checks: that is the
+          // contour the layer gets. A cubic that overshoots into a
+          // self-intersection falls back to linear.
+          Polygon2 chosen = resample_spacing(cubic, b.spacing);
+          if (signed_area(chosen) <= 0 || find_self_intersection(chosen).first >= 0) {
+            chosen = resample_spacing(linear, b.spacing);
+            if (signed_area(chosen) <= 0 || find_self_intersection(chosen).first >= 0) break;
+          }
           by_correspondence.push_back(std::move(chosen));
         }
         if (static_cast<int>(by_correspondence.size()) == n_int) {
           for (int t = 1; t <= n_int; ++t)
-            inter[static_cast<std::size_t>(t - 1)].push_back(resample_spacing(by_correspondence[static_cast<std::size_t>(t - 1)], b.spacing));
+            inter[static_cast<std::size_t>(t - 1)].push_back(std::move(by_correspondence[static_cast<std::size_t>(t - 1)]));
         } else {
           ++out.gaps[k].shape_interpolated;
           const bool slide = std::find(proximity[k].begin(), proximity[k].end(), static_cast<int>(i)) != proximity[k].end();
@@ -508,6 +487,13 @@ DensePointSet build_point_set(const ContourStack& stack, const PointSetParams& p
       }
     }
   }
+  for (std::size_t i = 0; i < out.points.size(); ++i)
+    if (!out.points[i].allFinite())
+      throw AlgorithmError("group " + stack.group + ": dense point " + std::to_string(i) + " (" +
+                           (out.kinds[i] == PointKind::Measured       ? "measured"
+                            : out.kinds[i] == PointKind::Interpolated ? "interpolated"
+                                                                      : "extrapolated") +
+                           ") is not finite");
   return out;
 }
 

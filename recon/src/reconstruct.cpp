@@ -174,7 +174,8 @@ json to_json(const ReconParams& p) {
                       {"apex_min_fraction", p.points.apex_min_fraction}, {"apex_max_fraction", p.points.apex_max_fraction},
                       {"apex_tip_fraction", p.points.apex_tip_fraction},
                       {"cap_grid_mm", p.points.cap_grid_mm},
-                      {"proximity_match_fraction", p.points.proximity_match_fraction}}},
+                      {"proximity_match_fraction", p.points.proximity_match_fraction},
+                      {"correspondence", p.points.correspondence}, {"normal_weight", p.points.normal_weight}}},
           {"cut", {{"alpha_mm", p.cut.alpha_mm}, {"box_padding_mm", p.cut.box_padding_mm},
                    {"backend", to_string(p.cut.backend)}, {"merge_tolerance_mm", p.cut.merge_tolerance_mm},
                    {"between_plane_margin_mm", p.cut.between_plane_margin_mm},
@@ -221,7 +222,7 @@ ReconParams recon_params_from_json(const json& j, const std::string& w) {
     const auto& s = j["points"];
     const std::string ww = w + ".points";
     require_known_keys(s, {"layer_spacing_mm", "interpolate", "extrapolate", "base_end", "base_extension_fraction",
-             "apex_min_fraction", "apex_max_fraction", "apex_tip_fraction", "cap_grid_mm", "proximity_match_fraction"}, ww);
+             "apex_min_fraction", "apex_max_fraction", "apex_tip_fraction", "cap_grid_mm", "proximity_match_fraction", "correspondence", "normal_weight"}, ww);
     read_field(s, "layer_spacing_mm", p.points.layer_spacing_mm, ww);
     read_field(s, "interpolate", p.points.interpolate, ww);
     read_field(s, "extrapolate", p.points.extrapolate, ww);
@@ -233,6 +234,13 @@ ReconParams recon_params_from_json(const json& j, const std::string& w) {
     read_field(s, "cap_grid_mm", p.points.cap_grid_mm, ww);
     read_field(s, "proximity_match_fraction", p.points.proximity_match_fraction, ww);
     if (!(p.points.proximity_match_fraction >= 0)) throw InvalidInputError(ww + ": proximity_match_fraction must be >= 0");
+    read_field(s, "correspondence", p.points.correspondence, ww);
+    if (p.points.correspondence != "matched-normals" && p.points.correspondence != "minimal-area" &&
+        p.points.correspondence != "arc-length")
+      throw InvalidInputError(ww + ": correspondence must be matched-normals, minimal-area or arc-length");
+    read_field(s, "normal_weight", p.points.normal_weight, ww);
+    if (!(p.points.normal_weight >= 0) || !std::isfinite(p.points.normal_weight))
+      throw InvalidInputError(ww + ": normal_weight must be finite and >= 0");
   }
   if (j.contains("cut")) {
     const auto& s = j["cut"];

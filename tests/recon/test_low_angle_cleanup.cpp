@@ -175,14 +175,18 @@ TEST(LowAngleCleanup, ValidityAfterEditFindsAnIntersectionItWasToldAbout) {
 }
 
 TEST(LowAngleCleanup, ReconstructionOfCrescentHasFewerLowAngleTriangles) {
-  // The gate's crescent at ED: the remeshed surface keeps 4 triangles below
-  // 10 degrees (thin wedges, the apical tip); the cleanup leaves 2 (on
-  // 2026-12-14) and the result stays valid.
+  // The gate's crescent at ED, interpolated with the arc-length
+  // correspondence: the remeshed surface keeps 4 triangles below 10 degrees
+  // (thin wedges, the apical tip); the cleanup leaves 2 (on 2026-12-14) and
+  // the result stays valid. With matched normals (the default) this frame
+  // has none to clean up.
   phantoms::PhantomSpec spec;
   spec.family = "crescent-rv";
   spec.motion.frames = 10;
   const auto series = phantoms::generate_series(spec, phantoms::Subject{"s", 'F', 30, 1.6, 900, 150, 60});
-  const FrameReconstruction r = reconstruct_frame(series.contours, 0);
+  ReconParams arc;
+  arc.points.correspondence = "arc-length";
+  const FrameReconstruction r = reconstruct_frame(series.contours, 0, arc);
   ASSERT_EQ(r.groups.size(), 1u);
   const auto& g = r.groups[0];
   EXPECT_TRUE(r.validity.valid()) << r.validity.summary();
@@ -190,7 +194,7 @@ TEST(LowAngleCleanup, ReconstructionOfCrescentHasFewerLowAngleTriangles) {
   ASSERT_GT(g.low_angle_before, 0);
   EXPECT_LT(g.low_angle_after, g.low_angle_before);
   EXPECT_EQ(mesh_quality(r.mesh).count_min_angle_below_10, g.low_angle_after);
-  ReconParams off;
+  ReconParams off = arc;
   off.low_angle.enabled = false;
   const FrameReconstruction r0 = reconstruct_frame(series.contours, 0, off);
   EXPECT_EQ(r0.groups[0].low_angle_before, 0);

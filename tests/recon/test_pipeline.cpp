@@ -53,6 +53,34 @@ TEST(PointSet, DensePointsLieOnTheTrueSurface) {
   }
 }
 
+TEST(PointSet, CrescentUnderAFlatValvePlaneInterpolatesWithinOneMillimetre) {
+  // Issue 3's 1 mm for interpolated points, on the crescent with its valve
+  // plane parallel to the slices (measured 0.27 mm with matched normals).
+  // With the default 15 deg tilt the plane crosses three gaps, 30 mm across
+  // per 8 mm slice, and the septal crease moves along the septal arc between
+  // two slices: a straight (or cubic) path between corresponding points cuts
+  // the arc's sagitta, 3.5 mm. No correspondence removes that; see README.
+  phantoms::PhantomSpec spec;
+  spec.family = "crescent-rv";
+  spec.shape_params = {{"base_tilt_deg", 0}};
+  spec.motion.frames = 1;
+  const auto series = phantoms::generate_series(spec, phantoms::Subject{"s", 'F', 30, 1.6, 900, 0, 0});
+  const auto shape = series.truth.frame_shape(0);
+  const auto sets = frame_point_sets(series.contours, 0);
+  ASSERT_EQ(sets.size(), 1u);
+  double worst[2] = {0, 0};
+  int interpolated = 0;
+  for (std::size_t i = 0; i < sets[0].points.size(); ++i) {
+    const int k = static_cast<int>(sets[0].kinds[i]);
+    if (k > 1) continue;
+    interpolated += k == 1;
+    worst[k] = std::max(worst[k], std::abs(shape->closest_surface_point(sets[0].points[i]).signed_distance_mm));
+  }
+  EXPECT_GT(interpolated, 5000);
+  EXPECT_LT(worst[0], 0.05 + shape->distance_bound_mm());
+  EXPECT_LT(worst[1], 1.0);
+}
+
 TEST(PointSet, ObliqueApicalCrescentsArePairedByProximity) {
   // The crescent's last two sections (8 mm apart, the apical one about 4 mm
   // thick) do not overlap in projection: the apical shell is oblique. Paired

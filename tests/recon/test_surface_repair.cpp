@@ -21,14 +21,19 @@ using Eigen::Vector3d;
 namespace {
 // The raw graph-cut surface of a crescent frame (8 mm slices, 1.46 mm
 // pixels): the gate's ED (150 mL), where ten plain HC iterations fold 12
-// face pairs.
+// face pairs. Its points are interpolated with the arc-length
+// correspondence: with matched normals (the default since 2026-12-14) the
+// basal wedges that fold are gone from this frame, and the repair needs a
+// surface that has them.
 const TriangleMesh& crescent_cut() {
   static const TriangleMesh mesh = [] {
     phantoms::PhantomSpec spec;
     spec.family = "crescent-rv";
     spec.motion.frames = 10;
     const auto series = phantoms::generate_series(spec, phantoms::Subject{"s", 'F', 30, 1.6, 900, 150, 60});
-    const auto sets = frame_point_sets(series.contours, 0);
+    ReconParams p;
+    p.points.correspondence = "arc-length";
+    const auto sets = frame_point_sets(series.contours, 0, p);
     return graph_cut_surface(sets.at(0)).surface;
   }();
   return mesh;

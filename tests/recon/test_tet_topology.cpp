@@ -155,16 +155,23 @@ TEST(TetTopology, LeavesABallAloneAndRejectsWrongSizes) {
 
 TEST(TetTopology, CrescentReconstructionsAreTopologicalSpheres) {
   // The crescent's thin horns gave the cut surface handles (genus 2-3 on
-  // these frames before tunnels were filled); a ventricle has none.
+  // these frames before tunnels were filled); a ventricle has none. The
+  // handles come with the arc-length correspondence; with matched normals
+  // (the default) frame 4 has none, so both are checked.
   phantoms::PhantomSpec spec;
   spec.family = "crescent-rv";
   spec.motion.frames = 10;
   const auto series = phantoms::generate_series(spec, phantoms::Subject{"s", 'F', 30, 1.6, 900, 150, 60});
   for (int frame : {0, 4}) {
-    const FrameReconstruction r = reconstruct_frame(series.contours, frame);
+    const FrameReconstruction d = reconstruct_frame(series.contours, frame);
+    EXPECT_TRUE(d.validity.valid()) << frame << ": " << d.validity.summary();
+    EXPECT_EQ(d.validity.genus, 0) << "frame " << frame;
+    ReconParams arc;
+    arc.points.correspondence = "arc-length";
+    const FrameReconstruction r = reconstruct_frame(series.contours, frame, arc);
     EXPECT_TRUE(r.validity.valid()) << frame << ": " << r.validity.summary();
     EXPECT_EQ(r.validity.genus, 0) << "frame " << frame;
-    ReconParams off;
+    ReconParams off = arc;
     off.cut.fill_tunnels = false;
     EXPECT_GT(reconstruct_frame(series.contours, frame, off).validity.genus, 0)
         << "frame " << frame << " had no handle to remove: the test checks nothing";

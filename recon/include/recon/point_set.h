@@ -53,6 +53,13 @@ struct PointSetParams {
   /// crescents of an oblique shell do not overlap from slice to slice
   /// (the crescent phantom's last two: 4 mm thick, 8 mm apart). 0: overlap only.
   double proximity_match_fraction = 1.0;
+  /// Point correspondence of one-to-one partners (recon/correspondence.h):
+  /// "matched-normals", "minimal-area" (the least-area band between the two
+  /// contours) or "arc-length" (equal arc fractions after the best cyclic shift).
+  std::string correspondence = "matched-normals";
+  /// matched-normals: weight of the normals' disagreement against distance
+  /// (CorrespondenceParams::normal_weight).
+  double normal_weight = 8;
 };
 
 /// Diagnostics of one matched gap between two layers.

@@ -1,0 +1,164 @@
+// Point correspondence between neighbouring contours (recon/correspondence.h).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include "metrics/errors.h"
+#include "phantoms/phantom.h"
+#include "recon/correspondence.h"
+#include "recon/point_set.h"
+#include "recon/reconstruct.h"
+
+using namespace rvbench;
+using namespace rvbench::recon;
+using Eigen::Vector2d;
+
+namespace {
+// A circle of radius r (CCW, about 1 mm spacing) cut by the line y = cut,
+// keeping y <= cut: a basal section under a valve plane.
+Polygon2 cut_circle(double r, double cut) {
+  // The arc runs counter-clockwise from the cut's left end (angle pi - t0)
+  // under the circle to its right end (2 pi + t0); the cut closes it.
+  const double t0 = std::asin(cut / r), sweep = std::numbers::pi + 2 * t0;
+  const int arc_n = static_cast<int>(std::ceil(r * sweep));
+  Polygon2 p;
+  for (int i = 0; i < arc_n; ++i) {
+    const double t = std::numbers::pi - t0 + sweep * i / arc_n;
+    p.emplace_back(r * std::cos(t), r * std::sin(t));
+  }
+  const double half = std::sqrt(r * r - cut * cut);
+  const int cut_n = static_cast<int>(std::ceil(2 * half));
+  for (int i = 0; i < cut_n; ++i) p.emplace_back(half - 2 * half * i / cut_n, cut);
+  return p;
+}
+
+Polygon2 ellipse(double a, double b, int n, int start) {
+  Polygon2 p;
+  for (int i = 0; i < n; ++i) {
+    const double t = 2 * std::numbers::pi * (i + start) / n;
+    p.emplace_back(a * std::cos(t), b * std::sin(t));
+  }
+  return p;
+}
+}  // namespace
+
+TEST(Correspondence, AMovingValveCutPairsWithTheOtherCut) {
+  // Two sections 8 mm apart under a valve plane that moves 6 mm across them
+  // (y = 4 and y = 10 on a circle of radius 20). The cut is 39 mm of a's 110
+  // mm perimeter and 35 mm of b's 118 mm: equal arc fractions pair the ends
+  // of a's cut with b's free wall. Paired by matched normals or least area,
+  // every point of a's cut more than 2 mm from its ends lies on b's cut
+  // (within 1e-9 mm: b's cut is a straight polygon edge chain). The least
+  // area band does not: it saves area by joining part of a's cut to b's
+  // wall, 4 mm below b's cut (measured 4.03), the reason it came out 1.3 %
+  // low on the crescent phantom.
+  const Polygon2 a = cut_circle(20, 4), b = cut_circle(20, 10);
+  const double half_a = std::sqrt(400.0 - 16.0);
+  auto worst_off_cut = [&](CorrespondenceMethod method) {
+    CorrespondenceParams params;
+    params.method = method;
+    const auto c = correspond_contours(a, b, 8.0, params);
+    const ArcLengthCurve ca(a), cb(b);
+    double worst = 0;
+    for (int q = 0; q < 2000; ++q) {
+      const double f = q / 2000.0;
+      const Vector2d p = ca.at(f);
+      if (std::abs(p.y() - 4) > 1e-9 || std::abs(p.x()) > half_a - 2) continue;
+      worst = std::max(worst, std::abs(cb.at(c.b_of_a(f)).y() - 10));
+    }
+    return worst;
+  };
+  EXPECT_LT(worst_off_cut(CorrespondenceMethod::matched_normals), 1e-9);
+  std::printf("off the cut: least area %.2f mm, arc length %.2f mm\n", worst_off_cut(CorrespondenceMethod::minimal_area),
+              worst_off_cut(CorrespondenceMethod::arc_length));
+  EXPECT_GT(worst_off_cut(CorrespondenceMethod::minimal_area), 1.0);
+  EXPECT_GT(worst_off_cut(CorrespondenceMethod::arc_length), 1.0);
+}
+
+TEST(Correspondence, IdenticalContoursPairEachPointWithItself) {
+  // The same ellipse, its vertex list starting 17 vertices later. Matched
+  // normals: the path is the diagonal (every pair costs 0), whatever the
+  // start, so each point pairs with itself (within 1e-9 mm). Least area
+  // has no diagonal step: its path is a staircase, and the midpoints of its
+  // steps pair points up to half an edge apart (edges here are 0.8 mm at most).
+  const Polygon2 a = ellipse(30, 15, 180, 0), b = ellipse(30, 15, 180, 17);
+  for (auto [method, tolerance] : {std::pair{CorrespondenceMethod::matched_normals, 1e-9},
+                                   std::pair{CorrespondenceMethod::minimal_area, 0.5 * 2 * std::numbers::pi * 30 / 180}}) {
+    CorrespondenceParams params;
+    params.method = method;
+    const auto c = correspond_contours(a, b, 8.0, params);
+    const ArcLengthCurve ca(a), cb(b);
+    double worst = 0;
+    for (int q = 0; q < 500; ++q) worst = std::max(worst, (ca.at(q / 500.0) - cb.at(c.b_of_a(q / 500.0))).norm());
+    EXPECT_LT(worst, tolerance) << static_cast<int>(method);
+  }
+}
+
+TEST(Correspondence, LookupsAreMonotonePeriodicAndFinite) {
+  // A crescent section and the next one of the crescent phantom.
+  const auto shape = phantoms::make_crescent_rv({});
+  auto section = [&](double z) {
+    const auto loops = shape->section(phantoms::Plane::from_normal(Eigen::Vector3d(0, 0, z), Eigen::Vector3d::UnitZ()), 1.0);
+    Polygon2 p;
+    for (const auto& q : loops.at(0).points) p.emplace_back(q.x(), q.y());
+    return p;
+  };
+  const Polygon2 a = section(-20), b = section(-28);
+  const auto c = correspond_contours(a, b, 8.0);
+  ASSERT_GE(c.fa.size(), a.size());
+  EXPECT_DOUBLE_EQ(c.fa.back(), c.fa.front() + 1);
+  EXPECT_DOUBLE_EQ(c.fb.back(), c.fb.front() + 1);
+  double last = c.b_of_a(-1.0);
+  for (int q = 1; q <= 3000; ++q) {
+    const double f = -1.0 + q / 1000.0;
+    const double g = c.b_of_a(f);
+    ASSERT_TRUE(std::isfinite(g)) << f;
+    EXPECT_GE(g, last - 1e-12) << f;
+    EXPECT_NEAR(c.b_of_a(f + 1), g + 1, 1e-9);
+    EXPECT_TRUE(std::isfinite(c.a_of_b(f)));
+    last = g;
+  }
+  // The ends of a turn, where rounding once returned -inf.
+  for (double f : {c.fa.front(), c.fa.back(), std::nextafter(c.fa.back(), 0.0), std::nextafter(c.fa.front(), -1.0),
+                   c.fb.back() + 1e3, c.fb.front() - 1e3}) {
+    EXPECT_TRUE(std::isfinite(c.b_of_a(f))) << f;
+    EXPECT_TRUE(std::isfinite(c.a_of_b(f))) << f;
+  }
+}
+
+TEST(Correspondence, OutflowPhantomsGiveFinitePointSets) {
+  // These stacks gave non-finite interpolated points (and TetGen then never
+  // returned) before the lookup guarded the ends of a turn.
+  for (double thickness : {6.0, 10.0})
+    for (const char* method : {"matched-normals", "minimal-area", "arc-length"}) {
+      phantoms::PhantomSpec spec;
+      spec.family = "rv-outflow";
+      spec.motion.frames = 10;
+      spec.acquisition.slice_thickness_mm = thickness;
+      const auto series = phantoms::generate_series(spec, phantoms::Subject{"phantom", 'F', 30, 1.6, 900, 150, 60});
+      ReconParams p;
+      p.points.correspondence = method;
+      for (const auto& ps : frame_point_sets(series.contours, 0, p))
+        for (const auto& q : ps.points) ASSERT_TRUE(q.allFinite()) << thickness << " mm, " << method;
+    }
+}
+
+TEST(Correspondence, BadInputIsRejected) {
+  const Polygon2 tri{{0, 0}, {1, 0}, {0, 1}}, two{{0, 0}, {1, 0}};
+  EXPECT_THROW(correspond_contours(two, tri, 8.0), InvalidInputError);
+  EXPECT_THROW(correspond_contours(tri, two, 8.0), InvalidInputError);
+  EXPECT_THROW(correspond_contours(tri, tri, 0.0), InvalidInputError);
+  EXPECT_THROW(correspond_contours(tri, tri, std::nan("")), InvalidInputError);
+  // Through the parameters: an unknown method, a negative weight.
+  nlohmann::json j = {{"points", {{"correspondence", "nearest"}}}};
+  EXPECT_THROW(recon_params_from_json(j, "params"), InvalidInputError);
+  j = {{"points", {{"normal_weight", -1}}}};
+  EXPECT_THROW(recon_params_from_json(j, "params"), InvalidInputError);
+  j = {{"points", {{"correspondence", "minimal-area"}, {"normal_weight", 3}}}};
+  const auto p = recon_params_from_json(j, "params");
+  EXPECT_EQ(p.points.correspondence, "minimal-area");
+  EXPECT_EQ(p.points.normal_weight, 3);
+  EXPECT_EQ(to_json(p)["points"]["correspondence"], "minimal-area");
+}
