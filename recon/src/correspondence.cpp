@@ -1,6 +1,7 @@
 #include "recon/correspondence.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -90,10 +91,13 @@ struct Band {
 };
 
 // Least-cost monotone path from vertex pair (ia0, jb0) once around both
-// contours; steps along a, along b, or both. step_cost(i, j, di, dj): the
-// cost of stepping from (i - di, j - dj) to (i, j), offsets from the start.
-template <class StepCost>
-Band least_cost_path(std::size_t na, std::size_t nb, bool diagonal, const StepCost& step_cost) {
+// contours; steps along a, along b, or both. step_costs(i, j): the costs of
+// stepping into (i, j) (offsets from the start) along a, along b and
+// diagonally, each asked for only where that step exists (i > 0, j > 0,
+// both); a node's costs come from one call, so what they share is
+// computed once.
+template <class StepCosts>
+Band least_cost_path(std::size_t na, std::size_t nb, const StepCosts& step_costs) {
   const std::size_t w = nb + 1;
   std::vector<double> cost((na + 1) * w, std::numeric_limits<double>::infinity());
   std::vector<std::uint8_t> from((na + 1) * w, 0);  // 1: along a, 2: along b, 3: both
@@ -101,25 +105,20 @@ Band least_cost_path(std::size_t na, std::size_t nb, bool diagonal, const StepCo
   for (std::size_t i = 0; i <= na; ++i)
     for (std::size_t j = 0; j <= nb; ++j) {
       if (i == 0 && j == 0) continue;
+      const std::array<double, 3> c = step_costs(i, j);
       double best = std::numeric_limits<double>::infinity();
       std::uint8_t step = 0;
       if (i > 0) {
-        best = cost[(i - 1) * w + j] + step_cost(i, j, 1, 0);
+        best = cost[(i - 1) * w + j] + c[0];
         step = 1;
       }
-      if (j > 0) {
-        const double c = cost[i * w + j - 1] + step_cost(i, j, 0, 1);
-        if (c < best) {
-          best = c;
-          step = 2;
-        }
+      if (j > 0 && cost[i * w + j - 1] + c[1] < best) {
+        best = cost[i * w + j - 1] + c[1];
+        step = 2;
       }
-      if (diagonal && i > 0 && j > 0) {
-        const double c = cost[(i - 1) * w + j - 1] + step_cost(i, j, 1, 1);
-        if (c < best) {
-          best = c;
-          step = 3;
-        }
+      if (i > 0 && j > 0 && cost[(i - 1) * w + j - 1] + c[2] < best) {
+        best = cost[(i - 1) * w + j - 1] + c[2];
+        step = 3;
       }
       cost[i * w + j] = best;
       from[i * w + j] = step;
@@ -159,8 +158,10 @@ Band best_band(const Polygon2& a, const Polygon2& b, std::size_t ia0, std::size_
   auto A = [&](std::size_t i) -> const Vector2d& { return a[(ia0 + i) % na]; };
   auto B = [&](std::size_t j) -> const Vector2d& { return b[(jb0 + j) % nb]; };
   if (params.method == CorrespondenceMethod::minimal_area)
-    return least_cost_path(na, nb, false, [&](std::size_t i, std::size_t j, std::size_t di, std::size_t) {
-      return di ? band_triangle_area(A(i - 1), A(i), B(j), gap_mm) : band_triangle_area(B(j - 1), B(j), A(i), gap_mm);
+    return least_cost_path(na, nb, [&](std::size_t i, std::size_t j) {
+      constexpr double none = std::numeric_limits<double>::infinity();  // no diagonal step: a band of triangles
+      return std::array<double, 3>{i > 0 ? band_triangle_area(A(i - 1), A(i), B(j), gap_mm) : none,
+                                   j > 0 ? band_triangle_area(B(j - 1), B(j), A(i), gap_mm) : none, none};
     });
   // Matched normals: each pair costs its squared distance in units of the
   // gap plus normal_weight (1 - cos) of the angle between the normals,
@@ -180,9 +181,9 @@ Band best_band(const Polygon2& a, const Polygon2& b, std::size_t ia0, std::size_
     qb[j] = nb_v[(jb0 + j) % nb];
   }
   const double inv_gap2 = 1.0 / (gap_mm * gap_mm), wn = params.normal_weight;
-  return least_cost_path(na, nb, true, [&](std::size_t i, std::size_t j, std::size_t di, std::size_t dj) {
+  return least_cost_path(na, nb, [&](std::size_t i, std::size_t j) {
     const double pair = (pa[i] - pb[j]).squaredNorm() * inv_gap2 + wn * (1 - qa[i].dot(qb[j]));
-    return pair * ((di ? la[i] : 0.0) + (dj ? lb[j] : 0.0));
+    return std::array<double, 3>{pair * la[i], pair * lb[j], pair * (la[i] + lb[j])};
   });
 }
 

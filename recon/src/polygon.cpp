@@ -126,19 +126,50 @@ bool segments_cross(const Vector2d& a, const Vector2d& b, const Vector2d& c, con
 
 std::pair<int, int> find_self_intersection(const Polygon2& p) {
   const int n = static_cast<int>(p.size());
-  for (int i = 0; i < n; ++i) {
-    const Vector2d a = p[i], b = p[(i + 1) % n];
+  auto crossing = [&](int i, int j) {  // i < j
+    if (j == i + 1 || (i == 0 && j == n - 1)) return false;  // adjacent (through the closing edge too)
+    const Vector2d a = p[static_cast<std::size_t>(i)], b = p[static_cast<std::size_t>((i + 1) % n)];
+    const Vector2d c = p[static_cast<std::size_t>(j)], d = p[static_cast<std::size_t>((j + 1) % n)];
     const Vector2d lo = a.cwiseMin(b), hi = a.cwiseMax(b);
-    for (int j = i + 2; j < n; ++j) {
-      if (i == 0 && j == n - 1) continue;  // adjacent through the closing edge
-      const Vector2d c = p[j], d = p[(j + 1) % n];
-      if (std::max(c.x(), d.x()) < lo.x() || std::min(c.x(), d.x()) > hi.x() || std::max(c.y(), d.y()) < lo.y() ||
-          std::min(c.y(), d.y()) > hi.y())
-        continue;
-      if (segments_cross(a, b, c, d)) return {i, j};
+    if (std::max(c.x(), d.x()) < lo.x() || std::min(c.x(), d.x()) > hi.x() || std::max(c.y(), d.y()) < lo.y() ||
+        std::min(c.y(), d.y()) > hi.y())
+      return false;
+    return segments_cross(a, b, c, d);
+  };
+  std::pair<int, int> first{-1, -1};
+  const bool finite = std::all_of(p.begin(), p.end(), [](const Vector2d& q) { return q.allFinite(); });
+  if (!finite) {  // no ordering to sweep in: every pair
+    for (int i = 0; i < n && first.first < 0; ++i)
+      for (int j = i + 2; j < n; ++j)
+        if (crossing(i, j)) {
+          first = {i, j};
+          break;
+        }
+    return first;
+  }
+  // Sweep over x: edges sorted by their smallest x, each compared with the
+  // edges that start before it ends. Every crossing pair is met; the
+  // smallest (i, j) is returned, as a scan of all pairs in order would.
+  std::vector<int> order(static_cast<std::size_t>(n));
+  std::vector<double> x_lo(static_cast<std::size_t>(n)), x_hi(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    const double x0 = p[static_cast<std::size_t>(i)].x(), x1 = p[static_cast<std::size_t>((i + 1) % n)].x();
+    x_lo[static_cast<std::size_t>(i)] = std::min(x0, x1);
+    x_hi[static_cast<std::size_t>(i)] = std::max(x0, x1);
+    order[static_cast<std::size_t>(i)] = i;
+  }
+  std::sort(order.begin(), order.end(), [&](int u, int v) {
+    return x_lo[static_cast<std::size_t>(u)] != x_lo[static_cast<std::size_t>(v)] ? x_lo[static_cast<std::size_t>(u)] < x_lo[static_cast<std::size_t>(v)] : u < v;
+  });
+  for (std::size_t a = 0; a < order.size(); ++a) {
+    const int e = order[a];
+    for (std::size_t b = a + 1; b < order.size() && x_lo[static_cast<std::size_t>(order[b])] <= x_hi[static_cast<std::size_t>(e)]; ++b) {
+      const int i = std::min(e, order[b]), j = std::max(e, order[b]);
+      if (first.first >= 0 && std::pair{i, j} >= first) continue;
+      if (crossing(i, j)) first = {i, j};
     }
   }
-  return {-1, -1};
+  return first;
 }
 
 Polygon2 remove_duplicate_points(const Polygon2& p, double tol) {

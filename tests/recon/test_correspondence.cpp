@@ -4,11 +4,13 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <random>
 
 #include "metrics/errors.h"
 #include "phantoms/phantom.h"
 #include "recon/correspondence.h"
 #include "recon/point_set.h"
+#include "recon/polygon.h"
 #include "recon/reconstruct.h"
 
 using namespace rvbench;
@@ -161,4 +163,50 @@ TEST(Correspondence, BadInputIsRejected) {
   EXPECT_EQ(p.points.correspondence, "minimal-area");
   EXPECT_EQ(p.points.normal_weight, 3);
   EXPECT_EQ(to_json(p)["points"]["correspondence"], "minimal-area");
+}
+
+TEST(Polygon, SelfIntersectionSweepFindsTheFirstPairOfAScanOfAllPairs) {
+  // find_self_intersection sweeps over x; it must report exactly what a
+  // scan of all pairs (i < j, in order) reports first, on simple and on
+  // crossing polygons: random star-shaped polygons with noise (most of
+  // them cross), the cut circles above (simple), and an axis-aligned
+  // figure eight whose edges share x ranges.
+  auto brute = [](const Polygon2& p) {
+    const int n = static_cast<int>(p.size());
+    for (int i = 0; i < n; ++i)
+      for (int j = i + 2; j < n; ++j) {
+        if (i == 0 && j == n - 1) continue;
+        const Vector2d a = p[i], b = p[(i + 1) % n], c = p[j], d = p[(j + 1) % n];
+        auto orient = [](const Vector2d& u, const Vector2d& v, const Vector2d& w) {
+          return (v.x() - u.x()) * (w.y() - u.y()) - (v.y() - u.y()) * (w.x() - u.x());
+        };
+        const double o1 = orient(a, b, c), o2 = orient(a, b, d), o3 = orient(c, d, a), o4 = orient(c, d, b);
+        if ((o1 > 0) != (o2 > 0) && (o3 > 0) != (o4 > 0) && o1 != 0 && o2 != 0 && o3 != 0 && o4 != 0) return std::pair{i, j};
+      }
+    return std::pair{-1, -1};
+  };
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> noise(-1.0, 1.0);
+  int crossing = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const int n = 3 + trial % 60;
+    const double jitter = (trial % 4) * 0.6;
+    Polygon2 p;
+    for (int i = 0; i < n; ++i) {
+      const double t = 2 * std::numbers::pi * i / n, r = 10 + jitter * 5 * noise(rng);
+      p.emplace_back(r * std::cos(t) + jitter * noise(rng), r * std::sin(t) + jitter * noise(rng));
+    }
+    const auto expected = brute(p);
+    crossing += expected.first >= 0;
+    EXPECT_EQ(find_self_intersection(p), expected) << "trial " << trial;
+  }
+  EXPECT_GT(crossing, 50);
+  EXPECT_LT(crossing, 250);
+  EXPECT_EQ(find_self_intersection(cut_circle(20, 4)), std::pair(-1, -1));
+  const Polygon2 eight{{0, 0}, {2, 2}, {2, 0}, {0, 2}};
+  EXPECT_EQ(find_self_intersection(eight), brute(eight));
+  EXPECT_EQ(find_self_intersection(eight), std::pair(0, 2));
+  Polygon2 with_nan = eight;
+  with_nan[1].x() = std::nan("");
+  EXPECT_EQ(find_self_intersection(with_nan), brute(with_nan));
 }

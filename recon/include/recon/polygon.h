@@ -18,8 +18,10 @@ double perimeter(const Polygon2& polygon);
 bool point_in_polygon(const Eigen::Vector2d& p, const Polygon2& polygon);
 /// Unsigned distance from p to the polygon boundary.
 double distance_to_boundary(const Eigen::Vector2d& p, const Polygon2& polygon);
-/// Index pair (i, j) of the first two non-adjacent edges that cross, or
-/// (-1, -1) when the polygon is simple. O(N^2).
+/// Index pair (i, j), i < j, smallest first, of two non-adjacent edges that
+/// cross, or (-1, -1) when the polygon is simple. A sweep over x: O(N log N
+/// + K) for K pairs of edges whose x ranges overlap (O(N^2) with a
+/// non-finite coordinate).
 std::pair<int, int> find_self_intersection(const Polygon2& polygon);
 /// Removes consecutive points closer than tolerance_mm (and a closing duplicate).
 Polygon2 remove_duplicate_points(const Polygon2& polygon, double tolerance_mm);
