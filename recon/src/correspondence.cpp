@@ -138,7 +138,8 @@ Band least_cost_path(std::size_t na, std::size_t nb, const StepCosts& step_costs
 }
 
 // Unit outward normals at the vertices of a CCW polygon, from the chord
-// over +-k vertices (k about 2 mm of arc): robust to contouring noise.
+// over +-k vertices (k vertices about smoothing_mm of arc): robust to
+// contouring noise.
 std::vector<Vector2d> vertex_normals(const Polygon2& p, double smoothing_mm) {
   const std::size_t n = p.size();
   const double spacing = perimeter(p) / static_cast<double>(n);
@@ -199,6 +200,14 @@ ContourCorrespondence correspond_contours(const Polygon2& a, const Polygon2& b, 
                             " and " + std::to_string(b.size()) + ")");
   if (!(gap_mm > 0) || !std::isfinite(gap_mm))
     throw InvalidInputError("contour correspondence: the gap between the planes must be positive and finite");
+  if (!(params.normal_weight >= 0) || !std::isfinite(params.normal_weight) || !(params.normal_smoothing_mm > 0) ||
+      !std::isfinite(params.normal_smoothing_mm))
+    throw InvalidInputError("contour correspondence: normal_weight must be finite and >= 0, normal_smoothing_mm finite and > 0");
+  for (const Polygon2* p : {&a, &b}) {
+    const double length = perimeter(*p);
+    if (!(length > 0) || !std::isfinite(length))
+      throw InvalidInputError("contour correspondence: a contour has no finite, positive perimeter");
+  }
   const ArcLengthCurve ca(a), cb(b);
   const double shift = best_shift(ca, cb);
   ContourCorrespondence out;

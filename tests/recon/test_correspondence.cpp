@@ -153,6 +153,15 @@ TEST(Correspondence, BadInputIsRejected) {
   EXPECT_THROW(correspond_contours(tri, two, 8.0), InvalidInputError);
   EXPECT_THROW(correspond_contours(tri, tri, 0.0), InvalidInputError);
   EXPECT_THROW(correspond_contours(tri, tri, std::nan("")), InvalidInputError);
+  const Polygon2 point{{1, 1}, {1, 1}, {1, 1}}, with_nan{{0, 0}, {std::nan(""), 0}, {0, 1}};
+  EXPECT_THROW(correspond_contours(point, tri, 8.0), InvalidInputError);
+  EXPECT_THROW(correspond_contours(tri, with_nan, 8.0), InvalidInputError);
+  CorrespondenceParams bad;
+  bad.normal_weight = -1;
+  EXPECT_THROW(correspond_contours(tri, tri, 8.0, bad), InvalidInputError);
+  bad = {};
+  bad.normal_smoothing_mm = 0;
+  EXPECT_THROW(correspond_contours(tri, tri, 8.0, bad), InvalidInputError);
   // Through the parameters: an unknown method, a negative weight.
   nlohmann::json j = {{"points", {{"correspondence", "nearest"}}}};
   EXPECT_THROW(recon_params_from_json(j, "params"), InvalidInputError);

@@ -53,7 +53,8 @@ struct ContourCorrespondence {
 
 /// Correspondence from a to b, two counter-clockwise contours of at least 3
 /// vertices, on planes gap_mm (> 0) apart. Throws InvalidInputError on
-/// fewer vertices or a gap that is not positive and finite. Cost: O(na nb)
+/// fewer vertices, a zero or non-finite perimeter, a gap that is not
+/// positive and finite, or parameters out of range. Cost: O(na nb)
 /// for minimal_area (two passes), O(n^2) for arc_length.
 ContourCorrespondence correspond_contours(const Polygon2& a, const Polygon2& b, double gap_mm,
                                           const CorrespondenceParams& params = {});
