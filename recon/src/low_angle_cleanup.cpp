@@ -98,10 +98,13 @@ double distance_to(const Vector3d& x, const std::vector<Tri>& tris) {
 
 // A proposed operation and the smallest angle of the faces it leaves.
 struct Op {
-  enum Kind { None, Flip, Collapse, Remove, Move, Spike } kind = None;
+  enum Kind { None, Flip, Collapse, Remove, Move, Spike, Excise, ExciseCollapse } kind = None;
   H h;               // Flip: the edge; Collapse: the edge (source u, target v); Remove, Move: a halfedge into the vertex
   Vector3d p;        // Collapse: the merged vertex's position; Move: the new position
   double score = -1; // smallest angle afterwards (degrees)
+  std::vector<F> faces{};  // Excise: the tip's faces
+  std::array<V, 3> cycle{};  // Excise: the new face, in the tip's orientation
+  std::array<V, 2> collapse{};  // ExciseCollapse: the new face's edge collapsed to p
 };
 
 class Cleaner {
@@ -117,6 +120,7 @@ class Cleaner {
     consider_removals(f, best);
     consider_moves(f, best);
     consider_spikes(f, best);
+    consider_excisions(f, best);
     return best;
   }
 
@@ -137,6 +141,21 @@ class Cleaner {
       CGAL::Euler::remove_center_vertex(op.h, m_);
       ++r.vertex_removals;
       if (op.kind == Op::Spike) ++r.spikes_removed;
+    } else if (op.kind == Op::Excise || op.kind == Op::ExciseCollapse) {
+      for (V v : op.cycle) touched.insert(v.idx());
+      for (F g : op.faces) CGAL::Euler::remove_face(m_.halfedge(g), m_);
+      const F added = CGAL::Euler::add_face(op.cycle, m_);
+      if (added == SurfaceMesh::null_face()) throw AlgorithmError("low-angle cleanup: a tip excision could not close its hole");
+      ++r.tips_excised;
+      if (op.kind == Op::ExciseCollapse) {
+        const auto [h, found] = CGAL::halfedge(op.collapse[0], op.collapse[1], m_);
+        if (!found || !CGAL::Euler::does_satisfy_link_condition(m_.edge(h), m_))
+          throw AlgorithmError("low-angle cleanup: a tip excision left an edge that cannot collapse");
+        const V kept = CGAL::Euler::collapse_edge(m_.edge(h), m_);
+        m_.point(kept) = detail::Kernel::Point_3(op.p.x(), op.p.y(), op.p.z());
+        touched.insert(kept.idx());
+        ++r.collapses;
+      }
     } else if (op.kind == Op::Move) {
       const V w = m_.target(op.h);
       m_.point(w) = detail::Kernel::Point_3(op.p.x(), op.p.y(), op.p.z());
@@ -346,6 +365,169 @@ class Cleaner {
     }
   }
 
+  // Excise a tip behind a 3-cycle through an edge of f (see
+  // LowAngleCleanupParams::max_tip_faces): the tip's faces, a disc on
+  // either side of the cycle, become the one face the cycle bounds. Held, like a
+  // spike removal, to the volume it cuts off and to the faces beyond the
+  // cycle's edges.
+  void consider_excisions(F f, Op& best) const {
+    if (p_.max_tip_faces < 3 || !(p_.max_spike_volume_mm3 > 0)) return;
+    for (H e : CGAL::halfedges_around_face(m_.halfedge(f), m_)) {
+      const V u = m_.source(e), v = m_.target(e);
+      const V across_f = m_.target(m_.next(e)), across_o = m_.target(m_.next(m_.opposite(e)));
+      for (V w : CGAL::vertices_around_target(m_.halfedge(u), m_)) {
+        if (w == v || w == across_f || w == across_o || !CGAL::halfedge(w, v, m_).second) continue;
+        // The tip on f's side, or on the other (whose new face then has
+        // f's edge, for the collapse).
+        consider_tip(f, {u, v, w}, best);
+        consider_tip(m_.face(m_.opposite(e)), {u, v, w}, best);
+      }
+    }
+  }
+
+  void consider_tip(F start, const std::array<V, 3>& c, Op& best) const {
+    auto on_cycle = [&](V a, V b) {
+      int k = 0;
+      for (V x : c) k += (x == a || x == b);
+      return k == 2;
+    };
+    // Faces reachable from f without crossing a cycle edge: the tip.
+    if (start == SurfaceMesh::null_face()) return;
+    std::vector<F> tip{start};
+    std::unordered_set<std::uint32_t> in_tip{start.idx()};
+    for (std::size_t i = 0; i < tip.size(); ++i)
+      for (H h : CGAL::halfedges_around_face(m_.halfedge(tip[i]), m_)) {
+        if (on_cycle(m_.source(h), m_.target(h))) continue;
+        const F g = m_.face(m_.opposite(h));
+        if (g == SurfaceMesh::null_face()) return;
+        if (in_tip.insert(g.idx()).second) {
+          tip.push_back(g);
+          if (static_cast<int>(tip.size()) > p_.max_tip_faces) return;
+        }
+      }
+    if (2 * tip.size() >= m_.number_of_faces()) return;
+    // A disc (V - E + F = 1) whose boundary is the cycle, each edge once.
+    std::unordered_set<std::uint32_t> verts, edges;
+    std::array<V, 3> oriented = c;
+    int boundary = 0;
+    for (F g : tip)
+      for (H h : CGAL::halfedges_around_face(m_.halfedge(g), m_)) {
+        verts.insert(m_.target(h).idx());
+        edges.insert(m_.edge(h).idx());
+        if (on_cycle(m_.source(h), m_.target(h)) && !in_tip.count(m_.face(m_.opposite(h)).idx())) {
+          ++boundary;
+          // The new face runs along the tip's halfedges: a -> b -> c.
+          if (m_.source(h) == c[0]) oriented = {c[0], m_.target(h), m_.target(h) == c[1] ? c[2] : c[1]};
+        }
+      }
+    if (boundary != 3 || static_cast<long>(verts.size()) - static_cast<long>(edges.size()) + static_cast<long>(tip.size()) != 1)
+      return;
+    const Vector3d A = pos(m_, oriented[0]), B = pos(m_, oriented[1]), C = pos(m_, oriented[2]);
+    // The volume between the tip and the new face (divergence theorem).
+    double vol = 0, old_min = 180;
+    std::vector<F> beyond;
+    for (F g : tip) {
+      const Tri t = face_points(m_, g);
+      vol += (t[0] - A).dot((t[1] - A).cross(t[2] - A)) / 6;
+      old_min = std::min(old_min, face_min_angle(m_, g));
+      for (H h : CGAL::halfedges_around_face(m_.halfedge(g), m_))
+        if (on_cycle(m_.source(h), m_.target(h)) && !in_tip.count(m_.face(m_.opposite(h)).idx()))
+          beyond.push_back(m_.face(m_.opposite(h)));
+    }
+    if (std::abs(vol) > p_.max_spike_volume_mm3) return;
+    // The new face stays: it may not turn against the faces beyond.
+    const auto n_new = normal(A, B, C);
+    const Vector3d around = area_normal(beyond);
+    const double score = min_angle_deg(A, B, C);
+    if (n_new && around.norm() > 0 && angle_between_deg(*n_new, around) <= 90 && score > old_min && score > best.score) {
+      best = {Op::Excise, H(), Vector3d::Zero(), score};
+      best.faces = tip;
+      best.cycle = oriented;
+    }
+    // The new face goes (collapsed): the faces that stay are checked instead.
+    consider_tip_collapse(tip, in_tip, verts, oriented, old_min, best);
+  }
+
+  // The new face of a tip excision is often a needle itself (the cycle has
+  // the short edge that the link condition kept from collapsing): excise,
+  // then collapse the new face's shortest edge, evaluated as one operation.
+  void consider_tip_collapse(const std::vector<F>& tip, const std::unordered_set<std::uint32_t>& in_tip,
+                             const std::unordered_set<std::uint32_t>& tip_verts, const std::array<V, 3>& c,
+                             double old_min, Op& best) const {
+    int k = 0;
+    double shortest = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < 3; ++i) {
+      const double len = (pos(m_, c[static_cast<std::size_t>((i + 1) % 3)]) - pos(m_, c[static_cast<std::size_t>(i)])).norm();
+      if (len < shortest) {
+        shortest = len;
+        k = i;
+      }
+    }
+    const V a = c[static_cast<std::size_t>(k)], b = c[static_cast<std::size_t>((k + 1) % 3)], w = c[static_cast<std::size_t>((k + 2) % 3)];
+    auto interior = [&](V x) { return tip_verts.count(x.idx()) && x != c[0] && x != c[1] && x != c[2]; };
+    // The face outside the tip across a -> b: its third vertex x.
+    const auto [ab, found] = CGAL::halfedge(a, b, m_);
+    if (!found) return;
+    const H outer = in_tip.count(m_.face(ab).idx()) ? m_.opposite(ab) : ab;
+    if (in_tip.count(m_.face(outer).idx()) || m_.is_border(outer)) return;
+    const F across = m_.face(outer);
+    const V x = m_.target(m_.next(outer));
+    // Link condition after the excision: a and b share exactly w and x.
+    auto after = [&](V y) {
+      std::vector<V> n;
+      for (V z : CGAL::vertices_around_target(m_.halfedge(y), m_))
+        if (!interior(z)) n.push_back(z);
+      return n;
+    };
+    const auto na = after(a), nb = after(b);
+    int common = 0;
+    for (V y : na)
+      if (std::find(nb.begin(), nb.end(), y) != nb.end()) {
+        if (y != w && y != x) return;
+        ++common;
+      }
+    if (common != 2) return;
+    if (static_cast<int>(after(w).size()) <= 3 || m_.degree(x) <= 3) return;
+    // The faces outside the tip around a and b that stay (with a, b moved).
+    std::vector<F> ring;
+    for (V y : {a, b})
+      for (F g : CGAL::faces_around_target(m_.halfedge(y), m_))
+        if (g != SurfaceMesh::null_face() && !in_tip.count(g.idx()) && g != across &&
+            std::find(ring.begin(), ring.end(), g) == ring.end())
+          ring.push_back(g);
+    double before = old_min;
+    for (F g : ring) before = std::min(before, face_min_angle(m_, g));
+    before = std::min(before, face_min_angle(m_, across));
+    std::vector<F> normal_ring = ring;
+    normal_ring.push_back(across);
+    const Vector3d ring_normal = area_normal(normal_ring);
+    const Vector3d Pa = pos(m_, a), Pb = pos(m_, b);
+    for (const Vector3d& P : {Pa, Pb, Vector3d(0.5 * (Pa + Pb))}) {
+      if (std::abs((P - Pa).dot(ring_normal)) > p_.max_surface_offset_mm || std::abs((P - Pb).dot(ring_normal)) > p_.max_surface_offset_mm)
+        continue;
+      double score = 180;
+      bool ok = true;
+      for (F g : ring) {
+        const auto cs = corners(m_, g);
+        std::array<Vector3d, 3> q;
+        for (std::size_t j = 0; j < 3; ++j) q[j] = (cs[j] == a || cs[j] == b) ? P : pos(m_, cs[j]);
+        const auto n_new = normal(q[0], q[1], q[2]);
+        const auto n_old = reference_normal(g, ring_normal);
+        if (!n_new || !n_old || angle_between_deg(*n_new, *n_old) > p_.max_normal_change_deg) {
+          ok = false;
+          break;
+        }
+        score = std::min(score, min_angle_deg(q[0], q[1], q[2]));
+      }
+      if (ok && score > before && score > best.score) {
+        best = {Op::ExciseCollapse, H(), P, score};
+        best.faces = tip;
+        best.cycle = c;
+        best.collapse = {a, b};
+      }
+    }
+  }
+
   // Move a corner of f within its tangent plane toward the centroid of its
   // neighbours (the full step and half of it), staying within
   // max_surface_offset_mm of the faces around it.
@@ -409,7 +591,7 @@ LowAngleCleanupResult improve_low_angle_triangles(const TriangleMesh& mesh, cons
   if (!(p.min_angle_deg > 0 && p.min_angle_deg < 60)) throw InvalidInputError("low-angle cleanup: min_angle_deg must be in (0, 60)");
   if (!(p.max_normal_change_deg > 0 && p.max_normal_change_deg <= 90) ||
       !(p.max_surface_offset_mm >= 0) || p.max_passes < 0 || !(p.spike_angle_sum_deg >= 0 && p.spike_angle_sum_deg <= 360) ||
-      !(p.max_spike_volume_mm3 >= 0))
+      !(p.max_spike_volume_mm3 >= 0) || p.max_tip_faces < 0)
     throw InvalidInputError("low-angle cleanup: parameters out of range");
   if (!input_validity.valid()) throw InvalidInputError("low-angle cleanup: the input mesh is not valid (" + input_validity.summary() + ")");
   LowAngleCleanupResult r;
@@ -447,7 +629,7 @@ LowAngleCleanupResult improve_low_angle_triangles(const TriangleMesh& mesh, cons
       }
       if (!any) break;
     }
-    if (tr.flips + tr.collapses + tr.vertex_removals + tr.moves == 0) return r;
+    if (tr.flips + tr.collapses + tr.vertex_removals + tr.moves + tr.tips_excised == 0) return r;
     std::vector<int> changed;
     int index = 0;
     TriangleMesh out = detail::from_surface_mesh(m, [&](F f) {

@@ -270,9 +270,11 @@ TEST(LowAngleCleanup, RemovesASpikeTipWhateverItsHeight) {
   EXPECT_LT(removed_mm3, s.spike_volume_mm3 + 0.5);
   for (const auto& x : r.mesh.vertices) EXPECT_LE(std::abs(x.norm() - kRadius), 0.25 + 0.077);
 
-  // Turned off, or with a volume limit below the spike's: the tip stays.
+  // Turned off (with the tip excision, which would cut it off as a 3-face
+  // tip), or with a volume limit below the spike's: the tip stays.
   LowAngleCleanupParams off;
   off.spike_angle_sum_deg = 0;
+  off.max_tip_faces = 0;
   const LowAngleCleanupResult kept = improve_low_angle_triangles(s.mesh, v, off);
   EXPECT_EQ(kept.spikes_removed, 0);
   EXPECT_TRUE(has_vertex_near(kept.mesh, tip));
@@ -282,4 +284,127 @@ TEST(LowAngleCleanup, RemovesASpikeTipWhateverItsHeight) {
   LowAngleCleanupParams bad;
   bad.spike_angle_sum_deg = 400;
   EXPECT_THROW(improve_low_angle_triangles(s.mesh, v, bad), InvalidInputError);
+}
+
+namespace {
+// Face 0 carries a thin prism: its base, a copy of the face shrunk to 10 %
+// about its centroid (edges about 0.3 mm), is a 3-cycle of edges with no
+// face on it; a second ring 2 mm out and a valence-3 apex 4 mm out close
+// it. The 9 faces behind the base cycle are slivers (about 8 degrees) that
+// no flip (their edges exist), collapse (the link condition) or spike
+// removal (the ring's vertices have valence 4) can touch: the tip excision
+// must. With `needle`, base corner 1 sits 0.02 mm from corner 0, so the
+// base face that replaces the tip is itself a needle and has to go with
+// the collapse of its short edge.
+struct Prism {
+  TriangleMesh mesh;
+  std::vector<Vector3d> tip_points;  // the ring and the apex
+  double volume_mm3 = 0;             // of the prism and apex beyond the base
+};
+Prism with_prism(bool needle) {
+  Prism s;
+  TriangleMesh m = sphere();
+  const auto t = m.triangles[0];
+  std::array<Vector3d, 3> c;
+  for (std::size_t k = 0; k < 3; ++k) c[k] = m.vertices[static_cast<std::size_t>(t[k])];
+  const Vector3d centroid = (c[0] + c[1] + c[2]) / 3, up = centroid.normalized();
+  std::array<Vector3d, 3> base;
+  for (std::size_t k = 0; k < 3; ++k) base[k] = onto_sphere(centroid + 0.1 * (c[k] - centroid));
+  if (needle) base[1] = base[0] + 0.02 * (base[1] - base[0]).normalized();
+  std::array<int, 3> in{}, mid{};
+  for (std::size_t k = 0; k < 3; ++k) {
+    in[k] = static_cast<int>(m.vertices.size());
+    m.vertices.push_back(base[k]);
+  }
+  for (std::size_t k = 0; k < 3; ++k) {
+    mid[k] = static_cast<int>(m.vertices.size());
+    m.vertices.push_back(base[k] + 2.0 * up);
+    s.tip_points.push_back(m.vertices.back());
+  }
+  const int apex = static_cast<int>(m.vertices.size());
+  m.vertices.push_back(onto_sphere(centroid) + 4.0 * up);
+  s.tip_points.push_back(m.vertices.back());
+  std::vector<std::array<int, 3>> faces;
+  for (std::size_t k = 0; k < 3; ++k) {
+    const std::size_t n = (k + 1) % 3;
+    faces.push_back({mid[k], mid[n], apex});          // cap
+    faces.push_back({in[k], in[n], mid[n]});          // prism walls
+    faces.push_back({in[k], mid[n], mid[k]});
+    faces.push_back({t[k], t[n], in[n]});             // ring to the rest
+    faces.push_back({t[k], in[n], in[k]});
+  }
+  for (std::size_t f = 1; f < m.triangles.size(); ++f) faces.push_back(m.triangles[f]);
+  m.triangles = std::move(faces);
+  // Beyond the base: the prism (base area x 2 mm, walls straight up) and
+  // the pyramid on it (the base corners lie on the sphere, within 1e-4 mm
+  // of the base plane).
+  const double base_area = 0.5 * (base[1] - base[0]).cross(base[2] - base[0]).norm();
+  const double cap_height = (onto_sphere(centroid) + 4.0 * up - (base[0] + 2.0 * up)).dot(up);
+  s.volume_mm3 = base_area * 2.0 + base_area * cap_height / 3;
+  s.mesh = std::move(m);
+  return s;
+}
+}  // namespace
+
+TEST(LowAngleCleanup, ExcisesAThinTipBehindAThreeCycle) {
+  const Prism s = with_prism(false);
+  const MeshValidity v = check_validity(s.mesh);
+  ASSERT_TRUE(v.valid()) << v.summary();
+  ASSERT_GE(mesh_quality(s.mesh).count_min_angle_below_10, 9);  // and a few of the ring faces
+  ASSERT_LT(s.volume_mm3, 0.2);
+  // Without the spike rule, so that nothing else can start on the tip.
+  LowAngleCleanupParams p;
+  p.spike_angle_sum_deg = 0;
+  const LowAngleCleanupResult r = improve_low_angle_triangles(s.mesh, v, p);
+  // The apex's 3 faces behind the second ring first, then the 7 left
+  // behind the base; or all 9 at once.
+  EXPECT_GE(r.tips_excised, 1);
+  EXPECT_LE(r.tips_excised, 2);
+  EXPECT_EQ(r.below_after, 0);
+  EXPECT_EQ(mesh_quality(r.mesh).count_min_angle_below_10, 0);
+  for (const Vector3d& x : s.tip_points) EXPECT_FALSE(has_vertex_near(r.mesh, x));
+  const MeshValidity full = check_validity(r.mesh);
+  EXPECT_TRUE(full.valid()) << full.summary();
+  EXPECT_EQ(full.genus, 0);
+  // The prism is what goes; other edits stay within max_surface_offset_mm.
+  const double removed_mm3 = 1000 * (mesh_volume_ml(s.mesh) - mesh_volume_ml(r.mesh));
+  EXPECT_NEAR(removed_mm3, s.volume_mm3, 0.05);
+  for (const auto& x : r.mesh.vertices) EXPECT_LE(std::abs(x.norm() - kRadius), 0.25 + 0.077);
+
+  // Off, or tips larger than allowed (6: the apex's 3 faces may go, the 7
+  // behind the base then may not), or more volume than allowed (0.01 mm^3,
+  // less than the apex's pyramid): the second ring stays.
+  for (auto change : {+[](LowAngleCleanupParams& q) { q.max_tip_faces = 0; },
+                      +[](LowAngleCleanupParams& q) { q.max_tip_faces = 6; },
+                      +[](LowAngleCleanupParams& q) { q.max_spike_volume_mm3 = 0.01; }}) {
+    LowAngleCleanupParams q = p;
+    change(q);
+    const LowAngleCleanupResult k = improve_low_angle_triangles(s.mesh, v, q);
+    EXPECT_LE(k.tips_excised, 1);
+    EXPECT_TRUE(has_vertex_near(k.mesh, s.tip_points[0]));
+    EXPECT_TRUE(check_validity(k.mesh).valid());
+  }
+  LowAngleCleanupParams off = p;
+  off.max_tip_faces = 0;
+  EXPECT_EQ(improve_low_angle_triangles(s.mesh, v, off).tips_excised, 0);
+  LowAngleCleanupParams bad;
+  bad.max_tip_faces = -1;
+  EXPECT_THROW(improve_low_angle_triangles(s.mesh, v, bad), InvalidInputError);
+}
+
+TEST(LowAngleCleanup, ExcisesATipAndCollapsesTheNeedleItLeaves) {
+  const Prism s = with_prism(true);
+  const MeshValidity v = check_validity(s.mesh);
+  ASSERT_TRUE(v.valid()) << v.summary();
+  LowAngleCleanupParams p;
+  p.spike_angle_sum_deg = 0;
+  const LowAngleCleanupResult r = improve_low_angle_triangles(s.mesh, v, p);
+  EXPECT_GE(r.tips_excised, 1);
+  EXPECT_GE(r.collapses, 1);
+  EXPECT_EQ(r.below_after, 0);
+  for (const Vector3d& x : s.tip_points) EXPECT_FALSE(has_vertex_near(r.mesh, x));
+  const MeshValidity full = check_validity(r.mesh);
+  EXPECT_TRUE(full.valid()) << full.summary();
+  EXPECT_EQ(full.genus, 0);
+  for (const auto& x : r.mesh.vertices) EXPECT_LE(std::abs(x.norm() - kRadius), 0.25 + 0.077);
 }

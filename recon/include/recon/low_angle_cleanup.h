@@ -41,8 +41,21 @@ struct LowAngleCleanupParams {
   /// at most max_spike_volume_mm3 and the new face is not turned against
   /// the faces around it by more than 90 degrees. 0 turns this off.
   double spike_angle_sum_deg = 120;
-  /// Largest volume a spike removal may cut off (mm^3).
+  /// Largest volume a spike removal or tip excision may cut off (mm^3).
   double max_spike_volume_mm3 = 1.0;
+  /// A tip is the part of the surface behind a 3-cycle of edges that is not
+  /// a face (a separating cycle: the surface pinches to a triangle there).
+  /// On the paper cohort 90 of the 98 triangles below 10 degrees that the
+  /// other operations left sat on such a cycle, with 3 to 49 faces behind
+  /// it: needles at the tips that the apex-axis constraint pulls out, where
+  /// no collapse passes the link condition and no flip is allowed (its edge
+  /// exists already). A tip of at most this many faces (a disc on either
+  /// side of a 3-cycle through an edge of the low face) becomes the one face
+  /// the cycle bounds, under the spike rules: at most max_spike_volume_mm3
+  /// cut off, the new face within 90 degrees of the faces beyond the cycle.
+  /// Or the new face's shortest edge is collapsed with it, as one operation
+  /// held to the collapse rules. Below 3 turns this off.
+  int max_tip_faces = 64;
 };
 
 struct LowAngleCleanupResult {
@@ -52,6 +65,7 @@ struct LowAngleCleanupResult {
   int below_after = 0;          ///< ... and in `mesh`.
   int flips = 0, collapses = 0, vertex_removals = 0, moves = 0;
   int spikes_removed = 0;       ///< Spike tips removed (also counted in vertex_removals).
+  int tips_excised = 0;         ///< Tips behind a 3-cycle replaced by one face.
   int attempts = 0;             ///< Edit passes run (see improve_low_angle_triangles).
   bool reverted = false;        ///< No attempt gave a valid mesh: `mesh` is the input.
 };
@@ -64,6 +78,7 @@ struct LowAngleCleanupResult {
 ///  - removing a valence-3 corner (three faces become one),
 ///  - moving a corner tangentially toward its neighbours' centroid,
 ///  - removing a spike tip (see spike_angle_sum_deg),
+///  - excising a tip behind a 3-cycle (see max_tip_faces),
 /// where "best" is the largest smallest angle of the faces afterwards, taken
 /// only when that beats the smallest angle of the faces before and every
 /// face keeps its orientation within max_normal_change_deg. Topology is
