@@ -2,10 +2,23 @@
 #define TETLIBRARY
 #include <tetgen.h>
 
+#include <mutex>
+
 #include "metrics/errors.h"
 #include "recon/delaunay.h"
 
 namespace rvbench::recon {
+
+namespace {
+// TetGen 1.5 is not thread-safe: each tetrahedralize() call sets global
+// state, among it the static filter bounds of its exact predicates, which
+// exactinit() derives from that call's bounding box. Two frames
+// tetrahedralised at once (rvbench recon --jobs, study runs) then use each
+// other's bounds: on the paper cohort, 3 of 10 runs of a large ED frame
+// beside a small frame gave other tetrahedra than the same call alone, and
+// study results changed from run to run. Calls are serialised.
+std::mutex tetgen_mutex;
+}  // namespace
 
 TetMesh tetgen_delaunay(const std::vector<Eigen::Vector3d>& points) {
   if (points.size() < 4) throw AlgorithmError("Delaunay: fewer than 4 points");
@@ -17,6 +30,7 @@ TetMesh tetgen_delaunay(const std::vector<Eigen::Vector3d>& points) {
     for (int d = 0; d < 3; ++d) in.pointlist[3 * i + static_cast<std::size_t>(d)] = points[i][d];
   char switches[] = "Qnz";
   try {
+    const std::lock_guard<std::mutex> lock(tetgen_mutex);
     tetrahedralize(switches, &in, &out);
   } catch (int code) {
     const char* why = code == 1 ? "out of memory" : code == 2 ? "internal error" : code == 3 ? "self-intersection"

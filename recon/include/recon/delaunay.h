@@ -24,6 +24,9 @@ struct TetMesh {
 /// merge them). Throws AlgorithmError with TetGen's failure reason (TetGen
 /// throws int codes: 1 memory, 2 internal, 3 self-intersection, 4 small
 /// feature, 5 close facets, 10 input) or when the points are coplanar.
+/// Safe to call from several threads: TetGen keeps global state per call
+/// (its predicates' filter bounds), so TetGen calls are serialised; CGAL
+/// calls run concurrently.
 TetMesh delaunay_tetrahedralize(const std::vector<Eigen::Vector3d>& points, DelaunayBackend backend);
 
 }  // namespace rvbench::recon
