@@ -551,9 +551,10 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
   // outside is grown as a ball and what it cannot reach is inside.
   std::vector<std::uint8_t> sink(T, 0);
   for (std::size_t t = 0; t < T; ++t) sink[t] = fixed[t] < 0;
+  TunnelGrowth growth = TunnelGrowth::Simple;
   auto fill_tunnels = [&] {
     const std::vector<std::uint8_t> before = inside;
-    result.tunnel_tets += fill_outside_tunnels(mesh, inside, sink);
+    result.tunnel_tets += fill_outside_tunnels(mesh, inside, sink, growth);
     for (std::size_t t = 0; t < T; ++t) result.tunnel_sink_tets += sink[t] && inside[t] && !before[t];
   };
   // (Filled only when the manifold surface turns out to have handles: see below.)
@@ -738,7 +739,12 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
       if (inside[t]) v += tet_volume(static_cast<int>(t));
     return v;
   };
-  for (int topology_round = 0;; ++topology_round) {
+  // The labels after the first repair (before any fill), for a retry with
+  // another growth.
+  std::vector<std::uint8_t> after_repair;
+  int repaired_after_repair = 0;
+  auto run_rounds = [&](int first_round) {
+  for (int topology_round = first_round;; ++topology_round) {
   fewest = std::numeric_limits<std::size_t>::max();
   since_fewer = 0;
   blunt_from = kLocal;
@@ -856,12 +862,59 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
   if (undone || !params.fill_tunnels || topology_round + 1 >= kTopologyRounds) break;
   faces = boundary_faces(mesh, inside, pts);
   if (boundary_genus(faces) == 0) break;
+  if (topology_round == 0) {
+    after_repair = inside;
+    repaired_after_repair = result.repaired_tets;
+  }
   before_fill = inside;
   volume_before_fill = inside_volume();
   tunnel_tets_before = result.tunnel_tets;
   repaired_tets_before = result.repaired_tets;
   tunnel_sink_tets_before = result.tunnel_sink_tets;
   fill_tunnels();
+  }
+  };
+  run_rounds(0);
+  if (!after_repair.empty() && boundary_genus(boundary_faces(mesh, inside, pts)) > 0) {
+    // Handles are left: the repair after a simple fill opened them again,
+    // or the fill was undone. Grow the outside again from the first
+    // repair's labels by shelling (whose fill needs no repair) until it is
+    // stuck and simple steps after that, then by shelling alone; the first
+    // that leaves no handle is kept, else the simple fill's result.
+    const std::vector<std::uint8_t> simple_inside = inside;
+    const int simple_tunnel = result.tunnel_tets, simple_sink = result.tunnel_sink_tets, simple_repaired = result.repaired_tets;
+    const bool simple_undone = result.tunnel_fill_undone;
+    bool closed = false;
+    for (TunnelGrowth g : {TunnelGrowth::ShellingThenSimple, TunnelGrowth::Shelling}) {
+      inside = after_repair;
+      detected = after_repair;
+      edge_bad.clear();
+      std::fill(vertex_bad.begin(), vertex_bad.end(), 0);
+      std::fill(candidate.begin(), candidate.end(), 0);
+      result.tunnel_tets = result.tunnel_sink_tets = 0;
+      result.repaired_tets = repaired_after_repair;
+      result.tunnel_fill_undone = false;
+      growth = g;
+      before_fill = inside;
+      volume_before_fill = inside_volume();
+      tunnel_tets_before = tunnel_sink_tets_before = 0;
+      repaired_tets_before = repaired_after_repair;
+      fill_tunnels();
+      run_rounds(1);
+      if (boundary_genus(boundary_faces(mesh, inside, pts)) == 0) {
+        closed = true;
+        result.tunnel_growth = g;
+        break;
+      }
+    }
+    if (!closed) {
+      inside = simple_inside;
+      result.tunnel_tets = simple_tunnel;
+      result.tunnel_sink_tets = simple_sink;
+      result.repaired_tets = simple_repaired;
+      result.tunnel_fill_undone = simple_undone;
+      result.tunnel_growth = TunnelGrowth::Simple;
+    }
   }
   faces = boundary_faces(mesh, inside, pts);
   // Compact into a triangle mesh.

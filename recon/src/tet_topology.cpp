@@ -27,7 +27,7 @@ int local_index(const std::array<int, 4>& tet, int v) {
 
 class OutsideGrowth {
  public:
-  explicit OutsideGrowth(const TetMesh& m) : m_(m) {
+  OutsideGrowth(const TetMesh& m, bool shelling) : m_(m), shelling_(shelling) {
     std::size_t nv = 0;
     for (const auto& t : m.tets)
       for (int v : t) nv = std::max(nv, static_cast<std::size_t>(v) + 1);
@@ -42,6 +42,7 @@ class OutsideGrowth {
   }
 
   bool grown(int t) const { return grown_[static_cast<std::size_t>(t)] != 0; }
+  void set_shelling(bool on) { shelling_ = on; }
 
   void grow(int t) {
     grown_[static_cast<std::size_t>(t)] = 1;
@@ -82,6 +83,12 @@ class OutsideGrowth {
         edges += in;
       }
     if (verts - edges + faces != 1) return false;
+    if (shelling_) {
+      // Only through whole faces: every vertex and edge in the closure lies
+      // on one of them (1 face: 3 vertices, 3 edges; 2: 4 and 5; 3: 4 and 6).
+      static constexpr int kVerts[4] = {0, 3, 4, 4}, kEdges[4] = {0, 3, 5, 6};
+      return faces >= 1 && verts == kVerts[faces] && edges == kEdges[faces];
+    }
     // Connected: the closure's vertices joined by its edges.
     std::array<bool, 4> seen{};
     int start = 0;
@@ -128,17 +135,20 @@ class OutsideGrowth {
   }
 
   const TetMesh& m_;
+  bool shelling_;
   std::vector<std::uint8_t> in_closure_;
   std::vector<std::uint8_t> grown_;
 };
 }  // namespace
 
-int fill_outside_tunnels(const TetMesh& mesh, std::vector<std::uint8_t>& inside, const std::vector<std::uint8_t>& prefer) {
+int fill_outside_tunnels(const TetMesh& mesh, std::vector<std::uint8_t>& inside, const std::vector<std::uint8_t>& prefer,
+                         TunnelGrowth growth) {
   if (inside.size() != mesh.tets.size() || mesh.neighbors.size() != mesh.tets.size() ||
       (!prefer.empty() && prefer.size() != mesh.tets.size()))
     throw InvalidInputError("tunnel filling: one label, one neighbour set (and one preference) per tet are needed");
   const int T = static_cast<int>(mesh.tets.size());
-  OutsideGrowth g(mesh);
+  OutsideGrowth g(mesh, growth != TunnelGrowth::Simple);
+  int phase = 0;
   std::vector<std::uint8_t> queued(mesh.tets.size(), 0);
   // Preferred tets first: `first` is drained before `queue`.
   std::deque<int> first, queue;
@@ -181,7 +191,14 @@ int fill_outside_tunnels(const TetMesh& mesh, std::vector<std::uint8_t>& inside,
       else still.push_back(t);
     }
     passed = std::move(still);
-    if (first.empty() && queue.empty()) break;
+    if (first.empty() && queue.empty()) {
+      if (growth != TunnelGrowth::ShellingThenSimple || phase == 1) break;
+      // Shelling is stuck: go on with simple steps from where it stopped.
+      phase = 1;
+      g.set_shelling(false);
+      for (int t : passed) enqueue(t);
+      passed.clear();
+    }
   }
   int filled = 0;
   for (int t = 0; t < T; ++t)

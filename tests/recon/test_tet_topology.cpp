@@ -12,6 +12,7 @@
 #include "metrics/volume.h"
 #include "phantoms/phantom.h"
 #include "recon/delaunay.h"
+#include "recon/graph_cut.h"
 #include "recon/reconstruct.h"
 #include "recon/tet_topology.h"
 #include "studies/study.h"
@@ -105,6 +106,67 @@ TEST(TetTopology, PlugsTheHoleOfASolidTorus) {
     if (before[t]) {
       EXPECT_TRUE(inside[t]);  // only outside tets change
     }
+}
+
+namespace {
+// The faces between inside and outside tets, oriented outward, as a mesh.
+TriangleMesh boundary_mesh(const Grid& g, const std::vector<std::uint8_t>& inside) {
+  TriangleMesh m;
+  std::vector<int> index(g.points.size(), -1);
+  for (std::size_t t = 0; t < g.mesh.tets.size(); ++t) {
+    if (!inside[t]) continue;
+    for (int j = 0; j < 4; ++j) {
+      const int n = g.mesh.neighbors[t][static_cast<std::size_t>(j)];
+      if (n >= 0 && inside[static_cast<std::size_t>(n)]) continue;
+      std::array<int, 3> f{};
+      int k = 0;
+      for (int c = 0; c < 4; ++c)
+        if (c != j) f[static_cast<std::size_t>(k++)] = g.mesh.tets[t][static_cast<std::size_t>(c)];
+      // Outward: the corner opposite the face lies behind it.
+      const Vector3d& a = g.points[static_cast<std::size_t>(f[0])];
+      const Vector3d nrm = (g.points[static_cast<std::size_t>(f[1])] - a).cross(g.points[static_cast<std::size_t>(f[2])] - a);
+      if (nrm.dot(g.points[static_cast<std::size_t>(g.mesh.tets[t][static_cast<std::size_t>(j)])] - a) > 0) std::swap(f[1], f[2]);
+      for (int& v : f) {
+        if (index[static_cast<std::size_t>(v)] < 0) {
+          index[static_cast<std::size_t>(v)] = static_cast<int>(m.vertices.size());
+          m.vertices.push_back(g.points[static_cast<std::size_t>(v)]);
+        }
+        v = index[static_cast<std::size_t>(v)];
+      }
+      m.triangles.push_back(f);
+    }
+  }
+  return m;
+}
+}  // namespace
+
+// Shelling keeps the grown outside's boundary a 2-manifold, so the plugged
+// torus is a manifold sphere with no repair; simple growth only promises a
+// sphere's Euler characteristic (its boundary may pinch).
+TEST(TetTopology, ShellingPlugsTheTorusWithAManifoldSphere) {
+  const Grid& g = grid();
+  std::vector<std::uint8_t> torus(g.mesh.tets.size(), 0);
+  for (std::size_t t = 0; t < torus.size(); ++t) {
+    const Vector3d& c = g.centroids[t];
+    const double ring = std::hypot(c.x(), c.y()) - 6;
+    torus[t] = ring * ring + c.z() * c.z() < 9;
+  }
+  for (TunnelGrowth growth : {TunnelGrowth::Shelling, TunnelGrowth::ShellingThenSimple}) {
+    std::vector<std::uint8_t> inside = torus;
+    const int filled = fill_outside_tunnels(g.mesh, inside, {}, growth);
+    EXPECT_GT(filled, 0);
+    EXPECT_EQ(boundary_euler_characteristic(g, inside), 2);
+    for (std::size_t t = 0; t < inside.size(); ++t)
+      if (torus[t]) {
+        EXPECT_TRUE(inside[t]);
+      }
+    if (growth == TunnelGrowth::Shelling) {
+      const MeshValidity v = check_validity(boundary_mesh(g, inside));
+      EXPECT_TRUE(v.closed() && v.manifold() && v.oriented()) << v.summary();
+      EXPECT_EQ(v.genus, 0);
+      EXPECT_EQ(v.components, 1);
+    }
+  }
 }
 
 TEST(TetTopology, FillsTheCavityOfAHollowBall) {
@@ -211,4 +273,26 @@ TEST(TetTopology, FillsWhoseRepairFailsOrInflatesAreUndone) {
   ReconParams es;
   es.cut.alpha_mm = 1.0;
   check(8, es);
+}
+
+// On the paper cohort the simple fill left handles in three frames: its
+// repair opened them again, or the fill was undone for adding more than 1 %
+// volume. Subject 7 frame 12 (genus 5 before) is closed by the retry with
+// shelling growth, within the volume allowance.
+TEST(TetTopology, RetryWithShellingClosesWhatTheSimpleFillLeft) {
+  const auto study = studies::read_study(std::string(RVBENCH_SOURCE_DIR) + "/studies/paper-cohort.json");
+  ASSERT_GE(study.subjects.size(), 7u);
+  const auto series = phantoms::generate_series(study.variants.at(0).spec, study.subjects[6], 6);
+  const auto sets = frame_point_sets(series.contours, 12);
+  ASSERT_EQ(sets.size(), 1u);
+  const GraphCutResult r = graph_cut_surface(sets[0]);
+  const MeshValidity v = check_validity(r.surface);
+  EXPECT_TRUE(v.valid()) << v.summary();
+  EXPECT_EQ(v.genus, 0);
+  EXPECT_NE(r.tunnel_growth, TunnelGrowth::Simple);
+  EXPECT_FALSE(r.tunnel_fill_undone);
+  // Without tunnel filling the handles are there: the test checks something.
+  GraphCutParams off;
+  off.fill_tunnels = false;
+  EXPECT_GT(check_validity(graph_cut_surface(sets[0], off).surface).genus, 0);
 }

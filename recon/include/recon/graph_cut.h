@@ -6,6 +6,7 @@
 #include "metrics/mesh.h"
 #include "recon/delaunay.h"
 #include "recon/point_set.h"
+#include "recon/tet_topology.h"
 
 namespace rvbench::recon {
 
@@ -60,6 +61,9 @@ struct GraphCutResult {
   /// than max_tunnel_fill_volume_fraction, and the surface before that fill
   /// was kept (manifold, but with handles).
   bool tunnel_fill_undone = false;
+  /// The growth of the fill that was kept: Simple, unless handles were left
+  /// after it and another growth closed them (see graph_cut_surface).
+  TunnelGrowth tunnel_growth = TunnelGrowth::Simple;
   double flow = 0;
   double delaunay_ms = 0, graph_ms = 0, maxflow_ms = 0, extract_ms = 0;
 };
@@ -82,7 +86,14 @@ struct GraphCutResult {
 /// The surface is the set of facets between source and sink tets, oriented
 /// from inside to outside; the inside is reduced to its largest component,
 /// enclosed cavities are filled, and labels around non-manifold edges and
-/// vertices are changed until the surface is a 2-manifold.
+/// vertices are changed until the surface is a 2-manifold. Handles are
+/// then closed by fill_outside_tunnels (Simple growth) and the repair run
+/// again, up to four times; a fill that changes the inside volume by more
+/// than max_tunnel_fill_volume_fraction is undone. If handles are left,
+/// the fill is tried again from the first repair's labels with
+/// ShellingThenSimple and then Shelling growth, and the first without
+/// handles is kept (on the paper cohort this closed 2 of the 3 frames that
+/// kept a handle; as the first choice either growth left more handles).
 /// Throws AlgorithmError when the cut is empty or cannot be made manifold.
 GraphCutResult graph_cut_surface(const DensePointSet& points, const GraphCutParams& params = {});
 
