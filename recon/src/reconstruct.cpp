@@ -90,6 +90,9 @@ FrameReconstruction reconstruct_frame(const ContourSet& set, int frame_index, co
     r.timings.extract_ms += cut.extract_ms;
     g.tetrahedra = cut.tetrahedra;
     g.repaired_tets = cut.repaired_tets;
+    g.tunnel_tets = cut.tunnel_tets;
+    g.tunnel_fill_undone = cut.tunnel_fill_undone;
+    g.tunnel_growth = to_string(cut.tunnel_growth);
     TriangleMesh mesh = std::move(cut.surface);
     g.volume_cut_ml = mesh_volume_ml(mesh);
     t = Clock::now();
@@ -117,6 +120,8 @@ FrameReconstruction reconstruct_frame(const ContourSet& set, int frame_index, co
           LowAngleCleanupResult lc = improve_low_angle_triangles(mesh, *validity, params.low_angle);
           g.low_angle_before = lc.below_before;
           g.low_angle_after = lc.below_after;
+          g.low_angle_tips_excised = lc.tips_excised;
+          g.low_angle_spikes_removed = lc.spikes_removed;
           mesh = std::move(lc.mesh);
           validity = lc.validity;
         }

@@ -141,6 +141,15 @@ class OutsideGrowth {
 };
 }  // namespace
 
+std::string to_string(TunnelGrowth growth) {
+  switch (growth) {
+    case TunnelGrowth::Simple: return "simple";
+    case TunnelGrowth::Shelling: return "shelling";
+    case TunnelGrowth::ShellingThenSimple: return "shelling-then-simple";
+  }
+  return "simple";
+}
+
 int fill_outside_tunnels(const TetMesh& mesh, std::vector<std::uint8_t>& inside, const std::vector<std::uint8_t>& prefer,
                          TunnelGrowth growth) {
   if (inside.size() != mesh.tets.size() || mesh.neighbors.size() != mesh.tets.size() ||

@@ -182,14 +182,18 @@ void add_recon_command(CLI::App& app) {
         json groups = json::array();
         for (const auto& g : r.groups)
           groups.push_back({{"name", g.name}, {"layers", g.layers}, {"points", g.points}, {"tetrahedra", g.tetrahedra},
-                            {"repaired_tets", g.repaired_tets}, {"volume_cut_ml", g.volume_cut_ml},
+                            {"repaired_tets", g.repaired_tets}, {"tunnel_tets", g.tunnel_tets},
+                            {"tunnel_fill_undone", g.tunnel_fill_undone}, {"tunnel_growth", g.tunnel_growth},
+                            {"volume_cut_ml", g.volume_cut_ml},
                             {"volume_smoothed_ml", g.volume_smoothed_ml}, {"volume_ml", g.volume_ml},
                             {"smoothing_iterations", g.smoothing_iterations},
                             {"smoothing_frozen_vertices", g.smoothing_frozen_vertices}, {"remeshed", g.remeshed},
                             {"remesh_kept_faces", g.remesh_kept_faces},
                             {"remesh_refined_kept", g.remesh_refined_kept},
                             {"remesh_unrefined_kept_faces", g.remesh_unrefined_kept_faces},
-                            {"low_angle_before", g.low_angle_before}, {"low_angle_after", g.low_angle_after}});
+                            {"low_angle_before", g.low_angle_before}, {"low_angle_after", g.low_angle_after},
+                            {"low_angle_tips_excised", g.low_angle_tips_excised},
+                            {"low_angle_spikes_removed", g.low_angle_spikes_removed}});
         jf["groups"] = groups;
         const auto& t = r.timings;
         csv << std::setprecision(10) << oc.frame << ",ok," << r.volume_ml << "," << r.area_mm2 << "," << r.mesh.vertices.size()

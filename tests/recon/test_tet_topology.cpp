@@ -291,6 +291,12 @@ TEST(TetTopology, RetryWithShellingClosesWhatTheSimpleFillLeft) {
   EXPECT_EQ(v.genus, 0);
   EXPECT_NE(r.tunnel_growth, TunnelGrowth::Simple);
   EXPECT_FALSE(r.tunnel_fill_undone);
+  // The frame's record says which growth was kept; the final mesh is genus 0.
+  const FrameReconstruction fr = reconstruct_frame(series.contours, 12);
+  ASSERT_EQ(fr.groups.size(), 1u);
+  EXPECT_EQ(fr.groups[0].tunnel_growth, to_string(r.tunnel_growth));
+  EXPECT_EQ(fr.groups[0].tunnel_tets, r.tunnel_tets);
+  EXPECT_EQ(fr.validity.genus, 0);
   // Without tunnel filling the handles are there: the test checks something.
   GraphCutParams off;
   off.fill_tunnels = false;

@@ -47,6 +47,12 @@ struct GroupReconstruction {
   int points = 0;
   int tetrahedra = 0;
   int repaired_tets = 0;
+  /// Tunnel filling (GraphCutResult): tets set inside, whether the last
+  /// fill was undone (a handle kept), and the growth whose fill was kept
+  /// ("simple", or "shelling-then-simple" / "shelling" from the retry).
+  int tunnel_tets = 0;
+  bool tunnel_fill_undone = false;
+  std::string tunnel_growth = "simple";
   double volume_cut_ml = 0;       ///< Straight from the graph cut.
   double volume_smoothed_ml = 0;  ///< After HC smoothing.
   double volume_ml = 0;           ///< After remeshing.
@@ -69,6 +75,8 @@ struct GroupReconstruction {
   /// Triangles below LowAngleCleanupParams::min_angle_deg before and after
   /// the low-angle cleanup (both 0 when it did not run).
   int low_angle_before = 0, low_angle_after = 0;
+  /// Tips behind a 3-cycle that the cleanup excised, and spikes it removed.
+  int low_angle_tips_excised = 0, low_angle_spikes_removed = 0;
 };
 
 struct FrameReconstruction {

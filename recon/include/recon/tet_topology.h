@@ -3,6 +3,7 @@
 // region, which make the cut surface a torus-like shape (genus > 0) where a
 // ventricle is a topological sphere.
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "recon/delaunay.h"
@@ -25,6 +26,9 @@ enum class TunnelGrowth {
   /// Shelling until it is stuck, then simple steps from there.
   ShellingThenSimple
 };
+
+/// "simple", "shelling" or "shelling-then-simple".
+std::string to_string(TunnelGrowth growth);
 
 /// Fills the tunnels and cavities of the outside region. The outside is
 /// grown from the mesh's convex hull (as if the space beyond it were
