@@ -183,6 +183,25 @@ class Cleaner {
     return n.norm() > 0 ? Vector3d(n.normalized()) : n;
   }
 
+  // The faces of `ring` (but skip1 and skip2) with corners u and v moved to
+  // P: their smallest angle, or nullopt when one turns its normal by more
+  // than max_normal_change_deg against its reference normal.
+  std::optional<double> merged_score(const std::vector<F>& ring, V u, V v, const Vector3d& P, const Vector3d& ring_normal,
+                                     F skip1 = SurfaceMesh::null_face(), F skip2 = SurfaceMesh::null_face()) const {
+    double score = 180;
+    for (F g : ring) {
+      if (g == skip1 || g == skip2) continue;
+      const auto cs = corners(m_, g);
+      std::array<Vector3d, 3> q;
+      for (std::size_t k = 0; k < 3; ++k) q[k] = (cs[k] == u || cs[k] == v) ? P : pos(m_, cs[k]);
+      const auto n_new = normal(q[0], q[1], q[2]);
+      const auto n_old = reference_normal(g, ring_normal);
+      if (!n_new || !n_old || angle_between_deg(*n_new, *n_old) > p_.max_normal_change_deg) return std::nullopt;
+      score = std::min(score, min_angle_deg(q[0], q[1], q[2]));
+    }
+    return score;
+  }
+
   // Flip the edge opposite f's largest angle.
   void consider_flip(F f, Op& best) const {
     H h = m_.halfedge(f), pick = h;
@@ -251,22 +270,8 @@ class Cleaner {
     for (const Vector3d& P : {U, Vv, Vector3d(0.5 * (U + Vv))}) {
       if (std::abs((P - U).dot(nu)) > p_.max_surface_offset_mm || std::abs((P - Vv).dot(nv)) > p_.max_surface_offset_mm)
         continue;
-      double score = 180;
-      bool ok = true;
-      for (F g : ring) {
-        if (g == m_.face(pick) || g == m_.face(o)) continue;
-        auto cs = corners(m_, g);
-        std::array<Vector3d, 3> q;
-        for (int k = 0; k < 3; ++k) q[static_cast<std::size_t>(k)] = (cs[static_cast<std::size_t>(k)] == u || cs[static_cast<std::size_t>(k)] == v) ? P : pos(m_, cs[static_cast<std::size_t>(k)]);
-        const auto n_new = normal(q[0], q[1], q[2]);
-        const auto n_old = reference_normal(g, ring_normal);
-        if (!n_new || !n_old || angle_between_deg(*n_new, *n_old) > p_.max_normal_change_deg) {
-          ok = false;
-          break;
-        }
-        score = std::min(score, min_angle_deg(q[0], q[1], q[2]));
-      }
-      if (ok && score > old_min && score > best.score) best = {Op::Collapse, pick, P, score};
+      const auto score = merged_score(ring, u, v, P, ring_normal, m_.face(pick), m_.face(o));
+      if (score && *score > old_min && *score > best.score) best = {Op::Collapse, pick, P, *score};
     }
   }
 
@@ -505,22 +510,9 @@ class Cleaner {
     for (const Vector3d& P : {Pa, Pb, Vector3d(0.5 * (Pa + Pb))}) {
       if (std::abs((P - Pa).dot(ring_normal)) > p_.max_surface_offset_mm || std::abs((P - Pb).dot(ring_normal)) > p_.max_surface_offset_mm)
         continue;
-      double score = 180;
-      bool ok = true;
-      for (F g : ring) {
-        const auto cs = corners(m_, g);
-        std::array<Vector3d, 3> q;
-        for (std::size_t j = 0; j < 3; ++j) q[j] = (cs[j] == a || cs[j] == b) ? P : pos(m_, cs[j]);
-        const auto n_new = normal(q[0], q[1], q[2]);
-        const auto n_old = reference_normal(g, ring_normal);
-        if (!n_new || !n_old || angle_between_deg(*n_new, *n_old) > p_.max_normal_change_deg) {
-          ok = false;
-          break;
-        }
-        score = std::min(score, min_angle_deg(q[0], q[1], q[2]));
-      }
-      if (ok && score > before && score > best.score) {
-        best = {Op::ExciseCollapse, H(), P, score};
+      const auto score = merged_score(ring, a, b, P, ring_normal);
+      if (score && *score > before && *score > best.score) {
+        best = {Op::ExciseCollapse, H(), P, *score};
         best.faces = tip;
         best.cycle = c;
         best.collapse = {a, b};

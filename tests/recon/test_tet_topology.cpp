@@ -54,61 +54,6 @@ const Grid& grid() {
   return g;
 }
 
-// V - E + F of the faces between inside and outside tets.
-int boundary_euler_characteristic(const Grid& g, const std::vector<std::uint8_t>& inside) {
-  std::vector<std::array<int, 3>> faces;
-  for (std::size_t t = 0; t < g.mesh.tets.size(); ++t) {
-    if (!inside[t]) continue;
-    for (int j = 0; j < 4; ++j) {
-      const int n = g.mesh.neighbors[t][static_cast<std::size_t>(j)];
-      if (n >= 0 && inside[static_cast<std::size_t>(n)]) continue;
-      std::array<int, 3> f{};
-      int k = 0;
-      for (int c = 0; c < 4; ++c)
-        if (c != j) f[static_cast<std::size_t>(k++)] = g.mesh.tets[t][static_cast<std::size_t>(c)];
-      faces.push_back(f);
-    }
-  }
-  std::vector<int> verts;
-  std::vector<std::pair<int, int>> edges;
-  for (const auto& f : faces)
-    for (int k = 0; k < 3; ++k) {
-      verts.push_back(f[static_cast<std::size_t>(k)]);
-      edges.emplace_back(std::minmax(f[static_cast<std::size_t>(k)], f[static_cast<std::size_t>((k + 1) % 3)]));
-    }
-  std::sort(verts.begin(), verts.end());
-  std::sort(edges.begin(), edges.end());
-  const auto V = std::unique(verts.begin(), verts.end()) - verts.begin();
-  const auto E = std::unique(edges.begin(), edges.end()) - edges.begin();
-  return static_cast<int>(V - E + static_cast<long>(faces.size()));
-}
-}  // namespace
-
-TEST(TetTopology, PlugsTheHoleOfASolidTorus) {
-  const Grid& g = grid();
-  // Solid torus: ring radius 6 mm, tube radius 3 mm, about the z axis.
-  std::vector<std::uint8_t> inside(g.mesh.tets.size(), 0);
-  for (std::size_t t = 0; t < inside.size(); ++t) {
-    const Vector3d& c = g.centroids[t];
-    const double ring = std::hypot(c.x(), c.y()) - 6;
-    inside[t] = ring * ring + c.z() * c.z() < 9;
-  }
-  ASSERT_EQ(boundary_euler_characteristic(g, inside), 0);  // a torus: genus 1
-  const auto before = inside;
-  const int filled = fill_outside_tunnels(g.mesh, inside);
-  EXPECT_EQ(boundary_euler_characteristic(g, inside), 2);  // a sphere
-  // A plug, not the hole: the hole (radius 3 mm, 6 mm tall) holds about
-  // 170 mm^3, some 1000 tets of 1/6 mm^3; a plug one tet thick across it
-  // took 226 here (2026-12-14), under a third of the hole.
-  EXPECT_GT(filled, 0);
-  EXPECT_LT(filled, 300);
-  for (std::size_t t = 0; t < inside.size(); ++t)
-    if (before[t]) {
-      EXPECT_TRUE(inside[t]);  // only outside tets change
-    }
-}
-
-namespace {
 // The faces between inside and outside tets, oriented outward, as a mesh.
 TriangleMesh boundary_mesh(const Grid& g, const std::vector<std::uint8_t>& inside) {
   TriangleMesh m;
@@ -138,19 +83,57 @@ TriangleMesh boundary_mesh(const Grid& g, const std::vector<std::uint8_t>& insid
   }
   return m;
 }
+
+// V - E + F of the faces between inside and outside tets.
+int boundary_euler_characteristic(const Grid& g, const std::vector<std::uint8_t>& inside) {
+  const TriangleMesh m = boundary_mesh(g, inside);
+  std::vector<std::pair<int, int>> edges;
+  for (const auto& f : m.triangles)
+    for (int k = 0; k < 3; ++k) edges.emplace_back(std::minmax(f[static_cast<std::size_t>(k)], f[static_cast<std::size_t>((k + 1) % 3)]));
+  std::sort(edges.begin(), edges.end());
+  const auto E = std::unique(edges.begin(), edges.end()) - edges.begin();
+  return static_cast<int>(static_cast<long>(m.vertices.size()) - E + static_cast<long>(m.triangles.size()));
+}
 }  // namespace
+
+namespace {
+// Solid torus: ring radius 6 mm, tube radius 3 mm, about the z axis.
+std::vector<std::uint8_t> solid_torus(const Grid& g) {
+  std::vector<std::uint8_t> inside(g.mesh.tets.size(), 0);
+  for (std::size_t t = 0; t < inside.size(); ++t) {
+    const Vector3d& c = g.centroids[t];
+    const double ring = std::hypot(c.x(), c.y()) - 6;
+    inside[t] = ring * ring + c.z() * c.z() < 9;
+  }
+  return inside;
+}
+}  // namespace
+
+TEST(TetTopology, PlugsTheHoleOfASolidTorus) {
+  const Grid& g = grid();
+  std::vector<std::uint8_t> inside = solid_torus(g);
+  ASSERT_EQ(boundary_euler_characteristic(g, inside), 0);  // a torus: genus 1
+  const auto before = inside;
+  const int filled = fill_outside_tunnels(g.mesh, inside);
+  EXPECT_EQ(boundary_euler_characteristic(g, inside), 2);  // a sphere
+  // A plug, not the hole: the hole (radius 3 mm, 6 mm tall) holds about
+  // 170 mm^3, some 1000 tets of 1/6 mm^3; a plug one tet thick across it
+  // took 226 here (2026-12-14), under a third of the hole.
+  EXPECT_GT(filled, 0);
+  EXPECT_LT(filled, 300);
+  for (std::size_t t = 0; t < inside.size(); ++t)
+    if (before[t]) {
+      EXPECT_TRUE(inside[t]);  // only outside tets change
+    }
+}
+
 
 // Shelling keeps the grown outside's boundary a 2-manifold, so the plugged
 // torus is a manifold sphere with no repair; simple growth only promises a
 // sphere's Euler characteristic (its boundary may pinch).
 TEST(TetTopology, ShellingPlugsTheTorusWithAManifoldSphere) {
   const Grid& g = grid();
-  std::vector<std::uint8_t> torus(g.mesh.tets.size(), 0);
-  for (std::size_t t = 0; t < torus.size(); ++t) {
-    const Vector3d& c = g.centroids[t];
-    const double ring = std::hypot(c.x(), c.y()) - 6;
-    torus[t] = ring * ring + c.z() * c.z() < 9;
-  }
+  const std::vector<std::uint8_t> torus = solid_torus(g);
   for (TunnelGrowth growth : {TunnelGrowth::Shelling, TunnelGrowth::ShellingThenSimple}) {
     std::vector<std::uint8_t> inside = torus;
     const int filled = fill_outside_tunnels(g.mesh, inside, {}, growth);
