@@ -33,7 +33,8 @@ if(RVBENCH_BUILD_TESTS)
     recon/test_correspondence.cpp
     recon/test_surface_repair.cpp
     recon/test_low_angle_cleanup.cpp
-    recon/test_tet_topology.cpp)
+    recon/test_tet_topology.cpp
+    recon/test_iso_contour.cpp)
 
   rvbench_gtest(test_studies unit
     studies/test_bench_compare.cpp)

@@ -10,12 +10,40 @@
 #include <vtkPolyData.h>
 #include <vtkStripper.h>
 
+#include <nanoflann.hpp>
+
 #include <algorithm>
 #include <cmath>
 
 #include "metrics/errors.h"
 
 namespace rvbench::recon {
+
+namespace {
+
+// Boundary samples at most `step` apart along every edge (each edge's own
+// start vertex included), for exact nearest-edge queries: checking the edge
+// of a sample and the edge before it (the sample may be their shared
+// vertex) covers every edge that sample lies on.
+struct BoundarySamples {
+  std::vector<Eigen::Vector2d> points;
+  std::vector<std::pair<std::size_t, std::size_t>> edge;  ///< (polygon, edge starting at vertex)
+  std::size_t kdtree_get_point_count() const { return points.size(); }
+  double kdtree_get_pt(std::size_t i, std::size_t d) const { return points[i][static_cast<int>(d)]; }
+  template <class B>
+  bool kdtree_get_bbox(B&) const { return false; }
+};
+using SampleTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, BoundarySamples>, BoundarySamples, 2>;
+
+// Squared distance from q to edge i of p, as distance_to_boundary() computes it.
+double edge_distance2(const Eigen::Vector2d& q, const Polygon2& p, std::size_t i) {
+  const Eigen::Vector2d a = p[i], b = p[(i + 1) % p.size()];
+  const Eigen::Vector2d ab = b - a;
+  const double t = std::clamp((q - a).dot(ab) / std::max(ab.squaredNorm(), 1e-300), 0.0, 1.0);
+  return (a + t * ab - q).squaredNorm();
+}
+
+}  // namespace
 
 ScalarGrid2 signed_distance_grid(const std::vector<Polygon2>& polys, const Eigen::Vector2d& lo,
                                  const Eigen::Vector2d& hi, double h) {
@@ -25,17 +53,72 @@ ScalarGrid2 signed_distance_grid(const std::vector<Polygon2>& polys, const Eigen
   g.spacing = {h, h};
   g.nx = static_cast<int>(std::ceil((hi.x() - lo.x()) / h)) + 1;
   g.ny = static_cast<int>(std::ceil((hi.y() - lo.y()) / h)) + 1;
-  g.values.resize(static_cast<std::size_t>(g.nx) * g.ny);
+  const std::size_t N = static_cast<std::size_t>(g.nx) * static_cast<std::size_t>(g.ny);
+  g.values.assign(N, 1e300);
+  // Inside any polygon (even-odd per polygon), row by row: the crossings of
+  // each edge with the row, computed as point_in_polygon() does, sorted;
+  // a cell is inside where an odd number of them lie to its right.
+  std::vector<char> inside(N, 0);
+  std::vector<double> crossings;
+  for (const auto& p : polys) {
+    if (p.size() < 3) continue;
+    for (int j = 0; j < g.ny; ++j) {
+      const double y = lo.y() + j * h;
+      crossings.clear();
+      for (std::size_t i = 0, k = p.size() - 1; i < p.size(); k = i++) {
+        const auto& a = p[i];
+        const auto& b = p[k];
+        if ((a.y() > y) != (b.y() > y)) crossings.push_back((b.x() - a.x()) * (y - a.y()) / (b.y() - a.y()) + a.x());
+      }
+      if (crossings.empty()) continue;
+      std::sort(crossings.begin(), crossings.end());
+      for (int i = 0; i < g.nx; ++i) {
+        const double x = lo.x() + i * h;
+        const auto right = crossings.end() - std::upper_bound(crossings.begin(), crossings.end(), x);
+        if (right % 2 == 1) inside[static_cast<std::size_t>(j) * static_cast<std::size_t>(g.nx) + static_cast<std::size_t>(i)] = 1;
+      }
+    }
+  }
+  // Distance to the nearest edge of any polygon.
+  BoundarySamples samples;
+  const double step = h;
+  for (std::size_t pi = 0; pi < polys.size(); ++pi) {
+    const auto& p = polys[pi];
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const Eigen::Vector2d a = p[i], b = p[(i + 1) % p.size()];
+      const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / step)));
+      for (int k = 0; k < n; ++k) {
+        samples.points.push_back(a + (b - a) * (static_cast<double>(k) / n));
+        samples.edge.emplace_back(pi, i);
+      }
+    }
+  }
+  if (samples.points.empty()) return g;
+  SampleTree tree(2, samples, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+  tree.buildIndex();
+  std::vector<std::pair<unsigned, double>> near;
   for (int j = 0; j < g.ny; ++j)
     for (int i = 0; i < g.nx; ++i) {
-      const Eigen::Vector2d w = lo + Eigen::Vector2d(i * h, j * h);
-      double d = 1e300;
-      bool in = false;
-      for (const auto& p : polys) {
-        d = std::min(d, distance_to_boundary(w, p));
-        in = in || point_in_polygon(w, p);
-      }
-      g.values[static_cast<std::size_t>(j) * g.nx + i] = in ? -d : d;
+      const Eigen::Vector2d q = lo + Eigen::Vector2d(i * h, j * h);
+      unsigned nearest = 0;
+      double nearest2 = 0;
+      tree.knnSearch(q.data(), 1, &nearest, &nearest2);
+      auto edges_of = [&](std::size_t sample) {
+        const auto [pi, e] = samples.edge[sample];
+        const auto& p = polys[pi];
+        return std::min(edge_distance2(q, p, e), edge_distance2(q, p, (e + p.size() - 1) % p.size()));
+      };
+      double best = edges_of(nearest);
+      // A closer edge has its nearest point to q within step / 2 of one of
+      // its samples (or at a vertex, itself a sample), so that sample lies
+      // within sqrt(best + step^2 / 4) of q.
+      near.clear();
+      tree.radiusSearch(q.data(), (best + 0.25 * step * step) * (1 + 1e-12) + 1e-18, near,
+                        nanoflann::SearchParams(32, 0, false));
+      for (const auto& hit : near) best = std::min(best, edges_of(hit.first));
+      const std::size_t c = static_cast<std::size_t>(j) * static_cast<std::size_t>(g.nx) + static_cast<std::size_t>(i);
+      const double d = std::sqrt(best);
+      g.values[c] = inside[c] ? -d : d;
     }
   return g;
 }

@@ -17,7 +17,9 @@ struct ScalarGrid2 {
 
 /// Signed distance to the union of `polygons` (negative inside any of them,
 /// even-odd per polygon) sampled on the grid covering [lo, hi] at `spacing`
-/// (mm). Brute force over edges: for small grids (one slice's contours).
+/// (mm). Exactly distance_to_boundary() and point_in_polygon() per cell
+/// (the nearest edge found through a k-d tree of boundary samples, inside
+/// from each row's sorted edge crossings), in O(cells log edges).
 ScalarGrid2 signed_distance_grid(const std::vector<Polygon2>& polygons, const Eigen::Vector2d& lo,
                                  const Eigen::Vector2d& hi, double spacing);
 
