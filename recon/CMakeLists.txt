@@ -11,6 +11,7 @@ add_library(rvbench_recon
   src/medial_axis.cpp
   src/correspondence.cpp
   src/point_set.cpp
+  src/sweep_interpolation.cpp
   src/delaunay_tetgen.cpp
   src/delaunay_cgal.cpp
   src/graph_cut.cpp

@@ -34,6 +34,7 @@ if(RVBENCH_BUILD_TESTS)
     recon/test_surface_repair.cpp
     recon/test_low_angle_cleanup.cpp
     recon/test_tet_topology.cpp
+    recon/test_sweep_interpolation.cpp
     recon/test_iso_contour.cpp)
 
   rvbench_gtest(test_studies unit

@@ -9,6 +9,7 @@
 #include "recon/correspondence.h"
 #include "recon/iso_contour.h"
 #include "recon/medial_axis.h"
+#include "recon/sweep_interpolation.h"
 
 namespace rvbench::recon {
 using Eigen::Vector2d;
@@ -110,6 +111,8 @@ DensePointSet build_point_set(const ContourStack& stack, const PointSetParams& p
   if (!(params.normal_weight >= 0) || !std::isfinite(params.normal_weight))
     throw InvalidInputError("normal_weight must be finite and >= 0");
   corr_params.normal_weight = params.normal_weight;
+  if (!(params.sweep_slope >= 0) || !std::isfinite(params.sweep_slope))
+    throw InvalidInputError("sweep_slope must be finite and >= 0 (0: no sweep)");
   Builder b{stack, params, {}};
   auto& out = b.out;
   out.group = stack.group;
@@ -344,6 +347,23 @@ DensePointSet build_point_set(const ContourStack& stack, const PointSetParams& p
             if (signed_area(chosen) <= 0 || find_self_intersection(chosen).first >= 0) break;
           }
           by_correspondence.push_back(std::move(chosen));
+        }
+        // The sweep, where a surface is inclined more than atan(sweep_slope)
+        // from the long axis between the two slices (a valve plane crossing
+        // them): the correspondence moves some point farther than that.
+        double displacement = 0;
+        for (std::size_t q = 0; q < n; ++q) displacement = std::max(displacement, (P1[q] - P0[q]).norm());
+        if (params.sweep_slope > 0 && displacement > params.sweep_slope * h) {
+          std::vector<double> ts;
+          for (int t = 1; t <= n_int; ++t) ts.push_back(static_cast<double>(t) / (n_int + 1));
+          const auto swept = sweep_interpolate({layers[k].contours[i]}, {layers[k + 1].contours[static_cast<std::size_t>(j)]}, ts);
+          if (swept.size() == ts.size() && std::none_of(swept.begin(), swept.end(), [](const auto& p) { return p.empty(); })) {
+            for (int t = 1; t <= n_int; ++t)
+              for (const auto& poly : swept[static_cast<std::size_t>(t - 1)])
+                inter[static_cast<std::size_t>(t - 1)].push_back(resample_spacing(poly, b.spacing));
+            ++out.gaps[k].sweep_interpolated;
+            continue;
+          }
         }
         if (static_cast<int>(by_correspondence.size()) == n_int) {
           for (int t = 1; t <= n_int; ++t)

@@ -180,7 +180,8 @@ json to_json(const ReconParams& p) {
                       {"apex_tip_fraction", p.points.apex_tip_fraction},
                       {"cap_grid_mm", p.points.cap_grid_mm},
                       {"proximity_match_fraction", p.points.proximity_match_fraction},
-                      {"correspondence", p.points.correspondence}, {"normal_weight", p.points.normal_weight}}},
+                      {"correspondence", p.points.correspondence}, {"normal_weight", p.points.normal_weight},
+                      {"sweep_slope", p.points.sweep_slope}}},
           {"cut", {{"alpha_mm", p.cut.alpha_mm}, {"box_padding_mm", p.cut.box_padding_mm},
                    {"backend", to_string(p.cut.backend)}, {"merge_tolerance_mm", p.cut.merge_tolerance_mm},
                    {"between_plane_margin_mm", p.cut.between_plane_margin_mm},
@@ -228,7 +229,7 @@ ReconParams recon_params_from_json(const json& j, const std::string& w) {
     const auto& s = j["points"];
     const std::string ww = w + ".points";
     require_known_keys(s, {"layer_spacing_mm", "interpolate", "extrapolate", "base_end", "base_extension_fraction",
-             "apex_min_fraction", "apex_max_fraction", "apex_tip_fraction", "cap_grid_mm", "proximity_match_fraction", "correspondence", "normal_weight"}, ww);
+             "apex_min_fraction", "apex_max_fraction", "apex_tip_fraction", "cap_grid_mm", "proximity_match_fraction", "correspondence", "normal_weight", "sweep_slope"}, ww);
     read_field(s, "layer_spacing_mm", p.points.layer_spacing_mm, ww);
     read_field(s, "interpolate", p.points.interpolate, ww);
     read_field(s, "extrapolate", p.points.extrapolate, ww);
@@ -247,6 +248,9 @@ ReconParams recon_params_from_json(const json& j, const std::string& w) {
     read_field(s, "normal_weight", p.points.normal_weight, ww);
     if (!(p.points.normal_weight >= 0) || !std::isfinite(p.points.normal_weight))
       throw InvalidInputError(ww + ": normal_weight must be finite and >= 0");
+    read_field(s, "sweep_slope", p.points.sweep_slope, ww);
+    if (!(p.points.sweep_slope >= 0) || !std::isfinite(p.points.sweep_slope))
+      throw InvalidInputError(ww + ": sweep_slope must be finite and >= 0 (0: no sweep)");
   }
   if (j.contains("cut")) {
     const auto& s = j["cut"];

@@ -53,9 +53,14 @@ static void BM_WholeFrame(benchmark::State& state) {
 BENCHMARK(BM_WholeFrame)->Arg(1)->Arg(2)->Arg(4)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 static void BM_PointSetStages(benchmark::State& state) {
-  // Part 1 (stack, matching, interpolation, extrapolation): target < 50 ms per frame.
-  for (auto _ : state) benchmark::DoNotOptimize(recon::frame_point_sets(crescent(), 0).size());
+  // Part 1 (stack, matching, interpolation, extrapolation): target < 50 ms
+  // per frame. Arg 1: with the valve-plane sweep (points.sweep_slope 2),
+  // which interpolates this crescent's three basal gaps.
+  recon::ReconParams p;
+  if (state.range(0) == 1) p.points.sweep_slope = 2;
+  state.SetLabel(state.range(0) == 1 ? "sweep" : "default");
+  for (auto _ : state) benchmark::DoNotOptimize(recon::frame_point_sets(crescent(), 0, p).size());
 }
-BENCHMARK(BM_PointSetStages)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_PointSetStages)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 BENCHMARK_MAIN();

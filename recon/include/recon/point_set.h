@@ -60,6 +60,15 @@ struct PointSetParams {
   /// matched-normals: weight of the normals' disagreement against distance
   /// (CorrespondenceParams::normal_weight).
   double normal_weight = 8;
+  /// Valve-plane sweep (off by default). When > 0, one-to-one pairs whose
+  /// point correspondence moves some point in-plane by more than
+  /// sweep_slope times the gap (a surface inclined more than
+  /// atan(sweep_slope) from the long axis) are interpolated by a sweep
+  /// (recon/sweep_interpolation.h) instead of along the correspondence.
+  /// 2 (63 deg) is the value measured: closer to truth on exact phantom
+  /// contours, slightly worse topology and angles on noisy and real
+  /// contours; see README.
+  double sweep_slope = 0.0;
 };
 
 /// Diagnostics of one matched gap between two layers.
@@ -72,6 +81,8 @@ struct GapMatch {
   /// One-to-one pairs interpolated by shape (signed distance) because an
   /// interpolant from the point correspondence self-intersected.
   int shape_interpolated = 0;
+  /// One-to-one pairs interpolated by the sweep (PointSetParams::sweep_slope).
+  int sweep_interpolated = 0;
 };
 
 struct DensePointSet {
