@@ -37,10 +37,7 @@ using SampleTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adap
 
 // Squared distance from q to edge i of p, as distance_to_boundary() computes it.
 double edge_distance2(const Eigen::Vector2d& q, const Polygon2& p, std::size_t i) {
-  const Eigen::Vector2d a = p[i], b = p[(i + 1) % p.size()];
-  const Eigen::Vector2d ab = b - a;
-  const double t = std::clamp((q - a).dot(ab) / std::max(ab.squaredNorm(), 1e-300), 0.0, 1.0);
-  return (a + t * ab - q).squaredNorm();
+  return squared_distance_to_segment(q, p[i], p[(i + 1) % p.size()]);
 }
 
 }  // namespace
@@ -68,7 +65,7 @@ ScalarGrid2 signed_distance_grid(const std::vector<Polygon2>& polys, const Eigen
       for (std::size_t i = 0, k = p.size() - 1; i < p.size(); k = i++) {
         const auto& a = p[i];
         const auto& b = p[k];
-        if ((a.y() > y) != (b.y() > y)) crossings.push_back((b.x() - a.x()) * (y - a.y()) / (b.y() - a.y()) + a.x());
+        if ((a.y() > y) != (b.y() > y)) crossings.push_back(edge_crossing_x(a, b, y));
       }
       if (crossings.empty()) continue;
       std::sort(crossings.begin(), crossings.end());

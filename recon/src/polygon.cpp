@@ -43,20 +43,20 @@ bool point_in_polygon(const Vector2d& q, const Polygon2& p) {
   for (std::size_t i = 0, j = p.size() - 1; i < p.size(); j = i++) {
     const auto& a = p[i];
     const auto& b = p[j];
-    if ((a.y() > q.y()) != (b.y() > q.y()) && q.x() < (b.x() - a.x()) * (q.y() - a.y()) / (b.y() - a.y()) + a.x())
-      in = !in;
+    if ((a.y() > q.y()) != (b.y() > q.y()) && q.x() < edge_crossing_x(a, b, q.y())) in = !in;
   }
   return in;
 }
 
+double squared_distance_to_segment(const Vector2d& q, const Vector2d& a, const Vector2d& b) {
+  const Vector2d ab = b - a;
+  const double t = std::clamp((q - a).dot(ab) / std::max(ab.squaredNorm(), 1e-300), 0.0, 1.0);
+  return (a + t * ab - q).squaredNorm();
+}
+
 double distance_to_boundary(const Vector2d& q, const Polygon2& p) {
   double best = 1e300;
-  for (std::size_t i = 0, n = p.size(); i < n; ++i) {
-    const Vector2d a = p[i], b = p[(i + 1) % n];
-    const Vector2d ab = b - a;
-    const double t = std::clamp((q - a).dot(ab) / std::max(ab.squaredNorm(), 1e-300), 0.0, 1.0);
-    best = std::min(best, (a + t * ab - q).squaredNorm());
-  }
+  for (std::size_t i = 0, n = p.size(); i < n; ++i) best = std::min(best, squared_distance_to_segment(q, p[i], p[(i + 1) % n]));
   return std::sqrt(best);
 }
 

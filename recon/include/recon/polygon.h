@@ -14,10 +14,18 @@ double signed_area(const Polygon2& polygon);
 Eigen::Vector2d area_centroid(const Polygon2& polygon);
 /// Perimeter (mm).
 double perimeter(const Polygon2& polygon);
-/// Even-odd point-in-polygon test.
+/// Even-odd point-in-polygon test: the parity of the edges (a, b) with
+/// (a.y > p.y) != (b.y > p.y) whose edge_crossing_x(a, b, p.y) exceeds p.x.
 bool point_in_polygon(const Eigen::Vector2d& p, const Polygon2& polygon);
-/// Unsigned distance from p to the polygon boundary.
+/// Where the line through a and b meets the row y. Precondition: a.y != b.y.
+inline double edge_crossing_x(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double y) {
+  return (b.x() - a.x()) * (y - a.y()) / (b.y() - a.y()) + a.x();
+}
+/// Unsigned distance from p to the polygon boundary: the smallest
+/// squared_distance_to_segment() over its edges, square-rooted.
 double distance_to_boundary(const Eigen::Vector2d& p, const Polygon2& polygon);
+/// Squared distance from p to the segment [a, b] (a point when a == b).
+double squared_distance_to_segment(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b);
 /// Index pair (i, j), i < j, smallest first, of two non-adjacent edges that
 /// cross, or (-1, -1) when the polygon is simple. A sweep over x: O(N log N
 /// + K) for K pairs of edges whose x ranges overlap (O(N^2) with a
