@@ -11,6 +11,7 @@
 #include "metrics/quality.h"
 #include "metrics/validity.h"
 #include "phantoms/phantom.h"
+#include "recon/contour_io.h"
 #include "recon/polygon.h"
 #include "recon/reconstruct.h"
 
@@ -229,4 +230,24 @@ TEST(Remeshing, KeptFacesCanBeRemeshedFinerAfterwards) {
   EXPECT_GT(ratio, 2.5);  // ideal (2 / 1)^2 = 4
   EXPECT_LT(ratio, 6.0);
   EXPECT_THROW(isotropic_remesh(m, {}, kept, -1), InvalidInputError);
+}
+
+TEST(Remeshing, SixRoundsRemeshWhatFourCouldNot) {
+  // The real dense case's frame 23 with the valve-plane sweep on: its
+  // smoothed surface intersects itself after remeshing until the kept
+  // faces reach 10 target edges around the spot, in the fifth round. With
+  // four rounds (the limit before 2026-12-15) the frame kept its smoothed
+  // cut surface, 1235 triangles below 10 deg.
+  const auto contours = read_contours(std::string(RVBENCH_SHARED_DATA) + "/bivme-patient1-dense");
+  ReconParams p;
+  p.points.sweep_slope = 2;
+  p.remesh.enabled = false;
+  const FrameReconstruction smoothed = reconstruct_frame(contours, 23, p);
+  ASSERT_TRUE(smoothed.validity.valid()) << smoothed.validity.summary();
+  EXPECT_FALSE(isotropic_remesh_intersection_free(smoothed.mesh, p.remesh, 4).remeshed);
+  const auto r = isotropic_remesh_intersection_free(smoothed.mesh, p.remesh);
+  ASSERT_TRUE(r.remeshed);
+  EXPECT_EQ(r.rounds, 5);
+  EXPECT_TRUE(check_validity(r.mesh).valid());
+  EXPECT_GT(mesh_quality(r.mesh).share_min_angle_30, 0.95);
 }

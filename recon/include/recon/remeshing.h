@@ -75,8 +75,11 @@ struct SafeRemeshResult {
 ///  3. after `max_rounds` rounds, return the input (remeshed = false).
 /// A remeshing exception (the input is not a valid halfedge mesh) counts as
 /// a failed pass without a location and ends the attempts.
+/// max_rounds 6: the real dense case's frame 23 with the valve-plane sweep
+/// on (points.sweep_slope 2) needs 5 (the keep radius grows to 10 target
+/// edges); no shipped study's default frame needs more than 4.
 SafeRemeshResult isotropic_remesh_intersection_free(const TriangleMesh& mesh, const RemeshParams& params = {},
-                                                    int max_rounds = 4);
+                                                    int max_rounds = 6);
 
 /// Union of closed meshes (CGAL corefinement), for combining reconstruction
 /// groups into one model. Throws AlgorithmError when corefinement fails.
