@@ -113,9 +113,11 @@ std::vector<unsigned char> plot_png(const PlotSpec& spec, const std::vector<Seri
     tables.push_back(table);
     vtkPlot* plot = chart->AddPlot(s.line ? vtkChart::LINE : vtkChart::POINTS);
     plot->SetInputData(table, 0, 1);
-    const auto* c = kColours[k % 7];
+    const auto* c = kColours[static_cast<std::size_t>(s.colour >= 0 ? s.colour : static_cast<int>(k)) % 7];
     plot->SetColor(c[0], c[1], c[2], 255);
     plot->SetWidth(s.line ? 2.0f : 1.0f);
+    static const int kPatterns[] = {vtkPen::SOLID_LINE, vtkPen::DASH_LINE, vtkPen::DOT_LINE, vtkPen::DASH_DOT_LINE};
+    if (s.line) plot->GetPen()->SetLineType(kPatterns[static_cast<std::size_t>(std::max(0, s.pattern)) % 4]);
   }
   return grab(view->GetRenderWindow());
 }

@@ -365,10 +365,20 @@ ReportSummary write_report(const fs::path& run_dir, const ReportParams& params) 
         a.first += std::abs(e);
         a.second++;
       }
+      // Colour by family, line pattern by method.
+      std::map<std::string, int> family_index, method_index;
+      for (const auto& c : results)
+        if (spacing_of.count(c.variant)) {
+          family_index.emplace(family_of[c.variant], static_cast<int>(family_index.size()));
+          method_index.emplace(c.method, static_cast<int>(method_index.size()));
+        }
       std::vector<Series> series;
       for (const auto& [k, m] : acc) {
         if (m.size() < 2) continue;
         Series s{k, {}, {}, true};
+        const auto cut = k.find(" / ");
+        s.colour = family_index.at(k.substr(0, cut));
+        s.pattern = method_index.at(k.substr(cut + 3));
         for (const auto& [sp, a] : m) {
           s.x.push_back(sp);
           s.y.push_back(a.first / a.second);

@@ -17,6 +17,11 @@ struct Series {
   std::string name;
   std::vector<double> x, y;
   bool line = true;  ///< false: points
+  /// Colour from the palette by this index (-1: by the series' position),
+  /// and a line pattern (0 solid, 1 dashed, 2 dotted, 3 dash-dot; cycles),
+  /// so that two groupings (family and method) stay apart beyond 7 lines.
+  int colour = -1;
+  int pattern = 0;
 };
 
 struct PlotSpec {
