@@ -324,6 +324,23 @@ DensePointSet build_point_set(const ContourStack& stack, const PointSetParams& p
           M0[q] = has_prev ? Vector2d((P1[q] - cp->at(cprev->a_of_b(c01.fa[q]))) / (s1 - sp)) : chord;
           M1[q] = has_next ? Vector2d((cn->at(cnext->b_of_a(c01.fb[q])) - P0[q]) / (sn - s0)) : chord;
         }
+        // The sweep, where a surface is inclined more than atan(sweep_slope)
+        // from the long axis between the two slices (a valve plane crossing
+        // them): the correspondence moves some point farther than that.
+        double displacement = 0;
+        for (std::size_t q = 0; q < n; ++q) displacement = std::max(displacement, (P1[q] - P0[q]).norm());
+        if (params.sweep_slope > 0 && displacement > params.sweep_slope * h) {
+          std::vector<double> ts;
+          for (int t = 1; t <= n_int; ++t) ts.push_back(static_cast<double>(t) / (n_int + 1));
+          const auto swept = sweep_interpolate({layers[k].contours[i]}, {layers[k + 1].contours[static_cast<std::size_t>(j)]}, ts);
+          if (swept.size() == ts.size() && std::none_of(swept.begin(), swept.end(), [](const auto& p) { return p.empty(); })) {
+            for (int t = 1; t <= n_int; ++t)
+              for (const auto& poly : swept[static_cast<std::size_t>(t - 1)])
+                inter[static_cast<std::size_t>(t - 1)].push_back(resample_spacing(poly, b.spacing));
+            ++out.gaps[k].sweep_interpolated;
+            continue;
+          }
+        }
         // Every intermediate contour from the correspondence, or none: where
         // one would self-intersect even linearly (a thin crescent shrinking
         // toward the apex, its horns moving), the pair is interpolated by
@@ -347,23 +364,6 @@ DensePointSet build_point_set(const ContourStack& stack, const PointSetParams& p
             if (signed_area(chosen) <= 0 || find_self_intersection(chosen).first >= 0) break;
           }
           by_correspondence.push_back(std::move(chosen));
-        }
-        // The sweep, where a surface is inclined more than atan(sweep_slope)
-        // from the long axis between the two slices (a valve plane crossing
-        // them): the correspondence moves some point farther than that.
-        double displacement = 0;
-        for (std::size_t q = 0; q < n; ++q) displacement = std::max(displacement, (P1[q] - P0[q]).norm());
-        if (params.sweep_slope > 0 && displacement > params.sweep_slope * h) {
-          std::vector<double> ts;
-          for (int t = 1; t <= n_int; ++t) ts.push_back(static_cast<double>(t) / (n_int + 1));
-          const auto swept = sweep_interpolate({layers[k].contours[i]}, {layers[k + 1].contours[static_cast<std::size_t>(j)]}, ts);
-          if (swept.size() == ts.size() && std::none_of(swept.begin(), swept.end(), [](const auto& p) { return p.empty(); })) {
-            for (int t = 1; t <= n_int; ++t)
-              for (const auto& poly : swept[static_cast<std::size_t>(t - 1)])
-                inter[static_cast<std::size_t>(t - 1)].push_back(resample_spacing(poly, b.spacing));
-            ++out.gaps[k].sweep_interpolated;
-            continue;
-          }
         }
         if (static_cast<int>(by_correspondence.size()) == n_int) {
           for (int t = 1; t <= n_int; ++t)
