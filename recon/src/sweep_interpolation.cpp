@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 #include "metrics/errors.h"
 #include "recon/iso_contour.h"
@@ -10,13 +9,10 @@
 namespace rvbench::recon {
 namespace {
 
-// The sweep over the cells of X \ Y: fraction d / L (NaN elsewhere) and the
-// sweep length L (mm), from the signed distances of X and Y on one grid.
-struct Sweep {
-  std::vector<double> fraction, length;
-};
-
-Sweep sweep_of(const ScalarGrid2& g, const std::vector<double>& sd_x, const std::vector<double>& sd_y) {
+// The sweep length L (mm) of each cell of X \ Y (0 elsewhere), from the
+// signed distances of X and Y on one grid; the cell's fraction is d / L,
+// d = sd_y.
+std::vector<double> sweep_lengths(const ScalarGrid2& g, const std::vector<double>& sd_x, const std::vector<double>& sd_y) {
   const std::size_t N = sd_x.size();
   const auto at = [&](int i, int j) { return static_cast<std::size_t>(j) * static_cast<std::size_t>(g.nx) + static_cast<std::size_t>(i); };
   std::vector<std::size_t> order;
@@ -25,7 +21,7 @@ Sweep sweep_of(const ScalarGrid2& g, const std::vector<double>& sd_x, const std:
   // Farthest from Y first, so that a cell's ascent successor is done before it.
   std::sort(order.begin(), order.end(),
             [&](std::size_t x, std::size_t y) { return sd_y[x] != sd_y[y] ? sd_y[x] > sd_y[y] : x < y; });
-  Sweep s{std::vector<double>(N, std::numeric_limits<double>::quiet_NaN()), std::vector<double>(N, 0.0)};
+  std::vector<double> length(N, 0.0);
   // Ascent along 16 directions (knight moves too: paths within 13 deg of
   // the gradient, not 22.5), the boundary test over the 8 touching cells.
   static constexpr int kSteps[16][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}, {1, 1}, {1, -1}, {-1, 1}, {-1, -1},
@@ -53,10 +49,9 @@ Sweep sweep_of(const ScalarGrid2& g, const std::vector<double>& sd_x, const std:
     }
     // A path ends where d stops rising: on X's boundary (the rest of the way
     // to it, -sd_x, belongs to the path) or on a ridge inside X \ Y.
-    s.length[c] = next != c ? s.length[next] : sd_y[c] + (next_to_outside ? -sd_x[c] : 0.0);
-    s.fraction[c] = s.length[c] > 0 ? sd_y[c] / s.length[c] : 0.0;
+    length[c] = next != c ? length[next] : sd_y[c] + (next_to_outside ? -sd_x[c] : 0.0);
   }
-  return s;
+  return length;
 }
 
 // The two sections' signed distances on one grid covering both, or no
@@ -103,8 +98,8 @@ std::vector<std::vector<Polygon2>> sweep_interpolate(const std::vector<Polygon2>
   const ScalarGrid2& gb = fields.b;
   const std::size_t N = ga.values.size();
   const double h = params.grid_mm;
-  const Sweep recede = sweep_of(ga, ga.values, gb.values);   // A \ B: kept while d / L <= 1 - t
-  const Sweep advance = sweep_of(ga, gb.values, ga.values);  // B \ A: kept while d / L <= t
+  const auto recede = sweep_lengths(ga, ga.values, gb.values);   // A \ B: kept while d / L <= 1 - t
+  const auto advance = sweep_lengths(ga, gb.values, ga.values);  // B \ A: kept while d / L <= t
   std::vector<std::vector<Polygon2>> out;
   out.reserve(ts.size());
   for (double t : ts) {
@@ -114,13 +109,11 @@ std::vector<std::vector<Polygon2>> sweep_interpolate(const std::vector<Polygon2>
       if (da < 0 && db < 0) f.values[c] = std::max(da, db);        // the overlap
       else if (da >= 0 && db >= 0) f.values[c] = std::min(da, db); // outside both
       else {
-        // The fraction's excess over its threshold times the sweep length
-        // (mm: d - threshold * L, zero on the moving front), held inside the
+        // d - threshold * L (mm, zero on the moving front), held inside the
         // section's own boundary so that walls keep their sub-cell position.
         const bool in_a = da < 0;
-        const Sweep& s = in_a ? recede : advance;
         const double threshold = in_a ? 1 - t : t;
-        f.values[c] = std::max((s.fraction[c] - threshold) * s.length[c], in_a ? da : db);
+        f.values[c] = std::max(in_a ? db - threshold * recede[c] : da - threshold * advance[c], in_a ? da : db);
       }
     }
     std::vector<Polygon2> polys;
