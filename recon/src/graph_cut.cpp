@@ -10,6 +10,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <set>
 #include <unordered_map>
 
@@ -723,7 +724,7 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
     vertex_bad[static_cast<std::size_t>(v)] = fan.size() >= 2 && roots > 1;
   };
   std::vector<std::uint8_t> before_fill;
-  int tunnel_tets_before = 0, tunnel_sink_tets_before = 0, repaired_tets_before = 0;
+  int tunnel_tets_before = 0, tunnel_sink_tets_before = 0, repaired_tets_before = 0, handle_cut_tets_before = 0;
   double volume_before_fill = 0;
   // Back to the labels (and counts) from before the last fill.
   auto undo_fill = [&] {
@@ -731,6 +732,7 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
     result.tunnel_tets = tunnel_tets_before;
     result.tunnel_sink_tets = tunnel_sink_tets_before;
     result.repaired_tets = repaired_tets_before;
+    result.handle_cut_tets = handle_cut_tets_before;
     result.tunnel_fill_undone = true;
   };
   auto inside_volume = [&] {
@@ -869,6 +871,7 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
   before_fill = inside;
   volume_before_fill = inside_volume();
   tunnel_tets_before = result.tunnel_tets;
+  handle_cut_tets_before = result.handle_cut_tets;
   repaired_tets_before = result.repaired_tets;
   tunnel_sink_tets_before = result.tunnel_sink_tets;
   fill_tunnels();
@@ -877,44 +880,88 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
   run_rounds(0);
   if (!after_repair.empty() && boundary_genus(boundary_faces(mesh, inside, pts)) > 0) {
     // Handles are left: the repair after a simple fill opened them again,
-    // or the fill was undone. Grow the outside again from the first
-    // repair's labels by shelling (whose fill needs no repair) until it is
-    // stuck and simple steps after that, then by shelling alone; the first
-    // that leaves no handle is kept, else the simple fill's result.
-    const std::vector<std::uint8_t> simple_inside = inside;
-    const int simple_tunnel = result.tunnel_tets, simple_sink = result.tunnel_sink_tets, simple_repaired = result.repaired_tets;
-    const bool simple_undone = result.tunnel_fill_undone;
-    bool closed = false;
-    for (TunnelGrowth g : {TunnelGrowth::ShellingThenSimple, TunnelGrowth::Shelling}) {
+    // or the fill was undone. From the first repair's labels, try again:
+    // plug the tunnels by shelling until it is stuck and simple steps after
+    // that, or by shelling alone (a fill that needs no repair); or cut the
+    // handles instead, growing the inside from its deepest tet (by shelling
+    // and then simple steps: shelling alone leaves rim tets behind, 1.4 %
+    // of the volume on a cohort frame).
+    // Of those that leave no handle, the one of least energy (the cut's
+    // objective, sum of (d + alpha) s over the surface) is kept, else the
+    // simple fill's result. A plug of a wide handle is a membrane one tet
+    // thick spanning it; cutting the handle across its narrowest part
+    // costs less where the handle is thin.
+    struct Outcome {
+      std::vector<std::uint8_t> inside;
+      int tunnel = 0, sink = 0, repaired = 0, cut = 0;
+      bool undone = false;
+      TunnelGrowth growth = TunnelGrowth::Simple;
+    };
+    auto save = [&] {
+      return Outcome{inside, result.tunnel_tets, result.tunnel_sink_tets, result.repaired_tets, result.handle_cut_tets,
+                     result.tunnel_fill_undone, result.tunnel_growth};
+    };
+    auto restore = [&](const Outcome& o) {
+      inside = o.inside;
+      result.tunnel_tets = o.tunnel;
+      result.tunnel_sink_tets = o.sink;
+      result.repaired_tets = o.repaired;
+      result.handle_cut_tets = o.cut;
+      result.tunnel_fill_undone = o.undone;
+      result.tunnel_growth = o.growth;
+    };
+    auto energy = [&] {
+      double e = 0;
+      for (const auto& [a, b, c] : edges)
+        if (inside[static_cast<std::size_t>(a)] != inside[static_cast<std::size_t>(b)]) e += c;
+      return e;
+    };
+    // Depth of a tet for the cut: its centroid's distance to the point set.
+    std::vector<double> depth(T, 0.0);
+    for (std::size_t t = 0; t < T; ++t) {
+      if (!after_repair[t]) continue;
+      Vector3d c = Vector3d::Zero();
+      double bound2 = std::numeric_limits<double>::infinity();
+      for (int v : mesh.tets[t]) c += 0.25 * pts[static_cast<std::size_t>(v)];
+      for (int v : mesh.tets[t])
+        if (static_cast<std::size_t>(v) < n_data) bound2 = std::min(bound2, squared(c, pts[static_cast<std::size_t>(v)]));
+      if (!std::isfinite(bound2)) continue;  // a box tet: not inside
+      depth[t] = std::sqrt(grid.nearest2(c, bound2));
+    }
+    const Outcome simple_outcome = save();
+    std::optional<Outcome> best;
+    double best_energy = std::numeric_limits<double>::infinity();
+    struct Candidate {
+      bool cut;
+      TunnelGrowth growth;
+    };
+    for (const Candidate k : {Candidate{false, TunnelGrowth::ShellingThenSimple}, Candidate{false, TunnelGrowth::Shelling},
+                              Candidate{true, TunnelGrowth::ShellingThenSimple}}) {
       inside = after_repair;
       detected = after_repair;
       edge_bad.clear();
       std::fill(vertex_bad.begin(), vertex_bad.end(), 0);
       std::fill(candidate.begin(), candidate.end(), 0);
-      result.tunnel_tets = result.tunnel_sink_tets = 0;
+      result.tunnel_tets = result.tunnel_sink_tets = result.handle_cut_tets = 0;
       result.repaired_tets = repaired_after_repair;
       result.tunnel_fill_undone = false;
-      growth = g;
+      result.tunnel_growth = k.growth;
+      growth = k.growth;
       before_fill = inside;
       volume_before_fill = inside_volume();
-      tunnel_tets_before = tunnel_sink_tets_before = 0;
+      tunnel_tets_before = tunnel_sink_tets_before = handle_cut_tets_before = 0;
       repaired_tets_before = repaired_after_repair;
-      fill_tunnels();
+      if (k.cut) result.handle_cut_tets = cut_inside_handles(mesh, inside, depth, k.growth);
+      else fill_tunnels();
       run_rounds(1);
-      if (boundary_genus(boundary_faces(mesh, inside, pts)) == 0) {
-        closed = true;
-        result.tunnel_growth = g;
-        break;
+      if (boundary_genus(boundary_faces(mesh, inside, pts)) != 0) continue;
+      const double e = energy();
+      if (e < best_energy) {
+        best_energy = e;
+        best = save();
       }
     }
-    if (!closed) {
-      inside = simple_inside;
-      result.tunnel_tets = simple_tunnel;
-      result.tunnel_sink_tets = simple_sink;
-      result.repaired_tets = simple_repaired;
-      result.tunnel_fill_undone = simple_undone;
-      result.tunnel_growth = TunnelGrowth::Simple;
-    }
+    restore(best ? *best : simple_outcome);
   }
   faces = boundary_faces(mesh, inside, pts);
   // Compact into a triangle mesh.

@@ -93,6 +93,7 @@ FrameReconstruction reconstruct_frame(const ContourSet& set, int frame_index, co
     g.tunnel_tets = cut.tunnel_tets;
     g.tunnel_fill_undone = cut.tunnel_fill_undone;
     g.tunnel_growth = to_string(cut.tunnel_growth);
+    g.handle_cut_tets = cut.handle_cut_tets;
     TriangleMesh mesh = std::move(cut.surface);
     g.volume_cut_ml = mesh_volume_ml(mesh);
     t = Clock::now();

@@ -3,7 +3,10 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <deque>
+#include <queue>
+#include <tuple>
 
 #include "metrics/errors.h"
 
@@ -25,14 +28,18 @@ int local_index(const std::array<int, 4>& tet, int v) {
   return -1;
 }
 
-class OutsideGrowth {
+// Grows a region one simple tet at a time. The outside's growth counts the
+// space beyond the hull as grown (`beyond_hull`); the inside's starts from
+// one tet and never touches the hull.
+class RegionGrowth {
  public:
-  OutsideGrowth(const TetMesh& m, bool shelling) : m_(m), shelling_(shelling) {
+  RegionGrowth(const TetMesh& m, bool shelling, bool beyond_hull) : m_(m), shelling_(shelling), beyond_hull_(beyond_hull) {
     std::size_t nv = 0;
     for (const auto& t : m.tets)
       for (int v : t) nv = std::max(nv, static_cast<std::size_t>(v) + 1);
     in_closure_.assign(nv, 0);
     grown_.assign(m.tets.size(), 0);
+    if (!beyond_hull) return;
     // The hull's vertices belong to the closure of the space beyond it.
     for (std::size_t t = 0; t < m.tets.size(); ++t)
       for (int j = 0; j < 4; ++j)
@@ -58,7 +65,7 @@ class OutsideGrowth {
     int faces = 0;
     for (int j = 0; j < 4; ++j) {
       const int n = nb[static_cast<std::size_t>(j)];
-      face[static_cast<std::size_t>(j)] = n < 0 || grown_[static_cast<std::size_t>(n)];
+      face[static_cast<std::size_t>(j)] = n < 0 ? beyond_hull_ : grown_[static_cast<std::size_t>(n)] != 0;
       faces += face[static_cast<std::size_t>(j)];
     }
     if (faces == 4) return false;  // the whole boundary: adding t closes a cavity
@@ -121,7 +128,7 @@ class OutsideGrowth {
       cur = m_.neighbors[static_cast<std::size_t>(t)][static_cast<std::size_t>(o[0])];
     }
     for (int guard = 0; guard < 100000; ++guard) {
-      if (cur < 0) return true;
+      if (cur < 0) return beyond_hull_;
       if (cur == t) return false;
       if (grown_[static_cast<std::size_t>(cur)]) return true;
       const auto& tet = m_.tets[static_cast<std::size_t>(cur)];
@@ -136,6 +143,7 @@ class OutsideGrowth {
 
   const TetMesh& m_;
   bool shelling_;
+  bool beyond_hull_;
   std::vector<std::uint8_t> in_closure_;
   std::vector<std::uint8_t> grown_;
 };
@@ -156,7 +164,7 @@ int fill_outside_tunnels(const TetMesh& mesh, std::vector<std::uint8_t>& inside,
       (!prefer.empty() && prefer.size() != mesh.tets.size()))
     throw InvalidInputError("tunnel filling: one label, one neighbour set (and one preference) per tet are needed");
   const int T = static_cast<int>(mesh.tets.size());
-  OutsideGrowth g(mesh, growth != TunnelGrowth::Simple);
+  RegionGrowth g(mesh, growth != TunnelGrowth::Simple, true);
   int phase = 0;
   std::vector<std::uint8_t> queued(mesh.tets.size(), 0);
   // Preferred tets first: `first` is drained before `queue`.
@@ -216,6 +224,85 @@ int fill_outside_tunnels(const TetMesh& mesh, std::vector<std::uint8_t>& inside,
       ++filled;
     }
   return filled;
+}
+
+int cut_inside_handles(const TetMesh& mesh, std::vector<std::uint8_t>& inside, const std::vector<double>& depth,
+                       TunnelGrowth growth) {
+  if (inside.size() != mesh.tets.size() || mesh.neighbors.size() != mesh.tets.size() || depth.size() != mesh.tets.size())
+    throw InvalidInputError("handle cutting: one label, one neighbour set and one depth per tet are needed");
+  const int T = static_cast<int>(mesh.tets.size());
+  int seed = -1;
+  for (int t = 0; t < T; ++t)
+    if (inside[static_cast<std::size_t>(t)] && (seed < 0 || depth[static_cast<std::size_t>(t)] > depth[static_cast<std::size_t>(seed)]))
+      seed = t;
+  if (seed < 0) return 0;
+  for (double d : depth)
+    if (!std::isfinite(d)) throw InvalidInputError("handle cutting: a depth is not finite");
+  RegionGrowth g(mesh, growth != TunnelGrowth::Simple, false);
+  // Deepest first, then lowest index: a max-heap on (depth, -index).
+  using Entry = std::pair<double, int>;
+  std::priority_queue<Entry> heap;
+  std::vector<std::uint8_t> queued(mesh.tets.size(), 0);
+  auto push = [&](int t) {
+    queued[static_cast<std::size_t>(t)] = 1;
+    heap.emplace(depth[static_cast<std::size_t>(t)], -t);
+  };
+  auto grow = [&](int t) {
+    g.grow(t);
+    for (int n : mesh.neighbors[static_cast<std::size_t>(t)])
+      if (n >= 0 && inside[static_cast<std::size_t>(n)] && !g.grown(n) && !queued[static_cast<std::size_t>(n)]) push(n);
+  };
+  grow(seed);
+  // Frontier tets found not simple, to look at again once the heap is empty.
+  std::vector<int> passed;
+  std::vector<std::uint8_t> in_passed(mesh.tets.size(), 0);
+  bool simple_phase = growth == TunnelGrowth::Simple;
+  for (;;) {
+    while (!heap.empty()) {
+      const int t = -heap.top().second;
+      heap.pop();
+      queued[static_cast<std::size_t>(t)] = 0;  // pushed again when a face neighbour grows
+      if (g.grown(t)) continue;
+      if (g.simple(t)) {
+        grow(t);
+      } else if (!in_passed[static_cast<std::size_t>(t)]) {
+        in_passed[static_cast<std::size_t>(t)] = 1;
+        passed.push_back(t);
+      }
+    }
+    // A tet can turn simple when a tet that shares only an edge or a vertex
+    // with it grows: look at those passed over again, in index order.
+    std::sort(passed.begin(), passed.end());
+    std::vector<int> still;
+    for (int t : passed) {
+      if (g.grown(t)) {
+        in_passed[static_cast<std::size_t>(t)] = 0;
+      } else if (g.simple(t)) {
+        in_passed[static_cast<std::size_t>(t)] = 0;
+        if (!queued[static_cast<std::size_t>(t)]) push(t);
+      } else {
+        still.push_back(t);
+      }
+    }
+    passed = std::move(still);
+    if (!heap.empty()) continue;
+    if (simple_phase || growth != TunnelGrowth::ShellingThenSimple) break;
+    // Shelling is stuck: go on with simple steps from where it stopped.
+    simple_phase = true;
+    g.set_shelling(false);
+    for (int t : passed) {
+      in_passed[static_cast<std::size_t>(t)] = 0;
+      if (!queued[static_cast<std::size_t>(t)]) push(t);
+    }
+    passed.clear();
+  }
+  int cut = 0;
+  for (int t = 0; t < T; ++t)
+    if (inside[static_cast<std::size_t>(t)] && !g.grown(t)) {
+      inside[static_cast<std::size_t>(t)] = 0;
+      ++cut;
+    }
+  return cut;
 }
 
 }  // namespace rvbench::recon

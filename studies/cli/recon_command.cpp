@@ -184,6 +184,7 @@ void add_recon_command(CLI::App& app) {
           groups.push_back({{"name", g.name}, {"layers", g.layers}, {"points", g.points}, {"tetrahedra", g.tetrahedra},
                             {"repaired_tets", g.repaired_tets}, {"tunnel_tets", g.tunnel_tets},
                             {"tunnel_fill_undone", g.tunnel_fill_undone}, {"tunnel_growth", g.tunnel_growth},
+                            {"handle_cut_tets", g.handle_cut_tets},
                             {"volume_cut_ml", g.volume_cut_ml},
                             {"volume_smoothed_ml", g.volume_smoothed_ml}, {"volume_ml", g.volume_ml},
                             {"smoothing_iterations", g.smoothing_iterations},

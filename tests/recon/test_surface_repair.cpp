@@ -236,7 +236,7 @@ TEST(Remeshing, SixRoundsRemeshWhatFourCouldNot) {
   // The real dense case's frame 23 with the valve-plane sweep on: its
   // smoothed surface intersects itself after remeshing until the kept
   // faces reach 10 target edges around the spot, in the fifth round. With
-  // four rounds (the limit before 2026-12-15) the frame kept its smoothed
+  // four rounds (the limit before 2026-12-14) the frame kept its smoothed
   // cut surface, 1235 triangles below 10 deg.
   const auto contours = read_contours(std::string(RVBENCH_SHARED_DATA) + "/bivme-patient1-dense");
   ReconParams p;

@@ -8,6 +8,7 @@
 #include <random>
 
 #include "metrics/errors.h"
+#include "metrics/quality.h"
 #include "metrics/validity.h"
 #include "metrics/volume.h"
 #include "phantoms/phantom.h"
@@ -152,6 +153,86 @@ TEST(TetTopology, ShellingPlugsTheTorusWithAManifoldSphere) {
   }
 }
 
+// A solid torus (ring radius 8 mm) whose tube narrows from 3.5 mm radius
+// at theta = pi to 2.5 mm at theta = 0: depth is the distance to the
+// tube's wall. Cutting the handle grows the inside from its thickest part,
+// so the fronts meet, and the cut falls, at the neck; plugging the tunnel
+// spans the hole (radius 4.5-5.5 mm) instead.
+TEST(TetTopology, CutsAHandleAcrossItsNarrowestPart) {
+  const Grid& g = grid();
+  const std::size_t T = g.mesh.tets.size();
+  std::vector<std::uint8_t> torus(T, 0);
+  std::vector<double> depth(T, 0.0);
+  for (std::size_t t = 0; t < T; ++t) {
+    const Vector3d& c = g.centroids[t];
+    const double theta = std::atan2(c.y(), c.x());
+    const double tube = 2.5 + 0.5 * (1 - std::cos(theta));
+    const double rho = std::hypot(std::hypot(c.x(), c.y()) - 8, c.z());
+    torus[t] = rho < tube;
+    depth[t] = torus[t] ? tube - rho : 0.0;
+  }
+  ASSERT_EQ(boundary_euler_characteristic(g, torus), 0);
+  for (TunnelGrowth growth : {TunnelGrowth::Shelling, TunnelGrowth::ShellingThenSimple, TunnelGrowth::Simple}) {
+    std::vector<std::uint8_t> inside = torus;
+    const int cut = cut_inside_handles(g.mesh, inside, depth, growth);
+    EXPECT_EQ(boundary_euler_characteristic(g, inside), 2) << to_string(growth);
+    // Only inside tets change, and all of them deeper than 0.5 mm within
+    // 30 deg of the neck: the fronts from theta = pi meet there. (Shelling
+    // also leaves rim tets that no shelling step reaches: see the ball.)
+    double worst = 0;
+    for (std::size_t t = 0; t < T; ++t) {
+      if (!torus[t]) EXPECT_FALSE(inside[t]);
+      if (!torus[t] || inside[t]) continue;
+      const double theta = std::abs(std::atan2(g.centroids[t].y(), g.centroids[t].x()));
+      if (growth != TunnelGrowth::Shelling || depth[t] > 0.5) worst = std::max(worst, theta);
+    }
+    EXPECT_LT(worst, M_PI / 6) << to_string(growth);
+    // One tet thick across the neck's 19.6 mm^2 disc: a few hundred tets
+    // of 1/6 mm^3; the torus holds about 10000.
+    EXPECT_GT(cut, 0);
+    EXPECT_LT(cut, 400) << to_string(growth);
+    if (growth == TunnelGrowth::Shelling) {
+      const MeshValidity v = check_validity(boundary_mesh(g, inside));
+      EXPECT_TRUE(v.closed() && v.manifold() && v.oriented()) << v.summary();
+      EXPECT_EQ(v.genus, 0);
+      EXPECT_EQ(v.components, 1);
+    }
+  }
+  // The plug spans the hole: more tets than the cut of the neck.
+  std::vector<std::uint8_t> plugged = torus;
+  std::vector<std::uint8_t> cut = torus;
+  EXPECT_GT(fill_outside_tunnels(g.mesh, plugged, {}, TunnelGrowth::Shelling),
+            2 * cut_inside_handles(g.mesh, cut, depth, TunnelGrowth::Shelling));
+  // A ball is left alone, but for rim tets (depth below 0.5 mm; 26 of
+  // them here) that shelling does not reach; wrong sizes and non-finite
+  // depths are rejected.
+  std::vector<std::uint8_t> ball(T, 0);
+  for (std::size_t t = 0; t < T; ++t) ball[t] = g.centroids[t].norm() < 7;
+  std::vector<double> ball_depth(T, 0.0);
+  for (std::size_t t = 0; t < T; ++t) ball_depth[t] = ball[t] ? 7 - g.centroids[t].norm() : 0.0;
+  auto once = ball;
+  fill_outside_tunnels(g.mesh, once);  // the rim's stray cavities
+  for (TunnelGrowth growth : {TunnelGrowth::Shelling, TunnelGrowth::ShellingThenSimple, TunnelGrowth::Simple}) {
+    auto again = once;
+    const int cut = cut_inside_handles(g.mesh, again, ball_depth, growth);
+    EXPECT_EQ(boundary_euler_characteristic(g, again), 2);
+    if (growth != TunnelGrowth::Shelling) {
+      EXPECT_EQ(cut, 0);
+      EXPECT_EQ(again, once);
+    }
+    for (std::size_t t = 0; t < T; ++t)
+      if (again[t] != once[t]) {
+        EXPECT_TRUE(once[t]);
+        EXPECT_LT(ball_depth[t], 0.5);
+      }
+  }
+  auto again = once;
+  std::vector<double> short_depth(3, 0.0);
+  EXPECT_THROW(cut_inside_handles(g.mesh, again, short_depth), InvalidInputError);
+  ball_depth[0] = std::nan("");
+  EXPECT_THROW(cut_inside_handles(g.mesh, again, ball_depth), InvalidInputError);
+}
+
 TEST(TetTopology, FillsTheCavityOfAHollowBall) {
   const Grid& g = grid();
   std::vector<std::uint8_t> inside(g.mesh.tets.size(), 0);
@@ -260,8 +341,9 @@ TEST(TetTopology, FillsWhoseRepairFailsOrInflatesAreUndone) {
 
 // On the paper cohort the simple fill left handles in three frames: its
 // repair opened them again, or the fill was undone for adding more than 1 %
-// volume. Subject 7 frame 12 (genus 5 before) is closed by the retry with
-// shelling growth, within the volume allowance.
+// volume. Subject 7 frame 12 (genus 5 before) is closed by the retry
+// (a shelling plug, or since 2026-12-14 a handle cut where that costs
+// less), within the volume allowance.
 TEST(TetTopology, RetryWithShellingClosesWhatTheSimpleFillLeft) {
   const auto study = studies::read_study(std::string(RVBENCH_SOURCE_DIR) + "/studies/paper-cohort.json");
   ASSERT_GE(study.subjects.size(), 7u);
@@ -284,4 +366,39 @@ TEST(TetTopology, RetryWithShellingClosesWhatTheSimpleFillLeft) {
   GraphCutParams off;
   off.fill_tunnels = false;
   EXPECT_GT(check_validity(graph_cut_surface(sets[0], off).surface).genus, 0);
+}
+
+// Paper cohort subject 3, frame 9: genus 4 after the first repair, and the
+// simple fill's repair opened a handle again. Plugging by shelling closed
+// it with a membrane one tet thick across the handle, a blade about 20 mm
+// long that remeshing could not shape: 42 of the cohort's 51 triangles
+// below 10 degrees (2026-12-14). Cutting the handles instead takes 28 tets
+// (about 3 mm^3) and has the lower energy, so it is kept: no triangle
+// below 10 degrees is left in the frame.
+TEST(TetTopology, RetryCutsHandlesWherePluggingCostsMore) {
+  const auto study = studies::read_study(std::string(RVBENCH_SOURCE_DIR) + "/studies/paper-cohort.json");
+  ASSERT_GE(study.subjects.size(), 3u);
+  const auto series = phantoms::generate_series(study.variants.at(0).spec, study.subjects[2], 2);
+  const auto sets = frame_point_sets(series.contours, 9);
+  ASSERT_EQ(sets.size(), 1u);
+  const GraphCutResult r = graph_cut_surface(sets[0]);
+  const MeshValidity v = check_validity(r.surface);
+  EXPECT_TRUE(v.valid()) << v.summary();
+  EXPECT_EQ(v.genus, 0);
+  EXPECT_GT(r.handle_cut_tets, 0);
+  EXPECT_LT(r.handle_cut_tets, 100);
+  EXPECT_EQ(r.tunnel_tets, 0);
+  EXPECT_FALSE(r.tunnel_fill_undone);
+  // The handles cost little volume: within 1 % of the cut with them.
+  GraphCutParams off;
+  off.fill_tunnels = false;
+  const GraphCutResult plain = graph_cut_surface(sets[0], off);
+  EXPECT_GT(check_validity(plain.surface).genus, 0);
+  EXPECT_NEAR(mesh_volume_ml(r.surface), mesh_volume_ml(plain.surface), 0.01 * mesh_volume_ml(plain.surface));
+  const FrameReconstruction fr = reconstruct_frame(series.contours, 9);
+  ASSERT_EQ(fr.groups.size(), 1u);
+  EXPECT_EQ(fr.groups[0].handle_cut_tets, r.handle_cut_tets);
+  EXPECT_TRUE(fr.validity.valid()) << fr.validity.summary();
+  EXPECT_EQ(fr.validity.genus, 0);
+  EXPECT_EQ(mesh_quality(fr.mesh).count_min_angle_below_10, 0);
 }

@@ -57,12 +57,16 @@ struct GraphCutResult {
   int repaired_tets = 0;    ///< Labels changed to make the surface manifold.
   int tunnel_tets = 0;      ///< Outside tets set inside by fill_outside_tunnels.
   int tunnel_sink_tets = 0; ///< ... of them constrained outside (a constraint given up to plug a tunnel).
+  /// Inside tets set outside by cut_inside_handles (the retry that cuts
+  /// handles instead of plugging them; 0 unless it was kept).
+  int handle_cut_tets = 0;
   /// The manifold repair after a fill failed, or changed the volume by more
   /// than max_tunnel_fill_volume_fraction, and the surface before that fill
   /// was kept (manifold, but with handles).
   bool tunnel_fill_undone = false;
-  /// The growth of the fill that was kept: Simple, unless handles were left
-  /// after it and another growth closed them (see graph_cut_surface).
+  /// The growth of the fill (or, when handle_cut_tets > 0, of the handle
+  /// cut) that was kept: Simple, unless handles were left after it and
+  /// another growth closed them (see graph_cut_surface).
   TunnelGrowth tunnel_growth = TunnelGrowth::Simple;
   double flow = 0;
   double delaunay_ms = 0, graph_ms = 0, maxflow_ms = 0, extract_ms = 0;
@@ -91,9 +95,11 @@ struct GraphCutResult {
 /// again, up to four times; a fill that changes the inside volume by more
 /// than max_tunnel_fill_volume_fraction is undone. If handles are left,
 /// the fill is tried again from the first repair's labels with
-/// ShellingThenSimple and then Shelling growth, and the first without
-/// handles is kept (on the paper cohort this closed 2 of the 3 frames that
-/// kept a handle; as the first choice either growth left more handles).
+/// ShellingThenSimple and with Shelling growth, and the handles are cut
+/// instead (cut_inside_handles, ShellingThenSimple, depth = centroid
+/// distance to the point set); of those without handles the one of least energy is kept
+/// (on the paper cohort the retry closed 2 of the 3 frames that kept a
+/// handle; as the first choice either growth left more handles).
 /// Throws AlgorithmError when the cut is empty or cannot be made manifold.
 GraphCutResult graph_cut_surface(const DensePointSet& points, const GraphCutParams& params = {});
 

@@ -53,6 +53,9 @@ struct GroupReconstruction {
   int tunnel_tets = 0;
   bool tunnel_fill_undone = false;
   std::string tunnel_growth = "simple";
+  /// Inside tets set outside where the retry cut handles instead of
+  /// plugging them (GraphCutResult::handle_cut_tets).
+  int handle_cut_tets = 0;
   double volume_cut_ml = 0;       ///< Straight from the graph cut.
   double volume_smoothed_ml = 0;  ///< After HC smoothing.
   double volume_ml = 0;           ///< After remeshing.

@@ -52,4 +52,25 @@ std::string to_string(TunnelGrowth growth);
 int fill_outside_tunnels(const TetMesh& mesh, std::vector<std::uint8_t>& inside,
                          const std::vector<std::uint8_t>& prefer = {}, TunnelGrowth growth = TunnelGrowth::Simple);
 
+/// The other way to remove a handle: cut it instead of plugging the
+/// tunnel through it. The inside is grown as a ball from its deepest tet
+/// (largest `depth`; ties to the lowest index), one tet at a time through
+/// faces, over tets with inside[t] != 0, taking a tet only when it is
+/// simple for the grown region (as in fill_outside_tunnels, with nothing
+/// beyond the hull: an inside tet there is grown like any other). The
+/// frontier is taken deepest first, so that the growth fronts meet, and
+/// the cut falls, where the inside is thinnest: across a handle's narrowest
+/// part. Every inside tet not grown is set outside: what is left is one
+/// ball, without handles (with Shelling, its boundary is a 2-manifold
+/// sphere, but shelling also leaves rim tets behind that no shelling step
+/// reaches: 26 on a ball of 7 mm radius in 1 mm tets, 506 tets or 1.4 % of
+/// the volume on a cohort frame; the default goes on with simple steps
+/// once shelling is stuck, which leaves none). Returns the number of tets
+/// set outside. `depth` is e.g. the
+/// distance from a tet's centroid to the nearest surface point (mm).
+/// Deterministic. Throws InvalidInputError when `inside` or `depth` does
+/// not have one entry per tet, or a depth is not finite.
+int cut_inside_handles(const TetMesh& mesh, std::vector<std::uint8_t>& inside, const std::vector<double>& depth,
+                       TunnelGrowth growth = TunnelGrowth::ShellingThenSimple);
+
 }  // namespace rvbench::recon
