@@ -578,14 +578,9 @@ int count_below(const TriangleMesh& mesh, double deg) {
 }
 }  // namespace
 
-LowAngleCleanupResult improve_low_angle_triangles(const TriangleMesh& mesh, const MeshValidity& input_validity,
-                                                  const LowAngleCleanupParams& p) {
-  if (!(p.min_angle_deg > 0 && p.min_angle_deg < 60)) throw InvalidInputError("low-angle cleanup: min_angle_deg must be in (0, 60)");
-  if (!(p.max_normal_change_deg > 0 && p.max_normal_change_deg <= 90) ||
-      !(p.max_surface_offset_mm >= 0) || p.max_passes < 0 || !(p.spike_angle_sum_deg >= 0 && p.spike_angle_sum_deg <= 360) ||
-      !(p.max_spike_volume_mm3 >= 0) || p.max_tip_faces < 0)
-    throw InvalidInputError("low-angle cleanup: parameters out of range");
-  if (!input_validity.valid()) throw InvalidInputError("low-angle cleanup: the input mesh is not valid (" + input_validity.summary() + ")");
+namespace {
+// One run of the edits with p.max_normal_change_deg (parameters checked).
+LowAngleCleanupResult cleanup_once(const TriangleMesh& mesh, const MeshValidity& input_validity, const LowAngleCleanupParams& p) {
   LowAngleCleanupResult r;
   r.mesh = mesh;
   r.validity = input_validity;
@@ -651,6 +646,38 @@ LowAngleCleanupResult improve_low_angle_triangles(const TriangleMesh& mesh, cons
   }
   r.reverted = true;
   return r;
+}
+}  // namespace
+
+LowAngleCleanupResult improve_low_angle_triangles(const TriangleMesh& mesh, const MeshValidity& input_validity,
+                                                  const LowAngleCleanupParams& p) {
+  if (!(p.min_angle_deg > 0 && p.min_angle_deg < 60)) throw InvalidInputError("low-angle cleanup: min_angle_deg must be in (0, 60)");
+  if (!(p.max_normal_change_deg > 0 && p.max_normal_change_deg <= 90) ||
+      !(p.second_pass_normal_change_deg == 0 ||
+        (p.second_pass_normal_change_deg > p.max_normal_change_deg && p.second_pass_normal_change_deg <= 90)) ||
+      !(p.max_surface_offset_mm >= 0) || p.max_passes < 0 || !(p.spike_angle_sum_deg >= 0 && p.spike_angle_sum_deg <= 360) ||
+      !(p.max_spike_volume_mm3 >= 0) || p.max_tip_faces < 0)
+    throw InvalidInputError("low-angle cleanup: parameters out of range");
+  if (!input_validity.valid()) throw InvalidInputError("low-angle cleanup: the input mesh is not valid (" + input_validity.summary() + ")");
+  LowAngleCleanupResult r = cleanup_once(mesh, input_validity, p);
+  if (r.below_after == 0 || p.second_pass_normal_change_deg == 0 || p.max_passes == 0) return r;
+  // What the first run left, once more with the wider normal limit, from
+  // its result: kept only when it leaves fewer.
+  LowAngleCleanupParams wide = p;
+  wide.max_normal_change_deg = p.second_pass_normal_change_deg;
+  LowAngleCleanupResult second = cleanup_once(r.mesh, r.validity, wide);
+  if (second.reverted || second.below_after >= r.below_after) return r;
+  second.below_before = r.below_before;
+  second.flips += r.flips;
+  second.collapses += r.collapses;
+  second.vertex_removals += r.vertex_removals;
+  second.moves += r.moves;
+  second.spikes_removed += r.spikes_removed;
+  second.tips_excised += r.tips_excised;
+  second.attempts += r.attempts;
+  second.reverted = r.reverted;
+  second.second_pass = true;
+  return second;
 }
 
 }  // namespace rvbench::recon

@@ -13,6 +13,7 @@
 #include "phantoms/phantom.h"
 #include "recon/low_angle_cleanup.h"
 #include "recon/reconstruct.h"
+#include "studies/study.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;
@@ -155,6 +156,15 @@ TEST(LowAngleCleanup, RejectsInvalidInputAndParameters) {
   p = {};
   p.max_surface_offset_mm = -1;
   EXPECT_THROW(improve_low_angle_triangles(in, v, p), InvalidInputError);
+  // The second run's limit must be wider than the first's, at most 90.
+  for (double second : {20.0, 25.0, 95.0, -1.0}) {
+    p = {};
+    p.second_pass_normal_change_deg = second;
+    EXPECT_THROW(improve_low_angle_triangles(in, v, p), InvalidInputError) << second;
+  }
+  p = {};
+  p.second_pass_normal_change_deg = 0;  // off
+  EXPECT_NO_THROW(improve_low_angle_triangles(in, v, p));
 }
 
 TEST(LowAngleCleanup, ValidityAfterEditFindsAnIntersectionItWasToldAbout) {
@@ -199,6 +209,43 @@ TEST(LowAngleCleanup, ReconstructionOfCrescentHasFewerLowAngleTriangles) {
   const FrameReconstruction r0 = reconstruct_frame(series.contours, 0, off);
   EXPECT_EQ(r0.groups[0].low_angle_before, 0);
   EXPECT_EQ(mesh_quality(r0.mesh).count_min_angle_below_10, g.low_angle_before);
+}
+
+// Paper cohort subject 7, frame 8: the remeshed surface has 4 triangles
+// below 10 degrees at sharp creases (dihedral angles of 90-140 degrees
+// across their edges, 2026-12-14). With the 25 degree normal limit every
+// edit left for two of them turns a face too far; the second run with 45
+// degrees, from the first run's result, removes them, and the surface stays
+// valid and in place.
+TEST(LowAngleCleanup, SecondRunWithAWiderNormalLimitClearsSharpCreases) {
+  const auto study = studies::read_study(std::string(RVBENCH_SOURCE_DIR) + "/studies/paper-cohort.json");
+  ASSERT_GE(study.subjects.size(), 7u);
+  const auto series = phantoms::generate_series(study.variants.at(0).spec, study.subjects[6], 6);
+  ReconParams raw;
+  raw.low_angle.enabled = false;
+  const FrameReconstruction fr = reconstruct_frame(series.contours, 8, raw);
+  ASSERT_TRUE(fr.validity.valid()) << fr.validity.summary();
+  const int before = mesh_quality(fr.mesh).count_min_angle_below_10;
+  ASSERT_GT(before, 0);
+  LowAngleCleanupParams one;
+  one.second_pass_normal_change_deg = 0;
+  const LowAngleCleanupResult first = improve_low_angle_triangles(fr.mesh, fr.validity, one);
+  ASSERT_GT(first.below_after, 0) << "the first run alone clears this frame: the test checks nothing";
+  EXPECT_FALSE(first.second_pass);
+  const LowAngleCleanupResult both = improve_low_angle_triangles(fr.mesh, fr.validity);
+  EXPECT_TRUE(both.second_pass);
+  EXPECT_EQ(both.below_before, before);
+  EXPECT_LT(both.below_after, first.below_after);
+  EXPECT_EQ(mesh_quality(both.mesh).count_min_angle_below_10, both.below_after);
+  const MeshValidity v = check_validity(both.mesh);
+  EXPECT_TRUE(v.valid()) << v.summary();
+  EXPECT_EQ(v.genus, fr.validity.genus);
+  // A few local edits, each moving the surface by at most 0.25 mm over a
+  // few mm^2: the volume stays within 0.01 mL.
+  EXPECT_NEAR(mesh_volume_ml(both.mesh), mesh_volume_ml(fr.mesh), 0.01);
+  // The counts add up over the two runs.
+  EXPECT_GE(both.flips + both.collapses + both.vertex_removals + both.moves + both.tips_excised,
+            first.flips + first.collapses + first.vertex_removals + first.moves + first.tips_excised);
 }
 
 namespace {

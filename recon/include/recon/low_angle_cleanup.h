@@ -24,6 +24,15 @@ struct LowAngleCleanupParams {
   /// area-weighted normal where that face is itself below min_angle_deg,
   /// whose normal means little): no face folds over.
   double max_normal_change_deg = 25;
+  /// Where triangles below min_angle_deg are left, the edits run once more
+  /// on the result with this normal limit instead (degrees; 0 = off, else
+  /// above max_normal_change_deg), and that is kept only when it leaves
+  /// fewer. At sharp creases (a crescent's horn tip, dihedral angles of
+  /// 90-150 degrees) every edit turns some face by more than 25 degrees.
+  /// 45 for every run from the start was worse on one cohort frame (6 -> 56:
+  /// edits in its thin wedge made faces intersect, and the attempts that
+  /// leave those places alone did less).
+  double second_pass_normal_change_deg = 45;
   /// No operation moves the surface by more than this (mm): a flip the
   /// distance between the old and new face pairs, a collapse or move the
   /// moved vertex's distance from the faces it leaves, a valence-3 removal
@@ -68,6 +77,7 @@ struct LowAngleCleanupResult {
   int tips_excised = 0;         ///< Tips behind a 3-cycle replaced by one face.
   int attempts = 0;             ///< Edit passes run (see improve_low_angle_triangles).
   bool reverted = false;        ///< No attempt gave a valid mesh: `mesh` is the input.
+  bool second_pass = false;     ///< The second run (second_pass_normal_change_deg) was kept.
 };
 
 /// For a valid (closed, 2-manifold, outward, intersection-free) mesh: for
