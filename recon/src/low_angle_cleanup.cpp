@@ -653,31 +653,41 @@ LowAngleCleanupResult improve_low_angle_triangles(const TriangleMesh& mesh, cons
                                                   const LowAngleCleanupParams& p) {
   if (!(p.min_angle_deg > 0 && p.min_angle_deg < 60)) throw InvalidInputError("low-angle cleanup: min_angle_deg must be in (0, 60)");
   if (!(p.max_normal_change_deg > 0 && p.max_normal_change_deg <= 90) ||
-      !(p.second_pass_normal_change_deg == 0 ||
-        (p.second_pass_normal_change_deg > p.max_normal_change_deg && p.second_pass_normal_change_deg <= 90)) ||
+      !(p.retry_normal_change_deg >= 0 && p.retry_normal_change_deg <= 90) || !(p.retry_spike_volume_mm3 >= 0) ||
       !(p.max_surface_offset_mm >= 0) || p.max_passes < 0 || !(p.spike_angle_sum_deg >= 0 && p.spike_angle_sum_deg <= 360) ||
       !(p.max_spike_volume_mm3 >= 0) || p.max_tip_faces < 0)
     throw InvalidInputError("low-angle cleanup: parameters out of range");
   if (!input_validity.valid()) throw InvalidInputError("low-angle cleanup: the input mesh is not valid (" + input_validity.summary() + ")");
   LowAngleCleanupResult r = cleanup_once(mesh, input_validity, p);
-  if (r.below_after == 0 || p.second_pass_normal_change_deg == 0 || p.max_passes == 0) return r;
-  // What the first run left, once more with the wider normal limit, from
-  // its result: kept only when it leaves fewer.
+  // What a run left, once more from its result with wider limits: the
+  // normal limit, then also the spike volume. Each is kept only when it
+  // leaves fewer.
   LowAngleCleanupParams wide = p;
-  wide.max_normal_change_deg = p.second_pass_normal_change_deg;
-  LowAngleCleanupResult second = cleanup_once(r.mesh, r.validity, wide);
-  if (second.reverted || second.below_after >= r.below_after) return r;
-  second.below_before = r.below_before;
-  second.flips += r.flips;
-  second.collapses += r.collapses;
-  second.vertex_removals += r.vertex_removals;
-  second.moves += r.moves;
-  second.spikes_removed += r.spikes_removed;
-  second.tips_excised += r.tips_excised;
-  second.attempts += r.attempts;
-  second.reverted = r.reverted;
-  second.second_pass = true;
-  return second;
+  for (int retry = 0; retry < 2; ++retry) {
+    if (r.below_after == 0 || p.max_passes == 0) break;
+    // A limit that is not wider than the first run's (0: off) skips the run.
+    if (retry == 0) {
+      if (!(p.retry_normal_change_deg > p.max_normal_change_deg)) continue;
+      wide.max_normal_change_deg = p.retry_normal_change_deg;
+    } else {
+      if (!(p.retry_spike_volume_mm3 > p.max_spike_volume_mm3)) break;
+      wide.max_spike_volume_mm3 = p.retry_spike_volume_mm3;
+    }
+    LowAngleCleanupResult next = cleanup_once(r.mesh, r.validity, wide);
+    if (next.reverted || next.below_after >= r.below_after) continue;
+    next.below_before = r.below_before;
+    next.flips += r.flips;
+    next.collapses += r.collapses;
+    next.vertex_removals += r.vertex_removals;
+    next.moves += r.moves;
+    next.spikes_removed += r.spikes_removed;
+    next.tips_excised += r.tips_excised;
+    next.attempts += r.attempts;
+    next.reverted = r.reverted;
+    next.retries_kept = r.retries_kept + 1;
+    r = std::move(next);
+  }
+  return r;
 }
 
 }  // namespace rvbench::recon

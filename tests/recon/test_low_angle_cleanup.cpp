@@ -11,6 +11,7 @@
 #include "metrics/validity.h"
 #include "metrics/volume.h"
 #include "phantoms/phantom.h"
+#include "recon/contour_io.h"
 #include "recon/low_angle_cleanup.h"
 #include "recon/reconstruct.h"
 #include "studies/study.h"
@@ -156,14 +157,22 @@ TEST(LowAngleCleanup, RejectsInvalidInputAndParameters) {
   p = {};
   p.max_surface_offset_mm = -1;
   EXPECT_THROW(improve_low_angle_triangles(in, v, p), InvalidInputError);
-  // The second run's limit must be wider than the first's, at most 90.
-  for (double second : {20.0, 25.0, 95.0, -1.0}) {
+  // The retries' limits: a normal change of at most 90 degrees, a volume
+  // of at least 0 (limits not wider than the first run's skip the retry).
+  for (double second : {95.0, -1.0}) {
     p = {};
-    p.second_pass_normal_change_deg = second;
+    p.retry_normal_change_deg = second;
     EXPECT_THROW(improve_low_angle_triangles(in, v, p), InvalidInputError) << second;
   }
   p = {};
-  p.second_pass_normal_change_deg = 0;  // off
+  p.retry_spike_volume_mm3 = -1;
+  EXPECT_THROW(improve_low_angle_triangles(in, v, p), InvalidInputError);
+  p = {};
+  p.retry_normal_change_deg = 0;  // off
+  p.retry_spike_volume_mm3 = 0;
+  EXPECT_NO_THROW(improve_low_angle_triangles(in, v, p));
+  p.max_normal_change_deg = 60;  // wider than the default retry's 45: no retry, no error
+  p.retry_normal_change_deg = 45;
   EXPECT_NO_THROW(improve_low_angle_triangles(in, v, p));
 }
 
@@ -228,12 +237,13 @@ TEST(LowAngleCleanup, SecondRunWithAWiderNormalLimitClearsSharpCreases) {
   const int before = mesh_quality(fr.mesh).count_min_angle_below_10;
   ASSERT_GT(before, 0);
   LowAngleCleanupParams one;
-  one.second_pass_normal_change_deg = 0;
+  one.retry_normal_change_deg = 0;
+  one.retry_spike_volume_mm3 = 0;
   const LowAngleCleanupResult first = improve_low_angle_triangles(fr.mesh, fr.validity, one);
   ASSERT_GT(first.below_after, 0) << "the first run alone clears this frame: the test checks nothing";
-  EXPECT_FALSE(first.second_pass);
+  EXPECT_EQ(first.retries_kept, 0);
   const LowAngleCleanupResult both = improve_low_angle_triangles(fr.mesh, fr.validity);
-  EXPECT_TRUE(both.second_pass);
+  EXPECT_GE(both.retries_kept, 1);
   EXPECT_EQ(both.below_before, before);
   EXPECT_LT(both.below_after, first.below_after);
   EXPECT_EQ(mesh_quality(both.mesh).count_min_angle_below_10, both.below_after);
@@ -246,6 +256,30 @@ TEST(LowAngleCleanup, SecondRunWithAWiderNormalLimitClearsSharpCreases) {
   // The counts add up over the two runs.
   EXPECT_GE(both.flips + both.collapses + both.vertex_removals + both.moves + both.tips_excised,
             first.flips + first.collapses + first.vertex_removals + first.moves + first.tips_excised);
+}
+
+// The real dense case, frame 2: after the first two runs 2 triangles below
+// 10 degrees are left, on a valence-3 needle 8 mm long and 1.4 mm wide whose
+// tetrahedron (about 2.3 mm^3) is above max_spike_volume_mm3 (1). The last
+// retry, with spikes up to 3 mm^3, removes it (2026-12-14).
+TEST(LowAngleCleanup, LastRetryRemovesALongNeedleOfARealFrame) {
+  const auto dense = read_contours(std::string(RVBENCH_SHARED_DATA) + "/bivme-patient1-dense");
+  ReconParams raw;
+  raw.low_angle.enabled = false;
+  const FrameReconstruction fr = reconstruct_frame(dense, 2, raw);
+  ASSERT_TRUE(fr.validity.valid()) << fr.validity.summary();
+  LowAngleCleanupParams two;
+  two.retry_spike_volume_mm3 = 0;
+  const LowAngleCleanupResult before = improve_low_angle_triangles(fr.mesh, fr.validity, two);
+  ASSERT_GT(before.below_after, 0) << "nothing left for the last retry: the test checks nothing";
+  const LowAngleCleanupResult all = improve_low_angle_triangles(fr.mesh, fr.validity);
+  EXPECT_LT(all.below_after, before.below_after);
+  EXPECT_GT(all.spikes_removed + all.tips_excised, before.spikes_removed + before.tips_excised);
+  EXPECT_EQ(mesh_quality(all.mesh).count_min_angle_below_10, all.below_after);
+  const MeshValidity v = check_validity(all.mesh);
+  EXPECT_TRUE(v.valid()) << v.summary();
+  // At most 3 mm^3 per removal, a few removals: within 0.02 mL.
+  EXPECT_NEAR(mesh_volume_ml(all.mesh), mesh_volume_ml(before.mesh), 0.02);
 }
 
 namespace {
@@ -327,6 +361,7 @@ TEST(LowAngleCleanup, RemovesASpikeTipWhateverItsHeight) {
   EXPECT_TRUE(has_vertex_near(kept.mesh, tip));
   LowAngleCleanupParams small;
   small.max_spike_volume_mm3 = 0.5 * s.spike_volume_mm3;
+  small.retry_spike_volume_mm3 = 0;  // the retry's wider limit would take it
   EXPECT_TRUE(has_vertex_near(improve_low_angle_triangles(s.mesh, v, small).mesh, tip));
   LowAngleCleanupParams bad;
   bad.spike_angle_sum_deg = 400;
@@ -426,6 +461,7 @@ TEST(LowAngleCleanup, ExcisesAThinTipBehindAThreeCycle) {
                       +[](LowAngleCleanupParams& q) { q.max_spike_volume_mm3 = 0.01; }}) {
     LowAngleCleanupParams q = p;
     change(q);
+    q.retry_spike_volume_mm3 = 0;  // the retry's wider limit would take it
     const LowAngleCleanupResult k = improve_low_angle_triangles(s.mesh, v, q);
     EXPECT_LE(k.tips_excised, 1);
     EXPECT_TRUE(has_vertex_near(k.mesh, s.tip_points[0]));

@@ -25,14 +25,21 @@ struct LowAngleCleanupParams {
   /// whose normal means little): no face folds over.
   double max_normal_change_deg = 25;
   /// Where triangles below min_angle_deg are left, the edits run once more
-  /// on the result with this normal limit instead (degrees; 0 = off, else
-  /// above max_normal_change_deg), and that is kept only when it leaves
-  /// fewer. At sharp creases (a crescent's horn tip, dihedral angles of
-  /// 90-150 degrees) every edit turns some face by more than 25 degrees.
+  /// on the result with this normal limit instead (degrees, at most 90;
+  /// not above max_normal_change_deg, e.g. 0: no such run), and that is
+  /// kept only when it leaves fewer. At sharp creases (dihedral angles of 90-150 degrees across the
+  /// low faces' edges) every edit turns some face by more than 25 degrees.
   /// 45 for every run from the start was worse on one cohort frame (6 -> 56:
   /// edits in its thin wedge made faces intersect, and the attempts that
   /// leave those places alone did less).
-  double second_pass_normal_change_deg = 45;
+  double retry_normal_change_deg = 45;
+  /// Where triangles are still left, a last run from that result also
+  /// removes spikes and tips of up to this volume (mm^3; not above
+  /// max_spike_volume_mm3, e.g. 0: no such run), kept only when it leaves
+  /// fewer. A real frame
+  /// kept a valence-3 needle 8 mm long and 1.4 mm wide (about 2.3 mm^3,
+  /// 0.002 mL); 3 for every run was worse on one cohort frame (1 -> 3).
+  double retry_spike_volume_mm3 = 3;
   /// No operation moves the surface by more than this (mm): a flip the
   /// distance between the old and new face pairs, a collapse or move the
   /// moved vertex's distance from the faces it leaves, a valence-3 removal
@@ -77,7 +84,7 @@ struct LowAngleCleanupResult {
   int tips_excised = 0;         ///< Tips behind a 3-cycle replaced by one face.
   int attempts = 0;             ///< Edit passes run (see improve_low_angle_triangles).
   bool reverted = false;        ///< No attempt gave a valid mesh: `mesh` is the input.
-  bool second_pass = false;     ///< The second run (second_pass_normal_change_deg) was kept.
+  int retries_kept = 0;         ///< Runs with wider limits kept (0-2; see retry_normal_change_deg).
 };
 
 /// For a valid (closed, 2-manifold, outward, intersection-free) mesh: for
