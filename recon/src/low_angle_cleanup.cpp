@@ -1,6 +1,8 @@
 // Quality-driven local cleanup of low-angle triangles (see low_angle_cleanup.h).
 #include "recon/low_angle_cleanup.h"
 
+#include <functional>
+
 #include <CGAL/boost/graph/Euler_operations.h>
 
 #include <algorithm>
@@ -653,26 +655,39 @@ LowAngleCleanupResult improve_low_angle_triangles(const TriangleMesh& mesh, cons
                                                   const LowAngleCleanupParams& p) {
   if (!(p.min_angle_deg > 0 && p.min_angle_deg < 60)) throw InvalidInputError("low-angle cleanup: min_angle_deg must be in (0, 60)");
   if (!(p.max_normal_change_deg > 0 && p.max_normal_change_deg <= 90) ||
-      !(p.retry_normal_change_deg >= 0 && p.retry_normal_change_deg <= 90) || !(p.retry_spike_volume_mm3 >= 0) ||
+      !std::all_of(p.retry_normal_change_deg.begin(), p.retry_normal_change_deg.end(),
+                   [](double n) { return n >= 0 && n <= 90; }) ||
+      !(p.retry_spike_volume_mm3 >= 0) || !(p.retry_surface_offset_mm >= 0) ||
       !(p.max_surface_offset_mm >= 0) || p.max_passes < 0 || !(p.spike_angle_sum_deg >= 0 && p.spike_angle_sum_deg <= 360) ||
       !(p.max_spike_volume_mm3 >= 0) || p.max_tip_faces < 0)
     throw InvalidInputError("low-angle cleanup: parameters out of range");
   if (!input_validity.valid()) throw InvalidInputError("low-angle cleanup: the input mesh is not valid (" + input_validity.summary() + ")");
   LowAngleCleanupResult r = cleanup_once(mesh, input_validity, p);
   // What a run left, once more from its result with wider limits: the
-  // normal limit, then also the spike volume. Each is kept only when it
-  // leaves fewer.
+  // normal limit step by step, then also the spike volume, then also the
+  // surface offset. Each is kept only when it leaves fewer; a limit that is
+  // not wider than the one before skips its run.
   LowAngleCleanupParams wide = p;
-  for (int retry = 0; retry < 2; ++retry) {
+  std::vector<std::function<bool(LowAngleCleanupParams&)>> widen;
+  for (double n : p.retry_normal_change_deg)
+    widen.push_back([n](LowAngleCleanupParams& q) {
+      if (!(n > q.max_normal_change_deg)) return false;
+      q.max_normal_change_deg = n;
+      return true;
+    });
+  widen.push_back([&p](LowAngleCleanupParams& q) {
+    if (!(p.retry_spike_volume_mm3 > q.max_spike_volume_mm3)) return false;
+    q.max_spike_volume_mm3 = p.retry_spike_volume_mm3;
+    return true;
+  });
+  widen.push_back([&p](LowAngleCleanupParams& q) {
+    if (!(p.retry_surface_offset_mm > q.max_surface_offset_mm)) return false;
+    q.max_surface_offset_mm = p.retry_surface_offset_mm;
+    return true;
+  });
+  for (const auto& step : widen) {
     if (r.below_after == 0 || p.max_passes == 0) break;
-    // A limit that is not wider than the first run's (0: off) skips the run.
-    if (retry == 0) {
-      if (!(p.retry_normal_change_deg > p.max_normal_change_deg)) continue;
-      wide.max_normal_change_deg = p.retry_normal_change_deg;
-    } else {
-      if (!(p.retry_spike_volume_mm3 > p.max_spike_volume_mm3)) break;
-      wide.max_spike_volume_mm3 = p.retry_spike_volume_mm3;
-    }
+    if (!step(wide)) continue;
     LowAngleCleanupResult next = cleanup_once(r.mesh, r.validity, wide);
     if (next.reverted || next.below_after >= r.below_after) continue;
     next.below_before = r.below_before;

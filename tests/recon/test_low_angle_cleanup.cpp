@@ -92,6 +92,13 @@ TriangleMesh with_valence3() {
   return m;
 }
 
+// The first run's limits only: for tests of those limits.
+void no_retries(LowAngleCleanupParams& p) {
+  p.retry_normal_change_deg = {};
+  p.retry_spike_volume_mm3 = 0;
+  p.retry_surface_offset_mm = 0;
+}
+
 void expect_cleaned(const TriangleMesh& in, const char* what) {
   SCOPED_TRACE(what);
   const MeshValidity v = check_validity(in);
@@ -161,18 +168,22 @@ TEST(LowAngleCleanup, RejectsInvalidInputAndParameters) {
   // of at least 0 (limits not wider than the first run's skip the retry).
   for (double second : {95.0, -1.0}) {
     p = {};
-    p.retry_normal_change_deg = second;
+    p.retry_normal_change_deg = {45, second};
     EXPECT_THROW(improve_low_angle_triangles(in, v, p), InvalidInputError) << second;
   }
   p = {};
   p.retry_spike_volume_mm3 = -1;
   EXPECT_THROW(improve_low_angle_triangles(in, v, p), InvalidInputError);
   p = {};
-  p.retry_normal_change_deg = 0;  // off
+  p.retry_surface_offset_mm = -1;
+  EXPECT_THROW(improve_low_angle_triangles(in, v, p), InvalidInputError);
+  p = {};
+  p.retry_normal_change_deg = {};  // off
   p.retry_spike_volume_mm3 = 0;
+  p.retry_surface_offset_mm = 0;
   EXPECT_NO_THROW(improve_low_angle_triangles(in, v, p));
-  p.max_normal_change_deg = 60;  // wider than the default retry's 45: no retry, no error
-  p.retry_normal_change_deg = 45;
+  p = {};
+  p.max_normal_change_deg = 60;  // wider than the retries' 45 and 60: they are skipped, no error
   EXPECT_NO_THROW(improve_low_angle_triangles(in, v, p));
 }
 
@@ -237,8 +248,7 @@ TEST(LowAngleCleanup, SecondRunWithAWiderNormalLimitClearsSharpCreases) {
   const int before = mesh_quality(fr.mesh).count_min_angle_below_10;
   ASSERT_GT(before, 0);
   LowAngleCleanupParams one;
-  one.retry_normal_change_deg = 0;
-  one.retry_spike_volume_mm3 = 0;
+  no_retries(one);
   const LowAngleCleanupResult first = improve_low_angle_triangles(fr.mesh, fr.validity, one);
   ASSERT_GT(first.below_after, 0) << "the first run alone clears this frame: the test checks nothing";
   EXPECT_EQ(first.retries_kept, 0);
@@ -270,6 +280,7 @@ TEST(LowAngleCleanup, LastRetryRemovesALongNeedleOfARealFrame) {
   ASSERT_TRUE(fr.validity.valid()) << fr.validity.summary();
   LowAngleCleanupParams two;
   two.retry_spike_volume_mm3 = 0;
+  two.retry_surface_offset_mm = 0;
   const LowAngleCleanupResult before = improve_low_angle_triangles(fr.mesh, fr.validity, two);
   ASSERT_GT(before.below_after, 0) << "nothing left for the last retry: the test checks nothing";
   const LowAngleCleanupResult all = improve_low_angle_triangles(fr.mesh, fr.validity);
@@ -361,7 +372,7 @@ TEST(LowAngleCleanup, RemovesASpikeTipWhateverItsHeight) {
   EXPECT_TRUE(has_vertex_near(kept.mesh, tip));
   LowAngleCleanupParams small;
   small.max_spike_volume_mm3 = 0.5 * s.spike_volume_mm3;
-  small.retry_spike_volume_mm3 = 0;  // the retry's wider limit would take it
+  no_retries(small);  // the retries' wider limits would take it
   EXPECT_TRUE(has_vertex_near(improve_low_angle_triangles(s.mesh, v, small).mesh, tip));
   LowAngleCleanupParams bad;
   bad.spike_angle_sum_deg = 400;
@@ -461,7 +472,7 @@ TEST(LowAngleCleanup, ExcisesAThinTipBehindAThreeCycle) {
                       +[](LowAngleCleanupParams& q) { q.max_spike_volume_mm3 = 0.01; }}) {
     LowAngleCleanupParams q = p;
     change(q);
-    q.retry_spike_volume_mm3 = 0;  // the retry's wider limit would take it
+    no_retries(q);  // the retries' wider limits would take it
     const LowAngleCleanupResult k = improve_low_angle_triangles(s.mesh, v, q);
     EXPECT_LE(k.tips_excised, 1);
     EXPECT_TRUE(has_vertex_near(k.mesh, s.tip_points[0]));

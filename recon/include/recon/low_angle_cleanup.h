@@ -9,6 +9,8 @@
 // cohort it removed 37 % of the triangles below 10 degrees and left the
 // rest. This pass takes an operation only when it raises the local minimum
 // angle and keeps the surface where it was.
+#include <vector>
+
 #include "metrics/mesh.h"
 #include "metrics/validity.h"
 
@@ -24,22 +26,25 @@ struct LowAngleCleanupParams {
   /// area-weighted normal where that face is itself below min_angle_deg,
   /// whose normal means little): no face folds over.
   double max_normal_change_deg = 25;
-  /// Where triangles below min_angle_deg are left, the edits run once more
-  /// on the result with this normal limit instead (degrees, at most 90;
-  /// not above max_normal_change_deg, e.g. 0: no such run), and that is
-  /// kept only when it leaves fewer. At sharp creases (dihedral angles of 90-150 degrees across the
-  /// low faces' edges) every edit turns some face by more than 25 degrees.
-  /// 45 for every run from the start was worse on one cohort frame (6 -> 56:
-  /// edits in its thin wedge made faces intersect, and the attempts that
-  /// leave those places alone did less).
-  double retry_normal_change_deg = 45;
-  /// Where triangles are still left, a last run from that result also
-  /// removes spikes and tips of up to this volume (mm^3; not above
-  /// max_spike_volume_mm3, e.g. 0: no such run), kept only when it leaves
-  /// fewer. A real frame
-  /// kept a valence-3 needle 8 mm long and 1.4 mm wide (about 2.3 mm^3,
-  /// 0.002 mL); 3 for every run was worse on one cohort frame (1 -> 3).
+  /// Retries where triangles below min_angle_deg are left: the edits run
+  /// again from the result kept so far, each time with one limit widened
+  /// further (the widenings add up), and a run is kept only when it leaves
+  /// fewer. First the normal limit, to each of these in turn (degrees, at
+  /// most 90; one not above the current limit is skipped): at sharp creases
+  /// (dihedral angles of 90-150 degrees across the low faces' edges) every
+  /// edit turns some face by more than 25 degrees. A wide limit for every
+  /// run from the start is worse: 45 gave 56 triangles on one cohort frame
+  /// (6 -> 1 this way), 60 gave 6 there; edits in its thin wedge made faces
+  /// intersect, and the attempts that leave those places alone did less.
+  std::vector<double> retry_normal_change_deg = {45, 60};
+  /// Then spikes and tips of up to this volume (mm^3; not above
+  /// max_spike_volume_mm3, e.g. 0: skipped). A real frame kept a valence-3
+  /// needle 8 mm long and 1.4 mm wide (about 2.3 mm^3, 0.002 mL); 3 for
+  /// every run gave 3 triangles on the cohort frame above.
   double retry_spike_volume_mm3 = 3;
+  /// Then edits that move the surface by up to this (mm; not above
+  /// max_surface_offset_mm: skipped).
+  double retry_surface_offset_mm = 0.5;
   /// No operation moves the surface by more than this (mm): a flip the
   /// distance between the old and new face pairs, a collapse or move the
   /// moved vertex's distance from the faces it leaves, a valence-3 removal
@@ -84,7 +89,7 @@ struct LowAngleCleanupResult {
   int tips_excised = 0;         ///< Tips behind a 3-cycle replaced by one face.
   int attempts = 0;             ///< Edit passes run (see improve_low_angle_triangles).
   bool reverted = false;        ///< No attempt gave a valid mesh: `mesh` is the input.
-  int retries_kept = 0;         ///< Runs with wider limits kept (0-2; see retry_normal_change_deg).
+  int retries_kept = 0;         ///< Runs with wider limits kept (see retry_normal_change_deg).
 };
 
 /// For a valid (closed, 2-manifold, outward, intersection-free) mesh: for
