@@ -230,14 +230,14 @@ int cut_inside_handles(const TetMesh& mesh, std::vector<std::uint8_t>& inside, c
                        TunnelGrowth growth) {
   if (inside.size() != mesh.tets.size() || mesh.neighbors.size() != mesh.tets.size() || depth.size() != mesh.tets.size())
     throw InvalidInputError("handle cutting: one label, one neighbour set and one depth per tet are needed");
+  for (double d : depth)
+    if (!std::isfinite(d)) throw InvalidInputError("handle cutting: a depth is not finite");
   const int T = static_cast<int>(mesh.tets.size());
   int seed = -1;
   for (int t = 0; t < T; ++t)
     if (inside[static_cast<std::size_t>(t)] && (seed < 0 || depth[static_cast<std::size_t>(t)] > depth[static_cast<std::size_t>(seed)]))
       seed = t;
   if (seed < 0) return 0;
-  for (double d : depth)
-    if (!std::isfinite(d)) throw InvalidInputError("handle cutting: a depth is not finite");
   RegionGrowth g(mesh, growth != TunnelGrowth::Simple, false);
   // Deepest first, then lowest index: a max-heap on (depth, -index).
   using Entry = std::pair<double, int>;

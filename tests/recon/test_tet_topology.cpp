@@ -231,6 +231,10 @@ TEST(TetTopology, CutsAHandleAcrossItsNarrowestPart) {
   EXPECT_THROW(cut_inside_handles(g.mesh, again, short_depth), InvalidInputError);
   ball_depth[0] = std::nan("");
   EXPECT_THROW(cut_inside_handles(g.mesh, again, ball_depth), InvalidInputError);
+  std::vector<std::uint8_t> empty(T, 0);  // nothing inside: still checked
+  EXPECT_THROW(cut_inside_handles(g.mesh, empty, ball_depth), InvalidInputError);
+  ball_depth[0] = 0;
+  EXPECT_EQ(cut_inside_handles(g.mesh, empty, ball_depth), 0);
 }
 
 TEST(TetTopology, FillsTheCavityOfAHollowBall) {
