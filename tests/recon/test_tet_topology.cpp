@@ -348,16 +348,30 @@ TEST(TetTopology, FillsWhoseRepairFailsOrInflatesAreUndone) {
 // volume. Subject 7 frame 12 (genus 5 before) is closed by the retry
 // (a shelling plug, or since 2026-12-14 a handle cut where that costs
 // less), within the volume allowance.
-TEST(TetTopology, RetryWithShellingClosesWhatTheSimpleFillLeft) {
+namespace {
+// A paper-cohort frame (subject index as in the study, from 0), its point
+// set, and the graph cut of it, checked valid and genus 0.
+struct CohortCut {
+  phantoms::PhantomSeries series;
+  std::vector<DensePointSet> sets;
+  GraphCutResult cut;
+};
+CohortCut cohort_cut(std::size_t subject, int frame) {
   const auto study = studies::read_study(std::string(RVBENCH_SOURCE_DIR) + "/studies/paper-cohort.json");
-  ASSERT_GE(study.subjects.size(), 7u);
-  const auto series = phantoms::generate_series(study.variants.at(0).spec, study.subjects[6], 6);
-  const auto sets = frame_point_sets(series.contours, 12);
-  ASSERT_EQ(sets.size(), 1u);
-  const GraphCutResult r = graph_cut_surface(sets[0]);
-  const MeshValidity v = check_validity(r.surface);
+  CohortCut c;
+  c.series = phantoms::generate_series(study.variants.at(0).spec, study.subjects.at(subject), static_cast<int>(subject));
+  c.sets = frame_point_sets(c.series.contours, frame);
+  EXPECT_EQ(c.sets.size(), 1u);
+  c.cut = graph_cut_surface(c.sets.at(0));
+  const MeshValidity v = check_validity(c.cut.surface);
   EXPECT_TRUE(v.valid()) << v.summary();
   EXPECT_EQ(v.genus, 0);
+  return c;
+}
+}  // namespace
+
+TEST(TetTopology, RetryWithShellingClosesWhatTheSimpleFillLeft) {
+  const auto [series, sets, r] = cohort_cut(6, 12);
   EXPECT_NE(r.tunnel_growth, TunnelGrowth::Simple);
   EXPECT_FALSE(r.tunnel_fill_undone);
   // The frame's record says which growth was kept; the final mesh is genus 0.
@@ -380,15 +394,7 @@ TEST(TetTopology, RetryWithShellingClosesWhatTheSimpleFillLeft) {
 // (about 3 mm^3) and has the lower energy, so it is kept: no triangle
 // below 10 degrees is left in the frame.
 TEST(TetTopology, RetryCutsHandlesWherePluggingCostsMore) {
-  const auto study = studies::read_study(std::string(RVBENCH_SOURCE_DIR) + "/studies/paper-cohort.json");
-  ASSERT_GE(study.subjects.size(), 3u);
-  const auto series = phantoms::generate_series(study.variants.at(0).spec, study.subjects[2], 2);
-  const auto sets = frame_point_sets(series.contours, 9);
-  ASSERT_EQ(sets.size(), 1u);
-  const GraphCutResult r = graph_cut_surface(sets[0]);
-  const MeshValidity v = check_validity(r.surface);
-  EXPECT_TRUE(v.valid()) << v.summary();
-  EXPECT_EQ(v.genus, 0);
+  const auto [series, sets, r] = cohort_cut(2, 9);
   EXPECT_GT(r.handle_cut_tets, 0);
   EXPECT_LT(r.handle_cut_tets, 100);
   EXPECT_EQ(r.tunnel_tets, 0);
