@@ -477,18 +477,19 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
     }
   }
   const PointGrid grid(data, cell);
+  // Squared distance from x to the nearest data point, one lying within
+  // sqrt(bound2).
+  auto nearest2 = [&](const Vector3d& x, double bound2) {
+    if (bound2 <= 9 * grid.cell() * grid.cell()) return grid.nearest2(x, bound2);
+    Nearest rs{bound2};
+    tree.findNeighbors(rs, x.data(), nanoflann::SearchParams());
+    return rs.best;
+  };
   double total_capacity = 0;
   std::vector<std::tuple<int, int, double>> edges;
   edges.reserve(facets.size());
   for (const auto& f : facets) {
-    double d2;
-    if (f.bound2 <= 9 * grid.cell() * grid.cell()) {
-      d2 = grid.nearest2(f.centroid, f.bound2);
-    } else {
-      Nearest rs{f.bound2};
-      tree.findNeighbors(rs, f.centroid.data(), nanoflann::SearchParams());
-      d2 = rs.best;
-    }
+    const double d2 = nearest2(f.centroid, f.bound2);
     const double cap = (std::sqrt(d2) + params.alpha_mm) * f.area;
     edges.emplace_back(f.t, f.n, cap);
     total_capacity += cap;
@@ -723,16 +724,31 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
     for (std::size_t f = 0; f < fan.size(); ++f) roots += root(static_cast<int>(f)) == static_cast<int>(f);
     vertex_bad[static_cast<std::size_t>(v)] = fan.size() >= 2 && roots > 1;
   };
-  std::vector<std::uint8_t> before_fill;
-  int tunnel_tets_before = 0, tunnel_sink_tets_before = 0, repaired_tets_before = 0, handle_cut_tets_before = 0;
+  // The labels and the topology counts of the result, saved and put back.
+  struct Outcome {
+    std::vector<std::uint8_t> inside;
+    int tunnel = 0, sink = 0, repaired = 0, cut = 0;
+    bool undone = false;
+    TunnelGrowth growth = TunnelGrowth::Simple;
+  };
+  auto save = [&] {
+    return Outcome{inside, result.tunnel_tets, result.tunnel_sink_tets, result.repaired_tets, result.handle_cut_tets,
+                   result.tunnel_fill_undone, result.tunnel_growth};
+  };
+  auto restore = [&](const Outcome& o) {
+    inside = o.inside;
+    result.tunnel_tets = o.tunnel;
+    result.tunnel_sink_tets = o.sink;
+    result.repaired_tets = o.repaired;
+    result.handle_cut_tets = o.cut;
+    result.tunnel_fill_undone = o.undone;
+    result.tunnel_growth = o.growth;
+  };
+  Outcome before_fill;
   double volume_before_fill = 0;
   // Back to the labels (and counts) from before the last fill.
   auto undo_fill = [&] {
-    inside = before_fill;
-    result.tunnel_tets = tunnel_tets_before;
-    result.tunnel_sink_tets = tunnel_sink_tets_before;
-    result.repaired_tets = repaired_tets_before;
-    result.handle_cut_tets = handle_cut_tets_before;
+    restore(before_fill);
     result.tunnel_fill_undone = true;
   };
   auto inside_volume = [&] {
@@ -868,12 +884,8 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
     after_repair = inside;
     repaired_after_repair = result.repaired_tets;
   }
-  before_fill = inside;
+  before_fill = save();
   volume_before_fill = inside_volume();
-  tunnel_tets_before = result.tunnel_tets;
-  handle_cut_tets_before = result.handle_cut_tets;
-  repaired_tets_before = result.repaired_tets;
-  tunnel_sink_tets_before = result.tunnel_sink_tets;
   fill_tunnels();
   }
   };
@@ -891,25 +903,6 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
     // simple fill's result. A plug of a wide handle is a membrane one tet
     // thick spanning it; cutting the handle across its narrowest part
     // costs less where the handle is thin.
-    struct Outcome {
-      std::vector<std::uint8_t> inside;
-      int tunnel = 0, sink = 0, repaired = 0, cut = 0;
-      bool undone = false;
-      TunnelGrowth growth = TunnelGrowth::Simple;
-    };
-    auto save = [&] {
-      return Outcome{inside, result.tunnel_tets, result.tunnel_sink_tets, result.repaired_tets, result.handle_cut_tets,
-                     result.tunnel_fill_undone, result.tunnel_growth};
-    };
-    auto restore = [&](const Outcome& o) {
-      inside = o.inside;
-      result.tunnel_tets = o.tunnel;
-      result.tunnel_sink_tets = o.sink;
-      result.repaired_tets = o.repaired;
-      result.handle_cut_tets = o.cut;
-      result.tunnel_fill_undone = o.undone;
-      result.tunnel_growth = o.growth;
-    };
     auto energy = [&] {
       double e = 0;
       for (const auto& [a, b, c] : edges)
@@ -926,7 +919,7 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
       for (int v : mesh.tets[t])
         if (static_cast<std::size_t>(v) < n_data) bound2 = std::min(bound2, squared(c, pts[static_cast<std::size_t>(v)]));
       if (!std::isfinite(bound2)) continue;  // a box tet: not inside
-      depth[t] = std::sqrt(grid.nearest2(c, bound2));
+      depth[t] = std::sqrt(nearest2(c, bound2));
     }
     const Outcome simple_outcome = save();
     std::optional<Outcome> best;
@@ -947,10 +940,8 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
       result.tunnel_fill_undone = false;
       result.tunnel_growth = k.growth;
       growth = k.growth;
-      before_fill = inside;
+      before_fill = save();
       volume_before_fill = inside_volume();
-      tunnel_tets_before = tunnel_sink_tets_before = handle_cut_tets_before = 0;
-      repaired_tets_before = repaired_after_repair;
       if (k.cut) result.handle_cut_tets = cut_inside_handles(mesh, inside, depth, k.growth);
       else fill_tunnels();
       run_rounds(1);

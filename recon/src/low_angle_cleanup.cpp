@@ -1,8 +1,6 @@
 // Quality-driven local cleanup of low-angle triangles (see low_angle_cleanup.h).
 #include "recon/low_angle_cleanup.h"
 
-#include <functional>
-
 #include <CGAL/boost/graph/Euler_operations.h>
 
 #include <algorithm>
@@ -581,7 +579,7 @@ int count_below(const TriangleMesh& mesh, double deg) {
 }  // namespace
 
 namespace {
-// One run of the edits with p.max_normal_change_deg (parameters checked).
+// One run of the edits with p's limits (parameters checked).
 LowAngleCleanupResult cleanup_once(const TriangleMesh& mesh, const MeshValidity& input_validity, const LowAngleCleanupParams& p) {
   LowAngleCleanupResult r;
   r.mesh = mesh;
@@ -666,29 +664,25 @@ LowAngleCleanupResult improve_low_angle_triangles(const TriangleMesh& mesh, cons
   // What a run left, once more from its result with wider limits: the
   // normal limit step by step, then also the spike volume, then also the
   // surface offset. Each is kept only when it leaves fewer; a limit that is
-  // not wider than the one before skips its run.
-  LowAngleCleanupParams wide = p;
-  std::vector<std::function<bool(LowAngleCleanupParams&)>> widen;
+  // not wider than the one before adds no run.
+  std::vector<LowAngleCleanupParams> wider;
+  LowAngleCleanupParams q = p;
   for (double n : p.retry_normal_change_deg)
-    widen.push_back([n](LowAngleCleanupParams& q) {
-      if (!(n > q.max_normal_change_deg)) return false;
+    if (n > q.max_normal_change_deg) {
       q.max_normal_change_deg = n;
-      return true;
-    });
-  widen.push_back([&p](LowAngleCleanupParams& q) {
-    if (!(p.retry_spike_volume_mm3 > q.max_spike_volume_mm3)) return false;
+      wider.push_back(q);
+    }
+  if (p.retry_spike_volume_mm3 > q.max_spike_volume_mm3) {
     q.max_spike_volume_mm3 = p.retry_spike_volume_mm3;
-    return true;
-  });
-  widen.push_back([&p](LowAngleCleanupParams& q) {
-    if (!(p.retry_surface_offset_mm > q.max_surface_offset_mm)) return false;
+    wider.push_back(q);
+  }
+  if (p.retry_surface_offset_mm > q.max_surface_offset_mm) {
     q.max_surface_offset_mm = p.retry_surface_offset_mm;
-    return true;
-  });
-  for (const auto& step : widen) {
+    wider.push_back(q);
+  }
+  for (const LowAngleCleanupParams& limits : wider) {
     if (r.below_after == 0 || p.max_passes == 0) break;
-    if (!step(wide)) continue;
-    LowAngleCleanupResult next = cleanup_once(r.mesh, r.validity, wide);
+    LowAngleCleanupResult next = cleanup_once(r.mesh, r.validity, limits);
     if (next.reverted || next.below_after >= r.below_after) continue;
     next.below_before = r.below_before;
     next.flips += r.flips;

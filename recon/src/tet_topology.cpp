@@ -6,7 +6,7 @@
 #include <cmath>
 #include <deque>
 #include <queue>
-#include <tuple>
+#include <utility>
 
 #include "metrics/errors.h"
 
