@@ -12,6 +12,7 @@ add_library(rvbench_recon
   src/correspondence.cpp
   src/point_set.cpp
   src/sweep_interpolation.cpp
+  src/cut_planes.cpp
   src/delaunay_tetgen.cpp
   src/delaunay_cgal.cpp
   src/graph_cut.cpp

@@ -35,6 +35,7 @@ if(RVBENCH_BUILD_TESTS)
     recon/test_low_angle_cleanup.cpp
     recon/test_tet_topology.cpp
     recon/test_sweep_interpolation.cpp
+    recon/test_cut_planes.cpp
     recon/test_iso_contour.cpp)
 
   rvbench_gtest(test_studies unit

@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <memory>
 #include <numeric>
 
 #include "metrics/errors.h"
 #include "recon/correspondence.h"
+#include "recon/cut_planes.h"
 #include "recon/iso_contour.h"
 #include "recon/medial_axis.h"
 #include "recon/sweep_interpolation.h"
@@ -253,6 +255,31 @@ DensePointSet build_point_set(const ContourStack& stack, const PointSetParams& p
 
   // Interpolation.
   if (params.interpolate) {
+    // Planar cuts: the plane holding a chord of each measured contour, or -1.
+    // Valve planes and the outflow tract's end are at the base: a plane held
+    // by chords in the apical half (straight joins of small apical contours)
+    // is not used.
+    out.cut_planes = detect_cut_planes(stack, params.cut_planes);
+    std::erase_if(out.cut_planes, [&](const CutPlane& cp) {
+      return std::any_of(cp.chords.begin(), cp.chords.end(), [&](const Chord& ch) {
+        const auto from_base = static_cast<std::size_t>(out.base_is_first ? ch.layer : static_cast<int>(K) - 1 - ch.layer);
+        return 2 * from_base >= K;
+      });
+    });
+    std::vector<std::vector<int>> cut_plane_of(K);
+    for (std::size_t k = 0; k < K; ++k) cut_plane_of[k].assign(layers[k].contours.size(), -1);
+    // Every contour that reaches a plane's line is cut by it, whether or not
+    // its chord there is long enough to have found the plane.
+    for (std::size_t pl = 0; pl < out.cut_planes.size(); ++pl)
+      for (std::size_t k = 0; k < K; ++k) {
+        const HalfPlane2 hp = half_plane_on_layer(out.cut_planes[pl], stack, layers[k].position_mm);
+        for (std::size_t i = 0; i < layers[k].contours.size(); ++i) {
+          double reach = -1e300;
+          for (const auto& q : layers[k].contours[i]) reach = std::max(reach, hp.m.dot(q) - hp.c);
+          int& slot = cut_plane_of[k][i];
+          if (slot < 0 && reach > -2 * params.cut_planes.line_tolerance_mm) slot = static_cast<int>(pl);
+        }
+      }
     for (std::size_t k = 0; k + 1 < K; ++k) {
       const double s0 = layers[k].position_mm, s1 = layers[k + 1].position_mm, h = s1 - s0;
       const int n_int = std::max(0, static_cast<int>(std::lround(h / layer_spacing)) - 1);
@@ -314,6 +341,18 @@ DensePointSet build_point_set(const ContourStack& stack, const PointSetParams& p
           cnext = &corr_up[k + 1][static_cast<std::size_t>(j)];
           sn = layers[k + 2].position_mm;
         }
+        // A neighbour's point on a plane's cut follows the cut, not the wall:
+        // a tangent through it would too, and the chord between the two
+        // contours serves instead.
+        auto on_cut = [&](std::size_t layer, std::size_t c) -> std::function<bool(const Vector2d&)> {
+          const int pl = cut_plane_of[layer][c];
+          if (pl < 0) return [](const Vector2d&) { return false; };
+          const HalfPlane2 hp = half_plane_on_layer(out.cut_planes[static_cast<std::size_t>(pl)], stack, layers[layer].position_mm);
+          const double tol = 2 * params.cut_planes.line_tolerance_mm;
+          return [hp, tol](const Vector2d& x) { return std::abs(hp.m.dot(x) - hp.c) <= tol; };
+        };
+        const auto prev_on_cut = has_prev ? on_cut(k - 1, static_cast<std::size_t>(down[k][i])) : nullptr;
+        const auto next_on_cut = has_next ? on_cut(k + 2, static_cast<std::size_t>(up[k + 1][static_cast<std::size_t>(j)])) : nullptr;
         // One sample per correspondence node (the last node closes the turn).
         const std::size_t n = c01.fa.size() - 1;
         std::vector<Vector2d> P0(n), P1(n), M0(n), M1(n);
@@ -321,8 +360,50 @@ DensePointSet build_point_set(const ContourStack& stack, const PointSetParams& p
           P0[q] = c0.at(c01.fa[q]);
           P1[q] = c1.at(c01.fb[q]);
           const Vector2d chord = (P1[q] - P0[q]) / h;
-          M0[q] = has_prev ? Vector2d((P1[q] - cp->at(cprev->a_of_b(c01.fa[q]))) / (s1 - sp)) : chord;
-          M1[q] = has_next ? Vector2d((cn->at(cnext->b_of_a(c01.fb[q])) - P0[q]) / (sn - s0)) : chord;
+          M0[q] = M1[q] = chord;
+          if (has_prev) {
+            const Vector2d x = cp->at(cprev->a_of_b(c01.fa[q]));
+            if (!prev_on_cut(x)) M0[q] = (P1[q] - x) / (s1 - sp);
+          }
+          if (has_next) {
+            const Vector2d x = cn->at(cnext->b_of_a(c01.fb[q]));
+            if (!next_on_cut(x)) M1[q] = (x - P0[q]) / (sn - s0);
+          }
+        }
+        // Across a planar cut: the wall clipped by the plane's line at each level.
+        {
+          int pl = cut_plane_of[k][i];
+          if (pl < 0) pl = cut_plane_of[k + 1][static_cast<std::size_t>(j)];
+          if (pl >= 0) {
+            const CutPlane& cp = out.cut_planes[static_cast<std::size_t>(pl)];
+            std::vector<double> ts;
+            for (int t = 1; t <= n_int; ++t) ts.push_back(static_cast<double>(t) / (n_int + 1));
+            // The drawn contours where there are (on the chord's ends: the
+            // resampled ones cut the corners there by up to a spacing).
+            auto drawn = [&](std::size_t layer, std::size_t c) -> const Polygon2& {
+              const auto& l = layers[layer];
+              return l.measured.size() == l.contours.size() ? l.measured[c] : l.contours[c];
+            };
+            CutSide lower{drawn(k, i), half_plane_on_layer(cp, stack, s0), {}, 0, false};
+            CutSide upper{drawn(k + 1, static_cast<std::size_t>(j)), half_plane_on_layer(cp, stack, s1), {}, 0, false};
+            if (has_prev) {
+              lower.beyond = drawn(k - 1, static_cast<std::size_t>(down[k][i]));
+              lower.beyond_mm = s0 - layers[k - 1].position_mm;
+              lower.beyond_is_cut = cut_plane_of[k - 1][static_cast<std::size_t>(down[k][i])] >= 0;
+            }
+            if (has_next) {
+              upper.beyond = drawn(k + 2, static_cast<std::size_t>(up[k + 1][static_cast<std::size_t>(j)]));
+              upper.beyond_mm = layers[k + 2].position_mm - s1;
+              upper.beyond_is_cut = cut_plane_of[k + 2][static_cast<std::size_t>(up[k + 1][static_cast<std::size_t>(j)])] >= 0;
+            }
+            const auto cut = plane_cut_interpolate(lower, upper, ts, h, b.spacing, params.cut_planes, corr_params);
+            if (cut.size() == ts.size()) {
+              for (int t = 1; t <= n_int; ++t)
+                for (const auto& poly : cut[static_cast<std::size_t>(t - 1)]) inter[static_cast<std::size_t>(t - 1)].push_back(poly);
+              ++out.gaps[k].plane_cut_interpolated;
+              continue;
+            }
+          }
         }
         // The sweep, where a surface is inclined more than atan(sweep_slope)
         // from the long axis between the two slices (a valve plane crossing

@@ -78,6 +78,8 @@ FrameReconstruction reconstruct_frame(const ContourSet& set, int frame_index, co
     g.points = static_cast<int>(ps.points.size());
     g.has_apex = ps.has_apex;
     g.apex = ps.apex;
+    g.cut_planes = static_cast<int>(ps.cut_planes.size());
+    for (const auto& gm : ps.gaps) g.plane_cut_gaps += gm.plane_cut_interpolated;
     GraphCutResult cut;
     try {
       cut = graph_cut_surface(ps, params.cut);
@@ -182,7 +184,15 @@ json to_json(const ReconParams& p) {
                       {"cap_grid_mm", p.points.cap_grid_mm},
                       {"proximity_match_fraction", p.points.proximity_match_fraction},
                       {"correspondence", p.points.correspondence}, {"normal_weight", p.points.normal_weight},
-                      {"sweep_slope", p.points.sweep_slope}}},
+                      {"sweep_slope", p.points.sweep_slope},
+                      {"cut_planes", {{"enabled", p.points.cut_planes.enabled},
+                                      {"line_tolerance_mm", p.points.cut_planes.line_tolerance_mm},
+                                      {"min_chord_mm", p.points.cut_planes.min_chord_mm},
+                                      {"max_angle_deg", p.points.cut_planes.max_angle_deg},
+                                      {"min_layers", p.points.cut_planes.min_layers},
+                                      {"max_tilt_deg", p.points.cut_planes.max_tilt_deg},
+                                      {"support_tolerance_mm", p.points.cut_planes.support_tolerance_mm},
+                                      {"grid_mm", p.points.cut_planes.grid_mm}}}}},
           {"cut", {{"alpha_mm", p.cut.alpha_mm}, {"box_padding_mm", p.cut.box_padding_mm},
                    {"backend", to_string(p.cut.backend)}, {"merge_tolerance_mm", p.cut.merge_tolerance_mm},
                    {"between_plane_margin_mm", p.cut.between_plane_margin_mm},
@@ -233,7 +243,7 @@ ReconParams recon_params_from_json(const json& j, const std::string& w) {
     const auto& s = j["points"];
     const std::string ww = w + ".points";
     require_known_keys(s, {"layer_spacing_mm", "interpolate", "extrapolate", "base_end", "base_extension_fraction",
-             "apex_min_fraction", "apex_max_fraction", "apex_tip_fraction", "cap_grid_mm", "proximity_match_fraction", "correspondence", "normal_weight", "sweep_slope"}, ww);
+             "apex_min_fraction", "apex_max_fraction", "apex_tip_fraction", "cap_grid_mm", "proximity_match_fraction", "correspondence", "normal_weight", "sweep_slope", "cut_planes"}, ww);
     read_field(s, "layer_spacing_mm", p.points.layer_spacing_mm, ww);
     read_field(s, "interpolate", p.points.interpolate, ww);
     read_field(s, "extrapolate", p.points.extrapolate, ww);
@@ -255,6 +265,28 @@ ReconParams recon_params_from_json(const json& j, const std::string& w) {
     read_field(s, "sweep_slope", p.points.sweep_slope, ww);
     if (!(p.points.sweep_slope >= 0) || !std::isfinite(p.points.sweep_slope))
       throw InvalidInputError(ww + ": sweep_slope must be finite and >= 0 (0: no sweep)");
+    if (s.contains("cut_planes")) {
+      const auto& c = s["cut_planes"];
+      const std::string wc = ww + ".cut_planes";
+      require_known_keys(c, {"enabled", "line_tolerance_mm", "min_chord_mm", "max_angle_deg", "min_layers", "max_tilt_deg", "support_tolerance_mm", "grid_mm"}, wc);
+      auto& cp = p.points.cut_planes;
+      read_field(c, "enabled", cp.enabled, wc);
+      read_field(c, "line_tolerance_mm", cp.line_tolerance_mm, wc);
+      read_field(c, "min_chord_mm", cp.min_chord_mm, wc);
+      read_field(c, "max_angle_deg", cp.max_angle_deg, wc);
+      read_field(c, "min_layers", cp.min_layers, wc);
+      read_field(c, "max_tilt_deg", cp.max_tilt_deg, wc);
+      read_field(c, "support_tolerance_mm", cp.support_tolerance_mm, wc);
+      read_field(c, "grid_mm", cp.grid_mm, wc);
+      if (!(cp.line_tolerance_mm > 0) || !std::isfinite(cp.line_tolerance_mm) || !(cp.min_chord_mm > 0) ||
+          !std::isfinite(cp.min_chord_mm) || !(cp.grid_mm > 0) || !std::isfinite(cp.grid_mm))
+        throw InvalidInputError(wc + ": line_tolerance_mm, min_chord_mm and grid_mm must be finite and > 0");
+      if (!(cp.max_angle_deg >= 0 && cp.max_angle_deg < 90)) throw InvalidInputError(wc + ": max_angle_deg must lie in [0, 90)");
+      if (cp.min_layers < 2) throw InvalidInputError(wc + ": min_layers must be >= 2");
+      if (!(cp.max_tilt_deg > 0 && cp.max_tilt_deg < 90)) throw InvalidInputError(wc + ": max_tilt_deg must lie in (0, 90)");
+      if (!(cp.support_tolerance_mm > 0) || !std::isfinite(cp.support_tolerance_mm))
+        throw InvalidInputError(wc + ": support_tolerance_mm must be finite and > 0");
+    }
   }
   if (j.contains("cut")) {
     const auto& s = j["cut"];

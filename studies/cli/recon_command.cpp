@@ -185,6 +185,7 @@ void add_recon_command(CLI::App& app) {
                             {"repaired_tets", g.repaired_tets}, {"tunnel_tets", g.tunnel_tets},
                             {"tunnel_fill_undone", g.tunnel_fill_undone}, {"tunnel_growth", g.tunnel_growth},
                             {"handle_cut_tets", g.handle_cut_tets},
+                            {"cut_planes", g.cut_planes}, {"plane_cut_gaps", g.plane_cut_gaps},
                             {"volume_cut_ml", g.volume_cut_ml},
                             {"volume_smoothed_ml", g.volume_smoothed_ml}, {"volume_ml", g.volume_ml},
                             {"smoothing_iterations", g.smoothing_iterations},

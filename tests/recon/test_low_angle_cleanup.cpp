@@ -208,14 +208,16 @@ TEST(LowAngleCleanup, ReconstructionOfCrescentHasFewerLowAngleTriangles) {
   // The gate's crescent at ED, interpolated with the arc-length
   // correspondence: the remeshed surface keeps 4 triangles below 10 degrees
   // (thin wedges, the apical tip); the cleanup leaves 2 (on 2026-12-14) and
-  // the result stays valid. With matched normals (the default) this frame
-  // has none to clean up.
+  // the result stays valid. With matched normals (the default), or with
+  // the valve plane followed across its gaps (points.cut_planes, on by
+  // default since 2026-12-15), this frame has none to clean up.
   phantoms::PhantomSpec spec;
   spec.family = "crescent-rv";
   spec.motion.frames = 10;
   const auto series = phantoms::generate_series(spec, phantoms::Subject{"s", 'F', 30, 1.6, 900, 150, 60});
   ReconParams arc;
   arc.points.correspondence = "arc-length";
+  arc.points.cut_planes.enabled = false;
   const FrameReconstruction r = reconstruct_frame(series.contours, 0, arc);
   ASSERT_EQ(r.groups.size(), 1u);
   const auto& g = r.groups[0];
@@ -231,9 +233,11 @@ TEST(LowAngleCleanup, ReconstructionOfCrescentHasFewerLowAngleTriangles) {
   EXPECT_EQ(mesh_quality(r0.mesh).count_min_angle_below_10, g.low_angle_before);
 }
 
-// Paper cohort subject 7, frame 8: the remeshed surface has 4 triangles
-// below 10 degrees at sharp creases (dihedral angles of 90-140 degrees
-// across their edges, 2026-12-14). With the 25 degree normal limit every
+// Paper cohort subject 7, frame 8, interpolated without its valve plane
+// (points.cut_planes off; with it the frame's surface has none left after
+// the first run): the remeshed surface has 4 triangles below 10 degrees at
+// sharp creases (dihedral angles of 90-140 degrees across their edges,
+// 2026-12-14). With the 25 degree normal limit every
 // edit left for two of them turns a face too far; the second run with 45
 // degrees, from the first run's result, removes them, and the surface stays
 // valid and in place.
@@ -243,6 +247,7 @@ TEST(LowAngleCleanup, SecondRunWithAWiderNormalLimitClearsSharpCreases) {
   const auto series = phantoms::generate_series(study.variants.at(0).spec, study.subjects[6], 6);
   ReconParams raw;
   raw.low_angle.enabled = false;
+  raw.points.cut_planes.enabled = false;
   const FrameReconstruction fr = reconstruct_frame(series.contours, 8, raw);
   ASSERT_TRUE(fr.validity.valid()) << fr.validity.summary();
   const int before = mesh_quality(fr.mesh).count_min_angle_below_10;

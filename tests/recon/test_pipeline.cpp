@@ -83,6 +83,53 @@ TEST(PointSet, CrescentUnderAFlatValvePlaneInterpolatesWithinOneMillimetre) {
   EXPECT_LT(worst[1], 1.0);
 }
 
+TEST(PointSet, CrescentUnderItsTiltedValvePlaneInterpolatesWithinOneMillimetre) {
+  // Issue 3's 1 mm on the crescent with its default 15 deg valve plane, over
+  // a beating cycle (10 frames): the plane is found from the chords of the
+  // basal contours and the gaps it crosses are interpolated across it
+  // (recon/cut_planes.h). Measured (2026-12-15): worst 0.72-0.85 mm per
+  // frame, near the apex. Along the correspondence alone (points.cut_planes
+  // off) the same frames reach 2.6-5.4 mm, 1.5-3 % of points beyond 1 mm.
+  phantoms::PhantomSpec spec;
+  spec.family = "crescent-rv";
+  spec.motion.frames = 10;
+  const auto series = phantoms::generate_series(spec, phantoms::Subject{"s", 'F', 30, 1.6, 900, 0, 0});
+  double worst_any = 0;
+  int over = 0;
+  for (int frame = 0; frame < 10; ++frame) {
+    const auto shape = series.truth.frame_shape(frame);
+    const auto sets = frame_point_sets(series.contours, frame);
+    ASSERT_EQ(sets.size(), 1u);
+    EXPECT_EQ(sets[0].cut_planes.size(), 1u) << "frame " << frame;
+    double worst_measured = 0;
+    for (std::size_t i = 0; i < sets[0].points.size(); ++i) {
+      const int k = static_cast<int>(sets[0].kinds[i]);
+      if (k > 1) continue;
+      const double d = std::abs(shape->closest_surface_point(sets[0].points[i]).signed_distance_mm);
+      if (k == 0) {
+        worst_measured = std::max(worst_measured, d);
+      } else {
+        worst_any = std::max(worst_any, d);
+        over += d > 1.0;
+      }
+    }
+    EXPECT_LT(worst_measured, 0.05 + shape->distance_bound_mm()) << "frame " << frame;
+  }
+  EXPECT_EQ(over, 0);
+  EXPECT_LT(worst_any, 1.0);
+  // Without the planes the same frames are off by more (the test would not
+  // notice the rule going away otherwise).
+  ReconParams off;
+  off.points.cut_planes.enabled = false;
+  const auto sets = frame_point_sets(series.contours, 0, off);
+  const auto shape = series.truth.frame_shape(0);
+  double worst_off = 0;
+  for (std::size_t i = 0; i < sets[0].points.size(); ++i)
+    if (sets[0].kinds[i] == PointKind::Interpolated)
+      worst_off = std::max(worst_off, std::abs(shape->closest_surface_point(sets[0].points[i]).signed_distance_mm));
+  EXPECT_GT(worst_off, 2.0);
+}
+
 TEST(PointSet, ObliqueApicalCrescentsArePairedByProximity) {
   // The crescent's last two sections (8 mm apart, the apical one about 4 mm
   // thick) do not overlap in projection: the apical shell is oblique. Paired

@@ -109,20 +109,23 @@ TEST(SweepInterpolation, TiltedValvePlaneOfTheCrescent) {
   // The crescent phantom with its default 15 deg valve plane (8 mm slices,
   // exact contours): the plane's trace moves about 30 mm across per gap, so
   // correspondence paths cut the septal arc. Measured worst distance of an
-  // interpolated point to the true surface: 3.51 mm along the
-  // correspondence (sweep_slope 0, the default), 2.58 mm with the sweep
-  // (sweep_slope 2) in the three basal gaps; points beyond 1 mm 1.51 % ->
-  // 0.53 %. The limits are those figures plus 0.1 mm / 0.1 points. Issue
-  // 3's 1 mm is not met: what is left is a horn the plane leaves early in a
-  // gap, which a sweep over the whole gap cannot know (see README).
+  // interpolated point to the true surface, without the cut-plane rule
+  // (points.cut_planes off): 3.51 mm along the correspondence, 2.58 mm with
+  // the sweep (sweep_slope 2) in the three basal gaps; points beyond 1 mm
+  // 1.51 % -> 0.53 %. The sweep moves the cut at constant speed, so a horn
+  // the plane leaves early in a gap stays too long. With the plane found
+  // from the basal chords (the default) the three gaps are interpolated
+  // across it instead: 0.79 mm, none beyond 1 mm, and the sweep is not
+  // reached. The limits are those figures plus 0.1 mm / 0.1 points.
   phantoms::PhantomSpec spec;
   spec.family = "crescent-rv";
   spec.motion.frames = 1;
   const auto series = phantoms::generate_series(spec, phantoms::Subject{"s", 'F', 30, 1.6, 900, 0, 0});
   const auto shape = series.truth.frame_shape(0);
-  auto measure = [&](double slope, int& swept) {
+  auto measure = [&](double slope, bool cut_planes, int& swept) {
     ReconParams p;
     p.points.sweep_slope = slope;
+    p.points.cut_planes.enabled = cut_planes;
     const auto sets = frame_point_sets(series.contours, 0, p);
     swept = 0;
     for (const auto& g : sets.at(0).gaps) swept += g.sweep_interpolated;
@@ -137,14 +140,18 @@ TEST(SweepInterpolation, TiltedValvePlaneOfTheCrescent) {
     }
     return std::pair{worst, 100.0 * over / n};
   };
-  int swept_off = 0, swept_on = 0;
-  const auto [worst_off, share_off] = measure(0, swept_off);
+  int swept_off = 0, swept_on = 0, swept_planes = 0;
+  const auto [worst_off, share_off] = measure(0, false, swept_off);
   EXPECT_EQ(ReconParams{}.points.sweep_slope, 0.0);  // off unless asked for
-  const auto [worst_on, share_on] = measure(2.0, swept_on);
+  const auto [worst_on, share_on] = measure(2.0, false, swept_on);
+  const auto [worst_planes, share_planes] = measure(2.0, true, swept_planes);
   EXPECT_EQ(swept_off, 0);
   EXPECT_EQ(swept_on, 3);
+  EXPECT_EQ(swept_planes, 0);
   EXPECT_GT(worst_off, 3.4);
   EXPECT_LT(worst_on, 2.7);
+  EXPECT_LT(worst_planes, 0.9);
   EXPECT_GT(share_off, 1.4);
   EXPECT_LT(share_on, 0.63);
+  EXPECT_EQ(share_planes, 0.0);
 }

@@ -298,6 +298,10 @@ TEST(TetTopology, CrescentReconstructionsAreTopologicalSpheres) {
     EXPECT_EQ(d.validity.genus, 0) << "frame " << frame;
     ReconParams arc;
     arc.points.correspondence = "arc-length";
+    // Interpolated across the valve plane (points.cut_planes) the basal
+    // horns make no handle either: the handles come from the paths that
+    // cut the septal arc there.
+    arc.points.cut_planes.enabled = false;
     const FrameReconstruction r = reconstruct_frame(series.contours, frame, arc);
     EXPECT_TRUE(r.validity.valid()) << frame << ": " << r.validity.summary();
     EXPECT_EQ(r.validity.genus, 0) << "frame " << frame;

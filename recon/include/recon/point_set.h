@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "metrics/mesh.h"
+#include "recon/cut_planes.h"
 #include "recon/stack.h"
 
 namespace rvbench::recon {
@@ -69,6 +70,12 @@ struct PointSetParams {
   /// contours, slightly worse topology and angles on noisy and real
   /// contours; see README.
   double sweep_slope = 0.0;
+  /// Planar cuts (recon/cut_planes.h): one-to-one pairs of which either
+  /// contour has a chord on a detected plane are interpolated as the wall
+  /// clipped by that plane's line at each level (before the sweep and the
+  /// correspondence are tried). Only planes whose chords lie in the basal
+  /// half of the stack are used (valve planes, the outflow tract's end).
+  CutPlaneParams cut_planes;
 };
 
 /// Diagnostics of one matched gap between two layers.
@@ -83,6 +90,8 @@ struct GapMatch {
   int shape_interpolated = 0;
   /// One-to-one pairs interpolated by the sweep (PointSetParams::sweep_slope).
   int sweep_interpolated = 0;
+  /// One-to-one pairs interpolated across a detected cut plane (PointSetParams::cut_planes).
+  int plane_cut_interpolated = 0;
 };
 
 struct DensePointSet {
@@ -92,6 +101,7 @@ struct DensePointSet {
   std::vector<PointKind> kinds;         ///< #P
   std::vector<int> plane_of_point;      ///< #P: index into planes, -1 for cap points.
   std::vector<ConstraintPlane> planes;  ///< Measured layers first, then interpolated ones (not sorted).
+  std::vector<CutPlane> cut_planes;     ///< Planar cuts detected in the measured contours (recon/cut_planes.h).
   std::vector<GapMatch> gaps;
   double slice_spacing_mm = 0;
   bool base_is_first = true;

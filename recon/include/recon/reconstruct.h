@@ -56,6 +56,10 @@ struct GroupReconstruction {
   /// Inside tets set outside where the retry cut handles instead of
   /// plugging them (GraphCutResult::handle_cut_tets).
   int handle_cut_tets = 0;
+  /// Planar cuts detected in the measured contours, and the gaps
+  /// interpolated across one (DensePointSet::cut_planes, GapMatch).
+  int cut_planes = 0;
+  int plane_cut_gaps = 0;
   double volume_cut_ml = 0;       ///< Straight from the graph cut.
   double volume_smoothed_ml = 0;  ///< After HC smoothing.
   double volume_ml = 0;           ///< After remeshing.

@@ -1,0 +1,419 @@
+#include "recon/cut_planes.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <tuple>
+
+#include "metrics/errors.h"
+#include "recon/iso_contour.h"
+
+namespace rvbench::recon {
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+
+namespace {
+
+double cross2(const Vector2d& a, const Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+bool finite_positive(double x) { return std::isfinite(x) && x > 0; }
+
+// Distance of p from the line through a and b (a != b).
+double line_distance(const Vector2d& p, const Vector2d& a, const Vector2d& b) {
+  const Vector2d d = b - a;
+  return std::abs(cross2(d, p - a)) / d.norm();
+}
+
+// Least-squares plane through points: unit normal and the largest residual.
+std::pair<Vector3d, double> fit_plane(const std::vector<Vector3d>& x, Vector3d& centroid) {
+  centroid = Vector3d::Zero();
+  for (const auto& p : x) centroid += p;
+  centroid /= static_cast<double>(x.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : x) cov += (p - centroid) * (p - centroid).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  const Vector3d n = eig.eigenvectors().col(0).normalized();  // smallest eigenvalue first
+  double worst = 0;
+  for (const auto& p : x) worst = std::max(worst, std::abs(n.dot(p - centroid)));
+  return {n, worst};
+}
+
+}  // namespace
+
+// The boundary walked inside the half-plane, and along the line from each
+// exit to the entry that closes its interval (crossings sorted along the
+// line; for a simple polygon consecutive pairs bound the intervals inside it).
+std::vector<Polygon2> clip_to_half_plane(const Polygon2& poly, const HalfPlane2& h) {
+  if (poly.size() < 3) throw InvalidInputError("clip_to_half_plane: a polygon needs at least 3 vertices");
+  const std::size_t n = poly.size();
+  std::vector<double> f(n);
+  bool any_in = false, any_out = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    f[i] = h.m.dot(poly[i]) - h.c;
+    (f[i] <= 0 ? any_in : any_out) = true;
+  }
+  if (!any_out) return {poly};
+  if (!any_in) return {};
+  struct Crossing {
+    Vector2d x;
+    std::size_t edge;  // from vertex edge to edge + 1
+    bool entry;        // outside -> inside
+    double s;          // position along the line
+  };
+  const Vector2d d(-h.m.y(), h.m.x());  // travel along the line with the region on the left
+  std::vector<Crossing> cr;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t j = (i + 1) % n;
+    const bool in_i = f[i] <= 0, in_j = f[j] <= 0;
+    if (in_i == in_j) continue;
+    const double t = f[i] / (f[i] - f[j]);
+    const Vector2d x = poly[i] + t * (poly[j] - poly[i]);
+    cr.push_back({x, i, in_j, d.dot(x)});
+  }
+  std::vector<std::size_t> order(cr.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return cr[a].s != cr[b].s ? cr[a].s < cr[b].s : a < b; });
+  std::vector<std::size_t> rank(cr.size()), partner(cr.size());
+  for (std::size_t k = 0; k < order.size(); ++k) rank[order[k]] = k;
+  for (std::size_t k = 0; k < cr.size(); ++k) partner[k] = order[rank[k] ^ 1u];
+  // Crossings in polygon order: edge index order, so the next crossing
+  // after an entry on edge e is the next in `cr` (cyclically).
+  std::vector<bool> used(cr.size(), false);
+  std::vector<Polygon2> out;
+  for (std::size_t start = 0; start < cr.size(); ++start) {
+    if (!cr[start].entry || used[start]) continue;
+    Polygon2 loop;
+    std::size_t k = start;
+    for (std::size_t guard = 0; guard <= cr.size(); ++guard) {
+      used[k] = true;
+      loop.push_back(cr[k].x);
+      // Walk from the entry to the next crossing (an exit).
+      const std::size_t exit = (k + 1) % cr.size();
+      if (cr[exit].entry) return {};  // not a simple polygon
+      for (std::size_t v = (cr[k].edge + 1) % n;; v = (v + 1) % n) {
+        loop.push_back(poly[v]);
+        if (v == cr[exit].edge) break;
+      }
+      used[exit] = true;
+      loop.push_back(cr[exit].x);
+      k = partner[exit];
+      if (!cr[k].entry) return {};
+      if (k == start) break;
+    }
+    if (k != start) return {};
+    out.push_back(remove_duplicate_points(loop, 1e-9));
+  }
+  return out;
+}
+
+std::vector<std::pair<int, int>> straight_runs(const Polygon2& polygon, double tolerance_mm, double min_length_mm) {
+  if (polygon.size() < 3) throw InvalidInputError("straight_runs: a polygon needs at least 3 vertices");
+  if (!finite_positive(tolerance_mm) || !finite_positive(min_length_mm))
+    throw InvalidInputError("straight_runs: tolerance and length must be finite and > 0");
+  const int n = static_cast<int>(polygon.size());
+  auto at = [&](int i) -> const Vector2d& { return polygon[static_cast<std::size_t>(((i % n) + n) % n)]; };
+  // Longest run from each start: extended while every vertex in between
+  // stays within the tolerance of the line through its ends.
+  struct Run {
+    int start, count;  // vertices start .. start + count (cyclic)
+    double length;
+  };
+  std::vector<Run> runs;
+  for (int i = 0; i < n; ++i) {
+    int best = 0;
+    for (int k = 2; k < n - 1; ++k) {
+      const Vector2d &a = at(i), &b = at(i + k);
+      if ((b - a).norm() <= 0) break;
+      bool ok = true;
+      for (int q = 1; q < k && ok; ++q) ok = line_distance(at(i + q), a, b) <= tolerance_mm;
+      if (!ok) break;
+      best = k;
+    }
+    if (best == 0) continue;
+    const double length = (at(i + best) - at(i)).norm();
+    if (length < min_length_mm) continue;
+    // The whole polygon on the left of the run (the region's side).
+    const Vector2d a = at(i), d = (at(i + best) - a) / length;
+    bool support = true;
+    for (const auto& p : polygon) support = support && cross2(d, p - a) >= -tolerance_mm;
+    if (support) runs.push_back({i, best, length});
+  }
+  std::sort(runs.begin(), runs.end(), [](const Run& x, const Run& y) { return x.length != y.length ? x.length > y.length : x.start < y.start; });
+  std::vector<char> taken(static_cast<std::size_t>(n), 0);
+  std::vector<std::pair<int, int>> out;
+  for (const auto& r : runs) {
+    bool free = true;
+    for (int q = 0; q <= r.count && free; ++q) free = !taken[static_cast<std::size_t>((r.start + q) % n)];
+    if (!free) continue;
+    for (int q = 0; q <= r.count; ++q) taken[static_cast<std::size_t>((r.start + q) % n)] = 1;
+    out.emplace_back(r.start, (r.start + r.count) % n);
+  }
+  return out;
+}
+
+std::vector<CutPlane> detect_cut_planes(const ContourStack& stack, const CutPlaneParams& params) {
+  if (!finite_positive(params.line_tolerance_mm) || !finite_positive(params.min_chord_mm))
+    throw InvalidInputError("cut planes: line_tolerance_mm and min_chord_mm must be finite and > 0");
+  if (!(params.max_angle_deg >= 0 && params.max_angle_deg < 90))
+    throw InvalidInputError("cut planes: max_angle_deg must lie in [0, 90)");
+  if (params.min_layers < 2) throw InvalidInputError("cut planes: min_layers must be >= 2");
+  if (!(params.max_tilt_deg > 0 && params.max_tilt_deg < 90)) throw InvalidInputError("cut planes: max_tilt_deg must lie in (0, 90)");
+  if (!finite_positive(params.grid_mm) || !finite_positive(params.support_tolerance_mm))
+    throw InvalidInputError("cut planes: grid_mm and support_tolerance_mm must be finite and > 0");
+  std::vector<CutPlane> planes;
+  if (!params.enabled) return planes;
+  std::vector<Chord> chords;
+  for (std::size_t k = 0; k < stack.layers.size(); ++k) {
+    const auto& layer = stack.layers[k];
+    const bool drawn = layer.measured.size() == layer.contours.size();
+    for (std::size_t c = 0; c < layer.contours.size(); ++c) {
+      const Polygon2& poly = drawn ? layer.measured[c] : layer.contours[c];
+      if (poly.size() < 3) continue;
+      for (const auto& [i, j] : straight_runs(poly, params.line_tolerance_mm, params.min_chord_mm)) {
+        Chord ch;
+        ch.layer = static_cast<int>(k);
+        ch.contour = static_cast<int>(c);
+        ch.a = poly[static_cast<std::size_t>(i)];
+        ch.b = poly[static_cast<std::size_t>(j)];
+        const int n = static_cast<int>(poly.size());
+        for (int q = i;; q = (q + 1) % n) {
+          ch.points.push_back(poly[static_cast<std::size_t>(q)]);
+          if (q == j) break;
+        }
+        chords.push_back(std::move(ch));
+      }
+    }
+  }
+  const double cos_max = std::cos(params.max_angle_deg * std::numbers::pi / 180.0);
+  const double plane_tol = 2 * params.line_tolerance_mm;
+  auto dir = [](const Chord& c) { return Vector2d((c.b - c.a).normalized()); };
+  auto points3 = [&](const std::vector<std::size_t>& set) {
+    std::vector<Vector3d> x;
+    for (std::size_t q : set)
+      for (const auto& w : chords[q].points)
+        x.push_back(stack.to_patient(w, stack.layers[static_cast<std::size_t>(chords[q].layer)].position_mm));
+    return x;
+  };
+  std::vector<char> used(chords.size(), 0);
+  for (;;) {
+    std::vector<std::size_t> best;
+    double best_residual = 0;
+    Vector3d best_normal = Vector3d::Zero(), best_centroid = Vector3d::Zero();
+    for (std::size_t p = 0; p < chords.size(); ++p)
+      for (std::size_t q = p + 1; q < chords.size(); ++q) {
+        if (used[p] || used[q] || chords[p].layer == chords[q].layer || dir(chords[p]).dot(dir(chords[q])) < cos_max) continue;
+        Vector3d centroid;
+        auto [normal, residual] = fit_plane(points3({p, q}), centroid);
+        if (residual > plane_tol) continue;
+        // Every other free chord along the same plane and direction joins.
+        std::vector<std::size_t> set{p, q};
+        for (std::size_t r = 0; r < chords.size(); ++r) {
+          if (used[r] || r == p || r == q || dir(chords[r]).dot(dir(chords[p])) < cos_max) continue;
+          bool on = true;
+          for (const auto& x : points3({r})) on = on && std::abs(normal.dot(x - centroid)) <= plane_tol;
+          if (on) set.push_back(r);
+        }
+        std::sort(set.begin(), set.end());
+        std::tie(normal, residual) = fit_plane(points3(set), centroid);
+        if (residual > plane_tol) continue;
+        if (set.size() > best.size() || (set.size() == best.size() && residual < best_residual)) {
+          best = set;
+          best_residual = residual;
+          best_normal = normal;
+          best_centroid = centroid;
+        }
+      }
+    if (best.empty()) break;
+    for (std::size_t q : best) used[q] = 1;
+    std::vector<int> layers;
+    for (std::size_t q : best) layers.push_back(chords[q].layer);
+    std::sort(layers.begin(), layers.end());
+    layers.erase(std::unique(layers.begin(), layers.end()), layers.end());
+    if (static_cast<int>(layers.size()) < params.min_layers) continue;
+    // A plane that cuts two layers cuts the layers between them too.
+    if (layers.back() - layers.front() + 1 != static_cast<int>(layers.size())) continue;
+    // Steeper planes barely move across a section from one layer to the next.
+    if (std::abs(best_normal.dot(stack.normal)) < std::cos(params.max_tilt_deg * std::numbers::pi / 180.0)) continue;
+    // The region on the left of each chord must lie on one side of the plane.
+    int sides = 0;
+    for (std::size_t q : best) {
+      const Vector2d left(-dir(chords[q]).y(), dir(chords[q]).x());
+      sides += best_normal.dot(stack.u * left.x() + stack.v * left.y()) < 0 ? 1 : -1;
+    }
+    if (std::abs(sides) != static_cast<int>(best.size())) continue;
+    CutPlane plane;
+    plane.normal = sides > 0 ? best_normal : Vector3d(-best_normal);
+    plane.offset = plane.normal.dot(best_centroid);
+    // A plane that bounds the shape has every contour of every layer on its
+    // inside: a line that merely happens to hold straight runs of two
+    // layers (joins of contour pieces, flat stretches of a noisy wall)
+    // passes through other layers' contours.
+    // Distances in each slice, from the plane's line there.
+    bool bounds = true;
+    for (std::size_t k = 0; k < stack.layers.size() && bounds; ++k) {
+      const HalfPlane2 h = half_plane_on_layer(plane, stack, stack.layers[k].position_mm);
+      for (const auto& poly : stack.layers[k].contours)
+        for (const auto& w : poly)
+          if (h.m.dot(w) - h.c > params.support_tolerance_mm) {
+            bounds = false;
+            break;
+          }
+    }
+    if (!bounds) continue;
+    plane.max_residual_mm = best_residual;
+    for (std::size_t q : best) plane.chords.push_back(chords[q]);
+    planes.push_back(std::move(plane));
+  }
+  return planes;
+}
+
+HalfPlane2 half_plane_on_layer(const CutPlane& plane, const ContourStack& stack, double position_mm) {
+  const Vector2d m(plane.normal.dot(stack.u), plane.normal.dot(stack.v));
+  const double c = plane.offset - plane.normal.dot(stack.origin) - plane.normal.dot(stack.normal) * position_mm;
+  const double len = m.norm();
+  return {m / len, c / len};
+}
+
+std::vector<std::vector<Polygon2>> plane_cut_interpolate(const CutSide& sa, const CutSide& sb, const std::vector<double>& ts,
+                                                         double gap_mm, double spacing_mm, const CutPlaneParams& params,
+                                                         const CorrespondenceParams& correspondence) {
+  const double grid_mm = params.grid_mm;
+  for (double t : ts)
+    if (!(t > 0 && t < 1)) throw InvalidInputError("plane_cut_interpolate: fractions must lie in (0, 1)");
+  for (const CutSide* side : {&sa, &sb}) {
+    if (side->contour.size() < 3 || (!side->beyond.empty() && side->beyond.size() < 3))
+      throw InvalidInputError("plane_cut_interpolate: a polygon has fewer than 3 points");
+    if (!side->beyond.empty() && !finite_positive(side->beyond_mm))
+      throw InvalidInputError("plane_cut_interpolate: beyond_mm must be finite and > 0");
+  }
+  if (!finite_positive(gap_mm) || !finite_positive(spacing_mm) || !finite_positive(grid_mm))
+    throw InvalidInputError("plane_cut_interpolate: gap, spacing and grid must be finite and > 0");
+  const Polygon2 &a = sa.contour, &b = sb.contour;
+  const HalfPlane2 &ha = sa.half_plane, &hb = sb.half_plane;
+  // W = own u (V \ own half-plane): the own polygon itself where the other
+  // lies inside its half-plane (the less cut side).
+  auto outside = [](const Polygon2& p, const HalfPlane2& h, double tol) {
+    for (const auto& q : p)
+      if (h.m.dot(q) - h.c > tol) return true;
+    return false;
+  };
+  Vector2d lo = a[0], hi = a[0];
+  for (const auto* p : {&a, &b, &sa.beyond, &sb.beyond})
+    for (const auto& q : *p) {
+      lo = lo.cwiseMin(q);
+      hi = hi.cwiseMax(q);
+    }
+  lo -= Vector2d::Constant(4 * grid_mm);
+  hi += Vector2d::Constant(4 * grid_mm);
+  auto grid_of = [&](const Polygon2& p) { return signed_distance_grid({p}, lo, hi, grid_mm); };
+  auto wall = [&](const CutSide& own, const CutSide& other) -> Polygon2 {
+    const HalfPlane2& h = own.half_plane;
+    if (!outside(other.contour, h, grid_mm)) return own.contour;
+    const ScalarGrid2 so = grid_of(own.contour), sx = grid_of(other.contour);
+    // The other side's region extrapolated to this layer, where its signed
+    // distance is its wall's: within its own chord's reach (the distance to
+    // its line no more than to its boundary) it is the chord's, and taken as is.
+    std::vector<double> v = sx.values;
+    if (!other.beyond.empty()) {
+      const ScalarGrid2 sf = grid_of(other.beyond);
+      const double w = gap_mm / other.beyond_mm;
+      const HalfPlane2& ho = other.half_plane;
+      // Only a side that reaches its line has a chord there.
+      double reach = -1e300;
+      for (const auto& q : other.contour) reach = std::max(reach, ho.m.dot(q) - ho.c);
+      const bool chorded = reach > -grid_mm;
+      for (int j = 0; j < sx.ny; ++j)
+        for (int i = 0; i < sx.nx; ++i) {
+          const std::size_t c = static_cast<std::size_t>(j) * static_cast<std::size_t>(sx.nx) + static_cast<std::size_t>(i);
+          const Vector2d x = sx.origin + Vector2d(i * sx.spacing.x(), j * sx.spacing.y());
+          if (!chorded || std::abs(ho.m.dot(x) - ho.c) > std::abs(sx.values[c]) + grid_mm)
+            v[c] = sx.values[c] + w * (sx.values[c] - sf.values[c]);
+        }
+    }
+    ScalarGrid2 g = so;
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) {
+        const std::size_t c = static_cast<std::size_t>(j) * static_cast<std::size_t>(g.nx) + static_cast<std::size_t>(i);
+        const Vector2d x = g.origin + Vector2d(i * g.spacing.x(), j * g.spacing.y());
+        // Borrowed only between the two lines: beyond this side's, within the other's.
+        // (from 2 grid cells inside this side's line, so that the union has no seam there)
+        const double beyond_line = -(h.m.dot(x) - h.c) - 2 * grid_mm;
+        const double within_other = other.half_plane.m.dot(x) - other.half_plane.c;
+        g.values[c] = std::min(so.values[c], std::max({v[c], beyond_line, within_other}));
+      }
+    Polygon2 main;
+    double main_area = 0, rest = 0;
+    for (auto& loop : iso_contours(g, 0.0, true, grid_mm * grid_mm)) {
+      const double area = signed_area(loop);
+      if (area <= 0) return {};  // a hole: not one region
+      if (area > main_area) {
+        rest += main_area;
+        main_area = area;
+        main = std::move(loop);
+      } else {
+        rest += area;
+      }
+    }
+    if (main.empty() || rest > 0.01 * main_area) return {};
+    return main;
+  };
+  // The plane bounds the shape only if each side lies within its own half-plane.
+  if (outside(a, ha, grid_mm) || outside(b, hb, grid_mm)) return {};
+  const Polygon2 wa = wall(sa, sb), wb = wall(sb, sa);
+  if (wa.size() < 3 || wb.size() < 3) return {};
+  const Polygon2 ra = resample_spacing(wa, spacing_mm), rb = resample_spacing(wb, spacing_mm);
+  const ContourCorrespondence corr = correspond_contours(ra, rb, gap_mm, correspondence);
+  const ArcLengthCurve ca(ra), cb(rb);
+  const std::size_t n = corr.fa.size() - 1;
+  // Cubic Hermite through the corresponding points, with tangents from the
+  // partners beyond that the plane does not cut (a cut partner's points
+  // follow its cut, not the wall); the chord where there is none.
+  std::vector<Vector2d> P0(n), P1(n), M0(n), M1(n);
+  for (std::size_t q = 0; q < n; ++q) {
+    P0[q] = ca.at(corr.fa[q]);
+    P1[q] = cb.at(corr.fb[q]);
+    M0[q] = M1[q] = (P1[q] - P0[q]) / gap_mm;
+  }
+  if (!sa.beyond.empty() && !sa.beyond_is_cut) {
+    const ContourCorrespondence c = correspond_contours(sa.beyond, ra, sa.beyond_mm, correspondence);
+    const ArcLengthCurve cp(sa.beyond);
+    for (std::size_t q = 0; q < n; ++q) M0[q] = (P1[q] - cp.at(c.a_of_b(corr.fa[q]))) / (gap_mm + sa.beyond_mm);
+  }
+  if (!sb.beyond.empty() && !sb.beyond_is_cut) {
+    const ContourCorrespondence c = correspond_contours(rb, sb.beyond, sb.beyond_mm, correspondence);
+    const ArcLengthCurve cn(sb.beyond);
+    for (std::size_t q = 0; q < n; ++q) M1[q] = (cn.at(c.b_of_a(corr.fb[q])) - P0[q]) / (gap_mm + sb.beyond_mm);
+  }
+  std::vector<std::vector<Polygon2>> out;
+  for (double t : ts) {
+    const double h00 = 2 * t * t * t - 3 * t * t + 1, h10 = t * t * t - 2 * t * t + t;
+    const double h01 = -2 * t * t * t + 3 * t * t, h11 = t * t * t - t * t;
+    Polygon2 cubic(n), linear(n);
+    for (std::size_t q = 0; q < n; ++q) {
+      cubic[q] = h00 * P0[q] + h10 * gap_mm * M0[q] + h01 * P1[q] + h11 * gap_mm * M1[q];
+      linear[q] = (1 - t) * P0[q] + t * P1[q];
+    }
+    Polygon2 w = resample_spacing(cubic, spacing_mm);
+    if (signed_area(w) <= 0 || find_self_intersection(w).first >= 0) {
+      w = resample_spacing(linear, spacing_mm);
+      if (signed_area(w) <= 0 || find_self_intersection(w).first >= 0) return {};
+    }
+    Vector2d m = (1 - t) * ha.m + t * hb.m;
+    const double len = m.norm();
+    if (!(len > 0)) return {};
+    const HalfPlane2 h{m / len, ((1 - t) * ha.c + t * hb.c) / len};
+    std::vector<Polygon2> sections;
+    for (auto& piece : clip_to_half_plane(w, h)) {
+      if (piece.size() < 3 || signed_area(piece) <= spacing_mm * spacing_mm) continue;
+      Polygon2 r = resample_spacing(piece, spacing_mm);
+      if (signed_area(r) <= 0 || find_self_intersection(r).first >= 0) return {};
+      sections.push_back(std::move(r));
+    }
+    if (sections.empty()) return {};
+    out.push_back(std::move(sections));
+  }
+  return out;
+}
+
+}  // namespace rvbench::recon
