@@ -299,24 +299,50 @@ std::vector<std::vector<Polygon2>> plane_cut_interpolate(const CutSide& sa, cons
     return false;
   };
   Vector2d lo = a[0], hi = a[0];
-  for (const auto* p : {&a, &b, &sa.beyond, &sb.beyond})
+  for (const auto* p : {&a, &b})
     for (const auto& q : *p) {
       lo = lo.cwiseMin(q);
       hi = hi.cwiseMax(q);
     }
-  lo -= Vector2d::Constant(4 * grid_mm);
-  hi += Vector2d::Constant(4 * grid_mm);
+  // The walls: the two sides' extent and a margin for extrapolated ones.
+  lo -= Vector2d::Constant(std::max(4 * grid_mm, 0.25 * gap_mm));
+  hi += Vector2d::Constant(std::max(4 * grid_mm, 0.25 * gap_mm));
   auto grid_of = [&](const Polygon2& p) { return signed_distance_grid({p}, lo, hi, grid_mm); };
   auto wall = [&](const CutSide& own, const CutSide& other) -> Polygon2 {
     const HalfPlane2& h = own.half_plane;
     if (!outside(other.contour, h, grid_mm)) return own.contour;
-    const ScalarGrid2 so = grid_of(own.contour), sx = grid_of(other.contour);
+    const ScalarGrid2 so = grid_of(own.contour);
+    // The borrowed region lies in the strip between the two lines (from 2
+    // grid cells inside this side's, so that the union has no seam there):
+    // the other side's fields are sampled on the window of the grid that
+    // covers the strip, and the region is empty elsewhere.
+    auto beyond_line = [&](const Vector2d& x) { return -(h.m.dot(x) - h.c) - 2 * grid_mm; };
+    auto within_other = [&](const Vector2d& x) { return other.half_plane.m.dot(x) - other.half_plane.c; };
+    Polygon2 box{so.origin, so.origin + Vector2d((so.nx - 1) * grid_mm, 0),
+                 so.origin + Vector2d((so.nx - 1) * grid_mm, (so.ny - 1) * grid_mm), so.origin + Vector2d(0, (so.ny - 1) * grid_mm)};
+    std::vector<Polygon2> strip;
+    for (const auto& piece : clip_to_half_plane(box, {-h.m, -h.c + 3 * grid_mm}))
+      for (auto& part : clip_to_half_plane(piece, {other.half_plane.m, other.half_plane.c + grid_mm})) strip.push_back(std::move(part));
+    if (strip.empty()) return {};
+    Vector2d slo = strip[0][0], shi = strip[0][0];
+    for (const auto& piece : strip)
+      for (const auto& q : piece) {
+        slo = slo.cwiseMin(q);
+        shi = shi.cwiseMax(q);
+      }
+    const int i0 = std::max(0, static_cast<int>(std::floor((slo.x() - so.origin.x()) / grid_mm)) - 1);
+    const int j0 = std::max(0, static_cast<int>(std::floor((slo.y() - so.origin.y()) / grid_mm)) - 1);
+    const int i1 = std::min(so.nx - 1, static_cast<int>(std::ceil((shi.x() - so.origin.x()) / grid_mm)) + 1);
+    const int j1 = std::min(so.ny - 1, static_cast<int>(std::ceil((shi.y() - so.origin.y()) / grid_mm)) + 1);
+    const Vector2d wlo = so.origin + grid_mm * Vector2d(i0, j0);
+    const Vector2d whi = so.origin + grid_mm * Vector2d(i1 - 0.5, j1 - 0.5);  // ceil gives i1 - i0 + 1 columns
+    const ScalarGrid2 sx = signed_distance_grid({other.contour}, wlo, whi, grid_mm);
     // The other side's region extrapolated to this layer, where its signed
     // distance is its wall's: within its own chord's reach (the distance to
     // its line no more than to its boundary) it is the chord's, and taken as is.
     std::vector<double> v = sx.values;
     if (!other.beyond.empty()) {
-      const ScalarGrid2 sf = grid_of(other.beyond);
+      const ScalarGrid2 sf = signed_distance_grid({other.beyond}, wlo, whi, grid_mm);
       const double w = gap_mm / other.beyond_mm;
       const HalfPlane2& ho = other.half_plane;
       // Only a side that reaches its line has a chord there.
@@ -332,15 +358,12 @@ std::vector<std::vector<Polygon2>> plane_cut_interpolate(const CutSide& sa, cons
         }
     }
     ScalarGrid2 g = so;
-    for (int j = 0; j < g.ny; ++j)
-      for (int i = 0; i < g.nx; ++i) {
+    for (int j = j0; j <= j1; ++j)
+      for (int i = i0; i <= i1; ++i) {
         const std::size_t c = static_cast<std::size_t>(j) * static_cast<std::size_t>(g.nx) + static_cast<std::size_t>(i);
+        const std::size_t cw = static_cast<std::size_t>(j - j0) * static_cast<std::size_t>(sx.nx) + static_cast<std::size_t>(i - i0);
         const Vector2d x = g.origin + Vector2d(i * g.spacing.x(), j * g.spacing.y());
-        // Borrowed only between the two lines: beyond this side's, within the other's.
-        // (from 2 grid cells inside this side's line, so that the union has no seam there)
-        const double beyond_line = -(h.m.dot(x) - h.c) - 2 * grid_mm;
-        const double within_other = other.half_plane.m.dot(x) - other.half_plane.c;
-        g.values[c] = std::min(so.values[c], std::max({v[c], beyond_line, within_other}));
+        g.values[c] = std::min(so.values[c], std::max({v[cw], beyond_line(x), within_other(x)}));
       }
     Polygon2 main;
     double main_area = 0, rest = 0;
@@ -376,13 +399,15 @@ std::vector<std::vector<Polygon2>> plane_cut_interpolate(const CutSide& sa, cons
     M0[q] = M1[q] = (P1[q] - P0[q]) / gap_mm;
   }
   if (!sa.beyond.empty() && !sa.beyond_is_cut) {
-    const ContourCorrespondence c = correspond_contours(sa.beyond, ra, sa.beyond_mm, correspondence);
-    const ArcLengthCurve cp(sa.beyond);
+    const Polygon2 rp = resample_spacing(sa.beyond, spacing_mm);
+    const ContourCorrespondence c = correspond_contours(rp, ra, sa.beyond_mm, correspondence);
+    const ArcLengthCurve cp(rp);
     for (std::size_t q = 0; q < n; ++q) M0[q] = (P1[q] - cp.at(c.a_of_b(corr.fa[q]))) / (gap_mm + sa.beyond_mm);
   }
   if (!sb.beyond.empty() && !sb.beyond_is_cut) {
-    const ContourCorrespondence c = correspond_contours(rb, sb.beyond, sb.beyond_mm, correspondence);
-    const ArcLengthCurve cn(sb.beyond);
+    const Polygon2 rn = resample_spacing(sb.beyond, spacing_mm);
+    const ContourCorrespondence c = correspond_contours(rb, rn, sb.beyond_mm, correspondence);
+    const ArcLengthCurve cn(rn);
     for (std::size_t q = 0; q < n; ++q) M1[q] = (cn.at(c.b_of_a(corr.fb[q])) - P0[q]) / (gap_mm + sb.beyond_mm);
   }
   std::vector<std::vector<Polygon2>> out;

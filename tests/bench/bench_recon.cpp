@@ -54,13 +54,16 @@ BENCHMARK(BM_WholeFrame)->Arg(1)->Arg(2)->Arg(4)->Unit(benchmark::kMillisecond)-
 
 static void BM_PointSetStages(benchmark::State& state) {
   // Part 1 (stack, matching, interpolation, extrapolation): target < 50 ms
-  // per frame. Arg 1: with the valve-plane sweep (points.sweep_slope 2),
-  // which interpolates this crescent's three basal gaps.
+  // per frame. Arg 0: the default, which interpolates this crescent's three
+  // basal gaps across its valve plane (points.cut_planes); 1: those gaps by
+  // the sweep instead (points.sweep_slope 2, cut planes off); 2: along the
+  // correspondence only (both off).
   recon::ReconParams p;
+  if (state.range(0) >= 1) p.points.cut_planes.enabled = false;
   if (state.range(0) == 1) p.points.sweep_slope = 2;
-  state.SetLabel(state.range(0) == 1 ? "sweep" : "default");
+  state.SetLabel(state.range(0) == 0 ? "cut planes" : state.range(0) == 1 ? "sweep" : "correspondence");
   for (auto _ : state) benchmark::DoNotOptimize(recon::frame_point_sets(crescent(), 0, p).size());
 }
-BENCHMARK(BM_PointSetStages)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_PointSetStages)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 BENCHMARK_MAIN();

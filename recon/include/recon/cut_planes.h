@@ -55,7 +55,7 @@ struct CutPlaneParams {
   /// its inside.
   double support_tolerance_mm = 1.0;
   /// Grid spacing of the signed-distance fields of the interpolation (mm).
-  double grid_mm = 0.5;
+  double grid_mm = 0.75;
 };
 
 /// A straight run of a measured contour.
