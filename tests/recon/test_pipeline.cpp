@@ -61,7 +61,8 @@ TEST(PointSet, CrescentUnderAFlatValvePlaneInterpolatesWithinOneMillimetre) {
   // With the default 15 deg tilt the plane crosses three gaps, 30 mm across
   // per 8 mm slice, and the septal crease moves along the septal arc between
   // two slices: a straight (or cubic) path between corresponding points cuts
-  // the arc's sagitta, 3.5 mm. No correspondence removes that; see README.
+  // the arc's sagitta, 3.5 mm, whatever the correspondence; the plane found
+  // from the basal chords removes it (the next test, recon/cut_planes.h).
   phantoms::PhantomSpec spec;
   spec.family = "crescent-rv";
   spec.shape_params = {{"base_tilt_deg", 0}};
