@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <tuple>
 
@@ -107,6 +108,12 @@ std::vector<Polygon2> clip_to_half_plane(const Polygon2& poly, const HalfPlane2&
   return out;
 }
 
+double reach_beyond(const Polygon2& polygon, const HalfPlane2& h) {
+  double reach = -std::numeric_limits<double>::infinity();
+  for (const auto& q : polygon) reach = std::max(reach, h.m.dot(q) - h.c);
+  return reach;
+}
+
 std::vector<std::pair<int, int>> straight_runs(const Polygon2& polygon, double tolerance_mm, double min_length_mm) {
   if (polygon.size() < 3) throw InvalidInputError("straight_runs: a polygon needs at least 3 vertices");
   if (!finite_positive(tolerance_mm) || !finite_positive(min_length_mm))
@@ -165,10 +172,9 @@ std::vector<CutPlane> detect_cut_planes(const ContourStack& stack, const CutPlan
   if (!params.enabled) return planes;
   std::vector<Chord> chords;
   for (std::size_t k = 0; k < stack.layers.size(); ++k) {
-    const auto& layer = stack.layers[k];
-    const bool drawn = layer.measured.size() == layer.contours.size();
-    for (std::size_t c = 0; c < layer.contours.size(); ++c) {
-      const Polygon2& poly = drawn ? layer.measured[c] : layer.contours[c];
+    const auto& drawn = stack.layers[k].drawn();
+    for (std::size_t c = 0; c < drawn.size(); ++c) {
+      const Polygon2& poly = drawn[c];
       if (poly.size() < 3) continue;
       for (const auto& [i, j] : straight_runs(poly, params.line_tolerance_mm, params.min_chord_mm)) {
         Chord ch;
@@ -253,12 +259,7 @@ std::vector<CutPlane> detect_cut_planes(const ContourStack& stack, const CutPlan
     bool bounds = true;
     for (std::size_t k = 0; k < stack.layers.size() && bounds; ++k) {
       const HalfPlane2 h = half_plane_on_layer(plane, stack, stack.layers[k].position_mm);
-      for (const auto& poly : stack.layers[k].contours)
-        for (const auto& w : poly)
-          if (h.m.dot(w) - h.c > params.support_tolerance_mm) {
-            bounds = false;
-            break;
-          }
+      for (const auto& poly : stack.layers[k].contours) bounds = bounds && reach_beyond(poly, h) <= params.support_tolerance_mm;
     }
     if (!bounds) continue;
     plane.max_residual_mm = best_residual;
@@ -293,11 +294,7 @@ std::vector<std::vector<Polygon2>> plane_cut_interpolate(const CutSide& sa, cons
   const HalfPlane2 &ha = sa.half_plane, &hb = sb.half_plane;
   // W = own u (V \ own half-plane): the own polygon itself where the other
   // lies inside its half-plane (the less cut side).
-  auto outside = [](const Polygon2& p, const HalfPlane2& h, double tol) {
-    for (const auto& q : p)
-      if (h.m.dot(q) - h.c > tol) return true;
-    return false;
-  };
+  auto outside = [](const Polygon2& p, const HalfPlane2& h, double tol) { return reach_beyond(p, h) > tol; };
   Vector2d lo = a[0], hi = a[0];
   for (const auto* p : {&a, &b})
     for (const auto& q : *p) {
@@ -346,9 +343,7 @@ std::vector<std::vector<Polygon2>> plane_cut_interpolate(const CutSide& sa, cons
       const double w = gap_mm / other.beyond_mm;
       const HalfPlane2& ho = other.half_plane;
       // Only a side that reaches its line has a chord there.
-      double reach = -1e300;
-      for (const auto& q : other.contour) reach = std::max(reach, ho.m.dot(q) - ho.c);
-      const bool chorded = reach > -grid_mm;
+      const bool chorded = reach_beyond(other.contour, ho) > -grid_mm;
       for (int j = 0; j < sx.ny; ++j)
         for (int i = 0; i < sx.nx; ++i) {
           const std::size_t c = static_cast<std::size_t>(j) * static_cast<std::size_t>(sx.nx) + static_cast<std::size_t>(i);

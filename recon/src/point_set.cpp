@@ -159,7 +159,7 @@ DensePointSet build_point_set(const ContourStack& stack, const PointSetParams& p
   for (std::size_t k = 0; k < K; ++k) {
     // Measured layers keep the drawn vertices (exactly on the contour);
     // resampled copies drive matching and interpolation.
-    const auto& drawn = layers[k].measured.empty() ? layers[k].contours : layers[k].measured;
+    const auto& drawn = layers[k].drawn();
     plane_of_layer[k] = b.add_plane(layers[k].position_mm, drawn, true);
     for (const auto& c : drawn) b.add_contour_points(c, layers[k].position_mm, PointKind::Measured, plane_of_layer[k]);
   }
@@ -274,10 +274,9 @@ DensePointSet build_point_set(const ContourStack& stack, const PointSetParams& p
       for (std::size_t k = 0; k < K; ++k) {
         const HalfPlane2 hp = half_plane_on_layer(out.cut_planes[pl], stack, layers[k].position_mm);
         for (std::size_t i = 0; i < layers[k].contours.size(); ++i) {
-          double reach = -1e300;
-          for (const auto& q : layers[k].contours[i]) reach = std::max(reach, hp.m.dot(q) - hp.c);
           int& slot = cut_plane_of[k][i];
-          if (slot < 0 && reach > -2 * params.cut_planes.line_tolerance_mm) slot = static_cast<int>(pl);
+          if (slot < 0 && reach_beyond(layers[k].contours[i], hp) > -2 * params.cut_planes.line_tolerance_mm)
+            slot = static_cast<int>(pl);
         }
       }
     for (std::size_t k = 0; k + 1 < K; ++k) {
@@ -378,12 +377,9 @@ DensePointSet build_point_set(const ContourStack& stack, const PointSetParams& p
             const CutPlane& cp = out.cut_planes[static_cast<std::size_t>(pl)];
             std::vector<double> ts;
             for (int t = 1; t <= n_int; ++t) ts.push_back(static_cast<double>(t) / (n_int + 1));
-            // The drawn contours where there are (on the chord's ends: the
-            // resampled ones cut the corners there by up to a spacing).
-            auto drawn = [&](std::size_t layer, std::size_t c) -> const Polygon2& {
-              const auto& l = layers[layer];
-              return l.measured.size() == l.contours.size() ? l.measured[c] : l.contours[c];
-            };
+            // The drawn contours (on the chord's ends the resampled ones cut
+            // the corners by up to a spacing).
+            auto drawn = [&](std::size_t layer, std::size_t c) -> const Polygon2& { return layers[layer].drawn()[c]; };
             CutSide lower{drawn(k, i), half_plane_on_layer(cp, stack, s0), {}, 0, false};
             CutSide upper{drawn(k + 1, static_cast<std::size_t>(j)), half_plane_on_layer(cp, stack, s1), {}, 0, false};
             if (has_prev) {

@@ -94,6 +94,11 @@ struct HalfPlane2 {
   double c = 0;
 };
 
+/// How far the polygon reaches beyond the half-plane's line: the largest
+/// m . w - c over its vertices (> 0: some vertex lies outside; about 0: it
+/// touches the line; -infinity for an empty polygon).
+double reach_beyond(const Polygon2& polygon, const HalfPlane2& half_plane);
+
 /// The part of a CCW simple polygon inside the half-plane: CCW polygons,
 /// several where the line crosses it more than twice, none where it lies
 /// outside. Exact along the line (its crossings with the edges). Returns

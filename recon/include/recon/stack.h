@@ -40,6 +40,9 @@ struct StackLayer {
   std::vector<Polygon2> contours;  ///< CCW about the normal, resampled; in (u, v) mm.
   std::vector<Polygon2> measured;  ///< The same contours before resampling (CCW, duplicates removed).
   std::string slice_id;        ///< The measured slice it came from.
+
+  /// The drawn contours: `measured` where it holds one per contour, else `contours`.
+  const std::vector<Polygon2>& drawn() const { return measured.size() == contours.size() ? measured : contours; }
 };
 
 /// Parallel contour layers in a common frame: patient point
