@@ -193,6 +193,25 @@ Band best_band(const Polygon2& a, const Polygon2& b, std::size_t ia0, std::size_
 double ContourCorrespondence::b_of_a(double f) const { return lookup(fa, fb, f); }
 double ContourCorrespondence::a_of_b(double f) const { return lookup(fb, fa, f); }
 
+Polygon2 hermite_section(const std::vector<Eigen::Vector2d>& p0, const std::vector<Eigen::Vector2d>& p1,
+                         const std::vector<Eigen::Vector2d>& m0, const std::vector<Eigen::Vector2d>& m1, double gap_mm,
+                         double t, double spacing_mm) {
+  const std::size_t n = p0.size();
+  const double h00 = 2 * t * t * t - 3 * t * t + 1, h10 = t * t * t - 2 * t * t + t;
+  const double h01 = -2 * t * t * t + 3 * t * t, h11 = t * t * t - t * t;
+  Polygon2 cubic(n), linear(n);
+  for (std::size_t q = 0; q < n; ++q) {
+    cubic[q] = h00 * p0[q] + h10 * gap_mm * m0[q] + h01 * p1[q] + h11 * gap_mm * m1[q];
+    linear[q] = (1 - t) * p0[q] + t * p1[q];
+  }
+  // Checked as resampled: that is the contour a layer gets.
+  for (const Polygon2* candidate : {&cubic, &linear}) {
+    Polygon2 r = resample_spacing(*candidate, spacing_mm);
+    if (signed_area(r) > 0 && find_self_intersection(r).first < 0) return r;
+  }
+  return {};
+}
+
 ContourCorrespondence correspond_contours(const Polygon2& a, const Polygon2& b, double gap_mm,
                                           const CorrespondenceParams& params) {
   if (a.size() < 3 || b.size() < 3)

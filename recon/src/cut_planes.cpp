@@ -407,18 +407,8 @@ std::vector<std::vector<Polygon2>> plane_cut_interpolate(const CutSide& sa, cons
   }
   std::vector<std::vector<Polygon2>> out;
   for (double t : ts) {
-    const double h00 = 2 * t * t * t - 3 * t * t + 1, h10 = t * t * t - 2 * t * t + t;
-    const double h01 = -2 * t * t * t + 3 * t * t, h11 = t * t * t - t * t;
-    Polygon2 cubic(n), linear(n);
-    for (std::size_t q = 0; q < n; ++q) {
-      cubic[q] = h00 * P0[q] + h10 * gap_mm * M0[q] + h01 * P1[q] + h11 * gap_mm * M1[q];
-      linear[q] = (1 - t) * P0[q] + t * P1[q];
-    }
-    Polygon2 w = resample_spacing(cubic, spacing_mm);
-    if (signed_area(w) <= 0 || find_self_intersection(w).first >= 0) {
-      w = resample_spacing(linear, spacing_mm);
-      if (signed_area(w) <= 0 || find_self_intersection(w).first >= 0) return {};
-    }
+    const Polygon2 w = hermite_section(P0, P1, M0, M1, gap_mm, t, spacing_mm);
+    if (w.empty()) return {};
     Vector2d m = (1 - t) * ha.m + t * hb.m;
     const double len = m.norm();
     if (!(len > 0)) return {};

@@ -424,23 +424,9 @@ DensePointSet build_point_set(const ContourStack& stack, const PointSetParams& p
         // shape instead, so that the gap never goes without layers.
         std::vector<Polygon2> by_correspondence;
         for (int t = 1; t <= n_int; ++t) {
-          const double tt = static_cast<double>(t) / (n_int + 1);
-          const double h00 = 2 * tt * tt * tt - 3 * tt * tt + 1, h10 = tt * tt * tt - 2 * tt * tt + tt;
-          const double h01 = -2 * tt * tt * tt + 3 * tt * tt, h11 = tt * tt * tt - tt * tt;
-          Polygon2 cubic(n), linear(n);
-          for (std::size_t q = 0; q < n; ++q) {
-            cubic[q] = h00 * P0[q] + h10 * h * M0[q] + h01 * P1[q] + h11 * h * M1[q];
-            linear[q] = (1 - tt) * P0[q] + tt * P1[q];
-          }
-          // Resampled to the in-plane spacing before the checks: that is the
-          // contour the layer gets. A cubic that overshoots into a
-          // self-intersection falls back to linear.
-          Polygon2 chosen = resample_spacing(cubic, b.spacing);
-          if (signed_area(chosen) <= 0 || find_self_intersection(chosen).first >= 0) {
-            chosen = resample_spacing(linear, b.spacing);
-            if (signed_area(chosen) <= 0 || find_self_intersection(chosen).first >= 0) break;
-          }
-          by_correspondence.push_back(std::move(chosen));
+          Polygon2 section = hermite_section(P0, P1, M0, M1, h, static_cast<double>(t) / (n_int + 1), b.spacing);
+          if (section.empty()) break;
+          by_correspondence.push_back(std::move(section));
         }
         if (static_cast<int>(by_correspondence.size()) == n_int) {
           for (int t = 1; t <= n_int; ++t)

@@ -59,6 +59,15 @@ struct ContourCorrespondence {
 ContourCorrespondence correspond_contours(const Polygon2& a, const Polygon2& b, double gap_mm,
                                           const CorrespondenceParams& params = {});
 
+/// The section at fraction t in (0, 1) of a gap of gap_mm (> 0) along
+/// corresponding points: cubic Hermite from p0 (tangent m0, per mm of the
+/// gap) to p1 (tangent m1), resampled to spacing_mm; the linear
+/// interpolant where the cubic is not a simple CCW polygon (it overshoots);
+/// empty where neither is. All four arrays have one entry per path node.
+Polygon2 hermite_section(const std::vector<Eigen::Vector2d>& p0, const std::vector<Eigen::Vector2d>& p1,
+                         const std::vector<Eigen::Vector2d>& m0, const std::vector<Eigen::Vector2d>& m1, double gap_mm,
+                         double t, double spacing_mm);
+
 /// A closed polygon evaluated by arc-length fraction.
 class ArcLengthCurve {
  public:
