@@ -34,11 +34,18 @@ TriangleMesh isotropic_remesh(const TriangleMesh& mesh, const RemeshParams& p, c
     if (k != 0) patch[f] = k == 2 ? 2 : 1;  // 2: kept and never refined
     else range.push_back(f);
   }
+  // CGAL 5.5 builds an AABB tree of the input for projection unless a
+  // projection functor is given, even with do_project(false); the tree was
+  // 7 % of the remeshing time and is never read. This functor is never
+  // called (do_project is false); it would leave a vertex where it is.
+  const auto vpm = get(CGAL::vertex_point, m);
+  auto unused_projection = [&vpm](Mesh::Vertex_index v) { return get(vpm, v); };
   auto run = [&](const std::vector<Mesh::Face_index>& faces, double target, int relaxation_steps) {
     PMP::isotropic_remeshing(faces, target, m,
                              CGAL::parameters::number_of_iterations(static_cast<unsigned>(p.iterations))
                                  .number_of_relaxation_steps(static_cast<unsigned>(relaxation_steps))
                                  .do_project(false)
+                                 .projection_functor(unused_projection)
                                  .face_patch_map(patch));
   };
   if (!range.empty()) run(range, p.target_edge_mm, p.relaxation_steps);
