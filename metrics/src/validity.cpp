@@ -4,6 +4,8 @@
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Surface_mesh.h>
 
+#include <boost/sort/spreadsort/integer_sort.hpp>
+
 #include <algorithm>
 #include <cstdint>
 #include <iterator>
@@ -37,11 +39,16 @@ std::string MeshValidity::summary() const {
 }
 
 std::vector<int> non_manifold_fan_vertices(const std::vector<std::array<int, 3>>& triangles) {
-  std::vector<std::pair<int, int>> vertex_face;  // (vertex, face)
-  vertex_face.reserve(3 * triangles.size());
+  // (vertex, face) as vertex << 32 | face, radix sorted: this runs after
+  // every repair step of the graph cut and in every validity check.
+  std::vector<std::uint64_t> keys;
+  keys.reserve(3 * triangles.size());
   for (std::size_t f = 0; f < triangles.size(); ++f)
-    for (int v : triangles[f]) vertex_face.emplace_back(v, static_cast<int>(f));
-  std::sort(vertex_face.begin(), vertex_face.end());
+    for (int v : triangles[f]) keys.push_back(static_cast<std::uint64_t>(static_cast<std::uint32_t>(v)) << 32 | f);
+  boost::sort::spreadsort::integer_sort(keys.begin(), keys.end());
+  std::vector<std::pair<int, int>> vertex_face;
+  vertex_face.reserve(keys.size());
+  for (auto k : keys) vertex_face.emplace_back(static_cast<int>(k >> 32), static_cast<int>(k & 0xffffffffu));
   std::vector<int> bad, lp;
   std::vector<std::pair<int, int>> other;  // (other vertex, local face index)
   auto lf = [&](int x) {
@@ -218,9 +225,12 @@ MeshValidity check_validity_impl(const TriangleMesh& m, std::vector<std::pair<in
     }
   }
   r.degenerate_faces = static_cast<int>(degenerate_face_indices(m).size());
-  std::sort(uses.begin(), uses.end(), [](const EdgeUse& x, const EdgeUse& y) {
-    return x.key != y.key ? x.key < y.key : x.face < y.face;
-  });
+  // Radix sort by edge key. The order of the uses of one edge is left
+  // open: nothing below depends on it (counts, and unions whose roots only
+  // name components).
+  boost::sort::spreadsort::integer_sort(
+      uses.begin(), uses.end(), [](const EdgeUse& x, unsigned shift) { return x.key >> shift; },
+      [](const EdgeUse& x, const EdgeUse& y) { return x.key < y.key; });
   // Face components by union-find through shared edges.
   std::vector<int> parent(m.triangles.size());
   std::iota(parent.begin(), parent.end(), 0);

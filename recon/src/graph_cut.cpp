@@ -2,6 +2,7 @@
 #include "recon/tet_topology.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <boost/sort/spreadsort/integer_sort.hpp>
 #include <maxflow.h>
 #include <nanoflann.hpp>
 
@@ -183,14 +184,14 @@ int boundary_genus(const std::vector<BoundaryFace>& faces) {
       verts.push_back(static_cast<int>(a));
       edges.push_back((static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b));
     }
-  std::sort(verts.begin(), verts.end());
-  std::sort(edges.begin(), edges.end());
+  boost::sort::spreadsort::integer_sort(verts.begin(), verts.end());
+  boost::sort::spreadsort::integer_sort(edges.begin(), edges.end());
   const auto V = static_cast<long>(std::unique(verts.begin(), verts.end()) - verts.begin());
   const auto E = static_cast<long>(std::unique(edges.begin(), edges.end()) - edges.begin());
   return static_cast<int>((2 - V + E - static_cast<long>(faces.size())) / 2);
 }
 
-// Vertices and edges where the boundary is not a 2-manifold. Sorting keys
+// Vertices and edges where the boundary is not a 2-manifold. Radix-sorted keys
 // instead of ordered maps: this runs after every repair step.
 void non_manifold(const std::vector<BoundaryFace>& faces, std::vector<std::pair<int, int>>& bad_edges,
                   std::vector<int>& bad_vertices) {
@@ -202,7 +203,7 @@ void non_manifold(const std::vector<BoundaryFace>& faces, std::vector<std::pair<
       const auto b = static_cast<std::uint32_t>(faces[f].v[static_cast<std::size_t>((k + 1) % 3)]);
       edges.push_back((static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b));
     }
-  std::sort(edges.begin(), edges.end());
+  boost::sort::spreadsort::integer_sort(edges.begin(), edges.end());
   for (std::size_t i = 0; i < edges.size();) {
     std::size_t j = i;
     while (j < edges.size() && edges[j] == edges[i]) ++j;
