@@ -46,7 +46,7 @@ double squared(const Vector3d& p, const Vector3d& q) {
 // meet the ball of that radius are scanned, so the answer is exact.
 class PointGrid {
  public:
-  PointGrid(const std::vector<Vector3d>& points, double cell) : points_(points) {
+  PointGrid(const std::vector<Vector3d>& points, double cell) {
     lo_ = Vector3d::Constant(1e300);
     Vector3d hi = Vector3d::Constant(-1e300);
     for (const auto& p : points) {
@@ -65,9 +65,11 @@ class PointGrid {
       ++start_[of[i] + 1];
     }
     for (std::size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
+    // The points themselves in cell order: a query reads each cell's
+    // points from one contiguous run instead of through an index.
     members_.resize(points.size());
     std::vector<std::size_t> fill(start_.begin(), start_.end() - 1);
-    for (std::size_t i = 0; i < points.size(); ++i) members_[fill[of[i]]++] = static_cast<int>(i);
+    for (std::size_t i = 0; i < points.size(); ++i) members_[fill[of[i]]++] = points[i];
   }
   double cell() const { return cell_; }
   /// Squared distance from x to the nearest point, given that one lies
@@ -85,7 +87,7 @@ class PointGrid {
         for (int k = a0[2]; k <= a1[2]; ++k) {
           const std::size_t c = index(i, j, k);
           for (std::size_t m = start_[c]; m < start_[c + 1]; ++m)
-            best = std::min(best, squared(x, points_[static_cast<std::size_t>(members_[m])]));
+            best = std::min(best, squared(x, members_[m]));
         }
     return best;
   }
@@ -98,12 +100,11 @@ class PointGrid {
     return (static_cast<std::size_t>(i) * static_cast<std::size_t>(n_[1]) + static_cast<std::size_t>(j)) * static_cast<std::size_t>(n_[2]) +
            static_cast<std::size_t>(k);
   }
-  const std::vector<Vector3d>& points_;
   Vector3d lo_;
   double cell_ = 1;
   int n_[3] = {1, 1, 1};
   std::vector<std::size_t> start_;
-  std::vector<int> members_;
+  std::vector<Vector3d> members_;
 };
 
 std::vector<std::vector<PolygonClassifier>> prepare(const std::vector<ConstraintPlane>& planes, double margin) {
