@@ -286,8 +286,6 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
 
   std::vector<Vector3d> data(pts.begin(), pts.begin() + static_cast<std::ptrdiff_t>(n_data));
   Cloud cloud{&data};
-  KdTree tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(12));
-  tree.buildIndex();
 
   // Sorted plane positions: an end plane is only constrained on its inner side.
   double first_pos = 1e300, last_pos = -1e300;
@@ -450,6 +448,7 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
     double area;
     Vector3d centroid;
     double bound2;
+    bool held;  // both tets held to the same terminal
   };
   std::vector<Facet> facets;
   facets.reserve(2 * T);
@@ -462,7 +461,8 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
       const Vector3d& a = pts[static_cast<std::size_t>(corner[0])];
       const Vector3d& b = pts[static_cast<std::size_t>(corner[1])];
       const Vector3d& c = pts[static_cast<std::size_t>(corner[2])];
-      Facet f{static_cast<int>(t), n, 0.5 * (b - a).cross(c - a).norm(), (a + b + c) / 3.0, std::numeric_limits<double>::infinity()};
+      Facet f{static_cast<int>(t), n, 0.5 * (b - a).cross(c - a).norm(), (a + b + c) / 3.0, std::numeric_limits<double>::infinity(),
+              fixed[t] != 0 && fixed[t] == fixed[static_cast<std::size_t>(n)]};
       for (int v : corner)
         if (static_cast<std::size_t>(v) < n_data) f.bound2 = std::min(f.bound2, squared(f.centroid, pts[static_cast<std::size_t>(v)]));
       facets.push_back(f);
@@ -481,20 +481,35 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
   const PointGrid grid(data, cell);
   // Squared distance from x to the nearest data point, one lying within
   // sqrt(bound2).
+  std::optional<KdTree> tree;  // built on the first query beyond the grid's reach
   auto nearest2 = [&](const Vector3d& x, double bound2) {
     if (bound2 <= 9 * grid.cell() * grid.cell()) return grid.nearest2(x, bound2);
+    if (!tree) {
+      tree.emplace(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(12));
+      tree->buildIndex();
+    }
     Nearest rs{bound2};
-    tree.findNeighbors(rs, x.data(), nanoflann::SearchParams());
+    tree->findNeighbors(rs, x.data(), nanoflann::SearchParams());
     return rs.best;
   };
+  auto capacity_of = [&](const Facet& f) { return (std::sqrt(nearest2(f.centroid, f.bound2)) + params.alpha_mm) * f.area; };
+  // An edge between two tets held to the same terminal is never cut, and
+  // the labels (the nodes the source reaches at the end) do not depend on
+  // it: it is left out of the graph. (In exact arithmetic; in doubles the
+  // flow's rounding could differ, but every case of the five shipped
+  // studies came out value for value the same.) Most such facets lie in
+  // the padded box, far from the data, where d_ij costs most: 71 % of the
+  // facets and two thirds of this stage's instructions on a cohort frame.
+  // Their capacities are computed only if the energy of a relabelling
+  // below needs them (NaN until then).
   double total_capacity = 0;
+  std::vector<double> capacity(facets.size(), std::numeric_limits<double>::quiet_NaN());
   std::vector<std::tuple<int, int, double>> edges;
-  edges.reserve(facets.size());
-  for (const auto& f : facets) {
-    const double d2 = nearest2(f.centroid, f.bound2);
-    const double cap = (std::sqrt(d2) + params.alpha_mm) * f.area;
-    edges.emplace_back(f.t, f.n, cap);
-    total_capacity += cap;
+  for (std::size_t i = 0; i < facets.size(); ++i) {
+    if (facets[i].held) continue;
+    capacity[i] = capacity_of(facets[i]);
+    edges.emplace_back(facets[i].t, facets[i].n, capacity[i]);
+    total_capacity += capacity[i];
   }
   for (const auto& [a, b, c] : edges) g.add_edge(a, b, c, c);
   const double inf = 1e3 * (total_capacity + 1.0);
@@ -905,10 +920,16 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
     // simple fill's result. A plug of a wide handle is a membrane one tet
     // thick spanning it; cutting the handle across its narrowest part
     // costs less where the handle is thin.
+    // The cut energy of the current labels: a fill or a handle cut may
+    // relabel held tets, so held facets count too.
     auto energy = [&] {
       double e = 0;
-      for (const auto& [a, b, c] : edges)
-        if (inside[static_cast<std::size_t>(a)] != inside[static_cast<std::size_t>(b)]) e += c;
+      for (std::size_t i = 0; i < facets.size(); ++i) {
+        const Facet& f = facets[i];
+        if (inside[static_cast<std::size_t>(f.t)] == inside[static_cast<std::size_t>(f.n)]) continue;
+        if (std::isnan(capacity[i])) capacity[i] = capacity_of(f);
+        e += capacity[i];
+      }
       return e;
     };
     // Depth of a tet for the cut: its centroid's distance to the point set.

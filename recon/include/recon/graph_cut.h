@@ -2,7 +2,9 @@
 // Section II.C of the paper: the weighted minimal surface
 //   E(S) = sum over facets between differently labelled tets of (d_ij + alpha) s_ij
 // on the Delaunay tetrahedralisation of the dense point set plus a padded box,
-// minimised by max-flow/min-cut (Boykov-Kolmogorov, libmaxflow).
+// minimised by max-flow/min-cut (Boykov-Kolmogorov, libmaxflow). An edge
+// between two tets held to the same terminal, which no cut crosses, is left
+// out of the graph.
 #include "metrics/mesh.h"
 #include "recon/delaunay.h"
 #include "recon/point_set.h"
@@ -51,7 +53,7 @@ struct GraphCutParams {
 struct GraphCutResult {
   TriangleMesh surface;     ///< Closed, outward-oriented 2-manifold (checked).
   int tetrahedra = 0;
-  int graph_edges = 0;
+  int graph_edges = 0;      ///< Edges in the flow graph (facets between tets not both held to one terminal).
   int source_tets = 0;      ///< Constrained inside.
   int sink_tets = 0;        ///< Constrained outside (box tets and outside-contour faces).
   int repaired_tets = 0;    ///< Labels changed to make the surface manifold.
@@ -68,7 +70,7 @@ struct GraphCutResult {
   /// cut) that was kept: Simple, unless handles were left after it and
   /// another growth closed them (see graph_cut_surface).
   TunnelGrowth tunnel_growth = TunnelGrowth::Simple;
-  double flow = 0;
+  double flow = 0;          ///< The maximum flow: the minimum cut's energy (mm^3).
   double delaunay_ms = 0, graph_ms = 0, maxflow_ms = 0, extract_ms = 0;
 };
 
