@@ -687,15 +687,14 @@ std::pair<double, double> Solid::extent_along(const Vector3d& axis_in) const {
   auto area = [&](double s) { return impl_->section_area(Plane::from_normal(s * axis, axis)); };
   const double lo = bp.front(), hi = bp.back();
   constexpr int kSteps = 2000;
-  int first = -1, last = -1;
-  for (int k = 0; k <= kSteps; ++k) {
-    const double s = lo + (hi - lo) * k / kSteps;
-    if (area(s) > 1e-9) {
-      if (first < 0) first = k;
-      last = k;
-    }
-  }
-  if (first < 0) throw InvalidInputError("extent: the solid is empty");
+  // The first and the last of the kSteps + 1 samples with a section, found
+  // from either end (the same two as a full scan, in a few evaluations).
+  auto has_section = [&](int k) { return area(lo + (hi - lo) * k / kSteps) > 1e-9; };
+  int first = 0;
+  while (first <= kSteps && !has_section(first)) ++first;
+  if (first > kSteps) throw InvalidInputError("extent: the solid is empty");
+  int last = kSteps;
+  while (last > first && !has_section(last)) --last;
   auto refine = [&](double outside, double inside_s) {
     for (int it = 0; it < 60; ++it) {
       const double mid = 0.5 * (outside + inside_s);
