@@ -13,6 +13,7 @@
 #include <numeric>
 #include <optional>
 #include <set>
+#include <span>
 #include <unordered_map>
 
 #include "metrics/errors.h"
@@ -586,9 +587,21 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
   // count ten times their volume. Filling or emptying everything around a
   // vertex with thousands of tets (an apex) was what inflated real frames.
   // After kLocal rounds, or as soon as it stalls, the blunt rule takes over.
-  std::vector<std::vector<int>> vertex_tets(pts.size());
+  // The tets around each vertex, ascending, in one array (counting sort).
+  std::vector<int> vt_start(pts.size() + 1, 0), vt_tets(4 * T);
   for (std::size_t t = 0; t < T; ++t)
-    for (int v : mesh.tets[t]) vertex_tets[static_cast<std::size_t>(v)].push_back(static_cast<int>(t));
+    for (int v : mesh.tets[t]) ++vt_start[static_cast<std::size_t>(v) + 1];
+  for (std::size_t v = 0; v < pts.size(); ++v) vt_start[v + 1] += vt_start[v];
+  {
+    std::vector<int> fill(vt_start.begin(), vt_start.end() - 1);
+    for (std::size_t t = 0; t < T; ++t)
+      for (int v : mesh.tets[t]) vt_tets[static_cast<std::size_t>(fill[static_cast<std::size_t>(v)]++)] = static_cast<int>(t);
+  }
+  auto vertex_tets = [&](int v) {
+    const auto b = static_cast<std::size_t>(vt_start[static_cast<std::size_t>(v)]);
+    const auto e = static_cast<std::size_t>(vt_start[static_cast<std::size_t>(v) + 1]);
+    return std::span<const int>(vt_tets.data() + b, e - b);
+  };
   auto is_box_tet = [&](int t) {
     for (int v : mesh.tets[static_cast<std::size_t>(t)])
       if (plane[static_cast<std::size_t>(v)] == -2) return true;
@@ -600,7 +613,7 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
     return std::abs((pts[static_cast<std::size_t>(q[1])] - a).dot((pts[static_cast<std::size_t>(q[2])] - a).cross(pts[static_cast<std::size_t>(q[3])] - a))) / 6;
   };
   // `around`: sorted tets containing every vertex of `key` (one or two).
-  auto repair_locally = [&](const std::vector<int>& around, std::array<int, 2> key, int key_size) {
+  auto repair_locally = [&](std::span<const int> around, std::array<int, 2> key, int key_size) {
     auto contains_key = [&](int t, int j) {  // face j of tet t (opposite corner j) holds the key
       const auto& q = mesh.tets[static_cast<std::size_t>(t)];
       for (int k = 0; k < key_size; ++k)
@@ -701,7 +714,7 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
   std::vector<std::pair<int, int>> ends;  // (other vertex, fan face)
   auto recheck_vertex = [&](int v) {
     fan.clear();
-    for (int t : vertex_tets[static_cast<std::size_t>(v)]) {
+    for (int t : vertex_tets(v)) {
       if (!inside[static_cast<std::size_t>(t)]) continue;
       const auto& q = mesh.tets[static_cast<std::size_t>(t)];
       for (int j = 0; j < 4; ++j) {
@@ -833,18 +846,18 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
     if (iteration < blunt_from) {
       for (const auto& [a, b] : bad_edges) {
         std::vector<int> around;
-        const auto& ta = vertex_tets[static_cast<std::size_t>(a)];
-        const auto& tb = vertex_tets[static_cast<std::size_t>(b)];
+        const auto ta = vertex_tets(a);
+        const auto tb = vertex_tets(b);
         std::set_intersection(ta.begin(), ta.end(), tb.begin(), tb.end(), std::back_inserter(around));
         repair_locally(around, {a, b}, 2);
       }
-      for (int v : bad_vertices) repair_locally(vertex_tets[static_cast<std::size_t>(v)], {v, v}, 1);
+      for (int v : bad_vertices) repair_locally(vertex_tets(v), {v, v}, 1);
       continue;
     }
     // The local rule can cycle between two states; then fill everything
     // around each defect (never box tets), and where that is blocked, empty it.
     const bool grow = iteration < blunt_from + kGrow;
-    auto flip_around = [&](const std::vector<int>& tets) {
+    auto flip_around = [&](std::span<const int> tets) {
       for (int t : tets) {
         const auto ut = static_cast<std::size_t>(t);
         if (grow && !inside[ut] && !is_box_tet(t)) {
@@ -858,12 +871,12 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
     };
     for (const auto& [a, b] : bad_edges) {
       std::vector<int> around;
-      const auto& ta = vertex_tets[static_cast<std::size_t>(a)];
-      const auto& tb = vertex_tets[static_cast<std::size_t>(b)];
+      const auto ta = vertex_tets(a);
+      const auto tb = vertex_tets(b);
       std::set_intersection(ta.begin(), ta.end(), tb.begin(), tb.end(), std::back_inserter(around));
       flip_around(around);
     }
-    for (int v : bad_vertices) flip_around(vertex_tets[static_cast<std::size_t>(v)]);
+    for (int v : bad_vertices) flip_around(vertex_tets(v));
     if (!grow) {
       // Emptying may split the inside: keep its largest component again.
       auto c2 = components(mesh, inside, 1, count);
