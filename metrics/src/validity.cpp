@@ -46,26 +46,25 @@ std::vector<int> non_manifold_fan_vertices(const std::vector<std::array<int, 3>>
   for (std::size_t f = 0; f < triangles.size(); ++f)
     for (int v : triangles[f]) keys.push_back(static_cast<std::uint64_t>(static_cast<std::uint32_t>(v)) << 32 | f);
   boost::sort::spreadsort::integer_sort(keys.begin(), keys.end());
-  std::vector<std::pair<int, int>> vertex_face;
-  vertex_face.reserve(keys.size());
-  for (auto k : keys) vertex_face.emplace_back(static_cast<int>(k >> 32), static_cast<int>(k & 0xffffffffu));
+  auto vertex_of = [&](std::size_t i) { return static_cast<int>(keys[i] >> 32); };
+  auto face_of = [&](std::size_t i) { return static_cast<int>(keys[i] & 0xffffffffu); };
   std::vector<int> bad, lp;
   std::vector<std::pair<int, int>> other;  // (other vertex, local face index)
   auto lf = [&](int x) {
     while (lp[static_cast<std::size_t>(x)] != x) x = lp[static_cast<std::size_t>(x)] = lp[static_cast<std::size_t>(lp[static_cast<std::size_t>(x)])];
     return x;
   };
-  for (std::size_t i = 0; i < vertex_face.size();) {
+  for (std::size_t i = 0; i < keys.size();) {
     std::size_t j = i;
-    while (j < vertex_face.size() && vertex_face[j].first == vertex_face[i].first) ++j;
-    const int v = vertex_face[i].first;
+    while (j < keys.size() && vertex_of(j) == vertex_of(i)) ++j;
+    const int v = vertex_of(i);
     const int n = static_cast<int>(j - i);
     if (n >= 2) {
       lp.resize(static_cast<std::size_t>(n));
       std::iota(lp.begin(), lp.end(), 0);
       other.clear();
       for (int l = 0; l < n; ++l)
-        for (int w : triangles[static_cast<std::size_t>(vertex_face[i + static_cast<std::size_t>(l)].second)])
+        for (int w : triangles[static_cast<std::size_t>(face_of(i + static_cast<std::size_t>(l)))])
           if (w != v) other.emplace_back(w, l);
       std::sort(other.begin(), other.end());
       for (std::size_t k = 1; k < other.size(); ++k)

@@ -505,14 +505,13 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
   // below needs them (NaN until then).
   double total_capacity = 0;
   std::vector<double> capacity(facets.size(), std::numeric_limits<double>::quiet_NaN());
-  std::vector<std::tuple<int, int, double>> edges;
   for (std::size_t i = 0; i < facets.size(); ++i) {
     if (facets[i].held) continue;
     capacity[i] = capacity_of(facets[i]);
-    edges.emplace_back(facets[i].t, facets[i].n, capacity[i]);
+    g.add_edge(facets[i].t, facets[i].n, capacity[i], capacity[i]);
     total_capacity += capacity[i];
+    ++result.graph_edges;
   }
-  for (const auto& [a, b, c] : edges) g.add_edge(a, b, c, c);
   const double inf = 1e3 * (total_capacity + 1.0);
   for (std::size_t t = 0; t < T; ++t) {
     if (fixed[t] > 0) {
@@ -523,7 +522,6 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
       ++result.sink_tets;
     }
   }
-  result.graph_edges = static_cast<int>(edges.size());
   result.graph_ms = ms_since(t1);
   auto t2 = Clock::now();
   if (result.source_tets == 0) throw AlgorithmError("graph cut: no tetrahedron is constrained inside (no contour face)");
