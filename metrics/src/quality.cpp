@@ -43,14 +43,17 @@ QualitySummary summarise(std::vector<double> v) {
 }
 }  // namespace
 
-MeshQuality mesh_quality(const TriangleMesh& m) {
+MeshQuality mesh_quality(const TriangleMesh& m, const MeshQualityParams& params) {
   if (m.empty()) throw InvalidInputError("mesh quality: the mesh has no triangles");
   const auto poly = to_vtk_polydata(m);
   MeshQuality q;
-  const std::vector<std::pair<std::string, int>> measures = {
-      {"min_angle_deg", VTK_QUALITY_MIN_ANGLE},       {"radius_ratio", VTK_QUALITY_RADIUS_RATIO},
-      {"aspect_ratio", VTK_QUALITY_ASPECT_RATIO},     {"aspect_frobenius", VTK_QUALITY_ASPECT_FROBENIUS},
-      {"scaled_jacobian", VTK_QUALITY_SCALED_JACOBIAN}, {"edge_ratio", VTK_QUALITY_EDGE_RATIO}};
+  std::vector<std::pair<std::string, int>> measures = {{"min_angle_deg", VTK_QUALITY_MIN_ANGLE},
+                                                       {"radius_ratio", VTK_QUALITY_RADIUS_RATIO}};
+  if (params.all_measures)
+    measures.insert(measures.end(), {{"aspect_ratio", VTK_QUALITY_ASPECT_RATIO},
+                                     {"aspect_frobenius", VTK_QUALITY_ASPECT_FROBENIUS},
+                                     {"scaled_jacobian", VTK_QUALITY_SCALED_JACOBIAN},
+                                     {"edge_ratio", VTK_QUALITY_EDGE_RATIO}});
   for (const auto& [name, measure] : measures) {
     vtkNew<vtkMeshQuality> filter;
     filter->SetInputData(poly);

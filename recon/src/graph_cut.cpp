@@ -309,11 +309,22 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
   Graph g(static_cast<int>(T), static_cast<int>(2 * T));
   g.add_node(static_cast<int>(T));
   std::vector<std::int8_t> fixed(T, 0);
+  // Tets with a corner on the padded box (always sink), and six times each
+  // tet's volume: both are asked for again after every repair step.
+  std::vector<std::uint8_t> box_tet(T, 0);
+  std::vector<double> six_volume(T);
+  for (std::size_t t = 0; t < T; ++t) {
+    const auto& q = mesh.tets[t];
+    const Vector3d& a = pts[static_cast<std::size_t>(q[0])];
+    six_volume[t] = std::abs((pts[static_cast<std::size_t>(q[1])] - a).dot(
+        (pts[static_cast<std::size_t>(q[2])] - a).cross(pts[static_cast<std::size_t>(q[3])] - a)));
+  }
   for (std::size_t t = 0; t < T; ++t) {
     const auto& tet = mesh.tets[t];
     bool box = false;
     for (int v : tet) box = box || plane[static_cast<std::size_t>(v)] == -2;
     if (box) {
+      box_tet[t] = 1;
       fixed[t] = -1;
       continue;
     }
@@ -540,12 +551,7 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
   {
     std::vector<double> volume(static_cast<std::size_t>(count), 0.0);
     for (std::size_t t = 0; t < T; ++t)
-      if (inside[t]) {
-        const auto& q = mesh.tets[t];
-        const Vector3d& a = pts[static_cast<std::size_t>(q[0])];
-        volume[static_cast<std::size_t>(comp[t])] += std::abs((pts[static_cast<std::size_t>(q[1])] - a).dot(
-            (pts[static_cast<std::size_t>(q[2])] - a).cross(pts[static_cast<std::size_t>(q[3])] - a)));
-      }
+      if (inside[t]) volume[static_cast<std::size_t>(comp[t])] += six_volume[t];
     const int keep = static_cast<int>(std::max_element(volume.begin(), volume.end()) - volume.begin());
     for (std::size_t t = 0; t < T; ++t)
       if (inside[t] && comp[t] != keep) inside[t] = 0;
@@ -554,11 +560,7 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
     auto out_comp = components(mesh, inside, 0, count);
     std::vector<bool> touches_box(static_cast<std::size_t>(count), false);
     for (std::size_t t = 0; t < T; ++t)
-      if (!inside[t] && fixed[t] < 0) {
-        bool box = false;
-        for (int v : mesh.tets[t]) box = box || plane[static_cast<std::size_t>(v)] == -2;
-        if (box) touches_box[static_cast<std::size_t>(out_comp[t])] = true;
-      }
+      if (!inside[t] && box_tet[t]) touches_box[static_cast<std::size_t>(out_comp[t])] = true;
     for (std::size_t t = 0; t < T; ++t)
       if (!inside[t] && !touches_box[static_cast<std::size_t>(out_comp[t])]) inside[t] = 1;
   }
@@ -600,16 +602,8 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
     const auto e = static_cast<std::size_t>(vt_start[static_cast<std::size_t>(v) + 1]);
     return std::span<const int>(vt_tets.data() + b, e - b);
   };
-  auto is_box_tet = [&](int t) {
-    for (int v : mesh.tets[static_cast<std::size_t>(t)])
-      if (plane[static_cast<std::size_t>(v)] == -2) return true;
-    return false;
-  };
-  auto tet_volume = [&](int t) {
-    const auto& q = mesh.tets[static_cast<std::size_t>(t)];
-    const Vector3d& a = pts[static_cast<std::size_t>(q[0])];
-    return std::abs((pts[static_cast<std::size_t>(q[1])] - a).dot((pts[static_cast<std::size_t>(q[2])] - a).cross(pts[static_cast<std::size_t>(q[3])] - a))) / 6;
-  };
+  auto is_box_tet = [&](int t) { return box_tet[static_cast<std::size_t>(t)] != 0; };
+  auto tet_volume = [&](int t) { return six_volume[static_cast<std::size_t>(t)] / 6; };
   // `around`: sorted tets containing every vertex of `key` (one or two).
   auto repair_locally = [&](std::span<const int> around, std::array<int, 2> key, int key_size) {
     auto contains_key = [&](int t, int j) {  // face j of tet t (opposite corner j) holds the key

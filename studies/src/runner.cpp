@@ -152,7 +152,9 @@ std::vector<CaseResult> run_unit(const Study& study, const Unit& u, const Series
         c.values["triangles"] = r.mesh.triangles.size();
         c.values["contoured_slices"] = r.contoured_slices;
         c.values["stage_ms"] = r.timings.to_json();
-        const auto q = mesh_quality(r.mesh);
+        MeshQualityParams qp;
+        qp.all_measures = false;  // the study records only angle and radius-ratio figures
+        const auto q = mesh_quality(r.mesh, qp);
         c.values["share_min_angle_30"] = q.share_min_angle_30;
         c.values["min_angle_deg"] = q.summary.at("min_angle_deg").min;
         c.values["angle_histogram_5deg"] = q.angle_histogram.counts;

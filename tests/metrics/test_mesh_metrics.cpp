@@ -70,6 +70,25 @@ TEST(Quality, MatchesVerdictVectors) {
   EXPECT_THROW(mesh_quality(TriangleMesh{}), InvalidInputError);
 }
 
+TEST(Quality, TheAngleMeasuresAloneGiveTheSameFigures) {
+  // The studies ask for min angle and radius ratio only: every figure they
+  // record must equal the full computation's, and the others are left out.
+  const auto mesh = phantoms::make_ellipsoid({Vector3d(20, 14, 9), {}})->reference_mesh(1.5);
+  const auto all = mesh_quality(mesh);
+  MeshQualityParams p;
+  p.all_measures = false;
+  const auto some = mesh_quality(mesh, p);
+  EXPECT_EQ(some.per_triangle.at("min_angle_deg"), all.per_triangle.at("min_angle_deg"));
+  EXPECT_EQ(some.per_triangle.at("radius_ratio"), all.per_triangle.at("radius_ratio"));
+  EXPECT_EQ(some.share_min_angle_30, all.share_min_angle_30);
+  EXPECT_EQ(some.count_min_angle_below_10, all.count_min_angle_below_10);
+  EXPECT_EQ(some.angle_histogram.counts, all.angle_histogram.counts);
+  EXPECT_EQ(some.radius_ratio_histogram.counts, all.radius_ratio_histogram.counts);
+  EXPECT_EQ(some.per_triangle.size(), 2u);
+  EXPECT_EQ(all.per_triangle.size(), 6u);
+  EXPECT_FALSE(some.summary.count("scaled_jacobian"));
+}
+
 TEST(Distance, ConcentricSpheresDifferByTheRadii) {
   const auto inner = phantoms::make_ellipsoid({Vector3d(20, 20, 20), {}})->reference_mesh(1.0);
   const auto outer = phantoms::make_ellipsoid({Vector3d(23, 23, 23), {}})->reference_mesh(1.0);

@@ -31,8 +31,15 @@ struct MeshQuality {
   Histogram angle_histogram;
 };
 
+struct MeshQualityParams {
+  /// Also compute "aspect_ratio", "aspect_frobenius", "scaled_jacobian" and
+  /// "edge_ratio". "min_angle_deg" and "radius_ratio" (the share >= 30 deg,
+  /// the count below 10 deg and both histograms need them) are always computed.
+  bool all_measures = true;
+};
+
 /// Throws InvalidInputError for an empty mesh.
-MeshQuality mesh_quality(const TriangleMesh& mesh);
+MeshQuality mesh_quality(const TriangleMesh& mesh, const MeshQualityParams& params = {});
 
 Histogram histogram(const std::vector<double>& values, double lo, double hi, int bins);
 
