@@ -65,11 +65,23 @@ struct ChartCanvas {
   vtkSmartPointer<vtkChartXY> chart;
 };
 
+// One view (one render window, one OpenGL context) serves every chart of
+// the process: a software OpenGL (llvmpipe under Xvfb) compiles its shaders
+// again for every new context, which took about half of a report's time.
+vtkContextView* shared_chart_view() {
+  static const vtkSmartPointer<vtkContextView> view = [] {
+    auto v = vtkSmartPointer<vtkContextView>::New();
+    v->GetRenderWindow()->SetOffScreenRendering(1);
+    v->GetRenderer()->SetBackground(1, 1, 1);
+    return v;
+  }();
+  return view;
+}
+
 ChartCanvas new_chart(const PlotSpec& spec) {
-  ChartCanvas c{vtkSmartPointer<vtkContextView>::New(), vtkSmartPointer<vtkChartXY>::New()};
-  c.view->GetRenderWindow()->SetOffScreenRendering(1);
+  ChartCanvas c{shared_chart_view(), vtkSmartPointer<vtkChartXY>::New()};
+  c.view->GetScene()->ClearItems();
   c.view->GetRenderWindow()->SetSize(spec.width, spec.height);
-  c.view->GetRenderer()->SetBackground(1, 1, 1);
   c.view->GetScene()->AddItem(c.chart);
   c.chart->SetTitle(spec.title);
   c.chart->GetAxis(vtkAxis::BOTTOM)->SetTitle(spec.x_label);

@@ -9,6 +9,7 @@
 #include <iostream>
 #include <map>
 #include <mutex>
+#include <span>
 #include <sstream>
 #include <thread>
 #include <set>
@@ -71,32 +72,46 @@ class SeriesCache {
     recon::ContourSet contours;
     std::optional<phantoms::Truth> truth;
   };
-  std::shared_ptr<const Entry> get(const Unit& u) {
-    const std::string key = u.subject + "/" + u.variant;
-    std::shared_ptr<std::promise<std::shared_ptr<const Entry>>> promise;
-    std::shared_future<std::shared_ptr<const Entry>> fut;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      auto it = cache_.find(key);
-      if (it == cache_.end()) {
-        promise = std::make_shared<std::promise<std::shared_ptr<const Entry>>>();
-        fut = promise->get_future().share();
-        cache_.emplace(key, fut);
-      } else {
-        fut = it->second;
-      }
-    }
+  /// The entry of `u`. A thread that would wait for another thread's build
+  /// first builds the entry of the first unit of `later` not yet cached (the
+  /// next subject), so that no core idles while a series is generated.
+  std::shared_ptr<const Entry> get(const Unit& u, std::span<const Unit> later = {}) {
+    auto [fut, promise] = claim(u);
     if (promise) {  // this thread builds it; others wait on the future
-      try {
-        promise->set_value(build(u));
-      } catch (...) {
-        promise->set_exception(std::current_exception());
+      fulfil(*promise, u);
+    } else if (fut.wait_for(std::chrono::seconds(0)) != std::future_status::ready) {
+      for (const Unit& v : later) {
+        auto [f2, p2] = claim(v);
+        if (p2) {
+          fulfil(*p2, v);
+          break;
+        }
       }
     }
     return fut.get();
   }
 
  private:
+  using Promise = std::promise<std::shared_ptr<const Entry>>;
+  using Future = std::shared_future<std::shared_ptr<const Entry>>;
+  // The entry's future, and a promise when this thread is the one to build it.
+  std::pair<Future, std::shared_ptr<Promise>> claim(const Unit& u) {
+    const std::string key = u.subject + "/" + u.variant;
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = cache_.find(key);
+    if (it != cache_.end()) return {it->second, nullptr};
+    auto promise = std::make_shared<Promise>();
+    Future fut = promise->get_future().share();
+    cache_.emplace(key, fut);
+    return {fut, promise};
+  }
+  void fulfil(Promise& promise, const Unit& u) {
+    try {
+      promise.set_value(build(u));
+    } catch (...) {
+      promise.set_exception(std::current_exception());
+    }
+  }
   std::shared_ptr<const Entry> build(const Unit& u) {
     auto e = std::make_shared<Entry>();
     if (u.input_index >= 0) {
@@ -437,7 +452,7 @@ RunSummary run_study(const Study& study, const fs::path& out_dir, const RunOptio
         ++skipped;
       } else {
         try {
-          const auto entry = cache.get(u);
+          const auto entry = cache.get(u, std::span<const Unit>(mine).subspan(k + 1));
           bool wanted = true;
           if (study.frames == "ed-es" && entry->truth)
             wanted = u.frame == entry->truth->ed_frame || u.frame == entry->truth->es_frame;
