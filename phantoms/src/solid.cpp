@@ -813,8 +813,12 @@ SurfacePoint Solid::closest_surface_point(const Vector3d& x) const {
     double d2 = 0;
     nanoflann::KNNResultSet<double> result(1);
     result.init(&idx, &d2);
+    // Only a crease point nearer than `best` matters: bound the search there
+    // (the tree then prunes at once where the creases are far). The bound is
+    // a hair above best^2, so every point with sqrt(d2) < best is found.
+    if (std::isfinite(best)) d2 = best * best * (1 + 1e-12) + std::numeric_limits<double>::min();
     im.crease_tree->findNeighbors(result, x.data(), nanoflann::SearchParams());
-    if (std::sqrt(d2) < best) {
+    if (result.size() > 0 && std::sqrt(d2) < best) {
       best = std::sqrt(d2);
       best_point = im.crease_cloud->pts[idx];
     }
