@@ -14,4 +14,8 @@ void add_report_command(CLI::App& app);
 void add_gate_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
 
+/// The program's version and the git commit it was configured at.
+const char* version();
+const char* git_commit();
+
 }  // namespace rvbench::cli

@@ -9,7 +9,7 @@
 
 int main(int argc, char** argv) {
   CLI::App app{"rvbench: validation and benchmarking test bench for right-ventricle reconstruction from cardiac MR contours"};
-  app.set_version_flag("--version", std::string("rvbench ") + RVBENCH_VERSION + " (" + RVBENCH_GIT_COMMIT + ")");
+  app.set_version_flag("--version", std::string("rvbench ") + rvbench::cli::version() + " (" + rvbench::cli::git_commit() + ")");
   app.require_subcommand(1);
   rvbench::cli::add_phantom_command(app);
   rvbench::cli::add_recon_command(app);

@@ -18,8 +18,8 @@ void add_report_command(CLI::App& app) {
     reports::ReportParams p;
     p.out_dir = *out;
     p.render_model = !*no_render;
-    p.version = RVBENCH_VERSION;
-    p.commit = RVBENCH_GIT_COMMIT;
+    p.version = version();
+    p.commit = git_commit();
     const auto s = reports::write_report(*dir, p);
     std::cout << "report: " << s.html.string() << " and " << s.markdown.string() << " (" << s.images << " figures"
               << (s.rendered ? "" : "; no display: figures not rendered, run under xvfb-run") << ")\n";

@@ -18,7 +18,7 @@ namespace {
 // code gives the same bytes here (no timestamps are compiled in).
 std::string program_build_id() {
   std::ifstream in("/proc/self/exe", std::ios::binary);
-  if (!in) return std::string(RVBENCH_VERSION) + "-unhashed";
+  if (!in) return std::string(version()) + "-unhashed";
   std::uint64_t h = 1469598103934665603ULL;
   std::array<char, 1 << 16> buf{};
   while (in) {
@@ -31,7 +31,7 @@ std::string program_build_id() {
   }
   char hex[17];
   std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
-  return std::string(RVBENCH_VERSION) + "-" + hex;
+  return std::string(version()) + "-" + hex;
 }
 }  // namespace
 
