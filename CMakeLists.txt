@@ -79,11 +79,15 @@ endif()
 # The one command-line program, built at build/rvbench.
 add_executable(rvbench studies/cli/main.cpp studies/cli/commands.cpp studies/cli/recon_command.cpp studies/cli/metric_commands.cpp
   studies/cli/study_commands.cpp studies/cli/report_command.cpp
-  studies/cli/gate_command.cpp studies/cli/bench_command.cpp studies/cli/build_info.cpp)
-# Only build_info.cpp sees the commit: a new commit recompiles that file alone.
-set_source_files_properties(studies/cli/build_info.cpp PROPERTIES COMPILE_DEFINITIONS
-  "RVBENCH_VERSION=\"${PROJECT_VERSION}\";RVBENCH_GIT_COMMIT=\"${RVBENCH_GIT_COMMIT}\"")
-target_link_libraries(rvbench PRIVATE rvbench_phantoms rvbench_recon rvbench_metrics
+  studies/cli/gate_command.cpp studies/cli/bench_command.cpp)
+# Only build_info.cpp sees the commit, in a target of its own (the Makefile
+# generator rebuilds every object of a target whose flags change): a new
+# commit recompiles that one file.
+add_library(rvbench_build_info STATIC studies/cli/build_info.cpp)
+target_compile_definitions(rvbench_build_info PRIVATE
+  RVBENCH_VERSION="${PROJECT_VERSION}" RVBENCH_GIT_COMMIT="${RVBENCH_GIT_COMMIT}")
+target_link_libraries(rvbench_build_info PRIVATE CLI11::CLI11 rvbench_options)
+target_link_libraries(rvbench PRIVATE rvbench_build_info rvbench_phantoms rvbench_recon rvbench_metrics
   nlohmann_json::nlohmann_json CLI11::CLI11 rvbench_options)
 foreach(lib rvbench_studies rvbench_reports)
   if(TARGET ${lib})
