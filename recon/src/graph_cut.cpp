@@ -544,8 +544,18 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
 
   // Keep the largest inside component; fill enclosed outside cavities. Run
   // again after every repair step: growing can enclose a new cavity.
+  // Between repair steps only a few labels change: when CleanLabelCheck
+  // shows that the last clean-up's result still holds (one inside
+  // component, no cavity), the global search, which would change nothing,
+  // is skipped.
   int count = 0;
+  std::vector<std::uint8_t> cleaned;  // the labels after the last clean-up
+  CleanLabelCheck clean_check(T);
   auto clean_components = [&] {
+  if (!cleaned.empty() && clean_check.holds(mesh, inside, cleaned, box_tet)) {
+    cleaned = inside;
+    return;
+  }
   auto comp = components(mesh, inside, 1, count);
   if (count == 0) throw AlgorithmError("graph cut: the minimum cut is empty");
   {
@@ -564,7 +574,7 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
     for (std::size_t t = 0; t < T; ++t)
       if (!inside[t] && !touches_box[static_cast<std::size_t>(out_comp[t])]) inside[t] = 1;
   }
-
+  cleaned = inside;
   };
   clean_components();
   // Tunnels through thin parts (the crescent's horns) make handles; the

@@ -305,4 +305,84 @@ int cut_inside_handles(const TetMesh& mesh, std::vector<std::uint8_t>& inside, c
   return cut;
 }
 
+// See the header.
+bool CleanLabelCheck::holds(const TetMesh& m, const std::vector<std::uint8_t>& inside,
+                            const std::vector<std::uint8_t>& clean, const std::vector<std::uint8_t>& anchor) {
+  constexpr int kDepth = 4;
+  const std::size_t T = m.tets.size();
+  if (inside.size() != T || clean.size() != T || anchor.size() != T || in_region_.size() != T)
+    throw InvalidInputError("clean-label check: one label per tet is needed");
+  auto& in_region = in_region_;
+  auto& seen = seen_;
+  int& epoch = epoch_;
+  std::vector<int> changed;
+  for (std::size_t t = 0; t < T; ++t)
+    if (inside[t] != clean[t]) {
+      if (anchor[t] || changed.size() > T / 16) return false;
+      changed.push_back(static_cast<int>(t));
+    }
+  if (changed.empty()) return true;
+  auto is_changed = [&](int t) { return inside[static_cast<std::size_t>(t)] != clean[static_cast<std::size_t>(t)]; };
+  const int region = ++epoch;
+  std::vector<int> layer = changed, next;
+  for (int t : changed) in_region[static_cast<std::size_t>(t)] = region;
+  for (int d = 0; d < kDepth; ++d) {
+    next.clear();
+    for (int t : layer)
+      for (int n : m.neighbors[static_cast<std::size_t>(t)])
+        if (n >= 0 && in_region[static_cast<std::size_t>(n)] != region) {
+          in_region[static_cast<std::size_t>(n)] = region;
+          next.push_back(n);
+        }
+    std::swap(layer, next);
+  }
+  const int clustered = ++epoch;
+  std::vector<int> todo;
+  for (int c0 : changed) {
+    if (seen[static_cast<std::size_t>(c0)] == clustered) continue;
+    // The face-connected cluster of changed tets around c0.
+    std::vector<int> cluster{c0};
+    seen[static_cast<std::size_t>(c0)] = clustered;
+    for (std::size_t i = 0; i < cluster.size(); ++i)
+      for (int n : m.neighbors[static_cast<std::size_t>(cluster[i])])
+        if (n >= 0 && is_changed(n) && seen[static_cast<std::size_t>(n)] != clustered) {
+          seen[static_cast<std::size_t>(n)] = clustered;
+          cluster.push_back(n);
+        }
+    for (const std::uint8_t label : {std::uint8_t{1}, std::uint8_t{0}}) {
+      std::vector<int> seeds;
+      for (int t : cluster) {
+        if (inside[static_cast<std::size_t>(t)] == label) seeds.push_back(t);
+        for (int n : m.neighbors[static_cast<std::size_t>(t)])
+          if (n >= 0 && inside[static_cast<std::size_t>(n)] == label) seeds.push_back(n);
+      }
+      if (seeds.empty()) return false;
+      // A separate mark array: `seen` also holds the cluster marks.
+      const int mark = ++epoch;
+      todo.assign(1, seeds.front());
+      in_region[static_cast<std::size_t>(seeds.front())] = mark;
+      bool anchored = false;
+      std::vector<int> visited{seeds.front()};
+      while (!todo.empty()) {
+        const int t = todo.back();
+        todo.pop_back();
+        anchored = anchored || clean[static_cast<std::size_t>(t)] == label;
+        for (int n : m.neighbors[static_cast<std::size_t>(t)]) {
+          if (n < 0 || inside[static_cast<std::size_t>(n)] != label) continue;
+          const int r = in_region[static_cast<std::size_t>(n)];
+          if (r != region) continue;  // outside the region, or already visited
+          in_region[static_cast<std::size_t>(n)] = mark;
+          visited.push_back(n);
+          todo.push_back(n);
+        }
+      }
+      bool all = true;
+      for (int t : seeds) all = all && in_region[static_cast<std::size_t>(t)] == mark;
+      for (int t : visited) in_region[static_cast<std::size_t>(t)] = region;  // back into the region
+      if (!anchored || !all) return false;
+    }
+  }
+  return true;
+}
+
 }  // namespace rvbench::recon

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <random>
 
 #include "metrics/errors.h"
@@ -415,4 +416,142 @@ TEST(TetTopology, RetryCutsHandlesWherePluggingCostsMore) {
   EXPECT_TRUE(fr.validity.valid()) << fr.validity.summary();
   EXPECT_EQ(fr.validity.genus, 0);
   EXPECT_EQ(mesh_quality(fr.mesh).count_min_angle_below_10, 0);
+}
+
+namespace {
+// The properties CleanLabelCheck vouches for, looked at globally: the inside
+// tets are face-connected, and every outside tet reaches an anchor tet
+// through outside tets.
+bool globally_clean(const TetMesh& m, const std::vector<std::uint8_t>& inside, const std::vector<std::uint8_t>& anchor) {
+  const std::size_t T = m.tets.size();
+  auto reach = [&](std::uint8_t label, const std::vector<int>& from) {
+    std::vector<std::uint8_t> seen(T, 0);
+    std::vector<int> todo = from;
+    for (int t : from) seen[static_cast<std::size_t>(t)] = 1;
+    while (!todo.empty()) {
+      const int t = todo.back();
+      todo.pop_back();
+      for (int n : m.neighbors[static_cast<std::size_t>(t)])
+        if (n >= 0 && inside[static_cast<std::size_t>(n)] == label && !seen[static_cast<std::size_t>(n)]) {
+          seen[static_cast<std::size_t>(n)] = 1;
+          todo.push_back(n);
+        }
+    }
+    for (std::size_t t = 0; t < T; ++t)
+      if (inside[t] == label && !seen[t]) return false;
+    return true;
+  };
+  std::vector<int> one_inside, anchors_outside;
+  for (std::size_t t = 0; t < T; ++t) {
+    if (inside[t] && one_inside.empty()) one_inside.push_back(static_cast<int>(t));
+    if (!inside[t] && anchor[t]) anchors_outside.push_back(static_cast<int>(t));
+  }
+  return !one_inside.empty() && reach(1, one_inside) && reach(0, anchors_outside);
+}
+}  // namespace
+
+TEST(TetTopology, CleanLabelCheckOnlyVouchesForCleanLabels) {
+  const Grid& g = grid();
+  const std::size_t T = g.mesh.tets.size();
+  // Anchors: the tets on the grid's outer layer (as the padded box's tets
+  // in the graph cut).
+  std::vector<std::uint8_t> anchor(T, 0);
+  for (std::size_t t = 0; t < T; ++t)
+    for (int v : g.mesh.tets[t]) anchor[t] = anchor[t] || g.points[static_cast<std::size_t>(v)].cwiseAbs().maxCoeff() > 11.5;
+  // A ball, its stray rim cavities filled: clean.
+  std::vector<std::uint8_t> clean(T, 0);
+  for (std::size_t t = 0; t < T; ++t) clean[t] = g.centroids[t].norm() < 7;
+  fill_outside_tunnels(g.mesh, clean);
+  ASSERT_TRUE(globally_clean(g.mesh, clean, anchor));
+  CleanLabelCheck check(T);
+  EXPECT_TRUE(check.holds(g.mesh, clean, clean, anchor));
+
+  auto nearest = [&](const Vector3d& x, std::uint8_t label) {
+    std::size_t best = 0;
+    double d = 1e300;
+    for (std::size_t t = 0; t < T; ++t)
+      if (clean[t] == label && (g.centroids[t] - x).norm() < d) d = (g.centroids[t] - x).norm(), best = t;
+    return best;
+  };
+  auto flipped = [&](std::initializer_list<std::size_t> tets) {
+    auto l = clean;
+    for (auto t : tets) l[t] = !l[t];
+    return l;
+  };
+  // A tet deep inside emptied: a cavity. Not clean, and not vouched for.
+  const auto cavity = flipped({nearest(Vector3d(0.3, 0.2, 0.1), 1)});
+  EXPECT_FALSE(globally_clean(g.mesh, cavity, anchor));
+  EXPECT_FALSE(check.holds(g.mesh, cavity, clean, anchor));
+  // A lone tet far outside filled: a second inside component.
+  const auto island = flipped({nearest(Vector3d(10, 0.2, 0.1), 0)});
+  EXPECT_FALSE(globally_clean(g.mesh, island, anchor));
+  EXPECT_FALSE(check.holds(g.mesh, island, clean, anchor));
+  // An anchor tet changed: never vouched for.
+  std::size_t an = 0;
+  while (!anchor[an]) ++an;
+  EXPECT_FALSE(check.holds(g.mesh, flipped({an}), clean, anchor));
+  // Rim tets changed either way: still clean, and shown locally.
+  const auto rim_out = flipped({nearest(Vector3d(6.8, 0, 0), 1)});
+  // (an outside tet sharing a face with the ball)
+  auto on_rim = [&](const Vector3d& x) {
+    std::size_t best = 0;
+    double d = 1e300;
+    for (std::size_t t = 0; t < T; ++t) {
+      if (clean[t]) continue;
+      bool touches = false;
+      for (int n : g.mesh.neighbors[t]) touches = touches || (n >= 0 && clean[static_cast<std::size_t>(n)]);
+      if (touches && (g.centroids[t] - x).norm() < d) d = (g.centroids[t] - x).norm(), best = t;
+    }
+    return best;
+  };
+  const auto rim_in = flipped({on_rim(Vector3d(0, 7.2, 0))});
+  EXPECT_TRUE(globally_clean(g.mesh, rim_out, anchor));
+  EXPECT_TRUE(check.holds(g.mesh, rim_out, clean, anchor));
+  EXPECT_TRUE(globally_clean(g.mesh, rim_in, anchor));
+  EXPECT_TRUE(check.holds(g.mesh, rim_in, clean, anchor));
+
+  // Random flips of 1-30 tets within 5.5-8.5 mm of the centre (repair-sized
+  // edits at the surface, each of a tet with a face on the current
+  // boundary): whenever the check vouches, the labels are clean.
+  std::vector<std::size_t> shell;
+  for (std::size_t t = 0; t < T; ++t)
+    if (const double r = g.centroids[t].norm(); r > 5.5 && r < 8.5) shell.push_back(t);
+  std::mt19937 rng(11);
+  int vouched = 0, clean_but_not_shown = 0, not_clean = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    auto l = clean;
+    const int k = 1 + static_cast<int>(rng() % 30);
+    // Clustered edits (as a repair's): around one shell tet.
+    const Vector3d centre = g.centroids[shell[rng() % shell.size()]];
+    std::vector<std::size_t> near;
+    for (auto t : shell)
+      if ((g.centroids[t] - centre).norm() < 2.0) near.push_back(t);
+    for (int i = 0; i < k; ++i) {
+      std::vector<std::size_t> boundary;
+      for (auto t : near)
+        for (int n : g.mesh.neighbors[t])
+          if (n >= 0 && l[static_cast<std::size_t>(n)] != l[t]) {
+            boundary.push_back(t);
+            break;
+          }
+      if (boundary.empty()) break;
+      const auto t = boundary[rng() % boundary.size()];
+      l[t] = !l[t];
+    }
+    const bool shown = check.holds(g.mesh, l, clean, anchor);
+    const bool truth = globally_clean(g.mesh, l, anchor);
+    if (shown) {
+      ++vouched;
+      EXPECT_TRUE(truth) << "trial " << trial;
+    } else if (truth) {
+      ++clean_but_not_shown;
+    } else {
+      ++not_clean;
+    }
+  }
+  // The trials exercise both answers.
+  EXPECT_GT(vouched, 30);
+  EXPECT_GT(not_clean, 30);
+  std::cout << "vouched " << vouched << ", clean but not shown " << clean_but_not_shown << ", not clean " << not_clean << "\n";
+  EXPECT_THROW(check.holds(g.mesh, std::vector<std::uint8_t>(3, 0), clean, anchor), InvalidInputError);
 }

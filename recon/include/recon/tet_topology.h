@@ -73,4 +73,30 @@ int fill_outside_tunnels(const TetMesh& mesh, std::vector<std::uint8_t>& inside,
 int cut_inside_handles(const TetMesh& mesh, std::vector<std::uint8_t>& inside, const std::vector<double>& depth,
                        TunnelGrowth growth = TunnelGrowth::ShellingThenSimple);
 
+/// Whether the clean-up of a labelling still holds after a few labels
+/// changed, shown locally. For `clean` (a labelling whose inside tets are
+/// connected through faces and whose every outside tet reaches an `anchor`
+/// tet through outside tets: what keeping the largest inside component and
+/// filling the cavities leaves), holds() returns true only if `inside` has
+/// both properties too. It looks only near the tets whose label changed:
+/// for each face-connected cluster of them and each label, the cluster's
+/// tets of that label and the tets of that label next to the cluster must
+/// be connected to each other, and to a tet that kept that label, within
+/// four face steps of the changed tets. Then any old path of that label
+/// through the cluster can go round it, and a changed tet joins the rest.
+/// False means "not shown" (a changed anchor tet, more than 1/16 of the
+/// tets changed, or a detour that needs more room), not "violated": the
+/// caller then looks globally. One object serves many calls on one mesh.
+class CleanLabelCheck {
+ public:
+  explicit CleanLabelCheck(std::size_t tets) : in_region_(tets, 0), seen_(tets, 0) {}
+  /// Throws InvalidInputError when a label array does not have one entry per tet.
+  bool holds(const TetMesh& mesh, const std::vector<std::uint8_t>& inside, const std::vector<std::uint8_t>& clean,
+             const std::vector<std::uint8_t>& anchor);
+
+ private:
+  std::vector<int> in_region_, seen_;
+  int epoch_ = 0;
+};
+
 }  // namespace rvbench::recon
