@@ -357,7 +357,8 @@ bool CleanLabelCheck::holds(const TetMesh& m, const std::vector<std::uint8_t>& i
           if (n >= 0 && inside[static_cast<std::size_t>(n)] == label) seeds.push_back(n);
       }
       if (seeds.empty()) return false;
-      // A separate mark array: `seen` also holds the cluster marks.
+      // Visits are marked in in_region (seen holds the cluster marks) and
+      // set back to `region` afterwards.
       const int mark = ++epoch;
       todo.assign(1, seeds.front());
       in_region[static_cast<std::size_t>(seeds.front())] = mark;
