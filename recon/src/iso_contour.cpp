@@ -139,21 +139,60 @@ std::vector<Polygon2> iso_contours(const ScalarGrid2& g, double level, bool insi
   stripper->JoinContiguousSegmentsOn();
   stripper->Update();
   vtkPolyData* lines = stripper->GetOutput();
+  // The stripper may leave one closed iso-line as several polylines that
+  // end on the same points (seen: a loop of 3512 segments as two halves):
+  // open polylines are chained at shared end points here, so that only
+  // lines that really end (at the border) stay open.
+  std::vector<std::vector<vtkIdType>> chains;
+  {
+    vtkNew<vtkIdList> ids;
+    lines->GetLines()->InitTraversal();
+    while (lines->GetLines()->GetNextCell(ids)) {
+      std::vector<vtkIdType> c(static_cast<std::size_t>(ids->GetNumberOfIds()));
+      for (vtkIdType k = 0; k < ids->GetNumberOfIds(); ++k) c[static_cast<std::size_t>(k)] = ids->GetId(k);
+      if (c.size() >= 2) chains.push_back(std::move(c));
+    }
+    std::vector<char> merged(chains.size(), 0);
+    for (std::size_t a = 0; a < chains.size(); ++a) {
+      if (merged[a]) continue;
+      for (bool grew = true; grew && chains[a].front() != chains[a].back();) {
+        grew = false;
+        for (std::size_t b = 0; b < chains.size() && !grew; ++b) {
+          if (b == a || merged[b]) continue;
+          auto& ca = chains[a];
+          auto& cb = chains[b];
+          if (cb.back() == ca.back()) std::reverse(cb.begin(), cb.end());
+          if (cb.front() == ca.back()) {
+            ca.insert(ca.end(), cb.begin() + 1, cb.end());
+          } else {
+            if (cb.front() == ca.front()) std::reverse(cb.begin(), cb.end());
+            if (cb.back() != ca.front()) continue;
+            ca.insert(ca.begin(), cb.begin(), cb.end() - 1);
+          }
+          merged[b] = 1;
+          grew = true;
+        }
+      }
+    }
+    std::vector<std::vector<vtkIdType>> kept;
+    for (std::size_t a = 0; a < chains.size(); ++a)
+      if (!merged[a]) kept.push_back(std::move(chains[a]));
+    chains = std::move(kept);
+  }
   std::vector<Polygon2> out;
-  vtkNew<vtkIdList> ids;
-  lines->GetLines()->InitTraversal();
-  while (lines->GetLines()->GetNextCell(ids)) {
-    if (ids->GetNumberOfIds() < 4) continue;
-    if (ids->GetId(0) != ids->GetId(ids->GetNumberOfIds() - 1)) {
+  for (const auto& ids : chains) {
+    const std::size_t nids = ids.size();
+    if (nids < 4) continue;
+    if (ids.front() != ids.back()) {
       double a[3], b[3];
-      lines->GetPoint(ids->GetId(0), a);
-      lines->GetPoint(ids->GetId(ids->GetNumberOfIds() - 1), b);
+      lines->GetPoint(ids.front(), a);
+      lines->GetPoint(ids.back(), b);
       if (std::hypot(a[0] - b[0], a[1] - b[1]) > 1e-9) continue;  // open: touches the border
     }
     Polygon2 loop;
-    for (vtkIdType k = 0; k + 1 < ids->GetNumberOfIds(); ++k) {
+    for (std::size_t k = 0; k + 1 < nids; ++k) {
       double q[3];
-      lines->GetPoint(ids->GetId(k), q);
+      lines->GetPoint(ids[k], q);
       loop.emplace_back(q[0], q[1]);
     }
     loop = remove_duplicate_points(loop, 1e-9);
