@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <tuple>
 
 #include "metrics/errors.h"
@@ -114,7 +115,17 @@ double reach_beyond(const Polygon2& polygon, const HalfPlane2& h) {
   return reach;
 }
 
-std::vector<std::pair<int, int>> straight_runs(const Polygon2& polygon, double tolerance_mm, double min_length_mm) {
+namespace {
+
+enum class RunSupport { Whole, EndsOnly };
+
+// Straight runs of the polygon, longest first, disjoint. Whole: the whole
+// polygon lies on the left of each run. EndsOnly: the runs the whole polygon
+// does not lie behind, but with an end that turns to the left (the region's
+// side), as the boundary does where a wall meets a cutting plane; other
+// parts may cross the line (a second structure joined to the cut one). A
+// notch's floor turns right at both ends and is neither.
+std::vector<std::pair<int, int>> runs_of(const Polygon2& polygon, double tolerance_mm, double min_length_mm, RunSupport mode) {
   if (polygon.size() < 3) throw InvalidInputError("straight_runs: a polygon needs at least 3 vertices");
   if (!finite_positive(tolerance_mm) || !finite_positive(min_length_mm))
     throw InvalidInputError("straight_runs: tolerance and length must be finite and > 0");
@@ -144,9 +155,18 @@ std::vector<std::pair<int, int>> straight_runs(const Polygon2& polygon, double t
     const Vector2d a = at(i), d = (at(i + best) - a) / length;
     bool support = true;
     for (const auto& p : polygon) support = support && cross2(d, p - a) >= -tolerance_mm;
+    if (mode == RunSupport::EndsOnly) {
+      // Where the run ends the boundary turns into the region at one end at
+      // least (the vertex next to it lies on the left, beyond the
+      // tolerance): a wall meets the plane there. At the other end the
+      // second structure may rise beyond the line.
+      const bool first_left = cross2(d, at(i - 1) - a) > tolerance_mm, last_left = cross2(d, at(i + best + 1) - a) > tolerance_mm;
+      support = !support && (first_left || last_left);
+    }
     if (support) runs.push_back({i, best, length});
   }
-  std::sort(runs.begin(), runs.end(), [](const Run& x, const Run& y) { return x.length != y.length ? x.length > y.length : x.start < y.start; });
+  std::sort(runs.begin(), runs.end(),
+            [](const Run& x, const Run& y) { return x.length != y.length ? x.length > y.length : x.start < y.start; });
   std::vector<char> taken(static_cast<std::size_t>(n), 0);
   std::vector<std::pair<int, int>> out;
   for (const auto& r : runs) {
@@ -159,11 +179,20 @@ std::vector<std::pair<int, int>> straight_runs(const Polygon2& polygon, double t
   return out;
 }
 
+}  // namespace
+
+std::vector<std::pair<int, int>> straight_runs(const Polygon2& polygon, double tolerance_mm, double min_length_mm) {
+  return runs_of(polygon, tolerance_mm, min_length_mm, RunSupport::Whole);
+}
+
+std::vector<std::pair<int, int>> partial_straight_runs(const Polygon2& polygon, double tolerance_mm, double min_length_mm) {
+  return runs_of(polygon, tolerance_mm, min_length_mm, RunSupport::EndsOnly);
+}
+
 std::vector<CutPlane> detect_cut_planes(const ContourStack& stack, const CutPlaneParams& params) {
   if (!finite_positive(params.line_tolerance_mm) || !finite_positive(params.min_chord_mm))
     throw InvalidInputError("cut planes: line_tolerance_mm and min_chord_mm must be finite and > 0");
-  if (!(params.max_angle_deg >= 0 && params.max_angle_deg < 90))
-    throw InvalidInputError("cut planes: max_angle_deg must lie in [0, 90)");
+  if (!(params.max_angle_deg >= 0 && params.max_angle_deg < 90)) throw InvalidInputError("cut planes: max_angle_deg must lie in [0, 90)");
   if (params.min_layers < 2) throw InvalidInputError("cut planes: min_layers must be >= 2");
   if (!(params.max_tilt_deg > 0 && params.max_tilt_deg < 90)) throw InvalidInputError("cut planes: max_tilt_deg must lie in (0, 90)");
   if (!finite_positive(params.grid_mm) || !finite_positive(params.support_tolerance_mm))
@@ -176,8 +205,14 @@ std::vector<CutPlane> detect_cut_planes(const ContourStack& stack, const CutPlan
     for (std::size_t c = 0; c < drawn.size(); ++c) {
       const Polygon2& poly = drawn[c];
       if (poly.size() < 3) continue;
-      for (const auto& [i, j] : straight_runs(poly, params.line_tolerance_mm, params.min_chord_mm)) {
+      auto runs = straight_runs(poly, params.line_tolerance_mm, params.min_chord_mm);
+      const std::size_t whole = runs.size();
+      if (params.partial_planes)
+        for (const auto& r : partial_straight_runs(poly, params.line_tolerance_mm, params.min_chord_mm)) runs.push_back(r);
+      for (std::size_t r = 0; r < runs.size(); ++r) {
+        const auto [i, j] = runs[r];
         Chord ch;
+        ch.partial = r >= whole;
         ch.layer = static_cast<int>(k);
         ch.contour = static_cast<int>(c);
         ch.a = poly[static_cast<std::size_t>(i)];
@@ -201,70 +236,118 @@ std::vector<CutPlane> detect_cut_planes(const ContourStack& stack, const CutPlan
         x.push_back(stack.to_patient(w, stack.layers[static_cast<std::size_t>(chords[q].layer)].position_mm));
     return x;
   };
-  std::vector<char> used(chords.size(), 0);
-  for (;;) {
-    std::vector<std::size_t> best;
-    double best_residual = 0;
-    Vector3d best_normal = Vector3d::Zero(), best_centroid = Vector3d::Zero();
-    for (std::size_t p = 0; p < chords.size(); ++p)
-      for (std::size_t q = p + 1; q < chords.size(); ++q) {
-        if (used[p] || used[q] || chords[p].layer == chords[q].layer || dir(chords[p]).dot(dir(chords[q])) < cos_max) continue;
-        Vector3d centroid;
-        auto [normal, residual] = fit_plane(points3({p, q}), centroid);
-        if (residual > plane_tol) continue;
-        // Every other free chord along the same plane and direction joins.
-        std::vector<std::size_t> set{p, q};
-        for (std::size_t r = 0; r < chords.size(); ++r) {
-          if (used[r] || r == p || r == q || dir(chords[r]).dot(dir(chords[p])) < cos_max) continue;
-          bool on = true;
-          for (const auto& x : points3({r})) on = on && std::abs(normal.dot(x - centroid)) <= plane_tol;
-          if (on) set.push_back(r);
+  // Two passes: the whole chords alone, as without partial planes (so
+  // that partial chords never take part in, or use up the chords of, a
+  // plane that bounds the shape), then the partial chords with the whole
+  // chords no plane has taken, for partial planes only.
+  std::vector<char> used(chords.size(), 0), taken(chords.size(), 0);
+  for (int pass = 0; pass < (params.partial_planes ? 2 : 1); ++pass) {
+    for (std::size_t q = 0; q < chords.size(); ++q) used[q] = taken[q] || (pass == 0 && chords[q].partial);
+    for (;;) {
+      std::vector<std::size_t> best;
+      double best_residual = 0;
+      Vector3d best_normal = Vector3d::Zero(), best_centroid = Vector3d::Zero();
+      for (std::size_t p = 0; p < chords.size(); ++p)
+        for (std::size_t q = p + 1; q < chords.size(); ++q) {
+          if (used[p] || used[q] || chords[p].layer == chords[q].layer || dir(chords[p]).dot(dir(chords[q])) < cos_max) continue;
+          Vector3d centroid;
+          auto [normal, residual] = fit_plane(points3({p, q}), centroid);
+          if (residual > plane_tol) continue;
+          // Every other free chord along the same plane and direction joins.
+          std::vector<std::size_t> set{p, q};
+          for (std::size_t r = 0; r < chords.size(); ++r) {
+            if (used[r] || r == p || r == q || dir(chords[r]).dot(dir(chords[p])) < cos_max) continue;
+            bool on = true;
+            for (const auto& x : points3({r})) on = on && std::abs(normal.dot(x - centroid)) <= plane_tol;
+            if (on) set.push_back(r);
+          }
+          std::sort(set.begin(), set.end());
+          std::tie(normal, residual) = fit_plane(points3(set), centroid);
+          if (residual > plane_tol) continue;
+          if (set.size() > best.size() || (set.size() == best.size() && residual < best_residual)) {
+            best = set;
+            best_residual = residual;
+            best_normal = normal;
+            best_centroid = centroid;
+          }
         }
-        std::sort(set.begin(), set.end());
-        std::tie(normal, residual) = fit_plane(points3(set), centroid);
-        if (residual > plane_tol) continue;
-        if (set.size() > best.size() || (set.size() == best.size() && residual < best_residual)) {
-          best = set;
-          best_residual = residual;
-          best_normal = normal;
-          best_centroid = centroid;
-        }
+      if (best.empty()) break;
+      for (std::size_t q : best) used[q] = 1;
+      std::vector<int> layers;
+      for (std::size_t q : best) layers.push_back(chords[q].layer);
+      std::sort(layers.begin(), layers.end());
+      layers.erase(std::unique(layers.begin(), layers.end()), layers.end());
+      if (static_cast<int>(layers.size()) < params.min_layers) continue;
+      // A plane that cuts two layers cuts the layers between them too.
+      if (layers.back() - layers.front() + 1 != static_cast<int>(layers.size())) continue;
+      // Steeper planes barely move across a section from one layer to the next.
+      if (std::abs(best_normal.dot(stack.normal)) < std::cos(params.max_tilt_deg * std::numbers::pi / 180.0)) continue;
+      // The region on the left of each chord must lie on one side of the plane.
+      int sides = 0;
+      for (std::size_t q : best) {
+        const Vector2d left(-dir(chords[q]).y(), dir(chords[q]).x());
+        sides += best_normal.dot(stack.u * left.x() + stack.v * left.y()) < 0 ? 1 : -1;
       }
-    if (best.empty()) break;
-    for (std::size_t q : best) used[q] = 1;
-    std::vector<int> layers;
-    for (std::size_t q : best) layers.push_back(chords[q].layer);
-    std::sort(layers.begin(), layers.end());
-    layers.erase(std::unique(layers.begin(), layers.end()), layers.end());
-    if (static_cast<int>(layers.size()) < params.min_layers) continue;
-    // A plane that cuts two layers cuts the layers between them too.
-    if (layers.back() - layers.front() + 1 != static_cast<int>(layers.size())) continue;
-    // Steeper planes barely move across a section from one layer to the next.
-    if (std::abs(best_normal.dot(stack.normal)) < std::cos(params.max_tilt_deg * std::numbers::pi / 180.0)) continue;
-    // The region on the left of each chord must lie on one side of the plane.
-    int sides = 0;
-    for (std::size_t q : best) {
-      const Vector2d left(-dir(chords[q]).y(), dir(chords[q]).x());
-      sides += best_normal.dot(stack.u * left.x() + stack.v * left.y()) < 0 ? 1 : -1;
+      if (std::abs(sides) != static_cast<int>(best.size())) continue;
+      CutPlane plane;
+      plane.normal = sides > 0 ? best_normal : Vector3d(-best_normal);
+      plane.offset = plane.normal.dot(best_centroid);
+      // A plane that bounds the shape has every contour of every layer on its
+      // inside: a line that merely happens to hold straight runs of two
+      // layers (joins of contour pieces, flat stretches of a noisy wall)
+      // passes through other layers' contours.
+      // Distances in each slice, from the plane's line there.
+      // A partial plane bounds one structure, and another crosses it: beyond
+      // the chords' layers on the side where the plane's half-plane grows
+      // (toward the apex of a valve plane) the first structure continues and
+      // the second, which rises through the plane, has ended, so every
+      // contour there lies inside; on the other side the second structure
+      // goes on beyond the line.
+      bool bounds = true, bounds_one_side = true, wholly_beyond = false;
+      double c_max = -std::numeric_limits<double>::infinity(), c_min = std::numeric_limits<double>::infinity();
+      for (std::size_t q : best) {
+        const double c = half_plane_on_layer(plane, stack, stack.layers[static_cast<std::size_t>(chords[q].layer)].position_mm).c;
+        c_max = std::max(c_max, c);
+        c_min = std::min(c_min, c);
+      }
+      for (std::size_t k = 0; k < stack.layers.size(); ++k) {
+        const HalfPlane2 h = half_plane_on_layer(plane, stack, stack.layers[k].position_mm);
+        bool all_beyond = !stack.layers[k].contours.empty();
+        for (const auto& poly : stack.layers[k].contours) {
+          if (reach_beyond(poly, h) > params.support_tolerance_mm) {
+            bounds = false;
+            if (h.c > c_max) bounds_one_side = false;
+          }
+          all_beyond = all_beyond && reach_beyond(poly, HalfPlane2{-h.m, -h.c}) < -params.support_tolerance_mm;
+        }
+        wholly_beyond = wholly_beyond || (h.c < c_min && all_beyond);
+      }
+      bounds_one_side = bounds_one_side && wholly_beyond;
+      // Evidence for a partial plane must be denser than a pixel trace: a
+      // contour traced along the pixel grid (biv-me's guide points) has
+      // straight runs on every wall, a vertex per pixel, and the one-sided
+      // test above does not rule out their planes. Exact sections sample the
+      // line finely.
+      const bool dense = std::all_of(best.begin(), best.end(), [&](std::size_t q) {
+        const double len = (chords[q].b - chords[q].a).norm();
+        return static_cast<double>(chords[q].points.size() - 1) * params.partial_max_vertex_spacing_mm >= len;
+      });
+      bounds_one_side = bounds_one_side && dense;
+      // A plane whose chords all have their contours wholly behind them but
+      // that some other contour crosses is no partial plane: the crossing
+      // structure shows on no chord's layer (noisy walls poking through a
+      // valve plane do that). A partial plane has a partial chord.
+      const bool partial_chord = std::any_of(best.begin(), best.end(), [&](std::size_t q) { return chords[q].partial; });
+      if ((!bounds || pass == 1) && !partial_chord) continue;
+      plane.partial = partial_chord;
+      if (plane.partial && (!params.partial_planes || !bounds_one_side)) continue;
+      plane.max_residual_mm = best_residual;
+      for (std::size_t q : best) {
+        plane.chords.push_back(chords[q]);
+        taken[q] = 1;
+      }
+      planes.push_back(std::move(plane));
     }
-    if (std::abs(sides) != static_cast<int>(best.size())) continue;
-    CutPlane plane;
-    plane.normal = sides > 0 ? best_normal : Vector3d(-best_normal);
-    plane.offset = plane.normal.dot(best_centroid);
-    // A plane that bounds the shape has every contour of every layer on its
-    // inside: a line that merely happens to hold straight runs of two
-    // layers (joins of contour pieces, flat stretches of a noisy wall)
-    // passes through other layers' contours.
-    // Distances in each slice, from the plane's line there.
-    bool bounds = true;
-    for (std::size_t k = 0; k < stack.layers.size() && bounds; ++k) {
-      const HalfPlane2 h = half_plane_on_layer(plane, stack, stack.layers[k].position_mm);
-      for (const auto& poly : stack.layers[k].contours) bounds = bounds && reach_beyond(poly, h) <= params.support_tolerance_mm;
-    }
-    if (!bounds) continue;
-    plane.max_residual_mm = best_residual;
-    for (std::size_t q : best) plane.chords.push_back(chords[q]);
-    planes.push_back(std::move(plane));
   }
   return planes;
 }
@@ -276,8 +359,125 @@ HalfPlane2 half_plane_on_layer(const CutPlane& plane, const ContourStack& stack,
   return {m / len, c / len};
 }
 
-std::vector<std::vector<Polygon2>> plane_cut_interpolate(const CutSide& sa, const CutSide& sb, const std::vector<double>& ts,
-                                                         double gap_mm, double spacing_mm, const CutPlaneParams& params,
+namespace {
+
+// plane_cut_interpolate across a partial plane (see its contract): every
+// field on one grid over both sides.
+std::vector<std::vector<Polygon2>> partial_plane_interpolate(const CutSide& sa, const CutSide& sb, const std::vector<double>& ts,
+                                                             double gap_mm, double spacing_mm, double g) {
+  auto reversed = [](const HalfPlane2& h) { return HalfPlane2{-h.m, -h.c}; };
+  // The parts of a polygon on the inside of a half-plane; nullopt where the
+  // polygon is not simple (its crossings with the line do not pair up).
+  auto parts = [&](const Polygon2& p, const HalfPlane2& h) -> std::optional<std::vector<Polygon2>> {
+    std::vector<Polygon2> out;
+    if (p.empty()) return out;
+    const auto pieces = clip_to_half_plane(p, h);
+    const bool some_inside = reach_beyond(p, reversed(h)) > 0;
+    if (pieces.empty() && some_inside) return std::nullopt;
+    for (const auto& q : pieces)
+      if (q.size() >= 3 && signed_area(q) > 0) out.push_back(q);
+    return out;
+  };
+  Vector2d lo = sa.contour[0], hi = sa.contour[0];
+  for (const auto* p : {&sa.contour, &sb.contour})
+    for (const auto& q : *p) {
+      lo = lo.cwiseMin(q);
+      hi = hi.cwiseMax(q);
+    }
+  lo -= Vector2d::Constant(std::max(4 * g, 0.25 * gap_mm));
+  hi += Vector2d::Constant(std::max(4 * g, 0.25 * gap_mm));
+  constexpr double kFar = 1e6;  // outside everything, finite so that blends stay finite
+  auto field = [&](const std::vector<Polygon2>& polys) {
+    ScalarGrid2 f = signed_distance_grid(polys, lo, hi, g);
+    for (auto& v : f.values) v = std::min(v, kFar);
+    return f;
+  };
+  const ScalarGrid2 shape = field({});
+  const std::size_t N = shape.values.size();
+  auto line_field = [&](const HalfPlane2& h) {
+    std::vector<double> l(N);
+    for (int j = 0; j < shape.ny; ++j)
+      for (int i = 0; i < shape.nx; ++i)
+        l[static_cast<std::size_t>(j) * static_cast<std::size_t>(shape.nx) + static_cast<std::size_t>(i)] =
+            h.m.dot(shape.origin + g * Vector2d(i, j)) - h.c;
+    return l;
+  };
+  struct Side {
+    std::vector<double> sd, sd_in,
+        sd_out;                           // the whole contour, its parts inside and beyond the line
+    std::vector<double> ext_in, ext_out;  // the same extrapolated to the other side's layer
+    std::vector<double> line;             // <= 0 inside
+  };
+  auto side_of = [&](const CutSide& s) -> std::optional<Side> {
+    const auto in = parts(s.contour, s.half_plane), out = parts(s.contour, reversed(s.half_plane));
+    if (!in || !out) return std::nullopt;
+    Side r;
+    r.line = line_field(s.half_plane);
+    r.sd = field({s.contour}).values;
+    r.sd_in = field(*in).values;
+    r.sd_out = field(*out).values;
+    r.ext_in = r.sd_in;
+    r.ext_out = r.sd_out;
+    if (!s.beyond.empty()) {
+      // Extrapolation through the partner beyond, part by part, where the
+      // part's signed distance is its wall's (not the line's) and the
+      // partner has that part.
+      const auto bin = parts(s.beyond, s.beyond_half_plane), bout = parts(s.beyond, reversed(s.beyond_half_plane));
+      if (!bin || !bout) return std::nullopt;
+      const double w = gap_mm / s.beyond_mm;
+      auto extrapolate = [&](std::vector<double>& e, const std::vector<double>& own, const std::vector<Polygon2>& partner, bool own_empty) {
+        if (partner.empty() || own_empty) return;
+        const std::vector<double> sf = field(partner).values;
+        for (std::size_t c = 0; c < N; ++c)
+          if (std::abs(r.line[c]) > std::abs(own[c]) + g) e[c] = own[c] + w * (own[c] - sf[c]);
+      };
+      extrapolate(r.ext_in, r.sd_in, *bin, in->empty());
+      extrapolate(r.ext_out, r.sd_out, *bout, out->empty());
+    }
+    return r;
+  };
+  const auto A = side_of(sa), B = side_of(sb);
+  if (!A || !B) return {};
+  // The walls on each side: own part, and the other's part where it lies
+  // beyond own line (from two cells inside it) but on the other's side.
+  std::vector<double> wa(N), wb(N), ba(N), bb(N);
+  for (std::size_t c = 0; c < N; ++c) {
+    wa[c] = std::min(A->sd[c], std::max({B->ext_in[c], -A->line[c] - 2 * g, B->line[c]}));
+    wb[c] = std::min(B->sd[c], std::max({A->ext_in[c], -B->line[c] - 2 * g, A->line[c]}));
+    ba[c] = std::min(A->sd_out[c], std::max({B->ext_out[c], A->line[c] - 2 * g, -B->line[c]}));
+    bb[c] = std::min(B->sd_out[c], std::max({A->ext_out[c], B->line[c] - 2 * g, -A->line[c]}));
+  }
+  std::vector<std::vector<Polygon2>> out;
+  ScalarGrid2 blend = shape;
+  for (double t : ts) {
+    Vector2d m = (1 - t) * sa.half_plane.m + t * sb.half_plane.m;
+    const double len = m.norm();
+    if (!(len > 0)) return {};
+    const HalfPlane2 h{m / len, ((1 - t) * sa.half_plane.c + t * sb.half_plane.c) / len};
+    const std::vector<double> l = line_field(h);
+    for (std::size_t c = 0; c < N; ++c) {
+      const double w = (1 - t) * wa[c] + t * wb[c], b = (1 - t) * ba[c] + t * bb[c];
+      blend.values[c] = std::min(std::max(w, l[c]), std::max(b, -l[c] - g));
+    }
+    std::vector<Polygon2> sections;
+    for (auto& loop : iso_contours(blend, 0.0, true, g * g)) {
+      const double area = signed_area(loop);
+      if (area < -spacing_mm * spacing_mm) return {};  // a hole: the sections hold none
+      if (area <= spacing_mm * spacing_mm) continue;
+      Polygon2 r = resample_spacing(loop, spacing_mm);
+      if (r.size() < 3 || signed_area(r) <= 0 || find_self_intersection(r).first >= 0) return {};
+      sections.push_back(std::move(r));
+    }
+    if (sections.empty()) return {};
+    out.push_back(std::move(sections));
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::vector<Polygon2>> plane_cut_interpolate(const CutSide& sa, const CutSide& sb, const std::vector<double>& ts, double gap_mm,
+                                                         double spacing_mm, const CutPlaneParams& params,
                                                          const CorrespondenceParams& correspondence) {
   const double grid_mm = params.grid_mm;
   for (double t : ts)
@@ -376,8 +576,12 @@ std::vector<std::vector<Polygon2>> plane_cut_interpolate(const CutSide& sa, cons
     if (main.empty() || rest > 0.01 * main_area) return {};
     return main;
   };
-  // The plane bounds the shape only if each side lies within its own half-plane.
-  if (outside(a, ha, grid_mm) || outside(b, hb, grid_mm)) return {};
+  // The plane bounds the shape only if each side lies within its own
+  // half-plane; otherwise it bounds one structure of a union.
+  if (outside(a, ha, grid_mm) || outside(b, hb, grid_mm)) {
+    if (!params.partial_planes) return {};
+    return partial_plane_interpolate(sa, sb, ts, gap_mm, spacing_mm, grid_mm);
+  }
   const Polygon2 wa = wall(sa, sb), wb = wall(sb, sa);
   if (wa.size() < 3 || wb.size() < 3) return {};
   const Polygon2 ra = resample_spacing(wa, spacing_mm), rb = resample_spacing(wb, spacing_mm);

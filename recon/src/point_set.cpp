@@ -269,16 +269,30 @@ DensePointSet build_point_set(const ContourStack& stack, const PointSetParams& p
     std::vector<std::vector<int>> cut_plane_of(K);
     for (std::size_t k = 0; k < K; ++k) cut_plane_of[k].assign(layers[k].contours.size(), -1);
     // Every contour that reaches a plane's line is cut by it, whether or not
-    // its chord there is long enough to have found the plane.
-    for (std::size_t pl = 0; pl < out.cut_planes.size(); ++pl)
-      for (std::size_t k = 0; k < K; ++k) {
-        const HalfPlane2 hp = half_plane_on_layer(out.cut_planes[pl], stack, layers[k].position_mm);
-        for (std::size_t i = 0; i < layers[k].contours.size(); ++i) {
-          int& slot = cut_plane_of[k][i];
-          if (slot < 0 && reach_beyond(layers[k].contours[i], hp) > -2 * params.cut_planes.line_tolerance_mm)
-            slot = static_cast<int>(pl);
+    // its chord there is long enough to have found the plane; one that lies
+    // wholly beyond a partial plane's line (the second structure, above the
+    // first's valve plane) is not, and a partial plane cuts only the
+    // contours with a chord on it. Where several planes cut a contour, the
+    // one with a chord on it comes first.
+    const double tol = 2 * params.cut_planes.line_tolerance_mm;
+    for (int pass = 0; pass < 2; ++pass)
+      for (std::size_t pl = 0; pl < out.cut_planes.size(); ++pl)
+        for (std::size_t k = 0; k < K; ++k) {
+          const CutPlane& cp = out.cut_planes[pl];
+          const HalfPlane2 hp = half_plane_on_layer(cp, stack, layers[k].position_mm);
+          for (std::size_t i = 0; i < layers[k].contours.size(); ++i) {
+            int& slot = cut_plane_of[k][i];
+            if (slot >= 0) continue;
+            const bool chorded = std::any_of(cp.chords.begin(), cp.chords.end(), [&](const Chord& ch) {
+              return ch.layer == static_cast<int>(k) && ch.contour == static_cast<int>(i);
+            });
+            // A partial plane's line crosses the other structure wherever it
+            // runs: only contours with a chord on it are cut.
+            if ((pass == 0 || cp.partial) && !chorded) continue;
+            const Polygon2& c = layers[k].contours[i];
+            if (reach_beyond(c, hp) > -tol && reach_beyond(c, HalfPlane2{-hp.m, -hp.c}) > -tol) slot = static_cast<int>(pl);
+          }
         }
-      }
     for (std::size_t k = 0; k + 1 < K; ++k) {
       const double s0 = layers[k].position_mm, s1 = layers[k + 1].position_mm, h = s1 - s0;
       const int n_int = std::max(0, static_cast<int>(std::lround(h / layer_spacing)) - 1);
@@ -371,8 +385,15 @@ DensePointSet build_point_set(const ContourStack& stack, const PointSetParams& p
         }
         // Across a planar cut: the wall clipped by the plane's line at each level.
         {
+          // Where the two sides are cut by different planes, the one whose
+          // line moves farther across the gap (the shallower) is followed.
           int pl = cut_plane_of[k][i];
-          if (pl < 0) pl = cut_plane_of[k + 1][static_cast<std::size_t>(j)];
+          const int pl_up = cut_plane_of[k + 1][static_cast<std::size_t>(j)];
+          auto travel = [&](int q) {
+            const CutPlane& c = out.cut_planes[static_cast<std::size_t>(q)];
+            return std::abs(half_plane_on_layer(c, stack, s1).c - half_plane_on_layer(c, stack, s0).c);
+          };
+          if (pl < 0 || (pl_up >= 0 && pl_up != pl && travel(pl_up) > travel(pl))) pl = pl_up;
           if (pl >= 0) {
             const CutPlane& cp = out.cut_planes[static_cast<std::size_t>(pl)];
             std::vector<double> ts;
@@ -380,19 +401,26 @@ DensePointSet build_point_set(const ContourStack& stack, const PointSetParams& p
             // The drawn contours (on the chord's ends the resampled ones cut
             // the corners by up to a spacing).
             auto drawn = [&](std::size_t layer, std::size_t c) -> const Polygon2& { return layers[layer].drawn()[c]; };
-            CutSide lower{drawn(k, i), half_plane_on_layer(cp, stack, s0), {}, 0, false};
-            CutSide upper{drawn(k + 1, static_cast<std::size_t>(j)), half_plane_on_layer(cp, stack, s1), {}, 0, false};
+            CutSide lower{drawn(k, i), half_plane_on_layer(cp, stack, s0), {}, 0, false, {}};
+            CutSide upper{drawn(k + 1, static_cast<std::size_t>(j)), half_plane_on_layer(cp, stack, s1), {}, 0, false, {}};
             if (has_prev) {
               lower.beyond = drawn(k - 1, static_cast<std::size_t>(down[k][i]));
               lower.beyond_mm = s0 - layers[k - 1].position_mm;
+              lower.beyond_half_plane = half_plane_on_layer(cp, stack, layers[k - 1].position_mm);
               lower.beyond_is_cut = cut_plane_of[k - 1][static_cast<std::size_t>(down[k][i])] >= 0;
             }
             if (has_next) {
               upper.beyond = drawn(k + 2, static_cast<std::size_t>(up[k + 1][static_cast<std::size_t>(j)]));
               upper.beyond_mm = layers[k + 2].position_mm - s1;
+              upper.beyond_half_plane = half_plane_on_layer(cp, stack, layers[k + 2].position_mm);
               upper.beyond_is_cut = cut_plane_of[k + 2][static_cast<std::size_t>(up[k + 1][static_cast<std::size_t>(j)])] >= 0;
             }
-            const auto cut = plane_cut_interpolate(lower, upper, ts, h, b.spacing, params.cut_planes, corr_params);
+            // Sides reaching beyond a whole plane's line (noisy contours
+            // poking through a valve plane) are left to the other rules; the
+            // split into the two structures is for partial planes.
+            CutPlaneParams cut_params = params.cut_planes;
+            cut_params.partial_planes = cut_params.partial_planes && cp.partial;
+            const auto cut = plane_cut_interpolate(lower, upper, ts, h, b.spacing, cut_params, corr_params);
             if (cut.size() == ts.size()) {
               for (int t = 1; t <= n_int; ++t)
                 for (const auto& poly : cut[static_cast<std::size_t>(t - 1)]) inter[static_cast<std::size_t>(t - 1)].push_back(poly);

@@ -192,7 +192,9 @@ json to_json(const ReconParams& p) {
                                       {"min_layers", p.points.cut_planes.min_layers},
                                       {"max_tilt_deg", p.points.cut_planes.max_tilt_deg},
                                       {"support_tolerance_mm", p.points.cut_planes.support_tolerance_mm},
-                                      {"grid_mm", p.points.cut_planes.grid_mm}}}}},
+                                      {"grid_mm", p.points.cut_planes.grid_mm},
+                                      {"partial_planes", p.points.cut_planes.partial_planes},
+                                      {"partial_max_vertex_spacing_mm", p.points.cut_planes.partial_max_vertex_spacing_mm}}}}},
           {"cut", {{"alpha_mm", p.cut.alpha_mm}, {"box_padding_mm", p.cut.box_padding_mm},
                    {"backend", to_string(p.cut.backend)}, {"merge_tolerance_mm", p.cut.merge_tolerance_mm},
                    {"between_plane_margin_mm", p.cut.between_plane_margin_mm},
@@ -268,7 +270,8 @@ ReconParams recon_params_from_json(const json& j, const std::string& w) {
     if (s.contains("cut_planes")) {
       const auto& c = s["cut_planes"];
       const std::string wc = ww + ".cut_planes";
-      require_known_keys(c, {"enabled", "line_tolerance_mm", "min_chord_mm", "max_angle_deg", "min_layers", "max_tilt_deg", "support_tolerance_mm", "grid_mm"}, wc);
+      require_known_keys(c, {"enabled", "line_tolerance_mm", "min_chord_mm", "max_angle_deg", "min_layers", "max_tilt_deg", "support_tolerance_mm", "grid_mm",
+                             "partial_planes", "partial_max_vertex_spacing_mm"}, wc);
       auto& cp = p.points.cut_planes;
       read_field(c, "enabled", cp.enabled, wc);
       read_field(c, "line_tolerance_mm", cp.line_tolerance_mm, wc);
@@ -278,6 +281,10 @@ ReconParams recon_params_from_json(const json& j, const std::string& w) {
       read_field(c, "max_tilt_deg", cp.max_tilt_deg, wc);
       read_field(c, "support_tolerance_mm", cp.support_tolerance_mm, wc);
       read_field(c, "grid_mm", cp.grid_mm, wc);
+      read_field(c, "partial_planes", cp.partial_planes, wc);
+      read_field(c, "partial_max_vertex_spacing_mm", cp.partial_max_vertex_spacing_mm, wc);
+      if (!(cp.partial_max_vertex_spacing_mm > 0) || !std::isfinite(cp.partial_max_vertex_spacing_mm))
+        throw InvalidInputError(wc + ": partial_max_vertex_spacing_mm must be finite and > 0");
       if (!(cp.line_tolerance_mm > 0) || !std::isfinite(cp.line_tolerance_mm) || !(cp.min_chord_mm > 0) ||
           !std::isfinite(cp.min_chord_mm) || !(cp.grid_mm > 0) || !std::isfinite(cp.grid_mm))
         throw InvalidInputError(wc + ": line_tolerance_mm, min_chord_mm and grid_mm must be finite and > 0");

@@ -10,6 +10,7 @@
 #include "phantoms/phantom.h"
 #include "recon/contour_io.h"
 #include "recon/cut_planes.h"
+#include "recon/iso_contour.h"
 #include "recon/polygon.h"
 #include "recon/reconstruct.h"
 
@@ -161,8 +162,8 @@ TEST(CutPlanes, InterpolatedSectionsOfACutCylinderAreExact) {
   // 0.047 mm at most off the circle; the line itself is exact.
   CutPlane truth;
   const ContourStack st = cut_cylinder(20, 20, 30, 8, 5, &truth);
-  CutSide a{st.layers[3].contours[0], half_plane_on_layer(truth, st, 24), st.layers[2].contours[0], 8};
-  CutSide b{st.layers[4].contours[0], half_plane_on_layer(truth, st, 32), {}, 0};
+  CutSide a{st.layers[3].contours[0], half_plane_on_layer(truth, st, 24), st.layers[2].contours[0], 8, false, half_plane_on_layer(truth, st, 16)};
+  CutSide b{st.layers[4].contours[0], half_plane_on_layer(truth, st, 32), {}, 0, false, {}};
   const std::vector<double> ts{0.2, 0.4, 0.6, 0.8};
   const auto sections = plane_cut_interpolate(a, b, ts, 8, 1.5);
   ASSERT_EQ(sections.size(), ts.size());
@@ -185,10 +186,128 @@ TEST(CutPlanes, InterpolatedSectionsOfACutCylinderAreExact) {
   CutSide no_gap = a;
   no_gap.beyond_mm = 0;
   EXPECT_THROW(plane_cut_interpolate(no_gap, b, ts, 8, 1.5), InvalidInputError);
-  // A side reaching beyond its own line: the plane does not bound it.
+  // A side reaching beyond its own line: the plane does not bound it, and
+  // without partial planes the rule does not apply.
   CutSide beyond = b;
   beyond.half_plane = half_plane_on_layer(truth, st, 40);
   EXPECT_TRUE(plane_cut_interpolate(a, beyond, ts, 8, 1.5).empty());
+}
+
+namespace {
+// The body of cut_cylinder (radius 20, plane tilted 20 deg through z = 30)
+// joined by a vertical tube of radius 10 around (8, -3) up to z = 50, which
+// rises through the plane as an outflow tract rises through the valve
+// plane: f < 0 inside, its zero level the exact section at height z.
+double body_and_tube(const Vector2d& w, double z) {
+  const double t = 20 * kPi / 180;
+  const double line = -w.y() * std::sin(t) + (z - 30) * std::cos(t);  // <= 0 below the plane
+  const double body = std::max(w.norm() - 20, line);
+  const double tube = std::max((w - Vector2d(8, -3)).norm() - 10, z - 50);
+  return std::min(body, tube);
+}
+
+// Its section at z: the zero level on a 0.05 mm grid (exact on the plane's
+// line, where the field is linear), resampled to 0.5 mm.
+std::vector<Polygon2> body_and_tube_section(double z) {
+  ScalarGrid2 g;
+  g.origin = Vector2d(-26, -26);
+  g.spacing = Vector2d(0.05, 0.05);
+  g.nx = g.ny = 1041;
+  g.values.resize(static_cast<std::size_t>(g.nx) * static_cast<std::size_t>(g.ny));
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i)
+      g.values[static_cast<std::size_t>(j) * static_cast<std::size_t>(g.nx) + static_cast<std::size_t>(i)] =
+          body_and_tube(g.origin + 0.05 * Vector2d(i, j), z);
+  std::vector<Polygon2> out;
+  for (const auto& loop : iso_contours(g, 0.0, true, 1.0)) out.push_back(resample_spacing(loop, 0.5));
+  return out;
+}
+}  // namespace
+
+TEST(CutPlanes, PartialRunsEndWhereAWallMeetsThePlane) {
+  // A 40 x 30 block whose top (y = 30) is a cut, and a 10 mm lobe rising
+  // through it: the top from x = 40 to 15 is a partial run (the wall at
+  // x = 40 meets the line, the lobe rises at x = 15); the 5 mm stretch left
+  // of the lobe is too short. No run has the whole block behind it.
+  const Polygon2 block = resample_spacing(Polygon2{{0, 0}, {40, 0}, {40, 30}, {15, 30}, {15, 40}, {5, 40}, {5, 30}, {0, 30}}, 0.5);
+  // The lobe's two sides are partial runs too (each meets the lobe's top,
+  // and the block lies beyond them): chords of vertical planes, which the
+  // plane detection's tilt limit leaves out. The block's and lobe's outer
+  // sides have the whole polygon behind them: straight_runs'.
+  const auto runs = partial_straight_runs(block, 0.05, 9);
+  ASSERT_EQ(runs.size(), 3u);
+  int top = 0, sides = 0;
+  for (const auto& [i, j] : runs) {
+    const Vector2d u = block[static_cast<std::size_t>(i)], v = block[static_cast<std::size_t>(j)];
+    top += std::abs(u.y() - 30) < 1e-9 && std::abs(v.y() - 30) < 1e-9 && std::abs((u - v).norm() - 25) < 1e-9;
+    sides += std::abs(u.x() - v.x()) < 1e-9 && (std::abs(u.x() - 5) < 1e-9 || std::abs(u.x() - 15) < 1e-9);
+  }
+  EXPECT_EQ(top, 1);
+  EXPECT_EQ(sides, 2);
+  for (const auto& [i, j] : straight_runs(block, 0.05, 9))
+    EXPECT_FALSE(std::abs(block[static_cast<std::size_t>(i)].y() - 30) < 1e-9) << "the lobe lies beyond the top";
+  // A notch's floor turns away from the region at both ends: no run.
+  const Polygon2 notched = resample_spacing(Polygon2{{0, 0}, {40, 0}, {40, 30}, {25, 30}, {25, 10}, {15, 10}, {15, 30}, {0, 30}}, 0.5);
+  for (const auto& [i, j] : partial_straight_runs(notched, 0.05, 9)) {
+    const Vector2d u = notched[static_cast<std::size_t>(i)], v = notched[static_cast<std::size_t>(j)];
+    EXPECT_FALSE(std::abs(u.y() - 10) < 1e-9 && std::abs(v.y() - 10) < 1e-9) << "the notch floor is not a chord";
+  }
+  EXPECT_THROW(partial_straight_runs(Polygon2{{0, 0}, {1, 0}}, 0.05, 10), InvalidInputError);
+}
+
+TEST(CutPlanes, PartialPlaneUnderATubeIsFoundAndItsSectionsAreExact) {
+  // Layers at z = 0, 8, ..., 48 of body_and_tube: the plane's line crosses
+  // the layers at 24 and 32 (y = -16.5 and 5.5); at 32 the tube reaches
+  // beyond it, and its chord (x = -19.2 .. 2.7) ends where the tube rises;
+  // at 40 and 48 only the tube is left, wholly beyond it.
+  ContourStack st;
+  st.group = "test";
+  for (int k = 0; k < 7; ++k) {
+    StackLayer l;
+    l.position_mm = 8.0 * k;
+    l.measured = body_and_tube_section(l.position_mm);
+    ASSERT_EQ(l.measured.size(), 1u) << "z = " << l.position_mm;
+    for (const auto& p : l.measured) l.contours.push_back(resample_spacing(p, 1.5));
+    st.layers.push_back(l);
+  }
+  CutPlaneParams partial;
+  partial.partial_planes = true;
+  const auto planes = detect_cut_planes(st, partial);
+  ASSERT_EQ(planes.size(), 1u);
+  const double t = 20 * kPi / 180;
+  EXPECT_GT(planes[0].normal.dot(Vector3d(0, -std::sin(t), std::cos(t))), std::cos(0.01 * kPi / 180));
+  EXPECT_TRUE(planes[0].partial);
+  EXPECT_TRUE(detect_cut_planes(st).empty()) << "off by default";
+  // A pixel trace's density of evidence is not enough.
+  CutPlaneParams sparse = partial;
+  sparse.partial_max_vertex_spacing_mm = 0.4;
+  EXPECT_TRUE(detect_cut_planes(st, sparse).empty());
+  // Across the gap 24 -> 32: the line moves 22 mm; body and tube walls are
+  // vertical, so the rule is exact but for the 0.75 mm grid of its fields:
+  // the iso-line of their min / max cuts the corners where tube wall and
+  // line meet by up to half a cell's diagonal, 0.53 mm (measured 0.33 mm);
+  // the area within 1 %.
+  const CutPlane& cp = planes[0];
+  CutSide a{st.layers[3].measured[0], half_plane_on_layer(cp, st, 24), st.layers[2].measured[0], 8, false, half_plane_on_layer(cp, st, 16)};
+  CutSide b{st.layers[4].measured[0], half_plane_on_layer(cp, st, 32), st.layers[5].measured[0], 8, false, half_plane_on_layer(cp, st, 40)};
+  const std::vector<double> ts{0.25, 0.5, 0.75};
+  const auto sections = plane_cut_interpolate(a, b, ts, 8, 1.5, partial);
+  ASSERT_EQ(sections.size(), ts.size());
+  for (std::size_t k = 0; k < ts.size(); ++k) {
+    const double z = 24 + 8 * ts[k];
+    const auto exact = body_and_tube_section(z);
+    double worst = 0;
+    for (const auto& poly : sections[k])
+      for (const auto& w : poly) {
+        double d = 1e300;
+        for (const auto& e : exact) d = std::min(d, distance_to_boundary(w, e));
+        worst = std::max(worst, d);
+      }
+    EXPECT_LT(worst, 0.53) << "z = " << z;
+    EXPECT_NEAR(area_of(sections[k]), area_of(exact), 0.01 * area_of(exact)) << "z = " << z;
+  }
+  // Without partial planes the rule does not apply here.
+  EXPECT_TRUE(plane_cut_interpolate(a, b, ts, 8, 1.5).empty());
 }
 
 TEST(CutPlanes, ClippingACrescentAcrossBothHornsLeavesTwoPieces) {
@@ -282,12 +401,18 @@ TEST(CutPlanes, ParametersRoundTripAndAreChecked) {
   p.points.cut_planes.min_chord_mm = 12;
   p.points.cut_planes.max_tilt_deg = 45;
   p.points.cut_planes.support_tolerance_mm = 0.5;
+  p.points.cut_planes.partial_planes = true;
+  p.points.cut_planes.partial_max_vertex_spacing_mm = 0.6;
   const ReconParams q = recon_params_from_json(to_json(p), "test");
+  EXPECT_TRUE(q.points.cut_planes.partial_planes);
+  EXPECT_EQ(q.points.cut_planes.partial_max_vertex_spacing_mm, 0.6);
+  EXPECT_FALSE(ReconParams{}.points.cut_planes.partial_planes);
   EXPECT_FALSE(q.points.cut_planes.enabled);
   EXPECT_EQ(q.points.cut_planes.min_chord_mm, 12);
   EXPECT_EQ(q.points.cut_planes.max_tilt_deg, 45);
   EXPECT_EQ(q.points.cut_planes.support_tolerance_mm, 0.5);
   for (const char* bad : {R"({"points": {"cut_planes": {"min_layers": 1}}})", R"({"points": {"cut_planes": {"max_tilt_deg": 90}}})",
-                          R"({"points": {"cut_planes": {"line_tolerance_mm": 0}}})", R"({"points": {"cut_planes": {"tilt": 10}}})"})
+                          R"({"points": {"cut_planes": {"line_tolerance_mm": 0}}})",
+                          R"({"points": {"cut_planes": {"partial_max_vertex_spacing_mm": 0}}})", R"({"points": {"cut_planes": {"tilt": 10}}})"})
     EXPECT_THROW(recon_params_from_json(nlohmann::json::parse(bad), "test"), InvalidInputError) << bad;
 }

@@ -11,6 +11,7 @@
 #include "metrics/validity.h"
 #include "phantoms/phantom.h"
 #include "recon/contour_io.h"
+#include "recon/cut_planes.h"
 #include "recon/delaunay.h"
 #include "recon/disc_summation.h"
 #include "recon/graph_cut.h"
@@ -130,6 +131,39 @@ TEST(PointSet, CrescentUnderItsTiltedValvePlaneInterpolatesWithinOneMillimetre) 
     if (sets[0].kinds[i] == PointKind::Interpolated)
       worst_off = std::max(worst_off, std::abs(shape->closest_surface_point(sets[0].points[i]).signed_distance_mm));
   EXPECT_GT(worst_off, 2.0);
+}
+
+TEST(PointSet, OutflowBodyValvePlaneIsFollowedAsAPartialPlane) {
+  // The RV with outflow tract (8 mm slices, exact contours, its own size):
+  // the tube rises through the body's 15 deg valve plane, so that plane
+  // does not bound the shape and was not found before partial planes; the
+  // basal gaps were interpolated along the correspondence, whose paths cut
+  // the septal arc (worst interpolated point 6.28 mm off the true surface).
+  // Found as a partial plane and followed (cut_planes.h, off by default):
+  // measured 2.85 mm, the rest at the body's top and the tube's lower end
+  // (issue 3's 1 mm is not met on this phantom).
+  const auto series = one_frame("rv-outflow");
+  const auto shape = series.truth.frame_shape(0);
+  auto worst_interpolated = [&](const ReconParams& p, std::vector<CutPlane>* planes) {
+    const auto sets = frame_point_sets(series.contours, 0, p);
+    if (planes) *planes = sets.at(0).cut_planes;
+    double worst = 0;
+    for (std::size_t i = 0; i < sets.at(0).points.size(); ++i)
+      if (sets[0].kinds[i] == PointKind::Interpolated)
+        worst = std::max(worst, std::abs(shape->closest_surface_point(sets[0].points[i]).signed_distance_mm));
+    return worst;
+  };
+  std::vector<CutPlane> planes;
+  ReconParams on;
+  on.points.cut_planes.partial_planes = true;
+  const double with = worst_interpolated(on, &planes);
+  const Vector3d body(0, -std::sin(15 * std::numbers::pi / 180), std::cos(15 * std::numbers::pi / 180));
+  int partial = 0;
+  for (const auto& cp : planes) partial += cp.partial && cp.normal.dot(body) > std::cos(0.01 * std::numbers::pi / 180);
+  EXPECT_EQ(partial, 1);
+  const double without = worst_interpolated(ReconParams{}, nullptr);
+  EXPECT_LT(with, 3.0);
+  EXPECT_GT(without, 6.0);
 }
 
 TEST(PointSet, ObliqueApicalCrescentsArePairedByProximity) {

@@ -56,6 +56,24 @@ struct CutPlaneParams {
   double support_tolerance_mm = 1.0;
   /// Grid spacing of the signed-distance fields of the interpolation (mm).
   double grid_mm = 0.75;
+  /// Also find planes from partial chords (partial_straight_runs): planes
+  /// that bound one structure of a union while another crosses them (the
+  /// body's valve plane, which the outflow tract rises through). Off by
+  /// default. On the RV-with-outflow phantom (8 mm, exact contours, its own
+  /// size) it brings the worst interpolated point from 6.28 to 2.85 mm off
+  /// the true surface, and in phantom-accuracy the surface's mean and 95th
+  /// percentile distance fall in 4 of the 5 outflow cases it changes; but the
+  /// new sections expose two weaknesses downstream: HC smoothing fills more
+  /// of the narrow slit between tract and septal horn (6 mm ED: p95
+  /// 1.37 -> 1.99 mm) and the remeshing folds at the tract's junction (8 mm
+  /// ED: 7 triangles below 10 deg after the clean-up, none without). Every
+  /// shipped study's numbers are the same either way but those outflow cases.
+  bool partial_planes = false;
+  /// A partial plane's chords must hold a vertex at least every this many
+  /// mm (exact sections are sampled at 0.5 mm; a contour traced along the
+  /// pixel grid has a vertex per pixel, 1.25 mm in the real cases, and
+  /// straight runs on every axis-aligned wall).
+  double partial_max_vertex_spacing_mm = 0.75;
 };
 
 /// A straight run of a measured contour.
@@ -64,6 +82,9 @@ struct Chord {
   int contour = 0;  ///< Index into that layer's contours (and measured).
   Eigen::Vector2d a{0, 0}, b{0, 0};  ///< Ends in the stack's (u, v) frame, CCW order (region on the left).
   std::vector<Eigen::Vector2d> points;  ///< Every vertex of the run.
+  /// The contour does not lie wholly behind the run, only its ends turn
+  /// into the region (partial_straight_runs).
+  bool partial = false;
 };
 
 /// A plane cutting the stack: the shape lies where normal . x <= offset
@@ -73,6 +94,10 @@ struct CutPlane {
   double offset = 0;
   std::vector<Chord> chords;
   double max_residual_mm = 0;  ///< Largest distance of a chord vertex from the plane.
+  /// Some chord is partial: the plane bounds one structure of a union (the
+  /// body under its valve plane), and others may reach beyond it (an outflow
+  /// tract that rises through it).
+  bool partial = false;
 };
 
 /// The straight runs of one CCW polygon that the whole polygon lies on the
@@ -82,6 +107,15 @@ struct CutPlane {
 /// polygon of fewer than 3 vertices or a tolerance or length that is not
 /// finite and > 0.
 std::vector<std::pair<int, int>> straight_runs(const Polygon2& polygon, double tolerance_mm, double min_length_mm);
+
+/// The straight runs (as straight_runs) that the whole polygon does not lie
+/// behind but with an end that turns into the region: the vertex before the
+/// first or after the last lies on the left of the run's line, beyond the
+/// tolerance. Where a second structure joined to the cut one crosses the
+/// plane, the first's chord ends so where its wall meets the plane while
+/// the second rises beyond the line; a notch's floor, whose ends both turn
+/// the other way, is no chord. Same contract as straight_runs.
+std::vector<std::pair<int, int>> partial_straight_runs(const Polygon2& polygon, double tolerance_mm, double min_length_mm);
 
 /// Planes cutting the stack, from the chords of its measured contours
 /// (layers' `measured`, or `contours` where none). Empty when disabled or
@@ -121,6 +155,9 @@ struct CutSide {
   /// The plane cuts `beyond` too: its signed distance still extrapolates the
   /// wall, but its points give no tangent.
   bool beyond_is_cut = false;
+  /// The plane's half-plane on `beyond`'s layer (used where a contour
+  /// reaches beyond its line: a partial plane).
+  HalfPlane2 beyond_half_plane;
 };
 
 /// Sections at fractions `ts` (each in (0, 1)) between sides a (fraction 0)
@@ -136,9 +173,24 @@ struct CutSide {
 ///     chord otherwise), linear where the cubic self-intersects;
 ///  3. the section: W_t clipped by the half-plane at t (exactly, along the
 ///     line).
+/// Where a side reaches beyond its own line (a partial plane: a second
+/// structure crosses the plane, as an outflow tract rises through the valve
+/// plane of the body), each side is split by its line into the part inside,
+/// I, and the part beyond, O, and the rule applies to each on its side of
+/// the line: W from the I parts as in 1. (the other side's I, extrapolated
+/// through its partner's, in the strip beyond this side's line), B likewise
+/// from the O parts with the half-planes reversed (the structure beyond the
+/// line, where this side's line hides it in the cut one, is the other
+/// side's O, extrapolated); at fraction t the walls are blended by signed
+/// distance, and the section is (W_t inside the line at t) union (B_t
+/// beyond it), the zero level of min(max(W_t, l_t), max(B_t, -l_t - g))
+/// (l_t the line's signed distance, g the grid spacing: B_t reaches a cell
+/// into the inside, so that no seam stays along the line where both are,
+/// and the line stays exact where only W_t is).
 /// Signed distances on a grid of params.grid_mm; the sections resampled to
 /// `spacing_mm`. Returns one set of CCW polygons per fraction, or an empty
-/// vector where the rule does not apply (a side reaches beyond its own line,
+/// vector where the rule does not apply (a side reaches beyond its own line
+/// and params.partial_planes is off,
 /// W_a or W_b is not one region, an interpolated wall self-intersects, a
 /// section is empty): the caller
 /// interpolates otherwise. Throws InvalidInputError for a fraction outside
