@@ -177,9 +177,11 @@ struct CutSide {
 /// structure crosses the plane, as an outflow tract rises through the valve
 /// plane of the body), each side is split by its line into the part inside,
 /// I, and the part beyond, O, and the rule applies to each on its side of
-/// the line: W from the I parts as in 1. (the other side's I, extrapolated
-/// through its partner's, in the strip beyond this side's line), B likewise
-/// from the O parts with the half-planes reversed (the structure beyond the
+/// the line: W as in 1., the whole side united with the other side's I
+/// (extrapolated through its partner's I) in the strip beyond this side's
+/// line (the whole side, so that the part of the second structure that the
+/// moving line brings inside is there), B from the O parts alone with the
+/// half-planes reversed (the structure beyond the
 /// line, where this side's line hides it in the cut one, is the other
 /// side's O, extrapolated); at fraction t the walls are blended by signed
 /// distance, and the section is (W_t inside the line at t) union (B_t
