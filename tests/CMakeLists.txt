@@ -44,7 +44,10 @@ if(RVBENCH_BUILD_TESTS)
   rvbench_gtest(test_metrics unit
     metrics/test_agreement.cpp
     metrics/test_mesh_metrics.cpp
-    metrics/test_atomic_file.cpp)
+    metrics/test_atomic_file.cpp
+    metrics/test_self_intersections.cpp)
+  # test_self_intersections compares with CGAL's PMP::self_intersections.
+  target_link_libraries(test_metrics PRIVATE CGAL::CGAL)
 
   add_test(NAME cli.phantom_determinism
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/phantom_determinism.sh $<TARGET_FILE:rvbench>)

@@ -1,8 +1,7 @@
 #include "metrics/validity.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/Polygon_mesh_processing/self_intersections.h>
-#include <CGAL/Surface_mesh.h>
+#include <CGAL/box_intersection_d.h>
 
 #include <boost/sort/spreadsort/integer_sort.hpp>
 
@@ -132,39 +131,112 @@ std::vector<int> faces_near(const TriangleMesh& m, const std::vector<int>& chang
   return out;
 }
 
-std::vector<std::pair<int, int>> self_intersecting_pairs_impl(const TriangleMesh& m, const std::vector<int>* changed) {
-  using K = CGAL::Exact_predicates_inexact_constructions_kernel;
-  using SM = CGAL::Surface_mesh<K::Point_3>;
-  SM sm;
-  sm.reserve(static_cast<SM::size_type>(m.vertices.size()), static_cast<SM::size_type>(3 * m.triangles.size() / 2),
-             static_cast<SM::size_type>(m.triangles.size()));
-  std::vector<SM::Vertex_index> vi;
-  vi.reserve(m.vertices.size());
-  for (const auto& p : m.vertices) vi.push_back(sm.add_vertex(K::Point_3(p.x(), p.y(), p.z())));
-  const int nv = static_cast<int>(m.vertices.size());
+// Throws InvalidInputError unless the triangles form a consistently
+// oriented 2-manifold (boundary allowed): no repeated corner, no directed
+// edge used twice (which also rules out an edge with more than two faces),
+// every vertex's triangles one fan. These are the meshes CGAL's Surface_mesh
+// accepts, on which the shared-edge test below is exact. `edges_known`: the
+// caller has already checked the edges and fans (only corners are checked).
+void require_oriented_manifold(const TriangleMesh& m, bool edges_known) {
+  for (const auto& t : m.triangles)
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
+      throw InvalidInputError("self-intersections: the mesh is not a consistently oriented 2-manifold (repeated corner)");
+  if (edges_known) return;
+  std::vector<std::uint64_t> directed;
+  directed.reserve(3 * m.triangles.size());
   for (const auto& t : m.triangles) {
+    for (std::size_t k = 0; k < 3; ++k)
+      directed.push_back(static_cast<std::uint64_t>(static_cast<std::uint32_t>(t[k])) << 32 |
+                         static_cast<std::uint32_t>(t[(k + 1) % 3]));
+  }
+  boost::sort::spreadsort::integer_sort(directed.begin(), directed.end());
+  if (std::adjacent_find(directed.begin(), directed.end()) != directed.end() || !non_manifold_fan_vertices(m.triangles).empty())
+    throw InvalidInputError("self-intersections: the mesh is not a consistently oriented 2-manifold");
+}
+
+// Whether faces f and g of an oriented 2-manifold intersect other than in
+// what they share, with CGAL's exact predicates and the rule of CGAL's
+// PMP::self_intersections (5.5, internal::do_faces_intersect): across a
+// shared edge, only when the four points are coplanar and the two far
+// corners lie on the same side of the edge (a fold); at a shared corner,
+// when either face's opposite edge meets the other face; otherwise when the
+// triangles meet. In such a mesh two faces sharing two corners share the edge
+// between them.
+template <class K>
+bool faces_intersect(const std::vector<typename K::Point_3>& pt, const std::array<int, 3>& a, const std::array<int, 3>& b,
+                     const K& kernel) {
+  auto P = [&pt](int v) -> const typename K::Point_3& { return pt[static_cast<std::size_t>(v)]; };
+  auto in_b = [&b](int v) { return v == b[0] || v == b[1] || v == b[2]; };
+  const auto do_intersect = kernel.do_intersect_3_object();
+  for (std::size_t k = 0; k < 3; ++k) {
+    const int p = a[k], q = a[(k + 1) % 3], r = a[(k + 2) % 3];
+    if (!(in_b(p) && in_b(q))) continue;
+    int s = b[0];
+    for (int v : b)
+      if (v != p && v != q) s = v;
+    return CGAL::coplanar(P(p), P(q), P(r), P(s)) && CGAL::coplanar_orientation(P(p), P(q), P(r), P(s)) == CGAL::POSITIVE;
+  }
+  for (std::size_t i = 0; i < 3; ++i)
+    for (std::size_t j = 0; j < 3; ++j)
+      if (a[i] == b[j]) {
+        const typename K::Triangle_3 ta(P(a[0]), P(a[1]), P(a[2])), tb(P(b[0]), P(b[1]), P(b[2]));
+        return do_intersect(ta, typename K::Segment_3(P(b[(j + 1) % 3]), P(b[(j + 2) % 3]))) ||
+               do_intersect(tb, typename K::Segment_3(P(a[(i + 1) % 3]), P(a[(i + 2) % 3])));
+      }
+  return do_intersect(typename K::Triangle_3(P(a[0]), P(a[1]), P(a[2])), typename K::Triangle_3(P(b[0]), P(b[1]), P(b[2])));
+}
+
+// The self-intersecting face pairs, among the faces near `changed` when it is
+// given (see faces_near), else among all. Candidate pairs are the faces whose
+// closed bounding boxes overlap, from CGAL's box_self_intersection_d, as in
+// PMP::self_intersections; the faces are tested on the triangle list itself:
+// building the Surface_mesh that PMP::self_intersections needs was a third
+// of this function's time, and it runs several times per reconstruction.
+// `edges_known`: the caller has already found every edge with one or two
+// faces, consistently oriented, and every vertex one fan.
+std::vector<std::pair<int, int>> self_intersecting_pairs_impl(const TriangleMesh& m, const std::vector<int>* changed,
+                                                              bool edges_known = false) {
+  using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+  const int nv = static_cast<int>(m.vertices.size());
+  for (const auto& t : m.triangles)
     for (int v : t)
       if (v < 0 || v >= nv) throw InvalidInputError("self-intersections: a triangle index is out of range");
-    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2] ||
-        sm.add_face(vi[static_cast<std::size_t>(t[0])], vi[static_cast<std::size_t>(t[1])], vi[static_cast<std::size_t>(t[2])]) ==
-            SM::null_face())
-      throw InvalidInputError("self-intersections: the mesh is not a consistently oriented 2-manifold");
-  }
-  // Surface_mesh numbers faces in insertion order, so face i is triangle i.
-  std::vector<std::pair<SM::Face_index, SM::Face_index>> pairs;
-  if (changed) {
-    std::vector<SM::Face_index> range;
-    for (int f : faces_near(m, *changed)) range.push_back(SM::Face_index(static_cast<SM::size_type>(f)));
-    CGAL::Polygon_mesh_processing::self_intersections(range, sm, std::back_inserter(pairs));
-  } else {
-    CGAL::Polygon_mesh_processing::self_intersections(sm, std::back_inserter(pairs));
-  }
+  require_oriented_manifold(m, edges_known);
+  std::vector<K::Point_3> pt;
+  pt.reserve(m.vertices.size());
+  for (const auto& p : m.vertices) pt.emplace_back(p.x(), p.y(), p.z());
+  using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, int, CGAL::Box_intersection_d::ID_FROM_BOX_ADDRESS>;
+  std::vector<Box> boxes;
   std::vector<std::pair<int, int>> out;
-  out.reserve(pairs.size());
-  for (const auto& [a, b] : pairs) {
-    const int x = static_cast<int>(static_cast<SM::size_type>(a)), y = static_cast<int>(static_cast<SM::size_type>(b));
-    out.emplace_back(std::min(x, y), std::max(x, y));
+  // As PMP::self_intersections: a face with collinear corners is reported
+  // as the pair (f, f) and takes no part in the pair tests.
+  auto add_box = [&](int f) {
+    const auto& t = m.triangles[static_cast<std::size_t>(f)];
+    const K::Point_3 &p = pt[static_cast<std::size_t>(t[0])], &q = pt[static_cast<std::size_t>(t[1])],
+                     &r = pt[static_cast<std::size_t>(t[2])];
+    if (CGAL::collinear(p, q, r)) out.emplace_back(f, f);
+    else boxes.emplace_back(p.bbox() + q.bbox() + r.bbox(), f);
+  };
+  if (changed) {
+    const auto near = faces_near(m, *changed);
+    boxes.reserve(near.size());
+    for (int f : near) add_box(f);
+  } else {
+    boxes.reserve(m.triangles.size());
+    for (int f = 0; f < static_cast<int>(m.triangles.size()); ++f) add_box(f);
   }
+  std::vector<const Box*> ptr;
+  ptr.reserve(boxes.size());
+  for (const auto& b : boxes) ptr.push_back(&b);
+  const K kernel;
+  auto test = [&](const Box* x, const Box* y) {
+    const int f = x->info(), g = y->info();
+    if (faces_intersect(pt, m.triangles[static_cast<std::size_t>(f)], m.triangles[static_cast<std::size_t>(g)], kernel))
+      out.emplace_back(std::min(f, g), std::max(f, g));
+  };
+  // Leaves of at most 1000 boxes are scanned directly: measured on 10k and
+  // 22k-face reconstructions, 1000 was 5-10 % faster than PMP's 2000.
+  CGAL::box_self_intersection_d<CGAL::Sequential_tag>(ptr.begin(), ptr.end(), test, std::ptrdiff_t(1000));
   std::sort(out.begin(), out.end());
   return out;
 }
@@ -172,6 +244,10 @@ std::vector<std::pair<int, int>> self_intersecting_pairs_impl(const TriangleMesh
 
 std::vector<std::pair<int, int>> self_intersecting_face_pairs(const TriangleMesh& m) {
   return self_intersecting_pairs_impl(m, nullptr);
+}
+
+std::vector<std::pair<int, int>> self_intersecting_face_pairs_near(const TriangleMesh& m, const std::vector<int>& changed) {
+  return self_intersecting_pairs_impl(m, &changed);
 }
 
 std::vector<int> degenerate_face_indices(const TriangleMesh& m) {
@@ -274,7 +350,7 @@ MeshValidity check_validity_impl(const TriangleMesh& m, std::vector<std::pair<in
   // Self-intersections with CGAL on a valid halfedge mesh.
   if (r.manifold() && r.inconsistent_edges == 0) {
     try {
-      auto pairs = self_intersecting_pairs_impl(m, changed);
+      auto pairs = self_intersecting_pairs_impl(m, changed, true);
       r.self_intersecting_pairs = static_cast<int>(pairs.size());
       if (intersecting_pairs) *intersecting_pairs = std::move(pairs);
     } catch (const InvalidInputError&) {

@@ -78,17 +78,43 @@ SafeSmoothingResult hc_smooth_intersection_free(TriangleMesh& mesh, const HcSmoo
   const auto nb = one_rings(mesh);
   std::vector<std::uint8_t> fixed(mesh.vertices.size(), 0);
   HcSmoothingParams sp = p;
+  // The previous pass and its intersecting pairs. A later pass moves only the
+  // vertices near the newly frozen ones, so its pairs are the previous pairs
+  // between faces it did not move plus a search near the faces it moved.
+  TriangleMesh previous;
+  std::vector<std::pair<int, int>> pairs;
   for (int rings = freeze_rings;; ++rings) {
     TriangleMesh trial = mesh;
     smooth(trial, sp, nb, fixed);
     ++r.rounds;
     ++r.self_intersection_checks;
-    const auto pairs = self_intersecting_face_pairs(trial);
+    if (previous.empty()) {
+      pairs = self_intersecting_face_pairs(trial);
+    } else {
+      std::vector<std::uint8_t> moved(trial.triangles.size(), 0);
+      std::vector<int> changed;
+      for (std::size_t f = 0; f < trial.triangles.size(); ++f) {
+        for (int v : trial.triangles[f])
+          if (trial.vertices[static_cast<std::size_t>(v)] != previous.vertices[static_cast<std::size_t>(v)]) moved[f] = 1;
+        if (moved[f]) changed.push_back(static_cast<int>(f));
+      }
+      std::vector<std::pair<int, int>> next;
+      for (const auto& pr : pairs)
+        if (!moved[static_cast<std::size_t>(pr.first)] && !moved[static_cast<std::size_t>(pr.second)]) next.push_back(pr);
+      if (!changed.empty()) {
+        const auto near = self_intersecting_face_pairs_near(trial, changed);
+        next.insert(next.end(), near.begin(), near.end());
+      }
+      std::sort(next.begin(), next.end());
+      next.erase(std::unique(next.begin(), next.end()), next.end());
+      pairs = std::move(next);
+    }
     if (pairs.empty()) {
       mesh = std::move(trial);
       r.iterations = sp.iterations;
       break;
     }
+    previous = std::move(trial);
     // Freeze the intersecting faces' vertices and `rings` rings around them.
     std::vector<int> frontier;
     for (const auto& [f, g] : pairs)

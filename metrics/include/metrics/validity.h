@@ -45,11 +45,23 @@ std::vector<int> non_manifold_fan_vertices(const std::vector<std::array<int, 3>>
 std::vector<int> degenerate_face_indices(const TriangleMesh& mesh);
 
 /// The pairs of faces (indices into mesh.triangles, first < second, sorted)
-/// that intersect other than in a shared vertex or edge, found with CGAL's
-/// PMP::self_intersections (exact predicates). Throws InvalidInputError when
-/// the triangles do not form a consistently oriented 2-manifold halfedge mesh
-/// (check_validity reports such meshes without this test).
+/// that intersect other than in a shared vertex or edge, and (f, f) for a
+/// face whose corners are collinear: the pairs CGAL's
+/// PMP::self_intersections reports (its rule and exact predicates, applied
+/// to the triangle list without building a halfedge mesh; a test compares
+/// the two). Throws InvalidInputError when the triangles do not form a
+/// consistently oriented 2-manifold (boundary allowed; check_validity
+/// reports such meshes without this test) or an index is out of range.
 std::vector<std::pair<int, int>> self_intersecting_face_pairs(const TriangleMesh& mesh);
+
+/// self_intersecting_face_pairs restricted to the faces whose bounding boxes
+/// overlap that of a face in `changed_faces` (indices into mesh.triangles):
+/// every intersecting pair that has a changed face is among them. For a mesh
+/// whose other faces did not move since a full search, those pairs plus the
+/// earlier pairs between unchanged faces are the full answer. Throws as
+/// self_intersecting_face_pairs, and for an out-of-range changed face.
+std::vector<std::pair<int, int>> self_intersecting_face_pairs_near(const TriangleMesh& mesh,
+                                                                   const std::vector<int>& changed_faces);
 
 /// Checks everything MeshValidity holds. Self-intersections are found with
 /// CGAL (PMP::self_intersections) when the mesh is manifold; with

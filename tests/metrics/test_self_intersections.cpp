@@ -1,0 +1,175 @@
+// self_intersecting_face_pairs against CGAL's PMP::self_intersections, whose
+// rule it applies to the triangle list directly: the answers must be the
+// same pair sets, on clean meshes, on meshes crumpled until tens of thousands
+// of pairs intersect, and on the shared-edge and shared-corner cases the
+// rule treats apart.
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
+#include <CGAL/Surface_mesh.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <map>
+#include <random>
+
+#include "metrics/errors.h"
+#include "metrics/validity.h"
+#include "phantoms/shapes.h"
+
+using namespace rvbench;
+using Eigen::Vector3d;
+
+namespace {
+using Pairs = std::vector<std::pair<int, int>>;
+
+Pairs cgal_pairs(const TriangleMesh& m) {
+  using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+  using SM = CGAL::Surface_mesh<K::Point_3>;
+  SM sm;
+  std::vector<SM::Vertex_index> vi;
+  for (const auto& p : m.vertices) vi.push_back(sm.add_vertex(K::Point_3(p.x(), p.y(), p.z())));
+  for (const auto& t : m.triangles) {
+    const auto f = sm.add_face(vi[static_cast<std::size_t>(t[0])], vi[static_cast<std::size_t>(t[1])], vi[static_cast<std::size_t>(t[2])]);
+    if (f == SM::null_face()) ADD_FAILURE() << "test mesh is not a halfedge mesh";
+  }
+  std::vector<std::pair<SM::Face_index, SM::Face_index>> found;
+  CGAL::Polygon_mesh_processing::self_intersections(sm, std::back_inserter(found));
+  Pairs out;
+  for (const auto& [a, b] : found) {
+    const int x = static_cast<int>(static_cast<SM::size_type>(a)), y = static_cast<int>(static_cast<SM::size_type>(b));
+    out.emplace_back(std::min(x, y), std::max(x, y));
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// An ellipsoid (semi-axes 30, 20, 15 mm) from an octahedron whose faces are
+// split `n` times into four: convex, so free of self-intersections.
+TriangleMesh convex_ellipsoid(int n) {
+  TriangleMesh m;
+  m.vertices = {Vector3d(1, 0, 0), Vector3d(-1, 0, 0), Vector3d(0, 1, 0), Vector3d(0, -1, 0), Vector3d(0, 0, 1), Vector3d(0, 0, -1)};
+  m.triangles = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4}, {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
+  for (int level = 0; level < n; ++level) {
+    std::map<std::pair<int, int>, int> mid;
+    auto midpoint = [&](int a, int b) {
+      const auto key = std::minmax(a, b);
+      auto it = mid.find(key);
+      if (it != mid.end()) return it->second;
+      m.vertices.push_back((m.vertices[static_cast<std::size_t>(a)] + m.vertices[static_cast<std::size_t>(b)]).normalized());
+      return mid[key] = static_cast<int>(m.vertices.size()) - 1;
+    };
+    std::vector<std::array<int, 3>> next;
+    for (const auto& t : m.triangles) {
+      const int ab = midpoint(t[0], t[1]), bc = midpoint(t[1], t[2]), ca = midpoint(t[2], t[0]);
+      next.push_back({t[0], ab, ca});
+      next.push_back({ab, t[1], bc});
+      next.push_back({ca, bc, t[2]});
+      next.push_back({ab, bc, ca});
+    }
+    m.triangles = std::move(next);
+  }
+  for (auto& v : m.vertices) v = v.cwiseProduct(Vector3d(30, 20, 15));
+  return m;
+}
+
+// A flat open strip: vertices 0 (0,0,0), 1 (1,0,0), 2 (0.5,1,0), and a
+// fourth vertex 3 across edge 0-1 from vertex 2 as given.
+TriangleMesh hinge(const Vector3d& fourth) {
+  TriangleMesh m;
+  m.vertices = {Vector3d(0, 0, 0), Vector3d(1, 0, 0), Vector3d(0.5, 1, 0), fourth};
+  m.triangles = {{0, 1, 2}, {1, 0, 3}};
+  return m;
+}
+}  // namespace
+
+TEST(SelfIntersections, SameAsCgalOnCleanAndCrumpledMeshes) {
+  const TriangleMesh convex = convex_ellipsoid(5);  // 8192 faces
+  EXPECT_TRUE(self_intersecting_face_pairs(convex).empty());
+  EXPECT_TRUE(cgal_pairs(convex).empty());
+  // The phantoms' reference meshes (a grid contouring) hold faces with
+  // collinear corners, which both report as (f, f), and slivers that cross.
+  const auto crescent = phantoms::make_crescent_rv({})->reference_mesh(2.0);
+  const auto ellipsoid = phantoms::make_ellipsoid({})->reference_mesh(3.0);
+  std::mt19937 rng(7);
+  int crumpled = 0;
+  for (const TriangleMesh* base : {&convex, &crescent, &ellipsoid}) {
+    EXPECT_EQ(self_intersecting_face_pairs(*base), cgal_pairs(*base));
+    // Vertex noise of about 0.1 to 3 edge lengths: from a few intersections
+    // to most faces crossing a neighbour, many of them sharing an edge or a
+    // corner with it.
+    for (double sd : {0.2, 0.6, 2.0, 6.0}) {
+      TriangleMesh m = *base;
+      std::normal_distribution<double> n(0, sd);
+      for (auto& v : m.vertices) v += Vector3d(n(rng), n(rng), n(rng));
+      const Pairs ours = self_intersecting_face_pairs(m);
+      EXPECT_EQ(ours, cgal_pairs(m)) << "sd " << sd << " mm";
+      crumpled += ours.empty() ? 0 : 1;
+    }
+  }
+  EXPECT_EQ(crumpled, 12);  // every noisy mesh had intersections to compare
+}
+
+TEST(SelfIntersections, SharedEdgeAndCornerCases) {
+  // Across a shared edge: coplanar and folded onto the same side intersects;
+  // coplanar on opposite sides, or bent out of the plane, does not.
+  EXPECT_EQ(self_intersecting_face_pairs(hinge(Vector3d(0.3, 0.5, 0))), (Pairs{{0, 1}}));
+  EXPECT_TRUE(self_intersecting_face_pairs(hinge(Vector3d(0.3, -0.5, 0))).empty());
+  EXPECT_TRUE(self_intersecting_face_pairs(hinge(Vector3d(0.3, 0.5, 0.01))).empty());
+  for (const Vector3d& q : {Vector3d(0.3, 0.5, 0), Vector3d(0.3, -0.5, 0), Vector3d(0.3, 0.5, 0.01)})
+    EXPECT_EQ(self_intersecting_face_pairs(hinge(q)), cgal_pairs(hinge(q)));
+
+  // A fan of three faces about corner 0; the first and the last share only
+  // that corner. The last one's far edge, 3-4, pierces the first face, or
+  // passes beside it.
+  TriangleMesh fan;
+  fan.vertices = {Vector3d(0, 0, 0), Vector3d(2, 0, 0), Vector3d(0, 2, 0), Vector3d(0.5, 0.5, 1), Vector3d(0.5, 0.5, -1)};
+  fan.triangles = {{0, 1, 2}, {0, 2, 3}, {0, 3, 4}};
+  EXPECT_EQ(self_intersecting_face_pairs(fan), (Pairs{{0, 2}}));
+  EXPECT_EQ(cgal_pairs(fan), (Pairs{{0, 2}}));
+  fan.vertices[3] = Vector3d(-0.5, -0.5, 1);
+  fan.vertices[4] = Vector3d(-0.5, -0.5, -1);
+  EXPECT_TRUE(self_intersecting_face_pairs(fan).empty());
+  EXPECT_TRUE(cgal_pairs(fan).empty());
+
+  // Collinear corners: reported as (f, f), as CGAL does.
+  TriangleMesh flat = hinge(Vector3d(0.3, -0.5, 0));
+  flat.vertices[2] = Vector3d(0.5, 0, 0);
+  EXPECT_EQ(self_intersecting_face_pairs(flat), (Pairs{{0, 0}}));
+  EXPECT_EQ(cgal_pairs(flat), (Pairs{{0, 0}}));
+}
+
+TEST(SelfIntersections, NearChangedFacesFindsEveryPairWithAChangedFace) {
+  TriangleMesh m = convex_ellipsoid(4);
+  const Pairs before = self_intersecting_face_pairs(m);
+  ASSERT_TRUE(before.empty());
+  // Push one vertex through the opposite wall (past its mirror image in the
+  // centroid): its faces are the changed ones.
+  Vector3d centre = Vector3d::Zero();
+  for (const auto& p : m.vertices) centre += p;
+  centre /= static_cast<double>(m.vertices.size());
+  const int v = 0;
+  auto& x = m.vertices[static_cast<std::size_t>(v)];
+  x = centre - 1.3 * (x - centre);
+  std::vector<int> changed;
+  for (std::size_t f = 0; f < m.triangles.size(); ++f)
+    if (std::count(m.triangles[f].begin(), m.triangles[f].end(), v)) changed.push_back(static_cast<int>(f));
+  const Pairs all = self_intersecting_face_pairs(m);
+  ASSERT_FALSE(all.empty());
+  EXPECT_EQ(self_intersecting_face_pairs_near(m, changed), all);
+  EXPECT_THROW(self_intersecting_face_pairs_near(m, {static_cast<int>(m.triangles.size())}), InvalidInputError);
+}
+
+TEST(SelfIntersections, RejectsWhatIsNotAnOrientedManifold) {
+  TriangleMesh m = hinge(Vector3d(0.3, -0.5, 0));
+  m.triangles[1] = {0, 1, 3};  // edge 0->1 used twice in one direction
+  EXPECT_THROW(self_intersecting_face_pairs(m), InvalidInputError);
+  m.triangles[1] = {1, 1, 3};
+  EXPECT_THROW(self_intersecting_face_pairs(m), InvalidInputError);
+  m.triangles[1] = {1, 0, 7};
+  EXPECT_THROW(self_intersecting_face_pairs(m), InvalidInputError);
+  // Two fans at one corner (a bow tie).
+  TriangleMesh bow;
+  bow.vertices = {Vector3d(0, 0, 0), Vector3d(1, 0, 0), Vector3d(1, 1, 0), Vector3d(-1, 0, 0), Vector3d(-1, -1, 0)};
+  bow.triangles = {{0, 1, 2}, {0, 3, 4}};
+  EXPECT_THROW(self_intersecting_face_pairs(bow), InvalidInputError);
+}
