@@ -131,37 +131,13 @@ std::vector<int> faces_near(const TriangleMesh& m, const std::vector<int>& chang
   return out;
 }
 
-// Throws InvalidInputError unless the triangles form a consistently
-// oriented 2-manifold (boundary allowed): no repeated corner, no directed
-// edge used twice (which also rules out an edge with more than two faces),
-// every vertex's triangles one fan. These are the meshes CGAL's Surface_mesh
-// accepts, on which the shared-edge test below is exact. `edges_known`: the
-// caller has already checked the edges and fans (only corners are checked).
-void require_oriented_manifold(const TriangleMesh& m, bool edges_known) {
-  for (const auto& t : m.triangles)
-    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
-      throw InvalidInputError("self-intersections: the mesh is not a consistently oriented 2-manifold (repeated corner)");
-  if (edges_known) return;
-  std::vector<std::uint64_t> directed;
-  directed.reserve(3 * m.triangles.size());
-  for (const auto& t : m.triangles) {
-    for (std::size_t k = 0; k < 3; ++k)
-      directed.push_back(static_cast<std::uint64_t>(static_cast<std::uint32_t>(t[k])) << 32 |
-                         static_cast<std::uint32_t>(t[(k + 1) % 3]));
-  }
-  boost::sort::spreadsort::integer_sort(directed.begin(), directed.end());
-  if (std::adjacent_find(directed.begin(), directed.end()) != directed.end() || !non_manifold_fan_vertices(m.triangles).empty())
-    throw InvalidInputError("self-intersections: the mesh is not a consistently oriented 2-manifold");
-}
-
-// Whether faces f and g of an oriented 2-manifold intersect other than in
-// what they share, with CGAL's exact predicates and the rule of CGAL's
-// PMP::self_intersections (5.5, internal::do_faces_intersect): across a
-// shared edge, only when the four points are coplanar and the two far
-// corners lie on the same side of the edge (a fold); at a shared corner,
-// when either face's opposite edge meets the other face; otherwise when the
-// triangles meet. In such a mesh two faces sharing two corners share the edge
-// between them.
+// Whether faces f and g (three distinct corners each) intersect other than
+// in what they share, with CGAL's exact predicates and the rule of CGAL's
+// PMP::self_intersections (5.5, internal::do_faces_intersect): sharing two
+// corners (the edge between them), only when the four points are coplanar
+// and the two far corners lie on the same side of the edge (a fold); sharing
+// one corner, when either face's opposite edge meets the other face;
+// otherwise when the triangles meet.
 template <class K>
 bool faces_intersect(const std::vector<typename K::Point_3>& pt, const std::array<int, 3>& a, const std::array<int, 3>& b,
                      const K& kernel) {
@@ -192,16 +168,15 @@ bool faces_intersect(const std::vector<typename K::Point_3>& pt, const std::arra
 // PMP::self_intersections; the faces are tested on the triangle list itself:
 // building the Surface_mesh that PMP::self_intersections needs was a third
 // of this function's time, and it runs several times per reconstruction.
-// `edges_known`: the caller has already found every edge with one or two
-// faces, consistently oriented, and every vertex one fan.
-std::vector<std::pair<int, int>> self_intersecting_pairs_impl(const TriangleMesh& m, const std::vector<int>* changed,
-                                                              bool edges_known = false) {
+std::vector<std::pair<int, int>> self_intersecting_pairs_impl(const TriangleMesh& m, const std::vector<int>* changed) {
   using K = CGAL::Exact_predicates_inexact_constructions_kernel;
   const int nv = static_cast<int>(m.vertices.size());
   for (const auto& t : m.triangles)
     for (int v : t)
       if (v < 0 || v >= nv) throw InvalidInputError("self-intersections: a triangle index is out of range");
-  require_oriented_manifold(m, edges_known);
+  for (const auto& t : m.triangles)
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
+      throw InvalidInputError("self-intersections: a triangle has a repeated corner");
   std::vector<K::Point_3> pt;
   pt.reserve(m.vertices.size());
   for (const auto& p : m.vertices) pt.emplace_back(p.x(), p.y(), p.z());
@@ -350,7 +325,7 @@ MeshValidity check_validity_impl(const TriangleMesh& m, std::vector<std::pair<in
   // Self-intersections with CGAL on a valid halfedge mesh.
   if (r.manifold() && r.inconsistent_edges == 0) {
     try {
-      auto pairs = self_intersecting_pairs_impl(m, changed, true);
+      auto pairs = self_intersecting_pairs_impl(m, changed);
       r.self_intersecting_pairs = static_cast<int>(pairs.size());
       if (intersecting_pairs) *intersecting_pairs = std::move(pairs);
     } catch (const InvalidInputError&) {

@@ -159,17 +159,28 @@ TEST(SelfIntersections, NearChangedFacesFindsEveryPairWithAChangedFace) {
   EXPECT_THROW(self_intersecting_face_pairs_near(m, {static_cast<int>(m.triangles.size())}), InvalidInputError);
 }
 
-TEST(SelfIntersections, RejectsWhatIsNotAnOrientedManifold) {
-  TriangleMesh m = hinge(Vector3d(0.3, -0.5, 0));
-  m.triangles[1] = {0, 1, 3};  // edge 0->1 used twice in one direction
-  EXPECT_THROW(self_intersecting_face_pairs(m), InvalidInputError);
-  m.triangles[1] = {1, 1, 3};
-  EXPECT_THROW(self_intersecting_face_pairs(m), InvalidInputError);
-  m.triangles[1] = {1, 0, 7};
-  EXPECT_THROW(self_intersecting_face_pairs(m), InvalidInputError);
-  // Two fans at one corner (a bow tie).
+TEST(SelfIntersections, BeyondManifoldsTheSameRuleAndBadFacesThrow) {
+  // Three faces on edge 0-1: the third folds onto the first.
+  TriangleMesh fin = hinge(Vector3d(0.5, -1, 0));
+  fin.vertices.emplace_back(0.2, 0.6, 0);
+  fin.triangles.push_back({0, 1, 4});
+  EXPECT_EQ(self_intersecting_face_pairs(fin), (Pairs{{0, 2}}));
+  // Two faces touching at one corner only (a bow tie), apart or crossing.
   TriangleMesh bow;
   bow.vertices = {Vector3d(0, 0, 0), Vector3d(1, 0, 0), Vector3d(1, 1, 0), Vector3d(-1, 0, 0), Vector3d(-1, -1, 0)};
   bow.triangles = {{0, 1, 2}, {0, 3, 4}};
-  EXPECT_THROW(self_intersecting_face_pairs(bow), InvalidInputError);
+  EXPECT_TRUE(self_intersecting_face_pairs(bow).empty());
+  bow.vertices[3] = Vector3d(0.8, 0.3, -1);
+  bow.vertices[4] = Vector3d(0.8, 0.3, 1);
+  EXPECT_EQ(self_intersecting_face_pairs(bow), (Pairs{{0, 1}}));
+  // The same face twice.
+  TriangleMesh twice = hinge(Vector3d(0.3, -0.5, 0));
+  twice.triangles[1] = twice.triangles[0];
+  EXPECT_EQ(self_intersecting_face_pairs(twice), (Pairs{{0, 1}}));
+
+  TriangleMesh bad = hinge(Vector3d(0.3, -0.5, 0));
+  bad.triangles[1] = {1, 1, 3};
+  EXPECT_THROW(self_intersecting_face_pairs(bad), InvalidInputError);
+  bad.triangles[1] = {1, 0, 7};
+  EXPECT_THROW(self_intersecting_face_pairs(bad), InvalidInputError);
 }

@@ -46,12 +46,13 @@ std::vector<int> degenerate_face_indices(const TriangleMesh& mesh);
 
 /// The pairs of faces (indices into mesh.triangles, first < second, sorted)
 /// that intersect other than in a shared vertex or edge, and (f, f) for a
-/// face whose corners are collinear: the pairs CGAL's
-/// PMP::self_intersections reports (its rule and exact predicates, applied
-/// to the triangle list without building a halfedge mesh; a test compares
-/// the two). Throws InvalidInputError when the triangles do not form a
-/// consistently oriented 2-manifold (boundary allowed; check_validity
-/// reports such meshes without this test) or an index is out of range.
+/// face whose corners are collinear. On a consistently oriented 2-manifold
+/// these are the pairs CGAL's PMP::self_intersections reports: its rule and
+/// exact predicates, applied to the triangle list without building a
+/// halfedge mesh (a test compares the two). Any other triangle list is
+/// searched by the same rule (faces sharing two corners meet only in a fold
+/// onto each other). Throws InvalidInputError for a face with a repeated
+/// corner or an out-of-range index.
 std::vector<std::pair<int, int>> self_intersecting_face_pairs(const TriangleMesh& mesh);
 
 /// self_intersecting_face_pairs restricted to the faces whose bounding boxes
@@ -63,8 +64,9 @@ std::vector<std::pair<int, int>> self_intersecting_face_pairs(const TriangleMesh
 std::vector<std::pair<int, int>> self_intersecting_face_pairs_near(const TriangleMesh& mesh,
                                                                    const std::vector<int>& changed_faces);
 
-/// Checks everything MeshValidity holds. Self-intersections are found with
-/// CGAL (PMP::self_intersections) when the mesh is manifold; with
+/// Checks everything MeshValidity holds. Self-intersections are searched
+/// (self_intersecting_face_pairs) when the mesh is manifold and
+/// consistently oriented; with
 /// `intersecting_pairs` non-null they are also stored there (as
 /// self_intersecting_face_pairs returns them; left empty when not checked),
 /// so a caller that needs their location does not search twice. Throws
