@@ -65,7 +65,7 @@ struct Primitive {
   Matrix3d R = Matrix3d::Identity();
   Vector3d semi{1, 1, 1};
   Vector3d axis{0, 0, 1}, e1{1, 0, 0}, e2{0, 1, 0};
-  Ellipse2 cross;
+  Ellipse2 cross;  ///< Cylinder: the section perpendicular to the axis through c, in (e1, e2).
 
   bool inside(const Vector3d& x) const { return value(x) <= 0; }
   double value(const Vector3d& x) const {
@@ -164,24 +164,6 @@ double eval_value(const Node& n, const ValueFn& value) {
   return 1;
 }
 
-void finish_primitive(Primitive& p) {
-  if (p.kind == Kind::HalfSpace) {
-    p.n.normalize();
-    return;
-  }
-  p.Minv = p.M.inverse();
-  if (p.kind == Kind::Ellipsoid) {
-    Eigen::JacobiSVD<Matrix3d> svd(p.M, Eigen::ComputeFullU);
-    p.R = svd.matrixU();
-    p.semi = svd.singularValues();
-  } else {
-    p.axis = p.M.col(2).normalized();
-    Vector3d helper = std::abs(p.axis.x()) < 0.9 ? Vector3d::UnitX() : Vector3d::UnitY();
-    p.e1 = (helper - helper.dot(p.axis) * p.axis).normalized();
-    p.e2 = p.axis.cross(p.e1);
-  }
-}
-
 // 2D section primitive.
 struct Prim2 {
   enum Type { Ellipse, Line, Empty, Full } type = Empty;
@@ -223,6 +205,28 @@ Prim2 quadric_section(const Primitive& q, const Vector3d& o, const Eigen::Matrix
   out.e.ra = std::sqrt(r2 / eig.eigenvalues()[0]);
   out.e.rb = std::sqrt(r2 / eig.eigenvalues()[1]);
   return out;
+}
+
+void finish_primitive(Primitive& p) {
+  if (p.kind == Kind::HalfSpace) {
+    p.n.normalize();
+    return;
+  }
+  p.Minv = p.M.inverse();
+  if (p.kind == Kind::Ellipsoid) {
+    Eigen::JacobiSVD<Matrix3d> svd(p.M, Eigen::ComputeFullU);
+    p.R = svd.matrixU();
+    p.semi = svd.singularValues();
+  } else {
+    p.axis = p.M.col(2).normalized();
+    Vector3d helper = std::abs(p.axis.x()) < 0.9 ? Vector3d::UnitX() : Vector3d::UnitY();
+    p.e1 = (helper - helper.dot(p.axis) * p.axis).normalized();
+    p.e2 = p.axis.cross(p.e1);
+    // The cross-section through the centre, perpendicular to the axis: the
+    // same for every closest-point query, so computed once here.
+    const Eigen::Matrix<double, 3, 2> U = (Eigen::Matrix<double, 3, 2>() << p.e1, p.e2).finished();
+    p.cross = quadric_section(p, p.c, U).e;
+  }
 }
 
 struct Arc {
@@ -781,25 +785,31 @@ SurfacePoint Solid::closest_surface_point(const Vector3d& x) const {
       foot = x - q.n * q.n.dot(x - q.c);
     } else if (q.kind == Kind::Ellipsoid) {
       const Vector3d y = q.R.transpose() * (x - q.c);
+      // No point of this surface is nearer than a_min |g(y) - 1|, g(y) =
+      // |y / a| (scaling by 1 / a shrinks distances by at most 1 / a_min):
+      // when that is no nearer than the best so far, the foot (a bisection
+      // to full precision) cannot win and is not computed.
+      if (std::isfinite(best) && q.semi.minCoeff() * std::abs(y.cwiseQuotient(q.semi).norm() - 1) >= best) continue;
       foot = q.c + q.R * closest_on_axis_aligned<3>(q.semi, y);
     } else {
       const Vector3d d = x - q.c;
       const double along = d.dot(q.axis);
-      const Eigen::Matrix<double, 3, 2> U = (Eigen::Matrix<double, 3, 2>() << q.e1, q.e2).finished();
-      const Prim2 cs = quadric_section(q, q.c, U);
+      const Ellipse2& cs = q.cross;
       const Vector2d w(d.dot(q.e1), d.dot(q.e2));
-      const Vector2d wl(w.dot(cs.e.a1) - cs.e.c.dot(cs.e.a1), w.dot(cs.e.a2) - cs.e.c.dot(cs.e.a2));
-      const Vector2d f = closest_on_axis_aligned<2>(Eigen::Vector2d(cs.e.ra, cs.e.rb), wl);
-      const Vector2d fw = cs.e.c + f.x() * cs.e.a1 + f.y() * cs.e.a2;
+      const Vector2d wl(w.dot(cs.a1) - cs.c.dot(cs.a1), w.dot(cs.a2) - cs.c.dot(cs.a2));
+      const Vector2d f = closest_on_axis_aligned<2>(Eigen::Vector2d(cs.ra, cs.rb), wl);
+      const Vector2d fw = cs.c + f.x() * cs.a1 + f.y() * cs.a2;
       foot = q.c + fw.x() * q.e1 + fw.y() * q.e2 + along * q.axis;
     }
+    // A foot counts when it lies on the solid's boundary (the solid changes
+    // across it); that test evaluates the whole CSG tree twice, so it is
+    // made only for a foot nearer than the best so far.
+    const double dist = (foot - x).norm();
+    if (dist >= best) continue;
     const Vector3d nrm = q.outward_normal(foot);
     if (im.inside(foot - kEps * 10 * nrm) != im.inside(foot + kEps * 10 * nrm)) {
-      const double dist = (foot - x).norm();
-      if (dist < best) {
-        best = dist;
-        best_point = foot;
-      }
+      best = dist;
+      best_point = foot;
     }
   }
   std::call_once(im.tree_once, [&] {
