@@ -26,8 +26,16 @@ if [ "${#missing[@]}" -gt 0 ]; then
 fi
 
 jobs="$(nproc 2>/dev/null || echo 2)"
-cmake --preset release >/dev/null
-cmake --build --preset release -j "$jobs"
+# Configure when build/ is missing or not a release build; otherwise the
+# build re-runs CMake by itself when a CMakeLists changes (configuring every
+# time cost 0.8 s of each main job).
+grep -qs '^CMAKE_BUILD_TYPE:STRING=Release$' build/CMakeCache.txt || cmake --preset release >/dev/null
+# The main job needs only the program; the test mode builds everything.
+if [ "$mode" = main ]; then
+  cmake --build --preset release -j "$jobs" --target rvbench
+else
+  cmake --build --preset release -j "$jobs"
+fi
 
 case "$mode" in
   test)
