@@ -22,6 +22,7 @@ add_library(rvbench_recon
   src/safe_remeshing.cpp
   src/low_angle_cleanup.cpp
   src/reconstruct.cpp
+  src/allocator.cpp
 )
 target_include_directories(rvbench_recon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rvbench_recon

@@ -36,7 +36,8 @@ if(RVBENCH_BUILD_TESTS)
     recon/test_tet_topology.cpp
     recon/test_sweep_interpolation.cpp
     recon/test_cut_planes.cpp
-    recon/test_iso_contour.cpp)
+    recon/test_iso_contour.cpp
+    recon/test_allocator.cpp)
 
   rvbench_gtest(test_studies unit
     studies/test_bench_compare.cpp)

@@ -6,8 +6,10 @@
 
 #include "commands.h"
 #include "metrics/errors.h"
+#include "recon/allocator.h"
 
 int main(int argc, char** argv) {
+  rvbench::recon::retain_freed_memory();  // frames reuse each other's memory (recon, study)
   CLI::App app{"rvbench: validation and benchmarking test bench for right-ventricle reconstruction from cardiac MR contours"};
   app.set_version_flag("--version", std::string("rvbench ") + rvbench::cli::version() + " (" + rvbench::cli::git_commit() + ")");
   app.require_subcommand(1);

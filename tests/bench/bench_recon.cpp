@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 
 #include "phantoms/phantom.h"
+#include "recon/allocator.h"
 #include "recon/reconstruct.h"
 
 using namespace rvbench;
@@ -66,4 +67,12 @@ static void BM_PointSetStages(benchmark::State& state) {
 }
 BENCHMARK(BM_PointSetStages)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-BENCHMARK_MAIN();
+// As the rvbench program does: frames reuse each other's freed memory.
+int main(int argc, char** argv) {
+  recon::retain_freed_memory();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
