@@ -386,17 +386,11 @@ std::vector<std::vector<Polygon2>> partial_plane_interpolate(const CutSide& sa, 
     }
   lo -= Vector2d::Constant(std::max(4 * g, 0.25 * gap_mm));
   hi += Vector2d::Constant(std::max(4 * g, 0.25 * gap_mm));
-  ScalarGrid2 shape;  // the grid of every field (as signed_distance_grid lays it out)
-  shape.origin = lo;
-  shape.spacing = {g, g};
-  shape.nx = static_cast<int>(std::ceil((hi.x() - lo.x()) / g)) + 1;
-  shape.ny = static_cast<int>(std::ceil((hi.y() - lo.y()) / g)) + 1;
-  const std::size_t N = static_cast<std::size_t>(shape.nx) * static_cast<std::size_t>(shape.ny);
-  shape.values.assign(N, 0.0);
+  ScalarGrid2 shape = grid_covering(lo, hi, g, 0.0);  // the grid of every field
+  const std::size_t N = shape.values.size();
   constexpr double kFar = 1e6;  // outside everything, finite so that blends stay finite
   auto field = [&](const std::vector<Polygon2>& polys) {
-    ScalarGrid2 f = signed_distance_grid(polys, lo, hi, g);
-    if (f.nx != shape.nx || f.ny != shape.ny) throw AlgorithmError("plane_cut_interpolate: signed-distance grid layout changed");
+    ScalarGrid2 f = signed_distance_grid(polys, lo, hi, g);  // laid out as `shape`
     for (auto& v : f.values) v = std::min(v, kFar);
     return f;
   };

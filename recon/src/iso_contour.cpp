@@ -42,16 +42,21 @@ double edge_distance2(const Eigen::Vector2d& q, const Polygon2& p, std::size_t i
 
 }  // namespace
 
-ScalarGrid2 signed_distance_grid(const std::vector<Polygon2>& polys, const Eigen::Vector2d& lo,
-                                 const Eigen::Vector2d& hi, double h) {
+ScalarGrid2 grid_covering(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, double h, double fill) {
   if (!(h > 0)) throw InvalidInputError("signed_distance_grid: spacing must be > 0");
   ScalarGrid2 g;
   g.origin = lo;
   g.spacing = {h, h};
   g.nx = static_cast<int>(std::ceil((hi.x() - lo.x()) / h)) + 1;
   g.ny = static_cast<int>(std::ceil((hi.y() - lo.y()) / h)) + 1;
-  const std::size_t N = static_cast<std::size_t>(g.nx) * static_cast<std::size_t>(g.ny);
-  g.values.assign(N, 1e300);
+  g.values.assign(static_cast<std::size_t>(g.nx) * static_cast<std::size_t>(g.ny), fill);
+  return g;
+}
+
+ScalarGrid2 signed_distance_grid(const std::vector<Polygon2>& polys, const Eigen::Vector2d& lo,
+                                 const Eigen::Vector2d& hi, double h) {
+  ScalarGrid2 g = grid_covering(lo, hi, h, 1e300);
+  const std::size_t N = g.values.size();
   // Inside any polygon (even-odd per polygon), row by row: the crossings of
   // each edge with the row, computed as point_in_polygon() does, sorted;
   // a cell is inside where an odd number of them lie to its right.

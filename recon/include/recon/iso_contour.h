@@ -15,6 +15,11 @@ struct ScalarGrid2 {
   std::vector<double> values;
 };
 
+/// The grid covering [lo, hi] at `spacing` (mm) that signed_distance_grid
+/// samples: origin lo, ceil((hi - lo) / spacing) + 1 nodes per axis, every
+/// value `fill`. Throws InvalidInputError unless spacing > 0.
+ScalarGrid2 grid_covering(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, double spacing, double fill);
+
 /// Signed distance to the union of `polygons` (negative inside any of them,
 /// even-odd per polygon) sampled on the grid covering [lo, hi] at `spacing`
 /// (mm). Exactly distance_to_boundary() and point_in_polygon() per cell
