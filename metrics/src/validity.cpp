@@ -171,12 +171,12 @@ bool faces_intersect(const std::vector<typename K::Point_3>& pt, const std::arra
 std::vector<std::pair<int, int>> self_intersecting_pairs_impl(const TriangleMesh& m, const std::vector<int>* changed) {
   using K = CGAL::Exact_predicates_inexact_constructions_kernel;
   const int nv = static_cast<int>(m.vertices.size());
-  for (const auto& t : m.triangles)
+  for (const auto& t : m.triangles) {
     for (int v : t)
       if (v < 0 || v >= nv) throw InvalidInputError("self-intersections: a triangle index is out of range");
-  for (const auto& t : m.triangles)
     if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
       throw InvalidInputError("self-intersections: a triangle has a repeated corner");
+  }
   std::vector<K::Point_3> pt;
   pt.reserve(m.vertices.size());
   for (const auto& p : m.vertices) pt.emplace_back(p.x(), p.y(), p.z());
