@@ -162,6 +162,117 @@ bool faces_intersect(const std::vector<typename K::Point_3>& pt, const std::arra
   return do_intersect(typename K::Triangle_3(P(a[0]), P(a[1]), P(a[2])), typename K::Triangle_3(P(b[0]), P(b[1]), P(b[2])));
 }
 
+// Which vertices have a "flat star": their faces form one consistently
+// oriented fan (the link a single cycle of distinct vertices) whose
+// projection along a coordinate axis is a fan of strictly positively
+// oriented triangles winding once around the vertex. Dropping a coordinate
+// is exact, so CGAL's exact orientation_2 decides this exactly. In a flat
+// star the projected triangles fill disjoint angular sectors around the
+// vertex, so two of its faces that share only the vertex meet only there,
+// and two that share an edge lie on opposite sides of it (no coplanar
+// fold): neither is a self-intersection under PMP's rule, whatever the
+// exact tests would compute, and those tests (most candidate pairs of a
+// smooth mesh are neighbours around a vertex) are skipped.
+class FlatStars {
+ public:
+  FlatStars(const TriangleMesh& m) : m_(m), first_(m.vertices.size() + 1, 0), state_(m.vertices.size(), -1) {
+    for (const auto& t : m.triangles)
+      for (int v : t) ++first_[static_cast<std::size_t>(v) + 1];
+    for (std::size_t v = 0; v < m.vertices.size(); ++v) first_[v + 1] += first_[v];
+    faces_.resize(3 * m.triangles.size());
+    std::vector<int> fill(first_.begin(), first_.end() - 1);
+    for (std::size_t f = 0; f < m.triangles.size(); ++f)
+      for (int v : m.triangles[f]) faces_[static_cast<std::size_t>(fill[static_cast<std::size_t>(v)]++)] = static_cast<int>(f);
+  }
+
+  // Whether faces a and b (distinct, three distinct corners each) share a
+  // vertex with a flat star.
+  bool share_flat_star(const std::array<int, 3>& a, const std::array<int, 3>& b) {
+    for (int v : a)
+      if ((v == b[0] || v == b[1] || v == b[2]) && flat(v)) return true;
+    return false;
+  }
+
+ private:
+  bool flat(int v) {
+    auto& s = state_[static_cast<std::size_t>(v)];
+    if (s < 0) s = compute(v) ? 1 : 0;
+    return s == 1;
+  }
+
+  bool compute(int v) const {
+    const int begin = first_[static_cast<std::size_t>(v)], k = first_[static_cast<std::size_t>(v) + 1] - begin;
+    constexpr int kMax = 32;
+    if (k < 3 || k > kMax) return false;
+    // Link edges a -> b of the faces (v, a, b) in their own orientation.
+    std::array<int, kMax> src{}, dst{};
+    for (int i = 0; i < k; ++i) {
+      const auto& t = m_.triangles[static_cast<std::size_t>(faces_[static_cast<std::size_t>(begin + i)])];
+      const int c = t[0] == v ? 0 : t[1] == v ? 1 : 2;
+      src[static_cast<std::size_t>(i)] = t[static_cast<std::size_t>((c + 1) % 3)];
+      dst[static_cast<std::size_t>(i)] = t[static_cast<std::size_t>((c + 2) % 3)];
+    }
+    // The link in cyclic order; a single cycle through k distinct vertices.
+    std::array<int, kMax> ring{};
+    std::array<bool, kMax> used{};
+    ring[0] = src[0];
+    used[0] = true;
+    int cur = dst[0];
+    for (int n = 1; n < k; ++n) {
+      int next = -1;
+      for (int i = 0; i < k; ++i)
+        if (src[static_cast<std::size_t>(i)] == cur) {
+          if (next >= 0 || used[static_cast<std::size_t>(i)]) return false;
+          next = i;
+        }
+      if (next < 0) return false;
+      used[static_cast<std::size_t>(next)] = true;
+      ring[static_cast<std::size_t>(n)] = cur;
+      cur = dst[static_cast<std::size_t>(next)];
+    }
+    if (cur != ring[0]) return false;
+    for (int i = 1; i < k; ++i)
+      if (src[static_cast<std::size_t>(i)] == src[0]) return false;
+    // The axis: the largest component of the summed face normals (any axis
+    // is correct; this one makes the test pass where it can).
+    const Eigen::Vector3d& pv = m_.vertices[static_cast<std::size_t>(v)];
+    Eigen::Vector3d n = Eigen::Vector3d::Zero();
+    for (int i = 0; i < k; ++i)
+      n += (m_.vertices[static_cast<std::size_t>(ring[static_cast<std::size_t>(i)])] - pv)
+               .cross(m_.vertices[static_cast<std::size_t>(ring[static_cast<std::size_t>((i + 1) % k)])] - pv);
+    int axis = 0;
+    n.cwiseAbs().maxCoeff(&axis);
+    // (u, w) with e_u x e_w = +e_axis, swapped when the normal points down,
+    // so that the fan must turn counter-clockwise in the (u, w) plane.
+    int u = (axis + 1) % 3, w = (axis + 2) % 3;
+    if (n[axis] < 0) std::swap(u, w);
+    using P2 = CGAL::Exact_predicates_inexact_constructions_kernel::Point_2;
+    auto proj = [&](int x) {
+      const Eigen::Vector3d& p = m_.vertices[static_cast<std::size_t>(x)];
+      return P2(p[u], p[w]);
+    };
+    const P2 o = proj(v), r0 = proj(ring[0]);
+    int windings = 0;
+    CGAL::Orientation side_prev = CGAL::COLLINEAR;  // ring[0] lies on its own ray
+    for (int i = 0; i < k; ++i) {
+      const int j = (i + 1) % k;
+      const P2 pi = proj(ring[static_cast<std::size_t>(i)]), pj = proj(ring[static_cast<std::size_t>(j)]);
+      if (CGAL::orientation(o, pi, pj) != CGAL::LEFT_TURN) return false;
+      // Each step turns by less than pi counter-clockwise, so it passes the
+      // ray from o through ring[0] exactly when it goes from the ray's right
+      // to its left or onto it: those passages count the windings.
+      const CGAL::Orientation side = j == 0 ? CGAL::COLLINEAR : CGAL::orientation(o, r0, pj);
+      if (side_prev == CGAL::RIGHT_TURN && side != CGAL::RIGHT_TURN) ++windings;
+      side_prev = side;
+    }
+    return windings == 1;
+  }
+
+  const TriangleMesh& m_;
+  std::vector<int> first_, faces_;
+  std::vector<std::int8_t> state_;
+};
+
 // The self-intersecting face pairs, among the faces near `changed` when it is
 // given (see faces_near), else among all. Candidate pairs are the faces whose
 // closed bounding boxes overlap, from CGAL's box_self_intersection_d, as in
@@ -204,10 +315,12 @@ std::vector<std::pair<int, int>> self_intersecting_pairs_impl(const TriangleMesh
   ptr.reserve(boxes.size());
   for (const auto& b : boxes) ptr.push_back(&b);
   const K kernel;
+  FlatStars stars(m);
   auto test = [&](const Box* x, const Box* y) {
     const int f = x->info(), g = y->info();
-    if (faces_intersect(pt, m.triangles[static_cast<std::size_t>(f)], m.triangles[static_cast<std::size_t>(g)], kernel))
-      out.emplace_back(std::min(f, g), std::max(f, g));
+    const auto &a = m.triangles[static_cast<std::size_t>(f)], &b = m.triangles[static_cast<std::size_t>(g)];
+    if (stars.share_flat_star(a, b)) return;
+    if (faces_intersect(pt, a, b, kernel)) out.emplace_back(std::min(f, g), std::max(f, g));
   };
   // Leaves of at most 1000 boxes are scanned directly: measured on 10k and
   // 22k-face reconstructions, 1000 was 5-10 % faster than PMP's 2000.

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <random>
 
@@ -136,6 +137,29 @@ TEST(SelfIntersections, SharedEdgeAndCornerCases) {
   flat.vertices[2] = Vector3d(0.5, 0, 0);
   EXPECT_EQ(self_intersecting_face_pairs(flat), (Pairs{{0, 0}}));
   EXPECT_EQ(cgal_pairs(flat), (Pairs{{0, 0}}));
+}
+
+TEST(SelfIntersections, FansAreSkippedOnlyWhereTheyWindOnce) {
+  // Pairs of faces around a vertex whose star projects along an axis to a
+  // fan winding once are not tested (see validity.cpp). A closed fan whose
+  // link spirals up twice around the vertex projects to positively oriented
+  // triangles too, but winds twice: its last face comes down through the
+  // sector of face 3 and meets it, which only the exact test finds.
+  TriangleMesh helix;
+  helix.vertices.emplace_back(0, 0, 0);
+  const double pi = std::acos(-1.0);
+  for (int i = 0; i < 8; ++i) helix.vertices.emplace_back(std::cos(pi / 2 * i), std::sin(pi / 2 * i), 0.3 * i);
+  for (int i = 0; i < 8; ++i) helix.triangles.push_back({0, 1 + i, 1 + (i + 1) % 8});
+  const Pairs ours = self_intersecting_face_pairs(helix);
+  EXPECT_EQ(ours, cgal_pairs(helix));
+  EXPECT_NE(std::find(ours.begin(), ours.end(), std::make_pair(3, 7)), ours.end());
+  // Flattened into a fan that winds once (four faces), nothing intersects.
+  TriangleMesh once;
+  once.vertices.emplace_back(0, 0, 0);
+  for (int i = 0; i < 4; ++i) once.vertices.emplace_back(std::cos(pi / 2 * i), std::sin(pi / 2 * i), 0.1 * (i % 2));
+  for (int i = 0; i < 4; ++i) once.triangles.push_back({0, 1 + i, 1 + (i + 1) % 4});
+  EXPECT_TRUE(self_intersecting_face_pairs(once).empty());
+  EXPECT_TRUE(cgal_pairs(once).empty());
 }
 
 TEST(SelfIntersections, NearChangedFacesFindsEveryPairWithAChangedFace) {
