@@ -290,7 +290,10 @@ std::vector<std::pair<int, int>> self_intersecting_pairs_impl(const TriangleMesh
   }
   std::vector<K::Point_3> pt;
   pt.reserve(m.vertices.size());
-  for (const auto& p : m.vertices) pt.emplace_back(p.x(), p.y(), p.z());
+  for (const auto& p : m.vertices) {
+    if (!p.allFinite()) throw InvalidInputError("self-intersections: a vertex coordinate is not finite");
+    pt.emplace_back(p.x(), p.y(), p.z());
+  }
   using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, int, CGAL::Box_intersection_d::ID_FROM_BOX_ADDRESS>;
   std::vector<Box> boxes;
   std::vector<std::pair<int, int>> out;

@@ -107,7 +107,9 @@ FrameReconstruction reconstruct_frame(const ContourSet& set, int frame_index, co
       g.smoothing_frozen_vertices = sr.frozen_vertices;
     }
     r.timings.smooth_ms += ms_since(t);
-    g.volume_smoothed_ml = mesh_volume_ml(mesh);
+    // Smoothing moves vertices only: the triangles are the cut surface's,
+    // whose closedness mesh_volume_ml checked above.
+    g.volume_smoothed_ml = mesh_volume_ml(mesh, /*allow_open=*/true);
     t = Clock::now();
     std::optional<MeshValidity> validity;  // of `mesh`, when already checked
     if (params.remesh.enabled) {
@@ -152,7 +154,8 @@ FrameReconstruction reconstruct_frame(const ContourSet& set, int frame_index, co
   r.timings.validity_ms = ms_since(t);
   if (!r.validity.valid())
     throw AlgorithmError(at + ": the reconstructed surface is not valid (" + r.validity.summary() + ")");
-  r.volume_ml = mesh_volume_ml(r.mesh);
+  // One group: r.mesh is that group's mesh, whose volume is computed.
+  r.volume_ml = meshes.size() == 1 ? r.groups.front().volume_ml : mesh_volume_ml(r.mesh);
   r.area_mm2 = mesh_area_mm2(r.mesh);
   try {
     DiscSummationParams dp;

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <random>
 
@@ -207,4 +208,7 @@ TEST(SelfIntersections, BeyondManifoldsTheSameRuleAndBadFacesThrow) {
   EXPECT_THROW(self_intersecting_face_pairs(bad), InvalidInputError);
   bad.triangles[1] = {1, 0, 7};
   EXPECT_THROW(self_intersecting_face_pairs(bad), InvalidInputError);
+  TriangleMesh nan = hinge(Vector3d(0.3, -0.5, 0));
+  nan.vertices[3].y() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(self_intersecting_face_pairs(nan), InvalidInputError);
 }
