@@ -104,7 +104,12 @@ int PolygonClassifier::classify(const Vector2d& q) const {
     const Vector2d& a = p[(i + 1) % n];
     const Vector2d& b = p[i];
     if ((a.y() > q.y()) != (b.y() > q.y()) && q.x() < (b.x() - a.x()) * (q.y() - a.y()) / (b.y() - a.y()) + a.x()) in = !in;
-    if (m > 0) {
+    // The distance test only where q is within the margin of the edge's box
+    // (with a relative slack far above the test's rounding, so that no
+    // answer changes): most edges of a band are well to one side.
+    const double slack = m * (1 + 1e-9) + 1e-12;
+    if (m > 0 && q.x() > std::min(a.x(), b.x()) - slack && q.x() < std::max(a.x(), b.x()) + slack &&
+        q.y() > std::min(a.y(), b.y()) - slack && q.y() < std::max(a.y(), b.y()) + slack) {
       const Vector2d ab = b - a;
       const double len2 = ab.squaredNorm();
       const double t = len2 > 0 ? std::clamp((q - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
