@@ -47,9 +47,11 @@ Subject subject_from(const json& j) {
 
 }  // namespace
 
-std::unique_ptr<Shape> Truth::frame_shape(int frame) const {
+std::unique_ptr<Shape> Truth::frame_shape(int frame) const { return frame_shape(frame, *shape_from_json(ed_shape)); }
+
+std::unique_ptr<Shape> Truth::frame_shape(int frame, const Shape& ed) const {
   for (const auto& f : frames)
-    if (f.index == frame) return shape_from_json(ed_shape)->transformed(f.map_from_ed);
+    if (f.index == frame) return ed.transformed(f.map_from_ed);
   throw InvalidInputError("truth: no frame " + std::to_string(frame));
 }
 

@@ -71,6 +71,7 @@ class SeriesCache {
   struct Entry {
     recon::ContourSet contours;
     std::optional<phantoms::Truth> truth;
+    std::unique_ptr<phantoms::Shape> ed_shape;  ///< Of truth, parsed once for all its frames.
   };
   /// The entry of `u`. A thread that would wait for another thread's build
   /// first builds the entry of the first unit of `later` not yet cached (the
@@ -121,6 +122,14 @@ class SeriesCache {
                                               study_.subjects[static_cast<std::size_t>(u.subject_index)], u.subject_index);
       e->contours = std::move(series.contours);
       e->truth = std::move(series.truth);
+      if (study_.surface_frames != "none") {
+        e->ed_shape = phantoms::shape_from_json(e->truth->ed_shape);
+        // The frames' shapes share the ED shape's crease samples, which the
+        // first closest-point query computes, in the frame of the shape that
+        // asks. Asked here, before any case, they are always the ED shape's,
+        // whichever case runs first on whichever thread.
+        (void)e->ed_shape->closest_surface_point(Eigen::Vector3d::Zero());
+      }
     }
     return e;
   }
@@ -140,7 +149,7 @@ std::vector<CaseResult> run_unit(const Study& study, const Unit& u, const Series
       if (f.index == u.frame) truth_ml = f.volume_ml;
     const bool ed_es = u.frame == e.truth->ed_frame || u.frame == e.truth->es_frame;
     surface = study.surface_frames == "all" || (study.surface_frames == "ed-es" && ed_es);
-    if (surface) shape = e.truth->frame_shape(u.frame);
+    if (surface) shape = e.truth->frame_shape(u.frame, *e.ed_shape);
   }
   const auto lacking = recon::incomplete_frames(e.contours);
   const bool complete = std::find(lacking.begin(), lacking.end(), u.frame) == lacking.end();

@@ -45,6 +45,10 @@ struct Truth {
 
   /// The exact shape at frame f. Throws InvalidInputError for an unknown frame.
   std::unique_ptr<Shape> frame_shape(int frame) const;
+  /// The same from `ed`, the shape of shape_from_json(ed_shape) built once:
+  /// the frames' shapes then share what the ED shape caches (its crease
+  /// samples, 0.1 s per crescent), with the same results.
+  std::unique_ptr<Shape> frame_shape(int frame, const Shape& ed) const;
 };
 
 struct PhantomSeries {
