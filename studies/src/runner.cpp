@@ -127,8 +127,13 @@ class SeriesCache {
         // The frames' shapes share the ED shape's crease samples, which the
         // first closest-point query computes, in the frame of the shape that
         // asks. Asked here, before any case, they are always the ED shape's,
-        // whichever case runs first on whichever thread.
-        (void)e->ed_shape->closest_surface_point(Eigen::Vector3d::Zero());
+        // whichever case runs first on whichever thread. (The apex: a point
+        // of every family's surface; an ellipsoid's centre has no foot the
+        // solver finds.) Should the query fail, the cases report it.
+        try {
+          (void)e->ed_shape->closest_surface_point(e->ed_shape->apex());
+        } catch (const std::exception&) {
+        }
       }
     }
     return e;
