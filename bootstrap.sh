@@ -14,9 +14,11 @@ packages=(cmake make g++ pkg-config git
   libcli11-dev libtbb-dev libnanoflann-dev xvfb xauth
   clang libclang-rt-14-dev   # clang: the sanitizer and libFuzzer build of the test suite
   python3)                   # python3: table checks in tests/cli/report_checks.sh and tests/gate
+# One dpkg-query for all of them (one per package cost 0.7 s of each run).
+installed="$(dpkg-query -W -f='${Package} ${Status}\n' "${packages[@]}" 2>/dev/null || true)"
 missing=()
 for p in "${packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  [[ $'\n'"$installed"$'\n' == *$'\n'"$p install ok installed"$'\n'* ]] || missing+=("$p")
 done
 if [ "${#missing[@]}" -gt 0 ]; then
   echo "[rvbench] installing: ${missing[*]}"
