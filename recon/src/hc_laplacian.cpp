@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <span>
 #include <vector>
 
 #include "metrics/errors.h"
@@ -9,22 +10,43 @@ namespace rvbench::recon {
 using Eigen::Vector3d;
 
 namespace {
-std::vector<std::vector<int>> one_rings(const TriangleMesh& mesh) {
-  std::vector<std::vector<int>> nb(mesh.vertices.size());
+// Each vertex's neighbours, ascending and without repeats (the order the
+// sums below run in), packed in one array.
+struct OneRings {
+  std::vector<int> first;  ///< Vertex i's neighbours are at [first[i], first[i + 1]).
+  std::vector<int> at;
+  std::span<const int> operator[](std::size_t i) const {
+    return {at.data() + first[i], static_cast<std::size_t>(first[i + 1] - first[i])};
+  }
+};
+
+OneRings one_rings(const TriangleMesh& mesh) {
+  const std::size_t n = mesh.vertices.size();
+  // Both directions of every edge, grouped by vertex with a counting sort.
+  std::vector<int> count(n + 1, 0);
+  for (const auto& t : mesh.triangles)
+    for (int v : t) count[static_cast<std::size_t>(v) + 1] += 2;
+  for (std::size_t i = 0; i < n; ++i) count[i + 1] += count[i];
+  std::vector<int> slot(count.begin(), count.end() - 1), all(static_cast<std::size_t>(count[n]));
   for (const auto& t : mesh.triangles)
     for (std::size_t k = 0; k < 3; ++k) {
       const int a = t[k], b = t[(k + 1) % 3];
-      nb[static_cast<std::size_t>(a)].push_back(b);
-      nb[static_cast<std::size_t>(b)].push_back(a);
+      all[static_cast<std::size_t>(slot[static_cast<std::size_t>(a)]++)] = b;
+      all[static_cast<std::size_t>(slot[static_cast<std::size_t>(b)]++)] = a;
     }
-  for (auto& l : nb) {
-    std::sort(l.begin(), l.end());
-    l.erase(std::unique(l.begin(), l.end()), l.end());
+  OneRings r;
+  r.first.assign(n + 1, 0);
+  r.at.reserve(all.size() / 2 + 1);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto b = all.begin() + count[i], e = all.begin() + count[i + 1];
+    std::sort(b, e);
+    r.at.insert(r.at.end(), b, std::unique(b, e));
+    r.first[i + 1] = static_cast<int>(r.at.size());
   }
-  return nb;
+  return r;
 }
 
-void smooth(TriangleMesh& mesh, const HcSmoothingParams& p, const std::vector<std::vector<int>>& nb,
+void smooth(TriangleMesh& mesh, const HcSmoothingParams& p, const OneRings& nb,
             const std::vector<std::uint8_t>& fixed) {
   const std::size_t n = mesh.vertices.size();
   auto is_fixed = [&](std::size_t i) { return !fixed.empty() && fixed[i] != 0; };
