@@ -20,6 +20,19 @@ JSON
 cmp "$d/j1/results.jsonl" "$d/j2/results.jsonl" || fail "--jobs 1 and --jobs 2 differ"
 cmp "$d/j1/subjects.json" "$d/j2/subjects.json" || fail "subjects.json differs"
 [ "$(wc -l < "$d/j1/results.jsonl")" -eq 16 ] || fail "expected 16 cases"
+# The same with surface distances to a crescent's exact truth at ED and ES,
+# whose cases share one parsed truth shape and its crease samples.
+cat > "$d/surf.json" <<'JSON'
+{"format": "rvbench-study", "version": 1, "name": "surf", "seed": 5,
+ "cohort": {"kind": "draw", "n": 1},
+ "phantom": {"family": "crescent-rv", "motion": {"frames": 4}},
+ "methods": [{"name": "graph-cut", "kind": "graph-cut"}],
+ "reference": "truth", "frames": "ed-es", "surface_frames": "ed-es"}
+JSON
+"$bin" study run "$d/surf.json" --out "$d/surf1" --jobs 1 --quiet >/dev/null || fail "surface run jobs 1"
+"$bin" study run "$d/surf.json" --out "$d/surf2" --jobs 2 --quiet >/dev/null || fail "surface run jobs 2"
+cmp "$d/surf1/results.jsonl" "$d/surf2/results.jsonl" || fail "surface distances differ between --jobs 1 and 2"
+[ "$(grep -c '"hausdorff_mm"' "$d/surf1/results.jsonl")" -eq 2 ] || fail "expected surface distances at ED and ES"
 # A folder whose cases another build computed is refused (results left as
 # they were), or recomputed with --rerun-stale.
 [ -f "$d/j1/build.json" ] || fail "no build.json recorded"
