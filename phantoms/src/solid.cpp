@@ -98,10 +98,12 @@ Eigen::Matrix<double, D, 1> closest_on_axis_aligned(const Eigen::Matrix<double, 
   using V = Eigen::Matrix<double, D, 1>;
   const double scale = e.maxCoeff();
   V sign, y;
+  bool nudged = false;
   for (int i = 0; i < D; ++i) {
     sign[i] = y_in[i] < 0 ? -1.0 : 1.0;
     // Points exactly on a symmetry plane are nudged by 1e-12 of the size: the
     // closest point is continuous there, so the nudge changes it negligibly.
+    nudged = nudged || std::abs(y_in[i]) < 1e-12 * scale;
     y[i] = std::max(std::abs(y_in[i]), 1e-12 * scale);
   }
   const double emin2 = e.minCoeff() * e.minCoeff();
@@ -122,6 +124,14 @@ Eigen::Matrix<double, D, 1> closest_on_axis_aligned(const Eigen::Matrix<double, 
   const double t = 0.5 * (lo + hi);
   V x;
   for (int i = 0; i < D; ++i) x[i] = sign[i] * e[i] * e[i] * y[i] / (t + e[i] * e[i]);
+  // A nudged coordinate on the shortest axis puts the root t within about
+  // 1e-9 of -emin2, where doubles resolve t + emin2 only to a relative 1e-4:
+  // the foot then lies micrometres off the surface (1.2 um at the centre of
+  // a 20 x 30 x 45 mm ellipsoid, where the caller's boundary test, 1e-6 mm
+  // to each side, rejected it and no surface point was found). Scaled onto the
+  // surface it is exact to rounding and moves along it by as little; a
+  // point that needed no nudge keeps its full-precision foot as it was.
+  if (nudged) x /= x.cwiseQuotient(e).norm();
   return x;
 }
 

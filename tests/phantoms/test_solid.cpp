@@ -104,10 +104,46 @@ TEST(Solid, ExactSectionAreaMatchesSampledPolygon) {
 
 TEST(Solid, SphereDistanceIsExact) {
   const auto shape = make_ellipsoid({Vector3d(25, 25, 25), {}});
-  for (const Vector3d p : {Vector3d(40, 0, 0), Vector3d(3, 4, 5), Vector3d(-10, 20, -30), Vector3d(0, 0, 1e-3)}) {
+  for (const Vector3d& p : {Vector3d(40, 0, 0), Vector3d(3, 4, 5), Vector3d(-10, 20, -30), Vector3d(0, 0, 1e-3)}) {
     const auto sp = shape->closest_surface_point(p);
     EXPECT_NEAR(sp.signed_distance_mm, p.norm() - 25, 1e-9);
     EXPECT_NEAR(sp.point.norm(), 25, 1e-9);
+  }
+}
+
+TEST(Solid, ClosestPointAtTheCentreAndOnSymmetryPlanes) {
+  // At an ellipsoid's centre the nearest surface points are the two ends of
+  // its shortest axis; on a symmetry plane through the shortest axis, inside
+  // and near the centre, they are off that plane. Points where a coordinate
+  // is exactly zero used to give a foot a few micrometres off the surface,
+  // which the boundary test then rejected: "no surface point found".
+  const auto e = make_ellipsoid({Vector3d(20, 30, 45), {Vector3d::Zero(), Vector3d(10, 20, 30)}});
+  const auto c = e->closest_surface_point(Vector3d(10, 20, 30));
+  EXPECT_NEAR(c.signed_distance_mm, -20.0, 1e-9);
+  EXPECT_NEAR(std::abs(c.point.x() - 10), 20.0, 1e-9);
+  EXPECT_NEAR(c.point.y(), 20.0, 1e-9);
+  EXPECT_NEAR(c.point.z(), 30.0, 1e-9);
+  const auto s = make_ellipsoid({Vector3d(25, 25, 25), {}});
+  EXPECT_NEAR(s->closest_surface_point(Vector3d::Zero()).signed_distance_mm, -25.0, 1e-9);
+  // Inside, on the plane x = 0 through the shortest axis and near the
+  // centre, the nearest surface points lie off the plane, near the ends of
+  // that axis; the distance is checked against a dense sampling of the surface.
+  for (const Vector3d& p : {Vector3d(0, 2, 0), Vector3d(0, 0, 3), Vector3d(0, 1e-3, -2e-3)}) {
+    const Vector3d x = Vector3d(10, 20, 30) + p;
+    const auto sp = e->closest_surface_point(x);
+    double best = 1e300;
+    for (int i = 0; i <= 400; ++i)
+      for (int j = 0; j < 800; ++j) {
+        const double th = kPi * i / 400, ph = 2 * kPi * j / 800;
+        const Vector3d q = Vector3d(10, 20, 30) + Vector3d(20 * std::sin(th) * std::cos(ph), 30 * std::sin(th) * std::sin(ph), 45 * std::cos(th));
+        best = std::min(best, (q - x).norm());
+      }
+    // The sampling's spacing (at most 0.36 mm) bounds how far above the
+    // exact distance its minimum can be: within 0.01 mm near the minor axis
+    // ends, where the surface is flat to second order.
+    EXPECT_LE(-sp.signed_distance_mm, best + 1e-9) << p.transpose();
+    EXPECT_GT(-sp.signed_distance_mm, best - 0.01) << p.transpose();
+    EXPECT_NEAR(e->closest_surface_point(sp.point).signed_distance_mm, 0.0, 1e-9);
   }
 }
 
