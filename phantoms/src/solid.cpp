@@ -260,8 +260,12 @@ struct Solid::Impl {
   std::vector<Primitive> prims;
   std::shared_ptr<const Node> root;
 
-  // Crease samples are computed once on the untransformed ancestor and mapped.
+  // Crease samples are computed once on the untransformed ancestor, whose
+  // primitives are kept here, and mapped: every transformed copy gets the
+  // same samples, whichever asks first.
   struct CreaseBase {
+    explicit CreaseBase(std::vector<Primitive> p) : prims(std::move(p)) {}
+    const std::vector<Primitive> prims;
     std::once_flag once;
     std::vector<Vector3d> points;
     double spacing = 0.15;
@@ -503,7 +507,7 @@ std::shared_ptr<Solid::Impl> single(Primitive p) {
   auto leaf = std::make_shared<Node>();
   leaf->prim = 0;
   impl->root = leaf;
-  impl->crease_base = std::make_shared<Solid::Impl::CreaseBase>();
+  impl->crease_base = std::make_shared<Solid::Impl::CreaseBase>(impl->prims);
   return impl;
 }
 }  // namespace
@@ -547,7 +551,7 @@ std::shared_ptr<Solid::Impl> combine(const Solid::Impl& a, const Solid::Impl& b,
   node->a = a.root;
   node->b = offset_tree(b.root, static_cast<int>(a.prims.size()));
   out.root = node;
-  out.crease_base = std::make_shared<Solid::Impl::CreaseBase>();
+  out.crease_base = std::make_shared<Solid::Impl::CreaseBase>(out.prims);
   return result;
 }
 }  // namespace
@@ -734,21 +738,10 @@ std::pair<Vector3d, Vector3d> Solid::bounds() const {
 
 std::vector<Vector3d> Solid::Impl::crease_points() const {
   std::call_once(crease_base->once, [&] {
-    // Sample on the untransformed ancestor: rebuild it by undoing from_base.
-    const Eigen::Affine3d to_base = from_base.inverse();
+    // Sample on the untransformed ancestor (its primitives, as they were).
     Impl base;
     base.root = root;
-    for (Primitive p : prims) {
-      if (p.kind == Kind::HalfSpace) {
-        p.c = to_base * p.c;
-        p.n = (to_base.linear().inverse().transpose() * p.n).normalized();
-      } else {
-        p.c = to_base * p.c;
-        p.M = to_base.linear() * p.M;
-      }
-      finish_primitive(p);
-      base.prims.push_back(p);
-    }
+    base.prims = crease_base->prims;
     const double h = crease_base->spacing;
     for (int d = 0; d < 3; ++d) {
       const Vector3d axis = Vector3d::Unit(d);
@@ -907,7 +900,7 @@ Solid Solid::from_json(const json& j) {
       return n;
     };
     impl->root = tree(j.at("tree"));
-    impl->crease_base = std::make_shared<Impl::CreaseBase>();
+    impl->crease_base = std::make_shared<Impl::CreaseBase>(impl->prims);
     return Solid(impl);
   } catch (const json::exception& e) {
     throw InvalidInputError(std::string("solid: malformed description (") + e.what() + ")");

@@ -123,17 +123,9 @@ class SeriesCache {
       e->contours = std::move(series.contours);
       e->truth = std::move(series.truth);
       if (study_.surface_frames != "none") {
+        // Parsed once: the frames' shapes are transformed from it and share
+        // its crease samples (computed by the first query, on the ED solid).
         e->ed_shape = phantoms::shape_from_json(e->truth->ed_shape);
-        // The frames' shapes share the ED shape's crease samples, which the
-        // first closest-point query computes, in the frame of the shape that
-        // asks. Asked here, before any case, they are always the ED shape's,
-        // whichever case runs first on whichever thread. (The apex: a point
-        // of every family's surface; an ellipsoid's centre has no foot the
-        // solver finds.) Should the query fail, the cases report it.
-        try {
-          (void)e->ed_shape->closest_surface_point(e->ed_shape->apex());
-        } catch (const std::exception&) {
-        }
       }
     }
     return e;

@@ -111,6 +111,42 @@ TEST(Solid, SphereDistanceIsExact) {
   }
 }
 
+TEST(Solid, CreaseSamplesDoNotDependOnWhichTransformedCopyAsksFirst) {
+  // Transformed copies share one set of crease samples, computed on the
+  // untransformed solid. Before 2026-12-20 they were computed from the
+  // primitives of whichever copy asked first, with its map undone, so the
+  // last digits of every distance depended on that order (and, in a
+  // parallel study, on thread timing).
+  const Solid crescent = Solid::from_json(make_crescent_rv({})->to_json()["solid"]);
+  const Eigen::Affine3d ed = Eigen::Affine3d(Eigen::AngleAxisd(0.3, Vector3d(1, 2, 3).normalized())) *
+                             Eigen::Translation3d(4, -7, 2);
+  const Eigen::Affine3d es = Eigen::Affine3d(Eigen::Scaling(Vector3d(0.8, 0.85, 0.9))) * ed;
+  std::vector<Vector3d> probes;
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> g(0, 30);
+  for (int k = 0; k < 50; ++k) probes.emplace_back(g(rng), g(rng), g(rng));
+  auto distances = [&](const Solid& s) {
+    std::vector<double> d;
+    for (const auto& p : probes) d.push_back(s.closest_surface_point(p).signed_distance_mm);
+    return d;
+  };
+  std::vector<double> es_second, es_first;
+  {
+    const Solid base = Solid::from_json(crescent.to_json());
+    const Solid a = base.transformed(ed), b = base.transformed(es);
+    (void)distances(a);
+    es_second = distances(b);
+  }
+  {
+    const Solid base = Solid::from_json(crescent.to_json());
+    const Solid a = base.transformed(ed), b = base.transformed(es);
+    es_first = distances(b);
+    (void)distances(a);
+  }
+  ASSERT_EQ(es_first.size(), es_second.size());
+  for (std::size_t i = 0; i < es_first.size(); ++i) EXPECT_EQ(es_first[i], es_second[i]) << "probe " << i;
+}
+
 TEST(Solid, ClosestPointAtTheCentreAndOnSymmetryPlanes) {
   // At an ellipsoid's centre the nearest surface points are the two ends of
   // its shortest axis; on a symmetry plane through the shortest axis, inside

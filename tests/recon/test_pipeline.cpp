@@ -488,7 +488,9 @@ KeptFaces every_frame_reconstructs(const char* name) {
     EXPECT_NEAR(r.volume_ml, r.disc_volume_ml, 0.06 * r.disc_volume_ml) << name << " frame " << frame.index;
     for (const auto& g : r.groups) {
       EXPECT_LE(g.remesh_unrefined_kept_faces, g.remesh_kept_faces);
-      if (!g.remesh_refined_kept) EXPECT_EQ(g.remesh_unrefined_kept_faces, g.remesh_kept_faces);
+      if (!g.remesh_refined_kept) {
+        EXPECT_EQ(g.remesh_unrefined_kept_faces, g.remesh_kept_faces);
+      }
       k.kept += g.remesh_kept_faces;
       k.unrefined += g.remesh_unrefined_kept_faces;
     }

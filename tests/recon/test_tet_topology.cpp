@@ -182,7 +182,9 @@ TEST(TetTopology, CutsAHandleAcrossItsNarrowestPart) {
     // also leaves rim tets that no shelling step reaches: see the ball.)
     double worst = 0;
     for (std::size_t t = 0; t < T; ++t) {
-      if (!torus[t]) EXPECT_FALSE(inside[t]);
+      if (!torus[t]) {
+        EXPECT_FALSE(inside[t]);
+      }
       if (!torus[t] || inside[t]) continue;
       const double theta = std::abs(std::atan2(g.centroids[t].y(), g.centroids[t].x()));
       if (growth != TunnelGrowth::Shelling || depth[t] > 0.5) worst = std::max(worst, theta);

@@ -47,9 +47,8 @@ struct Truth {
   std::unique_ptr<Shape> frame_shape(int frame) const;
   /// The same from `ed`, the shape of shape_from_json(ed_shape) built once:
   /// the frames' shapes then share what the ED shape caches (its crease
-  /// samples, 0.1 s per crescent). Those are computed in the frame of the
-  /// first shape that asks for a closest point; ask `ed` first for results
-  /// that do not depend on that order (the study runner does).
+  /// samples, 0.1 s per crescent), computed on the ED solid whichever shape
+  /// asks first, so the results do not depend on the order of the queries.
   std::unique_ptr<Shape> frame_shape(int frame, const Shape& ed) const;
 };
 
