@@ -783,6 +783,16 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
     restore(before_fill);
     result.tunnel_fill_undone = true;
   };
+  // A plug through the padded box's tets (the box is sink; only a fill can
+  // set them inside) puts a box corner on the surface, tens of mm from the
+  // data: on the outflow phantom at 6 mm slices a tunnel fill plugged the
+  // slit between tube and body with 7 box tets, one corner 38 mm off the
+  // truth, and smoothing left a 15 mm spike.
+  auto box_inside = [&] {
+    for (std::size_t t = 0; t < T; ++t)
+      if (inside[t] && box_tet[t]) return true;
+    return false;
+  };
   auto inside_volume = [&] {
     double v = 0;
     for (std::size_t t = 0; t < T; ++t)
@@ -901,10 +911,13 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
   }
   if (!undone && topology_round > 0) {
     // The repair after a fill may grow far beyond the plugs (its blunt
-    // rule fills everything around a stubborn defect): then the handle is
-    // the smaller error, and the surface before the fill is kept.
+    // rule fills everything around a stubborn defect), or the plug may
+    // reach the padded box: then the handle is the smaller error, and the
+    // surface before the fill is kept (the other fills and the handle cut
+    // below are tried from there).
     const double now = inside_volume();
-    if (std::abs(now - volume_before_fill) > params.max_tunnel_fill_volume_fraction * volume_before_fill) {
+    if (box_inside() ||
+        std::abs(now - volume_before_fill) > params.max_tunnel_fill_volume_fraction * volume_before_fill) {
       undo_fill();
       undone = true;
     }
@@ -983,7 +996,7 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
       if (k.cut) result.handle_cut_tets = cut_inside_handles(mesh, inside, depth, k.growth);
       else fill_tunnels();
       run_rounds(1);
-      if (boundary_genus(boundary_faces(mesh, inside, pts)) != 0) continue;
+      if (box_inside() || boundary_genus(boundary_faces(mesh, inside, pts)) != 0) continue;
       const double e = energy();
       if (e < best_energy) {
         best_energy = e;

@@ -420,6 +420,41 @@ TEST(TetTopology, RetryCutsHandlesWherePluggingCostsMore) {
   EXPECT_EQ(mesh_quality(fr.mesh).count_min_angle_below_10, 0);
 }
 
+// The RV with outflow tract at 6 mm slices (phantom-accuracy's case, ED):
+// the simple fill plugged the slit between tube and body with 7 tets of the
+// padded box (sink, and empty of data), so a box corner 38 mm from every
+// data point became a surface vertex (2026-12-20). A fill that reaches the
+// box is now undone like one that inflates, and the retries are tried from
+// there: the handle is cut instead. Every vertex of the cut surface is then
+// a dense point, so none is farther from the truth than the worst point.
+TEST(TetTopology, FillsThatReachThePaddedBoxAreUndone) {
+  phantoms::PhantomSpec spec;
+  spec.family = "rv-outflow";
+  spec.acquisition.slice_thickness_mm = 6;
+  spec.motion.frames = 10;
+  const auto series = phantoms::generate_series(spec, phantoms::Subject{"phantom", 'F', 30, 1.6, 900, 150, 60});
+  const auto sets = frame_point_sets(series.contours, 0);
+  ASSERT_EQ(sets.size(), 1u);
+  const auto& pts = sets[0].points;
+  const GraphCutResult r = graph_cut_surface(sets[0]);
+  EXPECT_TRUE(check_validity(r.surface).valid());
+  EXPECT_EQ(check_validity(r.surface).genus, 0);
+  EXPECT_GT(r.handle_cut_tets, 0);
+  int off_data = 0;
+  for (const auto& v : r.surface.vertices) {
+    double nearest = 1e300;
+    for (const auto& q : pts) nearest = std::min(nearest, (q - v).squaredNorm());
+    off_data += nearest > 0;
+  }
+  EXPECT_EQ(off_data, 0);
+  const auto shape = series.truth.frame_shape(0);
+  double worst_point = 0, worst_vertex = 0;
+  for (const auto& q : pts) worst_point = std::max(worst_point, std::abs(shape->closest_surface_point(q).signed_distance_mm));
+  for (const auto& v : r.surface.vertices)
+    worst_vertex = std::max(worst_vertex, std::abs(shape->closest_surface_point(v).signed_distance_mm));
+  EXPECT_LE(worst_vertex, worst_point);
+}
+
 namespace {
 // The properties CleanLabelCheck vouches for, looked at globally: the inside
 // tets are face-connected, and every outside tet reaches an anchor tet

@@ -95,11 +95,12 @@ struct GraphCutResult {
 /// vertices are changed until the surface is a 2-manifold. Handles are
 /// then closed by fill_outside_tunnels (Simple growth) and the repair run
 /// again, up to four times; a fill that changes the inside volume by more
-/// than max_tunnel_fill_volume_fraction is undone. If handles are left,
+/// than max_tunnel_fill_volume_fraction, or that sets a tet of the padded
+/// box inside (a box corner on the surface), is undone. If handles are left,
 /// the fill is tried again from the first repair's labels with
 /// ShellingThenSimple and with Shelling growth, and the handles are cut
 /// instead (cut_inside_handles, ShellingThenSimple, depth = centroid
-/// distance to the point set); of those without handles the one of least energy is kept
+/// distance to the point set); of those without handles and box tets the one of least energy is kept
 /// (on the paper cohort the retry closed 2 of the 3 frames that kept a
 /// handle; as the first choice either growth left more handles).
 /// Throws AlgorithmError when the cut is empty or cannot be made manifold.
