@@ -155,7 +155,7 @@ Study read_study(const fs::path& path) {
   } catch (const json::exception& e) {
     throw InvalidInputError("'" + path.string() + "': not valid JSON (" + e.what() + ")");
   }
-  const std::string where = "'" + path.string() + "'";
+  const std::string where = std::string("'") + path.string() + "'";  // (not "x" + string&&: a false g++ 12 -Wrestrict)
   try {
     return parse_study(j, where, path.parent_path());
   } catch (const InvalidInputError& e) {
