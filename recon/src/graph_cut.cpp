@@ -576,7 +576,6 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
   }
   cleaned = inside;
   };
-  clean_components();
   // Tunnels through thin parts (the crescent's horns) make handles; the
   // outside is grown as a ball and what it cannot reach is inside.
   std::vector<std::uint8_t> sink(T, 0);
@@ -696,6 +695,7 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
   std::size_t fewest = std::numeric_limits<std::size_t>::max();
   int since_fewer = 0;
   int blunt_from = kLocal;  // first iteration of the blunt rule
+  bool fill_held = false;   // the blunt rule may fill tets held outside (the fallback, see below)
   // The repair's fan flips can open a handle again (filling the outside fan
   // at a pinch joins two inside fans): then the tunnels are filled again
   // and the repair repeated, up to kTopologyRounds times.
@@ -866,39 +866,89 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
       for (int v : bad_vertices) repair_locally(vertex_tets(v), {v, v}, 1);
       continue;
     }
-    // The local rule can cycle between two states; then fill everything
-    // around each defect (never box tets), and where that is blocked, empty it.
+    // The local rule can cycle between two states; then the blunt rule
+    // takes over: around each defect, every outside tet is filled or every
+    // inside tet emptied, whichever costs less (tet volumes, tets held to a
+    // terminal ten times, as in the local rule; box tets are never filled),
+    // and after emptying the largest inside component is kept. Until
+    // 2026-12-20 it filled every outside tet but box tets for 20 rounds and
+    // then emptied: on the outflow phantom at 6 mm slices (ED) a pinch where
+    // the tube's wall meets the body's then filled 180 tets held outside
+    // along 20 mm of the crease, a fin whose faces reached 10.7 mm outside
+    // the truth (the raw cut's Hausdorff distance 15.3 mm; 3.8 mm now).
+    // That rule is still the fallback (fill_held) where this one fails.
     const bool grow = iteration < blunt_from + kGrow;
+    bool emptied = false, force_fill = false;
     auto flip_around = [&](std::span<const int> tets) {
+      if (fill_held) {
+        for (int t : tets) {
+          const auto ut = static_cast<std::size_t>(t);
+          if (grow && !inside[ut] && !is_box_tet(t)) {
+            inside[ut] = 1;
+            ++result.repaired_tets;
+          } else if (!grow && inside[ut]) {
+            inside[ut] = 0;
+            ++result.repaired_tets;
+          }
+        }
+        emptied = !grow;
+        return;
+      }
+      double fill_cost = 0, empty_cost = 0;
       for (int t : tets) {
         const auto ut = static_cast<std::size_t>(t);
-        if (grow && !inside[ut] && !is_box_tet(t)) {
+        const double w = tet_volume(t) * (fixed[ut] != 0 ? 10.0 : 1.0);
+        if (inside[ut]) empty_cost += w;
+        else if (is_box_tet(t)) fill_cost = std::numeric_limits<double>::infinity();
+        else fill_cost += w;
+      }
+      const bool fill = force_fill || fill_cost <= empty_cost;
+      for (int t : tets) {
+        const auto ut = static_cast<std::size_t>(t);
+        if (fill && !inside[ut] && !is_box_tet(t)) {
           inside[ut] = 1;
           ++result.repaired_tets;
-        } else if (!grow && inside[ut]) {
+        } else if (!fill && inside[ut]) {
           inside[ut] = 0;
+          emptied = true;
           ++result.repaired_tets;
         }
       }
     };
-    for (const auto& [a, b] : bad_edges) {
-      std::vector<int> around;
-      const auto ta = vertex_tets(a);
-      const auto tb = vertex_tets(b);
-      std::set_intersection(ta.begin(), ta.end(), tb.begin(), tb.end(), std::back_inserter(around));
-      flip_around(around);
-    }
-    for (int v : bad_vertices) flip_around(vertex_tets(v));
-    if (!grow) {
-      // Emptying may split the inside: keep its largest component again.
-      auto c2 = components(mesh, inside, 1, count);
-      if (count == 0) throw AlgorithmError("graph cut: manifold repair removed the whole surface");
-      std::vector<int> sizes(static_cast<std::size_t>(count), 0);
-      for (std::size_t t = 0; t < T; ++t)
-        if (inside[t]) ++sizes[static_cast<std::size_t>(c2[t])];
-      const int keep = static_cast<int>(std::max_element(sizes.begin(), sizes.end()) - sizes.begin());
-      for (std::size_t t = 0; t < T; ++t)
-        if (inside[t] && c2[t] != keep) inside[t] = 0;
+    auto flip_all = [&] {
+      for (const auto& [a, b] : bad_edges) {
+        std::vector<int> around;
+        const auto ta = vertex_tets(a);
+        const auto tb = vertex_tets(b);
+        std::set_intersection(ta.begin(), ta.end(), tb.begin(), tb.end(), std::back_inserter(around));
+        flip_around(around);
+      }
+      for (int v : bad_vertices) flip_around(vertex_tets(v));
+      if (emptied) {
+        // Emptying may split the inside: keep its largest component again.
+        auto c2 = components(mesh, inside, 1, count);
+        if (count == 0) throw AlgorithmError("graph cut: manifold repair removed the whole surface");
+        std::vector<int> sizes(static_cast<std::size_t>(count), 0);
+        for (std::size_t t = 0; t < T; ++t)
+          if (inside[t]) ++sizes[static_cast<std::size_t>(c2[t])];
+        const int keep = static_cast<int>(std::max_element(sizes.begin(), sizes.end()) - sizes.begin());
+        for (std::size_t t = 0; t < T; ++t)
+          if (inside[t] && c2[t] != keep) inside[t] = 0;
+      }
+    };
+    const std::vector<std::uint8_t> before_blunt = fill_held ? std::vector<std::uint8_t>{} : inside;
+    const double volume_before_blunt = fill_held ? 0.0 : inside_volume();
+    const int repaired_before_blunt = result.repaired_tets;
+    flip_all();
+    // An emptying that cuts off more than max_tunnel_fill_volume_fraction
+    // of the inside (a part held only through the defect, dropped as a
+    // smaller component) gives way to filling at every defect of the round.
+    if (!fill_held && emptied && inside_volume() < (1 - params.max_tunnel_fill_volume_fraction) * volume_before_blunt) {
+      inside = before_blunt;
+      result.repaired_tets = repaired_before_blunt;
+      emptied = false;
+      force_fill = true;
+      flip_all();
     }
   }
   } catch (const AlgorithmError&) {
@@ -934,6 +984,11 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
   fill_tunnels();
   }
   };
+  // The labelling from the cut's labels: clean-up, manifold repair, tunnel
+  // filling and its retries.
+  const std::vector<std::uint8_t> cut_labels = inside;
+  auto label = [&] {
+  clean_components();
   run_rounds(0);
   if (!after_repair.empty() && boundary_genus(boundary_faces(mesh, inside, pts)) > 0) {
     // Handles are left: the repair after a simple fill opened them again,
@@ -1004,6 +1059,29 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
       }
     }
     restore(best ? *best : simple_outcome);
+  }
+  };
+  try {
+    label();
+  } catch (const AlgorithmError&) {
+    // Where the repair cannot make the surface manifold without them, the
+    // blunt rule may fill tets held outside as well (as before 2026-12-20:
+    // two frames of the real dense case need it), from the cut's labels.
+    inside = cut_labels;
+    cleaned.clear();
+    after_repair.clear();
+    repaired_after_repair = 0;
+    edge_bad.clear();
+    std::fill(vertex_bad.begin(), vertex_bad.end(), 0);
+    std::fill(candidate.begin(), candidate.end(), 0);
+    detected.clear();
+    growth = TunnelGrowth::Simple;
+    result.repaired_tets = result.tunnel_tets = result.tunnel_sink_tets = result.handle_cut_tets = 0;
+    result.tunnel_fill_undone = false;
+    result.tunnel_growth = TunnelGrowth::Simple;
+    fill_held = true;
+    result.repair_filled_held = true;
+    label();
   }
   faces = boundary_faces(mesh, inside, pts);
   // Compact into a triangle mesh.

@@ -92,6 +92,7 @@ FrameReconstruction reconstruct_frame(const ContourSet& set, int frame_index, co
     r.timings.extract_ms += cut.extract_ms;
     g.tetrahedra = cut.tetrahedra;
     g.repaired_tets = cut.repaired_tets;
+    g.repair_filled_held = cut.repair_filled_held;
     g.tunnel_tets = cut.tunnel_tets;
     g.tunnel_fill_undone = cut.tunnel_fill_undone;
     g.tunnel_growth = to_string(cut.tunnel_growth);

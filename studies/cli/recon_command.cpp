@@ -182,7 +182,8 @@ void add_recon_command(CLI::App& app) {
         json groups = json::array();
         for (const auto& g : r.groups)
           groups.push_back({{"name", g.name}, {"layers", g.layers}, {"points", g.points}, {"tetrahedra", g.tetrahedra},
-                            {"repaired_tets", g.repaired_tets}, {"tunnel_tets", g.tunnel_tets},
+                            {"repaired_tets", g.repaired_tets}, {"repair_filled_held", g.repair_filled_held},
+                            {"tunnel_tets", g.tunnel_tets},
                             {"tunnel_fill_undone", g.tunnel_fill_undone}, {"tunnel_growth", g.tunnel_growth},
                             {"handle_cut_tets", g.handle_cut_tets},
                             {"cut_planes", g.cut_planes}, {"plane_cut_gaps", g.plane_cut_gaps},

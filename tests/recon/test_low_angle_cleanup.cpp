@@ -273,31 +273,6 @@ TEST(LowAngleCleanup, SecondRunWithAWiderNormalLimitClearsSharpCreases) {
             first.flips + first.collapses + first.vertex_removals + first.moves + first.tips_excised);
 }
 
-// The real dense case, frame 2: after the first two runs 2 triangles below
-// 10 degrees are left, on a valence-3 needle 8 mm long and 1.4 mm wide whose
-// tetrahedron (about 2.3 mm^3) is above max_spike_volume_mm3 (1). The last
-// retry, with spikes up to 3 mm^3, removes it (2026-12-14).
-TEST(LowAngleCleanup, LastRetryRemovesALongNeedleOfARealFrame) {
-  const auto dense = read_contours(std::string(RVBENCH_SHARED_DATA) + "/bivme-patient1-dense");
-  ReconParams raw;
-  raw.low_angle.enabled = false;
-  const FrameReconstruction fr = reconstruct_frame(dense, 2, raw);
-  ASSERT_TRUE(fr.validity.valid()) << fr.validity.summary();
-  LowAngleCleanupParams two;
-  two.retry_spike_volume_mm3 = 0;
-  two.retry_surface_offset_mm = 0;
-  const LowAngleCleanupResult before = improve_low_angle_triangles(fr.mesh, fr.validity, two);
-  ASSERT_GT(before.below_after, 0) << "nothing left for the last retry: the test checks nothing";
-  const LowAngleCleanupResult all = improve_low_angle_triangles(fr.mesh, fr.validity);
-  EXPECT_LT(all.below_after, before.below_after);
-  EXPECT_GT(all.spikes_removed + all.tips_excised, before.spikes_removed + before.tips_excised);
-  EXPECT_EQ(mesh_quality(all.mesh).count_min_angle_below_10, all.below_after);
-  const MeshValidity v = check_validity(all.mesh);
-  EXPECT_TRUE(v.valid()) << v.summary();
-  // At most 3 mm^3 per removal, a few removals: within 0.02 mL.
-  EXPECT_NEAR(mesh_volume_ml(all.mesh), mesh_volume_ml(before.mesh), 0.02);
-}
-
 namespace {
 // Face 0 with a needle on it: a copy of the face shrunk to 10 % about its
 // centroid (edges about 0.3 mm) carries a valence-3 tip 3 mm out along the
@@ -309,7 +284,7 @@ struct Spiked {
   int tip = -1;
   double spike_volume_mm3 = 0;
 };
-Spiked with_spike() {
+Spiked with_spike(double shrink = 0.1, double height_mm = 3.0) {
   Spiked s;
   TriangleMesh m = sphere();
   const auto t = m.triangles[0];
@@ -319,10 +294,10 @@ Spiked with_spike() {
   std::array<int, 3> in{};
   for (int k = 0; k < 3; ++k) {
     in[static_cast<std::size_t>(k)] = static_cast<int>(m.vertices.size());
-    m.vertices.push_back(onto_sphere(centroid + 0.1 * (c[static_cast<std::size_t>(k)] - centroid)));
+    m.vertices.push_back(onto_sphere(centroid + shrink * (c[static_cast<std::size_t>(k)] - centroid)));
   }
   s.tip = static_cast<int>(m.vertices.size());
-  m.vertices.push_back(onto_sphere(centroid) + 3.0 * centroid.normalized());
+  m.vertices.push_back(onto_sphere(centroid) + height_mm * centroid.normalized());
   std::vector<std::array<int, 3>> faces;
   for (int k = 0; k < 3; ++k) faces.push_back({in[static_cast<std::size_t>(k)], in[static_cast<std::size_t>((k + 1) % 3)], s.tip});
   for (int k = 0; k < 3; ++k) {
@@ -347,6 +322,41 @@ bool has_vertex_near(const TriangleMesh& m, const Vector3d& x) {
   return false;
 }
 }  // namespace
+
+// A valence-3 needle 8 mm long on a base about 1.2 mm wide (the base copy
+// of face 0 shrunk to 41 %), whose tetrahedron lies between
+// max_spike_volume_mm3 (1 mm^3) and the last retry's limit (3 mm^3): the
+// first two runs leave its triangles below 10 degrees, and the last retry
+// removes it. Such a needle (8 mm long, 1.4 mm wide, about 2.3 mm^3) was
+// left on the real dense case's frame 2 until the manifold repair's blunt
+// rule weighed filling against emptying (2026-12-20); no frame of the real
+// cases or of five paper-cohort subjects needs the last retry since.
+TEST(LowAngleCleanup, LastRetryRemovesALongNeedle) {
+  const Spiked s = with_spike(0.41, 8.0);
+  const MeshValidity v = check_validity(s.mesh);
+  ASSERT_TRUE(v.valid()) << v.summary();
+  const LowAngleCleanupParams defaults;
+  ASSERT_GT(s.spike_volume_mm3, defaults.max_spike_volume_mm3);
+  ASSERT_LT(s.spike_volume_mm3, defaults.retry_spike_volume_mm3);
+  LowAngleCleanupParams two;
+  two.retry_spike_volume_mm3 = 0;
+  two.retry_surface_offset_mm = 0;
+  const LowAngleCleanupResult before = improve_low_angle_triangles(s.mesh, v, two);
+  ASSERT_GT(before.below_after, 0) << "nothing left for the last retry: the test checks nothing";
+  const LowAngleCleanupResult all = improve_low_angle_triangles(s.mesh, v);
+  EXPECT_EQ(all.below_after, 0);
+  EXPECT_GT(all.spikes_removed + all.tips_excised, before.spikes_removed + before.tips_excised);
+  EXPECT_FALSE(has_vertex_near(all.mesh, s.mesh.vertices[static_cast<std::size_t>(s.tip)]));
+  EXPECT_EQ(mesh_quality(all.mesh).count_min_angle_below_10, all.below_after);
+  const MeshValidity after = check_validity(all.mesh);
+  EXPECT_TRUE(after.valid()) << after.summary();
+  // The volume falls by the tetrahedron cut off, and by the few other edits
+  // within the 0.5 mm offset of the last retry near the ring (a small part
+  // of a mm^3).
+  const double removed_mm3 = 1000 * (mesh_volume_ml(before.mesh) - mesh_volume_ml(all.mesh));
+  EXPECT_GT(removed_mm3, 0.5 * s.spike_volume_mm3);
+  EXPECT_LT(removed_mm3, s.spike_volume_mm3 + 0.5);
+}
 
 TEST(LowAngleCleanup, RemovesASpikeTipWhateverItsHeight) {
   const Spiked s = with_spike();

@@ -455,6 +455,40 @@ TEST(TetTopology, FillsThatReachThePaddedBoxAreUndone) {
   EXPECT_LE(worst_vertex, worst_point);
 }
 
+// The same frame: the manifold repair's local rule cycles at a pinch where
+// the tube's wall meets the body's, and the blunt rule takes over. It used
+// to fill every tet around the defect, tets that a contour plane cuts
+// outside every contour among them, and the defect walked along the crease:
+// 180 such tets over 20 mm, a fin whose faces (edges up to 36 mm) reached
+// 10.7 mm outside the truth while every vertex stayed a dense point
+// (2026-12-20). It no longer fills tets held outside; where it cannot fill
+// it empties. No face of the cut surface is then farther from the truth
+// than the worst dense point (measured: face centroids 3.54 mm, points
+// 3.83 mm).
+TEST(TetTopology, BluntRepairLeavesTetsHeldOutside) {
+  phantoms::PhantomSpec spec;
+  spec.family = "rv-outflow";
+  spec.acquisition.slice_thickness_mm = 6;
+  spec.motion.frames = 10;
+  const auto series = phantoms::generate_series(spec, phantoms::Subject{"phantom", 'F', 30, 1.6, 900, 150, 60});
+  const auto sets = frame_point_sets(series.contours, 0);
+  ASSERT_EQ(sets.size(), 1u);
+  const GraphCutResult r = graph_cut_surface(sets[0]);
+  ASSERT_TRUE(check_validity(r.surface).valid());
+  EXPECT_EQ(check_validity(r.surface).genus, 0);
+  const auto shape = series.truth.frame_shape(0);
+  double worst_point = 0, worst_face = 0;
+  for (const auto& q : sets[0].points)
+    worst_point = std::max(worst_point, std::abs(shape->closest_surface_point(q).signed_distance_mm));
+  const auto& m = r.surface;
+  for (const auto& t : m.triangles) {
+    const Eigen::Vector3d c = (m.vertices[static_cast<std::size_t>(t[0])] + m.vertices[static_cast<std::size_t>(t[1])] +
+                               m.vertices[static_cast<std::size_t>(t[2])]) / 3;
+    worst_face = std::max(worst_face, std::abs(shape->closest_surface_point(c).signed_distance_mm));
+  }
+  EXPECT_LE(worst_face, worst_point);
+}
+
 namespace {
 // The properties CleanLabelCheck vouches for, looked at globally: the inside
 // tets are face-connected, and every outside tet reaches an anchor tet
@@ -591,4 +625,28 @@ TEST(TetTopology, CleanLabelCheckOnlyVouchesForCleanLabels) {
   EXPECT_GT(not_clean, 30);
   std::cout << "vouched " << vouched << ", clean but not shown " << clean_but_not_shown << ", not clean " << not_clean << "\n";
   EXPECT_THROW(check.holds(g.mesh, std::vector<std::uint8_t>(3, 0), clean, anchor), InvalidInputError);
+}
+
+// Where the blunt rule that weighs filling against emptying cannot make the
+// surface manifold, the repair runs again with the rule of before
+// 2026-12-20, which may fill tets held outside. The sensitivity study's
+// ablation without interpolated layers (tets spanning whole 8 mm gaps)
+// needs it on two frames; this is one, subject-01 with a 3 mm breath-hold
+// shift, frame 0 (168.10 mL, as before the change).
+TEST(TetTopology, BluntRepairFallsBackToFillingHeldTets) {
+  const auto study = studies::read_study(std::string(RVBENCH_SOURCE_DIR) + "/studies/sensitivity.json");
+  const auto variant = std::find_if(study.variants.begin(), study.variants.end(), [](const auto& v) { return v.name == "shift-3mm"; });
+  const auto method = std::find_if(study.methods.begin(), study.methods.end(),
+                                   [](const auto& m) { return m.name == "graph-cut-no-interpolation"; });
+  ASSERT_NE(variant, study.variants.end());
+  ASSERT_NE(method, study.methods.end());
+  const auto series = phantoms::generate_series(variant->spec, study.subjects.at(0), 0);
+  const FrameReconstruction r = reconstruct_frame(series.contours, 0, method->params);
+  ASSERT_EQ(r.groups.size(), 1u);
+  EXPECT_TRUE(r.groups[0].repair_filled_held);
+  EXPECT_TRUE(r.validity.valid()) << r.validity.summary();
+  EXPECT_EQ(r.validity.genus, 0);
+  EXPECT_NEAR(r.volume_ml, 168.10, 0.01);
+  // With interpolated layers (the default) the same frame needs no fallback.
+  EXPECT_FALSE(reconstruct_frame(series.contours, 0).groups.at(0).repair_filled_held);
 }

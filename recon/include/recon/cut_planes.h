@@ -62,12 +62,13 @@ struct CutPlaneParams {
   /// default. On the RV-with-outflow phantom (8 mm, exact contours, its own
   /// size) it brings the worst interpolated point from 6.28 to 2.85 mm off
   /// the true surface, and in phantom-accuracy the surface's mean and 95th
-  /// percentile distance fall in 4 of the 5 outflow cases it changes; but the
-  /// new sections expose two weaknesses downstream: HC smoothing fills more
-  /// of the narrow slit between tract and septal horn (6 mm ED: p95
-  /// 1.37 -> 1.99 mm) and the remeshing folds at the tract's junction (8 mm
-  /// ED: 7 triangles below 10 deg after the clean-up, none without). Every
-  /// shipped study's numbers are the same either way but those outflow cases.
+  /// percentile distance fall in all 5 outflow cases it changes; but
+  /// the remeshing folds at the tract's junction (8 mm ED: 7 triangles below
+  /// 10 deg after the clean-up, none without). (The slit between tract and
+  /// septal horn that seemed to fill with them, 6 mm ED p95 1.37 -> 1.99 mm,
+  /// was the manifold repair's old blunt rule: 0.52 -> 0.44 mm since
+  /// 2026-12-20.) Every shipped study's numbers are the same either way but
+  /// those outflow cases.
   bool partial_planes = false;
   /// A partial plane's chords must hold a vertex at least every this many
   /// mm (exact sections are sampled at 0.5 mm; a contour traced along the

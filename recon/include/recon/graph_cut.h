@@ -57,6 +57,13 @@ struct GraphCutResult {
   int source_tets = 0;      ///< Constrained inside.
   int sink_tets = 0;        ///< Constrained outside (box tets and outside-contour faces).
   int repaired_tets = 0;    ///< Labels changed to make the surface manifold.
+  /// The repair's blunt rule (where the local fan flips cycle) weighs
+  /// filling every outside tet around a defect against emptying every
+  /// inside one. Where that cannot make the surface manifold, the repair is
+  /// run again from the cut's labels with the rule of before 2026-12-20
+  /// (fill for 20 rounds, tets held outside among them, then empty), and
+  /// this is true.
+  bool repair_filled_held = false;
   int tunnel_tets = 0;      ///< Outside tets set inside by fill_outside_tunnels.
   int tunnel_sink_tets = 0; ///< ... of them constrained outside (a constraint given up to plug a tunnel).
   /// Inside tets set outside by cut_inside_handles (the retry that cuts

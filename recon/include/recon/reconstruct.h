@@ -47,6 +47,7 @@ struct GroupReconstruction {
   int points = 0;
   int tetrahedra = 0;
   int repaired_tets = 0;
+  bool repair_filled_held = false;  ///< GraphCutResult::repair_filled_held.
   /// Tunnel filling (GraphCutResult): tets set inside, whether the last
   /// fill was undone (a handle kept), and the growth whose fill was kept
   /// ("simple", or "shelling-then-simple" / "shelling" from the retry).
