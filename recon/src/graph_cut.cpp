@@ -880,29 +880,20 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
     const bool grow = iteration < blunt_from + kGrow;
     bool emptied = false, force_fill = false;
     auto flip_around = [&](std::span<const int> tets) {
-      if (fill_held) {
+      bool fill = grow;
+      if (!fill_held) {
+        double fill_cost = 0, empty_cost = 0;
         for (int t : tets) {
           const auto ut = static_cast<std::size_t>(t);
-          if (grow && !inside[ut] && !is_box_tet(t)) {
-            inside[ut] = 1;
-            ++result.repaired_tets;
-          } else if (!grow && inside[ut]) {
-            inside[ut] = 0;
-            ++result.repaired_tets;
-          }
+          const double w = tet_volume(t) * (fixed[ut] != 0 ? 10.0 : 1.0);
+          if (inside[ut]) empty_cost += w;
+          else if (is_box_tet(t)) fill_cost = std::numeric_limits<double>::infinity();
+          else fill_cost += w;
         }
-        emptied = !grow;
-        return;
+        fill = force_fill || fill_cost <= empty_cost;
+      } else if (!grow) {
+        emptied = true;  // the old rule keeps the largest component after every emptying round
       }
-      double fill_cost = 0, empty_cost = 0;
-      for (int t : tets) {
-        const auto ut = static_cast<std::size_t>(t);
-        const double w = tet_volume(t) * (fixed[ut] != 0 ? 10.0 : 1.0);
-        if (inside[ut]) empty_cost += w;
-        else if (is_box_tet(t)) fill_cost = std::numeric_limits<double>::infinity();
-        else fill_cost += w;
-      }
-      const bool fill = force_fill || fill_cost <= empty_cost;
       for (int t : tets) {
         const auto ut = static_cast<std::size_t>(t);
         if (fill && !inside[ut] && !is_box_tet(t)) {

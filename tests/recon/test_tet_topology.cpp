@@ -420,6 +420,18 @@ TEST(TetTopology, RetryCutsHandlesWherePluggingCostsMore) {
   EXPECT_EQ(mesh_quality(fr.mesh).count_min_angle_below_10, 0);
 }
 
+namespace {
+// The RV with outflow tract at 6 mm slices as phantom-accuracy draws it
+// (150 mL ED, 60 mL ES, 10 frames).
+phantoms::PhantomSeries outflow_6mm() {
+  phantoms::PhantomSpec spec;
+  spec.family = "rv-outflow";
+  spec.acquisition.slice_thickness_mm = 6;
+  spec.motion.frames = 10;
+  return phantoms::generate_series(spec, phantoms::Subject{"phantom", 'F', 30, 1.6, 900, 150, 60});
+}
+}  // namespace
+
 // The RV with outflow tract at 6 mm slices (phantom-accuracy's case, ED):
 // the simple fill plugged the slit between tube and body with 7 tets of the
 // padded box (sink, and empty of data), so a box corner 38 mm from every
@@ -428,11 +440,7 @@ TEST(TetTopology, RetryCutsHandlesWherePluggingCostsMore) {
 // there: the handle is cut instead. Every vertex of the cut surface is then
 // a dense point, so none is farther from the truth than the worst point.
 TEST(TetTopology, FillsThatReachThePaddedBoxAreUndone) {
-  phantoms::PhantomSpec spec;
-  spec.family = "rv-outflow";
-  spec.acquisition.slice_thickness_mm = 6;
-  spec.motion.frames = 10;
-  const auto series = phantoms::generate_series(spec, phantoms::Subject{"phantom", 'F', 30, 1.6, 900, 150, 60});
+  const auto series = outflow_6mm();
   const auto sets = frame_point_sets(series.contours, 0);
   ASSERT_EQ(sets.size(), 1u);
   const auto& pts = sets[0].points;
@@ -461,16 +469,12 @@ TEST(TetTopology, FillsThatReachThePaddedBoxAreUndone) {
 // outside every contour among them, and the defect walked along the crease:
 // 180 such tets over 20 mm, a fin whose faces (edges up to 36 mm) reached
 // 10.7 mm outside the truth while every vertex stayed a dense point
-// (2026-12-20). It no longer fills tets held outside; where it cannot fill
-// it empties. No face of the cut surface is then farther from the truth
-// than the worst dense point (measured: face centroids 3.54 mm, points
-// 3.83 mm).
+// (2026-12-20). Now it fills or empties around each defect, whichever
+// costs less (held tets ten times their volume): it empties there. No face
+// of the cut surface is then farther from the truth than the worst dense
+// point (measured: face centroids 3.54 mm, points 3.83 mm).
 TEST(TetTopology, BluntRepairLeavesTetsHeldOutside) {
-  phantoms::PhantomSpec spec;
-  spec.family = "rv-outflow";
-  spec.acquisition.slice_thickness_mm = 6;
-  spec.motion.frames = 10;
-  const auto series = phantoms::generate_series(spec, phantoms::Subject{"phantom", 'F', 30, 1.6, 900, 150, 60});
+  const auto series = outflow_6mm();
   const auto sets = frame_point_sets(series.contours, 0);
   ASSERT_EQ(sets.size(), 1u);
   const GraphCutResult r = graph_cut_surface(sets[0]);
