@@ -1056,8 +1056,9 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
     label();
   } catch (const AlgorithmError&) {
     // Where the repair cannot make the surface manifold without them, the
-    // blunt rule may fill tets held outside as well (as before 2026-12-20:
-    // two frames of the real dense case need it), from the cut's labels.
+    // blunt rule may fill tets held outside as well (the rule of before
+    // 2026-12-20), from the cut's labels: two frames of the sensitivity
+    // study's no-interpolation ablation need it.
     inside = cut_labels;
     cleaned.clear();
     after_repair.clear();
