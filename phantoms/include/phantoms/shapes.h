@@ -82,9 +82,18 @@ struct CrescentRvParams {
 };
 
 /// Crescent RV plus its outflow tract: a circular tube of tract_radius_mm
-/// starting inside the body at tract_start_mm, along a direction tilted by
-/// tract_tilt_deg from +z toward tract_heading (local xy), ending at the
-/// pulmonary-valve plane tract_length_mm along the tube (perpendicular to it).
+/// starting at tract_start_mm (its lower cap, perpendicular to the tube),
+/// along a direction tilted by tract_tilt_deg from +z toward tract_heading
+/// (local xy), ending at the pulmonary-valve plane tract_length_mm along the
+/// tube (perpendicular to it).
+///
+/// With the defaults the tube starts in the crescent's concavity, inside
+/// the septum ellipsoid: over its first 25 mm (to the height of the valve
+/// plane) 85-100 % of its cross-section lies there (sampled 2026-12-20),
+/// and its lower cap hangs free between the septal horns. So the short-axis
+/// sections branch one-to-two where the tube's lower end leaves the body: a
+/// hard case for matching, not an anatomical one (a real outflow tract
+/// rises from the body and never enters the LV).
 struct RvOutflowParams {
   CrescentRvParams body;
   double tract_radius_mm = 12;
