@@ -309,6 +309,9 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
   Graph g(static_cast<int>(T), static_cast<int>(2 * T));
   g.add_node(static_cast<int>(T));
   std::vector<std::int8_t> fixed(T, 0);
+  // The measured plane whose contour holds a tet inside by the face rule
+  // (-1: none), to name the slices of a part the cut leaves disconnected.
+  std::vector<int> held_by_measured(T, -1);
   // Tets with a corner on the padded box (always sink), and six times each
   // tet's volume: both are asked for again after every repair step.
   std::vector<std::uint8_t> box_tet(T, 0);
@@ -342,6 +345,7 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
       bool in = false;
       for (const auto& c : on_plane[static_cast<std::size_t>(pa)]) in = in || c.classify(w) > 0;
       fixed[t] = in ? 1 : -1;
+      if (in && cp.measured) held_by_measured[t] = pa;
     }
     if (fixed[t] != 0 || order.size() < 2) continue;
     // Planes that cut the tet: the centroid of the cross-section, tested
@@ -356,7 +360,7 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
       centroid += 0.25 * pts[static_cast<std::size_t>(tet[static_cast<std::size_t>(q)])];
     }
     const double s_lo = *std::min_element(sv.begin(), sv.end()), s_hi = *std::max_element(sv.begin(), sv.end());
-    int votes_in = 0, votes_out = 0;
+    int votes_in = 0, votes_out = 0, measured_in = -1;
     auto vote = [&](std::size_t q, const Vector3d& x) {
       const Vector3d d = x - ps.origin;
       const Vector2d w(d.dot(ps.u), d.dot(ps.v));
@@ -367,6 +371,7 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
         in = in || k > 0;
       }
       (in ? votes_in : votes_out)++;
+      if (in && ps.planes[static_cast<std::size_t>(order[q])].measured) measured_in = order[q];
     };
     const auto first = std::upper_bound(positions.begin(), positions.end(), s_lo + 1e-9);
     const auto last = std::lower_bound(positions.begin(), positions.end(), s_hi - 1e-9);
@@ -394,8 +399,12 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
         vote(k + 1, centroid);
       }
     }
-    if (votes_in > 0 && votes_out == 0) fixed[t] = 1;
-    else if (votes_out > 0 && votes_in == 0) fixed[t] = -1;
+    if (votes_in > 0 && votes_out == 0) {
+      fixed[t] = 1;
+      held_by_measured[t] = measured_in;
+    } else if (votes_out > 0 && votes_in == 0) {
+      fixed[t] = -1;
+    }
   }
   if (params.apex_axis_inside && ps.has_apex) {
     // Every free tet the axis passes through becomes source (plane
@@ -551,6 +560,7 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
   int count = 0;
   std::vector<std::uint8_t> cleaned;  // the labels after the last clean-up
   CleanLabelCheck clean_check(T);
+  bool report_drops = true;
   auto clean_components = [&] {
   if (!cleaned.empty() && clean_check.holds(mesh, inside, cleaned, box_tet)) {
     cleaned = inside;
@@ -563,8 +573,22 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
     for (std::size_t t = 0; t < T; ++t)
       if (inside[t]) volume[static_cast<std::size_t>(comp[t])] += six_volume[t];
     const int keep = static_cast<int>(std::max_element(volume.begin(), volume.end()) - volume.begin());
+    std::set<int> planes_dropped;
+    double dropped = 0;
     for (std::size_t t = 0; t < T; ++t)
-      if (inside[t] && comp[t] != keep) inside[t] = 0;
+      if (inside[t] && comp[t] != keep) {
+        inside[t] = 0;
+        dropped += six_volume[t];
+        if (held_by_measured[t] >= 0) planes_dropped.insert(held_by_measured[t]);
+      }
+    if (report_drops) {
+      // Only what the cut itself left apart: later drops are pieces the
+      // repair's emptying splits off.
+      result.dropped_inside_ml = dropped / 6000.0;
+      for (int pl : planes_dropped) result.dropped_plane_positions_mm.push_back(ps.planes[static_cast<std::size_t>(pl)].position_mm);
+      std::sort(result.dropped_plane_positions_mm.begin(), result.dropped_plane_positions_mm.end());
+      report_drops = false;
+    }
   }
   {
     auto out_comp = components(mesh, inside, 0, count);

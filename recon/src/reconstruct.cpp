@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <optional>
 #include <set>
 
@@ -93,6 +95,25 @@ FrameReconstruction reconstruct_frame(const ContourSet& set, int frame_index, co
     g.tetrahedra = cut.tetrahedra;
     g.repaired_tets = cut.repaired_tets;
     g.repair_filled_held = cut.repair_filled_held;
+    g.dropped_inside_ml = cut.dropped_inside_ml;
+    if (!cut.dropped_plane_positions_mm.empty()) {
+      // A measured contour left out of the surface: never silently.
+      std::string slices;
+      for (double pos : cut.dropped_plane_positions_mm) {
+        char at_pos[48];
+        std::snprintf(at_pos, sizeof at_pos, "at %.1f mm", pos);
+        std::string name = std::string("the plane ") + at_pos;
+        for (const auto& layer : stack.layers)
+          if (std::abs(layer.position_mm - pos) < 1e-6) name = "slice '" + layer.slice_id + "' " + at_pos;
+        slices += (slices.empty() ? "" : ", ") + name;
+      }
+      char ml[32];
+      std::snprintf(ml, sizeof ml, "%.2f", cut.dropped_inside_ml);
+      r.warnings.push_back("frame " + std::to_string(frame_index) + ", group " + group.name + ": " + ml +
+                           " mL inside the contours of " + slices +
+                           " is not connected to the rest of the cut and is left out of the surface (one closed "
+                           "component is kept)");
+    }
     g.tunnel_tets = cut.tunnel_tets;
     g.tunnel_fill_undone = cut.tunnel_fill_undone;
     g.tunnel_growth = to_string(cut.tunnel_growth);

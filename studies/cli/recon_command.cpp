@@ -183,6 +183,7 @@ void add_recon_command(CLI::App& app) {
         for (const auto& g : r.groups)
           groups.push_back({{"name", g.name}, {"layers", g.layers}, {"points", g.points}, {"tetrahedra", g.tetrahedra},
                             {"repaired_tets", g.repaired_tets}, {"repair_filled_held", g.repair_filled_held},
+                            {"dropped_inside_ml", g.dropped_inside_ml},
                             {"tunnel_tets", g.tunnel_tets},
                             {"tunnel_fill_undone", g.tunnel_fill_undone}, {"tunnel_growth", g.tunnel_growth},
                             {"handle_cut_tets", g.handle_cut_tets},

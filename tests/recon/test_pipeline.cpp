@@ -3,8 +3,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numbers>
+#include <unordered_map>
 #include <thread>
 
 #include "metrics/errors.h"
@@ -486,6 +488,42 @@ KeptFaces every_frame_reconstructs(const char* name) {
     const auto r = reconstruct_frame(set, frame.index);
     EXPECT_TRUE(r.validity.valid()) << name << " frame " << frame.index << ": " << r.validity.summary();
     EXPECT_NEAR(r.volume_ml, r.disc_volume_ml, 0.06 * r.disc_volume_ml) << name << " frame " << frame.index;
+    // Every measured contour point has a mesh vertex within 5 mm (2.5
+    // target edges; the worst found otherwise is 3.1 mm, dense frame 10),
+    // or the frame warns that its slice's contour was left out: dense
+    // frame 9's apical contour (slice-7, 27 mm from the next one's centre)
+    // lay 15-19 mm from the surface without a word until 2026-12-20.
+    {
+      std::unordered_map<long long, std::vector<Eigen::Vector3d>> grid;
+      auto key = [](const Eigen::Vector3d& x, int di, int dj, int dk) {
+        return ((static_cast<long long>(std::floor(x.x() / 5.0)) + di) * 73856093LL) ^
+               ((static_cast<long long>(std::floor(x.y() / 5.0)) + dj) * 19349663LL) ^
+               ((static_cast<long long>(std::floor(x.z() / 5.0)) + dk) * 83492791LL);
+      };
+      for (const auto& v : r.mesh.vertices) grid[key(v, 0, 0, 0)].push_back(v);
+      for (const auto& ps : frame_point_sets(set, frame.index))
+        for (std::size_t i = 0; i < ps.points.size(); ++i) {
+          if (ps.kinds[i] != PointKind::Measured) continue;
+          const Eigen::Vector3d& x = ps.points[i];
+          bool near = false;
+          for (int di = -1; di <= 1 && !near; ++di)
+            for (int dj = -1; dj <= 1 && !near; ++dj)
+              for (int dk = -1; dk <= 1 && !near; ++dk) {
+                auto it = grid.find(key(x, di, dj, dk));
+                if (it == grid.end()) continue;
+                for (const auto& v : it->second) near = near || (v - x).norm() <= 5.0;
+              }
+          if (near) continue;
+          char at[32];
+          std::snprintf(at, sizeof at, "at %.1f mm", ps.planes[static_cast<std::size_t>(ps.plane_of_point[i])].position_mm);
+          bool warned = false;
+          for (const auto& w : r.warnings)
+            warned = warned || (w.find("is not connected") != std::string::npos && w.find(at) != std::string::npos);
+          EXPECT_TRUE(warned) << name << " frame " << frame.index << ": measured point " << i << " (plane " << at
+                              << ") is more than 5 mm from the surface and no warning names its slice";
+          if (!warned) break;
+        }
+    }
     for (const auto& g : r.groups) {
       EXPECT_LE(g.remesh_unrefined_kept_faces, g.remesh_kept_faces);
       if (!g.remesh_refined_kept) {
@@ -540,6 +578,31 @@ ContourSet square_stack(int slices, double tilt = 0) {
   return set;
 }
 }  // namespace
+
+TEST(Pipeline, AContourLeftOutOfTheSurfaceIsNamed) {
+  // Four 30 px squares and, on a fifth slice, a small square far to the
+  // side (no overlap, beyond proximity matching): a branch end of its own.
+  // The surface keeps one component, so that contour's part is dropped, and
+  // the frame must say so, naming the slice.
+  auto set = square_stack(4);
+  Slice far;
+  far.id = "far";
+  far.geometry.image_position_patient = {0, 0, 32.0};
+  far.contours.push_back({"RV", {{110, 110}, {120, 110}, {120, 120}, {110, 120}}});
+  set.frames[0].slices.push_back(far);
+  const auto r = reconstruct_frame(set, 0);
+  ASSERT_TRUE(r.validity.valid());
+  ASSERT_EQ(r.groups.size(), 1u);
+  EXPECT_GT(r.groups[0].dropped_inside_ml, 0.0);
+  int named = 0;
+  for (const auto& w : r.warnings)
+    named += w.find("slice 'far'") != std::string::npos && w.find("is not connected") != std::string::npos;
+  EXPECT_EQ(named, 1) << r.groups[0].dropped_inside_ml << " mL; " << (r.warnings.empty() ? "" : r.warnings[0]);
+  // The four squares alone drop nothing and warn of nothing.
+  const auto clean = reconstruct_frame(square_stack(4), 0);
+  EXPECT_EQ(clean.groups.at(0).dropped_inside_ml, 0.0);
+  for (const auto& w : clean.warnings) EXPECT_EQ(w.find("is not connected"), std::string::npos) << w;
+}
 
 TEST(BadInput, ClearErrors) {
   auto one = square_stack(1);

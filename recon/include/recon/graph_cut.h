@@ -57,6 +57,12 @@ struct GraphCutResult {
   int source_tets = 0;      ///< Constrained inside.
   int sink_tets = 0;        ///< Constrained outside (box tets and outside-contour faces).
   int repaired_tets = 0;    ///< Labels changed to make the surface manifold.
+  /// The surface is one closed component: inside parts the minimum cut
+  /// leaves apart from the largest are dropped. Their volume (mL) and the
+  /// positions of the measured planes whose contours held tets in them
+  /// (sorted; a measured contour left out of the surface).
+  double dropped_inside_ml = 0;
+  std::vector<double> dropped_plane_positions_mm;
   /// The repair's blunt rule (where the local fan flips cycle) weighs
   /// filling every outside tet around a defect against emptying every
   /// inside one. Where that cannot make the surface manifold, the repair is

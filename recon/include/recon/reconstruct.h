@@ -48,6 +48,10 @@ struct GroupReconstruction {
   int tetrahedra = 0;
   int repaired_tets = 0;
   bool repair_filled_held = false;  ///< GraphCutResult::repair_filled_held.
+  /// Inside parts the cut left apart from the surface's one component, and
+  /// dropped (GraphCutResult::dropped_inside_ml); a warning names the slices
+  /// whose contours they held.
+  double dropped_inside_ml = 0;
   /// Tunnel filling (GraphCutResult): tets set inside, whether the last
   /// fill was undone (a handle kept), and the growth whose fill was kept
   /// ("simple", or "shelling-then-simple" / "shelling" from the retry).
