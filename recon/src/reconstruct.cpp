@@ -109,7 +109,7 @@ FrameReconstruction reconstruct_frame(const ContourSet& set, int frame_index, co
       }
       char ml[32];
       std::snprintf(ml, sizeof ml, "%.2f", cut.dropped_inside_ml);
-      r.warnings.push_back("frame " + std::to_string(frame_index) + ", group " + group.name + ": " + ml +
+      r.warnings.push_back(at + ", group " + group.name + ": " + ml +
                            " mL inside the contours of " + slices +
                            " is not connected to the rest of the cut and is left out of the surface (one closed "
                            "component is kept)");

@@ -461,6 +461,32 @@ ReportSummary write_report(const fs::path& run_dir, const ReportParams& params) 
   } else if (params.render_model && !can_render()) {
     doc.p("[Model renders: not rendered, no display available; run under xvfb-run]");
   }
+  // Warnings of the reconstructions: repaired contours, contours left out.
+  {
+    std::vector<std::pair<std::string, std::string>> listed;
+    int cases_warned = 0, left_out = 0;
+    for (const auto& c : results) {
+      if (!c.values.contains("warnings")) continue;
+      ++cases_warned;
+      for (const auto& w : c.values["warnings"]) {
+        const std::string text = w.get<std::string>();
+        left_out += text.find("is not connected") != std::string::npos;
+        listed.emplace_back(c.key, text);
+      }
+    }
+    if (cases_warned > 0) {
+      doc.h(2, "Reconstruction warnings");
+      std::ostringstream os;
+      os << listed.size() << " warnings in " << cases_warned << " cases; " << left_out
+         << " of them a measured contour left out of the surface (not connected to the rest of the cut).";
+      constexpr std::size_t kShown = 25;
+      if (listed.size() > kShown) os << " The first " << kShown << " are listed; all are in results.jsonl.";
+      doc.p(os.str());
+      std::vector<std::vector<std::string>> rows;
+      for (std::size_t i = 0; i < listed.size() && i < kShown; ++i) rows.push_back({esc(listed[i].first), esc(listed[i].second)});
+      doc.table({"case", "warning"}, rows);
+    }
+  }
   // Timings.
   {
     std::map<std::string, std::map<std::string, std::pair<double, int>>> t;

@@ -173,6 +173,8 @@ std::vector<CaseResult> run_unit(const Study& study, const Unit& u, const Series
         c.values["triangles"] = r.mesh.triangles.size();
         c.values["contoured_slices"] = r.contoured_slices;
         c.values["stage_ms"] = r.timings.to_json();
+        // Input repairs and contours left out of the surface, for the report.
+        if (!r.warnings.empty()) c.values["warnings"] = r.warnings;
         MeshQualityParams qp;
         qp.all_measures = false;  // the study records only angle and radius-ratio figures
         const auto q = mesh_quality(r.mesh, qp);

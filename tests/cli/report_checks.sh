@@ -45,6 +45,20 @@ row = [l for l in md.splitlines() if l.startswith("| ED | graph-cut | disc-summa
 assert row, "no ED row"
 assert f"{mean:.1f}" in row[0], (mean, row[0])
 PY
+# The warnings section counts what results.jsonl holds (and is absent without warnings).
+python3 - "$d/run" <<'PY' || fail "warnings section does not match the results"
+import json, sys
+run = sys.argv[1]
+rows = [json.loads(l) for l in open(f"{run}/results.jsonl") if l.strip()]
+warned = [r for r in rows if "warnings" in r.get("values", {})]
+n = sum(len(r["values"]["warnings"]) for r in warned)
+md = open(f"{run}/report/report.md").read()
+if warned:
+    assert "## Reconstruction warnings" in md
+    assert f"{n} warnings in {len(warned)} cases" in md, (n, len(warned))
+else:
+    assert "## Reconstruction warnings" not in md
+PY
 cp "$md" "$d/first.md"
 "$bin" report "$d/run" --no-model >/dev/null || fail "report rebuild"
 diff <(grep '^|' "$d/first.md" | grep -v -e generated -e machine) <(grep '^|' "$md" | grep -v -e generated -e machine) >/dev/null || fail "rebuilt tables differ"
