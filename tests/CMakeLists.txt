@@ -72,6 +72,9 @@ if(RVBENCH_BUILD_BENCHMARKS)
     add_executable(${bench} bench/${bench}.cpp)
     target_link_libraries(${bench} PRIVATE benchmark::benchmark rvbench_phantoms rvbench_recon rvbench_metrics rvbench_options)
   endforeach()
+  # BM_CohortCycle reads studies/paper-cohort.json.
+  target_link_libraries(bench_recon PRIVATE rvbench_studies)
+  target_compile_definitions(bench_recon PRIVATE RVBENCH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endif()
 
 # libFuzzer targets of the input parsers (clang; the asan preset builds them),

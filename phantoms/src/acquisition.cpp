@@ -163,7 +163,7 @@ std::vector<recon::Slice> acquire_contours(const Shape& shape, const std::vector
   std::vector<recon::Slice> out;
   for (std::size_t k = 0; k < stack.size(); ++k) {
     recon::Slice slice;
-    char id[16];
+    char id[32];  // room for any size_t: g++ 12 warns of truncation otherwise
     std::snprintf(id, sizeof id, "sax-%02zu", k);
     slice.id = id;
     slice.geometry = stack[k];

@@ -3,9 +3,13 @@
 // stages as counters (ms per frame). Run: build/tests/bench_recon
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <vector>
+
 #include "phantoms/phantom.h"
 #include "recon/allocator.h"
 #include "recon/reconstruct.h"
+#include "studies/study.h"
 
 using namespace rvbench;
 
@@ -66,6 +70,48 @@ static void BM_PointSetStages(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(recon::frame_point_sets(crescent(), 0, p).size());
 }
 BENCHMARK(BM_PointSetStages)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The measure: the median wall time per frame over a cardiac cycle
+// at paper resolution, one frame at a time on one core. Arg k: subject k of
+// the paper-cohort study (studies/paper-cohort.json: Table I, 25 frames,
+// 8 mm slices, 1.46 mm pixels, its contouring noise), whose contours are
+// the study's own. Counters: the median frame and the median of each stage.
+static void BM_CohortCycle(benchmark::State& state) {
+  static const studies::Study study = studies::read_study(RVBENCH_SOURCE_DIR "/studies/paper-cohort.json");
+  const auto k = static_cast<std::size_t>(state.range(0));
+  const auto series = phantoms::generate_series(study.variants.at(0).spec, study.subjects.at(k), static_cast<int>(k));
+  const recon::ReconParams params = study.methods.at(0).params;
+  std::vector<double> total, points, delaunay, graph, extract, smooth, remesh;
+  for (auto _ : state) {
+    for (const auto& frame : series.contours.frames) {
+      const auto r = recon::reconstruct_frame(series.contours, frame.index, params);
+      benchmark::DoNotOptimize(r.volume_ml);
+      total.push_back(r.timings.total_ms);
+      points.push_back(r.timings.points_ms);
+      delaunay.push_back(r.timings.delaunay_ms);
+      graph.push_back(r.timings.graph_ms + r.timings.maxflow_ms);
+      extract.push_back(r.timings.extract_ms);
+      smooth.push_back(r.timings.smooth_ms);
+      remesh.push_back(r.timings.remesh_ms);
+    }
+  }
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const std::size_t n = v.size();
+    return n == 0 ? 0.0 : n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  };
+  state.SetLabel(study.subjects.at(k).id);
+  state.counters["frames"] = static_cast<double>(total.size());
+  state.counters["median_frame_ms"] = median(total);
+  state.counters["max_frame_ms"] = total.empty() ? 0.0 : *std::max_element(total.begin(), total.end());
+  state.counters["points_ms"] = median(points);
+  state.counters["delaunay_ms"] = median(delaunay);
+  state.counters["graph_ms"] = median(graph);
+  state.counters["extract_ms"] = median(extract);
+  state.counters["smooth_ms"] = median(smooth);
+  state.counters["remesh_ms"] = median(remesh);
+}
+BENCHMARK(BM_CohortCycle)->DenseRange(0, 9)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // As the rvbench program does: frames reuse each other's freed memory.
 int main(int argc, char** argv) {
