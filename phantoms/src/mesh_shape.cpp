@@ -128,6 +128,7 @@ class MeshShape final : public Shape {
     return std::make_unique<MeshShape>(std::move(m), path_, (map.linear() * axis_).normalized(), map * map_);
   }
   TriangleMesh reference_mesh(double) const override { return mesh_; }
+  std::vector<Vector3d> surface_samples(double) const override { return mesh_.vertices; }
   json to_json() const override {
     json m = json::array();
     for (int r = 0; r < 3; ++r)

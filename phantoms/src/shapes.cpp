@@ -14,6 +14,9 @@ using nlohmann::json;
 TriangleMesh implicit_reference_mesh(const std::function<double(const Vector3d&)>& implicit,
                                      const std::function<Vector3d(const Vector3d&)>& project,
                                      const Vector3d& lo, const Vector3d& hi, double edge_mm);
+std::vector<Vector3d> implicit_surface_samples(const std::function<double(const Vector3d&)>& implicit,
+                                               const std::function<Vector3d(const Vector3d&)>& project,
+                                               const Vector3d& lo, const Vector3d& hi, double edge_mm);
 
 Affine3d Pose::matrix() const {
   constexpr double d2r = std::numbers::pi / 180.0;
@@ -75,6 +78,12 @@ class SolidShape final : public Shape {
     return implicit_reference_mesh([&](const Vector3d& p) { return solid_.implicit(p); },
                                    [&](const Vector3d& p) { return solid_.closest_surface_point(p).point; }, lo, hi,
                                    edge_mm);
+  }
+  std::vector<Vector3d> surface_samples(double edge_mm) const override {
+    auto [lo, hi] = solid_.bounds();
+    return implicit_surface_samples([&](const Vector3d& p) { return solid_.implicit(p); },
+                                    [&](const Vector3d& p) { return solid_.closest_surface_point(p).point; }, lo, hi,
+                                    edge_mm);
   }
   json to_json() const override {
     return json{{"family", family_},

@@ -8,6 +8,7 @@
 #include "metrics/atomic_file.h"
 #include "metrics/errors.h"
 #include "metrics/mesh_io.h"
+#include "metrics/validity.h"
 #include "phantoms/phantom.h"
 #include "recon/contour_io.h"
 
@@ -36,7 +37,12 @@ void write_phantom_outputs(const phantoms::PhantomSeries& series, const fs::path
     if (!all_meshes && f.index != series.truth.ed_frame && f.index != series.truth.es_frame) continue;
     char name[64];
     std::snprintf(name, sizeof name, "reference/frame_%03d.vtp", f.index);
-    write_mesh(out / name, series.truth.frame_shape(f.index)->reference_mesh(mesh_edge_mm));
+    const TriangleMesh mesh = series.truth.frame_shape(f.index)->reference_mesh(mesh_edge_mm);
+    write_mesh(out / name, mesh);
+    const MeshValidity v = check_validity(mesh);
+    if (!v.valid())
+      std::cerr << "warning: " << (out / name).string() << ": the reference mesh at " << mesh_edge_mm
+                << " mm is not a valid surface (" << v.summary() << "); try another --mesh-edge\n";
   }
 }
 

@@ -100,10 +100,10 @@ void add_measure_command(CLI::App& app) {
       const int frame = o->frame >= 0 ? o->frame : truth.ed_frame;
       const auto shape = truth.frame_shape(frame);
       const double edge = 0.75;
-      const auto ref = shape->reference_mesh(edge);
+      const auto samples = shape->surface_samples(edge);
       const auto d = surface_distance_to_truth(
           mesh, [&](const Eigen::Vector3d& x) { return shape->closest_surface_point(x).signed_distance_mm; },
-          shape->distance_bound_mm(), ref.vertices, edge * std::sqrt(3.0), p);
+          shape->distance_bound_mm(), samples, edge * std::sqrt(3.0), p);
       j["phantom"] = o->phantom;
       j["frame"] = frame;
       j["distance"] = distance_json(d);

@@ -184,12 +184,12 @@ std::vector<CaseResult> run_unit(const Study& study, const Unit& u, const Series
         c.values["radius_ratio_histogram"] = q.radius_ratio_histogram.counts;
         if (surface) {
           constexpr double edge = 1.0;
-          const auto ref = shape->reference_mesh(edge);
+          const auto samples = shape->surface_samples(edge);
           SurfaceDistanceParams sp;
           sp.sample_spacing_mm = study.surface_sample_spacing_mm;
           const auto d = surface_distance_to_truth(
               r.mesh, [&](const Eigen::Vector3d& x) { return shape->closest_surface_point(x).signed_distance_mm; },
-              shape->distance_bound_mm(), ref.vertices, edge * std::sqrt(3.0), sp);
+              shape->distance_bound_mm(), samples, edge * std::sqrt(3.0), sp);
           c.values["hausdorff_mm"] = d.hausdorff_mm;
           c.values["mean_distance_mm"] = d.mean_mm;
           c.values["p95_distance_mm"] = d.p95_mm;

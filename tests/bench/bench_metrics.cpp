@@ -49,7 +49,7 @@ static void BM_HausdorffOnly20kVaryingGap(benchmark::State& state) { hausdorff_o
 BENCHMARK(BM_HausdorffOnly20kVaryingGap)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // What a study computes for each ED/ES frame of a crescent phantom: the
-// truth's 1 mm reference mesh, then surface_distance_to_truth from a
+// truth's 1 mm surface samples, then surface_distance_to_truth from a
 // 1.5 mm mesh of the same shape (1 mm samples), whose exact distances call
 // Solid::closest_surface_point about 10^5 times.
 static void BM_DistanceToCrescentTruth(benchmark::State& state) {
@@ -59,10 +59,10 @@ static void BM_DistanceToCrescentTruth(benchmark::State& state) {
   params.sample_spacing_mm = 1.0;  // the studies' default
   SurfaceDistance d;
   for (auto _ : state) {
-    const auto ref = shape->reference_mesh(1.0);
+    const auto samples = shape->surface_samples(1.0);
     d = surface_distance_to_truth(
         measured, [&](const Eigen::Vector3d& x) { return shape->closest_surface_point(x).signed_distance_mm; },
-        shape->distance_bound_mm(), ref.vertices, std::sqrt(3.0), params);
+        shape->distance_bound_mm(), samples, std::sqrt(3.0), params);
   }
   state.counters["hausdorff_mm"] = d.hausdorff_mm;
   state.counters["samples"] = d.samples;

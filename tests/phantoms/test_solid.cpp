@@ -5,7 +5,10 @@
 #include <numbers>
 #include <random>
 
+#include <nlohmann/json.hpp>
+
 #include "metrics/errors.h"
+#include "metrics/validity.h"
 #include "phantoms/shapes.h"
 #include "phantoms/solid.h"
 
@@ -13,6 +16,7 @@ using namespace rvbench;
 using namespace rvbench::phantoms;
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
+using nlohmann::json;
 constexpr double kPi = std::numbers::pi;
 
 namespace {
@@ -203,8 +207,10 @@ TEST(Solid, EllipsoidClosestPointIsTheNearestSurfacePoint) {
 
 TEST(Solid, CrescentDistanceWithinStatedBoundOfDenseSurfaceSample) {
   const auto shape = make_crescent_rv({});
-  const TriangleMesh ref = shape->reference_mesh(0.5);
-  // Dense truth sample: reference vertices lie on the surface (projected).
+  struct {
+    std::vector<Vector3d> vertices;
+  } ref{shape->surface_samples(0.5)};
+  // Dense truth sample: the samples lie on the surface (projected).
   std::mt19937_64 rng(11);
   std::uniform_int_distribution<std::size_t> pick(0, ref.vertices.size() - 1);
   std::normal_distribution<double> g(0, 3);
@@ -248,8 +254,45 @@ TEST(Solid, ReferenceMeshIsClosedOutwardAndOnTheSurface) {
   for (const auto& t : m.triangles) six_v += m.vertices[t[0]].dot(m.vertices[t[1]].cross(m.vertices[t[2]]));
   // Chordal deficit of a 1 mm mesh on radii >= 27 mm: well under 1 %.
   EXPECT_NEAR(six_v / 6000.0, shape->volume_ml(), 0.01 * shape->volume_ml());
-  for (std::size_t i = 0; i < m.vertices.size(); i += 17)
-    EXPECT_LT(std::abs(shape->closest_surface_point(m.vertices[i]).signed_distance_mm), 1e-6 + shape->distance_bound_mm());
+  const auto& d = m.point_data.at("distance_to_truth_mm");
+  ASSERT_EQ(d.size(), m.vertices.size());
+  for (std::size_t i = 0; i < m.vertices.size(); i += 17) {
+    const double exact = shape->closest_surface_point(m.vertices[i]).signed_distance_mm;
+    EXPECT_NEAR(d[i], exact, 1e-6 + shape->distance_bound_mm());
+  }
+  for (const auto& v : shape->surface_samples(1.0))
+    EXPECT_LT(std::abs(shape->closest_surface_point(v).signed_distance_mm), 1e-6 + shape->distance_bound_mm());
+}
+
+TEST(Solid, ReferenceMeshesAreValidSurfaces) {
+  // Before 2026-12-20 every vertex was projected onto the exact surface,
+  // which folded triangles at creases (crescent at 2 mm: 307 crossing face
+  // pairs) and left triangles with coincident corners where a grid sample
+  // was exactly zero (ellipsoid at 3 mm: 120). Now a move that folds, flattens
+  // or crosses a triangle is halved until it does not, on a grid offset
+  // from the shapes' symmetry planes. Measured: every vertex within the
+  // distance bound on the ellipsoid; on the crescent 77-98 of 8-35k
+  // vertices short of the surface, by at most 0.31 mm at 1 mm and 0.63 mm at
+  // 2 mm (the horn tips), so the bound below is 0.35 edge lengths.
+  for (const char* family : {"ellipsoid", "truncated-ellipsoid", "crescent-rv", "rv-outflow"})
+    for (double edge : {1.0, 2.0}) {
+      const auto shape = make_shape(family, json::object());
+      const TriangleMesh m = shape->reference_mesh(edge);
+      const MeshValidity v = check_validity(m);
+      EXPECT_TRUE(v.valid()) << family << " at " << edge << " mm: " << v.summary();
+      int short_of = 0;
+      double worst = 0;
+      for (double x : m.point_data.at("distance_to_truth_mm")) {
+        short_of += std::abs(x) > shape->distance_bound_mm() + 1e-9;
+        worst = std::max(worst, std::abs(x));
+      }
+      EXPECT_LT(short_of, static_cast<int>(m.vertices.size() / 100)) << family << " at " << edge << " mm";
+      EXPECT_LT(worst, 0.35 * edge) << family << " at " << edge << " mm";
+      if (std::string(family) == "ellipsoid") EXPECT_EQ(short_of, 0);
+    }
+  // At 0.75 mm too, where the grid held samples within 1e-8 of zero.
+  EXPECT_TRUE(check_validity(make_ellipsoid({})->reference_mesh(0.75)).valid());
+  EXPECT_TRUE(check_validity(make_crescent_rv({})->reference_mesh(0.75)).valid());
 }
 
 TEST(Solid, JsonRoundTripKeepsTheShape) {

@@ -45,10 +45,24 @@ class Shape {
   virtual Eigen::Vector3d apex() const = 0;
   /// Image under an invertible affine map; volume scales by |det|.
   virtual std::unique_ptr<Shape> transformed(const Eigen::Affine3d& map) const = 0;
-  /// A fine closed reference surface: marching cubes (VTK flying edges) on
-  /// the implicit function at grid spacing edge_mm, every vertex then moved
-  /// onto the exact surface. Vertex deviation from truth <= distance_bound_mm().
+  /// A fine closed reference surface, valid (closed, manifold, outward, no
+  /// degenerate or crossing faces): marching cubes (VTK flying edges) on the
+  /// implicit function at grid spacing edge_mm, every vertex then moved
+  /// toward its closest point on the exact surface, the whole way except
+  /// where that folds, flattens or crosses a triangle (sharp creases, such
+  /// as a crescent's horns): there the move is halved until it does not.
+  /// point_data "distance_to_truth_mm" holds each vertex's exact signed
+  /// distance (0 within distance_bound_mm() where it moved the whole way).
+  /// Valid whenever the grid contour is: on the shipped families at 0.75-2 mm
+  /// (at 3 mm, and at 0.75 mm on rv-outflow, the contour has a component of
+  /// negative volume, a sampled pocket; check_validity says so).
   virtual TriangleMesh reference_mesh(double edge_mm) const = 0;
+  /// Points on the exact surface (within distance_bound_mm()) covering it
+  /// with spacing about edge_mm * sqrt(3): the marching-cubes vertices of
+  /// the same grid (not offset), each projected onto the surface. What
+  /// distances to truth sample the surface with; before 2026-12-20 these
+  /// were the reference mesh's vertices, which folded at creases.
+  virtual std::vector<Eigen::Vector3d> surface_samples(double edge_mm) const = 0;
   /// Self-contained description from which shape_from_json() rebuilds it.
   virtual nlohmann::json to_json() const = 0;
 };
