@@ -32,7 +32,7 @@ TriangleMesh isotropic_remesh(const TriangleMesh& mesh, const RemeshParams& p, c
   // Surface_mesh numbers faces in insertion order: face f is triangle f.
   for (auto f : m.faces()) {
     const std::uint8_t k = kept.empty() ? 0 : kept[static_cast<std::size_t>(static_cast<Mesh::size_type>(f))];
-    if (k != 0) patch[f] = k == 2 ? 2 : 1;  // 2: kept and never refined
+    if (k != 0) patch[f] = k == 2 ? 2 : k == 3 ? 3 : 1;  // 2: kept and never refined; 3: refined at half the kept target
     else any_remeshed = true;
   }
   // CGAL 5.5 builds an AABB tree of the input for projection unless a
@@ -93,6 +93,7 @@ TriangleMesh isotropic_remesh(const TriangleMesh& mesh, const RemeshParams& p, c
     // through a null halfedge (CGAL issue #7345; a sensitivity case
     // segfaulted here). Splits, collapses and flips still improve them.
     run(1, kept_target_mm, 0);
+    run(3, 0.5 * kept_target_mm, 0);
   }
   m.collect_garbage();
   if (!from_kept) return from_surface_mesh(m);

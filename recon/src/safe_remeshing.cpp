@@ -104,14 +104,16 @@ SafeRemeshResult isotropic_remesh_intersection_free(const TriangleMesh& mesh, co
       // (kept value 2) and try again, twice at most.
       std::vector<std::uint8_t> mode = kept;
       std::vector<Vector3d> bad_refined;
-      for (int retry = 0; retry < 2 && in_refined; ++retry) {
+      for (int retry = 0; retry < 3 && in_refined; ++retry) {
         if (!a.ran) break;
         for (int f : trouble_faces(a.out, a.pairs))
           if (a.from_kept[static_cast<std::size_t>(f)])
             for (int vtx : a.out.triangles[static_cast<std::size_t>(f)]) bad_refined.push_back(a.out.vertices[static_cast<std::size_t>(vtx)]);
         const auto near = faces_near(mesh, bad_refined, p.target_edge_mm);
+        // Near a fold of the refined faces: a quarter of the target first,
+        // then (a fold again) left unrefined.
         for (std::size_t f = 0; f < mesh.triangles.size(); ++f)
-          if (mode[f] == 1 && near[f]) mode[f] = 2;
+          if (near[f] && (mode[f] == 1 || mode[f] == 3)) mode[f] = mode[f] == 1 ? 3 : 2;
         ++r.rounds;
         a = attempt(mesh, p, mode, 0.5 * p.target_edge_mm);
         in_refined = !a.ran;

@@ -232,6 +232,38 @@ TEST(Remeshing, KeptFacesCanBeRemeshedFinerAfterwards) {
   EXPECT_THROW(isotropic_remesh(m, {}, kept, -1), InvalidInputError);
 }
 
+TEST(Remeshing, KeptFacesMarkedThreeAreRefinedAtHalfTheKeptTarget) {
+  // kept[f] == 3 (where faces refined at half the target folded, the safe
+  // driver's next try): toward half of kept_target_mm, so its triangles
+  // are about a quarter of the kept[f] == 1 ones' size.
+  const TriangleMesh& m = crescent_cut();
+  auto [lo, hi] = bounding_box(m.vertices);
+  const double mid = 0.5 * (lo.x() + hi.x());
+  std::vector<std::uint8_t> kept(m.triangles.size(), 1);
+  for (std::size_t f = 0; f < m.triangles.size(); ++f)
+    if (m.vertices[static_cast<std::size_t>(m.triangles[f][0])].x() < mid) kept[f] = 3;
+  const TriangleMesh out = isotropic_remesh(m, {}, kept, 2.0);
+  const auto v = check_validity(out);
+  EXPECT_TRUE(v.closed() && v.manifold() && v.oriented()) << v.summary();
+  double area[2] = {0, 0};
+  int count[2] = {0, 0};
+  for (const auto& t : out.triangles) {
+    const Vector3d& a = out.vertices[static_cast<std::size_t>(t[0])];
+    const Vector3d& b = out.vertices[static_cast<std::size_t>(t[1])];
+    const Vector3d& c = out.vertices[static_cast<std::size_t>(t[2])];
+    const double x = (a.x() + b.x() + c.x()) / 3;
+    if (std::abs(x - mid) < 5) continue;  // the border zone
+    const int side = x < mid ? 0 : 1;
+    area[side] += 0.5 * (b - a).cross(c - a).norm();
+    ++count[side];
+  }
+  ASSERT_GT(count[0], 100);
+  ASSERT_GT(count[1], 100);
+  const double ratio = (area[1] / count[1]) / (area[0] / count[0]);
+  EXPECT_GT(ratio, 2.5);  // ideal (2 / 1)^2 = 4, as in the test above
+  EXPECT_LT(ratio, 6.0);
+}
+
 TEST(Remeshing, SixRoundsRemeshWhatFourCouldNot) {
   // The real dense case's frame 23 with the valve-plane sweep on: its
   // smoothed surface intersects itself after remeshing until the kept

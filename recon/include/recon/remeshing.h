@@ -33,8 +33,9 @@ struct RemeshParams {
 /// border between kept and remeshed faces is a constraint that may be split
 /// but not moved. With kept_target_mm > 0 the kept faces with kept[f] == 1
 /// are remeshed afterwards on their own toward that (finer) edge length,
-/// without tangential relaxation (see the .cpp: CGAL issue #7345); those
-/// with kept[f] == 2 stay as they are. Throws
+/// and those with kept[f] == 3 toward half of it, without tangential
+/// relaxation (see the .cpp: CGAL issue #7345); those with kept[f] == 2
+/// stay as they are. Throws
 /// InvalidInputError for an empty mesh, a non-positive target or a `kept`
 /// of the wrong size; AlgorithmError when the input is not a valid polygon
 /// mesh. `from_kept`, when not null, receives one entry per output triangle:
@@ -68,8 +69,9 @@ struct SafeRemeshResult {
 ///     on their own at half the target edge (a thin wedge tolerates shorter
 ///     edges; refined_kept = true). If that fails and refined faces took
 ///     part in the failure, the kept faces near the refined faces that
-///     intersect (within one target edge) are left unrefined and the pass
-///     is repeated, up to twice; then the pass without refining any kept
+///     intersect (within one target edge) are refined at a quarter of the
+///     target instead, and where those fail too left unrefined, the pass
+///     repeated each time, up to three times; then the pass without refining any kept
 ///     face (they stay the cut facets, the triangles most likely below 10
 ///     degrees); when the main pass failed, the next round;
 ///  3. after `max_rounds` rounds, return the input (remeshed = false).
