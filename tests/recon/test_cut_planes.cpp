@@ -187,10 +187,13 @@ TEST(CutPlanes, InterpolatedSectionsOfACutCylinderAreExact) {
   no_gap.beyond_mm = 0;
   EXPECT_THROW(plane_cut_interpolate(no_gap, b, ts, 8, 1.5), InvalidInputError);
   // A side reaching beyond its own line: the plane does not bound it, and
-  // without partial planes the rule does not apply.
+  // without partial planes (on by default since 2026-12-20) the rule does
+  // not apply.
   CutSide beyond = b;
   beyond.half_plane = half_plane_on_layer(truth, st, 40);
-  EXPECT_TRUE(plane_cut_interpolate(a, beyond, ts, 8, 1.5).empty());
+  CutPlaneParams whole_only;
+  whole_only.partial_planes = false;
+  EXPECT_TRUE(plane_cut_interpolate(a, beyond, ts, 8, 1.5, whole_only).empty());
 }
 
 namespace {
@@ -277,7 +280,10 @@ TEST(CutPlanes, PartialPlaneUnderATubeIsFoundAndItsSectionsAreExact) {
   const double t = 20 * kPi / 180;
   EXPECT_GT(planes[0].normal.dot(Vector3d(0, -std::sin(t), std::cos(t))), std::cos(0.01 * kPi / 180));
   EXPECT_TRUE(planes[0].partial);
-  EXPECT_TRUE(detect_cut_planes(st).empty()) << "off by default";
+  EXPECT_EQ(detect_cut_planes(st).size(), 1u) << "on by default";
+  CutPlaneParams whole_only = partial;
+  whole_only.partial_planes = false;
+  EXPECT_TRUE(detect_cut_planes(st, whole_only).empty());
   // A pixel trace's density of evidence is not enough.
   CutPlaneParams sparse = partial;
   sparse.partial_max_vertex_spacing_mm = 0.4;
@@ -307,7 +313,7 @@ TEST(CutPlanes, PartialPlaneUnderATubeIsFoundAndItsSectionsAreExact) {
     EXPECT_NEAR(area_of(sections[k]), area_of(exact), 0.01 * area_of(exact)) << "z = " << z;
   }
   // Without partial planes the rule does not apply here.
-  EXPECT_TRUE(plane_cut_interpolate(a, b, ts, 8, 1.5).empty());
+  EXPECT_TRUE(plane_cut_interpolate(a, b, ts, 8, 1.5, whole_only).empty());
 }
 
 TEST(CutPlanes, ClippingACrescentAcrossBothHornsLeavesTwoPieces) {
@@ -401,12 +407,12 @@ TEST(CutPlanes, ParametersRoundTripAndAreChecked) {
   p.points.cut_planes.min_chord_mm = 12;
   p.points.cut_planes.max_tilt_deg = 45;
   p.points.cut_planes.support_tolerance_mm = 0.5;
-  p.points.cut_planes.partial_planes = true;
+  p.points.cut_planes.partial_planes = false;
   p.points.cut_planes.partial_max_vertex_spacing_mm = 0.6;
   const ReconParams q = recon_params_from_json(to_json(p), "test");
-  EXPECT_TRUE(q.points.cut_planes.partial_planes);
+  EXPECT_FALSE(q.points.cut_planes.partial_planes);
   EXPECT_EQ(q.points.cut_planes.partial_max_vertex_spacing_mm, 0.6);
-  EXPECT_FALSE(ReconParams{}.points.cut_planes.partial_planes);
+  EXPECT_TRUE(ReconParams{}.points.cut_planes.partial_planes);
   EXPECT_FALSE(q.points.cut_planes.enabled);
   EXPECT_EQ(q.points.cut_planes.min_chord_mm, 12);
   EXPECT_EQ(q.points.cut_planes.max_tilt_deg, 45);

@@ -156,16 +156,36 @@ TEST(PointSet, OutflowBodyValvePlaneIsFollowedAsAPartialPlane) {
     return worst;
   };
   std::vector<CutPlane> planes;
-  ReconParams on;
-  on.points.cut_planes.partial_planes = true;
-  const double with = worst_interpolated(on, &planes);
+  const double with = worst_interpolated(ReconParams{}, &planes);  // on by default since 2026-12-20
   const Vector3d body(0, -std::sin(15 * std::numbers::pi / 180), std::cos(15 * std::numbers::pi / 180));
   int partial = 0;
   for (const auto& cp : planes) partial += cp.partial && cp.normal.dot(body) > std::cos(0.01 * std::numbers::pi / 180);
   EXPECT_EQ(partial, 1);
-  const double without = worst_interpolated(ReconParams{}, nullptr);
+  ReconParams off;
+  off.points.cut_planes.partial_planes = false;
+  const double without = worst_interpolated(off, nullptr);
   EXPECT_LT(with, 3.0);
   EXPECT_GT(without, 6.0);
+}
+
+TEST(PointSet, OutflowTractJunctionRemeshesWithoutLowAngles) {
+  // phantom-accuracy's outflow case at 8 mm, ED (150 mL): with partial
+  // planes the cut has a thin blade of tets where the tube's lower end
+  // leaves the body, and remeshing folded there even at half the target;
+  // its faces stayed cut facets and 7 triangles below 10 deg survived the
+  // clean-up. Refined at a quarter of the target (2026-12-20), none do.
+  phantoms::PhantomSpec spec;
+  spec.family = "rv-outflow";
+  spec.motion.frames = 10;
+  spec.acquisition.slice_thickness_mm = 8;
+  const auto series = phantoms::generate_series(spec, phantoms::Subject{"phantom", 'F', 0, 0, 800, 150, 60});
+  const auto r = reconstruct_frame(series.contours, 0);
+  ASSERT_TRUE(r.validity.valid()) << r.validity.summary();
+  ASSERT_EQ(r.groups.size(), 1u);
+  EXPECT_GT(r.groups[0].remesh_kept_faces, 0);  // the fold is still met ...
+  EXPECT_EQ(r.groups[0].remesh_unrefined_kept_faces, 0);  // ... and remeshed finer
+  EXPECT_EQ(r.groups[0].low_angle_after, 0);
+  EXPECT_NEAR(r.volume_ml, 148.6, 0.1);  // -0.95 % against the exact 150 mL
 }
 
 TEST(PointSet, ObliqueApicalCrescentsArePairedByProximity) {

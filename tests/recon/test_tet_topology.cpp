@@ -430,6 +430,14 @@ phantoms::PhantomSeries outflow_6mm() {
   spec.motion.frames = 10;
   return phantoms::generate_series(spec, phantoms::Subject{"phantom", 'F', 30, 1.6, 900, 150, 60});
 }
+// Its dense points without partial planes (the default until 2026-12-20):
+// the point set on which the repair paths below were met. With partial
+// planes the cut there needs neither.
+ReconParams without_partial_planes() {
+  ReconParams p;
+  p.points.cut_planes.partial_planes = false;
+  return p;
+}
 }  // namespace
 
 // The RV with outflow tract at 6 mm slices (phantom-accuracy's case, ED):
@@ -441,7 +449,7 @@ phantoms::PhantomSeries outflow_6mm() {
 // a dense point, so none is farther from the truth than the worst point.
 TEST(TetTopology, FillsThatReachThePaddedBoxAreUndone) {
   const auto series = outflow_6mm();
-  const auto sets = frame_point_sets(series.contours, 0);
+  const auto sets = frame_point_sets(series.contours, 0, without_partial_planes());
   ASSERT_EQ(sets.size(), 1u);
   const auto& pts = sets[0].points;
   const GraphCutResult r = graph_cut_surface(sets[0]);
@@ -475,7 +483,7 @@ TEST(TetTopology, FillsThatReachThePaddedBoxAreUndone) {
 // point (measured: face centroids 3.54 mm, points 3.83 mm).
 TEST(TetTopology, BluntRepairLeavesTetsHeldOutside) {
   const auto series = outflow_6mm();
-  const auto sets = frame_point_sets(series.contours, 0);
+  const auto sets = frame_point_sets(series.contours, 0, without_partial_planes());
   ASSERT_EQ(sets.size(), 1u);
   const GraphCutResult r = graph_cut_surface(sets[0]);
   ASSERT_TRUE(check_validity(r.surface).valid());

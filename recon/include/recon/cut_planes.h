@@ -58,18 +58,19 @@ struct CutPlaneParams {
   double grid_mm = 0.75;
   /// Also find planes from partial chords (partial_straight_runs): planes
   /// that bound one structure of a union while another crosses them (the
-  /// body's valve plane, which the outflow tract rises through). Off by
-  /// default. On the RV-with-outflow phantom (8 mm, exact contours, its own
+  /// body's valve plane, which the outflow tract rises through). On by
+  /// default since 2026-12-20, when the remeshing fold at the tract's
+  /// junction that kept them off (8 mm ED: 7 triangles below 10 deg after
+  /// the clean-up) was mended by refining kept faces at a quarter of the
+  /// target. On the RV-with-outflow phantom (8 mm, exact contours, its own
   /// size) it brings the worst interpolated point from 6.28 to 2.85 mm off
-  /// the true surface, and in phantom-accuracy the surface's mean and 95th
-  /// percentile distance fall in all 5 outflow cases it changes; but
-  /// the remeshing folds at the tract's junction (8 mm ED: 7 triangles below
-  /// 10 deg after the clean-up, none without). (The slit between tract and
-  /// septal horn that seemed to fill with them, 6 mm ED p95 1.37 -> 1.99 mm,
-  /// was the manifold repair's old blunt rule: 0.52 -> 0.44 mm since
-  /// 2026-12-20.) Every shipped study's numbers are the same either way but
-  /// those outflow cases.
-  bool partial_planes = false;
+  /// the true surface; in phantom-accuracy it changes the 5 graph-cut
+  /// outflow cases (ED 5, 6, 8, 10 mm, ES 6 mm): mean and 95th percentile
+  /// distance fall in all 5, the Hausdorff distance in 4; volume error
+  /// -1.57 -> -2.20 % at 10 mm, better or equal elsewhere. Every other
+  /// shipped study row (paper cohort, real cases, sensitivity, gate) is the
+  /// same either way.
+  bool partial_planes = true;
   /// A partial plane's chords must hold a vertex at least every this many
   /// mm (exact sections are sampled at 0.5 mm; a contour traced along the
   /// pixel grid has a vertex per pixel, 1.25 mm in the real cases, and
