@@ -12,6 +12,7 @@
 #include <limits>
 #include <numeric>
 #include <optional>
+#include <map>
 #include <set>
 #include <span>
 #include <unordered_map>
@@ -309,9 +310,10 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
   Graph g(static_cast<int>(T), static_cast<int>(2 * T));
   g.add_node(static_cast<int>(T));
   std::vector<std::int8_t> fixed(T, 0);
-  // The measured plane whose contour holds a tet inside by the face rule
-  // (-1: none), to name the slices of a part the cut leaves disconnected.
-  std::vector<int> held_by_measured(T, -1);
+  // The measured contour that holds a tet inside (plane * 65536 + contour
+  // index; -1: none), to name the slices of a contour the cut leaves out.
+  std::vector<long long> held_by_measured(T, -1);
+  auto contour_id = [](int plane, std::size_t contour) { return static_cast<long long>(plane) * 65536 + static_cast<long long>(contour); };
   // Tets with a corner on the padded box (always sink), and six times each
   // tet's volume: both are asked for again after every repair step.
   std::vector<std::uint8_t> box_tet(T, 0);
@@ -343,9 +345,13 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
       const Vector3d d = centroid - ps.origin;
       const Vector2d w(d.dot(ps.u), d.dot(ps.v));
       bool in = false;
-      for (const auto& c : on_plane[static_cast<std::size_t>(pa)]) in = in || c.classify(w) > 0;
+      const auto& contours = on_plane[static_cast<std::size_t>(pa)];
+      for (std::size_t k = 0; k < contours.size() && !in; ++k)
+        if (contours[k].classify(w) > 0) {
+          in = true;
+          if (cp.measured) held_by_measured[t] = contour_id(pa, k);
+        }
       fixed[t] = in ? 1 : -1;
-      if (in && cp.measured) held_by_measured[t] = pa;
     }
     if (fixed[t] != 0 || order.size() < 2) continue;
     // Planes that cut the tet: the centroid of the cross-section, tested
@@ -360,18 +366,22 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
       centroid += 0.25 * pts[static_cast<std::size_t>(tet[static_cast<std::size_t>(q)])];
     }
     const double s_lo = *std::min_element(sv.begin(), sv.end()), s_hi = *std::max_element(sv.begin(), sv.end());
-    int votes_in = 0, votes_out = 0, measured_in = -1;
+    int votes_in = 0, votes_out = 0;
+    long long measured_in = -1;
     auto vote = [&](std::size_t q, const Vector3d& x) {
       const Vector3d d = x - ps.origin;
       const Vector2d w(d.dot(ps.u), d.dot(ps.v));
       bool in = false;
-      for (const auto& c : between[static_cast<std::size_t>(order[q])]) {
-        const int k = c.classify(w);
+      std::size_t inside_of = 0;
+      const auto& contours = between[static_cast<std::size_t>(order[q])];
+      for (std::size_t c = 0; c < contours.size(); ++c) {
+        const int k = contours[c].classify(w);
         if (k == 0) return;  // too close to a contour to vote
+        if (k > 0 && !in) inside_of = c;
         in = in || k > 0;
       }
       (in ? votes_in : votes_out)++;
-      if (in && ps.planes[static_cast<std::size_t>(order[q])].measured) measured_in = order[q];
+      if (in && ps.planes[static_cast<std::size_t>(order[q])].measured) measured_in = contour_id(order[q], inside_of);
     };
     const auto first = std::upper_bound(positions.begin(), positions.end(), s_lo + 1e-9);
     const auto last = std::lower_bound(positions.begin(), positions.end(), s_hi - 1e-9);
@@ -573,19 +583,31 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
     for (std::size_t t = 0; t < T; ++t)
       if (inside[t]) volume[static_cast<std::size_t>(comp[t])] += six_volume[t];
     const int keep = static_cast<int>(std::max_element(volume.begin(), volume.end()) - volume.begin());
-    std::set<int> planes_dropped;
+    std::map<long long, std::pair<double, double>> held;  // contour -> (held volume, dropped)
     double dropped = 0;
-    for (std::size_t t = 0; t < T; ++t)
-      if (inside[t] && comp[t] != keep) {
+    for (std::size_t t = 0; t < T; ++t) {
+      const bool drop = inside[t] && comp[t] != keep;
+      if (report_drops && held_by_measured[t] >= 0 && fixed[t] > 0) {
+        auto& h = held[held_by_measured[t]];
+        h.first += six_volume[t];
+        if (drop) h.second += six_volume[t];
+      }
+      if (drop) {
         inside[t] = 0;
         dropped += six_volume[t];
-        if (held_by_measured[t] >= 0) planes_dropped.insert(held_by_measured[t]);
       }
+    }
     if (report_drops) {
       // Only what the cut itself left apart: later drops are pieces the
-      // repair's emptying splits off.
+      // repair's emptying splits off. A contour counts as left out when
+      // most of what it holds inside is dropped; fragments (a crescent's
+      // horn tips on an apical slice: 1-40 mm^3 on most paper-cohort
+      // frames) leave the contour in the surface.
       result.dropped_inside_ml = dropped / 6000.0;
-      for (int pl : planes_dropped) result.dropped_plane_positions_mm.push_back(ps.planes[static_cast<std::size_t>(pl)].position_mm);
+      std::set<int> planes;
+      for (const auto& [id, h] : held)
+        if (h.second > 0.5 * h.first) planes.insert(static_cast<int>(id / 65536));
+      for (int pl : planes) result.dropped_plane_positions_mm.push_back(ps.planes[static_cast<std::size_t>(pl)].position_mm);
       std::sort(result.dropped_plane_positions_mm.begin(), result.dropped_plane_positions_mm.end());
       report_drops = false;
     }

@@ -58,9 +58,10 @@ struct GraphCutResult {
   int sink_tets = 0;        ///< Constrained outside (box tets and outside-contour faces).
   int repaired_tets = 0;    ///< Labels changed to make the surface manifold.
   /// The surface is one closed component: inside parts the minimum cut
-  /// leaves apart from the largest are dropped. Their volume (mL) and the
-  /// positions of the measured planes whose contours held tets in them
-  /// (sorted; a measured contour left out of the surface).
+  /// leaves apart from the largest are dropped. Their volume (mL), and the
+  /// positions of the measured planes (sorted) with a contour of which more
+  /// than half of what it holds inside (tet volume) was dropped: a measured
+  /// contour left out of the surface.
   double dropped_inside_ml = 0;
   std::vector<double> dropped_plane_positions_mm;
   /// The repair's blunt rule (where the local fan flips cycle) weighs
