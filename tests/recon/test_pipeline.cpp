@@ -34,6 +34,15 @@ phantoms::PhantomSeries one_frame(const std::string& family) {
   spec.motion.frames = 1;
   return phantoms::generate_series(spec, phantoms::Subject{"s", 'F', 30, 1.6, 900, 0, 0});
 }
+// A case of the phantom-accuracy study: one subject of 150 / 60 mL, 10
+// frames, exact contours at the given slice spacing.
+phantoms::PhantomSeries accuracy_case(const char* family, double slice_mm) {
+  phantoms::PhantomSpec spec;
+  spec.family = family;
+  spec.motion.frames = 10;
+  spec.acquisition.slice_thickness_mm = slice_mm;
+  return phantoms::generate_series(spec, phantoms::Subject{"phantom", 'F', 30, 1.6, 900, 150, 60});
+}
 }  // namespace
 
 TEST(PointSet, DensePointsLieOnTheTrueSurface) {
@@ -174,11 +183,7 @@ TEST(PointSet, OutflowTractJunctionRemeshesWithoutLowAngles) {
   // leaves the body, and remeshing folded there even at half the target;
   // its faces stayed cut facets and 7 triangles below 10 deg survived the
   // clean-up. Refined at a quarter of the target (2026-12-20), none do.
-  phantoms::PhantomSpec spec;
-  spec.family = "rv-outflow";
-  spec.motion.frames = 10;
-  spec.acquisition.slice_thickness_mm = 8;
-  const auto series = phantoms::generate_series(spec, phantoms::Subject{"phantom", 'F', 0, 0, 800, 150, 60});
+  const auto series = accuracy_case("rv-outflow", 8);
   const auto r = reconstruct_frame(series.contours, 0);
   ASSERT_TRUE(r.validity.valid()) << r.validity.summary();
   ASSERT_EQ(r.groups.size(), 1u);
@@ -457,11 +462,7 @@ TEST(DiscSummation, ShorteningAtEndSystoleIsNotAnIncompleteFrame) {
   // at end-systole (frame 4) the apical slice loses its contour while
   // frames 3 and 5 keep it. That is motion, so the frame stays in ED/ES
   // detection (it used to be skipped, and ESV came out equal to EDV).
-  phantoms::PhantomSpec spec;
-  spec.family = "ellipsoid";
-  spec.motion.frames = 10;
-  spec.acquisition.slice_thickness_mm = 5;
-  const auto series = phantoms::generate_series(spec, phantoms::Subject{"phantom", 'F', 30, 1.6, 900, 150, 60});
+  const auto series = accuracy_case("ellipsoid", 5);
   auto count = [&](int f) {
     int n = 0;
     for (const auto& sl : series.contours.frame(f).slices) n += !sl.contours.empty();

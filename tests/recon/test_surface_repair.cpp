@@ -131,6 +131,25 @@ std::pair<int, int> kept_interior_unchanged(const TriangleMesh& m, const std::ve
   return {interior, found};
 }
 
+// Mean triangle area right of x = mid over that left of it, 5 mm of border
+// left out; 0 when either side has 100 triangles or fewer.
+double mean_area_ratio(const TriangleMesh& out, double mid) {
+  double area[2] = {0, 0};
+  int count[2] = {0, 0};
+  for (const auto& t : out.triangles) {
+    const Vector3d& a = out.vertices[static_cast<std::size_t>(t[0])];
+    const Vector3d& b = out.vertices[static_cast<std::size_t>(t[1])];
+    const Vector3d& c = out.vertices[static_cast<std::size_t>(t[2])];
+    const double x = (a.x() + b.x() + c.x()) / 3;
+    if (std::abs(x - mid) < 5) continue;  // the border zone
+    const int side = x < mid ? 0 : 1;
+    area[side] += 0.5 * (b - a).cross(c - a).norm();
+    ++count[side];
+  }
+  if (count[0] <= 100 || count[1] <= 100) return 0;
+  return (area[1] / count[1]) / (area[0] / count[0]);
+}
+
 std::vector<std::uint8_t> left_half(const TriangleMesh& m, std::uint8_t value) {
   auto [lo, hi] = bounding_box(m.vertices);
   const double mid = 0.5 * (lo.x() + hi.x());
@@ -212,21 +231,8 @@ TEST(Remeshing, KeptFacesCanBeRemeshedFinerAfterwards) {
   // driver's business (this is the raw cut, which folds).
   const auto v = check_validity(out);
   EXPECT_TRUE(v.closed() && v.manifold() && v.oriented()) << v.summary();
-  double area[2] = {0, 0};
-  int count[2] = {0, 0};
-  for (const auto& t : out.triangles) {
-    const Vector3d& a = out.vertices[static_cast<std::size_t>(t[0])];
-    const Vector3d& b = out.vertices[static_cast<std::size_t>(t[1])];
-    const Vector3d& c = out.vertices[static_cast<std::size_t>(t[2])];
-    const double x = (a.x() + b.x() + c.x()) / 3;
-    if (std::abs(x - mid) < 5) continue;  // the border zone
-    const int side = x < mid ? 0 : 1;
-    area[side] += 0.5 * (b - a).cross(c - a).norm();
-    ++count[side];
-  }
-  ASSERT_GT(count[0], 100);
-  ASSERT_GT(count[1], 100);
-  const double ratio = (area[1] / count[1]) / (area[0] / count[0]);
+  const double ratio = mean_area_ratio(out, mid);
+  ASSERT_GT(ratio, 0);
   EXPECT_GT(ratio, 2.5);  // ideal (2 / 1)^2 = 4
   EXPECT_LT(ratio, 6.0);
   EXPECT_THROW(isotropic_remesh(m, {}, kept, -1), InvalidInputError);
@@ -245,21 +251,8 @@ TEST(Remeshing, KeptFacesMarkedThreeAreRefinedAtHalfTheKeptTarget) {
   const TriangleMesh out = isotropic_remesh(m, {}, kept, 2.0);
   const auto v = check_validity(out);
   EXPECT_TRUE(v.closed() && v.manifold() && v.oriented()) << v.summary();
-  double area[2] = {0, 0};
-  int count[2] = {0, 0};
-  for (const auto& t : out.triangles) {
-    const Vector3d& a = out.vertices[static_cast<std::size_t>(t[0])];
-    const Vector3d& b = out.vertices[static_cast<std::size_t>(t[1])];
-    const Vector3d& c = out.vertices[static_cast<std::size_t>(t[2])];
-    const double x = (a.x() + b.x() + c.x()) / 3;
-    if (std::abs(x - mid) < 5) continue;  // the border zone
-    const int side = x < mid ? 0 : 1;
-    area[side] += 0.5 * (b - a).cross(c - a).norm();
-    ++count[side];
-  }
-  ASSERT_GT(count[0], 100);
-  ASSERT_GT(count[1], 100);
-  const double ratio = (area[1] / count[1]) / (area[0] / count[0]);
+  const double ratio = mean_area_ratio(out, mid);
+  ASSERT_GT(ratio, 0);
   EXPECT_GT(ratio, 2.5);  // ideal (2 / 1)^2 = 4, as in the test above
   EXPECT_LT(ratio, 6.0);
 }
