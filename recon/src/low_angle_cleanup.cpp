@@ -109,7 +109,7 @@ struct Op {
 
 class Cleaner {
  public:
-  Cleaner(SurfaceMesh& m, const LowAngleCleanupParams& p) : m_(m), p_(p) {}
+  Cleaner(SurfaceMesh& m, const LowAngleCleanupParams& p, bool push_caps) : m_(m), p_(p), push_caps_(push_caps) {}
 
   // The best operation on face f: the one whose faces afterwards have the
   // largest smallest angle, if that beats the faces it replaces.
@@ -121,6 +121,7 @@ class Cleaner {
     consider_moves(f, best);
     consider_spikes(f, best);
     consider_excisions(f, best);
+    if (best.kind == Op::None && push_caps_) consider_cap_push(f, best);
     return best;
   }
 
@@ -520,53 +521,96 @@ class Cleaner {
     }
   }
 
+  // The faces around w (none when w is on a border).
+  std::vector<F> ring_of(V w) const {
+    std::vector<F> ring;
+    for (H g : CGAL::halfedges_around_target(m_.halfedge(w), m_)) {
+      if (m_.is_border(g)) return {};
+      ring.push_back(m_.face(g));
+    }
+    return ring;
+  }
+
+  // Vertex w of `ring` (its faces) moved to P, the rules of a move: within
+  // max_surface_offset_mm of the faces it leaves, no face turned by more
+  // than max_normal_change_deg; taken when the smallest angle afterwards
+  // beats the ring's and the best so far.
+  void consider_move_to(V w, const std::vector<F>& ring, const Vector3d& ring_normal, double old_min,
+                        const Vector3d& P, Op& best) const {
+    // Distance from P to the faces it leaves: how far the surface moves.
+    std::vector<Tri> old;
+    for (F g : ring) old.push_back(face_points(m_, g));
+    if (distance_to(P, old) > p_.max_surface_offset_mm) return;
+    double score = 180;
+    for (F g : ring) {
+      auto cs = corners(m_, g);
+      std::array<Vector3d, 3> q;
+      for (int j = 0; j < 3; ++j) q[static_cast<std::size_t>(j)] = cs[static_cast<std::size_t>(j)] == w ? P : pos(m_, cs[static_cast<std::size_t>(j)]);
+      const auto n_new = normal(q[0], q[1], q[2]), n_old = reference_normal(g, ring_normal);
+      if (!n_new || !n_old || angle_between_deg(*n_new, *n_old) > p_.max_normal_change_deg) return;
+      score = std::min(score, min_angle_deg(q[0], q[1], q[2]));
+    }
+    if (score > old_min && score > best.score) best = {Op::Move, m_.halfedge(w), P, score};
+  }
+
+  double ring_min_angle(const std::vector<F>& ring) const {
+    double old_min = 180;
+    for (F g : ring) old_min = std::min(old_min, face_min_angle(m_, g));
+    return old_min;
+  }
+
   // Move a corner of f within its tangent plane toward the centroid of its
   // neighbours (the full step and half of it), staying within
   // max_surface_offset_mm of the faces around it.
   void consider_moves(F f, Op& best) const {
     for (V w : corners(m_, f)) {
-      std::vector<F> ring;
+      const std::vector<F> ring = ring_of(w);
+      if (ring.empty()) return;
+      if (ring.size() < 3) continue;
       Vector3d centroid = Vector3d::Zero();
-      int k = 0;
-      for (H g : CGAL::halfedges_around_target(m_.halfedge(w), m_)) {
-        if (m_.is_border(g)) return;
-        ring.push_back(m_.face(g));
-        centroid += pos(m_, m_.source(g));
-        ++k;
-      }
-      if (k < 3) continue;
-      centroid /= k;
+      for (H g : CGAL::halfedges_around_target(m_.halfedge(w), m_)) centroid += pos(m_, m_.source(g));
+      centroid /= static_cast<double>(ring.size());
       const Vector3d W = pos(m_, w), n = vertex_normal(m_, w);
       const Vector3d step = (centroid - W) - (centroid - W).dot(n) * n;
       const Vector3d ring_normal = area_normal(ring);
-      double old_min = 180;
-      for (F g : ring) old_min = std::min(old_min, face_min_angle(m_, g));
-      for (double t : {1.0, 0.5}) {
-        const Vector3d P = W + t * step;
-        // Distance from P to the faces it leaves: how far the surface moves.
-        std::vector<Tri> old;
-        for (F g : ring) old.push_back(face_points(m_, g));
-        if (distance_to(P, old) > p_.max_surface_offset_mm) continue;
-        double score = 180;
-        bool ok = true;
-        for (F g : ring) {
-          auto cs = corners(m_, g);
-          std::array<Vector3d, 3> q;
-          for (int j = 0; j < 3; ++j) q[static_cast<std::size_t>(j)] = cs[static_cast<std::size_t>(j)] == w ? P : pos(m_, cs[static_cast<std::size_t>(j)]);
-          const auto n_new = normal(q[0], q[1], q[2]), n_old = reference_normal(g, ring_normal);
-          if (!n_new || !n_old || angle_between_deg(*n_new, *n_old) > p_.max_normal_change_deg) {
-            ok = false;
-            break;
-          }
-          score = std::min(score, min_angle_deg(q[0], q[1], q[2]));
-        }
-        if (ok && score > old_min && score > best.score) best = {Op::Move, m_.halfedge(w), P, score};
-      }
+      const double old_min = ring_min_angle(ring);
+      for (double t : {1.0, 0.5}) consider_move_to(w, ring, ring_normal, old_min, W + t * step, best);
+    }
+  }
+
+  // Where nothing else applies, a cap (a corner above 90 degrees) whose
+  // corner sits on a sharp ridge: its faces across the ridge turn any
+  // flip, collapse or removal by more than the normal limit, and the
+  // centroid of its neighbours lies across the ridge, so the tangential
+  // move leaves the cap as it is. Push the corner straight away from the
+  // opposite edge, within the cap's own plane, by a quarter, half, one
+  // and two times its height over that edge: the cap's two small angles
+  // grow, the ridge stays where it is, and the move's rules hold (a
+  // sensitivity-study frame, crescent with 3 mm breath-hold shifts, kept
+  // a 9.5 degree cap, 159.7 degrees at the corner, on a fold of 159 degrees).
+  void consider_cap_push(F f, Op& best) const {
+    const auto c = corners(m_, f);
+    for (std::size_t k = 0; k < 3; ++k) {
+      const V w = c[k];
+      const Vector3d W = pos(m_, w), A = pos(m_, c[(k + 1) % 3]), B = pos(m_, c[(k + 2) % 3]);
+      if ((A - W).dot(B - W) >= 0) continue;  // not the obtuse corner
+      const Vector3d e = B - A;
+      if (!(e.squaredNorm() > 0)) return;
+      const Vector3d foot = A + ((W - A).dot(e) / e.squaredNorm()) * e;
+      const double h = (W - foot).norm();
+      if (!(h > 0)) return;
+      const std::vector<F> ring = ring_of(w);
+      if (ring.size() < 3) return;
+      const Vector3d d = (W - foot) / h, ring_normal = area_normal(ring);
+      const double old_min = ring_min_angle(ring);
+      for (double t : {0.25, 0.5, 1.0, 2.0}) consider_move_to(w, ring, ring_normal, old_min, W + t * h * d, best);
+      return;
     }
   }
 
   SurfaceMesh& m_;
   const LowAngleCleanupParams& p_;
+  bool push_caps_;  // consider_cap_push where nothing else applies (the last run)
 };
 
 int count_below(const TriangleMesh& mesh, double deg) {
@@ -580,7 +624,8 @@ int count_below(const TriangleMesh& mesh, double deg) {
 
 namespace {
 // One run of the edits with p's limits (parameters checked).
-LowAngleCleanupResult cleanup_once(const TriangleMesh& mesh, const MeshValidity& input_validity, const LowAngleCleanupParams& p) {
+LowAngleCleanupResult cleanup_once(const TriangleMesh& mesh, const MeshValidity& input_validity, const LowAngleCleanupParams& p,
+                                   bool push_caps = false) {
   LowAngleCleanupResult r;
   r.mesh = mesh;
   r.validity = input_validity;
@@ -593,7 +638,7 @@ LowAngleCleanupResult cleanup_once(const TriangleMesh& mesh, const MeshValidity&
   constexpr double keep_out_mm = 3.0;
   for (int attempt = 0; attempt < 3; ++attempt) {
     SurfaceMesh m = detail::to_surface_mesh(mesh, "low-angle cleanup");
-    Cleaner cleaner(m, p);
+    Cleaner cleaner(m, p, push_caps);
     LowAngleCleanupResult tr;
     std::unordered_set<std::uint32_t> touched;
     auto kept_out = [&](F f) {
@@ -663,26 +708,28 @@ LowAngleCleanupResult improve_low_angle_triangles(const TriangleMesh& mesh, cons
   LowAngleCleanupResult r = cleanup_once(mesh, input_validity, p);
   // What a run left, once more from its result with wider limits: the
   // normal limit step by step, then also the spike volume, then also the
-  // surface offset. Each is kept only when it leaves fewer; a limit that is
-  // not wider than the one before adds no run.
-  std::vector<LowAngleCleanupParams> wider;
+  // surface offset; last, with the widest limits, caps may be pushed open
+  // (consider_cap_push). Each is kept only when it leaves fewer; a limit
+  // that is not wider than the one before adds no run.
+  std::vector<std::pair<LowAngleCleanupParams, bool>> wider;
   LowAngleCleanupParams q = p;
   for (double n : p.retry_normal_change_deg)
     if (n > q.max_normal_change_deg) {
       q.max_normal_change_deg = n;
-      wider.push_back(q);
+      wider.emplace_back(q, false);
     }
   if (p.retry_spike_volume_mm3 > q.max_spike_volume_mm3) {
     q.max_spike_volume_mm3 = p.retry_spike_volume_mm3;
-    wider.push_back(q);
+    wider.emplace_back(q, false);
   }
   if (p.retry_surface_offset_mm > q.max_surface_offset_mm) {
     q.max_surface_offset_mm = p.retry_surface_offset_mm;
-    wider.push_back(q);
+    wider.emplace_back(q, false);
   }
-  for (const LowAngleCleanupParams& limits : wider) {
+  if (p.cap_push_retry) wider.emplace_back(q, true);
+  for (const auto& [limits, push_caps] : wider) {
     if (r.below_after == 0 || p.max_passes == 0) break;
-    LowAngleCleanupResult next = cleanup_once(r.mesh, r.validity, limits);
+    LowAngleCleanupResult next = cleanup_once(r.mesh, r.validity, limits, push_caps);
     if (next.reverted || next.below_after >= r.below_after) continue;
     next.below_before = r.below_before;
     next.flips += r.flips;

@@ -235,6 +235,7 @@ json to_json(const ReconParams& p) {
                          {"retry_normal_change_deg", p.low_angle.retry_normal_change_deg},
                          {"retry_spike_volume_mm3", p.low_angle.retry_spike_volume_mm3},
                          {"retry_surface_offset_mm", p.low_angle.retry_surface_offset_mm},
+                         {"cap_push_retry", p.low_angle.cap_push_retry},
                          {"max_surface_offset_mm", p.low_angle.max_surface_offset_mm},
                          {"max_passes", p.low_angle.max_passes}, {"spike_angle_sum_deg", p.low_angle.spike_angle_sum_deg},
                          {"max_spike_volume_mm3", p.low_angle.max_spike_volume_mm3},
@@ -358,13 +359,14 @@ ReconParams recon_params_from_json(const json& j, const std::string& w) {
     const std::string wl = w + ".low_angle";
     require_known_keys(s, {"enabled", "min_angle_deg", "max_normal_change_deg", "max_surface_offset_mm", "max_passes",
                            "spike_angle_sum_deg", "max_spike_volume_mm3", "max_tip_faces", "retry_normal_change_deg",
-                           "retry_spike_volume_mm3", "retry_surface_offset_mm"}, wl);
+                           "retry_spike_volume_mm3", "retry_surface_offset_mm", "cap_push_retry"}, wl);
     read_field(s, "enabled", p.low_angle.enabled, wl);
     read_field(s, "min_angle_deg", p.low_angle.min_angle_deg, wl);
     read_field(s, "max_normal_change_deg", p.low_angle.max_normal_change_deg, wl);
     read_field(s, "retry_normal_change_deg", p.low_angle.retry_normal_change_deg, wl);
     read_field(s, "retry_spike_volume_mm3", p.low_angle.retry_spike_volume_mm3, wl);
     read_field(s, "retry_surface_offset_mm", p.low_angle.retry_surface_offset_mm, wl);
+    read_field(s, "cap_push_retry", p.low_angle.cap_push_retry, wl);
     read_field(s, "max_surface_offset_mm", p.low_angle.max_surface_offset_mm, wl);
     read_field(s, "max_passes", p.low_angle.max_passes, wl);
     read_field(s, "spike_angle_sum_deg", p.low_angle.spike_angle_sum_deg, wl);

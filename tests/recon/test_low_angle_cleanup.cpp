@@ -3,6 +3,7 @@
 // comes back without triangles below 10 degrees, valid, and on the sphere.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 
@@ -516,4 +517,48 @@ TEST(LowAngleCleanup, ExcisesATipAndCollapsesTheNeedleItLeaves) {
   EXPECT_TRUE(full.valid()) << full.summary();
   EXPECT_EQ(full.genus, 0);
   for (const auto& x : r.mesh.vertices) EXPECT_LE(std::abs(x.norm() - kRadius), 0.25 + 0.077);
+}
+
+// A cap (159.7 degrees at one corner, 9.5 at another) whose obtuse corner
+// sits on a ridge folded by 159 degrees, on the sensitivity study's
+// crescent with 3 mm breath-hold shifts (subject-01, ES frame 8, default
+// parameters): every flip, collapse and removal there turns a face across
+// the ridge by more than 90 degrees, and the tangential move goes toward
+// neighbours across the ridge: without the last run (cap_push_retry) the
+// cleanup leaves it (smallest angle 9.52 degrees, the only triangle below
+// 10 in the study's rows of default parameters until 2026-12-20). That run
+// moves the corner away from the opposite edge within the cap's plane.
+TEST(LowAngleCleanup, CapOnASharpRidgeIsPushedOpen) {
+  const auto study = studies::read_study(std::string(RVBENCH_SOURCE_DIR) + "/studies/sensitivity.json");
+  const auto variant = std::find_if(study.variants.begin(), study.variants.end(),
+                                    [](const studies::Variant& v) { return v.name == "shift-3mm"; });
+  ASSERT_NE(variant, study.variants.end());
+  ASSERT_FALSE(study.subjects.empty());
+  const auto series = phantoms::generate_series(variant->spec, study.subjects[0], 0);
+  ReconParams raw;
+  raw.low_angle.enabled = false;
+  const FrameReconstruction fr = reconstruct_frame(series.contours, 8, raw);
+  ASSERT_TRUE(fr.validity.valid()) << fr.validity.summary();
+  ASSERT_GT(mesh_quality(fr.mesh).count_min_angle_below_10, 0);
+  LowAngleCleanupParams no_push;
+  no_push.cap_push_retry = false;
+  const LowAngleCleanupResult without = improve_low_angle_triangles(fr.mesh, fr.validity, no_push);
+  ASSERT_GT(without.below_after, 0) << "the other edits clear this frame: the test checks nothing";
+  const LowAngleCleanupResult r = improve_low_angle_triangles(fr.mesh, fr.validity);
+  EXPECT_FALSE(r.reverted);
+  EXPECT_EQ(r.below_after, 0);
+  EXPECT_EQ(r.retries_kept, without.retries_kept + 1);
+  EXPECT_GT(r.moves, without.moves);
+  const auto q = mesh_quality(r.mesh);
+  EXPECT_EQ(q.count_min_angle_below_10, 0);
+  const MeshValidity v = check_validity(r.mesh);
+  EXPECT_TRUE(v.valid()) << v.summary();
+  EXPECT_EQ(v.genus, fr.validity.genus);
+  // Local edits of at most 0.5 mm (the widest retry's offset) over a few
+  // mm^2: the volume stays within 0.01 mL.
+  EXPECT_NEAR(mesh_volume_ml(r.mesh), mesh_volume_ml(fr.mesh), 0.01);
+  // The same through reconstruct_frame, as the study runs it.
+  const FrameReconstruction full = reconstruct_frame(series.contours, 8);
+  EXPECT_EQ(mesh_quality(full.mesh).count_min_angle_below_10, 0);
+  EXPECT_EQ(full.groups.at(0).low_angle_after, 0);
 }

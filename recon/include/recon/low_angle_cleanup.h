@@ -45,6 +45,19 @@ struct LowAngleCleanupParams {
   /// Then edits that move the surface by up to this (mm; not above
   /// max_surface_offset_mm: skipped).
   double retry_surface_offset_mm = 0.5;
+  /// Last, with the widest limits, one more run in which a cap (a corner
+  /// above 90 degrees) that no other edit improves is pushed open: its
+  /// obtuse corner moved straight away from the opposite edge within the
+  /// cap's plane, by 1/4, 1/2, 1 or 2 times its height over that edge,
+  /// under the rules of a move. Such a cap sits on a sharp ridge, where
+  /// every flip, collapse or removal turns a face across the ridge by more
+  /// than the normal limit and the tangential move heads across it: one was
+  /// the only triangle below 10 degrees (9.52) in the sensitivity study's
+  /// rows of default parameters (crescent, 3 mm breath-hold shifts). A run
+  /// of its own, so that where the other edits suffice nothing changes:
+  /// pushing caps in every run changed the order of the edits and left one
+  /// ablation frame a triangle below 10 degrees that the runs without it clear.
+  bool cap_push_retry = true;
   /// No operation moves the surface by more than this (mm): a flip the
   /// distance between the old and new face pairs, a collapse or move the
   /// moved vertex's distance from the faces it leaves, a valence-3 removal
