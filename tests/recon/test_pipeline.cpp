@@ -152,7 +152,9 @@ TEST(PointSet, OutflowBodyValvePlaneIsFollowedAsAPartialPlane) {
   // the septal arc (worst interpolated point 6.28 mm off the true surface).
   // Found as a partial plane and followed (cut_planes.h, off by default):
   // measured 2.85 mm, the rest at the body's top and the tube's lower end
-  // (issue 3's 1 mm is not met on this phantom).
+  // (issue 3's 1 mm is not met on this phantom). The 2.85 mm point is the
+  // septal horn's tip at 9.6 mm, where the plane's line runs along the
+  // horn and clips it lengthwise (README, "Known gaps").
   const auto series = one_frame("rv-outflow");
   const auto shape = series.truth.frame_shape(0);
   auto worst_interpolated = [&](const ReconParams& p, std::vector<CutPlane>* planes) {
