@@ -19,7 +19,14 @@ fs::path temporary_beside(const fs::path& path) {
   static std::atomic<unsigned long> counter{0};
   const auto tag = std::to_string(::getpid()) + "-" + std::to_string(counter++);
   // Keep the extension last: some writers choose the format by extension.
-  return path.parent_path() / ("." + path.stem().string() + ".tmp-" + tag + path.extension().string());
+  // Appended piece by piece: g++ 12 -O3 warns (-Wrestrict, a false
+  // positive) on "literal" + std::string&&.
+  std::string name = ".";
+  name += path.stem().string();
+  name += ".tmp-";
+  name += tag;
+  name += path.extension().string();
+  return path.parent_path() / name;
 }
 
 void ensure_parent(const fs::path& path) {

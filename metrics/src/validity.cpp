@@ -102,7 +102,7 @@ std::vector<int> faces_near(const TriangleMesh& m, const std::vector<int>& chang
   std::vector<int> out;
   if (boxes.empty()) return out;
   cell = std::max(cell, 1e-9);
-  auto key = [cell](long long i, long long j, long long k) { return (i * 73856093LL) ^ (j * 19349663LL) ^ (k * 83492791LL); };
+  auto key = [](long long i, long long j, long long k) { return (i * 73856093LL) ^ (j * 19349663LL) ^ (k * 83492791LL); };
   auto index = [cell](double x) { return static_cast<long long>(std::floor(x / cell)); };
   std::unordered_map<long long, std::vector<int>> grid;
   for (std::size_t b = 0; b < boxes.size(); ++b)

@@ -288,7 +288,9 @@ TEST(Solid, ReferenceMeshesAreValidSurfaces) {
       }
       EXPECT_LT(short_of, static_cast<int>(m.vertices.size() / 100)) << family << " at " << edge << " mm";
       EXPECT_LT(worst, 0.35 * edge) << family << " at " << edge << " mm";
-      if (std::string(family) == "ellipsoid") EXPECT_EQ(short_of, 0);
+      if (std::string(family) == "ellipsoid") {
+        EXPECT_EQ(short_of, 0);
+      }
     }
   // At 0.75 mm too, where the grid held samples within 1e-8 of zero.
   EXPECT_TRUE(check_validity(make_ellipsoid({})->reference_mesh(0.75)).valid());

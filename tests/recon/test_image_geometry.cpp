@@ -30,7 +30,7 @@ TEST(ImageGeometry, PixelSpacingOrderIsDicom) {
 
 TEST(ImageGeometry, RoundTripWithin1e9mm) {
   const SliceGeometry g = oblique();
-  for (const Vector2d ij : {Vector2d(0, 0), Vector2d(12.25, 200.5), Vector2d(255, 3), Vector2d(-4, 77.125)}) {
+  for (const Vector2d& ij : {Vector2d(0, 0), Vector2d(12.25, 200.5), Vector2d(255, 3), Vector2d(-4, 77.125)}) {
     const Vector3d p = pixel_to_patient(g, ij);
     EXPECT_NEAR(distance_from_plane(g, p), 0.0, 1e-9);
     const Vector2d back = patient_to_pixel(g, p);

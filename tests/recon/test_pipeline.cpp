@@ -589,7 +589,7 @@ ContourSet square_stack(int slices, double tilt = 0) {
   Frame f;
   for (int k = 0; k < slices; ++k) {
     Slice s;
-    s.id = "s" + std::to_string(k);
+    s.id = std::string(1, 's').append(std::to_string(k));  // not "s" + ...: g++ 12's -Wrestrict false positive
     s.geometry.image_position_patient = {0, 0, 8.0 * k};
     if (k == 1 && tilt != 0) {
       s.geometry.column_direction = Vector3d(0, std::cos(tilt), std::sin(tilt));
