@@ -263,8 +263,7 @@ class Cleaner {
     for (V x : {u, v})
       for (F g : CGAL::faces_around_target(m_.halfedge(x), m_))
         if (g != SurfaceMesh::null_face() && std::find(ring.begin(), ring.end(), g) == ring.end()) ring.push_back(g);
-    double old_min = 180;
-    for (F g : ring) old_min = std::min(old_min, face_min_angle(m_, g));
+    const double old_min = ring_min_angle(ring);
     const Vector3d U = pos(m_, u), Vv = pos(m_, v);
     const Vector3d nu = vertex_normal(m_, u), nv = vertex_normal(m_, v);
     const Vector3d ring_normal = area_normal(ring);
