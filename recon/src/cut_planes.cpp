@@ -334,12 +334,19 @@ std::vector<CutPlane> detect_cut_planes(const ContourStack& stack, const CutPlan
       });
       bounds_one_side = bounds_one_side && dense;
       // A plane whose chords all have their contours wholly behind them but
-      // that some other contour crosses is no partial plane: the crossing
-      // structure shows on no chord's layer (noisy walls poking through a
-      // valve plane do that). A partial plane has a partial chord.
+      // that some other contour crosses is no plane in the first pass (noisy
+      // walls poking through a valve plane do that). In the second it is a
+      // partial plane when it bounds one side as above: toward end systole a
+      // steep valve plane meets the body on layers that the tract does not
+      // cross, so no chord is partial, while on a layer beyond them only the
+      // tract is left (the RV with outflow tract phantom: found so in 4 of
+      // its 10 frames, where interpolation along the correspondence had put
+      // points up to 9.2 mm off the true surface). Otherwise a partial
+      // plane has a partial chord.
       const bool partial_chord = std::any_of(best.begin(), best.end(), [&](std::size_t q) { return chords[q].partial; });
-      if ((!bounds || pass == 1) && !partial_chord) continue;
-      plane.partial = partial_chord;
+      const bool whole_partial = pass == 1 && !partial_chord && !bounds && bounds_one_side;
+      if ((!bounds || pass == 1) && !partial_chord && !whole_partial) continue;
+      plane.partial = partial_chord || whole_partial;
       if (plane.partial && (!params.partial_planes || !bounds_one_side)) continue;
       plane.max_residual_mm = best_residual;
       for (std::size_t q : best) {

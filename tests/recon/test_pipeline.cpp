@@ -179,6 +179,44 @@ TEST(PointSet, OutflowBodyValvePlaneIsFollowedAsAPartialPlane) {
   EXPECT_GT(without, 6.0);
 }
 
+TEST(PointSet, OutflowBodyValvePlaneIsFoundOverTheCycle) {
+  // The same phantom over a beating cycle (10 frames). Toward end systole the
+  // body's 15 deg valve plane, whose line moves 30 mm across a section per
+  // 8 mm slice, meets the body on layers that the tract does not cross:
+  // both its chords are whole, and the tract crosses the plane elsewhere.
+  // Such a plane is partial when it bounds one side (every contour on the
+  // apical side inside, only the tract on a layer of the other), and it was
+  // not found in 6 of the 10 frames before 2026-12-21; those gaps went
+  // along the correspondence, up to 9.17 mm off the true surface.
+  // Measured: found in 8 frames (not 3 and 7, where only one layer meets
+  // the plane along 8 mm or more); their worst interpolated points 2.79-4.47
+  // mm, against 3.86-9.17 mm in frames 1, 2, 5 and 8 before (issue 3's 1 mm
+  // is not met on this phantom; README, "Known gaps").
+  phantoms::PhantomSpec spec;
+  spec.family = "rv-outflow";
+  spec.motion.frames = 10;
+  const auto series = phantoms::generate_series(spec, phantoms::Subject{"s", 'F', 30, 1.6, 900, 0, 0});
+  const Vector3d body(0, -std::sin(15 * std::numbers::pi / 180), std::cos(15 * std::numbers::pi / 180));
+  int found = 0;
+  for (int frame = 0; frame < 10; ++frame) {
+    const auto sets = frame_point_sets(series.contours, frame);
+    ASSERT_EQ(sets.size(), 1u);
+    bool body_plane = false;
+    for (const auto& cp : sets[0].cut_planes) body_plane = body_plane || (cp.partial && cp.normal.dot(body) > std::cos(1.0 * std::numbers::pi / 180));
+    found += body_plane;
+    if (frame == 3 || frame == 7) continue;
+    EXPECT_TRUE(body_plane) << "frame " << frame;
+    if (frame != 1 && frame != 5) continue;  // two of the four frames it gained (distances take a while)
+    const auto shape = series.truth.frame_shape(frame);
+    double worst = 0;
+    for (std::size_t i = 0; i < sets[0].points.size(); ++i)
+      if (sets[0].kinds[i] == PointKind::Interpolated)
+        worst = std::max(worst, std::abs(shape->closest_surface_point(sets[0].points[i]).signed_distance_mm));
+    EXPECT_LT(worst, frame == 1 ? 3.0 : 3.5) << "frame " << frame << " (measured 2.79 and 3.13 mm; 4.40 and 9.17 without the plane)";
+  }
+  EXPECT_GE(found, 8);
+}
+
 TEST(PointSet, OutflowTractJunctionRemeshesWithoutLowAngles) {
   // phantom-accuracy's outflow case at 8 mm, ED (150 mL): with partial
   // planes the cut has a thin blade of tets where the tube's lower end

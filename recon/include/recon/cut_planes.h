@@ -69,7 +69,15 @@ struct CutPlaneParams {
   /// distance fall in all 5, the Hausdorff distance in 4; volume error
   /// -1.57 -> -2.20 % at 10 mm, better or equal elsewhere. Every other
   /// shipped study row (paper cohort, real cases, sensitivity, gate) is the
-  /// same either way.
+  /// same either way. Since 2026-12-21 also a plane whose chords are all
+  /// whole but that bounds one side (detect_cut_planes): on that phantom
+  /// over 10 frames the body's plane is found in 8 frames instead of 4, and
+  /// the worst interpolated point of frames 1, 2, 5 falls from 4.40, 8.80,
+  /// 9.17 to 2.79, 3.35, 3.13 mm. In the studies it changes phantom-accuracy's
+  /// outflow ES at 5 and 8 mm (mean and 95th percentile distance fall;
+  /// Hausdorff 3.90 -> 4.34 mm at 5 mm; volume error -1.44 -> -1.25 % at 5 mm,
+  /// -2.61 -> -3.10 % at 8 mm) and the volumes of two noisy paper-cohort
+  /// frames outside ED/ES (errors -1.48 -> -0.69 % and -2.81 -> -2.14 %).
   bool partial_planes = true;
   /// A partial plane's chords must hold a vertex at least every this many
   /// mm (exact sections are sampled at 0.5 mm; a contour traced along the
