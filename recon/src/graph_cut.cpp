@@ -234,25 +234,33 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
   std::vector<Vector3d> pts;
   std::vector<int> plane;
   {
-    std::unordered_map<long long, std::vector<int>> grid;
-    const double cell = std::max(params.merge_tolerance_mm, 1e-9) * 4;
-    auto key = [&](long long i, long long j, long long k) { return (i * 73856093LL) ^ (j * 19349663LL) ^ (k * 83492791LL); };
-    for (std::size_t i = 0; i < ps.points.size(); ++i) {
-      const Vector3d& p = ps.points[i];
-      const long long gi = static_cast<long long>(std::floor(p.x() / cell)), gj = static_cast<long long>(std::floor(p.y() / cell)),
-                      gk = static_cast<long long>(std::floor(p.z() / cell));
-      bool dup = false;
-      for (long long a = -1; a <= 1 && !dup; ++a)
-        for (long long b = -1; b <= 1 && !dup; ++b)
-          for (long long c = -1; c <= 1 && !dup; ++c) {
-            auto it = grid.find(key(gi + a, gj + b, gk + c));
-            if (it == grid.end()) continue;
-            for (int q : it->second)
-              if ((pts[static_cast<std::size_t>(q)] - p).norm() < params.merge_tolerance_mm) dup = true;
-          }
-      if (dup) continue;
-      grid[key(gi, gj, gk)].push_back(static_cast<int>(pts.size()));
-      pts.push_back(p);
+    // A point is dropped when an earlier kept point lies within the
+    // tolerance. Such pairs are found by a sweep along x (near-duplicates
+    // are rare; a hash grid of the points took 7 ms of a 10k-point frame),
+    // then decided in input order: whether a point is kept depends only on
+    // pairs with earlier points, which are decided before it.
+    const double tol = params.merge_tolerance_mm;
+    const std::size_t n = ps.points.size();
+    std::vector<std::uint32_t> order;
+    order.reserve(n);
+    for (std::size_t i = 0; i < n; ++i)
+      if (ps.points[i].allFinite()) order.push_back(static_cast<std::uint32_t>(i));  // others are kept: the Delaunay step names them
+    std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+      const double xa = ps.points[a].x(), xb = ps.points[b].x();
+      return xa < xb || (xa == xb && a < b);
+    });
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> close;  // (later, earlier) in input order
+    for (std::size_t a = 0; a < order.size(); ++a)
+      for (std::size_t b = a + 1; b < order.size() && ps.points[order[b]].x() - ps.points[order[a]].x() < tol; ++b)
+        if ((ps.points[order[a]] - ps.points[order[b]]).norm() < tol)
+          close.emplace_back(std::max(order[a], order[b]), std::min(order[a], order[b]));
+    std::sort(close.begin(), close.end());
+    std::vector<std::uint8_t> kept(n, 1);
+    for (const auto& [later, earlier] : close)
+      if (kept[earlier]) kept[later] = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!kept[i]) continue;
+      pts.push_back(ps.points[i]);
       plane.push_back(ps.plane_of_point[i]);
     }
   }
