@@ -235,23 +235,28 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
   std::vector<int> plane;
   {
     // A point is dropped when an earlier kept point lies within the
-    // tolerance. Such pairs are found by a sweep along x (near-duplicates
-    // are rare; a hash grid of the points took 7 ms of a 10k-point frame),
-    // then decided in input order: whether a point is kept depends only on
-    // pairs with earlier points, which are decided before it.
+    // tolerance. Such pairs are found by a sweep along a direction that no
+    // axis or slice plane shares (points of one slice can share an x, never
+    // a projection on it; near-duplicates are rare, and a hash grid of the
+    // points took 7 ms of a 10k-point frame), then decided in input order:
+    // whether a point is kept depends only on pairs with earlier points,
+    // which are decided before it.
     const double tol = params.merge_tolerance_mm;
     const std::size_t n = ps.points.size();
+    const Vector3d sweep = Vector3d(1, std::sqrt(2.0), std::sqrt(3.0)).normalized();
+    std::vector<double> key(n, 0.0);
     std::vector<std::uint32_t> order;
     order.reserve(n);
     for (std::size_t i = 0; i < n; ++i)
-      if (ps.points[i].allFinite()) order.push_back(static_cast<std::uint32_t>(i));  // others are kept: the Delaunay step names them
-    std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
-      const double xa = ps.points[a].x(), xb = ps.points[b].x();
-      return xa < xb || (xa == xb && a < b);
-    });
+      if (ps.points[i].allFinite()) {  // others are kept: the Delaunay step names them
+        key[i] = sweep.dot(ps.points[i]);
+        order.push_back(static_cast<std::uint32_t>(i));
+      }
+    std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return key[a] < key[b] || (key[a] == key[b] && a < b); });
     std::vector<std::pair<std::uint32_t, std::uint32_t>> close;  // (later, earlier) in input order
+    const double window = tol + 1e-9;  // the projections' rounding must not hide a pair; the distance decides
     for (std::size_t a = 0; a < order.size(); ++a)
-      for (std::size_t b = a + 1; b < order.size() && ps.points[order[b]].x() - ps.points[order[a]].x() < tol; ++b)
+      for (std::size_t b = a + 1; b < order.size() && key[order[b]] - key[order[a]] < window; ++b)
         if ((ps.points[order[a]] - ps.points[order[b]]).norm() < tol)
           close.emplace_back(std::max(order[a], order[b]), std::min(order[a], order[b]));
     std::sort(close.begin(), close.end());
