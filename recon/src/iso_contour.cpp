@@ -99,29 +99,43 @@ ScalarGrid2 signed_distance_grid(const std::vector<Polygon2>& polys, const Eigen
   SampleTree tree(2, samples, nanoflann::KDTreeSingleIndexAdaptorParams(10));
   tree.buildIndex();
   std::vector<std::pair<unsigned, double>> near;
-  for (int j = 0; j < g.ny; ++j)
+  for (int j = 0; j < g.ny; ++j) {
+    // The sample whose edges were nearest to the previous cell of the row:
+    // its edges bound the next cell's distance (within a cell of it, so the
+    // radius search stays tight) without a nearest-neighbour search.
+    std::size_t previous = 0;
     for (int i = 0; i < g.nx; ++i) {
       const Eigen::Vector2d q = lo + Eigen::Vector2d(i * h, j * h);
-      unsigned nearest = 0;
-      double nearest2 = 0;
-      tree.knnSearch(q.data(), 1, &nearest, &nearest2);
       auto edges_of = [&](std::size_t sample) {
         const auto [pi, e] = samples.edge[sample];
         const auto& p = polys[pi];
         return std::min(edge_distance2(q, p, e), edge_distance2(q, p, (e + p.size() - 1) % p.size()));
       };
-      double best = edges_of(nearest);
-      // A closer edge has its nearest point to q within step / 2 of one of
-      // its samples (or at a vertex, itself a sample), so that sample lies
-      // within sqrt(best + step^2 / 4) of q.
+      if (i == 0) {
+        unsigned nearest = 0;
+        double nearest2 = 0;
+        tree.knnSearch(q.data(), 1, &nearest, &nearest2);
+        previous = nearest;
+      }
+      double best = edges_of(previous);
+      // Any upper bound will do: a closer edge has its nearest point to q
+      // within step / 2 of one of its samples (or at a vertex, itself a
+      // sample), so that sample lies within sqrt(best + step^2 / 4) of q.
       near.clear();
       tree.radiusSearch(q.data(), (best + 0.25 * step * step) * (1 + 1e-12) + 1e-18, near,
                         nanoflann::SearchParams(32, 0, false));
-      for (const auto& hit : near) best = std::min(best, edges_of(hit.first));
+      for (const auto& hit : near) {
+        const double d2 = edges_of(hit.first);
+        if (d2 < best) {
+          best = d2;
+          previous = hit.first;
+        }
+      }
       const std::size_t c = static_cast<std::size_t>(j) * static_cast<std::size_t>(g.nx) + static_cast<std::size_t>(i);
       const double d = std::sqrt(best);
       g.values[c] = inside[c] ? -d : d;
     }
+  }
   return g;
 }
 
