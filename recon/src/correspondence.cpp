@@ -97,32 +97,85 @@ struct Band {
 // both); a node's costs come from one call, so what they share is
 // computed once.
 template <class StepCosts>
-Band least_cost_path(std::size_t na, std::size_t nb, const StepCosts& step_costs) {
+Band least_cost_path(std::size_t na, std::size_t nb, bool pruned, const StepCosts& step_costs) {
   const std::size_t w = nb + 1;
-  std::vector<double> cost((na + 1) * w, std::numeric_limits<double>::infinity());
-  std::vector<std::uint8_t> from((na + 1) * w, 0);  // 1: along a, 2: along b, 3: both
-  cost[0] = 0;
-  for (std::size_t i = 0; i <= na; ++i)
-    for (std::size_t j = 0; j <= nb; ++j) {
-      if (i == 0 && j == 0) continue;
-      const std::array<double, 3> c = step_costs(i, j);
-      double best = std::numeric_limits<double>::infinity();
-      std::uint8_t step = 0;
-      if (i > 0) {
-        best = cost[(i - 1) * w + j] + c[0];
-        step = 1;
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  // An upper bound: the cost of one path, the staircase nearest the
+  // diagonal (diagonal steps where they exist), summed in path order as the
+  // recursion sums it. Then the optimum is at most `bound` (rounding is
+  // monotone), and so is every node on its path: the steps cost >= 0, up to
+  // rounding (1 - cos of unit normals can be -1e-16), which `limit`'s margin covers.
+  // A node costlier than that cannot lie on the optimal path, nor can what
+  // only it reaches, and is left out (pruned dynamic time warping, Silva and
+  // Batista 2016): the same optimum, the same path, tie for tie.
+  double bound = 0;
+  {
+    std::size_t i = 0, j = 0;
+    while (i < na || j < nb) {
+      const std::size_t ahead = (i + 1) * nb, behind = (j + 1) * na;  // compare (i+1)/na with (j+1)/nb
+      int step;  // 0 along a, 1 along b, 2 both
+      if (j == nb || (i < na && ahead < behind)) step = 0;
+      else if (i == na || ahead > behind) step = 1;
+      else step = 2;
+      if (step != 1) ++i;
+      if (step != 0) ++j;
+      double c = step_costs(i, j)[static_cast<std::size_t>(step)];
+      if (step == 2 && !std::isfinite(c)) {  // no diagonal step here: along a, then along b
+        c = step_costs(i, j - 1)[0];
+        bound += c;
+        c = step_costs(i, j)[1];
       }
-      if (j > 0 && cost[i * w + j - 1] + c[1] < best) {
-        best = cost[i * w + j - 1] + c[1];
-        step = 2;
-      }
-      if (i > 0 && j > 0 && cost[(i - 1) * w + j - 1] + c[2] < best) {
-        best = cost[(i - 1) * w + j - 1] + c[2];
-        step = 3;
-      }
-      cost[i * w + j] = best;
-      from[i * w + j] = step;
+      bound += c;
     }
+  }
+  const double limit = bound + 1e-9 * std::max(1.0, std::abs(bound));
+  std::vector<double> cost((na + 1) * w, inf);
+  std::vector<std::uint8_t> from((na + 1) * w, 0);  // 1: along a, 2: along b, 3: both
+  for (bool prune : {pruned && std::isfinite(bound), false}) {
+    cost[0] = 0;
+    // Columns of the previous row within the limit: [first, last].
+    std::size_t first = 0, last = 0;
+    for (std::size_t i = 0; i <= na; ++i) {
+      std::size_t row_first = nb + 1, row_last = 0;
+      for (std::size_t j = i == 0 ? 0 : first; j <= nb; ++j) {
+        if (i == 0 && j == 0) {
+          row_first = 0;
+          continue;
+        }
+        const std::array<double, 3> c = step_costs(i, j);
+        double best = inf;
+        std::uint8_t step = 0;
+        if (i > 0) {
+          best = cost[(i - 1) * w + j] + c[0];
+          step = 1;
+        }
+        if (j > 0 && cost[i * w + j - 1] + c[1] < best) {
+          best = cost[i * w + j - 1] + c[1];
+          step = 2;
+        }
+        if (i > 0 && j > 0 && cost[(i - 1) * w + j - 1] + c[2] < best) {
+          best = cost[(i - 1) * w + j - 1] + c[2];
+          step = 3;
+        }
+        cost[i * w + j] = best;
+        from[i * w + j] = step;
+        if (!prune || best <= limit) {
+          row_first = std::min(row_first, j);
+          row_last = j;
+        } else if (i > 0 && j > last) {
+          break;  // beyond the previous row's reach: only steps along b follow, from here
+        } else if (i == 0) {
+          break;
+        }
+      }
+      if (row_first > nb) break;  // nothing within the limit: cannot happen (the bound's path)
+      first = row_first;
+      last = row_last;
+    }
+    if (std::isfinite(cost[na * w + nb]) || !prune) break;
+    // Not reached within the limit (cannot happen, see above): all of it.
+    std::fill(cost.begin(), cost.end(), inf);
+  }
   Band band;
   band.cost = cost[na * w + nb];
   std::size_t i = na, j = nb;
@@ -159,7 +212,7 @@ Band best_band(const Polygon2& a, const Polygon2& b, std::size_t ia0, std::size_
   auto A = [&](std::size_t i) -> const Vector2d& { return a[(ia0 + i) % na]; };
   auto B = [&](std::size_t j) -> const Vector2d& { return b[(jb0 + j) % nb]; };
   if (params.method == CorrespondenceMethod::minimal_area)
-    return least_cost_path(na, nb, [&](std::size_t i, std::size_t j) {
+    return least_cost_path(na, nb, params.pruned, [&](std::size_t i, std::size_t j) {
       constexpr double none = std::numeric_limits<double>::infinity();  // no diagonal step: a band of triangles
       return std::array<double, 3>{i > 0 ? band_triangle_area(A(i - 1), A(i), B(j), gap_mm) : none,
                                    j > 0 ? band_triangle_area(B(j - 1), B(j), A(i), gap_mm) : none, none};
@@ -182,7 +235,7 @@ Band best_band(const Polygon2& a, const Polygon2& b, std::size_t ia0, std::size_
     qb[j] = nb_v[(jb0 + j) % nb];
   }
   const double inv_gap2 = 1.0 / (gap_mm * gap_mm), wn = params.normal_weight;
-  return least_cost_path(na, nb, [&](std::size_t i, std::size_t j) {
+  return least_cost_path(na, nb, params.pruned, [&](std::size_t i, std::size_t j) {
     const double pair = (pa[i] - pb[j]).squaredNorm() * inv_gap2 + wn * (1 - qa[i].dot(qb[j]));
     return std::array<double, 3>{pair * la[i], pair * lb[j], pair * (la[i] + lb[j])};
   });

@@ -1,6 +1,7 @@
 // Point correspondence between neighbouring contours (recon/correspondence.h).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -145,6 +146,62 @@ TEST(Correspondence, OutflowPhantomsGiveFinitePointSets) {
       for (const auto& ps : frame_point_sets(series.contours, 0, p))
         for (const auto& q : ps.points) ASSERT_TRUE(q.allFinite()) << thickness << " mm, " << method;
     }
+}
+
+TEST(Correspondence, PruningGivesTheFullSearchsPathToTheBit) {
+  // The pruned search leaves out nodes costlier than a known path; the path
+  // it returns must be the full search's, fraction for fraction, ties
+  // included. Pairs: noisy crescents (the cohort's contours: radial noise,
+  // shifted and scaled between layers, other vertex counts and starts), a
+  // cut circle beside a full one (the valve cut), identical contours (every
+  // diagonal step ties with a detour of equal cost at zero distance) and
+  // contours with repeated vertices (zero-length edges, normals of
+  // coincident points, where 1 - cos can round below zero).
+  std::mt19937 rng(20261221);
+  std::uniform_real_distribution<double> u(0, 1);
+  auto crescent = [&](double r, double depth, int n, double noise, Vector2d shift) {
+    Polygon2 p;
+    const int start = static_cast<int>(u(rng) * n);
+    for (int k = 0; k < n; ++k) {
+      const int i = (k + start) % n;
+      const double t = 2 * std::numbers::pi * i / n;
+      // A disc with a bite out of one side: the septum's bulge.
+      const double bite = depth * std::max(0.0, std::cos(t));
+      const double rr = r * (1 - bite) + noise * (2 * u(rng) - 1);
+      p.push_back(shift + Vector2d(rr * std::cos(t), 0.8 * rr * std::sin(t)));
+    }
+    return p;
+  };
+  std::vector<std::pair<Polygon2, Polygon2>> pairs;
+  for (int k = 0; k < 12; ++k) {
+    const double r = 15 + 20 * u(rng);
+    const Polygon2 a = crescent(r, 0.7 * u(rng), 60 + static_cast<int>(90 * u(rng)), 0.8, {0, 0});
+    const Polygon2 b = crescent(r * (0.8 + 0.3 * u(rng)), 0.7 * u(rng), 60 + static_cast<int>(90 * u(rng)), 0.8,
+                                {4 * u(rng) - 2, 4 * u(rng) - 2});
+    pairs.emplace_back(a, b);
+  }
+  pairs.emplace_back(cut_circle(20, 8), ellipse(20, 20, 126, 0));
+  pairs.emplace_back(ellipse(25, 15, 80, 0), ellipse(25, 15, 80, 0));
+  Polygon2 repeated = ellipse(18, 12, 50, 3);
+  for (std::size_t i = 0; i < repeated.size(); i += 7) repeated.insert(repeated.begin() + static_cast<long>(i), repeated[i]);
+  pairs.emplace_back(repeated, repeated);
+  pairs.emplace_back(repeated, ellipse(18, 12, 61, 0));
+  int compared = 0;
+  for (const auto& [a, b] : pairs)
+    for (auto method : {CorrespondenceMethod::matched_normals, CorrespondenceMethod::minimal_area})
+      for (double gap : {1.6, 8.0}) {
+        CorrespondenceParams full;
+        full.method = method;
+        full.pruned = false;
+        CorrespondenceParams pruned = full;
+        pruned.pruned = true;
+        const auto x = correspond_contours(a, b, gap, full);
+        const auto y = correspond_contours(a, b, gap, pruned);
+        ASSERT_EQ(x.fa, y.fa) << "pair " << compared / 4;
+        ASSERT_EQ(x.fb, y.fb) << "pair " << compared / 4;
+        ++compared;
+      }
+  EXPECT_EQ(compared, 4 * static_cast<int>(pairs.size()));
 }
 
 TEST(Correspondence, BadInputIsRejected) {

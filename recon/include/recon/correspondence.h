@@ -34,6 +34,13 @@ struct CorrespondenceParams {
   double normal_weight = 8;
   /// matched_normals: normals from the chord over this arc length either side (mm).
   double normal_smoothing_mm = 2;
+  /// minimal_area and matched_normals: leave out the path nodes that cost
+  /// more than a known path (the staircase nearest the diagonal), which the
+  /// least-cost path cannot pass (pruned dynamic time warping, Silva and
+  /// Batista 2016). The same path to the last bit, ties included; false
+  /// computes every node (for tests). Not a method parameter: results do
+  /// not depend on it, so it is not written with the others.
+  bool pruned = true;
 };
 
 struct ContourCorrespondence {
@@ -55,7 +62,8 @@ struct ContourCorrespondence {
 /// vertices, on planes gap_mm (> 0) apart. Throws InvalidInputError on
 /// fewer vertices, a zero or non-finite perimeter, a gap that is not
 /// positive and finite, or parameters out of range. Cost: O(na nb)
-/// for minimal_area (two passes), O(n^2) for arc_length.
+/// for minimal_area and matched_normals (two passes; pruning leaves out
+/// most nodes far from the diagonal), O(n^2) for arc_length.
 ContourCorrespondence correspond_contours(const Polygon2& a, const Polygon2& b, double gap_mm,
                                           const CorrespondenceParams& params = {});
 
