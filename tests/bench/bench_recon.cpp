@@ -4,10 +4,12 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <string>
 #include <vector>
 
 #include "phantoms/phantom.h"
 #include "recon/allocator.h"
+#include "recon/disc_summation.h"
 #include "recon/reconstruct.h"
 #include "studies/study.h"
 
@@ -22,6 +24,12 @@ const recon::ContourSet& crescent() {
     return phantoms::generate_series(spec, phantoms::Subject{"bench", 'F', 30, 1.6, 900, 150, 60}).contours;
   }();
   return set;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n == 0 ? 0.0 : n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 }  // namespace
 
@@ -81,11 +89,12 @@ static void BM_CohortCycle(benchmark::State& state) {
   const auto k = static_cast<std::size_t>(state.range(0));
   const auto series = phantoms::generate_series(study.variants.at(0).spec, study.subjects.at(k), static_cast<int>(k));
   const recon::ReconParams params = study.methods.at(0).params;
-  std::vector<double> total, points, delaunay, graph, extract, smooth, remesh;
+  std::vector<double> total, points, delaunay, graph, extract, smooth, remesh, slices;
   for (auto _ : state) {
     for (const auto& frame : series.contours.frames) {
       const auto r = recon::reconstruct_frame(series.contours, frame.index, params);
       benchmark::DoNotOptimize(r.volume_ml);
+      slices.push_back(r.contoured_slices);
       total.push_back(r.timings.total_ms);
       points.push_back(r.timings.points_ms);
       delaunay.push_back(r.timings.delaunay_ms);
@@ -95,13 +104,9 @@ static void BM_CohortCycle(benchmark::State& state) {
       remesh.push_back(r.timings.remesh_ms);
     }
   }
-  auto median = [](std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    const std::size_t n = v.size();
-    return n == 0 ? 0.0 : n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-  };
   state.SetLabel(study.subjects.at(k).id);
   state.counters["frames"] = static_cast<double>(total.size());
+  state.counters["slices"] = median(slices);
   state.counters["median_frame_ms"] = median(total);
   state.counters["max_frame_ms"] = total.empty() ? 0.0 : *std::max_element(total.begin(), total.end());
   state.counters["points_ms"] = median(points);
@@ -112,6 +117,45 @@ static void BM_CohortCycle(benchmark::State& state) {
   state.counters["remesh_ms"] = median(remesh);
 }
 BENCHMARK(BM_CohortCycle)->DenseRange(0, 9)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The issue states paper resolution as "about 10 short-axis slices"; the
+// cohort's frames have 7-16 contoured slices (median 12), and the cost grows
+// with the surface. Args (lo, hi): every frame of the ten subjects with lo
+// to hi contoured short-axis slices (RV), one at a time; the median frame
+// and its stages, so the cost at the issue's slice count is read directly.
+static void BM_CohortAtSlices(benchmark::State& state) {
+  static const studies::Study study = studies::read_study(RVBENCH_SOURCE_DIR "/studies/paper-cohort.json");
+  const auto lo = static_cast<int>(state.range(0)), hi = static_cast<int>(state.range(1));
+  state.SetLabel(lo == hi ? std::to_string(lo) + " slices" : std::to_string(lo) + "-" + std::to_string(hi) + " slices");
+  const recon::ReconParams params = study.methods.at(0).params;
+  std::vector<double> total, delaunay, remesh;
+  for (auto _ : state) {
+    for (std::size_t k = 0; k < study.subjects.size(); ++k) {
+      const auto series = phantoms::generate_series(study.variants.at(0).spec, study.subjects[k], static_cast<int>(k));
+      for (const auto& frame : series.contours.frames) {
+        const int n = recon::disc_summation_volume(frame).contoured_slices;
+        if (n < lo || n > hi) continue;
+        const auto r = recon::reconstruct_frame(series.contours, frame.index, params);
+        benchmark::DoNotOptimize(r.volume_ml);
+        total.push_back(r.timings.total_ms);
+        delaunay.push_back(r.timings.delaunay_ms);
+        remesh.push_back(r.timings.remesh_ms);
+      }
+    }
+  }
+  state.counters["frames"] = static_cast<double>(total.size());
+  state.counters["median_frame_ms"] = median(total);
+  state.counters["delaunay_ms"] = median(delaunay);
+  state.counters["remesh_ms"] = median(remesh);
+}
+BENCHMARK(BM_CohortAtSlices)
+    ->Args({9, 11})
+    ->Args({10, 10})
+    ->Args({12, 12})
+    ->Args({14, 14})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // As the rvbench program does: frames reuse each other's freed memory.
 int main(int argc, char** argv) {
