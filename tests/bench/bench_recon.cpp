@@ -26,6 +26,19 @@ const recon::ContourSet& crescent() {
   return set;
 }
 
+// The RV with its outflow tract (frame 0, 8 mm slices, exact contours):
+// a branching, a tract rising through the body's valve plane (partial
+// cut planes), the hardest part-1 case of the phantoms.
+const recon::ContourSet& outflow() {
+  static const recon::ContourSet set = [] {
+    phantoms::PhantomSpec spec;
+    spec.family = "rv-outflow";
+    spec.motion.frames = 1;
+    return phantoms::generate_series(spec, phantoms::Subject{"bench", 'F', 30, 1.6, 900, 0, 0}).contours;
+  }();
+  return set;
+}
+
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const std::size_t n = v.size();
@@ -70,14 +83,17 @@ static void BM_PointSetStages(benchmark::State& state) {
   // per frame. Arg 0: the default, which interpolates this crescent's three
   // basal gaps across its valve plane (points.cut_planes); 1: those gaps by
   // the sweep instead (points.sweep_slope 2, cut planes off); 2: along the
-  // correspondence only (both off).
+  // correspondence only (both off); 3: the RV-with-outflow phantom with the
+  // defaults.
   recon::ReconParams p;
-  if (state.range(0) >= 1) p.points.cut_planes.enabled = false;
-  if (state.range(0) == 1) p.points.sweep_slope = 2;
-  state.SetLabel(state.range(0) == 0 ? "cut planes" : state.range(0) == 1 ? "sweep" : "correspondence");
-  for (auto _ : state) benchmark::DoNotOptimize(recon::frame_point_sets(crescent(), 0, p).size());
+  const int arg = static_cast<int>(state.range(0));
+  if (arg == 1 || arg == 2) p.points.cut_planes.enabled = false;
+  if (arg == 1) p.points.sweep_slope = 2;
+  const recon::ContourSet& set = arg == 3 ? outflow() : crescent();
+  state.SetLabel(arg == 0 ? "cut planes" : arg == 1 ? "sweep" : arg == 2 ? "correspondence" : "rv-outflow");
+  for (auto _ : state) benchmark::DoNotOptimize(recon::frame_point_sets(set, 0, p).size());
 }
-BENCHMARK(BM_PointSetStages)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_PointSetStages)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The measure: the median wall time per frame over a cardiac cycle
 // at paper resolution, one frame at a time on one core. Arg k: subject k of
