@@ -13,6 +13,7 @@
 #include "recon/iso_contour.h"
 #include "recon/polygon.h"
 #include "recon/reconstruct.h"
+#include "phantom_series.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;
@@ -358,10 +359,7 @@ TEST(CutPlanes, CrescentValvePlaneIsFoundAndFollowed) {
   // The crescent phantom's 15 deg valve plane (normal (0, -sin 15, cos 15)
   // in its own frame, identity pose) cuts its three basal slices at 8 mm;
   // the three gaps below them are interpolated across it.
-  phantoms::PhantomSpec spec;
-  spec.family = "crescent-rv";
-  spec.motion.frames = 1;
-  const auto series = phantoms::generate_series(spec, phantoms::Subject{"s", 'F', 30, 1.6, 900, 0, 0});
+  const auto series = test_support::exact_series("crescent-rv");
   const auto sets = frame_point_sets(series.contours, 0);
   ASSERT_EQ(sets.size(), 1u);
   ASSERT_EQ(sets[0].cut_planes.size(), 1u);

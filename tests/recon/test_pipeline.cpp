@@ -21,6 +21,7 @@
 #include "recon/polygon.h"
 #include "recon/reconstruct.h"
 #include "recon/stack.h"
+#include "phantom_series.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;
@@ -28,12 +29,7 @@ using Eigen::Vector2d;
 using Eigen::Vector3d;
 
 namespace {
-phantoms::PhantomSeries one_frame(const std::string& family) {
-  phantoms::PhantomSpec spec;  // 8 mm slices, 1.46 mm pixels, exact contours
-  spec.family = family;
-  spec.motion.frames = 1;
-  return phantoms::generate_series(spec, phantoms::Subject{"s", 'F', 30, 1.6, 900, 0, 0});
-}
+phantoms::PhantomSeries one_frame(const std::string& family) { return test_support::exact_series(family.c_str()); }
 // A case of the phantom-accuracy study: one subject of 150 / 60 mL, 10
 // frames, exact contours at the given slice spacing.
 phantoms::PhantomSeries accuracy_case(const char* family, double slice_mm) {
@@ -80,7 +76,7 @@ TEST(PointSet, CrescentUnderAFlatValvePlaneInterpolatesWithinOneMillimetre) {
   spec.family = "crescent-rv";
   spec.shape_params = {{"base_tilt_deg", 0}};
   spec.motion.frames = 1;
-  const auto series = phantoms::generate_series(spec, phantoms::Subject{"s", 'F', 30, 1.6, 900, 0, 0});
+  const auto series = test_support::exact_series(spec);
   const auto shape = series.truth.frame_shape(0);
   const auto sets = frame_point_sets(series.contours, 0);
   ASSERT_EQ(sets.size(), 1u);
@@ -104,10 +100,7 @@ TEST(PointSet, CrescentUnderItsTiltedValvePlaneInterpolatesWithinOneMillimetre) 
   // (recon/cut_planes.h). Measured (2026-12-15): worst 0.72-0.85 mm per
   // frame, near the apex. Along the correspondence alone (points.cut_planes
   // off) the same frames reach 2.6-5.4 mm, 1.5-3 % of points beyond 1 mm.
-  phantoms::PhantomSpec spec;
-  spec.family = "crescent-rv";
-  spec.motion.frames = 10;
-  const auto series = phantoms::generate_series(spec, phantoms::Subject{"s", 'F', 30, 1.6, 900, 0, 0});
+  const auto series = test_support::exact_series("crescent-rv", 10);
   double worst_any = 0;
   int over = 0;
   for (int frame = 0; frame < 10; ++frame) {
@@ -192,10 +185,7 @@ TEST(PointSet, OutflowBodyValvePlaneIsFoundOverTheCycle) {
   // the plane along 8 mm or more); their worst interpolated points 2.79-4.47
   // mm, against 3.86-9.17 mm in frames 1, 2, 5 and 8 before (issue 3's 1 mm
   // is not met on this phantom; README, "Known gaps").
-  phantoms::PhantomSpec spec;
-  spec.family = "rv-outflow";
-  spec.motion.frames = 10;
-  const auto series = phantoms::generate_series(spec, phantoms::Subject{"s", 'F', 30, 1.6, 900, 0, 0});
+  const auto series = test_support::exact_series("rv-outflow", 10);
   const Vector3d body(0, -std::sin(15 * std::numbers::pi / 180), std::cos(15 * std::numbers::pi / 180));
   int found = 0;
   for (int frame = 0; frame < 10; ++frame) {

@@ -14,6 +14,7 @@
 #include "recon/contour_io.h"
 #include "recon/polygon.h"
 #include "recon/reconstruct.h"
+#include "phantom_series.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;
@@ -283,10 +284,7 @@ TEST(GraphCut, NearDuplicatePointsAreMergedInInputOrder) {
   // tolerances off a third (the second link is within the tolerance of the
   // first copy, which is dropped, but not of the point it copies, so it
   // stays). The cut must be that of the original set plus the last link.
-  phantoms::PhantomSpec spec;
-  spec.family = "ellipsoid";
-  spec.motion.frames = 1;
-  const auto series = phantoms::generate_series(spec, phantoms::Subject{"s", 'F', 30, 1.6, 900, 0, 0});
+  const auto series = test_support::exact_series("ellipsoid");
   const auto sets = frame_point_sets(series.contours, 0);
   const DensePointSet& original = sets.at(0);
   const GraphCutParams params;

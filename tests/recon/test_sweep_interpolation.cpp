@@ -11,6 +11,7 @@
 #include "recon/point_set.h"
 #include "recon/reconstruct.h"
 #include "recon/sweep_interpolation.h"
+#include "phantom_series.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;
@@ -96,10 +97,7 @@ TEST(SweepInterpolation, SectionsThatDoNotOverlapOrBadFractions) {
   // The reconstruction's switch: read from JSON, negative or NaN refused.
   EXPECT_EQ(recon_params_from_json({{"points", {{"sweep_slope", 2}}}}, "p").points.sweep_slope, 2.0);
   EXPECT_THROW(recon_params_from_json({{"points", {{"sweep_slope", -1}}}}, "p"), InvalidInputError);
-  phantoms::PhantomSpec spec;
-  spec.family = "ellipsoid";
-  spec.motion.frames = 1;
-  const auto series = phantoms::generate_series(spec, phantoms::Subject{"s", 'F', 30, 1.6, 900, 0, 0});
+  const auto series = test_support::exact_series("ellipsoid");
   ReconParams bad;
   bad.points.sweep_slope = std::nan("");
   EXPECT_THROW(frame_point_sets(series.contours, 0, bad), InvalidInputError);
@@ -117,10 +115,7 @@ TEST(SweepInterpolation, TiltedValvePlaneOfTheCrescent) {
   // from the basal chords (the default) the three gaps are interpolated
   // across it instead: 0.79 mm, none beyond 1 mm, and the sweep is not
   // reached. The limits are those figures plus 0.1 mm / 0.1 points.
-  phantoms::PhantomSpec spec;
-  spec.family = "crescent-rv";
-  spec.motion.frames = 1;
-  const auto series = phantoms::generate_series(spec, phantoms::Subject{"s", 'F', 30, 1.6, 900, 0, 0});
+  const auto series = test_support::exact_series("crescent-rv");
   const auto shape = series.truth.frame_shape(0);
   auto measure = [&](double slope, bool cut_planes, int& swept) {
     ReconParams p;
