@@ -16,26 +16,26 @@
 using namespace rvbench;
 
 namespace {
+// One frame of a phantom family at the defaults (8 mm slices, 1.46 mm
+// pixels, exact contours).
+recon::ContourSet one_frame(const char* family, const phantoms::Subject& subject) {
+  phantoms::PhantomSpec spec;
+  spec.family = family;
+  spec.motion.frames = 1;
+  return phantoms::generate_series(spec, subject).contours;
+}
+
+// The benchmark crescent, 150 mL.
 const recon::ContourSet& crescent() {
-  static const recon::ContourSet set = [] {
-    phantoms::PhantomSpec spec;
-    spec.family = "crescent-rv";
-    spec.motion.frames = 1;
-    return phantoms::generate_series(spec, phantoms::Subject{"bench", 'F', 30, 1.6, 900, 150, 60}).contours;
-  }();
+  static const recon::ContourSet set = one_frame("crescent-rv", {"bench", 'F', 30, 1.6, 900, 150, 60});
   return set;
 }
 
-// The RV with its outflow tract (frame 0, 8 mm slices, exact contours):
-// a branching, a tract rising through the body's valve plane (partial
-// cut planes), the hardest part-1 case of the phantoms.
+// The RV with its outflow tract at its own size: a branching, a tract
+// rising through the body's valve plane (partial cut planes), the hardest
+// part-1 case of the phantoms.
 const recon::ContourSet& outflow() {
-  static const recon::ContourSet set = [] {
-    phantoms::PhantomSpec spec;
-    spec.family = "rv-outflow";
-    spec.motion.frames = 1;
-    return phantoms::generate_series(spec, phantoms::Subject{"bench", 'F', 30, 1.6, 900, 0, 0}).contours;
-  }();
+  static const recon::ContourSet set = one_frame("rv-outflow", {"bench", 'F', 30, 1.6, 900, 0, 0});
   return set;
 }
 
