@@ -108,8 +108,8 @@ Band least_cost_path(std::size_t na, std::size_t nb, bool pruned, const StepCost
   // A node costlier than that cannot lie on the optimal path, nor can what
   // only it reaches, and is left out (pruned dynamic time warping, Silva and
   // Batista 2016): the same optimum, the same path, tie for tie.
-  double bound = 0;
-  {
+  double bound = pruned ? 0 : inf;
+  if (pruned) {
     std::size_t i = 0, j = 0;
     while (i < na || j < nb) {
       const std::size_t ahead = (i + 1) * nb, behind = (j + 1) * na;  // compare (i+1)/na with (j+1)/nb
@@ -131,7 +131,7 @@ Band least_cost_path(std::size_t na, std::size_t nb, bool pruned, const StepCost
   const double limit = bound + 1e-9 * std::max(1.0, std::abs(bound));
   std::vector<double> cost((na + 1) * w, inf);
   std::vector<std::uint8_t> from((na + 1) * w, 0);  // 1: along a, 2: along b, 3: both
-  for (bool prune : {pruned && std::isfinite(bound), false}) {
+  for (bool prune : {std::isfinite(bound), false}) {
     cost[0] = 0;
     // Columns of the previous row within the limit: [first, last].
     std::size_t first = 0, last = 0;
@@ -162,10 +162,8 @@ Band least_cost_path(std::size_t na, std::size_t nb, bool pruned, const StepCost
         if (!prune || best <= limit) {
           row_first = std::min(row_first, j);
           row_last = j;
-        } else if (i > 0 && j > last) {
+        } else if (i == 0 || j > last) {
           break;  // beyond the previous row's reach: only steps along b follow, from here
-        } else if (i == 0) {
-          break;
         }
       }
       if (row_first > nb) break;  // nothing within the limit: cannot happen (the bound's path)
