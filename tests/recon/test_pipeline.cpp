@@ -29,7 +29,6 @@ using Eigen::Vector2d;
 using Eigen::Vector3d;
 
 namespace {
-phantoms::PhantomSeries one_frame(const std::string& family) { return test_support::exact_series(family.c_str()); }
 // A case of the phantom-accuracy study: one subject of 150 / 60 mL, 10
 // frames, exact contours at the given slice spacing.
 phantoms::PhantomSeries accuracy_case(const char* family, double slice_mm) {
@@ -46,7 +45,7 @@ TEST(PointSet, DensePointsLieOnTheTrueSurface) {
   // (plus the phantom's own distance bound at creases), interpolated points
   // within 1 mm and the apex within 3 mm, for the ellipsoidal shapes.
   for (const auto& family : {"ellipsoid", "truncated-ellipsoid"}) {
-    const auto series = one_frame(family);
+    const auto series = test_support::exact_series(family);
     const auto shape = series.truth.frame_shape(0);
     const auto sets = frame_point_sets(series.contours, 0);
     ASSERT_EQ(sets.size(), 1u);
@@ -148,7 +147,7 @@ TEST(PointSet, OutflowBodyValvePlaneIsFollowedAsAPartialPlane) {
   // (issue 3's 1 mm is not met on this phantom). The 2.85 mm point is the
   // septal horn's tip at 9.6 mm, where the plane's line runs along the
   // horn and clips it lengthwise (README, "Known gaps").
-  const auto series = one_frame("rv-outflow");
+  const auto series = test_support::exact_series("rv-outflow");
   const auto shape = series.truth.frame_shape(0);
   auto worst_interpolated = [&](const ReconParams& p, std::vector<CutPlane>* planes) {
     const auto sets = frame_point_sets(series.contours, 0, p);
@@ -230,7 +229,7 @@ TEST(PointSet, ObliqueApicalCrescentsArePairedByProximity) {
   // extrapolated from the right contour: within 3 mm of the true apex
   // (measured 0.4 mm; 4.6 mm when the gap was left open), and the
   // reconstructed surface reaches it within half a slice spacing.
-  const auto series = one_frame("crescent-rv");
+  const auto series = test_support::exact_series("crescent-rv");
   const auto shape = series.truth.frame_shape(0);
   const auto sets = frame_point_sets(series.contours, 0);
   ASSERT_EQ(sets.size(), 1u);
@@ -363,7 +362,7 @@ TEST(Reconstruction, PhantomVolumesSurfacesAndValidity) {
     double max_error_percent;
   };
   for (const Case c : {Case{"ellipsoid", 1.0}, Case{"truncated-ellipsoid", 2.0}, Case{"crescent-rv", 2.0}}) {
-    const auto series = one_frame(c.family);
+    const auto series = test_support::exact_series(c.family);
     const auto shape = series.truth.frame_shape(0);
     const auto r = reconstruct_frame(series.contours, 0);
     EXPECT_TRUE(r.validity.valid()) << c.family << ": " << r.validity.summary();
@@ -382,7 +381,7 @@ TEST(Reconstruction, PhantomVolumesSurfacesAndValidity) {
 }
 
 TEST(Reconstruction, BackendsGiveTheSameLabellingProblem) {
-  const auto series = one_frame("ellipsoid");
+  const auto series = test_support::exact_series("ellipsoid");
   ReconParams p;
   const auto a = reconstruct_frame(series.contours, 0, p);
   p.cut.backend = DelaunayBackend::Cgal;
@@ -401,7 +400,7 @@ TEST(Reconstruction, BackendsGiveTheSameLabellingProblem) {
 // edge, or weighed a facet otherwise, would miss by whole facets (more
 // than 1e-3 mm^3).
 TEST(GraphCut, FlowIsTheEnergyOfTheCutSurface) {
-  const auto series = one_frame("ellipsoid");
+  const auto series = test_support::exact_series("ellipsoid");
   const auto sets = frame_point_sets(series.contours, 0);
   ASSERT_EQ(sets.size(), 1u);
   const GraphCutParams params;
@@ -437,7 +436,7 @@ TEST(GraphCut, FlowIsTheEnergyOfTheCutSurface) {
 // aborted every time on this machine; a race cannot be forced, so this test
 // can only fail when the calls are unsafe, never pass a safe build by luck.)
 TEST(Reconstruction, ConcurrentDelaunayCallsGiveTheirOwnResult) {
-  const auto series = one_frame("crescent-rv");
+  const auto series = test_support::exact_series("crescent-rv");
   const auto big = frame_point_sets(series.contours, 0).at(0).points;
   std::vector<Eigen::Vector3d> small;
   for (const auto& x : big) small.push_back(0.05 * x + Eigen::Vector3d(3, -2, 1));
