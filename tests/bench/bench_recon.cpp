@@ -39,6 +39,25 @@ const recon::ContourSet& outflow() {
   return set;
 }
 
+// The paper-cohort study (studies/paper-cohort.json) and its subjects'
+// series with the study's own contours, generated once for all cohort
+// benchmarks.
+struct Cohort {
+  studies::Study study;
+  std::vector<phantoms::PhantomSeries> series;
+  recon::ReconParams params;
+};
+const Cohort& cohort() {
+  static const Cohort c = [] {
+    Cohort out{studies::read_study(RVBENCH_SOURCE_DIR "/studies/paper-cohort.json"), {}, {}};
+    for (std::size_t k = 0; k < out.study.subjects.size(); ++k)
+      out.series.push_back(phantoms::generate_series(out.study.variants.at(0).spec, out.study.subjects[k], static_cast<int>(k)));
+    out.params = out.study.methods.at(0).params;
+    return out;
+  }();
+  return c;
+}
+
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const std::size_t n = v.size();
@@ -101,10 +120,10 @@ BENCHMARK(BM_PointSetStages)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->U
 // 8 mm slices, 1.46 mm pixels, its contouring noise), whose contours are
 // the study's own. Counters: the median frame and the median of each stage.
 static void BM_CohortCycle(benchmark::State& state) {
-  static const studies::Study study = studies::read_study(RVBENCH_SOURCE_DIR "/studies/paper-cohort.json");
+  const Cohort& c = cohort();
   const auto k = static_cast<std::size_t>(state.range(0));
-  const auto series = phantoms::generate_series(study.variants.at(0).spec, study.subjects.at(k), static_cast<int>(k));
-  const recon::ReconParams params = study.methods.at(0).params;
+  const auto& series = c.series.at(k);
+  const recon::ReconParams& params = c.params;
   std::vector<double> total, points, delaunay, graph, extract, smooth, remesh, slices;
   for (auto _ : state) {
     for (const auto& frame : series.contours.frames) {
@@ -120,7 +139,7 @@ static void BM_CohortCycle(benchmark::State& state) {
       remesh.push_back(r.timings.remesh_ms);
     }
   }
-  state.SetLabel(study.subjects.at(k).id);
+  state.SetLabel(c.study.subjects.at(k).id);
   state.counters["frames"] = static_cast<double>(total.size());
   state.counters["slices"] = median(slices);
   state.counters["median_frame_ms"] = median(total);
@@ -140,18 +159,16 @@ BENCHMARK(BM_CohortCycle)->DenseRange(0, 9)->Iterations(1)->Unit(benchmark::kMil
 // to hi contoured short-axis slices (RV), one at a time; the median frame
 // and its stages, so the cost at the slice count is read directly.
 static void BM_CohortAtSlices(benchmark::State& state) {
-  static const studies::Study study = studies::read_study(RVBENCH_SOURCE_DIR "/studies/paper-cohort.json");
+  const Cohort& c = cohort();
   const auto lo = static_cast<int>(state.range(0)), hi = static_cast<int>(state.range(1));
   state.SetLabel(lo == hi ? std::to_string(lo) + " slices" : std::to_string(lo) + "-" + std::to_string(hi) + " slices");
-  const recon::ReconParams params = study.methods.at(0).params;
   std::vector<double> total, delaunay, remesh;
   for (auto _ : state) {
-    for (std::size_t k = 0; k < study.subjects.size(); ++k) {
-      const auto series = phantoms::generate_series(study.variants.at(0).spec, study.subjects[k], static_cast<int>(k));
+    for (const auto& series : c.series) {
       for (const auto& frame : series.contours.frames) {
         const int n = recon::disc_summation_volume(frame).contoured_slices;
         if (n < lo || n > hi) continue;
-        const auto r = recon::reconstruct_frame(series.contours, frame.index, params);
+        const auto r = recon::reconstruct_frame(series.contours, frame.index, c.params);
         benchmark::DoNotOptimize(r.volume_ml);
         total.push_back(r.timings.total_ms);
         delaunay.push_back(r.timings.delaunay_ms);
