@@ -223,7 +223,7 @@ static void BM_CohortDensity(benchmark::State& state) {
           benchmark::DoNotOptimize(r.volume_ml);
           if (s == 0) first = r.timings.total_ms;
           total[s].push_back(r.timings.total_ms);
-          ratio[s].push_back(r.timings.total_ms / first);
+          if (s > 0) ratio[s].push_back(r.timings.total_ms / first);
         }
       }
     }
