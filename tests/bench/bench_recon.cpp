@@ -191,35 +191,30 @@ BENCHMARK(BM_CohortAtSlices)
     ->UseRealTime();
 
 // What point density buys in speed (issue 4's 0.25 s per frame): the
-// defaults (contours resampled at 1.5 mm, three remeshing passes) beside
-// coarser point sets with two passes, on every fifth frame of the ten
-// cohort subjects. The settings run one after the other on each frame, so
-// that the machine's drift in speed (20-50 % within minutes here) hits them
-// alike; each counter *_ratio is the median over frames of that setting's
-// time over the defaults' on the same frame. Their accuracy on phantoms:
-// studies/density.json.
+// graph-cut methods of studies/density.json (the defaults, then coarser
+// point sets with two remeshing passes; that study gives their accuracy on
+// phantoms) on every fifth frame of the ten cohort subjects. The settings
+// run one after the other on each frame, so that the machine's drift in
+// speed (20-50 % within minutes here) hits them alike; each counter
+// <method>_ratio is the median over frames of that method's time over the
+// first method's (the defaults) on the same frame.
 static void BM_CohortDensity(benchmark::State& state) {
   const Cohort& c = cohort();
-  struct Setting {
-    const char* name;
-    double spacing_mm;
-    int passes;
-  };
-  const Setting settings[] = {{"1.5mm_3_passes", 1.5, 3}, {"1.65mm_2_passes", 1.65, 2}, {"1.8mm_2_passes", 1.8, 2}, {"2mm_2_passes", 2.0, 2}};
-  constexpr std::size_t kSettings = std::size(settings);
-  std::vector<recon::ReconParams> params(kSettings, c.params);
-  for (std::size_t s = 0; s < kSettings; ++s) {
-    params[s].stack.resample_spacing_mm = settings[s].spacing_mm;
-    params[s].remesh.iterations = settings[s].passes;
+  std::vector<studies::Method> methods;
+  for (const auto& m : studies::read_study(RVBENCH_SOURCE_DIR "/studies/density.json").methods)
+    if (m.kind == studies::MethodKind::GraphCut) methods.push_back(m);
+  if (methods.empty()) {
+    state.SkipWithError("studies/density.json has no graph-cut method");
+    return;
   }
-  std::vector<std::vector<double>> total(kSettings), ratio(kSettings);
+  std::vector<std::vector<double>> total(methods.size()), ratio(methods.size());
   for (auto _ : state) {
     for (const auto& series : c.series) {
       for (const auto& frame : series.contours.frames) {
         if (frame.index % 5 != 0) continue;
         double first = 0;
-        for (std::size_t s = 0; s < kSettings; ++s) {
-          const auto r = recon::reconstruct_frame(series.contours, frame.index, params[s]);
+        for (std::size_t s = 0; s < methods.size(); ++s) {
+          const auto r = recon::reconstruct_frame(series.contours, frame.index, methods[s].params);
           benchmark::DoNotOptimize(r.volume_ml);
           if (s == 0) first = r.timings.total_ms;
           total[s].push_back(r.timings.total_ms);
@@ -229,9 +224,9 @@ static void BM_CohortDensity(benchmark::State& state) {
     }
   }
   state.counters["frames"] = static_cast<double>(total[0].size());
-  for (std::size_t s = 0; s < kSettings; ++s) {
-    state.counters[std::string(settings[s].name) + "_ms"] = median(total[s]);
-    if (s > 0) state.counters[std::string(settings[s].name) + "_ratio"] = median(ratio[s]);
+  for (std::size_t s = 0; s < methods.size(); ++s) {
+    state.counters[methods[s].name + "_ms"] = median(total[s]);
+    if (s > 0) state.counters[methods[s].name + "_ratio"] = median(ratio[s]);
   }
 }
 BENCHMARK(BM_CohortDensity)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
