@@ -56,8 +56,8 @@ endif()
 # libFuzzer's coverage feedback goes into the parsers' sources only (see
 # tests/fuzz): everywhere it would slow the sanitizer test run several-fold.
 set(RVBENCH_FUZZED_SOURCES
-  ${CMAKE_SOURCE_DIR}/recon/src/contour_json.cpp ${CMAKE_SOURCE_DIR}/recon/src/contours.cpp
-  ${CMAKE_SOURCE_DIR}/recon/src/bivme_reader.cpp ${CMAKE_SOURCE_DIR}/recon/src/image_geometry.cpp
+  ${CMAKE_SOURCE_DIR}/recon/src/contours/contour_json.cpp ${CMAKE_SOURCE_DIR}/recon/src/contours/contours.cpp
+  ${CMAKE_SOURCE_DIR}/recon/src/contours/bivme_reader.cpp ${CMAKE_SOURCE_DIR}/recon/src/contours/image_geometry.cpp
   ${CMAKE_SOURCE_DIR}/recon/src/reconstruct.cpp ${CMAKE_SOURCE_DIR}/studies/src/study.cpp
   ${CMAKE_SOURCE_DIR}/phantoms/src/phantom.cpp ${CMAKE_SOURCE_DIR}/phantoms/src/shapes.cpp)
 

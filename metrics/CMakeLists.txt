@@ -1,7 +1,7 @@
 # rvbench_metrics: the base layer (mesh type, mesh I/O, atomic files, errors)
 # and every measurement: volume, surface distance, quality, validity, agreement.
 add_library(rvbench_metrics
-  src/atomic_file.cpp
+  src/core/atomic_file.cpp
   src/mesh_io.cpp
   src/volume.cpp
   src/validity.cpp

@@ -1,26 +1,26 @@
 # rvbench_recon: the contour data model and readers, and the paper's method.
 add_library(rvbench_recon
-  src/contours.cpp
-  src/image_geometry.cpp
-  src/contour_json.cpp
-  src/bivme_reader.cpp
-  src/disc_summation.cpp
-  src/polygon.cpp
-  src/stack.cpp
-  src/iso_contour.cpp
-  src/medial_axis.cpp
-  src/correspondence.cpp
-  src/point_set.cpp
-  src/sweep_interpolation.cpp
-  src/cut_planes.cpp
-  src/delaunay_tetgen.cpp
-  src/delaunay_cgal.cpp
-  src/graph_cut.cpp
-  src/tet_topology.cpp
-  src/hc_laplacian.cpp
-  src/remeshing.cpp
-  src/safe_remeshing.cpp
-  src/low_angle_cleanup.cpp
+  src/contours/contours.cpp
+  src/contours/image_geometry.cpp
+  src/contours/contour_json.cpp
+  src/contours/bivme_reader.cpp
+  src/baselines/disc_summation.cpp
+  src/geometry/polygon.cpp
+  src/stack/stack.cpp
+  src/geometry/iso_contour.cpp
+  src/points/medial_axis.cpp
+  src/points/correspondence.cpp
+  src/points/point_set.cpp
+  src/points/sweep_interpolation.cpp
+  src/points/cut_planes.cpp
+  src/cut/delaunay_tetgen.cpp
+  src/cut/delaunay_cgal.cpp
+  src/cut/graph_cut.cpp
+  src/cut/tet_topology.cpp
+  src/surface/smoothing.cpp
+  src/surface/remeshing.cpp
+  src/surface/safe_remeshing.cpp
+  src/surface/low_angle_cleanup.cpp
   src/reconstruct.cpp
   src/allocator.cpp
 )

@@ -27,17 +27,19 @@ if(RVBENCH_BUILD_TESTS)
     phantoms/test_acquisition.cpp
     phantoms/test_series.cpp)
   rvbench_gtest(test_recon unit
-    recon/test_contour_io.cpp
-    recon/test_image_geometry.cpp
+    recon/contours/test_contour_io.cpp
+    recon/contours/test_image_geometry.cpp
     recon/test_pipeline.cpp
-    recon/test_correspondence.cpp
+    recon/points/test_correspondence.cpp
     recon/test_surface_repair.cpp
-    recon/test_low_angle_cleanup.cpp
-    recon/test_tet_topology.cpp
-    recon/test_sweep_interpolation.cpp
-    recon/test_cut_planes.cpp
-    recon/test_iso_contour.cpp
+    recon/surface/test_low_angle_cleanup.cpp
+    recon/cut/test_tet_topology.cpp
+    recon/points/test_sweep_interpolation.cpp
+    recon/points/test_cut_planes.cpp
+    recon/geometry/test_iso_contour.cpp
     recon/test_allocator.cpp)
+
+  target_include_directories(test_recon PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/recon)
 
   rvbench_gtest(test_studies unit
     studies/test_bench_compare.cpp)

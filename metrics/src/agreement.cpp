@@ -9,7 +9,7 @@
 #include <numeric>
 #include <string>
 
-#include "metrics/errors.h"
+#include "metrics/core/errors.h"
 
 namespace rvbench {
 namespace bm = boost::math;

@@ -31,8 +31,8 @@
 #include <fstream>
 #include <mutex>
 
-#include "metrics/atomic_file.h"
-#include "metrics/errors.h"
+#include "metrics/core/atomic_file.h"
+#include "metrics/core/errors.h"
 #include "metrics/vtk_adapter.h"
 
 namespace rvbench {

@@ -12,7 +12,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "metrics/errors.h"
+#include "metrics/core/errors.h"
 #include "metrics/vtk_adapter.h"
 
 namespace rvbench {

@@ -12,7 +12,7 @@
 #include <sstream>
 #include <unordered_map>
 
-#include "metrics/errors.h"
+#include "metrics/core/errors.h"
 
 namespace rvbench {
 

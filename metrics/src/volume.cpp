@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "metrics/errors.h"
+#include "metrics/core/errors.h"
 
 namespace rvbench {
 

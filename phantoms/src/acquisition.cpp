@@ -6,10 +6,10 @@
 #include <cstdio>
 #include <numbers>
 
-#include "metrics/errors.h"
-#include "recon/image_geometry.h"
-#include "recon/iso_contour.h"
-#include "recon/polygon.h"
+#include "metrics/core/errors.h"
+#include "recon/contours/image_geometry.h"
+#include "recon/geometry/iso_contour.h"
+#include "recon/geometry/polygon.h"
 
 namespace rvbench::phantoms {
 using Eigen::Vector2d;

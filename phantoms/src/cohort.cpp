@@ -5,7 +5,7 @@
 #include <numbers>
 #include <random>
 
-#include "metrics/errors.h"
+#include "metrics/core/errors.h"
 #include "phantoms/noise.h"
 
 namespace rvbench::phantoms {

@@ -14,10 +14,10 @@
 
 #include <mutex>
 
-#include "metrics/errors.h"
+#include "metrics/core/errors.h"
 #include "metrics/mesh_io.h"
 #include "metrics/vtk_adapter.h"
-#include "recon/polygon.h"
+#include "recon/geometry/polygon.h"
 #include "phantoms/shapes.h"
 
 namespace rvbench::phantoms {

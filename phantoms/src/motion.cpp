@@ -3,7 +3,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "metrics/errors.h"
+#include "metrics/core/errors.h"
 
 namespace rvbench::phantoms {
 

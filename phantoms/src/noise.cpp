@@ -4,8 +4,8 @@
 #include <numbers>
 #include <random>
 
-#include "metrics/errors.h"
-#include "recon/polygon.h"
+#include "metrics/core/errors.h"
+#include "recon/geometry/polygon.h"
 
 namespace rvbench::phantoms {
 

@@ -3,9 +3,9 @@
 #include <cmath>
 #include <set>
 
-#include "metrics/atomic_file.h"
-#include "metrics/errors.h"
-#include "metrics/json_fields.h"
+#include "metrics/core/atomic_file.h"
+#include "metrics/core/errors.h"
+#include "metrics/core/json_fields.h"
 
 namespace rvbench::phantoms {
 using Eigen::Affine3d;

@@ -19,8 +19,8 @@
 #include <functional>
 #include <vector>
 
-#include "metrics/errors.h"
-#include "metrics/mesh.h"
+#include "metrics/core/errors.h"
+#include "metrics/core/triangle_mesh.h"
 #include "metrics/validity.h"
 
 namespace rvbench::phantoms {

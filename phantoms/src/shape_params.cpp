@@ -1,7 +1,7 @@
 // Shape families by name, with their parameters from JSON.
 #include <set>
 
-#include "metrics/errors.h"
+#include "metrics/core/errors.h"
 #include "phantoms/shapes.h"
 
 namespace rvbench::phantoms {

@@ -13,7 +13,7 @@
 #include <mutex>
 #include <numbers>
 
-#include "metrics/errors.h"
+#include "metrics/core/errors.h"
 
 namespace rvbench::phantoms {
 using Eigen::Matrix2d;

@@ -7,10 +7,10 @@
 #include <optional>
 #include <set>
 
-#include "metrics/errors.h"
-#include "metrics/json_fields.h"
+#include "metrics/core/errors.h"
+#include "metrics/core/json_fields.h"
 #include "metrics/volume.h"
-#include "recon/disc_summation.h"
+#include "recon/baselines/disc_summation.h"
 
 namespace rvbench::recon {
 using nlohmann::json;

@@ -14,9 +14,9 @@
 #include <set>
 #include <sstream>
 
-#include "metrics/atomic_file.h"
+#include "metrics/core/atomic_file.h"
 #include "metrics/distance.h"
-#include "metrics/errors.h"
+#include "metrics/core/errors.h"
 #include "reports/plots.h"
 #include "studies/study.h"
 

@@ -5,12 +5,12 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "metrics/atomic_file.h"
-#include "metrics/errors.h"
+#include "metrics/core/atomic_file.h"
+#include "metrics/core/errors.h"
 #include "metrics/mesh_io.h"
 #include "metrics/validity.h"
 #include "phantoms/phantom.h"
-#include "recon/contour_io.h"
+#include "recon/contours/contour_io.h"
 
 namespace rvbench::cli {
 namespace fs = std::filesystem;

@@ -5,7 +5,7 @@
 #include <iostream>
 
 #include "commands.h"
-#include "metrics/errors.h"
+#include "metrics/core/errors.h"
 #include "recon/allocator.h"
 
 int main(int argc, char** argv) {

@@ -7,9 +7,9 @@
 
 #include "commands.h"
 #include "metrics/agreement.h"
-#include "metrics/atomic_file.h"
+#include "metrics/core/atomic_file.h"
 #include "metrics/distance.h"
-#include "metrics/errors.h"
+#include "metrics/core/errors.h"
 #include "metrics/mesh_io.h"
 #include "metrics/quality.h"
 #include "metrics/validity.h"

@@ -13,11 +13,11 @@
 #include <set>
 
 #include "commands.h"
-#include "metrics/atomic_file.h"
-#include "metrics/errors.h"
+#include "metrics/core/atomic_file.h"
+#include "metrics/core/errors.h"
 #include "metrics/mesh_io.h"
-#include "recon/contour_io.h"
-#include "recon/disc_summation.h"
+#include "recon/contours/contour_io.h"
+#include "recon/baselines/disc_summation.h"
 #include "recon/reconstruct.h"
 
 namespace rvbench::cli {

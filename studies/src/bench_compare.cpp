@@ -6,8 +6,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "metrics/atomic_file.h"
-#include "metrics/errors.h"
+#include "metrics/core/atomic_file.h"
+#include "metrics/core/errors.h"
 
 namespace rvbench::studies {
 namespace fs = std::filesystem;

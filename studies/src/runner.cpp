@@ -15,12 +15,12 @@
 #include <set>
 
 #include "metrics/agreement.h"
-#include "metrics/atomic_file.h"
+#include "metrics/core/atomic_file.h"
 #include "metrics/distance.h"
-#include "metrics/errors.h"
+#include "metrics/core/errors.h"
 #include "metrics/quality.h"
-#include "recon/contour_io.h"
-#include "recon/disc_summation.h"
+#include "recon/contours/contour_io.h"
+#include "recon/baselines/disc_summation.h"
 #include "studies/study.h"
 
 namespace rvbench::studies {

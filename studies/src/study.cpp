@@ -1,8 +1,8 @@
 #include <set>
 
-#include "metrics/atomic_file.h"
-#include "metrics/errors.h"
-#include "metrics/json_fields.h"
+#include "metrics/core/atomic_file.h"
+#include "metrics/core/errors.h"
+#include "metrics/core/json_fields.h"
 #include "studies/study.h"
 
 namespace rvbench::studies {

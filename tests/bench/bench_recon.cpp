@@ -9,7 +9,7 @@
 
 #include "phantoms/phantom.h"
 #include "recon/allocator.h"
-#include "recon/disc_summation.h"
+#include "recon/baselines/disc_summation.h"
 #include "recon/reconstruct.h"
 #include "studies/study.h"
 

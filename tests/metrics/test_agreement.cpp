@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "metrics/agreement.h"
-#include "metrics/errors.h"
+#include "metrics/core/errors.h"
 
 using namespace rvbench;
 

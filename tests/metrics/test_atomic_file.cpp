@@ -10,8 +10,8 @@
 #include <fstream>
 #include <thread>
 
-#include "metrics/atomic_file.h"
-#include "metrics/errors.h"
+#include "metrics/core/atomic_file.h"
+#include "metrics/core/errors.h"
 
 namespace {
 using namespace rvbench;

@@ -5,7 +5,7 @@
 #include <numbers>
 
 #include "metrics/distance.h"
-#include "metrics/errors.h"
+#include "metrics/core/errors.h"
 #include "metrics/quality.h"
 #include "metrics/validity.h"
 #include "metrics/volume.h"

@@ -14,7 +14,7 @@
 #include <map>
 #include <random>
 
-#include "metrics/errors.h"
+#include "metrics/core/errors.h"
 #include "metrics/validity.h"
 #include "phantoms/shapes.h"
 

@@ -4,11 +4,11 @@
 #include <cmath>
 #include <numbers>
 
-#include "metrics/errors.h"
+#include "metrics/core/errors.h"
 #include "phantoms/acquisition.h"
 #include "phantoms/noise.h"
-#include "recon/disc_summation.h"
-#include "recon/image_geometry.h"
+#include "recon/baselines/disc_summation.h"
+#include "recon/contours/image_geometry.h"
 
 using namespace rvbench;
 using namespace rvbench::phantoms;

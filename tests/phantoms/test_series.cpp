@@ -1,9 +1,9 @@
 // Phantom series: motion, truth, determinism, cohort.
 #include <gtest/gtest.h>
 
-#include "metrics/errors.h"
+#include "metrics/core/errors.h"
 #include "phantoms/phantom.h"
-#include "recon/contour_io.h"
+#include "recon/contours/contour_io.h"
 
 #include <cmath>
 
@@ -76,7 +76,7 @@ TEST(Cohort, PaperTableAndNormalVolumes) {
 #include <filesystem>
 
 #include "metrics/mesh_io.h"
-#include "recon/disc_summation.h"
+#include "recon/baselines/disc_summation.h"
 
 TEST(Noise, ObserverPresetReproducesInterObserverVariability) {
   // Literature (DESIGN.md): inter-observer coefficient of variation of RV

@@ -7,7 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "metrics/errors.h"
+#include "metrics/core/errors.h"
 #include "metrics/validity.h"
 #include "phantoms/shapes.h"
 #include "phantoms/solid.h"

@@ -9,18 +9,18 @@
 #include <unordered_map>
 #include <thread>
 
-#include "metrics/errors.h"
+#include "metrics/core/errors.h"
 #include "metrics/validity.h"
 #include "phantoms/phantom.h"
-#include "recon/contour_io.h"
-#include "recon/cut_planes.h"
-#include "recon/delaunay.h"
-#include "recon/disc_summation.h"
-#include "recon/graph_cut.h"
-#include "recon/medial_axis.h"
-#include "recon/polygon.h"
+#include "recon/contours/contour_io.h"
+#include "recon/points/cut_planes.h"
+#include "recon/cut/delaunay.h"
+#include "recon/baselines/disc_summation.h"
+#include "recon/cut/graph_cut.h"
+#include "recon/points/medial_axis.h"
+#include "recon/geometry/polygon.h"
 #include "recon/reconstruct.h"
-#include "recon/stack.h"
+#include "recon/stack/stack.h"
 #include "phantom_series.h"
 
 using namespace rvbench;
@@ -70,7 +70,7 @@ TEST(PointSet, CrescentUnderAFlatValvePlaneInterpolatesWithinOneMillimetre) {
   // per 8 mm slice, and the septal crease moves along the septal arc between
   // two slices: a straight (or cubic) path between corresponding points cuts
   // the arc's sagitta, 3.5 mm, whatever the correspondence; the plane found
-  // from the basal chords removes it (the next test, recon/cut_planes.h).
+  // from the basal chords removes it (the next test, recon/points/cut_planes.h).
   phantoms::PhantomSpec spec;
   spec.family = "crescent-rv";
   spec.shape_params = {{"base_tilt_deg", 0}};
@@ -96,7 +96,7 @@ TEST(PointSet, CrescentUnderItsTiltedValvePlaneInterpolatesWithinOneMillimetre) 
   // Issue 3's 1 mm on the crescent with its default 15 deg valve plane, over
   // a beating cycle (10 frames): the plane is found from the chords of the
   // basal contours and the gaps it crosses are interpolated across it
-  // (recon/cut_planes.h). Measured (2026-12-15): worst 0.72-0.85 mm per
+  // (recon/points/cut_planes.h). Measured (2026-12-15): worst 0.72-0.85 mm per
   // frame, near the apex. Along the correspondence alone (points.cut_planes
   // off) the same frames reach 2.6-5.4 mm, 1.5-3 % of points beyond 1 mm.
   const auto series = test_support::exact_series("crescent-rv", 10);

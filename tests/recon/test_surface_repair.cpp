@@ -1,5 +1,5 @@
 // The rules that keep smoothing and remeshing from folding thin wedges
-// (recon/smoothing.h, recon/remeshing.h), on the crescent RV whose septal
+// (recon/surface/smoothing.h, recon/surface/remeshing.h), on the crescent RV whose septal
 // insertions are wedges between two ellipsoids.
 #include <gtest/gtest.h>
 
@@ -7,12 +7,12 @@
 #include <map>
 #include <random>
 
-#include "metrics/errors.h"
+#include "metrics/core/errors.h"
 #include "metrics/quality.h"
 #include "metrics/validity.h"
 #include "phantoms/phantom.h"
-#include "recon/contour_io.h"
-#include "recon/polygon.h"
+#include "recon/contours/contour_io.h"
+#include "recon/geometry/polygon.h"
 #include "recon/reconstruct.h"
 #include "phantom_series.h"
 

@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "phantoms/shapes.h"
-#include "recon/contours.h"
+#include "recon/contours/contours.h"
 
 namespace rvbench::phantoms {
 

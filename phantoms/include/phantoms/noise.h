@@ -4,7 +4,7 @@
 #include <random>
 #include <vector>
 
-#include "recon/contours.h"
+#include "recon/contours/contours.h"
 
 namespace rvbench::phantoms {
 

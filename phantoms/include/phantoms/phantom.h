@@ -14,7 +14,7 @@
 #include "phantoms/motion.h"
 #include "phantoms/noise.h"
 #include "phantoms/shapes.h"
-#include "recon/contours.h"
+#include "recon/contours/contours.h"
 
 namespace rvbench::phantoms {
 

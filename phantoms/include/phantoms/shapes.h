@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "metrics/mesh.h"
+#include "metrics/core/triangle_mesh.h"
 #include "phantoms/solid.h"
 
 namespace rvbench::phantoms {

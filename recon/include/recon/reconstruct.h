@@ -5,15 +5,15 @@
 #include <string>
 #include <vector>
 
-#include "metrics/mesh.h"
+#include "metrics/core/triangle_mesh.h"
 #include "metrics/validity.h"
-#include "recon/contours.h"
-#include "recon/graph_cut.h"
-#include "recon/point_set.h"
-#include "recon/low_angle_cleanup.h"
-#include "recon/remeshing.h"
-#include "recon/smoothing.h"
-#include "recon/stack.h"
+#include "recon/contours/contours.h"
+#include "recon/cut/graph_cut.h"
+#include "recon/points/point_set.h"
+#include "recon/surface/low_angle_cleanup.h"
+#include "recon/surface/remeshing.h"
+#include "recon/surface/smoothing.h"
+#include "recon/stack/stack.h"
 
 namespace rvbench::recon {
 

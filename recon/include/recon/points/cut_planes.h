@@ -1,0 +1,216 @@
+#pragma once
+// Planar cuts across a contour stack (a valve plane, the end of an outflow
+// tract) and interpolation across them.
+//
+// Where a plane that is not a slice plane bounds the shape, every section it
+// crosses is cut along the line where it meets that slice: a straight chord
+// that the whole section lies on one side of. Between two slices the line
+// moves across the section (8 mm / tan 15 deg = 30 mm per gap for a valve
+// plane tilted 15 deg). A path between corresponding points of the two
+// contours cannot follow that: where the crease between wall and plane
+// slides along the wall, the path cuts the wall's arc (3.5 mm on the
+// crescent phantom). Knowing the plane, the section at any level is the
+// interpolated wall clipped by the plane's line at that level.
+//
+// Detection: straight runs of the measured contours (three vertices or more,
+// every vertex within
+// line_tolerance_mm of the line through the run's ends, at least
+// min_chord_mm long, the whole contour on the region's side of that line),
+// grouped across layers into planes (at least min_layers layers, chord
+// directions within max_angle_deg, on consecutive layers, tilted at most
+// max_tilt_deg from the slice planes, every chord point within
+// 2 line_tolerance_mm of the fitted plane, the region on the same side, and
+// every contour of every layer on the inside within support_tolerance_mm).
+// Hand-drawn and rasterised contours have no such chords at the default
+// tolerance, so their interpolation is unchanged; exact sections of a
+// planar cut (phantoms, or a contouring tool that draws the valve as a
+// straight line) have them.
+#include <Eigen/Core>
+#include <vector>
+
+#include "recon/points/correspondence.h"
+#include "recon/geometry/polygon.h"
+#include "recon/stack/stack.h"
+
+namespace rvbench::recon {
+
+struct CutPlaneParams {
+  bool enabled = true;
+  /// Largest distance of a chord's vertices from its line (mm).
+  double line_tolerance_mm = 0.05;
+  /// Shortest chord (mm).
+  double min_chord_mm = 8;
+  /// Largest angle between the chords of one plane on different layers (deg).
+  double max_angle_deg = 2;
+  /// Fewest layers with a chord on one plane.
+  int min_layers = 2;
+  /// Steepest plane used, as the angle between its normal and the stack
+  /// normal (deg). A plane tilted by theta moves its line gap / tan(theta)
+  /// across a section per gap: at 60 deg about half the gap, which the
+  /// point correspondence follows (the sweep's threshold, sweep_slope 2,
+  /// is 63 deg).
+  double max_tilt_deg = 60;
+  /// How far any contour vertex of any layer may lie beyond the plane's line
+  /// on its slice (mm): a plane that bounds the shape has every section on
+  /// its inside.
+  double support_tolerance_mm = 1.0;
+  /// Grid spacing of the signed-distance fields of the interpolation (mm).
+  double grid_mm = 0.75;
+  /// Also find planes from partial chords (partial_straight_runs): planes
+  /// that bound one structure of a union while another crosses them (the
+  /// body's valve plane, which the outflow tract rises through). On by
+  /// default since 2026-12-20, when the remeshing fold at the tract's
+  /// junction that kept them off (8 mm ED: 7 triangles below 10 deg after
+  /// the clean-up) was mended by refining kept faces at a quarter of the
+  /// target. On the RV-with-outflow phantom (8 mm, exact contours, its own
+  /// size) it brings the worst interpolated point from 6.28 to 2.85 mm off
+  /// the true surface; in phantom-accuracy it changes the 5 graph-cut
+  /// outflow cases (ED 5, 6, 8, 10 mm, ES 6 mm): mean and 95th percentile
+  /// distance fall in all 5, the Hausdorff distance in 4; volume error
+  /// -1.57 -> -2.20 % at 10 mm, better or equal elsewhere. Every other
+  /// shipped study row (paper cohort, real cases, sensitivity, gate) is the
+  /// same either way. Since 2026-12-21 also a plane whose chords are all
+  /// whole but that bounds one side (detect_cut_planes): on that phantom
+  /// over 10 frames the body's plane is found in 8 frames instead of 4, and
+  /// the worst interpolated point of frames 1, 2, 5 falls from 4.40, 8.80,
+  /// 9.17 to 2.79, 3.35, 3.13 mm. In the studies it changes phantom-accuracy's
+  /// outflow ES at 5 and 8 mm (mean and 95th percentile distance fall;
+  /// Hausdorff 3.90 -> 4.34 mm at 5 mm; volume error -1.44 -> -1.25 % at 5 mm,
+  /// -2.61 -> -3.10 % at 8 mm) and the volumes of two noisy paper-cohort
+  /// frames outside ED/ES (errors -1.48 -> -0.69 % and -2.81 -> -2.14 %).
+  bool partial_planes = true;
+  /// A partial plane's chords must hold a vertex at least every this many
+  /// mm (exact sections are sampled at 0.5 mm; a contour traced along the
+  /// pixel grid has a vertex per pixel, 1.25 mm in the real cases, and
+  /// straight runs on every axis-aligned wall).
+  double partial_max_vertex_spacing_mm = 0.75;
+};
+
+/// A straight run of a measured contour.
+struct Chord {
+  int layer = 0;    ///< Index into ContourStack::layers.
+  int contour = 0;  ///< Index into that layer's contours (and measured).
+  Eigen::Vector2d a{0, 0}, b{0, 0};  ///< Ends in the stack's (u, v) frame, CCW order (region on the left).
+  std::vector<Eigen::Vector2d> points;  ///< Every vertex of the run.
+  /// The contour does not lie wholly behind the run, only its ends turn
+  /// into the region (partial_straight_runs).
+  bool partial = false;
+};
+
+/// A plane cutting the stack: the shape lies where normal . x <= offset
+/// (patient space, mm; unit normal).
+struct CutPlane {
+  Eigen::Vector3d normal{0, 0, 1};
+  double offset = 0;
+  std::vector<Chord> chords;
+  double max_residual_mm = 0;  ///< Largest distance of a chord vertex from the plane.
+  /// Some chord is partial: the plane bounds one structure of a union (the
+  /// body under its valve plane), and others may reach beyond it (an outflow
+  /// tract that rises through it).
+  bool partial = false;
+};
+
+/// The straight runs of one CCW polygon that the whole polygon lies on the
+/// left of, longest first, disjoint: (first, last) vertex indices, at least
+/// three vertices each (a single edge is no evidence of a straight cut: every
+/// edge of a sparse convex contour would pass). Throws InvalidInputError for a
+/// polygon of fewer than 3 vertices or a tolerance or length that is not
+/// finite and > 0.
+std::vector<std::pair<int, int>> straight_runs(const Polygon2& polygon, double tolerance_mm, double min_length_mm);
+
+/// The straight runs (as straight_runs) that the whole polygon does not lie
+/// behind but with an end that turns into the region: the vertex before the
+/// first or after the last lies on the left of the run's line, beyond the
+/// tolerance. Where a second structure joined to the cut one crosses the
+/// plane, the first's chord ends so where its wall meets the plane while
+/// the second rises beyond the line; a notch's floor, whose ends both turn
+/// the other way, is no chord. Same contract as straight_runs.
+std::vector<std::pair<int, int>> partial_straight_runs(const Polygon2& polygon, double tolerance_mm, double min_length_mm);
+
+/// Planes cutting the stack, from the chords of its measured contours
+/// (layers' `measured`, or `contours` where none). Empty when disabled or
+/// none is found. Throws InvalidInputError for parameters out of range.
+std::vector<CutPlane> detect_cut_planes(const ContourStack& stack, const CutPlaneParams& params = {});
+
+/// A half-plane m . w <= c in a layer's (u, v) frame (unit m).
+struct HalfPlane2 {
+  Eigen::Vector2d m{1, 0};
+  double c = 0;
+};
+
+/// How far the polygon reaches beyond the half-plane's line: the largest
+/// m . w - c over its vertices (> 0: some vertex lies outside; about 0: it
+/// touches the line; -infinity for an empty polygon).
+double reach_beyond(const Polygon2& polygon, const HalfPlane2& half_plane);
+
+/// The part of a CCW simple polygon inside the half-plane: CCW polygons,
+/// several where the line crosses it more than twice, none where it lies
+/// outside. Exact along the line (its crossings with the edges). Returns
+/// an empty vector where the crossings do not pair up (a self-intersecting
+/// polygon). Throws InvalidInputError for fewer than 3 vertices.
+std::vector<Polygon2> clip_to_half_plane(const Polygon2& polygon, const HalfPlane2& half_plane);
+
+/// The plane's half-plane on the layer at `position_mm` of `stack`.
+/// Precondition: the plane is not parallel to the layers.
+HalfPlane2 half_plane_on_layer(const CutPlane& plane, const ContourStack& stack, double position_mm);
+
+/// One side of a gap that a plane cuts.
+struct CutSide {
+  Polygon2 contour;       ///< CCW, in the layer's (u, v) frame.
+  HalfPlane2 half_plane;  ///< The plane's half-plane on this layer.
+  /// The contour's partner on the next layer away from the other side, and
+  /// that layer's distance (mm, > 0); empty where there is none.
+  Polygon2 beyond;
+  double beyond_mm = 0;
+  /// The plane cuts `beyond` too: its signed distance still extrapolates the
+  /// wall, but its points give no tangent.
+  bool beyond_is_cut = false;
+  /// The plane's half-plane on `beyond`'s layer (used where a contour
+  /// reaches beyond its line: a partial plane).
+  HalfPlane2 beyond_half_plane;
+};
+
+/// Sections at fractions `ts` (each in (0, 1)) between sides a (fraction 0)
+/// and b (fraction 1) of a gap of gap_mm that one plane cuts (the line at
+/// fraction t moves linearly between the two half-planes). The rule:
+///  1. the walls: each side gets the part the cut removed from it, where the
+///     other side has it: W_a = a u (V_a \ h_a), where V_a is the other
+///     side's region extrapolated to a's layer by signed distance through
+///     the other side and its `beyond` partner (sd_b + (sd_b - sd_beyond)
+///     gap / beyond_mm; without a partner, b itself);
+///  2. W_t along the point correspondence of W_a and W_b: cubic Hermite,
+///     tangents from the `beyond` partners the plane does not cut (the
+///     chord otherwise), linear where the cubic self-intersects;
+///  3. the section: W_t clipped by the half-plane at t (exactly, along the
+///     line).
+/// Where a side reaches beyond its own line (a partial plane: a second
+/// structure crosses the plane, as an outflow tract rises through the valve
+/// plane of the body), each side is split by its line into the part inside,
+/// I, and the part beyond, O, and the rule applies to each on its side of
+/// the line: W as in 1., the whole side united with the other side's I
+/// (extrapolated through its partner's I) in the strip beyond this side's
+/// line (the whole side, so that the part of the second structure that the
+/// moving line brings inside is there), B from the O parts alone with the
+/// half-planes reversed (the structure beyond the
+/// line, where this side's line hides it in the cut one, is the other
+/// side's O, extrapolated); at fraction t the walls are blended by signed
+/// distance, and the section is (W_t inside the line at t) union (B_t
+/// beyond it), the zero level of min(max(W_t, l_t), max(B_t, -l_t - g))
+/// (l_t the line's signed distance, g the grid spacing: B_t reaches a cell
+/// into the inside, so that no seam stays along the line where both are,
+/// and the line stays exact where only W_t is).
+/// Signed distances on a grid of params.grid_mm; the sections resampled to
+/// `spacing_mm`. Returns one set of CCW polygons per fraction, or an empty
+/// vector where the rule does not apply (a side reaches beyond its own line
+/// and params.partial_planes is off,
+/// W_a or W_b is not one region, an interpolated wall self-intersects, a
+/// section is empty): the caller
+/// interpolates otherwise. Throws InvalidInputError for a fraction outside
+/// (0, 1), a polygon of fewer than 3 vertices (an empty `beyond` aside), a
+/// non-positive beyond_mm with a partner, or a spacing, grid or gap that
+/// is not finite and > 0.
+std::vector<std::vector<Polygon2>> plane_cut_interpolate(const CutSide& a, const CutSide& b, const std::vector<double>& ts,
+                                                         double gap_mm, double spacing_mm, const CutPlaneParams& params = {},
+                                                         const CorrespondenceParams& correspondence = {});
+
+}  // namespace rvbench::recon

@@ -1,0 +1,125 @@
+#pragma once
+// Section II.B of the paper: matching, interpolation and apical
+// extrapolation, turning a contour stack into a dense 3D point set with the
+// per-plane inside/outside information the graph cut uses as constraints.
+#include <string>
+#include <vector>
+
+#include "metrics/core/triangle_mesh.h"
+#include "recon/points/cut_planes.h"
+#include "recon/stack/stack.h"
+
+namespace rvbench::recon {
+
+enum class PointKind : int { Measured = 0, Interpolated = 1, Extrapolated = 2 };
+
+/// A plane of known contours (measured or interpolated): the graph cut's
+/// hard constraints. Contours in the stack's (u, v) frame, CCW.
+struct ConstraintPlane {
+  double position_mm = 0;
+  std::vector<Polygon2> contours;
+  bool measured = false;
+};
+
+struct PointSetParams {
+  /// Target distance between contour layers after interpolation (mm); about
+  /// the in-plane point spacing. <= 0: the stack's resampling spacing.
+  double layer_spacing_mm = 0;
+  bool interpolate = true;
+  bool extrapolate = true;
+  /// Which end of the stack is the base: "first" (lowest position), "last",
+  /// or "auto" (the end whose contour area is larger).
+  std::string base_end = "auto";
+  /// How far the surface reaches beyond the basal slice, as a fraction of the
+  /// slice spacing. 0.5 = the slab convention of disc summation (each contour
+  /// stands for a slab centred on its plane); see README for the phantom results.
+  double base_extension_fraction = 0.5;
+  /// The cap level is a constraint plane with the basal contours: the slab
+  /// between the basal slice and the cap is constrained (inside the basal
+  /// contours source, outside sink) instead of left to the area term.
+  bool base_cap_plane = true;
+  /// Bounds of the extrapolated apex height beyond the apical slice, as
+  /// fractions of the slice spacing.
+  double apex_min_fraction = 0.1;
+  double apex_max_fraction = 1.0;
+  /// Lateral apex position: medial_tip_centre of the apical contour's
+  /// medial axis with this fraction of the largest inscribed radius.
+  double apex_tip_fraction = 0.3;
+  /// Grid spacing of the cap points (mm); <= 0: the resampling spacing.
+  double cap_grid_mm = 0;
+  /// Contours of neighbouring layers whose regions do not overlap are still
+  /// partners (one to one, both otherwise unmatched) when their boundaries
+  /// come within this fraction of the gap between the layers: a wall
+  /// inclined at up to atan(1 / fraction) from the long axis. Thin apical
+  /// crescents of an oblique shell do not overlap from slice to slice
+  /// (the crescent phantom's last two: 4 mm thick, 8 mm apart). 0: overlap only.
+  double proximity_match_fraction = 1.0;
+  /// Point correspondence of one-to-one partners (recon/points/correspondence.h):
+  /// "matched-normals", "minimal-area" (the least-area band between the two
+  /// contours) or "arc-length" (equal arc fractions after the best cyclic shift).
+  std::string correspondence = "matched-normals";
+  /// matched-normals: weight of the normals' disagreement against distance
+  /// (CorrespondenceParams::normal_weight).
+  double normal_weight = 8;
+  /// Valve-plane sweep (off by default). When > 0, one-to-one pairs whose
+  /// point correspondence moves some point in-plane by more than
+  /// sweep_slope times the gap (a surface inclined more than
+  /// atan(sweep_slope) from the long axis) are interpolated by a sweep
+  /// (recon/points/sweep_interpolation.h) instead of along the correspondence.
+  /// 2 (63 deg) is the value measured: closer to truth on exact phantom
+  /// contours, slightly worse topology and angles on noisy and real
+  /// contours; see README.
+  double sweep_slope = 0.0;
+  /// Planar cuts (recon/points/cut_planes.h): one-to-one pairs of which either
+  /// contour has a chord on a detected plane are interpolated as the wall
+  /// clipped by that plane's line at each level (before the sweep and the
+  /// correspondence are tried). Only planes whose chords lie in the basal
+  /// half of the stack are used (valve planes, the outflow tract's end).
+  CutPlaneParams cut_planes;
+};
+
+/// Diagnostics of one matched gap between two layers.
+struct GapMatch {
+  int lower_layer = 0;
+  int pairs = 0;        ///< One-to-one correspondences.
+  int branchings = 0;   ///< One-to-many / many-to-one groups (shape-based interpolation).
+  int ends = 0;         ///< Contours without a partner (branch ends).
+  int proximity_pairs = 0;  ///< Pairs matched by proximity, not overlap (see proximity_match_fraction).
+  /// One-to-one pairs interpolated by shape (signed distance) because an
+  /// interpolant from the point correspondence self-intersected.
+  int shape_interpolated = 0;
+  /// One-to-one pairs interpolated by the sweep (PointSetParams::sweep_slope).
+  int sweep_interpolated = 0;
+  /// One-to-one pairs interpolated across a detected cut plane (PointSetParams::cut_planes).
+  int plane_cut_interpolated = 0;
+};
+
+struct DensePointSet {
+  std::string group;
+  Eigen::Vector3d origin{0, 0, 0}, u{1, 0, 0}, v{0, 1, 0}, normal{0, 0, 1};
+  std::vector<Eigen::Vector3d> points;  ///< #P patient-space points (mm).
+  std::vector<PointKind> kinds;         ///< #P
+  std::vector<int> plane_of_point;      ///< #P: index into planes, -1 for cap points.
+  std::vector<ConstraintPlane> planes;  ///< Measured layers first, then interpolated ones (not sorted).
+  std::vector<CutPlane> cut_planes;     ///< Planar cuts detected in the measured contours (recon/points/cut_planes.h).
+  std::vector<GapMatch> gaps;
+  double slice_spacing_mm = 0;
+  bool base_is_first = true;
+  bool has_apex = false;
+  Eigen::Vector3d apex{0, 0, 0};        ///< Extrapolated apex (patient space).
+  std::vector<Eigen::Vector3d> apex_medial_axis;  ///< Medial axis of the apical contour (patient space).
+  /// The apical contour's medial pole on its plane (patient space): the
+  /// apical dome's axis runs from here to `apex`.
+  Eigen::Vector3d apex_foot{0, 0, 0};
+
+  /// The points with arrays "kind" (0 measured, 1 interpolated, 2
+  /// extrapolated) and "plane", to write as .vtp.
+  PointCloud to_cloud() const;
+};
+
+/// Builds the dense point set of a stack. Throws InvalidInputError for a
+/// stack with fewer than two layers (one slice cannot be reconstructed in 3D)
+/// or a bad parameter; AlgorithmError when interpolation fails.
+DensePointSet build_point_set(const ContourStack& stack, const PointSetParams& params = {});
+
+}  // namespace rvbench::recon

@@ -1,0 +1,77 @@
+#pragma once
+// Grouping, patient space, re-orientation and resampling: one frame's
+// contours of one reconstruction group as a stack of parallel layers.
+#include <string>
+#include <vector>
+
+#include "recon/contours/contours.h"
+#include "recon/geometry/polygon.h"
+
+namespace rvbench::recon {
+
+/// A reconstruction group: structures reconstructed together (paper: RV-RA, RA-PA).
+struct StructureGroup {
+  std::string name;
+  std::vector<std::string> structures;
+};
+
+struct GroupingParams {
+  std::vector<StructureGroup> groups{{"RV-RA", {"RV", "RA"}}, {"RA-PA", {"RA", "PA"}}};
+};
+
+struct StackParams {
+  /// Slices whose normals differ from the stack normal by more than this are
+  /// an error (degrees).
+  double parallel_tolerance_deg = 2.0;
+  /// Contour points farther apart than this are kept; closer ones merged (mm).
+  double duplicate_tolerance_mm = 1e-3;
+  /// Arc-length spacing of the resampled contours (mm).
+  double resample_spacing_mm = 1.5;
+  /// A self-intersecting contour (hand-drawn ones cross themselves where the
+  /// free wall and septum overlap) is replaced by the outline of the region
+  /// it encloses (even-odd rule), traced on a 0.25 mm signed-distance grid,
+  /// keeping the largest loop. false: it is an error.
+  bool repair_self_intersections = true;
+};
+
+/// One layer of the stack: contours on one plane, in the stack's 2D frame.
+struct StackLayer {
+  double position_mm = 0;     ///< Along the stack normal.
+  std::vector<Polygon2> contours;  ///< CCW about the normal, resampled; in (u, v) mm.
+  std::vector<Polygon2> measured;  ///< The same contours before resampling (CCW, duplicates removed).
+  std::string slice_id;        ///< The measured slice it came from.
+
+  /// The drawn contours: `measured` where it holds one per contour, else `contours`.
+  const std::vector<Polygon2>& drawn() const { return measured.size() == contours.size() ? measured : contours; }
+};
+
+/// Parallel contour layers in a common frame: patient point
+/// P = origin + u * w.x + v * w.y + normal * position (orthonormal u, v, normal).
+struct ContourStack {
+  std::string group;
+  Eigen::Vector3d origin{0, 0, 0};
+  Eigen::Vector3d u{1, 0, 0}, v{0, 1, 0}, normal{0, 0, 1};
+  std::vector<StackLayer> layers;  ///< Sorted by position, at least one contour each.
+  double slice_thickness_mm = 0;
+  /// What was repaired on the way (a self-intersecting contour replaced by
+  /// its outline), each naming source, frame, slice and contour.
+  std::vector<std::string> warnings;
+
+  Eigen::Vector3d to_patient(const Eigen::Vector2d& w, double position) const {
+    return origin + u * w.x() + v * w.y() + normal * position;
+  }
+};
+
+/// Builds the stack of `group` from the short-axis slices of `frame`:
+/// equation (1) to patient space, projection into a common frame (normal =
+/// the first contoured slice's normal), re-orientation CCW (signed area),
+/// duplicate removal and arc-length resampling. Several contours of one
+/// structure on one slice are kept as separate regions when they do not
+/// overlap. Returns a stack with no layers when the group has no contours.
+/// Throws InvalidInputError naming `source`, the frame, slice and contour for:
+/// a self-intersecting contour (unless repaired, see StackParams), fewer than 3 distinct points, slices that are
+/// not parallel, two overlapping contours of one structure on one slice.
+ContourStack build_stack(const Frame& frame, const StructureGroup& group, const std::string& source,
+                         const StackParams& params = {});
+
+}  // namespace rvbench::recon

@@ -1,0 +1,97 @@
+// The JSON contour reader: the example loads; bad input is named precisely.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "metrics/core/errors.h"
+#include "recon/contours/contour_io.h"
+#include "recon/baselines/disc_summation.h"
+
+using namespace rvbench;
+using namespace rvbench::recon;
+using nlohmann::json;
+
+namespace {
+json example() {
+  return json::parse(R"({"format":"rvbench-contours","version":1,"frames":[{"index":3,"slices":[
+    {"id":"sax-07","image_position_patient":[0,0,0],"image_orientation_patient":[1,0,0,0,1,0],
+     "pixel_spacing":[1.5,1.25],"slice_thickness_mm":8,
+     "contours":[{"structure":"RV","points_px":[[0,0],[10,0],[10,10],[0,10]]}]}]}]})");
+}
+
+std::string error_of(const json& doc) {
+  try {
+    parse_contours_json(doc.dump(), "case.json");
+  } catch (const InvalidInputError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(ContourJson, ExampleFileLoads) {
+  const auto set = read_contours_json(std::string(RVBENCH_SOURCE_DIR) + "/recon/examples/two-slices.json");
+  ASSERT_EQ(set.frames.size(), 1u);
+  ASSERT_EQ(set.frames[0].slices.size(), 2u);
+  // Square of 40 x 40 pixels at 1.25 mm (columns) x 1.5 mm (rows): 50 x 60 mm.
+  EXPECT_DOUBLE_EQ(contour_area_mm2(set.frames[0].slices[0].contours[0], set.frames[0].slices[0].geometry), 3000.0);
+}
+
+TEST(ContourJson, ValidDocumentParses) { EXPECT_EQ(error_of(example()), ""); }
+
+TEST(ContourJson, ErrorsNameFileFrameSliceAndProblem) {
+  auto doc = example();
+  auto& slice = doc["frames"][0]["slices"][0];
+  struct Case {
+    std::function<void(json&)> edit;
+    std::string expected;
+  };
+  const std::vector<Case> cases = {
+      {[](json& d) { d["version"] = 2; }, "unknown schema version 2"},
+      {[](json& d) { d["format"] = "other"; }, "'format'"},
+      {[](json& d) { d.erase("frames"); }, "missing field 'frames'"},
+      {[](json& d) { d["frames"][0]["slices"][0]["image_orientation_patient"] = {1, 0, 0, 1, 0, 0}; }, "parallel"},
+      {[](json& d) { d["frames"][0]["slices"][0]["image_orientation_patient"] = {1, 0, 0, 0.5, 0.5, 0}; }, "not unit length"},
+      {[](json& d) { d["frames"][0]["slices"][0]["image_orientation_patient"] = {1, 0, 0, 0.6, 0.8, 0}; }, "not orthogonal"},
+      {[](json& d) { d["frames"][0]["slices"][0]["pixel_spacing"] = {0, 1}; }, "PixelSpacing[0]"},
+      {[](json& d) { d["frames"][0]["slices"][0]["pixel_spacing"] = {1, -2}; }, "PixelSpacing[1]"},
+      {[](json& d) { d["frames"][0]["slices"][0]["pixel_spacing"] = "1.5"; }, "'pixel_spacing' must be an array"},
+      {[](json& d) { d["frames"][0]["slices"][0]["contours"][0]["points_px"] = {{0, 0}, {1, 1}}; }, "at least 3 points"},
+      {[](json& d) { d["frames"][0]["slices"][0]["contours"][0]["points_px"][1][0] = "x"; }, "must be a number"},
+      {[](json& d) { d["frames"][0]["slices"][0]["contours"][0].erase("structure"); }, "missing field 'structure'"},
+      {[](json& d) { d["frames"][0]["slices"].push_back(d["frames"][0]["slices"][0]); }, "appears twice"},
+      {[](json& d) { d["frames"][0]["index"] = 1.5; }, "'index' must be an integer"},
+  };
+  (void)slice;
+  for (const auto& c : cases) {
+    json d = example();
+    c.edit(d);
+    const std::string msg = error_of(d);
+    EXPECT_NE(msg.find(c.expected), std::string::npos) << "got: " << msg;
+    EXPECT_NE(msg.find("case.json"), std::string::npos) << msg;
+  }
+  // Frame and slice are named for slice-level problems.
+  json d = example();
+  d["frames"][0]["slices"][0]["pixel_spacing"] = {0, 1};
+  const std::string msg = error_of(d);
+  EXPECT_NE(msg.find("frame 3"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("sax-07"), std::string::npos) << msg;
+}
+
+TEST(ContourJson, NonFiniteAndTruncatedInputs) {
+  EXPECT_THROW(parse_contours_json("{\"format\": \"rvbench-contours\", \"version\": 1, \"fra", "t.json"), InvalidInputError);
+  // JSON has no NaN literal: a NaN in the text is a parse error, not a number.
+  std::string text = example().dump();
+  text.replace(text.find("1.25"), 4, "NaN");
+  EXPECT_THROW(parse_contours_json(text, "t.json"), InvalidInputError);
+  // Huge numbers that overflow to infinity are rejected as non-finite.
+  text = example().dump();
+  text.replace(text.find("[10,0]"), 6, "[1e999,0]");
+  try {
+    parse_contours_json(text, "t.json");
+    ADD_FAILURE() << "accepted an infinite coordinate";
+  } catch (const InvalidInputError& e) {
+    EXPECT_NE(std::string(e.what()).find("t.json"), std::string::npos);
+  }
+  EXPECT_THROW(read_contours_json("/nonexistent/file.json"), IoError);
+}
