@@ -15,6 +15,12 @@ add_library(rvbench_recon
   src/points/cut_planes.cpp
   src/cut/delaunay_tetgen.cpp
   src/cut/delaunay_cgal.cpp
+  src/cut/cut_domain.cpp
+  src/cut/terminals.cpp
+  src/cut/dual_graph.cpp
+  src/cut/label_repair.cpp
+  src/cut/cut_surface.cpp
+  src/cut/boundary.cpp
   src/cut/graph_cut.cpp
   src/cut/tet_topology.cpp
   src/surface/smoothing.cpp

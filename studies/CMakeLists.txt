@@ -4,6 +4,7 @@ add_library(rvbench_studies
   src/runner.cpp
   src/gate.cpp
   src/bench_compare.cpp
+  src/parallel_for.cpp
 )
 target_include_directories(rvbench_studies PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rvbench_studies

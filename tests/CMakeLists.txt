@@ -27,22 +27,36 @@ if(RVBENCH_BUILD_TESTS)
     phantoms/test_acquisition.cpp
     phantoms/test_series.cpp)
   rvbench_gtest(test_recon unit
+    recon/test_allocator.cpp
+    recon/test_reconstruct.cpp
     recon/contours/test_contour_io.cpp
     recon/contours/test_image_geometry.cpp
-    recon/test_pipeline.cpp
-    recon/points/test_correspondence.cpp
-    recon/test_surface_repair.cpp
-    recon/surface/test_low_angle_cleanup.cpp
-    recon/cut/test_tet_topology.cpp
-    recon/points/test_sweep_interpolation.cpp
-    recon/points/test_cut_planes.cpp
     recon/geometry/test_iso_contour.cpp
-    recon/test_allocator.cpp)
+    recon/geometry/test_polygon.cpp
+    recon/stack/test_stack.cpp
+    recon/points/test_correspondence.cpp
+    recon/points/test_cut_planes.cpp
+    recon/points/test_medial_axis.cpp
+    recon/points/test_point_set.cpp
+    recon/points/test_sweep_interpolation.cpp
+    recon/cut/test_cut_domain.cpp
+    recon/cut/test_cut_surface.cpp
+    recon/cut/test_delaunay.cpp
+    recon/cut/test_dual_graph.cpp
+    recon/cut/test_graph_cut.cpp
+    recon/cut/test_label_repair.cpp
+    recon/cut/test_terminals.cpp
+    recon/cut/test_tet_topology.cpp
+    recon/surface/test_low_angle_cleanup.cpp
+    recon/surface/test_remeshing.cpp
+    recon/surface/test_smoothing.cpp
+    recon/baselines/test_disc_summation.cpp)
 
   target_include_directories(test_recon PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/recon)
 
   rvbench_gtest(test_studies unit
-    studies/test_bench_compare.cpp)
+    studies/test_bench_compare.cpp
+    studies/test_parallel_for.cpp)
 
   rvbench_gtest(test_metrics unit
     metrics/test_agreement.cpp

@@ -254,7 +254,7 @@ HausdorffDistance hausdorff_of(const TriangleMesh& a, const TriangleMesh& b, dou
                                HausdorffAlgorithm algorithm) {
   HausdorffDistance h;
   h.bound_mm = bound;
-  if (algorithm == HausdorffAlgorithm::cgal) {
+  if (algorithm == HausdorffAlgorithm::Cgal) {
     const Mesh ma = to_cgal(a), mb = to_cgal(b);
     both_directions([&] { h.a_to_b_mm = cgal_one_sided(ma, mb, bound); },
                     [&] { h.b_to_a_mm = cgal_one_sided(mb, ma, bound); }, concurrent);

@@ -87,7 +87,7 @@ void add_measure_command(CLI::App& app) {
     j["mesh"] = o->mesh;
     SurfaceDistanceParams p;
     p.hausdorff_bound_mm = o->bound;
-    p.hausdorff_algorithm = o->algorithm == "cgal" ? HausdorffAlgorithm::cgal : HausdorffAlgorithm::subdivision;
+    p.hausdorff_algorithm = o->algorithm == "cgal" ? HausdorffAlgorithm::Cgal : HausdorffAlgorithm::Subdivision;
     p.sample_spacing_mm = o->spacing;
     std::vector<double> per_vertex;
     if (!o->reference.empty()) {

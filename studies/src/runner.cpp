@@ -16,6 +16,7 @@
 
 #include "metrics/agreement.h"
 #include "metrics/core/atomic_file.h"
+#include "studies/parallel_for.h"
 #include "metrics/distance.h"
 #include "metrics/core/errors.h"
 #include "metrics/quality.h"
@@ -122,7 +123,7 @@ class SeriesCache {
                                               study_.subjects[static_cast<std::size_t>(u.subject_index)], u.subject_index);
       e->contours = std::move(series.contours);
       e->truth = std::move(series.truth);
-      if (study_.surface_frames != "none") {
+      if (study_.surface_frames != SurfaceFrames::None) {
         // Parsed once: the frames' shapes are transformed from it and share
         // its crease samples (computed by the first query, on the ED solid).
         e->ed_shape = phantoms::shape_from_json(e->truth->ed_shape);
@@ -145,7 +146,7 @@ std::vector<CaseResult> run_unit(const Study& study, const Unit& u, const Series
     for (const auto& f : e.truth->frames)
       if (f.index == u.frame) truth_ml = f.volume_ml;
     const bool ed_es = u.frame == e.truth->ed_frame || u.frame == e.truth->es_frame;
-    surface = study.surface_frames == "all" || (study.surface_frames == "ed-es" && ed_es);
+    surface = study.surface_frames == SurfaceFrames::All || (study.surface_frames == SurfaceFrames::EdEs && ed_es);
     if (surface) shape = e.truth->frame_shape(u.frame, *e.ed_shape);
   }
   const auto lacking = recon::incomplete_frames(e.contours);
@@ -172,7 +173,7 @@ std::vector<CaseResult> run_unit(const Study& study, const Unit& u, const Series
         c.values["genus"] = r.validity.genus;
         c.values["triangles"] = r.mesh.triangles.size();
         c.values["contoured_slices"] = r.contoured_slices;
-        c.values["stage_ms"] = r.timings.to_json();
+        c.values["stage_ms"] = r.timings;
         // Input repairs and contours left out of the surface, for the report.
         if (!r.warnings.empty()) c.values["warnings"] = r.warnings;
         MeshQualityParams qp;
@@ -446,58 +447,53 @@ RunSummary run_study(const Study& study, const fs::path& out_dir, const RunOptio
   SeriesCache cache(study);
   RunSummary summary;
   summary.cases = static_cast<int>(mine.size() * study.methods.size());
-  std::atomic<std::size_t> next{0}, done{0};
+  std::atomic<std::size_t> done{0};
   std::atomic<int> ran{0}, skipped{0}, failed{0}, left_out{0};
   std::mutex io;
   const bool tty = o.progress && ::isatty(STDERR_FILENO) != 0;
-  std::exception_ptr fatal;
-  auto worker = [&] {
-    for (std::size_t k = next++; k < mine.size(); k = next++) {
-      const Unit& u = mine[k];
-      const fs::path file = out_dir / "cases" / u.file();
-      std::string status = "skipped (done)";
-      if (fs::exists(file)) {
-        ++skipped;
-      } else {
-        try {
-          const auto entry = cache.get(u, std::span<const Unit>(mine).subspan(k + 1));
-          bool wanted = true;
-          if (study.frames == "ed-es" && entry->truth)
-            wanted = u.frame == entry->truth->ed_frame || u.frame == entry->truth->es_frame;
-          if (wanted) {
-            const auto cases = run_unit(study, u, *entry);
-            json j = {{"unit", u.key()}, {"cases", json::array()}};
-            for (const auto& c : cases) {
-              j["cases"].push_back(case_to_json(c));
-              if (c.status != "ok") ++failed;
-            }
-            write_file_atomically(file, j.dump() + "\n");
-            ++ran;
-            status = "ok";
-          } else {
-            ++left_out;
-            status = "not an ED/ES frame";
-          }
-        } catch (...) {
-          std::lock_guard<std::mutex> lock(io);
-          if (!fatal) fatal = std::current_exception();
-          return;
+  // One unit: its case file is written atomically, so a killed run resumes.
+  auto run_one = [&](std::size_t k) {
+    const Unit& u = mine[k];
+    const fs::path file = out_dir / "cases" / u.file();
+    std::string status = "skipped (done)";
+    if (fs::exists(file)) {
+      ++skipped;
+    } else {
+      const auto entry = cache.get(u, std::span<const Unit>(mine).subspan(k + 1));
+      bool wanted = true;
+      if (study.frames == FrameSelection::EdEs && entry->truth)
+        wanted = u.frame == entry->truth->ed_frame || u.frame == entry->truth->es_frame;
+      if (wanted) {
+        const auto cases = run_unit(study, u, *entry);
+        json j = {{"unit", u.key()}, {"cases", json::array()}};
+        for (const auto& c : cases) {
+          j["cases"].push_back(case_to_json(c));
+          if (c.status != "ok") ++failed;
         }
-      }
-      const std::size_t n = ++done;
-      if (!o.progress) continue;
-      std::lock_guard<std::mutex> lock(io);
-      if (tty) {
-        const std::size_t w = 40 * n / mine.size();
-        std::cerr << "\r[" << std::string(w, '#') << std::string(40 - w, ' ') << "] " << n << "/" << mine.size() << std::flush;
+        write_file_atomically(file, j.dump() + "\n");
+        ++ran;
+        status = "ok";
       } else {
-        std::cerr << "[" << n << "/" << mine.size() << "] " << u.key() << ": " << status << "\n";
+        ++left_out;
+        status = "not an ED/ES frame";
       }
     }
+    const std::size_t n = ++done;
+    if (!o.progress) return;
+    std::lock_guard<std::mutex> lock(io);
+    if (tty) {
+      const std::size_t w = 40 * n / mine.size();
+      std::cerr << "\r[" << std::string(w, '#') << std::string(40 - w, ' ') << "] " << n << "/" << mine.size() << std::flush;
+    } else {
+      std::cerr << "[" << n << "/" << mine.size() << "] " << u.key() << ": " << status << "\n";
+    }
   };
-  std::vector<std::thread> pool;
-  for (int j = 0; j < std::min<int>(o.jobs, std::max<int>(1, static_cast<int>(mine.size()))); ++j) pool.emplace_back(worker);
-  for (auto& t : pool) t.join();
+  std::exception_ptr fatal;
+  try {
+    parallel_for(mine.size(), o.jobs, run_one);
+  } catch (...) {
+    fatal = std::current_exception();
+  }
   if (tty) std::cerr << "\n";
   if (fatal) std::rethrow_exception(fatal);
   const int methods = static_cast<int>(study.methods.size());

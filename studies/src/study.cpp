@@ -25,12 +25,16 @@ Study parse_study_fields(const json& j, const std::string& where, const fs::path
   if (s.name.empty()) throw InvalidInputError(where + ": 'name' is required");
   s.seed = field_or<std::uint64_t>(j, "seed", 1, where);
   s.reference = field_or<std::string>(j, "reference", "truth", where);
-  s.frames = field_or<std::string>(j, "frames", "all", where);
-  s.surface_frames = field_or<std::string>(j, "surface_frames", "ed-es", where);
+  const std::string frames = field_or<std::string>(j, "frames", "all", where);
+  const std::string surface_frames = field_or<std::string>(j, "surface_frames", "ed-es", where);
   s.surface_sample_spacing_mm = field_or<double>(j, "surface_sample_spacing_mm", 1.0, where);
-  if (s.frames != "all" && s.frames != "ed-es") throw InvalidInputError(where + ": 'frames' must be \"all\" or \"ed-es\"");
-  if (s.surface_frames != "all" && s.surface_frames != "ed-es" && s.surface_frames != "none")
-    throw InvalidInputError(where + ": 'surface_frames' must be \"all\", \"ed-es\" or \"none\"");
+  if (frames == "all") s.frames = FrameSelection::All;
+  else if (frames == "ed-es") s.frames = FrameSelection::EdEs;
+  else throw InvalidInputError(where + ": 'frames' must be \"all\" or \"ed-es\"");
+  if (surface_frames == "ed-es") s.surface_frames = SurfaceFrames::EdEs;
+  else if (surface_frames == "all") s.surface_frames = SurfaceFrames::All;
+  else if (surface_frames == "none") s.surface_frames = SurfaceFrames::None;
+  else throw InvalidInputError(where + ": 'surface_frames' must be \"all\", \"ed-es\" or \"none\"");
   if (!(s.surface_sample_spacing_mm > 0)) throw InvalidInputError(where + ": 'surface_sample_spacing_mm' must be > 0");
 
   // Methods.

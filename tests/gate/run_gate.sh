@@ -13,7 +13,7 @@ import json, sys
 s = json.load(open(sys.argv[1]))
 for m in s["methods"]:
     if m["kind"] == "graph-cut":
-        m["params"] = {"cut": {"alpha_mm": 50.0}, "smooth": False, "remesh": {"enabled": False}}
+        m["params"] = {"cut": {"alpha_mm": 50.0}, "smoothing": {"enabled": False}, "remesh": {"enabled": False}}
 json.dump(s, open(sys.argv[2], "w"))
 PY
 "$bin" study run "$d/degraded.json" --out "$d/degraded" --jobs 2 --quiet >/dev/null || fail "degraded study"

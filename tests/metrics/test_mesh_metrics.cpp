@@ -156,11 +156,11 @@ TEST(Distance, BoundHonouredWhereTheMaximumIsInsideATriangle) {
     walls.triangles.push_back({k, k + 1, k + 2});
   }
   for (double bound : {0.05, 0.01}) {
-    const auto sub = hausdorff_distance(square, walls, bound, false, HausdorffAlgorithm::subdivision);
+    const auto sub = hausdorff_distance(square, walls, bound, false, HausdorffAlgorithm::Subdivision);
     EXPECT_LE(sub.a_to_b_mm, 5.0);
     EXPECT_GE(sub.a_to_b_mm, 5.0 - bound);
     EXPECT_GT(sub.evaluated_points, 4);
-    const auto cgal = hausdorff_distance(square, walls, bound, false, HausdorffAlgorithm::cgal);
+    const auto cgal = hausdorff_distance(square, walls, bound, false, HausdorffAlgorithm::Cgal);
     EXPECT_NEAR(cgal.a_to_b_mm, 5.0, bound);
   }
 }
@@ -173,8 +173,8 @@ TEST(Distance, SubdivisionAgreesWithCgal) {
   for (const Vector3d& axes : {Vector3d(21, 22, 23), Vector3d(22, 21, 20)}) {
     const auto b = phantoms::make_ellipsoid({axes, {}})->reference_mesh(1.5);
     const double bound = 0.05;
-    const auto sub = hausdorff_distance(a, b, bound, true, HausdorffAlgorithm::subdivision);
-    const auto cgal = hausdorff_distance(a, b, bound, true, HausdorffAlgorithm::cgal);
+    const auto sub = hausdorff_distance(a, b, bound, true, HausdorffAlgorithm::Subdivision);
+    const auto cgal = hausdorff_distance(a, b, bound, true, HausdorffAlgorithm::Cgal);
     EXPECT_NEAR(sub.a_to_b_mm, cgal.a_to_b_mm, 2 * bound);
     EXPECT_NEAR(sub.b_to_a_mm, cgal.b_to_a_mm, 2 * bound);
     EXPECT_GT(sub.evaluated_points, static_cast<long long>(a.vertices.size() + b.vertices.size()) - 1);

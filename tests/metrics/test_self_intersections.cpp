@@ -88,9 +88,8 @@ TEST(SelfIntersections, SameAsCgalOnCleanAndCrumpledMeshes) {
   const TriangleMesh convex = convex_ellipsoid(5);  // 8192 faces
   EXPECT_TRUE(self_intersecting_face_pairs(convex).empty());
   EXPECT_TRUE(cgal_pairs(convex).empty());
-  // The phantoms' reference meshes (a grid contouring, valid since
-  // 2026-12-20: before, they held faces with collinear corners and crossing
-  // slivers); the noise below makes both.
+  // The phantoms' reference meshes (a grid contouring, valid); the noise
+  // below makes faces with collinear corners and crossing slivers.
   const auto crescent = phantoms::make_crescent_rv({})->reference_mesh(2.0);
   const auto ellipsoid = phantoms::make_ellipsoid({})->reference_mesh(3.0);
   std::mt19937 rng(7);

@@ -117,10 +117,9 @@ TEST(Solid, SphereDistanceIsExact) {
 
 TEST(Solid, CreaseSamplesDoNotDependOnWhichTransformedCopyAsksFirst) {
   // Transformed copies share one set of crease samples, computed on the
-  // untransformed solid. Before 2026-12-20 they were computed from the
-  // primitives of whichever copy asked first, with its map undone, so the
-  // last digits of every distance depended on that order (and, in a
-  // parallel study, on thread timing).
+  // untransformed solid. Computed from the primitives of whichever copy
+  // asked first, with its map undone, the last digits of every distance
+  // would depend on that order (and, in a parallel study, on thread timing).
   const Solid crescent = Solid::from_json(make_crescent_rv({})->to_json()["solid"]);
   const Eigen::Affine3d ed = Eigen::Affine3d(Eigen::AngleAxisd(0.3, Vector3d(1, 2, 3).normalized())) *
                              Eigen::Translation3d(4, -7, 2);
@@ -265,8 +264,7 @@ TEST(Solid, ReferenceMeshIsClosedOutwardAndOnTheSurface) {
 }
 
 TEST(Solid, ReferenceMeshesAreValidSurfaces) {
-  // Before 2026-12-20 every vertex was projected onto the exact surface,
-  // which folded triangles at creases (crescent at 2 mm: 307 crossing face
+  // Projecting every vertex onto the exact surface folds triangles at creases (crescent at 2 mm: 307 crossing face
   // pairs) and left triangles with coincident corners where a grid sample
   // was exactly zero (ellipsoid at 3 mm: 120). Now a move that folds, flattens
   // or crosses a triangle is halved until it does not, on a grid offset

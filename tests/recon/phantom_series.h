@@ -20,4 +20,14 @@ inline phantoms::PhantomSeries exact_series(const char* family, int frames = 1) 
   return exact_series(spec);
 }
 
+/// A case of the phantom-accuracy study: one subject of 150 / 60 mL, 10
+/// frames, exact contours at the given slice spacing.
+inline phantoms::PhantomSeries accuracy_case(const char* family, double slice_mm) {
+  phantoms::PhantomSpec spec;
+  spec.family = family;
+  spec.motion.frames = 10;
+  spec.acquisition.slice_thickness_mm = slice_mm;
+  return phantoms::generate_series(spec, phantoms::Subject{"phantom", 'F', 30, 1.6, 900, 150, 60});
+}
+
 }  // namespace rvbench::test_support

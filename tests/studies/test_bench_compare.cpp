@@ -24,7 +24,7 @@ json run(const std::string& name, double real, double cpu, const std::string& un
 }
 
 json file(const json& benchmarks) {
-  return {{"context", {{"host_name", "box"}, {"num_cpus", 2}, {"mhz_per_cpu", 2000}, {"date", "2026-12-13"},
+  return {{"context", {{"host_name", "box"}, {"num_cpus", 2}, {"mhz_per_cpu", 2000}, {"date", "the run's date"},
                        {"library_build_type", "release"}}},
           {"benchmarks", benchmarks}};
 }

@@ -11,10 +11,10 @@ namespace rvbench {
 enum class HausdorffAlgorithm {
   /// Branch and bound over subdivided triangles (below, default): about 4x
   /// faster than CGAL's where two surfaces are close everywhere.
-  subdivision,
+  Subdivision,
   /// CGAL's PMP::bounded_error_Hausdorff_distance (Tang et al. 2009), kept
   /// as an independent cross-check.
-  cgal,
+  Cgal,
 };
 
 struct SurfaceDistanceParams {
@@ -24,7 +24,7 @@ struct SurfaceDistanceParams {
   /// Error bound of the symmetric Hausdorff distance between two meshes (mm),
   /// CGAL's bounded-error algorithm.
   double hausdorff_bound_mm = 0.05;
-  HausdorffAlgorithm hausdorff_algorithm = HausdorffAlgorithm::subdivision;
+  HausdorffAlgorithm hausdorff_algorithm = HausdorffAlgorithm::Subdivision;
 };
 
 struct SurfaceDistance {
@@ -65,7 +65,7 @@ struct HausdorffDistance {
 /// exact maximum lies in [L, L + bound].
 HausdorffDistance hausdorff_distance(const TriangleMesh& a, const TriangleMesh& b, double bound_mm = 0.05,
                                      bool concurrent = true,
-                                     HausdorffAlgorithm algorithm = HausdorffAlgorithm::subdivision);
+                                     HausdorffAlgorithm algorithm = HausdorffAlgorithm::Subdivision);
 
 /// Between two closed or open triangle meshes: hausdorff_distance() plus
 /// area-sample statistics from CGAL AABB trees. Throws InvalidInputError for

@@ -60,8 +60,8 @@ class Shape {
   /// Points on the exact surface (within distance_bound_mm()) covering it
   /// with spacing about edge_mm * sqrt(3): the marching-cubes vertices of
   /// the same grid (not offset), each projected onto the surface. What
-  /// distances to truth sample the surface with; before 2026-12-20 these
-  /// were the reference mesh's vertices, which folded at creases.
+  /// distances to truth sample the surface with (the reference mesh's
+  /// vertices fold at creases).
   virtual std::vector<Eigen::Vector3d> surface_samples(double edge_mm) const = 0;
   /// Self-contained description from which shape_from_json() rebuilds it.
   virtual nlohmann::json to_json() const = 0;
@@ -103,7 +103,7 @@ struct CrescentRvParams {
 ///
 /// With the defaults the tube starts in the crescent's concavity, inside
 /// the septum ellipsoid: over its first 25 mm (to the height of the valve
-/// plane) 85-100 % of its cross-section lies there (sampled 2026-12-20),
+/// plane) 85-100 % of its cross-section lies there (sampled),
 /// and its lower cap hangs free between the septal horns. So the short-axis
 /// sections branch one-to-two where the tube's lower end leaves the body: a
 /// hard case for matching, not an anatomical one (a real outflow tract

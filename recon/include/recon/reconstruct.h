@@ -1,19 +1,26 @@
 #pragma once
 // The whole method for one frame: contours in, a closed remeshed surface,
-// its volume and per-stage wall times out.
-#include <nlohmann/json.hpp>
+// its volume and per-stage wall times out. The stages, in the paper's order
+// (recon/docs/method.md has one section per stage):
+//   stack/      patient space (eq. 1), grouping, re-orientation, resampling
+//   points/     matching, interpolation, apical extrapolation: dense points
+//   cut/        Delaunay, terminals, capacities, max-flow, a clean ball, surface
+//   surface/    HC smoothing, isotropic remeshing, low-angle clean-up
+//   baselines/  disc summation on the same contours
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "metrics/core/triangle_mesh.h"
 #include "metrics/validity.h"
 #include "recon/contours/contours.h"
 #include "recon/cut/graph_cut.h"
 #include "recon/points/point_set.h"
+#include "recon/stack/stack.h"
 #include "recon/surface/low_angle_cleanup.h"
 #include "recon/surface/remeshing.h"
 #include "recon/surface/smoothing.h"
-#include "recon/stack/stack.h"
 
 namespace rvbench::recon {
 
@@ -22,7 +29,6 @@ struct ReconParams {
   StackParams stack;
   PointSetParams points;
   GraphCutParams cut;
-  bool smooth = true;
   HcSmoothingParams smoothing;
   RemeshParams remesh;
   LowAngleCleanupParams low_angle;
@@ -30,6 +36,7 @@ struct ReconParams {
   std::vector<std::string> disc_structures{"RV"};
 };
 
+/// Every parameter, as `--params` and a study method's "params" take them.
 nlohmann::json to_json(const ReconParams& params);
 /// Unknown keys or mistyped values give InvalidInputError naming `where`.
 ReconParams recon_params_from_json(const nlohmann::json& j, const std::string& where);
@@ -38,28 +45,25 @@ ReconParams recon_params_from_json(const nlohmann::json& j, const std::string& w
 struct StageTimings {
   double stack_ms = 0, points_ms = 0, delaunay_ms = 0, graph_ms = 0, maxflow_ms = 0, extract_ms = 0,
          smooth_ms = 0, remesh_ms = 0, union_ms = 0, validity_ms = 0, total_ms = 0;
-  nlohmann::json to_json() const;
 };
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(StageTimings, stack_ms, points_ms, delaunay_ms, graph_ms, maxflow_ms,
+                                                extract_ms, smooth_ms, remesh_ms, union_ms, validity_ms, total_ms)
 
+/// What each stage did to one reconstruction group.
 struct GroupReconstruction {
   std::string name;
   int layers = 0;
   int points = 0;
   int tetrahedra = 0;
+  // The label repair (GraphCutResult, recon/cut/label_repair.h).
   int repaired_tets = 0;
-  bool repair_filled_held = false;  ///< GraphCutResult::repair_filled_held.
-  /// Inside parts the cut left apart from the surface's one component, and
-  /// dropped (GraphCutResult::dropped_inside_ml); a warning names the slices
-  /// whose contours they held.
+  bool repair_filled_held = false;
+  /// Inside the cut but apart from the surface's one component, dropped
+  /// (mL); a warning names the slices whose contours it held.
   double dropped_inside_ml = 0;
-  /// Tunnel filling (GraphCutResult): tets set inside, whether the last
-  /// fill was undone (a handle kept), and the growth whose fill was kept
-  /// ("simple", or "shelling-then-simple" / "shelling" from the retry).
   int tunnel_tets = 0;
   bool tunnel_fill_undone = false;
   std::string tunnel_growth = "simple";
-  /// Inside tets set outside where the retry cut handles instead of
-  /// plugging them (GraphCutResult::handle_cut_tets).
   int handle_cut_tets = 0;
   /// Planar cuts detected in the measured contours, and the gaps
   /// interpolated across one (DensePointSet::cut_planes, GapMatch).
@@ -67,29 +71,31 @@ struct GroupReconstruction {
   int plane_cut_gaps = 0;
   double volume_cut_ml = 0;       ///< Straight from the graph cut.
   double volume_smoothed_ml = 0;  ///< After HC smoothing.
-  double volume_ml = 0;           ///< After remeshing.
+  double volume_ml = 0;           ///< After remeshing and clean-up.
   bool has_apex = false;
   Eigen::Vector3d apex{0, 0, 0};
-  /// Smoothing iterations actually applied (hc_smooth_intersection_free):
-  /// the request, or fewer when freezing vertices did not suffice.
+  // Smoothing (SafeSmoothingResult): iterations applied, vertices frozen.
   int smoothing_iterations = 0;
-  /// Vertices kept at their cut positions so that smoothing folds nothing.
   int smoothing_frozen_vertices = 0;
-  /// False when remeshing was requested but no pass gave a valid result
-  /// (isotropic_remesh_intersection_free), so the smoothed mesh was kept.
+  // Remeshing (SafeRemeshResult): false when no pass gave a valid result
+  // and the smoothed mesh was kept; faces left unremeshed around folds,
+  // whether those were remeshed finer afterwards, and those left as cut.
   bool remeshed = false;
-  /// Smoothed faces left unremeshed around spots where remeshing folded.
   int remesh_kept_faces = 0;
-  /// Those faces were then remeshed on their own at half the target edge ...
   bool remesh_refined_kept = false;
-  /// ... except these, left as cut facets (all of them when not refined).
   int remesh_unrefined_kept_faces = 0;
-  /// Triangles below LowAngleCleanupParams::min_angle_deg before and after
-  /// the low-angle cleanup (both 0 when it did not run).
+  // Low-angle clean-up (LowAngleCleanupResult): triangles below its minimum
+  // angle before and after (0 when it did not run), tips and spikes removed.
   int low_angle_before = 0, low_angle_after = 0;
-  /// Tips behind a 3-cycle that the cleanup excised, and spikes it removed.
   int low_angle_tips_excised = 0, low_angle_spikes_removed = 0;
 };
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GroupReconstruction, name, layers, points, tetrahedra, repaired_tets,
+                                                repair_filled_held, dropped_inside_ml, tunnel_tets, tunnel_fill_undone,
+                                                tunnel_growth, handle_cut_tets, cut_planes, plane_cut_gaps,
+                                                volume_cut_ml, volume_smoothed_ml, volume_ml, smoothing_iterations,
+                                                smoothing_frozen_vertices, remeshed, remesh_kept_faces,
+                                                remesh_refined_kept, remesh_unrefined_kept_faces, low_angle_before,
+                                                low_angle_after, low_angle_tips_excised, low_angle_spikes_removed)
 
 struct FrameReconstruction {
   int frame = 0;
@@ -101,16 +107,23 @@ struct FrameReconstruction {
   int contoured_slices = 0;
   std::vector<GroupReconstruction> groups;
   StageTimings timings;
-  std::vector<std::string> warnings;  ///< Input repairs (see ContourStack::warnings).
+  std::vector<std::string> warnings;  ///< Input repairs (see ContourStack::warnings), contours left out.
 };
+/// Volume, area, counts, validity, disc summation, timings, warnings and
+/// groups (the mesh itself is written as a mesh file).
+void to_json(nlohmann::json& j, const FrameReconstruction& frame);
 
 /// Reconstructs one frame. `source` names the input in messages. Throws
 /// InvalidInputError for unusable contours (no group has two slices, ...)
 /// and AlgorithmError when the result would not be a closed, outward,
 /// self-intersection-free 2-manifold: an invalid mesh is never returned.
-FrameReconstruction reconstruct_frame(const ContourSet& contours, int frame_index, const ReconParams& params = {});
+FrameReconstruction reconstruct_frame(const ContourSet& contours, int frame_index, const ReconParams& params);
+/// With the default parameters.
+FrameReconstruction reconstruct_frame(const ContourSet& contours, int frame_index);
 
 /// The dense point sets (stage "points") of every non-empty group of a frame.
-std::vector<DensePointSet> frame_point_sets(const ContourSet& contours, int frame_index, const ReconParams& params = {});
+std::vector<DensePointSet> frame_point_sets(const ContourSet& contours, int frame_index, const ReconParams& params);
+/// With the default parameters.
+std::vector<DensePointSet> frame_point_sets(const ContourSet& contours, int frame_index);
 
 }  // namespace rvbench::recon

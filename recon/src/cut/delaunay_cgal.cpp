@@ -6,6 +6,8 @@
 #include <unordered_map>
 
 #include "metrics/core/errors.h"
+#include "metrics/core/json_fields.h"
+#include "recon/cut/graph_cut_params.h"
 #include "recon/cut/delaunay.h"
 
 namespace rvbench::recon {
@@ -44,12 +46,10 @@ TetMesh cgal_delaunay(const std::vector<Eigen::Vector3d>& points) {
 }  // namespace
 
 DelaunayBackend delaunay_backend_from_string(const std::string& name) {
-  if (name == "tetgen") return DelaunayBackend::TetGen;
-  if (name == "cgal") return DelaunayBackend::Cgal;
-  throw InvalidInputError("unknown Delaunay backend '" + name + "' (expected tetgen or cgal)");
+  return enum_from_string<DelaunayBackend>(name, "Delaunay backend (tetgen or cgal)");
 }
 
-std::string to_string(DelaunayBackend b) { return b == DelaunayBackend::TetGen ? "tetgen" : "cgal"; }
+std::string to_string(DelaunayBackend b) { return enum_to_string(b); }
 
 TetMesh delaunay_tetrahedralize(const std::vector<Eigen::Vector3d>& points, DelaunayBackend backend) {
   if (points.size() < 4) throw AlgorithmError("Delaunay: fewer than 4 points");

@@ -209,7 +209,7 @@ Band best_band(const Polygon2& a, const Polygon2& b, std::size_t ia0, std::size_
   const std::size_t na = a.size(), nb = b.size();
   auto A = [&](std::size_t i) -> const Vector2d& { return a[(ia0 + i) % na]; };
   auto B = [&](std::size_t j) -> const Vector2d& { return b[(jb0 + j) % nb]; };
-  if (params.method == CorrespondenceMethod::minimal_area)
+  if (params.method == CorrespondenceMethod::MinimalArea)
     return least_cost_path(na, nb, params.pruned, [&](std::size_t i, std::size_t j) {
       constexpr double none = std::numeric_limits<double>::infinity();  // no diagonal step: a band of triangles
       return std::array<double, 3>{i > 0 ? band_triangle_area(A(i - 1), A(i), B(j), gap_mm) : none,
@@ -281,7 +281,7 @@ ContourCorrespondence correspond_contours(const Polygon2& a, const Polygon2& b, 
   const ArcLengthCurve ca(a), cb(b);
   const double shift = best_shift(ca, cb);
   ContourCorrespondence out;
-  if (params.method == CorrespondenceMethod::arc_length) {
+  if (params.method == CorrespondenceMethod::ArcLength) {
     const std::size_t n = std::max(a.size(), b.size());
     for (std::size_t q = 0; q <= n; ++q) {
       const double f = static_cast<double>(q) / static_cast<double>(n);
@@ -304,7 +304,7 @@ ContourCorrespondence correspond_contours(const Polygon2& a, const Polygon2& b, 
     }
   }
   std::vector<Vector2d> na_v, nb_v;
-  if (params.method == CorrespondenceMethod::matched_normals) {
+  if (params.method == CorrespondenceMethod::MatchedNormals) {
     na_v = vertex_normals(a, params.normal_smoothing_mm);
     nb_v = vertex_normals(b, params.normal_smoothing_mm);
   }

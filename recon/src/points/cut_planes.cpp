@@ -189,16 +189,11 @@ std::vector<std::pair<int, int>> partial_straight_runs(const Polygon2& polygon, 
   return runs_of(polygon, tolerance_mm, min_length_mm, RunSupport::EndsOnly);
 }
 
-std::vector<CutPlane> detect_cut_planes(const ContourStack& stack, const CutPlaneParams& params) {
-  if (!finite_positive(params.line_tolerance_mm) || !finite_positive(params.min_chord_mm))
-    throw InvalidInputError("cut planes: line_tolerance_mm and min_chord_mm must be finite and > 0");
-  if (!(params.max_angle_deg >= 0 && params.max_angle_deg < 90)) throw InvalidInputError("cut planes: max_angle_deg must lie in [0, 90)");
-  if (params.min_layers < 2) throw InvalidInputError("cut planes: min_layers must be >= 2");
-  if (!(params.max_tilt_deg > 0 && params.max_tilt_deg < 90)) throw InvalidInputError("cut planes: max_tilt_deg must lie in (0, 90)");
-  if (!finite_positive(params.grid_mm) || !finite_positive(params.support_tolerance_mm))
-    throw InvalidInputError("cut planes: grid_mm and support_tolerance_mm must be finite and > 0");
-  std::vector<CutPlane> planes;
-  if (!params.enabled) return planes;
+namespace {
+
+// The straight runs of every drawn contour of the stack, whole ones first
+// per contour, then (with partial planes) the partial ones.
+std::vector<Chord> collect_chords(const ContourStack& stack, const CutPlaneParams& params) {
   std::vector<Chord> chords;
   for (std::size_t k = 0; k < stack.layers.size(); ++k) {
     const auto& drawn = stack.layers[k].drawn();
@@ -226,9 +221,24 @@ std::vector<CutPlane> detect_cut_planes(const ContourStack& stack, const CutPlan
       }
     }
   }
+  return chords;
+}
+
+Vector2d chord_direction(const Chord& c) { return Vector2d((c.b - c.a).normalized()); }
+
+// The largest set of free chords (most chords, then the least residual) on
+// one plane: seeded by every pair on different layers with directions
+// within max_angle_deg, joined by every other free chord along the plane.
+struct ChordSet {
+  std::vector<std::size_t> chords;
+  double residual = 0;
+  Vector3d normal = Vector3d::Zero(), centroid = Vector3d::Zero();
+};
+
+ChordSet largest_coplanar_set(const ContourStack& stack, const std::vector<Chord>& chords,
+                              const std::vector<char>& used, const CutPlaneParams& params) {
   const double cos_max = std::cos(params.max_angle_deg * std::numbers::pi / 180.0);
   const double plane_tol = 2 * params.line_tolerance_mm;
-  auto dir = [](const Chord& c) { return Vector2d((c.b - c.a).normalized()); };
   auto points3 = [&](const std::vector<std::size_t>& set) {
     std::vector<Vector3d> x;
     for (std::size_t q : set)
@@ -236,6 +246,90 @@ std::vector<CutPlane> detect_cut_planes(const ContourStack& stack, const CutPlan
         x.push_back(stack.to_patient(w, stack.layers[static_cast<std::size_t>(chords[q].layer)].position_mm));
     return x;
   };
+  ChordSet best;
+  for (std::size_t p = 0; p < chords.size(); ++p)
+    for (std::size_t q = p + 1; q < chords.size(); ++q) {
+      if (used[p] || used[q] || chords[p].layer == chords[q].layer ||
+          chord_direction(chords[p]).dot(chord_direction(chords[q])) < cos_max)
+        continue;
+      Vector3d centroid;
+      auto [normal, residual] = fit_plane(points3({p, q}), centroid);
+      if (residual > plane_tol) continue;
+      // Every other free chord along the same plane and direction joins.
+      std::vector<std::size_t> set{p, q};
+      for (std::size_t r = 0; r < chords.size(); ++r) {
+        if (used[r] || r == p || r == q || chord_direction(chords[r]).dot(chord_direction(chords[p])) < cos_max)
+          continue;
+        bool on = true;
+        for (const auto& x : points3({r})) on = on && std::abs(normal.dot(x - centroid)) <= plane_tol;
+        if (on) set.push_back(r);
+      }
+      std::sort(set.begin(), set.end());
+      std::tie(normal, residual) = fit_plane(points3(set), centroid);
+      if (residual > plane_tol) continue;
+      if (set.size() > best.chords.size() || (set.size() == best.chords.size() && residual < best.residual))
+        best = {set, residual, normal, centroid};
+    }
+  return best;
+}
+
+// Whether `plane` bounds the shape: every contour of every layer on its
+// inside (a line that merely happens to hold straight runs of two layers,
+// joins of contour pieces or flat stretches of a noisy wall, passes through
+// other layers' contours); and whether it bounds one side, as a partial
+// plane does: it bounds one structure and another crosses it, so beyond
+// the chords' layers on the side where the plane's half-plane grows
+// (toward the apex of a valve plane) every contour lies inside, and on the
+// other side some layer lies wholly beyond the line. Distances in each
+// slice, from the plane's line there.
+struct Support {
+  bool bounds = true, bounds_one_side = true;
+};
+
+Support support_of(const CutPlane& plane, const std::vector<std::size_t>& set, const std::vector<Chord>& chords,
+                   const ContourStack& stack, const CutPlaneParams& params) {
+  Support s;
+  bool wholly_beyond = false;
+  double c_max = -std::numeric_limits<double>::infinity(), c_min = std::numeric_limits<double>::infinity();
+  for (std::size_t q : set) {
+    const double c =
+        half_plane_on_layer(plane, stack, stack.layers[static_cast<std::size_t>(chords[q].layer)].position_mm).c;
+    c_max = std::max(c_max, c);
+    c_min = std::min(c_min, c);
+  }
+  for (std::size_t k = 0; k < stack.layers.size(); ++k) {
+    const HalfPlane2 h = half_plane_on_layer(plane, stack, stack.layers[k].position_mm);
+    bool all_beyond = !stack.layers[k].contours.empty();
+    for (const auto& poly : stack.layers[k].contours) {
+      if (reach_beyond(poly, h) > params.support_tolerance_mm) {
+        s.bounds = false;
+        if (h.c > c_max) s.bounds_one_side = false;
+      }
+      all_beyond = all_beyond && reach_beyond(poly, HalfPlane2{-h.m, -h.c}) < -params.support_tolerance_mm;
+    }
+    wholly_beyond = wholly_beyond || (h.c < c_min && all_beyond);
+  }
+  s.bounds_one_side = s.bounds_one_side && wholly_beyond;
+  // Evidence for a partial plane must be denser than a pixel trace: a
+  // contour traced along the pixel grid (biv-me's guide points) has
+  // straight runs on every wall, a vertex per pixel, and the one-sided
+  // test above does not rule out their planes. Exact sections sample the
+  // line finely.
+  const bool dense = std::all_of(set.begin(), set.end(), [&](std::size_t q) {
+    const double len = (chords[q].b - chords[q].a).norm();
+    return static_cast<double>(chords[q].points.size() - 1) * params.partial_max_vertex_spacing_mm >= len;
+  });
+  s.bounds_one_side = s.bounds_one_side && dense;
+  return s;
+}
+
+}  // namespace
+
+std::vector<CutPlane> detect_cut_planes(const ContourStack& stack, const CutPlaneParams& params) {
+  validate(params);
+  std::vector<CutPlane> planes;
+  if (!params.enabled) return planes;
+  const std::vector<Chord> chords = collect_chords(stack, params);
   // Two passes: the whole chords alone, as without partial planes (so
   // that partial chords never take part in, or use up the chords of, a
   // plane that bounds the shape), then the partial chords with the whole
@@ -244,112 +338,44 @@ std::vector<CutPlane> detect_cut_planes(const ContourStack& stack, const CutPlan
   for (int pass = 0; pass < (params.partial_planes ? 2 : 1); ++pass) {
     for (std::size_t q = 0; q < chords.size(); ++q) used[q] = taken[q] || (pass == 0 && chords[q].partial);
     for (;;) {
-      std::vector<std::size_t> best;
-      double best_residual = 0;
-      Vector3d best_normal = Vector3d::Zero(), best_centroid = Vector3d::Zero();
-      for (std::size_t p = 0; p < chords.size(); ++p)
-        for (std::size_t q = p + 1; q < chords.size(); ++q) {
-          if (used[p] || used[q] || chords[p].layer == chords[q].layer || dir(chords[p]).dot(dir(chords[q])) < cos_max) continue;
-          Vector3d centroid;
-          auto [normal, residual] = fit_plane(points3({p, q}), centroid);
-          if (residual > plane_tol) continue;
-          // Every other free chord along the same plane and direction joins.
-          std::vector<std::size_t> set{p, q};
-          for (std::size_t r = 0; r < chords.size(); ++r) {
-            if (used[r] || r == p || r == q || dir(chords[r]).dot(dir(chords[p])) < cos_max) continue;
-            bool on = true;
-            for (const auto& x : points3({r})) on = on && std::abs(normal.dot(x - centroid)) <= plane_tol;
-            if (on) set.push_back(r);
-          }
-          std::sort(set.begin(), set.end());
-          std::tie(normal, residual) = fit_plane(points3(set), centroid);
-          if (residual > plane_tol) continue;
-          if (set.size() > best.size() || (set.size() == best.size() && residual < best_residual)) {
-            best = set;
-            best_residual = residual;
-            best_normal = normal;
-            best_centroid = centroid;
-          }
-        }
-      if (best.empty()) break;
-      for (std::size_t q : best) used[q] = 1;
+      const ChordSet best = largest_coplanar_set(stack, chords, used, params);
+      if (best.chords.empty()) break;
+      for (std::size_t q : best.chords) used[q] = 1;
       std::vector<int> layers;
-      for (std::size_t q : best) layers.push_back(chords[q].layer);
+      for (std::size_t q : best.chords) layers.push_back(chords[q].layer);
       std::sort(layers.begin(), layers.end());
       layers.erase(std::unique(layers.begin(), layers.end()), layers.end());
       if (static_cast<int>(layers.size()) < params.min_layers) continue;
       // A plane that cuts two layers cuts the layers between them too.
       if (layers.back() - layers.front() + 1 != static_cast<int>(layers.size())) continue;
       // Steeper planes barely move across a section from one layer to the next.
-      if (std::abs(best_normal.dot(stack.normal)) < std::cos(params.max_tilt_deg * std::numbers::pi / 180.0)) continue;
+      if (std::abs(best.normal.dot(stack.normal)) < std::cos(params.max_tilt_deg * std::numbers::pi / 180.0)) continue;
       // The region on the left of each chord must lie on one side of the plane.
       int sides = 0;
-      for (std::size_t q : best) {
-        const Vector2d left(-dir(chords[q]).y(), dir(chords[q]).x());
-        sides += best_normal.dot(stack.u * left.x() + stack.v * left.y()) < 0 ? 1 : -1;
+      for (std::size_t q : best.chords) {
+        const Vector2d left(-chord_direction(chords[q]).y(), chord_direction(chords[q]).x());
+        sides += best.normal.dot(stack.u * left.x() + stack.v * left.y()) < 0 ? 1 : -1;
       }
-      if (std::abs(sides) != static_cast<int>(best.size())) continue;
+      if (std::abs(sides) != static_cast<int>(best.chords.size())) continue;
       CutPlane plane;
-      plane.normal = sides > 0 ? best_normal : Vector3d(-best_normal);
-      plane.offset = plane.normal.dot(best_centroid);
-      // A plane that bounds the shape has every contour of every layer on its
-      // inside: a line that merely happens to hold straight runs of two
-      // layers (joins of contour pieces, flat stretches of a noisy wall)
-      // passes through other layers' contours.
-      // Distances in each slice, from the plane's line there.
-      // A partial plane bounds one structure, and another crosses it: beyond
-      // the chords' layers on the side where the plane's half-plane grows
-      // (toward the apex of a valve plane) the first structure continues and
-      // the second, which rises through the plane, has ended, so every
-      // contour there lies inside; on the other side the second structure
-      // goes on beyond the line.
-      bool bounds = true, bounds_one_side = true, wholly_beyond = false;
-      double c_max = -std::numeric_limits<double>::infinity(), c_min = std::numeric_limits<double>::infinity();
-      for (std::size_t q : best) {
-        const double c = half_plane_on_layer(plane, stack, stack.layers[static_cast<std::size_t>(chords[q].layer)].position_mm).c;
-        c_max = std::max(c_max, c);
-        c_min = std::min(c_min, c);
-      }
-      for (std::size_t k = 0; k < stack.layers.size(); ++k) {
-        const HalfPlane2 h = half_plane_on_layer(plane, stack, stack.layers[k].position_mm);
-        bool all_beyond = !stack.layers[k].contours.empty();
-        for (const auto& poly : stack.layers[k].contours) {
-          if (reach_beyond(poly, h) > params.support_tolerance_mm) {
-            bounds = false;
-            if (h.c > c_max) bounds_one_side = false;
-          }
-          all_beyond = all_beyond && reach_beyond(poly, HalfPlane2{-h.m, -h.c}) < -params.support_tolerance_mm;
-        }
-        wholly_beyond = wholly_beyond || (h.c < c_min && all_beyond);
-      }
-      bounds_one_side = bounds_one_side && wholly_beyond;
-      // Evidence for a partial plane must be denser than a pixel trace: a
-      // contour traced along the pixel grid (biv-me's guide points) has
-      // straight runs on every wall, a vertex per pixel, and the one-sided
-      // test above does not rule out their planes. Exact sections sample the
-      // line finely.
-      const bool dense = std::all_of(best.begin(), best.end(), [&](std::size_t q) {
-        const double len = (chords[q].b - chords[q].a).norm();
-        return static_cast<double>(chords[q].points.size() - 1) * params.partial_max_vertex_spacing_mm >= len;
-      });
-      bounds_one_side = bounds_one_side && dense;
+      plane.normal = sides > 0 ? best.normal : Vector3d(-best.normal);
+      plane.offset = plane.normal.dot(best.centroid);
+      const Support support = support_of(plane, best.chords, chords, stack, params);
       // A plane whose chords all have their contours wholly behind them but
       // that some other contour crosses is no plane in the first pass (noisy
       // walls poking through a valve plane do that). In the second it is a
-      // partial plane when it bounds one side as above: toward end systole a
-      // steep valve plane meets the body on layers that the tract does not
-      // cross, so no chord is partial, while on a layer beyond them only the
-      // tract is left (the RV with outflow tract phantom: found so in 4 of
-      // its 10 frames, where interpolation along the correspondence had put
-      // points up to 9.2 mm off the true surface). Otherwise a partial
-      // plane has a partial chord.
-      const bool partial_chord = std::any_of(best.begin(), best.end(), [&](std::size_t q) { return chords[q].partial; });
-      const bool whole_partial = pass == 1 && !partial_chord && !bounds && bounds_one_side;
-      if ((!bounds || pass == 1) && !partial_chord && !whole_partial) continue;
+      // partial plane when it bounds one side: toward end systole a steep
+      // valve plane meets the body on layers that the tract does not cross,
+      // so no chord is partial, while on a layer beyond them only the tract
+      // is left. Otherwise a partial plane has a partial chord.
+      const bool partial_chord =
+          std::any_of(best.chords.begin(), best.chords.end(), [&](std::size_t q) { return chords[q].partial; });
+      const bool whole_partial = pass == 1 && !partial_chord && !support.bounds && support.bounds_one_side;
+      if ((!support.bounds || pass == 1) && !partial_chord && !whole_partial) continue;
       plane.partial = partial_chord || whole_partial;
-      if (plane.partial && (!params.partial_planes || !bounds_one_side)) continue;
-      plane.max_residual_mm = best_residual;
-      for (std::size_t q : best) {
+      if (plane.partial && (!params.partial_planes || !support.bounds_one_side)) continue;
+      plane.max_residual_mm = best.residual;
+      for (std::size_t q : best.chords) {
         plane.chords.push_back(chords[q]);
         taken[q] = 1;
       }
@@ -635,6 +661,18 @@ std::vector<std::vector<Polygon2>> plane_cut_interpolate(const CutSide& sa, cons
     out.push_back(std::move(sections));
   }
   return out;
+}
+
+void validate(const CutPlaneParams& p) {
+  if (!finite_positive(p.line_tolerance_mm) || !finite_positive(p.min_chord_mm) || !finite_positive(p.grid_mm))
+    throw InvalidInputError("cut planes: line_tolerance_mm, min_chord_mm and grid_mm must be finite and > 0");
+  if (!(p.max_angle_deg >= 0 && p.max_angle_deg < 90)) throw InvalidInputError("cut planes: max_angle_deg must lie in [0, 90)");
+  if (p.min_layers < 2) throw InvalidInputError("cut planes: min_layers must be >= 2");
+  if (!(p.max_tilt_deg > 0 && p.max_tilt_deg < 90)) throw InvalidInputError("cut planes: max_tilt_deg must lie in (0, 90)");
+  if (!finite_positive(p.support_tolerance_mm))
+    throw InvalidInputError("cut planes: support_tolerance_mm must be finite and > 0");
+  if (!finite_positive(p.partial_max_vertex_spacing_mm))
+    throw InvalidInputError("cut planes: partial_max_vertex_spacing_mm must be finite and > 0");
 }
 
 }  // namespace rvbench::recon

@@ -4,7 +4,10 @@
 #include <cmath>
 #include <numbers>
 
+#include <nlohmann/json.hpp>
+
 #include "metrics/core/errors.h"
+#include "metrics/core/json_fields.h"
 #include "recon/contours/image_geometry.h"
 #include "recon/geometry/iso_contour.h"
 
@@ -34,6 +37,7 @@ Polygon2 outline_of_region(const Polygon2& poly) {
 
 ContourStack build_stack(const Frame& frame, const StructureGroup& group, const std::string& source,
                          const StackParams& params) {
+  validate(params);
   ContourStack stack;
   stack.group = group.name;
   auto in_group = [&](const std::string& s) {
@@ -113,6 +117,34 @@ ContourStack build_stack(const Frame& frame, const StructureGroup& group, const 
                               stack.layers[k - 1].slice_id + "' and '" + stack.layers[k].slice_id +
                               "' lie in the same plane");
   return stack;
+}
+
+nlohmann::json to_json(const GroupingParams& p) {
+  nlohmann::json groups = nlohmann::json::array();
+  for (const auto& g : p.groups) groups.push_back({{"name", g.name}, {"structures", g.structures}});
+  return groups;
+}
+
+void read_json(const nlohmann::json& j, GroupingParams& p, const std::string& w) {
+  p.groups.clear();
+  if (!j.is_array()) throw InvalidInputError(w + ": 'groups' must be an array");
+  for (const auto& g : j) {
+    StructureGroup sg;
+    require_known_keys(g, {"name", "structures"}, w + ".groups");
+    read_field(g, "name", sg.name, w + ".groups");
+    read_field(g, "structures", sg.structures, w + ".groups");
+    if (sg.structures.empty()) throw InvalidInputError(w + ": group '" + sg.name + "' has no structures");
+    p.groups.push_back(sg);
+  }
+}
+
+void validate(const StackParams& p) {
+  if (!(p.resample_spacing_mm > 0) || !std::isfinite(p.resample_spacing_mm))
+    throw InvalidInputError("resample_spacing_mm must be finite and > 0");
+  if (!(p.duplicate_tolerance_mm >= 0) || !std::isfinite(p.duplicate_tolerance_mm))
+    throw InvalidInputError("duplicate_tolerance_mm must be finite and >= 0");
+  if (!(p.parallel_tolerance_deg >= 0 && p.parallel_tolerance_deg < 90))
+    throw InvalidInputError("parallel_tolerance_deg must lie in [0, 90)");
 }
 
 }  // namespace rvbench::recon

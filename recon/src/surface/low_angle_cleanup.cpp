@@ -745,4 +745,5 @@ LowAngleCleanupResult improve_low_angle_triangles(const TriangleMesh& mesh, cons
   return r;
 }
 
+
 }  // namespace rvbench::recon

@@ -45,8 +45,7 @@ TriangleMesh isotropic_remesh(const TriangleMesh& mesh, const RemeshParams& p, c
   // rather than inside the remesher: CGAL 5.5's relaxation reads the
   // constraint of a null edge where every face around a moved vertex is
   // degenerate (CGAL issue #7345: an out-of-bounds read), which crashed a
-  // sensitivity case (segmentation fault) once the manifold repair changed
-  // on 2026-12-20. The constraints given here are the remesher's own (the
+  // sensitivity case (segmentation fault). The constraints given here are the remesher's own (the
   // edges between the remeshed faces and the others; vertices with no
   // remeshed face stay), and the null edge reads as constrained. The result
   // is the same as with the relaxation inside: the remesher's pass does
@@ -112,5 +111,6 @@ TriangleMesh mesh_union(const std::vector<TriangleMesh>& meshes) {
   }
   return from_surface_mesh(acc);
 }
+
 
 }  // namespace rvbench::recon

@@ -2,6 +2,8 @@
 #include <span>
 #include <vector>
 
+
+
 #include "metrics/core/errors.h"
 #include "metrics/validity.h"
 #include "recon/surface/smoothing.h"
@@ -165,5 +167,6 @@ SafeSmoothingResult hc_smooth_intersection_free(TriangleMesh& mesh, const HcSmoo
   r.frozen_vertices = static_cast<int>(std::count(fixed.begin(), fixed.end(), 1));
   return r;
 }
+
 
 }  // namespace rvbench::recon

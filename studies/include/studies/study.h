@@ -20,6 +20,11 @@ inline constexpr int kStudyFormatVersion = 1;
 
 enum class MethodKind { GraphCut, DiscSummation };
 
+/// Frames a study runs: every frame, or each phantom subject's ED and ES.
+enum class FrameSelection { All, EdEs };
+/// Frames where surface distances to truth are measured (phantoms only).
+enum class SurfaceFrames { EdEs, All, None };
+
 struct Method {
   std::string name;
   MethodKind kind = MethodKind::GraphCut;
@@ -40,10 +45,8 @@ struct Study {
   std::vector<std::string> inputs;          ///< Real-input studies: contour files or biv-me folders.
   std::vector<Method> methods;
   std::string reference = "truth";          ///< "truth" or a method name.
-  /// Frames to run: "all" or "ed-es" (phantom ED and ES frames).
-  std::string frames = "all";
-  /// Surface distances to truth (phantoms only) on "ed-es", "all" or "none" frames.
-  std::string surface_frames = "ed-es";
+  FrameSelection frames = FrameSelection::All;        ///< "frames": "all" or "ed-es".
+  SurfaceFrames surface_frames = SurfaceFrames::EdEs;  ///< "surface_frames": "ed-es", "all" or "none".
   double surface_sample_spacing_mm = 1.0;
   nlohmann::json source;  ///< The study file as read.
 

@@ -6,11 +6,29 @@
 #include "metrics/core/errors.h"
 #include "recon/contours/contour_io.h"
 #include "recon/baselines/disc_summation.h"
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <numbers>
+#include <unordered_map>
+#include <thread>
+#include "metrics/validity.h"
+#include "phantoms/phantom.h"
+#include "recon/points/cut_planes.h"
+#include "recon/cut/delaunay.h"
+#include "recon/cut/graph_cut.h"
+#include "recon/points/medial_axis.h"
+#include "recon/geometry/polygon.h"
+#include "recon/reconstruct.h"
+#include "recon/stack/stack.h"
+#include "phantom_series.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;
 using nlohmann::json;
-
+using Eigen::Vector2d;
+using Eigen::Vector3d;
 namespace {
 json example() {
   return json::parse(R"({"format":"rvbench-contours","version":1,"frames":[{"index":3,"slices":[
@@ -94,4 +112,46 @@ TEST(ContourJson, NonFiniteAndTruncatedInputs) {
     EXPECT_NE(std::string(e.what()).find("t.json"), std::string::npos);
   }
   EXPECT_THROW(read_contours_json("/nonexistent/file.json"), IoError);
+}
+
+TEST(RealData, EveryFrameOfBothBivmeCasesLoads) {
+  for (const auto* name : {"bivme-patient1-dense", "bivme-patient1-sparse"}) {
+    const auto set = read_contours(std::string(RVBENCH_SHARED_DATA) + "/" + name);
+    EXPECT_EQ(set.frames.size(), 25u) << name;
+    for (const auto& f : set.frames) EXPECT_GE(frame_point_sets(set, f.index).size(), 1u) << name << " frame " << f.index;
+  }
+  const auto dense = read_contours(std::string(RVBENCH_SHARED_DATA) + "/bivme-patient1-dense");
+  int rv = 0;
+  for (const auto& s : dense.frame(0).slices)
+    if (s.view == "SAX")
+      for (const auto& c : s.contours) rv += c.structure == "RV";
+  EXPECT_TRUE(rv == 13 || rv == 14) << rv;
+  // Slices 18 and 19 are coplanar (one kept), slice 4 is off the stack.
+  EXPECT_NE(dense.metadata.at("reader_notes").find("coplanar"), std::string::npos);
+  EXPECT_NE(dense.metadata.at("reader_notes").find("slice 4"), std::string::npos);
+  // Frame 6 holds 6 slices where its neighbours hold about 13: flagged, so
+  // ED/ES detection skips it.
+  const auto lacking = incomplete_frames(dense);
+  EXPECT_NE(std::find(lacking.begin(), lacking.end(), 6), lacking.end());
+  EXPECT_EQ(std::find(lacking.begin(), lacking.end(), 0), lacking.end());
+  // The data notes: a short-axis disc summation (area x 8 mm) gives about
+  // 250 mL at frame 0; our contour areas reproduce it within 2 %.
+  const auto ds = disc_summation_volume(dense.frame(0));
+  EXPECT_NEAR(ds.slice_spacing_mm, 8.0, 0.5);
+  EXPECT_NEAR(ds.volume_ml, 250.0, 5.0);
+}
+
+TEST(RealData, RvContoursStoredInPiecesAreJoined) {
+  // Frame 24, slice 15 of the dense case: the free wall is stored in three
+  // pieces (jumps of 84 and 45 mm). Joined by nearest ends the contour is
+  // simple with the area of its neighbours; restarting after the largest
+  // jump only left a chord that collapsed it to ~0 mm^2 and cut the stack
+  // in two (119 mL against 212 mL by disc summation).
+  const auto dense = read_contours(std::string(RVBENCH_SHARED_DATA) + "/bivme-patient1-dense");
+  EXPECT_NE(dense.metadata.at("reader_notes").find("more than two pieces"), std::string::npos);
+  const auto& frame = dense.frame(24);
+  const auto stack = build_stack(frame, StructureGroup{"RV", {"RV"}}, dense.source);
+  for (const auto& layer : stack.layers)
+    for (const auto& c : layer.contours) EXPECT_GT(std::abs(signed_area(c)), 300.0) << "layer at " << layer.position_mm;
+  for (const auto& w : stack.warnings) EXPECT_EQ(w.find("slice-15'"), std::string::npos) << w;
 }

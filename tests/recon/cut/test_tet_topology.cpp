@@ -120,7 +120,7 @@ TEST(TetTopology, PlugsTheHoleOfASolidTorus) {
   EXPECT_EQ(boundary_euler_characteristic(g, inside), 2);  // a sphere
   // A plug, not the hole: the hole (radius 3 mm, 6 mm tall) holds about
   // 170 mm^3, some 1000 tets of 1/6 mm^3; a plug one tet thick across it
-  // took 226 here (2026-12-14), under a third of the hole.
+  // took 226 here, under a third of the hole.
   EXPECT_GT(filled, 0);
   EXPECT_LT(filled, 300);
   for (std::size_t t = 0; t < inside.size(); ++t)
@@ -300,7 +300,7 @@ TEST(TetTopology, CrescentReconstructionsAreTopologicalSpheres) {
     EXPECT_TRUE(d.validity.valid()) << frame << ": " << d.validity.summary();
     EXPECT_EQ(d.validity.genus, 0) << "frame " << frame;
     ReconParams arc;
-    arc.points.correspondence = "arc-length";
+    arc.points.correspondence = CorrespondenceMethod::ArcLength;
     // Interpolated across the valve plane (points.cut_planes) the basal
     // horns make no handle either: the handles come from the paths that
     // cut the septal arc there.
@@ -321,7 +321,7 @@ TEST(TetTopology, FillsWhoseRepairFailsOrInflatesAreUndone) {
   // the surface manifold (83 edges, 10 vertices left) and failed the frame;
   // at ES with alpha 1 mm the repair after the second fill grew the inside
   // by 5.7 %. In the g++ release build both now take the undo path
-  // (tunnel_fill_undone, 2026-12-14); other compilers round differently
+  // (tunnel_fill_undone); other compilers round differently
   // and may not meet these defects, so the test checks what must hold in
   // any case: a manifold cut, and a volume within 1 % of the cut without
   // tunnel filling.
@@ -353,8 +353,7 @@ TEST(TetTopology, FillsWhoseRepairFailsOrInflatesAreUndone) {
 // On the paper cohort the simple fill left handles in three frames: its
 // repair opened them again, or the fill was undone for adding more than 1 %
 // volume. Subject 7 frame 12 (genus 5 before) is closed by the retry
-// (a shelling plug, or since 2026-12-14 a handle cut where that costs
-// less), within the volume allowance.
+// (a shelling plug, or a handle cut where that costs less), within the volume allowance.
 namespace {
 // A paper-cohort frame (subject index as in the study, from 0), its point
 // set, and the graph cut of it, checked valid and genus 0.
@@ -397,7 +396,7 @@ TEST(TetTopology, RetryWithShellingClosesWhatTheSimpleFillLeft) {
 // simple fill's repair opened a handle again. Plugging by shelling closed
 // it with a membrane one tet thick across the handle, a blade about 20 mm
 // long that remeshing could not shape: 42 of the cohort's 51 triangles
-// below 10 degrees (2026-12-14). Cutting the handles instead takes 28 tets
+// below 10 degrees. Cutting the handles instead takes 28 tets
 // (about 3 mm^3) and has the lower energy, so it is kept: no triangle
 // below 10 degrees is left in the frame.
 TEST(TetTopology, RetryCutsHandlesWherePluggingCostsMore) {
@@ -430,7 +429,7 @@ phantoms::PhantomSeries outflow_6mm() {
   spec.motion.frames = 10;
   return phantoms::generate_series(spec, phantoms::Subject{"phantom", 'F', 30, 1.6, 900, 150, 60});
 }
-// Its dense points without partial planes (the default until 2026-12-20):
+// Its dense points without partial planes (once the default):
 // the point set on which the repair paths below were met. With partial
 // planes the cut there needs neither.
 ReconParams without_partial_planes() {
@@ -443,8 +442,8 @@ ReconParams without_partial_planes() {
 // The RV with outflow tract at 6 mm slices (phantom-accuracy's case, ED):
 // the simple fill plugged the slit between tube and body with 7 tets of the
 // padded box (sink, and empty of data), so a box corner 38 mm from every
-// data point became a surface vertex (2026-12-20). A fill that reaches the
-// box is now undone like one that inflates, and the retries are tried from
+// data point became a surface vertex. A fill that reaches the box is
+// undone like one that inflates, and the retries are tried from
 // there: the handle is cut instead. Every vertex of the cut surface is then
 // a dense point, so none is farther from the truth than the worst point.
 TEST(TetTopology, FillsThatReachThePaddedBoxAreUndone) {
@@ -477,8 +476,8 @@ TEST(TetTopology, FillsThatReachThePaddedBoxAreUndone) {
 // outside every contour among them, and the defect walked along the crease:
 // 180 such tets over 20 mm, a fin whose faces (edges up to 36 mm) reached
 // 10.7 mm outside the truth while every vertex stayed a dense point
-// (2026-12-20). Now it fills or empties around each defect, whichever
-// costs less (held tets ten times their volume): it empties there. No face
+// under the fill-first rule. The blunt rule fills or empties around each
+// defect, whichever costs less (held tets ten times their volume): it empties there. No face
 // of the cut surface is then farther from the truth than the worst dense
 // point (measured: face centroids 3.54 mm, points 3.83 mm).
 TEST(TetTopology, BluntRepairLeavesTetsHeldOutside) {
@@ -640,8 +639,8 @@ TEST(TetTopology, CleanLabelCheckOnlyVouchesForCleanLabels) {
 }
 
 // Where the blunt rule that weighs filling against emptying cannot make the
-// surface manifold, the repair runs again with the rule of before
-// 2026-12-20, which may fill tets held outside. The sensitivity study's
+// surface manifold, the repair runs again with the fallback rule, which may
+// fill tets held outside (recon/docs/decisions/manifold-repair-blunt-rule.md). The sensitivity study's
 // ablation without interpolated layers (tets spanning whole 8 mm gaps)
 // needs it on two frames; this is one, subject-01 with a 3 mm breath-hold
 // shift, frame 0 (168.10 mL, as before the change).

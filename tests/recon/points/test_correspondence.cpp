@@ -8,6 +8,7 @@
 #include <random>
 
 #include "metrics/core/errors.h"
+#include "metrics/core/json_fields.h"
 #include "phantoms/phantom.h"
 #include "recon/points/correspondence.h"
 #include "recon/points/point_set.h"
@@ -73,11 +74,11 @@ TEST(Correspondence, AMovingValveCutPairsWithTheOtherCut) {
     }
     return worst;
   };
-  EXPECT_LT(worst_off_cut(CorrespondenceMethod::matched_normals), 1e-9);
-  std::printf("off the cut: least area %.2f mm, arc length %.2f mm\n", worst_off_cut(CorrespondenceMethod::minimal_area),
-              worst_off_cut(CorrespondenceMethod::arc_length));
-  EXPECT_GT(worst_off_cut(CorrespondenceMethod::minimal_area), 1.0);
-  EXPECT_GT(worst_off_cut(CorrespondenceMethod::arc_length), 1.0);
+  EXPECT_LT(worst_off_cut(CorrespondenceMethod::MatchedNormals), 1e-9);
+  std::printf("off the cut: least area %.2f mm, arc length %.2f mm\n", worst_off_cut(CorrespondenceMethod::MinimalArea),
+              worst_off_cut(CorrespondenceMethod::ArcLength));
+  EXPECT_GT(worst_off_cut(CorrespondenceMethod::MinimalArea), 1.0);
+  EXPECT_GT(worst_off_cut(CorrespondenceMethod::ArcLength), 1.0);
 }
 
 TEST(Correspondence, IdenticalContoursPairEachPointWithItself) {
@@ -87,8 +88,8 @@ TEST(Correspondence, IdenticalContoursPairEachPointWithItself) {
   // has no diagonal step: its path is a staircase, and the midpoints of its
   // steps pair points up to half an edge apart (edges here are 0.8 mm at most).
   const Polygon2 a = ellipse(30, 15, 180, 0), b = ellipse(30, 15, 180, 17);
-  for (auto [method, tolerance] : {std::pair{CorrespondenceMethod::matched_normals, 1e-9},
-                                   std::pair{CorrespondenceMethod::minimal_area, 0.5 * 2 * std::numbers::pi * 30 / 180}}) {
+  for (auto [method, tolerance] : {std::pair{CorrespondenceMethod::MatchedNormals, 1e-9},
+                                   std::pair{CorrespondenceMethod::MinimalArea, 0.5 * 2 * std::numbers::pi * 30 / 180}}) {
     CorrespondenceParams params;
     params.method = method;
     const auto c = correspond_contours(a, b, 8.0, params);
@@ -142,7 +143,7 @@ TEST(Correspondence, OutflowPhantomsGiveFinitePointSets) {
       spec.acquisition.slice_thickness_mm = thickness;
       const auto series = phantoms::generate_series(spec, phantoms::Subject{"phantom", 'F', 30, 1.6, 900, 150, 60});
       ReconParams p;
-      p.points.correspondence = method;
+      p.points.correspondence = enum_from_string<CorrespondenceMethod>(method, "correspondence");
       for (const auto& ps : frame_point_sets(series.contours, 0, p))
         for (const auto& q : ps.points) ASSERT_TRUE(q.allFinite()) << thickness << " mm, " << method;
     }
@@ -188,7 +189,7 @@ TEST(Correspondence, PruningGivesTheFullSearchsPathToTheBit) {
   pairs.emplace_back(repeated, ellipse(18, 12, 61, 0));
   int compared = 0;
   for (const auto& [a, b] : pairs)
-    for (auto method : {CorrespondenceMethod::matched_normals, CorrespondenceMethod::minimal_area})
+    for (auto method : {CorrespondenceMethod::MatchedNormals, CorrespondenceMethod::MinimalArea})
       for (double gap : {1.6, 8.0}) {
         CorrespondenceParams full;
         full.method = method;
@@ -226,7 +227,7 @@ TEST(Correspondence, BadInputIsRejected) {
   EXPECT_THROW(recon_params_from_json(j, "params"), InvalidInputError);
   j = {{"points", {{"correspondence", "minimal-area"}, {"normal_weight", 3}}}};
   const auto p = recon_params_from_json(j, "params");
-  EXPECT_EQ(p.points.correspondence, "minimal-area");
+  EXPECT_EQ(p.points.correspondence, CorrespondenceMethod::MinimalArea);
   EXPECT_EQ(p.points.normal_weight, 3);
   EXPECT_EQ(to_json(p)["points"]["correspondence"], "minimal-area");
 }

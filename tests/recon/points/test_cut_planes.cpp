@@ -188,7 +188,7 @@ TEST(CutPlanes, InterpolatedSectionsOfACutCylinderAreExact) {
   no_gap.beyond_mm = 0;
   EXPECT_THROW(plane_cut_interpolate(no_gap, b, ts, 8, 1.5), InvalidInputError);
   // A side reaching beyond its own line: the plane does not bound it, and
-  // without partial planes (on by default since 2026-12-20) the rule does
+  // without partial planes (on by default) the rule does
   // not apply.
   CutSide beyond = b;
   beyond.half_plane = half_plane_on_layer(truth, st, 40);
@@ -377,7 +377,7 @@ TEST(CutPlanes, RealCasesUsePlanesOnlyAtTheBase) {
   // like a valve plane. A plane through straight stretches in the
   // mid-ventricle would cut other slices' contours and is no cut; joins of
   // apical contours can bound the apex, and planes there are not used.
-  // Measured (2026-12-15): one plane in the 50 frames, on the dense case's
+  // Measured: one plane in the 50 frames, on the dense case's
   // frame 18 (its two most basal slices, tilted 6 deg from them; that
   // frame's volume 254.2 -> 252.6 mL).
   int planes = 0;
@@ -410,7 +410,8 @@ TEST(CutPlanes, ParametersRoundTripAndAreChecked) {
   const ReconParams q = recon_params_from_json(to_json(p), "test");
   EXPECT_FALSE(q.points.cut_planes.partial_planes);
   EXPECT_EQ(q.points.cut_planes.partial_max_vertex_spacing_mm, 0.6);
-  EXPECT_TRUE(ReconParams{}.points.cut_planes.partial_planes);
+  const ReconParams defaults;
+  EXPECT_TRUE(defaults.points.cut_planes.partial_planes);
   EXPECT_FALSE(q.points.cut_planes.enabled);
   EXPECT_EQ(q.points.cut_planes.min_chord_mm, 12);
   EXPECT_EQ(q.points.cut_planes.max_tilt_deg, 45);

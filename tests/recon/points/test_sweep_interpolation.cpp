@@ -137,7 +137,8 @@ TEST(SweepInterpolation, TiltedValvePlaneOfTheCrescent) {
   };
   int swept_off = 0, swept_on = 0, swept_planes = 0;
   const auto [worst_off, share_off] = measure(0, false, swept_off);
-  EXPECT_EQ(ReconParams{}.points.sweep_slope, 0.0);  // off unless asked for
+  const ReconParams defaults;
+  EXPECT_EQ(defaults.points.sweep_slope, 0.0);  // off unless asked for
   const auto [worst_on, share_on] = measure(2.0, false, swept_on);
   const auto [worst_planes, share_planes] = measure(2.0, true, swept_planes);
   EXPECT_EQ(swept_off, 0);

@@ -208,16 +208,16 @@ TEST(LowAngleCleanup, ValidityAfterEditFindsAnIntersectionItWasToldAbout) {
 TEST(LowAngleCleanup, ReconstructionOfCrescentHasFewerLowAngleTriangles) {
   // The gate's crescent at ED, interpolated with the arc-length
   // correspondence: the remeshed surface keeps 4 triangles below 10 degrees
-  // (thin wedges, the apical tip); the cleanup leaves 2 (on 2026-12-14) and
-  // the result stays valid. With matched normals (the default), or with
-  // the valve plane followed across its gaps (points.cut_planes, on by
-  // default since 2026-12-15), this frame has none to clean up.
+  // (thin wedges, the apical tip); the cleanup leaves at most 2 and the
+  // result stays valid. With matched normals (the default), or with the
+  // valve plane followed across its gaps (points.cut_planes, on by
+  // default), this frame has none to clean up.
   phantoms::PhantomSpec spec;
   spec.family = "crescent-rv";
   spec.motion.frames = 10;
   const auto series = phantoms::generate_series(spec, phantoms::Subject{"s", 'F', 30, 1.6, 900, 150, 60});
   ReconParams arc;
-  arc.points.correspondence = "arc-length";
+  arc.points.correspondence = CorrespondenceMethod::ArcLength;
   arc.points.cut_planes.enabled = false;
   const FrameReconstruction r = reconstruct_frame(series.contours, 0, arc);
   ASSERT_EQ(r.groups.size(), 1u);
@@ -237,8 +237,8 @@ TEST(LowAngleCleanup, ReconstructionOfCrescentHasFewerLowAngleTriangles) {
 // Paper cohort subject 7, frame 8, interpolated without its valve plane
 // (points.cut_planes off; with it the frame's surface has none left after
 // the first run): the remeshed surface has 4 triangles below 10 degrees at
-// sharp creases (dihedral angles of 90-140 degrees across their edges,
-// 2026-12-14). With the 25 degree normal limit every
+// sharp creases (dihedral angles of 90-140 degrees across their edges).
+// With the 25 degree normal limit every
 // edit left for two of them turns a face too far; the second run with 45
 // degrees, from the first run's result, removes them, and the surface stays
 // valid and in place.
@@ -329,9 +329,9 @@ bool has_vertex_near(const TriangleMesh& m, const Vector3d& x) {
 // max_spike_volume_mm3 (1 mm^3) and the last retry's limit (3 mm^3): the
 // first two runs leave its triangles below 10 degrees, and the last retry
 // removes it. Such a needle (8 mm long, 1.4 mm wide, about 2.3 mm^3) was
-// left on the real dense case's frame 2 until the manifold repair's blunt
-// rule weighed filling against emptying (2026-12-20); no frame of the real
-// cases or of five paper-cohort subjects needs the last retry since.
+// left on the real dense case's frame 2 under the fill-first manifold
+// repair; no frame of the real cases or of five paper-cohort subjects needs
+// the last retry with the blunt rule that weighs filling against emptying.
 TEST(LowAngleCleanup, LastRetryRemovesALongNeedle) {
   const Spiked s = with_spike(0.41, 8.0);
   const MeshValidity v = check_validity(s.mesh);
@@ -526,7 +526,7 @@ TEST(LowAngleCleanup, ExcisesATipAndCollapsesTheNeedleItLeaves) {
 // the ridge by more than 90 degrees, and the tangential move goes toward
 // neighbours across the ridge: without the last run (cap_push_retry) the
 // cleanup leaves it (smallest angle 9.52 degrees, the only triangle below
-// 10 in the study's rows of default parameters until 2026-12-20). That run
+// 10 in the study's rows of default parameters without it). That run
 // moves the corner away from the opposite edge within the cap's plane.
 TEST(LowAngleCleanup, CapOnASharpRidgeIsPushedOpen) {
   const auto study = studies::read_study(std::string(RVBENCH_SOURCE_DIR) + "/studies/sensitivity.json");

@@ -52,4 +52,86 @@ T field_or(const nlohmann::json& j, const char* key, T fallback, const std::stri
   return fallback;
 }
 
+/// Checks `given` against `defaults` (the JSON of a settings struct with its
+/// current values): every key of `given` is one of `defaults`, of the same
+/// kind (an integer where the default is an integer and within 32 bits, a
+/// number where it is a number, a boolean, a string, an array of the same
+/// kind of elements), and nested objects are checked likewise under
+/// "where.key". Throws InvalidInputError naming `where` and the key.
+inline void check_against(const nlohmann::json& defaults, const nlohmann::json& given, const std::string& where) {
+  if (!given.is_object()) throw InvalidInputError(where + " must be a JSON object");
+  for (const auto& [k, v] : given.items()) {
+    if (!defaults.contains(k)) throw InvalidInputError(where + ": unknown key '" + k + "'");
+    const auto& d = defaults.at(k);
+    const std::string at = where + ": '" + k + "'";
+    auto same_kind = [](const nlohmann::json& dv, const nlohmann::json& gv) {
+      if (dv.is_number_integer() && !dv.is_boolean()) return gv.is_number_integer();
+      if (dv.is_number()) return gv.is_number();
+      if (dv.is_boolean()) return gv.is_boolean();
+      if (dv.is_string()) return gv.is_string();
+      if (dv.is_array()) return gv.is_array();
+      return gv.is_object();
+    };
+    if (d.is_object()) {
+      check_against(d, v, where + "." + k);
+      continue;
+    }
+    if (!same_kind(d, v))
+      throw InvalidInputError(at + (d.is_number_integer() && v.is_number() ? " must be an integer" : " has the wrong type"));
+    if (d.is_number_integer()) {
+      const bool fits = v.is_number_unsigned() ? v.get<std::uint64_t>() <= std::numeric_limits<std::int32_t>::max()
+                                                : v.get<std::int64_t>() >= std::numeric_limits<std::int32_t>::min() &&
+                                                      v.get<std::int64_t>() <= std::numeric_limits<std::int32_t>::max();
+      if (!fits) throw InvalidInputError(at + " = " + v.dump() + " is out of range");
+    }
+    if (d.is_array() && !d.empty())
+      for (const auto& e : v)
+        if (!same_kind(d.front(), e)) throw InvalidInputError(at + " holds an element of the wrong type");
+  }
+}
+
+/// Strings of `given` that `back` (the JSON of what was read) does not hold
+/// alike: a value outside a closed set, which nlohmann's enum conversion
+/// would turn into the first enumerator without a word.
+inline void check_round_trip(const nlohmann::json& given, const nlohmann::json& back, const std::string& where) {
+  for (const auto& [k, v] : given.items()) {
+    if (v.is_object() && back.contains(k)) check_round_trip(v, back.at(k), where + "." + k);
+    else if (v.is_string() && back.value(k, nlohmann::json()) != v)
+      throw InvalidInputError(where + ": '" + k + "' = " + v.dump() + " is not one of its values");
+  }
+}
+
+/// Reads the keys present in `j` over `out`, strictly (check_against, then
+/// check_round_trip): a settings struct with to_json/from_json (e.g. by
+/// NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT) beside it.
+template <class T>
+void read_strict(const nlohmann::json& j, T& out, const std::string& where) {
+  const nlohmann::json current = out;
+  check_against(current, j, where);
+  nlohmann::json merged = current;
+  merged.merge_patch(j);
+  try {
+    out = merged.get<T>();
+  } catch (const nlohmann::json::exception& e) {
+    throw InvalidInputError(where + ": " + e.what());
+  }
+  check_round_trip(j, nlohmann::json(out), where);
+}
+
+/// The enumerator of E named `name` (its JSON string), or InvalidInputError
+/// naming `what`.
+template <class E>
+E enum_from_string(const std::string& name, const std::string& what) {
+  const nlohmann::json j = name;
+  const E e = j.get<E>();
+  if (nlohmann::json(e) != j) throw InvalidInputError(what + ": '" + name + "' is not one of its values");
+  return e;
+}
+
+/// The JSON string of an enumerator.
+template <class E>
+std::string enum_to_string(E e) {
+  return nlohmann::json(e).template get<std::string>();
+}
+
 }  // namespace rvbench

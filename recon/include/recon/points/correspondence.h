@@ -19,16 +19,23 @@
 //    flat parts pair with flat parts, the free wall with the free wall.
 //    The cyclic start is the arc_length shift's pair, then the pair halfway
 //    along the first path (the better band is kept).
+#include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "recon/geometry/polygon.h"
 
 namespace rvbench::recon {
 
-enum class CorrespondenceMethod { arc_length, minimal_area, matched_normals };
+enum class CorrespondenceMethod { ArcLength, MinimalArea, MatchedNormals };
+
+NLOHMANN_JSON_SERIALIZE_ENUM(CorrespondenceMethod, {{CorrespondenceMethod::MatchedNormals, "matched-normals"},
+                                                   {CorrespondenceMethod::MinimalArea, "minimal-area"},
+                                                   {CorrespondenceMethod::ArcLength, "arc-length"}})
 
 struct CorrespondenceParams {
-  CorrespondenceMethod method = CorrespondenceMethod::matched_normals;
+  CorrespondenceMethod method = CorrespondenceMethod::MatchedNormals;
   /// matched_normals: weight of (1 - cos) of the angle between paired
   /// normals against the squared distance in units of the gap.
   double normal_weight = 8;

@@ -25,8 +25,11 @@
 // tolerance, so their interpolation is unchanged; exact sections of a
 // planar cut (phantoms, or a contouring tool that draws the valve as a
 // straight line) have them.
-#include <Eigen/Core>
+#include <string>
 #include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
 
 #include "recon/points/correspondence.h"
 #include "recon/geometry/polygon.h"
@@ -58,26 +61,10 @@ struct CutPlaneParams {
   double grid_mm = 0.75;
   /// Also find planes from partial chords (partial_straight_runs): planes
   /// that bound one structure of a union while another crosses them (the
-  /// body's valve plane, which the outflow tract rises through). On by
-  /// default since 2026-12-20, when the remeshing fold at the tract's
-  /// junction that kept them off (8 mm ED: 7 triangles below 10 deg after
-  /// the clean-up) was mended by refining kept faces at a quarter of the
-  /// target. On the RV-with-outflow phantom (8 mm, exact contours, its own
-  /// size) it brings the worst interpolated point from 6.28 to 2.85 mm off
-  /// the true surface; in phantom-accuracy it changes the 5 graph-cut
-  /// outflow cases (ED 5, 6, 8, 10 mm, ES 6 mm): mean and 95th percentile
-  /// distance fall in all 5, the Hausdorff distance in 4; volume error
-  /// -1.57 -> -2.20 % at 10 mm, better or equal elsewhere. Every other
-  /// shipped study row (paper cohort, real cases, sensitivity, gate) is the
-  /// same either way. Since 2026-12-21 also a plane whose chords are all
-  /// whole but that bounds one side (detect_cut_planes): on that phantom
-  /// over 10 frames the body's plane is found in 8 frames instead of 4, and
-  /// the worst interpolated point of frames 1, 2, 5 falls from 4.40, 8.80,
-  /// 9.17 to 2.79, 3.35, 3.13 mm. In the studies it changes phantom-accuracy's
-  /// outflow ES at 5 and 8 mm (mean and 95th percentile distance fall;
-  /// Hausdorff 3.90 -> 4.34 mm at 5 mm; volume error -1.44 -> -1.25 % at 5 mm,
-  /// -2.61 -> -3.10 % at 8 mm) and the volumes of two noisy paper-cohort
-  /// frames outside ED/ES (errors -1.48 -> -0.69 % and -2.81 -> -2.14 %).
+  /// body's valve plane, which the outflow tract rises through), and planes
+  /// whose chords are all whole but that bound one side. On the
+  /// RV-with-outflow phantom the worst interpolated point falls from 6.28 to
+  /// 2.85 mm off the true surface (recon/docs/decisions/valve-plane-sweep.md).
   bool partial_planes = true;
   /// A partial plane's chords must hold a vertex at least every this many
   /// mm (exact sections are sampled at 0.5 mm; a contour traced along the
@@ -85,6 +72,12 @@ struct CutPlaneParams {
   /// straight runs on every axis-aligned wall).
   double partial_max_vertex_spacing_mm = 0.75;
 };
+
+/// Throws InvalidInputError (naming the parameter) for a value outside its range.
+void validate(const CutPlaneParams& params);
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CutPlaneParams, enabled, line_tolerance_mm, min_chord_mm, max_angle_deg,
+                                                min_layers, max_tilt_deg, support_tolerance_mm, grid_mm, partial_planes,
+                                                partial_max_vertex_spacing_mm)
 
 /// A straight run of a measured contour.
 struct Chord {

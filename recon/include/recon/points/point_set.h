@@ -5,13 +5,24 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "metrics/core/triangle_mesh.h"
+#include "recon/points/correspondence.h"
 #include "recon/points/cut_planes.h"
 #include "recon/stack/stack.h"
 
 namespace rvbench::recon {
 
 enum class PointKind : int { Measured = 0, Interpolated = 1, Extrapolated = 2 };
+
+/// Which end of the stack is the base.
+enum class BaseEnd {
+  Auto,   ///< The end whose contour area is larger (or the input's "base_end" metadata).
+  First,  ///< The lowest position.
+  Last,   ///< The highest position.
+};
+NLOHMANN_JSON_SERIALIZE_ENUM(BaseEnd, {{BaseEnd::Auto, "auto"}, {BaseEnd::First, "first"}, {BaseEnd::Last, "last"}})
 
 /// A plane of known contours (measured or interpolated): the graph cut's
 /// hard constraints. Contours in the stack's (u, v) frame, CCW.
@@ -27,12 +38,10 @@ struct PointSetParams {
   double layer_spacing_mm = 0;
   bool interpolate = true;
   bool extrapolate = true;
-  /// Which end of the stack is the base: "first" (lowest position), "last",
-  /// or "auto" (the end whose contour area is larger).
-  std::string base_end = "auto";
+  BaseEnd base_end = BaseEnd::Auto;
   /// How far the surface reaches beyond the basal slice, as a fraction of the
   /// slice spacing. 0.5 = the slab convention of disc summation (each contour
-  /// stands for a slab centred on its plane); see README for the phantom results.
+  /// stands for a slab centred on its plane).
   double base_extension_fraction = 0.5;
   /// The cap level is a constraint plane with the basal contours: the slab
   /// between the basal slice and the cap is constrained (inside the basal
@@ -55,9 +64,9 @@ struct PointSetParams {
   /// (the crescent phantom's last two: 4 mm thick, 8 mm apart). 0: overlap only.
   double proximity_match_fraction = 1.0;
   /// Point correspondence of one-to-one partners (recon/points/correspondence.h):
-  /// "matched-normals", "minimal-area" (the least-area band between the two
-  /// contours) or "arc-length" (equal arc fractions after the best cyclic shift).
-  std::string correspondence = "matched-normals";
+  /// matched normals, the least-area band between the two contours, or equal
+  /// arc fractions after the best cyclic shift.
+  CorrespondenceMethod correspondence = CorrespondenceMethod::MatchedNormals;
   /// matched-normals: weight of the normals' disagreement against distance
   /// (CorrespondenceParams::normal_weight).
   double normal_weight = 8;
@@ -66,9 +75,7 @@ struct PointSetParams {
   /// sweep_slope times the gap (a surface inclined more than
   /// atan(sweep_slope) from the long axis) are interpolated by a sweep
   /// (recon/points/sweep_interpolation.h) instead of along the correspondence.
-  /// 2 (63 deg) is the value measured: closer to truth on exact phantom
-  /// contours, slightly worse topology and angles on noisy and real
-  /// contours; see README.
+  /// 2 (63 deg) is the value measured (recon/docs/decisions/valve-plane-sweep.md).
   double sweep_slope = 0.0;
   /// Planar cuts (recon/points/cut_planes.h): one-to-one pairs of which either
   /// contour has a chord on a detected plane are interpolated as the wall
@@ -116,6 +123,15 @@ struct DensePointSet {
   /// extrapolated) and "plane", to write as .vtp.
   PointCloud to_cloud() const;
 };
+
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PointSetParams, layer_spacing_mm, interpolate, extrapolate, base_end,
+                                                base_extension_fraction, base_cap_plane, apex_min_fraction,
+                                                apex_max_fraction, apex_tip_fraction, cap_grid_mm,
+                                                proximity_match_fraction, correspondence, normal_weight, sweep_slope,
+                                                cut_planes)
+/// Throws InvalidInputError (naming the parameter) for a value outside its
+/// range, the cut planes' included (validate(CutPlaneParams)).
+void validate(const PointSetParams& params);
 
 /// Builds the dense point set of a stack. Throws InvalidInputError for a
 /// stack with fewer than two layers (one slice cannot be reconstructed in 3D)

@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "recon/contours/contours.h"
 #include "recon/geometry/polygon.h"
 
@@ -33,6 +35,19 @@ struct StackParams {
   /// keeping the largest loop. false: it is an error.
   bool repair_self_intersections = true;
 };
+
+/// The groups as a JSON array of {"name", "structures"}.
+nlohmann::json to_json(const GroupingParams& params);
+/// Replaces the groups by those of the array `j`. Throws InvalidInputError
+/// naming `where` for a non-array, an unknown key or a group without structures.
+void read_json(const nlohmann::json& j, GroupingParams& params, const std::string& where);
+
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(StackParams, parallel_tolerance_deg, duplicate_tolerance_mm,
+                                                resample_spacing_mm, repair_self_intersections)
+/// Throws InvalidInputError for resample_spacing_mm not finite and > 0,
+/// duplicate_tolerance_mm not finite and >= 0, or parallel_tolerance_deg
+/// outside [0, 90).
+void validate(const StackParams& params);
 
 /// One layer of the stack: contours on one plane, in the stack's 2D frame.
 struct StackLayer {
@@ -68,7 +83,8 @@ struct ContourStack {
 /// duplicate removal and arc-length resampling. Several contours of one
 /// structure on one slice are kept as separate regions when they do not
 /// overlap. Returns a stack with no layers when the group has no contours.
-/// Throws InvalidInputError naming `source`, the frame, slice and contour for:
+/// Throws InvalidInputError for a bad parameter (validate), and naming
+/// `source`, the frame, slice and contour for:
 /// a self-intersecting contour (unless repaired, see StackParams), fewer than 3 distinct points, slices that are
 /// not parallel, two overlapping contours of one structure on one slice.
 ContourStack build_stack(const Frame& frame, const StructureGroup& group, const std::string& source,

@@ -9,7 +9,10 @@
 // cohort it removed 37 % of the triangles below 10 degrees and left the
 // rest. This pass takes an operation only when it raises the local minimum
 // angle and keeps the surface where it was.
+#include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "metrics/core/triangle_mesh.h"
 #include "metrics/validity.h"
@@ -23,40 +26,28 @@ struct LowAngleCleanupParams {
   double min_angle_deg = 10;
   /// No face an operation leaves (or makes) may turn its normal by more
   /// than this against the face it replaces (degrees; against the faces'
-  /// area-weighted normal where that face is itself below min_angle_deg,
-  /// whose normal means little): no face folds over.
+  /// area-weighted normal where that face is itself below min_angle_deg):
+  /// no face folds over.
   double max_normal_change_deg = 25;
   /// Retries where triangles below min_angle_deg are left: the edits run
-  /// again from the result kept so far, each time with one limit widened
-  /// further (the widenings add up), and a run is kept only when it leaves
-  /// fewer. First the normal limit, to each of these in turn (degrees, at
-  /// most 90; one not above the current limit is skipped): at sharp creases
-  /// (dihedral angles of 90-150 degrees across the low faces' edges) every
-  /// edit turns some face by more than 25 degrees. A wide limit for every
-  /// run from the start is worse: 45 gave 56 triangles on one cohort frame
-  /// (6 -> 1 this way), 60 gave 6 there; edits in its thin wedge made faces
-  /// intersect, and the attempts that leave those places alone did less.
+  /// again from the result so far, each time with one limit widened further
+  /// (the widenings add up), and a run is kept only when it leaves fewer.
+  /// First the normal limit, to each of these in turn (degrees, at most 90;
+  /// one not above the current limit is skipped): at sharp creases every
+  /// edit turns some face by more than 25 degrees. A wide limit from the
+  /// start does worse (recon/docs/decisions/low-angle-retries.md).
   std::vector<double> retry_normal_change_deg = {45, 60};
   /// Then spikes and tips of up to this volume (mm^3; not above
-  /// max_spike_volume_mm3, e.g. 0: skipped). A real frame kept a valence-3
-  /// needle 8 mm long and 1.4 mm wide (about 2.3 mm^3, 0.002 mL); 3 for
-  /// every run gave 3 triangles on the cohort frame above.
+  /// max_spike_volume_mm3, e.g. 0: skipped).
   double retry_spike_volume_mm3 = 3;
   /// Then edits that move the surface by up to this (mm; not above
   /// max_surface_offset_mm: skipped).
   double retry_surface_offset_mm = 0.5;
   /// Last, with the widest limits, one more run in which a cap (a corner
   /// above 90 degrees) that no other edit improves is pushed open: its
-  /// obtuse corner moved straight away from the opposite edge within the
-  /// cap's plane, by 1/4, 1/2, 1 or 2 times its height over that edge,
-  /// under the rules of a move. Such a cap sits on a sharp ridge, where
-  /// every flip, collapse or removal turns a face across the ridge by more
-  /// than the normal limit and the tangential move heads across it: one was
-  /// the only triangle below 10 degrees (9.52) in the sensitivity study's
-  /// rows of default parameters (crescent, 3 mm breath-hold shifts). A run
-  /// of its own, so that where the other edits suffice nothing changes:
-  /// pushing caps in every run changed the order of the edits and left one
-  /// ablation frame a triangle below 10 degrees that the runs without it clear.
+  /// obtuse corner moved away from the opposite edge within the cap's
+  /// plane, by 1/4, 1/2, 1 or 2 times its height over that edge, under the
+  /// rules of a move. Such caps sit on sharp ridges.
   bool cap_push_retry = true;
   /// No operation moves the surface by more than this (mm): a flip the
   /// distance between the old and new face pairs, a collapse or move the
@@ -66,31 +57,25 @@ struct LowAngleCleanupParams {
   /// Sweeps over the remaining low-angle triangles.
   int max_passes = 6;
   /// A valence-3 vertex whose three corner angles sum to less than this is
-  /// a spike tip (degrees; a flat vertex has 360). On the paper cohort such
-  /// needles, 1-2 mm long and a few tenths of a millimetre wide, sit where
-  /// the apex-axis constraint pulls the cut to the extrapolated apex; with
-  /// the folds around them they held 95 % of the triangles below 10 degrees
-  /// that the other operations could not remove. A tip is removed (its three
-  /// faces become one) whatever its height, when the removed tetrahedron is
-  /// at most max_spike_volume_mm3 and the new face is not turned against
-  /// the faces around it by more than 90 degrees. 0 turns this off.
+  /// a spike tip (degrees; a flat vertex has 360). A tip is removed (its
+  /// three faces become one) whatever its height, when the removed
+  /// tetrahedron is at most max_spike_volume_mm3 and the new face is not
+  /// turned against the faces around it by more than 90 degrees. 0: off.
   double spike_angle_sum_deg = 120;
   /// Largest volume a spike removal or tip excision may cut off (mm^3).
   double max_spike_volume_mm3 = 1.0;
   /// A tip is the part of the surface behind a 3-cycle of edges that is not
-  /// a face (a separating cycle: the surface pinches to a triangle there).
-  /// On the paper cohort 90 of the 98 triangles below 10 degrees that the
-  /// other operations left sat on such a cycle, with 3 to 49 faces behind
-  /// it: needles at the tips that the apex-axis constraint pulls out, where
-  /// no collapse passes the link condition and no flip is allowed (its edge
-  /// exists already). A tip of at most this many faces (a disc on either
-  /// side of a 3-cycle through an edge of the low face) becomes the one face
-  /// the cycle bounds, under the spike rules: at most max_spike_volume_mm3
-  /// cut off, the new face within 90 degrees of the faces beyond the cycle.
-  /// Or the new face's shortest edge is collapsed with it, as one operation
-  /// held to the collapse rules. Below 3 turns this off.
+  /// a face (the surface pinches to a triangle there). A tip of at most this
+  /// many faces becomes the one face the cycle bounds, under the spike
+  /// rules, or the new face's shortest edge is collapsed with it, as one
+  /// operation held to the collapse rules. Below 3: off.
   int max_tip_faces = 64;
 };
+
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(LowAngleCleanupParams, enabled, min_angle_deg, max_normal_change_deg,
+                                                retry_normal_change_deg, retry_spike_volume_mm3,
+                                                retry_surface_offset_mm, cap_push_retry, max_surface_offset_mm,
+                                                max_passes, spike_angle_sum_deg, max_spike_volume_mm3, max_tip_faces)
 
 struct LowAngleCleanupResult {
   TriangleMesh mesh;

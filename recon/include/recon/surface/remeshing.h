@@ -5,6 +5,9 @@
 #include <cstdint>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+#include <string>
+
 #include "metrics/core/triangle_mesh.h"
 #include "metrics/validity.h"
 
@@ -13,20 +16,17 @@ namespace rvbench::recon {
 struct RemeshParams {
   bool enabled = true;
   double target_edge_mm = 2.0;
-  /// Split/collapse/flip/relax/project passes. 3 against 5: the same share
-  /// of triangles >= 30 degrees within 0.05 % on the crescent (99.8 %), a
-  /// quarter less time.
+  /// Split/collapse/flip/relax passes (recon/docs/decisions/remeshing-passes.md).
   int iterations = 3;
-  /// Tangential relaxation steps per pass. 1 (CGAL's default), not more:
-  /// on the crescent, 3 steps pushed vertices through thin wedges and made
-  /// every second frame need a retry with unremeshed faces.
+  /// Tangential relaxation steps per pass: 1 (CGAL's default); more push
+  /// vertices through thin wedges.
   int relaxation_steps = 1;
 };
+
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(RemeshParams, enabled, target_edge_mm, iterations, relaxation_steps)
 // Vertices are not projected back onto the input (CGAL do_project false):
 // the input is the smoothed cut surface, whose facets are what remeshing
-// should leave behind. On the gate, projection cost 16 % of the remeshing
-// time and made the volume error worse (0.87 against 0.80 %) and the mean
-// distance to the truth (0.164 against 0.159 mm).
+// should leave behind (recon/docs/decisions/remeshing-passes.md).
 
 /// Isotropic remeshing of a closed triangle mesh. Faces with kept[f] != 0
 /// are left as they are (`kept` is empty or has one entry per triangle); the

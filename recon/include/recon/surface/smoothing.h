@@ -4,17 +4,24 @@
 #include <cstdint>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+#include <string>
+
 #include "metrics/core/triangle_mesh.h"
 
 namespace rvbench::recon {
 
 struct HcSmoothingParams {
+  /// Run in reconstruct_frame.
+  bool enabled = true;
   int iterations = 10;
   /// alpha: pull toward the original points o (0 = none), in [0, 1].
   double alpha = 0.0;
   /// beta: weight of a vertex's own correction against its neighbours', in [0, 1].
   double beta = 0.5;
 };
+
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(HcSmoothingParams, enabled, iterations, alpha, beta)
 
 /// Per iteration: p_i = mean of the neighbours of q_i (umbrella operator);
 /// b_i = p_i - (alpha o_i + (1 - alpha) q_i); q_i <- p_i - (beta b_i +

@@ -1,0 +1,180 @@
+// Remeshing that folds no thin wedge, and kept faces (recon/surface/remeshing.h).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <map>
+#include <random>
+
+#include "metrics/core/errors.h"
+#include "metrics/quality.h"
+#include "metrics/validity.h"
+#include "phantoms/phantom.h"
+#include "recon/contours/contour_io.h"
+#include "recon/geometry/polygon.h"
+#include "recon/reconstruct.h"
+#include "phantom_series.h"
+#include "crescent_cut.h"
+
+using namespace rvbench;
+using namespace rvbench::recon;
+using Eigen::Vector3d;
+using test_support::crescent_cut;
+
+TEST(Remeshing, IntersectionFreeRemeshingIsValidWithGoodTriangles) {
+  TriangleMesh smoothed = crescent_cut();
+  hc_smooth_intersection_free(smoothed);
+  const auto r = isotropic_remesh_intersection_free(smoothed);
+  ASSERT_TRUE(r.remeshed);
+  const auto v = check_validity(r.mesh);
+  EXPECT_TRUE(v.valid()) << v.summary();
+  EXPECT_LT(r.kept_faces, static_cast<int>(0.05 * smoothed.triangles.size()));
+  // Issue 4's quality target (95 % of triangles >= 30 degrees) holds even
+  // with the kept cut facets.
+  EXPECT_GT(mesh_quality(r.mesh).share_min_angle_30, 0.95);
+}
+
+namespace {
+// Of the kept faces of `m` (kept[f] != 0) whose corners are all away from
+// the remeshed faces: how many there are, and how many come out unchanged
+// (the same three corners) in `out`.
+std::pair<int, int> kept_interior_unchanged(const TriangleMesh& m, const std::vector<std::uint8_t>& kept,
+                                            const TriangleMesh& out) {
+  std::vector<std::uint8_t> border_vertex(m.vertices.size(), 0);
+  for (std::size_t f = 0; f < m.triangles.size(); ++f)
+    if (!kept[f])
+      for (int v : m.triangles[f]) border_vertex[static_cast<std::size_t>(v)] = 1;
+  auto corners_of = [](const TriangleMesh& mesh, const std::array<int, 3>& t) {
+    std::array<std::array<double, 3>, 3> c;
+    for (int k = 0; k < 3; ++k) {
+      const auto& p = mesh.vertices[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])];
+      c[static_cast<std::size_t>(k)] = {p.x(), p.y(), p.z()};
+    }
+    std::sort(c.begin(), c.end());
+    return c;
+  };
+  std::map<std::array<std::array<double, 3>, 3>, int> out_faces;
+  for (const auto& t : out.triangles) out_faces[corners_of(out, t)]++;
+  int interior = 0, found = 0;
+  for (std::size_t f = 0; f < m.triangles.size(); ++f) {
+    if (!kept[f]) continue;
+    const auto& t = m.triangles[f];
+    if (border_vertex[static_cast<std::size_t>(t[0])] || border_vertex[static_cast<std::size_t>(t[1])] ||
+        border_vertex[static_cast<std::size_t>(t[2])])
+      continue;
+    ++interior;
+    found += out_faces.count(corners_of(m, t)) > 0;
+  }
+  return {interior, found};
+}
+
+// Mean triangle area right of x = mid over that left of it, 5 mm of border
+// left out; 0 when either side has 100 triangles or fewer.
+double mean_area_ratio(const TriangleMesh& out, double mid) {
+  double area[2] = {0, 0};
+  int count[2] = {0, 0};
+  for (const auto& t : out.triangles) {
+    const Vector3d& a = out.vertices[static_cast<std::size_t>(t[0])];
+    const Vector3d& b = out.vertices[static_cast<std::size_t>(t[1])];
+    const Vector3d& c = out.vertices[static_cast<std::size_t>(t[2])];
+    const double x = (a.x() + b.x() + c.x()) / 3;
+    if (std::abs(x - mid) < 5) continue;  // the border zone
+    const int side = x < mid ? 0 : 1;
+    area[side] += 0.5 * (b - a).cross(c - a).norm();
+    ++count[side];
+  }
+  if (count[0] <= 100 || count[1] <= 100) return 0;
+  return (area[1] / count[1]) / (area[0] / count[0]);
+}
+
+std::vector<std::uint8_t> left_half(const TriangleMesh& m, std::uint8_t value) {
+  auto [lo, hi] = bounding_box(m.vertices);
+  const double mid = 0.5 * (lo.x() + hi.x());
+  std::vector<std::uint8_t> kept(m.triangles.size(), 0);
+  for (std::size_t f = 0; f < m.triangles.size(); ++f)
+    kept[f] = m.vertices[static_cast<std::size_t>(m.triangles[f][0])].x() < mid ? value : 0;
+  return kept;
+}
+}  // namespace
+
+TEST(Remeshing, KeptFacesAreLeftAsTheyWere) {
+  const TriangleMesh& m = crescent_cut();
+  const auto kept = left_half(m, 1);
+  const auto [interior, found] = kept_interior_unchanged(m, kept, isotropic_remesh(m, {}, kept));
+  EXPECT_GT(interior, 1000);
+  EXPECT_EQ(found, interior);
+  EXPECT_THROW(isotropic_remesh(m, {}, std::vector<std::uint8_t>(2, 0)), InvalidInputError);
+}
+
+TEST(Remeshing, KeptFacesMarkedTwoAreNotRefined) {
+  // kept[f] == 2: left as they are even when the kept region is refined
+  // (what the safe driver uses where refined faces folded); kept[f] == 1
+  // faces are refined, so hardly any of them survive.
+  const TriangleMesh& m = crescent_cut();
+  const auto raw = left_half(m, 2);
+  const auto [interior, found] = kept_interior_unchanged(m, raw, isotropic_remesh(m, {}, raw, 1.0));
+  EXPECT_GT(interior, 1000);
+  EXPECT_EQ(found, interior);
+  const auto refined = left_half(m, 1);
+  const auto [interior1, found1] = kept_interior_unchanged(m, refined, isotropic_remesh(m, {}, refined, 1.0));
+  EXPECT_EQ(interior1, interior);
+  EXPECT_LT(found1, interior1 / 10);
+}
+
+TEST(Remeshing, KeptFacesCanBeRemeshedFinerAfterwards) {
+  // kept_target_mm: the kept half is remeshed on its own toward 1 mm, the
+  // rest toward 2 mm, so its triangles are about a quarter of the size.
+  const TriangleMesh& m = crescent_cut();
+  auto [lo, hi] = bounding_box(m.vertices);
+  const double mid = 0.5 * (lo.x() + hi.x());
+  std::vector<std::uint8_t> kept(m.triangles.size(), 0);
+  for (std::size_t f = 0; f < m.triangles.size(); ++f) kept[f] = m.vertices[static_cast<std::size_t>(m.triangles[f][0])].x() < mid;
+  const TriangleMesh out = isotropic_remesh(m, {}, kept, 1.0);
+  // Closed and manifold; self-intersections at the wedges are the safe
+  // driver's business (this is the raw cut, which folds).
+  const auto v = check_validity(out);
+  EXPECT_TRUE(v.closed() && v.manifold() && v.oriented()) << v.summary();
+  const double ratio = mean_area_ratio(out, mid);
+  ASSERT_GT(ratio, 0);
+  EXPECT_GT(ratio, 2.5);  // ideal (2 / 1)^2 = 4
+  EXPECT_LT(ratio, 6.0);
+  EXPECT_THROW(isotropic_remesh(m, {}, kept, -1), InvalidInputError);
+}
+
+TEST(Remeshing, KeptFacesMarkedThreeAreRefinedAtHalfTheKeptTarget) {
+  // kept[f] == 3 (where faces refined at half the target folded, the safe
+  // driver's next try): toward half of kept_target_mm, so its triangles
+  // are about a quarter of the kept[f] == 1 ones' size.
+  const TriangleMesh& m = crescent_cut();
+  auto [lo, hi] = bounding_box(m.vertices);
+  const double mid = 0.5 * (lo.x() + hi.x());
+  std::vector<std::uint8_t> kept(m.triangles.size(), 1);
+  for (std::size_t f = 0; f < m.triangles.size(); ++f)
+    if (m.vertices[static_cast<std::size_t>(m.triangles[f][0])].x() < mid) kept[f] = 3;
+  const TriangleMesh out = isotropic_remesh(m, {}, kept, 2.0);
+  const auto v = check_validity(out);
+  EXPECT_TRUE(v.closed() && v.manifold() && v.oriented()) << v.summary();
+  const double ratio = mean_area_ratio(out, mid);
+  ASSERT_GT(ratio, 0);
+  EXPECT_GT(ratio, 2.5);  // ideal (2 / 1)^2 = 4, as in the test above
+  EXPECT_LT(ratio, 6.0);
+}
+
+TEST(Remeshing, SixRoundsRemeshWhatFourCouldNot) {
+  // The real dense case's frame 23 with the valve-plane sweep on: its
+  // smoothed surface intersects itself after remeshing until the kept
+  // faces reach 10 target edges around the spot, in the fifth round. With
+  // four rounds the frame kept its smoothed
+  // cut surface, 1235 triangles below 10 deg.
+  const auto contours = read_contours(std::string(RVBENCH_SHARED_DATA) + "/bivme-patient1-dense");
+  ReconParams p;
+  p.points.sweep_slope = 2;
+  p.remesh.enabled = false;
+  const FrameReconstruction smoothed = reconstruct_frame(contours, 23, p);
+  ASSERT_TRUE(smoothed.validity.valid()) << smoothed.validity.summary();
+  EXPECT_FALSE(isotropic_remesh_intersection_free(smoothed.mesh, p.remesh, 4).remeshed);
+  const auto r = isotropic_remesh_intersection_free(smoothed.mesh, p.remesh);
+  ASSERT_TRUE(r.remeshed);
+  EXPECT_EQ(r.rounds, 5);
+  EXPECT_TRUE(check_validity(r.mesh).valid());
+  EXPECT_GT(mesh_quality(r.mesh).share_min_angle_30, 0.95);
+}

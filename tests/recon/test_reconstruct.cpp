@@ -1,0 +1,237 @@
+// The whole method for one frame (recon/reconstruct.h) against analytic truth, on real data, and on bad input.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <numbers>
+#include <unordered_map>
+#include <thread>
+
+#include "metrics/core/errors.h"
+#include "metrics/validity.h"
+#include "phantoms/phantom.h"
+#include "recon/contours/contour_io.h"
+#include "recon/points/cut_planes.h"
+#include "recon/cut/delaunay.h"
+#include "recon/baselines/disc_summation.h"
+#include "recon/cut/graph_cut.h"
+#include "recon/points/medial_axis.h"
+#include "recon/geometry/polygon.h"
+#include "recon/reconstruct.h"
+#include "recon/stack/stack.h"
+#include "phantom_series.h"
+
+using namespace rvbench;
+using namespace rvbench::recon;
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+
+TEST(Reconstruction, PhantomVolumesSurfacesAndValidity) {
+  // Targets of issue 4 that hold today (8 mm slices, 1.46 mm pixels, exact
+  // contours): ellipsoid within 1 %, truncated ellipsoid and crescent within
+  // 2 %; every vertex within 4 mm (half the slice spacing) of the true
+  // surface and mean distance <= 1 mm; every mesh closed, manifold, outward,
+  // self-intersection free.
+  struct Case {
+    const char* family;
+    double max_error_percent;
+  };
+  for (const Case c : {Case{"ellipsoid", 1.0}, Case{"truncated-ellipsoid", 2.0}, Case{"crescent-rv", 2.0}}) {
+    const auto series = test_support::exact_series(c.family);
+    const auto shape = series.truth.frame_shape(0);
+    const auto r = reconstruct_frame(series.contours, 0);
+    EXPECT_TRUE(r.validity.valid()) << c.family << ": " << r.validity.summary();
+    const double truth = series.truth.frames[0].volume_ml;
+    EXPECT_LT(std::abs(100 * (r.volume_ml - truth) / truth), c.max_error_percent) << c.family << " " << r.volume_ml;
+    double worst = 0, sum = 0;
+    for (const auto& v : r.mesh.vertices) {
+      const double d = std::abs(shape->closest_surface_point(v).signed_distance_mm);
+      worst = std::max(worst, d);
+      sum += d;
+    }
+    EXPECT_LT(worst, 4.0) << c.family;
+    EXPECT_LT(sum / r.mesh.vertices.size(), 1.0) << c.family;
+    EXPECT_GT(r.disc_volume_ml, 0);
+  }
+}
+
+namespace {
+// Issue 4: every frame of a real case reconstructs to a valid mesh, and its
+// volume agrees with disc summation on the same contours within 6 %
+// (measured: dense -4.4 to +2.9 %, sparse -3.3 to +0.1 %; the two methods
+// differ at the base and apex, where the slab convention and the dome
+// extrapolation part ways).
+// Where remeshing folded, the faces kept out of its main pass are refined on
+// their own except near refined faces that folded too: on the dense case
+// 201 of 844 kept faces stay cut facets; giving up on a frame's refinement
+// at the first fold among its refined faces left them all unrefined (792).
+struct KeptFaces {
+  int kept = 0, unrefined = 0;
+};
+KeptFaces every_frame_reconstructs(const char* name) {
+  KeptFaces k;
+  const auto set = read_contours(std::string(RVBENCH_SHARED_DATA) + "/" + name);
+  EXPECT_EQ(set.frames.size(), 25u);
+  for (const auto& frame : set.frames) {
+    const auto r = reconstruct_frame(set, frame.index);
+    EXPECT_TRUE(r.validity.valid()) << name << " frame " << frame.index << ": " << r.validity.summary();
+    EXPECT_NEAR(r.volume_ml, r.disc_volume_ml, 0.06 * r.disc_volume_ml) << name << " frame " << frame.index;
+    // Every measured contour point has a mesh vertex within 5 mm (2.5
+    // target edges; the worst found otherwise is 3.1 mm, dense frame 10),
+    // or the frame warns that its slice's contour was left out: dense
+    // frame 9's apical contour (slice-7, 27 mm from the next one's centre)
+    // lies 15-19 mm from the surface and must not go without a word.
+    {
+      std::unordered_map<long long, std::vector<Eigen::Vector3d>> grid;
+      auto key = [](const Eigen::Vector3d& x, int di, int dj, int dk) {
+        return ((static_cast<long long>(std::floor(x.x() / 5.0)) + di) * 73856093LL) ^
+               ((static_cast<long long>(std::floor(x.y() / 5.0)) + dj) * 19349663LL) ^
+               ((static_cast<long long>(std::floor(x.z() / 5.0)) + dk) * 83492791LL);
+      };
+      for (const auto& v : r.mesh.vertices) grid[key(v, 0, 0, 0)].push_back(v);
+      for (const auto& ps : frame_point_sets(set, frame.index))
+        for (std::size_t i = 0; i < ps.points.size(); ++i) {
+          if (ps.kinds[i] != PointKind::Measured) continue;
+          const Eigen::Vector3d& x = ps.points[i];
+          bool near = false;
+          for (int di = -1; di <= 1 && !near; ++di)
+            for (int dj = -1; dj <= 1 && !near; ++dj)
+              for (int dk = -1; dk <= 1 && !near; ++dk) {
+                auto it = grid.find(key(x, di, dj, dk));
+                if (it == grid.end()) continue;
+                for (const auto& v : it->second) near = near || (v - x).norm() <= 5.0;
+              }
+          if (near) continue;
+          char at[32];
+          std::snprintf(at, sizeof at, "at %.1f mm", ps.planes[static_cast<std::size_t>(ps.plane_of_point[i])].position_mm);
+          bool warned = false;
+          for (const auto& w : r.warnings)
+            warned = warned || (w.find("is not connected") != std::string::npos && w.find(at) != std::string::npos);
+          EXPECT_TRUE(warned) << name << " frame " << frame.index << ": measured point " << i << " (plane " << at
+                              << ") is more than 5 mm from the surface and no warning names its slice";
+          if (!warned) break;
+        }
+    }
+    for (const auto& g : r.groups) {
+      EXPECT_LE(g.remesh_unrefined_kept_faces, g.remesh_kept_faces);
+      if (!g.remesh_refined_kept) {
+        EXPECT_EQ(g.remesh_unrefined_kept_faces, g.remesh_kept_faces);
+      }
+      k.kept += g.remesh_kept_faces;
+      k.unrefined += g.remesh_unrefined_kept_faces;
+    }
+  }
+  return k;
+}
+}  // namespace
+
+TEST(RealData, EveryDenseFrameReconstructsToAValidMesh) {
+  const KeptFaces k = every_frame_reconstructs("bivme-patient1-dense");
+  EXPECT_GT(k.kept, 0);  // the dense case folds in a few frames
+  EXPECT_LT(k.unrefined, k.kept / 2);
+}
+TEST(RealData, EverySparseFrameReconstructsToAValidMesh) { every_frame_reconstructs("bivme-patient1-sparse"); }
+
+namespace {
+ContourSet square_stack(int slices, double tilt = 0) {
+  ContourSet set;
+  set.source = "test";
+  Frame f;
+  for (int k = 0; k < slices; ++k) {
+    Slice s;
+    s.id = std::string(1, 's').append(std::to_string(k));  // not "s" + ...: g++ 12's -Wrestrict false positive
+    s.geometry.image_position_patient = {0, 0, 8.0 * k};
+    if (k == 1 && tilt != 0) {
+      s.geometry.column_direction = Vector3d(0, std::cos(tilt), std::sin(tilt));
+    }
+    s.contours.push_back({"RV", {{10, 10}, {40, 10}, {40, 40}, {10, 40}}});
+    f.slices.push_back(s);
+  }
+  set.frames.push_back(f);
+  return set;
+}
+}  // namespace
+
+TEST(Pipeline, AContourLeftOutOfTheSurfaceIsNamed) {
+  // Four 30 px squares and, on a fifth slice, a small square far to the
+  // side (no overlap, beyond proximity matching): a branch end of its own.
+  // The surface keeps one component, so that contour's part is dropped, and
+  // the frame must say so, naming the slice.
+  auto set = square_stack(4);
+  Slice far;
+  far.id = "far";
+  far.geometry.image_position_patient = {0, 0, 32.0};
+  far.contours.push_back({"RV", {{110, 110}, {120, 110}, {120, 120}, {110, 120}}});
+  set.frames[0].slices.push_back(far);
+  const auto r = reconstruct_frame(set, 0);
+  ASSERT_TRUE(r.validity.valid());
+  ASSERT_EQ(r.groups.size(), 1u);
+  EXPECT_GT(r.groups[0].dropped_inside_ml, 0.0);
+  int named = 0;
+  for (const auto& w : r.warnings)
+    named += w.find("slice 'far'") != std::string::npos && w.find("is not connected") != std::string::npos;
+  EXPECT_EQ(named, 1) << r.groups[0].dropped_inside_ml << " mL; " << (r.warnings.empty() ? "" : r.warnings[0]);
+  // The four squares alone drop nothing and warn of nothing.
+  const auto clean = reconstruct_frame(square_stack(4), 0);
+  EXPECT_EQ(clean.groups.at(0).dropped_inside_ml, 0.0);
+  for (const auto& w : clean.warnings) EXPECT_EQ(w.find("is not connected"), std::string::npos) << w;
+}
+
+TEST(BadInput, ClearErrors) {
+  auto one = square_stack(1);
+  EXPECT_THROW(reconstruct_frame(one, 0), InvalidInputError);
+  auto tilted = square_stack(3, 0.3);
+  try {
+    reconstruct_frame(tilted, 0);
+    ADD_FAILURE() << "non-parallel slices accepted";
+  } catch (const InvalidInputError& e) {
+    EXPECT_NE(std::string(e.what()).find("not parallel"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("slice 's1'"), std::string::npos) << e.what();
+  }
+  auto bowtie = square_stack(3);
+  bowtie.frames[0].slices[1].contours[0].points_px = {{10, 10}, {40, 40}, {40, 10}, {10, 40}};
+  ReconParams strict;
+  strict.stack.repair_self_intersections = false;
+  try {
+    reconstruct_frame(bowtie, 0, strict);
+    ADD_FAILURE() << "self-intersecting contour accepted";
+  } catch (const InvalidInputError& e) {
+    EXPECT_NE(std::string(e.what()).find("intersects itself"), std::string::npos) << e.what();
+  }
+  auto overlapping = square_stack(3);
+  overlapping.frames[0].slices[1].contours.push_back({"RV", {{20, 20}, {50, 20}, {50, 50}, {20, 50}}});
+  EXPECT_THROW(reconstruct_frame(overlapping, 0), InvalidInputError);
+  auto collinear = square_stack(3);
+  collinear.frames[0].slices[1].contours[0].points_px = {{10, 10}, {20, 20}, {30, 30}};
+  EXPECT_THROW(reconstruct_frame(collinear, 0), InvalidInputError);
+  auto empty = square_stack(3);
+  for (auto& s : empty.frames[0].slices) s.contours[0].structure = "LV";
+  EXPECT_THROW(reconstruct_frame(empty, 0), InvalidInputError);
+}
+
+TEST(BadInput, FarFromTheOriginStillReconstructs) {
+  auto far = square_stack(4);
+  for (auto& s : far.frames[0].slices) s.geometry.image_position_patient += Vector3d(1e5, -1e5, 1e5);
+  const auto r = reconstruct_frame(far, 0);
+  EXPECT_TRUE(r.validity.valid());
+  EXPECT_GT(r.volume_ml, 0);
+}
+
+TEST(BadInput, ApexAxisAndSpikeParametersRoundTripAndAreChecked) {
+  ReconParams p;
+  p.cut.apex_axis_end_fraction = 0.7;
+  p.low_angle.spike_angle_sum_deg = 90;
+  p.low_angle.max_spike_volume_mm3 = 0.3;
+  const ReconParams q = recon_params_from_json(to_json(p), "test");
+  EXPECT_EQ(q.cut.apex_axis_end_fraction, 0.7);
+  EXPECT_EQ(q.low_angle.spike_angle_sum_deg, 90);
+  EXPECT_EQ(q.low_angle.max_spike_volume_mm3, 0.3);
+  auto stack = square_stack(3);
+  for (double bad : {0.0, 0.05, 1.5}) {
+    ReconParams r;
+    r.cut.apex_axis_end_fraction = bad;
+    EXPECT_THROW(reconstruct_frame(stack, 0, r), InvalidInputError) << bad;
+  }
+}
