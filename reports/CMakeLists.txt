@@ -2,6 +2,8 @@
 add_library(rvbench_reports
   src/plots.cpp
   src/report.cpp
+  src/sections.cpp
+  src/validation.cpp
 )
 target_include_directories(rvbench_reports PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rvbench_reports

@@ -18,37 +18,16 @@
 #include "metrics/distance.h"
 #include "metrics/core/errors.h"
 #include "reports/plots.h"
+#include "sections.h"
 #include "studies/study.h"
 
 namespace rvbench::reports {
 namespace fs = std::filesystem;
 using nlohmann::json;
 using studies::CaseResult;
+using namespace detail;
 
 namespace {
-
-std::string esc(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '<') o += "&lt;";
-    else if (c == '>') o += "&gt;";
-    else if (c == '&') o += "&amp;";
-    else o += c;
-  }
-  return o;
-}
-
-std::string num(double v, int digits = 1) {
-  std::ostringstream os;
-  os << std::fixed << std::setprecision(digits) << v;
-  return os.str();
-}
-
-std::string p_value(double p) {
-  std::ostringstream os;
-  os << std::setprecision(3) << p;
-  return os.str() + (p < 1e-4 ? " (P&lt;0.0001)" : "");
-}
 
 std::string fnv1a(const std::string& s) {
   std::uint64_t h = 1469598103934665603ULL;
@@ -61,101 +40,12 @@ std::string fnv1a(const std::string& s) {
   return os.str();
 }
 
-// A document built twice: HTML (images embedded) and Markdown (images beside it).
-struct Doc {
-  std::ostringstream html, md;
-  fs::path dir;
-  int images = 0;
-  bool rendered = false;
-  void h(int level, const std::string& text) {
-    html << "<h" << level << ">" << esc(text) << "</h" << level << ">\n";
-    md << std::string(static_cast<std::size_t>(level), '#') << " " << text << "\n\n";
-  }
-  void p(const std::string& text) {
-    html << "<p>" << esc(text) << "</p>\n";
-    md << text << "\n\n";
-  }
-  void table(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows) {
-    html << "<table><tr>";
-    for (const auto& c : header) html << "<th>" << c << "</th>";
-    html << "</tr>\n";
-    for (const auto& r : rows) {
-      html << "<tr>";
-      for (const auto& c : r) html << "<td>" << c << "</td>";
-      html << "</tr>\n";
-    }
-    html << "</table>\n";
-    md << "|";
-    for (const auto& c : header) md << " " << c << " |";
-    md << "\n|";
-    for (std::size_t i = 0; i < header.size(); ++i) md << "---|";
-    md << "\n";
-    for (const auto& r : rows) {
-      md << "|";
-      for (const auto& c : r) md << " " << c << " |";
-      md << "\n";
-    }
-    md << "\n";
-  }
-  void image(const std::string& name, const std::string& caption, const std::vector<unsigned char>& png) {
-    if (png.empty()) {
-      const std::string note = "[" + caption + ": not rendered, no display available; run under xvfb-run]";
-      html << "<p class=\"missing\">" << esc(note) << "</p>\n";
-      md << note << "\n\n";
-      return;
-    }
-    rendered = true;
-    ++images;
-    html << "<figure><img alt=\"" << esc(caption) << "\" src=\"data:image/png;base64," << base64(png)
-         << "\"/><figcaption>" << esc(caption) << "</figcaption></figure>\n";
-    write_atomically_with(dir / (name + ".png"), [&](const fs::path& tmp) {
-      std::ofstream out(tmp, std::ios::binary);
-      out.write(reinterpret_cast<const char*>(png.data()), static_cast<std::streamsize>(png.size()));
-      if (!out) throw IoError("cannot write '" + (dir / (name + ".png")).string() + "'");
-    });
-    md << "![" << caption << "](" << name << ".png)\n\n";
-  }
-};
-
-double value(const CaseResult& c, const char* key, double fallback = NAN) {
-  return c.values.contains(key) && c.values[key].is_number() ? c.values[key].get<double>() : fallback;
-}
-
-}  // namespace
-
-ReportSummary write_report(const fs::path& run_dir, const ReportParams& params) {
-  if (!fs::exists(run_dir / "study.json"))
-    throw InvalidInputError("'" + run_dir.string() + "' is not a study run folder (no study.json); run 'rvbench study run' first");
-  json study_json;
-  try {
-    study_json = json::parse(read_text_file(run_dir / "study.json"));
-  } catch (const json::exception& e) {
-    throw InvalidInputError("'" + (run_dir / "study.json").string() + "': unreadable (" + e.what() + ")");
-  }
-  if (study_json.value("version", 0) != studies::kStudyFormatVersion)
-    throw InvalidInputError("'" + run_dir.string() + "': results of study format version " +
-                            std::to_string(study_json.value("version", 0)) + "; this build reports version " +
-                            std::to_string(studies::kStudyFormatVersion) + " (rerun the study)");
-  const auto results = studies::read_case_results(run_dir);
-  if (results.empty()) throw InvalidInputError("'" + run_dir.string() + "': no finished cases yet");
-  const std::string reference = study_json.value("reference", "truth");
-  const json cohort = fs::exists(run_dir / "cohort.json") ? json::parse(read_text_file(run_dir / "cohort.json")) : json::array();
-
-  ReportSummary summary;
-  summary.cases = static_cast<int>(results.size());
-  Doc doc;
-  doc.dir = params.out_dir.empty() ? run_dir / "report" : params.out_dir;
-  fs::create_directories(doc.dir);
-  const std::string name = study_json.value("name", "study");
-  doc.html << "<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>rvbench report: " << esc(name)
-           << "</title><style>body{font-family:sans-serif;max-width:1250px;margin:auto;padding:1em}"
-              "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:3px 8px;text-align:right}"
-              "th{background:#eee}figure{display:inline-block;margin:0.5em}img{max-width:100%}.missing{color:#a00}"
-              "</style></head><body>\n";
-  doc.h(1, "rvbench report: " + name);
-  if (study_json.contains("description")) doc.p(study_json["description"].get<std::string>());
-
-  // Completeness.
+// How many cases there are, how many failed, and whether the run is partial.
+void write_completeness(const Run& run, Doc& doc, ReportSummary& summary) {
+  const json& study_json = run.study;
+  const auto& results = run.results;
+  const std::string& reference = run.reference;
+  const json& cohort = run.cohort;
   std::set<std::string> methods, units;
   for (const auto& c : results) {
     methods.insert(c.method);
@@ -177,8 +67,11 @@ ReportSummary write_report(const fs::path& run_dir, const ReportParams& params) 
     }
     doc.p(os.str());
   }
+}
 
-  // Table I.
+// Table I.
+void write_subjects(const Run& run, Doc& doc) {
+  const json& cohort = run.cohort;
   if (!cohort.empty()) {
     doc.h(2, "Table I: subjects");
     std::vector<std::vector<std::string>> rows;
@@ -188,75 +81,11 @@ ReportSummary write_report(const fs::path& run_dir, const ReportParams& params) 
                       num(s["esv_ml"].get<double>(), 1)});
     doc.table({"Patient", "Gender", "Age", "BSA (m^2)", "RR (ms)", "target EDV (mL)", "target ESV (mL)"}, rows);
   }
+}
 
-  // ED/ES correlation table.
-  const auto rows = studies::ed_es_rows(results, reference);
-  if (!rows.empty()) {
-    doc.h(2, "End-diastolic and end-systolic volumes");
-    std::vector<std::vector<std::string>> t;
-    for (const auto& r : rows) {
-      if (!r.computed) {
-        t.push_back({r.phase, r.method, r.against, r.note, "", "", "", "", "", "", ""});
-        continue;
-      }
-      const auto& a = r.stats;
-      t.push_back({r.phase, r.method, r.against, std::to_string(a.n), num(a.mean_x) + " &plusmn; " + num(a.sd_x),
-                   num(a.mean_y) + " &plusmn; " + num(a.sd_y), num(a.pearson.r, 3), p_value(a.pearson.p),
-                   "[" + num(a.pearson.ci_low, 3) + ", " + num(a.pearson.ci_high, 3) + "]",
-                   num(a.bland_altman.bias) + " [" + num(a.bland_altman.lower_limit) + ", " + num(a.bland_altman.upper_limit) + "]",
-                   num(a.icc.icc_3_1, 3)});
-    }
-    doc.table({"", "method (mL)", "against (mL)", "n", "method mean &plusmn; SD", "reference mean &plusmn; SD", "Pearson r",
-               "exact p", "95 % CI of r", "Bland-Altman bias [95 % limits]", "ICC(3,1)"},
-              t);
-    doc.p("p values are exact two-sided values from Student's t with n - 2 degrees of freedom; \"P<0.0001\" appears only where p is below it. With n = 10, r = 0.89 gives p of about 6e-4.");
-  }
-
-  // Accuracy per variant and method (phantom studies).
-  {
-    std::map<std::pair<std::string, std::string>, std::vector<const CaseResult*>> groups;
-    for (const auto& c : results) groups[{c.variant, c.method}].push_back(&c);
-    std::vector<std::vector<std::string>> t;
-    for (const auto& [k, cs] : groups) {
-      double abs_err = 0, err = 0, haus = 0, meand = 0, share30 = 0;
-      int n = 0, nd = 0, nq = 0, valid = 0, ok = 0, ng = 0, sphere = 0;
-      for (const auto* c : cs) {
-        if (c->status != "ok") continue;
-        ++ok;
-        const double e = value(*c, "error_percent");
-        if (std::isfinite(e)) {
-          abs_err += std::abs(e);
-          err += e;
-          ++n;
-        }
-        if (std::isfinite(value(*c, "hausdorff_mm"))) {
-          haus += value(*c, "hausdorff_mm");
-          meand += value(*c, "mean_distance_mm");
-          ++nd;
-        }
-        if (std::isfinite(value(*c, "share_min_angle_30"))) {
-          share30 += value(*c, "share_min_angle_30");
-          ++nq;
-        }
-        if (c->values.value("valid", true)) ++valid;
-        if (c->values.contains("genus") && c->values["genus"].is_number()) {
-          ++ng;
-          sphere += c->values["genus"].get<int>() == 0 ? 1 : 0;
-        }
-      }
-      t.push_back({k.first, k.second, std::to_string(cs.size()), std::to_string(static_cast<int>(cs.size()) - ok),
-                   n ? num(err / n, 2) : "-", n ? num(abs_err / n, 2) : "-", nd ? num(haus / nd, 2) : "-",
-                   nd ? num(meand / nd, 2) : "-", ok ? num(100.0 * valid / ok, 1) : "-",
-                   ng ? num(100.0 * sphere / ng, 1) : "-", nq ? num(100 * share30 / nq, 1) : "-"});
-    }
-    doc.h(2, "Accuracy, validity and mesh quality per configuration");
-    doc.table({"variant", "method", "cases", "failed", "mean error %", "mean |error| %", "mean Hausdorff mm",
-               "mean distance mm", "valid %", "genus 0 %", "triangles >= 30 deg %"},
-              t);
-  }
-
-  // Figures: scatter and Bland-Altman per method against the reference.
-  const json subjects = studies::subject_summaries(results);
+// Figures: scatter and Bland-Altman per method against the reference.
+void write_agreement_figures(const Run& run, const std::vector<studies::AgreementRow>& rows, const json& subjects, Doc& doc) {
+  const std::string& reference = run.reference;
   std::map<std::string, std::map<std::string, std::pair<double, double>>> vols;
   for (const auto& s : subjects)
     vols[s["method"].get<std::string>()][s["subject"].get<std::string>() + "/" + s["variant"].get<std::string>()] = {
@@ -277,8 +106,6 @@ ReportSummary write_report(const fs::path& run_dir, const ReportParams& params) 
     const auto& reg = r.stats.regression;
     PlotSpec sp{r.phase + " volume: " + r.method + " vs " + r.against, r.against + " (mL)", r.method + " (mL)"};
     // x axis: the reference; y: the method. Regression of method on reference.
-    const auto back = studies::AgreementRow{};
-    (void)back;
     std::vector<double> xr = {lo, hi};
     const double slope = 1.0 / (reg.slope == 0 ? 1 : reg.slope), icpt = -reg.intercept / (reg.slope == 0 ? 1 : reg.slope);
     doc.image("scatter_" + std::to_string(fig), sp.title,
@@ -298,51 +125,59 @@ ReportSummary write_report(const fs::path& run_dir, const ReportParams& params) 
                             {"upper limit", {mlo, mhi}, {ba.upper_limit, ba.upper_limit}, true}}));
     ++fig;
   }
-  // Volume-time curves of the first subjects.
-  {
-    std::map<std::string, std::vector<Series>> curves;
-    std::map<std::string, std::string> marks;
-    for (const auto& s : subjects) {
-      const std::string id = s["subject"].get<std::string>() + " / " + s["variant"].get<std::string>();
-      if (curves.size() >= 4 && !curves.count(id)) continue;
-      Series se{s["method"].get<std::string>(), {}, {}, true};
-      for (const auto& f : s["frames"]) se.x.push_back(f.get<double>());
-      for (const auto& v : s["volume_ml"]) se.y.push_back(v.get<double>());
-      if (se.x.size() < 3) continue;
-      curves[id].push_back(se);
-      marks[id] += s["method"].get<std::string>() + ": ED " + std::to_string(s["ed_frame"].get<int>()) + ", ES " +
-                   std::to_string(s["es_frame"].get<int>()) + ", EF " + num(s["ef_percent"].get<double>()) + " %; ";
-      // ED and ES marked as points.
-      curves[id].push_back({s["method"].get<std::string>() + " ED/ES",
-                            {s["ed_frame"].get<double>(), s["es_frame"].get<double>()},
-                            {s["edv_ml"].get<double>(), s["esv_ml"].get<double>()}, false});
-    }
-    int k = 0;
-    for (const auto& [id, series] : curves) {
-      doc.image("curve_" + std::to_string(k++), "Volume over the cycle, " + id + " (" + marks[id] + ")",
-                plot_png({"Volume-time curve: " + id, "frame", "volume (mL)"}, series));
-    }
+}
+
+// Volume-time curves of the first subjects.
+void write_volume_curves(const json& subjects, Doc& doc) {
+  std::map<std::string, std::vector<Series>> curves;
+  std::map<std::string, std::string> marks;
+  for (const auto& s : subjects) {
+    const std::string id = s["subject"].get<std::string>() + " / " + s["variant"].get<std::string>();
+    if (curves.size() >= 4 && !curves.count(id)) continue;
+    Series se{s["method"].get<std::string>(), {}, {}, true};
+    for (const auto& f : s["frames"]) se.x.push_back(f.get<double>());
+    for (const auto& v : s["volume_ml"]) se.y.push_back(v.get<double>());
+    if (se.x.size() < 3) continue;
+    curves[id].push_back(se);
+    marks[id] += s["method"].get<std::string>() + ": ED " + std::to_string(s["ed_frame"].get<int>()) + ", ES " +
+                 std::to_string(s["es_frame"].get<int>()) + ", EF " + num(s["ef_percent"].get<double>()) + " %; ";
+    // ED and ES marked as points.
+    curves[id].push_back({s["method"].get<std::string>() + " ED/ES",
+                          {s["ed_frame"].get<double>(), s["es_frame"].get<double>()},
+                          {s["edv_ml"].get<double>(), s["esv_ml"].get<double>()}, false});
   }
-  // Mesh quality histograms (the paper's Fig. 11), over all graph-cut cases.
-  {
-    std::vector<int> angles, radius;
-    for (const auto& c : results) {
-      if (!c.values.contains("angle_histogram_5deg")) continue;
-      const auto a = c.values["angle_histogram_5deg"].get<std::vector<int>>();
-      const auto r = c.values["radius_ratio_histogram"].get<std::vector<int>>();
-      if (angles.empty()) angles.assign(a.size(), 0);
-      if (radius.empty()) radius.assign(r.size(), 0);
-      for (std::size_t i = 0; i < a.size() && i < angles.size(); ++i) angles[i] += a[i];
-      for (std::size_t i = 0; i < r.size() && i < radius.size(); ++i) radius[i] += r[i];
-    }
-    if (!angles.empty()) {
-      doc.image("quality_radius_ratio", "Fig. 11(a): radius ratio of all triangles (1 = equilateral)",
-                histogram_png({"Triangle quality: radius ratio", "radius ratio", "triangles"}, radius, 1, 3));
-      doc.image("quality_angles", "Fig. 11(b): distribution of all triangle angles",
-                histogram_png({"Triangle angle distribution", "angle (deg)", "angles"}, angles, 0, 180));
-    }
+  int k = 0;
+  for (const auto& [id, series] : curves) {
+    doc.image("curve_" + std::to_string(k++), "Volume over the cycle, " + id + " (" + marks[id] + ")",
+              plot_png({"Volume-time curve: " + id, "frame", "volume (mL)"}, series));
   }
-  // Volume error against slice spacing (accuracy studies).
+}
+
+// Mesh quality histograms (the paper's Fig. 11), over all graph-cut cases.
+void write_quality_histograms(const Run& run, Doc& doc) {
+  const auto& results = run.results;
+  std::vector<int> angles, radius;
+  for (const auto& c : results) {
+    if (!c.values.contains("angle_histogram_5deg")) continue;
+    const auto a = c.values["angle_histogram_5deg"].get<std::vector<int>>();
+    const auto r = c.values["radius_ratio_histogram"].get<std::vector<int>>();
+    if (angles.empty()) angles.assign(a.size(), 0);
+    if (radius.empty()) radius.assign(r.size(), 0);
+    for (std::size_t i = 0; i < a.size() && i < angles.size(); ++i) angles[i] += a[i];
+    for (std::size_t i = 0; i < r.size() && i < radius.size(); ++i) radius[i] += r[i];
+  }
+  if (!angles.empty()) {
+    doc.image("quality_radius_ratio", "Fig. 11(a): radius ratio of all triangles (1 = equilateral)",
+              histogram_png({"Triangle quality: radius ratio", "radius ratio", "triangles"}, radius, 1, 3));
+    doc.image("quality_angles", "Fig. 11(b): distribution of all triangle angles",
+              histogram_png({"Triangle angle distribution", "angle (deg)", "angles"}, angles, 0, 180));
+  }
+}
+
+// Volume error against slice spacing (accuracy studies).
+void write_error_against_spacing(const Run& run, Doc& doc) {
+  const json& study_json = run.study;
+  const auto& results = run.results;
   if (study_json.contains("variants")) {
     std::map<std::string, double> spacing_of;
     std::map<std::string, std::string> family_of;
@@ -390,10 +225,15 @@ ReportSummary write_report(const fs::path& run_dir, const ReportParams& params) 
                   plot_png({"Volume error vs slice spacing", "slice spacing (mm)", "mean |volume error| (%)", 900, 560}, series));
     }
   }
-  // Sweep curves (sensitivity studies): mean |volume error| for each variant
-  // (noise and acquisition sweeps), one line per method; and for each method
-  // (parameter sweeps), one line per variant. Categories keep the order of
-  // the study file.
+}
+
+// Sweep curves (sensitivity studies): mean |volume error| for each variant
+// (noise and acquisition sweeps), one line per method; and for each method
+// (parameter sweeps), one line per variant. Categories keep the order of
+// the study file.
+void write_sweep_curves(const Run& run, Doc& doc) {
+  const json& study_json = run.study;
+  const auto& results = run.results;
   if (study_json.contains("variants") && study_json.contains("methods")) {
     std::vector<std::string> variants, methods;
     for (const auto& v : study_json["variants"]) variants.push_back(v.value("name", std::string()));
@@ -437,7 +277,12 @@ ReportSummary write_report(const fs::path& run_dir, const ReportParams& params) 
       }
     }
   }
-  // A rendered model with its distance to truth.
+}
+
+// A rendered model with its distance to truth.
+void write_model_render(const Run& run, const ReportParams& params, Doc& doc) {
+  const json& study_json = run.study;
+  const fs::path& run_dir = run.dir;
   if (params.render_model && study_json.contains("cohort") && can_render()) {
     try {
       const auto study = studies::parse_study(study_json, "study.json", run_dir);
@@ -461,76 +306,93 @@ ReportSummary write_report(const fs::path& run_dir, const ReportParams& params) 
   } else if (params.render_model && !can_render()) {
     doc.p("[Model renders: not rendered, no display available; run under xvfb-run]");
   }
-  // Warnings of the reconstructions: repaired contours, contours left out.
-  {
-    std::vector<std::pair<std::string, std::string>> listed;
-    int cases_warned = 0, left_out = 0;
-    for (const auto& c : results) {
-      if (!c.values.contains("warnings")) continue;
-      ++cases_warned;
-      for (const auto& w : c.values["warnings"]) {
-        const std::string text = w.get<std::string>();
-        left_out += text.find("is not connected") != std::string::npos;
-        listed.emplace_back(c.key, text);
-      }
-    }
-    if (cases_warned > 0) {
-      doc.h(2, "Reconstruction warnings");
-      std::ostringstream os;
-      os << listed.size() << " warnings in " << cases_warned << " cases; " << left_out
-         << " of them a measured contour left out of the surface (not connected to the rest of the cut).";
-      constexpr std::size_t kShown = 25;
-      if (listed.size() > kShown) os << " The first " << kShown << " are listed; all are in results.jsonl.";
-      doc.p(os.str());
-      std::vector<std::vector<std::string>> rows;
-      for (std::size_t i = 0; i < listed.size() && i < kShown; ++i) rows.push_back({esc(listed[i].first), esc(listed[i].second)});
-      doc.table({"case", "warning"}, rows);
+}
+
+// Warnings of the reconstructions: repaired contours, contours left out.
+void write_warnings(const Run& run, Doc& doc) {
+  const auto& results = run.results;
+  std::vector<std::pair<std::string, std::string>> listed;
+  int cases_warned = 0, left_out = 0;
+  for (const auto& c : results) {
+    if (!c.values.contains("warnings")) continue;
+    ++cases_warned;
+    for (const auto& w : c.values["warnings"]) {
+      const std::string text = w.get<std::string>();
+      left_out += text.find("is not connected") != std::string::npos;
+      listed.emplace_back(c.key, text);
     }
   }
-  // Timings.
-  {
-    std::map<std::string, std::map<std::string, std::pair<double, int>>> t;
-    for (const auto& c : results) {
-      if (!c.values.contains("stage_ms")) continue;
-      for (const auto& [k, v] : c.values["stage_ms"].items()) {
-        auto& a = t[c.method][k];
-        a.first += v.get<double>();
-        a.second++;
-      }
-    }
-    if (!t.empty()) {
-      doc.h(2, "Per-stage wall time (mean per frame, ms)");
-      std::vector<std::string> header = {"method"};
-      for (const auto& [k, v] : t.begin()->second) header.push_back(k);
-      std::vector<std::vector<std::string>> tr;
-      for (const auto& [m, stages] : t) {
-        std::vector<std::string> row = {m};
-        for (const auto& [k, v] : stages) row.push_back(num(v.first / v.second, 1));
-        tr.push_back(row);
-      }
-      doc.table(header, tr);
-    }
+  if (cases_warned > 0) {
+    doc.h(2, "Reconstruction warnings");
+    std::ostringstream os;
+    os << listed.size() << " warnings in " << cases_warned << " cases; " << left_out
+       << " of them a measured contour left out of the surface (not connected to the rest of the cut).";
+    constexpr std::size_t kShown = 25;
+    if (listed.size() > kShown) os << " The first " << kShown << " are listed; all are in results.jsonl.";
+    doc.p(os.str());
+    std::vector<std::vector<std::string>> rows;
+    for (std::size_t i = 0; i < listed.size() && i < kShown; ++i) rows.push_back({esc(listed[i].first), esc(listed[i].second)});
+    doc.table({"case", "warning"}, rows);
   }
-  // Provenance.
-  {
-    doc.h(2, "Provenance");
-    struct utsname u {};
-    uname(&u);
-    const std::time_t now = std::time(nullptr);
-    char date[64];
-    std::strftime(date, sizeof date, "%Y-%m-%d %H:%M:%S UTC", std::gmtime(&now));
-    std::ostringstream boost;
-    boost << BOOST_VERSION / 100000 << "." << BOOST_VERSION / 100 % 1000 << "." << BOOST_VERSION % 100;
-    doc.table({"item", "value"},
-              {{"rvbench", params.version + " (commit " + params.commit + ")"},
-               {"study file hash (FNV-1a of study.json)", fnv1a(read_text_file(run_dir / "study.json"))},
-               {"seed", std::to_string(study_json.value("seed", 0))},
-               {"libraries", std::string("CGAL ") + CGAL_VERSION_STR + ", VTK " + VTK_VERSION + ", Boost " + boost.str() +
-                                 ", TetGen 1.5, maxflow 3"},
-               {"generated", date},
-               {"machine", std::string(u.sysname) + " " + u.release + " " + u.machine + " (" + u.nodename + ")"},
-               {"results", fs::absolute(run_dir).string()}});
-  }
+}
+
+// Provenance.
+void write_provenance(const Run& run, const ReportParams& params, Doc& doc) {
+  const json& study_json = run.study;
+  const fs::path& run_dir = run.dir;
+  doc.h(2, "Provenance");
+  struct utsname u {};
+  uname(&u);
+  const std::time_t now = std::time(nullptr);
+  char date[64];
+  std::strftime(date, sizeof date, "%Y-%m-%d %H:%M:%S UTC", std::gmtime(&now));
+  std::ostringstream boost;
+  boost << BOOST_VERSION / 100000 << "." << BOOST_VERSION / 100 % 1000 << "." << BOOST_VERSION % 100;
+  doc.table({"item", "value"},
+            {{"rvbench", params.version + " (commit " + params.commit + ")"},
+             {"study file hash (FNV-1a of study.json)", fnv1a(read_text_file(run_dir / "study.json"))},
+             {"seed", std::to_string(study_json.value("seed", 0))},
+             {"libraries", std::string("CGAL ") + CGAL_VERSION_STR + ", VTK " + VTK_VERSION + ", Boost " + boost.str() +
+                               ", TetGen 1.5, maxflow 3"},
+             {"generated", date},
+             {"machine", std::string(u.sysname) + " " + u.release + " " + u.machine + " (" + u.nodename + ")"},
+             {"results", fs::absolute(run_dir).string()}});
+}
+
+}  // namespace
+
+ReportSummary write_report(const fs::path& run_dir, const ReportParams& params) {
+  const Run run = load_run(run_dir);
+  ReportSummary summary;
+  summary.cases = static_cast<int>(run.results.size());
+  Doc doc;
+  doc.dir = params.out_dir.empty() ? run_dir / "report" : params.out_dir;
+  fs::create_directories(doc.dir);
+  const json& study_json = run.study;
+  const std::string name = study_json.value("name", "study");
+  doc.html << "<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>rvbench report: " << esc(name)
+           << "</title><style>body{font-family:sans-serif;max-width:1250px;margin:auto;padding:1em}"
+              "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:3px 8px;text-align:right}"
+              "th{background:#eee}figure{display:inline-block;margin:0.5em}img{max-width:100%}.missing{color:#a00}"
+              "</style></head><body>\n";
+  doc.h(1, "rvbench report: " + name);
+  if (study_json.contains("description")) doc.p(study_json["description"].get<std::string>());
+
+  write_completeness(run, doc, summary);
+  write_subjects(run, doc);
+  const auto rows = studies::ed_es_rows(run.results, run.reference);
+  write_ed_es_table(rows, doc);
+  write_accuracy(run, doc);
+  const json subjects = studies::subject_summaries(run.results);
+  write_agreement_figures(run, rows, subjects, doc);
+  write_volume_curves(subjects, doc);
+  write_quality_histograms(run, doc);
+  write_error_against_spacing(run, doc);
+  write_sweep_curves(run, doc);
+  write_model_render(run, params, doc);
+  write_warnings(run, doc);
+  write_stage_timings(run, doc);
+  write_provenance(run, params, doc);
   doc.html << "</body></html>\n";
   summary.html = doc.dir / "report.html";
   summary.markdown = doc.dir / "report.md";

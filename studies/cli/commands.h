@@ -11,6 +11,7 @@ void add_measure_command(CLI::App& app);
 void add_agree_command(CLI::App& app);
 void add_study_command(CLI::App& app);
 void add_report_command(CLI::App& app);
+void add_validation_command(CLI::App& app);
 void add_gate_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
 

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   rvbench::cli::add_agree_command(app);
   rvbench::cli::add_study_command(app);
   rvbench::cli::add_report_command(app);
+  rvbench::cli::add_validation_command(app);
   rvbench::cli::add_gate_command(app);
   rvbench::cli::add_bench_command(app);
   try {

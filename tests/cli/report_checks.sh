@@ -65,4 +65,24 @@ diff <(grep '^|' "$d/first.md" | grep -v -e generated -e machine) <(grep '^|' "$
 mkdir -p "$d/empty"
 out=$("$bin" report "$d/empty" 2>&1); [ $? -ne 0 ] || fail "empty folder accepted"
 echo "$out" | grep -q "not a study run folder" || fail "unclear message: $out"
+# The validation page: one section per run folder, stamped with the build,
+# its ED/ES row the report's, and its case counts those of results.jsonl.
+"$bin" validation "$d/run" "$d/run" --out "$d/validation.md" >/dev/null || fail "validation page"
+python3 - "$d" "$("$bin" --version)" <<'PY' || fail "validation page does not match the results"
+import json, sys
+d, version = sys.argv[1], sys.argv[2]
+page = open(f"{d}/validation.md").read()
+commit = version.split("(")[-1].rstrip(")\n ")
+assert f"commit {commit}" in page, (commit, page[:300])
+assert page.count("## report-check") == 2, "one section per folder"
+report = open(f"{d}/run/report/report.md").read()
+ed = [l for l in report.splitlines() if l.startswith("| ED | graph-cut | disc-summation |")]
+assert ed and ed[0] in page, "ED row differs from the report's"
+rows = [json.loads(l) for l in open(f"{d}/run/results.jsonl") if l.strip()]
+n = sum(1 for r in rows if r["method"] == "graph-cut" and r["status"] == "ok")
+assert any(l.startswith(f"| graph-cut | {n} | 0 |") for l in page.splitlines()), n
+PY
+out=$("$bin" validation "$d/empty" --out "$d/v2.md" 2>&1); [ $? -eq 2 ] || fail "validation of an empty folder: exit $?"
+echo "$out" | grep -q "not a study run folder" || fail "unclear validation message: $out"
+[ ! -e "$d/v2.md" ] || fail "validation page written for a failed run"
 echo "report checks: ok"

@@ -1,0 +1,58 @@
+#pragma once
+// Private to the reports library: the document both outputs are written
+// into, a study run as the sections read it, and the sections that the
+// report and the validation page share.
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "studies/study.h"
+
+namespace rvbench::reports::detail {
+
+/// HTML-escaped text.
+std::string esc(const std::string& s);
+/// `v` with `digits` decimals.
+std::string num(double v, int digits = 1);
+/// An exact p value, with "(P<0.0001)" where it is below that.
+std::string p_value(double p);
+
+/// A document built twice: HTML (images embedded) and Markdown (images beside it, in `dir`).
+struct Doc {
+  std::ostringstream html, md;
+  std::filesystem::path dir;
+  int images = 0;
+  bool rendered = false;
+  void h(int level, const std::string& text);
+  void p(const std::string& text);
+  /// Cells are HTML (entities such as &plusmn; are kept in the Markdown too).
+  void table(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows);
+  /// An empty `png` writes a note that no display was available.
+  void image(const std::string& name, const std::string& caption, const std::vector<unsigned char>& png);
+};
+
+/// What every section reads: the run's study file, cases and cohort.
+struct Run {
+  std::filesystem::path dir;
+  nlohmann::json study;
+  std::vector<studies::CaseResult> results;
+  std::string reference;
+  nlohmann::json cohort;
+};
+
+/// Throws InvalidInputError naming the folder when it holds no study run or
+/// a study of another format version, or no finished case.
+Run load_run(const std::filesystem::path& run_dir);
+
+/// A number from a case's values, `fallback` when absent or not a number.
+double value(const studies::CaseResult& c, const char* key, double fallback = NAN);
+
+void write_ed_es_table(const std::vector<studies::AgreementRow>& rows, Doc& doc);
+void write_accuracy(const Run& run, Doc& doc);
+void write_stage_timings(const Run& run, Doc& doc);
+
+}  // namespace rvbench::reports::detail
