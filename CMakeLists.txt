@@ -23,7 +23,6 @@ find_package(Boost 1.74 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(CGAL 5.5 REQUIRED)
-find_package(TBB REQUIRED)
 # Debian's VTK exports targets that reference MPI::MPI_C.
 find_package(MPI COMPONENTS C REQUIRED)
 find_package(VTK 9.1 REQUIRED COMPONENTS

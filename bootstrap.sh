@@ -2,8 +2,12 @@
 # rvbench entry point: installs what is missing (Debian 12, as root), builds
 # into build/, then runs the main job or the test suite.
 #   bash bootstrap.sh         install, build, run the default study and its report
-#   bash bootstrap.sh test    install, build, run the whole test suite (ctest), then
-#                             again under ASan+UBSan with the fuzz targets (build-asan/)
+#   bash bootstrap.sh test    install, check the formatting, build, run the whole test
+#                             suite (ctest), then again under ASan+UBSan with the fuzz
+#                             targets (build-asan/)
+#   bash bootstrap.sh validation  install, build, run every shipped study and write
+#                             studies/docs/validation.md from their run folders
+#   bash bootstrap.sh format  format every C++ source with .clang-format
 set -euo pipefail
 cd "$(dirname "$0")"
 mode="${1:-main}"
@@ -11,8 +15,9 @@ mode="${1:-main}"
 packages=(cmake make g++ pkg-config git
   libcgal-dev libtet1.5-dev libvtk9-dev libeigen3-dev libboost-math-dev
   libgtest-dev libbenchmark-dev libmaxflow-dev nlohmann-json3-dev
-  libcli11-dev libtbb-dev libnanoflann-dev xvfb xauth
+  libcli11-dev libnanoflann-dev xvfb xauth
   clang libclang-rt-14-dev   # clang: the sanitizer and libFuzzer build of the test suite
+  clang-format               # the formatting check of the test mode
   python3)                   # python3: table checks in tests/cli/report_checks.sh and tests/gate
 # One dpkg-query for all of them (one per package cost 0.7 s of each run).
 installed="$(dpkg-query -W -f='${Package} ${Status}\n' "${packages[@]}" 2>/dev/null || true)"
@@ -25,6 +30,21 @@ if [ "${#missing[@]}" -gt 0 ]; then
   SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
   $SUDO apt-get update -q
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+fi
+
+# The C++ sources git tracks (a clean clone's, without build folders).
+cxx_sources() { git ls-files '*.h' '*.cpp'; }
+if [ "$mode" = format ]; then
+  cxx_sources | xargs clang-format -i
+  exit 0
+fi
+if [ "$mode" = test ]; then
+  # A source that clang-format would change fails the run before anything builds.
+  if ! cxx_sources | xargs clang-format --dry-run --Werror >/dev/null 2>&1; then
+    cxx_sources | xargs clang-format --dry-run --Werror 2>&1 | grep 'error:' | head -20 >&2
+    echo "[rvbench] formatting: these files differ from .clang-format (bash bootstrap.sh format)" >&2
+    exit 1
+  fi
 fi
 
 jobs="$(nproc 2>/dev/null || echo 2)"
@@ -60,6 +80,14 @@ case "$mode" in
       ./build/rvbench report out/paper-cohort
     fi
     ;;
+  validation)
+    # Every shipped study, then the page generated from their run folders.
+    studies=(paper-cohort phantom-accuracy sensitivity real-bivme density gate)
+    for s in "${studies[@]}"; do
+      ./build/rvbench study run "studies/$s.json" --out "out/$s" --jobs "$jobs" --rerun-stale --quiet
+    done
+    ./build/rvbench validation "${studies[@]/#/out/}" --out studies/docs/validation.md
+    ;;
   *)
-    echo "usage: bash bootstrap.sh [main|test]" >&2; exit 2 ;;
+    echo "usage: bash bootstrap.sh [main|test|validation|format]" >&2; exit 2 ;;
 esac

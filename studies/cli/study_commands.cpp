@@ -46,7 +46,7 @@ void add_study_command(CLI::App& app) {
       bool quiet = false, rerun_stale = false;
     };
     auto o = std::make_shared<Options>();
-    run->add_option("file", o->file, "Study JSON file (see studies/README.md)")->required();
+    run->add_option("file", o->file, "Study JSON file (see studies/docs/study-format.md)")->required();
     run->add_flag("--rerun-stale", o->rerun_stale,
                   "When the folder holds cases computed by another rvbench build, delete them and run everything again "
                   "(default: refuse)");
