@@ -1,10 +1,9 @@
 #include "metrics/agreement.h"
 
+#include <algorithm>
 #include <boost/math/distributions/fisher_f.hpp>
 #include <boost/math/distributions/normal.hpp>
 #include <boost/math/distributions/students_t.hpp>
-
-#include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <string>
@@ -17,14 +16,19 @@ namespace bm = boost::math;
 namespace {
 void check(const std::vector<double>& x, const std::vector<double>& y, const char* what) {
   if (x.size() != y.size())
-    throw InvalidInputError(std::string(what) + ": series of different lengths (" + std::to_string(x.size()) + " and " +
-                            std::to_string(y.size()) + ")");
-  if (x.size() < 3) throw InvalidInputError(std::string(what) + ": needs n >= 3 pairs, got " + std::to_string(x.size()));
+    throw InvalidInputError(std::string(what) + ": series of different lengths (" +
+                            std::to_string(x.size()) + " and " + std::to_string(y.size()) + ")");
+  if (x.size() < 3)
+    throw InvalidInputError(std::string(what) + ": needs n >= 3 pairs, got " +
+                            std::to_string(x.size()));
   for (std::size_t i = 0; i < x.size(); ++i)
     if (!std::isfinite(x[i]) || !std::isfinite(y[i]))
-      throw InvalidInputError(std::string(what) + ": value " + std::to_string(i) + " is not finite");
+      throw InvalidInputError(std::string(what) + ": value " + std::to_string(i) +
+                              " is not finite");
 }
-double mean(const std::vector<double>& v) { return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size()); }
+double mean(const std::vector<double>& v) {
+  return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+}
 double sd(const std::vector<double>& v) {
   const double m = mean(v);
   double s = 0;
@@ -45,7 +49,9 @@ std::vector<double> ranks(const std::vector<double>& v) {
   }
   return r;
 }
-double two_sided_t(double t, double df) { return 2 * bm::cdf(bm::complement(bm::students_t(df), std::abs(t))); }
+double two_sided_t(double t, double df) {
+  return 2 * bm::cdf(bm::complement(bm::students_t(df), std::abs(t)));
+}
 }  // namespace
 
 PearsonResult pearson(const std::vector<double>& x, const std::vector<double>& y) {
@@ -57,7 +63,8 @@ PearsonResult pearson(const std::vector<double>& x, const std::vector<double>& y
     sxx += (x[i] - mx) * (x[i] - mx);
     syy += (y[i] - my) * (y[i] - my);
   }
-  if (sxx <= 0 || syy <= 0) throw InvalidInputError("Pearson correlation: a series has zero variance");
+  if (sxx <= 0 || syy <= 0)
+    throw InvalidInputError("Pearson correlation: a series has zero variance");
   PearsonResult r;
   r.n = static_cast<int>(x.size());
   r.r = std::clamp(sxy / std::sqrt(sxx * syy), -1.0, 1.0);
@@ -150,7 +157,8 @@ IccResult intraclass_correlation(const std::vector<std::vector<double>>& rows) {
   if (k < 2) throw InvalidInputError("ICC: needs at least 2 ratings per subject");
   double grand = 0;
   for (const auto& r : rows) {
-    if (r.size() != k) throw InvalidInputError("ICC: every subject needs the same number of ratings");
+    if (r.size() != k)
+      throw InvalidInputError("ICC: every subject needs the same number of ratings");
     for (double v : r) {
       if (!std::isfinite(v)) throw InvalidInputError("ICC: a rating is not finite");
       grand += v;
@@ -171,9 +179,11 @@ IccResult intraclass_correlation(const std::vector<std::vector<double>>& rows) {
   for (double c : col) ss_cols += n * (c - grand) * (c - grand);
   const double ss_error = ss_total - ss_rows - ss_cols;
   const double dn = static_cast<double>(n), dk = static_cast<double>(k);
-  const double bms = ss_rows / (dn - 1), jms = ss_cols / (dk - 1), ems = ss_error / ((dn - 1) * (dk - 1));
+  const double bms = ss_rows / (dn - 1), jms = ss_cols / (dk - 1),
+               ems = ss_error / ((dn - 1) * (dk - 1));
   const double wms = (ss_total - ss_rows) / (dn * (dk - 1));
-  if (!(bms > 0) || !(ems > 0)) throw InvalidInputError("ICC: zero variance between or within subjects");
+  if (!(bms > 0) || !(ems > 0))
+    throw InvalidInputError("ICC: zero variance between or within subjects");
   IccResult r;
   r.icc_1_1 = (bms - wms) / (bms + (dk - 1) * wms);
   r.icc_2_1 = (bms - ems) / (bms + (dk - 1) * ems + dk * (jms - ems) / dn);
@@ -192,12 +202,15 @@ IccResult intraclass_correlation(const std::vector<std::vector<double>>& rows) {
   const double icc = r.icc_2_1;
   const double a = dk * icc / (dn * (1 - icc));
   const double b = 1 + dk * icc * (dn - 1) / (dn * (1 - icc));
-  const double v = (a * jms + b * ems) * (a * jms + b * ems) /
-                   ((a * jms) * (a * jms) / (dk - 1) + (b * ems) * (b * ems) / ((dn - 1) * (dk - 1)));
+  const double v =
+      (a * jms + b * ems) * (a * jms + b * ems) /
+      ((a * jms) * (a * jms) / (dk - 1) + (b * ems) * (b * ems) / ((dn - 1) * (dk - 1)));
   const double f_star = bm::quantile(bm::fisher_f(df1, v), 0.975);
   const double f_lower = bm::quantile(bm::fisher_f(v, df1), 0.975);
-  r.ci_2_1_low = dn * (bms - f_star * ems) / (f_star * (dk * jms + (dk * dn - dk - dn) * ems) + dn * bms);
-  r.ci_2_1_high = dn * (f_lower * bms - ems) / (dk * jms + (dk * dn - dk - dn) * ems + dn * f_lower * bms);
+  r.ci_2_1_low =
+      dn * (bms - f_star * ems) / (f_star * (dk * jms + (dk * dn - dk - dn) * ems) + dn * bms);
+  r.ci_2_1_high =
+      dn * (f_lower * bms - ems) / (dk * jms + (dk * dn - dk - dn) * ems + dn * f_lower * bms);
   return r;
 }
 

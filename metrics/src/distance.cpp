@@ -37,19 +37,24 @@ Mesh to_cgal(const TriangleMesh& m) {
   for (const auto& p : m.vertices) v.push_back(out.add_vertex(K::Point_3(p.x(), p.y(), p.z())));
   for (const auto& t : m.triangles)
     if (t[0] != t[1] && t[1] != t[2] && t[0] != t[2])
-      out.add_face(v[static_cast<std::size_t>(t[0])], v[static_cast<std::size_t>(t[1])], v[static_cast<std::size_t>(t[2])]);
+      out.add_face(v[static_cast<std::size_t>(t[0])], v[static_cast<std::size_t>(t[1])],
+                   v[static_cast<std::size_t>(t[2])]);
   return out;
 }
 
 std::vector<K::Point_3> samples_of(const Mesh& m, double spacing) {
   std::vector<K::Point_3> pts;
   PMP::sample_triangle_mesh(m, std::back_inserter(pts),
-                            CGAL::parameters::use_grid_sampling(true).grid_spacing(spacing).do_sample_vertices(true).do_sample_edges(true));
+                            CGAL::parameters::use_grid_sampling(true)
+                                .grid_spacing(spacing)
+                                .do_sample_vertices(true)
+                                .do_sample_edges(true));
   return pts;
 }
 
 void check(const TriangleMesh& m, const char* what) {
-  if (m.empty()) throw InvalidInputError(std::string("surface distance: ") + what + " mesh is empty");
+  if (m.empty())
+    throw InvalidInputError(std::string("surface distance: ") + what + " mesh is empty");
 }
 
 void finish(SurfaceDistance& r, std::vector<double>& all) {
@@ -61,7 +66,8 @@ void finish(SurfaceDistance& r, std::vector<double>& all) {
   }
   r.mean_mm = sum / static_cast<double>(all.size());
   r.rms_mm = std::sqrt(sum2 / static_cast<double>(all.size()));
-  const std::size_t k = static_cast<std::size_t>(std::ceil(0.95 * static_cast<double>(all.size()))) - 1;
+  const std::size_t k =
+      static_cast<std::size_t>(std::ceil(0.95 * static_cast<double>(all.size()))) - 1;
   std::nth_element(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(k), all.end());
   r.p95_mm = all[k];
 }
@@ -73,9 +79,8 @@ namespace {
 // a reference never do: it is skipped (the result is the same, within the
 // bound).
 double cgal_one_sided(const Mesh& from, const Mesh& to, double bound) {
-  return PMP::bounded_error_Hausdorff_distance<CGAL::Sequential_tag>(from, to, bound,
-                                                                     CGAL::parameters::match_faces(false),
-                                                                     CGAL::parameters::match_faces(false));
+  return PMP::bounded_error_Hausdorff_distance<CGAL::Sequential_tag>(
+      from, to, bound, CGAL::parameters::match_faces(false), CGAL::parameters::match_faces(false));
 }
 
 using Triangle = K::Triangle_3;
@@ -95,7 +100,8 @@ class OneSidedMaximum {
                          point_of(to.vertices[static_cast<std::size_t>(t[2])]));
       if (!tri.is_degenerate()) triangles_.push_back(tri);
     }
-    if (triangles_.empty()) throw InvalidInputError("Hausdorff distance: a mesh has only degenerate triangles");
+    if (triangles_.empty())
+      throw InvalidInputError("Hausdorff distance: a mesh has only degenerate triangles");
     tree_.rebuild(triangles_.cbegin(), triangles_.cend());
     tree_.accelerate_distance_queries();
   }
@@ -205,8 +211,10 @@ class OneSidedMaximum {
       if (seen) continue;
       double worst = 0;
       for (int i = 0; i < 3 && worst < best; ++i)
-        worst = std::max(worst, t.e[i].face == f ? t.e[i].d
-                                                 : std::sqrt(CGAL::squared_distance(t.p[i], triangles_[static_cast<std::size_t>(f)])));
+        worst = std::max(worst, t.e[i].face == f
+                                    ? t.e[i].d
+                                    : std::sqrt(CGAL::squared_distance(
+                                          t.p[i], triangles_[static_cast<std::size_t>(f)])));
       if (worst < best) {
         best = worst;
         t.best_face = f;
@@ -250,8 +258,8 @@ void both_directions(AToB a_to_b, BToA b_to_a, bool concurrent) {
   if (failure) std::rethrow_exception(failure);
 }
 
-HausdorffDistance hausdorff_of(const TriangleMesh& a, const TriangleMesh& b, double bound, bool concurrent,
-                               HausdorffAlgorithm algorithm) {
+HausdorffDistance hausdorff_of(const TriangleMesh& a, const TriangleMesh& b, double bound,
+                               bool concurrent, HausdorffAlgorithm algorithm) {
   HausdorffDistance h;
   h.bound_mm = bound;
   if (algorithm == HausdorffAlgorithm::Cgal) {
@@ -269,15 +277,16 @@ HausdorffDistance hausdorff_of(const TriangleMesh& a, const TriangleMesh& b, dou
 }
 }  // namespace
 
-HausdorffDistance hausdorff_distance(const TriangleMesh& a, const TriangleMesh& b, double bound_mm, bool concurrent,
-                                     HausdorffAlgorithm algorithm) {
+HausdorffDistance hausdorff_distance(const TriangleMesh& a, const TriangleMesh& b, double bound_mm,
+                                     bool concurrent, HausdorffAlgorithm algorithm) {
   check(a, "the first");
   check(b, "the second");
   if (!(bound_mm > 0)) throw InvalidInputError("Hausdorff distance: the error bound must be > 0");
   return hausdorff_of(a, b, bound_mm, concurrent, algorithm);
 }
 
-SurfaceDistance surface_distance(const TriangleMesh& a, const TriangleMesh& b, const SurfaceDistanceParams& p) {
+SurfaceDistance surface_distance(const TriangleMesh& a, const TriangleMesh& b,
+                                 const SurfaceDistanceParams& p) {
   check(a, "the first");
   check(b, "the second");
   if (!(p.sample_spacing_mm > 0) || !(p.hausdorff_bound_mm > 0))
@@ -293,17 +302,20 @@ SurfaceDistance surface_distance(const TriangleMesh& a, const TriangleMesh& b, c
   r.hausdorff_mm = h.hausdorff_mm;
   r.bound_mm = p.hausdorff_bound_mm;
   std::vector<double> all;
-  for (const auto& q : samples_of(ma, p.sample_spacing_mm)) all.push_back(std::sqrt(tb.squared_distance(q)));
-  for (const auto& q : samples_of(mb, p.sample_spacing_mm)) all.push_back(std::sqrt(ta.squared_distance(q)));
+  for (const auto& q : samples_of(ma, p.sample_spacing_mm))
+    all.push_back(std::sqrt(tb.squared_distance(q)));
+  for (const auto& q : samples_of(mb, p.sample_spacing_mm))
+    all.push_back(std::sqrt(ta.squared_distance(q)));
   finish(r, all);
-  for (const auto& v : a.vertices) r.vertex_distance_mm.push_back(std::sqrt(tb.squared_distance(K::Point_3(v.x(), v.y(), v.z()))));
+  for (const auto& v : a.vertices)
+    r.vertex_distance_mm.push_back(std::sqrt(tb.squared_distance(K::Point_3(v.x(), v.y(), v.z()))));
   return r;
 }
 
-SurfaceDistance surface_distance_to_truth(const TriangleMesh& a,
-                                          const std::function<double(const Eigen::Vector3d&)>& signed_distance,
-                                          double truth_bound_mm, const std::vector<Eigen::Vector3d>& truth_points,
-                                          double truth_spacing_mm, const SurfaceDistanceParams& p) {
+SurfaceDistance surface_distance_to_truth(
+    const TriangleMesh& a, const std::function<double(const Eigen::Vector3d&)>& signed_distance,
+    double truth_bound_mm, const std::vector<Eigen::Vector3d>& truth_points,
+    double truth_spacing_mm, const SurfaceDistanceParams& p) {
   check(a, "the measured");
   if (truth_points.empty()) throw InvalidInputError("surface distance: no truth points");
   if (!(p.sample_spacing_mm > 0)) throw InvalidInputError("surface distance: spacing must be > 0");

@@ -4,18 +4,18 @@
 #include <CGAL/IO/polygon_soup_io.h>
 #include <CGAL/Simple_cartesian.h>
 #include <vtkCellArray.h>
+#include <vtkCellData.h>
 #include <vtkDoubleArray.h>
 #include <vtkIdList.h>
+#include <vtkLogger.h>
 #include <vtkNew.h>
 #include <vtkOBJReader.h>
-#include <vtkLogger.h>
 #include <vtkOBJWriter.h>
 #include <vtkObjectFactory.h>
 #include <vtkOutputWindow.h>
 #include <vtkPLYReader.h>
 #include <vtkPLYWriter.h>
 #include <vtkPointData.h>
-#include <vtkCellData.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkSTLReader.h>
@@ -50,8 +50,7 @@ thread_local std::string t_first_error;
 class CapturingOutputWindow : public vtkOutputWindow {
  public:
   static CapturingOutputWindow* New();
-  vtkTypeMacro(CapturingOutputWindow, vtkOutputWindow)
-  void DisplayText(const char* text) override {
+  vtkTypeMacro(CapturingOutputWindow, vtkOutputWindow) void DisplayText(const char* text) override {
     if (t_capturing) {
       if (t_first_error.empty() && text) t_first_error = text;
       return;
@@ -61,9 +60,9 @@ class CapturingOutputWindow : public vtkOutputWindow {
 };
 vtkStandardNewMacro(CapturingOutputWindow)
 
-// VTK's logger also prints errors on stderr by itself: it is quiet while any
-// thread captures (the error reaches the user inside the exception instead).
-std::mutex g_logger_mutex;
+    // VTK's logger also prints errors on stderr by itself: it is quiet while any
+    // thread captures (the error reaches the user inside the exception instead).
+    std::mutex g_logger_mutex;
 int g_active_captures = 0;
 vtkLogger::Verbosity g_saved_verbosity = vtkLogger::VERBOSITY_ERROR;
 
@@ -112,17 +111,20 @@ void check_off_header(const fs::path& path) {
   double nv = -1, nf = -1;
   in >> nv >> nf;
   if (!in || nv < 0 || nf < 0 || nv != std::floor(nv) || nf != std::floor(nf))
-    throw InvalidInputError("mesh '" + path.string() + "': the OFF header has no valid vertex and face counts");
+    throw InvalidInputError("mesh '" + path.string() +
+                            "': the OFF header has no valid vertex and face counts");
   const double bytes = static_cast<double>(fs::file_size(path));
   if (6 * nv + 8 * nf > bytes + 64)
-    throw InvalidInputError("mesh '" + path.string() + "': the OFF header declares " + std::to_string(long(nv)) +
-                            " vertices and " + std::to_string(long(nf)) + " faces, more than the file's " +
-                            std::to_string(long(bytes)) + " bytes can hold (truncated or corrupt)");
+    throw InvalidInputError("mesh '" + path.string() + "': the OFF header declares " +
+                            std::to_string(long(nv)) + " vertices and " + std::to_string(long(nf)) +
+                            " faces, more than the file's " + std::to_string(long(bytes)) +
+                            " bytes can hold (truncated or corrupt)");
 }
 
 }  // namespace
 
-std::pair<Eigen::Vector3d, Eigen::Vector3d> bounding_box(const std::vector<Eigen::Vector3d>& points) {
+std::pair<Eigen::Vector3d, Eigen::Vector3d> bounding_box(
+    const std::vector<Eigen::Vector3d>& points) {
   if (points.empty()) throw InvalidInputError("bounding_box: empty point list");
   Eigen::Vector3d lo = points.front(), hi = points.front();
   for (const auto& p : points) {
@@ -141,28 +143,36 @@ MeshFormat mesh_format_from_string(const std::string& name_or_extension) {
   if (s == "ply") return MeshFormat::Ply;
   if (s == "obj") return MeshFormat::Obj;
   if (s == "off") return MeshFormat::Off;
-  throw InvalidInputError("unknown mesh format '" + name_or_extension + "' (expected vtp, stl, ply, obj or off)");
+  throw InvalidInputError("unknown mesh format '" + name_or_extension +
+                          "' (expected vtp, stl, ply, obj or off)");
 }
 
 std::string extension_of(MeshFormat format) {
   switch (format) {
-    case MeshFormat::Vtp: return ".vtp";
-    case MeshFormat::Stl: return ".stl";
-    case MeshFormat::Ply: return ".ply";
-    case MeshFormat::Obj: return ".obj";
-    case MeshFormat::Off: return ".off";
+    case MeshFormat::Vtp:
+      return ".vtp";
+    case MeshFormat::Stl:
+      return ".stl";
+    case MeshFormat::Ply:
+      return ".ply";
+    case MeshFormat::Obj:
+      return ".obj";
+    case MeshFormat::Off:
+      return ".off";
   }
   return ".vtp";
 }
 
 namespace {
 
-void add_array(vtkDataSetAttributes* attributes, const std::string& name, const std::vector<double>& values) {
+void add_array(vtkDataSetAttributes* attributes, const std::string& name,
+               const std::vector<double>& values) {
   vtkNew<vtkDoubleArray> array;
   array->SetName(name.c_str());
   array->SetNumberOfComponents(1);
   array->SetNumberOfTuples(static_cast<vtkIdType>(values.size()));
-  for (std::size_t i = 0; i < values.size(); ++i) array->SetValue(static_cast<vtkIdType>(i), values[i]);
+  for (std::size_t i = 0; i < values.size(); ++i)
+    array->SetValue(static_cast<vtkIdType>(i), values[i]);
   attributes->AddArray(array);
 }
 
@@ -179,7 +189,8 @@ TriangleMesh from_polydata(vtkPolyData* input, const fs::path& path) {
     double p[3];
     poly->GetPoint(i, p);
     if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
-      throw InvalidInputError("mesh '" + path.string() + "': vertex " + std::to_string(i) + " is not finite");
+      throw InvalidInputError("mesh '" + path.string() + "': vertex " + std::to_string(i) +
+                              " is not finite");
     mesh.vertices[static_cast<std::size_t>(i)] = Eigen::Vector3d(p[0], p[1], p[2]);
   }
   vtkCellArray* polys = poly->GetPolys();
@@ -190,21 +201,23 @@ TriangleMesh from_polydata(vtkPolyData* input, const fs::path& path) {
     mesh.triangles.push_back({static_cast<int>(ids->GetId(0)), static_cast<int>(ids->GetId(1)),
                               static_cast<int>(ids->GetId(2))});
   }
-  auto copy_arrays = [](vtkDataSetAttributes* attributes, std::map<std::string, std::vector<double>>& out,
-                        vtkIdType expected) {
+  auto copy_arrays = [](vtkDataSetAttributes* attributes,
+                        std::map<std::string, std::vector<double>>& out, vtkIdType expected) {
     for (int a = 0; a < attributes->GetNumberOfArrays(); ++a) {
       vtkDataArray* array = attributes->GetArray(a);
       if (!array || !array->GetName() || array->GetNumberOfComponents() != 1) continue;
       if (array->GetNumberOfTuples() != expected) continue;
       auto& values = out[array->GetName()];
       values.resize(static_cast<std::size_t>(expected));
-      for (vtkIdType i = 0; i < expected; ++i) values[static_cast<std::size_t>(i)] = array->GetTuple1(i);
+      for (vtkIdType i = 0; i < expected; ++i)
+        values[static_cast<std::size_t>(i)] = array->GetTuple1(i);
     }
   };
   copy_arrays(poly->GetPointData(), mesh.point_data, poly->GetNumberOfPoints());
   if (static_cast<vtkIdType>(mesh.triangles.size()) == poly->GetNumberOfCells())
     copy_arrays(poly->GetCellData(), mesh.cell_data, poly->GetNumberOfCells());
-  if (mesh.triangles.empty()) throw InvalidInputError("mesh '" + path.string() + "' holds no triangles");
+  if (mesh.triangles.empty())
+    throw InvalidInputError("mesh '" + path.string() + "' holds no triangles");
   return mesh;
 }
 
@@ -249,7 +262,8 @@ void write_mesh(const fs::path& path, const TriangleMesh& mesh, MeshFormat forma
       faces.reserve(mesh.triangles.size());
       for (const auto& t : mesh.triangles)
         faces.push_back({std::size_t(t[0]), std::size_t(t[1]), std::size_t(t[2])});
-      ok = CGAL::IO::write_polygon_soup(tmp.string(), points, faces, CGAL::parameters::stream_precision(17));
+      ok = CGAL::IO::write_polygon_soup(tmp.string(), points, faces,
+                                        CGAL::parameters::stream_precision(17));
     } else {
       auto poly = to_vtk_polydata(mesh, true);
       if (format == MeshFormat::Vtp) {
@@ -283,36 +297,42 @@ void write_mesh(const fs::path& path, const TriangleMesh& mesh, MeshFormat forma
 
 TriangleMesh read_mesh(const fs::path& path) {
   if (!fs::exists(path)) throw IoError("mesh file '" + path.string() + "' does not exist");
-  if (!fs::is_regular_file(path)) throw IoError("mesh file '" + path.string() + "' is not a regular file");
+  if (!fs::is_regular_file(path))
+    throw IoError("mesh file '" + path.string() + "' is not a regular file");
   const MeshFormat format = mesh_format_from_string(path.extension().string());
   if (format == MeshFormat::Off) {
     check_off_header(path);
     std::vector<SoupPoint> points;
     std::vector<std::vector<std::size_t>> faces;
     if (!CGAL::IO::read_polygon_soup(path.string(), points, faces))
-      throw InvalidInputError("mesh '" + path.string() +
-                              "': not a valid OFF mesh (CGAL's reader rejected it: truncated, a face index out of "
-                              "range or a value that is not a number?)");
+      throw InvalidInputError(
+          "mesh '" + path.string() +
+          "': not a valid OFF mesh (CGAL's reader rejected it: truncated, a face index out of "
+          "range or a value that is not a number?)");
     TriangleMesh mesh;
     for (const auto& p : points) mesh.vertices.emplace_back(p.x(), p.y(), p.z());
     for (const auto& f : faces) {
       for (std::size_t k = 1; k + 1 < f.size(); ++k) {
         for (std::size_t idx : {f[0], f[k], f[k + 1]})
-          if (idx >= points.size()) throw InvalidInputError("mesh '" + path.string() + "': face index out of range");
+          if (idx >= points.size())
+            throw InvalidInputError("mesh '" + path.string() + "': face index out of range");
         mesh.triangles.push_back({int(f[0]), int(f[k]), int(f[k + 1])});
       }
     }
     for (std::size_t i = 0; i < mesh.vertices.size(); ++i)
       if (!mesh.vertices[i].allFinite())
-        throw InvalidInputError("mesh '" + path.string() + "': vertex " + std::to_string(i) + " is not finite");
-    if (mesh.triangles.empty()) throw InvalidInputError("mesh '" + path.string() + "' holds no triangles");
+        throw InvalidInputError("mesh '" + path.string() + "': vertex " + std::to_string(i) +
+                                " is not finite");
+    if (mesh.triangles.empty())
+      throw InvalidInputError("mesh '" + path.string() + "' holds no triangles");
     return mesh;
   }
   vtkSmartPointer<vtkPolyData> poly;
   VtkErrorCapture capture;
   if (format == MeshFormat::Vtp) {
     vtkNew<vtkXMLPolyDataReader> reader;
-    if (!reader->CanReadFile(path.c_str())) throw InvalidInputError("mesh '" + path.string() + "': not a readable .vtp file");
+    if (!reader->CanReadFile(path.c_str()))
+      throw InvalidInputError("mesh '" + path.string() + "': not a readable .vtp file");
     reader->SetFileName(path.c_str());
     reader->Update();
     poly = reader->GetOutput();
@@ -324,7 +344,8 @@ TriangleMesh read_mesh(const fs::path& path) {
     poly = reader->GetOutput();
   } else if (format == MeshFormat::Ply) {
     vtkNew<vtkPLYReader> reader;
-    if (!reader->CanReadFile(path.c_str())) throw InvalidInputError("mesh '" + path.string() + "': not a readable .ply file");
+    if (!reader->CanReadFile(path.c_str()))
+      throw InvalidInputError("mesh '" + path.string() + "': not a readable .ply file");
     reader->SetFileName(path.c_str());
     reader->Update();
     poly = reader->GetOutput();
@@ -335,9 +356,10 @@ TriangleMesh read_mesh(const fs::path& path) {
     poly = reader->GetOutput();
   }
   if (!capture.error().empty())
-    throw InvalidInputError("mesh '" + path.string() + "': not a valid " + path.extension().string() + " file (" +
-                            capture.error() + ")");
-  if (!poly || poly->GetNumberOfPoints() == 0) throw InvalidInputError("mesh '" + path.string() + "' holds no points");
+    throw InvalidInputError("mesh '" + path.string() + "': not a valid " +
+                            path.extension().string() + " file (" + capture.error() + ")");
+  if (!poly || poly->GetNumberOfPoints() == 0)
+    throw InvalidInputError("mesh '" + path.string() + "' holds no points");
   return from_polydata(poly, path);
 }
 

@@ -30,7 +30,9 @@ namespace {
 QualitySummary summarise(std::vector<double> v) {
   QualitySummary s;
   std::sort(v.begin(), v.end());
-  auto pct = [&](double q) { return v[static_cast<std::size_t>(std::lround(q * static_cast<double>(v.size() - 1)))]; };
+  auto pct = [&](double q) {
+    return v[static_cast<std::size_t>(std::lround(q * static_cast<double>(v.size() - 1)))];
+  };
   s.min = v.front();
   s.max = v.back();
   double sum = 0;
@@ -59,7 +61,8 @@ MeshQuality mesh_quality(const TriangleMesh& m, const MeshQualityParams& params)
     filter->SetInputData(poly);
     filter->SetTriangleQualityMeasure(measure);
     filter->Update();
-    vtkDataArray* values = vtkDataSet::SafeDownCast(filter->GetOutput())->GetCellData()->GetArray("Quality");
+    vtkDataArray* values =
+        vtkDataSet::SafeDownCast(filter->GetOutput())->GetCellData()->GetArray("Quality");
     auto& out = q.per_triangle[name];
     for (vtkIdType i = 0; i < values->GetNumberOfTuples(); ++i) out.push_back(values->GetTuple1(i));
     q.summary[name] = summarise(out);
@@ -74,8 +77,12 @@ MeshQuality mesh_quality(const TriangleMesh& m, const MeshQualityParams& params)
   std::vector<double> angles;
   for (const auto& t : m.triangles)
     for (int k = 0; k < 3; ++k) {
-      const Eigen::Vector3d a = m.vertices[static_cast<std::size_t>(t[static_cast<std::size_t>((k + 1) % 3)])] - m.vertices[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])];
-      const Eigen::Vector3d b = m.vertices[static_cast<std::size_t>(t[static_cast<std::size_t>((k + 2) % 3)])] - m.vertices[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])];
+      const Eigen::Vector3d a =
+          m.vertices[static_cast<std::size_t>(t[static_cast<std::size_t>((k + 1) % 3)])] -
+          m.vertices[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])];
+      const Eigen::Vector3d b =
+          m.vertices[static_cast<std::size_t>(t[static_cast<std::size_t>((k + 2) % 3)])] -
+          m.vertices[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])];
       angles.push_back(std::atan2(a.cross(b).norm(), a.dot(b)) * 180.0 / std::numbers::pi);
     }
   q.angle_histogram = histogram(angles, 0, 180, 36);

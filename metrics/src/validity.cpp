@@ -3,9 +3,8 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/box_intersection_d.h>
 
-#include <boost/sort/spreadsort/integer_sort.hpp>
-
 #include <algorithm>
+#include <boost/sort/spreadsort/integer_sort.hpp>
 #include <cstdint>
 #include <iterator>
 #include <numeric>
@@ -29,10 +28,12 @@ std::string MeshValidity::summary() const {
   add(boundary_edges > 0, std::to_string(boundary_edges) + " boundary edges");
   add(non_manifold_edges > 0, std::to_string(non_manifold_edges) + " non-manifold edges");
   add(non_manifold_vertices > 0, std::to_string(non_manifold_vertices) + " non-manifold vertices");
-  add(inconsistent_edges > 0, std::to_string(inconsistent_edges) + " inconsistently oriented edges");
+  add(inconsistent_edges > 0,
+      std::to_string(inconsistent_edges) + " inconsistently oriented edges");
   add(!outward, "not outward oriented");
   add(degenerate_faces > 0, std::to_string(degenerate_faces) + " degenerate faces");
-  add(self_intersecting_pairs > 0, std::to_string(self_intersecting_pairs) + " self-intersecting face pairs");
+  add(self_intersecting_pairs > 0,
+      std::to_string(self_intersecting_pairs) + " self-intersecting face pairs");
   add(self_intersecting_pairs < 0, "self-intersections not checked");
   return os.str();
 }
@@ -43,14 +44,17 @@ std::vector<int> non_manifold_fan_vertices(const std::vector<std::array<int, 3>>
   std::vector<std::uint64_t> keys;
   keys.reserve(3 * triangles.size());
   for (std::size_t f = 0; f < triangles.size(); ++f)
-    for (int v : triangles[f]) keys.push_back(static_cast<std::uint64_t>(static_cast<std::uint32_t>(v)) << 32 | f);
+    for (int v : triangles[f])
+      keys.push_back(static_cast<std::uint64_t>(static_cast<std::uint32_t>(v)) << 32 | f);
   boost::sort::spreadsort::integer_sort(keys.begin(), keys.end());
   auto vertex_of = [&](std::size_t i) { return static_cast<int>(keys[i] >> 32); };
   auto face_of = [&](std::size_t i) { return static_cast<int>(keys[i] & 0xffffffffu); };
   std::vector<int> bad, lp;
   std::vector<std::pair<int, int>> other;  // (other vertex, local face index)
   auto lf = [&](int x) {
-    while (lp[static_cast<std::size_t>(x)] != x) x = lp[static_cast<std::size_t>(x)] = lp[static_cast<std::size_t>(lp[static_cast<std::size_t>(x)])];
+    while (lp[static_cast<std::size_t>(x)] != x)
+      x = lp[static_cast<std::size_t>(x)] =
+          lp[static_cast<std::size_t>(lp[static_cast<std::size_t>(x)])];
     return x;
   };
   for (std::size_t i = 0; i < keys.size();) {
@@ -67,7 +71,8 @@ std::vector<int> non_manifold_fan_vertices(const std::vector<std::array<int, 3>>
           if (w != v) other.emplace_back(w, l);
       std::sort(other.begin(), other.end());
       for (std::size_t k = 1; k < other.size(); ++k)
-        if (other[k].first == other[k - 1].first) lp[static_cast<std::size_t>(lf(other[k].second))] = lf(other[k - 1].second);
+        if (other[k].first == other[k - 1].first)
+          lp[static_cast<std::size_t>(lf(other[k].second))] = lf(other[k - 1].second);
       int roots = 0;
       for (int l = 0; l < n; ++l) roots += lf(l) == l;
       if (roots > 1) bad.push_back(v);
@@ -95,14 +100,17 @@ std::vector<int> faces_near(const TriangleMesh& m, const std::vector<int>& chang
   std::vector<Box> boxes;
   double cell = 0;
   for (int f : changed) {
-    if (f < 0 || f >= static_cast<int>(m.triangles.size())) throw InvalidInputError("validity: a changed face index is out of range");
+    if (f < 0 || f >= static_cast<int>(m.triangles.size()))
+      throw InvalidInputError("validity: a changed face index is out of range");
     boxes.push_back(box_of(f));
     cell = std::max(cell, (boxes.back().second - boxes.back().first).maxCoeff());
   }
   std::vector<int> out;
   if (boxes.empty()) return out;
   cell = std::max(cell, 1e-9);
-  auto key = [](long long i, long long j, long long k) { return (i * 73856093LL) ^ (j * 19349663LL) ^ (k * 83492791LL); };
+  auto key = [](long long i, long long j, long long k) {
+    return (i * 73856093LL) ^ (j * 19349663LL) ^ (k * 83492791LL);
+  };
   auto index = [cell](double x) { return static_cast<long long>(std::floor(x / cell)); };
   std::unordered_map<long long, std::vector<int>> grid;
   for (std::size_t b = 0; b < boxes.size(); ++b)
@@ -120,7 +128,8 @@ std::vector<int> faces_near(const TriangleMesh& m, const std::vector<int>& chang
           if (it == grid.end()) continue;
           for (int b : it->second) {
             const Box& cb = boxes[static_cast<std::size_t>(b)];
-            if ((fb.first.array() <= cb.second.array()).all() && (cb.first.array() <= fb.second.array()).all()) {
+            if ((fb.first.array() <= cb.second.array()).all() &&
+                (cb.first.array() <= fb.second.array()).all()) {
               hit = true;
               break;
             }
@@ -139,8 +148,8 @@ std::vector<int> faces_near(const TriangleMesh& m, const std::vector<int>& chang
 // one corner, when either face's opposite edge meets the other face;
 // otherwise when the triangles meet.
 template <class K>
-bool faces_intersect(const std::vector<typename K::Point_3>& pt, const std::array<int, 3>& a, const std::array<int, 3>& b,
-                     const K& kernel) {
+bool faces_intersect(const std::vector<typename K::Point_3>& pt, const std::array<int, 3>& a,
+                     const std::array<int, 3>& b, const K& kernel) {
   auto P = [&pt](int v) -> const typename K::Point_3& { return pt[static_cast<std::size_t>(v)]; };
   auto in_b = [&b](int v) { return v == b[0] || v == b[1] || v == b[2]; };
   const auto do_intersect = kernel.do_intersect_3_object();
@@ -150,7 +159,8 @@ bool faces_intersect(const std::vector<typename K::Point_3>& pt, const std::arra
     int s = b[0];
     for (int v : b)
       if (v != p && v != q) s = v;
-    return CGAL::coplanar(P(p), P(q), P(r), P(s)) && CGAL::coplanar_orientation(P(p), P(q), P(r), P(s)) == CGAL::POSITIVE;
+    return CGAL::coplanar(P(p), P(q), P(r), P(s)) &&
+           CGAL::coplanar_orientation(P(p), P(q), P(r), P(s)) == CGAL::POSITIVE;
   }
   for (std::size_t i = 0; i < 3; ++i)
     for (std::size_t j = 0; j < 3; ++j)
@@ -159,7 +169,8 @@ bool faces_intersect(const std::vector<typename K::Point_3>& pt, const std::arra
         return do_intersect(ta, typename K::Segment_3(P(b[(j + 1) % 3]), P(b[(j + 2) % 3]))) ||
                do_intersect(tb, typename K::Segment_3(P(a[(i + 1) % 3]), P(a[(i + 2) % 3])));
       }
-  return do_intersect(typename K::Triangle_3(P(a[0]), P(a[1]), P(a[2])), typename K::Triangle_3(P(b[0]), P(b[1]), P(b[2])));
+  return do_intersect(typename K::Triangle_3(P(a[0]), P(a[1]), P(a[2])),
+                      typename K::Triangle_3(P(b[0]), P(b[1]), P(b[2])));
 }
 
 // Which vertices have a "flat star": their faces form one consistently
@@ -175,14 +186,16 @@ bool faces_intersect(const std::vector<typename K::Point_3>& pt, const std::arra
 // smooth mesh are neighbours around a vertex) are skipped.
 class FlatStars {
  public:
-  FlatStars(const TriangleMesh& m) : m_(m), first_(m.vertices.size() + 1, 0), state_(m.vertices.size(), -1) {
+  FlatStars(const TriangleMesh& m)
+      : m_(m), first_(m.vertices.size() + 1, 0), state_(m.vertices.size(), -1) {
     for (const auto& t : m.triangles)
       for (int v : t) ++first_[static_cast<std::size_t>(v) + 1];
     for (std::size_t v = 0; v < m.vertices.size(); ++v) first_[v + 1] += first_[v];
     faces_.resize(3 * m.triangles.size());
     std::vector<int> fill(first_.begin(), first_.end() - 1);
     for (std::size_t f = 0; f < m.triangles.size(); ++f)
-      for (int v : m.triangles[f]) faces_[static_cast<std::size_t>(fill[static_cast<std::size_t>(v)]++)] = static_cast<int>(f);
+      for (int v : m.triangles[f])
+        faces_[static_cast<std::size_t>(fill[static_cast<std::size_t>(v)]++)] = static_cast<int>(f);
   }
 
   // Whether faces a and b (distinct, three distinct corners each) share a
@@ -201,13 +214,15 @@ class FlatStars {
   }
 
   bool compute(int v) const {
-    const int begin = first_[static_cast<std::size_t>(v)], k = first_[static_cast<std::size_t>(v) + 1] - begin;
+    const int begin = first_[static_cast<std::size_t>(v)],
+              k = first_[static_cast<std::size_t>(v) + 1] - begin;
     constexpr int kMax = 32;
     if (k < 3 || k > kMax) return false;
     // Link edges a -> b of the faces (v, a, b) in their own orientation.
     std::array<int, kMax> src{}, dst{};
     for (int i = 0; i < k; ++i) {
-      const auto& t = m_.triangles[static_cast<std::size_t>(faces_[static_cast<std::size_t>(begin + i)])];
+      const auto& t =
+          m_.triangles[static_cast<std::size_t>(faces_[static_cast<std::size_t>(begin + i)])];
       const int c = t[0] == v ? 0 : t[1] == v ? 1 : 2;
       src[static_cast<std::size_t>(i)] = t[static_cast<std::size_t>((c + 1) % 3)];
       dst[static_cast<std::size_t>(i)] = t[static_cast<std::size_t>((c + 2) % 3)];
@@ -239,7 +254,9 @@ class FlatStars {
     Eigen::Vector3d n = Eigen::Vector3d::Zero();
     for (int i = 0; i < k; ++i)
       n += (m_.vertices[static_cast<std::size_t>(ring[static_cast<std::size_t>(i)])] - pv)
-               .cross(m_.vertices[static_cast<std::size_t>(ring[static_cast<std::size_t>((i + 1) % k)])] - pv);
+               .cross(m_.vertices[static_cast<std::size_t>(
+                          ring[static_cast<std::size_t>((i + 1) % k)])] -
+                      pv);
     int axis = 0;
     n.cwiseAbs().maxCoeff(&axis);
     // (u, w) with e_u x e_w = +e_axis, swapped when the normal points down,
@@ -256,7 +273,8 @@ class FlatStars {
     CGAL::Orientation side_prev = CGAL::COLLINEAR;  // ring[0] lies on its own ray
     for (int i = 0; i < k; ++i) {
       const int j = (i + 1) % k;
-      const P2 pi = proj(ring[static_cast<std::size_t>(i)]), pj = proj(ring[static_cast<std::size_t>(j)]);
+      const P2 pi = proj(ring[static_cast<std::size_t>(i)]),
+               pj = proj(ring[static_cast<std::size_t>(j)]);
       if (CGAL::orientation(o, pi, pj) != CGAL::LEFT_TURN) return false;
       // Each step turns by less than pi counter-clockwise, so it passes the
       // ray from o through ring[0] exactly when it goes from the ray's right
@@ -279,32 +297,40 @@ class FlatStars {
 // PMP::self_intersections; the faces are tested on the triangle list itself:
 // building the Surface_mesh that PMP::self_intersections needs was a third
 // of this function's time, and it runs several times per reconstruction.
-std::vector<std::pair<int, int>> self_intersecting_pairs_impl(const TriangleMesh& m, const std::vector<int>* changed) {
+std::vector<std::pair<int, int>> self_intersecting_pairs_impl(const TriangleMesh& m,
+                                                              const std::vector<int>* changed) {
   using K = CGAL::Exact_predicates_inexact_constructions_kernel;
   const int nv = static_cast<int>(m.vertices.size());
   for (const auto& t : m.triangles) {
     for (int v : t)
-      if (v < 0 || v >= nv) throw InvalidInputError("self-intersections: a triangle index is out of range");
+      if (v < 0 || v >= nv)
+        throw InvalidInputError("self-intersections: a triangle index is out of range");
     if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
       throw InvalidInputError("self-intersections: a triangle has a repeated corner");
   }
   std::vector<K::Point_3> pt;
   pt.reserve(m.vertices.size());
   for (const auto& p : m.vertices) {
-    if (!p.allFinite()) throw InvalidInputError("self-intersections: a vertex coordinate is not finite");
+    if (!p.allFinite())
+      throw InvalidInputError("self-intersections: a vertex coordinate is not finite");
     pt.emplace_back(p.x(), p.y(), p.z());
   }
-  using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, int, CGAL::Box_intersection_d::ID_FROM_BOX_ADDRESS>;
+  using Box =
+      CGAL::Box_intersection_d::Box_with_info_d<double, 3, int,
+                                                CGAL::Box_intersection_d::ID_FROM_BOX_ADDRESS>;
   std::vector<Box> boxes;
   std::vector<std::pair<int, int>> out;
   // As PMP::self_intersections: a face with collinear corners is reported
   // as the pair (f, f) and takes no part in the pair tests.
   auto add_box = [&](int f) {
     const auto& t = m.triangles[static_cast<std::size_t>(f)];
-    const K::Point_3 &p = pt[static_cast<std::size_t>(t[0])], &q = pt[static_cast<std::size_t>(t[1])],
+    const K::Point_3 &p = pt[static_cast<std::size_t>(t[0])],
+                     &q = pt[static_cast<std::size_t>(t[1])],
                      &r = pt[static_cast<std::size_t>(t[2])];
-    if (CGAL::collinear(p, q, r)) out.emplace_back(f, f);
-    else boxes.emplace_back(p.bbox() + q.bbox() + r.bbox(), f);
+    if (CGAL::collinear(p, q, r))
+      out.emplace_back(f, f);
+    else
+      boxes.emplace_back(p.bbox() + q.bbox() + r.bbox(), f);
   };
   if (changed) {
     const auto near = faces_near(m, *changed);
@@ -321,13 +347,15 @@ std::vector<std::pair<int, int>> self_intersecting_pairs_impl(const TriangleMesh
   FlatStars stars(m);
   auto test = [&](const Box* x, const Box* y) {
     const int f = x->info(), g = y->info();
-    const auto &a = m.triangles[static_cast<std::size_t>(f)], &b = m.triangles[static_cast<std::size_t>(g)];
+    const auto &a = m.triangles[static_cast<std::size_t>(f)],
+               &b = m.triangles[static_cast<std::size_t>(g)];
     if (stars.share_flat_star(a, b)) return;
     if (faces_intersect(pt, a, b, kernel)) out.emplace_back(std::min(f, g), std::max(f, g));
   };
   // Leaves of at most 1000 boxes are scanned directly: measured on 10k and
   // 22k-face reconstructions, 1000 was 5-10 % faster than PMP's 2000.
-  CGAL::box_self_intersection_d<CGAL::Sequential_tag>(ptr.begin(), ptr.end(), test, std::ptrdiff_t(1000));
+  CGAL::box_self_intersection_d<CGAL::Sequential_tag>(ptr.begin(), ptr.end(), test,
+                                                      std::ptrdiff_t(1000));
   std::sort(out.begin(), out.end());
   return out;
 }
@@ -337,7 +365,8 @@ std::vector<std::pair<int, int>> self_intersecting_face_pairs(const TriangleMesh
   return self_intersecting_pairs_impl(m, nullptr);
 }
 
-std::vector<std::pair<int, int>> self_intersecting_face_pairs_near(const TriangleMesh& m, const std::vector<int>& changed) {
+std::vector<std::pair<int, int>> self_intersecting_face_pairs_near(
+    const TriangleMesh& m, const std::vector<int>& changed) {
   return self_intersecting_pairs_impl(m, &changed);
 }
 
@@ -349,14 +378,18 @@ std::vector<int> degenerate_face_indices(const TriangleMesh& m) {
   for (std::size_t f = 0; f < m.triangles.size(); ++f) {
     const auto& t = m.triangles[f];
     const auto& A = m.vertices[static_cast<std::size_t>(t[0])];
-    const double area2 = (m.vertices[static_cast<std::size_t>(t[1])] - A).cross(m.vertices[static_cast<std::size_t>(t[2])] - A).squaredNorm();
-    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2] || area2 <= 1e-24 * diag2 * diag2) out.push_back(static_cast<int>(f));
+    const double area2 = (m.vertices[static_cast<std::size_t>(t[1])] - A)
+                             .cross(m.vertices[static_cast<std::size_t>(t[2])] - A)
+                             .squaredNorm();
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2] || area2 <= 1e-24 * diag2 * diag2)
+      out.push_back(static_cast<int>(f));
   }
   return out;
 }
 
 namespace {
-MeshValidity check_validity_impl(const TriangleMesh& m, std::vector<std::pair<int, int>>* intersecting_pairs,
+MeshValidity check_validity_impl(const TriangleMesh& m,
+                                 std::vector<std::pair<int, int>>* intersecting_pairs,
                                  const std::vector<int>* changed) {
   if (intersecting_pairs) intersecting_pairs->clear();
   if (m.empty()) throw InvalidInputError("validity: the mesh has no triangles");
@@ -375,7 +408,7 @@ MeshValidity check_validity_impl(const TriangleMesh& m, std::vector<std::pair<in
   struct EdgeUse {
     std::uint64_t key;  // min << 32 | max
     int face;
-    bool forward;       // a < b in the face's orientation
+    bool forward;  // a < b in the face's orientation
   };
   std::vector<EdgeUse> uses;
   uses.reserve(3 * m.triangles.size());
@@ -386,7 +419,8 @@ MeshValidity check_validity_impl(const TriangleMesh& m, std::vector<std::pair<in
     for (int k = 0; k < 3; ++k) {
       const int a = t[static_cast<std::size_t>(k)], b = t[static_cast<std::size_t>((k + 1) % 3)];
       used[static_cast<std::size_t>(a)] = 1;
-      const auto lo_v = static_cast<std::uint64_t>(std::min(a, b)), hi_v = static_cast<std::uint64_t>(std::max(a, b));
+      const auto lo_v = static_cast<std::uint64_t>(std::min(a, b)),
+                 hi_v = static_cast<std::uint64_t>(std::max(a, b));
       uses.push_back({(lo_v << 32) | hi_v, static_cast<int>(f), a < b});
     }
   }
@@ -401,7 +435,9 @@ MeshValidity check_validity_impl(const TriangleMesh& m, std::vector<std::pair<in
   std::vector<int> parent(m.triangles.size());
   std::iota(parent.begin(), parent.end(), 0);
   auto find = [&](int x) {
-    while (parent[static_cast<std::size_t>(x)] != x) x = parent[static_cast<std::size_t>(x)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(x)])];
+    while (parent[static_cast<std::size_t>(x)] != x)
+      x = parent[static_cast<std::size_t>(x)] =
+          parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(x)])];
     return x;
   };
   for (std::size_t i = 0; i < uses.size();) {
@@ -414,14 +450,18 @@ MeshValidity check_validity_impl(const TriangleMesh& m, std::vector<std::pair<in
     }
     const int total = static_cast<int>(j - i);
     ++r.edges;
-    if (total == 1) ++r.boundary_edges;
-    else if (total > 2) ++r.non_manifold_edges;
-    else if (forward != 1) ++r.inconsistent_edges;
+    if (total == 1)
+      ++r.boundary_edges;
+    else if (total > 2)
+      ++r.non_manifold_edges;
+    else if (forward != 1)
+      ++r.inconsistent_edges;
     i = j;
   }
   r.vertices = static_cast<int>(std::count(used.begin(), used.end(), 1));
   r.euler_characteristic = r.vertices - r.edges + r.faces;
-  for (std::size_t f = 0; f < parent.size(); ++f) r.components += find(static_cast<int>(f)) == static_cast<int>(f);
+  for (std::size_t f = 0; f < parent.size(); ++f)
+    r.components += find(static_cast<int>(f)) == static_cast<int>(f);
   r.non_manifold_vertices = static_cast<int>(non_manifold_fan_vertices(m.triangles).size());
   // Outward: every component has positive signed volume.
   {
@@ -431,7 +471,8 @@ MeshValidity check_validity_impl(const TriangleMesh& m, std::vector<std::pair<in
       const auto& t = m.triangles[f];
       vol[static_cast<std::size_t>(find(static_cast<int>(f)))] +=
           (m.vertices[static_cast<std::size_t>(t[0])] - c)
-              .dot((m.vertices[static_cast<std::size_t>(t[1])] - c).cross(m.vertices[static_cast<std::size_t>(t[2])] - c));
+              .dot((m.vertices[static_cast<std::size_t>(t[1])] - c)
+                       .cross(m.vertices[static_cast<std::size_t>(t[2])] - c));
     }
     r.outward = true;
     for (std::size_t f = 0; f < parent.size(); ++f)
@@ -453,7 +494,8 @@ MeshValidity check_validity_impl(const TriangleMesh& m, std::vector<std::pair<in
 
 }  // namespace
 
-MeshValidity check_validity(const TriangleMesh& m, std::vector<std::pair<int, int>>* intersecting_pairs) {
+MeshValidity check_validity(const TriangleMesh& m,
+                            std::vector<std::pair<int, int>>* intersecting_pairs) {
   return check_validity_impl(m, intersecting_pairs, nullptr);
 }
 

@@ -27,8 +27,9 @@ double mesh_volume_ml(const TriangleMesh& m, bool allow_open) {
       std::size_t j = i;
       while (j < keys.size() && keys[j] == keys[i]) ++j;
       if (j - i != 2)
-        throw InvalidInputError("volume: the mesh is not closed (edge " + std::to_string(keys[i] >> 32) + "-" +
-                                std::to_string(keys[i] & 0xffffffffu) + " has " + std::to_string(j - i) + " faces)");
+        throw InvalidInputError(
+            "volume: the mesh is not closed (edge " + std::to_string(keys[i] >> 32) + "-" +
+            std::to_string(keys[i] & 0xffffffffu) + " has " + std::to_string(j - i) + " faces)");
       i = j;
     }
   }
@@ -49,9 +50,11 @@ double mesh_volume_ml(const TriangleMesh& m, bool allow_open) {
 double mesh_area_mm2(const TriangleMesh& m) {
   double a = 0;
   for (const auto& t : m.triangles)
-    a += 0.5 * (m.vertices[static_cast<std::size_t>(t[1])] - m.vertices[static_cast<std::size_t>(t[0])])
-                   .cross(m.vertices[static_cast<std::size_t>(t[2])] - m.vertices[static_cast<std::size_t>(t[0])])
-                   .norm();
+    a += 0.5 *
+         (m.vertices[static_cast<std::size_t>(t[1])] - m.vertices[static_cast<std::size_t>(t[0])])
+             .cross(m.vertices[static_cast<std::size_t>(t[2])] -
+                    m.vertices[static_cast<std::size_t>(t[0])])
+             .norm();
   return a;
 }
 

@@ -1,6 +1,5 @@
 #include "phantoms/acquisition.h"
 
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -27,15 +26,17 @@ Plane plane_of(const SliceGeometry& g, double depth_mm = 0) {
   return p;
 }
 
-void check_in_matrix(const std::vector<Vector2d>& pts, const AcquisitionParams& p, const std::string& id) {
+void check_in_matrix(const std::vector<Vector2d>& pts, const AcquisitionParams& p,
+                     const std::string& id) {
   for (const auto& q : pts)
     if (q.x() < 0 || q.y() < 0 || q.x() > p.columns - 1 || q.y() > p.rows - 1)
-      throw AlgorithmError("acquisition: the section on slice '" + id + "' leaves the " + std::to_string(p.columns) +
-                           "x" + std::to_string(p.rows) + " image matrix; enlarge rows/columns");
+      throw AlgorithmError("acquisition: the section on slice '" + id + "' leaves the " +
+                           std::to_string(p.columns) + "x" + std::to_string(p.rows) +
+                           " image matrix; enlarge rows/columns");
 }
 
-std::vector<recon::Contour> rasterised_contours(const Shape& shape, const SliceGeometry& g, const AcquisitionParams& p,
-                                                const std::string& id) {
+std::vector<recon::Contour> rasterised_contours(const Shape& shape, const SliceGeometry& g,
+                                                const AcquisitionParams& p, const std::string& id) {
   const int cols = p.columns, rows = p.rows;
   std::vector<double> coverage(static_cast<std::size_t>(cols) * rows, 0.0);
   const int depths = p.raster_depth_samples, subrows = p.raster_subrows;
@@ -70,7 +71,8 @@ std::vector<recon::Contour> rasterised_contours(const Shape& shape, const SliceG
           for (std::size_t e = 0; e < l.size(); ++e) {
             const Vector2d& a = l[e];
             const Vector2d& b = l[(e + 1) % l.size()];
-            if ((a.y() > y) != (b.y() > y)) xs.push_back(a.x() + (y - a.y()) * (b.x() - a.x()) / (b.y() - a.y()));
+            if ((a.y() > y) != (b.y() > y))
+              xs.push_back(a.x() + (y - a.y()) * (b.x() - a.x()) / (b.y() - a.y()));
           }
         std::sort(xs.begin(), xs.end());
         for (std::size_t k = 0; k + 1 < xs.size(); k += 2) {
@@ -96,7 +98,8 @@ std::vector<recon::Contour> rasterised_contours(const Shape& shape, const SliceG
     if (recon::signed_area(loop) < 0)
       throw AlgorithmError("acquisition: the rasterised section on slice '" + id +
                            "' has a hole, which closed contours cannot represent (area " +
-                           std::to_string(recon::signed_area(loop)) + " px^2, " + std::to_string(loop.size()) + " points)");
+                           std::to_string(recon::signed_area(loop)) + " px^2, " +
+                           std::to_string(loop.size()) + " points)");
     out.push_back({p.structure, std::move(loop)});
   }
   return out;
@@ -105,25 +108,30 @@ std::vector<recon::Contour> rasterised_contours(const Shape& shape, const SliceG
 }  // namespace
 
 std::vector<SliceGeometry> plan_short_axis_stack(const Shape& shape, const AcquisitionParams& p) {
-  if (!(p.slice_thickness_mm > 0)) throw InvalidInputError("acquisition: slice_thickness_mm must be > 0");
+  if (!(p.slice_thickness_mm > 0))
+    throw InvalidInputError("acquisition: slice_thickness_mm must be > 0");
   if (!(p.slice_gap_mm >= 0)) throw InvalidInputError("acquisition: slice_gap_mm must be >= 0");
   if (!(p.pixel_spacing_mm.minCoeff() > 0) || !p.pixel_spacing_mm.allFinite())
     throw InvalidInputError("acquisition: pixel spacing must be finite and > 0");
-  if (p.rows < 8 || p.columns < 8) throw InvalidInputError("acquisition: the image matrix must be at least 8x8");
+  if (p.rows < 8 || p.columns < 8)
+    throw InvalidInputError("acquisition: the image matrix must be at least 8x8");
   // Upper bounds keep a typo from asking for terabytes: a clinical matrix is
   // at most 1024 x 1024 and a stack at most a few dozen slices.
   if (p.rows > 4096 || p.columns > 4096)
-    throw InvalidInputError("acquisition: the image matrix may be at most 4096x4096 (rows " + std::to_string(p.rows) +
-                            ", columns " + std::to_string(p.columns) + ")");
+    throw InvalidInputError("acquisition: the image matrix may be at most 4096x4096 (rows " +
+                            std::to_string(p.rows) + ", columns " + std::to_string(p.columns) +
+                            ")");
   if (p.slice_count < 0 || p.slice_count > 1000)
-    throw InvalidInputError("acquisition: slice_count must be between 0 and 1000, got " + std::to_string(p.slice_count));
+    throw InvalidInputError("acquisition: slice_count must be between 0 and 1000, got " +
+                            std::to_string(p.slice_count));
   if (p.mode == ContourMode::Rasterised && (p.raster_subrows > 64 || p.raster_depth_samples > 64))
     throw InvalidInputError("acquisition: raster sampling counts may be at most 64");
   if (p.mode == ContourMode::Exact && !(p.contour_spacing_mm > 0))
     throw InvalidInputError("acquisition: contour_spacing_mm must be > 0");
   if (p.mode == ContourMode::Rasterised && (p.raster_subrows < 1 || p.raster_depth_samples < 1))
     throw InvalidInputError("acquisition: raster sampling counts must be >= 1");
-  if (!(std::abs(p.stack_tilt_deg) < 60)) throw InvalidInputError("acquisition: |stack_tilt_deg| must be < 60");
+  if (!(std::abs(p.stack_tilt_deg) < 60))
+    throw InvalidInputError("acquisition: |stack_tilt_deg| must be < 60");
 
   Vector3d n = shape.long_axis();
   if (p.stack_tilt_deg != 0) {
@@ -132,9 +140,11 @@ std::vector<SliceGeometry> plan_short_axis_stack(const Shape& shape, const Acqui
   }
   const auto [smin, smax] = shape.extent_along(n);
   const double h = p.slice_thickness_mm + p.slice_gap_mm;
-  const int count = p.slice_count > 0 ? p.slice_count
-                                      : static_cast<int>(std::ceil((smax - smin - p.stack_offset_mm) / h)) + 1;
-  if (count < 1) throw InvalidInputError("acquisition: the stack offset places every slice beyond the apex");
+  const int count = p.slice_count > 0
+                        ? p.slice_count
+                        : static_cast<int>(std::ceil((smax - smin - p.stack_offset_mm) / h)) + 1;
+  if (count < 1)
+    throw InvalidInputError("acquisition: the stack offset places every slice beyond the apex");
   const Plane basis = Plane::from_normal(Vector3d::Zero(), n);
   // Image centre: on the line through the apex along the stack normal.
   const Vector3d apex = shape.apex();
@@ -150,15 +160,19 @@ std::vector<SliceGeometry> plan_short_axis_stack(const Shape& shape, const Acqui
     g.pixel_spacing = p.pixel_spacing_mm;
     g.slice_thickness_mm = p.slice_thickness_mm;
     g.slice_location_mm = s;
-    g.image_position_patient = centre - basis.u * dx * (p.columns - 1) / 2.0 - basis.v * dy * (p.rows - 1) / 2.0;
+    g.image_position_patient =
+        centre - basis.u * dx * (p.columns - 1) / 2.0 - basis.v * dy * (p.rows - 1) / 2.0;
     if (shape.section_area_mm2(plane_of(g)) > 0) hits = true;
     stack.push_back(g);
   }
-  if (!hits) throw InvalidInputError("acquisition: no planned slice intersects the shape (check stack_offset_mm)");
+  if (!hits)
+    throw InvalidInputError(
+        "acquisition: no planned slice intersects the shape (check stack_offset_mm)");
   return stack;
 }
 
-std::vector<recon::Slice> acquire_contours(const Shape& shape, const std::vector<SliceGeometry>& stack,
+std::vector<recon::Slice> acquire_contours(const Shape& shape,
+                                           const std::vector<SliceGeometry>& stack,
                                            const AcquisitionParams& p) {
   std::vector<recon::Slice> out;
   for (std::size_t k = 0; k < stack.size(); ++k) {
@@ -174,7 +188,8 @@ std::vector<recon::Slice> acquire_contours(const Shape& shape, const std::vector
                                "' has a hole, which closed contours cannot represent");
         recon::Contour c;
         c.structure = p.structure;
-        for (const auto& q : loop.points) c.points_px.push_back(recon::patient_to_pixel(stack[k], q));
+        for (const auto& q : loop.points)
+          c.points_px.push_back(recon::patient_to_pixel(stack[k], q));
         check_in_matrix(c.points_px, p, slice.id);
         slice.contours.push_back(std::move(c));
       }

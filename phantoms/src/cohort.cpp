@@ -28,18 +28,22 @@ double truncated(std::mt19937_64& rng, double mean, double sd) {
 void draw_normal_volumes(std::vector<Subject>& subjects, std::uint64_t seed) {
   for (std::size_t k = 0; k < subjects.size(); ++k) {
     auto& s = subjects[k];
-    if (s.sex != 'F' && s.sex != 'M') throw InvalidInputError("subject '" + s.id + "': sex must be 'F' or 'M'");
+    if (s.sex != 'F' && s.sex != 'M')
+      throw InvalidInputError("subject '" + s.id + "': sex must be 'F' or 'M'");
     std::mt19937_64 rng(derive_seed(seed, {10, k}));
     const bool male = s.sex == 'M';
     s.edv_ml = truncated(rng, male ? 190 : 148, male ? 33 : 35);
-    s.esv_ml = std::clamp(truncated(rng, male ? 78 : 56, male ? 20 : 18), 0.25 * s.edv_ml, 0.70 * s.edv_ml);
+    s.esv_ml = std::clamp(truncated(rng, male ? 78 : 56, male ? 20 : 18), 0.25 * s.edv_ml,
+                          0.70 * s.edv_ml);
   }
 }
 
 std::vector<Subject> draw_cohort(int n, double female_fraction, std::uint64_t seed) {
   if (n < 1 || n > 100000)
-    throw InvalidInputError("cohort: the number of subjects must be between 1 and 100000, got " + std::to_string(n));
-  if (!(female_fraction >= 0 && female_fraction <= 1)) throw InvalidInputError("cohort: female_fraction must lie in [0, 1]");
+    throw InvalidInputError("cohort: the number of subjects must be between 1 and 100000, got " +
+                            std::to_string(n));
+  if (!(female_fraction >= 0 && female_fraction <= 1))
+    throw InvalidInputError("cohort: female_fraction must lie in [0, 1]");
   std::vector<Subject> out;
   for (int k = 0; k < n; ++k) {
     std::mt19937_64 rng(derive_seed(seed, {11, static_cast<std::uint64_t>(k)}));

@@ -1,13 +1,13 @@
 // A closed triangle mesh as a phantom shape (VTK for distances and sections).
+#include <vtkCellArray.h>
 #include <vtkCutter.h>
+#include <vtkIdList.h>
 #include <vtkImplicitPolyDataDistance.h>
 #include <vtkMassProperties.h>
 #include <vtkNew.h>
 #include <vtkPlane.h>
-#include <vtkPolyData.h>
-#include <vtkCellArray.h>
-#include <vtkIdList.h>
 #include <vtkPoints.h>
+#include <vtkPolyData.h>
 #include <vtkSmartPointer.h>
 #include <vtkStripper.h>
 #include <vtkTriangleFilter.h>
@@ -17,8 +17,8 @@
 #include "metrics/core/errors.h"
 #include "metrics/mesh_io.h"
 #include "metrics/vtk_adapter.h"
-#include "recon/geometry/polygon.h"
 #include "phantoms/shapes.h"
+#include "recon/geometry/polygon.h"
 
 namespace rvbench::phantoms {
 using Eigen::Affine3d;
@@ -48,7 +48,9 @@ class MeshShape final : public Shape {
   }
   std::string family() const override { return "mesh"; }
   double volume_ml() const override { return volume_ml_; }
-  bool inside(const Vector3d& p) const override { return closest_surface_point(p).signed_distance_mm < 0; }
+  bool inside(const Vector3d& p) const override {
+    return closest_surface_point(p).signed_distance_mm < 0;
+  }
   SurfacePoint closest_surface_point(const Vector3d& p) const override {
     double closest[3];
     double x[3] = {p.x(), p.y(), p.z()};
@@ -125,7 +127,8 @@ class MeshShape final : public Shape {
     for (auto& v : m.vertices) v = map * v;
     if (map.linear().determinant() < 0)
       for (auto& t : m.triangles) std::swap(t[1], t[2]);
-    return std::make_unique<MeshShape>(std::move(m), path_, (map.linear() * axis_).normalized(), map * map_);
+    return std::make_unique<MeshShape>(std::move(m), path_, (map.linear() * axis_).normalized(),
+                                       map * map_);
   }
   TriangleMesh reference_mesh(double) const override { return mesh_; }
   std::vector<Vector3d> surface_samples(double) const override { return mesh_.vertices; }
@@ -158,9 +161,12 @@ class MeshShape final : public Shape {
 std::unique_ptr<Shape> make_mesh_shape(const MeshShapeParams& p) {
   TriangleMesh mesh = read_mesh(p.path);
   if (!(p.long_axis.norm() > 0)) throw InvalidInputError("mesh shape: long_axis must be non-zero");
-  auto shape = std::make_unique<MeshShape>(std::move(mesh), p.path.string(), p.long_axis, Affine3d::Identity());
+  auto shape = std::make_unique<MeshShape>(std::move(mesh), p.path.string(), p.long_axis,
+                                           Affine3d::Identity());
   if (!(shape->volume_ml() > 0))
-    throw InvalidInputError("mesh shape '" + p.path.string() + "': the mesh does not enclose a positive volume (open or inward-oriented?)");
+    throw InvalidInputError(
+        "mesh shape '" + p.path.string() +
+        "': the mesh does not enclose a positive volume (open or inward-oriented?)");
   return shape;
 }
 

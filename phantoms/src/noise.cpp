@@ -28,9 +28,10 @@ double standard_normal(std::mt19937_64& rng) {
 }
 double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
-void apply_observer_noise(std::vector<recon::Slice>& slices, const ObserverNoiseParams& p, std::uint64_t seed,
-                          int subject, int frame) {
-  if (p.radial_sd_mm < 0 || p.shift_sd_mm < 0 || p.bias_sd_mm < 0) throw InvalidInputError("noise: standard deviations must be >= 0");
+void apply_observer_noise(std::vector<recon::Slice>& slices, const ObserverNoiseParams& p,
+                          std::uint64_t seed, int subject, int frame) {
+  if (p.radial_sd_mm < 0 || p.shift_sd_mm < 0 || p.bias_sd_mm < 0)
+    throw InvalidInputError("noise: standard deviations must be >= 0");
   if (!(p.basal_drop_probability >= 0 && p.basal_drop_probability <= 1))
     throw InvalidInputError("noise: basal_drop_probability must lie in [0, 1]");
   if (p.radial_modes < 1) throw InvalidInputError("noise: radial_modes must be >= 1");
@@ -40,7 +41,8 @@ void apply_observer_noise(std::vector<recon::Slice>& slices, const ObserverNoise
   const double bias_mm = p.bias_sd_mm * standard_normal(bias_rng);
   for (std::size_t k = 0; k < slices.size(); ++k) {
     auto& slice = slices[k];
-    const Eigen::Vector2d spacing_xy(slice.geometry.pixel_spacing[1], slice.geometry.pixel_spacing[0]);
+    const Eigen::Vector2d spacing_xy(slice.geometry.pixel_spacing[1],
+                                     slice.geometry.pixel_spacing[0]);
     // Per-slice breath-hold shift: the same in every frame.
     std::mt19937_64 shift_rng(derive_seed(seed, {1, s, k}));
     // Two statements: the order in which a call's arguments are evaluated

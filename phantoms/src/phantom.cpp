@@ -15,7 +15,9 @@ using nlohmann::json;
 namespace {
 
 json vec3(const Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-Vector3d vec3(const json& j) { return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()}; }
+Vector3d vec3(const json& j) {
+  return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()};
+}
 json affine(const Affine3d& m) {
   json a = json::array();
   for (int r = 0; r < 3; ++r)
@@ -25,13 +27,19 @@ json affine(const Affine3d& m) {
 Affine3d affine(const json& j) {
   Affine3d m = Affine3d::Identity();
   for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 4; ++c) m.matrix()(r, c) = j.at(static_cast<std::size_t>(4 * r + c)).get<double>();
+    for (int c = 0; c < 4; ++c)
+      m.matrix()(r, c) = j.at(static_cast<std::size_t>(4 * r + c)).get<double>();
   return m;
 }
 
 json subject_json(const Subject& s) {
-  return {{"id", s.id}, {"sex", std::string(1, s.sex)}, {"age_years", s.age_years}, {"bsa_m2", s.bsa_m2},
-          {"rr_ms", s.rr_ms}, {"edv_ml", s.edv_ml}, {"esv_ml", s.esv_ml}};
+  return {{"id", s.id},
+          {"sex", std::string(1, s.sex)},
+          {"age_years", s.age_years},
+          {"bsa_m2", s.bsa_m2},
+          {"rr_ms", s.rr_ms},
+          {"edv_ml", s.edv_ml},
+          {"esv_ml", s.esv_ml}};
 }
 Subject subject_from(const json& j) {
   Subject s;
@@ -47,7 +55,9 @@ Subject subject_from(const json& j) {
 
 }  // namespace
 
-std::unique_ptr<Shape> Truth::frame_shape(int frame) const { return frame_shape(frame, *shape_from_json(ed_shape)); }
+std::unique_ptr<Shape> Truth::frame_shape(int frame) const {
+  return frame_shape(frame, *shape_from_json(ed_shape));
+}
 
 std::unique_ptr<Shape> Truth::frame_shape(int frame, const Shape& ed) const {
   for (const auto& f : frames)
@@ -57,8 +67,10 @@ std::unique_ptr<Shape> Truth::frame_shape(int frame, const Shape& ed) const {
 
 PhantomSeries generate_series(const PhantomSpec& spec, const Subject& subject, int subject_index) {
   if (spec.motion.frames < 1 || spec.motion.frames > 1000)
-    throw InvalidInputError("phantom: frames must be between 1 and 1000, got " + std::to_string(spec.motion.frames));
-  if (!(subject.rr_ms > 0)) throw InvalidInputError("phantom: subject '" + subject.id + "' needs an RR interval > 0");
+    throw InvalidInputError("phantom: frames must be between 1 and 1000, got " +
+                            std::to_string(spec.motion.frames));
+  if (!(subject.rr_ms > 0))
+    throw InvalidInputError("phantom: subject '" + subject.id + "' needs an RR interval > 0");
   const auto base = make_shape(spec.family, spec.shape_params);
   const double v0 = base->volume_ml();
   const double edv = subject.edv_ml > 0 ? subject.edv_ml : v0;
@@ -89,13 +101,15 @@ PhantomSeries generate_series(const PhantomSpec& spec, const Subject& subject, i
   double min_volume = 1e300;
   for (int f = 0; f < spec.motion.frames; ++f) {
     const double volume = frame_volume_ml(spec.motion, f, edv, esv);
-    const Affine3d map = motion_map(ed->apex(), ed->long_axis(), volume / edv, spec.motion.longitudinal_share);
+    const Affine3d map =
+        motion_map(ed->apex(), ed->long_axis(), volume / edv, spec.motion.longitudinal_share);
     const auto shape = ed->transformed(map);
     recon::Frame frame;
     frame.index = f;
     frame.time_ms = subject.rr_ms * f / spec.motion.frames;
     frame.slices = acquire_contours(*shape, stack, spec.acquisition);
-    if (spec.noise.any()) apply_observer_noise(frame.slices, spec.noise, spec.seed, subject_index, f);
+    if (spec.noise.any())
+      apply_observer_noise(frame.slices, spec.noise, spec.seed, subject_index, f);
     set.frames.push_back(std::move(frame));
     FrameTruth ft;
     ft.index = f;
@@ -118,18 +132,27 @@ PhantomSeries generate_series(const PhantomSpec& spec, const Subject& subject, i
 json truth_to_json(const Truth& t) {
   json frames = json::array();
   for (const auto& f : t.frames)
-    frames.push_back({{"index", f.index}, {"time_ms", f.time_ms}, {"volume_ml", f.volume_ml}, {"apex", vec3(f.apex)},
+    frames.push_back({{"index", f.index},
+                      {"time_ms", f.time_ms},
+                      {"volume_ml", f.volume_ml},
+                      {"apex", vec3(f.apex)},
                       {"map_from_ed", affine(f.map_from_ed)}});
-  return {{"format", "rvbench-truth"}, {"version", 1}, {"subject", subject_json(t.subject)},
-          {"ed_frame", t.ed_frame}, {"es_frame", t.es_frame}, {"ed_shape", t.ed_shape},
-          {"frames", frames}, {"parameters", t.parameters}};
+  return {{"format", "rvbench-truth"},
+          {"version", 1},
+          {"subject", subject_json(t.subject)},
+          {"ed_frame", t.ed_frame},
+          {"es_frame", t.es_frame},
+          {"ed_shape", t.ed_shape},
+          {"frames", frames},
+          {"parameters", t.parameters}};
 }
 
 Truth truth_from_json(const json& j, const std::string& source) {
   try {
     if (j.at("format").get<std::string>() != "rvbench-truth")
       throw InvalidInputError("'" + source + "': not an rvbench truth file");
-    if (j.at("version").get<int>() != 1) throw InvalidInputError("'" + source + "': unknown truth version");
+    if (j.at("version").get<int>() != 1)
+      throw InvalidInputError("'" + source + "': unknown truth version");
     Truth t;
     t.subject = subject_from(j.at("subject"));
     t.ed_frame = j.at("ed_frame").get<int>();
@@ -170,25 +193,36 @@ json spec_to_json(const PhantomSpec& s) {
   return {{"family", s.family},
           {"shape_params", s.shape_params},
           {"seed", s.seed},
-          {"motion", {{"frames", s.motion.frames}, {"es_fraction", s.motion.es_fraction},
-                      {"longitudinal_share", s.motion.longitudinal_share}}},
-          {"acquisition", {{"slice_thickness_mm", a.slice_thickness_mm}, {"slice_gap_mm", a.slice_gap_mm},
-                           {"pixel_spacing_mm", {a.pixel_spacing_mm[0], a.pixel_spacing_mm[1]}},
-                           {"rows", a.rows}, {"columns", a.columns}, {"slice_count", a.slice_count},
-                           {"stack_offset_mm", a.stack_offset_mm}, {"stack_tilt_deg", a.stack_tilt_deg},
-                           {"mode", a.mode == ContourMode::Exact ? "exact" : "rasterised"},
-                           {"contour_spacing_mm", a.contour_spacing_mm}, {"raster_subrows", a.raster_subrows},
-                           {"raster_depth_samples", a.raster_depth_samples}, {"structure", a.structure}}},
-          {"noise", {{"radial_sd_mm", s.noise.radial_sd_mm}, {"radial_modes", s.noise.radial_modes},
-                     {"bias_sd_mm", s.noise.bias_sd_mm},
-                     {"shift_sd_mm", s.noise.shift_sd_mm},
-                     {"basal_drop_probability", s.noise.basal_drop_probability}}}};
+          {"motion",
+           {{"frames", s.motion.frames},
+            {"es_fraction", s.motion.es_fraction},
+            {"longitudinal_share", s.motion.longitudinal_share}}},
+          {"acquisition",
+           {{"slice_thickness_mm", a.slice_thickness_mm},
+            {"slice_gap_mm", a.slice_gap_mm},
+            {"pixel_spacing_mm", {a.pixel_spacing_mm[0], a.pixel_spacing_mm[1]}},
+            {"rows", a.rows},
+            {"columns", a.columns},
+            {"slice_count", a.slice_count},
+            {"stack_offset_mm", a.stack_offset_mm},
+            {"stack_tilt_deg", a.stack_tilt_deg},
+            {"mode", a.mode == ContourMode::Exact ? "exact" : "rasterised"},
+            {"contour_spacing_mm", a.contour_spacing_mm},
+            {"raster_subrows", a.raster_subrows},
+            {"raster_depth_samples", a.raster_depth_samples},
+            {"structure", a.structure}}},
+          {"noise",
+           {{"radial_sd_mm", s.noise.radial_sd_mm},
+            {"radial_modes", s.noise.radial_modes},
+            {"bias_sd_mm", s.noise.bias_sd_mm},
+            {"shift_sd_mm", s.noise.shift_sd_mm},
+            {"basal_drop_probability", s.noise.basal_drop_probability}}}};
 }
-
 
 PhantomSpec spec_from_json(const json& j, const std::string& where) {
   PhantomSpec s;
-  require_known_keys(j, {"family", "shape_params", "seed", "motion", "acquisition", "noise"}, where);
+  require_known_keys(j, {"family", "shape_params", "seed", "motion", "acquisition", "noise"},
+                     where);
   read_field(j, "family", s.family, where);
   if (j.contains("shape_params")) s.shape_params = j["shape_params"];
   read_field(j, "seed", s.seed, where);
@@ -202,16 +236,20 @@ PhantomSpec spec_from_json(const json& j, const std::string& where) {
   if (j.contains("acquisition")) {
     const auto& a = j["acquisition"];
     const std::string w = where + ".acquisition";
-    require_known_keys(a, {"slice_thickness_mm", "slice_gap_mm", "pixel_spacing_mm", "rows", "columns", "slice_count",
-                   "stack_offset_mm", "stack_tilt_deg", "mode", "contour_spacing_mm", "raster_subrows",
-                   "raster_depth_samples", "structure"}, w);
+    require_known_keys(
+        a,
+        {"slice_thickness_mm", "slice_gap_mm", "pixel_spacing_mm", "rows", "columns", "slice_count",
+         "stack_offset_mm", "stack_tilt_deg", "mode", "contour_spacing_mm", "raster_subrows",
+         "raster_depth_samples", "structure"},
+        w);
     auto& q = s.acquisition;
     read_field(a, "slice_thickness_mm", q.slice_thickness_mm, w);
     read_field(a, "slice_gap_mm", q.slice_gap_mm, w);
     if (a.contains("pixel_spacing_mm")) {
       std::vector<double> ps;
       read_field(a, "pixel_spacing_mm", ps, w);
-      if (ps.size() != 2) throw InvalidInputError(w + ": 'pixel_spacing_mm' must hold [row, column] spacing");
+      if (ps.size() != 2)
+        throw InvalidInputError(w + ": 'pixel_spacing_mm' must hold [row, column] spacing");
       q.pixel_spacing_mm = {ps[0], ps[1]};
     }
     read_field(a, "rows", q.rows, w);
@@ -221,9 +259,12 @@ PhantomSpec spec_from_json(const json& j, const std::string& where) {
     read_field(a, "stack_tilt_deg", q.stack_tilt_deg, w);
     std::string mode = "exact";
     read_field(a, "mode", mode, w);
-    if (mode == "exact") q.mode = ContourMode::Exact;
-    else if (mode == "rasterised" || mode == "rasterized") q.mode = ContourMode::Rasterised;
-    else throw InvalidInputError(w + ": 'mode' must be \"exact\" or \"rasterised\"");
+    if (mode == "exact")
+      q.mode = ContourMode::Exact;
+    else if (mode == "rasterised" || mode == "rasterized")
+      q.mode = ContourMode::Rasterised;
+    else
+      throw InvalidInputError(w + ": 'mode' must be \"exact\" or \"rasterised\"");
     read_field(a, "contour_spacing_mm", q.contour_spacing_mm, w);
     read_field(a, "raster_subrows", q.raster_subrows, w);
     read_field(a, "raster_depth_samples", q.raster_depth_samples, w);
@@ -232,7 +273,9 @@ PhantomSpec spec_from_json(const json& j, const std::string& where) {
   if (j.contains("noise")) {
     const auto& n = j["noise"];
     const std::string w = where + ".noise";
-    require_known_keys(n, {"radial_sd_mm", "radial_modes", "bias_sd_mm", "shift_sd_mm", "basal_drop_probability"}, w);
+    require_known_keys(
+        n, {"radial_sd_mm", "radial_modes", "bias_sd_mm", "shift_sd_mm", "basal_drop_probability"},
+        w);
     read_field(n, "bias_sd_mm", s.noise.bias_sd_mm, w);
     read_field(n, "radial_sd_mm", s.noise.radial_sd_mm, w);
     read_field(n, "radial_modes", s.noise.radial_modes, w);

@@ -12,8 +12,8 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-#include <array>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -30,14 +30,16 @@ namespace {
 // Flying edges on the implicit function sampled on a grid of spacing edge_mm
 // whose origin is lo - 2 edges - offset * edge (per axis); triangles
 // oriented outward.
-TriangleMesh grid_contour(const std::function<double(const Vector3d&)>& implicit, const Vector3d& lo,
-                          const Vector3d& hi, double edge_mm, const Vector3d& offset) {
+TriangleMesh grid_contour(const std::function<double(const Vector3d&)>& implicit,
+                          const Vector3d& lo, const Vector3d& hi, double edge_mm,
+                          const Vector3d& offset) {
   if (!(edge_mm > 0)) throw InvalidInputError("reference mesh: edge length must be > 0");
   const Vector3d pad = Vector3d::Constant(2 * edge_mm);
   const Vector3d origin = lo - pad - edge_mm * offset;
   Eigen::Vector3i dims;
   const int extra = offset.isZero() ? 1 : 2;  // an offset grid needs one more sample to reach hi
-  for (int d = 0; d < 3; ++d) dims[d] = static_cast<int>(std::ceil((hi[d] - lo[d] + 4 * edge_mm) / edge_mm)) + extra;
+  for (int d = 0; d < 3; ++d)
+    dims[d] = static_cast<int>(std::ceil((hi[d] - lo[d] + 4 * edge_mm) / edge_mm)) + extra;
   if (static_cast<double>(dims.prod()) > 6e7)
     throw InvalidInputError("reference mesh: grid too large; use a larger edge length");
   vtkNew<vtkImageData> image;
@@ -59,7 +61,8 @@ TriangleMesh grid_contour(const std::function<double(const Vector3d&)>& implicit
     // contour moves by at most that fraction of a cell, which the
     // projection then removes.
     std::vector<double> v(static_cast<std::size_t>(dims.prod()));
-    for (vtkIdType q = 0; q < dims.prod(); ++q) v[static_cast<std::size_t>(q)] = values->GetValue(q);
+    for (vtkIdType q = 0; q < dims.prod(); ++q)
+      v[static_cast<std::size_t>(q)] = values->GetValue(q);
     const vtkIdType sx = 1, sy = dims.x(), sz = static_cast<vtkIdType>(dims.x()) * dims.y();
     for (int kk = 1; kk + 1 < dims.z(); ++kk)
       for (int j = 1; j + 1 < dims.y(); ++j)
@@ -68,7 +71,8 @@ TriangleMesh grid_contour(const std::function<double(const Vector3d&)>& implicit
           const double x = v[static_cast<std::size_t>(q)];
           double step = 0;
           for (vtkIdType d : {sx, sy, sz})
-            step = std::max({step, std::abs(v[static_cast<std::size_t>(q + d)] - x), std::abs(v[static_cast<std::size_t>(q - d)] - x)});
+            step = std::max({step, std::abs(v[static_cast<std::size_t>(q + d)] - x),
+                             std::abs(v[static_cast<std::size_t>(q - d)] - x)});
           if (std::abs(x) < 1e-3 * step) values->SetValue(q, (x < 0 ? -1e-3 : 1e-3) * step);
         }
   }
@@ -107,25 +111,28 @@ TriangleMesh grid_contour(const std::function<double(const Vector3d&)>& implicit
 
 Vector3d face_normal(const TriangleMesh& m, const std::array<int, 3>& t) {
   return (m.vertices[static_cast<std::size_t>(t[1])] - m.vertices[static_cast<std::size_t>(t[0])])
-      .cross(m.vertices[static_cast<std::size_t>(t[2])] - m.vertices[static_cast<std::size_t>(t[0])]);
+      .cross(m.vertices[static_cast<std::size_t>(t[2])] -
+             m.vertices[static_cast<std::size_t>(t[0])]);
 }
 }  // namespace
 
-std::vector<Vector3d> implicit_surface_samples(const std::function<double(const Vector3d&)>& implicit,
-                                               const std::function<Vector3d(const Vector3d&)>& project,
-                                               const Vector3d& lo, const Vector3d& hi, double edge_mm) {
+std::vector<Vector3d> implicit_surface_samples(
+    const std::function<double(const Vector3d&)>& implicit,
+    const std::function<Vector3d(const Vector3d&)>& project, const Vector3d& lo, const Vector3d& hi,
+    double edge_mm) {
   TriangleMesh m = grid_contour(implicit, lo, hi, edge_mm, Vector3d::Zero());
   for (auto& v : m.vertices) v = project(v);
   return std::move(m.vertices);
 }
 
 TriangleMesh implicit_reference_mesh(const std::function<double(const Vector3d&)>& implicit,
-                                     const std::function<Vector3d(const Vector3d&)>& project, const Vector3d& lo,
-                                     const Vector3d& hi, double edge_mm) {
+                                     const std::function<Vector3d(const Vector3d&)>& project,
+                                     const Vector3d& lo, const Vector3d& hi, double edge_mm) {
   // A grid offset by irrational-looking fractions of a cell, so that no
   // sample lies exactly on the surface (an exact zero at a grid point, as on
   // an ellipsoid's symmetry planes, gave triangles with coincident corners).
-  const TriangleMesh grid = grid_contour(implicit, lo, hi, edge_mm, Vector3d(0.3183, 0.2718, 0.1414));
+  const TriangleMesh grid =
+      grid_contour(implicit, lo, hi, edge_mm, Vector3d(0.3183, 0.2718, 0.1414));
   std::vector<Vector3d> target(grid.vertices.size());
   for (std::size_t i = 0; i < grid.vertices.size(); ++i) target[i] = project(grid.vertices[i]);
   // Each vertex moves a fraction 2^-k of the way from its grid-contour
@@ -143,9 +150,11 @@ TriangleMesh implicit_reference_mesh(const std::function<double(const Vector3d&)
   };
   for (std::size_t i = 0; i < m.vertices.size(); ++i) place(i);
   std::vector<Vector3d> n0(grid.triangles.size());
-  for (std::size_t f = 0; f < grid.triangles.size(); ++f) n0[f] = face_normal(grid, grid.triangles[f]);
+  for (std::size_t f = 0; f < grid.triangles.size(); ++f)
+    n0[f] = face_normal(grid, grid.triangles[f]);
   auto at_grid = [&](const std::array<int, 3>& t) {
-    return k[static_cast<std::size_t>(t[0])] >= kSteps && k[static_cast<std::size_t>(t[1])] >= kSteps &&
+    return k[static_cast<std::size_t>(t[0])] >= kSteps &&
+           k[static_cast<std::size_t>(t[1])] >= kSteps &&
            k[static_cast<std::size_t>(t[2])] >= kSteps;
   };
   for (int round = 0; round < 1000; ++round) {

@@ -23,7 +23,8 @@ class Fields {
   void number(const char* key, double& out) {
     seen_.insert(key);
     if (!j_.contains(key)) return;
-    if (!j_[key].is_number()) throw InvalidInputError(where_ + ": parameter '" + key + "' must be a number");
+    if (!j_[key].is_number())
+      throw InvalidInputError(where_ + ": parameter '" + key + "' must be a number");
     out = j_[key].get<double>();
   }
   template <int N>
@@ -32,7 +33,8 @@ class Fields {
     if (!j_.contains(key)) return;
     const json& v = j_[key];
     if (!v.is_array() || v.size() != N)
-      throw InvalidInputError(where_ + ": parameter '" + key + "' must be an array of " + std::to_string(N) + " numbers");
+      throw InvalidInputError(where_ + ": parameter '" + key + "' must be an array of " +
+                              std::to_string(N) + " numbers");
     for (int i = 0; i < N; ++i) {
       if (!v[static_cast<std::size_t>(i)].is_number())
         throw InvalidInputError(where_ + ": parameter '" + key + "' must hold numbers");
@@ -46,7 +48,8 @@ class Fields {
   void string(const char* key, std::string& out) {
     seen_.insert(key);
     if (!j_.contains(key)) return;
-    if (!j_[key].is_string()) throw InvalidInputError(where_ + ": parameter '" + key + "' must be a string");
+    if (!j_[key].is_string())
+      throw InvalidInputError(where_ + ": parameter '" + key + "' must be a string");
     out = j_[key].get<std::string>();
   }
   const json& raw() const { return j_; }
@@ -123,7 +126,8 @@ std::unique_ptr<Shape> make_shape(const std::string& family, const json& params)
       f.string("path", path);
       f.vec<3>("long_axis", p.long_axis);
     }
-    if (path.empty()) throw InvalidInputError(where + ": parameter 'path' (a mesh file) is required");
+    if (path.empty())
+      throw InvalidInputError(where + ": parameter 'path' (a mesh file) is required");
     p.path = path;
     return make_mesh_shape(p);
   }

@@ -14,9 +14,10 @@ using nlohmann::json;
 TriangleMesh implicit_reference_mesh(const std::function<double(const Vector3d&)>& implicit,
                                      const std::function<Vector3d(const Vector3d&)>& project,
                                      const Vector3d& lo, const Vector3d& hi, double edge_mm);
-std::vector<Vector3d> implicit_surface_samples(const std::function<double(const Vector3d&)>& implicit,
-                                               const std::function<Vector3d(const Vector3d&)>& project,
-                                               const Vector3d& lo, const Vector3d& hi, double edge_mm);
+std::vector<Vector3d> implicit_surface_samples(
+    const std::function<double(const Vector3d&)>& implicit,
+    const std::function<Vector3d(const Vector3d&)>& project, const Vector3d& lo, const Vector3d& hi,
+    double edge_mm);
 
 Affine3d Pose::matrix() const {
   constexpr double d2r = std::numbers::pi / 180.0;
@@ -54,36 +55,47 @@ class SolidShape final : public Shape {
     apex_ = count > 0 ? Vector3d(sum / count + 1e-6 * axis_) : Vector3d(hi * axis_);
   }
   SolidShape(std::string family, Solid solid, Vector3d axis, double volume_ml, Vector3d apex)
-      : family_(std::move(family)), solid_(std::move(solid)), axis_(axis.normalized()), apex_(apex), volume_ml_(volume_ml) {}
+      : family_(std::move(family)),
+        solid_(std::move(solid)),
+        axis_(axis.normalized()),
+        apex_(apex),
+        volume_ml_(volume_ml) {}
 
   std::string family() const override { return family_; }
   double volume_ml() const override { return volume_ml_; }
   bool inside(const Vector3d& p) const override { return solid_.inside(p); }
-  SurfacePoint closest_surface_point(const Vector3d& p) const override { return solid_.closest_surface_point(p); }
+  SurfacePoint closest_surface_point(const Vector3d& p) const override {
+    return solid_.closest_surface_point(p);
+  }
   double distance_bound_mm() const override { return solid_.crease_spacing_mm(); }
   std::vector<SectionLoop> section(const Plane& plane, double spacing) const override {
     return solid_.section(plane, spacing);
   }
-  double section_area_mm2(const Plane& plane) const override { return solid_.section_area_mm2(plane); }
-  std::pair<double, double> extent_along(const Vector3d& axis) const override { return solid_.extent_along(axis); }
+  double section_area_mm2(const Plane& plane) const override {
+    return solid_.section_area_mm2(plane);
+  }
+  std::pair<double, double> extent_along(const Vector3d& axis) const override {
+    return solid_.extent_along(axis);
+  }
   Vector3d long_axis() const override { return axis_; }
   Vector3d apex() const override { return apex_; }
   std::unique_ptr<Shape> transformed(const Affine3d& map) const override {
     const Vector3d axis = (map.linear() * axis_).normalized();
     return std::make_unique<SolidShape>(family_, solid_.transformed(map), axis,
-                                        volume_ml_ * std::abs(map.linear().determinant()), map * apex_);
+                                        volume_ml_ * std::abs(map.linear().determinant()),
+                                        map * apex_);
   }
   TriangleMesh reference_mesh(double edge_mm) const override {
     auto [lo, hi] = solid_.bounds();
-    return implicit_reference_mesh([&](const Vector3d& p) { return solid_.implicit(p); },
-                                   [&](const Vector3d& p) { return solid_.closest_surface_point(p).point; }, lo, hi,
-                                   edge_mm);
+    return implicit_reference_mesh(
+        [&](const Vector3d& p) { return solid_.implicit(p); },
+        [&](const Vector3d& p) { return solid_.closest_surface_point(p).point; }, lo, hi, edge_mm);
   }
   std::vector<Vector3d> surface_samples(double edge_mm) const override {
     auto [lo, hi] = solid_.bounds();
-    return implicit_surface_samples([&](const Vector3d& p) { return solid_.implicit(p); },
-                                    [&](const Vector3d& p) { return solid_.closest_surface_point(p).point; }, lo, hi,
-                                    edge_mm);
+    return implicit_surface_samples(
+        [&](const Vector3d& p) { return solid_.implicit(p); },
+        [&](const Vector3d& p) { return solid_.closest_surface_point(p).point; }, lo, hi, edge_mm);
   }
   json to_json() const override {
     return json{{"family", family_},
@@ -117,7 +129,8 @@ void check_axes(const Vector3d& a, const char* what) {
 Solid crescent_solid(const CrescentRvParams& p) {
   check_axes(p.outer_semi_axes_mm, "crescent-rv outer_semi_axes_mm");
   check_axes(p.septum_semi_axes_mm, "crescent-rv septum_semi_axes_mm");
-  if (std::abs(p.base_tilt_deg) >= 60) throw InvalidInputError("crescent-rv: |base_tilt_deg| must be < 60");
+  if (std::abs(p.base_tilt_deg) >= 60)
+    throw InvalidInputError("crescent-rv: |base_tilt_deg| must be < 60");
   if (p.base_height_mm >= p.outer_semi_axes_mm.z() || p.base_height_mm <= -p.outer_semi_axes_mm.z())
     throw InvalidInputError("crescent-rv: base plane misses the outer ellipsoid");
   const Solid a = Solid::ellipsoid(Vector3d::Zero(), identity(), p.outer_semi_axes_mm);
@@ -127,8 +140,8 @@ Solid crescent_solid(const CrescentRvParams& p) {
 
 }  // namespace
 
-std::unique_ptr<Shape> make_solid_shape(const std::string& family, Solid solid, const Vector3d& long_axis,
-                                        double volume_ml) {
+std::unique_ptr<Shape> make_solid_shape(const std::string& family, Solid solid,
+                                        const Vector3d& long_axis, double volume_ml) {
   return std::make_unique<SolidShape>(family, std::move(solid), long_axis, volume_ml);
 }
 
@@ -136,7 +149,8 @@ std::unique_ptr<Shape> make_ellipsoid(const EllipsoidParams& p) {
   check_axes(p.semi_axes_mm, "ellipsoid");
   const Affine3d pose = p.pose.matrix();
   const Solid s = Solid::ellipsoid(Vector3d::Zero(), identity(), p.semi_axes_mm).transformed(pose);
-  const double exact = 4.0 / 3.0 * std::numbers::pi * p.semi_axes_mm.prod() / 1000.0;  // closed form
+  const double exact =
+      4.0 / 3.0 * std::numbers::pi * p.semi_axes_mm.prod() / 1000.0;  // closed form
   return std::make_unique<SolidShape>("ellipsoid", s, pose.linear() * Vector3d(0, 0, -1), exact);
 }
 
@@ -144,11 +158,14 @@ std::unique_ptr<Shape> make_truncated_ellipsoid(const TruncatedEllipsoidParams& 
   check_axes(p.semi_axes_mm, "truncated-ellipsoid");
   if (p.base_height_mm >= p.semi_axes_mm.z() || p.base_height_mm <= -p.semi_axes_mm.z())
     throw InvalidInputError("truncated-ellipsoid: base plane misses the ellipsoid");
-  if (std::abs(p.base_tilt_deg) >= 60) throw InvalidInputError("truncated-ellipsoid: |base_tilt_deg| must be < 60");
+  if (std::abs(p.base_tilt_deg) >= 60)
+    throw InvalidInputError("truncated-ellipsoid: |base_tilt_deg| must be < 60");
   const Affine3d pose = p.pose.matrix();
-  const Solid s = (Solid::ellipsoid(Vector3d::Zero(), identity(), p.semi_axes_mm) & base_cut(p.base_height_mm, p.base_tilt_deg))
+  const Solid s = (Solid::ellipsoid(Vector3d::Zero(), identity(), p.semi_axes_mm) &
+                   base_cut(p.base_height_mm, p.base_tilt_deg))
                       .transformed(pose);
-  return std::make_unique<SolidShape>("truncated-ellipsoid", s, pose.linear() * Vector3d(0, 0, -1), -1);
+  return std::make_unique<SolidShape>("truncated-ellipsoid", s, pose.linear() * Vector3d(0, 0, -1),
+                                      -1);
 }
 
 std::unique_ptr<Shape> make_crescent_rv(const CrescentRvParams& p) {
@@ -161,14 +178,17 @@ std::unique_ptr<Shape> make_rv_outflow(const RvOutflowParams& p) {
   if (!(p.tract_radius_mm > 0) || !(p.tract_length_mm > 0))
     throw InvalidInputError("rv-outflow: tract radius and length must be > 0");
   if (!(p.tract_tilt_deg > 5 && p.tract_tilt_deg < 80))
-    throw InvalidInputError("rv-outflow: tract_tilt_deg must lie in (5, 80) so short-axis slices cut it obliquely");
-  if (p.tract_heading.norm() <= 0) throw InvalidInputError("rv-outflow: tract_heading must be non-zero");
+    throw InvalidInputError(
+        "rv-outflow: tract_tilt_deg must lie in (5, 80) so short-axis slices cut it obliquely");
+  if (p.tract_heading.norm() <= 0)
+    throw InvalidInputError("rv-outflow: tract_heading must be non-zero");
   const Eigen::Vector2d h = p.tract_heading.normalized();
   const double t = p.tract_tilt_deg * kD2R;
   const Vector3d axis(std::sin(t) * h.x(), std::sin(t) * h.y(), std::cos(t));
   Matrix3d R;
-  const Vector3d e1 = axis.cross(Vector3d::UnitX()).norm() > 1e-6 ? axis.cross(Vector3d::UnitX()).normalized()
-                                                                  : axis.cross(Vector3d::UnitY()).normalized();
+  const Vector3d e1 = axis.cross(Vector3d::UnitX()).norm() > 1e-6
+                          ? axis.cross(Vector3d::UnitX()).normalized()
+                          : axis.cross(Vector3d::UnitY()).normalized();
   R.col(0) = e1;
   R.col(1) = axis.cross(e1);
   R.col(2) = axis;
@@ -176,7 +196,8 @@ std::unique_ptr<Shape> make_rv_outflow(const RvOutflowParams& p) {
                      Solid::half_space(p.tract_start_mm, -axis) &
                      Solid::half_space(p.tract_start_mm + p.tract_length_mm * axis, axis);
   const Affine3d pose = p.body.pose.matrix();
-  return std::make_unique<SolidShape>("rv-outflow", (crescent_solid(p.body) | tube).transformed(pose),
+  return std::make_unique<SolidShape>("rv-outflow",
+                                      (crescent_solid(p.body) | tube).transformed(pose),
                                       pose.linear() * Vector3d(0, 0, -1), -1);
 }
 
@@ -192,17 +213,19 @@ std::unique_ptr<Shape> shape_from_json(const json& j) {
       if (j.contains("map")) {
         Eigen::Affine3d m = Eigen::Affine3d::Identity();
         for (int r = 0; r < 3; ++r)
-          for (int c = 0; c < 4; ++c) m.matrix()(r, c) = j["map"].at(static_cast<std::size_t>(4 * r + c)).get<double>();
+          for (int c = 0; c < 4; ++c)
+            m.matrix()(r, c) = j["map"].at(static_cast<std::size_t>(4 * r + c)).get<double>();
         return shape->transformed(m);
       }
       return shape;
     }
     const auto& a = j.at("long_axis");
     const auto& ap = j.at("apex");
-    return std::make_unique<SolidShape>(family, Solid::from_json(j.at("solid")),
-                                        Vector3d(a[0].get<double>(), a[1].get<double>(), a[2].get<double>()),
-                                        j.at("volume_ml").get<double>(),
-                                        Vector3d(ap[0].get<double>(), ap[1].get<double>(), ap[2].get<double>()));
+    return std::make_unique<SolidShape>(
+        family, Solid::from_json(j.at("solid")),
+        Vector3d(a[0].get<double>(), a[1].get<double>(), a[2].get<double>()),
+        j.at("volume_ml").get<double>(),
+        Vector3d(ap[0].get<double>(), ap[1].get<double>(), ap[2].get<double>()));
   } catch (const json::exception& e) {
     throw InvalidInputError(std::string("shape description is malformed: ") + e.what());
   }

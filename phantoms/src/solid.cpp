@@ -1,16 +1,15 @@
 // CSG solids of quadrics and half-spaces with exact sections and distances.
 #include "phantoms/solid.h"
 
-#include <boost/math/quadrature/gauss_kronrod.hpp>
-#include <boost/math/quadrature/tanh_sinh.hpp>
-#include <nanoflann.hpp>
-#include <nlohmann/json.hpp>
-
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 #include <algorithm>
+#include <boost/math/quadrature/gauss_kronrod.hpp>
+#include <boost/math/quadrature/tanh_sinh.hpp>
 #include <cmath>
 #include <mutex>
+#include <nanoflann.hpp>
+#include <nlohmann/json.hpp>
 #include <numbers>
 
 #include "metrics/core/errors.h"
@@ -70,21 +69,26 @@ struct Primitive {
   bool inside(const Vector3d& x) const { return value(x) <= 0; }
   double value(const Vector3d& x) const {
     switch (kind) {
-      case Kind::Ellipsoid: return (Minv * (x - c)).squaredNorm() - 1.0;
-      case Kind::Cylinder: return (Minv * (x - c)).head<2>().squaredNorm() - 1.0;
-      case Kind::HalfSpace: return n.dot(x - c);
+      case Kind::Ellipsoid:
+        return (Minv * (x - c)).squaredNorm() - 1.0;
+      case Kind::Cylinder:
+        return (Minv * (x - c)).head<2>().squaredNorm() - 1.0;
+      case Kind::HalfSpace:
+        return n.dot(x - c);
     }
     return 1;
   }
   Vector3d outward_normal(const Vector3d& x) const {
     switch (kind) {
-      case Kind::Ellipsoid: return (Minv.transpose() * (Minv * (x - c))).normalized();
+      case Kind::Ellipsoid:
+        return (Minv.transpose() * (Minv * (x - c))).normalized();
       case Kind::Cylinder: {
         Vector3d y = Minv * (x - c);
         y.z() = 0;
         return (Minv.transpose() * y).normalized();
       }
-      case Kind::HalfSpace: return n;
+      case Kind::HalfSpace:
+        return n;
     }
     return n;
   }
@@ -155,10 +159,14 @@ std::shared_ptr<const Node> offset_tree(const std::shared_ptr<const Node>& n, in
 template <class InsideFn>
 bool eval(const Node& n, const InsideFn& in) {
   switch (n.op) {
-    case Node::Leaf: return in(n.prim);
-    case Node::And: return eval(*n.a, in) && eval(*n.b, in);
-    case Node::Or: return eval(*n.a, in) || eval(*n.b, in);
-    case Node::Minus: return eval(*n.a, in) && !eval(*n.b, in);
+    case Node::Leaf:
+      return in(n.prim);
+    case Node::And:
+      return eval(*n.a, in) && eval(*n.b, in);
+    case Node::Or:
+      return eval(*n.a, in) || eval(*n.b, in);
+    case Node::Minus:
+      return eval(*n.a, in) && !eval(*n.b, in);
   }
   return false;
 }
@@ -166,10 +174,14 @@ bool eval(const Node& n, const InsideFn& in) {
 template <class ValueFn>
 double eval_value(const Node& n, const ValueFn& value) {
   switch (n.op) {
-    case Node::Leaf: return value(n.prim);
-    case Node::And: return std::max(eval_value(*n.a, value), eval_value(*n.b, value));
-    case Node::Or: return std::min(eval_value(*n.a, value), eval_value(*n.b, value));
-    case Node::Minus: return std::max(eval_value(*n.a, value), -eval_value(*n.b, value));
+    case Node::Leaf:
+      return value(n.prim);
+    case Node::And:
+      return std::max(eval_value(*n.a, value), eval_value(*n.b, value));
+    case Node::Or:
+      return std::min(eval_value(*n.a, value), eval_value(*n.b, value));
+    case Node::Minus:
+      return std::max(eval_value(*n.a, value), -eval_value(*n.b, value));
   }
   return 1;
 }
@@ -182,10 +194,14 @@ struct Prim2 {
   Vector2d dir() const { return {-n.y(), n.x()}; }
   bool inside(const Vector2d& w) const {
     switch (type) {
-      case Ellipse: return e.value(w) <= 0;
-      case Line: return n.dot(w - p) <= 0;
-      case Empty: return false;
-      case Full: return true;
+      case Ellipse:
+        return e.value(w) <= 0;
+      case Line:
+        return n.dot(w - p) <= 0;
+      case Empty:
+        return false;
+      case Full:
+        return true;
     }
     return false;
   }
@@ -203,7 +219,8 @@ Prim2 quadric_section(const Primitive& q, const Vector3d& o, const Eigen::Matrix
   Prim2 out;
   const double det = G.determinant();
   if (det <= 1e-14 * G.squaredNorm())
-    throw InvalidInputError("section plane is parallel to a cylinder axis: the section is unbounded");
+    throw InvalidInputError(
+        "section plane is parallel to a cylinder axis: the section is unbounded");
   const Vector2d w0 = -G.ldlt().solve(g);
   const double r2 = g.dot(-w0) - h;  // g^T G^-1 g - h
   if (r2 <= 0) return out;           // Empty
@@ -250,9 +267,13 @@ struct PointCloud3 {
   std::size_t kdtree_get_point_count() const { return pts.size(); }
   double kdtree_get_pt(std::size_t i, std::size_t d) const { return pts[i][static_cast<int>(d)]; }
   template <class B>
-  bool kdtree_get_bbox(B&) const { return false; }
+  bool kdtree_get_bbox(B&) const {
+    return false;
+  }
 };
-using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PointCloud3>, PointCloud3, 3>;
+using KdTree =
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PointCloud3>,
+                                        PointCloud3, 3>;
 
 }  // namespace
 
@@ -512,7 +533,8 @@ std::shared_ptr<Solid::Impl> single(Primitive p) {
 }
 }  // namespace
 
-Solid Solid::ellipsoid(const Vector3d& centre, const Matrix3d& rotation, const Vector3d& semi_axes_mm) {
+Solid Solid::ellipsoid(const Vector3d& centre, const Matrix3d& rotation,
+                       const Vector3d& semi_axes_mm) {
   if (!(semi_axes_mm.minCoeff() > 0) || !semi_axes_mm.allFinite())
     throw InvalidInputError("ellipsoid semi-axes must be finite and > 0");
   Primitive p;
@@ -522,8 +544,10 @@ Solid Solid::ellipsoid(const Vector3d& centre, const Matrix3d& rotation, const V
   return Solid(single(p));
 }
 
-Solid Solid::cylinder(const Vector3d& centre, const Matrix3d& rotation, double radius_u_mm, double radius_v_mm) {
-  if (!(radius_u_mm > 0) || !(radius_v_mm > 0)) throw InvalidInputError("cylinder radii must be > 0");
+Solid Solid::cylinder(const Vector3d& centre, const Matrix3d& rotation, double radius_u_mm,
+                      double radius_v_mm) {
+  if (!(radius_u_mm > 0) || !(radius_v_mm > 0))
+    throw InvalidInputError("cylinder radii must be > 0");
   Primitive p;
   p.kind = Kind::Cylinder;
   p.c = centre;
@@ -558,11 +582,14 @@ std::shared_ptr<Solid::Impl> combine(const Solid::Impl& a, const Solid::Impl& b,
 
 Solid Solid::operator&(const Solid& o) const { return Solid(combine(*impl_, *o.impl_, Node::And)); }
 Solid Solid::operator|(const Solid& o) const { return Solid(combine(*impl_, *o.impl_, Node::Or)); }
-Solid Solid::operator-(const Solid& o) const { return Solid(combine(*impl_, *o.impl_, Node::Minus)); }
+Solid Solid::operator-(const Solid& o) const {
+  return Solid(combine(*impl_, *o.impl_, Node::Minus));
+}
 
 Solid Solid::transformed(const Eigen::Affine3d& map) const {
   const Matrix3d L = map.linear();
-  if (std::abs(L.determinant()) < 1e-12) throw InvalidInputError("Solid::transformed: the map is not invertible");
+  if (std::abs(L.determinant()) < 1e-12)
+    throw InvalidInputError("Solid::transformed: the map is not invertible");
   auto out = std::make_shared<Impl>();
   out->root = impl_->root;
   out->crease_base = impl_->crease_base;
@@ -598,7 +625,8 @@ std::vector<SectionLoop> Solid::section(const Plane& plane, double max_spacing_m
       const Prim2& P = p2[static_cast<std::size_t>(a.prim)];
       int count;
       if (P.type == Prim2::Ellipse)
-        count = std::max(1, static_cast<int>(std::ceil(std::max(P.e.ra, P.e.rb) * (a.t1 - a.t0) / max_spacing_mm)));
+        count = std::max(1, static_cast<int>(std::ceil(std::max(P.e.ra, P.e.rb) * (a.t1 - a.t0) /
+                                                       max_spacing_mm)));
       else
         count = std::max(1, static_cast<int>(std::ceil((a.t1 - a.t0) / max_spacing_mm)));
       for (int k = 0; k < count; ++k) {
@@ -651,7 +679,9 @@ std::vector<double> breakpoints(const std::vector<Primitive>& prims, const Vecto
   }
   (void)sect;
   std::sort(bp.begin(), bp.end());
-  bp.erase(std::unique(bp.begin(), bp.end(), [](double a, double b) { return std::abs(a - b) < 1e-9; }), bp.end());
+  bp.erase(
+      std::unique(bp.begin(), bp.end(), [](double a, double b) { return std::abs(a - b) < 1e-9; }),
+      bp.end());
   return bp;
 }
 }  // namespace
@@ -688,7 +718,9 @@ double Solid::volume_ml(const Vector3d& axis_in) const {
   std::sort(bp.begin(), bp.end());
   // Breakpoints closer than 1e-6 mm are merged: a piece that thin only costs
   // evaluations (tanh-sinh copes with a kink that close to an end).
-  bp.erase(std::unique(bp.begin(), bp.end(), [](double a, double b) { return std::abs(a - b) < 1e-6; }), bp.end());
+  bp.erase(
+      std::unique(bp.begin(), bp.end(), [](double a, double b) { return std::abs(a - b) < 1e-6; }),
+      bp.end());
   // Tanh-sinh: exponential convergence on pieces with endpoint singularities.
   boost::math::quadrature::tanh_sinh<double> integrator(12);
   double total = 0;
@@ -792,7 +824,9 @@ SurfacePoint Solid::closest_surface_point(const Vector3d& x) const {
       // |y / a| (scaling by 1 / a shrinks distances by at most 1 / a_min):
       // when that is no nearer than the best so far, the foot (a bisection
       // to full precision) cannot win and is not computed.
-      if (std::isfinite(best) && q.semi.minCoeff() * std::abs(y.cwiseQuotient(q.semi).norm() - 1) >= best) continue;
+      if (std::isfinite(best) &&
+          q.semi.minCoeff() * std::abs(y.cwiseQuotient(q.semi).norm() - 1) >= best)
+        continue;
       foot = q.c + q.R * closest_on_axis_aligned<3>(q.semi, y);
     } else {
       const Vector3d d = x - q.c;
@@ -818,7 +852,8 @@ SurfacePoint Solid::closest_surface_point(const Vector3d& x) const {
   std::call_once(im.tree_once, [&] {
     im.crease_cloud = std::make_unique<PointCloud3>();
     im.crease_cloud->pts = im.crease_points();
-    im.crease_tree = std::make_unique<KdTree>(3, *im.crease_cloud, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+    im.crease_tree = std::make_unique<KdTree>(3, *im.crease_cloud,
+                                              nanoflann::KDTreeSingleIndexAdaptorParams(16));
     im.crease_tree->buildIndex();
   });
   if (!im.crease_cloud->pts.empty()) {
@@ -844,7 +879,9 @@ json Solid::to_json() const {
   json prims = json::array();
   for (const auto& q : impl_->prims) {
     json j;
-    j["kind"] = q.kind == Kind::Ellipsoid ? "ellipsoid" : q.kind == Kind::Cylinder ? "cylinder" : "half_space";
+    j["kind"] = q.kind == Kind::Ellipsoid  ? "ellipsoid"
+                : q.kind == Kind::Cylinder ? "cylinder"
+                                           : "half_space";
     j["c"] = {q.c.x(), q.c.y(), q.c.z()};
     if (q.kind == Kind::HalfSpace) {
       j["n"] = {q.n.x(), q.n.y(), q.n.z()};
@@ -869,15 +906,19 @@ Solid Solid::from_json(const json& j) {
     for (const auto& jp : j.at("primitives")) {
       Primitive p;
       const std::string kind = jp.at("kind").get<std::string>();
-      p.c = Vector3d(jp.at("c")[0].get<double>(), jp.at("c")[1].get<double>(), jp.at("c")[2].get<double>());
+      p.c = Vector3d(jp.at("c")[0].get<double>(), jp.at("c")[1].get<double>(),
+                     jp.at("c")[2].get<double>());
       if (kind == "half_space") {
         p.kind = Kind::HalfSpace;
-        p.n = Vector3d(jp.at("n")[0].get<double>(), jp.at("n")[1].get<double>(), jp.at("n")[2].get<double>());
+        p.n = Vector3d(jp.at("n")[0].get<double>(), jp.at("n")[1].get<double>(),
+                       jp.at("n")[2].get<double>());
       } else if (kind == "ellipsoid" || kind == "cylinder") {
         p.kind = kind == "ellipsoid" ? Kind::Ellipsoid : Kind::Cylinder;
         for (int r = 0; r < 3; ++r)
-          for (int c = 0; c < 3; ++c) p.M(r, c) = jp.at("M").at(static_cast<std::size_t>(3 * r + c)).get<double>();
-        if (std::abs(p.M.determinant()) < 1e-12) throw InvalidInputError("solid: singular primitive matrix");
+          for (int c = 0; c < 3; ++c)
+            p.M(r, c) = jp.at("M").at(static_cast<std::size_t>(3 * r + c)).get<double>();
+        if (std::abs(p.M.determinant()) < 1e-12)
+          throw InvalidInputError("solid: singular primitive matrix");
       } else {
         throw InvalidInputError("solid: unknown primitive kind '" + kind + "'");
       }
@@ -885,15 +926,20 @@ Solid Solid::from_json(const json& j) {
       impl->prims.push_back(p);
     }
     const int count = static_cast<int>(impl->prims.size());
-    std::function<std::shared_ptr<const Node>(const json&)> tree = [&](const json& t) -> std::shared_ptr<const Node> {
+    std::function<std::shared_ptr<const Node>(const json&)> tree =
+        [&](const json& t) -> std::shared_ptr<const Node> {
       auto n = std::make_shared<Node>();
       if (t.is_number_integer()) {
         n->prim = t.get<int>();
-        if (n->prim < 0 || n->prim >= count) throw InvalidInputError("solid: primitive index out of range");
+        if (n->prim < 0 || n->prim >= count)
+          throw InvalidInputError("solid: primitive index out of range");
         return n;
       }
       const std::string op = t.at("op").get<std::string>();
-      n->op = op == "and" ? Node::And : op == "or" ? Node::Or : op == "minus" ? Node::Minus : Node::Leaf;
+      n->op = op == "and"     ? Node::And
+              : op == "or"    ? Node::Or
+              : op == "minus" ? Node::Minus
+                              : Node::Leaf;
       if (n->op == Node::Leaf) throw InvalidInputError("solid: unknown operation '" + op + "'");
       n->a = tree(t.at("a"));
       n->b = tree(t.at("b"));

@@ -4,9 +4,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <optional>
-
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "metrics/core/errors.h"
 #include "metrics/core/json_fields.h"
@@ -18,7 +17,9 @@ using nlohmann::json;
 
 namespace {
 using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+double ms_since(Clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
 
 PointSetParams effective_point_params(const ContourSet& set, const ReconParams& params) {
   PointSetParams p = params.points;
@@ -32,20 +33,23 @@ PointSetParams effective_point_params(const ContourSet& set, const ReconParams& 
 }
 
 // A measured contour left out of the surface: never silently.
-std::string dropped_contour_warning(const std::string& at, const ContourStack& stack, const GraphCutResult& cut) {
+std::string dropped_contour_warning(const std::string& at, const ContourStack& stack,
+                                    const GraphCutResult& cut) {
   std::string slices;
   for (double pos : cut.dropped_plane_positions_mm) {
     char at_pos[48];
     std::snprintf(at_pos, sizeof at_pos, "at %.1f mm", pos);
     std::string name = std::string("the plane ") + at_pos;
     for (const auto& layer : stack.layers)
-      if (std::abs(layer.position_mm - pos) < 1e-6) name = "slice '" + layer.slice_id + "' " + at_pos;
+      if (std::abs(layer.position_mm - pos) < 1e-6)
+        name = "slice '" + layer.slice_id + "' " + at_pos;
     slices += (slices.empty() ? "" : ", ") + name;
   }
   char ml[32];
   std::snprintf(ml, sizeof ml, "%.2f", cut.dropped_inside_ml);
   return at + ", group " + stack.group + ": " + ml + " mL inside the contours of " + slices +
-         " is not connected to the rest of the cut and is left out of the surface (one closed component is kept)";
+         " is not connected to the rest of the cut and is left out of the surface (one closed "
+         "component is kept)";
 }
 
 void record_cut(const GraphCutResult& cut, GroupReconstruction& g, StageTimings& timings) {
@@ -66,8 +70,8 @@ void record_cut(const GraphCutResult& cut, GroupReconstruction& g, StageTimings&
 // Step 7 of the method on one group's cut surface: HC smoothing, isotropic
 // remeshing and the low-angle clean-up. Returns the validity of the result
 // when remeshing checked it.
-std::optional<MeshValidity> smooth_and_remesh(TriangleMesh& mesh, const ReconParams& params, GroupReconstruction& g,
-                                              StageTimings& timings) {
+std::optional<MeshValidity> smooth_and_remesh(TriangleMesh& mesh, const ReconParams& params,
+                                              GroupReconstruction& g, StageTimings& timings) {
   auto t = Clock::now();
   // Smoothing may fold thin wedges into self-intersections: the vertices
   // there keep their cut positions (see hc_smooth_intersection_free).
@@ -114,7 +118,8 @@ struct GroupSurface {
 
 // Steps 4-7 of the method on one group's stack.
 GroupSurface reconstruct_group(const ContourStack& stack, const PointSetParams& point_params,
-                               const ReconParams& params, const std::string& at, FrameReconstruction& r) {
+                               const ReconParams& params, const std::string& at,
+                               FrameReconstruction& r) {
   GroupSurface s;
   GroupReconstruction& g = s.record;
   g.name = stack.group;
@@ -144,7 +149,8 @@ GroupSurface reconstruct_group(const ContourStack& stack, const PointSetParams& 
     throw AlgorithmError(at + ", group " + stack.group + ": " + e.what());
   }
   record_cut(cut, g, r.timings);
-  if (!cut.dropped_plane_positions_mm.empty()) r.warnings.push_back(dropped_contour_warning(at, stack, cut));
+  if (!cut.dropped_plane_positions_mm.empty())
+    r.warnings.push_back(dropped_contour_warning(at, stack, cut));
   s.mesh = std::move(cut.surface);
   g.volume_cut_ml = mesh_volume_ml(s.mesh);
 
@@ -163,7 +169,8 @@ std::string structures_of(const GroupingParams& grouping) {
 
 }  // namespace
 
-std::vector<DensePointSet> frame_point_sets(const ContourSet& set, int frame_index, const ReconParams& params) {
+std::vector<DensePointSet> frame_point_sets(const ContourSet& set, int frame_index,
+                                            const ReconParams& params) {
   const Frame& frame = set.frame(frame_index);
   const PointSetParams pp = effective_point_params(set, params);
   std::vector<DensePointSet> out;
@@ -175,7 +182,8 @@ std::vector<DensePointSet> frame_point_sets(const ContourSet& set, int frame_ind
   return out;
 }
 
-FrameReconstruction reconstruct_frame(const ContourSet& set, int frame_index, const ReconParams& params) {
+FrameReconstruction reconstruct_frame(const ContourSet& set, int frame_index,
+                                      const ReconParams& params) {
   const auto t_start = Clock::now();
   const Frame& frame = set.frame(frame_index);
   const std::string at = "'" + set.source + "': frame " + std::to_string(frame_index);
@@ -190,7 +198,8 @@ FrameReconstruction reconstruct_frame(const ContourSet& set, int frame_index, co
     const ContourStack stack = build_stack(frame, group, set.source, params.stack);
     r.timings.stack_ms += ms_since(t);
     for (const auto& w : stack.warnings)
-      if (std::find(r.warnings.begin(), r.warnings.end(), w) == r.warnings.end()) r.warnings.push_back(w);
+      if (std::find(r.warnings.begin(), r.warnings.end(), w) == r.warnings.end())
+        r.warnings.push_back(w);
     if (stack.layers.empty()) continue;
     GroupSurface s = reconstruct_group(stack, point_params, params, at, r);
     r.groups.push_back(std::move(s.record));
@@ -210,7 +219,8 @@ FrameReconstruction reconstruct_frame(const ContourSet& set, int frame_index, co
   r.validity = checked.size() == 1 && checked[0] ? *checked[0] : check_validity(r.mesh);
   r.timings.validity_ms = ms_since(t);
   if (!r.validity.valid())
-    throw AlgorithmError(at + ": the reconstructed surface is not valid (" + r.validity.summary() + ")");
+    throw AlgorithmError(at + ": the reconstructed surface is not valid (" + r.validity.summary() +
+                         ")");
   // One group: r.mesh is that group's mesh, whose volume is computed.
   r.volume_ml = meshes.size() == 1 ? r.groups.front().volume_ml : mesh_volume_ml(r.mesh);
   r.area_mm2 = mesh_area_mm2(r.mesh);
@@ -243,13 +253,13 @@ std::vector<DensePointSet> frame_point_sets(const ContourSet& set, int frame_ind
 
 void to_json(json& j, const FrameReconstruction& r) {
   j = {{"frame", r.frame},
-          {"volume_ml", r.volume_ml},
-          {"area_mm2", r.area_mm2},
-          {"vertices", r.mesh.vertices.size()},
-          {"triangles", r.mesh.triangles.size()},
-          {"valid", r.validity.valid()},
-          {"disc_volume_ml", r.disc_volume_ml},
-          {"contoured_slices", r.contoured_slices},
+       {"volume_ml", r.volume_ml},
+       {"area_mm2", r.area_mm2},
+       {"vertices", r.mesh.vertices.size()},
+       {"triangles", r.mesh.triangles.size()},
+       {"valid", r.validity.valid()},
+       {"disc_volume_ml", r.disc_volume_ml},
+       {"contoured_slices", r.contoured_slices},
        {"timings", r.timings},
        {"warnings", r.warnings},
        {"groups", r.groups}};
@@ -272,16 +282,24 @@ void read_section(const json& j, T& p, const std::string& where) {
 }  // namespace
 
 json to_json(const ReconParams& p) {
-  return {{"groups", to_json(p.grouping)}, {"stack", p.stack},         {"points", p.points},
-          {"cut", p.cut},                  {"smoothing", p.smoothing}, {"remesh", p.remesh},
-          {"low_angle", p.low_angle},      {"disc_structures", p.disc_structures}};
+  return {{"groups", to_json(p.grouping)},
+          {"stack", p.stack},
+          {"points", p.points},
+          {"cut", p.cut},
+          {"smoothing", p.smoothing},
+          {"remesh", p.remesh},
+          {"low_angle", p.low_angle},
+          {"disc_structures", p.disc_structures}};
 }
 
 ReconParams recon_params_from_json(const json& j, const std::string& w) {
   ReconParams p;
   if (j.is_object() && j.contains("smooth"))
     throw InvalidInputError(w + ": 'smooth' is now 'smoothing': {\"enabled\": true|false}");
-  require_known_keys(j, {"groups", "stack", "points", "cut", "smoothing", "remesh", "low_angle", "disc_structures"}, w);
+  require_known_keys(
+      j,
+      {"groups", "stack", "points", "cut", "smoothing", "remesh", "low_angle", "disc_structures"},
+      w);
   if (j.contains("groups")) read_json(j["groups"], p.grouping, w);
   if (j.contains("stack")) read_section(j["stack"], p.stack, w + ".stack");
   if (j.contains("points")) read_section(j["points"], p.points, w + ".points");

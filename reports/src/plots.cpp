@@ -56,7 +56,8 @@ std::vector<unsigned char> grab(vtkRenderWindow* window) {
   png->Write();
   vtkUnsignedCharArray* data = png->GetResult();
   std::vector<unsigned char> out(static_cast<std::size_t>(data->GetNumberOfTuples()));
-  for (vtkIdType i = 0; i < data->GetNumberOfTuples(); ++i) out[static_cast<std::size_t>(i)] = data->GetValue(i);
+  for (vtkIdType i = 0; i < data->GetNumberOfTuples(); ++i)
+    out[static_cast<std::size_t>(i)] = data->GetValue(i);
   return out;
 }
 
@@ -101,7 +102,8 @@ ChartCanvas new_chart(const PlotSpec& spec) {
   return c;
 }
 
-const unsigned char kColours[][3] = {{31, 119, 180}, {214, 39, 40}, {44, 160, 44}, {255, 127, 14}, {148, 103, 189}, {140, 86, 75}, {127, 127, 127}};
+const unsigned char kColours[][3] = {{31, 119, 180},  {214, 39, 40}, {44, 160, 44},  {255, 127, 14},
+                                     {148, 103, 189}, {140, 86, 75}, {127, 127, 127}};
 }  // namespace
 
 std::vector<unsigned char> plot_png(const PlotSpec& spec, const std::vector<Series>& series) {
@@ -125,16 +127,20 @@ std::vector<unsigned char> plot_png(const PlotSpec& spec, const std::vector<Seri
     tables.push_back(table);
     vtkPlot* plot = chart->AddPlot(s.line ? vtkChart::LINE : vtkChart::POINTS);
     plot->SetInputData(table, 0, 1);
-    const auto* c = kColours[static_cast<std::size_t>(s.colour >= 0 ? s.colour : static_cast<int>(k)) % 7];
+    const auto* c =
+        kColours[static_cast<std::size_t>(s.colour >= 0 ? s.colour : static_cast<int>(k)) % 7];
     plot->SetColor(c[0], c[1], c[2], 255);
     plot->SetWidth(s.line ? 2.0f : 1.0f);
-    static const int kPatterns[] = {vtkPen::SOLID_LINE, vtkPen::DASH_LINE, vtkPen::DOT_LINE, vtkPen::DASH_DOT_LINE};
-    if (s.line) plot->GetPen()->SetLineType(kPatterns[static_cast<std::size_t>(std::max(0, s.pattern)) % 4]);
+    static const int kPatterns[] = {vtkPen::SOLID_LINE, vtkPen::DASH_LINE, vtkPen::DOT_LINE,
+                                    vtkPen::DASH_DOT_LINE};
+    if (s.line)
+      plot->GetPen()->SetLineType(kPatterns[static_cast<std::size_t>(std::max(0, s.pattern)) % 4]);
   }
   return grab(view->GetRenderWindow());
 }
 
-std::vector<unsigned char> histogram_png(const PlotSpec& spec, const std::vector<int>& counts, double lo, double hi) {
+std::vector<unsigned char> histogram_png(const PlotSpec& spec, const std::vector<int>& counts,
+                                         double lo, double hi) {
   if (!can_render() || counts.empty()) return {};
   auto [view, chart] = new_chart(spec);
   vtkNew<vtkTable> table;
@@ -155,8 +161,8 @@ std::vector<unsigned char> histogram_png(const PlotSpec& spec, const std::vector
   return grab(view->GetRenderWindow());
 }
 
-std::vector<unsigned char> render_mesh_png(const TriangleMesh& mesh, const std::string& scalar, double lo, double hi,
-                                           const std::string& title) {
+std::vector<unsigned char> render_mesh_png(const TriangleMesh& mesh, const std::string& scalar,
+                                           double lo, double hi, const std::string& title) {
   if (!can_render() || mesh.empty()) return {};
   const auto poly = to_vtk_polydata(mesh);
   const auto it = mesh.point_data.find(scalar);
@@ -219,7 +225,8 @@ std::vector<unsigned char> render_mesh_png(const TriangleMesh& mesh, const std::
 
 std::string base64(const std::vector<unsigned char>& bytes) {
   std::string out(bytes.size() * 4 / 3 + 8, '\0');
-  const std::size_t n = vtksysBase64_Encode(bytes.data(), bytes.size(), reinterpret_cast<unsigned char*>(out.data()), 0);
+  const std::size_t n = vtksysBase64_Encode(bytes.data(), bytes.size(),
+                                            reinterpret_cast<unsigned char*>(out.data()), 0);
   out.resize(n);
   return out;
 }

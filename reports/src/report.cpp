@@ -1,11 +1,10 @@
 #include "reports/report.h"
 
-#include <sys/utsname.h>
-
 #include <CGAL/version.h>
-#include <boost/version.hpp>
+#include <sys/utsname.h>
 #include <vtkVersionMacros.h>
 
+#include <boost/version.hpp>
 #include <chrono>
 #include <ctime>
 #include <fstream>
@@ -15,8 +14,8 @@
 #include <sstream>
 
 #include "metrics/core/atomic_file.h"
-#include "metrics/distance.h"
 #include "metrics/core/errors.h"
+#include "metrics/distance.h"
 #include "reports/plots.h"
 #include "sections.h"
 #include "studies/study.h"
@@ -55,15 +54,18 @@ void write_completeness(const Run& run, Doc& doc, ReportSummary& summary) {
   for (const auto& c : results) failed += c.status != "ok";
   {
     std::ostringstream os;
-    os << results.size() << " cases (" << units.size() << " frames x " << methods.size() << " methods), " << failed
-       << " failed. Reference: " << reference << ".";
+    os << results.size() << " cases (" << units.size() << " frames x " << methods.size()
+       << " methods), " << failed << " failed. Reference: " << reference << ".";
     if (study_json.contains("cohort") && study_json.contains("phantom")) {
       const int frames = study_json["phantom"].value("motion", json::object()).value("frames", 25);
-      const std::size_t variants = study_json.contains("variants") ? study_json["variants"].size() : 1;
+      const std::size_t variants =
+          study_json.contains("variants") ? study_json["variants"].size() : 1;
       const int per_subject = study_json.value("frames", "all") == "ed-es" ? 2 : frames;
-      summary.expected_cases = static_cast<int>(cohort.size() * variants * static_cast<std::size_t>(per_subject) * methods.size());
+      summary.expected_cases = static_cast<int>(
+          cohort.size() * variants * static_cast<std::size_t>(per_subject) * methods.size());
       if (summary.expected_cases > summary.cases)
-        os << " PARTIAL RUN: " << summary.cases << " of " << summary.expected_cases << " cases are done; the figures below show what is there.";
+        os << " PARTIAL RUN: " << summary.cases << " of " << summary.expected_cases
+           << " cases are done; the figures below show what is there.";
     }
     doc.p(os.str());
   }
@@ -76,24 +78,31 @@ void write_subjects(const Run& run, Doc& doc) {
     doc.h(2, "Table I: subjects");
     std::vector<std::vector<std::string>> rows;
     for (const auto& s : cohort)
-      rows.push_back({s["id"].get<std::string>(), s["sex"].get<std::string>(), std::to_string(s["age_years"].get<int>()),
-                      num(s["bsa_m2"].get<double>(), 1), num(s["rr_ms"].get<double>(), 0), num(s["edv_ml"].get<double>(), 1),
+      rows.push_back({s["id"].get<std::string>(), s["sex"].get<std::string>(),
+                      std::to_string(s["age_years"].get<int>()), num(s["bsa_m2"].get<double>(), 1),
+                      num(s["rr_ms"].get<double>(), 0), num(s["edv_ml"].get<double>(), 1),
                       num(s["esv_ml"].get<double>(), 1)});
-    doc.table({"Patient", "Gender", "Age", "BSA (m^2)", "RR (ms)", "target EDV (mL)", "target ESV (mL)"}, rows);
+    doc.table(
+        {"Patient", "Gender", "Age", "BSA (m^2)", "RR (ms)", "target EDV (mL)", "target ESV (mL)"},
+        rows);
   }
 }
 
 // Figures: scatter and Bland-Altman per method against the reference.
-void write_agreement_figures(const Run& run, const std::vector<studies::AgreementRow>& rows, const json& subjects, Doc& doc) {
+void write_agreement_figures(const Run& run, const std::vector<studies::AgreementRow>& rows,
+                             const json& subjects, Doc& doc) {
   const std::string& reference = run.reference;
   std::map<std::string, std::map<std::string, std::pair<double, double>>> vols;
   for (const auto& s : subjects)
-    vols[s["method"].get<std::string>()][s["subject"].get<std::string>() + "/" + s["variant"].get<std::string>()] = {
-        s["edv_ml"].get<double>(), s["esv_ml"].get<double>()};
+    vols[s["method"].get<std::string>()]
+        [s["subject"].get<std::string>() + "/" + s["variant"].get<std::string>()] = {
+            s["edv_ml"].get<double>(), s["esv_ml"].get<double>()};
   doc.h(2, "Figures");
   int fig = 0;
   for (const auto& r : rows) {
-    if (!r.computed || (r.against != reference && fig > 0 && r.against == "truth" && reference != "truth" && fig > 8)) continue;
+    if (!r.computed || (r.against != reference && fig > 0 && r.against == "truth" &&
+                        reference != "truth" && fig > 8))
+      continue;
     std::vector<double> x, y;
     for (const auto& [id, v] : vols[r.method]) {
       auto it = vols[r.against].find(id);
@@ -101,26 +110,34 @@ void write_agreement_figures(const Run& run, const std::vector<studies::Agreemen
       x.push_back(r.phase == "ED" ? v.first : v.second);
       y.push_back(r.phase == "ED" ? it->second.first : it->second.second);
     }
-    const double lo = std::min(*std::min_element(x.begin(), x.end()), *std::min_element(y.begin(), y.end()));
-    const double hi = std::max(*std::max_element(x.begin(), x.end()), *std::max_element(y.begin(), y.end()));
+    const double lo =
+        std::min(*std::min_element(x.begin(), x.end()), *std::min_element(y.begin(), y.end()));
+    const double hi =
+        std::max(*std::max_element(x.begin(), x.end()), *std::max_element(y.begin(), y.end()));
     const auto& reg = r.stats.regression;
-    PlotSpec sp{r.phase + " volume: " + r.method + " vs " + r.against, r.against + " (mL)", r.method + " (mL)"};
+    PlotSpec sp{r.phase + " volume: " + r.method + " vs " + r.against, r.against + " (mL)",
+                r.method + " (mL)"};
     // x axis: the reference; y: the method. Regression of method on reference.
     std::vector<double> xr = {lo, hi};
-    const double slope = 1.0 / (reg.slope == 0 ? 1 : reg.slope), icpt = -reg.intercept / (reg.slope == 0 ? 1 : reg.slope);
+    const double slope = 1.0 / (reg.slope == 0 ? 1 : reg.slope),
+                 icpt = -reg.intercept / (reg.slope == 0 ? 1 : reg.slope);
     doc.image("scatter_" + std::to_string(fig), sp.title,
-              plot_png(sp, {{"cases", y, x, false}, {"identity", xr, xr, true},
+              plot_png(sp, {{"cases", y, x, false},
+                            {"identity", xr, xr, true},
                             {"regression", xr, {slope * lo + icpt, slope * hi + icpt}, true}}));
     std::vector<double> means, diffs;
     for (std::size_t i = 0; i < x.size(); ++i) {
       means.push_back(0.5 * (x[i] + y[i]));
       diffs.push_back(x[i] - y[i]);
     }
-    const double mlo = *std::min_element(means.begin(), means.end()), mhi = *std::max_element(means.begin(), means.end());
+    const double mlo = *std::min_element(means.begin(), means.end()),
+                 mhi = *std::max_element(means.begin(), means.end());
     const auto& ba = r.stats.bland_altman;
-    PlotSpec bs{r.phase + " Bland-Altman: " + r.method + " - " + r.against, "mean of the two (mL)", "difference (mL)"};
+    PlotSpec bs{r.phase + " Bland-Altman: " + r.method + " - " + r.against, "mean of the two (mL)",
+                "difference (mL)"};
     doc.image("bland_altman_" + std::to_string(fig), bs.title,
-              plot_png(bs, {{"cases", means, diffs, false}, {"bias", {mlo, mhi}, {ba.bias, ba.bias}, true},
+              plot_png(bs, {{"cases", means, diffs, false},
+                            {"bias", {mlo, mhi}, {ba.bias, ba.bias}, true},
                             {"lower limit", {mlo, mhi}, {ba.lower_limit, ba.lower_limit}, true},
                             {"upper limit", {mlo, mhi}, {ba.upper_limit, ba.upper_limit}, true}}));
     ++fig;
@@ -132,23 +149,28 @@ void write_volume_curves(const json& subjects, Doc& doc) {
   std::map<std::string, std::vector<Series>> curves;
   std::map<std::string, std::string> marks;
   for (const auto& s : subjects) {
-    const std::string id = s["subject"].get<std::string>() + " / " + s["variant"].get<std::string>();
+    const std::string id =
+        s["subject"].get<std::string>() + " / " + s["variant"].get<std::string>();
     if (curves.size() >= 4 && !curves.count(id)) continue;
     Series se{s["method"].get<std::string>(), {}, {}, true};
     for (const auto& f : s["frames"]) se.x.push_back(f.get<double>());
     for (const auto& v : s["volume_ml"]) se.y.push_back(v.get<double>());
     if (se.x.size() < 3) continue;
     curves[id].push_back(se);
-    marks[id] += s["method"].get<std::string>() + ": ED " + std::to_string(s["ed_frame"].get<int>()) + ", ES " +
-                 std::to_string(s["es_frame"].get<int>()) + ", EF " + num(s["ef_percent"].get<double>()) + " %; ";
+    marks[id] += s["method"].get<std::string>() + ": ED " +
+                 std::to_string(s["ed_frame"].get<int>()) + ", ES " +
+                 std::to_string(s["es_frame"].get<int>()) + ", EF " +
+                 num(s["ef_percent"].get<double>()) + " %; ";
     // ED and ES marked as points.
     curves[id].push_back({s["method"].get<std::string>() + " ED/ES",
                           {s["ed_frame"].get<double>(), s["es_frame"].get<double>()},
-                          {s["edv_ml"].get<double>(), s["esv_ml"].get<double>()}, false});
+                          {s["edv_ml"].get<double>(), s["esv_ml"].get<double>()},
+                          false});
   }
   int k = 0;
   for (const auto& [id, series] : curves) {
-    doc.image("curve_" + std::to_string(k++), "Volume over the cycle, " + id + " (" + marks[id] + ")",
+    doc.image("curve_" + std::to_string(k++),
+              "Volume over the cycle, " + id + " (" + marks[id] + ")",
               plot_png({"Volume-time curve: " + id, "frame", "volume (mL)"}, series));
   }
 }
@@ -168,9 +190,11 @@ void write_quality_histograms(const Run& run, Doc& doc) {
   }
   if (!angles.empty()) {
     doc.image("quality_radius_ratio", "Fig. 11(a): radius ratio of all triangles (1 = equilateral)",
-              histogram_png({"Triangle quality: radius ratio", "radius ratio", "triangles"}, radius, 1, 3));
-    doc.image("quality_angles", "Fig. 11(b): distribution of all triangle angles",
-              histogram_png({"Triangle angle distribution", "angle (deg)", "angles"}, angles, 0, 180));
+              histogram_png({"Triangle quality: radius ratio", "radius ratio", "triangles"}, radius,
+                            1, 3));
+    doc.image(
+        "quality_angles", "Fig. 11(b): distribution of all triangle angles",
+        histogram_png({"Triangle angle distribution", "angle (deg)", "angles"}, angles, 0, 180));
   }
 }
 
@@ -181,18 +205,24 @@ void write_error_against_spacing(const Run& run, Doc& doc) {
   if (study_json.contains("variants")) {
     std::map<std::string, double> spacing_of;
     std::map<std::string, std::string> family_of;
-    const double base_spacing = study_json["phantom"].value("acquisition", json::object()).value("slice_thickness_mm", 8.0);
+    const double base_spacing =
+        study_json["phantom"].value("acquisition", json::object()).value("slice_thickness_mm", 8.0);
     for (const auto& v : study_json["variants"]) {
       const auto ph = v.value("phantom", json::object());
       const auto acq = ph.value("acquisition", json::object());
-      spacing_of[v["name"].get<std::string>()] = acq.value("slice_thickness_mm", base_spacing) + acq.value("slice_gap_mm", 0.0);
-      family_of[v["name"].get<std::string>()] = ph.value("family", study_json["phantom"].value("family", "")) +
-                                                (acq.value("mode", std::string("exact")) == "exact" ? "" : " (" + acq.value("mode", std::string("")) + ")");
+      spacing_of[v["name"].get<std::string>()] =
+          acq.value("slice_thickness_mm", base_spacing) + acq.value("slice_gap_mm", 0.0);
+      family_of[v["name"].get<std::string>()] =
+          ph.value("family", study_json["phantom"].value("family", "")) +
+          (acq.value("mode", std::string("exact")) == "exact"
+               ? ""
+               : " (" + acq.value("mode", std::string("")) + ")");
     }
     std::set<double> distinct;
     for (const auto& [k, v] : spacing_of) distinct.insert(v);
     if (distinct.size() > 1) {
-      std::map<std::string, std::map<double, std::pair<double, int>>> acc;  // family/method -> spacing -> (sum |err|, n)
+      std::map<std::string, std::map<double, std::pair<double, int>>>
+          acc;  // family/method -> spacing -> (sum |err|, n)
       for (const auto& c : results) {
         const double e = value(c, "error_percent");
         if (c.status != "ok" || !std::isfinite(e) || !spacing_of.count(c.variant)) continue;
@@ -221,8 +251,11 @@ void write_error_against_spacing(const Run& run, Doc& doc) {
         series.push_back(s);
       }
       if (!series.empty())
-        doc.image("error_vs_spacing", "Mean absolute volume error against slice spacing, per phantom family and method",
-                  plot_png({"Volume error vs slice spacing", "slice spacing (mm)", "mean |volume error| (%)", 900, 560}, series));
+        doc.image("error_vs_spacing",
+                  "Mean absolute volume error against slice spacing, per phantom family and method",
+                  plot_png({"Volume error vs slice spacing", "slice spacing (mm)",
+                            "mean |volume error| (%)", 900, 560},
+                           series));
     }
   }
 }
@@ -240,9 +273,12 @@ void write_sweep_curves(const Run& run, Doc& doc) {
     for (const auto& m : study_json["methods"]) methods.push_back(m.value("name", std::string()));
     std::set<double> spacings;
     for (const auto& v : study_json["variants"])
-      spacings.insert(v.value("phantom", json::object()).value("acquisition", json::object()).value("slice_thickness_mm", 0.0));
+      spacings.insert(v.value("phantom", json::object())
+                          .value("acquisition", json::object())
+                          .value("slice_thickness_mm", 0.0));
     if (spacings.size() <= 1 && (variants.size() > 1 || methods.size() > 2)) {
-      std::map<std::pair<std::string, std::string>, std::pair<double, int>> acc;  // (variant, method) -> (sum |err|, n)
+      std::map<std::pair<std::string, std::string>, std::pair<double, int>>
+          acc;  // (variant, method) -> (sum |err|, n)
       for (const auto& c : results) {
         const double e = value(c, "error_percent");
         if (c.status != "ok" || !std::isfinite(e)) continue;
@@ -250,10 +286,12 @@ void write_sweep_curves(const Run& run, Doc& doc) {
         a.first += std::abs(e);
         a.second++;
       }
-      auto curve = [&](const std::string& name, const std::vector<std::string>& along, bool along_variants) {
+      auto curve = [&](const std::string& name, const std::vector<std::string>& along,
+                       bool along_variants) {
         Series s{name, {}, {}, true};
         for (std::size_t i = 0; i < along.size(); ++i) {
-          const auto key = along_variants ? std::make_pair(along[i], name) : std::make_pair(name, along[i]);
+          const auto key =
+              along_variants ? std::make_pair(along[i], name) : std::make_pair(name, along[i]);
           if (auto it = acc.find(key); it != acc.end()) {
             s.x.push_back(static_cast<double>(i));
             s.y.push_back(it->second.first / it->second.second);
@@ -264,15 +302,19 @@ void write_sweep_curves(const Run& run, Doc& doc) {
       if (variants.size() > 1) {
         std::vector<Series> series;
         for (const auto& m : methods) series.push_back(curve(m, variants, true));
-        PlotSpec spec{"Sweep over variants", "variant", "mean |volume error| (%)", 1000, 560, variants};
-        doc.image("sweep_variants", "Mean absolute volume error for each variant of the study, one line per method",
+        PlotSpec spec{
+            "Sweep over variants", "variant", "mean |volume error| (%)", 1000, 560, variants};
+        doc.image("sweep_variants",
+                  "Mean absolute volume error for each variant of the study, one line per method",
                   plot_png(spec, series));
       }
       if (methods.size() > 2) {
         std::vector<Series> series;
         for (const auto& v : variants) series.push_back(curve(v, methods, false));
-        PlotSpec spec{"Sweep over methods", "method", "mean |volume error| (%)", 1000, 560, methods};
-        doc.image("sweep_methods", "Mean absolute volume error for each method of the study, one line per variant",
+        PlotSpec spec{
+            "Sweep over methods", "method", "mean |volume error| (%)", 1000, 560, methods};
+        doc.image("sweep_methods",
+                  "Mean absolute volume error for each method of the study, one line per variant",
                   plot_png(spec, series));
       }
     }
@@ -294,11 +336,14 @@ void write_model_render(const Run& run, const ReportParams& params, Doc& doc) {
         auto r = recon::reconstruct_frame(series.contours, series.truth.ed_frame, gc->params);
         const auto shape = series.truth.frame_shape(series.truth.ed_frame);
         std::vector<double> d;
-        for (const auto& v : r.mesh.vertices) d.push_back(shape->closest_surface_point(v).signed_distance_mm);
+        for (const auto& v : r.mesh.vertices)
+          d.push_back(shape->closest_surface_point(v).signed_distance_mm);
         r.mesh.point_data["distance_to_truth_mm"] = d;
-        doc.image("model", "Reconstructed model (" + study.subjects[0].id + ", " + study.variants[0].name +
-                               ", ED), three views, coloured by signed distance to the true surface (mm)",
-                  render_mesh_png(r.mesh, "distance_to_truth_mm", -2, 2, study.subjects[0].id + " ED, " + gc->name));
+        doc.image("model",
+                  "Reconstructed model (" + study.subjects[0].id + ", " + study.variants[0].name +
+                      ", ED), three views, coloured by signed distance to the true surface (mm)",
+                  render_mesh_png(r.mesh, "distance_to_truth_mm", -2, 2,
+                                  study.subjects[0].id + " ED, " + gc->name));
       }
     } catch (const std::exception& e) {
       doc.p(std::string("Model render skipped: ") + e.what());
@@ -326,12 +371,15 @@ void write_warnings(const Run& run, Doc& doc) {
     doc.h(2, "Reconstruction warnings");
     std::ostringstream os;
     os << listed.size() << " warnings in " << cases_warned << " cases; " << left_out
-       << " of them a measured contour left out of the surface (not connected to the rest of the cut).";
+       << " of them a measured contour left out of the surface (not connected to the rest of the "
+          "cut).";
     constexpr std::size_t kShown = 25;
-    if (listed.size() > kShown) os << " The first " << kShown << " are listed; all are in results.jsonl.";
+    if (listed.size() > kShown)
+      os << " The first " << kShown << " are listed; all are in results.jsonl.";
     doc.p(os.str());
     std::vector<std::vector<std::string>> rows;
-    for (std::size_t i = 0; i < listed.size() && i < kShown; ++i) rows.push_back({esc(listed[i].first), esc(listed[i].second)});
+    for (std::size_t i = 0; i < listed.size() && i < kShown; ++i)
+      rows.push_back({esc(listed[i].first), esc(listed[i].second)});
     doc.table({"case", "warning"}, rows);
   }
 }
@@ -347,16 +395,19 @@ void write_provenance(const Run& run, const ReportParams& params, Doc& doc) {
   char date[64];
   std::strftime(date, sizeof date, "%Y-%m-%d %H:%M:%S UTC", std::gmtime(&now));
   std::ostringstream boost;
-  boost << BOOST_VERSION / 100000 << "." << BOOST_VERSION / 100 % 1000 << "." << BOOST_VERSION % 100;
-  doc.table({"item", "value"},
-            {{"rvbench", params.version + " (commit " + params.commit + ")"},
-             {"study file hash (FNV-1a of study.json)", fnv1a(read_text_file(run_dir / "study.json"))},
-             {"seed", std::to_string(study_json.value("seed", 0))},
-             {"libraries", std::string("CGAL ") + CGAL_VERSION_STR + ", VTK " + VTK_VERSION + ", Boost " + boost.str() +
-                               ", TetGen 1.5, maxflow 3"},
-             {"generated", date},
-             {"machine", std::string(u.sysname) + " " + u.release + " " + u.machine + " (" + u.nodename + ")"},
-             {"results", fs::absolute(run_dir).string()}});
+  boost << BOOST_VERSION / 100000 << "." << BOOST_VERSION / 100 % 1000 << "."
+        << BOOST_VERSION % 100;
+  doc.table(
+      {"item", "value"},
+      {{"rvbench", params.version + " (commit " + params.commit + ")"},
+       {"study file hash (FNV-1a of study.json)", fnv1a(read_text_file(run_dir / "study.json"))},
+       {"seed", std::to_string(study_json.value("seed", 0))},
+       {"libraries", std::string("CGAL ") + CGAL_VERSION_STR + ", VTK " + VTK_VERSION + ", Boost " +
+                         boost.str() + ", TetGen 1.5, maxflow 3"},
+       {"generated", date},
+       {"machine",
+        std::string(u.sysname) + " " + u.release + " " + u.machine + " (" + u.nodename + ")"},
+       {"results", fs::absolute(run_dir).string()}});
 }
 
 }  // namespace
@@ -370,10 +421,13 @@ ReportSummary write_report(const fs::path& run_dir, const ReportParams& params) 
   fs::create_directories(doc.dir);
   const json& study_json = run.study;
   const std::string name = study_json.value("name", "study");
-  doc.html << "<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>rvbench report: " << esc(name)
+  doc.html << "<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>rvbench report: "
+           << esc(name)
            << "</title><style>body{font-family:sans-serif;max-width:1250px;margin:auto;padding:1em}"
-              "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:3px 8px;text-align:right}"
-              "th{background:#eee}figure{display:inline-block;margin:0.5em}img{max-width:100%}.missing{color:#a00}"
+              "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:3px "
+              "8px;text-align:right}"
+              "th{background:#eee}figure{display:inline-block;margin:0.5em}img{max-width:100%}."
+              "missing{color:#a00}"
               "</style></head><body>\n";
   doc.h(1, "rvbench report: " + name);
   if (study_json.contains("description")) doc.p(study_json["description"].get<std::string>());

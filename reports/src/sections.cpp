@@ -19,10 +19,14 @@ using studies::CaseResult;
 std::string esc(const std::string& s) {
   std::string o;
   for (char c : s) {
-    if (c == '<') o += "&lt;";
-    else if (c == '>') o += "&gt;";
-    else if (c == '&') o += "&amp;";
-    else o += c;
+    if (c == '<')
+      o += "&lt;";
+    else if (c == '>')
+      o += "&gt;";
+    else if (c == '&')
+      o += "&amp;";
+    else
+      o += c;
   }
   return o;
 }
@@ -47,7 +51,8 @@ void Doc::p(const std::string& text) {
   html << "<p>" << esc(text) << "</p>\n";
   md << text << "\n\n";
 }
-void Doc::table(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows) {
+void Doc::table(const std::vector<std::string>& header,
+                const std::vector<std::vector<std::string>>& rows) {
   html << "<table><tr>";
   for (const auto& c : header) html << "<th>" << c << "</th>";
   html << "</tr>\n";
@@ -69,9 +74,11 @@ void Doc::table(const std::vector<std::string>& header, const std::vector<std::v
   }
   md << "\n";
 }
-void Doc::image(const std::string& name, const std::string& caption, const std::vector<unsigned char>& png) {
+void Doc::image(const std::string& name, const std::string& caption,
+                const std::vector<unsigned char>& png) {
   if (png.empty()) {
-    const std::string note = "[" + caption + ": not rendered, no display available; run under xvfb-run]";
+    const std::string note =
+        "[" + caption + ": not rendered, no display available; run under xvfb-run]";
     html << "<p class=\"missing\">" << esc(note) << "</p>\n";
     md << note << "\n\n";
     return;
@@ -89,27 +96,35 @@ void Doc::image(const std::string& name, const std::string& caption, const std::
 }
 
 double value(const CaseResult& c, const char* key, double fallback) {
-  return c.values.contains(key) && c.values[key].is_number() ? c.values[key].get<double>() : fallback;
+  return c.values.contains(key) && c.values[key].is_number() ? c.values[key].get<double>()
+                                                             : fallback;
 }
 
 Run load_run(const fs::path& run_dir) {
   Run run;
   run.dir = run_dir;
   if (!fs::exists(run_dir / "study.json"))
-    throw InvalidInputError("'" + run_dir.string() + "' is not a study run folder (no study.json); run 'rvbench study run' first");
+    throw InvalidInputError(
+        "'" + run_dir.string() +
+        "' is not a study run folder (no study.json); run 'rvbench study run' first");
   try {
     run.study = json::parse(read_text_file(run_dir / "study.json"));
   } catch (const json::exception& e) {
-    throw InvalidInputError("'" + (run_dir / "study.json").string() + "': unreadable (" + e.what() + ")");
+    throw InvalidInputError("'" + (run_dir / "study.json").string() + "': unreadable (" + e.what() +
+                            ")");
   }
   if (run.study.value("version", 0) != studies::kStudyFormatVersion)
     throw InvalidInputError("'" + run_dir.string() + "': results of study format version " +
-                            std::to_string(run.study.value("version", 0)) + "; this build reports version " +
+                            std::to_string(run.study.value("version", 0)) +
+                            "; this build reports version " +
                             std::to_string(studies::kStudyFormatVersion) + " (rerun the study)");
   run.results = studies::read_case_results(run_dir);
-  if (run.results.empty()) throw InvalidInputError("'" + run_dir.string() + "': no finished cases yet");
+  if (run.results.empty())
+    throw InvalidInputError("'" + run_dir.string() + "': no finished cases yet");
   run.reference = run.study.value("reference", "truth");
-  run.cohort = fs::exists(run_dir / "cohort.json") ? json::parse(read_text_file(run_dir / "cohort.json")) : json::array();
+  run.cohort = fs::exists(run_dir / "cohort.json")
+                   ? json::parse(read_text_file(run_dir / "cohort.json"))
+                   : json::array();
   return run;
 }
 
@@ -124,16 +139,27 @@ void write_ed_es_table(const std::vector<studies::AgreementRow>& rows, Doc& doc)
         continue;
       }
       const auto& a = r.stats;
-      t.push_back({r.phase, r.method, r.against, std::to_string(a.n), num(a.mean_x) + " &plusmn; " + num(a.sd_x),
-                   num(a.mean_y) + " &plusmn; " + num(a.sd_y), num(a.pearson.r, 3), p_value(a.pearson.p),
-                   std::string("[").append(num(a.pearson.ci_low, 3)).append(", ").append(num(a.pearson.ci_high, 3)).append("]"),  // not "[" + ...: g++ 12's -Wrestrict false positive
-                   num(a.bland_altman.bias) + " [" + num(a.bland_altman.lower_limit) + ", " + num(a.bland_altman.upper_limit) + "]",
+      t.push_back({r.phase, r.method, r.against, std::to_string(a.n),
+                   num(a.mean_x) + " &plusmn; " + num(a.sd_x),
+                   num(a.mean_y) + " &plusmn; " + num(a.sd_y), num(a.pearson.r, 3),
+                   p_value(a.pearson.p),
+                   std::string("[")
+                       .append(num(a.pearson.ci_low, 3))
+                       .append(", ")
+                       .append(num(a.pearson.ci_high, 3))
+                       .append("]"),  // not "[" + ...: g++ 12's -Wrestrict false positive
+                   num(a.bland_altman.bias) + " [" + num(a.bland_altman.lower_limit) + ", " +
+                       num(a.bland_altman.upper_limit) + "]",
                    num(a.icc.icc_3_1, 3)});
     }
-    doc.table({"", "method (mL)", "against (mL)", "n", "method mean &plusmn; SD", "reference mean &plusmn; SD", "Pearson r",
-               "exact p", "95 % CI of r", "Bland-Altman bias [95 % limits]", "ICC(3,1)"},
+    doc.table({"", "method (mL)", "against (mL)", "n", "method mean &plusmn; SD",
+               "reference mean &plusmn; SD", "Pearson r", "exact p", "95 % CI of r",
+               "Bland-Altman bias [95 % limits]", "ICC(3,1)"},
               t);
-    doc.p("p values are exact two-sided values from Student's t with n - 2 degrees of freedom; \"P<0.0001\" appears only where p is below it. With n = 10, r = 0.89 gives p of about 6e-4.");
+    doc.p(
+        "p values are exact two-sided values from Student's t with n - 2 degrees of freedom; "
+        "\"P<0.0001\" appears only where p is below it. With n = 10, r = 0.89 gives p of about "
+        "6e-4.");
   }
 }
 
@@ -170,15 +196,17 @@ void write_accuracy(const Run& run, Doc& doc) {
         sphere += c->values["genus"].get<int>() == 0 ? 1 : 0;
       }
     }
-    t.push_back({k.first, k.second, std::to_string(cs.size()), std::to_string(static_cast<int>(cs.size()) - ok),
-                 n ? num(err / n, 2) : "-", n ? num(abs_err / n, 2) : "-", nd ? num(haus / nd, 2) : "-",
+    t.push_back({k.first, k.second, std::to_string(cs.size()),
+                 std::to_string(static_cast<int>(cs.size()) - ok), n ? num(err / n, 2) : "-",
+                 n ? num(abs_err / n, 2) : "-", nd ? num(haus / nd, 2) : "-",
                  nd ? num(meand / nd, 2) : "-", ok ? num(100.0 * valid / ok, 1) : "-",
                  ng ? num(100.0 * sphere / ng, 1) : "-", nq ? num(100 * share30 / nq, 1) : "-"});
   }
   doc.h(2, "Accuracy, validity and mesh quality per configuration");
-  doc.table({"variant", "method", "cases", "failed", "mean error %", "mean |error| %", "mean Hausdorff mm",
-             "mean distance mm", "valid %", "genus 0 %", "triangles >= 30 deg %"},
-            t);
+  doc.table(
+      {"variant", "method", "cases", "failed", "mean error %", "mean |error| %",
+       "mean Hausdorff mm", "mean distance mm", "valid %", "genus 0 %", "triangles >= 30 deg %"},
+      t);
 }
 
 // Timings.

@@ -4,11 +4,10 @@
 // report and the validation page share.
 #include <cmath>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "studies/study.h"
 
@@ -30,9 +29,11 @@ struct Doc {
   void h(int level, const std::string& text);
   void p(const std::string& text);
   /// Cells are HTML (entities such as &plusmn; are kept in the Markdown too).
-  void table(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows);
+  void table(const std::vector<std::string>& header,
+             const std::vector<std::vector<std::string>>& rows);
   /// An empty `png` writes a note that no display was available.
-  void image(const std::string& name, const std::string& caption, const std::vector<unsigned char>& png);
+  void image(const std::string& name, const std::string& caption,
+             const std::vector<unsigned char>& png);
 };
 
 /// What every section reads: the run's study file, cases and cohort.

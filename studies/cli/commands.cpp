@@ -28,28 +28,31 @@ json parse_json_argument(const std::string& text, const std::string& what) {
   }
 }
 
-void write_phantom_outputs(const phantoms::PhantomSeries& series, const fs::path& out, bool meshes, bool all_meshes,
-                           double mesh_edge_mm) {
+void write_phantom_outputs(const phantoms::PhantomSeries& series, const fs::path& out, bool meshes,
+                           bool all_meshes, double mesh_edge_mm) {
   recon::write_contours_json(out / "contours.json", series.contours);
   phantoms::write_truth(out / "truth.json", series.truth);
   if (!meshes) return;
   for (const auto& f : series.truth.frames) {
-    if (!all_meshes && f.index != series.truth.ed_frame && f.index != series.truth.es_frame) continue;
+    if (!all_meshes && f.index != series.truth.ed_frame && f.index != series.truth.es_frame)
+      continue;
     char name[64];
     std::snprintf(name, sizeof name, "reference/frame_%03d.vtp", f.index);
     const TriangleMesh mesh = series.truth.frame_shape(f.index)->reference_mesh(mesh_edge_mm);
     write_mesh(out / name, mesh);
     const MeshValidity v = check_validity(mesh);
     if (!v.valid())
-      std::cerr << "warning: " << (out / name).string() << ": the reference mesh at " << mesh_edge_mm
-                << " mm is not a valid surface (" << v.summary() << "); try another --mesh-edge\n";
+      std::cerr << "warning: " << (out / name).string() << ": the reference mesh at "
+                << mesh_edge_mm << " mm is not a valid surface (" << v.summary()
+                << "); try another --mesh-edge\n";
   }
 }
 
 }  // namespace
 
 void add_phantom_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("phantom", "Generate a phantom series: contours, exact truth and reference meshes");
+  auto* cmd = app.add_subcommand(
+      "phantom", "Generate a phantom series: contours, exact truth and reference meshes");
   struct Options {
     std::string out;
     std::string spec_file;
@@ -68,27 +71,38 @@ void add_phantom_command(CLI::App& app) {
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("--out", o->out, "Output folder")->required();
-  cmd->add_option("--spec", o->spec_file, "Phantom spec JSON file (family, shape_params, motion, acquisition, noise, seed); flags below override it");
-  cmd->add_option("--shape", o->family, "Shape family: ellipsoid, truncated-ellipsoid, crescent-rv, rv-outflow, mesh");
+  cmd->add_option("--spec", o->spec_file,
+                  "Phantom spec JSON file (family, shape_params, motion, acquisition, noise, "
+                  "seed); flags below override it");
+  cmd->add_option("--shape", o->family,
+                  "Shape family: ellipsoid, truncated-ellipsoid, crescent-rv, rv-outflow, mesh");
   cmd->add_option("--params", o->params, "Shape parameters as JSON text or @file");
-  cmd->add_option("--cohort", o->cohort, "Generate a cohort instead of one subject: 'paper' (Table I, 10 subjects)");
+  cmd->add_option("--cohort", o->cohort,
+                  "Generate a cohort instead of one subject: 'paper' (Table I, 10 subjects)");
   cmd->add_option("--seed", o->seed, "Random seed");
   cmd->add_option("--frames", o->frames, "Frames per cardiac cycle");
   cmd->add_option("--slice-thickness", o->thickness, "Slice thickness (mm)");
   cmd->add_option("--gap", o->gap, "Gap between slices (mm)");
-  cmd->add_option("--pixel", o->pixel, "PixelSpacing: row spacing, column spacing (mm)")->expected(2);
+  cmd->add_option("--pixel", o->pixel, "PixelSpacing: row spacing, column spacing (mm)")
+      ->expected(2);
   cmd->add_option("--mode", o->mode, "Contours: exact or rasterised");
   cmd->add_option("--edv", o->edv, "Target end-diastolic volume (mL); 0 keeps the shape's own");
   cmd->add_option("--esv", o->esv, "Target end-systolic volume (mL); 0 = 45 % of EDV");
-  cmd->add_option("--noise-radial-mm", o->radial, "Observer noise: SD of smooth radial displacement (mm)");
-  cmd->add_option("--noise-shift-mm", o->shift, "Observer noise: SD of per-slice in-plane shift (mm)");
-  cmd->add_option("--basal-drop", o->basal, "Observer noise: probability per frame of leaving out the basal slice");
+  cmd->add_option("--noise-radial-mm", o->radial,
+                  "Observer noise: SD of smooth radial displacement (mm)");
+  cmd->add_option("--noise-shift-mm", o->shift,
+                  "Observer noise: SD of per-slice in-plane shift (mm)");
+  cmd->add_option("--basal-drop", o->basal,
+                  "Observer noise: probability per frame of leaving out the basal slice");
   cmd->add_option("--mesh-edge", o->mesh_edge, "Reference mesh grid spacing (mm)");
   cmd->add_flag("--no-meshes", o->no_meshes, "Do not write reference meshes");
-  cmd->add_flag("--all-meshes", o->all_meshes, "Write a reference mesh for every frame (default: ED and ES)");
+  cmd->add_flag("--all-meshes", o->all_meshes,
+                "Write a reference mesh for every frame (default: ED and ES)");
   cmd->callback([o, cmd] {
     phantoms::PhantomSpec spec;
-    if (!o->spec_file.empty()) spec = phantoms::spec_from_json(parse_json_argument("@" + o->spec_file, o->spec_file), o->spec_file);
+    if (!o->spec_file.empty())
+      spec = phantoms::spec_from_json(parse_json_argument("@" + o->spec_file, o->spec_file),
+                                      o->spec_file);
     if (cmd->count("--shape") || o->spec_file.empty()) spec.family = o->family;
     if (!o->params.empty()) spec.shape_params = parse_json_argument(o->params, "--params");
     if (cmd->count("--seed")) spec.seed = o->seed;
@@ -97,9 +111,12 @@ void add_phantom_command(CLI::App& app) {
     if (cmd->count("--gap")) spec.acquisition.slice_gap_mm = o->gap;
     if (cmd->count("--pixel")) spec.acquisition.pixel_spacing_mm = {o->pixel[0], o->pixel[1]};
     if (cmd->count("--mode")) {
-      if (o->mode == "exact") spec.acquisition.mode = phantoms::ContourMode::Exact;
-      else if (o->mode == "rasterised" || o->mode == "rasterized") spec.acquisition.mode = phantoms::ContourMode::Rasterised;
-      else throw InvalidInputError("--mode must be exact or rasterised");
+      if (o->mode == "exact")
+        spec.acquisition.mode = phantoms::ContourMode::Exact;
+      else if (o->mode == "rasterised" || o->mode == "rasterized")
+        spec.acquisition.mode = phantoms::ContourMode::Rasterised;
+      else
+        throw InvalidInputError("--mode must be exact or rasterised");
     }
     if (cmd->count("--noise-radial-mm")) spec.noise.radial_sd_mm = o->radial;
     if (cmd->count("--noise-shift-mm")) spec.noise.shift_sd_mm = o->shift;
@@ -112,9 +129,10 @@ void add_phantom_command(CLI::App& app) {
       subject.esv_ml = o->esv;
       const auto series = phantoms::generate_series(spec, subject, 0);
       write_phantom_outputs(series, out, !o->no_meshes, o->all_meshes, o->mesh_edge);
-      std::cout << "phantom " << spec.family << ": " << series.contours.frames.size() << " frames, EDV "
-                << series.truth.frames[series.truth.ed_frame].volume_ml << " mL (frame " << series.truth.ed_frame
-                << "), ESV " << series.truth.frames[series.truth.es_frame].volume_ml << " mL (frame "
+      std::cout << "phantom " << spec.family << ": " << series.contours.frames.size()
+                << " frames, EDV " << series.truth.frames[series.truth.ed_frame].volume_ml
+                << " mL (frame " << series.truth.ed_frame << "), ESV "
+                << series.truth.frames[series.truth.es_frame].volume_ml << " mL (frame "
                 << series.truth.es_frame << ") -> " << out.string() << "\n";
       return;
     }
@@ -123,9 +141,11 @@ void add_phantom_command(CLI::App& app) {
     phantoms::draw_normal_volumes(subjects, spec.seed);
     for (std::size_t k = 0; k < subjects.size(); ++k) {
       const auto series = phantoms::generate_series(spec, subjects[k], static_cast<int>(k));
-      write_phantom_outputs(series, out / subjects[k].id, !o->no_meshes, o->all_meshes, o->mesh_edge);
-      std::cout << subjects[k].id << " (" << subjects[k].sex << ", " << subjects[k].age_years << " y): EDV "
-                << subjects[k].edv_ml << " mL, ESV " << subjects[k].esv_ml << " mL\n";
+      write_phantom_outputs(series, out / subjects[k].id, !o->no_meshes, o->all_meshes,
+                            o->mesh_edge);
+      std::cout << subjects[k].id << " (" << subjects[k].sex << ", " << subjects[k].age_years
+                << " y): EDV " << subjects[k].edv_ml << " mL, ESV " << subjects[k].esv_ml
+                << " mL\n";
     }
   });
 }

@@ -10,7 +10,8 @@ namespace rvbench::cli {
 using nlohmann::json;
 
 void add_gate_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("gate", "Compare a study run with a committed baseline; exit 1 when a rule fails");
+  auto* cmd = app.add_subcommand(
+      "gate", "Compare a study run with a committed baseline; exit 1 when a rule fails");
   auto baseline = std::make_shared<std::string>();
   auto dir = std::make_shared<std::string>();
   auto update = std::make_shared<bool>(false);
@@ -21,7 +22,8 @@ void add_gate_command(CLI::App& app) {
     const json now = studies::gate_metrics(*dir);
     if (*update) {
       const json study = json::parse(read_text_file(std::filesystem::path(*dir) / "study.json"));
-      write_file_atomically(*baseline, studies::make_baseline(now, study.value("name", "")).dump(1) + "\n");
+      write_file_atomically(*baseline,
+                            studies::make_baseline(now, study.value("name", "")).dump(1) + "\n");
       std::cout << "baseline updated: " << *baseline << "\n";
       return;
     }

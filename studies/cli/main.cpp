@@ -1,6 +1,5 @@
 // rvbench: validation and benchmarking test bench for RV reconstruction.
 #include <CLI/CLI.hpp>
-
 #include <exception>
 #include <iostream>
 
@@ -10,8 +9,11 @@
 
 int main(int argc, char** argv) {
   rvbench::recon::retain_freed_memory();  // frames reuse each other's memory (recon, study)
-  CLI::App app{"rvbench: validation and benchmarking test bench for right-ventricle reconstruction from cardiac MR contours"};
-  app.set_version_flag("--version", std::string("rvbench ") + rvbench::cli::version() + " (" + rvbench::cli::git_commit() + ")");
+  CLI::App app{
+      "rvbench: validation and benchmarking test bench for right-ventricle reconstruction from "
+      "cardiac MR contours"};
+  app.set_version_flag("--version", std::string("rvbench ") + rvbench::cli::version() + " (" +
+                                        rvbench::cli::git_commit() + ")");
   app.require_subcommand(1);
   rvbench::cli::add_phantom_command(app);
   rvbench::cli::add_recon_command(app);

@@ -8,8 +8,8 @@
 #include "commands.h"
 #include "metrics/agreement.h"
 #include "metrics/core/atomic_file.h"
-#include "metrics/distance.h"
 #include "metrics/core/errors.h"
+#include "metrics/distance.h"
 #include "metrics/mesh_io.h"
 #include "metrics/quality.h"
 #include "metrics/validity.h"
@@ -21,12 +21,18 @@ using nlohmann::json;
 
 namespace {
 json summary_json(const QualitySummary& s) {
-  return {{"min", s.min}, {"mean", s.mean}, {"max", s.max}, {"p05", s.p05}, {"p50", s.p50}, {"p95", s.p95}};
+  return {{"min", s.min}, {"mean", s.mean}, {"max", s.max},
+          {"p05", s.p05}, {"p50", s.p50},   {"p95", s.p95}};
 }
 json distance_json(const SurfaceDistance& d) {
-  return {{"hausdorff_mm", d.hausdorff_mm}, {"mesh_to_reference_max_mm", d.a_to_b_max_mm},
-          {"reference_to_mesh_max_mm", d.b_to_a_max_mm}, {"mean_mm", d.mean_mm}, {"rms_mm", d.rms_mm},
-          {"p95_mm", d.p95_mm}, {"bound_mm", d.bound_mm}, {"samples", d.samples}};
+  return {{"hausdorff_mm", d.hausdorff_mm},
+          {"mesh_to_reference_max_mm", d.a_to_b_max_mm},
+          {"reference_to_mesh_max_mm", d.b_to_a_max_mm},
+          {"mean_mm", d.mean_mm},
+          {"rms_mm", d.rms_mm},
+          {"p95_mm", d.p95_mm},
+          {"bound_mm", d.bound_mm},
+          {"samples", d.samples}};
 }
 std::string p_text(double p) {
   char buf[32];
@@ -39,29 +45,42 @@ json measure_json(const TriangleMesh& mesh, const MeshValidity& v) {
   json j;
   j["vertices"] = mesh.vertices.size();
   j["triangles"] = mesh.triangles.size();
-  j["validity"] = {{"valid", v.valid()}, {"closed", v.closed()}, {"manifold", v.manifold()},
-                   {"oriented", v.oriented()}, {"outward", v.outward}, {"boundary_edges", v.boundary_edges},
-                   {"non_manifold_edges", v.non_manifold_edges}, {"non_manifold_vertices", v.non_manifold_vertices},
-                   {"inconsistent_edges", v.inconsistent_edges}, {"self_intersecting_pairs", v.self_intersecting_pairs},
-                   {"degenerate_faces", v.degenerate_faces}, {"components", v.components},
-                   {"euler_characteristic", v.euler_characteristic}, {"genus", v.genus}, {"summary", v.summary()}};
+  j["validity"] = {{"valid", v.valid()},
+                   {"closed", v.closed()},
+                   {"manifold", v.manifold()},
+                   {"oriented", v.oriented()},
+                   {"outward", v.outward},
+                   {"boundary_edges", v.boundary_edges},
+                   {"non_manifold_edges", v.non_manifold_edges},
+                   {"non_manifold_vertices", v.non_manifold_vertices},
+                   {"inconsistent_edges", v.inconsistent_edges},
+                   {"self_intersecting_pairs", v.self_intersecting_pairs},
+                   {"degenerate_faces", v.degenerate_faces},
+                   {"components", v.components},
+                   {"euler_characteristic", v.euler_characteristic},
+                   {"genus", v.genus},
+                   {"summary", v.summary()}};
   j["area_mm2"] = mesh_area_mm2(mesh);
-  if (v.closed() && v.oriented()) j["volume_ml"] = mesh_volume_ml(mesh);
-  else j["volume_ml"] = nullptr;  // an open mesh has no volume: explicit, never a number
+  if (v.closed() && v.oriented())
+    j["volume_ml"] = mesh_volume_ml(mesh);
+  else
+    j["volume_ml"] = nullptr;  // an open mesh has no volume: explicit, never a number
   const auto q = mesh_quality(mesh);
   json jq;
   for (const auto& [name, s] : q.summary) jq[name] = summary_json(s);
   jq["share_min_angle_30"] = q.share_min_angle_30;
   jq["count_min_angle_below_10"] = q.count_min_angle_below_10;
   jq["angle_histogram_5deg"] = q.angle_histogram.counts;
-  jq["radius_ratio_histogram"] = {{"lo", q.radius_ratio_histogram.lo}, {"hi", q.radius_ratio_histogram.hi},
+  jq["radius_ratio_histogram"] = {{"lo", q.radius_ratio_histogram.lo},
+                                  {"hi", q.radius_ratio_histogram.hi},
                                   {"counts", q.radius_ratio_histogram.counts}};
   j["quality"] = jq;
   return j;
 }
 
 void add_measure_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("measure", "Volume, area, validity, quality and distances of a mesh (JSON out)");
+  auto* cmd = app.add_subcommand(
+      "measure", "Volume, area, validity, quality and distances of a mesh (JSON out)");
   struct Options {
     std::string mesh, reference, phantom, out, distances, algorithm = "subdivision";
     int frame = -1;
@@ -70,24 +89,29 @@ void add_measure_command(CLI::App& app) {
   auto o = std::make_shared<Options>();
   cmd->add_option("mesh", o->mesh, "Mesh file (.vtp .stl .ply .obj .off)")->required();
   cmd->add_option("--reference", o->reference, "Reference mesh for surface distances");
-  cmd->add_option("--phantom", o->phantom, "Phantom truth.json: distances to the exact surface, volume error");
+  cmd->add_option("--phantom", o->phantom,
+                  "Phantom truth.json: distances to the exact surface, volume error");
   cmd->add_option("--frame", o->frame, "Phantom frame (default: the truth's ED frame)");
   cmd->add_option("--bound", o->bound, "Hausdorff error bound between meshes (mm)");
   cmd->add_option("--hausdorff-algorithm", o->algorithm,
-                  "Hausdorff between meshes: subdivision (default) or cgal (CGAL's bounded-error, a cross-check)")
+                  "Hausdorff between meshes: subdivision (default) or cgal (CGAL's bounded-error, "
+                  "a cross-check)")
       ->check(CLI::IsMember({"subdivision", "cgal"}));
   cmd->add_option("--spacing", o->spacing, "Area sample spacing (mm)");
   cmd->add_option("--out", o->out, "Write the JSON here as well as to stdout");
-  cmd->add_option("--write-distances", o->distances, "Write the mesh with per-vertex distance_mm (.vtp)");
+  cmd->add_option("--write-distances", o->distances,
+                  "Write the mesh with per-vertex distance_mm (.vtp)");
   cmd->callback([o] {
-    if (!o->reference.empty() && !o->phantom.empty()) throw InvalidInputError("give --reference or --phantom, not both");
+    if (!o->reference.empty() && !o->phantom.empty())
+      throw InvalidInputError("give --reference or --phantom, not both");
     TriangleMesh mesh = read_mesh(o->mesh);
     const auto v = check_validity(mesh);
     json j = measure_json(mesh, v);
     j["mesh"] = o->mesh;
     SurfaceDistanceParams p;
     p.hausdorff_bound_mm = o->bound;
-    p.hausdorff_algorithm = o->algorithm == "cgal" ? HausdorffAlgorithm::Cgal : HausdorffAlgorithm::Subdivision;
+    p.hausdorff_algorithm =
+        o->algorithm == "cgal" ? HausdorffAlgorithm::Cgal : HausdorffAlgorithm::Subdivision;
     p.sample_spacing_mm = o->spacing;
     std::vector<double> per_vertex;
     if (!o->reference.empty()) {
@@ -102,7 +126,10 @@ void add_measure_command(CLI::App& app) {
       const double edge = 0.75;
       const auto samples = shape->surface_samples(edge);
       const auto d = surface_distance_to_truth(
-          mesh, [&](const Eigen::Vector3d& x) { return shape->closest_surface_point(x).signed_distance_mm; },
+          mesh,
+          [&](const Eigen::Vector3d& x) {
+            return shape->closest_surface_point(x).signed_distance_mm;
+          },
           shape->distance_bound_mm(), samples, edge * std::sqrt(3.0), p);
       j["phantom"] = o->phantom;
       j["frame"] = frame;
@@ -119,7 +146,8 @@ void add_measure_command(CLI::App& app) {
       per_vertex = d.vertex_distance_mm;
     }
     if (!o->distances.empty()) {
-      if (per_vertex.empty()) throw InvalidInputError("--write-distances needs --reference or --phantom");
+      if (per_vertex.empty())
+        throw InvalidInputError("--write-distances needs --reference or --phantom");
       mesh.point_data["distance_mm"] = per_vertex;
       write_mesh(o->distances, mesh, MeshFormat::Vtp);
     }
@@ -168,14 +196,16 @@ void add_agree_command(CLI::App& app) {
       const auto cells = split(line);
       auto value = [&](std::size_t c) {
         if (c >= cells.size() || cells[c].empty())
-          throw InvalidInputError("'" + o->file + "' line " + std::to_string(line_no) + ": missing value in column " + header[c]);
+          throw InvalidInputError("'" + o->file + "' line " + std::to_string(line_no) +
+                                  ": missing value in column " + header[c]);
         try {
           std::size_t used = 0;
           const double v = std::stod(cells[c], &used);
           if (used != cells[c].size()) throw std::invalid_argument("x");
           return v;
         } catch (const std::exception&) {
-          throw InvalidInputError("'" + o->file + "' line " + std::to_string(line_no) + ": '" + cells[c] + "' is not a number");
+          throw InvalidInputError("'" + o->file + "' line " + std::to_string(line_no) + ": '" +
+                                  cells[c] + "' is not a number");
         }
       };
       x.push_back(value(cx));
@@ -184,20 +214,43 @@ void add_agree_command(CLI::App& app) {
     const auto a = agreement(x, y);
     const auto& ba = a.bland_altman;
     if (o->as_json) {
-      json j = {{"n", a.n}, {"x", o->x}, {"y", o->y}, {"mean_x", a.mean_x}, {"sd_x", a.sd_x}, {"mean_y", a.mean_y},
+      json j = {{"n", a.n},
+                {"x", o->x},
+                {"y", o->y},
+                {"mean_x", a.mean_x},
+                {"sd_x", a.sd_x},
+                {"mean_y", a.mean_y},
                 {"sd_y", a.sd_y},
-                {"pearson", {{"r", a.pearson.r}, {"t", a.pearson.t}, {"p", a.pearson.p}, {"ci95", {a.pearson.ci_low, a.pearson.ci_high}}}},
+                {"pearson",
+                 {{"r", a.pearson.r},
+                  {"t", a.pearson.t},
+                  {"p", a.pearson.p},
+                  {"ci95", {a.pearson.ci_low, a.pearson.ci_high}}}},
                 {"spearman_rho", a.spearman_rho},
-                {"regression", {{"slope", a.regression.slope}, {"intercept", a.regression.intercept}, {"r_squared", a.regression.r_squared}}},
-                {"paired_t", {{"mean_difference", a.paired_t.mean_difference}, {"t", a.paired_t.t}, {"df", a.paired_t.df}, {"p", a.paired_t.p}}},
-                {"bland_altman", {{"bias", ba.bias}, {"sd", ba.sd}, {"limits", {ba.lower_limit, ba.upper_limit}},
-                                  {"bias_ci95", {ba.bias_ci_low, ba.bias_ci_high}},
-                                  {"lower_limit_ci95", {ba.lower_limit_ci_low, ba.lower_limit_ci_high}},
-                                  {"upper_limit_ci95", {ba.upper_limit_ci_low, ba.upper_limit_ci_high}},
-                                  {"cv_percent", ba.cv_percent}, {"within_subject_cv_percent", ba.within_subject_cv_percent},
-                                  {"repeatability_coefficient", ba.repeatability_coefficient}}},
-                {"icc", {{"icc_2_1", a.icc.icc_2_1}, {"icc_2_1_ci95", {a.icc.ci_2_1_low, a.icc.ci_2_1_high}},
-                         {"icc_3_1", a.icc.icc_3_1}, {"icc_3_1_ci95", {a.icc.ci_3_1_low, a.icc.ci_3_1_high}}}}};
+                {"regression",
+                 {{"slope", a.regression.slope},
+                  {"intercept", a.regression.intercept},
+                  {"r_squared", a.regression.r_squared}}},
+                {"paired_t",
+                 {{"mean_difference", a.paired_t.mean_difference},
+                  {"t", a.paired_t.t},
+                  {"df", a.paired_t.df},
+                  {"p", a.paired_t.p}}},
+                {"bland_altman",
+                 {{"bias", ba.bias},
+                  {"sd", ba.sd},
+                  {"limits", {ba.lower_limit, ba.upper_limit}},
+                  {"bias_ci95", {ba.bias_ci_low, ba.bias_ci_high}},
+                  {"lower_limit_ci95", {ba.lower_limit_ci_low, ba.lower_limit_ci_high}},
+                  {"upper_limit_ci95", {ba.upper_limit_ci_low, ba.upper_limit_ci_high}},
+                  {"cv_percent", ba.cv_percent},
+                  {"within_subject_cv_percent", ba.within_subject_cv_percent},
+                  {"repeatability_coefficient", ba.repeatability_coefficient}}},
+                {"icc",
+                 {{"icc_2_1", a.icc.icc_2_1},
+                  {"icc_2_1_ci95", {a.icc.ci_2_1_low, a.icc.ci_2_1_high}},
+                  {"icc_3_1", a.icc.icc_3_1},
+                  {"icc_3_1_ci95", {a.icc.ci_3_1_low, a.icc.ci_3_1_high}}}}};
       std::cout << j.dump(1) << "\n";
       return;
     }
@@ -205,20 +258,25 @@ void add_agree_command(CLI::App& app) {
     std::cout << "n = " << a.n << "\n"
               << o->x << ": mean " << a.mean_x << ", SD " << a.sd_x << "\n"
               << o->y << ": mean " << a.mean_y << ", SD " << a.sd_y << "\n"
-              << "Pearson r = " << a.pearson.r << ", t(" << a.n - 2 << ") = " << a.pearson.t << ", p = " << p_text(a.pearson.p)
-              << ", 95% CI [" << a.pearson.ci_low << ", " << a.pearson.ci_high << "]\n"
+              << "Pearson r = " << a.pearson.r << ", t(" << a.n - 2 << ") = " << a.pearson.t
+              << ", p = " << p_text(a.pearson.p) << ", 95% CI [" << a.pearson.ci_low << ", "
+              << a.pearson.ci_high << "]\n"
               << "Spearman rho = " << a.spearman_rho << "\n"
-              << "Regression " << o->y << " = " << a.regression.slope << " * " << o->x << " + " << a.regression.intercept
-              << ", R^2 = " << a.regression.r_squared << "\n"
-              << "Paired t: mean difference " << a.paired_t.mean_difference << ", t(" << a.paired_t.df << ") = " << a.paired_t.t
-              << ", p = " << p_text(a.paired_t.p) << "\n"
-              << "Bland-Altman: bias " << ba.bias << " [" << ba.bias_ci_low << ", " << ba.bias_ci_high << "], SD " << ba.sd
-              << ", limits of agreement " << ba.lower_limit << " [" << ba.lower_limit_ci_low << ", " << ba.lower_limit_ci_high
-              << "] to " << ba.upper_limit << " [" << ba.upper_limit_ci_low << ", " << ba.upper_limit_ci_high << "]\n"
-              << "Coefficient of variation SD(diff)/mean " << ba.cv_percent << " %, within-subject " << ba.within_subject_cv_percent
-              << " %, repeatability coefficient " << ba.repeatability_coefficient << "\n"
-              << "ICC(2,1) = " << a.icc.icc_2_1 << " [" << a.icc.ci_2_1_low << ", " << a.icc.ci_2_1_high << "], ICC(3,1) = "
-              << a.icc.icc_3_1 << " [" << a.icc.ci_3_1_low << ", " << a.icc.ci_3_1_high << "]\n";
+              << "Regression " << o->y << " = " << a.regression.slope << " * " << o->x << " + "
+              << a.regression.intercept << ", R^2 = " << a.regression.r_squared << "\n"
+              << "Paired t: mean difference " << a.paired_t.mean_difference << ", t("
+              << a.paired_t.df << ") = " << a.paired_t.t << ", p = " << p_text(a.paired_t.p) << "\n"
+              << "Bland-Altman: bias " << ba.bias << " [" << ba.bias_ci_low << ", "
+              << ba.bias_ci_high << "], SD " << ba.sd << ", limits of agreement " << ba.lower_limit
+              << " [" << ba.lower_limit_ci_low << ", " << ba.lower_limit_ci_high << "] to "
+              << ba.upper_limit << " [" << ba.upper_limit_ci_low << ", " << ba.upper_limit_ci_high
+              << "]\n"
+              << "Coefficient of variation SD(diff)/mean " << ba.cv_percent << " %, within-subject "
+              << ba.within_subject_cv_percent << " %, repeatability coefficient "
+              << ba.repeatability_coefficient << "\n"
+              << "ICC(2,1) = " << a.icc.icc_2_1 << " [" << a.icc.ci_2_1_low << ", "
+              << a.icc.ci_2_1_high << "], ICC(3,1) = " << a.icc.icc_3_1 << " [" << a.icc.ci_3_1_low
+              << ", " << a.icc.ci_3_1_high << "]\n";
   });
 }
 

@@ -6,19 +6,18 @@
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
-#include <mutex>
-#include <sstream>
 #include <map>
-#include <set>
-
+#include <mutex>
 #include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
 
 #include "commands.h"
 #include "metrics/core/atomic_file.h"
 #include "metrics/core/errors.h"
 #include "metrics/mesh_io.h"
-#include "recon/contours/contour_io.h"
 #include "recon/baselines/disc_summation.h"
+#include "recon/contours/contour_io.h"
 #include "recon/reconstruct.h"
 #include "studies/parallel_for.h"
 
@@ -48,7 +47,8 @@ std::vector<int> parse_frames(const std::string& spec, const recon::ContourSet& 
       if (dash == std::string::npos) {
         out.push_back(std::stoi(item));
       } else {
-        for (int f = std::stoi(item.substr(0, dash)); f <= std::stoi(item.substr(dash + 1)); ++f) out.push_back(f);
+        for (int f = std::stoi(item.substr(0, dash)); f <= std::stoi(item.substr(dash + 1)); ++f)
+          out.push_back(f);
       }
     } catch (const std::exception&) {
       throw InvalidInputError("--frames: '" + item + "' is not a frame number or range");
@@ -86,22 +86,24 @@ recon::ReconParams params_from(const Options& o) {
 }
 
 // --stage points: the dense point sets as .vtp, one per frame and group.
-void write_point_sets(const recon::ContourSet& set, const std::vector<int>& frames, const recon::ReconParams& params,
-                      const fs::path& out) {
+void write_point_sets(const recon::ContourSet& set, const std::vector<int>& frames,
+                      const recon::ReconParams& params, const fs::path& out) {
   for (int f : frames) {
     for (const auto& ps : recon::frame_point_sets(set, f, params)) {
       char name[96];
       std::snprintf(name, sizeof name, "points_frame_%03d_%s.vtp", f, ps.group.c_str());
       write_point_cloud_vtp(out / name, ps.to_cloud());
-      std::cout << name << ": " << ps.points.size() << " points, " << ps.planes.size() << " constraint planes\n";
+      std::cout << name << ": " << ps.points.size() << " points, " << ps.planes.size()
+                << " constraint planes\n";
     }
   }
 }
 
 // Every frame, `jobs` at a time, each mesh written as soon as it is made.
-std::vector<FrameOutcome> reconstruct_frames(const recon::ContourSet& set, const std::vector<int>& frames,
-                                             const recon::ReconParams& params, const fs::path& out, MeshFormat format,
-                                             int jobs) {
+std::vector<FrameOutcome> reconstruct_frames(const recon::ContourSet& set,
+                                             const std::vector<int>& frames,
+                                             const recon::ReconParams& params, const fs::path& out,
+                                             MeshFormat format, int jobs) {
   std::vector<FrameOutcome> outcomes(frames.size());
   std::atomic<std::size_t> done{0};
   std::mutex io;
@@ -123,10 +125,12 @@ std::vector<FrameOutcome> reconstruct_frames(const recon::ContourSet& set, const
     }
     const std::size_t n = ++done;
     std::lock_guard<std::mutex> lock(io);
-    for (const auto& w : oc.result.warnings) std::cerr << (tty ? "\r" : "") << "warning: " << w << "\n";
+    for (const auto& w : oc.result.warnings)
+      std::cerr << (tty ? "\r" : "") << "warning: " << w << "\n";
     if (tty) {
-      std::cerr << "\r[" << std::string(n * 30 / frames.size(), '#') << std::string(30 - n * 30 / frames.size(), ' ')
-                << "] " << n << "/" << frames.size() << std::flush;
+      std::cerr << "\r[" << std::string(n * 30 / frames.size(), '#')
+                << std::string(30 - n * 30 / frames.size(), ' ') << "] " << n << "/"
+                << frames.size() << std::flush;
     } else {
       std::cerr << "frame " << oc.frame << ": " << (oc.ok ? "ok" : "FAILED: " + oc.error) << "\n";
     }
@@ -143,22 +147,27 @@ struct Phases {
 };
 
 // summary.json and summary.csv; returns the phases found.
-Phases write_summaries(const Options& o, const recon::ContourSet& set, const recon::ReconParams& params,
+Phases write_summaries(const Options& o, const recon::ContourSet& set,
+                       const recon::ReconParams& params,
                        const std::vector<FrameOutcome>& outcomes) {
   // An incompletely contoured frame (recon::incomplete_frames) is not
   // comparable with its neighbours: it is reported, not used for ED/ES.
   const std::vector<int> lacking = recon::incomplete_frames(set, params.disc_structures);
-  json summary = {{"input", o.input}, {"parameters", recon::to_json(params)}, {"frames", json::array()}};
+  json summary = {
+      {"input", o.input}, {"parameters", recon::to_json(params)}, {"frames", json::array()}};
   std::ostringstream csv;
-  csv << "frame,status,volume_ml,area_mm2,vertices,triangles,valid,disc_volume_ml,contoured_slices,complete,total_ms,"
-         "stack_ms,points_ms,delaunay_ms,graph_ms,maxflow_ms,extract_ms,smooth_ms,remesh_ms,validity_ms,error\n";
+  csv << "frame,status,volume_ml,area_mm2,vertices,triangles,valid,disc_volume_ml,contoured_slices,"
+         "complete,total_ms,"
+         "stack_ms,points_ms,delaunay_ms,graph_ms,maxflow_ms,extract_ms,smooth_ms,remesh_ms,"
+         "validity_ms,error\n";
   Phases ph;
   for (const auto& oc : outcomes) {
     if (!oc.ok) {
-      summary["frames"].push_back({{"frame", oc.frame},
-                                   {"status", "failed"},
-                                   {"error", oc.error},
-                                   {"error_kind", oc.invalid_input ? "invalid input" : "algorithm"}});
+      summary["frames"].push_back(
+          {{"frame", oc.frame},
+           {"status", "failed"},
+           {"error", oc.error},
+           {"error_kind", oc.invalid_input ? "invalid input" : "algorithm"}});
       std::string err = oc.error;
       std::replace(err.begin(), err.end(), '"', '\'');
       csv << oc.frame << ",failed,,,,,,,,,,,,,,,,,,,\"" << err << "\"\n";
@@ -173,10 +182,11 @@ Phases write_summaries(const Options& o, const recon::ContourSet& set, const rec
     summary["frames"].push_back(jf);
     const auto& t = r.timings;
     csv << std::setprecision(10) << oc.frame << ",ok," << r.volume_ml << "," << r.area_mm2 << ","
-        << r.mesh.vertices.size() << "," << r.mesh.triangles.size() << "," << (r.validity.valid() ? 1 : 0) << ","
-        << r.disc_volume_ml << "," << r.contoured_slices << "," << (complete ? 1 : 0) << "," << t.total_ms << ","
-        << t.stack_ms << "," << t.points_ms << "," << t.delaunay_ms << "," << t.graph_ms << "," << t.maxflow_ms << ","
-        << t.extract_ms << "," << t.smooth_ms << "," << t.remesh_ms << "," << t.validity_ms << ",\n";
+        << r.mesh.vertices.size() << "," << r.mesh.triangles.size() << ","
+        << (r.validity.valid() ? 1 : 0) << "," << r.disc_volume_ml << "," << r.contoured_slices
+        << "," << (complete ? 1 : 0) << "," << t.total_ms << "," << t.stack_ms << "," << t.points_ms
+        << "," << t.delaunay_ms << "," << t.graph_ms << "," << t.maxflow_ms << "," << t.extract_ms
+        << "," << t.smooth_ms << "," << t.remesh_ms << "," << t.validity_ms << ",\n";
     if (complete && r.volume_ml > ph.edv) ph.edv = r.volume_ml, ph.ed = oc.frame;
     if (complete && r.volume_ml < ph.esv) ph.esv = r.volume_ml, ph.es = oc.frame;
   }
@@ -193,20 +203,22 @@ void print_summary(const std::vector<FrameOutcome>& outcomes, const Phases& ph) 
   std::cout << std::fixed << std::setprecision(1);
   for (const auto& oc : outcomes)
     if (oc.ok)
-      std::cout << "frame " << std::setw(3) << oc.frame << ": " << std::setw(7) << oc.result.volume_ml << " mL  (disc "
-                << oc.result.disc_volume_ml << " mL, " << oc.result.contoured_slices << " slices, "
-                << std::setprecision(0) << oc.result.timings.total_ms << std::setprecision(1) << " ms)\n";
+      std::cout << "frame " << std::setw(3) << oc.frame << ": " << std::setw(7)
+                << oc.result.volume_ml << " mL  (disc " << oc.result.disc_volume_ml << " mL, "
+                << oc.result.contoured_slices << " slices, " << std::setprecision(0)
+                << oc.result.timings.total_ms << std::setprecision(1) << " ms)\n";
     else
       std::cout << "frame " << std::setw(3) << oc.frame << ": FAILED: " << oc.error << "\n";
   if (!ph.incomplete.empty()) {
-    std::cout << "note: incompletely contoured frames (a slice both neighbouring frames have is missing inside the "
+    std::cout << "note: incompletely contoured frames (a slice both neighbouring frames have is "
+                 "missing inside the "
                  "stack, or two beyond one end; not comparable, not used for ED/ES):";
     for (int f : ph.incomplete) std::cout << " " << f;
     std::cout << "\n";
   }
   if (ph.ed >= 0 && ph.es >= 0) {
-    std::cout << "ED frame " << ph.ed << " (" << ph.edv << " mL), ES frame " << ph.es << " (" << ph.esv
-              << " mL), stroke volume " << ph.edv - ph.esv << " mL, ejection fraction "
+    std::cout << "ED frame " << ph.ed << " (" << ph.edv << " mL), ES frame " << ph.es << " ("
+              << ph.esv << " mL), stroke volume " << ph.edv - ph.esv << " mL, ejection fraction "
               << 100 * (ph.edv - ph.esv) / ph.edv << " %\n";
   }
 }
@@ -218,23 +230,28 @@ void throw_on_failures(const std::vector<FrameOutcome>& outcomes) {
     failed += oc.ok ? 0 : 1;
     invalid += oc.invalid_input ? 1 : 0;
   }
-  const std::string of = std::to_string(failed) + " of " + std::to_string(outcomes.size()) + " frames failed";
+  const std::string of =
+      std::to_string(failed) + " of " + std::to_string(outcomes.size()) + " frames failed";
   if (invalid > 0)
-    throw InvalidInputError(of + ", " + std::to_string(invalid) + " on their input (see summary.json)");
+    throw InvalidInputError(of + ", " + std::to_string(invalid) +
+                            " on their input (see summary.json)");
   if (failed > 0) throw AlgorithmError(of + " (see summary.json)");
 }
 
 }  // namespace
 
 void add_recon_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("recon", "Reconstruct every frame of a contour input (rvbench JSON or biv-me folder)");
+  auto* cmd = app.add_subcommand(
+      "recon", "Reconstruct every frame of a contour input (rvbench JSON or biv-me folder)");
   auto o = std::make_shared<Options>();
   cmd->add_option("input", o->input, "Contour JSON file or biv-me folder")->required();
   cmd->add_option("--out", o->out, "Output folder")->required();
   cmd->add_option("--frames", o->frames, "Frames to reconstruct, e.g. 0,5,10-12 (default: all)");
   cmd->add_option("--format", o->format, "Mesh format: vtp, stl, ply, obj or off");
-  cmd->add_option("--params", o->params, "Reconstruction parameters as JSON text or @file (recon/docs/parameters.md)");
-  cmd->add_option("--stage", o->stage, "Stop after a stage: points (dense point sets as .vtp) or mesh (default)");
+  cmd->add_option("--params", o->params,
+                  "Reconstruction parameters as JSON text or @file (recon/docs/parameters.md)");
+  cmd->add_option("--stage", o->stage,
+                  "Stop after a stage: points (dense point sets as .vtp) or mesh (default)");
   cmd->add_option("--alpha", o->alpha, "Area regularisation alpha (mm)");
   cmd->add_option("--backend", o->backend, "Delaunay backend: tetgen or cgal");
   cmd->add_option("--jobs,-j", o->jobs, "Frames reconstructed in parallel");
@@ -243,7 +260,8 @@ void add_recon_command(CLI::App& app) {
   cmd->callback([o] {
     const recon::ReconParams params = params_from(*o);
     if (o->jobs < 1) throw InvalidInputError("--jobs must be >= 1");
-    if (o->stage != "mesh" && o->stage != "points") throw InvalidInputError("--stage must be points or mesh");
+    if (o->stage != "mesh" && o->stage != "points")
+      throw InvalidInputError("--stage must be points or mesh");
     const MeshFormat format = mesh_format_from_string(o->format);
     const recon::ContourSet set = recon::read_contours(o->input);
     const std::vector<int> frames = parse_frames(o->frames, set);

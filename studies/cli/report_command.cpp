@@ -11,7 +11,8 @@
 namespace rvbench::cli {
 
 void add_report_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("report", "Write the HTML and Markdown report of a study run folder");
+  auto* cmd =
+      app.add_subcommand("report", "Write the HTML and Markdown report of a study run folder");
   auto dir = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
   auto no_render = std::make_shared<bool>(false);
@@ -25,24 +26,29 @@ void add_report_command(CLI::App& app) {
     p.version = version();
     p.commit = git_commit();
     const auto s = reports::write_report(*dir, p);
-    std::cout << "report: " << s.html.string() << " and " << s.markdown.string() << " (" << s.images << " figures"
-              << (s.rendered ? "" : "; no display: figures not rendered, run under xvfb-run") << ")\n";
+    std::cout << "report: " << s.html.string() << " and " << s.markdown.string() << " (" << s.images
+              << " figures"
+              << (s.rendered ? "" : "; no display: figures not rendered, run under xvfb-run")
+              << ")\n";
   });
 }
 
 void add_validation_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
-      "validation", "Write the validation page (Markdown) from the run folders of the shipped studies");
+      "validation",
+      "Write the validation page (Markdown) from the run folders of the shipped studies");
   auto dirs = std::make_shared<std::vector<std::string>>();
   auto out = std::make_shared<std::string>("studies/docs/validation.md");
-  cmd->add_option("folders", *dirs, "Study run folders, in the order the page lists them")->required();
+  cmd->add_option("folders", *dirs, "Study run folders, in the order the page lists them")
+      ->required();
   cmd->add_option("--out", *out, "Page to write (default: studies/docs/validation.md)");
   cmd->callback([dirs, out] {
     reports::ValidationParams p;
     p.out_file = *out;
     p.version = version();
     p.commit = git_commit();
-    reports::write_validation_page(std::vector<std::filesystem::path>(dirs->begin(), dirs->end()), p);
+    reports::write_validation_page(std::vector<std::filesystem::path>(dirs->begin(), dirs->end()),
+                                   p);
     std::cout << "validation page: " << *out << " (" << dirs->size() << " studies)\n";
   });
 }

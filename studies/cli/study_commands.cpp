@@ -46,13 +46,16 @@ void add_study_command(CLI::App& app) {
       bool quiet = false, rerun_stale = false;
     };
     auto o = std::make_shared<Options>();
-    run->add_option("file", o->file, "Study JSON file (see studies/docs/study-format.md)")->required();
+    run->add_option("file", o->file, "Study JSON file (see studies/docs/study-format.md)")
+        ->required();
     run->add_flag("--rerun-stale", o->rerun_stale,
-                  "When the folder holds cases computed by another rvbench build, delete them and run everything again "
+                  "When the folder holds cases computed by another rvbench build, delete them and "
+                  "run everything again "
                   "(default: refuse)");
     run->add_option("--out", o->out, "Run folder")->required();
     run->add_option("--jobs,-j", o->jobs, "Cases run in parallel");
-    run->add_option("--shard", o->shard, "Run only shard I of N, as I/N (0-based), e.g. for a Slurm array");
+    run->add_option("--shard", o->shard,
+                    "Run only shard I of N, as I/N (0-based), e.g. for a Slurm array");
     run->add_flag("--quiet", o->quiet, "No progress output");
     run->callback([o] {
       const auto study = studies::read_study(o->file);
@@ -72,12 +75,15 @@ void add_study_command(CLI::App& app) {
         }
       }
       const auto s = studies::run_study(study, o->out, ro);
-      std::cout << "study " << study.name << ": " << s.cases << " cases, " << s.ran * static_cast<int>(study.methods.size())
-                << " run now, " << s.skipped * static_cast<int>(study.methods.size()) << " already done, " << s.failed
-                << " failed";
-      if (s.left_out > 0) std::cout << " (" << s.left_out << " cases of frames other than ED and ES left out)";
+      std::cout << "study " << study.name << ": " << s.cases << " cases, "
+                << s.ran * static_cast<int>(study.methods.size()) << " run now, "
+                << s.skipped * static_cast<int>(study.methods.size()) << " already done, "
+                << s.failed << " failed";
+      if (s.left_out > 0)
+        std::cout << " (" << s.left_out << " cases of frames other than ED and ES left out)";
       std::cout << " -> " << o->out << "/results.csv\n";
-      if (ro.shard_count == 1) std::cout << studies::ed_es_table(studies::read_case_results(o->out), study.reference);
+      if (ro.shard_count == 1)
+        std::cout << studies::ed_es_table(studies::read_case_results(o->out), study.reference);
     });
   }
   {
@@ -98,7 +104,8 @@ void add_study_command(CLI::App& app) {
     auto ref = std::make_shared<std::string>("truth");
     table->add_option("folder", *dir, "Run folder")->required();
     table->add_option("--reference", *ref, "Reference method or truth");
-    table->callback([dir, ref] { std::cout << studies::ed_es_table(studies::read_case_results(*dir), *ref); });
+    table->callback(
+        [dir, ref] { std::cout << studies::ed_es_table(studies::read_case_results(*dir), *ref); });
   }
 }
 

@@ -43,23 +43,27 @@ BenchFile read_bench_file(const fs::path& path, const std::string& which) {
     const json c = j.value("context", json::object());
     std::ostringstream ctx;
     ctx << c.value("host_name", std::string("?")) << ", " << c.value("num_cpus", 0) << " CPUs at "
-        << c.value("mhz_per_cpu", 0) << " MHz, " << c.value("library_build_type", std::string("?")) << " library, "
-        << c.value("date", std::string("?"));
+        << c.value("mhz_per_cpu", 0) << " MHz, " << c.value("library_build_type", std::string("?"))
+        << " library, " << c.value("date", std::string("?"));
     out.context = ctx.str();
     bool any_aggregate = false;
-    for (const auto& b : j["benchmarks"]) any_aggregate |= b.value("run_type", std::string("iteration")) == "aggregate";
+    for (const auto& b : j["benchmarks"])
+      any_aggregate |= b.value("run_type", std::string("iteration")) == "aggregate";
     for (const auto& b : j["benchmarks"]) {
       const std::string run_type = b.value("run_type", std::string("iteration"));
       std::string name = b.at("name").get<std::string>();
       if (any_aggregate) {
-        if (run_type != "aggregate" || b.value("aggregate_name", std::string()) != "median") continue;
+        if (run_type != "aggregate" || b.value("aggregate_name", std::string()) != "median")
+          continue;
         name = b.value("run_name", name);
       } else if (run_type != "iteration") {
         continue;
       }
       const char* key = which == "cpu" ? "cpu_time" : "real_time";
-      const double t = b.at(key).get<double>() * unit_to_ms(b.value("time_unit", std::string("ns")), where);
-      if (!std::isfinite(t) || t < 0) throw InvalidInputError(where + ": benchmark '" + name + "' has no valid time");
+      const double t =
+          b.at(key).get<double>() * unit_to_ms(b.value("time_unit", std::string("ns")), where);
+      if (!std::isfinite(t) || t < 0)
+        throw InvalidInputError(where + ": benchmark '" + name + "' has no valid time");
       out.times_ms.emplace_back(name, t);
     }
   } catch (const json::exception& e) {
@@ -77,9 +81,12 @@ std::string format_ms(double ms) {
 
 }  // namespace
 
-BenchComparisonReport compare_benchmarks(const fs::path& old_json, const fs::path& new_json, const BenchCompareParams& params) {
-  if (!(params.threshold >= 0 && params.threshold < 1)) throw InvalidInputError("bench compare: threshold must lie in [0, 1)");
-  if (params.time != "real" && params.time != "cpu") throw InvalidInputError("bench compare: time must be \"real\" or \"cpu\"");
+BenchComparisonReport compare_benchmarks(const fs::path& old_json, const fs::path& new_json,
+                                         const BenchCompareParams& params) {
+  if (!(params.threshold >= 0 && params.threshold < 1))
+    throw InvalidInputError("bench compare: threshold must lie in [0, 1)");
+  if (params.time != "real" && params.time != "cpu")
+    throw InvalidInputError("bench compare: time must be \"real\" or \"cpu\"");
   const BenchFile a = read_bench_file(old_json, params.time);
   const BenchFile b = read_bench_file(new_json, params.time);
   BenchComparisonReport r;
@@ -119,8 +126,9 @@ std::string BenchComparisonReport::table() const {
   for (const auto& r : rows) w = std::max(w, r.name.size());
   std::ostringstream s;
   s << "old: " << old_context << "\nnew: " << new_context << "\n\n";
-  s << std::left << std::setw(static_cast<int>(w)) << "benchmark" << std::right << std::setw(12) << "old ms"
-    << std::setw(12) << "new ms" << std::setw(9) << "new/old" << "  verdict\n";
+  s << std::left << std::setw(static_cast<int>(w)) << "benchmark" << std::right << std::setw(12)
+    << "old ms" << std::setw(12) << "new ms" << std::setw(9) << "new/old"
+    << "  verdict\n";
   for (const auto& r : rows) {
     s << std::left << std::setw(static_cast<int>(w)) << r.name << std::right << std::setw(12)
       << (r.verdict == "only new" ? "-" : format_ms(r.old_ms)) << std::setw(12)

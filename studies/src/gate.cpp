@@ -80,23 +80,29 @@ bool GateResult::passed() const {
 
 std::string GateResult::table() const {
   std::ostringstream os;
-  os << std::left << std::setw(18) << "method" << std::setw(32) << "metric" << std::right << std::setw(12) << "baseline"
-     << std::setw(12) << "now" << "  " << std::left << std::setw(22) << "rule" << "result\n";
+  os << std::left << std::setw(18) << "method" << std::setw(32) << "metric" << std::right
+     << std::setw(12) << "baseline" << std::setw(12) << "now"
+     << "  " << std::left << std::setw(22) << "rule"
+     << "result\n";
   for (const auto& l : lines)
-    os << std::left << std::setw(18) << l.method << std::setw(32) << l.metric << std::right << std::fixed
-       << std::setprecision(3) << std::setw(12) << l.baseline << std::setw(12) << l.now << "  " << std::left
-       << std::setw(22) << l.rule << (l.passed ? "pass" : "FAIL") << "\n";
+    os << std::left << std::setw(18) << l.method << std::setw(32) << l.metric << std::right
+       << std::fixed << std::setprecision(3) << std::setw(12) << l.baseline << std::setw(12)
+       << l.now << "  " << std::left << std::setw(22) << l.rule << (l.passed ? "pass" : "FAIL")
+       << "\n";
   os << (passed() ? "gate: PASSED\n" : "gate: FAILED\n");
   return os.str();
 }
 
 GateResult run_gate(const json& baseline, const json& now) {
-  if (!baseline.is_object() || baseline.value("format", "") != "rvbench-gate-baseline" || baseline.value("version", 0) != 1)
+  if (!baseline.is_object() || baseline.value("format", "") != "rvbench-gate-baseline" ||
+      baseline.value("version", 0) != 1)
     throw InvalidInputError("gate: the baseline is not an rvbench-gate-baseline version 1 file");
   const json rules = baseline.value("rules", default_gate_rules());
   GateResult r;
   for (const auto& [method, metrics] : baseline.at("metrics").items()) {
-    if (!now.contains(method)) throw InvalidInputError("gate: method '" + method + "' of the baseline is missing from the results");
+    if (!now.contains(method))
+      throw InvalidInputError("gate: method '" + method +
+                              "' of the baseline is missing from the results");
     for (const auto& [metric, base_value] : metrics.items()) {
       if (!rules.contains(metric)) continue;
       GateLine l;
@@ -139,7 +145,10 @@ GateResult run_gate(const json& baseline, const json& now) {
 }
 
 json make_baseline(const json& metrics, const std::string& study_name) {
-  return {{"format", "rvbench-gate-baseline"}, {"version", 1}, {"study", study_name}, {"rules", default_gate_rules()},
+  return {{"format", "rvbench-gate-baseline"},
+          {"version", 1},
+          {"study", study_name},
+          {"rules", default_gate_rules()},
           {"metrics", metrics}};
 }
 

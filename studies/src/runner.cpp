@@ -9,19 +9,19 @@
 #include <iostream>
 #include <map>
 #include <mutex>
+#include <set>
 #include <span>
 #include <sstream>
 #include <thread>
-#include <set>
 
 #include "metrics/agreement.h"
 #include "metrics/core/atomic_file.h"
-#include "studies/parallel_for.h"
-#include "metrics/distance.h"
 #include "metrics/core/errors.h"
+#include "metrics/distance.h"
 #include "metrics/quality.h"
-#include "recon/contours/contour_io.h"
 #include "recon/baselines/disc_summation.h"
+#include "recon/contours/contour_io.h"
+#include "studies/parallel_for.h"
 #include "studies/study.h"
 
 namespace rvbench::studies {
@@ -49,8 +49,9 @@ struct Unit {
 };
 
 json case_to_json(const CaseResult& c) {
-  return {{"key", c.key}, {"subject", c.subject}, {"variant", c.variant}, {"frame", c.frame}, {"method", c.method},
-          {"status", c.status}, {"error", c.error}, {"values", c.values}};
+  return {{"key", c.key},     {"subject", c.subject}, {"variant", c.variant},
+          {"frame", c.frame}, {"method", c.method},   {"status", c.status},
+          {"error", c.error}, {"values", c.values}};
 }
 CaseResult case_from_json(const json& j) {
   CaseResult c;
@@ -119,8 +120,9 @@ class SeriesCache {
     if (u.input_index >= 0) {
       e->contours = recon::read_contours(study_.inputs[static_cast<std::size_t>(u.input_index)]);
     } else {
-      auto series = phantoms::generate_series(study_.variants[static_cast<std::size_t>(u.variant_index)].spec,
-                                              study_.subjects[static_cast<std::size_t>(u.subject_index)], u.subject_index);
+      auto series = phantoms::generate_series(
+          study_.variants[static_cast<std::size_t>(u.variant_index)].spec,
+          study_.subjects[static_cast<std::size_t>(u.subject_index)], u.subject_index);
       e->contours = std::move(series.contours);
       e->truth = std::move(series.truth);
       if (study_.surface_frames != SurfaceFrames::None) {
@@ -146,7 +148,8 @@ std::vector<CaseResult> run_unit(const Study& study, const Unit& u, const Series
     for (const auto& f : e.truth->frames)
       if (f.index == u.frame) truth_ml = f.volume_ml;
     const bool ed_es = u.frame == e.truth->ed_frame || u.frame == e.truth->es_frame;
-    surface = study.surface_frames == SurfaceFrames::All || (study.surface_frames == SurfaceFrames::EdEs && ed_es);
+    surface = study.surface_frames == SurfaceFrames::All ||
+              (study.surface_frames == SurfaceFrames::EdEs && ed_es);
     if (surface) shape = e.truth->frame_shape(u.frame, *e.ed_shape);
   }
   const auto lacking = recon::incomplete_frames(e.contours);
@@ -189,7 +192,10 @@ std::vector<CaseResult> run_unit(const Study& study, const Unit& u, const Series
           SurfaceDistanceParams sp;
           sp.sample_spacing_mm = study.surface_sample_spacing_mm;
           const auto d = surface_distance_to_truth(
-              r.mesh, [&](const Eigen::Vector3d& x) { return shape->closest_surface_point(x).signed_distance_mm; },
+              r.mesh,
+              [&](const Eigen::Vector3d& x) {
+                return shape->closest_surface_point(x).signed_distance_mm;
+              },
               shape->distance_bound_mm(), samples, edge * std::sqrt(3.0), sp);
           c.values["hausdorff_mm"] = d.hausdorff_mm;
           c.values["mean_distance_mm"] = d.mean_mm;
@@ -232,7 +238,8 @@ std::string csv_cell(const json& v) {
 std::vector<CaseResult> read_case_results(const fs::path& run_dir) {
   std::vector<CaseResult> out;
   const fs::path dir = run_dir / "cases";
-  if (!fs::is_directory(dir)) throw InvalidInputError("'" + run_dir.string() + "' holds no cases/ folder: not a study run");
+  if (!fs::is_directory(dir))
+    throw InvalidInputError("'" + run_dir.string() + "' holds no cases/ folder: not a study run");
   for (const auto& e : fs::directory_iterator(dir)) {
     if (e.path().extension() != ".json" || e.path().filename().string().front() == '.') continue;
     json j;
@@ -240,10 +247,12 @@ std::vector<CaseResult> read_case_results(const fs::path& run_dir) {
       j = json::parse(read_text_file(e.path()));
       for (const auto& c : j.at("cases")) out.push_back(case_from_json(c));
     } catch (const json::exception& ex) {
-      throw InvalidInputError("'" + e.path().string() + "': unreadable case file (" + ex.what() + ")");
+      throw InvalidInputError("'" + e.path().string() + "': unreadable case file (" + ex.what() +
+                              ")");
     }
   }
-  std::sort(out.begin(), out.end(), [](const CaseResult& a, const CaseResult& b) { return a.key < b.key; });
+  std::sort(out.begin(), out.end(),
+            [](const CaseResult& a, const CaseResult& b) { return a.key < b.key; });
   return out;
 }
 
@@ -258,7 +267,8 @@ json subject_summaries(const std::vector<CaseResult>& results) {
     const bool complete = c.values.value("complete", true);
     curves[{c.subject, c.variant, c.method}][c.frame] = c.values.at("volume_ml").get<double>();
     if (!complete) excluded[{c.subject, c.variant, c.method}].insert(c.frame);
-    if (c.values.contains("truth_ml")) curves[{c.subject, c.variant, "truth"}][c.frame] = c.values["truth_ml"].get<double>();
+    if (c.values.contains("truth_ml"))
+      curves[{c.subject, c.variant, "truth"}][c.frame] = c.values["truth_ml"].get<double>();
   }
   json out = json::array();
   for (const auto& [k, curve] : curves) {
@@ -267,28 +277,40 @@ json subject_summaries(const std::vector<CaseResult>& results) {
     for (const auto& [f, v] : curve)
       if (!skip.count(f)) usable[f] = v;
     if (usable.empty()) usable = curve;
-    auto ed = std::max_element(usable.begin(), usable.end(), [](auto& a, auto& b) { return a.second < b.second; });
-    auto es = std::min_element(usable.begin(), usable.end(), [](auto& a, auto& b) { return a.second < b.second; });
+    auto ed = std::max_element(usable.begin(), usable.end(),
+                               [](auto& a, auto& b) { return a.second < b.second; });
+    auto es = std::min_element(usable.begin(), usable.end(),
+                               [](auto& a, auto& b) { return a.second < b.second; });
     json frames = json::array(), volumes = json::array();
     for (const auto& [f, v] : curve) {
       frames.push_back(f);
       volumes.push_back(v);
     }
-    out.push_back({{"subject", std::get<0>(k)}, {"variant", std::get<1>(k)}, {"method", std::get<2>(k)},
-                   {"frames", frames}, {"volume_ml", volumes}, {"ed_frame", ed->first}, {"es_frame", es->first},
-                   {"edv_ml", ed->second}, {"esv_ml", es->second}, {"sv_ml", ed->second - es->second},
+    out.push_back({{"subject", std::get<0>(k)},
+                   {"variant", std::get<1>(k)},
+                   {"method", std::get<2>(k)},
+                   {"frames", frames},
+                   {"volume_ml", volumes},
+                   {"ed_frame", ed->first},
+                   {"es_frame", es->first},
+                   {"edv_ml", ed->second},
+                   {"esv_ml", es->second},
+                   {"sv_ml", ed->second - es->second},
                    {"ef_percent", 100 * (ed->second - es->second) / ed->second},
                    {"excluded_frames", std::vector<int>(skip.begin(), skip.end())}});
   }
   return out;
 }
 
-std::vector<AgreementRow> ed_es_rows(const std::vector<CaseResult>& results, const std::string& reference) {
+std::vector<AgreementRow> ed_es_rows(const std::vector<CaseResult>& results,
+                                     const std::string& reference) {
   const json summaries = subject_summaries(results);
-  std::map<std::string, std::map<std::string, std::pair<double, double>>> by_method;  // method -> subject/variant -> (edv, esv)
+  std::map<std::string, std::map<std::string, std::pair<double, double>>>
+      by_method;  // method -> subject/variant -> (edv, esv)
   for (const auto& s : summaries)
-    by_method[s["method"].get<std::string>()][s["subject"].get<std::string>() + "/" + s["variant"].get<std::string>()] = {
-        s["edv_ml"].get<double>(), s["esv_ml"].get<double>()};
+    by_method[s["method"].get<std::string>()]
+             [s["subject"].get<std::string>() + "/" + s["variant"].get<std::string>()] = {
+                 s["edv_ml"].get<double>(), s["esv_ml"].get<double>()};
   std::vector<AgreementRow> rows;
   auto row = [&](const std::string& m, const std::string& ref, bool ed) {
     AgreementRow r;
@@ -328,10 +350,13 @@ std::string ed_es_table(const std::vector<CaseResult>& results, const std::strin
   // Columns as wide as the longest method name, so long names stay apart.
   int width = 16;
   for (const auto& r : rows) width = std::max(width, static_cast<int>(r.method.size()) + 2);
-  os << std::left << std::setw(4) << "" << std::setw(width) << "method" << std::setw(14) << "against"
-     << "  n   mean +- SD      ref +- SD       r         p  95% CI of r       bias [limits of agreement]  ICC(3,1)\n";
+  os << std::left << std::setw(4) << "" << std::setw(width) << "method" << std::setw(14)
+     << "against"
+     << "  n   mean +- SD      ref +- SD       r         p  95% CI of r       bias [limits of "
+        "agreement]  ICC(3,1)\n";
   for (const auto& r : rows) {
-    os << std::left << std::setw(4) << r.phase << std::setw(width) << r.method << std::setw(14) << r.against;
+    os << std::left << std::setw(4) << r.phase << std::setw(width) << r.method << std::setw(14)
+       << r.against;
     if (!r.computed) {
       os << r.note << "\n";
       continue;
@@ -339,22 +364,27 @@ std::string ed_es_table(const std::vector<CaseResult>& results, const std::strin
     const auto& a = r.stats;
     char p[32];
     std::snprintf(p, sizeof p, "%.2g", a.pearson.p);
-    os << std::right << std::setw(3) << a.n << std::setprecision(1) << std::setw(8) << a.mean_x << " +-" << std::setw(5)
-       << a.sd_x << std::setw(8) << a.mean_y << " +-" << std::setw(5) << a.sd_y << std::setprecision(3) << std::setw(8)
-       << a.pearson.r << std::setw(10) << p << "  [" << a.pearson.ci_low << ", " << a.pearson.ci_high << "]"
-       << std::setprecision(1) << std::setw(8) << a.bland_altman.bias << " [" << a.bland_altman.lower_limit << ", "
-       << a.bland_altman.upper_limit << "]" << std::setprecision(3) << std::setw(8) << a.icc.icc_3_1 << "\n";
+    os << std::right << std::setw(3) << a.n << std::setprecision(1) << std::setw(8) << a.mean_x
+       << " +-" << std::setw(5) << a.sd_x << std::setw(8) << a.mean_y << " +-" << std::setw(5)
+       << a.sd_y << std::setprecision(3) << std::setw(8) << a.pearson.r << std::setw(10) << p
+       << "  [" << a.pearson.ci_low << ", " << a.pearson.ci_high << "]" << std::setprecision(1)
+       << std::setw(8) << a.bland_altman.bias << " [" << a.bland_altman.lower_limit << ", "
+       << a.bland_altman.upper_limit << "]" << std::setprecision(3) << std::setw(8) << a.icc.icc_3_1
+       << "\n";
   }
   return os.str();
 }
 
-void write_results(const std::vector<CaseResult>& results, const json& study_json, const fs::path& out_dir) {
-  static const std::vector<std::string> columns = {"volume_ml", "truth_ml", "error_ml", "error_percent", "hausdorff_mm",
-                                                   "mean_distance_mm", "p95_distance_mm", "distance_bound_mm",
-                                                   "share_min_angle_30", "min_angle_deg", "valid", "genus",
-                                                   "triangles", "contoured_slices"};
-  static const std::vector<std::string> stages = {"stack_ms", "points_ms", "delaunay_ms", "graph_ms", "maxflow_ms",
-                                                  "extract_ms", "smooth_ms", "remesh_ms", "validity_ms", "total_ms"};
+void write_results(const std::vector<CaseResult>& results, const json& study_json,
+                   const fs::path& out_dir) {
+  static const std::vector<std::string> columns = {
+      "volume_ml",          "truth_ml",         "error_ml",        "error_percent",
+      "hausdorff_mm",       "mean_distance_mm", "p95_distance_mm", "distance_bound_mm",
+      "share_min_angle_30", "min_angle_deg",    "valid",           "genus",
+      "triangles",          "contoured_slices"};
+  static const std::vector<std::string> stages = {
+      "stack_ms",   "points_ms", "delaunay_ms", "graph_ms",    "maxflow_ms",
+      "extract_ms", "smooth_ms", "remesh_ms",   "validity_ms", "total_ms"};
   // Wall times differ from run to run: they go to timings.csv, so that
   // results.csv and results.jsonl are identical for the same study.
   std::ostringstream csv, jsonl, timings;
@@ -365,17 +395,22 @@ void write_results(const std::vector<CaseResult>& results, const json& study_jso
   for (const auto& c : columns) csv << "," << c;
   csv << ",error\n";
   for (const auto& c : results) {
-    csv << csv_cell(c.key) << "," << csv_cell(c.subject) << "," << csv_cell(c.variant) << "," << c.frame << ","
-        << csv_cell(c.method) << "," << c.status;
-    for (const auto& col : columns) csv << "," << (c.values.contains(col) ? csv_cell(c.values[col]) : "");
+    csv << csv_cell(c.key) << "," << csv_cell(c.subject) << "," << csv_cell(c.variant) << ","
+        << c.frame << "," << csv_cell(c.method) << "," << c.status;
+    for (const auto& col : columns)
+      csv << "," << (c.values.contains(col) ? csv_cell(c.values[col]) : "");
     csv << "," << (c.error.empty() ? "" : csv_cell(c.error)) << "\n";
     json j = case_to_json(c);
     j["values"].erase("time_ms");
     j["values"].erase("stage_ms");
     jsonl << j.dump() << "\n";
-    timings << csv_cell(c.key) << "," << csv_cell(c.method) << "," << (c.values.contains("time_ms") ? csv_cell(c.values["time_ms"]) : "");
+    timings << csv_cell(c.key) << "," << csv_cell(c.method) << ","
+            << (c.values.contains("time_ms") ? csv_cell(c.values["time_ms"]) : "");
     for (const auto& st : stages)
-      timings << "," << (c.values.contains("stage_ms") && c.values["stage_ms"].contains(st) ? csv_cell(c.values["stage_ms"][st]) : "");
+      timings << ","
+              << (c.values.contains("stage_ms") && c.values["stage_ms"].contains(st)
+                      ? csv_cell(c.values["stage_ms"][st])
+                      : "");
     timings << "\n";
   }
   write_file_atomically(out_dir / "timings.csv", timings.str());
@@ -394,7 +429,8 @@ RunSummary run_study(const Study& study, const fs::path& out_dir, const RunOptio
   if (fs::exists(study_file)) {
     const json previous = json::parse(read_text_file(study_file));
     if (previous != study.source)
-      throw InvalidInputError("'" + out_dir.string() + "' holds results of a different study; use another --out");
+      throw InvalidInputError("'" + out_dir.string() +
+                              "' holds results of a different study; use another --out");
   }
   // A run folder belongs to one build: resumed cases of another build would
   // mix two methods' numbers silently.
@@ -409,19 +445,28 @@ RunSummary run_study(const Study& study, const fs::path& out_dir, const RunOptio
     }
     if (!recorded.empty() && recorded != o.build_id) {
       if (!o.rerun_stale)
-        throw InvalidInputError("'" + out_dir.string() + "' holds cases computed by another rvbench build (" + recorded +
+        throw InvalidInputError("'" + out_dir.string() +
+                                "' holds cases computed by another rvbench build (" + recorded +
                                 ", this one is " + o.build_id +
-                                "): their numbers may differ; use another --out, or --rerun-stale to compute them again");
-      for (const char* name : {"cases", "results.csv", "results.jsonl", "subjects.json", "timings.csv", "report"})
+                                "): their numbers may differ; use another --out, or --rerun-stale "
+                                "to compute them again");
+      for (const char* name :
+           {"cases", "results.csv", "results.jsonl", "subjects.json", "timings.csv", "report"})
         fs::remove_all(out_dir / name);
     }
   }
   write_file_atomically(study_file, study.source.dump(1) + "\n");
-  if (!o.build_id.empty()) write_file_atomically(out_dir / "build.json", json{{"build_id", o.build_id}}.dump(1) + "\n");
+  if (!o.build_id.empty())
+    write_file_atomically(out_dir / "build.json", json{{"build_id", o.build_id}}.dump(1) + "\n");
   json cohort = json::array();
   for (const auto& sub : study.subjects)
-    cohort.push_back({{"id", sub.id}, {"sex", std::string(1, sub.sex)}, {"age_years", sub.age_years}, {"bsa_m2", sub.bsa_m2},
-                      {"rr_ms", sub.rr_ms}, {"edv_ml", sub.edv_ml}, {"esv_ml", sub.esv_ml}});
+    cohort.push_back({{"id", sub.id},
+                      {"sex", std::string(1, sub.sex)},
+                      {"age_years", sub.age_years},
+                      {"bsa_m2", sub.bsa_m2},
+                      {"rr_ms", sub.rr_ms},
+                      {"edv_ml", sub.edv_ml},
+                      {"esv_ml", sub.esv_ml}});
   write_file_atomically(out_dir / "cohort.json", cohort.dump(1) + "\n");
   // Enumerate units (frames are known after loading; phantom frames from the motion spec).
   std::vector<Unit> units;
@@ -429,7 +474,12 @@ RunSummary run_study(const Study& study, const fs::path& out_dir, const RunOptio
     for (std::size_t s = 0; s < study.subjects.size(); ++s)
       for (std::size_t v = 0; v < study.variants.size(); ++v)
         for (int f = 0; f < study.variants[v].spec.motion.frames; ++f) {
-          Unit u{study.subjects[s].id, study.variants[v].name, static_cast<int>(s), static_cast<int>(v), -1, f};
+          Unit u{study.subjects[s].id,
+                 study.variants[v].name,
+                 static_cast<int>(s),
+                 static_cast<int>(v),
+                 -1,
+                 f};
           units.push_back(u);
         }
   } else {
@@ -437,12 +487,14 @@ RunSummary run_study(const Study& study, const fs::path& out_dir, const RunOptio
       const auto set = recon::read_contours(study.inputs[i]);
       std::string id = fs::path(study.inputs[i]).filename().string();
       if (id.empty()) id = fs::path(study.inputs[i]).parent_path().filename().string();
-      for (const auto& f : set.frames) units.push_back(Unit{id, "input", 0, 0, static_cast<int>(i), f.index});
+      for (const auto& f : set.frames)
+        units.push_back(Unit{id, "input", 0, 0, static_cast<int>(i), f.index});
     }
   }
   std::vector<Unit> mine;
   for (std::size_t k = 0; k < units.size(); ++k)
-    if (static_cast<int>(k % static_cast<std::size_t>(o.shard_count)) == o.shard_index) mine.push_back(units[k]);
+    if (static_cast<int>(k % static_cast<std::size_t>(o.shard_count)) == o.shard_index)
+      mine.push_back(units[k]);
 
   SeriesCache cache(study);
   RunSummary summary;
@@ -483,7 +535,8 @@ RunSummary run_study(const Study& study, const fs::path& out_dir, const RunOptio
     std::lock_guard<std::mutex> lock(io);
     if (tty) {
       const std::size_t w = 40 * n / mine.size();
-      std::cerr << "\r[" << std::string(w, '#') << std::string(40 - w, ' ') << "] " << n << "/" << mine.size() << std::flush;
+      std::cerr << "\r[" << std::string(w, '#') << std::string(40 - w, ' ') << "] " << n << "/"
+                << mine.size() << std::flush;
     } else {
       std::cerr << "[" << n << "/" << mine.size() << "] " << u.key() << ": " << status << "\n";
     }
@@ -513,14 +566,20 @@ void merge_results(const std::vector<fs::path>& run_dirs, const fs::path& out_di
   std::map<std::string, CaseResult> all;
   for (const auto& d : run_dirs) {
     const json s = json::parse(read_text_file(d / "study.json"));
-    if (study.is_null()) study = s;
-    else if (s != study) throw InvalidInputError("merge: '" + d.string() + "' holds a different study");
+    if (study.is_null())
+      study = s;
+    else if (s != study)
+      throw InvalidInputError("merge: '" + d.string() + "' holds a different study");
     // Shards of one study from different builds are not one run.
     std::string b = "unrecorded";
-    if (fs::exists(d / "build.json")) b = json::parse(read_text_file(d / "build.json")).value("build_id", b);
-    if (build.empty()) build = b;
+    if (fs::exists(d / "build.json"))
+      b = json::parse(read_text_file(d / "build.json")).value("build_id", b);
+    if (build.empty())
+      build = b;
     else if (b != build)
-      throw InvalidInputError("merge: '" + d.string() + "' was computed by another rvbench build (" + b + ", not " + build + ")");
+      throw InvalidInputError("merge: '" + d.string() +
+                              "' was computed by another rvbench build (" + b + ", not " + build +
+                              ")");
     for (auto& c : read_case_results(d)) all[c.key] = c;
   }
   std::vector<CaseResult> results;
@@ -529,9 +588,12 @@ void merge_results(const std::vector<fs::path>& run_dirs, const fs::path& out_di
   // Keep the merged folder a complete run folder: copy the case files.
   for (const auto& d : run_dirs)
     for (const auto& e : fs::directory_iterator(d / "cases"))
-      if (!fs::equivalent(d, out_dir)) fs::copy_file(e.path(), out_dir / "cases" / e.path().filename(), fs::copy_options::overwrite_existing);
+      if (!fs::equivalent(d, out_dir))
+        fs::copy_file(e.path(), out_dir / "cases" / e.path().filename(),
+                      fs::copy_options::overwrite_existing);
   write_results(results, study, out_dir);
-  if (build != "unrecorded") write_file_atomically(out_dir / "build.json", json{{"build_id", build}}.dump(1) + "\n");
+  if (build != "unrecorded")
+    write_file_atomically(out_dir / "build.json", json{{"build_id", build}}.dump(1) + "\n");
 }
 
 }  // namespace rvbench::studies

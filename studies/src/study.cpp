@@ -1,24 +1,30 @@
+#include "studies/study.h"
+
 #include <set>
 
 #include "metrics/core/atomic_file.h"
 #include "metrics/core/errors.h"
 #include "metrics/core/json_fields.h"
-#include "studies/study.h"
 
 namespace rvbench::studies {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-
 namespace {
-Study parse_study_fields(const json& j, const std::string& where, const fs::path& base_dir, const StudyParseOptions& options) {
-  require_known_keys(j, {"format", "version", "name", "description", "seed", "cohort", "phantom", "variants", "inputs", "methods",
-           "reference", "frames", "surface_frames", "surface_sample_spacing_mm"}, where);
-  if (field_or<std::string>(j, "format", "", where) != "rvbench-study") throw InvalidInputError(where + ": 'format' must be \"rvbench-study\"");
+Study parse_study_fields(const json& j, const std::string& where, const fs::path& base_dir,
+                         const StudyParseOptions& options) {
+  require_known_keys(
+      j,
+      {"format", "version", "name", "description", "seed", "cohort", "phantom", "variants",
+       "inputs", "methods", "reference", "frames", "surface_frames", "surface_sample_spacing_mm"},
+      where);
+  if (field_or<std::string>(j, "format", "", where) != "rvbench-study")
+    throw InvalidInputError(where + ": 'format' must be \"rvbench-study\"");
   const int version = field_or<int>(j, "version", -1, where);
   if (version != kStudyFormatVersion)
-    throw InvalidInputError(where + ": unknown study version " + std::to_string(version) + " (this build reads version " +
-                            std::to_string(kStudyFormatVersion) + ")");
+    throw InvalidInputError(where + ": unknown study version " + std::to_string(version) +
+                            " (this build reads version " + std::to_string(kStudyFormatVersion) +
+                            ")");
   Study s;
   s.source = j;
   s.name = field_or<std::string>(j, "name", "", where);
@@ -28,14 +34,22 @@ Study parse_study_fields(const json& j, const std::string& where, const fs::path
   const std::string frames = field_or<std::string>(j, "frames", "all", where);
   const std::string surface_frames = field_or<std::string>(j, "surface_frames", "ed-es", where);
   s.surface_sample_spacing_mm = field_or<double>(j, "surface_sample_spacing_mm", 1.0, where);
-  if (frames == "all") s.frames = FrameSelection::All;
-  else if (frames == "ed-es") s.frames = FrameSelection::EdEs;
-  else throw InvalidInputError(where + ": 'frames' must be \"all\" or \"ed-es\"");
-  if (surface_frames == "ed-es") s.surface_frames = SurfaceFrames::EdEs;
-  else if (surface_frames == "all") s.surface_frames = SurfaceFrames::All;
-  else if (surface_frames == "none") s.surface_frames = SurfaceFrames::None;
-  else throw InvalidInputError(where + ": 'surface_frames' must be \"all\", \"ed-es\" or \"none\"");
-  if (!(s.surface_sample_spacing_mm > 0)) throw InvalidInputError(where + ": 'surface_sample_spacing_mm' must be > 0");
+  if (frames == "all")
+    s.frames = FrameSelection::All;
+  else if (frames == "ed-es")
+    s.frames = FrameSelection::EdEs;
+  else
+    throw InvalidInputError(where + ": 'frames' must be \"all\" or \"ed-es\"");
+  if (surface_frames == "ed-es")
+    s.surface_frames = SurfaceFrames::EdEs;
+  else if (surface_frames == "all")
+    s.surface_frames = SurfaceFrames::All;
+  else if (surface_frames == "none")
+    s.surface_frames = SurfaceFrames::None;
+  else
+    throw InvalidInputError(where + ": 'surface_frames' must be \"all\", \"ed-es\" or \"none\"");
+  if (!(s.surface_sample_spacing_mm > 0))
+    throw InvalidInputError(where + ": 'surface_sample_spacing_mm' must be > 0");
 
   // Methods.
   if (!j.contains("methods") || !j["methods"].is_array() || j["methods"].empty())
@@ -47,14 +61,21 @@ Study parse_study_fields(const json& j, const std::string& where, const fs::path
     Method m;
     m.name = field_or<std::string>(jm, "name", "", w);
     const std::string kind = field_or<std::string>(jm, "kind", "", w);
-    if (kind == "graph-cut") m.kind = MethodKind::GraphCut;
-    else if (kind == "disc-summation") m.kind = MethodKind::DiscSummation;
-    else throw InvalidInputError(w + ": unknown method kind '" + kind + "' (known: graph-cut, disc-summation)");
-    if (m.name.empty() || m.name.find('/') != std::string::npos || m.name.find(',') != std::string::npos)
+    if (kind == "graph-cut")
+      m.kind = MethodKind::GraphCut;
+    else if (kind == "disc-summation")
+      m.kind = MethodKind::DiscSummation;
+    else
+      throw InvalidInputError(w + ": unknown method kind '" + kind +
+                              "' (known: graph-cut, disc-summation)");
+    if (m.name.empty() || m.name.find('/') != std::string::npos ||
+        m.name.find(',') != std::string::npos)
       throw InvalidInputError(w + ": every method needs a name without '/' or ','");
-    if (!names.insert(m.name).second) throw InvalidInputError(w + ": method name '" + m.name + "' appears twice");
+    if (!names.insert(m.name).second)
+      throw InvalidInputError(w + ": method name '" + m.name + "' appears twice");
     if (jm.contains("params")) {
-      if (m.kind != MethodKind::GraphCut) throw InvalidInputError(w + ": method '" + m.name + "' takes no params");
+      if (m.kind != MethodKind::GraphCut)
+        throw InvalidInputError(w + ": method '" + m.name + "' takes no params");
       m.params = recon::recon_params_from_json(jm["params"], w + "." + m.name + ".params");
     }
     s.methods.push_back(std::move(m));
@@ -66,13 +87,18 @@ Study parse_study_fields(const json& j, const std::string& where, const fs::path
       if (!in.is_string()) throw InvalidInputError(where + ": 'inputs' must hold paths");
       fs::path p = in.get<std::string>();
       if (p.is_relative()) p = base_dir / p;
-      if (!fs::exists(p)) throw InvalidInputError(where + ": input '" + in.get<std::string>() + "' does not exist (looked at " + p.string() + ")");
+      if (!fs::exists(p))
+        throw InvalidInputError(where + ": input '" + in.get<std::string>() +
+                                "' does not exist (looked at " + p.string() + ")");
       s.inputs.push_back(p.string());
     }
     if (s.inputs.empty()) throw InvalidInputError(where + ": 'inputs' is empty");
     if (j.contains("phantom") || j.contains("cohort") || j.contains("variants"))
-      throw InvalidInputError(where + ": a study has either 'inputs' or a phantom cohort, not both");
-    if (s.reference == "truth") throw InvalidInputError(where + ": real inputs have no truth; set 'reference' to a method name");
+      throw InvalidInputError(where +
+                              ": a study has either 'inputs' or a phantom cohort, not both");
+    if (s.reference == "truth")
+      throw InvalidInputError(where +
+                              ": real inputs have no truth; set 'reference' to a method name");
   } else {
     const json base = j.value("phantom", json::object());
     const json cohort = j.value("cohort", json{{"kind", "single"}});
@@ -83,17 +109,21 @@ Study parse_study_fields(const json& j, const std::string& where, const fs::path
       s.subjects = phantoms::paper_table1_subjects();
       phantoms::draw_normal_volumes(s.subjects, s.seed);
     } else if (kind == "draw") {
-      s.subjects = phantoms::draw_cohort(field_or<int>(cohort, "n", 10, w), field_or<double>(cohort, "female_fraction", 0.5, w), s.seed);
+      s.subjects =
+          phantoms::draw_cohort(field_or<int>(cohort, "n", 10, w),
+                                field_or<double>(cohort, "female_fraction", 0.5, w), s.seed);
     } else if (kind == "single") {
       s.subjects = {phantoms::Subject{"subject-01", 'F', 40, 1.7, 800, 0, 0}};
     } else if (kind == "subjects") {
-      if (!cohort.contains("subjects") || !cohort["subjects"].is_array() || cohort["subjects"].empty())
+      if (!cohort.contains("subjects") || !cohort["subjects"].is_array() ||
+          cohort["subjects"].empty())
         throw InvalidInputError(w + ": kind \"subjects\" needs a non-empty 'subjects' array");
       for (const auto& js : cohort["subjects"]) {
         phantoms::Subject sub;
         sub.id = field_or<std::string>(js, "id", "", w);
         const std::string sex = field_or<std::string>(js, "sex", "F", w);
-        if (sex != "F" && sex != "M") throw InvalidInputError(w + ": 'sex' must be \"F\" or \"M\", got \"" + sex + "\"");
+        if (sex != "F" && sex != "M")
+          throw InvalidInputError(w + ": 'sex' must be \"F\" or \"M\", got \"" + sex + "\"");
         sub.sex = sex[0];
         sub.age_years = field_or<int>(js, "age_years", 40, w);
         sub.bsa_m2 = field_or<double>(js, "bsa_m2", 1.7, w);
@@ -104,7 +134,8 @@ Study parse_study_fields(const json& j, const std::string& where, const fs::path
         s.subjects.push_back(sub);
       }
     } else {
-      throw InvalidInputError(w + ": unknown cohort kind '" + kind + "' (known: paper-table1, draw, single, subjects)");
+      throw InvalidInputError(w + ": unknown cohort kind '" + kind +
+                              "' (known: paper-table1, draw, single, subjects)");
     }
     std::vector<std::pair<std::string, json>> variant_specs;
     if (j.contains("variants")) {
@@ -113,7 +144,8 @@ Study parse_study_fields(const json& j, const std::string& where, const fs::path
         json spec = base;
         spec.merge_patch(jv.value("phantom", json::object()));
         const std::string name = field_or<std::string>(jv, "name", "", where + ".variants");
-        if (name.empty() || name.find('/') != std::string::npos) throw InvalidInputError(where + ".variants: every variant needs a name without '/'");
+        if (name.empty() || name.find('/') != std::string::npos)
+          throw InvalidInputError(where + ".variants: every variant needs a name without '/'");
         variant_specs.emplace_back(name, spec);
       }
     } else {
@@ -121,7 +153,8 @@ Study parse_study_fields(const json& j, const std::string& where, const fs::path
     }
     std::set<std::string> vnames;
     for (const auto& [name, spec] : variant_specs) {
-      if (!vnames.insert(name).second) throw InvalidInputError(where + ": variant '" + name + "' appears twice");
+      if (!vnames.insert(name).second)
+        throw InvalidInputError(where + ": variant '" + name + "' appears twice");
       Variant v;
       v.name = name;
       v.spec = phantoms::spec_from_json(spec, where + ".variants." + name + ".phantom");
@@ -136,13 +169,15 @@ Study parse_study_fields(const json& j, const std::string& where, const fs::path
     }
   }
   if (s.reference != "truth" && !names.count(s.reference))
-    throw InvalidInputError(where + ": reference '" + s.reference + "' is neither \"truth\" nor a method name");
+    throw InvalidInputError(where + ": reference '" + s.reference +
+                            "' is neither \"truth\" nor a method name");
   return s;
 }
 
 }  // namespace
 
-Study parse_study(const json& j, const std::string& where, const fs::path& base_dir, const StudyParseOptions& options) {
+Study parse_study(const json& j, const std::string& where, const fs::path& base_dir,
+                  const StudyParseOptions& options) {
   try {
     return parse_study_fields(j, where, base_dir, options);
   } catch (const json::exception& e) {
@@ -159,7 +194,8 @@ Study read_study(const fs::path& path) {
   } catch (const json::exception& e) {
     throw InvalidInputError("'" + path.string() + "': not valid JSON (" + e.what() + ")");
   }
-  const std::string where = std::string("'") + path.string() + "'";  // (not "x" + string&&: a false g++ 12 -Wrestrict)
+  const std::string where =
+      std::string("'") + path.string() + "'";  // (not "x" + string&&: a false g++ 12 -Wrestrict)
   try {
     return parse_study(j, where, path.parent_path());
   } catch (const InvalidInputError& e) {

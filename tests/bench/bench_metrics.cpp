@@ -31,7 +31,8 @@ static void hausdorff_only(benchmark::State& state, const Eigen::Vector3d& b_axe
   const auto a = phantoms::make_ellipsoid({Eigen::Vector3d(30, 26, 40), {}})->reference_mesh(1.4);
   const auto b = phantoms::make_ellipsoid({b_axes, {}})->reference_mesh(1.4);
   HausdorffDistance h;
-  for (auto _ : state) benchmark::DoNotOptimize(h = hausdorff_distance(a, b, 0.05, state.range(0) == 1));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(h = hausdorff_distance(a, b, 0.05, state.range(0) == 1));
   state.counters["hausdorff_mm"] = h.hausdorff_mm;
   state.counters["evaluated_points"] = static_cast<double>(h.evaluated_points);
   state.counters["triangles_a"] = static_cast<double>(a.triangles.size());
@@ -40,13 +41,21 @@ static void hausdorff_only(benchmark::State& state, const Eigen::Vector3d& b_axe
 
 // Concentric ellipsoids 1 mm apart everywhere are the algorithm's worst case:
 // every triangle is near the maximum, so none can be culled.
-static void BM_HausdorffOnly20k(benchmark::State& state) { hausdorff_only(state, Eigen::Vector3d(31, 27, 41)); }
+static void BM_HausdorffOnly20k(benchmark::State& state) {
+  hausdorff_only(state, Eigen::Vector3d(31, 27, 41));
+}
 BENCHMARK(BM_HausdorffOnly20k)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Two shapes whose gap varies (0 to 2 mm, as a reconstruction against its
 // truth) are the usual case.
-static void BM_HausdorffOnly20kVaryingGap(benchmark::State& state) { hausdorff_only(state, Eigen::Vector3d(32, 26, 39)); }
-BENCHMARK(BM_HausdorffOnly20kVaryingGap)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+static void BM_HausdorffOnly20kVaryingGap(benchmark::State& state) {
+  hausdorff_only(state, Eigen::Vector3d(32, 26, 39));
+}
+BENCHMARK(BM_HausdorffOnly20kVaryingGap)
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // What a study computes for each ED/ES frame of a crescent phantom: the
 // truth's 1 mm surface samples, then surface_distance_to_truth from a
@@ -61,7 +70,10 @@ static void BM_DistanceToCrescentTruth(benchmark::State& state) {
   for (auto _ : state) {
     const auto samples = shape->surface_samples(1.0);
     d = surface_distance_to_truth(
-        measured, [&](const Eigen::Vector3d& x) { return shape->closest_surface_point(x).signed_distance_mm; },
+        measured,
+        [&](const Eigen::Vector3d& x) {
+          return shape->closest_surface_point(x).signed_distance_mm;
+        },
         shape->distance_bound_mm(), samples, std::sqrt(3.0), params);
   }
   state.counters["hausdorff_mm"] = d.hausdorff_mm;

@@ -27,7 +27,8 @@ recon::ContourSet one_frame(const char* family, const phantoms::Subject& subject
 
 // The benchmark crescent, 150 mL.
 const recon::ContourSet& crescent() {
-  static const recon::ContourSet set = one_frame("crescent-rv", {"bench", 'F', 30, 1.6, 900, 150, 60});
+  static const recon::ContourSet set =
+      one_frame("crescent-rv", {"bench", 'F', 30, 1.6, 900, 150, 60});
   return set;
 }
 
@@ -51,7 +52,8 @@ const Cohort& cohort() {
   static const Cohort c = [] {
     Cohort out{studies::read_study(RVBENCH_SOURCE_DIR "/studies/paper-cohort.json"), {}, {}};
     for (std::size_t k = 0; k < out.study.subjects.size(); ++k)
-      out.series.push_back(phantoms::generate_series(out.study.variants.at(0).spec, out.study.subjects[k], static_cast<int>(k)));
+      out.series.push_back(phantoms::generate_series(out.study.variants.at(0).spec,
+                                                     out.study.subjects[k], static_cast<int>(k)));
     out.params = out.study.methods.at(0).params;
     return out;
   }();
@@ -109,7 +111,10 @@ static void BM_PointSetStages(benchmark::State& state) {
   if (arg == 1 || arg == 2) p.points.cut_planes.enabled = false;
   if (arg == 1) p.points.sweep_slope = 2;
   const recon::ContourSet& set = arg == 3 ? outflow() : crescent();
-  state.SetLabel(arg == 0 ? "cut planes" : arg == 1 ? "sweep" : arg == 2 ? "correspondence" : "rv-outflow");
+  state.SetLabel(arg == 0   ? "cut planes"
+                 : arg == 1 ? "sweep"
+                 : arg == 2 ? "correspondence"
+                            : "rv-outflow");
   for (auto _ : state) benchmark::DoNotOptimize(recon::frame_point_sets(set, 0, p).size());
 }
 BENCHMARK(BM_PointSetStages)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -143,7 +148,8 @@ static void BM_CohortCycle(benchmark::State& state) {
   state.counters["frames"] = static_cast<double>(total.size());
   state.counters["slices"] = median(slices);
   state.counters["median_frame_ms"] = median(total);
-  state.counters["max_frame_ms"] = total.empty() ? 0.0 : *std::max_element(total.begin(), total.end());
+  state.counters["max_frame_ms"] =
+      total.empty() ? 0.0 : *std::max_element(total.begin(), total.end());
   state.counters["points_ms"] = median(points);
   state.counters["delaunay_ms"] = median(delaunay);
   state.counters["graph_ms"] = median(graph);
@@ -151,7 +157,11 @@ static void BM_CohortCycle(benchmark::State& state) {
   state.counters["smooth_ms"] = median(smooth);
   state.counters["remesh_ms"] = median(remesh);
 }
-BENCHMARK(BM_CohortCycle)->DenseRange(0, 9)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_CohortCycle)
+    ->DenseRange(0, 9)
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // The issue states paper resolution as "about 10 short-axis slices"; the
 // cohort's frames have 7-16 contoured slices (median 12), and the cost grows
@@ -161,7 +171,8 @@ BENCHMARK(BM_CohortCycle)->DenseRange(0, 9)->Iterations(1)->Unit(benchmark::kMil
 static void BM_CohortAtSlices(benchmark::State& state) {
   const Cohort& c = cohort();
   const auto lo = static_cast<int>(state.range(0)), hi = static_cast<int>(state.range(1));
-  state.SetLabel(lo == hi ? std::to_string(lo) + " slices" : std::to_string(lo) + "-" + std::to_string(hi) + " slices");
+  state.SetLabel(lo == hi ? std::to_string(lo) + " slices"
+                          : std::to_string(lo) + "-" + std::to_string(hi) + " slices");
   std::vector<double> total, delaunay, remesh;
   for (auto _ : state) {
     for (const auto& series : c.series) {

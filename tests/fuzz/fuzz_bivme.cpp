@@ -21,7 +21,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
   std::vector<rvbench::recon::BivmeFrameText> frames;
   for (std::size_t k = 1; k < parts.size(); ++k)
-    frames.push_back({static_cast<int>(k - 1), "GPFile_" + std::to_string(k - 1) + ".txt", parts[k]});
+    frames.push_back(
+        {static_cast<int>(k - 1), "GPFile_" + std::to_string(k - 1) + ".txt", parts[k]});
   try {
     rvbench::recon::parse_bivme(parts[0], "SliceInfoFile.txt", frames, "fuzz-folder");
   } catch (const rvbench::InvalidInputError&) {

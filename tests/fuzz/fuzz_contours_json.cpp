@@ -13,7 +13,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     const auto set = rvbench::recon::parse_contours_json(text, "fuzz.json");
     // A parsed set is valid: writing it and reading it back gives it again.
-    const auto again = rvbench::recon::parse_contours_json(rvbench::recon::contours_to_json(set), "round-trip.json");
+    const auto again = rvbench::recon::parse_contours_json(rvbench::recon::contours_to_json(set),
+                                                           "round-trip.json");
     if (again.frames.size() != set.frames.size()) __builtin_trap();
   } catch (const rvbench::InvalidInputError&) {
   }

@@ -18,7 +18,8 @@ using namespace rvbench;
 namespace fs = std::filesystem;
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("rvbench-atomic-" + name + "-" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("rvbench-atomic-" + name + "-" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -26,7 +27,8 @@ fs::path fresh_dir(const std::string& name) {
 
 std::size_t visible_files(const fs::path& dir) {
   std::size_t n = 0;
-  for (const auto& e : fs::directory_iterator(dir)) n += e.path().filename().string().rfind('.', 0) != 0;
+  for (const auto& e : fs::directory_iterator(dir))
+    n += e.path().filename().string().rfind('.', 0) != 0;
   return n;
 }
 
@@ -80,7 +82,9 @@ TEST(AtomicFile, KilledWriterNeverLeavesAPartialFile) {
   bool started = false;
   for (int k = 0; k < 400 && !started; ++k) {
     for (const auto& e : fs::directory_iterator(d))
-      if (e.path().filename().string().rfind(".result.tmp-", 0) == 0 && fs::file_size(e.path()) >= (1u << 20)) started = true;
+      if (e.path().filename().string().rfind(".result.tmp-", 0) == 0 &&
+          fs::file_size(e.path()) >= (1u << 20))
+        started = true;
     if (!started) std::this_thread::sleep_for(std::chrono::milliseconds(25));
   }
   ASSERT_TRUE(started) << "the child never started writing";

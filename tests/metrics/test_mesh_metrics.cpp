@@ -4,8 +4,8 @@
 #include <cmath>
 #include <numbers>
 
-#include "metrics/distance.h"
 #include "metrics/core/errors.h"
+#include "metrics/distance.h"
 #include "metrics/quality.h"
 #include "metrics/validity.h"
 #include "metrics/volume.h"
@@ -17,7 +17,8 @@ using Eigen::Vector3d;
 namespace {
 TriangleMesh tetrahedron(Vector3d offset = Vector3d::Zero(), double s = 1.0) {
   TriangleMesh m;
-  m.vertices = {offset, offset + Vector3d(s, 0, 0), offset + Vector3d(0, s, 0), offset + Vector3d(0, 0, s)};
+  m.vertices = {offset, offset + Vector3d(s, 0, 0), offset + Vector3d(0, s, 0),
+                offset + Vector3d(0, 0, s)};
   m.triangles = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
   return m;
 }
@@ -37,7 +38,8 @@ TriangleMesh one_triangle(Vector3d a, Vector3d b, Vector3d c) {
 }  // namespace
 
 TEST(Volume, TetrahedronAndErrors) {
-  EXPECT_NEAR(mesh_volume_ml(tetrahedron(Vector3d(100, 200, 300), 10.0)), 1000.0 / 6.0 / 1000.0, 1e-12);
+  EXPECT_NEAR(mesh_volume_ml(tetrahedron(Vector3d(100, 200, 300), 10.0)), 1000.0 / 6.0 / 1000.0,
+              1e-12);
   TriangleMesh open = tetrahedron();
   open.triangles.pop_back();
   EXPECT_THROW(mesh_volume_ml(open), InvalidInputError);  // never a silent number for an open mesh
@@ -54,8 +56,10 @@ TEST(Quality, MatchesVerdictVectors) {
     double edge, aspect, radius, frob, angle, jac;
   };
   const std::vector<Case> cases = {
-      {one_triangle({0, 0, 0}, {1, 0, 0}, {0, 1, 0}), 1.414214, 1.393847, 1.207107, 1.154701, 45, 0.816497},
-      {one_triangle({0, 0, 0}, {4, 0, 0}, {2, 1, 0}), 1.788854, 2.445695, 2.647542, 1.876388, 26.5651, 0.516398},
+      {one_triangle({0, 0, 0}, {1, 0, 0}, {0, 1, 0}), 1.414214, 1.393847, 1.207107, 1.154701, 45,
+       0.816497},
+      {one_triangle({0, 0, 0}, {4, 0, 0}, {2, 1, 0}), 1.788854, 2.445695, 2.647542, 1.876388,
+       26.5651, 0.516398},
       {one_triangle({0, 0, 0}, {1, 0, 0}, {0.5, std::sqrt(3.0) / 2, 0}), 1, 1, 1, 1, 60, 1},
   };
   for (const auto& c : cases) {
@@ -147,16 +151,19 @@ TEST(Distance, BoundHonouredWhereTheMaximumIsInsideATriangle) {
   // algorithm must report 5 within its bound; the subdivision one reports a
   // distance it evaluated, so never above 5.
   TriangleMesh square;
-  square.vertices = {Vector3d(0, 0, 0), Vector3d(10, 0, 0), Vector3d(10, 10, 0), Vector3d(0, 10, 0)};
+  square.vertices = {Vector3d(0, 0, 0), Vector3d(10, 0, 0), Vector3d(10, 10, 0),
+                     Vector3d(0, 10, 0)};
   square.triangles = {{0, 1, 2}, {0, 2, 3}};
   TriangleMesh walls;
   for (double x : {0.0, 10.0}) {
     const int k = static_cast<int>(walls.vertices.size());
-    walls.vertices.insert(walls.vertices.end(), {Vector3d(x, -100, -100), Vector3d(x, 100, -100), Vector3d(x, 0, 100)});
+    walls.vertices.insert(walls.vertices.end(),
+                          {Vector3d(x, -100, -100), Vector3d(x, 100, -100), Vector3d(x, 0, 100)});
     walls.triangles.push_back({k, k + 1, k + 2});
   }
   for (double bound : {0.05, 0.01}) {
-    const auto sub = hausdorff_distance(square, walls, bound, false, HausdorffAlgorithm::Subdivision);
+    const auto sub =
+        hausdorff_distance(square, walls, bound, false, HausdorffAlgorithm::Subdivision);
     EXPECT_LE(sub.a_to_b_mm, 5.0);
     EXPECT_GE(sub.a_to_b_mm, 5.0 - bound);
     EXPECT_GT(sub.evaluated_points, 4);
@@ -177,7 +184,8 @@ TEST(Distance, SubdivisionAgreesWithCgal) {
     const auto cgal = hausdorff_distance(a, b, bound, true, HausdorffAlgorithm::Cgal);
     EXPECT_NEAR(sub.a_to_b_mm, cgal.a_to_b_mm, 2 * bound);
     EXPECT_NEAR(sub.b_to_a_mm, cgal.b_to_a_mm, 2 * bound);
-    EXPECT_GT(sub.evaluated_points, static_cast<long long>(a.vertices.size() + b.vertices.size()) - 1);
+    EXPECT_GT(sub.evaluated_points,
+              static_cast<long long>(a.vertices.size() + b.vertices.size()) - 1);
   }
 }
 
@@ -235,7 +243,8 @@ TEST(Validity, FlagsEachDefect) {
   EXPECT_FALSE(vc.valid());
 
   TriangleMesh degenerate = tetrahedron();
-  degenerate.vertices[3] = Vector3d(0.5, 0.5, 0);  // apex moved into the base plane: zero-area faces
+  degenerate.vertices[3] =
+      Vector3d(0.5, 0.5, 0);  // apex moved into the base plane: zero-area faces
   degenerate.vertices[2] = Vector3d(0, 1, 0);
   degenerate.triangles.push_back({0, 0, 1});
   EXPECT_GT(check_validity(degenerate).degenerate_faces, 0);

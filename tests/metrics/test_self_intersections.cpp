@@ -31,14 +31,17 @@ Pairs cgal_pairs(const TriangleMesh& m) {
   std::vector<SM::Vertex_index> vi;
   for (const auto& p : m.vertices) vi.push_back(sm.add_vertex(K::Point_3(p.x(), p.y(), p.z())));
   for (const auto& t : m.triangles) {
-    const auto f = sm.add_face(vi[static_cast<std::size_t>(t[0])], vi[static_cast<std::size_t>(t[1])], vi[static_cast<std::size_t>(t[2])]);
+    const auto f =
+        sm.add_face(vi[static_cast<std::size_t>(t[0])], vi[static_cast<std::size_t>(t[1])],
+                    vi[static_cast<std::size_t>(t[2])]);
     if (f == SM::null_face()) ADD_FAILURE() << "test mesh is not a halfedge mesh";
   }
   std::vector<std::pair<SM::Face_index, SM::Face_index>> found;
   CGAL::Polygon_mesh_processing::self_intersections(sm, std::back_inserter(found));
   Pairs out;
   for (const auto& [a, b] : found) {
-    const int x = static_cast<int>(static_cast<SM::size_type>(a)), y = static_cast<int>(static_cast<SM::size_type>(b));
+    const int x = static_cast<int>(static_cast<SM::size_type>(a)),
+              y = static_cast<int>(static_cast<SM::size_type>(b));
     out.emplace_back(std::min(x, y), std::max(x, y));
   }
   std::sort(out.begin(), out.end());
@@ -49,15 +52,19 @@ Pairs cgal_pairs(const TriangleMesh& m) {
 // split `n` times into four: convex, so free of self-intersections.
 TriangleMesh convex_ellipsoid(int n) {
   TriangleMesh m;
-  m.vertices = {Vector3d(1, 0, 0), Vector3d(-1, 0, 0), Vector3d(0, 1, 0), Vector3d(0, -1, 0), Vector3d(0, 0, 1), Vector3d(0, 0, -1)};
-  m.triangles = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4}, {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
+  m.vertices = {Vector3d(1, 0, 0),  Vector3d(-1, 0, 0), Vector3d(0, 1, 0),
+                Vector3d(0, -1, 0), Vector3d(0, 0, 1),  Vector3d(0, 0, -1)};
+  m.triangles = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4},
+                 {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
   for (int level = 0; level < n; ++level) {
     std::map<std::pair<int, int>, int> mid;
     auto midpoint = [&](int a, int b) {
       const auto key = std::minmax(a, b);
       auto it = mid.find(key);
       if (it != mid.end()) return it->second;
-      m.vertices.push_back((m.vertices[static_cast<std::size_t>(a)] + m.vertices[static_cast<std::size_t>(b)]).normalized());
+      m.vertices.push_back(
+          (m.vertices[static_cast<std::size_t>(a)] + m.vertices[static_cast<std::size_t>(b)])
+              .normalized());
       return mid[key] = static_cast<int>(m.vertices.size()) - 1;
     };
     std::vector<std::array<int, 3>> next;
@@ -117,14 +124,16 @@ TEST(SelfIntersections, SharedEdgeAndCornerCases) {
   EXPECT_EQ(self_intersecting_face_pairs(hinge(Vector3d(0.3, 0.5, 0))), (Pairs{{0, 1}}));
   EXPECT_TRUE(self_intersecting_face_pairs(hinge(Vector3d(0.3, -0.5, 0))).empty());
   EXPECT_TRUE(self_intersecting_face_pairs(hinge(Vector3d(0.3, 0.5, 0.01))).empty());
-  for (const Vector3d& q : {Vector3d(0.3, 0.5, 0), Vector3d(0.3, -0.5, 0), Vector3d(0.3, 0.5, 0.01)})
+  for (const Vector3d& q :
+       {Vector3d(0.3, 0.5, 0), Vector3d(0.3, -0.5, 0), Vector3d(0.3, 0.5, 0.01)})
     EXPECT_EQ(self_intersecting_face_pairs(hinge(q)), cgal_pairs(hinge(q)));
 
   // A fan of three faces about corner 0; the first and the last share only
   // that corner. The last one's far edge, 3-4, pierces the first face, or
   // passes beside it.
   TriangleMesh fan;
-  fan.vertices = {Vector3d(0, 0, 0), Vector3d(2, 0, 0), Vector3d(0, 2, 0), Vector3d(0.5, 0.5, 1), Vector3d(0.5, 0.5, -1)};
+  fan.vertices = {Vector3d(0, 0, 0), Vector3d(2, 0, 0), Vector3d(0, 2, 0), Vector3d(0.5, 0.5, 1),
+                  Vector3d(0.5, 0.5, -1)};
   fan.triangles = {{0, 1, 2}, {0, 2, 3}, {0, 3, 4}};
   EXPECT_EQ(self_intersecting_face_pairs(fan), (Pairs{{0, 2}}));
   EXPECT_EQ(cgal_pairs(fan), (Pairs{{0, 2}}));
@@ -149,7 +158,8 @@ TEST(SelfIntersections, FansAreSkippedOnlyWhereTheyWindOnce) {
   TriangleMesh helix;
   helix.vertices.emplace_back(0, 0, 0);
   const double pi = std::acos(-1.0);
-  for (int i = 0; i < 8; ++i) helix.vertices.emplace_back(std::cos(pi / 2 * i), std::sin(pi / 2 * i), 0.3 * i);
+  for (int i = 0; i < 8; ++i)
+    helix.vertices.emplace_back(std::cos(pi / 2 * i), std::sin(pi / 2 * i), 0.3 * i);
   for (int i = 0; i < 8; ++i) helix.triangles.push_back({0, 1 + i, 1 + (i + 1) % 8});
   const Pairs ours = self_intersecting_face_pairs(helix);
   EXPECT_EQ(ours, cgal_pairs(helix));
@@ -157,7 +167,8 @@ TEST(SelfIntersections, FansAreSkippedOnlyWhereTheyWindOnce) {
   // Flattened into a fan that winds once (four faces), nothing intersects.
   TriangleMesh once;
   once.vertices.emplace_back(0, 0, 0);
-  for (int i = 0; i < 4; ++i) once.vertices.emplace_back(std::cos(pi / 2 * i), std::sin(pi / 2 * i), 0.1 * (i % 2));
+  for (int i = 0; i < 4; ++i)
+    once.vertices.emplace_back(std::cos(pi / 2 * i), std::sin(pi / 2 * i), 0.1 * (i % 2));
   for (int i = 0; i < 4; ++i) once.triangles.push_back({0, 1 + i, 1 + (i + 1) % 4});
   EXPECT_TRUE(self_intersecting_face_pairs(once).empty());
   EXPECT_TRUE(cgal_pairs(once).empty());
@@ -177,11 +188,13 @@ TEST(SelfIntersections, NearChangedFacesFindsEveryPairWithAChangedFace) {
   x = centre - 1.3 * (x - centre);
   std::vector<int> changed;
   for (std::size_t f = 0; f < m.triangles.size(); ++f)
-    if (std::count(m.triangles[f].begin(), m.triangles[f].end(), v)) changed.push_back(static_cast<int>(f));
+    if (std::count(m.triangles[f].begin(), m.triangles[f].end(), v))
+      changed.push_back(static_cast<int>(f));
   const Pairs all = self_intersecting_face_pairs(m);
   ASSERT_FALSE(all.empty());
   EXPECT_EQ(self_intersecting_face_pairs_near(m, changed), all);
-  EXPECT_THROW(self_intersecting_face_pairs_near(m, {static_cast<int>(m.triangles.size())}), InvalidInputError);
+  EXPECT_THROW(self_intersecting_face_pairs_near(m, {static_cast<int>(m.triangles.size())}),
+               InvalidInputError);
 }
 
 TEST(SelfIntersections, BeyondManifoldsTheSameRuleAndBadFacesThrow) {
@@ -192,7 +205,8 @@ TEST(SelfIntersections, BeyondManifoldsTheSameRuleAndBadFacesThrow) {
   EXPECT_EQ(self_intersecting_face_pairs(fin), (Pairs{{0, 2}}));
   // Two faces touching at one corner only (a bow tie), apart or crossing.
   TriangleMesh bow;
-  bow.vertices = {Vector3d(0, 0, 0), Vector3d(1, 0, 0), Vector3d(1, 1, 0), Vector3d(-1, 0, 0), Vector3d(-1, -1, 0)};
+  bow.vertices = {Vector3d(0, 0, 0), Vector3d(1, 0, 0), Vector3d(1, 1, 0), Vector3d(-1, 0, 0),
+                  Vector3d(-1, -1, 0)};
   bow.triangles = {{0, 1, 2}, {0, 3, 4}};
   EXPECT_TRUE(self_intersecting_face_pairs(bow).empty());
   bow.vertices[3] = Vector3d(0.8, 0.3, -1);

@@ -66,7 +66,8 @@ TEST(Acquisition, RasterisedAreasStayWithinPixelAndSlabBound) {
     const double down = shape->section_area_mm2(plane_of(s.geometry, -acq.slice_thickness_mm / 2));
     double perimeter = 0;
     for (const auto& l : shape->section(plane_of(s.geometry), 0.5))
-      for (std::size_t i = 0; i < l.points.size(); ++i) perimeter += (l.points[(i + 1) % l.points.size()] - l.points[i]).norm();
+      for (std::size_t i = 0; i < l.points.size(); ++i)
+        perimeter += (l.points[(i + 1) % l.points.size()] - l.points[i]).norm();
     double area = 0;
     for (const auto& c : s.contours) area += recon::contour_area_mm2(c, s.geometry);
     const double bound = std::max(std::abs(up - mid), std::abs(down - mid)) + perimeter * diag / 2;
@@ -108,7 +109,8 @@ TEST(Acquisition, ObliqueStackAndNonSquarePixelsRoundTrip) {
         const Vector3d p = recon::pixel_to_patient(s.geometry, px);
         // Every contour point lies on the true surface (exact mode); corners on
         // creases are resolved to within the stated distance bound.
-        EXPECT_LT(std::abs(shape->closest_surface_point(p).signed_distance_mm), shape->distance_bound_mm() + 1e-6);
+        EXPECT_LT(std::abs(shape->closest_surface_point(p).signed_distance_mm),
+                  shape->distance_bound_mm() + 1e-6);
       }
 }
 
@@ -146,7 +148,9 @@ TEST(Noise, RadialPerturbationHasTheRequestedSD) {
         const auto& a = clean[s].contours[c].points_px;
         const auto& b = noisy[s].contours[c].points_px;
         // Sample one point per contour: displacements along a contour are correlated.
-        const Eigen::Vector2d d = (b[0] - a[0]).cwiseProduct(Eigen::Vector2d(acq.pixel_spacing_mm[1], acq.pixel_spacing_mm[0]));
+        const Eigen::Vector2d d =
+            (b[0] - a[0])
+                .cwiseProduct(Eigen::Vector2d(acq.pixel_spacing_mm[1], acq.pixel_spacing_mm[0]));
         sum2 += d.squaredNorm();
         ++n;
       }

@@ -1,11 +1,11 @@
 // Phantom series: motion, truth, determinism, cohort.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "metrics/core/errors.h"
 #include "phantoms/phantom.h"
 #include "recon/contours/contour_io.h"
-
-#include <cmath>
 
 using namespace rvbench;
 using namespace rvbench::phantoms;
@@ -24,7 +24,8 @@ TEST(Series, VolumeCurveHitsTargetsAndTruthIsExact) {
   // Truth of a moved frame equals the exact volume of the rebuilt shape.
   const auto shape = series.truth.frame_shape(series.truth.es_frame);
   EXPECT_NEAR(shape->volume_ml(), es.volume_ml, 1e-9 * es.volume_ml);
-  EXPECT_NEAR(Solid::from_json(shape->to_json()["solid"]).volume_ml(), es.volume_ml, 1e-8 * es.volume_ml);
+  EXPECT_NEAR(Solid::from_json(shape->to_json()["solid"]).volume_ml(), es.volume_ml,
+              1e-8 * es.volume_ml);
 }
 
 TEST(Series, SameSeedSameBytesOtherSeedOtherNoise) {
@@ -54,7 +55,8 @@ TEST(Series, BadSpecIsRejected) {
   spec.motion.frames = 0;
   EXPECT_THROW(generate_series(spec, Subject{"s", 'F', 30, 1.6, 900, 0, 0}), InvalidInputError);
   EXPECT_THROW(spec_from_json(nlohmann::json{{"famly", "x"}}, "spec"), InvalidInputError);
-  EXPECT_THROW(spec_from_json(nlohmann::json{{"acquisition", {{"mode", "fuzzy"}}}}, "spec"), InvalidInputError);
+  EXPECT_THROW(spec_from_json(nlohmann::json{{"acquisition", {{"mode", "fuzzy"}}}}, "spec"),
+               InvalidInputError);
 }
 
 TEST(Cohort, PaperTableAndNormalVolumes) {
@@ -124,10 +126,12 @@ TEST(MeshPhantom, VolumeSectionsAndDistancesOfAMeshFile) {
   // chordal deficit of a 0.75 mm mesh on radii >= 20 mm (< 0.5 %).
   EXPECT_NEAR(mesh->volume_ml(), analytic->volume_ml(), 0.005 * analytic->volume_ml());
   const Plane p = Plane::from_normal(Eigen::Vector3d(0, 0, 10), Eigen::Vector3d::UnitZ());
-  EXPECT_NEAR(mesh->section_area_mm2(p), analytic->section_area_mm2(p), 0.01 * analytic->section_area_mm2(p));
+  EXPECT_NEAR(mesh->section_area_mm2(p), analytic->section_area_mm2(p),
+              0.01 * analytic->section_area_mm2(p));
   EXPECT_TRUE(mesh->inside(Eigen::Vector3d(0, 0, 0)));
   EXPECT_FALSE(mesh->inside(Eigen::Vector3d(30, 0, 0)));
-  EXPECT_NEAR(mesh->closest_surface_point(Eigen::Vector3d(40, 0, 0)).signed_distance_mm, 15.0, 0.05);
+  EXPECT_NEAR(mesh->closest_surface_point(Eigen::Vector3d(40, 0, 0)).signed_distance_mm, 15.0,
+              0.05);
   EXPECT_NEAR((mesh->apex() - analytic->apex()).norm(), 0.0, 0.75);
   // A phantom series from the mesh: its contours reproduce the section areas.
   PhantomSpec spec;

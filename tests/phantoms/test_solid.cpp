@@ -2,10 +2,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <numbers>
 #include <random>
-
-#include <nlohmann/json.hpp>
 
 #include "metrics/core/errors.h"
 #include "metrics/validity.h"
@@ -20,7 +19,9 @@ using nlohmann::json;
 constexpr double kPi = std::numbers::pi;
 
 namespace {
-Solid sphere(double r, Vector3d c = Vector3d::Zero()) { return Solid::ellipsoid(c, Matrix3d::Identity(), Vector3d(r, r, r)); }
+Solid sphere(double r, Vector3d c = Vector3d::Zero()) {
+  return Solid::ellipsoid(c, Matrix3d::Identity(), Vector3d(r, r, r));
+}
 }  // namespace
 
 TEST(Solid, EllipsoidVolumeByQuadratureMatchesClosedForm) {
@@ -48,9 +49,10 @@ TEST(Solid, LensAreaOfTwoCirclesIsExact) {
   // Section of two intersecting spheres at z = 0: the lens formula of REFERENCE-VALUES.md.
   const double r1 = 20, r2 = 15, d = 25;
   const Solid lens = sphere(r1) & sphere(r2, Vector3d(d, 0, 0));
-  const double exact = r1 * r1 * std::acos((d * d + r1 * r1 - r2 * r2) / (2 * d * r1)) +
-                       r2 * r2 * std::acos((d * d + r2 * r2 - r1 * r1) / (2 * d * r2)) -
-                       0.5 * std::sqrt((-d + r1 + r2) * (d + r1 - r2) * (d - r1 + r2) * (d + r1 + r2));
+  const double exact =
+      r1 * r1 * std::acos((d * d + r1 * r1 - r2 * r2) / (2 * d * r1)) +
+      r2 * r2 * std::acos((d * d + r2 * r2 - r1 * r1) / (2 * d * r2)) -
+      0.5 * std::sqrt((-d + r1 + r2) * (d + r1 - r2) * (d - r1 + r2) * (d + r1 + r2));
   const Plane z0 = Plane::from_normal(Vector3d::Zero(), Vector3d::UnitZ());
   EXPECT_NEAR(lens.section_area_mm2(z0), exact, 1e-9 * exact);
   const Solid crescent = sphere(r1) - sphere(r2, Vector3d(d, 0, 0));
@@ -96,7 +98,8 @@ TEST(Solid, ExactSectionAreaMatchesSampledPolygon) {
     for (const auto& loop : shape->section(p, 0.2)) {
       exact += loop.exact_signed_area_mm2;
       for (std::size_t i = 0; i < loop.points.size(); ++i) {
-        const Vector3d a = loop.points[i] - p.origin, b = loop.points[(i + 1) % loop.points.size()] - p.origin;
+        const Vector3d a = loop.points[i] - p.origin,
+                       b = loop.points[(i + 1) % loop.points.size()] - p.origin;
         polygon += 0.5 * (a.dot(p.u) * b.dot(p.v) - a.dot(p.v) * b.dot(p.u));
       }
     }
@@ -108,7 +111,8 @@ TEST(Solid, ExactSectionAreaMatchesSampledPolygon) {
 
 TEST(Solid, SphereDistanceIsExact) {
   const auto shape = make_ellipsoid({Vector3d(25, 25, 25), {}});
-  for (const Vector3d& p : {Vector3d(40, 0, 0), Vector3d(3, 4, 5), Vector3d(-10, 20, -30), Vector3d(0, 0, 1e-3)}) {
+  for (const Vector3d& p :
+       {Vector3d(40, 0, 0), Vector3d(3, 4, 5), Vector3d(-10, 20, -30), Vector3d(0, 0, 1e-3)}) {
     const auto sp = shape->closest_surface_point(p);
     EXPECT_NEAR(sp.signed_distance_mm, p.norm() - 25, 1e-9);
     EXPECT_NEAR(sp.point.norm(), 25, 1e-9);
@@ -121,8 +125,9 @@ TEST(Solid, CreaseSamplesDoNotDependOnWhichTransformedCopyAsksFirst) {
   // asked first, with its map undone, the last digits of every distance
   // would depend on that order (and, in a parallel study, on thread timing).
   const Solid crescent = Solid::from_json(make_crescent_rv({})->to_json()["solid"]);
-  const Eigen::Affine3d ed = Eigen::Affine3d(Eigen::AngleAxisd(0.3, Vector3d(1, 2, 3).normalized())) *
-                             Eigen::Translation3d(4, -7, 2);
+  const Eigen::Affine3d ed =
+      Eigen::Affine3d(Eigen::AngleAxisd(0.3, Vector3d(1, 2, 3).normalized())) *
+      Eigen::Translation3d(4, -7, 2);
   const Eigen::Affine3d es = Eigen::Affine3d(Eigen::Scaling(Vector3d(0.8, 0.85, 0.9))) * ed;
   std::vector<Vector3d> probes;
   std::mt19937_64 rng(11);
@@ -147,7 +152,8 @@ TEST(Solid, CreaseSamplesDoNotDependOnWhichTransformedCopyAsksFirst) {
     (void)distances(a);
   }
   ASSERT_EQ(es_first.size(), es_second.size());
-  for (std::size_t i = 0; i < es_first.size(); ++i) EXPECT_EQ(es_first[i], es_second[i]) << "probe " << i;
+  for (std::size_t i = 0; i < es_first.size(); ++i)
+    EXPECT_EQ(es_first[i], es_second[i]) << "probe " << i;
 }
 
 TEST(Solid, ClosestPointAtTheCentreAndOnSymmetryPlanes) {
@@ -174,7 +180,9 @@ TEST(Solid, ClosestPointAtTheCentreAndOnSymmetryPlanes) {
     for (int i = 0; i <= 400; ++i)
       for (int j = 0; j < 800; ++j) {
         const double th = kPi * i / 400, ph = 2 * kPi * j / 800;
-        const Vector3d q = Vector3d(10, 20, 30) + Vector3d(20 * std::sin(th) * std::cos(ph), 30 * std::sin(th) * std::sin(ph), 45 * std::cos(th));
+        const Vector3d q =
+            Vector3d(10, 20, 30) + Vector3d(20 * std::sin(th) * std::cos(ph),
+                                            30 * std::sin(th) * std::sin(ph), 45 * std::cos(th));
         best = std::min(best, (q - x).norm());
       }
     // The sampling's spacing (at most 0.36 mm) bounds how far above the
@@ -189,7 +197,8 @@ TEST(Solid, ClosestPointAtTheCentreAndOnSymmetryPlanes) {
 TEST(Solid, EllipsoidClosestPointIsTheNearestSurfacePoint) {
   // q is on the surface (its own closest point) and no nearby surface point
   // (other points projected onto the surface) is closer to p.
-  const auto shape = make_ellipsoid({Vector3d(20, 30, 45), {Vector3d(10, 20, 30), Vector3d(1, 2, 3)}});
+  const auto shape =
+      make_ellipsoid({Vector3d(20, 30, 45), {Vector3d(10, 20, 30), Vector3d(1, 2, 3)}});
   std::mt19937_64 rng(3);
   std::normal_distribution<double> g(0, 40), small(0, 2);
   for (int k = 0; k < 100; ++k) {
@@ -198,7 +207,9 @@ TEST(Solid, EllipsoidClosestPointIsTheNearestSurfacePoint) {
     EXPECT_NEAR(shape->closest_surface_point(sp.point).signed_distance_mm, 0.0, 1e-9);
     EXPECT_EQ(sp.signed_distance_mm < 0, shape->inside(p));
     for (int j = 0; j < 20; ++j) {
-      const Vector3d other = shape->closest_surface_point(sp.point + Vector3d(small(rng), small(rng), small(rng))).point;
+      const Vector3d other =
+          shape->closest_surface_point(sp.point + Vector3d(small(rng), small(rng), small(rng)))
+              .point;
       EXPECT_GE((other - p).norm(), std::abs(sp.signed_distance_mm) - 1e-9);
     }
   }
@@ -237,7 +248,8 @@ TEST(Solid, CrescentSectionCentroidLiesOutside) {
   Eigen::Vector2d c(0, 0);
   const auto& pts = loops[0].points;
   for (std::size_t i = 0; i < pts.size(); ++i) {
-    const Eigen::Vector2d u(pts[i].x(), pts[i].y()), v(pts[(i + 1) % pts.size()].x(), pts[(i + 1) % pts.size()].y());
+    const Eigen::Vector2d u(pts[i].x(), pts[i].y()),
+        v(pts[(i + 1) % pts.size()].x(), pts[(i + 1) % pts.size()].y());
     const double cr = u.x() * v.y() - u.y() * v.x();
     a += cr;
     c += (u + v) * cr;
@@ -250,7 +262,8 @@ TEST(Solid, ReferenceMeshIsClosedOutwardAndOnTheSurface) {
   const auto shape = make_truncated_ellipsoid({});
   const TriangleMesh m = shape->reference_mesh(1.0);
   double six_v = 0;
-  for (const auto& t : m.triangles) six_v += m.vertices[t[0]].dot(m.vertices[t[1]].cross(m.vertices[t[2]]));
+  for (const auto& t : m.triangles)
+    six_v += m.vertices[t[0]].dot(m.vertices[t[1]].cross(m.vertices[t[2]]));
   // Chordal deficit of a 1 mm mesh on radii >= 27 mm: well under 1 %.
   EXPECT_NEAR(six_v / 6000.0, shape->volume_ml(), 0.01 * shape->volume_ml());
   const auto& d = m.point_data.at("distance_to_truth_mm");
@@ -260,18 +273,18 @@ TEST(Solid, ReferenceMeshIsClosedOutwardAndOnTheSurface) {
     EXPECT_NEAR(d[i], exact, 1e-6 + shape->distance_bound_mm());
   }
   for (const auto& v : shape->surface_samples(1.0))
-    EXPECT_LT(std::abs(shape->closest_surface_point(v).signed_distance_mm), 1e-6 + shape->distance_bound_mm());
+    EXPECT_LT(std::abs(shape->closest_surface_point(v).signed_distance_mm),
+              1e-6 + shape->distance_bound_mm());
 }
 
 TEST(Solid, ReferenceMeshesAreValidSurfaces) {
-  // Projecting every vertex onto the exact surface folds triangles at creases (crescent at 2 mm: 307 crossing face
-  // pairs) and left triangles with coincident corners where a grid sample
-  // was exactly zero (ellipsoid at 3 mm: 120). Now a move that folds, flattens
-  // or crosses a triangle is halved until it does not, on a grid offset
-  // from the shapes' symmetry planes. Measured: every vertex within the
-  // distance bound on the ellipsoid; on the crescent 77-98 of 8-35k
-  // vertices short of the surface, by at most 0.31 mm at 1 mm and 0.63 mm at
-  // 2 mm (the horn tips), so the bound below is 0.35 edge lengths.
+  // Projecting every vertex onto the exact surface folds triangles at creases (crescent at 2 mm:
+  // 307 crossing face pairs) and left triangles with coincident corners where a grid sample was
+  // exactly zero (ellipsoid at 3 mm: 120). Now a move that folds, flattens or crosses a triangle is
+  // halved until it does not, on a grid offset from the shapes' symmetry planes. Measured: every
+  // vertex within the distance bound on the ellipsoid; on the crescent 77-98 of 8-35k vertices
+  // short of the surface, by at most 0.31 mm at 1 mm and 0.63 mm at 2 mm (the horn tips), so the
+  // bound below is 0.35 edge lengths.
   for (const char* family : {"ellipsoid", "truncated-ellipsoid", "crescent-rv", "rv-outflow"})
     for (double edge : {1.0, 2.0}) {
       const auto shape = make_shape(family, json::object());
@@ -284,7 +297,8 @@ TEST(Solid, ReferenceMeshesAreValidSurfaces) {
         short_of += std::abs(x) > shape->distance_bound_mm() + 1e-9;
         worst = std::max(worst, std::abs(x));
       }
-      EXPECT_LT(short_of, static_cast<int>(m.vertices.size() / 100)) << family << " at " << edge << " mm";
+      EXPECT_LT(short_of, static_cast<int>(m.vertices.size() / 100))
+          << family << " at " << edge << " mm";
       EXPECT_LT(worst, 0.35 * edge) << family << " at " << edge << " mm";
       if (std::string(family) == "ellipsoid") {
         EXPECT_EQ(short_of, 0);
@@ -305,7 +319,8 @@ TEST(Solid, JsonRoundTripKeepsTheShape) {
 
 TEST(Solid, BadParametersAreRejected) {
   EXPECT_THROW(make_shape("ellipsoid", {{"semi_axes_mm", {-1, 2, 3}}}), InvalidInputError);
-  EXPECT_THROW(make_shape("ellipsoid", {{"semi_axis", {1, 2, 3}}}), InvalidInputError);  // unknown key
+  EXPECT_THROW(make_shape("ellipsoid", {{"semi_axis", {1, 2, 3}}}),
+               InvalidInputError);  // unknown key
   EXPECT_THROW(make_shape("truncated-ellipsoid", {{"base_height_mm", 500}}), InvalidInputError);
   EXPECT_THROW(make_shape("banana"), InvalidInputError);
   EXPECT_THROW(make_shape("mesh", {{"path", "/nonexistent.stl"}}), IoError);

@@ -34,7 +34,8 @@ long faults_of_a_frame() {
 }  // namespace
 
 TEST(Allocator, FreedBlocksAreReusedWithoutPageFaults) {
-  if (!rvbench::recon::retain_freed_memory()) GTEST_SKIP() << "not glibc's allocator (e.g. a sanitizer build)";
+  if (!rvbench::recon::retain_freed_memory())
+    GTEST_SKIP() << "not glibc's allocator (e.g. a sanitizer build)";
   faults_of_a_frame();  // the first time the pages are new
   faults_of_a_frame();
   // 48 MiB is 12288 pages of 4 KiB. With glibc's defaults the 48 MiB freed

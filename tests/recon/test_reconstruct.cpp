@@ -1,4 +1,5 @@
-// The whole method for one frame (recon/reconstruct.h) against analytic truth, on real data, and on bad input.
+// The whole method for one frame (recon/reconstruct.h) against analytic truth, on real data, and on
+// bad input.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -6,22 +7,22 @@
 #include <cstdio>
 #include <limits>
 #include <numbers>
-#include <unordered_map>
 #include <thread>
+#include <unordered_map>
 
 #include "metrics/core/errors.h"
 #include "metrics/validity.h"
+#include "phantom_series.h"
 #include "phantoms/phantom.h"
-#include "recon/contours/contour_io.h"
-#include "recon/points/cut_planes.h"
-#include "recon/cut/delaunay.h"
 #include "recon/baselines/disc_summation.h"
+#include "recon/contours/contour_io.h"
+#include "recon/cut/delaunay.h"
 #include "recon/cut/graph_cut.h"
-#include "recon/points/medial_axis.h"
 #include "recon/geometry/polygon.h"
+#include "recon/points/cut_planes.h"
+#include "recon/points/medial_axis.h"
 #include "recon/reconstruct.h"
 #include "recon/stack/stack.h"
-#include "phantom_series.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;
@@ -38,13 +39,15 @@ TEST(Reconstruction, PhantomVolumesSurfacesAndValidity) {
     const char* family;
     double max_error_percent;
   };
-  for (const Case c : {Case{"ellipsoid", 1.0}, Case{"truncated-ellipsoid", 2.0}, Case{"crescent-rv", 2.0}}) {
+  for (const Case c :
+       {Case{"ellipsoid", 1.0}, Case{"truncated-ellipsoid", 2.0}, Case{"crescent-rv", 2.0}}) {
     const auto series = test_support::exact_series(c.family);
     const auto shape = series.truth.frame_shape(0);
     const auto r = reconstruct_frame(series.contours, 0);
     EXPECT_TRUE(r.validity.valid()) << c.family << ": " << r.validity.summary();
     const double truth = series.truth.frames[0].volume_ml;
-    EXPECT_LT(std::abs(100 * (r.volume_ml - truth) / truth), c.max_error_percent) << c.family << " " << r.volume_ml;
+    EXPECT_LT(std::abs(100 * (r.volume_ml - truth) / truth), c.max_error_percent)
+        << c.family << " " << r.volume_ml;
     double worst = 0, sum = 0;
     for (const auto& v : r.mesh.vertices) {
       const double d = std::abs(shape->closest_surface_point(v).signed_distance_mm);
@@ -76,8 +79,10 @@ KeptFaces every_frame_reconstructs(const char* name) {
   EXPECT_EQ(set.frames.size(), 25u);
   for (const auto& frame : set.frames) {
     const auto r = reconstruct_frame(set, frame.index);
-    EXPECT_TRUE(r.validity.valid()) << name << " frame " << frame.index << ": " << r.validity.summary();
-    EXPECT_NEAR(r.volume_ml, r.disc_volume_ml, 0.06 * r.disc_volume_ml) << name << " frame " << frame.index;
+    EXPECT_TRUE(r.validity.valid())
+        << name << " frame " << frame.index << ": " << r.validity.summary();
+    EXPECT_NEAR(r.volume_ml, r.disc_volume_ml, 0.06 * r.disc_volume_ml)
+        << name << " frame " << frame.index;
     // Every measured contour point has a mesh vertex within 5 mm (2.5
     // target edges; the worst found otherwise is 3.1 mm, dense frame 10),
     // or the frame warns that its slice's contour was left out: dense
@@ -105,12 +110,15 @@ KeptFaces every_frame_reconstructs(const char* name) {
               }
           if (near) continue;
           char at[32];
-          std::snprintf(at, sizeof at, "at %.1f mm", ps.planes[static_cast<std::size_t>(ps.plane_of_point[i])].position_mm);
+          std::snprintf(at, sizeof at, "at %.1f mm",
+                        ps.planes[static_cast<std::size_t>(ps.plane_of_point[i])].position_mm);
           bool warned = false;
           for (const auto& w : r.warnings)
-            warned = warned || (w.find("is not connected") != std::string::npos && w.find(at) != std::string::npos);
-          EXPECT_TRUE(warned) << name << " frame " << frame.index << ": measured point " << i << " (plane " << at
-                              << ") is more than 5 mm from the surface and no warning names its slice";
+            warned = warned || (w.find("is not connected") != std::string::npos &&
+                                w.find(at) != std::string::npos);
+          EXPECT_TRUE(warned)
+              << name << " frame " << frame.index << ": measured point " << i << " (plane " << at
+              << ") is more than 5 mm from the surface and no warning names its slice";
           if (!warned) break;
         }
     }
@@ -132,7 +140,9 @@ TEST(RealData, EveryDenseFrameReconstructsToAValidMesh) {
   EXPECT_GT(k.kept, 0);  // the dense case folds in a few frames
   EXPECT_LT(k.unrefined, k.kept / 2);
 }
-TEST(RealData, EverySparseFrameReconstructsToAValidMesh) { every_frame_reconstructs("bivme-patient1-sparse"); }
+TEST(RealData, EverySparseFrameReconstructsToAValidMesh) {
+  every_frame_reconstructs("bivme-patient1-sparse");
+}
 
 namespace {
 ContourSet square_stack(int slices, double tilt = 0) {
@@ -141,7 +151,8 @@ ContourSet square_stack(int slices, double tilt = 0) {
   Frame f;
   for (int k = 0; k < slices; ++k) {
     Slice s;
-    s.id = std::string(1, 's').append(std::to_string(k));  // not "s" + ...: g++ 12's -Wrestrict false positive
+    s.id = std::string(1, 's').append(
+        std::to_string(k));  // not "s" + ...: g++ 12's -Wrestrict false positive
     s.geometry.image_position_patient = {0, 0, 8.0 * k};
     if (k == 1 && tilt != 0) {
       s.geometry.column_direction = Vector3d(0, std::cos(tilt), std::sin(tilt));
@@ -171,12 +182,15 @@ TEST(Pipeline, AContourLeftOutOfTheSurfaceIsNamed) {
   EXPECT_GT(r.groups[0].dropped_inside_ml, 0.0);
   int named = 0;
   for (const auto& w : r.warnings)
-    named += w.find("slice 'far'") != std::string::npos && w.find("is not connected") != std::string::npos;
-  EXPECT_EQ(named, 1) << r.groups[0].dropped_inside_ml << " mL; " << (r.warnings.empty() ? "" : r.warnings[0]);
+    named += w.find("slice 'far'") != std::string::npos &&
+             w.find("is not connected") != std::string::npos;
+  EXPECT_EQ(named, 1) << r.groups[0].dropped_inside_ml << " mL; "
+                      << (r.warnings.empty() ? "" : r.warnings[0]);
   // The four squares alone drop nothing and warn of nothing.
   const auto clean = reconstruct_frame(square_stack(4), 0);
   EXPECT_EQ(clean.groups.at(0).dropped_inside_ml, 0.0);
-  for (const auto& w : clean.warnings) EXPECT_EQ(w.find("is not connected"), std::string::npos) << w;
+  for (const auto& w : clean.warnings)
+    EXPECT_EQ(w.find("is not connected"), std::string::npos) << w;
 }
 
 TEST(BadInput, ClearErrors) {
@@ -201,7 +215,8 @@ TEST(BadInput, ClearErrors) {
     EXPECT_NE(std::string(e.what()).find("intersects itself"), std::string::npos) << e.what();
   }
   auto overlapping = square_stack(3);
-  overlapping.frames[0].slices[1].contours.push_back({"RV", {{20, 20}, {50, 20}, {50, 50}, {20, 50}}});
+  overlapping.frames[0].slices[1].contours.push_back(
+      {"RV", {{20, 20}, {50, 20}, {50, 50}, {20, 50}}});
   EXPECT_THROW(reconstruct_frame(overlapping, 0), InvalidInputError);
   auto collinear = square_stack(3);
   collinear.frames[0].slices[1].contours[0].points_px = {{10, 10}, {20, 20}, {30, 30}};
@@ -213,7 +228,8 @@ TEST(BadInput, ClearErrors) {
 
 TEST(BadInput, FarFromTheOriginStillReconstructs) {
   auto far = square_stack(4);
-  for (auto& s : far.frames[0].slices) s.geometry.image_position_patient += Vector3d(1e5, -1e5, 1e5);
+  for (auto& s : far.frames[0].slices)
+    s.geometry.image_position_patient += Vector3d(1e5, -1e5, 1e5);
   const auto r = reconstruct_frame(far, 0);
   EXPECT_TRUE(r.validity.valid());
   EXPECT_GT(r.volume_ml, 0);

@@ -13,7 +13,8 @@ TEST(ParallelFor, EveryIndexRunsOnceWhateverTheThreadCount) {
   for (int jobs : {-1, 0, 1, 2, 4, 16}) {
     std::vector<std::atomic<int>> runs(1000);
     parallel_for(runs.size(), jobs, [&](std::size_t i) { ++runs[i]; });
-    for (std::size_t i = 0; i < runs.size(); ++i) ASSERT_EQ(runs[i].load(), 1) << "jobs " << jobs << ", index " << i;
+    for (std::size_t i = 0; i < runs.size(); ++i)
+      ASSERT_EQ(runs[i].load(), 1) << "jobs " << jobs << ", index " << i;
   }
 }
 

@@ -8,8 +8,8 @@ namespace rvbench {
 struct PearsonResult {
   int n = 0;
   double r = 0;
-  double t = 0;      ///< r sqrt(n-2) / sqrt(1-r^2), df = n - 2
-  double p = 0;      ///< Exact two-sided: 2 P(T_{n-2} > |t|).
+  double t = 0;                    ///< r sqrt(n-2) / sqrt(1-r^2), df = n - 2
+  double p = 0;                    ///< Exact two-sided: 2 P(T_{n-2} > |t|).
   double ci_low = 0, ci_high = 0;  ///< 95 % Fisher-z interval.
 };
 

@@ -35,13 +35,14 @@ struct SurfaceDistance {
   /// statistics are area-sample estimates at sample_spacing_mm.
   double bound_mm = 0;
   int samples = 0;
-  std::vector<double> vertex_distance_mm;  ///< #V of mesh a: distance of each vertex to b (signed for truth)
+  std::vector<double>
+      vertex_distance_mm;  ///< #V of mesh a: distance of each vertex to b (signed for truth)
 };
 
 struct HausdorffDistance {
-  double hausdorff_mm = 0;                    ///< max of the two one-sided distances
-  double a_to_b_mm = 0, b_to_a_mm = 0;        ///< max over a of the distance to b, and back
-  double bound_mm = 0;                        ///< |reported - exact| <= bound_mm for each
+  double hausdorff_mm = 0;              ///< max of the two one-sided distances
+  double a_to_b_mm = 0, b_to_a_mm = 0;  ///< max over a of the distance to b, and back
+  double bound_mm = 0;                  ///< |reported - exact| <= bound_mm for each
   /// Points whose distance was evaluated, both directions (subdivision only).
   long long evaluated_points = 0;
 };
@@ -63,14 +64,15 @@ struct HausdorffDistance {
 /// one with U_T > L + bound is split at its edge midpoints, whose distances
 /// raise L. When no triangle is left above L + bound, L is returned: the
 /// exact maximum lies in [L, L + bound].
-HausdorffDistance hausdorff_distance(const TriangleMesh& a, const TriangleMesh& b, double bound_mm = 0.05,
-                                     bool concurrent = true,
-                                     HausdorffAlgorithm algorithm = HausdorffAlgorithm::Subdivision);
+HausdorffDistance hausdorff_distance(
+    const TriangleMesh& a, const TriangleMesh& b, double bound_mm = 0.05, bool concurrent = true,
+    HausdorffAlgorithm algorithm = HausdorffAlgorithm::Subdivision);
 
 /// Between two closed or open triangle meshes: hausdorff_distance() plus
 /// area-sample statistics from CGAL AABB trees. Throws InvalidInputError for
 /// an empty mesh or a non-positive spacing or bound.
-SurfaceDistance surface_distance(const TriangleMesh& a, const TriangleMesh& b, const SurfaceDistanceParams& params = {});
+SurfaceDistance surface_distance(const TriangleMesh& a, const TriangleMesh& b,
+                                 const SurfaceDistanceParams& params = {});
 
 /// Between mesh `a` and an exact surface given by `signed_distance` (mm,
 /// negative inside; its own error bound truth_bound_mm) and a set of points
@@ -80,9 +82,9 @@ SurfaceDistance surface_distance(const TriangleMesh& a, const TriangleMesh& b, c
 /// by AABB distance. bound_mm = truth_bound_mm + max(sample spacing,
 /// truth_spacing_mm): the distance is 1-Lipschitz, so a maximum over points
 /// that cover a surface within s underestimates the true maximum by <= s.
-SurfaceDistance surface_distance_to_truth(const TriangleMesh& a,
-                                          const std::function<double(const Eigen::Vector3d&)>& signed_distance,
-                                          double truth_bound_mm, const std::vector<Eigen::Vector3d>& truth_points,
-                                          double truth_spacing_mm, const SurfaceDistanceParams& params = {});
+SurfaceDistance surface_distance_to_truth(
+    const TriangleMesh& a, const std::function<double(const Eigen::Vector3d&)>& signed_distance,
+    double truth_bound_mm, const std::vector<Eigen::Vector3d>& truth_points,
+    double truth_spacing_mm, const SurfaceDistanceParams& params = {});
 
 }  // namespace rvbench

@@ -11,12 +11,14 @@ namespace rvbench {
 
 struct MeshValidity {
   int vertices = 0, edges = 0, faces = 0;
-  int boundary_edges = 0;        ///< Edges with one face (holes).
-  int non_manifold_edges = 0;    ///< Edges with more than two faces.
-  int non_manifold_vertices = 0; ///< Vertices whose faces form more than one fan.
-  int inconsistent_edges = 0;    ///< Interior edges used twice in the same direction (flipped faces).
-  int degenerate_faces = 0;      ///< Repeated corners or area <= 1e-12 of the squared bounding-box diagonal.
-  int self_intersecting_pairs = -1;  ///< Pairs of faces that intersect (CGAL); -1 when not computed (non-manifold input).
+  int boundary_edges = 0;         ///< Edges with one face (holes).
+  int non_manifold_edges = 0;     ///< Edges with more than two faces.
+  int non_manifold_vertices = 0;  ///< Vertices whose faces form more than one fan.
+  int inconsistent_edges = 0;  ///< Interior edges used twice in the same direction (flipped faces).
+  int degenerate_faces =
+      0;  ///< Repeated corners or area <= 1e-12 of the squared bounding-box diagonal.
+  int self_intersecting_pairs =
+      -1;  ///< Pairs of faces that intersect (CGAL); -1 when not computed (non-manifold input).
   int components = 0;
   int euler_characteristic = 0;  ///< V - E + F.
   int genus = -1;                ///< Total genus when closed and manifold, else -1.
@@ -28,7 +30,8 @@ struct MeshValidity {
   /// Closed, 2-manifold, consistently and outward oriented, no degenerate
   /// faces and no self-intersections.
   bool valid() const {
-    return closed() && manifold() && oriented() && outward && degenerate_faces == 0 && self_intersecting_pairs == 0;
+    return closed() && manifold() && oriented() && outward && degenerate_faces == 0 &&
+           self_intersecting_pairs == 0;
   }
   /// A one-line list of the defects ("ok" when valid).
   std::string summary() const;
@@ -61,8 +64,8 @@ std::vector<std::pair<int, int>> self_intersecting_face_pairs(const TriangleMesh
 /// whose other faces did not move since a full search, those pairs plus the
 /// earlier pairs between unchanged faces are the full answer. Throws as
 /// self_intersecting_face_pairs, and for an out-of-range changed face.
-std::vector<std::pair<int, int>> self_intersecting_face_pairs_near(const TriangleMesh& mesh,
-                                                                   const std::vector<int>& changed_faces);
+std::vector<std::pair<int, int>> self_intersecting_face_pairs_near(
+    const TriangleMesh& mesh, const std::vector<int>& changed_faces);
 
 /// Checks everything MeshValidity holds. Self-intersections are searched
 /// (self_intersecting_face_pairs) when the mesh is manifold and
@@ -71,7 +74,8 @@ std::vector<std::pair<int, int>> self_intersecting_face_pairs_near(const Triangl
 /// self_intersecting_face_pairs returns them; left empty when not checked),
 /// so a caller that needs their location does not search twice. Throws
 /// InvalidInputError for an empty mesh or out-of-range indices.
-MeshValidity check_validity(const TriangleMesh& mesh, std::vector<std::pair<int, int>>* intersecting_pairs = nullptr);
+MeshValidity check_validity(const TriangleMesh& mesh,
+                            std::vector<std::pair<int, int>>* intersecting_pairs = nullptr);
 
 /// check_validity of a mesh made by local edits from one without
 /// self-intersections: intersections are searched only among the faces
@@ -81,7 +85,8 @@ MeshValidity check_validity(const TriangleMesh& mesh, std::vector<std::pair<int,
 /// can only meet where their boxes overlap. Everything else is checked as
 /// by check_validity. Throws InvalidInputError also for an out-of-range
 /// changed face.
-MeshValidity check_validity_after_edit(const TriangleMesh& mesh, const std::vector<int>& changed_faces,
-                                       std::vector<std::pair<int, int>>* intersecting_pairs = nullptr);
+MeshValidity check_validity_after_edit(
+    const TriangleMesh& mesh, const std::vector<int>& changed_faces,
+    std::vector<std::pair<int, int>>* intersecting_pairs = nullptr);
 
 }  // namespace rvbench

@@ -46,7 +46,8 @@ void fsync_file(const fs::path& path) {
 }
 }  // namespace
 
-void write_atomically_with(const fs::path& path, const std::function<void(const fs::path&)>& writer) {
+void write_atomically_with(const fs::path& path,
+                           const std::function<void(const fs::path&)>& writer) {
   ensure_parent(path);
   const fs::path tmp = temporary_beside(path);
   try {
@@ -55,7 +56,9 @@ void write_atomically_with(const fs::path& path, const std::function<void(const 
     fsync_file(tmp);
     std::error_code ec;
     fs::rename(tmp, path, ec);
-    if (ec) throw IoError("cannot rename '" + tmp.string() + "' to '" + path.string() + "': " + ec.message());
+    if (ec)
+      throw IoError("cannot rename '" + tmp.string() + "' to '" + path.string() +
+                    "': " + ec.message());
   } catch (...) {
     std::error_code ignore;
     fs::remove(tmp, ignore);
@@ -66,7 +69,8 @@ void write_atomically_with(const fs::path& path, const std::function<void(const 
 void write_file_atomically(const fs::path& path, const std::string& content) {
   write_atomically_with(path, [&](const fs::path& tmp) {
     std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw IoError("cannot open '" + tmp.string() + "' for writing: " + std::strerror(errno));
+    if (!out)
+      throw IoError("cannot open '" + tmp.string() + "' for writing: " + std::strerror(errno));
     out.write(content.data(), static_cast<std::streamsize>(content.size()));
     out.flush();
     if (!out) throw IoError("cannot write '" + path.string() + "'");

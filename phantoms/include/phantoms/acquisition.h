@@ -42,13 +42,15 @@ struct AcquisitionParams {
 /// stack_offset_mm), spacing = thickness + gap, down to one slice beyond the
 /// apex; image centred on the long axis. Throws InvalidInputError for
 /// non-positive thickness, spacing or matrix, or a stack that misses the shape.
-std::vector<recon::SliceGeometry> plan_short_axis_stack(const Shape& shape, const AcquisitionParams& params);
+std::vector<recon::SliceGeometry> plan_short_axis_stack(const Shape& shape,
+                                                        const AcquisitionParams& params);
 
 /// Contours of `shape` on each planned slice (one recon::Slice per geometry,
 /// ids "sax-00", "sax-01", ...; slices the shape does not reach hold no contour).
 /// Throws AlgorithmError when a section has a hole (not representable as
 /// contours) or leaves the image matrix.
-std::vector<recon::Slice> acquire_contours(const Shape& shape, const std::vector<recon::SliceGeometry>& stack,
+std::vector<recon::Slice> acquire_contours(const Shape& shape,
+                                           const std::vector<recon::SliceGeometry>& stack,
                                            const AcquisitionParams& params);
 
 }  // namespace rvbench::phantoms

@@ -8,12 +8,12 @@ namespace rvbench::phantoms {
 
 struct Subject {
   std::string id;
-  char sex = 'F';       ///< 'F' or 'M'.
+  char sex = 'F';  ///< 'F' or 'M'.
   int age_years = 0;
   double bsa_m2 = 0;
-  double rr_ms = 800;   ///< RR interval.
-  double edv_ml = 0;    ///< Target RV end-diastolic volume.
-  double esv_ml = 0;    ///< Target RV end-systolic volume.
+  double rr_ms = 800;  ///< RR interval.
+  double edv_ml = 0;   ///< Target RV end-diastolic volume.
+  double esv_ml = 0;   ///< Target RV end-systolic volume.
 };
 
 /// The ten subjects of the paper's Table I (sex, age, BSA, RR); volumes unset.

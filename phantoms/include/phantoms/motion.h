@@ -6,8 +6,8 @@
 namespace rvbench::phantoms {
 
 struct CardiacMotionParams {
-  int frames = 25;              ///< Frames over one RR interval; ED at frame 0.
-  double es_fraction = 0.38;    ///< End systole at this fraction of RR.
+  int frames = 25;                   ///< Frames over one RR interval; ED at frame 0.
+  double es_fraction = 0.38;         ///< End systole at this fraction of RR.
   double longitudinal_share = 0.35;  ///< Exponent share of the volume change from base descent.
 };
 
@@ -23,7 +23,7 @@ double frame_volume_ml(const CardiacMotionParams& p, int frame, double edv_ml, d
 /// Affine map from the ED shape to the shape at volume ratio r = V/EDV:
 /// scaling about the apex by s_l = r^share along the long axis and
 /// s_r = sqrt(r / s_l) across it, so det = r exactly.
-Eigen::Affine3d motion_map(const Eigen::Vector3d& apex, const Eigen::Vector3d& long_axis, double volume_ratio,
-                           double longitudinal_share);
+Eigen::Affine3d motion_map(const Eigen::Vector3d& apex, const Eigen::Vector3d& long_axis,
+                           double volume_ratio, double longitudinal_share);
 
 }  // namespace rvbench::phantoms

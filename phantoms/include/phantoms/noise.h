@@ -26,7 +26,9 @@ struct ObserverNoiseParams {
   /// contoured slice (basal-slice ambiguity).
   double basal_drop_probability = 0.0;
 
-  bool any() const { return radial_sd_mm > 0 || bias_sd_mm > 0 || shift_sd_mm > 0 || basal_drop_probability > 0; }
+  bool any() const {
+    return radial_sd_mm > 0 || bias_sd_mm > 0 || shift_sd_mm > 0 || basal_drop_probability > 0;
+  }
 };
 
 /// A deterministic 64-bit seed from a root seed and integer keys (splitmix64).
@@ -42,7 +44,7 @@ double uniform01(std::mt19937_64& rng);
 /// select the random streams, so results do not depend on call order or
 /// threads. Throws InvalidInputError for negative SDs or a probability
 /// outside [0, 1].
-void apply_observer_noise(std::vector<recon::Slice>& slices, const ObserverNoiseParams& params, std::uint64_t seed,
-                          int subject, int frame);
+void apply_observer_noise(std::vector<recon::Slice>& slices, const ObserverNoiseParams& params,
+                          std::uint64_t seed, int subject, int frame);
 
 }  // namespace rvbench::phantoms

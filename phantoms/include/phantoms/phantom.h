@@ -63,7 +63,8 @@ struct PhantomSeries {
 /// planned at ED, and noised. Same spec, subject and index: same bytes.
 /// Throws InvalidInputError for bad parameters (zero frames, negative axes,
 /// an acquisition that misses the shape...).
-PhantomSeries generate_series(const PhantomSpec& spec, const Subject& subject, int subject_index = 0);
+PhantomSeries generate_series(const PhantomSpec& spec, const Subject& subject,
+                              int subject_index = 0);
 
 nlohmann::json truth_to_json(const Truth& truth);
 Truth truth_from_json(const nlohmann::json& j, const std::string& source);

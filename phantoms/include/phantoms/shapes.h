@@ -136,14 +136,15 @@ std::unique_ptr<Shape> make_mesh_shape(const MeshShapeParams& p);
 /// "rv-outflow", "mesh". `params` holds the family's fields (missing ones
 /// take the defaults above); throws InvalidInputError for unknown families,
 /// unknown fields or bad values (non-positive axes, ...).
-std::unique_ptr<Shape> make_shape(const std::string& family, const nlohmann::json& params = nlohmann::json::object());
+std::unique_ptr<Shape> make_shape(const std::string& family,
+                                  const nlohmann::json& params = nlohmann::json::object());
 std::vector<std::string> shape_families();
 
 /// Rebuilds a shape from Shape::to_json().
 std::unique_ptr<Shape> shape_from_json(const nlohmann::json& j);
 
 /// Builds the analytic Shape for a solid directly (tests, custom shapes).
-std::unique_ptr<Shape> make_solid_shape(const std::string& family, Solid solid, const Eigen::Vector3d& long_axis,
-                                        double volume_ml = -1);
+std::unique_ptr<Shape> make_solid_shape(const std::string& family, Solid solid,
+                                        const Eigen::Vector3d& long_axis, double volume_ml = -1);
 
 }  // namespace rvbench::phantoms

@@ -29,7 +29,8 @@ struct Plane {
 /// (where two primitive surfaces meet) is a vertex.
 struct SectionLoop {
   std::vector<Eigen::Vector3d> points;
-  double exact_signed_area_mm2 = 0;  ///< Green's-theorem area of the exact loop (negative for holes).
+  double exact_signed_area_mm2 =
+      0;  ///< Green's-theorem area of the exact loop (negative for holes).
 };
 
 /// Closest point on a solid's surface.
@@ -43,10 +44,12 @@ class Solid {
   struct Impl;
   /// Primitive builders. Each returns a solid holding one primitive.
   /// Ellipsoid: { centre + R diag(semi_axes) w : |w| <= 1 }, R a rotation.
-  static Solid ellipsoid(const Eigen::Vector3d& centre, const Eigen::Matrix3d& rotation, const Eigen::Vector3d& semi_axes_mm);
+  static Solid ellipsoid(const Eigen::Vector3d& centre, const Eigen::Matrix3d& rotation,
+                         const Eigen::Vector3d& semi_axes_mm);
   /// Infinite elliptic cylinder along `axis` through `centre` with the given
   /// cross-section semi-axes along R's first two columns.
-  static Solid cylinder(const Eigen::Vector3d& centre, const Eigen::Matrix3d& rotation, double radius_u_mm, double radius_v_mm);
+  static Solid cylinder(const Eigen::Vector3d& centre, const Eigen::Matrix3d& rotation,
+                        double radius_u_mm, double radius_v_mm);
   /// Half-space { x : (x - point) . normal <= 0 }.
   static Solid half_space(const Eigen::Vector3d& point, const Eigen::Vector3d& normal);
 

@@ -7,10 +7,9 @@
 //   cut/        Delaunay, terminals, capacities, max-flow, a clean ball, surface
 //   surface/    HC smoothing, isotropic remeshing, low-angle clean-up
 //   baselines/  disc summation on the same contours
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "metrics/core/triangle_mesh.h"
 #include "metrics/validity.h"
@@ -46,8 +45,9 @@ struct StageTimings {
   double stack_ms = 0, points_ms = 0, delaunay_ms = 0, graph_ms = 0, maxflow_ms = 0, extract_ms = 0,
          smooth_ms = 0, remesh_ms = 0, union_ms = 0, validity_ms = 0, total_ms = 0;
 };
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(StageTimings, stack_ms, points_ms, delaunay_ms, graph_ms, maxflow_ms,
-                                                extract_ms, smooth_ms, remesh_ms, union_ms, validity_ms, total_ms)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(StageTimings, stack_ms, points_ms, delaunay_ms,
+                                                graph_ms, maxflow_ms, extract_ms, smooth_ms,
+                                                remesh_ms, union_ms, validity_ms, total_ms)
 
 /// What each stage did to one reconstruction group.
 struct GroupReconstruction {
@@ -89,13 +89,13 @@ struct GroupReconstruction {
   int low_angle_before = 0, low_angle_after = 0;
   int low_angle_tips_excised = 0, low_angle_spikes_removed = 0;
 };
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GroupReconstruction, name, layers, points, tetrahedra, repaired_tets,
-                                                repair_filled_held, dropped_inside_ml, tunnel_tets, tunnel_fill_undone,
-                                                tunnel_growth, handle_cut_tets, cut_planes, plane_cut_gaps,
-                                                volume_cut_ml, volume_smoothed_ml, volume_ml, smoothing_iterations,
-                                                smoothing_frozen_vertices, remeshed, remesh_kept_faces,
-                                                remesh_refined_kept, remesh_unrefined_kept_faces, low_angle_before,
-                                                low_angle_after, low_angle_tips_excised, low_angle_spikes_removed)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(
+    GroupReconstruction, name, layers, points, tetrahedra, repaired_tets, repair_filled_held,
+    dropped_inside_ml, tunnel_tets, tunnel_fill_undone, tunnel_growth, handle_cut_tets, cut_planes,
+    plane_cut_gaps, volume_cut_ml, volume_smoothed_ml, volume_ml, smoothing_iterations,
+    smoothing_frozen_vertices, remeshed, remesh_kept_faces, remesh_refined_kept,
+    remesh_unrefined_kept_faces, low_angle_before, low_angle_after, low_angle_tips_excised,
+    low_angle_spikes_removed)
 
 struct FrameReconstruction {
   int frame = 0;
@@ -107,7 +107,8 @@ struct FrameReconstruction {
   int contoured_slices = 0;
   std::vector<GroupReconstruction> groups;
   StageTimings timings;
-  std::vector<std::string> warnings;  ///< Input repairs (see ContourStack::warnings), contours left out.
+  std::vector<std::string>
+      warnings;  ///< Input repairs (see ContourStack::warnings), contours left out.
 };
 /// Volume, area, counts, validity, disc summation, timings, warnings and
 /// groups (the mesh itself is written as a mesh file).
@@ -117,12 +118,14 @@ void to_json(nlohmann::json& j, const FrameReconstruction& frame);
 /// InvalidInputError for unusable contours (no group has two slices, ...)
 /// and AlgorithmError when the result would not be a closed, outward,
 /// self-intersection-free 2-manifold: an invalid mesh is never returned.
-FrameReconstruction reconstruct_frame(const ContourSet& contours, int frame_index, const ReconParams& params);
+FrameReconstruction reconstruct_frame(const ContourSet& contours, int frame_index,
+                                      const ReconParams& params);
 /// With the default parameters.
 FrameReconstruction reconstruct_frame(const ContourSet& contours, int frame_index);
 
 /// The dense point sets (stage "points") of every non-empty group of a frame.
-std::vector<DensePointSet> frame_point_sets(const ContourSet& contours, int frame_index, const ReconParams& params);
+std::vector<DensePointSet> frame_point_sets(const ContourSet& contours, int frame_index,
+                                            const ReconParams& params);
 /// With the default parameters.
 std::vector<DensePointSet> frame_point_sets(const ContourSet& contours, int frame_index);
 

@@ -29,7 +29,8 @@ DiscSummationResult disc_summation_volume(const Frame& frame, const DiscSummatio
     if (s.view != "SAX") continue;
     double area = 0;
     for (const auto& c : s.contours)
-      if (std::find(params.structures.begin(), params.structures.end(), c.structure) != params.structures.end())
+      if (std::find(params.structures.begin(), params.structures.end(), c.structure) !=
+          params.structures.end())
         area += contour_area_mm2(c, s.geometry);
     if (area <= 0) continue;
     area_sum += area;
@@ -38,7 +39,8 @@ DiscSummationResult disc_summation_volume(const Frame& frame, const DiscSummatio
     origins.push_back(s.geometry.image_position_patient);
   }
   if (r.contoured_slices == 0)
-    throw InvalidInputError("disc summation: frame " + std::to_string(frame.index) + " has no contoured short-axis slice");
+    throw InvalidInputError("disc summation: frame " + std::to_string(frame.index) +
+                            " has no contoured short-axis slice");
   double spacing = params.slice_spacing_mm;
   if (spacing <= 0) {
     std::vector<double> s;
@@ -56,7 +58,8 @@ DiscSummationResult disc_summation_volume(const Frame& frame, const DiscSummatio
     }
   }
   if (!(spacing > 0))
-    throw InvalidInputError("disc summation: frame " + std::to_string(frame.index) + ": no slice spacing can be determined");
+    throw InvalidInputError("disc summation: frame " + std::to_string(frame.index) +
+                            ": no slice spacing can be determined");
   r.slice_spacing_mm = spacing;
   r.volume_ml = area_sum * spacing / 1000.0;
   return r;
@@ -69,7 +72,8 @@ DiscSummationResult disc_summation_volume(const Frame& frame, const DiscSummatio
 
 namespace rvbench::recon {
 
-std::vector<int> incomplete_frames(const ContourSet& set, const std::vector<std::string>& structures) {
+std::vector<int> incomplete_frames(const ContourSet& set,
+                                   const std::vector<std::string>& structures) {
   std::map<int, std::set<std::string>> contoured;
   std::map<std::string, double> position;  // along the stack normal, per slice id
   std::vector<int> order;
@@ -81,7 +85,8 @@ std::vector<int> incomplete_frames(const ContourSet& set, const std::vector<std:
       const Eigen::Vector3d n = s.geometry.row_direction.cross(s.geometry.column_direction);
       if (!position.count(s.id)) position[s.id] = n.dot(s.geometry.image_position_patient);
       for (const auto& c : s.contours)
-        if (std::find(structures.begin(), structures.end(), c.structure) != structures.end()) ids.insert(s.id);
+        if (std::find(structures.begin(), structures.end(), c.structure) != structures.end())
+          ids.insert(s.id);
     }
   }
   std::sort(order.begin(), order.end());

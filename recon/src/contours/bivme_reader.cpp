@@ -1,8 +1,8 @@
 // biv-me guide-point folders: GPFile_NNN.txt + SliceInfoFile.txt.
 #include <algorithm>
-#include <limits>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <regex>
@@ -61,7 +61,9 @@ std::map<int, SliceInfo> parse_slice_info(std::istream& in, const std::string& n
     bool have_id = false, have_pos = false, have_ori = false, have_spacing = false;
     for (std::size_t k = 0; k < tok.size(); ++k) {
       auto need = [&](std::size_t n) {
-        if (k + n >= tok.size()) throw InvalidInputError(where + ": '" + tok[k] + "' needs " + std::to_string(n) + " values");
+        if (k + n >= tok.size())
+          throw InvalidInputError(where + ": '" + tok[k] + "' needs " + std::to_string(n) +
+                                  " values");
       };
       if (tok[k] == "sliceID:" || tok[k] == "frameID:") {
         need(1);
@@ -69,30 +71,41 @@ std::map<int, SliceInfo> parse_slice_info(std::istream& in, const std::string& n
         have_id = true;
       } else if (tok[k] == "ImagePositionPatient") {
         need(3);
-        for (int d = 0; d < 3; ++d) info.geometry.image_position_patient[d] = parse_number(tok[k + 1 + static_cast<std::size_t>(d)], where);
+        for (int d = 0; d < 3; ++d)
+          info.geometry.image_position_patient[d] =
+              parse_number(tok[k + 1 + static_cast<std::size_t>(d)], where);
         have_pos = true;
       } else if (tok[k] == "ImageOrientationPatient") {
         need(6);
         for (int d = 0; d < 3; ++d) {
-          info.geometry.row_direction[d] = parse_number(tok[k + 1 + static_cast<std::size_t>(d)], where);
-          info.geometry.column_direction[d] = parse_number(tok[k + 4 + static_cast<std::size_t>(d)], where);
+          info.geometry.row_direction[d] =
+              parse_number(tok[k + 1 + static_cast<std::size_t>(d)], where);
+          info.geometry.column_direction[d] =
+              parse_number(tok[k + 4 + static_cast<std::size_t>(d)], where);
         }
         have_ori = true;
       } else if (tok[k] == "PixelSpacing") {
         need(2);
-        info.geometry.pixel_spacing = {parse_number(tok[k + 1], where), parse_number(tok[k + 2], where)};
+        info.geometry.pixel_spacing = {parse_number(tok[k + 1], where),
+                                       parse_number(tok[k + 2], where)};
         have_spacing = true;
       }
     }
     if (!(have_id && have_pos && have_ori && have_spacing))
-      throw InvalidInputError(where + ": expected sliceID:, ImagePositionPatient, ImageOrientationPatient and PixelSpacing");
+      throw InvalidInputError(
+          where +
+          ": expected sliceID:, ImagePositionPatient, ImageOrientationPatient and PixelSpacing");
     // Four-decimal direction cosines: renormalise (after validating they are close).
     auto& g = info.geometry;
-    if (std::abs(g.row_direction.norm() - 1) > 1e-2 || std::abs(g.column_direction.norm() - 1) > 1e-2)
+    if (std::abs(g.row_direction.norm() - 1) > 1e-2 ||
+        std::abs(g.column_direction.norm() - 1) > 1e-2)
       throw InvalidInputError(where + ": ImageOrientationPatient vectors are not unit length");
     g.row_direction.normalize();
-    g.column_direction = (g.column_direction - g.column_direction.dot(g.row_direction) * g.row_direction).normalized();
-    if (!out.emplace(info.id, info).second) throw InvalidInputError(where + ": slice " + std::to_string(info.id) + " appears twice");
+    g.column_direction =
+        (g.column_direction - g.column_direction.dot(g.row_direction) * g.row_direction)
+            .normalized();
+    if (!out.emplace(info.id, info).second)
+      throw InvalidInputError(where + ": slice " + std::to_string(info.id) + " appears twice");
   }
   if (out.empty()) throw InvalidInputError("'" + name + "': no slices");
   return out;
@@ -117,7 +130,8 @@ std::vector<GuidePoint> parse_gp_file(std::istream& in, const std::string& name)
       if (!t.empty()) tok.push_back(t);
     if (tok.empty()) continue;
     const std::string where = "'" + name + "' line " + std::to_string(line_no);
-    if (tok.size() < 5) throw InvalidInputError(where + ": expected x y z type sliceID weight frame");
+    if (tok.size() < 5)
+      throw InvalidInputError(where + ": expected x y z type sliceID weight frame");
     GuidePoint g;
     for (int d = 0; d < 3; ++d) g.p[d] = parse_number(tok[static_cast<std::size_t>(d)], where);
     g.type = tok[3];
@@ -143,7 +157,8 @@ std::vector<Vector3d> drop_duplicates(const std::vector<Vector3d>& pts, double t
 // longest, then repeatedly append the piece, in whichever direction, whose
 // end is nearest to the chain's end. With one jump this is the free wall
 // restarted after it, followed by the septum.
-std::vector<Vector3d> join_rv_pieces(const std::vector<Vector3d>& fw, const std::vector<Vector3d>& sp, double jump_mm,
+std::vector<Vector3d> join_rv_pieces(const std::vector<Vector3d>& fw,
+                                     const std::vector<Vector3d>& sp, double jump_mm,
                                      int& piece_count) {
   auto split = [jump_mm](const std::vector<Vector3d>& line) {
     std::vector<std::vector<Vector3d>> out;
@@ -175,13 +190,16 @@ std::vector<Vector3d> join_rv_pieces(const std::vector<Vector3d>& fw, const std:
     double best_d = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < pieces.size(); ++i) {
       if (used[i]) continue;
-      const double d_front = (pieces[i].front() - chain.back()).norm(), d_back = (pieces[i].back() - chain.back()).norm();
+      const double d_front = (pieces[i].front() - chain.back()).norm(),
+                   d_back = (pieces[i].back() - chain.back()).norm();
       if (d_front < best_d) best_d = d_front, best = i, reverse = false;
       if (d_back < best_d) best_d = d_back, best = i, reverse = true;
     }
     used[best] = true;
-    if (reverse) chain.insert(chain.end(), pieces[best].rbegin(), pieces[best].rend());
-    else chain.insert(chain.end(), pieces[best].begin(), pieces[best].end());
+    if (reverse)
+      chain.insert(chain.end(), pieces[best].rbegin(), pieces[best].rend());
+    else
+      chain.insert(chain.end(), pieces[best].begin(), pieces[best].end());
   }
   return chain;
 }
@@ -198,7 +216,8 @@ ContourSet read_bivme_folder(const fs::path& folder, const BivmeReadParams& para
     std::smatch m;
     const std::string fname = e.path().filename().string();
     if (std::regex_match(fname, m, name)) {
-      if (m[1].length() > 6) throw InvalidInputError("'" + e.path().string() + "': frame number out of range");
+      if (m[1].length() > 6)
+        throw InvalidInputError("'" + e.path().string() + "': frame number out of range");
       files.push_back({std::stoi(m[1]), e.path().string(), read_text_file(e.path())});
     }
   }
@@ -207,13 +226,16 @@ ContourSet read_bivme_folder(const fs::path& folder, const BivmeReadParams& para
 }
 
 ContourSet parse_bivme(const std::string& slice_info_text, const std::string& slice_info_name,
-                       std::vector<BivmeFrameText> files, const std::string& source, const BivmeReadParams& params) {
+                       std::vector<BivmeFrameText> files, const std::string& source,
+                       const BivmeReadParams& params) {
   std::istringstream info_in(slice_info_text);
   const auto info = parse_slice_info(info_in, slice_info_name);
-  std::sort(files.begin(), files.end(), [](const BivmeFrameText& a, const BivmeFrameText& b) { return a.index < b.index; });
+  std::sort(files.begin(), files.end(),
+            [](const BivmeFrameText& a, const BivmeFrameText& b) { return a.index < b.index; });
   for (std::size_t k = 1; k < files.size(); ++k)
     if (files[k].index == files[k - 1].index)
-      throw InvalidInputError("'" + files[k].name + "': frame " + std::to_string(files[k].index) + " given twice");
+      throw InvalidInputError("'" + files[k].name + "': frame " + std::to_string(files[k].index) +
+                              " given twice");
 
   // Read every frame first: stack orientation and coplanar slices are
   // decided over all frames, so the decision is the same in every frame.
@@ -225,7 +247,8 @@ ContourSet parse_bivme(const std::string& slice_info_text, const std::string& sl
     frames[index] = parse_gp_file(in, file.name);
     for (const auto& g : frames[index]) {
       if (!info.count(g.slice))
-        throw InvalidInputError("'" + file.name + "': point on slice " + std::to_string(g.slice) + ", which SliceInfoFile.txt does not list");
+        throw InvalidInputError("'" + file.name + "': point on slice " + std::to_string(g.slice) +
+                                ", which SliceInfoFile.txt does not list");
       if (g.type.rfind("SAX_", 0) == 0) ++sax_points_per_slice[g.slice];
     }
   }
@@ -248,10 +271,12 @@ ContourSet parse_bivme(const std::string& slice_info_text, const std::string& sl
   }
   std::set<int> stack_slices, off_stack;
   for (int id : sax) {
-    if (std::abs(info.at(id).geometry.normal().dot(stack_normal)) > cos_tol) stack_slices.insert(id);
+    if (std::abs(info.at(id).geometry.normal().dot(stack_normal)) > cos_tol)
+      stack_slices.insert(id);
     else {
       off_stack.insert(id);
-      notes.push_back("slice " + std::to_string(id) + " has short-axis contours but another orientation: held apart as LAX");
+      notes.push_back("slice " + std::to_string(id) +
+                      " has short-axis contours but another orientation: held apart as LAX");
     }
   }
   // Coplanar stack slices: keep the one with more contour points overall.
@@ -261,11 +286,12 @@ ContourSet parse_bivme(const std::string& slice_info_text, const std::string& sl
       if (a >= b || dropped.count(a) || dropped.count(b)) continue;
       const auto& ga = info.at(a).geometry;
       const auto& gb = info.at(b).geometry;
-      if (std::abs(stack_normal.dot(ga.image_position_patient - gb.image_position_patient)) < params.coplanar_tolerance_mm) {
+      if (std::abs(stack_normal.dot(ga.image_position_patient - gb.image_position_patient)) <
+          params.coplanar_tolerance_mm) {
         const int drop = sax_points_per_slice[a] >= sax_points_per_slice[b] ? b : a;
         dropped.insert(drop);
-        notes.push_back("slices " + std::to_string(a) + " and " + std::to_string(b) + " are coplanar: slice " +
-                        std::to_string(drop) + " dropped");
+        notes.push_back("slices " + std::to_string(a) + " and " + std::to_string(b) +
+                        " are coplanar: slice " + std::to_string(drop) + " dropped");
       }
     }
 
@@ -285,28 +311,34 @@ ContourSet parse_bivme(const std::string& slice_info_text, const std::string& sl
       slice.id = "slice-" + std::to_string(id);
       slice.geometry = si.geometry;
       slice.view = stack_slices.count(id) ? "SAX" : "LAX";
-      const std::string where = "'" + source + "': frame " + std::to_string(index) + ", slice " + std::to_string(id);
+      const std::string where =
+          "'" + source + "': frame " + std::to_string(index) + ", slice " + std::to_string(id);
       auto to_pixels = [&](const std::vector<Vector3d>& pts, const std::string& what) {
         std::vector<Eigen::Vector2d> px;
         for (const auto& p : pts) {
           const double off = std::abs(distance_from_plane(si.geometry, p));
           if (off > params.plane_tolerance_mm)
-            throw InvalidInputError(where + ": a " + what + " point lies " + std::to_string(off) + " mm from the slice plane");
+            throw InvalidInputError(where + ": a " + what + " point lies " + std::to_string(off) +
+                                    " mm from the slice plane");
           px.push_back(patient_to_pixel(si.geometry, p));
         }
         return px;
       };
       if (slice.view == "SAX") {
-        auto fw = types.count("SAX_RV_FREEWALL") ? drop_duplicates(types.at("SAX_RV_FREEWALL"), params.duplicate_tolerance_mm)
-                                                 : std::vector<Vector3d>{};
-        auto sp = types.count("SAX_RV_SEPTUM") ? drop_duplicates(types.at("SAX_RV_SEPTUM"), params.duplicate_tolerance_mm)
-                                               : std::vector<Vector3d>{};
+        auto fw = types.count("SAX_RV_FREEWALL")
+                      ? drop_duplicates(types.at("SAX_RV_FREEWALL"), params.duplicate_tolerance_mm)
+                      : std::vector<Vector3d>{};
+        auto sp = types.count("SAX_RV_SEPTUM")
+                      ? drop_duplicates(types.at("SAX_RV_SEPTUM"), params.duplicate_tolerance_mm)
+                      : std::vector<Vector3d>{};
         int pieces = 0;
         std::vector<Vector3d> rv = join_rv_pieces(fw, sp, params.freewall_jump_mm, pieces);
         if (pieces > 2) ++multi_piece;
         rv = drop_duplicates(rv, params.duplicate_tolerance_mm);
         if (rv.size() >= 3) slice.contours.push_back({"RV", to_pixels(rv, "RV")});
-        for (const auto& [type, structure] : {std::pair<std::string, std::string>{"SAX_LV_ENDOCARDIAL", "LV"}, {"SAX_LV_EPICARDIAL", "LV_EPI"}}) {
+        for (const auto& [type, structure] :
+             {std::pair<std::string, std::string>{"SAX_LV_ENDOCARDIAL", "LV"},
+              {"SAX_LV_EPICARDIAL", "LV_EPI"}}) {
           if (!types.count(type)) continue;
           auto pts = drop_duplicates(types.at(type), params.duplicate_tolerance_mm);
           if (pts.size() >= 3) slice.contours.push_back({structure, to_pixels(pts, type)});
@@ -325,7 +357,8 @@ ContourSet parse_bivme(const std::string& slice_info_text, const std::string& sl
   std::string joined;
   if (multi_piece > 0)
     notes.push_back(std::to_string(multi_piece) +
-                    " short-axis RV contours were stored in more than two pieces (free wall and septum split at jumps); "
+                    " short-axis RV contours were stored in more than two pieces (free wall and "
+                    "septum split at jumps); "
                     "joined by nearest ends");
   for (const auto& n : notes) joined += (joined.empty() ? "" : "; ") + n;
   set.metadata["reader_notes"] = joined;

@@ -29,7 +29,8 @@ const json& field(const Context& c, const json& obj, const char* name) {
 }
 
 double number(const Context& c, const json& v, const std::string& name) {
-  if (!v.is_number()) fail(c, "field '" + name + "' must be a number, got " + std::string(v.type_name()));
+  if (!v.is_number())
+    fail(c, "field '" + name + "' must be a number, got " + std::string(v.type_name()));
   return v.get<double>();
 }
 
@@ -37,9 +38,12 @@ template <int N>
 Eigen::Matrix<double, N, 1> vector_field(const Context& c, const json& obj, const char* name) {
   const json& v = field(c, obj, name);
   if (!v.is_array() || v.size() != N)
-    fail(c, std::string("field '") + name + "' must be an array of " + std::to_string(N) + " numbers");
+    fail(c,
+         std::string("field '") + name + "' must be an array of " + std::to_string(N) + " numbers");
   Eigen::Matrix<double, N, 1> out;
-  for (int k = 0; k < N; ++k) out[k] = number(c, v[static_cast<std::size_t>(k)], std::string(name) + "[" + std::to_string(k) + "]");
+  for (int k = 0; k < N; ++k)
+    out[k] = number(c, v[static_cast<std::size_t>(k)],
+                    std::string(name) + "[" + std::to_string(k) + "]");
   return out;
 }
 
@@ -51,7 +55,8 @@ void known_keys(const Context& c, const json& obj, const std::set<std::string>& 
 
 std::string string_field(const Context& c, const json& obj, const char* name) {
   const json& v = field(c, obj, name);
-  if (!v.is_string()) fail(c, std::string("field '") + name + "' must be a string, got " + v.type_name());
+  if (!v.is_string())
+    fail(c, std::string("field '") + name + "' must be a string, got " + v.type_name());
   return v.get<std::string>();
 }
 
@@ -72,14 +77,15 @@ ContourSet parse_contours_json(const std::string& text, const std::string& sourc
   const json& version = field(c, doc, "version");
   if (!version.is_number_integer()) fail(c, "field 'version' must be an integer");
   if (version.get<int>() != kContourFormatVersion)
-    fail(c, "unknown schema version " + std::to_string(version.get<int>()) + " (this build reads version " +
-                std::to_string(kContourFormatVersion) + ")");
+    fail(c, "unknown schema version " + std::to_string(version.get<int>()) +
+                " (this build reads version " + std::to_string(kContourFormatVersion) + ")");
 
   ContourSet set;
   set.source = source;
   if (auto it = doc.find("metadata"); it != doc.end()) {
     if (!it->is_object()) fail(c, "field 'metadata' must be an object of strings");
-    for (const auto& [k, v] : it->items()) set.metadata[k] = v.is_string() ? v.get<std::string>() : v.dump();
+    for (const auto& [k, v] : it->items())
+      set.metadata[k] = v.is_string() ? v.get<std::string>() : v.dump();
   }
   const json& frames = field(c, doc, "frames");
   if (!frames.is_array()) fail(c, "field 'frames' must be an array");
@@ -92,7 +98,8 @@ ContourSet parse_contours_json(const std::string& text, const std::string& sourc
     if (!index.is_number_integer()) fail(c, "field 'index' must be an integer");
     frame.index = index.get<int>();
     c.at = "frame " + std::to_string(frame.index);
-    if (auto it = jf.find("time_ms"); it != jf.end() && !it->is_null()) frame.time_ms = number(c, *it, "time_ms");
+    if (auto it = jf.find("time_ms"); it != jf.end() && !it->is_null())
+      frame.time_ms = number(c, *it, "time_ms");
     const json& slices = field(c, jf, "slices");
     if (!slices.is_array()) fail(c, "field 'slices' must be an array");
     for (std::size_t si = 0; si < slices.size(); ++si) {
@@ -101,8 +108,9 @@ ContourSet parse_contours_json(const std::string& text, const std::string& sourc
       Slice slice;
       slice.id = string_field(c, js, "id");
       c.at = "frame " + std::to_string(frame.index) + ", slice '" + slice.id + "'";
-      known_keys(c, js, {"id", "view", "image_position_patient", "image_orientation_patient", "pixel_spacing",
-                         "slice_thickness_mm", "slice_location_mm", "contours"});
+      known_keys(c, js,
+                 {"id", "view", "image_position_patient", "image_orientation_patient",
+                  "pixel_spacing", "slice_thickness_mm", "slice_location_mm", "contours"});
       if (js.contains("view")) slice.view = string_field(c, js, "view");
       auto& g = slice.geometry;
       g.image_position_patient = vector_field<3>(c, js, "image_position_patient");
@@ -110,8 +118,10 @@ ContourSet parse_contours_json(const std::string& text, const std::string& sourc
       g.row_direction = iop.head<3>();
       g.column_direction = iop.tail<3>();
       g.pixel_spacing = vector_field<2>(c, js, "pixel_spacing");
-      if (js.contains("slice_thickness_mm")) g.slice_thickness_mm = number(c, js["slice_thickness_mm"], "slice_thickness_mm");
-      if (js.contains("slice_location_mm")) g.slice_location_mm = number(c, js["slice_location_mm"], "slice_location_mm");
+      if (js.contains("slice_thickness_mm"))
+        g.slice_thickness_mm = number(c, js["slice_thickness_mm"], "slice_thickness_mm");
+      if (js.contains("slice_location_mm"))
+        g.slice_location_mm = number(c, js["slice_location_mm"], "slice_location_mm");
       const json& contours = field(c, js, "contours");
       if (!contours.is_array()) fail(c, "field 'contours' must be an array");
       for (std::size_t ci = 0; ci < contours.size(); ++ci) {
@@ -125,8 +135,9 @@ ContourSet parse_contours_json(const std::string& text, const std::string& sourc
         for (std::size_t p = 0; p < pts.size(); ++p) {
           if (!pts[p].is_array() || pts[p].size() != 2)
             fail(cc, "points_px[" + std::to_string(p) + "] must be an [i, j] pair");
-          contour.points_px.emplace_back(number(cc, pts[p][0], "points_px[" + std::to_string(p) + "][0]"),
-                                         number(cc, pts[p][1], "points_px[" + std::to_string(p) + "][1]"));
+          contour.points_px.emplace_back(
+              number(cc, pts[p][0], "points_px[" + std::to_string(p) + "][0]"),
+              number(cc, pts[p][1], "points_px[" + std::to_string(p) + "][1]"));
         }
         slice.contours.push_back(std::move(contour));
       }
@@ -159,9 +170,11 @@ std::string contours_to_json(const ContourSet& set) {
       json js;
       js["id"] = s.id;
       js["view"] = s.view;
-      js["image_position_patient"] = {g.image_position_patient.x(), g.image_position_patient.y(), g.image_position_patient.z()};
-      js["image_orientation_patient"] = {g.row_direction.x(), g.row_direction.y(), g.row_direction.z(),
-                                         g.column_direction.x(), g.column_direction.y(), g.column_direction.z()};
+      js["image_position_patient"] = {g.image_position_patient.x(), g.image_position_patient.y(),
+                                      g.image_position_patient.z()};
+      js["image_orientation_patient"] = {g.row_direction.x(),    g.row_direction.y(),
+                                         g.row_direction.z(),    g.column_direction.x(),
+                                         g.column_direction.y(), g.column_direction.z()};
       js["pixel_spacing"] = {g.pixel_spacing[0], g.pixel_spacing[1]};
       js["slice_thickness_mm"] = g.slice_thickness_mm;
       js["slice_location_mm"] = g.slice_location_mm;

@@ -32,8 +32,10 @@ void validate(const ContourSet& set) {
     std::set<std::string> ids;
     for (const auto& s : f.slices) {
       const std::string at = where(set, f, &s);
-      if (s.id.empty()) throw InvalidInputError(where(set, f, nullptr) + ": a slice has an empty id");
-      if (!ids.insert(s.id).second) throw InvalidInputError(at + ": slice id appears twice in the frame");
+      if (s.id.empty())
+        throw InvalidInputError(where(set, f, nullptr) + ": a slice has an empty id");
+      if (!ids.insert(s.id).second)
+        throw InvalidInputError(at + ": slice id appears twice in the frame");
       if (s.view != "SAX" && s.view != "LAX")
         throw InvalidInputError(at + ": view must be \"SAX\" or \"LAX\", got \"" + s.view + "\"");
       const auto& g = s.geometry;
@@ -43,31 +45,40 @@ void validate(const ContourSet& set) {
       // under 100 mm): beyond them the geometry is a unit or typing error,
       // and products of such numbers overflow later stages.
       if (g.image_position_patient.cwiseAbs().maxCoeff() > kMaxPatientCoordinateMm)
-        throw InvalidInputError(at + ": ImagePositionPatient lies more than 100 m from the origin (unit error?)");
+        throw InvalidInputError(
+            at + ": ImagePositionPatient lies more than 100 m from the origin (unit error?)");
       if (!g.row_direction.allFinite() || !g.column_direction.allFinite())
         throw InvalidInputError(at + ": ImageOrientationPatient is not finite");
-      if (std::abs(g.row_direction.norm() - 1.0) > 1e-3 || std::abs(g.column_direction.norm() - 1.0) > 1e-3)
-        throw InvalidInputError(at + ": ImageOrientationPatient vectors are not unit length (|X| = " +
+      if (std::abs(g.row_direction.norm() - 1.0) > 1e-3 ||
+          std::abs(g.column_direction.norm() - 1.0) > 1e-3)
+        throw InvalidInputError(at +
+                                ": ImageOrientationPatient vectors are not unit length (|X| = " +
                                 std::to_string(g.row_direction.norm()) +
                                 ", |Y| = " + std::to_string(g.column_direction.norm()) + ")");
       const double dot = g.row_direction.dot(g.column_direction);
       if (std::abs(dot) > 1e-3)
-        throw InvalidInputError(at + ": ImageOrientationPatient vectors are not orthogonal (X.Y = " +
-                                std::to_string(dot) + (std::abs(dot) > 0.999 ? ", parallel)" : ")"));
+        throw InvalidInputError(
+            at + ": ImageOrientationPatient vectors are not orthogonal (X.Y = " +
+            std::to_string(dot) + (std::abs(dot) > 0.999 ? ", parallel)" : ")"));
       for (int k = 0; k < 2; ++k)
         if (!std::isfinite(g.pixel_spacing[k]) || g.pixel_spacing[k] <= 0)
-          throw InvalidInputError(at + ": PixelSpacing[" + std::to_string(k) + "] must be finite and > 0, got " +
+          throw InvalidInputError(at + ": PixelSpacing[" + std::to_string(k) +
+                                  "] must be finite and > 0, got " +
                                   std::to_string(g.pixel_spacing[k]));
         else if (g.pixel_spacing[k] > kMaxPixelSpacingMm)
-          throw InvalidInputError(at + ": PixelSpacing[" + std::to_string(k) + "] = " + std::to_string(g.pixel_spacing[k]) +
+          throw InvalidInputError(at + ": PixelSpacing[" + std::to_string(k) +
+                                  "] = " + std::to_string(g.pixel_spacing[k]) +
                                   " mm is implausible (at most 100 mm)");
       if (!std::isfinite(g.slice_thickness_mm) || g.slice_thickness_mm < 0)
         throw InvalidInputError(at + ": SliceThickness must be finite and >= 0");
-      if (!std::isfinite(g.slice_location_mm)) throw InvalidInputError(at + ": slice location is not finite");
+      if (!std::isfinite(g.slice_location_mm))
+        throw InvalidInputError(at + ": slice location is not finite");
       for (std::size_t c = 0; c < s.contours.size(); ++c) {
         const auto& contour = s.contours[c];
-        const std::string cat = at + ", contour " + std::to_string(c) + " (" + contour.structure + ")";
-        if (contour.structure.empty()) throw InvalidInputError(at + ", contour " + std::to_string(c) + ": empty structure name");
+        const std::string cat =
+            at + ", contour " + std::to_string(c) + " (" + contour.structure + ")";
+        if (contour.structure.empty())
+          throw InvalidInputError(at + ", contour " + std::to_string(c) + ": empty structure name");
         if (contour.points_px.size() < 3)
           throw InvalidInputError(cat + ": a closed contour needs at least 3 points, got " +
                                   std::to_string(contour.points_px.size()));
@@ -75,7 +86,8 @@ void validate(const ContourSet& set) {
           if (!contour.points_px[p].allFinite())
             throw InvalidInputError(cat + ": point " + std::to_string(p) + " is not finite");
           else if (contour.points_px[p].cwiseAbs().maxCoeff() > kMaxPixelCoordinate)
-            throw InvalidInputError(cat + ": point " + std::to_string(p) + " lies more than 1e6 pixels from the image origin");
+            throw InvalidInputError(cat + ": point " + std::to_string(p) +
+                                    " lies more than 1e6 pixels from the image origin");
       }
     }
   }

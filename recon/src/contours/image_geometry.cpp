@@ -9,7 +9,8 @@ Eigen::Vector3d pixel_to_patient(const SliceGeometry& g, const Eigen::Vector2d& 
 
 Eigen::Vector2d patient_to_pixel(const SliceGeometry& g, const Eigen::Vector3d& p) {
   const Eigen::Vector3d d = p - g.image_position_patient;
-  return {g.row_direction.dot(d) / g.pixel_spacing[1], g.column_direction.dot(d) / g.pixel_spacing[0]};
+  return {g.row_direction.dot(d) / g.pixel_spacing[1],
+          g.column_direction.dot(d) / g.pixel_spacing[0]};
 }
 
 double distance_from_plane(const SliceGeometry& g, const Eigen::Vector3d& p) {

@@ -1,16 +1,17 @@
 #include "boundary.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <boost/sort/spreadsort/integer_sort.hpp>
 
 #include <algorithm>
+#include <boost/sort/spreadsort/integer_sort.hpp>
 
 #include "metrics/validity.h"
 
 namespace rvbench::recon::detail {
 using Eigen::Vector3d;
 
-std::vector<int> components(const TetMesh& m, const std::vector<std::uint8_t>& inside, std::uint8_t label, int& count) {
+std::vector<int> components(const TetMesh& m, const std::vector<std::uint8_t>& inside,
+                            std::uint8_t label, int& count) {
   std::vector<int> comp(m.tets.size(), -1);
   count = 0;
   std::vector<int> todo;
@@ -22,7 +23,8 @@ std::vector<int> components(const TetMesh& m, const std::vector<std::uint8_t>& i
       const int t = todo.back();
       todo.pop_back();
       for (int n : m.neighbors[static_cast<std::size_t>(t)])
-        if (n >= 0 && inside[static_cast<std::size_t>(n)] == label && comp[static_cast<std::size_t>(n)] < 0) {
+        if (n >= 0 && inside[static_cast<std::size_t>(n)] == label &&
+            comp[static_cast<std::size_t>(n)] < 0) {
           comp[static_cast<std::size_t>(n)] = count;
           todo.push_back(n);
         }
@@ -48,7 +50,8 @@ std::vector<BoundaryFace> boundary_faces(const TetMesh& m, const std::vector<std
         const Vector3d& x = pts[static_cast<std::size_t>(v)];
         return CGAL::Epick::Point_3(x.x(), x.y(), x.z());
       };
-      if (CGAL::orientation(P(f[0]), P(f[1]), P(f[2]), P(m.tets[t][static_cast<std::size_t>(j)])) == CGAL::POSITIVE)
+      if (CGAL::orientation(P(f[0]), P(f[1]), P(f[2]), P(m.tets[t][static_cast<std::size_t>(j)])) ==
+          CGAL::POSITIVE)
         std::swap(f[1], f[2]);
       faces.push_back({f, static_cast<int>(t)});
     }
@@ -74,8 +77,8 @@ int boundary_genus(const std::vector<BoundaryFace>& faces) {
 }
 
 // Radix-sorted keys instead of ordered maps: this runs after every repair step.
-void non_manifold(const std::vector<BoundaryFace>& faces, std::vector<std::pair<int, int>>& bad_edges,
-                  std::vector<int>& bad_vertices) {
+void non_manifold(const std::vector<BoundaryFace>& faces,
+                  std::vector<std::pair<int, int>>& bad_edges, std::vector<int>& bad_vertices) {
   std::vector<std::uint64_t> edges;
   edges.reserve(3 * faces.size());
   for (std::size_t f = 0; f < faces.size(); ++f)
@@ -88,7 +91,9 @@ void non_manifold(const std::vector<BoundaryFace>& faces, std::vector<std::pair<
   for (std::size_t i = 0; i < edges.size();) {
     std::size_t j = i;
     while (j < edges.size() && edges[j] == edges[i]) ++j;
-    if (j - i != 2) bad_edges.emplace_back(static_cast<int>(edges[i] >> 32), static_cast<int>(edges[i] & 0xffffffffu));
+    if (j - i != 2)
+      bad_edges.emplace_back(static_cast<int>(edges[i] >> 32),
+                             static_cast<int>(edges[i] & 0xffffffffu));
     i = j;
   }
   std::vector<std::array<int, 3>> triangles;

@@ -1,11 +1,10 @@
 #pragma once
 // Private to the cut stages: the boundary of a labelled tetrahedral mesh.
+#include <Eigen/Core>
 #include <array>
 #include <cstdint>
 #include <utility>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "recon/cut/delaunay.h"
 
@@ -32,12 +31,13 @@ struct BoundaryFace {
 /// Connected components, through shared faces, of the tets labelled `label`.
 /// Returns #T component ids (-1 for tets of the other label); `count` gets
 /// the number of components.
-std::vector<int> components(const TetMesh& mesh, const std::vector<std::uint8_t>& inside, std::uint8_t label,
-                            int& count);
+std::vector<int> components(const TetMesh& mesh, const std::vector<std::uint8_t>& inside,
+                            std::uint8_t label, int& count);
 
 /// The faces between inside and outside tets, oriented outward by CGAL's
 /// exact orientation predicate on `points` (#N by 3, indexed by the mesh).
-std::vector<BoundaryFace> boundary_faces(const TetMesh& mesh, const std::vector<std::uint8_t>& inside,
+std::vector<BoundaryFace> boundary_faces(const TetMesh& mesh,
+                                         const std::vector<std::uint8_t>& inside,
                                          const std::vector<Eigen::Vector3d>& points);
 
 /// Genus of a closed, connected, manifold boundary: (2 - V + E - F) / 2.
@@ -46,7 +46,7 @@ int boundary_genus(const std::vector<BoundaryFace>& faces);
 /// Where the boundary is not a 2-manifold: the edges not shared by exactly
 /// two faces are appended to `bad_edges`; `bad_vertices` is set to the
 /// vertices with more than one fan.
-void non_manifold(const std::vector<BoundaryFace>& faces, std::vector<std::pair<int, int>>& bad_edges,
-                  std::vector<int>& bad_vertices);
+void non_manifold(const std::vector<BoundaryFace>& faces,
+                  std::vector<std::pair<int, int>>& bad_edges, std::vector<int>& bad_vertices);
 
 }  // namespace rvbench::recon::detail

@@ -32,9 +32,12 @@ CutDomain make_cut_domain(const DensePointSet& ps, const GraphCutParams& params)
         key[i] = sweep.dot(ps.points[i]);
         order.push_back(static_cast<std::uint32_t>(i));
       }
-    std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return key[a] < key[b] || (key[a] == key[b] && a < b); });
+    std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+      return key[a] < key[b] || (key[a] == key[b] && a < b);
+    });
     std::vector<std::pair<std::uint32_t, std::uint32_t>> close;  // (later, earlier) in input order
-    const double window = tol + 1e-9;  // the projections' rounding must not hide a pair; the distance decides
+    const double window =
+        tol + 1e-9;  // the projections' rounding must not hide a pair; the distance decides
     for (std::size_t a = 0; a < order.size(); ++a)
       for (std::size_t b = a + 1; b < order.size() && key[order[b]] - key[order[a]] < window; ++b)
         if ((ps.points[order[a]] - ps.points[order[b]]).norm() < tol)

@@ -7,8 +7,8 @@
 
 #include "metrics/core/errors.h"
 #include "metrics/core/json_fields.h"
-#include "recon/cut/graph_cut_params.h"
 #include "recon/cut/delaunay.h"
+#include "recon/cut/graph_cut_params.h"
 
 namespace rvbench::recon {
 
@@ -24,7 +24,8 @@ TetMesh cgal_delaunay(const std::vector<Eigen::Vector3d>& points) {
   std::vector<std::pair<K::Point_3, int>> input;
   input.reserve(points.size());
   for (std::size_t i = 0; i < points.size(); ++i)
-    input.emplace_back(K::Point_3(points[i].x(), points[i].y(), points[i].z()), static_cast<int>(i));
+    input.emplace_back(K::Point_3(points[i].x(), points[i].y(), points[i].z()),
+                       static_cast<int>(i));
   Dt dt(input.begin(), input.end());
   if (dt.dimension() < 3) throw AlgorithmError("Delaunay: the points are coplanar");
   std::unordered_map<Dt::Cell_handle, int> index;
@@ -51,13 +52,14 @@ DelaunayBackend delaunay_backend_from_string(const std::string& name) {
 
 std::string to_string(DelaunayBackend b) { return enum_to_string(b); }
 
-TetMesh delaunay_tetrahedralize(const std::vector<Eigen::Vector3d>& points, DelaunayBackend backend) {
+TetMesh delaunay_tetrahedralize(const std::vector<Eigen::Vector3d>& points,
+                                DelaunayBackend backend) {
   if (points.size() < 4) throw AlgorithmError("Delaunay: fewer than 4 points");
   // TetGen's Hilbert sort never returns on a NaN coordinate.
   for (std::size_t i = 0; i < points.size(); ++i)
     if (!points[i].allFinite())
-      throw InvalidInputError("Delaunay: point " + std::to_string(i) + " of " + std::to_string(points.size()) +
-                              " has a non-finite coordinate");
+      throw InvalidInputError("Delaunay: point " + std::to_string(i) + " of " +
+                              std::to_string(points.size()) + " has a non-finite coordinate");
   return backend == DelaunayBackend::TetGen ? tetgen_delaunay(points) : cgal_delaunay(points);
 }
 

@@ -33,12 +33,18 @@ TetMesh tetgen_delaunay(const std::vector<Eigen::Vector3d>& points) {
     const std::lock_guard<std::mutex> lock(tetgen_mutex);
     tetrahedralize(switches, &in, &out);
   } catch (int code) {
-    const char* why = code == 1 ? "out of memory" : code == 2 ? "internal error" : code == 3 ? "self-intersection"
-                    : code == 4 ? "very small input feature" : code == 5 ? "two very close input facets"
-                    : code == 10 ? "invalid input" : "unknown failure";
-    throw AlgorithmError(std::string("TetGen failed (code ") + std::to_string(code) + ": " + why + ")");
+    const char* why = code == 1    ? "out of memory"
+                      : code == 2  ? "internal error"
+                      : code == 3  ? "self-intersection"
+                      : code == 4  ? "very small input feature"
+                      : code == 5  ? "two very close input facets"
+                      : code == 10 ? "invalid input"
+                                   : "unknown failure";
+    throw AlgorithmError(std::string("TetGen failed (code ") + std::to_string(code) + ": " + why +
+                         ")");
   }
-  if (out.numberoftetrahedra <= 0) throw AlgorithmError("TetGen produced no tetrahedra (coplanar points?)");
+  if (out.numberoftetrahedra <= 0)
+    throw AlgorithmError("TetGen produced no tetrahedra (coplanar points?)");
   if (out.numberofpoints != in.numberofpoints)
     throw AlgorithmError("TetGen changed the point count (duplicate input points?)");
   TetMesh m;
@@ -46,8 +52,10 @@ TetMesh tetgen_delaunay(const std::vector<Eigen::Vector3d>& points) {
   m.neighbors.resize(m.tets.size());
   for (std::size_t t = 0; t < m.tets.size(); ++t)
     for (int j = 0; j < 4; ++j) {
-      m.tets[t][static_cast<std::size_t>(j)] = out.tetrahedronlist[4 * t + static_cast<std::size_t>(j)];
-      m.neighbors[t][static_cast<std::size_t>(j)] = out.neighborlist[4 * t + static_cast<std::size_t>(j)];
+      m.tets[t][static_cast<std::size_t>(j)] =
+          out.tetrahedronlist[4 * t + static_cast<std::size_t>(j)];
+      m.neighbors[t][static_cast<std::size_t>(j)] =
+          out.neighborlist[4 * t + static_cast<std::size_t>(j)];
     }
   return m;
 }

@@ -1,32 +1,36 @@
 #include "recon/cut/dual_graph.h"
 
 #include <maxflow.h>
-#include <nanoflann.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <nanoflann.hpp>
 #include <optional>
 
 #include "boundary.h"
 #include "metrics/core/errors.h"
 
 namespace rvbench::recon {
-using Eigen::Vector3d;
 using detail::kFace;
 using detail::squared;
+using Eigen::Vector3d;
 
 namespace {
 
 struct Cloud {
   const std::vector<Vector3d>* pts;
   std::size_t kdtree_get_point_count() const { return pts->size(); }
-  double kdtree_get_pt(std::size_t i, std::size_t d) const { return (*pts)[i][static_cast<int>(d)]; }
+  double kdtree_get_pt(std::size_t i, std::size_t d) const {
+    return (*pts)[i][static_cast<int>(d)];
+  }
   template <class B>
-  bool kdtree_get_bbox(B&) const { return false; }
+  bool kdtree_get_bbox(B&) const {
+    return false;
+  }
 };
-using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud, 3>;
-
+using KdTree =
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud, 3>;
 
 // Points bucketed in a uniform grid (counting sort), for nearest-point
 // queries with a known upper bound on the distance: only the cells that
@@ -43,7 +47,10 @@ class PointGrid {
     const Vector3d extent = hi - lo_;
     cell_ = cell;
     // At most ~4M cells.
-    while ((std::floor(extent.x() / cell_) + 1) * (std::floor(extent.y() / cell_) + 1) * (std::floor(extent.z() / cell_) + 1) > 4e6) cell_ *= 1.5;
+    while ((std::floor(extent.x() / cell_) + 1) * (std::floor(extent.y() / cell_) + 1) *
+               (std::floor(extent.z() / cell_) + 1) >
+           4e6)
+      cell_ *= 1.5;
     for (int a = 0; a < 3; ++a) n_[a] = static_cast<int>(std::floor(extent[a] / cell_)) + 1;
     start_.assign(static_cast<std::size_t>(n_[0]) * n_[1] * n_[2] + 1, 0);
     std::vector<std::size_t> of(points.size());
@@ -84,7 +91,9 @@ class PointGrid {
     return std::clamp(static_cast<int>(std::floor((p[a] - lo_[a]) / cell_)), 0, n_[a] - 1);
   }
   std::size_t index(int i, int j, int k) const {
-    return (static_cast<std::size_t>(i) * static_cast<std::size_t>(n_[1]) + static_cast<std::size_t>(j)) * static_cast<std::size_t>(n_[2]) +
+    return (static_cast<std::size_t>(i) * static_cast<std::size_t>(n_[1]) +
+            static_cast<std::size_t>(j)) *
+               static_cast<std::size_t>(n_[2]) +
            static_cast<std::size_t>(k);
   }
   Vector3d lo_;
@@ -113,7 +122,8 @@ struct Nearest {
 // the same value. (A greedy descent on the Delaunay graph is exact too but
 // was 10x slower: cap and apex vertices have thousands of neighbours.)
 struct DualGraph::NearestPoint {
-  NearestPoint(std::vector<Vector3d> points, double cell) : data(std::move(points)), cloud{&data}, grid(data, cell) {}
+  NearestPoint(std::vector<Vector3d> points, double cell)
+      : data(std::move(points)), cloud{&data}, grid(data, cell) {}
   double nearest2(const Vector3d& x, double bound2) {
     if (bound2 <= 9 * grid.cell() * grid.cell()) return grid.nearest2(x, bound2);
     if (!tree) {
@@ -130,7 +140,8 @@ struct DualGraph::NearestPoint {
   std::optional<KdTree> tree;  // built on the first query beyond the grid's reach
 };
 
-DualGraph::DualGraph(const CutDomain& domain, const TetMesh& mesh, const Terminals& terminals, double alpha_mm)
+DualGraph::DualGraph(const CutDomain& domain, const TetMesh& mesh, const Terminals& terminals,
+                     double alpha_mm)
     : alpha_mm_(alpha_mm) {
   const std::vector<Vector3d>& pts = domain.points;
   const std::size_t T = mesh.tets.size();
@@ -145,8 +156,12 @@ DualGraph::DualGraph(const CutDomain& domain, const TetMesh& mesh, const Termina
       const Vector3d& a = pts[static_cast<std::size_t>(corner[0])];
       const Vector3d& b = pts[static_cast<std::size_t>(corner[1])];
       const Vector3d& c = pts[static_cast<std::size_t>(corner[2])];
-      DualFacet f{static_cast<int>(t), n, 0.5 * (b - a).cross(c - a).norm(), (a + b + c) / 3.0,
-                  std::numeric_limits<double>::infinity(), fixed[t] != 0 && fixed[t] == fixed[static_cast<std::size_t>(n)]};
+      DualFacet f{static_cast<int>(t),
+                  n,
+                  0.5 * (b - a).cross(c - a).norm(),
+                  (a + b + c) / 3.0,
+                  std::numeric_limits<double>::infinity(),
+                  fixed[t] != 0 && fixed[t] == fixed[static_cast<std::size_t>(n)]};
       for (int v : corner)
         if (static_cast<std::size_t>(v) < domain.data_count)
           f.bound2 = std::min(f.bound2, squared(f.centroid, pts[static_cast<std::size_t>(v)]));
@@ -164,7 +179,9 @@ DualGraph::DualGraph(const CutDomain& domain, const TetMesh& mesh, const Termina
     }
   }
   nearest_ = std::make_unique<NearestPoint>(
-      std::vector<Vector3d>(pts.begin(), pts.begin() + static_cast<std::ptrdiff_t>(domain.data_count)), cell);
+      std::vector<Vector3d>(pts.begin(),
+                            pts.begin() + static_cast<std::ptrdiff_t>(domain.data_count)),
+      cell);
   // Most held facets lie in the padded box, far from the data, where d_f
   // costs most (about 70 % of the facets of a cohort frame): they wait.
   capacity_.assign(facets_.size(), std::numeric_limits<double>::quiet_NaN());
@@ -177,14 +194,17 @@ DualGraph::DualGraph(const CutDomain& domain, const TetMesh& mesh, const Termina
 
 DualGraph::~DualGraph() = default;
 
-double DualGraph::distance_to_data(const Vector3d& x, double bound2) { return std::sqrt(nearest_->nearest2(x, bound2)); }
+double DualGraph::distance_to_data(const Vector3d& x, double bound2) {
+  return std::sqrt(nearest_->nearest2(x, bound2));
+}
 
 double DualGraph::energy(const std::vector<std::uint8_t>& inside) {
   double e = 0;
   for (std::size_t i = 0; i < facets_.size(); ++i) {
     const DualFacet& f = facets_[i];
     if (inside[static_cast<std::size_t>(f.t)] == inside[static_cast<std::size_t>(f.n)]) continue;
-    if (std::isnan(capacity_[i])) capacity_[i] = (distance_to_data(f.centroid, f.bound2) + alpha_mm_) * f.area;
+    if (std::isnan(capacity_[i]))
+      capacity_[i] = (distance_to_data(f.centroid, f.bound2) + alpha_mm_) * f.area;
     e += capacity_[i];
   }
   return e;
@@ -218,10 +238,12 @@ MinCut solve_min_cut(const DualGraph& graph, const Terminals& terminals) {
       ++cut.sink_tets;
     }
   }
-  if (cut.source_tets == 0) throw AlgorithmError("graph cut: no tetrahedron is constrained inside (no contour face)");
+  if (cut.source_tets == 0)
+    throw AlgorithmError("graph cut: no tetrahedron is constrained inside (no contour face)");
   cut.flow = g.maxflow();
   cut.inside.assign(T, 0);
-  for (std::size_t t = 0; t < T; ++t) cut.inside[t] = g.what_segment(static_cast<int>(t)) == Graph::SOURCE ? 1 : 0;
+  for (std::size_t t = 0; t < T; ++t)
+    cut.inside[t] = g.what_segment(static_cast<int>(t)) == Graph::SOURCE ? 1 : 0;
   return cut;
 }
 

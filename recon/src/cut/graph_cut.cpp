@@ -14,7 +14,9 @@ namespace rvbench::recon {
 
 namespace {
 using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+double ms_since(Clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
 }  // namespace
 
 GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& params) {
@@ -42,12 +44,12 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
   result.maxflow_ms = ms_since(t);
 
   t = Clock::now();
-  static_cast<LabelRepair&>(result) = repair_labels(ps, domain, mesh, terminals, graph, cut.inside, params);
+  static_cast<LabelRepair&>(result) =
+      repair_labels(ps, domain, mesh, terminals, graph, cut.inside, params);
   result.surface = extract_cut_surface(mesh, result.inside, domain.points);
   result.extract_ms = ms_since(t);
   return result;
 }
-
 
 void validate(const GraphCutParams& p) {
   if (!(p.alpha_mm >= 0)) throw InvalidInputError("graph cut: alpha_mm must be >= 0");

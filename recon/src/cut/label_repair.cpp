@@ -15,11 +15,11 @@
 #include "metrics/core/errors.h"
 
 namespace rvbench::recon {
-using Eigen::Vector3d;
 using detail::boundary_faces;
 using detail::boundary_genus;
 using detail::components;
 using detail::kFace;
+using Eigen::Vector3d;
 
 namespace {
 
@@ -40,8 +40,9 @@ std::uint64_t edge_key(int a, int b) {
 // up to date between rounds, and what the steps count.
 class LabelRepairer {
  public:
-  LabelRepairer(const DensePointSet& ps, const CutDomain& domain, const TetMesh& mesh, const Terminals& terminals,
-                DualGraph& graph, const std::vector<std::uint8_t>& cut_inside, const GraphCutParams& params)
+  LabelRepairer(const DensePointSet& ps, const CutDomain& domain, const TetMesh& mesh,
+                const Terminals& terminals, DualGraph& graph,
+                const std::vector<std::uint8_t>& cut_inside, const GraphCutParams& params)
       : ps_(ps),
         pts_(domain.points),
         n_data_(domain.data_count),
@@ -105,7 +106,8 @@ class LabelRepairer {
   void label() {
     clean_components();
     run_rounds(0);
-    if (!after_repair_.empty() && boundary_genus(boundary_faces(mesh_, inside_, pts_)) > 0) retry_other_growths();
+    if (!after_repair_.empty() && boundary_genus(boundary_faces(mesh_, inside_, pts_)) > 0)
+      retry_other_growths();
   }
 
   // ---- the inside as one component without cavities ------------------------
@@ -133,7 +135,8 @@ class LabelRepairer {
     std::vector<double> volume(static_cast<std::size_t>(count), 0.0);
     for (std::size_t t = 0; t < T_; ++t)
       if (inside_[t]) volume[static_cast<std::size_t>(comp[t])] += six_volume_[t];
-    const int keep = static_cast<int>(std::max_element(volume.begin(), volume.end()) - volume.begin());
+    const int keep =
+        static_cast<int>(std::max_element(volume.begin(), volume.end()) - volume.begin());
     std::map<long long, std::pair<double, double>> held;  // contour -> (held volume, dropped)
     double dropped = 0;
     for (std::size_t t = 0; t < T_; ++t) {
@@ -157,7 +160,8 @@ class LabelRepairer {
     std::set<int> planes;
     for (const auto& [id, h] : held)
       if (h.second > 0.5 * h.first) planes.insert(plane_of_contour_id(id));
-    for (int pl : planes) r_.dropped_plane_positions_mm.push_back(ps_.planes[static_cast<std::size_t>(pl)].position_mm);
+    for (int pl : planes)
+      r_.dropped_plane_positions_mm.push_back(ps_.planes[static_cast<std::size_t>(pl)].position_mm);
     std::sort(r_.dropped_plane_positions_mm.begin(), r_.dropped_plane_positions_mm.end());
     report_drops_ = false;
   }
@@ -179,12 +183,14 @@ class LabelRepairer {
   void fill_tunnels() {
     const std::vector<std::uint8_t> before = inside_;
     r_.tunnel_tets += fill_outside_tunnels(mesh_, inside_, sink_, growth_);
-    for (std::size_t t = 0; t < T_; ++t) r_.tunnel_sink_tets += sink_[t] && inside_[t] && !before[t];
+    for (std::size_t t = 0; t < T_; ++t)
+      r_.tunnel_sink_tets += sink_[t] && inside_[t] && !before[t];
   }
 
   Outcome save() const {
-    return Outcome{inside_, r_.tunnel_tets, r_.tunnel_sink_tets, r_.repaired_tets, r_.handle_cut_tets,
-                   r_.tunnel_fill_undone, r_.tunnel_growth};
+    return Outcome{inside_,          r_.tunnel_tets,     r_.tunnel_sink_tets,
+                   r_.repaired_tets, r_.handle_cut_tets, r_.tunnel_fill_undone,
+                   r_.tunnel_growth};
   }
   void restore(const Outcome& o) {
     inside_ = o.inside;
@@ -240,8 +246,8 @@ class LabelRepairer {
         // the surface before the fill is kept (the other fills and the
         // handle cut are tried from there).
         const double now = inside_volume();
-        if (box_inside() ||
-            std::abs(now - volume_before_fill_) > params_.max_tunnel_fill_volume_fraction * volume_before_fill_) {
+        if (box_inside() || std::abs(now - volume_before_fill_) >
+                                params_.max_tunnel_fill_volume_fraction * volume_before_fill_) {
           undo_fill();
           undone = true;
         }
@@ -331,7 +337,9 @@ class LabelRepairer {
     for (std::size_t v = 0; v < pts_.size(); ++v) vt_start_[v + 1] += vt_start_[v];
     std::vector<int> fill(vt_start_.begin(), vt_start_.end() - 1);
     for (std::size_t t = 0; t < T_; ++t)
-      for (int v : mesh_.tets[t]) vt_tets_[static_cast<std::size_t>(fill[static_cast<std::size_t>(v)]++)] = static_cast<int>(t);
+      for (int v : mesh_.tets[t])
+        vt_tets_[static_cast<std::size_t>(fill[static_cast<std::size_t>(v)]++)] =
+            static_cast<int>(t);
   }
   std::span<const int> vertex_tets(int v) const {
     const auto b = static_cast<std::size_t>(vt_start_[static_cast<std::size_t>(v)]);
@@ -364,12 +372,15 @@ class LabelRepairer {
       // it emptied, or a fix moves the defect next door): two rounds without
       // fewer defects end it.
       const std::size_t defects = bad_edges.size() + bad_vertices.size();
-      if (defects < fewest) fewest = defects, since_fewer = 0;
-      else ++since_fewer;
+      if (defects < fewest)
+        fewest = defects, since_fewer = 0;
+      else
+        ++since_fewer;
       if (iteration < blunt_from && since_fewer >= 2) blunt_from = iteration;
       if (iteration >= blunt_from + kGrow + kShrink)
-        throw AlgorithmError("graph cut: the surface could not be made manifold (" + std::to_string(bad_edges.size()) +
-                             " edges, " + std::to_string(bad_vertices.size()) + " vertices left)");
+        throw AlgorithmError("graph cut: the surface could not be made manifold (" +
+                             std::to_string(bad_edges.size()) + " edges, " +
+                             std::to_string(bad_vertices.size()) + " vertices left)");
       if (iteration < blunt_from) {
         for (const auto& [a, b] : bad_edges) repair_locally(edge_tets(a, b), {a, b}, 2);
         for (int v : bad_vertices) repair_locally(vertex_tets(v), {v, v}, 1);
@@ -383,7 +394,8 @@ class LabelRepairer {
   // status of a vertex (an edge) depends only on the tets that contain it
   // (both ends), so only the vertices of relabelled tets need a new look.
   // The lists are the full detection's, in its order.
-  void find_defects(bool in_full, std::vector<std::pair<int, int>>& bad_edges, std::vector<int>& bad_vertices) {
+  void find_defects(bool in_full, std::vector<std::pair<int, int>>& bad_edges,
+                    std::vector<int>& bad_vertices) {
     if (in_full) {
       detail::non_manifold(boundary_faces(mesh_, inside_, pts_), bad_edges, bad_vertices);
       for (const auto& [a, b] : bad_edges) edge_bad_.insert(edge_key(a, b));
@@ -403,7 +415,8 @@ class LabelRepairer {
       // fan: drop v's edges (as the smaller end) first. An edge can only
       // change when both its ends are touched, so each is looked at again.
       const auto from = static_cast<std::uint64_t>(static_cast<std::uint32_t>(v)) << 32;
-      edge_bad_.erase(edge_bad_.lower_bound(from), edge_bad_.lower_bound(from + (std::uint64_t{1} << 32)));
+      edge_bad_.erase(edge_bad_.lower_bound(from),
+                      edge_bad_.lower_bound(from + (std::uint64_t{1} << 32)));
       recheck_vertex(v);
       candidate_[static_cast<std::size_t>(v)] = 0;
     }
@@ -421,7 +434,8 @@ class LabelRepairer {
       if (!inside_[static_cast<std::size_t>(t)]) continue;
       const auto& q = mesh_.tets[static_cast<std::size_t>(t)];
       for (int j = 0; j < 4; ++j) {
-        if (q[static_cast<std::size_t>(j)] == v) continue;  // the face opposite v does not contain it
+        if (q[static_cast<std::size_t>(j)] == v)
+          continue;  // the face opposite v does not contain it
         const int n = mesh_.neighbors[static_cast<std::size_t>(t)][static_cast<std::size_t>(j)];
         if (n >= 0 && inside_[static_cast<std::size_t>(n)]) continue;
         std::array<int, 2> o{};
@@ -449,14 +463,17 @@ class LabelRepairer {
       std::size_t j = i;
       while (j < ends_.size() && ends_[j].first == ends_[i].first) ++j;
       const auto key = edge_key(v, ends_[i].first);
-      if (j - i != 2) edge_bad_.insert(key);
-      else edge_bad_.erase(key);
+      if (j - i != 2)
+        edge_bad_.insert(key);
+      else
+        edge_bad_.erase(key);
       for (std::size_t k = i + 1; k < j; ++k)
         fan_parent_[static_cast<std::size_t>(root(ends_[k].second))] = root(ends_[i].second);
       i = j;
     }
     int roots = 0;
-    for (std::size_t f = 0; f < fan_.size(); ++f) roots += root(static_cast<int>(f)) == static_cast<int>(f);
+    for (std::size_t f = 0; f < fan_.size(); ++f)
+      roots += root(static_cast<int>(f)) == static_cast<int>(f);
     vertex_bad_[static_cast<std::size_t>(v)] = fan_.size() >= 2 && roots > 1;
   }
 
@@ -527,7 +544,8 @@ class LabelRepairer {
         if (but_largest < best) best = but_largest, best_label = label, best_keep = true;
       }
     }
-    if (best_label < 0) return;  // nothing allowed (box tets all around): the iteration limit reports it
+    if (best_label < 0)
+      return;  // nothing allowed (box tets all around): the iteration limit reports it
     auto& chosen = fans[best_label];
     std::size_t keep = chosen.size();
     if (best_keep) {
@@ -540,7 +558,8 @@ class LabelRepairer {
     for (std::size_t f = 0; f < chosen.size(); ++f) {
       if (f == keep) continue;
       for (int i : chosen[f]) {
-        inside_[static_cast<std::size_t>(around[static_cast<std::size_t>(i)])] = best_label == 0 ? 1 : 0;
+        inside_[static_cast<std::size_t>(around[static_cast<std::size_t>(i)])] =
+            best_label == 0 ? 1 : 0;
         ++r_.repaired_tets;
       }
     }
@@ -553,10 +572,11 @@ class LabelRepairer {
   // largest inside component is kept. The fallback rule (fill_held_) fills
   // every outside tet but box tets while `grow`, then empties
   // (recon/docs/decisions/manifold-repair-blunt-rule.md).
-  void blunt_round(const std::vector<std::pair<int, int>>& bad_edges, const std::vector<int>& bad_vertices,
-                   bool grow) {
+  void blunt_round(const std::vector<std::pair<int, int>>& bad_edges,
+                   const std::vector<int>& bad_vertices, bool grow) {
     bool emptied = false;
-    const std::vector<std::uint8_t> before_blunt = fill_held_ ? std::vector<std::uint8_t>{} : inside_;
+    const std::vector<std::uint8_t> before_blunt =
+        fill_held_ ? std::vector<std::uint8_t>{} : inside_;
     const double volume_before_blunt = fill_held_ ? 0.0 : inside_volume();
     const int repaired_before_blunt = r_.repaired_tets;
     flip_all(bad_edges, bad_vertices, grow, /*force_fill=*/false, emptied);
@@ -572,8 +592,8 @@ class LabelRepairer {
     }
   }
 
-  void flip_all(const std::vector<std::pair<int, int>>& bad_edges, const std::vector<int>& bad_vertices, bool grow,
-                bool force_fill, bool& emptied) {
+  void flip_all(const std::vector<std::pair<int, int>>& bad_edges,
+                const std::vector<int>& bad_vertices, bool grow, bool force_fill, bool& emptied) {
     for (const auto& [a, b] : bad_edges) flip_around(edge_tets(a, b), grow, force_fill, emptied);
     for (int v : bad_vertices) flip_around(vertex_tets(v), grow, force_fill, emptied);
     if (!emptied) return;
@@ -596,9 +616,12 @@ class LabelRepairer {
       for (int t : tets) {
         const auto ut = static_cast<std::size_t>(t);
         const double w = tet_volume(t) * (fixed_[ut] != 0 ? 10.0 : 1.0);
-        if (inside_[ut]) empty_cost += w;
-        else if (is_box_tet(t)) fill_cost = std::numeric_limits<double>::infinity();
-        else fill_cost += w;
+        if (inside_[ut])
+          empty_cost += w;
+        else if (is_box_tet(t))
+          fill_cost = std::numeric_limits<double>::infinity();
+        else
+          fill_cost += w;
       }
       fill = force_fill || fill_cost <= empty_cost;
     } else if (!grow) {
@@ -641,7 +664,7 @@ class LabelRepairer {
   std::vector<int> vt_start_, vt_tets_;
   std::vector<std::uint8_t> vertex_bad_, candidate_;
   std::set<std::uint64_t> edge_bad_;
-  std::vector<std::uint8_t> detected_;  // labels at the last detection
+  std::vector<std::uint8_t> detected_;   // labels at the last detection
   std::vector<std::array<int, 2>> fan_;  // recheck_vertex: the other two vertices of each face
   std::vector<int> fan_parent_;
   std::vector<std::pair<int, int>> ends_;  // (other vertex, fan face)
@@ -656,7 +679,8 @@ class LabelRepairer {
 }  // namespace
 
 LabelRepair repair_labels(const DensePointSet& points, const CutDomain& domain, const TetMesh& mesh,
-                          const Terminals& terminals, DualGraph& graph, const std::vector<std::uint8_t>& cut_inside,
+                          const Terminals& terminals, DualGraph& graph,
+                          const std::vector<std::uint8_t>& cut_inside,
                           const GraphCutParams& params) {
   return LabelRepairer(points, domain, mesh, terminals, graph, cut_inside, params).run();
 }

@@ -9,13 +9,14 @@
 #include "recon/geometry/polygon.h"
 
 namespace rvbench::recon {
+using detail::kFace;
 using Eigen::Vector2d;
 using Eigen::Vector3d;
-using detail::kFace;
 
 namespace {
 
-std::vector<std::vector<PolygonClassifier>> prepare(const std::vector<ConstraintPlane>& planes, double margin) {
+std::vector<std::vector<PolygonClassifier>> prepare(const std::vector<ConstraintPlane>& planes,
+                                                    double margin) {
   std::vector<std::vector<PolygonClassifier>> out(planes.size());
   for (std::size_t i = 0; i < planes.size(); ++i)
     for (const auto& poly : planes[i].contours) out[i].emplace_back(poly, margin);
@@ -26,7 +27,8 @@ std::vector<std::vector<PolygonClassifier>> prepare(const std::vector<Constraint
 // and their contours prepared for point classification.
 class TerminalAssigner {
  public:
-  TerminalAssigner(const DensePointSet& ps, const CutDomain& domain, const TetMesh& mesh, const GraphCutParams& params)
+  TerminalAssigner(const DensePointSet& ps, const CutDomain& domain, const TetMesh& mesh,
+                   const GraphCutParams& params)
       : ps_(ps), pts_(domain.points), plane_(domain.plane), mesh_(mesh), params_(params) {
     // Sorted plane positions: an end plane is only constrained on its inner side.
     for (const auto& p : ps.planes) {
@@ -36,7 +38,8 @@ class TerminalAssigner {
     order_.resize(ps.planes.size());
     std::iota(order_.begin(), order_.end(), 0);
     std::sort(order_.begin(), order_.end(), [&](int a, int b) {
-      return ps.planes[static_cast<std::size_t>(a)].position_mm < ps.planes[static_cast<std::size_t>(b)].position_mm;
+      return ps.planes[static_cast<std::size_t>(a)].position_mm <
+             ps.planes[static_cast<std::size_t>(b)].position_mm;
     });
     for (int i : order_) positions_.push_back(ps.planes[static_cast<std::size_t>(i)].position_mm);
     on_plane_ = prepare(ps.planes, 0.0);
@@ -53,12 +56,14 @@ class TerminalAssigner {
     for (std::size_t t = 0; t < T; ++t) {
       const auto& q = mesh_.tets[t];
       const Vector3d& a = pts_[static_cast<std::size_t>(q[0])];
-      r.six_volume[t] = std::abs((pts_[static_cast<std::size_t>(q[1])] - a).dot(
-          (pts_[static_cast<std::size_t>(q[2])] - a).cross(pts_[static_cast<std::size_t>(q[3])] - a)));
+      r.six_volume[t] = std::abs((pts_[static_cast<std::size_t>(q[1])] - a)
+                                     .dot((pts_[static_cast<std::size_t>(q[2])] - a)
+                                              .cross(pts_[static_cast<std::size_t>(q[3])] - a)));
     }
     for (std::size_t t = 0; t < T; ++t) {
       bool box = false;
-      for (int v : mesh_.tets[t]) box = box || plane_[static_cast<std::size_t>(v)] == kBoxPointPlane;
+      for (int v : mesh_.tets[t])
+        box = box || plane_[static_cast<std::size_t>(v)] == kBoxPointPlane;
       if (box) {
         r.box_tet[t] = 1;
         r.fixed[t] = -1;
@@ -88,14 +93,17 @@ class TerminalAssigner {
     for (int j = 0; j < 4 && r.fixed[t] == 0; ++j) {
       const int a = tet[kFace[j][0]], b = tet[kFace[j][1]], c = tet[kFace[j][2]];
       const int pa = plane_[static_cast<std::size_t>(a)];
-      if (pa < 0 || pa != plane_[static_cast<std::size_t>(b)] || pa != plane_[static_cast<std::size_t>(c)]) continue;
+      if (pa < 0 || pa != plane_[static_cast<std::size_t>(b)] ||
+          pa != plane_[static_cast<std::size_t>(c)])
+        continue;
       const ConstraintPlane& cp = ps_.planes[static_cast<std::size_t>(pa)];
       const double side = position(corner(t, j)) - cp.position_mm;
-      const bool toward =
-          (side > 0 && cp.position_mm < last_pos_ - 1e-9) || (side < 0 && cp.position_mm > first_pos_ + 1e-9);
+      const bool toward = (side > 0 && cp.position_mm < last_pos_ - 1e-9) ||
+                          (side < 0 && cp.position_mm > first_pos_ + 1e-9);
       if (!toward) continue;
       const Vector3d centroid =
-          (pts_[static_cast<std::size_t>(a)] + pts_[static_cast<std::size_t>(b)] + pts_[static_cast<std::size_t>(c)]) /
+          (pts_[static_cast<std::size_t>(a)] + pts_[static_cast<std::size_t>(b)] +
+           pts_[static_cast<std::size_t>(c)]) /
           3.0;
       const Vector2d w = in_plane(centroid);
       bool in = false;
@@ -121,7 +129,8 @@ class TerminalAssigner {
       sv[static_cast<std::size_t>(q)] = position(corner(t, q));
       centroid += 0.25 * corner(t, q);
     }
-    const double s_lo = *std::min_element(sv.begin(), sv.end()), s_hi = *std::max_element(sv.begin(), sv.end());
+    const double s_lo = *std::min_element(sv.begin(), sv.end()),
+                 s_hi = *std::max_element(sv.begin(), sv.end());
     int votes_in = 0, votes_out = 0;
     long long measured_in = -1;
     auto vote = [&](std::size_t q, const Vector3d& x) {
@@ -148,7 +157,8 @@ class TerminalAssigner {
       int n = 0;
       for (int a = 0; a < 4; ++a)
         for (int c = a + 1; c < 4; ++c) {
-          const double sa = sv[static_cast<std::size_t>(a)] - sp, sc = sv[static_cast<std::size_t>(c)] - sp;
+          const double sa = sv[static_cast<std::size_t>(a)] - sp,
+                       sc = sv[static_cast<std::size_t>(c)] - sp;
           if ((sa < 0) == (sc < 0) || sa == sc) continue;
           const double f = sa / (sa - sc);
           sum += corner(t, a) + f * (corner(t, c) - corner(t, a));
@@ -179,7 +189,8 @@ class TerminalAssigner {
   void constrain_apex_axis(std::vector<std::int8_t>& fixed) const {
     const Vector3d a = ps_.apex_foot, ab = ps_.apex - ps_.apex_foot;
     const double end = params_.apex_axis_end_fraction;
-    const Vector3d slo = (a + 0.05 * ab).cwiseMin(a + end * ab), shi = (a + 0.05 * ab).cwiseMax(a + end * ab);
+    const Vector3d slo = (a + 0.05 * ab).cwiseMin(a + end * ab),
+                   shi = (a + 0.05 * ab).cwiseMax(a + end * ab);
     auto orient = [](const Vector3d& p, const Vector3d& q, const Vector3d& r, const Vector3d& x) {
       return (q - p).cross(r - p).dot(x - p);
     };
@@ -197,7 +208,8 @@ class TerminalAssigner {
         const Vector3d& p0 = pts_[static_cast<std::size_t>(q[kFace[j][0]])];
         const Vector3d& p1 = pts_[static_cast<std::size_t>(q[kFace[j][1]])];
         const Vector3d& p2 = pts_[static_cast<std::size_t>(q[kFace[j][2]])];
-        const double side = orient(p0, p1, p2, pts_[static_cast<std::size_t>(q[static_cast<std::size_t>(j)])]);
+        const double side =
+            orient(p0, p1, p2, pts_[static_cast<std::size_t>(q[static_cast<std::size_t>(j)])]);
         if (side == 0) {
           u1 = -1;  // flat tet
           break;
@@ -229,8 +241,8 @@ class TerminalAssigner {
 
 }  // namespace
 
-Terminals assign_terminals(const DensePointSet& points, const CutDomain& domain, const TetMesh& mesh,
-                           const GraphCutParams& params) {
+Terminals assign_terminals(const DensePointSet& points, const CutDomain& domain,
+                           const TetMesh& mesh, const GraphCutParams& params) {
   return TerminalAssigner(points, domain, mesh, params).run();
 }
 

@@ -33,7 +33,8 @@ int local_index(const std::array<int, 4>& tet, int v) {
 // one tet and never touches the hull.
 class RegionGrowth {
  public:
-  RegionGrowth(const TetMesh& m, bool shelling, bool beyond_hull) : m_(m), shelling_(shelling), beyond_hull_(beyond_hull) {
+  RegionGrowth(const TetMesh& m, bool shelling, bool beyond_hull)
+      : m_(m), shelling_(shelling), beyond_hull_(beyond_hull) {
     std::size_t nv = 0;
     for (const auto& t : m.tets)
       for (int v : t) nv = std::max(nv, static_cast<std::size_t>(v) + 1);
@@ -45,7 +46,8 @@ class RegionGrowth {
       for (int j = 0; j < 4; ++j)
         if (m.neighbors[t][static_cast<std::size_t>(j)] < 0)
           for (int c = 0; c < 4; ++c)
-            if (c != j) in_closure_[static_cast<std::size_t>(m.tets[t][static_cast<std::size_t>(c)])] = 1;
+            if (c != j)
+              in_closure_[static_cast<std::size_t>(m.tets[t][static_cast<std::size_t>(c)])] = 1;
   }
 
   bool grown(int t) const { return grown_[static_cast<std::size_t>(t)] != 0; }
@@ -65,14 +67,16 @@ class RegionGrowth {
     int faces = 0;
     for (int j = 0; j < 4; ++j) {
       const int n = nb[static_cast<std::size_t>(j)];
-      face[static_cast<std::size_t>(j)] = n < 0 ? beyond_hull_ : grown_[static_cast<std::size_t>(n)] != 0;
+      face[static_cast<std::size_t>(j)] =
+          n < 0 ? beyond_hull_ : grown_[static_cast<std::size_t>(n)] != 0;
       faces += face[static_cast<std::size_t>(j)];
     }
     if (faces == 4) return false;  // the whole boundary: adding t closes a cavity
     std::array<bool, 4> vert{};
     int verts = 0;
     for (int c = 0; c < 4; ++c) {
-      vert[static_cast<std::size_t>(c)] = in_closure_[static_cast<std::size_t>(tet[static_cast<std::size_t>(c)])] != 0;
+      vert[static_cast<std::size_t>(c)] =
+          in_closure_[static_cast<std::size_t>(tet[static_cast<std::size_t>(c)])] != 0;
       verts += vert[static_cast<std::size_t>(c)];
     }
     if (verts == 0) return false;  // touches nothing: adding t makes a new component
@@ -84,9 +88,11 @@ class RegionGrowth {
       for (int j = i + 1; j < 4; ++j) {
         if (!vert[static_cast<std::size_t>(i)] || !vert[static_cast<std::size_t>(j)]) continue;
         const auto o = others(i, j);
-        const bool in = face[static_cast<std::size_t>(o[0])] || face[static_cast<std::size_t>(o[1])] ||
-                        edge_touched(t, tet[static_cast<std::size_t>(i)], tet[static_cast<std::size_t>(j)]);
-        edge[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] = edge[static_cast<std::size_t>(j)][static_cast<std::size_t>(i)] = in;
+        const bool in =
+            face[static_cast<std::size_t>(o[0])] || face[static_cast<std::size_t>(o[1])] ||
+            edge_touched(t, tet[static_cast<std::size_t>(i)], tet[static_cast<std::size_t>(j)]);
+        edge[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] =
+            edge[static_cast<std::size_t>(j)][static_cast<std::size_t>(i)] = in;
         edges += in;
       }
     if (verts - edges + faces != 1) return false;
@@ -134,11 +140,13 @@ class RegionGrowth {
       const auto& tet = m_.tets[static_cast<std::size_t>(cur)];
       const auto o = others(local_index(tet, a), local_index(tet, b));
       int next = m_.neighbors[static_cast<std::size_t>(cur)][static_cast<std::size_t>(o[0])];
-      if (next == prev) next = m_.neighbors[static_cast<std::size_t>(cur)][static_cast<std::size_t>(o[1])];
+      if (next == prev)
+        next = m_.neighbors[static_cast<std::size_t>(cur)][static_cast<std::size_t>(o[1])];
       prev = cur;
       cur = next;
     }
-    throw AlgorithmError("tunnel filling: the tets around an edge do not close (inconsistent neighbours)");
+    throw AlgorithmError(
+        "tunnel filling: the tets around an edge do not close (inconsistent neighbours)");
   }
 
   const TetMesh& m_;
@@ -151,18 +159,22 @@ class RegionGrowth {
 
 std::string to_string(TunnelGrowth growth) {
   switch (growth) {
-    case TunnelGrowth::Simple: return "simple";
-    case TunnelGrowth::Shelling: return "shelling";
-    case TunnelGrowth::ShellingThenSimple: return "shelling-then-simple";
+    case TunnelGrowth::Simple:
+      return "simple";
+    case TunnelGrowth::Shelling:
+      return "shelling";
+    case TunnelGrowth::ShellingThenSimple:
+      return "shelling-then-simple";
   }
   return "simple";
 }
 
-int fill_outside_tunnels(const TetMesh& mesh, std::vector<std::uint8_t>& inside, const std::vector<std::uint8_t>& prefer,
-                         TunnelGrowth growth) {
+int fill_outside_tunnels(const TetMesh& mesh, std::vector<std::uint8_t>& inside,
+                         const std::vector<std::uint8_t>& prefer, TunnelGrowth growth) {
   if (inside.size() != mesh.tets.size() || mesh.neighbors.size() != mesh.tets.size() ||
       (!prefer.empty() && prefer.size() != mesh.tets.size()))
-    throw InvalidInputError("tunnel filling: one label, one neighbour set (and one preference) per tet are needed");
+    throw InvalidInputError(
+        "tunnel filling: one label, one neighbour set (and one preference) per tet are needed");
   const int T = static_cast<int>(mesh.tets.size());
   RegionGrowth g(mesh, growth != TunnelGrowth::Simple, true);
   int phase = 0;
@@ -170,8 +182,10 @@ int fill_outside_tunnels(const TetMesh& mesh, std::vector<std::uint8_t>& inside,
   // Preferred tets first: `first` is drained before `queue`.
   std::deque<int> first, queue;
   auto enqueue = [&](int t) {
-    if (!prefer.empty() && prefer[static_cast<std::size_t>(t)]) first.push_back(t);
-    else queue.push_back(t);
+    if (!prefer.empty() && prefer[static_cast<std::size_t>(t)])
+      first.push_back(t);
+    else
+      queue.push_back(t);
   };
   for (int t = 0; t < T; ++t) {
     if (inside[static_cast<std::size_t>(t)]) continue;
@@ -193,7 +207,8 @@ int fill_outside_tunnels(const TetMesh& mesh, std::vector<std::uint8_t>& inside,
       }
       g.grow(t);
       for (int n : mesh.neighbors[static_cast<std::size_t>(t)])
-        if (n >= 0 && !inside[static_cast<std::size_t>(n)] && !queued[static_cast<std::size_t>(n)]) {
+        if (n >= 0 && !inside[static_cast<std::size_t>(n)] &&
+            !queued[static_cast<std::size_t>(n)]) {
           queued[static_cast<std::size_t>(n)] = 1;
           enqueue(n);
         }
@@ -204,8 +219,10 @@ int fill_outside_tunnels(const TetMesh& mesh, std::vector<std::uint8_t>& inside,
     std::sort(passed.begin(), passed.end());
     std::vector<int> still;
     for (int t : passed) {
-      if (g.simple(t)) enqueue(t);
-      else still.push_back(t);
+      if (g.simple(t))
+        enqueue(t);
+      else
+        still.push_back(t);
     }
     passed = std::move(still);
     if (first.empty() && queue.empty()) {
@@ -226,16 +243,19 @@ int fill_outside_tunnels(const TetMesh& mesh, std::vector<std::uint8_t>& inside,
   return filled;
 }
 
-int cut_inside_handles(const TetMesh& mesh, std::vector<std::uint8_t>& inside, const std::vector<double>& depth,
-                       TunnelGrowth growth) {
-  if (inside.size() != mesh.tets.size() || mesh.neighbors.size() != mesh.tets.size() || depth.size() != mesh.tets.size())
-    throw InvalidInputError("handle cutting: one label, one neighbour set and one depth per tet are needed");
+int cut_inside_handles(const TetMesh& mesh, std::vector<std::uint8_t>& inside,
+                       const std::vector<double>& depth, TunnelGrowth growth) {
+  if (inside.size() != mesh.tets.size() || mesh.neighbors.size() != mesh.tets.size() ||
+      depth.size() != mesh.tets.size())
+    throw InvalidInputError(
+        "handle cutting: one label, one neighbour set and one depth per tet are needed");
   for (double d : depth)
     if (!std::isfinite(d)) throw InvalidInputError("handle cutting: a depth is not finite");
   const int T = static_cast<int>(mesh.tets.size());
   int seed = -1;
   for (int t = 0; t < T; ++t)
-    if (inside[static_cast<std::size_t>(t)] && (seed < 0 || depth[static_cast<std::size_t>(t)] > depth[static_cast<std::size_t>(seed)]))
+    if (inside[static_cast<std::size_t>(t)] &&
+        (seed < 0 || depth[static_cast<std::size_t>(t)] > depth[static_cast<std::size_t>(seed)]))
       seed = t;
   if (seed < 0) return 0;
   RegionGrowth g(mesh, growth != TunnelGrowth::Simple, false);
@@ -250,7 +270,9 @@ int cut_inside_handles(const TetMesh& mesh, std::vector<std::uint8_t>& inside, c
   auto grow = [&](int t) {
     g.grow(t);
     for (int n : mesh.neighbors[static_cast<std::size_t>(t)])
-      if (n >= 0 && inside[static_cast<std::size_t>(n)] && !g.grown(n) && !queued[static_cast<std::size_t>(n)]) push(n);
+      if (n >= 0 && inside[static_cast<std::size_t>(n)] && !g.grown(n) &&
+          !queued[static_cast<std::size_t>(n)])
+        push(n);
   };
   grow(seed);
   // Frontier tets found not simple, to look at again once the heap is empty.
@@ -307,7 +329,8 @@ int cut_inside_handles(const TetMesh& mesh, std::vector<std::uint8_t>& inside, c
 
 // See the header.
 bool CleanLabelCheck::holds(const TetMesh& m, const std::vector<std::uint8_t>& inside,
-                            const std::vector<std::uint8_t>& clean, const std::vector<std::uint8_t>& anchor) {
+                            const std::vector<std::uint8_t>& clean,
+                            const std::vector<std::uint8_t>& anchor) {
   constexpr int kDepth = 4;
   const std::size_t T = m.tets.size();
   if (inside.size() != T || clean.size() != T || anchor.size() != T || in_region_.size() != T)
@@ -322,7 +345,9 @@ bool CleanLabelCheck::holds(const TetMesh& m, const std::vector<std::uint8_t>& i
       changed.push_back(static_cast<int>(t));
     }
   if (changed.empty()) return true;
-  auto is_changed = [&](int t) { return inside[static_cast<std::size_t>(t)] != clean[static_cast<std::size_t>(t)]; };
+  auto is_changed = [&](int t) {
+    return inside[static_cast<std::size_t>(t)] != clean[static_cast<std::size_t>(t)];
+  };
   const int region = ++epoch;
   std::vector<int> layer = changed, next;
   for (int t : changed) in_region[static_cast<std::size_t>(t)] = region;
@@ -379,7 +404,8 @@ bool CleanLabelCheck::holds(const TetMesh& m, const std::vector<std::uint8_t>& i
       }
       bool all = true;
       for (int t : seeds) all = all && in_region[static_cast<std::size_t>(t)] == mark;
-      for (int t : visited) in_region[static_cast<std::size_t>(t)] = region;  // back into the region
+      for (int t : visited)
+        in_region[static_cast<std::size_t>(t)] = region;  // back into the region
       if (!anchored || !all) return false;
     }
   }

@@ -10,10 +10,9 @@
 #include <vtkPolyData.h>
 #include <vtkStripper.h>
 
-#include <nanoflann.hpp>
-
 #include <algorithm>
 #include <cmath>
+#include <nanoflann.hpp>
 
 #include "metrics/core/errors.h"
 
@@ -29,11 +28,17 @@ struct BoundarySamples {
   std::vector<Eigen::Vector2d> points;
   std::vector<std::pair<std::size_t, std::size_t>> edge;  ///< (polygon, edge starting at vertex)
   std::size_t kdtree_get_point_count() const { return points.size(); }
-  double kdtree_get_pt(std::size_t i, std::size_t d) const { return points[i][static_cast<int>(d)]; }
+  double kdtree_get_pt(std::size_t i, std::size_t d) const {
+    return points[i][static_cast<int>(d)];
+  }
   template <class B>
-  bool kdtree_get_bbox(B&) const { return false; }
+  bool kdtree_get_bbox(B&) const {
+    return false;
+  }
 };
-using SampleTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, BoundarySamples>, BoundarySamples, 2>;
+using SampleTree =
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, BoundarySamples>,
+                                        BoundarySamples, 2>;
 
 // Squared distance from q to edge i of p, as distance_to_boundary() computes it.
 double edge_distance2(const Eigen::Vector2d& q, const Polygon2& p, std::size_t i) {
@@ -42,7 +47,8 @@ double edge_distance2(const Eigen::Vector2d& q, const Polygon2& p, std::size_t i
 
 }  // namespace
 
-ScalarGrid2 grid_covering(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, double h, double fill) {
+ScalarGrid2 grid_covering(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, double h,
+                          double fill) {
   if (!(h > 0)) throw InvalidInputError("signed_distance_grid: spacing must be > 0");
   ScalarGrid2 g;
   g.origin = lo;
@@ -76,8 +82,11 @@ ScalarGrid2 signed_distance_grid(const std::vector<Polygon2>& polys, const Eigen
       std::sort(crossings.begin(), crossings.end());
       for (int i = 0; i < g.nx; ++i) {
         const double x = lo.x() + i * h;
-        const auto right = crossings.end() - std::upper_bound(crossings.begin(), crossings.end(), x);
-        if (right % 2 == 1) inside[static_cast<std::size_t>(j) * static_cast<std::size_t>(g.nx) + static_cast<std::size_t>(i)] = 1;
+        const auto right =
+            crossings.end() - std::upper_bound(crossings.begin(), crossings.end(), x);
+        if (right % 2 == 1)
+          inside[static_cast<std::size_t>(j) * static_cast<std::size_t>(g.nx) +
+                 static_cast<std::size_t>(i)] = 1;
       }
     }
   }
@@ -109,7 +118,8 @@ ScalarGrid2 signed_distance_grid(const std::vector<Polygon2>& polys, const Eigen
       auto edges_of = [&](std::size_t sample) {
         const auto [pi, e] = samples.edge[sample];
         const auto& p = polys[pi];
-        return std::min(edge_distance2(q, p, e), edge_distance2(q, p, (e + p.size() - 1) % p.size()));
+        return std::min(edge_distance2(q, p, e),
+                        edge_distance2(q, p, (e + p.size() - 1) % p.size()));
       };
       if (i == 0) {
         unsigned nearest = 0;
@@ -131,7 +141,8 @@ ScalarGrid2 signed_distance_grid(const std::vector<Polygon2>& polys, const Eigen
           previous = hit.first;
         }
       }
-      const std::size_t c = static_cast<std::size_t>(j) * static_cast<std::size_t>(g.nx) + static_cast<std::size_t>(i);
+      const std::size_t c = static_cast<std::size_t>(j) * static_cast<std::size_t>(g.nx) +
+                            static_cast<std::size_t>(i);
       const double d = std::sqrt(best);
       g.values[c] = inside[c] ? -d : d;
     }
@@ -139,7 +150,8 @@ ScalarGrid2 signed_distance_grid(const std::vector<Polygon2>& polys, const Eigen
   return g;
 }
 
-std::vector<Polygon2> iso_contours(const ScalarGrid2& g, double level, bool inside_below, double min_area) {
+std::vector<Polygon2> iso_contours(const ScalarGrid2& g, double level, bool inside_below,
+                                   double min_area) {
   if (g.nx < 2 || g.ny < 2 || g.values.size() != static_cast<std::size_t>(g.nx) * g.ny)
     throw InvalidInputError("iso_contours: grid size and value count disagree");
   vtkNew<vtkImageData> image;
@@ -148,7 +160,8 @@ std::vector<Polygon2> iso_contours(const ScalarGrid2& g, double level, bool insi
   image->SetSpacing(g.spacing.x(), g.spacing.y(), 1);
   vtkNew<vtkDoubleArray> values;
   values->SetNumberOfTuples(static_cast<vtkIdType>(g.values.size()));
-  for (std::size_t k = 0; k < g.values.size(); ++k) values->SetValue(static_cast<vtkIdType>(k), g.values[k]);
+  for (std::size_t k = 0; k < g.values.size(); ++k)
+    values->SetValue(static_cast<vtkIdType>(k), g.values[k]);
   image->GetPointData()->SetScalars(values);
   vtkNew<vtkFlyingEdges2D> iso;
   iso->SetInputData(image);
@@ -168,7 +181,8 @@ std::vector<Polygon2> iso_contours(const ScalarGrid2& g, double level, bool insi
     lines->GetLines()->InitTraversal();
     while (lines->GetLines()->GetNextCell(ids)) {
       std::vector<vtkIdType> c(static_cast<std::size_t>(ids->GetNumberOfIds()));
-      for (vtkIdType k = 0; k < ids->GetNumberOfIds(); ++k) c[static_cast<std::size_t>(k)] = ids->GetId(k);
+      for (vtkIdType k = 0; k < ids->GetNumberOfIds(); ++k)
+        c[static_cast<std::size_t>(k)] = ids->GetId(k);
       if (c.size() >= 2) chains.push_back(std::move(c));
     }
     std::vector<char> merged(chains.size(), 0);
@@ -222,12 +236,13 @@ std::vector<Polygon2> iso_contours(const ScalarGrid2& g, double level, bool insi
     const double probe_step = 0.05 * std::min(g.spacing.x(), g.spacing.y());
     auto at = [&](int i, int j) { return g.values[static_cast<std::size_t>(j) * g.nx + i]; };
     auto sample = [&](const Eigen::Vector2d& q) {
-      const double fx = (q.x() - g.origin.x()) / g.spacing.x(), fy = (q.y() - g.origin.y()) / g.spacing.y();
+      const double fx = (q.x() - g.origin.x()) / g.spacing.x(),
+                   fy = (q.y() - g.origin.y()) / g.spacing.y();
       const int i0 = std::clamp(static_cast<int>(std::floor(fx)), 0, g.nx - 2);
       const int j0 = std::clamp(static_cast<int>(std::floor(fy)), 0, g.ny - 2);
       const double tx = fx - i0, ty = fy - j0;
-      return (1 - tx) * (1 - ty) * at(i0, j0) + tx * (1 - ty) * at(i0 + 1, j0) + (1 - tx) * ty * at(i0, j0 + 1) +
-             tx * ty * at(i0 + 1, j0 + 1);
+      return (1 - tx) * (1 - ty) * at(i0, j0) + tx * (1 - ty) * at(i0 + 1, j0) +
+             (1 - tx) * ty * at(i0, j0 + 1) + tx * ty * at(i0 + 1, j0 + 1);
     };
     double vote = 0;
     for (std::size_t k = 0; k < loop.size(); ++k) {

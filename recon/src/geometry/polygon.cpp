@@ -56,11 +56,13 @@ double squared_distance_to_segment(const Vector2d& q, const Vector2d& a, const V
 
 double distance_to_boundary(const Vector2d& q, const Polygon2& p) {
   double best = 1e300;
-  for (std::size_t i = 0, n = p.size(); i < n; ++i) best = std::min(best, squared_distance_to_segment(q, p[i], p[(i + 1) % n]));
+  for (std::size_t i = 0, n = p.size(); i < n; ++i)
+    best = std::min(best, squared_distance_to_segment(q, p[i], p[(i + 1) % n]));
   return std::sqrt(best);
 }
 
-PolygonClassifier::PolygonClassifier(const Polygon2& poly, double margin) : polygon_(&poly), margin_(margin) {
+PolygonClassifier::PolygonClassifier(const Polygon2& poly, double margin)
+    : polygon_(&poly), margin_(margin) {
   if (!(margin >= 0)) throw InvalidInputError("polygon classifier: the margin must be >= 0");
   if (poly.size() < 3) throw InvalidInputError("polygon classifier: fewer than 3 points");
   lo_ = Vector2d::Constant(std::numeric_limits<double>::infinity());
@@ -73,7 +75,8 @@ PolygonClassifier::PolygonClassifier(const Polygon2& poly, double margin) : poly
   const int bands = std::clamp(static_cast<int>(n / 4), 1, 4096);
   band_mm_ = std::max((hi_.y() - lo_.y() + 2 * margin) / bands, 1e-9);
   auto band_of = [&](double y) {
-    return std::clamp(static_cast<int>(std::floor((y - (lo_.y() - margin)) / band_mm_)), 0, bands - 1);
+    return std::clamp(static_cast<int>(std::floor((y - (lo_.y() - margin)) / band_mm_)), 0,
+                      bands - 1);
   };
   std::vector<std::pair<int, int>> entries;  // (band, edge)
   for (std::size_t i = 0; i < n; ++i) {
@@ -84,26 +87,32 @@ PolygonClassifier::PolygonClassifier(const Polygon2& poly, double margin) : poly
   std::sort(entries.begin(), entries.end());
   start_.assign(static_cast<std::size_t>(bands) + 1, 0);
   for (const auto& e : entries) ++start_[static_cast<std::size_t>(e.first) + 1];
-  for (int k = 0; k < bands; ++k) start_[static_cast<std::size_t>(k) + 1] += start_[static_cast<std::size_t>(k)];
+  for (int k = 0; k < bands; ++k)
+    start_[static_cast<std::size_t>(k) + 1] += start_[static_cast<std::size_t>(k)];
   edges_.reserve(entries.size());
   for (const auto& e : entries) edges_.push_back(e.second);
 }
 
 int PolygonClassifier::classify(const Vector2d& q) const {
   const double m = margin_;
-  if (q.x() < lo_.x() - m || q.y() < lo_.y() - m || q.x() > hi_.x() + m || q.y() > hi_.y() + m) return -1;
+  if (q.x() < lo_.x() - m || q.y() < lo_.y() - m || q.x() > hi_.x() + m || q.y() > hi_.y() + m)
+    return -1;
   const Polygon2& p = *polygon_;
   const std::size_t n = p.size();
   const int bands = static_cast<int>(start_.size()) - 1;
-  const int k = std::clamp(static_cast<int>(std::floor((q.y() - (lo_.y() - m)) / band_mm_)), 0, bands - 1);
+  const int k =
+      std::clamp(static_cast<int>(std::floor((q.y() - (lo_.y() - m)) / band_mm_)), 0, bands - 1);
   const double m2 = m * m;
   bool in = false;
-  for (int e = start_[static_cast<std::size_t>(k)]; e < start_[static_cast<std::size_t>(k) + 1]; ++e) {
+  for (int e = start_[static_cast<std::size_t>(k)]; e < start_[static_cast<std::size_t>(k) + 1];
+       ++e) {
     const std::size_t i = static_cast<std::size_t>(edges_[static_cast<std::size_t>(e)]);
     // The same edge orientation and crossing rule as point_in_polygon.
     const Vector2d& a = p[(i + 1) % n];
     const Vector2d& b = p[i];
-    if ((a.y() > q.y()) != (b.y() > q.y()) && q.x() < (b.x() - a.x()) * (q.y() - a.y()) / (b.y() - a.y()) + a.x()) in = !in;
+    if ((a.y() > q.y()) != (b.y() > q.y()) &&
+        q.x() < (b.x() - a.x()) * (q.y() - a.y()) / (b.y() - a.y()) + a.x())
+      in = !in;
     // The distance test only where q is within the margin of the edge's box
     // (with a relative slack far above the test's rounding, so that no
     // answer changes): most edges of a band are well to one side.
@@ -124,25 +133,29 @@ double orient(const Vector2d& a, const Vector2d& b, const Vector2d& c) {
   return (b.x() - a.x()) * (c.y() - a.y()) - (b.y() - a.y()) * (c.x() - a.x());
 }
 bool segments_cross(const Vector2d& a, const Vector2d& b, const Vector2d& c, const Vector2d& d) {
-  const double o1 = orient(a, b, c), o2 = orient(a, b, d), o3 = orient(c, d, a), o4 = orient(c, d, b);
-  return ((o1 > 0) != (o2 > 0)) && ((o3 > 0) != (o4 > 0)) && o1 != 0 && o2 != 0 && o3 != 0 && o4 != 0;
+  const double o1 = orient(a, b, c), o2 = orient(a, b, d), o3 = orient(c, d, a),
+               o4 = orient(c, d, b);
+  return ((o1 > 0) != (o2 > 0)) && ((o3 > 0) != (o4 > 0)) && o1 != 0 && o2 != 0 && o3 != 0 &&
+         o4 != 0;
 }
 }  // namespace
 
 std::pair<int, int> find_self_intersection(const Polygon2& p) {
   const int n = static_cast<int>(p.size());
   auto crossing = [&](int i, int j) {  // i < j
-    if (j == i + 1 || (i == 0 && j == n - 1)) return false;  // adjacent (through the closing edge too)
+    if (j == i + 1 || (i == 0 && j == n - 1))
+      return false;  // adjacent (through the closing edge too)
     const Vector2d a = p[static_cast<std::size_t>(i)], b = p[static_cast<std::size_t>((i + 1) % n)];
     const Vector2d c = p[static_cast<std::size_t>(j)], d = p[static_cast<std::size_t>((j + 1) % n)];
     const Vector2d lo = a.cwiseMin(b), hi = a.cwiseMax(b);
-    if (std::max(c.x(), d.x()) < lo.x() || std::min(c.x(), d.x()) > hi.x() || std::max(c.y(), d.y()) < lo.y() ||
-        std::min(c.y(), d.y()) > hi.y())
+    if (std::max(c.x(), d.x()) < lo.x() || std::min(c.x(), d.x()) > hi.x() ||
+        std::max(c.y(), d.y()) < lo.y() || std::min(c.y(), d.y()) > hi.y())
       return false;
     return segments_cross(a, b, c, d);
   };
   std::pair<int, int> first{-1, -1};
-  const bool finite = std::all_of(p.begin(), p.end(), [](const Vector2d& q) { return q.allFinite(); });
+  const bool finite =
+      std::all_of(p.begin(), p.end(), [](const Vector2d& q) { return q.allFinite(); });
   if (!finite) {  // no ordering to sweep in: every pair
     for (int i = 0; i < n && first.first < 0; ++i)
       for (int j = i + 2; j < n; ++j)
@@ -158,17 +171,22 @@ std::pair<int, int> find_self_intersection(const Polygon2& p) {
   std::vector<int> order(static_cast<std::size_t>(n));
   std::vector<double> x_lo(static_cast<std::size_t>(n)), x_hi(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) {
-    const double x0 = p[static_cast<std::size_t>(i)].x(), x1 = p[static_cast<std::size_t>((i + 1) % n)].x();
+    const double x0 = p[static_cast<std::size_t>(i)].x(),
+                 x1 = p[static_cast<std::size_t>((i + 1) % n)].x();
     x_lo[static_cast<std::size_t>(i)] = std::min(x0, x1);
     x_hi[static_cast<std::size_t>(i)] = std::max(x0, x1);
     order[static_cast<std::size_t>(i)] = i;
   }
   std::sort(order.begin(), order.end(), [&](int u, int v) {
-    return x_lo[static_cast<std::size_t>(u)] != x_lo[static_cast<std::size_t>(v)] ? x_lo[static_cast<std::size_t>(u)] < x_lo[static_cast<std::size_t>(v)] : u < v;
+    return x_lo[static_cast<std::size_t>(u)] != x_lo[static_cast<std::size_t>(v)]
+               ? x_lo[static_cast<std::size_t>(u)] < x_lo[static_cast<std::size_t>(v)]
+               : u < v;
   });
   for (std::size_t a = 0; a < order.size(); ++a) {
     const int e = order[a];
-    for (std::size_t b = a + 1; b < order.size() && x_lo[static_cast<std::size_t>(order[b])] <= x_hi[static_cast<std::size_t>(e)]; ++b) {
+    for (std::size_t b = a + 1; b < order.size() && x_lo[static_cast<std::size_t>(order[b])] <=
+                                                        x_hi[static_cast<std::size_t>(e)];
+         ++b) {
       const int i = std::min(e, order[b]), j = std::max(e, order[b]);
       if (first.first >= 0 && std::pair{i, j} >= first) continue;
       if (crossing(i, j)) first = {i, j};

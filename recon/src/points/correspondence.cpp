@@ -15,14 +15,16 @@ using Eigen::Vector2d;
 ArcLengthCurve::ArcLengthCurve(Polygon2 polygon) : points_(std::move(polygon)) {
   const std::size_t n = points_.size();
   arc_.assign(n + 1, 0.0);
-  for (std::size_t i = 0; i < n; ++i) arc_[i + 1] = arc_[i] + (points_[(i + 1) % n] - points_[i]).norm();
+  for (std::size_t i = 0; i < n; ++i)
+    arc_[i + 1] = arc_[i] + (points_[(i + 1) % n] - points_[i]).norm();
   for (auto& a : arc_) a /= arc_[n];
 }
 
 Vector2d ArcLengthCurve::at(double f) const {
   f -= std::floor(f);
   const auto it = std::upper_bound(arc_.begin(), arc_.end(), f);
-  const std::size_t seg = std::min<std::size_t>(static_cast<std::size_t>(it - arc_.begin()) - 1, points_.size() - 1);
+  const std::size_t seg =
+      std::min<std::size_t>(static_cast<std::size_t>(it - arc_.begin()) - 1, points_.size() - 1);
   const double len = arc_[seg + 1] - arc_[seg];
   const double t = len > 0 ? (f - arc_[seg]) / len : 0;
   return points_[seg] + t * (points_[(seg + 1) % points_.size()] - points_[seg]);
@@ -45,7 +47,8 @@ double lookup(const std::vector<double>& xs, const std::vector<double>& ys, doub
   const auto hi = std::upper_bound(xs.begin(), xs.end(), g);
   double y;
   if (lo != hi) {  // g is a node (or a run of nodes) of the path: the middle of the run
-    y = 0.5 * (ys[static_cast<std::size_t>(lo - xs.begin())] + ys[static_cast<std::size_t>(hi - xs.begin()) - 1]);
+    y = 0.5 * (ys[static_cast<std::size_t>(lo - xs.begin())] +
+               ys[static_cast<std::size_t>(hi - xs.begin()) - 1]);
   } else {
     // xs[k-1] < g < xs[k], so the span is not empty.
     const std::size_t k = static_cast<std::size_t>(hi - xs.begin());
@@ -86,7 +89,8 @@ double best_shift(const ArcLengthCurve& a, const ArcLengthCurve& b) {
 }
 
 struct Band {
-  std::vector<std::pair<std::size_t, std::size_t>> nodes;  // (i, j) steps from the start pair, 0..(na, nb)
+  std::vector<std::pair<std::size_t, std::size_t>>
+      nodes;  // (i, j) steps from the start pair, 0..(na, nb)
   double cost = std::numeric_limits<double>::infinity();
 };
 
@@ -112,11 +116,15 @@ Band least_cost_path(std::size_t na, std::size_t nb, bool pruned, const StepCost
   if (pruned) {
     std::size_t i = 0, j = 0;
     while (i < na || j < nb) {
-      const std::size_t ahead = (i + 1) * nb, behind = (j + 1) * na;  // compare (i+1)/na with (j+1)/nb
-      int step;  // 0 along a, 1 along b, 2 both
-      if (j == nb || (i < na && ahead < behind)) step = 0;
-      else if (i == na || ahead > behind) step = 1;
-      else step = 2;
+      const std::size_t ahead = (i + 1) * nb,
+                        behind = (j + 1) * na;  // compare (i+1)/na with (j+1)/nb
+      int step;                                 // 0 along a, 1 along b, 2 both
+      if (j == nb || (i < na && ahead < behind))
+        step = 0;
+      else if (i == na || ahead > behind)
+        step = 1;
+      else
+        step = 2;
       if (step != 1) ++i;
       if (step != 0) ++j;
       double c = step_costs(i, j)[static_cast<std::size_t>(step)];
@@ -194,7 +202,8 @@ Band least_cost_path(std::size_t na, std::size_t nb, bool pruned, const StepCost
 std::vector<Vector2d> vertex_normals(const Polygon2& p, double smoothing_mm) {
   const std::size_t n = p.size();
   const double spacing = perimeter(p) / static_cast<double>(n);
-  const std::size_t k = std::clamp<std::size_t>(static_cast<std::size_t>(std::lround(smoothing_mm / spacing)), 1, n / 4 + 1);
+  const std::size_t k = std::clamp<std::size_t>(
+      static_cast<std::size_t>(std::lround(smoothing_mm / spacing)), 1, n / 4 + 1);
   std::vector<Vector2d> out(n);
   for (std::size_t i = 0; i < n; ++i) {
     const Vector2d t = p[(i + k) % n] - p[(i + n - k % n) % n];
@@ -204,16 +213,19 @@ std::vector<Vector2d> vertex_normals(const Polygon2& p, double smoothing_mm) {
   return out;
 }
 
-Band best_band(const Polygon2& a, const Polygon2& b, std::size_t ia0, std::size_t jb0, double gap_mm,
-               const CorrespondenceParams& params, const std::vector<Vector2d>& na_v, const std::vector<Vector2d>& nb_v) {
+Band best_band(const Polygon2& a, const Polygon2& b, std::size_t ia0, std::size_t jb0,
+               double gap_mm, const CorrespondenceParams& params, const std::vector<Vector2d>& na_v,
+               const std::vector<Vector2d>& nb_v) {
   const std::size_t na = a.size(), nb = b.size();
   auto A = [&](std::size_t i) -> const Vector2d& { return a[(ia0 + i) % na]; };
   auto B = [&](std::size_t j) -> const Vector2d& { return b[(jb0 + j) % nb]; };
   if (params.method == CorrespondenceMethod::MinimalArea)
     return least_cost_path(na, nb, params.pruned, [&](std::size_t i, std::size_t j) {
-      constexpr double none = std::numeric_limits<double>::infinity();  // no diagonal step: a band of triangles
+      constexpr double none =
+          std::numeric_limits<double>::infinity();  // no diagonal step: a band of triangles
       return std::array<double, 3>{i > 0 ? band_triangle_area(A(i - 1), A(i), B(j), gap_mm) : none,
-                                   j > 0 ? band_triangle_area(B(j - 1), B(j), A(i), gap_mm) : none, none};
+                                   j > 0 ? band_triangle_area(B(j - 1), B(j), A(i), gap_mm) : none,
+                                   none};
     });
   // Matched normals: each pair costs its squared distance in units of the
   // gap plus normal_weight (1 - cos) of the angle between the normals,
@@ -244,9 +256,11 @@ Band best_band(const Polygon2& a, const Polygon2& b, std::size_t ia0, std::size_
 double ContourCorrespondence::b_of_a(double f) const { return lookup(fa, fb, f); }
 double ContourCorrespondence::a_of_b(double f) const { return lookup(fb, fa, f); }
 
-Polygon2 hermite_section(const std::vector<Eigen::Vector2d>& p0, const std::vector<Eigen::Vector2d>& p1,
-                         const std::vector<Eigen::Vector2d>& m0, const std::vector<Eigen::Vector2d>& m1, double gap_mm,
-                         double t, double spacing_mm) {
+Polygon2 hermite_section(const std::vector<Eigen::Vector2d>& p0,
+                         const std::vector<Eigen::Vector2d>& p1,
+                         const std::vector<Eigen::Vector2d>& m0,
+                         const std::vector<Eigen::Vector2d>& m1, double gap_mm, double t,
+                         double spacing_mm) {
   const std::size_t n = p0.size();
   const double h00 = 2 * t * t * t - 3 * t * t + 1, h10 = t * t * t - 2 * t * t + t;
   const double h01 = -2 * t * t * t + 3 * t * t, h11 = t * t * t - t * t;
@@ -266,17 +280,21 @@ Polygon2 hermite_section(const std::vector<Eigen::Vector2d>& p0, const std::vect
 ContourCorrespondence correspond_contours(const Polygon2& a, const Polygon2& b, double gap_mm,
                                           const CorrespondenceParams& params) {
   if (a.size() < 3 || b.size() < 3)
-    throw InvalidInputError("contour correspondence: a contour has fewer than 3 vertices (" + std::to_string(a.size()) +
-                            " and " + std::to_string(b.size()) + ")");
+    throw InvalidInputError("contour correspondence: a contour has fewer than 3 vertices (" +
+                            std::to_string(a.size()) + " and " + std::to_string(b.size()) + ")");
   if (!(gap_mm > 0) || !std::isfinite(gap_mm))
-    throw InvalidInputError("contour correspondence: the gap between the planes must be positive and finite");
-  if (!(params.normal_weight >= 0) || !std::isfinite(params.normal_weight) || !(params.normal_smoothing_mm > 0) ||
-      !std::isfinite(params.normal_smoothing_mm))
-    throw InvalidInputError("contour correspondence: normal_weight must be finite and >= 0, normal_smoothing_mm finite and > 0");
+    throw InvalidInputError(
+        "contour correspondence: the gap between the planes must be positive and finite");
+  if (!(params.normal_weight >= 0) || !std::isfinite(params.normal_weight) ||
+      !(params.normal_smoothing_mm > 0) || !std::isfinite(params.normal_smoothing_mm))
+    throw InvalidInputError(
+        "contour correspondence: normal_weight must be finite and >= 0, normal_smoothing_mm finite "
+        "and > 0");
   for (const Polygon2* p : {&a, &b}) {
     const double length = perimeter(*p);
     if (!(length > 0) || !std::isfinite(length))
-      throw InvalidInputError("contour correspondence: a contour has no finite, positive perimeter");
+      throw InvalidInputError(
+          "contour correspondence: a contour has no finite, positive perimeter");
   }
   const ArcLengthCurve ca(a), cb(b);
   const double shift = best_shift(ca, cb);

@@ -47,7 +47,8 @@ std::pair<Vector3d, double> fit_plane(const std::vector<Vector3d>& x, Vector3d& 
 // exit to the entry that closes its interval (crossings sorted along the
 // line; for a simple polygon consecutive pairs bound the intervals inside it).
 std::vector<Polygon2> clip_to_half_plane(const Polygon2& poly, const HalfPlane2& h) {
-  if (poly.size() < 3) throw InvalidInputError("clip_to_half_plane: a polygon needs at least 3 vertices");
+  if (poly.size() < 3)
+    throw InvalidInputError("clip_to_half_plane: a polygon needs at least 3 vertices");
   const std::size_t n = poly.size();
   std::vector<double> f(n);
   bool any_in = false, any_out = false;
@@ -75,7 +76,9 @@ std::vector<Polygon2> clip_to_half_plane(const Polygon2& poly, const HalfPlane2&
   }
   std::vector<std::size_t> order(cr.size());
   for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return cr[a].s != cr[b].s ? cr[a].s < cr[b].s : a < b; });
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return cr[a].s != cr[b].s ? cr[a].s < cr[b].s : a < b;
+  });
   std::vector<std::size_t> rank(cr.size()), partner(cr.size());
   for (std::size_t k = 0; k < order.size(); ++k) rank[order[k]] = k;
   for (std::size_t k = 0; k < cr.size(); ++k) partner[k] = order[rank[k] ^ 1u];
@@ -125,12 +128,16 @@ enum class RunSupport { Whole, EndsOnly };
 // side), as the boundary does where a wall meets a cutting plane; other
 // parts may cross the line (a second structure joined to the cut one). A
 // notch's floor turns right at both ends and is neither.
-std::vector<std::pair<int, int>> runs_of(const Polygon2& polygon, double tolerance_mm, double min_length_mm, RunSupport mode) {
-  if (polygon.size() < 3) throw InvalidInputError("straight_runs: a polygon needs at least 3 vertices");
+std::vector<std::pair<int, int>> runs_of(const Polygon2& polygon, double tolerance_mm,
+                                         double min_length_mm, RunSupport mode) {
+  if (polygon.size() < 3)
+    throw InvalidInputError("straight_runs: a polygon needs at least 3 vertices");
   if (!finite_positive(tolerance_mm) || !finite_positive(min_length_mm))
     throw InvalidInputError("straight_runs: tolerance and length must be finite and > 0");
   const int n = static_cast<int>(polygon.size());
-  auto at = [&](int i) -> const Vector2d& { return polygon[static_cast<std::size_t>(((i % n) + n) % n)]; };
+  auto at = [&](int i) -> const Vector2d& {
+    return polygon[static_cast<std::size_t>(((i % n) + n) % n)];
+  };
   // Longest run from each start: extended while every vertex in between
   // stays within the tolerance of the line through its ends.
   struct Run {
@@ -160,18 +167,21 @@ std::vector<std::pair<int, int>> runs_of(const Polygon2& polygon, double toleran
       // least (the vertex next to it lies on the left, beyond the
       // tolerance): a wall meets the plane there. At the other end the
       // second structure may rise beyond the line.
-      const bool first_left = cross2(d, at(i - 1) - a) > tolerance_mm, last_left = cross2(d, at(i + best + 1) - a) > tolerance_mm;
+      const bool first_left = cross2(d, at(i - 1) - a) > tolerance_mm,
+                 last_left = cross2(d, at(i + best + 1) - a) > tolerance_mm;
       support = !support && (first_left || last_left);
     }
     if (support) runs.push_back({i, best, length});
   }
-  std::sort(runs.begin(), runs.end(),
-            [](const Run& x, const Run& y) { return x.length != y.length ? x.length > y.length : x.start < y.start; });
+  std::sort(runs.begin(), runs.end(), [](const Run& x, const Run& y) {
+    return x.length != y.length ? x.length > y.length : x.start < y.start;
+  });
   std::vector<char> taken(static_cast<std::size_t>(n), 0);
   std::vector<std::pair<int, int>> out;
   for (const auto& r : runs) {
     bool free = true;
-    for (int q = 0; q <= r.count && free; ++q) free = !taken[static_cast<std::size_t>((r.start + q) % n)];
+    for (int q = 0; q <= r.count && free; ++q)
+      free = !taken[static_cast<std::size_t>((r.start + q) % n)];
     if (!free) continue;
     for (int q = 0; q <= r.count; ++q) taken[static_cast<std::size_t>((r.start + q) % n)] = 1;
     out.emplace_back(r.start, (r.start + r.count) % n);
@@ -181,11 +191,13 @@ std::vector<std::pair<int, int>> runs_of(const Polygon2& polygon, double toleran
 
 }  // namespace
 
-std::vector<std::pair<int, int>> straight_runs(const Polygon2& polygon, double tolerance_mm, double min_length_mm) {
+std::vector<std::pair<int, int>> straight_runs(const Polygon2& polygon, double tolerance_mm,
+                                               double min_length_mm) {
   return runs_of(polygon, tolerance_mm, min_length_mm, RunSupport::Whole);
 }
 
-std::vector<std::pair<int, int>> partial_straight_runs(const Polygon2& polygon, double tolerance_mm, double min_length_mm) {
+std::vector<std::pair<int, int>> partial_straight_runs(const Polygon2& polygon, double tolerance_mm,
+                                                       double min_length_mm) {
   return runs_of(polygon, tolerance_mm, min_length_mm, RunSupport::EndsOnly);
 }
 
@@ -203,7 +215,9 @@ std::vector<Chord> collect_chords(const ContourStack& stack, const CutPlaneParam
       auto runs = straight_runs(poly, params.line_tolerance_mm, params.min_chord_mm);
       const std::size_t whole = runs.size();
       if (params.partial_planes)
-        for (const auto& r : partial_straight_runs(poly, params.line_tolerance_mm, params.min_chord_mm)) runs.push_back(r);
+        for (const auto& r :
+             partial_straight_runs(poly, params.line_tolerance_mm, params.min_chord_mm))
+          runs.push_back(r);
       for (std::size_t r = 0; r < runs.size(); ++r) {
         const auto [i, j] = runs[r];
         Chord ch;
@@ -243,7 +257,8 @@ ChordSet largest_coplanar_set(const ContourStack& stack, const std::vector<Chord
     std::vector<Vector3d> x;
     for (std::size_t q : set)
       for (const auto& w : chords[q].points)
-        x.push_back(stack.to_patient(w, stack.layers[static_cast<std::size_t>(chords[q].layer)].position_mm));
+        x.push_back(stack.to_patient(
+            w, stack.layers[static_cast<std::size_t>(chords[q].layer)].position_mm));
     return x;
   };
   ChordSet best;
@@ -258,16 +273,19 @@ ChordSet largest_coplanar_set(const ContourStack& stack, const std::vector<Chord
       // Every other free chord along the same plane and direction joins.
       std::vector<std::size_t> set{p, q};
       for (std::size_t r = 0; r < chords.size(); ++r) {
-        if (used[r] || r == p || r == q || chord_direction(chords[r]).dot(chord_direction(chords[p])) < cos_max)
+        if (used[r] || r == p || r == q ||
+            chord_direction(chords[r]).dot(chord_direction(chords[p])) < cos_max)
           continue;
         bool on = true;
-        for (const auto& x : points3({r})) on = on && std::abs(normal.dot(x - centroid)) <= plane_tol;
+        for (const auto& x : points3({r}))
+          on = on && std::abs(normal.dot(x - centroid)) <= plane_tol;
         if (on) set.push_back(r);
       }
       std::sort(set.begin(), set.end());
       std::tie(normal, residual) = fit_plane(points3(set), centroid);
       if (residual > plane_tol) continue;
-      if (set.size() > best.chords.size() || (set.size() == best.chords.size() && residual < best.residual))
+      if (set.size() > best.chords.size() ||
+          (set.size() == best.chords.size() && residual < best.residual))
         best = {set, residual, normal, centroid};
     }
   return best;
@@ -286,14 +304,18 @@ struct Support {
   bool bounds = true, bounds_one_side = true;
 };
 
-Support support_of(const CutPlane& plane, const std::vector<std::size_t>& set, const std::vector<Chord>& chords,
-                   const ContourStack& stack, const CutPlaneParams& params) {
+Support support_of(const CutPlane& plane, const std::vector<std::size_t>& set,
+                   const std::vector<Chord>& chords, const ContourStack& stack,
+                   const CutPlaneParams& params) {
   Support s;
   bool wholly_beyond = false;
-  double c_max = -std::numeric_limits<double>::infinity(), c_min = std::numeric_limits<double>::infinity();
+  double c_max = -std::numeric_limits<double>::infinity(),
+         c_min = std::numeric_limits<double>::infinity();
   for (std::size_t q : set) {
     const double c =
-        half_plane_on_layer(plane, stack, stack.layers[static_cast<std::size_t>(chords[q].layer)].position_mm).c;
+        half_plane_on_layer(plane, stack,
+                            stack.layers[static_cast<std::size_t>(chords[q].layer)].position_mm)
+            .c;
     c_max = std::max(c_max, c);
     c_min = std::min(c_min, c);
   }
@@ -305,7 +327,8 @@ Support support_of(const CutPlane& plane, const std::vector<std::size_t>& set, c
         s.bounds = false;
         if (h.c > c_max) s.bounds_one_side = false;
       }
-      all_beyond = all_beyond && reach_beyond(poly, HalfPlane2{-h.m, -h.c}) < -params.support_tolerance_mm;
+      all_beyond =
+          all_beyond && reach_beyond(poly, HalfPlane2{-h.m, -h.c}) < -params.support_tolerance_mm;
     }
     wholly_beyond = wholly_beyond || (h.c < c_min && all_beyond);
   }
@@ -317,7 +340,9 @@ Support support_of(const CutPlane& plane, const std::vector<std::size_t>& set, c
   // line finely.
   const bool dense = std::all_of(set.begin(), set.end(), [&](std::size_t q) {
     const double len = (chords[q].b - chords[q].a).norm();
-    return static_cast<double>(chords[q].points.size() - 1) * params.partial_max_vertex_spacing_mm >= len;
+    return static_cast<double>(chords[q].points.size() - 1) *
+               params.partial_max_vertex_spacing_mm >=
+           len;
   });
   s.bounds_one_side = s.bounds_one_side && dense;
   return s;
@@ -336,7 +361,8 @@ std::vector<CutPlane> detect_cut_planes(const ContourStack& stack, const CutPlan
   // chords no plane has taken, for partial planes only.
   std::vector<char> used(chords.size(), 0), taken(chords.size(), 0);
   for (int pass = 0; pass < (params.partial_planes ? 2 : 1); ++pass) {
-    for (std::size_t q = 0; q < chords.size(); ++q) used[q] = taken[q] || (pass == 0 && chords[q].partial);
+    for (std::size_t q = 0; q < chords.size(); ++q)
+      used[q] = taken[q] || (pass == 0 && chords[q].partial);
     for (;;) {
       const ChordSet best = largest_coplanar_set(stack, chords, used, params);
       if (best.chords.empty()) break;
@@ -349,7 +375,9 @@ std::vector<CutPlane> detect_cut_planes(const ContourStack& stack, const CutPlan
       // A plane that cuts two layers cuts the layers between them too.
       if (layers.back() - layers.front() + 1 != static_cast<int>(layers.size())) continue;
       // Steeper planes barely move across a section from one layer to the next.
-      if (std::abs(best.normal.dot(stack.normal)) < std::cos(params.max_tilt_deg * std::numbers::pi / 180.0)) continue;
+      if (std::abs(best.normal.dot(stack.normal)) <
+          std::cos(params.max_tilt_deg * std::numbers::pi / 180.0))
+        continue;
       // The region on the left of each chord must lie on one side of the plane.
       int sides = 0;
       for (std::size_t q : best.chords) {
@@ -368,9 +396,10 @@ std::vector<CutPlane> detect_cut_planes(const ContourStack& stack, const CutPlan
       // valve plane meets the body on layers that the tract does not cross,
       // so no chord is partial, while on a layer beyond them only the tract
       // is left. Otherwise a partial plane has a partial chord.
-      const bool partial_chord =
-          std::any_of(best.chords.begin(), best.chords.end(), [&](std::size_t q) { return chords[q].partial; });
-      const bool whole_partial = pass == 1 && !partial_chord && !support.bounds && support.bounds_one_side;
+      const bool partial_chord = std::any_of(best.chords.begin(), best.chords.end(),
+                                             [&](std::size_t q) { return chords[q].partial; });
+      const bool whole_partial =
+          pass == 1 && !partial_chord && !support.bounds && support.bounds_one_side;
       if ((!support.bounds || pass == 1) && !partial_chord && !whole_partial) continue;
       plane.partial = partial_chord || whole_partial;
       if (plane.partial && (!params.partial_planes || !support.bounds_one_side)) continue;
@@ -385,9 +414,11 @@ std::vector<CutPlane> detect_cut_planes(const ContourStack& stack, const CutPlan
   return planes;
 }
 
-HalfPlane2 half_plane_on_layer(const CutPlane& plane, const ContourStack& stack, double position_mm) {
+HalfPlane2 half_plane_on_layer(const CutPlane& plane, const ContourStack& stack,
+                               double position_mm) {
   const Vector2d m(plane.normal.dot(stack.u), plane.normal.dot(stack.v));
-  const double c = plane.offset - plane.normal.dot(stack.origin) - plane.normal.dot(stack.normal) * position_mm;
+  const double c =
+      plane.offset - plane.normal.dot(stack.origin) - plane.normal.dot(stack.normal) * position_mm;
   const double len = m.norm();
   return {m / len, c / len};
 }
@@ -396,8 +427,10 @@ namespace {
 
 // plane_cut_interpolate across a partial plane (see its contract): every
 // field on one grid over both sides.
-std::vector<std::vector<Polygon2>> partial_plane_interpolate(const CutSide& sa, const CutSide& sb, const std::vector<double>& ts,
-                                                             double gap_mm, double spacing_mm, double g) {
+std::vector<std::vector<Polygon2>> partial_plane_interpolate(const CutSide& sa, const CutSide& sb,
+                                                             const std::vector<double>& ts,
+                                                             double gap_mm, double spacing_mm,
+                                                             double g) {
   auto reversed = [](const HalfPlane2& h) { return HalfPlane2{-h.m, -h.c}; };
   // The parts of a polygon on the inside of a half-plane; nullopt where the
   // polygon is not simple (its crossings with the line do not pair up).
@@ -431,8 +464,8 @@ std::vector<std::vector<Polygon2>> partial_plane_interpolate(const CutSide& sa, 
     std::vector<double> l(N);
     for (int j = 0; j < shape.ny; ++j)
       for (int i = 0; i < shape.nx; ++i)
-        l[static_cast<std::size_t>(j) * static_cast<std::size_t>(shape.nx) + static_cast<std::size_t>(i)] =
-            h.m.dot(shape.origin + g * Vector2d(i, j)) - h.c;
+        l[static_cast<std::size_t>(j) * static_cast<std::size_t>(shape.nx) +
+          static_cast<std::size_t>(i)] = h.m.dot(shape.origin + g * Vector2d(i, j)) - h.c;
     return l;
   };
   struct Side {
@@ -455,10 +488,12 @@ std::vector<std::vector<Polygon2>> partial_plane_interpolate(const CutSide& sa, 
       // Extrapolation through the partner beyond, part by part, where the
       // part's signed distance is its wall's (not the line's) and the
       // partner has that part.
-      const auto bin = parts(s.beyond, s.beyond_half_plane), bout = parts(s.beyond, reversed(s.beyond_half_plane));
+      const auto bin = parts(s.beyond, s.beyond_half_plane),
+                 bout = parts(s.beyond, reversed(s.beyond_half_plane));
       if (!bin || !bout) return std::nullopt;
       const double w = gap_mm / s.beyond_mm;
-      auto extrapolate = [&](std::vector<double>& e, const std::vector<double>& own, const std::vector<Polygon2>& partner, bool own_empty) {
+      auto extrapolate = [&](std::vector<double>& e, const std::vector<double>& own,
+                             const std::vector<Polygon2>& partner, bool own_empty) {
         if (partner.empty() || own_empty) return;
         const std::vector<double> sf = field(partner).values;
         for (std::size_t c = 0; c < N; ++c)
@@ -509,12 +544,13 @@ std::vector<std::vector<Polygon2>> partial_plane_interpolate(const CutSide& sa, 
 
 }  // namespace
 
-std::vector<std::vector<Polygon2>> plane_cut_interpolate(const CutSide& sa, const CutSide& sb, const std::vector<double>& ts, double gap_mm,
-                                                         double spacing_mm, const CutPlaneParams& params,
-                                                         const CorrespondenceParams& correspondence) {
+std::vector<std::vector<Polygon2>> plane_cut_interpolate(
+    const CutSide& sa, const CutSide& sb, const std::vector<double>& ts, double gap_mm,
+    double spacing_mm, const CutPlaneParams& params, const CorrespondenceParams& correspondence) {
   const double grid_mm = params.grid_mm;
   for (double t : ts)
-    if (!(t > 0 && t < 1)) throw InvalidInputError("plane_cut_interpolate: fractions must lie in (0, 1)");
+    if (!(t > 0 && t < 1))
+      throw InvalidInputError("plane_cut_interpolate: fractions must lie in (0, 1)");
   for (const CutSide* side : {&sa, &sb}) {
     if (side->contour.size() < 3 || (!side->beyond.empty() && side->beyond.size() < 3))
       throw InvalidInputError("plane_cut_interpolate: a polygon has fewer than 3 points");
@@ -527,7 +563,9 @@ std::vector<std::vector<Polygon2>> plane_cut_interpolate(const CutSide& sa, cons
   const HalfPlane2 &ha = sa.half_plane, &hb = sb.half_plane;
   // W = own u (V \ own half-plane): the own polygon itself where the other
   // lies inside its half-plane (the less cut side).
-  auto outside = [](const Polygon2& p, const HalfPlane2& h, double tol) { return reach_beyond(p, h) > tol; };
+  auto outside = [](const Polygon2& p, const HalfPlane2& h, double tol) {
+    return reach_beyond(p, h) > tol;
+  };
   Vector2d lo = a[0], hi = a[0];
   for (const auto* p : {&a, &b})
     for (const auto& q : *p) {
@@ -547,12 +585,17 @@ std::vector<std::vector<Polygon2>> plane_cut_interpolate(const CutSide& sa, cons
     // the other side's fields are sampled on the window of the grid that
     // covers the strip, and the region is empty elsewhere.
     auto beyond_line = [&](const Vector2d& x) { return -(h.m.dot(x) - h.c) - 2 * grid_mm; };
-    auto within_other = [&](const Vector2d& x) { return other.half_plane.m.dot(x) - other.half_plane.c; };
+    auto within_other = [&](const Vector2d& x) {
+      return other.half_plane.m.dot(x) - other.half_plane.c;
+    };
     Polygon2 box{so.origin, so.origin + Vector2d((so.nx - 1) * grid_mm, 0),
-                 so.origin + Vector2d((so.nx - 1) * grid_mm, (so.ny - 1) * grid_mm), so.origin + Vector2d(0, (so.ny - 1) * grid_mm)};
+                 so.origin + Vector2d((so.nx - 1) * grid_mm, (so.ny - 1) * grid_mm),
+                 so.origin + Vector2d(0, (so.ny - 1) * grid_mm)};
     std::vector<Polygon2> strip;
     for (const auto& piece : clip_to_half_plane(box, {-h.m, -h.c + 3 * grid_mm}))
-      for (auto& part : clip_to_half_plane(piece, {other.half_plane.m, other.half_plane.c + grid_mm})) strip.push_back(std::move(part));
+      for (auto& part :
+           clip_to_half_plane(piece, {other.half_plane.m, other.half_plane.c + grid_mm}))
+        strip.push_back(std::move(part));
     if (strip.empty()) return {};
     Vector2d slo = strip[0][0], shi = strip[0][0];
     for (const auto& piece : strip)
@@ -560,12 +603,17 @@ std::vector<std::vector<Polygon2>> plane_cut_interpolate(const CutSide& sa, cons
         slo = slo.cwiseMin(q);
         shi = shi.cwiseMax(q);
       }
-    const int i0 = std::max(0, static_cast<int>(std::floor((slo.x() - so.origin.x()) / grid_mm)) - 1);
-    const int j0 = std::max(0, static_cast<int>(std::floor((slo.y() - so.origin.y()) / grid_mm)) - 1);
-    const int i1 = std::min(so.nx - 1, static_cast<int>(std::ceil((shi.x() - so.origin.x()) / grid_mm)) + 1);
-    const int j1 = std::min(so.ny - 1, static_cast<int>(std::ceil((shi.y() - so.origin.y()) / grid_mm)) + 1);
+    const int i0 =
+        std::max(0, static_cast<int>(std::floor((slo.x() - so.origin.x()) / grid_mm)) - 1);
+    const int j0 =
+        std::max(0, static_cast<int>(std::floor((slo.y() - so.origin.y()) / grid_mm)) - 1);
+    const int i1 =
+        std::min(so.nx - 1, static_cast<int>(std::ceil((shi.x() - so.origin.x()) / grid_mm)) + 1);
+    const int j1 =
+        std::min(so.ny - 1, static_cast<int>(std::ceil((shi.y() - so.origin.y()) / grid_mm)) + 1);
     const Vector2d wlo = so.origin + grid_mm * Vector2d(i0, j0);
-    const Vector2d whi = so.origin + grid_mm * Vector2d(i1 - 0.5, j1 - 0.5);  // ceil gives i1 - i0 + 1 columns
+    const Vector2d whi =
+        so.origin + grid_mm * Vector2d(i1 - 0.5, j1 - 0.5);  // ceil gives i1 - i0 + 1 columns
     const ScalarGrid2 sx = signed_distance_grid({other.contour}, wlo, whi, grid_mm);
     // The other side's region extrapolated to this layer, where its signed
     // distance is its wall's: within its own chord's reach (the distance to
@@ -579,7 +627,8 @@ std::vector<std::vector<Polygon2>> plane_cut_interpolate(const CutSide& sa, cons
       const bool chorded = reach_beyond(other.contour, ho) > -grid_mm;
       for (int j = 0; j < sx.ny; ++j)
         for (int i = 0; i < sx.nx; ++i) {
-          const std::size_t c = static_cast<std::size_t>(j) * static_cast<std::size_t>(sx.nx) + static_cast<std::size_t>(i);
+          const std::size_t c = static_cast<std::size_t>(j) * static_cast<std::size_t>(sx.nx) +
+                                static_cast<std::size_t>(i);
           const Vector2d x = sx.origin + Vector2d(i * sx.spacing.x(), j * sx.spacing.y());
           if (!chorded || std::abs(ho.m.dot(x) - ho.c) > std::abs(sx.values[c]) + grid_mm)
             v[c] = sx.values[c] + w * (sx.values[c] - sf.values[c]);
@@ -588,8 +637,10 @@ std::vector<std::vector<Polygon2>> plane_cut_interpolate(const CutSide& sa, cons
     ScalarGrid2 g = so;
     for (int j = j0; j <= j1; ++j)
       for (int i = i0; i <= i1; ++i) {
-        const std::size_t c = static_cast<std::size_t>(j) * static_cast<std::size_t>(g.nx) + static_cast<std::size_t>(i);
-        const std::size_t cw = static_cast<std::size_t>(j - j0) * static_cast<std::size_t>(sx.nx) + static_cast<std::size_t>(i - i0);
+        const std::size_t c = static_cast<std::size_t>(j) * static_cast<std::size_t>(g.nx) +
+                              static_cast<std::size_t>(i);
+        const std::size_t cw = static_cast<std::size_t>(j - j0) * static_cast<std::size_t>(sx.nx) +
+                               static_cast<std::size_t>(i - i0);
         const Vector2d x = g.origin + Vector2d(i * g.spacing.x(), j * g.spacing.y());
         g.values[c] = std::min(so.values[c], std::max({v[cw], beyond_line(x), within_other(x)}));
       }
@@ -634,13 +685,15 @@ std::vector<std::vector<Polygon2>> plane_cut_interpolate(const CutSide& sa, cons
     const Polygon2 rp = resample_spacing(sa.beyond, spacing_mm);
     const ContourCorrespondence c = correspond_contours(rp, ra, sa.beyond_mm, correspondence);
     const ArcLengthCurve cp(rp);
-    for (std::size_t q = 0; q < n; ++q) M0[q] = (P1[q] - cp.at(c.a_of_b(corr.fa[q]))) / (gap_mm + sa.beyond_mm);
+    for (std::size_t q = 0; q < n; ++q)
+      M0[q] = (P1[q] - cp.at(c.a_of_b(corr.fa[q]))) / (gap_mm + sa.beyond_mm);
   }
   if (!sb.beyond.empty() && !sb.beyond_is_cut) {
     const Polygon2 rn = resample_spacing(sb.beyond, spacing_mm);
     const ContourCorrespondence c = correspond_contours(rb, rn, sb.beyond_mm, correspondence);
     const ArcLengthCurve cn(rn);
-    for (std::size_t q = 0; q < n; ++q) M1[q] = (cn.at(c.b_of_a(corr.fb[q])) - P0[q]) / (gap_mm + sb.beyond_mm);
+    for (std::size_t q = 0; q < n; ++q)
+      M1[q] = (cn.at(c.b_of_a(corr.fb[q])) - P0[q]) / (gap_mm + sb.beyond_mm);
   }
   std::vector<std::vector<Polygon2>> out;
   for (double t : ts) {
@@ -664,11 +717,15 @@ std::vector<std::vector<Polygon2>> plane_cut_interpolate(const CutSide& sa, cons
 }
 
 void validate(const CutPlaneParams& p) {
-  if (!finite_positive(p.line_tolerance_mm) || !finite_positive(p.min_chord_mm) || !finite_positive(p.grid_mm))
-    throw InvalidInputError("cut planes: line_tolerance_mm, min_chord_mm and grid_mm must be finite and > 0");
-  if (!(p.max_angle_deg >= 0 && p.max_angle_deg < 90)) throw InvalidInputError("cut planes: max_angle_deg must lie in [0, 90)");
+  if (!finite_positive(p.line_tolerance_mm) || !finite_positive(p.min_chord_mm) ||
+      !finite_positive(p.grid_mm))
+    throw InvalidInputError(
+        "cut planes: line_tolerance_mm, min_chord_mm and grid_mm must be finite and > 0");
+  if (!(p.max_angle_deg >= 0 && p.max_angle_deg < 90))
+    throw InvalidInputError("cut planes: max_angle_deg must lie in [0, 90)");
   if (p.min_layers < 2) throw InvalidInputError("cut planes: min_layers must be >= 2");
-  if (!(p.max_tilt_deg > 0 && p.max_tilt_deg < 90)) throw InvalidInputError("cut planes: max_tilt_deg must lie in (0, 90)");
+  if (!(p.max_tilt_deg > 0 && p.max_tilt_deg < 90))
+    throw InvalidInputError("cut planes: max_tilt_deg must lie in (0, 90)");
   if (!finite_positive(p.support_tolerance_mm))
     throw InvalidInputError("cut planes: support_tolerance_mm must be finite and > 0");
   if (!finite_positive(p.partial_max_vertex_spacing_mm))

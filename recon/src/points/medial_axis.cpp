@@ -15,7 +15,8 @@ using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Delaunay = CGAL::Delaunay_triangulation_2<Kernel>;
 }  // namespace
 
-std::vector<MedialPoint> medial_axis(const Polygon2& polygon, double spacing, double prune_fraction) {
+std::vector<MedialPoint> medial_axis(const Polygon2& polygon, double spacing,
+                                     double prune_fraction) {
   if (polygon.size() < 3 || std::abs(signed_area(polygon)) <= 0)
     throw InvalidInputError("medial_axis: the polygon needs at least 3 points and a non-zero area");
   const Polygon2 samples = resample_spacing(polygon, spacing);
@@ -34,19 +35,23 @@ std::vector<MedialPoint> medial_axis(const Polygon2& polygon, double spacing, do
     rmax = std::max(rmax, r);
   }
   std::erase_if(out, [&](const MedialPoint& m) { return m.radius_mm < prune_fraction * rmax; });
-  if (out.empty()) throw AlgorithmError("medial_axis: no inner Voronoi vertex (degenerate contour)");
+  if (out.empty())
+    throw AlgorithmError("medial_axis: no inner Voronoi vertex (degenerate contour)");
   return out;
 }
 
 MedialPoint medial_pole(const std::vector<MedialPoint>& axis) {
   if (axis.empty()) throw InvalidInputError("medial_pole: empty medial axis");
-  return *std::max_element(axis.begin(), axis.end(),
-                           [](const MedialPoint& a, const MedialPoint& b) { return a.radius_mm < b.radius_mm; });
+  return *std::max_element(
+      axis.begin(), axis.end(),
+      [](const MedialPoint& a, const MedialPoint& b) { return a.radius_mm < b.radius_mm; });
 }
 
-Eigen::Vector2d medial_tip_centre(const std::vector<MedialPoint>& axis, double tip_fraction, double link_mm) {
+Eigen::Vector2d medial_tip_centre(const std::vector<MedialPoint>& axis, double tip_fraction,
+                                  double link_mm) {
   if (axis.empty()) throw InvalidInputError("medial_tip_centre: empty medial axis");
-  if (!(tip_fraction > 0 && tip_fraction <= 1)) throw InvalidInputError("medial_tip_centre: tip_fraction must lie in (0, 1]");
+  if (!(tip_fraction > 0 && tip_fraction <= 1))
+    throw InvalidInputError("medial_tip_centre: tip_fraction must lie in (0, 1]");
   if (!(link_mm > 0)) throw InvalidInputError("medial_tip_centre: link_mm must be > 0");
   const MedialPoint pole = medial_pole(axis);
   std::vector<Eigen::Vector2d> thin;
@@ -79,7 +84,8 @@ Eigen::Vector2d medial_tip_centre(const std::vector<MedialPoint>& axis, double t
   std::vector<std::size_t> order(sum.size());
   std::iota(order.begin(), order.end(), std::size_t{0});
   // Largest first; ties by first appearance, so the result is deterministic.
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return count[a] > count[b]; });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return count[a] > count[b]; });
   const Eigen::Vector2d first = sum[order[0]] / count[order[0]];
   if (order.size() == 1) return first;
   return 0.5 * (first + sum[order[1]] / count[order[1]]);
@@ -89,7 +95,8 @@ double medial_elongation(const std::vector<MedialPoint>& axis) {
   if (axis.empty()) throw InvalidInputError("medial_elongation: empty medial axis");
   double extent2 = 0;
   for (std::size_t i = 0; i < axis.size(); ++i)
-    for (std::size_t j = i + 1; j < axis.size(); ++j) extent2 = std::max(extent2, (axis[i].point - axis[j].point).squaredNorm());
+    for (std::size_t j = i + 1; j < axis.size(); ++j)
+      extent2 = std::max(extent2, (axis[i].point - axis[j].point).squaredNorm());
   const double rmax = medial_pole(axis).radius_mm;
   return rmax > 0 ? std::sqrt(extent2) / rmax : 0.0;
 }

@@ -7,9 +7,9 @@
 #include <numeric>
 
 #include "metrics/core/errors.h"
+#include "recon/geometry/iso_contour.h"
 #include "recon/points/correspondence.h"
 #include "recon/points/cut_planes.h"
-#include "recon/geometry/iso_contour.h"
 #include "recon/points/medial_axis.h"
 #include "recon/points/sweep_interpolation.h"
 
@@ -74,7 +74,8 @@ class PointSetBuilder {
       }
     spacing_ = len / static_cast<double>(count);
     std::vector<double> gaps;
-    for (std::size_t k = 1; k < K_; ++k) gaps.push_back(layers_[k].position_mm - layers_[k - 1].position_mm);
+    for (std::size_t k = 1; k < K_; ++k)
+      gaps.push_back(layers_[k].position_mm - layers_[k - 1].position_mm);
     std::nth_element(gaps.begin(), gaps.begin() + gaps.size() / 2, gaps.end());
     out_.slice_spacing_mm = gaps[gaps.size() / 2];
     layer_spacing_ = params.layer_spacing_mm > 0 ? params.layer_spacing_mm : spacing_;
@@ -123,7 +124,8 @@ class PointSetBuilder {
       return a;
     };
     const std::size_t K = K_;
-    return layer_area(0) + (K > 2 ? layer_area(1) : 0) >= layer_area(K - 1) + (K > 2 ? layer_area(K - 2) : 0);
+    return layer_area(0) + (K > 2 ? layer_area(1) : 0) >=
+           layer_area(K - 1) + (K > 2 ? layer_area(K - 2) : 0);
   }
 
   // Measured layers keep the drawn vertices (exactly on the contour);
@@ -132,7 +134,8 @@ class PointSetBuilder {
     for (std::size_t k = 0; k < K_; ++k) {
       const auto& drawn = layers_[k].drawn();
       const int plane = add_plane(layers_[k].position_mm, drawn, true);
-      for (const auto& c : drawn) add_contour_points(c, layers_[k].position_mm, PointKind::Measured, plane);
+      for (const auto& c : drawn)
+        add_contour_points(c, layers_[k].position_mm, PointKind::Measured, plane);
     }
   }
 
@@ -159,7 +162,8 @@ class PointSetBuilder {
   void pair(std::size_t k, std::size_t i, int j) {
     up_[k][i] = j;
     down_[k + 1][static_cast<std::size_t>(j)] = static_cast<int>(i);
-    corr_up_[k][i] = correspond_contours(layers_[k].contours[i], layers_[k + 1].contours[static_cast<std::size_t>(j)],
+    corr_up_[k][i] = correspond_contours(layers_[k].contours[i],
+                                         layers_[k + 1].contours[static_cast<std::size_t>(j)],
                                          gap_of(k), corr_params_);
   }
 
@@ -193,7 +197,8 @@ class PointSetBuilder {
       }
       std::vector<int> ia, ib;
       for (int x : members)
-        (x < static_cast<int>(na) ? ia : ib).push_back(x < static_cast<int>(na) ? x : x - static_cast<int>(na));
+        (x < static_cast<int>(na) ? ia : ib)
+            .push_back(x < static_cast<int>(na) ? x : x - static_cast<int>(na));
       if (ia.size() == 1 && ib.size() == 1) {
         pair(k, static_cast<std::size_t>(ia[0]), ib[0]);
         ++gm.pairs;
@@ -203,7 +208,8 @@ class PointSetBuilder {
       }
     }
     // Proximity pairs among the contours that overlap nothing across the gap.
-    const double reach = params_.proximity_match_fraction * (layers_[k + 1].position_mm - layers_[k].position_mm);
+    const double reach =
+        params_.proximity_match_fraction * (layers_[k + 1].position_mm - layers_[k].position_mm);
     auto lonely = [&](std::size_t x) { return adj[x].empty(); };
     auto gap_between = [&](const Polygon2& a, const Polygon2& c) {
       double d = 1e300;
@@ -251,8 +257,8 @@ class PointSetBuilder {
     out_.cut_planes = detect_cut_planes(stack_, params_.cut_planes);
     std::erase_if(out_.cut_planes, [&](const CutPlane& cp) {
       return std::any_of(cp.chords.begin(), cp.chords.end(), [&](const Chord& ch) {
-        const auto from_base =
-            static_cast<std::size_t>(out_.base_is_first ? ch.layer : static_cast<int>(K_) - 1 - ch.layer);
+        const auto from_base = static_cast<std::size_t>(
+            out_.base_is_first ? ch.layer : static_cast<int>(K_) - 1 - ch.layer);
         return 2 * from_base >= K_;
       });
     });
@@ -267,9 +273,10 @@ class PointSetBuilder {
           for (std::size_t i = 0; i < layers_[k].contours.size(); ++i) {
             int& slot = cut_plane_of_[k][i];
             if (slot >= 0) continue;
-            const bool chorded = std::any_of(cp.chords.begin(), cp.chords.end(), [&](const Chord& ch) {
-              return ch.layer == static_cast<int>(k) && ch.contour == static_cast<int>(i);
-            });
+            const bool chorded =
+                std::any_of(cp.chords.begin(), cp.chords.end(), [&](const Chord& ch) {
+                  return ch.layer == static_cast<int>(k) && ch.contour == static_cast<int>(i);
+                });
             // A partial plane's line crosses the other structure wherever it
             // runs: only contours with a chord on it are cut.
             if ((pass == 0 || cp.partial) && !chorded) continue;
@@ -314,14 +321,15 @@ class PointSetBuilder {
   // not overlap (proximity pairs), each side is first moved by its share of
   // the offset between the area centroids, so the blend slides from one to
   // the other instead of vanishing between them.
-  void shape_based(const std::vector<Polygon2>& pa, const std::vector<Polygon2>& pb, bool slide, int n_int,
-                   Levels& inter) const {
+  void shape_based(const std::vector<Polygon2>& pa, const std::vector<Polygon2>& pb, bool slide,
+                   int n_int, Levels& inter) const {
     auto moved = [](std::vector<Polygon2> polys, const Vector2d& d) {
       for (auto& poly : polys)
         for (auto& q : poly) q += d;
       return polys;
     };
-    const Vector2d delta = slide ? Vector2d(area_centroid(pb[0]) - area_centroid(pa[0])) : Vector2d::Zero();
+    const Vector2d delta =
+        slide ? Vector2d(area_centroid(pb[0]) - area_centroid(pa[0])) : Vector2d::Zero();
     Vector2d lo = pa[0][0], hi = pa[0][0];
     bounds_of(pa, lo, hi);
     bounds_of(pb, lo, hi);
@@ -337,9 +345,11 @@ class PointSetBuilder {
       const auto ga = slide ? signed_distance_grid(moved(pa, tt * delta), lo, hi, gh) : ga0;
       const auto gb = slide ? signed_distance_grid(moved(pb, -(1 - tt) * delta), lo, hi, gh) : gb0;
       ScalarGrid2 g = ga;
-      for (std::size_t q = 0; q < g.values.size(); ++q) g.values[q] = (1 - tt) * ga.values[q] + tt * gb.values[q];
+      for (std::size_t q = 0; q < g.values.size(); ++q)
+        g.values[q] = (1 - tt) * ga.values[q] + tt * gb.values[q];
       for (auto& poly : iso_contours(g, 0.0, true, gh * gh))
-        if (signed_area(poly) > 0) inter[static_cast<std::size_t>(t - 1)].push_back(resample_spacing(poly, spacing_));
+        if (signed_area(poly) > 0)
+          inter[static_cast<std::size_t>(t - 1)].push_back(resample_spacing(poly, spacing_));
     }
   }
 
@@ -349,8 +359,8 @@ class PointSetBuilder {
   std::function<bool(const Vector2d&)> on_cut(std::size_t layer, std::size_t c) const {
     const int pl = cut_plane_of_[layer][c];
     if (pl < 0) return [](const Vector2d&) { return false; };
-    const HalfPlane2 hp =
-        half_plane_on_layer(out_.cut_planes[static_cast<std::size_t>(pl)], stack_, layers_[layer].position_mm);
+    const HalfPlane2 hp = half_plane_on_layer(out_.cut_planes[static_cast<std::size_t>(pl)], stack_,
+                                              layers_[layer].position_mm);
     const double tol = 2 * params_.cut_planes.line_tolerance_mm;
     return [hp, tol](const Vector2d& x) { return std::abs(hp.m.dot(x) - hp.c) <= tol; };
   }
@@ -379,8 +389,10 @@ class PointSetBuilder {
       cnext = &corr_up_[k + 1][j];
       sn = layers_[k + 2].position_mm;
     }
-    const auto prev_on_cut = has_prev ? on_cut(k - 1, static_cast<std::size_t>(down_[k][i])) : nullptr;
-    const auto next_on_cut = has_next ? on_cut(k + 2, static_cast<std::size_t>(up_[k + 1][j])) : nullptr;
+    const auto prev_on_cut =
+        has_prev ? on_cut(k - 1, static_cast<std::size_t>(down_[k][i])) : nullptr;
+    const auto next_on_cut =
+        has_next ? on_cut(k + 2, static_cast<std::size_t>(up_[k + 1][j])) : nullptr;
     const std::size_t n = c01.fa.size() - 1;
     HermiteEnds e{std::vector<Vector2d>(n), std::vector<Vector2d>(n), std::vector<Vector2d>(n),
                   std::vector<Vector2d>(n)};
@@ -414,25 +426,28 @@ class PointSetBuilder {
     // shape instead, so that the gap never goes without layers.
     std::vector<Polygon2> by_correspondence;
     for (int t = 1; t <= n_int; ++t) {
-      Polygon2 section = hermite_section(e.P0, e.P1, e.M0, e.M1, h, static_cast<double>(t) / (n_int + 1), spacing_);
+      Polygon2 section = hermite_section(e.P0, e.P1, e.M0, e.M1, h,
+                                         static_cast<double>(t) / (n_int + 1), spacing_);
       if (section.empty()) break;
       by_correspondence.push_back(std::move(section));
     }
     if (static_cast<int>(by_correspondence.size()) == n_int) {
       for (int t = 1; t <= n_int; ++t)
-        inter[static_cast<std::size_t>(t - 1)].push_back(std::move(by_correspondence[static_cast<std::size_t>(t - 1)]));
+        inter[static_cast<std::size_t>(t - 1)].push_back(
+            std::move(by_correspondence[static_cast<std::size_t>(t - 1)]));
       return;
     }
     ++out_.gaps[k].shape_interpolated;
-    const bool slide =
-        std::find(proximity_[k].begin(), proximity_[k].end(), static_cast<int>(i)) != proximity_[k].end();
+    const bool slide = std::find(proximity_[k].begin(), proximity_[k].end(), static_cast<int>(i)) !=
+                       proximity_[k].end();
     shape_based({layers_[k].contours[i]}, {layers_[k + 1].contours[j]}, slide, n_int, inter);
   }
 
   // Across a planar cut: the wall clipped by the plane's line at each level.
   // Where the two sides are cut by different planes, the one whose line
   // moves farther across the gap (the shallower) is followed.
-  bool interpolate_across_cut(std::size_t k, std::size_t i, std::size_t j, int n_int, Levels& inter) {
+  bool interpolate_across_cut(std::size_t k, std::size_t i, std::size_t j, int n_int,
+                              Levels& inter) {
     const double s0 = layers_[k].position_mm, s1 = layers_[k + 1].position_mm, h = s1 - s0;
     int pl = cut_plane_of_[k][i];
     const int pl_up = cut_plane_of_[k + 1][j];
@@ -446,7 +461,9 @@ class PointSetBuilder {
     const std::vector<double> ts = fractions(n_int);
     // The drawn contours (on the chord's ends the resampled ones cut the
     // corners by up to a spacing).
-    auto drawn = [&](std::size_t layer, std::size_t c) -> const Polygon2& { return layers_[layer].drawn()[c]; };
+    auto drawn = [&](std::size_t layer, std::size_t c) -> const Polygon2& {
+      return layers_[layer].drawn()[c];
+    };
     CutSide lower{drawn(k, i), half_plane_on_layer(cp, stack_, s0), {}, 0, false, {}};
     CutSide upper{drawn(k + 1, j), half_plane_on_layer(cp, stack_, s1), {}, 0, false, {}};
     if (k > 0 && down_[k][i] >= 0) {
@@ -471,7 +488,8 @@ class PointSetBuilder {
     const auto cut = plane_cut_interpolate(lower, upper, ts, h, spacing_, cut_params, corr_params_);
     if (cut.size() != ts.size()) return false;
     for (int t = 1; t <= n_int; ++t)
-      for (const auto& poly : cut[static_cast<std::size_t>(t - 1)]) inter[static_cast<std::size_t>(t - 1)].push_back(poly);
+      for (const auto& poly : cut[static_cast<std::size_t>(t - 1)])
+        inter[static_cast<std::size_t>(t - 1)].push_back(poly);
     ++out_.gaps[k].plane_cut_interpolated;
     return true;
   }
@@ -479,14 +497,18 @@ class PointSetBuilder {
   // The sweep, where a surface is inclined more than atan(sweep_slope) from
   // the long axis between the two slices (a valve plane crossing them): the
   // correspondence moves some point farther than that.
-  bool sweep(std::size_t k, std::size_t i, std::size_t j, const HermiteEnds& e, int n_int, Levels& inter) {
+  bool sweep(std::size_t k, std::size_t i, std::size_t j, const HermiteEnds& e, int n_int,
+             Levels& inter) {
     const double h = gap_of(k);
     double displacement = 0;
-    for (std::size_t q = 0; q < e.P0.size(); ++q) displacement = std::max(displacement, (e.P1[q] - e.P0[q]).norm());
+    for (std::size_t q = 0; q < e.P0.size(); ++q)
+      displacement = std::max(displacement, (e.P1[q] - e.P0[q]).norm());
     if (!(params_.sweep_slope > 0 && displacement > params_.sweep_slope * h)) return false;
     const std::vector<double> ts = fractions(n_int);
-    const auto swept = sweep_interpolate({layers_[k].contours[i]}, {layers_[k + 1].contours[j]}, ts);
-    if (swept.size() != ts.size() || std::any_of(swept.begin(), swept.end(), [](const auto& p) { return p.empty(); }))
+    const auto swept =
+        sweep_interpolate({layers_[k].contours[i]}, {layers_[k + 1].contours[j]}, ts);
+    if (swept.size() != ts.size() ||
+        std::any_of(swept.begin(), swept.end(), [](const auto& p) { return p.empty(); }))
       return false;
     for (int t = 1; t <= n_int; ++t)
       for (const auto& poly : swept[static_cast<std::size_t>(t - 1)])
@@ -498,7 +520,9 @@ class PointSetBuilder {
   // ---- extrapolation ---------------------------------------------------------------
 
   std::size_t base_layer() const { return out_.base_is_first ? 0 : K_ - 1; }
-  int base_dir() const { return out_.base_is_first ? -1 : +1; }  // from the stack toward outside the base
+  int base_dir() const {
+    return out_.base_is_first ? -1 : +1;
+  }  // from the stack toward outside the base
 
   // The base: a flat cap base_extension_fraction of a slice spacing beyond
   // its slice. With base_cap_plane the cap level is a constraint plane
@@ -511,18 +535,21 @@ class PointSetBuilder {
     const double ext = params_.base_extension_fraction * out_.slice_spacing_mm;
     const double cap_h = params_.cap_grid_mm > 0 ? params_.cap_grid_mm : spacing_;
     const double s_cap = layers_[base_k].position_mm + dir * ext;
-    const int cap_plane = ext > 0 && params_.base_cap_plane ? add_plane(s_cap, layers_[base_k].contours, false) : -1;
+    const int cap_plane =
+        ext > 0 && params_.base_cap_plane ? add_plane(s_cap, layers_[base_k].contours, false) : -1;
     for (const auto& c : layers_[base_k].contours) {
       const double s_base = layers_[base_k].position_mm;
       const int rings = static_cast<int>(std::ceil(ext / layer_spacing_));
       for (int r = 1; r <= rings; ++r)
-        add_contour_points(c, s_base + dir * ext * r / rings, PointKind::Extrapolated, r == rings ? cap_plane : -1);
+        add_contour_points(c, s_base + dir * ext * r / rings, PointKind::Extrapolated,
+                           r == rings ? cap_plane : -1);
       if (ext > 0) {
         Vector2d lo = c[0], hi = c[0];
         bounds_of({c}, lo, hi);
         for (double y = lo.y() + 0.5 * cap_h; y < hi.y(); y += cap_h)
           for (double x = lo.x() + 0.5 * cap_h; x < hi.x(); x += cap_h)
-            if (point_in_polygon(Vector2d(x, y), c) && distance_to_boundary(Vector2d(x, y), c) > 0.3 * cap_h)
+            if (point_in_polygon(Vector2d(x, y), c) &&
+                distance_to_boundary(Vector2d(x, y), c) > 0.3 * cap_h)
               add_point(Vector2d(x, y), s_base + dir * ext, PointKind::Extrapolated, cap_plane);
       }
     }
@@ -593,14 +620,16 @@ class PointSetBuilder {
         const double x0 = 0, x1 = -dist1, x2 = -std::abs(sa[2].first - sa[0].first);
         const double y0 = sa[0].second, y1 = sa[1].second, y2 = sa[2].second;
         // Lagrange quadratic A(x), x measured outward from s0.
-        const double a =
-            y0 / ((x0 - x1) * (x0 - x2)) + y1 / ((x1 - x0) * (x1 - x2)) + y2 / ((x2 - x0) * (x2 - x1));
-        const double bq = -y0 * (x1 + x2) / ((x0 - x1) * (x0 - x2)) - y1 * (x0 + x2) / ((x1 - x0) * (x1 - x2)) -
+        const double a = y0 / ((x0 - x1) * (x0 - x2)) + y1 / ((x1 - x0) * (x1 - x2)) +
+                         y2 / ((x2 - x0) * (x2 - x1));
+        const double bq = -y0 * (x1 + x2) / ((x0 - x1) * (x0 - x2)) -
+                          y1 * (x0 + x2) / ((x1 - x0) * (x1 - x2)) -
                           y2 * (x0 + x1) / ((x2 - x0) * (x2 - x1));
         const double c = y0;
         const double disc = bq * bq - 4 * a * c;
         if (std::abs(a) > 1e-12 && disc >= 0) {
-          const double r1 = (-bq - std::sqrt(disc)) / (2 * a), r2 = (-bq + std::sqrt(disc)) / (2 * a);
+          const double r1 = (-bq - std::sqrt(disc)) / (2 * a),
+                       r2 = (-bq + std::sqrt(disc)) / (2 * a);
           double root = 1e300;
           for (double r : {r1, r2})
             if (r > 0 && r < root) root = r;
@@ -619,12 +648,14 @@ class PointSetBuilder {
   // contour's thin ends are boundary noise, so its apex stays over the
   // pole: the weight of the tip centre grows from 0 at elongation 2 to 1 at
   // 4 (noisy circles reach about 2.2, apical crescents 7.5 and more).
-  void add_apex(std::size_t k, std::size_t i, int dir, const std::vector<MedialPoint>& axis, const MedialPoint& pole) {
+  void add_apex(std::size_t k, std::size_t i, int dir, const std::vector<MedialPoint>& axis,
+                const MedialPoint& pole) {
     const Polygon2& contour = layers_[k].contours[i];
     const double s0 = layers_[k].position_mm;
     const double d = apex_height(k, i, dir);
     const double w = std::clamp((medial_elongation(axis) - 2.0) / 2.0, 0.0, 1.0);
-    const Vector2d tip = pole.point + w * (medial_tip_centre(axis, params_.apex_tip_fraction) - pole.point);
+    const Vector2d tip =
+        pole.point + w * (medial_tip_centre(axis, params_.apex_tip_fraction) - pole.point);
     out_.has_apex = true;
     out_.apex = stack_.to_patient(tip, s0 + dir * d);
     for (const auto& m : axis) out_.apex_medial_axis.push_back(stack_.to_patient(m.point, s0));
@@ -639,7 +670,8 @@ class PointSetBuilder {
   // paraboloid over the medial axis, exact for a paraboloidal apex. Every
   // point also shifts by `lean` times its share of the height, so the dome
   // leans and its top stands `lean` away (the apex's offset from the pole).
-  void add_dome(const Polygon2& contour, double s0, int dir, double d, const Vector2d& lean = Vector2d::Zero()) {
+  void add_dome(const Polygon2& contour, double s0, int dir, double d,
+                const Vector2d& lean = Vector2d::Zero()) {
     const double h = params_.cap_grid_mm > 0 ? params_.cap_grid_mm : spacing_;
     Vector2d lo = contour.front(), hi = contour.front();
     bounds_of({contour}, lo, hi);
@@ -695,8 +727,9 @@ class PointSetBuilder {
 
 DensePointSet build_point_set(const ContourStack& stack, const PointSetParams& params) {
   if (stack.layers.size() < 2)
-    throw InvalidInputError("group " + stack.group + ": " + std::to_string(stack.layers.size()) +
-                            " contoured slice(s); at least two parallel slices are needed for a 3D reconstruction");
+    throw InvalidInputError(
+        "group " + stack.group + ": " + std::to_string(stack.layers.size()) +
+        " contoured slice(s); at least two parallel slices are needed for a 3D reconstruction");
   validate(params);
   return PointSetBuilder(stack, params).run();
 }
@@ -706,8 +739,10 @@ void validate(const PointSetParams& p) {
     throw InvalidInputError("base_extension_fraction must lie in [0, 2]");
   if (!(p.apex_min_fraction >= 0 && p.apex_max_fraction >= p.apex_min_fraction))
     throw InvalidInputError("apex fractions must satisfy 0 <= min <= max");
-  if (!(p.apex_tip_fraction > 0 && p.apex_tip_fraction <= 1)) throw InvalidInputError("apex_tip_fraction must lie in (0, 1]");
-  if (!(p.proximity_match_fraction >= 0)) throw InvalidInputError("proximity_match_fraction must be >= 0");
+  if (!(p.apex_tip_fraction > 0 && p.apex_tip_fraction <= 1))
+    throw InvalidInputError("apex_tip_fraction must lie in (0, 1]");
+  if (!(p.proximity_match_fraction >= 0))
+    throw InvalidInputError("proximity_match_fraction must be >= 0");
   if (!(p.normal_weight >= 0) || !std::isfinite(p.normal_weight))
     throw InvalidInputError("normal_weight must be finite and >= 0");
   if (!(p.sweep_slope >= 0) || !std::isfinite(p.sweep_slope))

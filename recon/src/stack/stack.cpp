@@ -2,9 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
-
 #include <nlohmann/json.hpp>
+#include <numbers>
 
 #include "metrics/core/errors.h"
 #include "metrics/core/json_fields.h"
@@ -47,13 +46,15 @@ ContourStack build_stack(const Frame& frame, const StructureGroup& group, const 
   const double cos_tol = std::cos(params.parallel_tolerance_deg * std::numbers::pi / 180.0);
   for (const auto& slice : frame.slices) {
     if (slice.view != "SAX") continue;
-    const std::string at = "'" + source + "': frame " + std::to_string(frame.index) + ", slice '" + slice.id + "'";
+    const std::string at =
+        "'" + source + "': frame " + std::to_string(frame.index) + ", slice '" + slice.id + "'";
     std::vector<std::pair<std::string, Polygon2>> contours;
     std::vector<Polygon2> measured;
     for (std::size_t c = 0; c < slice.contours.size(); ++c) {
       const auto& contour = slice.contours[c];
       if (!in_group(contour.structure)) continue;
-      const std::string cat = at + ", contour " + std::to_string(c) + " (" + contour.structure + ")";
+      const std::string cat =
+          at + ", contour " + std::to_string(c) + " (" + contour.structure + ")";
       std::vector<Vector3d> patient;
       for (const auto& px : contour.points_px) {
         if (!px.allFinite()) throw InvalidInputError(cat + ": a point is not finite");
@@ -69,9 +70,10 @@ ContourStack build_stack(const Frame& frame, const StructureGroup& group, const 
       }
       const double cosang = std::abs(slice.geometry.normal().dot(stack.normal));
       if (cosang < cos_tol)
-        throw InvalidInputError(at + ": slice is not parallel to the short-axis stack (" +
-                                std::to_string(std::acos(std::min(1.0, cosang)) * 180 / std::numbers::pi) +
-                                " deg from its normal)");
+        throw InvalidInputError(
+            at + ": slice is not parallel to the short-axis stack (" +
+            std::to_string(std::acos(std::min(1.0, cosang)) * 180 / std::numbers::pi) +
+            " deg from its normal)");
       Polygon2 poly;
       for (const auto& p : patient) {
         const Vector3d d = p - stack.origin;
@@ -82,15 +84,18 @@ ContourStack build_stack(const Frame& frame, const StructureGroup& group, const 
       const auto [i, j] = find_self_intersection(poly);
       if (i >= 0) {
         if (!params.repair_self_intersections)
-          throw InvalidInputError(cat + ": the contour intersects itself (edges " + std::to_string(i) + " and " +
-                                  std::to_string(j) + ")");
+          throw InvalidInputError(cat + ": the contour intersects itself (edges " +
+                                  std::to_string(i) + " and " + std::to_string(j) + ")");
         poly = outline_of_region(poly);
-        if (poly.size() < 3) throw InvalidInputError(cat + ": the self-intersecting contour encloses no region");
-        stack.warnings.push_back(cat + ": the contour intersects itself (edges " + std::to_string(i) + " and " +
-                                 std::to_string(j) + "); replaced by the outline of the region it encloses");
+        if (poly.size() < 3)
+          throw InvalidInputError(cat + ": the self-intersecting contour encloses no region");
+        stack.warnings.push_back(cat + ": the contour intersects itself (edges " +
+                                 std::to_string(i) + " and " + std::to_string(j) +
+                                 "); replaced by the outline of the region it encloses");
       }
       const double area = signed_area(poly);
-      if (std::abs(area) < 1e-6) throw InvalidInputError(cat + ": the contour encloses no area (collinear points)");
+      if (std::abs(area) < 1e-6)
+        throw InvalidInputError(cat + ": the contour encloses no area (collinear points)");
       if (area < 0) std::reverse(poly.begin(), poly.end());
       measured.push_back(poly);
       contours.emplace_back(contour.structure, resample_spacing(poly, params.resample_spacing_mm));
@@ -98,7 +103,8 @@ ContourStack build_stack(const Frame& frame, const StructureGroup& group, const 
     if (contours.empty()) continue;
     for (std::size_t a = 0; a < contours.size(); ++a)
       for (std::size_t b = a + 1; b < contours.size(); ++b)
-        if (contours[a].first == contours[b].first && regions_overlap(contours[a].second, contours[b].second))
+        if (contours[a].first == contours[b].first &&
+            regions_overlap(contours[a].second, contours[b].second))
           throw InvalidInputError(at + ": two overlapping " + contours[a].first +
                                   " contours on one slice (one region per structure is expected)");
     // Position along the normal from the slice's own geometry (all points lie in its plane).
@@ -113,9 +119,9 @@ ContourStack build_stack(const Frame& frame, const StructureGroup& group, const 
             [](const StackLayer& a, const StackLayer& b) { return a.position_mm < b.position_mm; });
   for (std::size_t k = 1; k < stack.layers.size(); ++k)
     if (stack.layers[k].position_mm - stack.layers[k - 1].position_mm < 1e-3)
-      throw InvalidInputError("'" + source + "': frame " + std::to_string(frame.index) + ": slices '" +
-                              stack.layers[k - 1].slice_id + "' and '" + stack.layers[k].slice_id +
-                              "' lie in the same plane");
+      throw InvalidInputError("'" + source + "': frame " + std::to_string(frame.index) +
+                              ": slices '" + stack.layers[k - 1].slice_id + "' and '" +
+                              stack.layers[k].slice_id + "' lie in the same plane");
   return stack;
 }
 
@@ -133,7 +139,8 @@ void read_json(const nlohmann::json& j, GroupingParams& p, const std::string& w)
     require_known_keys(g, {"name", "structures"}, w + ".groups");
     read_field(g, "name", sg.name, w + ".groups");
     read_field(g, "structures", sg.structures, w + ".groups");
-    if (sg.structures.empty()) throw InvalidInputError(w + ": group '" + sg.name + "' has no structures");
+    if (sg.structures.empty())
+      throw InvalidInputError(w + ": group '" + sg.name + "' has no structures");
     p.groups.push_back(sg);
   }
 }

@@ -24,11 +24,13 @@ inline SurfaceMesh to_surface_mesh(const TriangleMesh& m, const std::string& wha
               static_cast<SurfaceMesh::size_type>(m.triangles.size()));
   std::vector<SurfaceMesh::Vertex_index> v;
   v.reserve(m.vertices.size());
-  for (const auto& p : m.vertices) v.push_back(out.add_vertex(Kernel::Point_3(p.x(), p.y(), p.z())));
+  for (const auto& p : m.vertices)
+    v.push_back(out.add_vertex(Kernel::Point_3(p.x(), p.y(), p.z())));
   for (const auto& t : m.triangles)
-    if (out.add_face(v[static_cast<std::size_t>(t[0])], v[static_cast<std::size_t>(t[1])], v[static_cast<std::size_t>(t[2])]) ==
-        SurfaceMesh::null_face())
-      throw AlgorithmError(what + ": the mesh is not a valid 2-manifold (a face could not be added)");
+    if (out.add_face(v[static_cast<std::size_t>(t[0])], v[static_cast<std::size_t>(t[1])],
+                     v[static_cast<std::size_t>(t[2])]) == SurfaceMesh::null_face())
+      throw AlgorithmError(what +
+                           ": the mesh is not a valid 2-manifold (a face could not be added)");
   return out;
 }
 

@@ -13,8 +13,8 @@
 #include "metrics/core/errors.h"
 
 namespace rvbench::recon {
-using Eigen::Vector3d;
 using detail::SurfaceMesh;
+using Eigen::Vector3d;
 using V = SurfaceMesh::Vertex_index;
 using H = SurfaceMesh::Halfedge_index;
 using F = SurfaceMesh::Face_index;
@@ -41,7 +41,8 @@ double min_angle_deg(const Vector3d& a, const Vector3d& b, const Vector3d& c) {
 std::optional<Vector3d> normal(const Vector3d& a, const Vector3d& b, const Vector3d& c) {
   const Vector3d n = (b - a).cross(c - a);
   const double len = n.norm();
-  const double scale = std::max({(b - a).squaredNorm(), (c - a).squaredNorm(), (c - b).squaredNorm()});
+  const double scale =
+      std::max({(b - a).squaredNorm(), (c - a).squaredNorm(), (c - b).squaredNorm()});
   if (!(len > 1e-12 * scale) || !(scale > 0)) return std::nullopt;
   return n / len;
 }
@@ -89,27 +90,30 @@ double distance_to(const Vector3d& x, const std::vector<Tri>& tris) {
   using K = detail::Kernel;
   double d2 = std::numeric_limits<double>::infinity();
   for (const Tri& t : tris)
-    d2 = std::min(d2, CGAL::squared_distance(K::Point_3(x.x(), x.y(), x.z()),
-                                             K::Triangle_3(K::Point_3(t[0].x(), t[0].y(), t[0].z()),
-                                                           K::Point_3(t[1].x(), t[1].y(), t[1].z()),
-                                                           K::Point_3(t[2].x(), t[2].y(), t[2].z()))));
+    d2 = std::min(d2,
+                  CGAL::squared_distance(K::Point_3(x.x(), x.y(), x.z()),
+                                         K::Triangle_3(K::Point_3(t[0].x(), t[0].y(), t[0].z()),
+                                                       K::Point_3(t[1].x(), t[1].y(), t[1].z()),
+                                                       K::Point_3(t[2].x(), t[2].y(), t[2].z()))));
   return std::sqrt(d2);
 }
 
 // A proposed operation and the smallest angle of the faces it leaves.
 struct Op {
   enum Kind { None, Flip, Collapse, Remove, Move, Spike, Excise, ExciseCollapse } kind = None;
-  H h;               // Flip: the edge; Collapse: the edge (source u, target v); Remove, Move: a halfedge into the vertex
-  Vector3d p;        // Collapse: the merged vertex's position; Move: the new position
-  double score = -1; // smallest angle afterwards (degrees)
-  std::vector<F> faces{};  // Excise: the tip's faces
-  std::array<V, 3> cycle{};  // Excise: the new face, in the tip's orientation
+  H h;  // Flip: the edge; Collapse: the edge (source u, target v); Remove, Move: a halfedge into
+        // the vertex
+  Vector3d p;                   // Collapse: the merged vertex's position; Move: the new position
+  double score = -1;            // smallest angle afterwards (degrees)
+  std::vector<F> faces{};       // Excise: the tip's faces
+  std::array<V, 3> cycle{};     // Excise: the new face, in the tip's orientation
   std::array<V, 2> collapse{};  // ExciseCollapse: the new face's edge collapsed to p
 };
 
 class Cleaner {
  public:
-  Cleaner(SurfaceMesh& m, const LowAngleCleanupParams& p, bool push_caps) : m_(m), p_(p), push_caps_(push_caps) {}
+  Cleaner(SurfaceMesh& m, const LowAngleCleanupParams& p, bool push_caps)
+      : m_(m), p_(p), push_caps_(push_caps) {}
 
   // The best operation on face f: the one whose faces afterwards have the
   // largest smallest angle, if that beats the faces it replaces.
@@ -129,7 +133,8 @@ class Cleaner {
   void apply(const Op& op, std::unordered_set<std::uint32_t>& touched, LowAngleCleanupResult& r) {
     if (op.kind == Op::Flip) {
       const H h = op.h, o = m_.opposite(op.h);
-      for (V v : {m_.source(h), m_.target(h), m_.target(m_.next(h)), m_.target(m_.next(o))}) touched.insert(v.idx());
+      for (V v : {m_.source(h), m_.target(h), m_.target(m_.next(h)), m_.target(m_.next(o))})
+        touched.insert(v.idx());
       CGAL::Euler::flip_edge(h, m_);
       ++r.flips;
     } else if (op.kind == Op::Collapse) {
@@ -146,12 +151,14 @@ class Cleaner {
       for (V v : op.cycle) touched.insert(v.idx());
       for (F g : op.faces) CGAL::Euler::remove_face(m_.halfedge(g), m_);
       const F added = CGAL::Euler::add_face(op.cycle, m_);
-      if (added == SurfaceMesh::null_face()) throw AlgorithmError("low-angle cleanup: a tip excision could not close its hole");
+      if (added == SurfaceMesh::null_face())
+        throw AlgorithmError("low-angle cleanup: a tip excision could not close its hole");
       ++r.tips_excised;
       if (op.kind == Op::ExciseCollapse) {
         const auto [h, found] = CGAL::halfedge(op.collapse[0], op.collapse[1], m_);
         if (!found || !CGAL::Euler::does_satisfy_link_condition(m_.edge(h), m_))
-          throw AlgorithmError("low-angle cleanup: a tip excision left an edge that cannot collapse");
+          throw AlgorithmError(
+              "low-angle cleanup: a tip excision left an edge that cannot collapse");
         const V kept = CGAL::Euler::collapse_edge(m_.edge(h), m_);
         m_.point(kept) = detail::Kernel::Point_3(op.p.x(), op.p.y(), op.p.z());
         touched.insert(kept.idx());
@@ -187,8 +194,10 @@ class Cleaner {
   // The faces of `ring` (but skip1 and skip2) with corners u and v moved to
   // P: their smallest angle, or nullopt when one turns its normal by more
   // than max_normal_change_deg against its reference normal.
-  std::optional<double> merged_score(const std::vector<F>& ring, V u, V v, const Vector3d& P, const Vector3d& ring_normal,
-                                     F skip1 = SurfaceMesh::null_face(), F skip2 = SurfaceMesh::null_face()) const {
+  std::optional<double> merged_score(const std::vector<F>& ring, V u, V v, const Vector3d& P,
+                                     const Vector3d& ring_normal,
+                                     F skip1 = SurfaceMesh::null_face(),
+                                     F skip2 = SurfaceMesh::null_face()) const {
     double score = 180;
     for (F g : ring) {
       if (g == skip1 || g == skip2) continue;
@@ -197,7 +206,8 @@ class Cleaner {
       for (std::size_t k = 0; k < 3; ++k) q[k] = (cs[k] == u || cs[k] == v) ? P : pos(m_, cs[k]);
       const auto n_new = normal(q[0], q[1], q[2]);
       const auto n_old = reference_normal(g, ring_normal);
-      if (!n_new || !n_old || angle_between_deg(*n_new, *n_old) > p_.max_normal_change_deg) return std::nullopt;
+      if (!n_new || !n_old || angle_between_deg(*n_new, *n_old) > p_.max_normal_change_deg)
+        return std::nullopt;
       score = std::min(score, min_angle_deg(q[0], q[1], q[2]));
     }
     return score;
@@ -209,7 +219,8 @@ class Cleaner {
     double largest = -1;
     for (int k = 0; k < 3; ++k, h = m_.next(h)) {
       // The angle at the corner opposite h.
-      const Vector3d c = pos(m_, m_.target(m_.next(h))), a = pos(m_, m_.source(h)), b = pos(m_, m_.target(h));
+      const Vector3d c = pos(m_, m_.target(m_.next(h))), a = pos(m_, m_.source(h)),
+                     b = pos(m_, m_.target(h));
       const Vector3d u = a - c, w = b - c;
       const double ang = std::acos(std::clamp(u.dot(w) / (u.norm() * w.norm()), -1.0, 1.0));
       if (ang > largest) {
@@ -219,7 +230,8 @@ class Cleaner {
     }
     const H o = m_.opposite(pick);
     if (m_.is_border(o)) return;
-    const V s = m_.source(pick), t = m_.target(pick), c = m_.target(m_.next(pick)), d = m_.target(m_.next(o));
+    const V s = m_.source(pick), t = m_.target(pick), c = m_.target(m_.next(pick)),
+            d = m_.target(m_.next(o));
     if (c == d || CGAL::halfedge(c, d, m_).second) return;
     if (m_.degree(s) <= 3 || m_.degree(t) <= 3) return;
     const Vector3d S = pos(m_, s), T = pos(m_, t), C = pos(m_, c), D = pos(m_, d);
@@ -262,13 +274,15 @@ class Cleaner {
     std::vector<F> ring;
     for (V x : {u, v})
       for (F g : CGAL::faces_around_target(m_.halfedge(x), m_))
-        if (g != SurfaceMesh::null_face() && std::find(ring.begin(), ring.end(), g) == ring.end()) ring.push_back(g);
+        if (g != SurfaceMesh::null_face() && std::find(ring.begin(), ring.end(), g) == ring.end())
+          ring.push_back(g);
     const double old_min = ring_min_angle(ring);
     const Vector3d U = pos(m_, u), Vv = pos(m_, v);
     const Vector3d nu = vertex_normal(m_, u), nv = vertex_normal(m_, v);
     const Vector3d ring_normal = area_normal(ring);
     for (const Vector3d& P : {U, Vv, Vector3d(0.5 * (U + Vv))}) {
-      if (std::abs((P - U).dot(nu)) > p_.max_surface_offset_mm || std::abs((P - Vv).dot(nv)) > p_.max_surface_offset_mm)
+      if (std::abs((P - U).dot(nu)) > p_.max_surface_offset_mm ||
+          std::abs((P - Vv).dot(nv)) > p_.max_surface_offset_mm)
         continue;
       const auto score = merged_score(ring, u, v, P, ring_normal, m_.face(pick), m_.face(o));
       if (score && *score > old_min && *score > best.score) best = {Op::Collapse, pick, P, *score};
@@ -335,7 +349,8 @@ class Cleaner {
         if (!n_old || angle_between_deg(*n_new, *n_old) > p_.max_normal_change_deg) ok = false;
       }
       const double score = min_angle_deg(X, A, Y);
-      if (ok && score > old_min && score > best.score) best = {Op::Remove, m_.halfedge(w), Vector3d::Zero(), score};
+      if (ok && score > old_min && score > best.score)
+        best = {Op::Remove, m_.halfedge(w), Vector3d::Zero(), score};
     }
   }
 
@@ -366,7 +381,8 @@ class Cleaner {
       const Vector3d around = area_normal(fan->beyond);
       if (!(around.norm() > 0) || angle_between_deg(*n_new, around) > 90) continue;
       const double score = min_angle_deg(X, A, Y);
-      if (score > old_min && score > best.score) best = {Op::Spike, m_.halfedge(w), Vector3d::Zero(), score};
+      if (score > old_min && score > best.score)
+        best = {Op::Spike, m_.halfedge(w), Vector3d::Zero(), score};
     }
   }
 
@@ -422,10 +438,13 @@ class Cleaner {
         if (on_cycle(m_.source(h), m_.target(h)) && !in_tip.count(m_.face(m_.opposite(h)).idx())) {
           ++boundary;
           // The new face runs along the tip's halfedges: a -> b -> c.
-          if (m_.source(h) == c[0]) oriented = {c[0], m_.target(h), m_.target(h) == c[1] ? c[2] : c[1]};
+          if (m_.source(h) == c[0])
+            oriented = {c[0], m_.target(h), m_.target(h) == c[1] ? c[2] : c[1]};
         }
       }
-    if (boundary != 3 || static_cast<long>(verts.size()) - static_cast<long>(edges.size()) + static_cast<long>(tip.size()) != 1)
+    if (boundary != 3 || static_cast<long>(verts.size()) - static_cast<long>(edges.size()) +
+                                 static_cast<long>(tip.size()) !=
+                             1)
       return;
     const Vector3d A = pos(m_, oriented[0]), B = pos(m_, oriented[1]), C = pos(m_, oriented[2]);
     // The volume between the tip and the new face (divergence theorem).
@@ -444,7 +463,8 @@ class Cleaner {
     const auto n_new = normal(A, B, C);
     const Vector3d around = area_normal(beyond);
     const double score = min_angle_deg(A, B, C);
-    if (n_new && around.norm() > 0 && angle_between_deg(*n_new, around) <= 90 && score > old_min && score > best.score) {
+    if (n_new && around.norm() > 0 && angle_between_deg(*n_new, around) <= 90 && score > old_min &&
+        score > best.score) {
       best = {Op::Excise, H(), Vector3d::Zero(), score};
       best.faces = tip;
       best.cycle = oriented;
@@ -456,20 +476,26 @@ class Cleaner {
   // The new face of a tip excision is often a needle itself (the cycle has
   // the short edge that the link condition kept from collapsing): excise,
   // then collapse the new face's shortest edge, evaluated as one operation.
-  void consider_tip_collapse(const std::vector<F>& tip, const std::unordered_set<std::uint32_t>& in_tip,
-                             const std::unordered_set<std::uint32_t>& tip_verts, const std::array<V, 3>& c,
-                             double old_min, Op& best) const {
+  void consider_tip_collapse(const std::vector<F>& tip,
+                             const std::unordered_set<std::uint32_t>& in_tip,
+                             const std::unordered_set<std::uint32_t>& tip_verts,
+                             const std::array<V, 3>& c, double old_min, Op& best) const {
     int k = 0;
     double shortest = std::numeric_limits<double>::infinity();
     for (int i = 0; i < 3; ++i) {
-      const double len = (pos(m_, c[static_cast<std::size_t>((i + 1) % 3)]) - pos(m_, c[static_cast<std::size_t>(i)])).norm();
+      const double len = (pos(m_, c[static_cast<std::size_t>((i + 1) % 3)]) -
+                          pos(m_, c[static_cast<std::size_t>(i)]))
+                             .norm();
       if (len < shortest) {
         shortest = len;
         k = i;
       }
     }
-    const V a = c[static_cast<std::size_t>(k)], b = c[static_cast<std::size_t>((k + 1) % 3)], w = c[static_cast<std::size_t>((k + 2) % 3)];
-    auto interior = [&](V x) { return tip_verts.count(x.idx()) && x != c[0] && x != c[1] && x != c[2]; };
+    const V a = c[static_cast<std::size_t>(k)], b = c[static_cast<std::size_t>((k + 1) % 3)],
+            w = c[static_cast<std::size_t>((k + 2) % 3)];
+    auto interior = [&](V x) {
+      return tip_verts.count(x.idx()) && x != c[0] && x != c[1] && x != c[2];
+    };
     // The face outside the tip across a -> b: its third vertex x.
     const auto [ab, found] = CGAL::halfedge(a, b, m_);
     if (!found) return;
@@ -508,7 +534,8 @@ class Cleaner {
     const Vector3d ring_normal = area_normal(normal_ring);
     const Vector3d Pa = pos(m_, a), Pb = pos(m_, b);
     for (const Vector3d& P : {Pa, Pb, Vector3d(0.5 * (Pa + Pb))}) {
-      if (std::abs((P - Pa).dot(ring_normal)) > p_.max_surface_offset_mm || std::abs((P - Pb).dot(ring_normal)) > p_.max_surface_offset_mm)
+      if (std::abs((P - Pa).dot(ring_normal)) > p_.max_surface_offset_mm ||
+          std::abs((P - Pb).dot(ring_normal)) > p_.max_surface_offset_mm)
         continue;
       const auto score = merged_score(ring, a, b, P, ring_normal);
       if (score && *score > before && *score > best.score) {
@@ -534,8 +561,8 @@ class Cleaner {
   // max_surface_offset_mm of the faces it leaves, no face turned by more
   // than max_normal_change_deg; taken when the smallest angle afterwards
   // beats the ring's and the best so far.
-  void consider_move_to(V w, const std::vector<F>& ring, const Vector3d& ring_normal, double old_min,
-                        const Vector3d& P, Op& best) const {
+  void consider_move_to(V w, const std::vector<F>& ring, const Vector3d& ring_normal,
+                        double old_min, const Vector3d& P, Op& best) const {
     // Distance from P to the faces it leaves: how far the surface moves.
     std::vector<Tri> old;
     for (F g : ring) old.push_back(face_points(m_, g));
@@ -544,7 +571,9 @@ class Cleaner {
     for (F g : ring) {
       auto cs = corners(m_, g);
       std::array<Vector3d, 3> q;
-      for (int j = 0; j < 3; ++j) q[static_cast<std::size_t>(j)] = cs[static_cast<std::size_t>(j)] == w ? P : pos(m_, cs[static_cast<std::size_t>(j)]);
+      for (int j = 0; j < 3; ++j)
+        q[static_cast<std::size_t>(j)] =
+            cs[static_cast<std::size_t>(j)] == w ? P : pos(m_, cs[static_cast<std::size_t>(j)]);
       const auto n_new = normal(q[0], q[1], q[2]), n_old = reference_normal(g, ring_normal);
       if (!n_new || !n_old || angle_between_deg(*n_new, *n_old) > p_.max_normal_change_deg) return;
       score = std::min(score, min_angle_deg(q[0], q[1], q[2]));
@@ -567,13 +596,15 @@ class Cleaner {
       if (ring.empty()) return;
       if (ring.size() < 3) continue;
       Vector3d centroid = Vector3d::Zero();
-      for (H g : CGAL::halfedges_around_target(m_.halfedge(w), m_)) centroid += pos(m_, m_.source(g));
+      for (H g : CGAL::halfedges_around_target(m_.halfedge(w), m_))
+        centroid += pos(m_, m_.source(g));
       centroid /= static_cast<double>(ring.size());
       const Vector3d W = pos(m_, w), n = vertex_normal(m_, w);
       const Vector3d step = (centroid - W) - (centroid - W).dot(n) * n;
       const Vector3d ring_normal = area_normal(ring);
       const double old_min = ring_min_angle(ring);
-      for (double t : {1.0, 0.5}) consider_move_to(w, ring, ring_normal, old_min, W + t * step, best);
+      for (double t : {1.0, 0.5})
+        consider_move_to(w, ring, ring_normal, old_min, W + t * step, best);
     }
   }
 
@@ -602,7 +633,8 @@ class Cleaner {
       if (ring.size() < 3) return;
       const Vector3d d = (W - foot) / h, ring_normal = area_normal(ring);
       const double old_min = ring_min_angle(ring);
-      for (double t : {0.25, 0.5, 1.0, 2.0}) consider_move_to(w, ring, ring_normal, old_min, W + t * h * d, best);
+      for (double t : {0.25, 0.5, 1.0, 2.0})
+        consider_move_to(w, ring, ring_normal, old_min, W + t * h * d, best);
       return;
     }
   }
@@ -615,7 +647,8 @@ class Cleaner {
 int count_below(const TriangleMesh& mesh, double deg) {
   int n = 0;
   for (const auto& t : mesh.triangles)
-    n += min_angle_deg(mesh.vertices[static_cast<std::size_t>(t[0])], mesh.vertices[static_cast<std::size_t>(t[1])],
+    n += min_angle_deg(mesh.vertices[static_cast<std::size_t>(t[0])],
+                       mesh.vertices[static_cast<std::size_t>(t[1])],
                        mesh.vertices[static_cast<std::size_t>(t[2])]) < deg;
   return n;
 }
@@ -623,8 +656,8 @@ int count_below(const TriangleMesh& mesh, double deg) {
 
 namespace {
 // One run of the edits with p's limits (parameters checked).
-LowAngleCleanupResult cleanup_once(const TriangleMesh& mesh, const MeshValidity& input_validity, const LowAngleCleanupParams& p,
-                                   bool push_caps = false) {
+LowAngleCleanupResult cleanup_once(const TriangleMesh& mesh, const MeshValidity& input_validity,
+                                   const LowAngleCleanupParams& p, bool push_caps = false) {
   LowAngleCleanupResult r;
   r.mesh = mesh;
   r.validity = input_validity;
@@ -683,27 +716,35 @@ LowAngleCleanupResult cleanup_once(const TriangleMesh& mesh, const MeshValidity&
     }
     // Only intersections are local; anything else (which local edits with
     // the link condition should not produce) ends the attempts.
-    if (pairs.empty() || !(v.closed() && v.manifold() && v.oriented() && v.outward && v.degenerate_faces == 0)) break;
+    if (pairs.empty() ||
+        !(v.closed() && v.manifold() && v.oriented() && v.outward && v.degenerate_faces == 0))
+      break;
     for (const auto& [f, g] : pairs)
       for (int face : {f, g})
-        for (int c : out.triangles[static_cast<std::size_t>(face)]) keep_out.push_back(out.vertices[static_cast<std::size_t>(c)]);
+        for (int c : out.triangles[static_cast<std::size_t>(face)])
+          keep_out.push_back(out.vertices[static_cast<std::size_t>(c)]);
   }
   r.reverted = true;
   return r;
 }
 }  // namespace
 
-LowAngleCleanupResult improve_low_angle_triangles(const TriangleMesh& mesh, const MeshValidity& input_validity,
+LowAngleCleanupResult improve_low_angle_triangles(const TriangleMesh& mesh,
+                                                  const MeshValidity& input_validity,
                                                   const LowAngleCleanupParams& p) {
-  if (!(p.min_angle_deg > 0 && p.min_angle_deg < 60)) throw InvalidInputError("low-angle cleanup: min_angle_deg must be in (0, 60)");
+  if (!(p.min_angle_deg > 0 && p.min_angle_deg < 60))
+    throw InvalidInputError("low-angle cleanup: min_angle_deg must be in (0, 60)");
   if (!(p.max_normal_change_deg > 0 && p.max_normal_change_deg <= 90) ||
       !std::all_of(p.retry_normal_change_deg.begin(), p.retry_normal_change_deg.end(),
                    [](double n) { return n >= 0 && n <= 90; }) ||
       !(p.retry_spike_volume_mm3 >= 0) || !(p.retry_surface_offset_mm >= 0) ||
-      !(p.max_surface_offset_mm >= 0) || p.max_passes < 0 || !(p.spike_angle_sum_deg >= 0 && p.spike_angle_sum_deg <= 360) ||
+      !(p.max_surface_offset_mm >= 0) || p.max_passes < 0 ||
+      !(p.spike_angle_sum_deg >= 0 && p.spike_angle_sum_deg <= 360) ||
       !(p.max_spike_volume_mm3 >= 0) || p.max_tip_faces < 0)
     throw InvalidInputError("low-angle cleanup: parameters out of range");
-  if (!input_validity.valid()) throw InvalidInputError("low-angle cleanup: the input mesh is not valid (" + input_validity.summary() + ")");
+  if (!input_validity.valid())
+    throw InvalidInputError("low-angle cleanup: the input mesh is not valid (" +
+                            input_validity.summary() + ")");
   LowAngleCleanupResult r = cleanup_once(mesh, input_validity, p);
   // What a run left, once more from its result with wider limits: the
   // normal limit step by step, then also the spike volume, then also the
@@ -744,6 +785,5 @@ LowAngleCleanupResult improve_low_angle_triangles(const TriangleMesh& mesh, cons
   }
   return r;
 }
-
 
 }  // namespace rvbench::recon

@@ -1,12 +1,14 @@
 // CGAL Polygon Mesh Processing: isotropic remeshing and boolean union.
+#include "recon/surface/remeshing.h"
+
 #include <CGAL/Polygon_mesh_processing/corefinement.h>
 #include <CGAL/Polygon_mesh_processing/remesh.h>
 #include <CGAL/Polygon_mesh_processing/tangential_relaxation.h>
+
 #include <boost/property_map/function_property_map.hpp>
 
 #include "cgal_surface_mesh.h"
 #include "metrics/core/errors.h"
-#include "recon/surface/remeshing.h"
 
 namespace rvbench::recon {
 namespace PMP = CGAL::Polygon_mesh_processing;
@@ -15,8 +17,9 @@ using detail::from_surface_mesh;
 using detail::to_surface_mesh;
 using Mesh = detail::SurfaceMesh;
 
-TriangleMesh isotropic_remesh(const TriangleMesh& mesh, const RemeshParams& p, const std::vector<std::uint8_t>& kept,
-                              double kept_target_mm, std::vector<std::uint8_t>* from_kept) {
+TriangleMesh isotropic_remesh(const TriangleMesh& mesh, const RemeshParams& p,
+                              const std::vector<std::uint8_t>& kept, double kept_target_mm,
+                              std::vector<std::uint8_t>* from_kept) {
   if (from_kept) from_kept->clear();
   if (mesh.empty()) throw InvalidInputError("remeshing: empty mesh");
   if (!(p.target_edge_mm > 0)) throw InvalidInputError("remeshing: target_edge_mm must be > 0");
@@ -31,9 +34,14 @@ TriangleMesh isotropic_remesh(const TriangleMesh& mesh, const RemeshParams& p, c
   bool any_remeshed = false;
   // Surface_mesh numbers faces in insertion order: face f is triangle f.
   for (auto f : m.faces()) {
-    const std::uint8_t k = kept.empty() ? 0 : kept[static_cast<std::size_t>(static_cast<Mesh::size_type>(f))];
-    if (k != 0) patch[f] = k == 2 ? 2 : k == 3 ? 3 : 1;  // 2: kept and never refined; 3: refined at half the kept target
-    else any_remeshed = true;
+    const std::uint8_t k =
+        kept.empty() ? 0 : kept[static_cast<std::size_t>(static_cast<Mesh::size_type>(f))];
+    if (k != 0)
+      patch[f] = k == 2   ? 2
+                 : k == 3 ? 3
+                          : 1;  // 2: kept and never refined; 3: refined at half the kept target
+    else
+      any_remeshed = true;
   }
   // CGAL 5.5 builds an AABB tree of the input for projection unless a
   // projection functor is given, even with do_project(false); the tree was
@@ -71,18 +79,22 @@ TriangleMesh isotropic_remesh(const TriangleMesh& mesh, const RemeshParams& p, c
         if (e.idx() >= m.num_edges()) return true;  // the null edge of issue #7345
         const auto h = m.halfedge(e);
         const auto o = m.opposite(h);
-        return m.face(h) == Mesh::null_face() || m.face(o) == Mesh::null_face() || remeshed(h) != remeshed(o);
+        return m.face(h) == Mesh::null_face() || m.face(o) == Mesh::null_face() ||
+               remeshed(h) != remeshed(o);
       };
       auto vertex_constrained = [&](Mesh::Vertex_index v) {
         for (auto h : CGAL::halfedges_around_target(v, m))
           if (remeshed(h) || remeshed(m.opposite(h))) return false;
         return true;
       };
-      PMP::tangential_relaxation(m.vertices(), m,
-                                 CGAL::parameters::number_of_iterations(static_cast<unsigned>(relaxation_steps))
-                                     .edge_is_constrained_map(boost::make_function_property_map<Mesh::Edge_index>(edge_constrained))
-                                     .vertex_is_constrained_map(boost::make_function_property_map<Mesh::Vertex_index>(vertex_constrained))
-                                     .relax_constraints(false));
+      PMP::tangential_relaxation(
+          m.vertices(), m,
+          CGAL::parameters::number_of_iterations(static_cast<unsigned>(relaxation_steps))
+              .edge_is_constrained_map(
+                  boost::make_function_property_map<Mesh::Edge_index>(edge_constrained))
+              .vertex_is_constrained_map(
+                  boost::make_function_property_map<Mesh::Vertex_index>(vertex_constrained))
+              .relax_constraints(false));
     }
   };
   if (any_remeshed) run(0, p.target_edge_mm, p.relaxation_steps);
@@ -96,7 +108,8 @@ TriangleMesh isotropic_remesh(const TriangleMesh& mesh, const RemeshParams& p, c
   }
   m.collect_garbage();
   if (!from_kept) return from_surface_mesh(m);
-  return from_surface_mesh(m, [&](Mesh::Face_index f) { from_kept->push_back(patch[f] != 0 ? 1 : 0); });
+  return from_surface_mesh(
+      m, [&](Mesh::Face_index f) { from_kept->push_back(patch[f] != 0 ? 1 : 0); });
 }
 
 TriangleMesh mesh_union(const std::vector<TriangleMesh>& meshes) {
@@ -111,6 +124,5 @@ TriangleMesh mesh_union(const std::vector<TriangleMesh>& meshes) {
   }
   return from_surface_mesh(acc);
 }
-
 
 }  // namespace rvbench::recon

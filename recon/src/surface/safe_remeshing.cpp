@@ -13,7 +13,8 @@ using Eigen::Vector3d;
 namespace {
 // Faces of `out` that intersect others or are degenerate: where the pass
 // went wrong. `pairs`: its self-intersecting face pairs, from check_validity.
-std::vector<int> trouble_faces(const TriangleMesh& out, const std::vector<std::pair<int, int>>& pairs) {
+std::vector<int> trouble_faces(const TriangleMesh& out,
+                               const std::vector<std::pair<int, int>>& pairs) {
   std::vector<int> faces;
   for (const auto& [a, b] : pairs) {
     faces.push_back(a);
@@ -24,15 +25,18 @@ std::vector<int> trouble_faces(const TriangleMesh& out, const std::vector<std::p
 }
 
 // Faces of `mesh` with a vertex within `radius` of one of `points` (grid hash).
-std::vector<std::uint8_t> faces_near(const TriangleMesh& mesh, const std::vector<Vector3d>& points, double radius) {
+std::vector<std::uint8_t> faces_near(const TriangleMesh& mesh, const std::vector<Vector3d>& points,
+                                     double radius) {
   const double cell = radius;
   auto key = [cell](const Vector3d& x) {
-    const auto i = static_cast<long long>(std::floor(x.x() / cell)), j = static_cast<long long>(std::floor(x.y() / cell)),
+    const auto i = static_cast<long long>(std::floor(x.x() / cell)),
+               j = static_cast<long long>(std::floor(x.y() / cell)),
                k = static_cast<long long>(std::floor(x.z() / cell));
     return (i * 73856093LL) ^ (j * 19349663LL) ^ (k * 83492791LL);
   };
   std::unordered_map<long long, std::vector<int>> grid;
-  for (std::size_t i = 0; i < points.size(); ++i) grid[key(points[i])].push_back(static_cast<int>(i));
+  for (std::size_t i = 0; i < points.size(); ++i)
+    grid[key(points[i])].push_back(static_cast<int>(i));
   std::vector<std::uint8_t> near(mesh.vertices.size(), 0);
   for (std::size_t vi = 0; vi < mesh.vertices.size(); ++vi) {
     const Vector3d& x = mesh.vertices[vi];
@@ -64,8 +68,8 @@ struct Attempt {
   std::vector<std::uint8_t> from_kept;
 };
 
-Attempt attempt(const TriangleMesh& mesh, const RemeshParams& p, const std::vector<std::uint8_t>& kept,
-                double kept_target_mm) {
+Attempt attempt(const TriangleMesh& mesh, const RemeshParams& p,
+                const std::vector<std::uint8_t>& kept, double kept_target_mm) {
   Attempt a;
   try {
     a.out = isotropic_remesh(mesh, p, kept, kept_target_mm, &a.from_kept);
@@ -78,7 +82,8 @@ Attempt attempt(const TriangleMesh& mesh, const RemeshParams& p, const std::vect
 }
 }  // namespace
 
-SafeRemeshResult isotropic_remesh_intersection_free(const TriangleMesh& mesh, const RemeshParams& p, int max_rounds) {
+SafeRemeshResult isotropic_remesh_intersection_free(const TriangleMesh& mesh, const RemeshParams& p,
+                                                    int max_rounds) {
   if (max_rounds < 1) throw InvalidInputError("remeshing: max_rounds must be >= 1");
   SafeRemeshResult r;
   std::vector<std::uint8_t> kept(mesh.triangles.size(), 0);
@@ -108,7 +113,8 @@ SafeRemeshResult isotropic_remesh_intersection_free(const TriangleMesh& mesh, co
         if (!a.ran) break;
         for (int f : trouble_faces(a.out, a.pairs))
           if (a.from_kept[static_cast<std::size_t>(f)])
-            for (int vtx : a.out.triangles[static_cast<std::size_t>(f)]) bad_refined.push_back(a.out.vertices[static_cast<std::size_t>(vtx)]);
+            for (int vtx : a.out.triangles[static_cast<std::size_t>(f)])
+              bad_refined.push_back(a.out.vertices[static_cast<std::size_t>(vtx)]);
         const auto near = faces_near(mesh, bad_refined, p.target_edge_mm);
         // Near a fold of the refined faces: a quarter of the target first,
         // then (a fold again) left unrefined.

@@ -1,12 +1,11 @@
+#include "recon/surface/smoothing.h"
+
 #include <algorithm>
 #include <span>
 #include <vector>
 
-
-
 #include "metrics/core/errors.h"
 #include "metrics/validity.h"
-#include "recon/surface/smoothing.h"
 
 namespace rvbench::recon {
 using Eigen::Vector3d;
@@ -86,17 +85,19 @@ void check_params(const HcSmoothingParams& p) {
 }
 }  // namespace
 
-void hc_laplacian_smooth(TriangleMesh& mesh, const HcSmoothingParams& p, const std::vector<std::uint8_t>& fixed) {
+void hc_laplacian_smooth(TriangleMesh& mesh, const HcSmoothingParams& p,
+                         const std::vector<std::uint8_t>& fixed) {
   check_params(p);
   if (!fixed.empty() && fixed.size() != mesh.vertices.size())
     throw InvalidInputError("HC smoothing: 'fixed' needs one entry per vertex");
   smooth(mesh, p, one_rings(mesh), fixed);
 }
 
-SafeSmoothingResult hc_smooth_intersection_free(TriangleMesh& mesh, const HcSmoothingParams& p, int freeze_rings,
-                                                int max_rounds) {
+SafeSmoothingResult hc_smooth_intersection_free(TriangleMesh& mesh, const HcSmoothingParams& p,
+                                                int freeze_rings, int max_rounds) {
   check_params(p);
-  if (freeze_rings < 0 || max_rounds < 1) throw InvalidInputError("HC smoothing: freeze_rings >= 0 and max_rounds >= 1");
+  if (freeze_rings < 0 || max_rounds < 1)
+    throw InvalidInputError("HC smoothing: freeze_rings >= 0 and max_rounds >= 1");
   SafeSmoothingResult r;
   if (p.iterations == 0 || mesh.empty()) return r;
   const auto nb = one_rings(mesh);
@@ -119,12 +120,16 @@ SafeSmoothingResult hc_smooth_intersection_free(TriangleMesh& mesh, const HcSmoo
       std::vector<int> changed;
       for (std::size_t f = 0; f < trial.triangles.size(); ++f) {
         for (int v : trial.triangles[f])
-          if (trial.vertices[static_cast<std::size_t>(v)] != previous.vertices[static_cast<std::size_t>(v)]) moved[f] = 1;
+          if (trial.vertices[static_cast<std::size_t>(v)] !=
+              previous.vertices[static_cast<std::size_t>(v)])
+            moved[f] = 1;
         if (moved[f]) changed.push_back(static_cast<int>(f));
       }
       std::vector<std::pair<int, int>> next;
       for (const auto& pr : pairs)
-        if (!moved[static_cast<std::size_t>(pr.first)] && !moved[static_cast<std::size_t>(pr.second)]) next.push_back(pr);
+        if (!moved[static_cast<std::size_t>(pr.first)] &&
+            !moved[static_cast<std::size_t>(pr.second)])
+          next.push_back(pr);
       if (!changed.empty()) {
         const auto near = self_intersecting_face_pairs_near(trial, changed);
         next.insert(next.end(), near.begin(), near.end());
@@ -167,6 +172,5 @@ SafeSmoothingResult hc_smooth_intersection_free(TriangleMesh& mesh, const HcSmoo
   r.frozen_vertices = static_cast<int>(std::count(fixed.begin(), fixed.end(), 1));
   return r;
 }
-
 
 }  // namespace rvbench::recon

@@ -18,6 +18,7 @@ struct ValidationParams {
 /// agreement table, accuracy and quality per configuration, and per-stage
 /// wall times. Written atomically. Throws InvalidInputError naming a folder
 /// that holds no study run (see write_report) and for an empty list.
-void write_validation_page(const std::vector<std::filesystem::path>& run_dirs, const ValidationParams& params = {});
+void write_validation_page(const std::vector<std::filesystem::path>& run_dirs,
+                           const ValidationParams& params = {});
 
 }  // namespace rvbench::reports

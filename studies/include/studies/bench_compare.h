@@ -18,15 +18,16 @@ struct BenchCompareParams {
 };
 
 struct BenchComparison {
-  std::string name;           ///< Benchmark name (aggregate runs: "name" of the median).
+  std::string name;  ///< Benchmark name (aggregate runs: "name" of the median).
   double old_ms = 0, new_ms = 0;
-  double ratio = 0;           ///< new / old.
-  std::string verdict;        ///< "slower", "faster", "same", "only old", "only new".
+  double ratio = 0;     ///< new / old.
+  std::string verdict;  ///< "slower", "faster", "same", "only old", "only new".
 };
 
 struct BenchComparisonReport {
   std::string old_context, new_context;  ///< Host, CPUs, MHz, build type, date of each file.
-  std::vector<BenchComparison> rows;     ///< In the order of the old file, then benchmarks only new has.
+  std::vector<BenchComparison>
+      rows;  ///< In the order of the old file, then benchmarks only new has.
   int slower = 0, faster = 0;
   /// The table printed by `rvbench bench compare`.
   std::string table() const;
@@ -36,7 +37,8 @@ struct BenchComparisonReport {
 /// repetitions, the "median" aggregate stands for a benchmark; otherwise its
 /// single iteration run. Throws InvalidInputError (naming the file) for a
 /// file that is not Google Benchmark JSON, and IoError when one cannot be read.
-BenchComparisonReport compare_benchmarks(const std::filesystem::path& old_json, const std::filesystem::path& new_json,
+BenchComparisonReport compare_benchmarks(const std::filesystem::path& old_json,
+                                         const std::filesystem::path& new_json,
                                          const BenchCompareParams& params = {});
 
 }  // namespace rvbench::studies

@@ -2,10 +2,9 @@
 // Regression gate: a study's results against a committed baseline under
 // per-metric rules.
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 namespace rvbench::studies {
 

@@ -42,11 +42,12 @@ struct Study {
   std::uint64_t seed = 1;
   std::vector<phantoms::Subject> subjects;  ///< Phantom studies.
   std::vector<Variant> variants;            ///< At least one for phantom studies.
-  std::vector<std::string> inputs;          ///< Real-input studies: contour files or biv-me folders.
+  std::vector<std::string> inputs;  ///< Real-input studies: contour files or biv-me folders.
   std::vector<Method> methods;
-  std::string reference = "truth";          ///< "truth" or a method name.
-  FrameSelection frames = FrameSelection::All;        ///< "frames": "all" or "ed-es".
-  SurfaceFrames surface_frames = SurfaceFrames::EdEs;  ///< "surface_frames": "ed-es", "all" or "none".
+  std::string reference = "truth";              ///< "truth" or a method name.
+  FrameSelection frames = FrameSelection::All;  ///< "frames": "all" or "ed-es".
+  SurfaceFrames surface_frames =
+      SurfaceFrames::EdEs;  ///< "surface_frames": "ed-es", "all" or "none".
   double surface_sample_spacing_mm = 1.0;
   nlohmann::json source;  ///< The study file as read.
 
@@ -64,7 +65,8 @@ struct StudyParseOptions {
 /// Parses and validates a study; every error (malformed file, unknown key,
 /// method kind or reference, unreachable input path, bad phantom parameter)
 /// is an InvalidInputError naming `where`, raised before any case runs.
-Study parse_study(const nlohmann::json& j, const std::string& where, const std::filesystem::path& base_dir = ".",
+Study parse_study(const nlohmann::json& j, const std::string& where,
+                  const std::filesystem::path& base_dir = ".",
                   const StudyParseOptions& options = {});
 Study read_study(const std::filesystem::path& path);
 
@@ -104,12 +106,14 @@ struct RunSummary {
 /// The same study gives the same files for any number of jobs. Throws
 /// InvalidInputError before any case runs when the folder holds another
 /// study, or cases of another build (see RunOptions::build_id).
-RunSummary run_study(const Study& study, const std::filesystem::path& out_dir, const RunOptions& options);
+RunSummary run_study(const Study& study, const std::filesystem::path& out_dir,
+                     const RunOptions& options);
 
 /// Collects the case files of one or more run folders (shards) into
 /// out_dir's results files. Throws InvalidInputError when they disagree
 /// on the study.
-void merge_results(const std::vector<std::filesystem::path>& run_dirs, const std::filesystem::path& out_dir);
+void merge_results(const std::vector<std::filesystem::path>& run_dirs,
+                   const std::filesystem::path& out_dir);
 
 /// Reads all case results of a run folder, sorted by key.
 std::vector<CaseResult> read_case_results(const std::filesystem::path& run_dir);
@@ -127,10 +131,11 @@ struct AgreementRow {
   std::string phase;  ///< "ED" or "ES"
   std::string method, against;
   bool computed = false;
-  std::string note;   ///< why not computed
+  std::string note;  ///< why not computed
   AgreementResult stats;
 };
-std::vector<AgreementRow> ed_es_rows(const std::vector<CaseResult>& results, const std::string& reference);
+std::vector<AgreementRow> ed_es_rows(const std::vector<CaseResult>& results,
+                                     const std::string& reference);
 
 /// The paper's ED/ES table: for ED and ES, each method against the
 /// reference (and against truth): n, mean and SD, Pearson r with exact p and

@@ -6,22 +6,22 @@
 #include <cstdio>
 #include <limits>
 #include <numbers>
-#include <unordered_map>
 #include <thread>
+#include <unordered_map>
 
 #include "metrics/core/errors.h"
 #include "metrics/validity.h"
+#include "phantom_series.h"
 #include "phantoms/phantom.h"
-#include "recon/contours/contour_io.h"
-#include "recon/points/cut_planes.h"
-#include "recon/cut/delaunay.h"
 #include "recon/baselines/disc_summation.h"
+#include "recon/contours/contour_io.h"
+#include "recon/cut/delaunay.h"
 #include "recon/cut/graph_cut.h"
-#include "recon/points/medial_axis.h"
 #include "recon/geometry/polygon.h"
+#include "recon/points/cut_planes.h"
+#include "recon/points/medial_axis.h"
 #include "recon/reconstruct.h"
 #include "recon/stack/stack.h"
-#include "phantom_series.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;

@@ -1,34 +1,34 @@
 // The JSON contour reader: the example loads; bad input is named precisely.
 #include <gtest/gtest.h>
 
-#include <nlohmann/json.hpp>
-
-#include "metrics/core/errors.h"
-#include "recon/contours/contour_io.h"
-#include "recon/baselines/disc_summation.h"
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <numbers>
-#include <unordered_map>
 #include <thread>
+#include <unordered_map>
+
+#include "metrics/core/errors.h"
 #include "metrics/validity.h"
+#include "phantom_series.h"
 #include "phantoms/phantom.h"
-#include "recon/points/cut_planes.h"
+#include "recon/baselines/disc_summation.h"
+#include "recon/contours/contour_io.h"
 #include "recon/cut/delaunay.h"
 #include "recon/cut/graph_cut.h"
-#include "recon/points/medial_axis.h"
 #include "recon/geometry/polygon.h"
+#include "recon/points/cut_planes.h"
+#include "recon/points/medial_axis.h"
 #include "recon/reconstruct.h"
 #include "recon/stack/stack.h"
-#include "phantom_series.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;
-using nlohmann::json;
 using Eigen::Vector2d;
 using Eigen::Vector3d;
+using nlohmann::json;
 namespace {
 json example() {
   return json::parse(R"({"format":"rvbench-contours","version":1,"frames":[{"index":3,"slices":[
@@ -48,11 +48,14 @@ std::string error_of(const json& doc) {
 }  // namespace
 
 TEST(ContourJson, ExampleFileLoads) {
-  const auto set = read_contours_json(std::string(RVBENCH_SOURCE_DIR) + "/recon/examples/two-slices.json");
+  const auto set =
+      read_contours_json(std::string(RVBENCH_SOURCE_DIR) + "/recon/examples/two-slices.json");
   ASSERT_EQ(set.frames.size(), 1u);
   ASSERT_EQ(set.frames[0].slices.size(), 2u);
   // Square of 40 x 40 pixels at 1.25 mm (columns) x 1.5 mm (rows): 50 x 60 mm.
-  EXPECT_DOUBLE_EQ(contour_area_mm2(set.frames[0].slices[0].contours[0], set.frames[0].slices[0].geometry), 3000.0);
+  EXPECT_DOUBLE_EQ(
+      contour_area_mm2(set.frames[0].slices[0].contours[0], set.frames[0].slices[0].geometry),
+      3000.0);
 }
 
 TEST(ContourJson, ValidDocumentParses) { EXPECT_EQ(error_of(example()), ""); }
@@ -68,16 +71,38 @@ TEST(ContourJson, ErrorsNameFileFrameSliceAndProblem) {
       {[](json& d) { d["version"] = 2; }, "unknown schema version 2"},
       {[](json& d) { d["format"] = "other"; }, "'format'"},
       {[](json& d) { d.erase("frames"); }, "missing field 'frames'"},
-      {[](json& d) { d["frames"][0]["slices"][0]["image_orientation_patient"] = {1, 0, 0, 1, 0, 0}; }, "parallel"},
-      {[](json& d) { d["frames"][0]["slices"][0]["image_orientation_patient"] = {1, 0, 0, 0.5, 0.5, 0}; }, "not unit length"},
-      {[](json& d) { d["frames"][0]["slices"][0]["image_orientation_patient"] = {1, 0, 0, 0.6, 0.8, 0}; }, "not orthogonal"},
-      {[](json& d) { d["frames"][0]["slices"][0]["pixel_spacing"] = {0, 1}; }, "PixelSpacing[0]"},
-      {[](json& d) { d["frames"][0]["slices"][0]["pixel_spacing"] = {1, -2}; }, "PixelSpacing[1]"},
-      {[](json& d) { d["frames"][0]["slices"][0]["pixel_spacing"] = "1.5"; }, "'pixel_spacing' must be an array"},
-      {[](json& d) { d["frames"][0]["slices"][0]["contours"][0]["points_px"] = {{0, 0}, {1, 1}}; }, "at least 3 points"},
-      {[](json& d) { d["frames"][0]["slices"][0]["contours"][0]["points_px"][1][0] = "x"; }, "must be a number"},
-      {[](json& d) { d["frames"][0]["slices"][0]["contours"][0].erase("structure"); }, "missing field 'structure'"},
-      {[](json& d) { d["frames"][0]["slices"].push_back(d["frames"][0]["slices"][0]); }, "appears twice"},
+      {[](json& d) {
+         d["frames"][0]["slices"][0]["image_orientation_patient"] = {1, 0, 0, 1, 0, 0};
+       },
+       "parallel"},
+      {[](json& d) {
+         d["frames"][0]["slices"][0]["image_orientation_patient"] = {1, 0, 0, 0.5, 0.5, 0};
+       },
+       "not unit length"},
+      {[](json& d) {
+         d["frames"][0]["slices"][0]["image_orientation_patient"] = {1, 0, 0, 0.6, 0.8, 0};
+       },
+       "not orthogonal"},
+      {[](json& d) {
+         d["frames"][0]["slices"][0]["pixel_spacing"] = {0, 1};
+       },
+       "PixelSpacing[0]"},
+      {[](json& d) {
+         d["frames"][0]["slices"][0]["pixel_spacing"] = {1, -2};
+       },
+       "PixelSpacing[1]"},
+      {[](json& d) { d["frames"][0]["slices"][0]["pixel_spacing"] = "1.5"; },
+       "'pixel_spacing' must be an array"},
+      {[](json& d) {
+         d["frames"][0]["slices"][0]["contours"][0]["points_px"] = {{0, 0}, {1, 1}};
+       },
+       "at least 3 points"},
+      {[](json& d) { d["frames"][0]["slices"][0]["contours"][0]["points_px"][1][0] = "x"; },
+       "must be a number"},
+      {[](json& d) { d["frames"][0]["slices"][0]["contours"][0].erase("structure"); },
+       "missing field 'structure'"},
+      {[](json& d) { d["frames"][0]["slices"].push_back(d["frames"][0]["slices"][0]); },
+       "appears twice"},
       {[](json& d) { d["frames"][0]["index"] = 1.5; }, "'index' must be an integer"},
   };
   (void)slice;
@@ -97,7 +122,9 @@ TEST(ContourJson, ErrorsNameFileFrameSliceAndProblem) {
 }
 
 TEST(ContourJson, NonFiniteAndTruncatedInputs) {
-  EXPECT_THROW(parse_contours_json("{\"format\": \"rvbench-contours\", \"version\": 1, \"fra", "t.json"), InvalidInputError);
+  EXPECT_THROW(
+      parse_contours_json("{\"format\": \"rvbench-contours\", \"version\": 1, \"fra", "t.json"),
+      InvalidInputError);
   // JSON has no NaN literal: a NaN in the text is a parse error, not a number.
   std::string text = example().dump();
   text.replace(text.find("1.25"), 4, "NaN");
@@ -118,7 +145,8 @@ TEST(RealData, EveryFrameOfBothBivmeCasesLoads) {
   for (const auto* name : {"bivme-patient1-dense", "bivme-patient1-sparse"}) {
     const auto set = read_contours(std::string(RVBENCH_SHARED_DATA) + "/" + name);
     EXPECT_EQ(set.frames.size(), 25u) << name;
-    for (const auto& f : set.frames) EXPECT_GE(frame_point_sets(set, f.index).size(), 1u) << name << " frame " << f.index;
+    for (const auto& f : set.frames)
+      EXPECT_GE(frame_point_sets(set, f.index).size(), 1u) << name << " frame " << f.index;
   }
   const auto dense = read_contours(std::string(RVBENCH_SHARED_DATA) + "/bivme-patient1-dense");
   int rv = 0;
@@ -152,6 +180,7 @@ TEST(RealData, RvContoursStoredInPiecesAreJoined) {
   const auto& frame = dense.frame(24);
   const auto stack = build_stack(frame, StructureGroup{"RV", {"RV"}}, dense.source);
   for (const auto& layer : stack.layers)
-    for (const auto& c : layer.contours) EXPECT_GT(std::abs(signed_area(c)), 300.0) << "layer at " << layer.position_mm;
+    for (const auto& c : layer.contours)
+      EXPECT_GT(std::abs(signed_area(c)), 300.0) << "layer at " << layer.position_mm;
   for (const auto& w : stack.warnings) EXPECT_EQ(w.find("slice-15'"), std::string::npos) << w;
 }

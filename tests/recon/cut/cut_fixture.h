@@ -5,11 +5,10 @@
 // frame (x, y in the slices, z along the normal) the union of
 // [-10, 10] x [-10, -2] and [-10, -2] x [-10, 10], for z in [0, 24]. It is
 // not convex: tets in its notch have all their corners on the contours.
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <string>
-
-#include <Eigen/Core>
 
 #include "recon/cut/cut_domain.h"
 #include "recon/cut/delaunay.h"
@@ -42,7 +41,8 @@ inline const PrismCut& prism_cut() {
       s.contours.push_back(contour);
       f.slices.push_back(s);
     }
-    const recon::ContourStack stack = recon::build_stack(f, recon::StructureGroup{"RV", {"RV"}}, "prism");
+    const recon::ContourStack stack =
+        recon::build_stack(f, recon::StructureGroup{"RV", {"RV"}}, "prism");
     recon::PointSetParams pp;
     pp.extrapolate = false;
     PrismCut out;

@@ -8,11 +8,11 @@
 #include "metrics/core/errors.h"
 #include "metrics/quality.h"
 #include "metrics/validity.h"
+#include "phantom_series.h"
 #include "phantoms/phantom.h"
 #include "recon/contours/contour_io.h"
 #include "recon/geometry/polygon.h"
 #include "recon/reconstruct.h"
-#include "phantom_series.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;
@@ -41,7 +41,8 @@ TEST(CutDomain, NearDuplicatePointsAreMergedInInputOrder) {
   copies = with(copies, n / 2, Vector3d(0, 0, 0.6 * tol));
   copies = with(copies, n / 2, Vector3d(0, 0, 1.2 * tol));
   const GraphCutResult merged = graph_cut_surface(copies, params);
-  const GraphCutResult expected = graph_cut_surface(with(original, n / 2, Vector3d(0, 0, 1.2 * tol)), params);
+  const GraphCutResult expected =
+      graph_cut_surface(with(original, n / 2, Vector3d(0, 0, 1.2 * tol)), params);
   EXPECT_TRUE(check_validity(merged.surface).valid());
   EXPECT_EQ(merged.tetrahedra, expected.tetrahedra);
   EXPECT_EQ(merged.surface.vertices, expected.surface.vertices);

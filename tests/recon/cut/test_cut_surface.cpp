@@ -50,12 +50,14 @@ TEST(CutSurface, OneTetInsideGivesItsFourFacesOutward) {
   const Vector3d& a = pts[static_cast<std::size_t>(q[0])];
   const double volume = std::abs((pts[static_cast<std::size_t>(q[1])] - a)
                                      .dot((pts[static_cast<std::size_t>(q[2])] - a)
-                                              .cross(pts[static_cast<std::size_t>(q[3])] - a))) / 6;
+                                              .cross(pts[static_cast<std::size_t>(q[3])] - a))) /
+                        6;
   EXPECT_NEAR(mesh_volume_ml(s), volume / 1000, 1e-15);  // positive: oriented outward
 }
 
 TEST(CutSurface, NoInsideTetIsAnError) {
   const auto pts = cube_points();
   const TetMesh mesh = delaunay_tetrahedralize(pts, DelaunayBackend::TetGen);
-  EXPECT_THROW(extract_cut_surface(mesh, std::vector<std::uint8_t>(mesh.tets.size(), 0), pts), AlgorithmError);
+  EXPECT_THROW(extract_cut_surface(mesh, std::vector<std::uint8_t>(mesh.tets.size(), 0), pts),
+               AlgorithmError);
 }

@@ -6,22 +6,22 @@
 #include <cstdio>
 #include <limits>
 #include <numbers>
-#include <unordered_map>
 #include <thread>
+#include <unordered_map>
 
 #include "metrics/core/errors.h"
 #include "metrics/validity.h"
+#include "phantom_series.h"
 #include "phantoms/phantom.h"
-#include "recon/contours/contour_io.h"
-#include "recon/points/cut_planes.h"
-#include "recon/cut/delaunay.h"
 #include "recon/baselines/disc_summation.h"
+#include "recon/contours/contour_io.h"
+#include "recon/cut/delaunay.h"
 #include "recon/cut/graph_cut.h"
-#include "recon/points/medial_axis.h"
 #include "recon/geometry/polygon.h"
+#include "recon/points/cut_planes.h"
+#include "recon/points/medial_axis.h"
 #include "recon/reconstruct.h"
 #include "recon/stack/stack.h"
-#include "phantom_series.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;
@@ -35,7 +35,8 @@ TEST(Delaunay, BackendsGiveTheSameLabellingProblem) {
   p.cut.backend = DelaunayBackend::Cgal;
   const auto b = reconstruct_frame(series.contours, 0, p);
   // Same points, same Delaunay (up to co-spherical ties): volumes agree closely.
-  EXPECT_NEAR(a.groups[0].volume_cut_ml, b.groups[0].volume_cut_ml, 0.002 * a.groups[0].volume_cut_ml);
+  EXPECT_NEAR(a.groups[0].volume_cut_ml, b.groups[0].volume_cut_ml,
+              0.002 * a.groups[0].volume_cut_ml);
 }
 
 // TetGen keeps global state per call (among it its predicates' static
@@ -53,7 +54,8 @@ TEST(Delaunay, ConcurrentDelaunayCallsGiveTheirOwnResult) {
   for (const auto& x : big) small.push_back(0.05 * x + Eigen::Vector3d(3, -2, 1));
   for (DelaunayBackend backend : {DelaunayBackend::TetGen, DelaunayBackend::Cgal}) {
     SCOPED_TRACE(to_string(backend));
-    const TetMesh ref_big = delaunay_tetrahedralize(big, backend), ref_small = delaunay_tetrahedralize(small, backend);
+    const TetMesh ref_big = delaunay_tetrahedralize(big, backend),
+                  ref_small = delaunay_tetrahedralize(small, backend);
     int differ_big = 0, differ_small = 0;
     for (int round = 0; round < 5; ++round) {
       TetMesh a, b;

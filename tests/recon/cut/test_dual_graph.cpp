@@ -36,8 +36,9 @@ TEST(DualGraph, CapacitiesAreDistancePlusAlphaTimesArea) {
   int checked = 0;
   for (std::size_t i = 0; i < facets.size(); i += 7) {
     const DualFacet& f = facets[i];
-    EXPECT_EQ(f.held, t.fixed[static_cast<std::size_t>(f.t)] != 0 && t.fixed[static_cast<std::size_t>(f.t)] ==
-                                                                           t.fixed[static_cast<std::size_t>(f.n)]);
+    EXPECT_EQ(f.held,
+              t.fixed[static_cast<std::size_t>(f.t)] != 0 &&
+                  t.fixed[static_cast<std::size_t>(f.t)] == t.fixed[static_cast<std::size_t>(f.n)]);
     if (f.held) {
       EXPECT_TRUE(std::isnan(g.capacity(i)));
       continue;

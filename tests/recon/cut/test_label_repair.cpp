@@ -34,7 +34,8 @@ Cut min_cut() {
 TEST(LabelRepair, TheResultIsAClosedGenusZeroManifoldNearThePrismVolume) {
   const auto& c = prism_cut();
   Cut m = min_cut();
-  const LabelRepair r = repair_labels(c.points, c.domain, c.mesh, m.terminals, *m.graph, m.cut.inside, GraphCutParams{});
+  const LabelRepair r = repair_labels(c.points, c.domain, c.mesh, m.terminals, *m.graph,
+                                      m.cut.inside, GraphCutParams{});
   const TriangleMesh surface = extract_cut_surface(c.mesh, r.inside, c.domain.points);
   const MeshValidity v = check_validity(surface);
   EXPECT_TRUE(v.valid()) << v.summary();
@@ -57,12 +58,14 @@ TEST(LabelRepair, AnInsidePartApartFromTheSurfaceIsDroppedAndMeasured) {
   for (std::size_t t = 0; t < labels.size() && lone == labels.size(); ++t) {
     if (labels[t] || m.terminals.box_tet[t]) continue;
     bool touches = false;
-    for (int n : c.mesh.neighbors[t]) touches = touches || (n >= 0 && labels[static_cast<std::size_t>(n)]);
+    for (int n : c.mesh.neighbors[t])
+      touches = touches || (n >= 0 && labels[static_cast<std::size_t>(n)]);
     if (!touches && test_support::outside_prism_mm(test_support::tet_centroid(c, t)) > 3) lone = t;
   }
   ASSERT_LT(lone, labels.size());
   labels[lone] = 1;
-  const LabelRepair r = repair_labels(c.points, c.domain, c.mesh, m.terminals, *m.graph, labels, GraphCutParams{});
+  const LabelRepair r =
+      repair_labels(c.points, c.domain, c.mesh, m.terminals, *m.graph, labels, GraphCutParams{});
   EXPECT_EQ(r.inside[lone], 0);
   EXPECT_NEAR(r.dropped_inside_ml, m.terminals.six_volume[lone] / 6 / 1000, 1e-12);
   EXPECT_TRUE(r.dropped_plane_positions_mm.empty());  // it held no measured contour
@@ -72,6 +75,7 @@ TEST(LabelRepair, AnEmptyCutIsAnError) {
   const auto& c = prism_cut();
   Cut m = min_cut();
   const std::vector<std::uint8_t> none(m.cut.inside.size(), 0);
-  EXPECT_THROW(repair_labels(c.points, c.domain, c.mesh, m.terminals, *m.graph, none, GraphCutParams{}),
-               AlgorithmError);
+  EXPECT_THROW(
+      repair_labels(c.points, c.domain, c.mesh, m.terminals, *m.graph, none, GraphCutParams{}),
+      AlgorithmError);
 }

@@ -19,7 +19,8 @@ TEST(Terminals, SourceTetsLieInsideTheContouredPrismAndSinkTetsOutside) {
   int source = 0, sink = 0;
   for (std::size_t i = 0; i < T; ++i) {
     bool box = false;
-    for (int v : c.mesh.tets[i]) box = box || c.domain.plane[static_cast<std::size_t>(v)] == kBoxPointPlane;
+    for (int v : c.mesh.tets[i])
+      box = box || c.domain.plane[static_cast<std::size_t>(v)] == kBoxPointPlane;
     EXPECT_EQ(t.box_tet[i] != 0, box);
     if (box) {
       EXPECT_EQ(t.fixed[i], -1);
@@ -45,9 +46,10 @@ TEST(Terminals, SourceTetsLieInsideTheContouredPrismAndSinkTetsOutside) {
     // Six times the volume, by the triple product.
     const auto& q = c.mesh.tets[i];
     const Eigen::Vector3d& a = c.domain.points[static_cast<std::size_t>(q[0])];
-    const double six = std::abs((c.domain.points[static_cast<std::size_t>(q[1])] - a)
-                                    .dot((c.domain.points[static_cast<std::size_t>(q[2])] - a)
-                                             .cross(c.domain.points[static_cast<std::size_t>(q[3])] - a)));
+    const double six =
+        std::abs((c.domain.points[static_cast<std::size_t>(q[1])] - a)
+                     .dot((c.domain.points[static_cast<std::size_t>(q[2])] - a)
+                              .cross(c.domain.points[static_cast<std::size_t>(q[3])] - a)));
     EXPECT_DOUBLE_EQ(t.six_volume[i], six);
   }
   EXPECT_GT(source, 0);
@@ -58,7 +60,9 @@ TEST(Terminals, SourceTetsLieInsideTheContouredPrismAndSinkTetsOutside) {
     if (t.held_by_measured[i] >= 0) {
       ++held;
       EXPECT_GT(t.fixed[i], 0);
-      EXPECT_TRUE(c.points.planes[static_cast<std::size_t>(plane_of_contour_id(t.held_by_measured[i]))].measured);
+      EXPECT_TRUE(
+          c.points.planes[static_cast<std::size_t>(plane_of_contour_id(t.held_by_measured[i]))]
+              .measured);
     }
   EXPECT_GT(held, 0);
 }
@@ -69,6 +73,8 @@ TEST(Terminals, AWiderMarginLeavesMoreTetsFree) {
   wide.between_plane_margin_mm = 2.0;
   const Terminals narrow_t = assign_terminals(c.points, c.domain, c.mesh, GraphCutParams{});
   const Terminals wide_t = assign_terminals(c.points, c.domain, c.mesh, wide);
-  auto free_count = [](const Terminals& t) { return std::count(t.fixed.begin(), t.fixed.end(), 0); };
+  auto free_count = [](const Terminals& t) {
+    return std::count(t.fixed.begin(), t.fixed.end(), 0);
+  };
   EXPECT_GT(free_count(wide_t), free_count(narrow_t));
 }

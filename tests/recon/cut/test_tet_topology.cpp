@@ -15,8 +15,8 @@
 #include "phantoms/phantom.h"
 #include "recon/cut/delaunay.h"
 #include "recon/cut/graph_cut.h"
-#include "recon/reconstruct.h"
 #include "recon/cut/tet_topology.h"
+#include "recon/reconstruct.h"
 #include "studies/study.h"
 
 using namespace rvbench;
@@ -71,8 +71,11 @@ TriangleMesh boundary_mesh(const Grid& g, const std::vector<std::uint8_t>& insid
         if (c != j) f[static_cast<std::size_t>(k++)] = g.mesh.tets[t][static_cast<std::size_t>(c)];
       // Outward: the corner opposite the face lies behind it.
       const Vector3d& a = g.points[static_cast<std::size_t>(f[0])];
-      const Vector3d nrm = (g.points[static_cast<std::size_t>(f[1])] - a).cross(g.points[static_cast<std::size_t>(f[2])] - a);
-      if (nrm.dot(g.points[static_cast<std::size_t>(g.mesh.tets[t][static_cast<std::size_t>(j)])] - a) > 0) std::swap(f[1], f[2]);
+      const Vector3d nrm = (g.points[static_cast<std::size_t>(f[1])] - a)
+                               .cross(g.points[static_cast<std::size_t>(f[2])] - a);
+      if (nrm.dot(g.points[static_cast<std::size_t>(g.mesh.tets[t][static_cast<std::size_t>(j)])] -
+                  a) > 0)
+        std::swap(f[1], f[2]);
       for (int& v : f) {
         if (index[static_cast<std::size_t>(v)] < 0) {
           index[static_cast<std::size_t>(v)] = static_cast<int>(m.vertices.size());
@@ -91,10 +94,13 @@ int boundary_euler_characteristic(const Grid& g, const std::vector<std::uint8_t>
   const TriangleMesh m = boundary_mesh(g, inside);
   std::vector<std::pair<int, int>> edges;
   for (const auto& f : m.triangles)
-    for (int k = 0; k < 3; ++k) edges.emplace_back(std::minmax(f[static_cast<std::size_t>(k)], f[static_cast<std::size_t>((k + 1) % 3)]));
+    for (int k = 0; k < 3; ++k)
+      edges.emplace_back(
+          std::minmax(f[static_cast<std::size_t>(k)], f[static_cast<std::size_t>((k + 1) % 3)]));
   std::sort(edges.begin(), edges.end());
   const auto E = std::unique(edges.begin(), edges.end()) - edges.begin();
-  return static_cast<int>(static_cast<long>(m.vertices.size()) - E + static_cast<long>(m.triangles.size()));
+  return static_cast<int>(static_cast<long>(m.vertices.size()) - E +
+                          static_cast<long>(m.triangles.size()));
 }
 }  // namespace
 
@@ -128,7 +134,6 @@ TEST(TetTopology, PlugsTheHoleOfASolidTorus) {
       EXPECT_TRUE(inside[t]);  // only outside tets change
     }
 }
-
 
 // Shelling keeps the grown outside's boundary a 2-manifold, so the plugged
 // torus is a manifold sphere with no repair; simple growth only promises a
@@ -173,7 +178,8 @@ TEST(TetTopology, CutsAHandleAcrossItsNarrowestPart) {
     depth[t] = torus[t] ? tube - rho : 0.0;
   }
   ASSERT_EQ(boundary_euler_characteristic(g, torus), 0);
-  for (TunnelGrowth growth : {TunnelGrowth::Shelling, TunnelGrowth::ShellingThenSimple, TunnelGrowth::Simple}) {
+  for (TunnelGrowth growth :
+       {TunnelGrowth::Shelling, TunnelGrowth::ShellingThenSimple, TunnelGrowth::Simple}) {
     std::vector<std::uint8_t> inside = torus;
     const int cut = cut_inside_handles(g.mesh, inside, depth, growth);
     EXPECT_EQ(boundary_euler_characteristic(g, inside), 2) << to_string(growth);
@@ -215,7 +221,8 @@ TEST(TetTopology, CutsAHandleAcrossItsNarrowestPart) {
   for (std::size_t t = 0; t < T; ++t) ball_depth[t] = ball[t] ? 7 - g.centroids[t].norm() : 0.0;
   auto once = ball;
   fill_outside_tunnels(g.mesh, once);  // the rim's stray cavities
-  for (TunnelGrowth growth : {TunnelGrowth::Shelling, TunnelGrowth::ShellingThenSimple, TunnelGrowth::Simple}) {
+  for (TunnelGrowth growth :
+       {TunnelGrowth::Shelling, TunnelGrowth::ShellingThenSimple, TunnelGrowth::Simple}) {
     auto again = once;
     const int cut = cut_inside_handles(g.mesh, again, ball_depth, growth);
     EXPECT_EQ(boundary_euler_characteristic(g, again), 2);
@@ -294,7 +301,8 @@ TEST(TetTopology, CrescentReconstructionsAreTopologicalSpheres) {
   phantoms::PhantomSpec spec;
   spec.family = "crescent-rv";
   spec.motion.frames = 10;
-  const auto series = phantoms::generate_series(spec, phantoms::Subject{"s", 'F', 30, 1.6, 900, 150, 60});
+  const auto series =
+      phantoms::generate_series(spec, phantoms::Subject{"s", 'F', 30, 1.6, 900, 150, 60});
   for (int frame : {0, 4}) {
     const FrameReconstruction d = reconstruct_frame(series.contours, frame);
     EXPECT_TRUE(d.validity.valid()) << frame << ": " << d.validity.summary();
@@ -325,9 +333,11 @@ TEST(TetTopology, FillsWhoseRepairFailsOrInflatesAreUndone) {
   // and may not meet these defects, so the test checks what must hold in
   // any case: a manifold cut, and a volume within 1 % of the cut without
   // tunnel filling.
-  const studies::Study study = studies::read_study(std::string(RVBENCH_SOURCE_DIR) + "/studies/sensitivity.json");
-  const auto variant = std::find_if(study.variants.begin(), study.variants.end(),
-                                    [](const studies::Variant& v) { return v.name == "shift-3mm"; });
+  const studies::Study study =
+      studies::read_study(std::string(RVBENCH_SOURCE_DIR) + "/studies/sensitivity.json");
+  const auto variant =
+      std::find_if(study.variants.begin(), study.variants.end(),
+                   [](const studies::Variant& v) { return v.name == "shift-3mm"; });
   ASSERT_NE(variant, study.variants.end());
   ASSERT_GE(study.subjects.size(), 3u);
   const auto series = phantoms::generate_series(variant->spec, study.subjects[2], 2);
@@ -340,7 +350,8 @@ TEST(TetTopology, FillsWhoseRepairFailsOrInflatesAreUndone) {
     EXPECT_TRUE(v.closed() && v.manifold() && v.oriented() && v.outward) << v.summary();
     p.cut.fill_tunnels = false;
     const GraphCutResult plain = graph_cut_surface(sets[0], p.cut);
-    EXPECT_NEAR(mesh_volume_ml(filled.surface), mesh_volume_ml(plain.surface), 0.01 * mesh_volume_ml(plain.surface));
+    EXPECT_NEAR(mesh_volume_ml(filled.surface), mesh_volume_ml(plain.surface),
+                0.01 * mesh_volume_ml(plain.surface));
   };
   ReconParams ed;
   ed.points.interpolate = false;
@@ -363,9 +374,11 @@ struct CohortCut {
   GraphCutResult cut;
 };
 CohortCut cohort_cut(std::size_t subject, int frame) {
-  const auto study = studies::read_study(std::string(RVBENCH_SOURCE_DIR) + "/studies/paper-cohort.json");
+  const auto study =
+      studies::read_study(std::string(RVBENCH_SOURCE_DIR) + "/studies/paper-cohort.json");
   CohortCut c;
-  c.series = phantoms::generate_series(study.variants.at(0).spec, study.subjects.at(subject), static_cast<int>(subject));
+  c.series = phantoms::generate_series(study.variants.at(0).spec, study.subjects.at(subject),
+                                       static_cast<int>(subject));
   c.sets = frame_point_sets(c.series.contours, frame);
   EXPECT_EQ(c.sets.size(), 1u);
   c.cut = graph_cut_surface(c.sets.at(0));
@@ -410,7 +423,8 @@ TEST(TetTopology, RetryCutsHandlesWherePluggingCostsMore) {
   off.fill_tunnels = false;
   const GraphCutResult plain = graph_cut_surface(sets[0], off);
   EXPECT_GT(check_validity(plain.surface).genus, 0);
-  EXPECT_NEAR(mesh_volume_ml(r.surface), mesh_volume_ml(plain.surface), 0.01 * mesh_volume_ml(plain.surface));
+  EXPECT_NEAR(mesh_volume_ml(r.surface), mesh_volume_ml(plain.surface),
+              0.01 * mesh_volume_ml(plain.surface));
   const FrameReconstruction fr = reconstruct_frame(series.contours, 9);
   ASSERT_EQ(fr.groups.size(), 1u);
   EXPECT_EQ(fr.groups[0].handle_cut_tets, r.handle_cut_tets);
@@ -464,9 +478,12 @@ TEST(TetTopology, FillsThatReachThePaddedBoxAreUndone) {
   EXPECT_EQ(off_data, 0);
   const auto shape = series.truth.frame_shape(0);
   double worst_point = 0, worst_vertex = 0;
-  for (const auto& q : pts) worst_point = std::max(worst_point, std::abs(shape->closest_surface_point(q).signed_distance_mm));
+  for (const auto& q : pts)
+    worst_point =
+        std::max(worst_point, std::abs(shape->closest_surface_point(q).signed_distance_mm));
   for (const auto& v : r.surface.vertices)
-    worst_vertex = std::max(worst_vertex, std::abs(shape->closest_surface_point(v).signed_distance_mm));
+    worst_vertex =
+        std::max(worst_vertex, std::abs(shape->closest_surface_point(v).signed_distance_mm));
   EXPECT_LE(worst_vertex, worst_point);
 }
 
@@ -490,11 +507,14 @@ TEST(TetTopology, BluntRepairLeavesTetsHeldOutside) {
   const auto shape = series.truth.frame_shape(0);
   double worst_point = 0, worst_face = 0;
   for (const auto& q : sets[0].points)
-    worst_point = std::max(worst_point, std::abs(shape->closest_surface_point(q).signed_distance_mm));
+    worst_point =
+        std::max(worst_point, std::abs(shape->closest_surface_point(q).signed_distance_mm));
   const auto& m = r.surface;
   for (const auto& t : m.triangles) {
-    const Eigen::Vector3d c = (m.vertices[static_cast<std::size_t>(t[0])] + m.vertices[static_cast<std::size_t>(t[1])] +
-                               m.vertices[static_cast<std::size_t>(t[2])]) / 3;
+    const Eigen::Vector3d c =
+        (m.vertices[static_cast<std::size_t>(t[0])] + m.vertices[static_cast<std::size_t>(t[1])] +
+         m.vertices[static_cast<std::size_t>(t[2])]) /
+        3;
     worst_face = std::max(worst_face, std::abs(shape->closest_surface_point(c).signed_distance_mm));
   }
   EXPECT_LE(worst_face, worst_point);
@@ -504,7 +524,8 @@ namespace {
 // The properties CleanLabelCheck vouches for, looked at globally: the inside
 // tets are face-connected, and every outside tet reaches an anchor tet
 // through outside tets.
-bool globally_clean(const TetMesh& m, const std::vector<std::uint8_t>& inside, const std::vector<std::uint8_t>& anchor) {
+bool globally_clean(const TetMesh& m, const std::vector<std::uint8_t>& inside,
+                    const std::vector<std::uint8_t>& anchor) {
   const std::size_t T = m.tets.size();
   auto reach = [&](std::uint8_t label, const std::vector<int>& from) {
     std::vector<std::uint8_t> seen(T, 0);
@@ -514,7 +535,8 @@ bool globally_clean(const TetMesh& m, const std::vector<std::uint8_t>& inside, c
       const int t = todo.back();
       todo.pop_back();
       for (int n : m.neighbors[static_cast<std::size_t>(t)])
-        if (n >= 0 && inside[static_cast<std::size_t>(n)] == label && !seen[static_cast<std::size_t>(n)]) {
+        if (n >= 0 && inside[static_cast<std::size_t>(n)] == label &&
+            !seen[static_cast<std::size_t>(n)]) {
           seen[static_cast<std::size_t>(n)] = 1;
           todo.push_back(n);
         }
@@ -539,7 +561,8 @@ TEST(TetTopology, CleanLabelCheckOnlyVouchesForCleanLabels) {
   // in the graph cut).
   std::vector<std::uint8_t> anchor(T, 0);
   for (std::size_t t = 0; t < T; ++t)
-    for (int v : g.mesh.tets[t]) anchor[t] = anchor[t] || g.points[static_cast<std::size_t>(v)].cwiseAbs().maxCoeff() > 11.5;
+    for (int v : g.mesh.tets[t])
+      anchor[t] = anchor[t] || g.points[static_cast<std::size_t>(v)].cwiseAbs().maxCoeff() > 11.5;
   // A ball, its stray rim cavities filled: clean.
   std::vector<std::uint8_t> clean(T, 0);
   for (std::size_t t = 0; t < T; ++t) clean[t] = g.centroids[t].norm() < 7;
@@ -552,7 +575,8 @@ TEST(TetTopology, CleanLabelCheckOnlyVouchesForCleanLabels) {
     std::size_t best = 0;
     double d = 1e300;
     for (std::size_t t = 0; t < T; ++t)
-      if (clean[t] == label && (g.centroids[t] - x).norm() < d) d = (g.centroids[t] - x).norm(), best = t;
+      if (clean[t] == label && (g.centroids[t] - x).norm() < d)
+        d = (g.centroids[t] - x).norm(), best = t;
     return best;
   };
   auto flipped = [&](std::initializer_list<std::size_t> tets) {
@@ -581,7 +605,8 @@ TEST(TetTopology, CleanLabelCheckOnlyVouchesForCleanLabels) {
     for (std::size_t t = 0; t < T; ++t) {
       if (clean[t]) continue;
       bool touches = false;
-      for (int n : g.mesh.neighbors[t]) touches = touches || (n >= 0 && clean[static_cast<std::size_t>(n)]);
+      for (int n : g.mesh.neighbors[t])
+        touches = touches || (n >= 0 && clean[static_cast<std::size_t>(n)]);
       if (touches && (g.centroids[t] - x).norm() < d) d = (g.centroids[t] - x).norm(), best = t;
     }
     return best;
@@ -634,21 +659,26 @@ TEST(TetTopology, CleanLabelCheckOnlyVouchesForCleanLabels) {
   // The trials exercise both answers.
   EXPECT_GT(vouched, 30);
   EXPECT_GT(not_clean, 30);
-  std::cout << "vouched " << vouched << ", clean but not shown " << clean_but_not_shown << ", not clean " << not_clean << "\n";
-  EXPECT_THROW(check.holds(g.mesh, std::vector<std::uint8_t>(3, 0), clean, anchor), InvalidInputError);
+  std::cout << "vouched " << vouched << ", clean but not shown " << clean_but_not_shown
+            << ", not clean " << not_clean << "\n";
+  EXPECT_THROW(check.holds(g.mesh, std::vector<std::uint8_t>(3, 0), clean, anchor),
+               InvalidInputError);
 }
 
 // Where the blunt rule that weighs filling against emptying cannot make the
 // surface manifold, the repair runs again with the fallback rule, which may
-// fill tets held outside (recon/docs/decisions/manifold-repair-blunt-rule.md). The sensitivity study's
-// ablation without interpolated layers (tets spanning whole 8 mm gaps)
-// needs it on two frames; this is one, subject-01 with a 3 mm breath-hold
-// shift, frame 0 (168.10 mL, as before the change).
+// fill tets held outside (recon/docs/decisions/manifold-repair-blunt-rule.md). The sensitivity
+// study's ablation without interpolated layers (tets spanning whole 8 mm gaps) needs it on two
+// frames; this is one, subject-01 with a 3 mm breath-hold shift, frame 0 (168.10 mL, as before the
+// change).
 TEST(TetTopology, BluntRepairFallsBackToFillingHeldTets) {
-  const auto study = studies::read_study(std::string(RVBENCH_SOURCE_DIR) + "/studies/sensitivity.json");
-  const auto variant = std::find_if(study.variants.begin(), study.variants.end(), [](const auto& v) { return v.name == "shift-3mm"; });
-  const auto method = std::find_if(study.methods.begin(), study.methods.end(),
-                                   [](const auto& m) { return m.name == "graph-cut-no-interpolation"; });
+  const auto study =
+      studies::read_study(std::string(RVBENCH_SOURCE_DIR) + "/studies/sensitivity.json");
+  const auto variant = std::find_if(study.variants.begin(), study.variants.end(),
+                                    [](const auto& v) { return v.name == "shift-3mm"; });
+  const auto method = std::find_if(study.methods.begin(), study.methods.end(), [](const auto& m) {
+    return m.name == "graph-cut-no-interpolation";
+  });
   ASSERT_NE(variant, study.variants.end());
   ASSERT_NE(method, study.methods.end());
   const auto series = phantoms::generate_series(variant->spec, study.subjects.at(0), 0);

@@ -49,7 +49,8 @@ TEST(SignedDistanceGrid, EqualsTheDirectDistanceAndInsideTest) {
           in = in || point_in_polygon(q, p);
         }
         inside += in;
-        ASSERT_EQ(g.values[static_cast<std::size_t>(j) * static_cast<std::size_t>(g.nx) + static_cast<std::size_t>(i)],
+        ASSERT_EQ(g.values[static_cast<std::size_t>(j) * static_cast<std::size_t>(g.nx) +
+                           static_cast<std::size_t>(i)],
                   in ? -d : d)
             << "cell " << i << ", " << j << " at h " << h;
       }

@@ -8,11 +8,11 @@
 #include "metrics/core/errors.h"
 #include "metrics/quality.h"
 #include "metrics/validity.h"
+#include "phantom_series.h"
 #include "phantoms/phantom.h"
 #include "recon/contours/contour_io.h"
 #include "recon/geometry/polygon.h"
 #include "recon/reconstruct.h"
-#include "phantom_series.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;
@@ -22,7 +22,8 @@ TEST(PolygonClassifier, AgreesWithTheDirectTests) {
   // A crescent section (concave, with a centroid outside) and random queries
   // over and around it, including points on the polygon's vertices.
   const auto shape = phantoms::make_crescent_rv({});
-  const auto loops = shape->section(phantoms::Plane::from_normal(Vector3d(0, 0, -10), Vector3d::UnitZ()), 1.5);
+  const auto loops =
+      shape->section(phantoms::Plane::from_normal(Vector3d(0, 0, -10), Vector3d::UnitZ()), 1.5);
   ASSERT_EQ(loops.size(), 1u);
   Polygon2 poly;
   for (const auto& p : loops[0].points) poly.emplace_back(p.x(), p.y());

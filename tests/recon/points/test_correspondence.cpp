@@ -10,9 +10,9 @@
 #include "metrics/core/errors.h"
 #include "metrics/core/json_fields.h"
 #include "phantoms/phantom.h"
+#include "recon/geometry/polygon.h"
 #include "recon/points/correspondence.h"
 #include "recon/points/point_set.h"
-#include "recon/geometry/polygon.h"
 #include "recon/reconstruct.h"
 
 using namespace rvbench;
@@ -75,7 +75,8 @@ TEST(Correspondence, AMovingValveCutPairsWithTheOtherCut) {
     return worst;
   };
   EXPECT_LT(worst_off_cut(CorrespondenceMethod::MatchedNormals), 1e-9);
-  std::printf("off the cut: least area %.2f mm, arc length %.2f mm\n", worst_off_cut(CorrespondenceMethod::MinimalArea),
+  std::printf("off the cut: least area %.2f mm, arc length %.2f mm\n",
+              worst_off_cut(CorrespondenceMethod::MinimalArea),
               worst_off_cut(CorrespondenceMethod::ArcLength));
   EXPECT_GT(worst_off_cut(CorrespondenceMethod::MinimalArea), 1.0);
   EXPECT_GT(worst_off_cut(CorrespondenceMethod::ArcLength), 1.0);
@@ -88,14 +89,16 @@ TEST(Correspondence, IdenticalContoursPairEachPointWithItself) {
   // has no diagonal step: its path is a staircase, and the midpoints of its
   // steps pair points up to half an edge apart (edges here are 0.8 mm at most).
   const Polygon2 a = ellipse(30, 15, 180, 0), b = ellipse(30, 15, 180, 17);
-  for (auto [method, tolerance] : {std::pair{CorrespondenceMethod::MatchedNormals, 1e-9},
-                                   std::pair{CorrespondenceMethod::MinimalArea, 0.5 * 2 * std::numbers::pi * 30 / 180}}) {
+  for (auto [method, tolerance] :
+       {std::pair{CorrespondenceMethod::MatchedNormals, 1e-9},
+        std::pair{CorrespondenceMethod::MinimalArea, 0.5 * 2 * std::numbers::pi * 30 / 180}}) {
     CorrespondenceParams params;
     params.method = method;
     const auto c = correspond_contours(a, b, 8.0, params);
     const ArcLengthCurve ca(a), cb(b);
     double worst = 0;
-    for (int q = 0; q < 500; ++q) worst = std::max(worst, (ca.at(q / 500.0) - cb.at(c.b_of_a(q / 500.0))).norm());
+    for (int q = 0; q < 500; ++q)
+      worst = std::max(worst, (ca.at(q / 500.0) - cb.at(c.b_of_a(q / 500.0))).norm());
     EXPECT_LT(worst, tolerance) << static_cast<int>(method);
   }
 }
@@ -104,7 +107,8 @@ TEST(Correspondence, LookupsAreMonotonePeriodicAndFinite) {
   // A crescent section and the next one of the crescent phantom.
   const auto shape = phantoms::make_crescent_rv({});
   auto section = [&](double z) {
-    const auto loops = shape->section(phantoms::Plane::from_normal(Eigen::Vector3d(0, 0, z), Eigen::Vector3d::UnitZ()), 1.0);
+    const auto loops = shape->section(
+        phantoms::Plane::from_normal(Eigen::Vector3d(0, 0, z), Eigen::Vector3d::UnitZ()), 1.0);
     Polygon2 p;
     for (const auto& q : loops.at(0).points) p.emplace_back(q.x(), q.y());
     return p;
@@ -125,8 +129,8 @@ TEST(Correspondence, LookupsAreMonotonePeriodicAndFinite) {
     last = g;
   }
   // The ends of a turn, where rounding once returned -inf.
-  for (double f : {c.fa.front(), c.fa.back(), std::nextafter(c.fa.back(), 0.0), std::nextafter(c.fa.front(), -1.0),
-                   c.fb.back() + 1e3, c.fb.front() - 1e3}) {
+  for (double f : {c.fa.front(), c.fa.back(), std::nextafter(c.fa.back(), 0.0),
+                   std::nextafter(c.fa.front(), -1.0), c.fb.back() + 1e3, c.fb.front() - 1e3}) {
     EXPECT_TRUE(std::isfinite(c.b_of_a(f))) << f;
     EXPECT_TRUE(std::isfinite(c.a_of_b(f))) << f;
   }
@@ -141,11 +145,13 @@ TEST(Correspondence, OutflowPhantomsGiveFinitePointSets) {
       spec.family = "rv-outflow";
       spec.motion.frames = 10;
       spec.acquisition.slice_thickness_mm = thickness;
-      const auto series = phantoms::generate_series(spec, phantoms::Subject{"phantom", 'F', 30, 1.6, 900, 150, 60});
+      const auto series =
+          phantoms::generate_series(spec, phantoms::Subject{"phantom", 'F', 30, 1.6, 900, 150, 60});
       ReconParams p;
       p.points.correspondence = enum_from_string<CorrespondenceMethod>(method, "correspondence");
       for (const auto& ps : frame_point_sets(series.contours, 0, p))
-        for (const auto& q : ps.points) ASSERT_TRUE(q.allFinite()) << thickness << " mm, " << method;
+        for (const auto& q : ps.points)
+          ASSERT_TRUE(q.allFinite()) << thickness << " mm, " << method;
     }
 }
 
@@ -177,14 +183,16 @@ TEST(Correspondence, PruningGivesTheFullSearchsPathToTheBit) {
   for (int k = 0; k < 12; ++k) {
     const double r = 15 + 20 * u(rng);
     const Polygon2 a = crescent(r, 0.7 * u(rng), 60 + static_cast<int>(90 * u(rng)), 0.8, {0, 0});
-    const Polygon2 b = crescent(r * (0.8 + 0.3 * u(rng)), 0.7 * u(rng), 60 + static_cast<int>(90 * u(rng)), 0.8,
-                                {4 * u(rng) - 2, 4 * u(rng) - 2});
+    const Polygon2 b =
+        crescent(r * (0.8 + 0.3 * u(rng)), 0.7 * u(rng), 60 + static_cast<int>(90 * u(rng)), 0.8,
+                 {4 * u(rng) - 2, 4 * u(rng) - 2});
     pairs.emplace_back(a, b);
   }
   pairs.emplace_back(cut_circle(20, 8), ellipse(20, 20, 126, 0));
   pairs.emplace_back(ellipse(25, 15, 80, 0), ellipse(25, 15, 80, 0));
   Polygon2 repeated = ellipse(18, 12, 50, 3);
-  for (std::size_t i = 0; i < repeated.size(); i += 7) repeated.insert(repeated.begin() + static_cast<long>(i), repeated[i]);
+  for (std::size_t i = 0; i < repeated.size(); i += 7)
+    repeated.insert(repeated.begin() + static_cast<long>(i), repeated[i]);
   pairs.emplace_back(repeated, repeated);
   pairs.emplace_back(repeated, ellipse(18, 12, 61, 0));
   int compared = 0;
@@ -247,8 +255,11 @@ TEST(Polygon, SelfIntersectionSweepFindsTheFirstPairOfAScanOfAllPairs) {
         auto orient = [](const Vector2d& u, const Vector2d& v, const Vector2d& w) {
           return (v.x() - u.x()) * (w.y() - u.y()) - (v.y() - u.y()) * (w.x() - u.x());
         };
-        const double o1 = orient(a, b, c), o2 = orient(a, b, d), o3 = orient(c, d, a), o4 = orient(c, d, b);
-        if ((o1 > 0) != (o2 > 0) && (o3 > 0) != (o4 > 0) && o1 != 0 && o2 != 0 && o3 != 0 && o4 != 0) return std::pair{i, j};
+        const double o1 = orient(a, b, c), o2 = orient(a, b, d), o3 = orient(c, d, a),
+                     o4 = orient(c, d, b);
+        if ((o1 > 0) != (o2 > 0) && (o3 > 0) != (o4 > 0) && o1 != 0 && o2 != 0 && o3 != 0 &&
+            o4 != 0)
+          return std::pair{i, j};
       }
     return std::pair{-1, -1};
   };

@@ -7,13 +7,13 @@
 #include <numbers>
 
 #include "metrics/core/errors.h"
+#include "phantom_series.h"
 #include "phantoms/phantom.h"
 #include "recon/contours/contour_io.h"
-#include "recon/points/cut_planes.h"
 #include "recon/geometry/iso_contour.h"
 #include "recon/geometry/polygon.h"
+#include "recon/points/cut_planes.h"
 #include "recon/reconstruct.h"
-#include "phantom_series.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;
@@ -28,13 +28,15 @@ constexpr double kPi = std::numbers::pi;
 Polygon2 cut_disc(double r, const HalfPlane2& h) {
   Polygon2 disc;
   const int n = static_cast<int>(std::ceil(2 * kPi * r / 0.5));
-  for (int i = 0; i < n; ++i) disc.push_back(r * Vector2d(std::cos(2 * kPi * i / n), std::sin(2 * kPi * i / n)));
+  for (int i = 0; i < n; ++i)
+    disc.push_back(r * Vector2d(std::cos(2 * kPi * i / n), std::sin(2 * kPi * i / n)));
   if (h.c >= r) return disc;  // the line misses the disc
   if (h.c <= -r) return {};
   // Arc from one end of the chord to the other through the inside, then the chord.
   const Vector2d foot = h.c * h.m, along(-h.m.y(), h.m.x());
   const double half = std::sqrt(r * r - h.c * h.c);
-  const Vector2d p = foot - half * along, q = foot + half * along;  // CCW: arc from q to p, chord p -> q
+  const Vector2d p = foot - half * along,
+                 q = foot + half * along;  // CCW: arc from q to p, chord p -> q
   const double a0 = std::atan2(q.y(), q.x());
   double a1 = std::atan2(p.y(), p.x());
   while (a1 <= a0) a1 += 2 * kPi;
@@ -52,7 +54,8 @@ Polygon2 cut_disc(double r, const HalfPlane2& h) {
 // A vertical cylinder (radius r, axis z) cut by the plane of unit normal
 // (0, -sin t, cos t) through (0, 0, z0), the shape below it, sliced at
 // z = 0, gap, 2 gap, ... up to the plane: a stack with exact chords.
-ContourStack cut_cylinder(double r, double tilt_deg, double z0, double gap, int layers, CutPlane* truth = nullptr) {
+ContourStack cut_cylinder(double r, double tilt_deg, double z0, double gap, int layers,
+                          CutPlane* truth = nullptr) {
   ContourStack st;
   st.group = "test";
   const double t = tilt_deg * kPi / 180;
@@ -83,7 +86,8 @@ TEST(CutPlanes, StraightRunsAreChordsTheShapeLiesBehind) {
   const Polygon2 p = cut_disc(20, {{0, 1}, 10});
   const auto runs = straight_runs(p, 0.05, 10);
   ASSERT_EQ(runs.size(), 1u);
-  const Vector2d a = p[static_cast<std::size_t>(runs[0].first)], b = p[static_cast<std::size_t>(runs[0].second)];
+  const Vector2d a = p[static_cast<std::size_t>(runs[0].first)],
+                 b = p[static_cast<std::size_t>(runs[0].second)];
   EXPECT_NEAR((b - a).norm(), 2 * std::sqrt(300.0), 0.01);
   EXPECT_NEAR(a.y(), 10, 1e-9);
   EXPECT_NEAR(b.y(), 10, 1e-9);
@@ -93,16 +97,22 @@ TEST(CutPlanes, StraightRunsAreChordsTheShapeLiesBehind) {
   // sides of (a notch's floor) is not a chord.
   EXPECT_TRUE(straight_runs(p, 0.05, 40).empty());
   Polygon2 notched;
-  for (const auto& q : resample_spacing(Polygon2{{0, 0}, {40, 0}, {40, 30}, {25, 30}, {25, 10}, {15, 10}, {15, 30}, {0, 30}}, 0.5))
+  for (const auto& q : resample_spacing(
+           Polygon2{{0, 0}, {40, 0}, {40, 30}, {25, 30}, {25, 10}, {15, 10}, {15, 30}, {0, 30}},
+           0.5))
     notched.push_back(q);
   const auto notch_runs = straight_runs(notched, 0.05, 9);
   for (const auto& [i, j] : notch_runs) {
-    const Vector2d u = notched[static_cast<std::size_t>(i)], v = notched[static_cast<std::size_t>(j)];
-    EXPECT_FALSE(std::abs(u.y() - 10) < 1e-9 && std::abs(v.y() - 10) < 1e-9) << "the notch floor is not a chord";
+    const Vector2d u = notched[static_cast<std::size_t>(i)],
+                   v = notched[static_cast<std::size_t>(j)];
+    EXPECT_FALSE(std::abs(u.y() - 10) < 1e-9 && std::abs(v.y() - 10) < 1e-9)
+        << "the notch floor is not a chord";
   }
   bool bottom = false;
   for (const auto& [i, j] : notch_runs)
-    bottom = bottom || (notched[static_cast<std::size_t>(i)] - notched[static_cast<std::size_t>(j)]).norm() > 39.9;
+    bottom =
+        bottom ||
+        (notched[static_cast<std::size_t>(i)] - notched[static_cast<std::size_t>(j)]).norm() > 39.9;
   EXPECT_TRUE(bottom) << "the 40 mm bottom side is a chord";
   // A single edge is not: every edge of a sparse convex contour would be.
   EXPECT_TRUE(straight_runs(Polygon2{{0, 0}, {30, 0}, {30, 30}, {0, 30}}, 0.05, 10).empty());
@@ -143,7 +153,8 @@ TEST(CutPlanes, DetectsTheTiltedPlaneThatCutsACylinder) {
   ContourStack bent = st;
   for (auto& l : bent.layers)
     for (auto& p : l.measured)
-      for (std::size_t i = 0; i < p.size(); ++i) p[i] += 0.2 * std::sin(0.7 * static_cast<double>(i)) * p[i].normalized();
+      for (std::size_t i = 0; i < p.size(); ++i)
+        p[i] += 0.2 * std::sin(0.7 * static_cast<double>(i)) * p[i].normalized();
   EXPECT_TRUE(detect_cut_planes(bent).empty());
   CutPlaneParams bad;
   bad.min_layers = 1;
@@ -163,7 +174,12 @@ TEST(CutPlanes, InterpolatedSectionsOfACutCylinderAreExact) {
   // 0.047 mm at most off the circle; the line itself is exact.
   CutPlane truth;
   const ContourStack st = cut_cylinder(20, 20, 30, 8, 5, &truth);
-  CutSide a{st.layers[3].contours[0], half_plane_on_layer(truth, st, 24), st.layers[2].contours[0], 8, false, half_plane_on_layer(truth, st, 16)};
+  CutSide a{st.layers[3].contours[0],
+            half_plane_on_layer(truth, st, 24),
+            st.layers[2].contours[0],
+            8,
+            false,
+            half_plane_on_layer(truth, st, 16)};
   CutSide b{st.layers[4].contours[0], half_plane_on_layer(truth, st, 32), {}, 0, false, {}};
   const std::vector<double> ts{0.2, 0.4, 0.6, 0.8};
   const auto sections = plane_cut_interpolate(a, b, ts, 8, 1.5);
@@ -179,7 +195,8 @@ TEST(CutPlanes, InterpolatedSectionsOfACutCylinderAreExact) {
       EXPECT_LT(w.norm() - 20, 0.02);
     }
     EXPECT_LT(worst, 0.047) << "t = " << ts[k];
-    EXPECT_NEAR(area_of(sections[k]), signed_area(cut_disc(20, h)), 0.005 * signed_area(cut_disc(20, h)));
+    EXPECT_NEAR(area_of(sections[k]), signed_area(cut_disc(20, h)),
+                0.005 * signed_area(cut_disc(20, h)));
   }
   // Without the plane the sides are what they are; bad input is rejected.
   EXPECT_THROW(plane_cut_interpolate(a, b, {1.0}, 8, 1.5), InvalidInputError);
@@ -220,10 +237,11 @@ std::vector<Polygon2> body_and_tube_section(double z) {
   g.values.resize(static_cast<std::size_t>(g.nx) * static_cast<std::size_t>(g.ny));
   for (int j = 0; j < g.ny; ++j)
     for (int i = 0; i < g.nx; ++i)
-      g.values[static_cast<std::size_t>(j) * static_cast<std::size_t>(g.nx) + static_cast<std::size_t>(i)] =
-          body_and_tube(g.origin + 0.05 * Vector2d(i, j), z);
+      g.values[static_cast<std::size_t>(j) * static_cast<std::size_t>(g.nx) +
+               static_cast<std::size_t>(i)] = body_and_tube(g.origin + 0.05 * Vector2d(i, j), z);
   std::vector<Polygon2> out;
-  for (const auto& loop : iso_contours(g, 0.0, true, 1.0)) out.push_back(resample_spacing(loop, 0.5));
+  for (const auto& loop : iso_contours(g, 0.0, true, 1.0))
+    out.push_back(resample_spacing(loop, 0.5));
   return out;
 }
 }  // namespace
@@ -233,7 +251,8 @@ TEST(CutPlanes, PartialRunsEndWhereAWallMeetsThePlane) {
   // through it: the top from x = 40 to 15 is a partial run (the wall at
   // x = 40 meets the line, the lobe rises at x = 15); the 5 mm stretch left
   // of the lobe is too short. No run has the whole block behind it.
-  const Polygon2 block = resample_spacing(Polygon2{{0, 0}, {40, 0}, {40, 30}, {15, 30}, {15, 40}, {5, 40}, {5, 30}, {0, 30}}, 0.5);
+  const Polygon2 block = resample_spacing(
+      Polygon2{{0, 0}, {40, 0}, {40, 30}, {15, 30}, {15, 40}, {5, 40}, {5, 30}, {0, 30}}, 0.5);
   // The lobe's two sides are partial runs too (each meets the lobe's top,
   // and the block lies beyond them): chords of vertical planes, which the
   // plane detection's tilt limit leaves out. The block's and lobe's outer
@@ -243,18 +262,24 @@ TEST(CutPlanes, PartialRunsEndWhereAWallMeetsThePlane) {
   int top = 0, sides = 0;
   for (const auto& [i, j] : runs) {
     const Vector2d u = block[static_cast<std::size_t>(i)], v = block[static_cast<std::size_t>(j)];
-    top += std::abs(u.y() - 30) < 1e-9 && std::abs(v.y() - 30) < 1e-9 && std::abs((u - v).norm() - 25) < 1e-9;
-    sides += std::abs(u.x() - v.x()) < 1e-9 && (std::abs(u.x() - 5) < 1e-9 || std::abs(u.x() - 15) < 1e-9);
+    top += std::abs(u.y() - 30) < 1e-9 && std::abs(v.y() - 30) < 1e-9 &&
+           std::abs((u - v).norm() - 25) < 1e-9;
+    sides += std::abs(u.x() - v.x()) < 1e-9 &&
+             (std::abs(u.x() - 5) < 1e-9 || std::abs(u.x() - 15) < 1e-9);
   }
   EXPECT_EQ(top, 1);
   EXPECT_EQ(sides, 2);
   for (const auto& [i, j] : straight_runs(block, 0.05, 9))
-    EXPECT_FALSE(std::abs(block[static_cast<std::size_t>(i)].y() - 30) < 1e-9) << "the lobe lies beyond the top";
+    EXPECT_FALSE(std::abs(block[static_cast<std::size_t>(i)].y() - 30) < 1e-9)
+        << "the lobe lies beyond the top";
   // A notch's floor turns away from the region at both ends: no run.
-  const Polygon2 notched = resample_spacing(Polygon2{{0, 0}, {40, 0}, {40, 30}, {25, 30}, {25, 10}, {15, 10}, {15, 30}, {0, 30}}, 0.5);
+  const Polygon2 notched = resample_spacing(
+      Polygon2{{0, 0}, {40, 0}, {40, 30}, {25, 30}, {25, 10}, {15, 10}, {15, 30}, {0, 30}}, 0.5);
   for (const auto& [i, j] : partial_straight_runs(notched, 0.05, 9)) {
-    const Vector2d u = notched[static_cast<std::size_t>(i)], v = notched[static_cast<std::size_t>(j)];
-    EXPECT_FALSE(std::abs(u.y() - 10) < 1e-9 && std::abs(v.y() - 10) < 1e-9) << "the notch floor is not a chord";
+    const Vector2d u = notched[static_cast<std::size_t>(i)],
+                   v = notched[static_cast<std::size_t>(j)];
+    EXPECT_FALSE(std::abs(u.y() - 10) < 1e-9 && std::abs(v.y() - 10) < 1e-9)
+        << "the notch floor is not a chord";
   }
   EXPECT_THROW(partial_straight_runs(Polygon2{{0, 0}, {1, 0}}, 0.05, 10), InvalidInputError);
 }
@@ -279,7 +304,8 @@ TEST(CutPlanes, PartialPlaneUnderATubeIsFoundAndItsSectionsAreExact) {
   const auto planes = detect_cut_planes(st, partial);
   ASSERT_EQ(planes.size(), 1u);
   const double t = 20 * kPi / 180;
-  EXPECT_GT(planes[0].normal.dot(Vector3d(0, -std::sin(t), std::cos(t))), std::cos(0.01 * kPi / 180));
+  EXPECT_GT(planes[0].normal.dot(Vector3d(0, -std::sin(t), std::cos(t))),
+            std::cos(0.01 * kPi / 180));
   EXPECT_TRUE(planes[0].partial);
   EXPECT_EQ(detect_cut_planes(st).size(), 1u) << "on by default";
   CutPlaneParams whole_only = partial;
@@ -295,8 +321,18 @@ TEST(CutPlanes, PartialPlaneUnderATubeIsFoundAndItsSectionsAreExact) {
   // line meet by up to half a cell's diagonal, 0.53 mm (measured 0.33 mm);
   // the area within 1 %.
   const CutPlane& cp = planes[0];
-  CutSide a{st.layers[3].measured[0], half_plane_on_layer(cp, st, 24), st.layers[2].measured[0], 8, false, half_plane_on_layer(cp, st, 16)};
-  CutSide b{st.layers[4].measured[0], half_plane_on_layer(cp, st, 32), st.layers[5].measured[0], 8, false, half_plane_on_layer(cp, st, 40)};
+  CutSide a{st.layers[3].measured[0],
+            half_plane_on_layer(cp, st, 24),
+            st.layers[2].measured[0],
+            8,
+            false,
+            half_plane_on_layer(cp, st, 16)};
+  CutSide b{st.layers[4].measured[0],
+            half_plane_on_layer(cp, st, 32),
+            st.layers[5].measured[0],
+            8,
+            false,
+            half_plane_on_layer(cp, st, 40)};
   const std::vector<double> ts{0.25, 0.5, 0.75};
   const auto sections = plane_cut_interpolate(a, b, ts, 8, 1.5, partial);
   ASSERT_EQ(sections.size(), ts.size());
@@ -342,7 +378,8 @@ TEST(CutPlanes, ClippingACrescentAcrossBothHornsLeavesTwoPieces) {
   double expected = 0;
   for (double x = 15.025; x < 30; x += 0.05)
     for (double y = -30; y < 30; y += 0.05)
-      if (Vector2d(x, y).norm() <= 30 && (Vector2d(x, y) - Vector2d(10, 0)).norm() > 25) expected += 0.0025;
+      if (Vector2d(x, y).norm() <= 30 && (Vector2d(x, y) - Vector2d(10, 0)).norm() > 25)
+        expected += 0.0025;
   EXPECT_NEAR(area_of(pieces), expected, 0.01 * expected);
   for (const auto& piece : pieces) {
     EXPECT_GT(signed_area(piece), 0);
@@ -416,8 +453,11 @@ TEST(CutPlanes, ParametersRoundTripAndAreChecked) {
   EXPECT_EQ(q.points.cut_planes.min_chord_mm, 12);
   EXPECT_EQ(q.points.cut_planes.max_tilt_deg, 45);
   EXPECT_EQ(q.points.cut_planes.support_tolerance_mm, 0.5);
-  for (const char* bad : {R"({"points": {"cut_planes": {"min_layers": 1}}})", R"({"points": {"cut_planes": {"max_tilt_deg": 90}}})",
+  for (const char* bad : {R"({"points": {"cut_planes": {"min_layers": 1}}})",
+                          R"({"points": {"cut_planes": {"max_tilt_deg": 90}}})",
                           R"({"points": {"cut_planes": {"line_tolerance_mm": 0}}})",
-                          R"({"points": {"cut_planes": {"partial_max_vertex_spacing_mm": 0}}})", R"({"points": {"cut_planes": {"tilt": 10}}})"})
-    EXPECT_THROW(recon_params_from_json(nlohmann::json::parse(bad), "test"), InvalidInputError) << bad;
+                          R"({"points": {"cut_planes": {"partial_max_vertex_spacing_mm": 0}}})",
+                          R"({"points": {"cut_planes": {"tilt": 10}}})"})
+    EXPECT_THROW(recon_params_from_json(nlohmann::json::parse(bad), "test"), InvalidInputError)
+        << bad;
 }

@@ -6,22 +6,22 @@
 #include <cstdio>
 #include <limits>
 #include <numbers>
-#include <unordered_map>
 #include <thread>
+#include <unordered_map>
 
 #include "metrics/core/errors.h"
 #include "metrics/validity.h"
+#include "phantom_series.h"
 #include "phantoms/phantom.h"
-#include "recon/contours/contour_io.h"
-#include "recon/points/cut_planes.h"
-#include "recon/cut/delaunay.h"
 #include "recon/baselines/disc_summation.h"
+#include "recon/contours/contour_io.h"
+#include "recon/cut/delaunay.h"
 #include "recon/cut/graph_cut.h"
-#include "recon/points/medial_axis.h"
 #include "recon/geometry/polygon.h"
+#include "recon/points/cut_planes.h"
+#include "recon/points/medial_axis.h"
 #include "recon/reconstruct.h"
 #include "recon/stack/stack.h"
-#include "phantom_series.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;
@@ -30,7 +30,8 @@ using Eigen::Vector3d;
 
 TEST(MedialAxis, CrescentAxisIsInsideWhileCentroidIsNot) {
   const auto shape = phantoms::make_crescent_rv({});
-  const auto loops = shape->section(phantoms::Plane::from_normal(Vector3d(0, 0, -10), Vector3d::UnitZ()), 0.5);
+  const auto loops =
+      shape->section(phantoms::Plane::from_normal(Vector3d(0, 0, -10), Vector3d::UnitZ()), 0.5);
   ASSERT_EQ(loops.size(), 1u);
   Polygon2 poly;
   for (const auto& p : loops[0].points) poly.emplace_back(p.x(), p.y());
@@ -72,7 +73,8 @@ TEST(MedialAxis, TipCentreAndElongationOfEllipseAndCrescent) {
   // The crescent phantom near its apex: the tip centre lies between the
   // horns, outside the crescent, the pole inside it.
   const auto shape = phantoms::make_crescent_rv({});
-  const auto loops = shape->section(phantoms::Plane::from_normal(Vector3d(0, 0, -60), Vector3d::UnitZ()), 0.5);
+  const auto loops =
+      shape->section(phantoms::Plane::from_normal(Vector3d(0, 0, -60), Vector3d::UnitZ()), 0.5);
   ASSERT_EQ(loops.size(), 1u);
   Polygon2 crescent;
   for (const auto& p : loops[0].points) crescent.emplace_back(p.x(), p.y());

@@ -6,22 +6,22 @@
 #include <cstdio>
 #include <limits>
 #include <numbers>
-#include <unordered_map>
 #include <thread>
+#include <unordered_map>
 
 #include "metrics/core/errors.h"
 #include "metrics/validity.h"
+#include "phantom_series.h"
 #include "phantoms/phantom.h"
-#include "recon/contours/contour_io.h"
-#include "recon/points/cut_planes.h"
-#include "recon/cut/delaunay.h"
 #include "recon/baselines/disc_summation.h"
+#include "recon/contours/contour_io.h"
+#include "recon/cut/delaunay.h"
 #include "recon/cut/graph_cut.h"
-#include "recon/points/medial_axis.h"
 #include "recon/geometry/polygon.h"
+#include "recon/points/cut_planes.h"
+#include "recon/points/medial_axis.h"
 #include "recon/reconstruct.h"
 #include "recon/stack/stack.h"
-#include "phantom_series.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;
@@ -43,7 +43,8 @@ TEST(PointSet, DensePointsLieOnTheTrueSurface) {
     for (std::size_t i = 0; i < ps.points.size(); ++i) {
       const int k = static_cast<int>(ps.kinds[i]);
       if (k > 1) continue;
-      worst[k] = std::max(worst[k], std::abs(shape->closest_surface_point(ps.points[i]).signed_distance_mm));
+      worst[k] = std::max(worst[k],
+                          std::abs(shape->closest_surface_point(ps.points[i]).signed_distance_mm));
     }
     EXPECT_LT(worst[0], 0.05 + shape->distance_bound_mm()) << family;
     EXPECT_LT(worst[1], 1.0) << family;
@@ -74,7 +75,8 @@ TEST(PointSet, CrescentUnderAFlatValvePlaneInterpolatesWithinOneMillimetre) {
     const int k = static_cast<int>(sets[0].kinds[i]);
     if (k > 1) continue;
     interpolated += k == 1;
-    worst[k] = std::max(worst[k], std::abs(shape->closest_surface_point(sets[0].points[i]).signed_distance_mm));
+    worst[k] = std::max(
+        worst[k], std::abs(shape->closest_surface_point(sets[0].points[i]).signed_distance_mm));
   }
   EXPECT_GT(interpolated, 5000);
   EXPECT_LT(worst[0], 0.05 + shape->distance_bound_mm());
@@ -121,7 +123,8 @@ TEST(PointSet, CrescentUnderItsTiltedValvePlaneInterpolatesWithinOneMillimetre) 
   double worst_off = 0;
   for (std::size_t i = 0; i < sets[0].points.size(); ++i)
     if (sets[0].kinds[i] == PointKind::Interpolated)
-      worst_off = std::max(worst_off, std::abs(shape->closest_surface_point(sets[0].points[i]).signed_distance_mm));
+      worst_off = std::max(
+          worst_off, std::abs(shape->closest_surface_point(sets[0].points[i]).signed_distance_mm));
   EXPECT_GT(worst_off, 2.0);
 }
 
@@ -144,15 +147,18 @@ TEST(PointSet, OutflowBodyValvePlaneIsFollowedAsAPartialPlane) {
     double worst = 0;
     for (std::size_t i = 0; i < sets.at(0).points.size(); ++i)
       if (sets[0].kinds[i] == PointKind::Interpolated)
-        worst = std::max(worst, std::abs(shape->closest_surface_point(sets[0].points[i]).signed_distance_mm));
+        worst = std::max(
+            worst, std::abs(shape->closest_surface_point(sets[0].points[i]).signed_distance_mm));
     return worst;
   };
   std::vector<CutPlane> planes;
   const ReconParams defaults;
   const double with = worst_interpolated(defaults, &planes);  // on by default
-  const Vector3d body(0, -std::sin(15 * std::numbers::pi / 180), std::cos(15 * std::numbers::pi / 180));
+  const Vector3d body(0, -std::sin(15 * std::numbers::pi / 180),
+                      std::cos(15 * std::numbers::pi / 180));
   int partial = 0;
-  for (const auto& cp : planes) partial += cp.partial && cp.normal.dot(body) > std::cos(0.01 * std::numbers::pi / 180);
+  for (const auto& cp : planes)
+    partial += cp.partial && cp.normal.dot(body) > std::cos(0.01 * std::numbers::pi / 180);
   EXPECT_EQ(partial, 1);
   ReconParams off;
   off.points.cut_planes.partial_planes = false;
@@ -175,23 +181,29 @@ TEST(PointSet, OutflowBodyValvePlaneIsFoundOverTheCycle) {
   // mm, against 3.86-9.17 mm in frames 1, 2, 5 and 8 before (issue 3's 1 mm
   // is not met on this phantom; README, "Known gaps").
   const auto series = test_support::exact_series("rv-outflow", 10);
-  const Vector3d body(0, -std::sin(15 * std::numbers::pi / 180), std::cos(15 * std::numbers::pi / 180));
+  const Vector3d body(0, -std::sin(15 * std::numbers::pi / 180),
+                      std::cos(15 * std::numbers::pi / 180));
   int found = 0;
   for (int frame = 0; frame < 10; ++frame) {
     const auto sets = frame_point_sets(series.contours, frame);
     ASSERT_EQ(sets.size(), 1u);
     bool body_plane = false;
-    for (const auto& cp : sets[0].cut_planes) body_plane = body_plane || (cp.partial && cp.normal.dot(body) > std::cos(1.0 * std::numbers::pi / 180));
+    for (const auto& cp : sets[0].cut_planes)
+      body_plane = body_plane ||
+                   (cp.partial && cp.normal.dot(body) > std::cos(1.0 * std::numbers::pi / 180));
     found += body_plane;
     if (frame == 3 || frame == 7) continue;
     EXPECT_TRUE(body_plane) << "frame " << frame;
-    if (frame != 1 && frame != 5) continue;  // two of the four frames it gained (distances take a while)
+    if (frame != 1 && frame != 5)
+      continue;  // two of the four frames it gained (distances take a while)
     const auto shape = series.truth.frame_shape(frame);
     double worst = 0;
     for (std::size_t i = 0; i < sets[0].points.size(); ++i)
       if (sets[0].kinds[i] == PointKind::Interpolated)
-        worst = std::max(worst, std::abs(shape->closest_surface_point(sets[0].points[i]).signed_distance_mm));
-    EXPECT_LT(worst, frame == 1 ? 3.0 : 3.5) << "frame " << frame << " (measured 2.79 and 3.13 mm; 4.40 and 9.17 without the plane)";
+        worst = std::max(
+            worst, std::abs(shape->closest_surface_point(sets[0].points[i]).signed_distance_mm));
+    EXPECT_LT(worst, frame == 1 ? 3.0 : 3.5)
+        << "frame " << frame << " (measured 2.79 and 3.13 mm; 4.40 and 9.17 without the plane)";
   }
   EXPECT_GE(found, 8);
 }
@@ -206,7 +218,7 @@ TEST(PointSet, OutflowTractJunctionRemeshesWithoutLowAngles) {
   const auto r = reconstruct_frame(series.contours, 0);
   ASSERT_TRUE(r.validity.valid()) << r.validity.summary();
   ASSERT_EQ(r.groups.size(), 1u);
-  EXPECT_GT(r.groups[0].remesh_kept_faces, 0);  // the fold is still met ...
+  EXPECT_GT(r.groups[0].remesh_kept_faces, 0);            // the fold is still met ...
   EXPECT_EQ(r.groups[0].remesh_unrefined_kept_faces, 0);  // ... and remeshed finer
   EXPECT_EQ(r.groups[0].low_angle_after, 0);
   EXPECT_NEAR(r.volume_ml, 148.6, 0.1);  // -0.95 % against the exact 150 mL
@@ -257,29 +269,34 @@ TEST(PointSet, ApexOfCrescentAndOutflowPhantoms) {
       phantoms::PhantomSpec spec;
       spec.family = family;
       spec.motion.frames = 1;
-      const auto series = phantoms::generate_series(spec, phantoms::Subject{"s", 'F', 30, 1.6, 900, edv, 0.4 * edv});
+      const auto series = phantoms::generate_series(
+          spec, phantoms::Subject{"s", 'F', 30, 1.6, 900, edv, 0.4 * edv});
       const auto shape = series.truth.frame_shape(0);
       const auto sets = frame_point_sets(series.contours, 0);
       ASSERT_TRUE(sets.at(0).has_apex);
       EXPECT_LT((sets[0].apex - shape->apex()).norm(), 3.0) << family << " " << edv;
       const auto cut = graph_cut_surface(sets[0], GraphCutParams{});
       double nearest = 1e300;
-      for (const auto& v : cut.surface.vertices) nearest = std::min(nearest, (v - shape->apex()).norm());
+      for (const auto& v : cut.surface.vertices)
+        nearest = std::min(nearest, (v - shape->apex()).norm());
       // The constraint ends at apex_axis_end_fraction of the foot-apex
       // segment; beyond it the energy may round the tip off. So the cut
       // comes within 1 mm of the true apex (measured 0.38-0.69 mm with the
       // constraint to 95 %) plus that unconstrained stretch (measured
       // 1.58 mm for the outflow phantom at its own size, against a bound of
       // 1 + 0.15 x the segment's length).
-      const double unconstrained = (1 - GraphCutParams{}.apex_axis_end_fraction) * (sets[0].apex - sets[0].apex_foot).norm();
-      EXPECT_LT(nearest, 1.0 + unconstrained) << family << " " << edv << ", unconstrained end " << unconstrained << " mm";
+      const double unconstrained =
+          (1 - GraphCutParams{}.apex_axis_end_fraction) * (sets[0].apex - sets[0].apex_foot).norm();
+      EXPECT_LT(nearest, 1.0 + unconstrained)
+          << family << " " << edv << ", unconstrained end " << unconstrained << " mm";
       GraphCutParams off;
       off.apex_axis_inside = false;
       if (std::string(family) == "rv-outflow" && edv == 0) {
         // Without the axis constraint the area term cut this dome 4 mm short.
         const auto short_cut = graph_cut_surface(sets[0], off);
         double n2 = 1e300;
-        for (const auto& v : short_cut.surface.vertices) n2 = std::min(n2, (v - shape->apex()).norm());
+        for (const auto& v : short_cut.surface.vertices)
+          n2 = std::min(n2, (v - shape->apex()).norm());
         EXPECT_GT(n2, 3.0);
       }
     }

@@ -6,12 +6,12 @@
 #include <numbers>
 
 #include "metrics/core/errors.h"
+#include "phantom_series.h"
 #include "phantoms/phantom.h"
 #include "recon/geometry/polygon.h"
 #include "recon/points/point_set.h"
-#include "recon/reconstruct.h"
 #include "recon/points/sweep_interpolation.h"
-#include "phantom_series.h"
+#include "recon/reconstruct.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;
@@ -51,7 +51,8 @@ TEST(SweepInterpolation, ConcentricCirclesGiveTheLinearRadius) {
   for (int k = 0; k < 3; ++k) {
     ASSERT_EQ(out[static_cast<std::size_t>(k)].size(), 1u);
     const double r = 20 - 10 * 0.25 * (k + 1);
-    for (const auto& q : out[static_cast<std::size_t>(k)][0]) EXPECT_NEAR(q.norm(), r, 0.15) << "t = " << 0.25 * (k + 1);
+    for (const auto& q : out[static_cast<std::size_t>(k)][0])
+      EXPECT_NEAR(q.norm(), r, 0.15) << "t = " << 0.25 * (k + 1);
   }
 }
 
@@ -92,10 +93,13 @@ TEST(SweepInterpolation, SectionsThatDoNotOverlapOrBadFractions) {
   EXPECT_THROW(sweep_interpolate({circle(5)}, {circle(4)}, {0.0}), InvalidInputError);
   EXPECT_THROW(sweep_interpolate({circle(5)}, {circle(4)}, {1.0}), InvalidInputError);
   EXPECT_THROW(sweep_interpolate({circle(5)}, {circle(4)}, {std::nan("")}), InvalidInputError);
-  EXPECT_THROW(sweep_interpolate({circle(5)}, {circle(4)}, {0.5}, {.grid_mm = 0}), InvalidInputError);
-  EXPECT_THROW(sweep_interpolate({circle(5)}, {Polygon2{{0, 0}, {1, 0}}}, {0.5}), InvalidInputError);
+  EXPECT_THROW(sweep_interpolate({circle(5)}, {circle(4)}, {0.5}, {.grid_mm = 0}),
+               InvalidInputError);
+  EXPECT_THROW(sweep_interpolate({circle(5)}, {Polygon2{{0, 0}, {1, 0}}}, {0.5}),
+               InvalidInputError);
   // The reconstruction's switch: read from JSON, negative or NaN refused.
-  EXPECT_EQ(recon_params_from_json({{"points", {{"sweep_slope", 2}}}}, "p").points.sweep_slope, 2.0);
+  EXPECT_EQ(recon_params_from_json({{"points", {{"sweep_slope", 2}}}}, "p").points.sweep_slope,
+            2.0);
   EXPECT_THROW(recon_params_from_json({{"points", {{"sweep_slope", -1}}}}, "p"), InvalidInputError);
   const auto series = test_support::exact_series("ellipsoid");
   ReconParams bad;

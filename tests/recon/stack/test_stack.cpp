@@ -52,7 +52,8 @@ TEST(Stack, NonSquarePixelsGiveTheAreaOfEquationOne) {
     EXPECT_NEAR(signed_area(layer.measured[0]), 900.0, 1e-9);
     // The first corner, pixel (10, 10), in patient space by equation (1):
     // S + X * 0.5 * 10 + Y * 2 * 10.
-    const Vector3d expected = Vector3d(5, -3, 8.0 * static_cast<double>(k)) + Vector3d(5, 0, 0) + Vector3d(0, 20, 0);
+    const Vector3d expected =
+        Vector3d(5, -3, 8.0 * static_cast<double>(k)) + Vector3d(5, 0, 0) + Vector3d(0, 20, 0);
     double nearest = 1e300;
     for (const auto& w : layer.measured[0])
       nearest = std::min(nearest, (stack.to_patient(w, layer.position_mm) - expected).norm());
@@ -78,7 +79,8 @@ TEST(Stack, ResamplingSpacesPointsByArcLength) {
   // A 150 mm perimeter at 1.5 mm: 100 points, each step at most the spacing
   // (chords across corners are shorter).
   EXPECT_NEAR(static_cast<double>(c.size()), 150.0 / 1.5, 1.0);
-  for (std::size_t i = 0; i < c.size(); ++i) EXPECT_LE((c[(i + 1) % c.size()] - c[i]).norm(), 1.5 + 1e-9);
+  for (std::size_t i = 0; i < c.size(); ++i)
+    EXPECT_LE((c[(i + 1) % c.size()] - c[i]).norm(), 1.5 + 1e-9);
   // Resampling cuts each of the four corners by at most a right triangle
   // whose legs add up to one spacing: (1.5 mm)^2 / 8 each.
   EXPECT_NEAR(signed_area(c), 900.0, 4 * 1.5 * 1.5 / 8);
@@ -115,7 +117,8 @@ TEST(Stack, ErrorsNameTheSourceFrameAndSlice) {
   EXPECT_EQ(message(tilted, wide), "no error");
 
   Frame same_plane = rectangle_frame(false);
-  same_plane.slices[2].geometry.image_position_patient = same_plane.slices[1].geometry.image_position_patient;
+  same_plane.slices[2].geometry.image_position_patient =
+      same_plane.slices[1].geometry.image_position_patient;
   EXPECT_NE(message(same_plane).find("lie in the same plane"), std::string::npos);
 
   Frame overlapping = rectangle_frame(false);

@@ -16,7 +16,8 @@ inline const TriangleMesh& crescent_cut() {
     phantoms::PhantomSpec spec;
     spec.family = "crescent-rv";
     spec.motion.frames = 10;
-    const auto series = phantoms::generate_series(spec, phantoms::Subject{"s", 'F', 30, 1.6, 900, 150, 60});
+    const auto series =
+        phantoms::generate_series(spec, phantoms::Subject{"s", 'F', 30, 1.6, 900, 150, 60});
     recon::ReconParams p;
     p.points.correspondence = recon::CorrespondenceMethod::ArcLength;
     const auto sets = recon::frame_point_sets(series.contours, 0, p);

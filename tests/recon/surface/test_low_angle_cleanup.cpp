@@ -13,8 +13,8 @@
 #include "metrics/volume.h"
 #include "phantoms/phantom.h"
 #include "recon/contours/contour_io.h"
-#include "recon/surface/low_angle_cleanup.h"
 #include "recon/reconstruct.h"
+#include "recon/surface/low_angle_cleanup.h"
 #include "studies/study.h"
 
 using namespace rvbench;
@@ -31,20 +31,23 @@ Vector3d onto_sphere(const Vector3d& x) { return kRadius * x.normalized(); }
 TriangleMesh sphere() {
   const double g = (1 + std::sqrt(5.0)) / 2;
   TriangleMesh m;
-  for (const Vector3d& v : {Vector3d(-1, g, 0), Vector3d(1, g, 0), Vector3d(-1, -g, 0), Vector3d(1, -g, 0),
-                            Vector3d(0, -1, g), Vector3d(0, 1, g), Vector3d(0, -1, -g), Vector3d(0, 1, -g),
-                            Vector3d(g, 0, -1), Vector3d(g, 0, 1), Vector3d(-g, 0, -1), Vector3d(-g, 0, 1)})
+  for (const Vector3d& v :
+       {Vector3d(-1, g, 0), Vector3d(1, g, 0), Vector3d(-1, -g, 0), Vector3d(1, -g, 0),
+        Vector3d(0, -1, g), Vector3d(0, 1, g), Vector3d(0, -1, -g), Vector3d(0, 1, -g),
+        Vector3d(g, 0, -1), Vector3d(g, 0, 1), Vector3d(-g, 0, -1), Vector3d(-g, 0, 1)})
     m.vertices.push_back(onto_sphere(v));
-  m.triangles = {{0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-                 {11, 10, 2}, {10, 7, 6}, {7, 1, 8}, {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8},
-                 {3, 8, 9}, {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}};
+  m.triangles = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                 {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                 {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                 {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
   for (int level = 0; level < 3; ++level) {
     std::map<std::pair<int, int>, int> mid;
     auto midpoint = [&](int a, int b) {
       const auto key = std::minmax(a, b);
       auto it = mid.find(key);
       if (it != mid.end()) return it->second;
-      m.vertices.push_back(onto_sphere(m.vertices[static_cast<std::size_t>(a)] + m.vertices[static_cast<std::size_t>(b)]));
+      m.vertices.push_back(onto_sphere(m.vertices[static_cast<std::size_t>(a)] +
+                                       m.vertices[static_cast<std::size_t>(b)]));
       return mid[key] = static_cast<int>(m.vertices.size()) - 1;
     };
     std::vector<std::array<int, 3>> next;
@@ -74,7 +77,8 @@ TriangleMesh with_needle() {
 TriangleMesh with_cap() {
   TriangleMesh m = sphere();
   const auto t = m.triangles[0];
-  const Vector3d mid = 0.5 * (m.vertices[static_cast<std::size_t>(t[0])] + m.vertices[static_cast<std::size_t>(t[1])]);
+  const Vector3d mid = 0.5 * (m.vertices[static_cast<std::size_t>(t[0])] +
+                              m.vertices[static_cast<std::size_t>(t[1])]);
   auto& c = m.vertices[static_cast<std::size_t>(t[2])];
   c = onto_sphere(mid + 0.05 * (c - mid));
   return m;
@@ -84,7 +88,8 @@ TriangleMesh with_cap() {
 TriangleMesh with_valence3() {
   TriangleMesh m = sphere();
   const auto t = m.triangles[0];
-  const Vector3d mid = 0.5 * (m.vertices[static_cast<std::size_t>(t[0])] + m.vertices[static_cast<std::size_t>(t[1])]);
+  const Vector3d mid = 0.5 * (m.vertices[static_cast<std::size_t>(t[0])] +
+                              m.vertices[static_cast<std::size_t>(t[1])]);
   const int p = static_cast<int>(m.vertices.size());
   m.vertices.push_back(onto_sphere(0.95 * mid + 0.05 * m.vertices[static_cast<std::size_t>(t[2])]));
   m.triangles[0] = {t[0], t[1], p};
@@ -202,7 +207,8 @@ TEST(LowAngleCleanup, ValidityAfterEditFindsAnIntersectionItWasToldAbout) {
   const MeshValidity full = check_validity(m);
   ASSERT_GT(full.self_intersecting_pairs, 0);
   EXPECT_EQ(local.self_intersecting_pairs, full.self_intersecting_pairs);
-  EXPECT_THROW(check_validity_after_edit(m, {static_cast<int>(m.triangles.size())}), InvalidInputError);
+  EXPECT_THROW(check_validity_after_edit(m, {static_cast<int>(m.triangles.size())}),
+               InvalidInputError);
 }
 
 TEST(LowAngleCleanup, ReconstructionOfCrescentHasFewerLowAngleTriangles) {
@@ -215,7 +221,8 @@ TEST(LowAngleCleanup, ReconstructionOfCrescentHasFewerLowAngleTriangles) {
   phantoms::PhantomSpec spec;
   spec.family = "crescent-rv";
   spec.motion.frames = 10;
-  const auto series = phantoms::generate_series(spec, phantoms::Subject{"s", 'F', 30, 1.6, 900, 150, 60});
+  const auto series =
+      phantoms::generate_series(spec, phantoms::Subject{"s", 'F', 30, 1.6, 900, 150, 60});
   ReconParams arc;
   arc.points.correspondence = CorrespondenceMethod::ArcLength;
   arc.points.cut_planes.enabled = false;
@@ -243,7 +250,8 @@ TEST(LowAngleCleanup, ReconstructionOfCrescentHasFewerLowAngleTriangles) {
 // degrees, from the first run's result, removes them, and the surface stays
 // valid and in place.
 TEST(LowAngleCleanup, SecondRunWithAWiderNormalLimitClearsSharpCreases) {
-  const auto study = studies::read_study(std::string(RVBENCH_SOURCE_DIR) + "/studies/paper-cohort.json");
+  const auto study =
+      studies::read_study(std::string(RVBENCH_SOURCE_DIR) + "/studies/paper-cohort.json");
   ASSERT_GE(study.subjects.size(), 7u);
   const auto series = phantoms::generate_series(study.variants.at(0).spec, study.subjects[6], 6);
   ReconParams raw;
@@ -256,7 +264,8 @@ TEST(LowAngleCleanup, SecondRunWithAWiderNormalLimitClearsSharpCreases) {
   LowAngleCleanupParams one;
   no_retries(one);
   const LowAngleCleanupResult first = improve_low_angle_triangles(fr.mesh, fr.validity, one);
-  ASSERT_GT(first.below_after, 0) << "the first run alone clears this frame: the test checks nothing";
+  ASSERT_GT(first.below_after, 0)
+      << "the first run alone clears this frame: the test checks nothing";
   EXPECT_EQ(first.retries_kept, 0);
   const LowAngleCleanupResult both = improve_low_angle_triangles(fr.mesh, fr.validity);
   EXPECT_GE(both.retries_kept, 1);
@@ -270,8 +279,9 @@ TEST(LowAngleCleanup, SecondRunWithAWiderNormalLimitClearsSharpCreases) {
   // few mm^2: the volume stays within 0.01 mL.
   EXPECT_NEAR(mesh_volume_ml(both.mesh), mesh_volume_ml(fr.mesh), 0.01);
   // The counts add up over the two runs.
-  EXPECT_GE(both.flips + both.collapses + both.vertex_removals + both.moves + both.tips_excised,
-            first.flips + first.collapses + first.vertex_removals + first.moves + first.tips_excised);
+  EXPECT_GE(
+      both.flips + both.collapses + both.vertex_removals + both.moves + both.tips_excised,
+      first.flips + first.collapses + first.vertex_removals + first.moves + first.tips_excised);
 }
 
 namespace {
@@ -290,17 +300,22 @@ Spiked with_spike(double shrink = 0.1, double height_mm = 3.0) {
   TriangleMesh m = sphere();
   const auto t = m.triangles[0];
   std::array<Vector3d, 3> c;
-  for (int k = 0; k < 3; ++k) c[static_cast<std::size_t>(k)] = m.vertices[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])];
+  for (int k = 0; k < 3; ++k)
+    c[static_cast<std::size_t>(k)] =
+        m.vertices[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])];
   const Vector3d centroid = (c[0] + c[1] + c[2]) / 3;
   std::array<int, 3> in{};
   for (int k = 0; k < 3; ++k) {
     in[static_cast<std::size_t>(k)] = static_cast<int>(m.vertices.size());
-    m.vertices.push_back(onto_sphere(centroid + shrink * (c[static_cast<std::size_t>(k)] - centroid)));
+    m.vertices.push_back(
+        onto_sphere(centroid + shrink * (c[static_cast<std::size_t>(k)] - centroid)));
   }
   s.tip = static_cast<int>(m.vertices.size());
   m.vertices.push_back(onto_sphere(centroid) + height_mm * centroid.normalized());
   std::vector<std::array<int, 3>> faces;
-  for (int k = 0; k < 3; ++k) faces.push_back({in[static_cast<std::size_t>(k)], in[static_cast<std::size_t>((k + 1) % 3)], s.tip});
+  for (int k = 0; k < 3; ++k)
+    faces.push_back(
+        {in[static_cast<std::size_t>(k)], in[static_cast<std::size_t>((k + 1) % 3)], s.tip});
   for (int k = 0; k < 3; ++k) {
     const int a = t[static_cast<std::size_t>(k)], b = t[static_cast<std::size_t>((k + 1) % 3)];
     const int pa = in[static_cast<std::size_t>(k)], pb = in[static_cast<std::size_t>((k + 1) % 3)];
@@ -312,7 +327,8 @@ Spiked with_spike(double shrink = 0.1, double height_mm = 3.0) {
   const Vector3d& A = m.vertices[static_cast<std::size_t>(in[0])];
   const Vector3d& B = m.vertices[static_cast<std::size_t>(in[1])];
   const Vector3d& C = m.vertices[static_cast<std::size_t>(in[2])];
-  s.spike_volume_mm3 = std::abs((m.vertices[static_cast<std::size_t>(s.tip)] - A).dot((B - A).cross(C - A))) / 6;
+  s.spike_volume_mm3 =
+      std::abs((m.vertices[static_cast<std::size_t>(s.tip)] - A).dot((B - A).cross(C - A))) / 6;
   s.mesh = std::move(m);
   return s;
 }
@@ -436,10 +452,10 @@ Prism with_prism(bool needle) {
   std::vector<std::array<int, 3>> faces;
   for (std::size_t k = 0; k < 3; ++k) {
     const std::size_t n = (k + 1) % 3;
-    faces.push_back({mid[k], mid[n], apex});          // cap
-    faces.push_back({in[k], in[n], mid[n]});          // prism walls
+    faces.push_back({mid[k], mid[n], apex});  // cap
+    faces.push_back({in[k], in[n], mid[n]});  // prism walls
     faces.push_back({in[k], mid[n], mid[k]});
-    faces.push_back({t[k], t[n], in[n]});             // ring to the rest
+    faces.push_back({t[k], t[n], in[n]});  // ring to the rest
     faces.push_back({t[k], in[n], in[k]});
   }
   for (std::size_t f = 1; f < m.triangles.size(); ++f) faces.push_back(m.triangles[f]);
@@ -529,9 +545,11 @@ TEST(LowAngleCleanup, ExcisesATipAndCollapsesTheNeedleItLeaves) {
 // 10 in the study's rows of default parameters without it). That run
 // moves the corner away from the opposite edge within the cap's plane.
 TEST(LowAngleCleanup, CapOnASharpRidgeIsPushedOpen) {
-  const auto study = studies::read_study(std::string(RVBENCH_SOURCE_DIR) + "/studies/sensitivity.json");
-  const auto variant = std::find_if(study.variants.begin(), study.variants.end(),
-                                    [](const studies::Variant& v) { return v.name == "shift-3mm"; });
+  const auto study =
+      studies::read_study(std::string(RVBENCH_SOURCE_DIR) + "/studies/sensitivity.json");
+  const auto variant =
+      std::find_if(study.variants.begin(), study.variants.end(),
+                   [](const studies::Variant& v) { return v.name == "shift-3mm"; });
   ASSERT_NE(variant, study.variants.end());
   ASSERT_FALSE(study.subjects.empty());
   const auto series = phantoms::generate_series(variant->spec, study.subjects[0], 0);

@@ -5,15 +5,15 @@
 #include <map>
 #include <random>
 
+#include "crescent_cut.h"
 #include "metrics/core/errors.h"
 #include "metrics/quality.h"
 #include "metrics/validity.h"
+#include "phantom_series.h"
 #include "phantoms/phantom.h"
 #include "recon/contours/contour_io.h"
 #include "recon/geometry/polygon.h"
 #include "recon/reconstruct.h"
-#include "phantom_series.h"
-#include "crescent_cut.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;
@@ -37,7 +37,8 @@ namespace {
 // Of the kept faces of `m` (kept[f] != 0) whose corners are all away from
 // the remeshed faces: how many there are, and how many come out unchanged
 // (the same three corners) in `out`.
-std::pair<int, int> kept_interior_unchanged(const TriangleMesh& m, const std::vector<std::uint8_t>& kept,
+std::pair<int, int> kept_interior_unchanged(const TriangleMesh& m,
+                                            const std::vector<std::uint8_t>& kept,
                                             const TriangleMesh& out) {
   std::vector<std::uint8_t> border_vertex(m.vertices.size(), 0);
   for (std::size_t f = 0; f < m.triangles.size(); ++f)
@@ -58,7 +59,8 @@ std::pair<int, int> kept_interior_unchanged(const TriangleMesh& m, const std::ve
   for (std::size_t f = 0; f < m.triangles.size(); ++f) {
     if (!kept[f]) continue;
     const auto& t = m.triangles[f];
-    if (border_vertex[static_cast<std::size_t>(t[0])] || border_vertex[static_cast<std::size_t>(t[1])] ||
+    if (border_vertex[static_cast<std::size_t>(t[0])] ||
+        border_vertex[static_cast<std::size_t>(t[1])] ||
         border_vertex[static_cast<std::size_t>(t[2])])
       continue;
     ++interior;
@@ -115,7 +117,8 @@ TEST(Remeshing, KeptFacesMarkedTwoAreNotRefined) {
   EXPECT_GT(interior, 1000);
   EXPECT_EQ(found, interior);
   const auto refined = left_half(m, 1);
-  const auto [interior1, found1] = kept_interior_unchanged(m, refined, isotropic_remesh(m, {}, refined, 1.0));
+  const auto [interior1, found1] =
+      kept_interior_unchanged(m, refined, isotropic_remesh(m, {}, refined, 1.0));
   EXPECT_EQ(interior1, interior);
   EXPECT_LT(found1, interior1 / 10);
 }
@@ -127,7 +130,8 @@ TEST(Remeshing, KeptFacesCanBeRemeshedFinerAfterwards) {
   auto [lo, hi] = bounding_box(m.vertices);
   const double mid = 0.5 * (lo.x() + hi.x());
   std::vector<std::uint8_t> kept(m.triangles.size(), 0);
-  for (std::size_t f = 0; f < m.triangles.size(); ++f) kept[f] = m.vertices[static_cast<std::size_t>(m.triangles[f][0])].x() < mid;
+  for (std::size_t f = 0; f < m.triangles.size(); ++f)
+    kept[f] = m.vertices[static_cast<std::size_t>(m.triangles[f][0])].x() < mid;
   const TriangleMesh out = isotropic_remesh(m, {}, kept, 1.0);
   // Closed and manifold; self-intersections at the wedges are the safe
   // driver's business (this is the raw cut, which folds).

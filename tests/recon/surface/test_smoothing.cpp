@@ -1,20 +1,20 @@
-// HC smoothing that folds no thin wedge (recon/surface/smoothing.h), on the crescent RV whose septal
-// insertions are wedges between two ellipsoids.
+// HC smoothing that folds no thin wedge (recon/surface/smoothing.h), on the crescent RV whose
+// septal insertions are wedges between two ellipsoids.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <map>
 #include <random>
 
+#include "crescent_cut.h"
 #include "metrics/core/errors.h"
 #include "metrics/quality.h"
 #include "metrics/validity.h"
+#include "phantom_series.h"
 #include "phantoms/phantom.h"
 #include "recon/contours/contour_io.h"
 #include "recon/geometry/polygon.h"
 #include "recon/reconstruct.h"
-#include "phantom_series.h"
-#include "crescent_cut.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;
@@ -38,8 +38,10 @@ TEST(Smoothing, FixedVerticesKeepTheirPositions) {
   hc_laplacian_smooth(m, {}, fixed);
   int moved = 0;
   for (std::size_t i = 0; i < fixed.size(); ++i) {
-    if (fixed[i]) EXPECT_EQ(m.vertices[i], crescent_cut().vertices[i]) << i;
-    else moved += m.vertices[i] != crescent_cut().vertices[i];
+    if (fixed[i])
+      EXPECT_EQ(m.vertices[i], crescent_cut().vertices[i]) << i;
+    else
+      moved += m.vertices[i] != crescent_cut().vertices[i];
   }
   EXPECT_GT(moved, static_cast<int>(0.9 * (fixed.size() - fixed.size() / 3)));
   EXPECT_THROW(hc_laplacian_smooth(m, {}, std::vector<std::uint8_t>(3, 0)), InvalidInputError);
@@ -56,7 +58,8 @@ TEST(Smoothing, IntersectionFreeSmoothingFreezesOnlyTheWedges) {
   // The wedges are a small part of the surface (measured: 62 of 12k vertices).
   EXPECT_LT(r.frozen_vertices, static_cast<int>(0.05 * m.vertices.size()));
   int unchanged = 0;
-  for (std::size_t i = 0; i < m.vertices.size(); ++i) unchanged += m.vertices[i] == crescent_cut().vertices[i];
+  for (std::size_t i = 0; i < m.vertices.size(); ++i)
+    unchanged += m.vertices[i] == crescent_cut().vertices[i];
   EXPECT_EQ(unchanged, r.frozen_vertices);
   // The same result again: the frozen set depends only on the mesh.
   TriangleMesh again = crescent_cut();

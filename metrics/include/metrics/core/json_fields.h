@@ -1,9 +1,9 @@
 #pragma once
 // Strict reading of JSON settings: unknown keys and mistyped values are
 // errors that name where they are (every parameter file of rvbench).
-#include <nlohmann/json.hpp>
 #include <cstdint>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <string>
 #include <type_traits>
@@ -13,7 +13,8 @@
 namespace rvbench {
 
 /// Throws InvalidInputError when `j` is not an object or holds a key outside `known`.
-inline void require_known_keys(const nlohmann::json& j, const std::set<std::string>& known, const std::string& where) {
+inline void require_known_keys(const nlohmann::json& j, const std::set<std::string>& known,
+                               const std::string& where) {
   if (!j.is_object()) throw InvalidInputError(where + " must be a JSON object");
   for (const auto& [k, v] : j.items())
     if (!known.count(k)) throw InvalidInputError(where + ": unknown key '" + k + "'");
@@ -27,14 +28,17 @@ void read_field(const nlohmann::json& j, const char* key, T& out, const std::str
   if (!j.contains(key)) return;
   if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
     const auto& v = j.at(key);
-    if (!v.is_number_integer()) throw InvalidInputError(where + ": '" + key + "' must be an integer");
-    const bool fits = v.is_number_unsigned()
-                          ? v.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<T>::max())
-                          : (v.get<std::int64_t>() >= static_cast<std::int64_t>(std::numeric_limits<T>::min()) &&
-                             (v.get<std::int64_t>() < 0 ||
-                              static_cast<std::uint64_t>(v.get<std::int64_t>()) <=
-                                  static_cast<std::uint64_t>(std::numeric_limits<T>::max())));
-    if (!fits) throw InvalidInputError(where + ": '" + key + "' = " + v.dump() + " is out of range");
+    if (!v.is_number_integer())
+      throw InvalidInputError(where + ": '" + key + "' must be an integer");
+    const bool fits =
+        v.is_number_unsigned()
+            ? v.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<T>::max())
+            : (v.get<std::int64_t>() >= static_cast<std::int64_t>(std::numeric_limits<T>::min()) &&
+               (v.get<std::int64_t>() < 0 ||
+                static_cast<std::uint64_t>(v.get<std::int64_t>()) <=
+                    static_cast<std::uint64_t>(std::numeric_limits<T>::max())));
+    if (!fits)
+      throw InvalidInputError(where + ": '" + key + "' = " + v.dump() + " is out of range");
     out = v.get<T>();
     return;
   }
@@ -58,7 +62,8 @@ T field_or(const nlohmann::json& j, const char* key, T fallback, const std::stri
 /// number where it is a number, a boolean, a string, an array of the same
 /// kind of elements), and nested objects are checked likewise under
 /// "where.key". Throws InvalidInputError naming `where` and the key.
-inline void check_against(const nlohmann::json& defaults, const nlohmann::json& given, const std::string& where) {
+inline void check_against(const nlohmann::json& defaults, const nlohmann::json& given,
+                          const std::string& where) {
   if (!given.is_object()) throw InvalidInputError(where + " must be a JSON object");
   for (const auto& [k, v] : given.items()) {
     if (!defaults.contains(k)) throw InvalidInputError(where + ": unknown key '" + k + "'");
@@ -77,25 +82,31 @@ inline void check_against(const nlohmann::json& defaults, const nlohmann::json& 
       continue;
     }
     if (!same_kind(d, v))
-      throw InvalidInputError(at + (d.is_number_integer() && v.is_number() ? " must be an integer" : " has the wrong type"));
+      throw InvalidInputError(at + (d.is_number_integer() && v.is_number()
+                                        ? " must be an integer"
+                                        : " has the wrong type"));
     if (d.is_number_integer()) {
-      const bool fits = v.is_number_unsigned() ? v.get<std::uint64_t>() <= std::numeric_limits<std::int32_t>::max()
-                                                : v.get<std::int64_t>() >= std::numeric_limits<std::int32_t>::min() &&
-                                                      v.get<std::int64_t>() <= std::numeric_limits<std::int32_t>::max();
+      const bool fits = v.is_number_unsigned()
+                            ? v.get<std::uint64_t>() <= std::numeric_limits<std::int32_t>::max()
+                            : v.get<std::int64_t>() >= std::numeric_limits<std::int32_t>::min() &&
+                                  v.get<std::int64_t>() <= std::numeric_limits<std::int32_t>::max();
       if (!fits) throw InvalidInputError(at + " = " + v.dump() + " is out of range");
     }
     if (d.is_array() && !d.empty())
       for (const auto& e : v)
-        if (!same_kind(d.front(), e)) throw InvalidInputError(at + " holds an element of the wrong type");
+        if (!same_kind(d.front(), e))
+          throw InvalidInputError(at + " holds an element of the wrong type");
   }
 }
 
 /// Strings of `given` that `back` (the JSON of what was read) does not hold
 /// alike: a value outside a closed set, which nlohmann's enum conversion
 /// would turn into the first enumerator without a word.
-inline void check_round_trip(const nlohmann::json& given, const nlohmann::json& back, const std::string& where) {
+inline void check_round_trip(const nlohmann::json& given, const nlohmann::json& back,
+                             const std::string& where) {
   for (const auto& [k, v] : given.items()) {
-    if (v.is_object() && back.contains(k)) check_round_trip(v, back.at(k), where + "." + k);
+    if (v.is_object() && back.contains(k))
+      check_round_trip(v, back.at(k), where + "." + k);
     else if (v.is_string() && back.value(k, nlohmann::json()) != v)
       throw InvalidInputError(where + ": '" + k + "' = " + v.dump() + " is not one of its values");
   }
@@ -124,7 +135,8 @@ template <class E>
 E enum_from_string(const std::string& name, const std::string& what) {
   const nlohmann::json j = name;
   const E e = j.get<E>();
-  if (nlohmann::json(e) != j) throw InvalidInputError(what + ": '" + name + "' is not one of its values");
+  if (nlohmann::json(e) != j)
+    throw InvalidInputError(what + ": '" + name + "' is not one of its values");
   return e;
 }
 

@@ -30,6 +30,7 @@ struct PointCloud {
 };
 
 /// Axis-aligned bounds of a point list. Throws InvalidInputError when empty.
-std::pair<Eigen::Vector3d, Eigen::Vector3d> bounding_box(const std::vector<Eigen::Vector3d>& points);
+std::pair<Eigen::Vector3d, Eigen::Vector3d> bounding_box(
+    const std::vector<Eigen::Vector3d>& points);
 
 }  // namespace rvbench

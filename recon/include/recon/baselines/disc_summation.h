@@ -28,7 +28,8 @@ struct DiscSummationResult {
 /// centred on its plane. Areas by the shoelace formula in mm (PixelSpacing
 /// applied per axis). Throws InvalidInputError when no slice is contoured or
 /// no spacing can be found.
-DiscSummationResult disc_summation_volume(const Frame& frame, const DiscSummationParams& params = {});
+DiscSummationResult disc_summation_volume(const Frame& frame,
+                                          const DiscSummationParams& params = {});
 
 /// Area of a closed contour in mm^2 (absolute shoelace area).
 double contour_area_mm2(const Contour& contour, const SliceGeometry& geometry);
@@ -46,6 +47,7 @@ namespace rvbench::recon {
 /// shortens and its apical (or basal) slice can lose its contour for a frame
 /// (the phantom-accuracy study's ES frames), where the old rule, any such
 /// slice, made ESV equal EDV.
-std::vector<int> incomplete_frames(const ContourSet& contours, const std::vector<std::string>& structures = {"RV"});
+std::vector<int> incomplete_frames(const ContourSet& contours,
+                                   const std::vector<std::string>& structures = {"RV"});
 
 }  // namespace rvbench::recon

@@ -56,7 +56,8 @@ struct BivmeReadParams {
 /// taken (dropped coplanar slices, off-stack slices) are recorded in
 /// metadata["reader_notes"]. Throws IoError / InvalidInputError naming the
 /// file, line, frame and slice.
-ContourSet read_bivme_folder(const std::filesystem::path& folder, const BivmeReadParams& params = {});
+ContourSet read_bivme_folder(const std::filesystem::path& folder,
+                             const BivmeReadParams& params = {});
 
 /// One GPFile's text: its frame number and name (for messages).
 struct BivmeFrameText {
@@ -68,7 +69,8 @@ struct BivmeFrameText {
 /// read_bivme_folder on texts already in memory (the fuzz target's entry):
 /// SliceInfoFile.txt's text and every GPFile's. `source` names the folder.
 ContourSet parse_bivme(const std::string& slice_info_text, const std::string& slice_info_name,
-                       std::vector<BivmeFrameText> gp_files, const std::string& source, const BivmeReadParams& params = {});
+                       std::vector<BivmeFrameText> gp_files, const std::string& source,
+                       const BivmeReadParams& params = {});
 
 /// Reads any supported input: a .json file or a biv-me folder.
 ContourSet read_contours(const std::filesystem::path& path);

@@ -34,14 +34,15 @@ struct SliceGeometry {
 
 /// One closed contour (the last point connects back to the first).
 struct Contour {
-  std::string structure;                  ///< "RV", "RA", "PA", or any other name.
-  std::vector<Eigen::Vector2d> points_px; ///< #N by 2: (i, j) = (column, row) pixel coordinates.
+  std::string structure;                   ///< "RV", "RA", "PA", or any other name.
+  std::vector<Eigen::Vector2d> points_px;  ///< #N by 2: (i, j) = (column, row) pixel coordinates.
 };
 
 /// One image slice of one frame.
 struct Slice {
-  std::string id;            ///< Unique within a frame; the same id across frames names the same position.
-  std::string view = "SAX";  ///< "SAX" (short axis) or "LAX" (long axis; kept apart from the stack).
+  std::string id;  ///< Unique within a frame; the same id across frames names the same position.
+  std::string view =
+      "SAX";  ///< "SAX" (short axis) or "LAX" (long axis; kept apart from the stack).
   SliceGeometry geometry;
   std::vector<Contour> contours;
 };

@@ -1,9 +1,8 @@
 #pragma once
 // Stage "Delaunay", part one: the vertices of the cut's tetrahedral mesh.
+#include <Eigen/Core>
 #include <cstddef>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "recon/cut/graph_cut_params.h"
 #include "recon/points/point_set.h"
@@ -16,8 +15,8 @@ inline constexpr int kBoxPointPlane = -2;
 /// The dense points with near-duplicates merged, then the padded box.
 struct CutDomain {
   std::vector<Eigen::Vector3d> points;  ///< #N patient-space points (mm): data first, then box.
-  std::vector<int> plane;               ///< #N: constraint plane of each point, -1 none, kBoxPointPlane box.
-  std::size_t data_count = 0;           ///< points[0, data_count) are data points.
+  std::vector<int> plane;      ///< #N: constraint plane of each point, -1 none, kBoxPointPlane box.
+  std::size_t data_count = 0;  ///< points[0, data_count) are data points.
 };
 
 /// Merges points closer than params.merge_tolerance_mm (of each close pair

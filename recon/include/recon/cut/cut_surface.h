@@ -1,9 +1,8 @@
 #pragma once
 // Stage "surface": the triangles between the inside and outside tets.
+#include <Eigen/Core>
 #include <cstdint>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "metrics/core/triangle_mesh.h"
 #include "recon/cut/delaunay.h"

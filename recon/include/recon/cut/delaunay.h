@@ -1,10 +1,9 @@
 #pragma once
 // Delaunay tetrahedralisation of a point set behind one function.
+#include <Eigen/Core>
 #include <array>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace rvbench::recon {
 
@@ -27,6 +26,7 @@ struct TetMesh {
 /// Safe to call from several threads: TetGen keeps global state per call
 /// (its predicates' filter bounds), so TetGen calls are serialised; CGAL
 /// calls run concurrently.
-TetMesh delaunay_tetrahedralize(const std::vector<Eigen::Vector3d>& points, DelaunayBackend backend);
+TetMesh delaunay_tetrahedralize(const std::vector<Eigen::Vector3d>& points,
+                                DelaunayBackend backend);
 
 }  // namespace rvbench::recon

@@ -1,11 +1,10 @@
 #pragma once
 // Stage "graph and terminals", part two, and stage "max-flow": the dual graph
 // of the tetrahedral mesh with the paper's capacities, and its minimum cut.
+#include <Eigen/Core>
 #include <cstdint>
 #include <memory>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "recon/cut/cut_domain.h"
 #include "recon/cut/delaunay.h"
@@ -22,7 +21,7 @@ struct DualFacet {
   /// own data corners (infinite when all three are box points): a bound on
   /// d_f^2.
   double bound2;
-  bool held;                 ///< Both tets held to the same terminal: no cut crosses it.
+  bool held;  ///< Both tets held to the same terminal: no cut crosses it.
 };
 
 /// The edges of the weighted minimal surface energy
@@ -34,7 +33,8 @@ struct DualFacet {
 class DualGraph {
  public:
   /// `mesh` tetrahedralises `domain.points`; alpha_mm >= 0.
-  DualGraph(const CutDomain& domain, const TetMesh& mesh, const Terminals& terminals, double alpha_mm);
+  DualGraph(const CutDomain& domain, const TetMesh& mesh, const Terminals& terminals,
+            double alpha_mm);
   ~DualGraph();
   DualGraph(const DualGraph&) = delete;
   DualGraph& operator=(const DualGraph&) = delete;

@@ -19,12 +19,13 @@ namespace rvbench::recon {
 /// The surface, and what the label repair did to the cut's labels (the
 /// LabelRepair part: its final labels and counts).
 struct GraphCutResult : LabelRepair {
-  TriangleMesh surface;     ///< Closed, outward-oriented 2-manifold of one component.
+  TriangleMesh surface;  ///< Closed, outward-oriented 2-manifold of one component.
   int tetrahedra = 0;
-  int graph_edges = 0;      ///< Edges in the flow graph (facets between tets not both held to one terminal).
-  int source_tets = 0;      ///< Constrained inside.
-  int sink_tets = 0;        ///< Constrained outside (box tets and outside-contour faces).
-  double flow = 0;          ///< The maximum flow: the minimum cut's energy (mm^3).
+  int graph_edges =
+      0;  ///< Edges in the flow graph (facets between tets not both held to one terminal).
+  int source_tets = 0;  ///< Constrained inside.
+  int sink_tets = 0;    ///< Constrained outside (box tets and outside-contour faces).
+  double flow = 0;      ///< The maximum flow: the minimum cut's energy (mm^3).
   /// Wall time (ms) of: merging and the box plus the tetrahedralisation;
   /// terminals and capacities; max-flow; label repair and extraction.
   double delaunay_ms = 0, graph_ms = 0, maxflow_ms = 0, extract_ms = 0;

@@ -1,14 +1,14 @@
 #pragma once
 // Settings of the graph cut (recon/cut/graph_cut.h), shared by its stages.
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "recon/cut/delaunay.h"
 
 namespace rvbench::recon {
 
-NLOHMANN_JSON_SERIALIZE_ENUM(DelaunayBackend, {{DelaunayBackend::TetGen, "tetgen"}, {DelaunayBackend::Cgal, "cgal"}})
+NLOHMANN_JSON_SERIALIZE_ENUM(DelaunayBackend,
+                             {{DelaunayBackend::TetGen, "tetgen"}, {DelaunayBackend::Cgal, "cgal"}})
 
 struct GraphCutParams {
   /// Area regularisation alpha (mm) of the energy.
@@ -42,8 +42,9 @@ struct GraphCutParams {
 /// Throws InvalidInputError for alpha_mm < 0, box_padding_mm <= 0 or
 /// apex_axis_end_fraction outside (0.05, 1].
 void validate(const GraphCutParams& params);
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GraphCutParams, alpha_mm, box_padding_mm, backend, merge_tolerance_mm,
-                                                between_plane_margin_mm, apex_axis_inside, apex_axis_end_fraction,
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GraphCutParams, alpha_mm, box_padding_mm, backend,
+                                                merge_tolerance_mm, between_plane_margin_mm,
+                                                apex_axis_inside, apex_axis_end_fraction,
                                                 fill_tunnels, max_tunnel_fill_volume_fraction)
 
 }  // namespace rvbench::recon

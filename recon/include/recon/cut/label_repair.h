@@ -28,7 +28,8 @@ struct LabelRepair {
   bool repair_filled_held = false;
   int tunnel_tets = 0;       ///< Outside tets set inside by fill_outside_tunnels.
   int tunnel_sink_tets = 0;  ///< ... of them held outside (a constraint given up to plug a tunnel).
-  int handle_cut_tets = 0;   ///< Inside tets set outside by cut_inside_handles (0 unless that was kept).
+  int handle_cut_tets =
+      0;  ///< Inside tets set outside by cut_inside_handles (0 unless that was kept).
   /// A fill's repair failed or changed the volume by more than
   /// max_tunnel_fill_volume_fraction, and the labels before it were kept.
   bool tunnel_fill_undone = false;
@@ -57,7 +58,8 @@ struct LabelRepair {
 /// (repair_filled_held). Throws AlgorithmError when the cut is empty or the
 /// surface cannot be made manifold.
 LabelRepair repair_labels(const DensePointSet& points, const CutDomain& domain, const TetMesh& mesh,
-                          const Terminals& terminals, DualGraph& graph, const std::vector<std::uint8_t>& cut_inside,
+                          const Terminals& terminals, DualGraph& graph,
+                          const std::vector<std::uint8_t>& cut_inside,
                           const GraphCutParams& params);
 
 }  // namespace rvbench::recon

@@ -13,11 +13,11 @@ namespace rvbench::recon {
 /// Per tetrahedron (#T each): the terminal it is held to and what the later
 /// stages ask about it again and again.
 struct Terminals {
-  std::vector<std::int8_t> fixed;           ///< +1 source (inside), -1 sink (outside), 0 free.
+  std::vector<std::int8_t> fixed;  ///< +1 source (inside), -1 sink (outside), 0 free.
   /// The measured contour that holds the tet inside (measured_contour_id), -1: none.
   std::vector<long long> held_by_measured;
-  std::vector<std::uint8_t> box_tet;        ///< 1: a corner on the padded box (always sink).
-  std::vector<double> six_volume;           ///< Six times the tet's volume (mm^3).
+  std::vector<std::uint8_t> box_tet;  ///< 1: a corner on the padded box (always sink).
+  std::vector<double> six_volume;     ///< Six times the tet's volume (mm^3).
 };
 
 /// Identifies contour `contour` of constraint plane `plane`.
@@ -41,7 +41,7 @@ constexpr int plane_of_contour_id(long long id) { return static_cast<int>(id / 6
 /// - with params.apex_axis_inside, free tets that the apical dome's axis
 ///   passes through are source.
 /// `mesh` tetrahedralises `domain.points`.
-Terminals assign_terminals(const DensePointSet& points, const CutDomain& domain, const TetMesh& mesh,
-                           const GraphCutParams& params);
+Terminals assign_terminals(const DensePointSet& points, const CutDomain& domain,
+                           const TetMesh& mesh, const GraphCutParams& params);
 
 }  // namespace rvbench::recon

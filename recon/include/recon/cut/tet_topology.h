@@ -50,7 +50,8 @@ std::string to_string(TunnelGrowth growth);
 /// InvalidInputError when `inside` or `prefer` does not have one entry per
 /// tet.
 int fill_outside_tunnels(const TetMesh& mesh, std::vector<std::uint8_t>& inside,
-                         const std::vector<std::uint8_t>& prefer = {}, TunnelGrowth growth = TunnelGrowth::Simple);
+                         const std::vector<std::uint8_t>& prefer = {},
+                         TunnelGrowth growth = TunnelGrowth::Simple);
 
 /// The other way to remove a handle: cut it instead of plugging the
 /// tunnel through it. The inside is grown as a ball from its deepest tet
@@ -70,7 +71,8 @@ int fill_outside_tunnels(const TetMesh& mesh, std::vector<std::uint8_t>& inside,
 /// distance from a tet's centroid to the nearest surface point (mm).
 /// Deterministic. Throws InvalidInputError when `inside` or `depth` does
 /// not have one entry per tet, or a depth is not finite.
-int cut_inside_handles(const TetMesh& mesh, std::vector<std::uint8_t>& inside, const std::vector<double>& depth,
+int cut_inside_handles(const TetMesh& mesh, std::vector<std::uint8_t>& inside,
+                       const std::vector<double>& depth,
                        TunnelGrowth growth = TunnelGrowth::ShellingThenSimple);
 
 /// Whether the clean-up of a labelling still holds after a few labels
@@ -91,8 +93,8 @@ class CleanLabelCheck {
  public:
   explicit CleanLabelCheck(std::size_t tets) : in_region_(tets, 0), seen_(tets, 0) {}
   /// Throws InvalidInputError when a label array does not have one entry per tet.
-  bool holds(const TetMesh& mesh, const std::vector<std::uint8_t>& inside, const std::vector<std::uint8_t>& clean,
-             const std::vector<std::uint8_t>& anchor);
+  bool holds(const TetMesh& mesh, const std::vector<std::uint8_t>& inside,
+             const std::vector<std::uint8_t>& clean, const std::vector<std::uint8_t>& anchor);
 
  private:
   std::vector<int> in_region_, seen_;

@@ -18,7 +18,8 @@ struct ScalarGrid2 {
 /// The grid covering [lo, hi] at `spacing` (mm) that signed_distance_grid
 /// samples: origin lo, ceil((hi - lo) / spacing) + 1 nodes per axis, every
 /// value `fill`. Throws InvalidInputError unless spacing > 0.
-ScalarGrid2 grid_covering(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, double spacing, double fill);
+ScalarGrid2 grid_covering(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, double spacing,
+                          double fill);
 
 /// Signed distance to the union of `polygons` (negative inside any of them,
 /// even-odd per polygon) sampled on the grid covering [lo, hi] at `spacing`
@@ -32,6 +33,7 @@ ScalarGrid2 signed_distance_grid(const std::vector<Polygon2>& polygons, const Ei
 /// `inside_below` (a signed distance), else around value > level (a
 /// coverage). Open lines (touching the grid border) and loops enclosing less
 /// than min_area are dropped. Holes come out clockwise.
-std::vector<Polygon2> iso_contours(const ScalarGrid2& grid, double level, bool inside_below, double min_area = 0.0);
+std::vector<Polygon2> iso_contours(const ScalarGrid2& grid, double level, bool inside_below,
+                                   double min_area = 0.0);
 
 }  // namespace rvbench::recon

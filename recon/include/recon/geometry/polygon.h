@@ -25,7 +25,8 @@ inline double edge_crossing_x(const Eigen::Vector2d& a, const Eigen::Vector2d& b
 /// squared_distance_to_segment() over its edges, square-rooted.
 double distance_to_boundary(const Eigen::Vector2d& p, const Polygon2& polygon);
 /// Squared distance from p to the segment [a, b] (a point when a == b).
-double squared_distance_to_segment(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b);
+double squared_distance_to_segment(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
+                                   const Eigen::Vector2d& b);
 /// Index pair (i, j), i < j, smallest first, of two non-adjacent edges that
 /// cross, or (-1, -1) when the polygon is simple. A sweep over x: O(N log N
 /// + K) for K pairs of edges whose x ranges overlap (O(N^2) with a

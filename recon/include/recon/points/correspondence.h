@@ -19,10 +19,9 @@
 //    flat parts pair with flat parts, the free wall with the free wall.
 //    The cyclic start is the arc_length shift's pair, then the pair halfway
 //    along the first path (the better band is kept).
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "recon/geometry/polygon.h"
 
@@ -30,9 +29,10 @@ namespace rvbench::recon {
 
 enum class CorrespondenceMethod { ArcLength, MinimalArea, MatchedNormals };
 
-NLOHMANN_JSON_SERIALIZE_ENUM(CorrespondenceMethod, {{CorrespondenceMethod::MatchedNormals, "matched-normals"},
-                                                   {CorrespondenceMethod::MinimalArea, "minimal-area"},
-                                                   {CorrespondenceMethod::ArcLength, "arc-length"}})
+NLOHMANN_JSON_SERIALIZE_ENUM(CorrespondenceMethod,
+                             {{CorrespondenceMethod::MatchedNormals, "matched-normals"},
+                              {CorrespondenceMethod::MinimalArea, "minimal-area"},
+                              {CorrespondenceMethod::ArcLength, "arc-length"}})
 
 struct CorrespondenceParams {
   CorrespondenceMethod method = CorrespondenceMethod::MatchedNormals;
@@ -79,9 +79,11 @@ ContourCorrespondence correspond_contours(const Polygon2& a, const Polygon2& b, 
 /// gap) to p1 (tangent m1), resampled to spacing_mm; the linear
 /// interpolant where the cubic is not a simple CCW polygon (it overshoots);
 /// empty where neither is. All four arrays have one entry per path node.
-Polygon2 hermite_section(const std::vector<Eigen::Vector2d>& p0, const std::vector<Eigen::Vector2d>& p1,
-                         const std::vector<Eigen::Vector2d>& m0, const std::vector<Eigen::Vector2d>& m1, double gap_mm,
-                         double t, double spacing_mm);
+Polygon2 hermite_section(const std::vector<Eigen::Vector2d>& p0,
+                         const std::vector<Eigen::Vector2d>& p1,
+                         const std::vector<Eigen::Vector2d>& m0,
+                         const std::vector<Eigen::Vector2d>& m1, double gap_mm, double t,
+                         double spacing_mm);
 
 /// A closed polygon evaluated by arc-length fraction.
 class ArcLengthCurve {

@@ -25,14 +25,13 @@
 // tolerance, so their interpolation is unchanged; exact sections of a
 // planar cut (phantoms, or a contouring tool that draws the valve as a
 // straight line) have them.
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
-#include <Eigen/Core>
-#include <nlohmann/json.hpp>
-
-#include "recon/points/correspondence.h"
 #include "recon/geometry/polygon.h"
+#include "recon/points/correspondence.h"
 #include "recon/stack/stack.h"
 
 namespace rvbench::recon {
@@ -75,15 +74,17 @@ struct CutPlaneParams {
 
 /// Throws InvalidInputError (naming the parameter) for a value outside its range.
 void validate(const CutPlaneParams& params);
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CutPlaneParams, enabled, line_tolerance_mm, min_chord_mm, max_angle_deg,
-                                                min_layers, max_tilt_deg, support_tolerance_mm, grid_mm, partial_planes,
-                                                partial_max_vertex_spacing_mm)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CutPlaneParams, enabled, line_tolerance_mm,
+                                                min_chord_mm, max_angle_deg, min_layers,
+                                                max_tilt_deg, support_tolerance_mm, grid_mm,
+                                                partial_planes, partial_max_vertex_spacing_mm)
 
 /// A straight run of a measured contour.
 struct Chord {
   int layer = 0;    ///< Index into ContourStack::layers.
   int contour = 0;  ///< Index into that layer's contours (and measured).
-  Eigen::Vector2d a{0, 0}, b{0, 0};  ///< Ends in the stack's (u, v) frame, CCW order (region on the left).
+  Eigen::Vector2d a{0, 0},
+      b{0, 0};  ///< Ends in the stack's (u, v) frame, CCW order (region on the left).
   std::vector<Eigen::Vector2d> points;  ///< Every vertex of the run.
   /// The contour does not lie wholly behind the run, only its ends turn
   /// into the region (partial_straight_runs).
@@ -109,7 +110,8 @@ struct CutPlane {
 /// edge of a sparse convex contour would pass). Throws InvalidInputError for a
 /// polygon of fewer than 3 vertices or a tolerance or length that is not
 /// finite and > 0.
-std::vector<std::pair<int, int>> straight_runs(const Polygon2& polygon, double tolerance_mm, double min_length_mm);
+std::vector<std::pair<int, int>> straight_runs(const Polygon2& polygon, double tolerance_mm,
+                                               double min_length_mm);
 
 /// The straight runs (as straight_runs) that the whole polygon does not lie
 /// behind but with an end that turns into the region: the vertex before the
@@ -118,12 +120,14 @@ std::vector<std::pair<int, int>> straight_runs(const Polygon2& polygon, double t
 /// plane, the first's chord ends so where its wall meets the plane while
 /// the second rises beyond the line; a notch's floor, whose ends both turn
 /// the other way, is no chord. Same contract as straight_runs.
-std::vector<std::pair<int, int>> partial_straight_runs(const Polygon2& polygon, double tolerance_mm, double min_length_mm);
+std::vector<std::pair<int, int>> partial_straight_runs(const Polygon2& polygon, double tolerance_mm,
+                                                       double min_length_mm);
 
 /// Planes cutting the stack, from the chords of its measured contours
 /// (layers' `measured`, or `contours` where none). Empty when disabled or
 /// none is found. Throws InvalidInputError for parameters out of range.
-std::vector<CutPlane> detect_cut_planes(const ContourStack& stack, const CutPlaneParams& params = {});
+std::vector<CutPlane> detect_cut_planes(const ContourStack& stack,
+                                        const CutPlaneParams& params = {});
 
 /// A half-plane m . w <= c in a layer's (u, v) frame (unit m).
 struct HalfPlane2 {
@@ -145,7 +149,8 @@ std::vector<Polygon2> clip_to_half_plane(const Polygon2& polygon, const HalfPlan
 
 /// The plane's half-plane on the layer at `position_mm` of `stack`.
 /// Precondition: the plane is not parallel to the layers.
-HalfPlane2 half_plane_on_layer(const CutPlane& plane, const ContourStack& stack, double position_mm);
+HalfPlane2 half_plane_on_layer(const CutPlane& plane, const ContourStack& stack,
+                               double position_mm);
 
 /// One side of a gap that a plane cuts.
 struct CutSide {
@@ -202,8 +207,9 @@ struct CutSide {
 /// (0, 1), a polygon of fewer than 3 vertices (an empty `beyond` aside), a
 /// non-positive beyond_mm with a partner, or a spacing, grid or gap that
 /// is not finite and > 0.
-std::vector<std::vector<Polygon2>> plane_cut_interpolate(const CutSide& a, const CutSide& b, const std::vector<double>& ts,
-                                                         double gap_mm, double spacing_mm, const CutPlaneParams& params = {},
-                                                         const CorrespondenceParams& correspondence = {});
+std::vector<std::vector<Polygon2>> plane_cut_interpolate(
+    const CutSide& a, const CutSide& b, const std::vector<double>& ts, double gap_mm,
+    double spacing_mm, const CutPlaneParams& params = {},
+    const CorrespondenceParams& correspondence = {});
 
 }  // namespace rvbench::recon

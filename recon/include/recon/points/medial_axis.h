@@ -35,7 +35,8 @@ MedialPoint medial_pole(const std::vector<MedialPoint>& axis);
 /// rather than all thin points: a horn sampled more densely would pull the
 /// mean toward it (3 mm on the crescent phantom). Throws InvalidInputError
 /// for an empty axis, a fraction outside (0, 1] or link_mm <= 0.
-Eigen::Vector2d medial_tip_centre(const std::vector<MedialPoint>& axis, double tip_fraction = 0.3, double link_mm = 1.5);
+Eigen::Vector2d medial_tip_centre(const std::vector<MedialPoint>& axis, double tip_fraction = 0.3,
+                                  double link_mm = 1.5);
 
 /// Elongation of a contour from its medial axis: the largest distance
 /// between two medial points over the largest inscribed radius. About 0 for

@@ -2,10 +2,9 @@
 // Section II.B of the paper: matching, interpolation and apical
 // extrapolation, turning a contour stack into a dense 3D point set with the
 // per-plane inside/outside information the graph cut uses as constraints.
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "metrics/core/triangle_mesh.h"
 #include "recon/points/correspondence.h"
@@ -22,7 +21,9 @@ enum class BaseEnd {
   First,  ///< The lowest position.
   Last,   ///< The highest position.
 };
-NLOHMANN_JSON_SERIALIZE_ENUM(BaseEnd, {{BaseEnd::Auto, "auto"}, {BaseEnd::First, "first"}, {BaseEnd::Last, "last"}})
+NLOHMANN_JSON_SERIALIZE_ENUM(BaseEnd, {{BaseEnd::Auto, "auto"},
+                                       {BaseEnd::First, "first"},
+                                       {BaseEnd::Last, "last"}})
 
 /// A plane of known contours (measured or interpolated): the graph cut's
 /// hard constraints. Contours in the stack's (u, v) frame, CCW.
@@ -88,10 +89,11 @@ struct PointSetParams {
 /// Diagnostics of one matched gap between two layers.
 struct GapMatch {
   int lower_layer = 0;
-  int pairs = 0;        ///< One-to-one correspondences.
-  int branchings = 0;   ///< One-to-many / many-to-one groups (shape-based interpolation).
-  int ends = 0;         ///< Contours without a partner (branch ends).
-  int proximity_pairs = 0;  ///< Pairs matched by proximity, not overlap (see proximity_match_fraction).
+  int pairs = 0;       ///< One-to-one correspondences.
+  int branchings = 0;  ///< One-to-many / many-to-one groups (shape-based interpolation).
+  int ends = 0;        ///< Contours without a partner (branch ends).
+  int proximity_pairs =
+      0;  ///< Pairs matched by proximity, not overlap (see proximity_match_fraction).
   /// One-to-one pairs interpolated by shape (signed distance) because an
   /// interpolant from the point correspondence self-intersected.
   int shape_interpolated = 0;
@@ -107,14 +109,17 @@ struct DensePointSet {
   std::vector<Eigen::Vector3d> points;  ///< #P patient-space points (mm).
   std::vector<PointKind> kinds;         ///< #P
   std::vector<int> plane_of_point;      ///< #P: index into planes, -1 for cap points.
-  std::vector<ConstraintPlane> planes;  ///< Measured layers first, then interpolated ones (not sorted).
-  std::vector<CutPlane> cut_planes;     ///< Planar cuts detected in the measured contours (recon/points/cut_planes.h).
+  std::vector<ConstraintPlane>
+      planes;  ///< Measured layers first, then interpolated ones (not sorted).
+  std::vector<CutPlane>
+      cut_planes;  ///< Planar cuts detected in the measured contours (recon/points/cut_planes.h).
   std::vector<GapMatch> gaps;
   double slice_spacing_mm = 0;
   bool base_is_first = true;
   bool has_apex = false;
-  Eigen::Vector3d apex{0, 0, 0};        ///< Extrapolated apex (patient space).
-  std::vector<Eigen::Vector3d> apex_medial_axis;  ///< Medial axis of the apical contour (patient space).
+  Eigen::Vector3d apex{0, 0, 0};  ///< Extrapolated apex (patient space).
+  std::vector<Eigen::Vector3d>
+      apex_medial_axis;  ///< Medial axis of the apical contour (patient space).
   /// The apical contour's medial pole on its plane (patient space): the
   /// apical dome's axis runs from here to `apex`.
   Eigen::Vector3d apex_foot{0, 0, 0};
@@ -124,11 +129,12 @@ struct DensePointSet {
   PointCloud to_cloud() const;
 };
 
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PointSetParams, layer_spacing_mm, interpolate, extrapolate, base_end,
-                                                base_extension_fraction, base_cap_plane, apex_min_fraction,
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PointSetParams, layer_spacing_mm, interpolate,
+                                                extrapolate, base_end, base_extension_fraction,
+                                                base_cap_plane, apex_min_fraction,
                                                 apex_max_fraction, apex_tip_fraction, cap_grid_mm,
-                                                proximity_match_fraction, correspondence, normal_weight, sweep_slope,
-                                                cut_planes)
+                                                proximity_match_fraction, correspondence,
+                                                normal_weight, sweep_slope, cut_planes)
 /// Throws InvalidInputError (naming the parameter) for a value outside its
 /// range, the cut planes' included (validate(CutPlaneParams)).
 void validate(const PointSetParams& params);

@@ -34,7 +34,8 @@ struct SweepInterpolationParams {
 /// cell dropped), or an empty vector when the regions do not overlap: no
 /// sweep is defined, the caller decides. Throws InvalidInputError for a
 /// fraction outside (0, 1) or a grid spacing that is not finite and > 0.
-std::vector<std::vector<Polygon2>> sweep_interpolate(const std::vector<Polygon2>& a, const std::vector<Polygon2>& b,
+std::vector<std::vector<Polygon2>> sweep_interpolate(const std::vector<Polygon2>& a,
+                                                     const std::vector<Polygon2>& b,
                                                      const std::vector<double>& ts,
                                                      const SweepInterpolationParams& params = {});
 

@@ -1,10 +1,9 @@
 #pragma once
 // Grouping, patient space, re-orientation and resampling: one frame's
 // contours of one reconstruction group as a stack of parallel layers.
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "recon/contours/contours.h"
 #include "recon/geometry/polygon.h"
@@ -42,8 +41,9 @@ nlohmann::json to_json(const GroupingParams& params);
 /// naming `where` for a non-array, an unknown key or a group without structures.
 void read_json(const nlohmann::json& j, GroupingParams& params, const std::string& where);
 
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(StackParams, parallel_tolerance_deg, duplicate_tolerance_mm,
-                                                resample_spacing_mm, repair_self_intersections)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(StackParams, parallel_tolerance_deg,
+                                                duplicate_tolerance_mm, resample_spacing_mm,
+                                                repair_self_intersections)
 /// Throws InvalidInputError for resample_spacing_mm not finite and > 0,
 /// duplicate_tolerance_mm not finite and >= 0, or parallel_tolerance_deg
 /// outside [0, 90).
@@ -51,13 +51,16 @@ void validate(const StackParams& params);
 
 /// One layer of the stack: contours on one plane, in the stack's 2D frame.
 struct StackLayer {
-  double position_mm = 0;     ///< Along the stack normal.
+  double position_mm = 0;          ///< Along the stack normal.
   std::vector<Polygon2> contours;  ///< CCW about the normal, resampled; in (u, v) mm.
-  std::vector<Polygon2> measured;  ///< The same contours before resampling (CCW, duplicates removed).
-  std::string slice_id;        ///< The measured slice it came from.
+  std::vector<Polygon2>
+      measured;          ///< The same contours before resampling (CCW, duplicates removed).
+  std::string slice_id;  ///< The measured slice it came from.
 
   /// The drawn contours: `measured` where it holds one per contour, else `contours`.
-  const std::vector<Polygon2>& drawn() const { return measured.size() == contours.size() ? measured : contours; }
+  const std::vector<Polygon2>& drawn() const {
+    return measured.size() == contours.size() ? measured : contours;
+  }
 };
 
 /// Parallel contour layers in a common frame: patient point
@@ -85,8 +88,8 @@ struct ContourStack {
 /// overlap. Returns a stack with no layers when the group has no contours.
 /// Throws InvalidInputError for a bad parameter (validate), and naming
 /// `source`, the frame, slice and contour for:
-/// a self-intersecting contour (unless repaired, see StackParams), fewer than 3 distinct points, slices that are
-/// not parallel, two overlapping contours of one structure on one slice.
+/// a self-intersecting contour (unless repaired, see StackParams), fewer than 3 distinct points,
+/// slices that are not parallel, two overlapping contours of one structure on one slice.
 ContourStack build_stack(const Frame& frame, const StructureGroup& group, const std::string& source,
                          const StackParams& params = {});
 

@@ -9,10 +9,9 @@
 // cohort it removed 37 % of the triangles below 10 degrees and left the
 // rest. This pass takes an operation only when it raises the local minimum
 // angle and keeps the surface where it was.
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "metrics/core/triangle_mesh.h"
 #include "metrics/validity.h"
@@ -72,22 +71,24 @@ struct LowAngleCleanupParams {
   int max_tip_faces = 64;
 };
 
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(LowAngleCleanupParams, enabled, min_angle_deg, max_normal_change_deg,
-                                                retry_normal_change_deg, retry_spike_volume_mm3,
-                                                retry_surface_offset_mm, cap_push_retry, max_surface_offset_mm,
-                                                max_passes, spike_angle_sum_deg, max_spike_volume_mm3, max_tip_faces)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(LowAngleCleanupParams, enabled, min_angle_deg,
+                                                max_normal_change_deg, retry_normal_change_deg,
+                                                retry_spike_volume_mm3, retry_surface_offset_mm,
+                                                cap_push_retry, max_surface_offset_mm, max_passes,
+                                                spike_angle_sum_deg, max_spike_volume_mm3,
+                                                max_tip_faces)
 
 struct LowAngleCleanupResult {
   TriangleMesh mesh;
-  MeshValidity validity;        ///< Of `mesh` (see improve_low_angle_triangles).
-  int below_before = 0;         ///< Triangles below min_angle_deg in the input.
-  int below_after = 0;          ///< ... and in `mesh`.
+  MeshValidity validity;  ///< Of `mesh` (see improve_low_angle_triangles).
+  int below_before = 0;   ///< Triangles below min_angle_deg in the input.
+  int below_after = 0;    ///< ... and in `mesh`.
   int flips = 0, collapses = 0, vertex_removals = 0, moves = 0;
-  int spikes_removed = 0;       ///< Spike tips removed (also counted in vertex_removals).
-  int tips_excised = 0;         ///< Tips behind a 3-cycle replaced by one face.
-  int attempts = 0;             ///< Edit passes run (see improve_low_angle_triangles).
-  bool reverted = false;        ///< No attempt gave a valid mesh: `mesh` is the input.
-  int retries_kept = 0;         ///< Runs with wider limits kept (see retry_normal_change_deg).
+  int spikes_removed = 0;  ///< Spike tips removed (also counted in vertex_removals).
+  int tips_excised = 0;    ///< Tips behind a 3-cycle replaced by one face.
+  int attempts = 0;        ///< Edit passes run (see improve_low_angle_triangles).
+  bool reverted = false;   ///< No attempt gave a valid mesh: `mesh` is the input.
+  int retries_kept = 0;    ///< Runs with wider limits kept (see retry_normal_change_deg).
 };
 
 /// For a valid (closed, 2-manifold, outward, intersection-free) mesh: for
@@ -111,7 +112,8 @@ struct LowAngleCleanupResult {
 /// (reverted).
 /// `input_validity` is check_validity(mesh). Deterministic. Throws
 /// InvalidInputError for parameters out of range or an invalid input.
-LowAngleCleanupResult improve_low_angle_triangles(const TriangleMesh& mesh, const MeshValidity& input_validity,
+LowAngleCleanupResult improve_low_angle_triangles(const TriangleMesh& mesh,
+                                                  const MeshValidity& input_validity,
                                                   const LowAngleCleanupParams& params = {});
 
 }  // namespace rvbench::recon

@@ -3,10 +3,9 @@
 // edge length with tangential relaxation (Botsch and Kobbelt 2004; CGAL's
 // isotropic remeshing).
 #include <cstdint>
-#include <vector>
-
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "metrics/core/triangle_mesh.h"
 #include "metrics/validity.h"
@@ -23,7 +22,8 @@ struct RemeshParams {
   int relaxation_steps = 1;
 };
 
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(RemeshParams, enabled, target_edge_mm, iterations, relaxation_steps)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(RemeshParams, enabled, target_edge_mm, iterations,
+                                                relaxation_steps)
 // Vertices are not projected back onto the input (CGAL do_project false):
 // the input is the smoothed cut surface, whose facets are what remeshing
 // should leave behind (recon/docs/decisions/remeshing-passes.md).
@@ -47,11 +47,11 @@ TriangleMesh isotropic_remesh(const TriangleMesh& mesh, const RemeshParams& para
 /// How intersection-free remeshing went (see isotropic_remesh_intersection_free).
 struct SafeRemeshResult {
   TriangleMesh mesh;
-  MeshValidity validity;   ///< check_validity of `mesh` when remeshed (valid), else default.
-  bool remeshed = false;   ///< False when every attempt failed and the input was returned.
-  int rounds = 0;          ///< Remeshing passes run (a round is one or two).
-  int kept_faces = 0;      ///< Input faces left out of the main pass.
-  bool refined_kept = false;  ///< Kept faces were remeshed at half the target afterwards ...
+  MeshValidity validity;         ///< check_validity of `mesh` when remeshed (valid), else default.
+  bool remeshed = false;         ///< False when every attempt failed and the input was returned.
+  int rounds = 0;                ///< Remeshing passes run (a round is one or two).
+  int kept_faces = 0;            ///< Input faces left out of the main pass.
+  bool refined_kept = false;     ///< Kept faces were remeshed at half the target afterwards ...
   int unrefined_kept_faces = 0;  ///< ... except these (all kept faces when !refined_kept).
   double keep_radius_mm = 0;
 };
@@ -80,7 +80,8 @@ struct SafeRemeshResult {
 /// max_rounds 6: the real dense case's frame 23 with the valve-plane sweep
 /// on (points.sweep_slope 2) needs 5 (the keep radius grows to 10 target
 /// edges); no shipped study's default frame needs more than 4.
-SafeRemeshResult isotropic_remesh_intersection_free(const TriangleMesh& mesh, const RemeshParams& params = {},
+SafeRemeshResult isotropic_remesh_intersection_free(const TriangleMesh& mesh,
+                                                    const RemeshParams& params = {},
                                                     int max_rounds = 6);
 
 /// Union of closed meshes (CGAL corefinement), for combining reconstruction

@@ -2,10 +2,9 @@
 // Improved Laplacian smoothing ("HC" algorithm) of Vollmer, Mencl and
 // Mueller, "Improved Laplacian smoothing of noisy surface meshes" (1999).
 #include <cstdint>
-#include <vector>
-
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "metrics/core/triangle_mesh.h"
 
@@ -35,9 +34,9 @@ void hc_laplacian_smooth(TriangleMesh& mesh, const HcSmoothingParams& params = {
 
 /// How intersection-free smoothing went (see hc_smooth_intersection_free).
 struct SafeSmoothingResult {
-  int iterations = 0;        ///< Iterations applied (the request, or fewer after the fallback).
-  int rounds = 0;            ///< Smoothing passes run (1 when the first pass was clean).
-  int frozen_vertices = 0;   ///< Vertices kept at their input positions.
+  int iterations = 0;       ///< Iterations applied (the request, or fewer after the fallback).
+  int rounds = 0;           ///< Smoothing passes run (1 when the first pass was clean).
+  int frozen_vertices = 0;  ///< Vertices kept at their input positions.
   int self_intersection_checks = 0;
 };
 
@@ -53,7 +52,8 @@ struct SafeSmoothingResult {
 ///  3. after `max_rounds` passes, halve the iterations (keeping the frozen
 ///     set) until clean; at 0 iterations the input is returned unchanged.
 /// Deterministic: the frozen set depends only on the mesh.
-SafeSmoothingResult hc_smooth_intersection_free(TriangleMesh& mesh, const HcSmoothingParams& params = {},
+SafeSmoothingResult hc_smooth_intersection_free(TriangleMesh& mesh,
+                                                const HcSmoothingParams& params = {},
                                                 int freeze_rings = 2, int max_rounds = 4);
 
 }  // namespace rvbench::recon
