@@ -44,6 +44,7 @@ std::string p_value(double p) {
 }
 
 void Doc::h(int level, const std::string& text) {
+  level += level_offset;
   html << "<h" << level << ">" << esc(text) << "</h" << level << ">\n";
   md << std::string(static_cast<std::size_t>(level), '#') << " " << text << "\n\n";
 }
@@ -53,6 +54,16 @@ void Doc::p(const std::string& text) {
 }
 void Doc::table(const std::vector<std::string>& header,
                 const std::vector<std::vector<std::string>>& rows) {
+  // A '|' in a Markdown cell is escaped (built by appending: g++ 12 warns
+  // falsely, -Wrestrict, on an insert into the string).
+  auto cell = [](const std::string& s) {
+    std::string out;
+    for (char c : s) {
+      if (c == '|') out += '\\';
+      out += c;
+    }
+    return out;
+  };
   html << "<table><tr>";
   for (const auto& c : header) html << "<th>" << c << "</th>";
   html << "</tr>\n";
@@ -63,13 +74,13 @@ void Doc::table(const std::vector<std::string>& header,
   }
   html << "</table>\n";
   md << "|";
-  for (const auto& c : header) md << " " << c << " |";
+  for (const auto& c : header) md << " " << cell(c) << " |";
   md << "\n|";
   for (std::size_t i = 0; i < header.size(); ++i) md << "---|";
   md << "\n";
   for (const auto& r : rows) {
     md << "|";
-    for (const auto& c : r) md << " " << c << " |";
+    for (const auto& c : r) md << " " << cell(c) << " |";
     md << "\n";
   }
   md << "\n";

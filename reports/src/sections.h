@@ -26,9 +26,12 @@ struct Doc {
   std::filesystem::path dir;
   int images = 0;
   bool rendered = false;
+  /// Added to every heading level (a page that nests the sections under its own headings).
+  int level_offset = 0;
   void h(int level, const std::string& text);
   void p(const std::string& text);
-  /// Cells are HTML (entities such as &plusmn; are kept in the Markdown too).
+  /// Cells are HTML (entities such as &plusmn; are kept in the Markdown too;
+  /// a '|' in a cell is escaped there).
   void table(const std::vector<std::string>& header,
              const std::vector<std::vector<std::string>>& rows);
   /// An empty `png` writes a note that no display was available.

@@ -54,9 +54,10 @@ void write_validation_page(const std::vector<fs::path>& run_dirs, const Validati
          "hand. "
          "Volumes and distances are deterministic; wall times depend on the machine and its "
          "load.\n\n";
+  doc.level_offset = 1;  // a study is a section of the page, its tables subsections
   for (const auto& dir : run_dirs) {
     const Run run = load_run(dir);
-    doc.h(2, run.study.value("name", dir.filename().string()));
+    doc.h(1, run.study.value("name", dir.filename().string()));
     if (run.study.contains("description")) doc.p(run.study["description"].get<std::string>());
     doc.md << "Study file `studies/" << run.study.value("name", std::string("?"))
            << ".json`, reference: " << run.reference << ".\n\n";
