@@ -11,6 +11,136 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
+// The methods; `names` gets their names.
+std::vector<Method> parse_methods(const json& j, const std::string& where,
+                                  std::set<std::string>& names) {
+  if (!j.contains("methods") || !j["methods"].is_array() || j["methods"].empty())
+    throw InvalidInputError(where + ": 'methods' must be a non-empty array");
+  std::vector<Method> methods;
+  for (const auto& jm : j["methods"]) {
+    const std::string w = where + ".methods";
+    require_known_keys(jm, {"name", "kind", "params"}, w);
+    Method m;
+    m.name = field_or<std::string>(jm, "name", "", w);
+    const std::string kind = field_or<std::string>(jm, "kind", "", w);
+    if (kind == "graph-cut")
+      m.kind = MethodKind::GraphCut;
+    else if (kind == "disc-summation")
+      m.kind = MethodKind::DiscSummation;
+    else
+      throw InvalidInputError(w + ": unknown method kind '" + kind +
+                              "' (known: graph-cut, disc-summation)");
+    if (m.name.empty() || m.name.find('/') != std::string::npos ||
+        m.name.find(',') != std::string::npos)
+      throw InvalidInputError(w + ": every method needs a name without '/' or ','");
+    if (!names.insert(m.name).second)
+      throw InvalidInputError(w + ": method name '" + m.name + "' appears twice");
+    if (jm.contains("params")) {
+      if (m.kind != MethodKind::GraphCut)
+        throw InvalidInputError(w + ": method '" + m.name + "' takes no params");
+      m.params = recon::recon_params_from_json(jm["params"], w + "." + m.name + ".params");
+    }
+    methods.push_back(std::move(m));
+  }
+  return methods;
+}
+
+// Real-data inputs, relative paths from the study file's folder; each must exist.
+std::vector<std::string> parse_inputs(const json& j, const std::string& where,
+                                      const fs::path& base_dir) {
+  std::vector<std::string> inputs;
+  for (const auto& in : j["inputs"]) {
+    if (!in.is_string()) throw InvalidInputError(where + ": 'inputs' must hold paths");
+    fs::path p = in.get<std::string>();
+    if (p.is_relative()) p = base_dir / p;
+    if (!fs::exists(p))
+      throw InvalidInputError(where + ": input '" + in.get<std::string>() +
+                              "' does not exist (looked at " + p.string() + ")");
+    inputs.push_back(p.string());
+  }
+  if (inputs.empty()) throw InvalidInputError(where + ": 'inputs' is empty");
+  return inputs;
+}
+
+// The phantom subjects of a cohort (`w` names it in messages).
+std::vector<phantoms::Subject> parse_cohort(const json& cohort, std::uint64_t seed,
+                                            const std::string& w) {
+  require_known_keys(cohort, {"kind", "n", "female_fraction", "subjects"}, w);
+  const std::string kind = field_or<std::string>(cohort, "kind", "single", w);
+  std::vector<phantoms::Subject> subjects;
+  if (kind == "paper-table1") {
+    subjects = phantoms::paper_table1_subjects();
+    phantoms::draw_normal_volumes(subjects, seed);
+  } else if (kind == "draw") {
+    subjects = phantoms::draw_cohort(field_or<int>(cohort, "n", 10, w),
+                                     field_or<double>(cohort, "female_fraction", 0.5, w), seed);
+  } else if (kind == "single") {
+    subjects = {phantoms::Subject{"subject-01", 'F', 40, 1.7, 800, 0, 0}};
+  } else if (kind == "subjects") {
+    if (!cohort.contains("subjects") || !cohort["subjects"].is_array() ||
+        cohort["subjects"].empty())
+      throw InvalidInputError(w + ": kind \"subjects\" needs a non-empty 'subjects' array");
+    for (const auto& js : cohort["subjects"]) {
+      phantoms::Subject sub;
+      sub.id = field_or<std::string>(js, "id", "", w);
+      const std::string sex = field_or<std::string>(js, "sex", "F", w);
+      if (sex != "F" && sex != "M")
+        throw InvalidInputError(w + ": 'sex' must be \"F\" or \"M\", got \"" + sex + "\"");
+      sub.sex = sex[0];
+      sub.age_years = field_or<int>(js, "age_years", 40, w);
+      sub.bsa_m2 = field_or<double>(js, "bsa_m2", 1.7, w);
+      sub.rr_ms = field_or<double>(js, "rr_ms", 800, w);
+      sub.edv_ml = field_or<double>(js, "edv_ml", 0, w);
+      sub.esv_ml = field_or<double>(js, "esv_ml", 0, w);
+      if (sub.id.empty()) throw InvalidInputError(w + ": every subject needs an id");
+      subjects.push_back(sub);
+    }
+  } else {
+    throw InvalidInputError(w + ": unknown cohort kind '" + kind +
+                            "' (known: paper-table1, draw, single, subjects)");
+  }
+  return subjects;
+}
+
+// The phantom variants: each merged (JSON merge patch) into the base
+// "phantom", parsed, and with build_shapes built and planned now, so that a
+// bad shape or acquisition parameter is caught before any case runs.
+std::vector<Variant> parse_variants(const json& j, std::uint64_t seed,
+                                    const StudyParseOptions& options, const std::string& where) {
+  const json base = j.value("phantom", json::object());
+  std::vector<std::pair<std::string, json>> variant_specs;
+  if (j.contains("variants")) {
+    for (const auto& jv : j["variants"]) {
+      require_known_keys(jv, {"name", "phantom"}, where + ".variants");
+      json spec = base;
+      spec.merge_patch(jv.value("phantom", json::object()));
+      const std::string name = field_or<std::string>(jv, "name", "", where + ".variants");
+      if (name.empty() || name.find('/') != std::string::npos)
+        throw InvalidInputError(where + ".variants: every variant needs a name without '/'");
+      variant_specs.emplace_back(name, spec);
+    }
+  } else {
+    variant_specs.emplace_back("base", base);
+  }
+  std::vector<Variant> variants;
+  std::set<std::string> vnames;
+  for (const auto& [name, spec] : variant_specs) {
+    if (!vnames.insert(name).second)
+      throw InvalidInputError(where + ": variant '" + name + "' appears twice");
+    Variant v;
+    v.name = name;
+    v.spec = phantoms::spec_from_json(spec, where + ".variants." + name + ".phantom");
+    v.spec.seed = seed;
+    if (options.build_shapes) {
+      const auto shape = phantoms::make_shape(v.spec.family, v.spec.shape_params);
+      phantoms::plan_short_axis_stack(*shape, v.spec.acquisition);
+    }
+    phantoms::filling_fraction(v.spec.motion, 0);
+    variants.push_back(std::move(v));
+  }
+  return variants;
+}
+
 Study parse_study_fields(const json& j, const std::string& where, const fs::path& base_dir,
                          const StudyParseOptions& options) {
   require_known_keys(
@@ -51,48 +181,10 @@ Study parse_study_fields(const json& j, const std::string& where, const fs::path
   if (!(s.surface_sample_spacing_mm > 0))
     throw InvalidInputError(where + ": 'surface_sample_spacing_mm' must be > 0");
 
-  // Methods.
-  if (!j.contains("methods") || !j["methods"].is_array() || j["methods"].empty())
-    throw InvalidInputError(where + ": 'methods' must be a non-empty array");
   std::set<std::string> names;
-  for (const auto& jm : j["methods"]) {
-    const std::string w = where + ".methods";
-    require_known_keys(jm, {"name", "kind", "params"}, w);
-    Method m;
-    m.name = field_or<std::string>(jm, "name", "", w);
-    const std::string kind = field_or<std::string>(jm, "kind", "", w);
-    if (kind == "graph-cut")
-      m.kind = MethodKind::GraphCut;
-    else if (kind == "disc-summation")
-      m.kind = MethodKind::DiscSummation;
-    else
-      throw InvalidInputError(w + ": unknown method kind '" + kind +
-                              "' (known: graph-cut, disc-summation)");
-    if (m.name.empty() || m.name.find('/') != std::string::npos ||
-        m.name.find(',') != std::string::npos)
-      throw InvalidInputError(w + ": every method needs a name without '/' or ','");
-    if (!names.insert(m.name).second)
-      throw InvalidInputError(w + ": method name '" + m.name + "' appears twice");
-    if (jm.contains("params")) {
-      if (m.kind != MethodKind::GraphCut)
-        throw InvalidInputError(w + ": method '" + m.name + "' takes no params");
-      m.params = recon::recon_params_from_json(jm["params"], w + "." + m.name + ".params");
-    }
-    s.methods.push_back(std::move(m));
-  }
-
-  // Inputs (real data) or phantoms.
+  s.methods = parse_methods(j, where, names);
   if (j.contains("inputs")) {
-    for (const auto& in : j["inputs"]) {
-      if (!in.is_string()) throw InvalidInputError(where + ": 'inputs' must hold paths");
-      fs::path p = in.get<std::string>();
-      if (p.is_relative()) p = base_dir / p;
-      if (!fs::exists(p))
-        throw InvalidInputError(where + ": input '" + in.get<std::string>() +
-                                "' does not exist (looked at " + p.string() + ")");
-      s.inputs.push_back(p.string());
-    }
-    if (s.inputs.empty()) throw InvalidInputError(where + ": 'inputs' is empty");
+    s.inputs = parse_inputs(j, where, base_dir);
     if (j.contains("phantom") || j.contains("cohort") || j.contains("variants"))
       throw InvalidInputError(where +
                               ": a study has either 'inputs' or a phantom cohort, not both");
@@ -100,73 +192,9 @@ Study parse_study_fields(const json& j, const std::string& where, const fs::path
       throw InvalidInputError(where +
                               ": real inputs have no truth; set 'reference' to a method name");
   } else {
-    const json base = j.value("phantom", json::object());
-    const json cohort = j.value("cohort", json{{"kind", "single"}});
-    const std::string w = where + ".cohort";
-    require_known_keys(cohort, {"kind", "n", "female_fraction", "subjects"}, w);
-    const std::string kind = field_or<std::string>(cohort, "kind", "single", w);
-    if (kind == "paper-table1") {
-      s.subjects = phantoms::paper_table1_subjects();
-      phantoms::draw_normal_volumes(s.subjects, s.seed);
-    } else if (kind == "draw") {
-      s.subjects =
-          phantoms::draw_cohort(field_or<int>(cohort, "n", 10, w),
-                                field_or<double>(cohort, "female_fraction", 0.5, w), s.seed);
-    } else if (kind == "single") {
-      s.subjects = {phantoms::Subject{"subject-01", 'F', 40, 1.7, 800, 0, 0}};
-    } else if (kind == "subjects") {
-      if (!cohort.contains("subjects") || !cohort["subjects"].is_array() ||
-          cohort["subjects"].empty())
-        throw InvalidInputError(w + ": kind \"subjects\" needs a non-empty 'subjects' array");
-      for (const auto& js : cohort["subjects"]) {
-        phantoms::Subject sub;
-        sub.id = field_or<std::string>(js, "id", "", w);
-        const std::string sex = field_or<std::string>(js, "sex", "F", w);
-        if (sex != "F" && sex != "M")
-          throw InvalidInputError(w + ": 'sex' must be \"F\" or \"M\", got \"" + sex + "\"");
-        sub.sex = sex[0];
-        sub.age_years = field_or<int>(js, "age_years", 40, w);
-        sub.bsa_m2 = field_or<double>(js, "bsa_m2", 1.7, w);
-        sub.rr_ms = field_or<double>(js, "rr_ms", 800, w);
-        sub.edv_ml = field_or<double>(js, "edv_ml", 0, w);
-        sub.esv_ml = field_or<double>(js, "esv_ml", 0, w);
-        if (sub.id.empty()) throw InvalidInputError(w + ": every subject needs an id");
-        s.subjects.push_back(sub);
-      }
-    } else {
-      throw InvalidInputError(w + ": unknown cohort kind '" + kind +
-                              "' (known: paper-table1, draw, single, subjects)");
-    }
-    std::vector<std::pair<std::string, json>> variant_specs;
-    if (j.contains("variants")) {
-      for (const auto& jv : j["variants"]) {
-        require_known_keys(jv, {"name", "phantom"}, where + ".variants");
-        json spec = base;
-        spec.merge_patch(jv.value("phantom", json::object()));
-        const std::string name = field_or<std::string>(jv, "name", "", where + ".variants");
-        if (name.empty() || name.find('/') != std::string::npos)
-          throw InvalidInputError(where + ".variants: every variant needs a name without '/'");
-        variant_specs.emplace_back(name, spec);
-      }
-    } else {
-      variant_specs.emplace_back("base", base);
-    }
-    std::set<std::string> vnames;
-    for (const auto& [name, spec] : variant_specs) {
-      if (!vnames.insert(name).second)
-        throw InvalidInputError(where + ": variant '" + name + "' appears twice");
-      Variant v;
-      v.name = name;
-      v.spec = phantoms::spec_from_json(spec, where + ".variants." + name + ".phantom");
-      v.spec.seed = s.seed;
-      // Catch bad shape or acquisition parameters now, before any case runs.
-      if (options.build_shapes) {
-        const auto shape = phantoms::make_shape(v.spec.family, v.spec.shape_params);
-        phantoms::plan_short_axis_stack(*shape, v.spec.acquisition);
-      }
-      phantoms::filling_fraction(v.spec.motion, 0);
-      s.variants.push_back(std::move(v));
-    }
+    s.subjects =
+        parse_cohort(j.value("cohort", json{{"kind", "single"}}), s.seed, where + ".cohort");
+    s.variants = parse_variants(j, s.seed, options, where);
   }
   if (s.reference != "truth" && !names.count(s.reference))
     throw InvalidInputError(where + ": reference '" + s.reference +

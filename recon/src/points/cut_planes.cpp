@@ -542,6 +542,94 @@ std::vector<std::vector<Polygon2>> partial_plane_interpolate(const CutSide& sa, 
   return out;
 }
 
+// A side's wall W = own u (V \ own half-plane): the own polygon itself
+// where the other lies inside its half-plane (the less cut side), else the
+// own region united with the other side's region extrapolated to this layer
+// (V) in the strip between the two lines. Signed distances on the grid of
+// `grid_mm` over [lo, hi]. Empty where W is not one region.
+Polygon2 wall_of(const CutSide& own, const CutSide& other, const Vector2d& lo, const Vector2d& hi,
+                 double grid_mm, double gap_mm) {
+  const HalfPlane2& h = own.half_plane;
+  if (reach_beyond(other.contour, h) <= grid_mm) return own.contour;
+  const ScalarGrid2 so = signed_distance_grid({own.contour}, lo, hi, grid_mm);
+  // The borrowed region lies in the strip between the two lines (from 2
+  // grid cells inside this side's, so that the union has no seam there):
+  // the other side's fields are sampled on the window of the grid that
+  // covers the strip, and the region is empty elsewhere.
+  auto beyond_line = [&](const Vector2d& x) { return -(h.m.dot(x) - h.c) - 2 * grid_mm; };
+  auto within_other = [&](const Vector2d& x) {
+    return other.half_plane.m.dot(x) - other.half_plane.c;
+  };
+  Polygon2 box{so.origin, so.origin + Vector2d((so.nx - 1) * grid_mm, 0),
+               so.origin + Vector2d((so.nx - 1) * grid_mm, (so.ny - 1) * grid_mm),
+               so.origin + Vector2d(0, (so.ny - 1) * grid_mm)};
+  std::vector<Polygon2> strip;
+  for (const auto& piece : clip_to_half_plane(box, {-h.m, -h.c + 3 * grid_mm}))
+    for (auto& part : clip_to_half_plane(piece, {other.half_plane.m, other.half_plane.c + grid_mm}))
+      strip.push_back(std::move(part));
+  if (strip.empty()) return {};
+  Vector2d slo = strip[0][0], shi = strip[0][0];
+  for (const auto& piece : strip)
+    for (const auto& q : piece) {
+      slo = slo.cwiseMin(q);
+      shi = shi.cwiseMax(q);
+    }
+  const int i0 = std::max(0, static_cast<int>(std::floor((slo.x() - so.origin.x()) / grid_mm)) - 1);
+  const int j0 = std::max(0, static_cast<int>(std::floor((slo.y() - so.origin.y()) / grid_mm)) - 1);
+  const int i1 =
+      std::min(so.nx - 1, static_cast<int>(std::ceil((shi.x() - so.origin.x()) / grid_mm)) + 1);
+  const int j1 =
+      std::min(so.ny - 1, static_cast<int>(std::ceil((shi.y() - so.origin.y()) / grid_mm)) + 1);
+  const Vector2d wlo = so.origin + grid_mm * Vector2d(i0, j0);
+  const Vector2d whi =
+      so.origin + grid_mm * Vector2d(i1 - 0.5, j1 - 0.5);  // ceil gives i1 - i0 + 1 columns
+  const ScalarGrid2 sx = signed_distance_grid({other.contour}, wlo, whi, grid_mm);
+  // The other side's region extrapolated to this layer, where its signed
+  // distance is its wall's: within its own chord's reach (the distance to
+  // its line no more than to its boundary) it is the chord's, and taken as is.
+  std::vector<double> v = sx.values;
+  if (!other.beyond.empty()) {
+    const ScalarGrid2 sf = signed_distance_grid({other.beyond}, wlo, whi, grid_mm);
+    const double w = gap_mm / other.beyond_mm;
+    const HalfPlane2& ho = other.half_plane;
+    // Only a side that reaches its line has a chord there.
+    const bool chorded = reach_beyond(other.contour, ho) > -grid_mm;
+    for (int j = 0; j < sx.ny; ++j)
+      for (int i = 0; i < sx.nx; ++i) {
+        const std::size_t c = static_cast<std::size_t>(j) * static_cast<std::size_t>(sx.nx) +
+                              static_cast<std::size_t>(i);
+        const Vector2d x = sx.origin + Vector2d(i * sx.spacing.x(), j * sx.spacing.y());
+        if (!chorded || std::abs(ho.m.dot(x) - ho.c) > std::abs(sx.values[c]) + grid_mm)
+          v[c] = sx.values[c] + w * (sx.values[c] - sf.values[c]);
+      }
+  }
+  ScalarGrid2 g = so;
+  for (int j = j0; j <= j1; ++j)
+    for (int i = i0; i <= i1; ++i) {
+      const std::size_t c = static_cast<std::size_t>(j) * static_cast<std::size_t>(g.nx) +
+                            static_cast<std::size_t>(i);
+      const std::size_t cw = static_cast<std::size_t>(j - j0) * static_cast<std::size_t>(sx.nx) +
+                             static_cast<std::size_t>(i - i0);
+      const Vector2d x = g.origin + Vector2d(i * g.spacing.x(), j * g.spacing.y());
+      g.values[c] = std::min(so.values[c], std::max({v[cw], beyond_line(x), within_other(x)}));
+    }
+  Polygon2 main;
+  double main_area = 0, rest = 0;
+  for (auto& loop : iso_contours(g, 0.0, true, grid_mm * grid_mm)) {
+    const double area = signed_area(loop);
+    if (area <= 0) return {};  // a hole: not one region
+    if (area > main_area) {
+      rest += main_area;
+      main_area = area;
+      main = std::move(loop);
+    } else {
+      rest += area;
+    }
+  }
+  if (main.empty() || rest > 0.01 * main_area) return {};
+  return main;
+}
+
 }  // namespace
 
 std::vector<std::vector<Polygon2>> plane_cut_interpolate(
@@ -561,8 +649,6 @@ std::vector<std::vector<Polygon2>> plane_cut_interpolate(
     throw InvalidInputError("plane_cut_interpolate: gap, spacing and grid must be finite and > 0");
   const Polygon2 &a = sa.contour, &b = sb.contour;
   const HalfPlane2 &ha = sa.half_plane, &hb = sb.half_plane;
-  // W = own u (V \ own half-plane): the own polygon itself where the other
-  // lies inside its half-plane (the less cut side).
   auto outside = [](const Polygon2& p, const HalfPlane2& h, double tol) {
     return reach_beyond(p, h) > tol;
   };
@@ -575,98 +661,14 @@ std::vector<std::vector<Polygon2>> plane_cut_interpolate(
   // The walls: the two sides' extent and a margin for extrapolated ones.
   lo -= Vector2d::Constant(std::max(4 * grid_mm, 0.25 * gap_mm));
   hi += Vector2d::Constant(std::max(4 * grid_mm, 0.25 * gap_mm));
-  auto grid_of = [&](const Polygon2& p) { return signed_distance_grid({p}, lo, hi, grid_mm); };
-  auto wall = [&](const CutSide& own, const CutSide& other) -> Polygon2 {
-    const HalfPlane2& h = own.half_plane;
-    if (!outside(other.contour, h, grid_mm)) return own.contour;
-    const ScalarGrid2 so = grid_of(own.contour);
-    // The borrowed region lies in the strip between the two lines (from 2
-    // grid cells inside this side's, so that the union has no seam there):
-    // the other side's fields are sampled on the window of the grid that
-    // covers the strip, and the region is empty elsewhere.
-    auto beyond_line = [&](const Vector2d& x) { return -(h.m.dot(x) - h.c) - 2 * grid_mm; };
-    auto within_other = [&](const Vector2d& x) {
-      return other.half_plane.m.dot(x) - other.half_plane.c;
-    };
-    Polygon2 box{so.origin, so.origin + Vector2d((so.nx - 1) * grid_mm, 0),
-                 so.origin + Vector2d((so.nx - 1) * grid_mm, (so.ny - 1) * grid_mm),
-                 so.origin + Vector2d(0, (so.ny - 1) * grid_mm)};
-    std::vector<Polygon2> strip;
-    for (const auto& piece : clip_to_half_plane(box, {-h.m, -h.c + 3 * grid_mm}))
-      for (auto& part :
-           clip_to_half_plane(piece, {other.half_plane.m, other.half_plane.c + grid_mm}))
-        strip.push_back(std::move(part));
-    if (strip.empty()) return {};
-    Vector2d slo = strip[0][0], shi = strip[0][0];
-    for (const auto& piece : strip)
-      for (const auto& q : piece) {
-        slo = slo.cwiseMin(q);
-        shi = shi.cwiseMax(q);
-      }
-    const int i0 =
-        std::max(0, static_cast<int>(std::floor((slo.x() - so.origin.x()) / grid_mm)) - 1);
-    const int j0 =
-        std::max(0, static_cast<int>(std::floor((slo.y() - so.origin.y()) / grid_mm)) - 1);
-    const int i1 =
-        std::min(so.nx - 1, static_cast<int>(std::ceil((shi.x() - so.origin.x()) / grid_mm)) + 1);
-    const int j1 =
-        std::min(so.ny - 1, static_cast<int>(std::ceil((shi.y() - so.origin.y()) / grid_mm)) + 1);
-    const Vector2d wlo = so.origin + grid_mm * Vector2d(i0, j0);
-    const Vector2d whi =
-        so.origin + grid_mm * Vector2d(i1 - 0.5, j1 - 0.5);  // ceil gives i1 - i0 + 1 columns
-    const ScalarGrid2 sx = signed_distance_grid({other.contour}, wlo, whi, grid_mm);
-    // The other side's region extrapolated to this layer, where its signed
-    // distance is its wall's: within its own chord's reach (the distance to
-    // its line no more than to its boundary) it is the chord's, and taken as is.
-    std::vector<double> v = sx.values;
-    if (!other.beyond.empty()) {
-      const ScalarGrid2 sf = signed_distance_grid({other.beyond}, wlo, whi, grid_mm);
-      const double w = gap_mm / other.beyond_mm;
-      const HalfPlane2& ho = other.half_plane;
-      // Only a side that reaches its line has a chord there.
-      const bool chorded = reach_beyond(other.contour, ho) > -grid_mm;
-      for (int j = 0; j < sx.ny; ++j)
-        for (int i = 0; i < sx.nx; ++i) {
-          const std::size_t c = static_cast<std::size_t>(j) * static_cast<std::size_t>(sx.nx) +
-                                static_cast<std::size_t>(i);
-          const Vector2d x = sx.origin + Vector2d(i * sx.spacing.x(), j * sx.spacing.y());
-          if (!chorded || std::abs(ho.m.dot(x) - ho.c) > std::abs(sx.values[c]) + grid_mm)
-            v[c] = sx.values[c] + w * (sx.values[c] - sf.values[c]);
-        }
-    }
-    ScalarGrid2 g = so;
-    for (int j = j0; j <= j1; ++j)
-      for (int i = i0; i <= i1; ++i) {
-        const std::size_t c = static_cast<std::size_t>(j) * static_cast<std::size_t>(g.nx) +
-                              static_cast<std::size_t>(i);
-        const std::size_t cw = static_cast<std::size_t>(j - j0) * static_cast<std::size_t>(sx.nx) +
-                               static_cast<std::size_t>(i - i0);
-        const Vector2d x = g.origin + Vector2d(i * g.spacing.x(), j * g.spacing.y());
-        g.values[c] = std::min(so.values[c], std::max({v[cw], beyond_line(x), within_other(x)}));
-      }
-    Polygon2 main;
-    double main_area = 0, rest = 0;
-    for (auto& loop : iso_contours(g, 0.0, true, grid_mm * grid_mm)) {
-      const double area = signed_area(loop);
-      if (area <= 0) return {};  // a hole: not one region
-      if (area > main_area) {
-        rest += main_area;
-        main_area = area;
-        main = std::move(loop);
-      } else {
-        rest += area;
-      }
-    }
-    if (main.empty() || rest > 0.01 * main_area) return {};
-    return main;
-  };
   // The plane bounds the shape only if each side lies within its own
   // half-plane; otherwise it bounds one structure of a union.
   if (outside(a, ha, grid_mm) || outside(b, hb, grid_mm)) {
     if (!params.partial_planes) return {};
     return partial_plane_interpolate(sa, sb, ts, gap_mm, spacing_mm, grid_mm);
   }
-  const Polygon2 wa = wall(sa, sb), wb = wall(sb, sa);
+  const Polygon2 wa = wall_of(sa, sb, lo, hi, grid_mm, gap_mm),
+                 wb = wall_of(sb, sa, lo, hi, grid_mm, gap_mm);
   if (wa.size() < 3 || wb.size() < 3) return {};
   const Polygon2 ra = resample_spacing(wa, spacing_mm), rb = resample_spacing(wb, spacing_mm);
   const ContourCorrespondence corr = correspond_contours(ra, rb, gap_mm, correspondence);
