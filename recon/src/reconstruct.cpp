@@ -229,6 +229,8 @@ FrameReconstruction reconstruct_frame(const ContourSet& set, int frame_index,
   try {
     DiscSummationParams dp;
     dp.structures = params.disc_structures;
+    dp.repair_self_intersections = params.stack.repair_self_intersections;
+    dp.duplicate_tolerance_mm = params.stack.duplicate_tolerance_mm;
     const auto ds = disc_summation_volume(frame, dp);
     r.disc_volume_ml = ds.volume_ml;
     r.contoured_slices = ds.contoured_slices;

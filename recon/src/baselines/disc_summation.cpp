@@ -4,6 +4,8 @@
 #include <cmath>
 
 #include "metrics/core/errors.h"
+#include "recon/geometry/iso_contour.h"
+#include "recon/geometry/polygon.h"
 
 namespace rvbench::recon {
 
@@ -19,6 +21,24 @@ double contour_area_mm2(const Contour& c, const SliceGeometry& g) {
   return 0.5 * std::abs(a) * g.pixel_spacing[0] * g.pixel_spacing[1];
 }
 
+namespace {
+// The contour's area, of its repaired outline where it intersects itself.
+double region_area_mm2(const Contour& c, const SliceGeometry& g,
+                       const DiscSummationParams& params) {
+  if (params.repair_self_intersections) {
+    Polygon2 mm;
+    for (const auto& p : c.points_px)
+      mm.emplace_back(p.x() * g.pixel_spacing[1], p.y() * g.pixel_spacing[0]);
+    mm = remove_duplicate_points(mm, params.duplicate_tolerance_mm);
+    if (mm.size() >= 3 && find_self_intersection(mm).first >= 0) {
+      const Polygon2 outline = enclosed_region_outline(mm);
+      return outline.empty() ? 0.0 : signed_area(outline);
+    }
+  }
+  return contour_area_mm2(c, g);
+}
+}  // namespace
+
 DiscSummationResult disc_summation_volume(const Frame& frame, const DiscSummationParams& params) {
   DiscSummationResult r;
   std::vector<double> locations;
@@ -31,7 +51,7 @@ DiscSummationResult disc_summation_volume(const Frame& frame, const DiscSummatio
     for (const auto& c : s.contours)
       if (std::find(params.structures.begin(), params.structures.end(), c.structure) !=
           params.structures.end())
-        area += contour_area_mm2(c, s.geometry);
+        area += region_area_mm2(c, s.geometry, params);
     if (area <= 0) continue;
     area_sum += area;
     ++r.contoured_slices;

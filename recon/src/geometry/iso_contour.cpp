@@ -262,4 +262,21 @@ std::vector<Polygon2> iso_contours(const ScalarGrid2& g, double level, bool insi
   return out;
 }
 
+Polygon2 enclosed_region_outline(const Polygon2& poly) {
+  constexpr double h = 0.25;
+  Eigen::Vector2d lo = poly[0], hi = poly[0];
+  for (const auto& q : poly) {
+    lo = lo.cwiseMin(q);
+    hi = hi.cwiseMax(q);
+  }
+  lo -= Eigen::Vector2d::Constant(4 * h);
+  hi += Eigen::Vector2d::Constant(4 * h);
+  const ScalarGrid2 g = signed_distance_grid({poly}, lo, hi, h);
+  Polygon2 best;
+  for (auto& loop : iso_contours(g, 0.0, true))
+    if (signed_area(loop) > signed_area(best.empty() ? Polygon2{} : best) || best.empty())
+      if (signed_area(loop) > 0) best = std::move(loop);
+  return best;
+}
+
 }  // namespace rvbench::recon

@@ -14,26 +14,6 @@ namespace rvbench::recon {
 using Eigen::Vector2d;
 using Eigen::Vector3d;
 
-namespace {
-// The outline of the region a self-intersecting polygon encloses (even-odd).
-Polygon2 outline_of_region(const Polygon2& poly) {
-  constexpr double h = 0.25;
-  Vector2d lo = poly[0], hi = poly[0];
-  for (const auto& q : poly) {
-    lo = lo.cwiseMin(q);
-    hi = hi.cwiseMax(q);
-  }
-  lo -= Vector2d::Constant(4 * h);
-  hi += Vector2d::Constant(4 * h);
-  const ScalarGrid2 g = signed_distance_grid({poly}, lo, hi, h);
-  Polygon2 best;
-  for (auto& loop : iso_contours(g, 0.0, true))
-    if (signed_area(loop) > signed_area(best.empty() ? Polygon2{} : best) || best.empty())
-      if (signed_area(loop) > 0) best = std::move(loop);
-  return best;
-}
-}  // namespace
-
 ContourStack build_stack(const Frame& frame, const StructureGroup& group, const std::string& source,
                          const StackParams& params) {
   validate(params);
@@ -86,7 +66,7 @@ ContourStack build_stack(const Frame& frame, const StructureGroup& group, const 
         if (!params.repair_self_intersections)
           throw InvalidInputError(cat + ": the contour intersects itself (edges " +
                                   std::to_string(i) + " and " + std::to_string(j) + ")");
-        poly = outline_of_region(poly);
+        poly = enclosed_region_outline(poly);
         if (poly.size() < 3)
           throw InvalidInputError(cat + ": the self-intersecting contour encloses no region");
         stack.warnings.push_back(cat + ": the contour intersects itself (edges " +

@@ -15,6 +15,13 @@ struct DiscSummationParams {
   /// between adjacent contoured short-axis planes, or the slice thickness
   /// when only one slice is contoured.
   double slice_spacing_mm = 0;
+  /// A self-intersecting contour (a figure eight) is measured by the outline
+  /// of the region it encloses (enclosed_region_outline), as the stack
+  /// repairs it for the graph cut, so that both methods use the same region;
+  /// false: its shoelace area, whose lobes cancel. Points closer than
+  /// duplicate_tolerance_mm are merged first, as in the stack.
+  bool repair_self_intersections = true;
+  double duplicate_tolerance_mm = 1e-3;
 };
 
 struct DiscSummationResult {
@@ -26,7 +33,8 @@ struct DiscSummationResult {
 /// V = sum over short-axis slices of (area of the slice's contours, mm^2)
 /// times the slice spacing: each contour stands for a slab of that thickness
 /// centred on its plane. Areas by the shoelace formula in mm (PixelSpacing
-/// applied per axis). Throws InvalidInputError when no slice is contoured or
+/// applied per axis), of a self-intersecting contour's repaired outline (see
+/// DiscSummationParams). Throws InvalidInputError when no slice is contoured or
 /// no spacing can be found.
 DiscSummationResult disc_summation_volume(const Frame& frame,
                                           const DiscSummationParams& params = {});

@@ -36,4 +36,12 @@ ScalarGrid2 signed_distance_grid(const std::vector<Polygon2>& polygons, const Ei
 std::vector<Polygon2> iso_contours(const ScalarGrid2& grid, double level, bool inside_below,
                                    double min_area = 0.0);
 
+/// The region a self-intersecting polygon encloses (even-odd rule) as one
+/// simple CCW polygon: the zero iso-line of its signed distance on a
+/// 0.25 mm grid anchored at its bounding box, the loop of largest area.
+/// Empty when it encloses no region. The stack repairs a self-intersecting
+/// contour with it, and disc summation measures such a contour by it, so
+/// that both use the same region.
+Polygon2 enclosed_region_outline(const Polygon2& polygon);
+
 }  // namespace rvbench::recon
