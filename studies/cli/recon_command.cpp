@@ -125,14 +125,18 @@ std::vector<FrameOutcome> reconstruct_frames(const recon::ContourSet& set,
     }
     const std::size_t n = ++done;
     std::lock_guard<std::mutex> lock(io);
+    // Warnings and a failure's message go to stderr, once; the summary on
+    // stdout lists the volumes.
     for (const auto& w : oc.result.warnings)
       std::cerr << (tty ? "\r" : "") << "warning: " << w << "\n";
+    if (!oc.ok)
+      std::cerr << (tty ? "\r" : "") << "frame " << oc.frame << ": FAILED: " << oc.error << "\n";
     if (tty) {
       std::cerr << "\r[" << std::string(n * 30 / frames.size(), '#')
                 << std::string(30 - n * 30 / frames.size(), ' ') << "] " << n << "/"
                 << frames.size() << std::flush;
-    } else {
-      std::cerr << "frame " << oc.frame << ": " << (oc.ok ? "ok" : "FAILED: " + oc.error) << "\n";
+    } else if (oc.ok) {
+      std::cerr << "frame " << oc.frame << ": ok\n";
     }
   });
   if (tty) std::cerr << "\n";
@@ -208,7 +212,8 @@ void print_summary(const std::vector<FrameOutcome>& outcomes, const Phases& ph) 
                 << oc.result.contoured_slices << " slices, " << std::setprecision(0)
                 << oc.result.timings.total_ms << std::setprecision(1) << " ms)\n";
     else
-      std::cout << "frame " << std::setw(3) << oc.frame << ": FAILED: " << oc.error << "\n";
+      std::cout << "frame " << std::setw(3) << oc.frame
+                << ": failed (its message is on stderr and in summary.json)\n";
   if (!ph.incomplete.empty()) {
     std::cout << "note: incompletely contoured frames (a slice both neighbouring frames have is "
                  "missing inside the "
