@@ -417,8 +417,10 @@ class PointSetBuilder {
   // planar cut, by the sweep, along the correspondence, else by shape.
   void interpolate_pair(std::size_t k, std::size_t i, std::size_t j, int n_int, Levels& inter) {
     const double h = gap_of(k);
-    const HermiteEnds e = hermite_ends(k, i, j);
     if (interpolate_across_cut(k, i, j, n_int, inter)) return;
+    // The Hermite ends (a pure function of the matching) only where the cut
+    // rule did not apply.
+    const HermiteEnds e = hermite_ends(k, i, j);
     if (sweep(k, i, j, e, n_int, inter)) return;
     // Every intermediate contour from the correspondence, or none: where
     // one would self-intersect even linearly (a thin crescent shrinking
