@@ -91,6 +91,7 @@ if(RVBENCH_BUILD_BENCHMARKS)
   # BM_CohortCycle reads studies/paper-cohort.json.
   target_link_libraries(bench_recon PRIVATE rvbench_studies)
   target_compile_definitions(bench_recon PRIVATE RVBENCH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  target_include_directories(bench_recon PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/recon)
 endif()
 
 # libFuzzer targets of the input parsers (clang; the asan preset builds them),

@@ -7,9 +7,11 @@
 #include <string>
 #include <vector>
 
+#include "dense_contours.h"
 #include "phantoms/phantom.h"
 #include "recon/allocator.h"
 #include "recon/baselines/disc_summation.h"
+#include "recon/contours/contour_io.h"
 #include "recon/reconstruct.h"
 #include "studies/study.h"
 
@@ -98,6 +100,35 @@ static void BM_WholeFrame(benchmark::State& state) {
   state.counters["validity_ms"] = sum.validity_ms / n;
 }
 BENCHMARK(BM_WholeFrame)->Arg(1)->Arg(2)->Arg(4)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Contours of any density (issue 37): three oblique slices whose contours
+// hold range(0) points each, from the JSON text to the surface (parse,
+// validation, stack and thinning, points, cut, smoothing, remeshing, disc
+// summation). range(1): 0 the ellipse, 1 the D (a straight run for the
+// planar-cut detector). Target: 200,000 points in under 2 s.
+static void BM_DenseContours(benchmark::State& state) {
+  const auto shape =
+      state.range(1) == 0 ? test_support::DenseShape::Ellipse : test_support::DenseShape::D;
+  const std::string text = recon::contours_to_json(
+      test_support::dense_contour_set(shape, static_cast<int>(state.range(0))));
+  double stack_ms = 0, points_ms = 0;
+  int n = 0;
+  for (auto _ : state) {
+    const recon::ContourSet set = recon::parse_contours_json(text, "dense.json");
+    const auto r = recon::reconstruct_frame(set, 0);
+    benchmark::DoNotOptimize(r.volume_ml);
+    stack_ms += r.timings.stack_ms;
+    points_ms += r.timings.points_ms;
+    ++n;
+  }
+  state.counters["stack_ms"] = stack_ms / n;
+  state.counters["points_ms"] = points_ms / n;
+  state.counters["json_MB"] = static_cast<double>(text.size()) / 1e6;
+}
+BENCHMARK(BM_DenseContours)
+    ->ArgsProduct({{1000, 10000, 200000}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 static void BM_PointSetStages(benchmark::State& state) {
   // Part 1 (stack, matching, interpolation, extrapolation): target < 50 ms

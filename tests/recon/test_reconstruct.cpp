@@ -10,6 +10,7 @@
 #include <thread>
 #include <unordered_map>
 
+#include "dense_contours.h"
 #include "metrics/core/errors.h"
 #include "metrics/validity.h"
 #include "phantom_series.h"
@@ -249,5 +250,43 @@ TEST(BadInput, ApexAxisAndSpikeParametersRoundTripAndAreChecked) {
     ReconParams r;
     r.cut.apex_axis_end_fraction = bad;
     EXPECT_THROW(reconstruct_frame(stack, 0, r), InvalidInputError) << bad;
+  }
+}
+
+TEST(Reconstruction, DenseContoursGiveTheVolumeOfOneMillimetreContours) {
+  // Issue 37's scaling target: three slices of 200,000-point contours (a
+  // traced or exported contour's density, 0.001 mm apart) against the same
+  // curves at 1 mm point spacing. The stack thins them to
+  // min_point_spacing_mm (0.1 mm) first, so the cut sees 0.1 mm measured
+  // points against 1 mm ones. The cut's volumes agree within 0.1 % (0.01 %
+  // measured); so does the final volume of the ellipse (0.004 %). On the D
+  // the final volumes differ by 0.26 %: smoothing shrinks the cut surface by
+  // 0.15 mL with 0.1 mm vertices on the measured planes against 0.08 mL
+  // with 1 mm ones (the umbrella operator's shrinkage depends on the mesh's
+  // resolution at the D's two corners); the bound 0.3 % is that measurement.
+  using test_support::DenseShape;
+  for (const auto shape : {DenseShape::Ellipse, DenseShape::D}) {
+    const char* name = shape == DenseShape::D ? "D" : "ellipse";
+    const ContourSet dense = test_support::dense_contour_set(shape, 200000);
+    const ContourSet spaced = test_support::spaced_contour_set(shape, 1.0);
+    const FrameReconstruction a = reconstruct_frame(dense, 0);
+    const FrameReconstruction b = reconstruct_frame(spaced, 0);
+    EXPECT_TRUE(a.validity.valid()) << name;
+    ASSERT_EQ(a.groups.size(), 1u);
+    ASSERT_EQ(b.groups.size(), 1u);
+    EXPECT_NEAR(a.groups[0].volume_cut_ml, b.groups[0].volume_cut_ml,
+                1e-3 * b.groups[0].volume_cut_ml)
+        << name;
+    const double bound = shape == DenseShape::Ellipse ? 1e-3 : 3e-3;
+    EXPECT_NEAR(a.volume_ml, b.volume_ml, bound * b.volume_ml) << name;
+    // Disc summation on the 200,000-point polygons: the exact areas (pi a b,
+    // or pi a^2 / 2) times the 10 mm spacing, to the polygons' area deficit
+    // (below 1e-9 relative).
+    double exact_ml = 0;
+    for (const auto& ab : test_support::kDenseSemiAxes)
+      exact_ml += (shape == DenseShape::Ellipse ? std::numbers::pi * ab[0] * ab[1]
+                                                : std::numbers::pi * ab[0] * ab[0] / 2) *
+                  10.0 / 1000.0;
+    EXPECT_NEAR(a.disc_volume_ml, exact_ml, 1e-8 * exact_ml) << name;
   }
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <sstream>
 
 #include "metrics/core/errors.h"
 #include "metrics/core/json_fields.h"
@@ -13,6 +14,14 @@
 namespace rvbench::recon {
 using Eigen::Vector2d;
 using Eigen::Vector3d;
+
+namespace {
+std::string format_mm(double mm) {
+  std::ostringstream os;
+  os << mm;
+  return os.str();
+}
+}  // namespace
 
 ContourStack build_stack(const Frame& frame, const StructureGroup& group, const std::string& source,
                          const StackParams& params) {
@@ -59,8 +68,11 @@ ContourStack build_stack(const Frame& frame, const StructureGroup& group, const 
         const Vector3d d = p - stack.origin;
         poly.emplace_back(d.dot(stack.u), d.dot(stack.v));
       }
-      poly = remove_duplicate_points(poly, params.duplicate_tolerance_mm);
-      if (poly.size() < 3) throw InvalidInputError(cat + ": fewer than 3 distinct points");
+      const double thin_mm = std::max(params.duplicate_tolerance_mm, params.min_point_spacing_mm);
+      poly = remove_duplicate_points(poly, thin_mm);
+      if (poly.size() < 3)
+        throw InvalidInputError(cat + ": fewer than 3 distinct points (at least " +
+                                format_mm(thin_mm) + " mm apart)");
       const auto [i, j] = find_self_intersection(poly);
       if (i >= 0) {
         if (!params.repair_self_intersections)
@@ -130,6 +142,8 @@ void validate(const StackParams& p) {
     throw InvalidInputError("resample_spacing_mm must be finite and > 0");
   if (!(p.duplicate_tolerance_mm >= 0) || !std::isfinite(p.duplicate_tolerance_mm))
     throw InvalidInputError("duplicate_tolerance_mm must be finite and >= 0");
+  if (!(p.min_point_spacing_mm >= 0) || !std::isfinite(p.min_point_spacing_mm))
+    throw InvalidInputError("min_point_spacing_mm must be finite and >= 0");
   if (!(p.parallel_tolerance_deg >= 0 && p.parallel_tolerance_deg < 90))
     throw InvalidInputError("parallel_tolerance_deg must lie in [0, 90)");
 }

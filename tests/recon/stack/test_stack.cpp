@@ -3,10 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <string>
 
+#include "dense_contours.h"
 #include "metrics/core/errors.h"
+#include "recon/contours/image_geometry.h"
 #include "recon/geometry/polygon.h"
 #include "recon/stack/stack.h"
 
@@ -145,4 +148,46 @@ TEST(Stack, AFigureEightIsReplacedByItsOutlineOrRejected) {
   StackParams strict;
   strict.repair_self_intersections = false;
   EXPECT_THROW(build_stack(f, kRv, "test", strict), InvalidInputError);
+}
+
+TEST(Stack, DenseContoursAreThinnedToTheMinimumPointSpacing) {
+  // 20,000 points on each curve (0.005-0.01 mm apart): kept points are at
+  // least min_point_spacing_mm apart, so at most perimeter / spacing of
+  // them; every input point lies within that spacing of a kept one (the
+  // radial-distance rule); the region is the D's within perimeter x d^2 / 48
+  // mm^2 (d = 0.1 mm): the sagitta bound d^2 / 8R per unit length with R =
+  // 6 mm, a third of the D's radius, which leaves room for its two corners
+  // (at most d^2 / 2 each).
+  const ContourSet set = test_support::dense_contour_set(test_support::DenseShape::D, 20000);
+  const Frame& f = set.frames[0];
+  StackParams params;
+  const ContourStack stack = build_stack(f, kRv, "dense", params);
+  ASSERT_EQ(stack.layers.size(), 3u);
+  for (int k = 0; k < 3; ++k) {
+    const Polygon2& kept = stack.layers[static_cast<std::size_t>(k)].measured.at(0);
+    const double perimeter_mm = test_support::dense_perimeter(test_support::DenseShape::D, k);
+    EXPECT_LE(static_cast<double>(kept.size()), perimeter_mm / params.min_point_spacing_mm + 1);
+    EXPECT_GE(static_cast<double>(kept.size()), 0.5 * perimeter_mm / params.min_point_spacing_mm);
+    for (std::size_t q = 0; q < kept.size(); ++q)
+      EXPECT_GT((kept[(q + 1) % kept.size()] - kept[q]).norm(), params.min_point_spacing_mm);
+    // The input in the stack's frame, as the stack computes it.
+    const Slice& s = f.slices[static_cast<std::size_t>(k)];
+    double worst = 0;
+    for (std::size_t q = 0; q < s.contours[0].points_px.size(); q += 7) {
+      const Vector3d d = pixel_to_patient(s.geometry, s.contours[0].points_px[q]) - stack.origin;
+      const Vector2d w(d.dot(stack.u), d.dot(stack.v));
+      double nearest = std::numeric_limits<double>::infinity();
+      for (const auto& p : kept) nearest = std::min(nearest, (p - w).norm());
+      worst = std::max(worst, nearest);
+    }
+    EXPECT_LE(worst, params.min_point_spacing_mm + 1e-9) << "slice " << k;
+    const double a = test_support::kDenseSemiAxes[k][0];
+    const double exact_mm2 = std::numbers::pi * a * a / 2;
+    EXPECT_NEAR(std::abs(signed_area(kept)), exact_mm2, perimeter_mm * 0.1 * 0.1 / (8 * 6.0));
+  }
+  // 0 keeps every distinct point (the duplicate tolerance still applies).
+  params.min_point_spacing_mm = 0;
+  EXPECT_EQ(build_stack(f, kRv, "dense", params).layers[0].measured[0].size(), 20000u);
+  params.min_point_spacing_mm = -1;
+  EXPECT_THROW(build_stack(f, kRv, "dense", params), InvalidInputError);
 }

@@ -26,6 +26,15 @@ struct StackParams {
   double parallel_tolerance_deg = 2.0;
   /// Contour points farther apart than this are kept; closer ones merged (mm).
   double duplicate_tolerance_mm = 1e-3;
+  /// Dense contours (traced label maps, RTSTRUCT exports: thousands of
+  /// points) are thinned first, before anything else looks at them: walking
+  /// the contour, a point closer than this to the last one kept is dropped
+  /// (radial-distance decimation, linear time). Each dropped point lies
+  /// within this distance of a kept one, and a contour keeps at most
+  /// perimeter / min_point_spacing_mm points, which bounds the cost of every
+  /// later stage whatever the input's density (mm; at least
+  /// duplicate_tolerance_mm in effect).
+  double min_point_spacing_mm = 0.1;
   /// Arc-length spacing of the resampled contours (mm).
   double resample_spacing_mm = 1.5;
   /// A self-intersecting contour (hand-drawn ones cross themselves where the
@@ -42,10 +51,10 @@ nlohmann::json to_json(const GroupingParams& params);
 void read_json(const nlohmann::json& j, GroupingParams& params, const std::string& where);
 
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(StackParams, parallel_tolerance_deg,
-                                                duplicate_tolerance_mm, resample_spacing_mm,
-                                                repair_self_intersections)
+                                                duplicate_tolerance_mm, min_point_spacing_mm,
+                                                resample_spacing_mm, repair_self_intersections)
 /// Throws InvalidInputError for resample_spacing_mm not finite and > 0,
-/// duplicate_tolerance_mm not finite and >= 0, or parallel_tolerance_deg
+/// duplicate_tolerance_mm or min_point_spacing_mm not finite and >= 0, or parallel_tolerance_deg
 /// outside [0, 90).
 void validate(const StackParams& params);
 
@@ -82,13 +91,15 @@ struct ContourStack {
 
 /// Builds the stack of `group` from the short-axis slices of `frame`:
 /// equation (1) to patient space, projection into a common frame (normal =
-/// the first contoured slice's normal), re-orientation CCW (signed area),
-/// duplicate removal and arc-length resampling. Several contours of one
+/// the first contoured slice's normal), duplicate removal and thinning
+/// (StackParams::min_point_spacing_mm), re-orientation CCW (signed area) and
+/// arc-length resampling. Several contours of one
 /// structure on one slice are kept as separate regions when they do not
 /// overlap. Returns a stack with no layers when the group has no contours.
 /// Throws InvalidInputError for a bad parameter (validate), and naming
 /// `source`, the frame, slice and contour for:
-/// a self-intersecting contour (unless repaired, see StackParams), fewer than 3 distinct points,
+/// a self-intersecting contour (unless repaired, see StackParams), fewer than 3 points at least
+/// the thinning distance apart,
 /// slices that are not parallel, two overlapping contours of one structure on one slice.
 ContourStack build_stack(const Frame& frame, const StructureGroup& group, const std::string& source,
                          const StackParams& params = {});
