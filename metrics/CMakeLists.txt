@@ -2,6 +2,7 @@
 # and every measurement: volume, surface distance, quality, validity, agreement.
 add_library(rvbench_metrics
   src/core/atomic_file.cpp
+  src/core/vtk_error_capture.cpp
   src/mesh_io.cpp
   src/volume.cpp
   src/validity.cpp

@@ -7,12 +7,9 @@
 #include <vtkCellData.h>
 #include <vtkDoubleArray.h>
 #include <vtkIdList.h>
-#include <vtkLogger.h>
 #include <vtkNew.h>
 #include <vtkOBJReader.h>
 #include <vtkOBJWriter.h>
-#include <vtkObjectFactory.h>
-#include <vtkOutputWindow.h>
 #include <vtkPLYReader.h>
 #include <vtkPLYWriter.h>
 #include <vtkPointData.h>
@@ -29,74 +26,16 @@
 #include <cctype>
 #include <cmath>
 #include <fstream>
-#include <mutex>
 
 #include "metrics/core/atomic_file.h"
 #include "metrics/core/errors.h"
+#include "metrics/core/vtk_error_capture.h"
 #include "metrics/vtk_adapter.h"
 
 namespace rvbench {
 namespace fs = std::filesystem;
 
 namespace {
-
-// VTK's readers report a malformed file on VTK's output window (a coloured
-// log line) and return an empty data set. While a mesh is read, this window
-// keeps the first error of the reading thread instead, so that the exception
-// can carry it; outside reads it passes everything on to the default window.
-thread_local bool t_capturing = false;
-thread_local std::string t_first_error;
-
-class CapturingOutputWindow : public vtkOutputWindow {
- public:
-  static CapturingOutputWindow* New();
-  vtkTypeMacro(CapturingOutputWindow, vtkOutputWindow) void DisplayText(const char* text) override {
-    if (t_capturing) {
-      if (t_first_error.empty() && text) t_first_error = text;
-      return;
-    }
-    vtkOutputWindow::DisplayText(text);
-  }
-};
-vtkStandardNewMacro(CapturingOutputWindow)
-
-    // VTK's logger also prints errors on stderr by itself: it is quiet while any
-    // thread captures (the error reaches the user inside the exception instead).
-    std::mutex g_logger_mutex;
-int g_active_captures = 0;
-vtkLogger::Verbosity g_saved_verbosity = vtkLogger::VERBOSITY_ERROR;
-
-class VtkErrorCapture {
- public:
-  VtkErrorCapture() {
-    static std::once_flag once;
-    std::call_once(once, [] {
-      vtkNew<CapturingOutputWindow> window;
-      vtkOutputWindow::SetInstance(window);
-    });
-    t_capturing = true;
-    t_first_error.clear();
-    std::lock_guard<std::mutex> lock(g_logger_mutex);
-    if (g_active_captures++ == 0) {
-      g_saved_verbosity = vtkLogger::GetCurrentVerbosityCutoff();
-      vtkLogger::SetStderrVerbosity(vtkLogger::VERBOSITY_OFF);
-    }
-  }
-  ~VtkErrorCapture() {
-    t_capturing = false;
-    std::lock_guard<std::mutex> lock(g_logger_mutex);
-    if (--g_active_captures == 0) vtkLogger::SetStderrVerbosity(g_saved_verbosity);
-  }
-  VtkErrorCapture(const VtkErrorCapture&) = delete;
-  VtkErrorCapture& operator=(const VtkErrorCapture&) = delete;
-  /// The first error text, without VTK's source-file prefix.
-  std::string error() const {
-    std::string e = t_first_error;
-    if (auto k = e.find("): "); k != std::string::npos) e = e.substr(k + 3);
-    while (!e.empty() && std::isspace(static_cast<unsigned char>(e.back()))) e.pop_back();
-    return e;
-  }
-};
 
 // CGAL's OFF reader reserves what the header declares: check the counts
 // against the file's size first (each vertex takes at least 6 bytes, each
