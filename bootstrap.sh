@@ -18,7 +18,8 @@ packages=(cmake make g++ pkg-config git
   libcli11-dev libnanoflann-dev xvfb xauth
   clang libclang-rt-14-dev   # clang: the sanitizer and libFuzzer build of the test suite
   clang-format               # the formatting check of the test mode
-  python3)                   # python3: table checks in tests/cli/report_checks.sh and tests/gate
+  python3                    # python3: table checks in tests/cli/report_checks.sh and tests/gate
+  python3-nibabel)           # an independent NIfTI reader and writer: tests/cli/nifti_crosscheck.py
 # One dpkg-query for all of them (one per package cost 0.7 s of each run).
 installed="$(dpkg-query -W -f='${Package} ${Status}\n' "${packages[@]}" 2>/dev/null || true)"
 missing=()

@@ -35,8 +35,10 @@ void check_in_matrix(const std::vector<Vector2d>& pts, const AcquisitionParams& 
                            " image matrix; enlarge rows/columns");
 }
 
-std::vector<recon::Contour> rasterised_contours(const Shape& shape, const SliceGeometry& g,
-                                                const AcquisitionParams& p, const std::string& id) {
+}  // namespace
+
+std::vector<double> slab_coverage(const Shape& shape, const SliceGeometry& g,
+                                  const AcquisitionParams& p, const std::string& id) {
   const int cols = p.columns, rows = p.rows;
   std::vector<double> coverage(static_cast<std::size_t>(cols) * rows, 0.0);
   const int depths = p.raster_depth_samples, subrows = p.raster_subrows;
@@ -87,12 +89,21 @@ std::vector<recon::Contour> rasterised_contours(const Shape& shape, const SliceG
       }
     }
   }
+  if (!any) coverage.clear();
+  return coverage;
+}
+
+namespace {
+
+std::vector<recon::Contour> rasterised_contours(const Shape& shape, const SliceGeometry& g,
+                                                const AcquisitionParams& p, const std::string& id) {
   std::vector<recon::Contour> out;
-  if (!any) return out;
+  std::vector<double> coverage = slab_coverage(shape, g, p, id);
+  if (coverage.empty()) return out;
   // Trace the 50 % iso-line of the slab coverage, in pixel units.
   recon::ScalarGrid2 grid;
-  grid.nx = cols;
-  grid.ny = rows;
+  grid.nx = p.columns;
+  grid.ny = p.rows;
   grid.values = std::move(coverage);
   for (auto& loop : recon::iso_contours(grid, 0.5, false, 0.25)) {  // sub-pixel specks dropped
     if (recon::signed_area(loop) < 0)
@@ -199,6 +210,46 @@ std::vector<recon::Slice> acquire_contours(const Shape& shape,
     out.push_back(std::move(slice));
   }
   return out;
+}
+
+recon::LabelVolume acquire_label_volume(const std::vector<const Shape*>& frames,
+                                        const std::vector<SliceGeometry>& stack,
+                                        const AcquisitionParams& p, std::int32_t label) {
+  if (frames.empty() || stack.empty()) throw InvalidInputError("label map: no frames or no slices");
+  if (label == 0) throw InvalidInputError("label map: label 0 is the background");
+  recon::LabelVolume v;
+  v.size = {p.columns, p.rows, static_cast<int>(stack.size())};
+  v.frames = static_cast<int>(frames.size());
+  const SliceGeometry& g0 = stack.front();
+  // Slices are equally spaced along one normal (plan_short_axis_stack).
+  const Vector3d step = stack.size() > 1
+                            ? Vector3d(stack[1].image_position_patient - g0.image_position_patient)
+                            : Vector3d(g0.normal() * g0.slice_thickness_mm);
+  for (std::size_t k = 1; k < stack.size(); ++k)
+    if ((stack[k].image_position_patient - (g0.image_position_patient + step * double(k))).norm() >
+        1e-6)
+      throw InvalidInputError("label map: the slices are not equally spaced on one line");
+  v.voxel_to_patient.block<3, 1>(0, 0) = g0.row_direction * g0.pixel_spacing[1];
+  v.voxel_to_patient.block<3, 1>(0, 1) = g0.column_direction * g0.pixel_spacing[0];
+  v.voxel_to_patient.block<3, 1>(0, 2) = step;
+  v.voxel_to_patient.block<3, 1>(0, 3) = g0.image_position_patient;
+  v.labels.assign(static_cast<std::size_t>(p.columns) * static_cast<std::size_t>(p.rows) *
+                      stack.size() * frames.size(),
+                  0);
+  for (int t = 0; t < v.frames; ++t)
+    for (int k = 0; k < v.size[2]; ++k) {
+      char id[32];
+      std::snprintf(id, sizeof id, "sax-%02d", k);
+      const auto coverage = slab_coverage(*frames[static_cast<std::size_t>(t)],
+                                          stack[static_cast<std::size_t>(k)], p, id);
+      if (coverage.empty()) continue;
+      for (int j = 0; j < p.rows; ++j)
+        for (int i = 0; i < p.columns; ++i)
+          if (coverage[static_cast<std::size_t>(j) * static_cast<std::size_t>(p.columns) +
+                       static_cast<std::size_t>(i)] >= 0.5)
+            v.labels[v.index(i, j, k, t)] = label;
+    }
+  return v;
 }
 
 }  // namespace rvbench::phantoms

@@ -9,8 +9,10 @@
 #include "metrics/core/errors.h"
 #include "metrics/mesh_io.h"
 #include "metrics/validity.h"
+#include "phantoms/acquisition.h"
 #include "phantoms/phantom.h"
 #include "recon/contours/contour_io.h"
+#include "recon/contours/nifti_io.h"
 
 namespace rvbench::cli {
 namespace fs = std::filesystem;
@@ -28,9 +30,33 @@ json parse_json_argument(const std::string& text, const std::string& what) {
   }
 }
 
-void write_phantom_outputs(const phantoms::PhantomSeries& series, const fs::path& out, bool meshes,
+// The series as a label map (label 1 = the phantom's structure): every
+// frame's truth shape rasterised over the planned slices' slabs.
+void write_phantom_label_map(const phantoms::PhantomSeries& series,
+                             const phantoms::AcquisitionParams& acquisition, const fs::path& path) {
+  const auto ed = phantoms::shape_from_json(series.truth.ed_shape);
+  std::vector<std::unique_ptr<phantoms::Shape>> shapes;
+  std::vector<const phantoms::Shape*> frames;
+  for (const auto& f : series.truth.frames) {
+    shapes.push_back(series.truth.frame_shape(f.index, *ed));
+    frames.push_back(shapes.back().get());
+  }
+  std::vector<recon::SliceGeometry> stack;
+  for (const auto& s : series.contours.frames.at(0).slices) stack.push_back(s.geometry);
+  recon::LabelVolume volume = phantoms::acquire_label_volume(frames, stack, acquisition, 1);
+  if (series.truth.frames.size() > 1)
+    volume.frame_interval_ms = series.truth.frames[1].time_ms - series.truth.frames[0].time_ms;
+  recon::write_nifti_label_volume(path, volume);
+}
+
+void write_phantom_outputs(const phantoms::PhantomSeries& series,
+                           const phantoms::AcquisitionParams& acquisition,
+                           const std::string& format, const fs::path& out, bool meshes,
                            bool all_meshes, double mesh_edge_mm) {
-  recon::write_contours_json(out / "contours.json", series.contours);
+  if (format == "nifti")
+    write_phantom_label_map(series, acquisition, out / "labels.nii.gz");
+  else
+    recon::write_contours_json(out / "contours.json", series.contours);
   phantoms::write_truth(out / "truth.json", series.truth);
   if (!meshes) return;
   for (const auto& f : series.truth.frames) {
@@ -64,6 +90,7 @@ void add_phantom_command(CLI::App& app) {
     double thickness = 8, gap = 0;
     std::vector<double> pixel{1.46, 1.46};
     std::string mode = "exact";
+    std::string format = "json";
     double edv = 0, esv = 0;
     double radial = 0, shift = 0, basal = 0;
     double mesh_edge = 1.0;
@@ -86,6 +113,9 @@ void add_phantom_command(CLI::App& app) {
   cmd->add_option("--pixel", o->pixel, "PixelSpacing: row spacing, column spacing (mm)")
       ->expected(2);
   cmd->add_option("--mode", o->mode, "Contours: exact or rasterised");
+  cmd->add_option("--format", o->format,
+                  "Contours as json (contours.json) or nifti (labels.nii.gz: a label map, "
+                  "label 1, of the truth shapes over each slice's slab; no observer noise)");
   cmd->add_option("--edv", o->edv, "Target end-diastolic volume (mL); 0 keeps the shape's own");
   cmd->add_option("--esv", o->esv, "Target end-systolic volume (mL); 0 = 45 % of EDV");
   cmd->add_option("--noise-radial-mm", o->radial,
@@ -121,6 +151,8 @@ void add_phantom_command(CLI::App& app) {
     if (cmd->count("--noise-radial-mm")) spec.noise.radial_sd_mm = o->radial;
     if (cmd->count("--noise-shift-mm")) spec.noise.shift_sd_mm = o->shift;
     if (cmd->count("--basal-drop")) spec.noise.basal_drop_probability = o->basal;
+    if (o->format != "json" && o->format != "nifti")
+      throw InvalidInputError("--format must be json or nifti");
     const fs::path out = o->out;
     if (o->cohort.empty()) {
       phantoms::Subject subject;
@@ -128,7 +160,8 @@ void add_phantom_command(CLI::App& app) {
       subject.edv_ml = o->edv;
       subject.esv_ml = o->esv;
       const auto series = phantoms::generate_series(spec, subject, 0);
-      write_phantom_outputs(series, out, !o->no_meshes, o->all_meshes, o->mesh_edge);
+      write_phantom_outputs(series, spec.acquisition, o->format, out, !o->no_meshes, o->all_meshes,
+                            o->mesh_edge);
       std::cout << "phantom " << spec.family << ": " << series.contours.frames.size()
                 << " frames, EDV " << series.truth.frames[series.truth.ed_frame].volume_ml
                 << " mL (frame " << series.truth.ed_frame << "), ESV "
@@ -141,8 +174,8 @@ void add_phantom_command(CLI::App& app) {
     phantoms::draw_normal_volumes(subjects, spec.seed);
     for (std::size_t k = 0; k < subjects.size(); ++k) {
       const auto series = phantoms::generate_series(spec, subjects[k], static_cast<int>(k));
-      write_phantom_outputs(series, out / subjects[k].id, !o->no_meshes, o->all_meshes,
-                            o->mesh_edge);
+      write_phantom_outputs(series, spec.acquisition, o->format, out / subjects[k].id,
+                            !o->no_meshes, o->all_meshes, o->mesh_edge);
       std::cout << subjects[k].id << " (" << subjects[k].sex << ", " << subjects[k].age_years
                 << " y): EDV " << subjects[k].edv_ml << " mL, ESV " << subjects[k].esv_ml
                 << " mL\n";

@@ -7,6 +7,7 @@ namespace rvbench::cli {
 
 void add_phantom_command(CLI::App& app);
 void add_recon_command(CLI::App& app);
+void add_convert_command(CLI::App& app);
 void add_measure_command(CLI::App& app);
 void add_agree_command(CLI::App& app);
 void add_study_command(CLI::App& app);

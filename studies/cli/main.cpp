@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   rvbench::cli::add_phantom_command(app);
   rvbench::cli::add_recon_command(app);
+  rvbench::cli::add_convert_command(app);
   rvbench::cli::add_measure_command(app);
   rvbench::cli::add_agree_command(app);
   rvbench::cli::add_study_command(app);

@@ -59,7 +59,7 @@ std::vector<int> parse_frames(const std::string& spec, const recon::ContourSet& 
 }
 
 struct Options {
-  std::string input, out, frames, format = "vtp", params, stage = "mesh", backend;
+  std::string input, out, frames, format = "vtp", params, stage = "mesh", backend, labels;
   int jobs = 1;
   double alpha = -1;
   bool no_smooth = false, no_remesh = false;
@@ -247,9 +247,15 @@ void throw_on_failures(const std::vector<FrameOutcome>& outcomes) {
 
 void add_recon_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
-      "recon", "Reconstruct every frame of a contour input (rvbench JSON or biv-me folder)");
+      "recon",
+      "Reconstruct every frame of a contour input (rvbench JSON, biv-me folder, NIfTI label map)");
   auto o = std::make_shared<Options>();
-  cmd->add_option("input", o->input, "Contour JSON file or biv-me folder")->required();
+  cmd->add_option("input", o->input,
+                  "Contour JSON file, biv-me folder, or NIfTI label map (.nii, .nii.gz)")
+      ->required();
+  cmd->add_option("--labels", o->labels,
+                  "Label map: which labels are which structure: acdc, mnms, or e.g. RV=1,LV=3 "
+                  "(recon/docs/label-maps.md)");
   cmd->add_option("--out", o->out, "Output folder")->required();
   cmd->add_option("--frames", o->frames, "Frames to reconstruct, e.g. 0,5,10-12 (default: all)");
   cmd->add_option("--format", o->format, "Mesh format: vtp, stl, ply, obj or off");
@@ -268,7 +274,9 @@ void add_recon_command(CLI::App& app) {
     if (o->stage != "mesh" && o->stage != "points")
       throw InvalidInputError("--stage must be points or mesh");
     const MeshFormat format = mesh_format_from_string(o->format);
-    const recon::ContourSet set = recon::read_contours(o->input);
+    recon::InputOptions input_options;
+    input_options.labels = o->labels;
+    const recon::ContourSet set = recon::read_contours(o->input, input_options);
     const std::vector<int> frames = parse_frames(o->frames, set);
     if (o->stage == "points") {
       write_point_sets(set, frames, params, o->out);
@@ -278,6 +286,33 @@ void add_recon_command(CLI::App& app) {
     const Phases phases = write_summaries(*o, set, params, outcomes);
     print_summary(outcomes, phases);
     throw_on_failures(outcomes);
+  });
+}
+
+void add_convert_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "convert",
+      "Write any contour input (biv-me folder, NIfTI label map, JSON) as rvbench contour JSON");
+  auto input = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
+  auto labels = std::make_shared<std::string>();
+  cmd->add_option("input", *input, "Contour JSON file, biv-me folder, or NIfTI label map")
+      ->required();
+  cmd->add_option("--out", *out, "The contour JSON file to write")->required();
+  cmd->add_option("--labels", *labels,
+                  "Label map: which labels are which structure: acdc, mnms, or e.g. RV=1,LV=3");
+  cmd->callback([input, out, labels] {
+    recon::InputOptions options;
+    options.labels = *labels;
+    const recon::ContourSet set = recon::read_contours(*input, options);
+    recon::write_contours_json(*out, set);
+    std::size_t contours = 0;
+    for (const auto& f : set.frames)
+      for (const auto& s : f.slices) contours += s.contours.size();
+    std::cout << *input << ": " << set.frames.size() << " frames, " << contours << " contours -> "
+              << *out << "\n";
+    if (auto n = set.metadata.find("reader_notes"); n != set.metadata.end())
+      std::cout << "notes: " << n->second << "\n";
   });
 }
 

@@ -118,7 +118,9 @@ class SeriesCache {
   std::shared_ptr<const Entry> build(const Unit& u) {
     auto e = std::make_shared<Entry>();
     if (u.input_index >= 0) {
-      e->contours = recon::read_contours(study_.inputs[static_cast<std::size_t>(u.input_index)]);
+      e->contours =
+          recon::read_contours(study_.inputs[static_cast<std::size_t>(u.input_index)],
+                               study_.input_options[static_cast<std::size_t>(u.input_index)]);
     } else {
       auto series = phantoms::generate_series(
           study_.variants[static_cast<std::size_t>(u.variant_index)].spec,
@@ -484,7 +486,7 @@ RunSummary run_study(const Study& study, const fs::path& out_dir, const RunOptio
         }
   } else {
     for (std::size_t i = 0; i < study.inputs.size(); ++i) {
-      const auto set = recon::read_contours(study.inputs[i]);
+      const auto set = recon::read_contours(study.inputs[i], study.input_options[i]);
       std::string id = fs::path(study.inputs[i]).filename().string();
       if (id.empty()) id = fs::path(study.inputs[i]).parent_path().filename().string();
       for (const auto& f : set.frames)

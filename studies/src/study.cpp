@@ -5,6 +5,8 @@
 #include "metrics/core/atomic_file.h"
 #include "metrics/core/errors.h"
 #include "metrics/core/json_fields.h"
+#include "recon/contours/label_map.h"
+#include "recon/contours/nifti_io.h"
 
 namespace rvbench::studies {
 namespace fs = std::filesystem;
@@ -45,21 +47,37 @@ std::vector<Method> parse_methods(const json& j, const std::string& where,
   return methods;
 }
 
-// Real-data inputs, relative paths from the study file's folder; each must exist.
-std::vector<std::string> parse_inputs(const json& j, const std::string& where,
-                                      const fs::path& base_dir) {
-  std::vector<std::string> inputs;
+// Real-data inputs, relative paths from the study file's folder; each must
+// exist. An input is a path, or {"path": ..., "labels": ...} for a label map.
+void parse_inputs(const json& j, const std::string& where, const fs::path& base_dir, Study& s) {
+  if (!j["inputs"].is_array()) throw InvalidInputError(where + ": 'inputs' must be an array");
   for (const auto& in : j["inputs"]) {
-    if (!in.is_string()) throw InvalidInputError(where + ": 'inputs' must hold paths");
-    fs::path p = in.get<std::string>();
+    std::string path;
+    recon::InputOptions options;
+    if (in.is_object()) {
+      require_known_keys(in, {"path", "labels"}, where + ".inputs");
+      read_field(in, "path", path, where + ".inputs");
+      read_field(in, "labels", options.labels, where + ".inputs");
+      if (!options.labels.empty()) recon::parse_label_mapping(options.labels);  // checked now
+    } else if (in.is_string()) {
+      path = in.get<std::string>();
+    } else {
+      throw InvalidInputError(where + ": 'inputs' must hold paths or {\"path\", \"labels\"}");
+    }
+    if (path.empty()) throw InvalidInputError(where + ": an input has no path");
+    fs::path p = path;
     if (p.is_relative()) p = base_dir / p;
     if (!fs::exists(p))
-      throw InvalidInputError(where + ": input '" + in.get<std::string>() +
-                              "' does not exist (looked at " + p.string() + ")");
-    inputs.push_back(p.string());
+      throw InvalidInputError(where + ": input '" + path + "' does not exist (looked at " +
+                              p.string() + ")");
+    if (recon::is_nifti_path(p) && options.labels.empty())
+      throw InvalidInputError(where + ": input '" + path +
+                              "' is a label map: give it as {\"path\": ..., \"labels\": "
+                              "\"acdc\" | \"mnms\" | \"RV=1,...\"}");
+    s.inputs.push_back(p.string());
+    s.input_options.push_back(options);
   }
-  if (inputs.empty()) throw InvalidInputError(where + ": 'inputs' is empty");
-  return inputs;
+  if (s.inputs.empty()) throw InvalidInputError(where + ": 'inputs' is empty");
 }
 
 // The phantom subjects of a cohort (`w` names it in messages).
@@ -184,7 +202,7 @@ Study parse_study_fields(const json& j, const std::string& where, const fs::path
   std::set<std::string> names;
   s.methods = parse_methods(j, where, names);
   if (j.contains("inputs")) {
-    s.inputs = parse_inputs(j, where, base_dir);
+    parse_inputs(j, where, base_dir, s);
     if (j.contains("phantom") || j.contains("cohort") || j.contains("variants"))
       throw InvalidInputError(where +
                               ": a study has either 'inputs' or a phantom cohort, not both");

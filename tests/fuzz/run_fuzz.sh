@@ -11,6 +11,7 @@ mkdir -p "$work/corpus"
 cp -r "$src/tests/fuzz/seeds/$target/." "$work/corpus/" 2>/dev/null || true
 case "$target" in
   contours_json) cp "$src"/recon/examples/*.json "$src"/tests/malformed/contours/*.json "$work/corpus/" ;;
+  nifti) cp "$src"/tests/malformed/nifti/* "$work/corpus/" ;;
   study) cp "$src"/studies/*.json "$src"/tests/malformed/studies/*.json "$work/corpus/" ;;
   bivme)
     # One seed per malformed biv-me folder: SliceInfo, form feed, GPFile.

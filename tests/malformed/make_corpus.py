@@ -138,6 +138,69 @@ me("truncated.vtp", '<?xml version="1.0"?>\n<VTKFile type="PolyData" version="1.
 me("not-a-mesh.stl", "this is not an STL file\n", sub="not-a-mesh.stl")
 me("huge-counts.off", "OFF\n2000000000 2000000000 0\n0 0 0\n", sub="more than the file")
 
+# NIfTI-1 label maps (recon with --labels RV=1), written byte by byte here
+# (struct, gzip), independently of the reader's library.
+import struct, gzip
+def nifti_bytes(dims=(4, 20, 20, 3, 1, 1, 1, 1), datatype=4, values=None, sform=None,
+                qform_code=0, sform_code=1, pixdim=(1.0, 1.5, 1.5, 8.0, 1, 1, 1, 1), magic=b"n+1\0"):
+    """A single-file NIfTI-1 (.nii): the 348-byte header, 4 extension bytes, the data."""
+    fmt = {2: "B", 4: "h", 16: "f", 64: "d", 128: "B"}[datatype]
+    bitpix = {2: 8, 4: 16, 16: 32, 64: 64, 128: 24}[datatype]
+    h = bytearray(348)
+    struct.pack_into("<i", h, 0, 348)
+    struct.pack_into("<8h", h, 40, *dims)
+    struct.pack_into("<hh", h, 70, datatype, bitpix)
+    struct.pack_into("<8f", h, 76, *pixdim)
+    struct.pack_into("<f", h, 108, 352.0)      # vox_offset
+    struct.pack_into("<f", h, 112, 1.0)        # scl_slope
+    struct.pack_into("<B", h, 123, 2 | 16)     # mm, ms
+    struct.pack_into("<hh", h, 252, qform_code, sform_code)
+    rows = sform if sform is not None else [[-1.5, 0, 0, 10], [0, -1.5, 0, 20], [0, 0, 8, -30]]
+    for r, row in enumerate(rows):
+        struct.pack_into("<4f", h, 280 + 16 * r, *row)
+    h[344:348] = magic
+    n = 1
+    for d in dims[1 : dims[0] + 1]: n *= d
+    if datatype == 128: n *= 3
+    if values is None:
+        values = [0] * n
+        for k in range(dims[3] if dims[0] >= 3 else 1):  # a 6 x 5 block labelled 1 in each slice
+            for j in range(5, 10):
+                for i in range(4, 10):
+                    values[i + dims[1] * (j + dims[2] * k)] = 1
+    return bytes(h) + b"\0\0\0\0" + struct.pack(f"<{len(values)}{fmt}", *values)
+def nf(name, data, sub, gz=False):
+    p = f"nifti/{name}"
+    os.makedirs(f"{root}/nifti", exist_ok=True)
+    with open(f"{root}/{p}", "wb") as f:
+        f.write(gzip.compress(data, mtime=0) if gz else data)
+    cases.append(("recon-labels", p, 2, sub))
+good = nifti_bytes()
+def with_value(datatype, v):
+    vals = list(struct.unpack("<1200h", good[352:]))
+    vals[3] = v
+    return nifti_bytes(datatype=datatype, values=vals)
+nf("nan-label.nii", with_value(16, float("nan")), "NaN")
+nf("float-label.nii", with_value(16, 1.5), "not an integer")
+nf("five-dimensions.nii", nifti_bytes(dims=(5, 20, 20, 3, 1, 1, 1, 1)), "5-dimensional")
+nf("vector-voxels.nii", nifti_bytes(dims=(5, 20, 20, 3, 1, 2, 1, 1)), "5-dimensional")
+nf("rgb.nii", nifti_bytes(datatype=128), "RGB")
+nf("no-orientation.nii", nifti_bytes(sform_code=0), "orientation")
+nf("singular-sform.nii", nifti_bytes(sform=[[-1.5, 0, 0, 10], [0, -1.5, 0, 20], [0, 0, 0, -30]]), "singular")
+nf("sheared-sform.nii", nifti_bytes(sform=[[-1.5, 0.5, 0, 10], [0, -1.5, 0, 20], [0, 0, 8, -30]]), "shears")
+nf("no-rv-label.nii", nifti_bytes(values=[2 if v else 0 for v in struct.unpack("<1200h", good[352:])]), "labels present: 0, 2")
+nf("truncated.nii", good[: len(good) - 1000], "truncated")
+gzipped = gzip.compress(good, mtime=0)
+nf("truncated.nii.gz", gzipped[: len(gzipped) - 30], "truncated", gz=False)
+nf("huge-dimensions.nii", nifti_bytes(dims=(4, 32000, 32000, 32000, 32000, 1, 1, 1), values=[0] * 16), "2^40 voxels")
+nf("huge-but-short.nii", nifti_bytes(dims=(3, 4000, 4000, 200, 1, 1, 1, 1), values=[0] * 16), "truncated")
+nf("not-nifti.nii", b"this is not a NIfTI file\n" * 20, "not a NIfTI")
+nf("bad-magic.nii", nifti_bytes(magic=b"xyz\0"), "not a NIfTI")
+
+# A valid label map: the NIfTI fuzz target's seed.
+os.makedirs(f"{ROOT}/tests/fuzz/seeds/nifti", exist_ok=True)
+open(f"{ROOT}/tests/fuzz/seeds/nifti/blocks.nii", "wb").write(good)
+
 with open(f"{root}/cases.tsv", "w") as f:
     f.write("# kind\tpath (relative to tests/malformed)\texpected exit code\texpected text in the message (case-insensitive)\n")
     for c in cases:

@@ -5,6 +5,7 @@
 
 #include "phantoms/shapes.h"
 #include "recon/contours/contours.h"
+#include "recon/contours/label_map.h"
 
 namespace rvbench::phantoms {
 
@@ -52,5 +53,24 @@ std::vector<recon::SliceGeometry> plan_short_axis_stack(const Shape& shape,
 std::vector<recon::Slice> acquire_contours(const Shape& shape,
                                            const std::vector<recon::SliceGeometry>& stack,
                                            const AcquisitionParams& params);
+
+/// Fraction of each pixel of slice `g` covered by `shape` over the slice's
+/// slab (raster_depth_samples planes through the thickness, raster_subrows
+/// scan lines per pixel row), row-major (columns fastest); empty when the
+/// slab misses the shape. `id` names the slice in errors (a section that
+/// leaves the image matrix is an AlgorithmError).
+std::vector<double> slab_coverage(const Shape& shape, const recon::SliceGeometry& g,
+                                  const AcquisitionParams& params, const std::string& id);
+
+/// A segmentation of the acquisition: frame t's shape over each slice's
+/// slab (slab_coverage), the voxels covered at least half labelled `label`,
+/// the others 0 (the label-map counterpart of ContourMode::Rasterised,
+/// whose contours are the coverage's 50 % iso-line). The slices must be
+/// equally spaced on one line (as planned); the voxel-to-patient transform
+/// is theirs. Throws InvalidInputError for no frames or slices, label 0, or
+/// slices off one line.
+recon::LabelVolume acquire_label_volume(const std::vector<const Shape*>& frames,
+                                        const std::vector<recon::SliceGeometry>& stack,
+                                        const AcquisitionParams& params, std::int32_t label = 1);
 
 }  // namespace rvbench::phantoms

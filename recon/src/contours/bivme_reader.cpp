@@ -366,10 +366,4 @@ ContourSet parse_bivme(const std::string& slice_info_text, const std::string& sl
   return set;
 }
 
-ContourSet read_contours(const fs::path& path) {
-  if (fs::is_directory(path)) return read_bivme_folder(path);
-  if (!fs::exists(path)) throw IoError("input '" + path.string() + "' does not exist");
-  return read_contours_json(path);
-}
-
 }  // namespace rvbench::recon

@@ -12,6 +12,7 @@
 
 #include "metrics/agreement.h"
 #include "phantoms/phantom.h"
+#include "recon/contours/contour_io.h"
 #include "recon/reconstruct.h"
 
 namespace rvbench::studies {
@@ -42,7 +43,10 @@ struct Study {
   std::uint64_t seed = 1;
   std::vector<phantoms::Subject> subjects;  ///< Phantom studies.
   std::vector<Variant> variants;            ///< At least one for phantom studies.
-  std::vector<std::string> inputs;  ///< Real-input studies: contour files or biv-me folders.
+  /// Real-input studies: contour files, biv-me folders or NIfTI label maps.
+  std::vector<std::string> inputs;
+  /// Per input: how it is read (a label map's label mapping).
+  std::vector<recon::InputOptions> input_options;
   std::vector<Method> methods;
   std::string reference = "truth";              ///< "truth" or a method name.
   FrameSelection frames = FrameSelection::All;  ///< "frames": "all" or "ed-es".

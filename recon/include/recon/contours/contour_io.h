@@ -72,7 +72,17 @@ ContourSet parse_bivme(const std::string& slice_info_text, const std::string& sl
                        std::vector<BivmeFrameText> gp_files, const std::string& source,
                        const BivmeReadParams& params = {});
 
-/// Reads any supported input: a .json file or a biv-me folder.
-ContourSet read_contours(const std::filesystem::path& path);
+/// How inputs that need more than their file are read.
+struct InputOptions {
+  /// Label mapping of NIfTI label maps (parse_label_mapping: "acdc",
+  /// "mnms" or "RV=1,LV=3"). Required for them: the public conventions
+  /// disagree on which label is the RV.
+  std::string labels;
+};
+
+/// Reads any supported input: a .json file, a biv-me folder, or a NIfTI
+/// label map (.nii, .nii.gz; needs options.labels). Throws IoError for a
+/// missing input, InvalidInputError for a label map without a mapping.
+ContourSet read_contours(const std::filesystem::path& path, const InputOptions& options = {});
 
 }  // namespace rvbench::recon

@@ -1,0 +1,81 @@
+#pragma once
+// Segmentation label maps: a volume of integer labels (one per structure, 0
+// background), as segmentation networks and the public benchmarks write
+// them, and the tracing of its labels into the contour model.
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "recon/contours/contours.h"
+
+namespace rvbench::recon {
+
+/// A stack of label images, one or more frames. Voxel (i, j, k) of frame t
+/// holds labels[i + nx (j + ny (k + nz t))]; i runs along an image row
+/// (DICOM's column index), j down a column (DICOM's row index), k from slice
+/// to slice.
+struct LabelVolume {
+  std::array<int, 3> size{0, 0, 0};  ///< nx, ny, nz.
+  int frames = 1;
+  /// Voxel index (i, j, k, 1) to DICOM patient space (LPS, mm).
+  Eigen::Matrix4d voxel_to_patient = Eigen::Matrix4d::Identity();
+  /// Time between frames (ms); 0 when unknown.
+  double frame_interval_ms = 0;
+  std::vector<std::int32_t> labels;
+
+  std::size_t index(int i, int j, int k, int t) const {
+    return static_cast<std::size_t>(i) +
+           static_cast<std::size_t>(size[0]) *
+               (static_cast<std::size_t>(j) +
+                static_cast<std::size_t>(size[1]) *
+                    (static_cast<std::size_t>(k) +
+                     static_cast<std::size_t>(size[2]) * static_cast<std::size_t>(t)));
+  }
+  std::int32_t at(int i, int j, int k, int t = 0) const { return labels[index(i, j, k, t)]; }
+};
+
+/// Which labels make each structure: a structure is the union of its labels.
+struct LabelMapping {
+  std::vector<std::pair<std::string, std::vector<std::int32_t>>> structures;
+};
+
+/// A named convention or an explicit list:
+///  - "acdc": ACDC (Bernard et al., IEEE TMI 37(11), 2018): 1 RV cavity,
+///    2 myocardium, 3 LV cavity -> RV=1, LV=3, LV_EPI=2+3;
+///  - "mnms": M&Ms and M&Ms-2 (Campello et al., IEEE TMI 40(12), 2021):
+///    1 LV cavity, 2 myocardium, 3 RV cavity -> RV=3, LV=1, LV_EPI=1+2;
+///  - "NAME=L[+L...],...", e.g. "RV=1,LV=3" or "RV=1,LV_EPI=2+3".
+/// Throws InvalidInputError naming the text for an unknown preset, a
+/// malformed entry, a label that is not an integer, or a repeated name.
+LabelMapping parse_label_mapping(const std::string& text);
+
+/// "RV=1,LV=3,LV_EPI=2+3" (the explicit form of a mapping).
+std::string to_string(const LabelMapping& mapping);
+
+/// Checks a volume's invariants: positive size, labels of size nx ny nz
+/// frames, a finite voxel-to-patient map whose in-plane columns are
+/// orthogonal (|cos| <= 1e-3: the contour model's image planes have
+/// orthogonal rows and columns) and whose 3 x 3 part is not singular.
+/// Throws InvalidInputError naming `source`.
+void validate(const LabelVolume& volume, const std::string& source);
+
+/// The label map as contours, frame t -> Frame t (time t x frame interval),
+/// slice k -> Slice "sax-KK" (view SAX) with the DICOM geometry of the
+/// voxel-to-patient map. Per slice and structure the region of voxels with
+/// one of its labels is traced at the 0.5 iso-line of its mask (VTK's
+/// flying edges in 2D): midway between the centres of voxels in and out, so
+/// a region's area is its voxel count's less an eighth of a pixel at each
+/// convex corner of its pixel outline and more at each concave one. Each
+/// connected region is one contour (diagonal neighbours are joined as VTK's
+/// case table has it); holes in a region (papillary muscles left out of a
+/// cavity) are filled, noted in metadata["reader_notes"], as are structures
+/// no voxel carries. A volume that carries none of the mapping's labels is an
+/// error naming the labels it holds. metadata["label_mapping"] records the
+/// mapping.
+ContourSet trace_label_volume(const LabelVolume& volume, const LabelMapping& mapping,
+                              const std::string& source);
+
+}  // namespace rvbench::recon

@@ -1,0 +1,236 @@
+// Label maps to contours: the 0.5 iso-line of each structure's mask
+// (recon/geometry/iso_contour.h: VTK's 2D flying edges).
+#include "recon/contours/label_map.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <set>
+
+#include "metrics/core/errors.h"
+#include "recon/geometry/iso_contour.h"
+#include "recon/geometry/polygon.h"
+
+namespace rvbench::recon {
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+
+namespace {
+
+std::string trim(const std::string& s) {
+  const auto a = s.find_first_not_of(" \t");
+  if (a == std::string::npos) return "";
+  return s.substr(a, s.find_last_not_of(" \t") - a + 1);
+}
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  for (std::size_t k = 0; k <= s.size(); ++k)
+    if (k == s.size() || s[k] == sep) {
+      out.push_back(trim(s.substr(start, k - start)));
+      start = k + 1;
+    }
+  return out;
+}
+
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+}  // namespace
+
+LabelMapping parse_label_mapping(const std::string& text) {
+  const std::string what = "label mapping '" + text + "'";
+  const std::string preset = lower(trim(text));
+  if (preset == "acdc") return parse_label_mapping("RV=1,LV=3,LV_EPI=2+3");
+  if (preset == "mnms" || preset == "m&ms") return parse_label_mapping("RV=3,LV=1,LV_EPI=1+2");
+  LabelMapping m;
+  std::set<std::string> names;
+  for (const auto& entry : split(text, ',')) {
+    const auto eq = entry.find('=');
+    if (eq == std::string::npos)
+      throw InvalidInputError(what + ": '" + entry +
+                              "' is not NAME=LABEL (presets: acdc, mnms; or e.g. RV=1,LV=3)");
+    const std::string name = trim(entry.substr(0, eq));
+    if (name.empty()) throw InvalidInputError(what + ": '" + entry + "' names no structure");
+    if (!names.insert(name).second)
+      throw InvalidInputError(what + ": structure '" + name + "' is given twice");
+    std::vector<std::int32_t> labels;
+    for (const auto& l : split(entry.substr(eq + 1), '+')) {
+      std::int32_t v = 0;
+      const auto r = std::from_chars(l.data(), l.data() + l.size(), v);
+      if (l.empty() || r.ec != std::errc() || r.ptr != l.data() + l.size())
+        throw InvalidInputError(what + ": label '" + l + "' of '" + name + "' is not an integer");
+      if (v == 0) throw InvalidInputError(what + ": label 0 is the background");
+      labels.push_back(v);
+    }
+    m.structures.emplace_back(name, labels);
+  }
+  if (m.structures.empty()) throw InvalidInputError(what + ": no structures");
+  return m;
+}
+
+std::string to_string(const LabelMapping& m) {
+  std::string s;
+  for (const auto& [name, labels] : m.structures) {
+    if (!s.empty()) s += ',';
+    s += name + '=';
+    for (std::size_t k = 0; k < labels.size(); ++k) {
+      if (k) s += '+';
+      s += std::to_string(labels[k]);
+    }
+  }
+  return s;
+}
+
+void validate(const LabelVolume& v, const std::string& source) {
+  const std::string at = "label map '" + source + "'";
+  if (v.size[0] < 1 || v.size[1] < 1 || v.size[2] < 1 || v.frames < 1)
+    throw InvalidInputError(at + ": empty (size " + std::to_string(v.size[0]) + " x " +
+                            std::to_string(v.size[1]) + " x " + std::to_string(v.size[2]) + ", " +
+                            std::to_string(v.frames) + " frames)");
+  const std::size_t n = static_cast<std::size_t>(v.size[0]) * static_cast<std::size_t>(v.size[1]) *
+                        static_cast<std::size_t>(v.size[2]) * static_cast<std::size_t>(v.frames);
+  if (v.labels.size() != n)
+    throw InvalidInputError(at + ": holds " + std::to_string(v.labels.size()) +
+                            " labels, its size needs " + std::to_string(n));
+  if (!v.voxel_to_patient.allFinite())
+    throw InvalidInputError(at + ": the voxel-to-patient transform is not finite");
+  const Eigen::Matrix3d a = v.voxel_to_patient.topLeftCorner<3, 3>();
+  const double scale = a.colwise().norm().maxCoeff();
+  if (!(scale > 0) || std::abs(a.determinant()) <= 1e-9 * scale * scale * scale)
+    throw InvalidInputError(at + ": the voxel-to-patient transform is singular");
+  const Vector3d x = a.col(0), y = a.col(1);
+  if (x.norm() <= 0 || y.norm() <= 0 || std::abs(x.normalized().dot(y.normalized())) > 1e-3)
+    throw InvalidInputError(at +
+                            ": the transform shears the image plane (its i and j axes are not "
+                            "orthogonal), which DICOM image planes cannot hold");
+}
+
+namespace {
+
+// The geometry of slice k: equation (1) with the transform's columns.
+SliceGeometry slice_geometry(const LabelVolume& v, int k) {
+  const Eigen::Matrix4d& m = v.voxel_to_patient;
+  SliceGeometry g;
+  const Vector3d x = m.block<3, 1>(0, 0), y = m.block<3, 1>(0, 1), z = m.block<3, 1>(0, 2);
+  g.image_position_patient = m.block<3, 1>(0, 3) + z * k;
+  g.row_direction = x.normalized();
+  // Orthogonal to X within validate()'s 1e-3: made exact for the model.
+  g.column_direction = (y - g.row_direction * g.row_direction.dot(y)).normalized();
+  g.pixel_spacing = {y.norm(), x.norm()};
+  g.slice_thickness_mm = std::abs(g.normal().dot(z));
+  g.slice_location_mm = g.normal().dot(g.image_position_patient);
+  return g;
+}
+
+// The 0.5 iso-line of one mask (nx x ny, 0 or 1, row-major in i), padded
+// by a ring of background so that every line closes, in (i, j).
+std::vector<Polygon2> trace_mask(const std::vector<double>& mask, int nx, int ny) {
+  ScalarGrid2 grid;
+  grid.origin = {-1, -1};
+  grid.nx = nx + 2;
+  grid.ny = ny + 2;
+  grid.values.assign(static_cast<std::size_t>(grid.nx) * static_cast<std::size_t>(grid.ny), 0.0);
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i)
+      grid.values[static_cast<std::size_t>(j + 1) * static_cast<std::size_t>(grid.nx) +
+                  static_cast<std::size_t>(i + 1)] =
+          mask[static_cast<std::size_t>(j) * static_cast<std::size_t>(nx) +
+               static_cast<std::size_t>(i)];
+  return iso_contours(grid, 0.5, false);
+}
+
+// The loops around regions, counter-clockwise; holes (loops inside an odd
+// number of others; iso_contours' orientation vote, a bilinear probe,
+// misjudges a one-pixel hole) are dropped and counted.
+std::vector<Polygon2> region_loops(std::vector<Polygon2> loops, int& holes) {
+  std::vector<int> depth(loops.size(), 0);
+  for (std::size_t a = 0; a < loops.size(); ++a)
+    for (std::size_t b = 0; b < loops.size(); ++b)
+      if (a != b && point_in_polygon(loops[a].front(), loops[b])) ++depth[a];
+  std::vector<Polygon2> out;
+  for (std::size_t a = 0; a < loops.size(); ++a) {
+    if (depth[a] % 2 == 1) {
+      ++holes;
+      continue;
+    }
+    if (signed_area(loops[a]) < 0) std::reverse(loops[a].begin(), loops[a].end());
+    out.push_back(std::move(loops[a]));
+  }
+  return out;
+}
+
+}  // namespace
+
+ContourSet trace_label_volume(const LabelVolume& v, const LabelMapping& mapping,
+                              const std::string& source) {
+  validate(v, source);
+  if (mapping.structures.empty())
+    throw InvalidInputError("label map '" + source + "': the label mapping names no structure");
+  ContourSet set;
+  set.source = source;
+  set.metadata["label_mapping"] = to_string(mapping);
+  const int nx = v.size[0], ny = v.size[1], nz = v.size[2];
+  std::map<std::string, int> holes, voxels;
+  std::vector<double> mask(static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny));
+  for (int t = 0; t < v.frames; ++t) {
+    Frame frame;
+    frame.index = t;
+    if (v.frame_interval_ms > 0) frame.time_ms = t * v.frame_interval_ms;
+    for (int k = 0; k < nz; ++k) {
+      Slice slice;
+      char id[32];
+      std::snprintf(id, sizeof id, "sax-%02d", k);
+      slice.id = id;
+      slice.geometry = slice_geometry(v, k);
+      for (const auto& [name, labels] : mapping.structures) {
+        int count = 0;
+        for (int j = 0; j < ny; ++j)
+          for (int i = 0; i < nx; ++i) {
+            const bool in =
+                std::find(labels.begin(), labels.end(), v.at(i, j, k, t)) != labels.end();
+            mask[static_cast<std::size_t>(j) * static_cast<std::size_t>(nx) +
+                 static_cast<std::size_t>(i)] = in ? 1 : 0;
+            count += in;
+          }
+        if (count == 0) continue;
+        voxels[name] += count;
+        for (auto& loop : region_loops(trace_mask(mask, nx, ny), holes[name]))
+          slice.contours.push_back({name, std::move(loop)});
+      }
+      frame.slices.push_back(std::move(slice));
+    }
+    set.frames.push_back(std::move(frame));
+  }
+  if (voxels.empty()) {
+    std::set<std::int32_t> present(v.labels.begin(), v.labels.end());
+    std::string list;
+    int listed = 0;
+    for (auto l : present) {
+      if (++listed > 20) {
+        list += ", ...";
+        break;
+      }
+      list += (list.empty() ? "" : ", ") + std::to_string(l);
+    }
+    throw InvalidInputError("label map '" + source + "': no voxel carries a label of the mapping " +
+                            to_string(mapping) + " (labels present: " + list + ")");
+  }
+  std::string notes;
+  auto note = [&](const std::string& n) { notes += (notes.empty() ? "" : "; ") + n; };
+  for (const auto& [name, labels] : mapping.structures) {
+    if (!voxels.count(name)) note("no voxel carries " + name + "'s labels");
+    if (holes[name] > 0)
+      note(std::to_string(holes[name]) + " hole(s) in " + name + " regions filled");
+  }
+  if (!notes.empty()) set.metadata["reader_notes"] = notes;
+  validate(set);
+  return set;
+}
+
+}  // namespace rvbench::recon
