@@ -30,6 +30,8 @@ find_package(VTK 9.1 REQUIRED COMPONENTS
   IOXML IOGeometry IOPLY IOImage ImagingCore
   RenderingCore RenderingOpenGL2 RenderingFreeType RenderingContext2D
   RenderingContextOpenGL2 RenderingAnnotation ChartsCore ViewsContext2D InteractionStyle)
+# DCMTK: DICOM RT Structure Sets (recon/contours/rtstruct_io.h).
+find_package(DCMTK REQUIRED CONFIG)
 # zlib (a VTK dependency): the integrity check of gzipped NIfTI files.
 find_package(ZLIB REQUIRED)
 find_package(PkgConfig REQUIRED)

@@ -19,7 +19,9 @@ packages=(cmake make g++ pkg-config git
   clang libclang-rt-14-dev   # clang: the sanitizer and libFuzzer build of the test suite
   clang-format               # the formatting check of the test mode
   python3                    # python3: table checks in tests/cli/report_checks.sh and tests/gate
-  python3-nibabel)           # an independent NIfTI reader and writer: tests/cli/nifti_crosscheck.py
+  libdcmtk-dev               # DICOM RT structure sets (recon/contours/rtstruct_io.h)
+  python3-nibabel            # an independent NIfTI reader and writer: tests/cli/nifti_crosscheck.py
+  python3-pydicom)           # an independent DICOM reader and writer: tests/cli/rtstruct_crosscheck.py
 # One dpkg-query for all of them (one per package cost 0.7 s of each run).
 installed="$(dpkg-query -W -f='${Package} ${Status}\n' "${packages[@]}" 2>/dev/null || true)"
 missing=()

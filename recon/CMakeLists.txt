@@ -7,6 +7,7 @@ add_library(rvbench_recon
   src/contours/read_contours.cpp
   src/contours/label_map.cpp
   src/contours/nifti_io.cpp
+  src/contours/rtstruct_io.cpp
   src/baselines/disc_summation.cpp
   src/geometry/polygon.cpp
   src/stack/stack.cpp
@@ -36,5 +37,5 @@ add_library(rvbench_recon
 target_include_directories(rvbench_recon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rvbench_recon
   PUBLIC rvbench_metrics Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE nlohmann_json::nlohmann_json CGAL::CGAL ZLIB::ZLIB ${VTK_LIBRARIES} PkgConfig::MAXFLOW ${TETGEN_LIBRARY} rvbench_options)
+  PRIVATE nlohmann_json::nlohmann_json CGAL::CGAL ZLIB::ZLIB DCMTK::dcmdata ${VTK_LIBRARIES} PkgConfig::MAXFLOW ${TETGEN_LIBRARY} rvbench_options)
 target_include_directories(rvbench_recon PRIVATE ${TETGEN_INCLUDE_DIR} ${NANOFLANN_INCLUDE_DIR})

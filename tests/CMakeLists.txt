@@ -33,6 +33,7 @@ if(RVBENCH_BUILD_TESTS)
     recon/contours/test_image_geometry.cpp
     recon/contours/test_label_map.cpp
     recon/contours/test_nifti_io.cpp
+    recon/contours/test_rtstruct_io.cpp
     recon/geometry/test_iso_contour.cpp
     recon/geometry/test_polygon.cpp
     recon/stack/test_stack.cpp
@@ -78,12 +79,14 @@ if(RVBENCH_BUILD_TESTS)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/malformed_inputs.sh $<TARGET_FILE:rvbench> ${CMAKE_CURRENT_SOURCE_DIR}/malformed ${RVBENCH_SANITIZE})
   add_test(NAME cli.nifti_crosscheck
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/nifti_crosscheck.sh $<TARGET_FILE:rvbench>)
+  add_test(NAME cli.rtstruct_crosscheck
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/rtstruct_crosscheck.sh $<TARGET_FILE:rvbench>)
   add_test(NAME cli.label_map_cycle
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/label_map_cycle.sh $<TARGET_FILE:rvbench>)
   add_test(NAME cli.report_checks
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/report_checks.sh $<TARGET_FILE:rvbench>)
   set_tests_properties(cli.phantom_determinism cli.help_and_errors cli.study_runs cli.malformed_inputs cli.report_checks
-    cli.nifti_crosscheck cli.label_map_cycle PROPERTIES LABELS integration)
+    cli.nifti_crosscheck cli.rtstruct_crosscheck cli.label_map_cycle PROPERTIES LABELS integration)
   add_test(NAME gate.baseline
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gate/run_gate.sh $<TARGET_FILE:rvbench> ${CMAKE_SOURCE_DIR})
   set_tests_properties(gate.baseline PROPERTIES LABELS gate)
@@ -106,7 +109,7 @@ endif()
 # valid examples plus the malformed-input corpus.
 if(RVBENCH_FUZZ)
   set(RVBENCH_FUZZ_SECONDS 60 CACHE STRING "Seconds each fuzz target runs under ctest")
-  foreach(target contours_json bivme study nifti)
+  foreach(target contours_json bivme study nifti rtstruct)
     add_executable(fuzz_${target} fuzz/fuzz_${target}.cpp)
     target_link_libraries(fuzz_${target} PRIVATE rvbench_recon rvbench_metrics rvbench_options nlohmann_json::nlohmann_json)
     if(target STREQUAL "study")

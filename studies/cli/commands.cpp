@@ -13,6 +13,7 @@
 #include "phantoms/phantom.h"
 #include "recon/contours/contour_io.h"
 #include "recon/contours/nifti_io.h"
+#include "recon/contours/rtstruct_io.h"
 
 namespace rvbench::cli {
 namespace fs = std::filesystem;
@@ -53,9 +54,15 @@ void write_phantom_outputs(const phantoms::PhantomSeries& series,
                            const phantoms::AcquisitionParams& acquisition,
                            const std::string& format, const fs::path& out, bool meshes,
                            bool all_meshes, double mesh_edge_mm) {
-  if (format == "nifti")
+  if (format == "nifti") {
     write_phantom_label_map(series, acquisition, out / "labels.nii.gz");
-  else
+  } else if (format == "rtstruct") {
+    recon::RtstructWriteParams p;
+    p.rows = acquisition.rows;
+    p.columns = acquisition.columns;
+    p.patient_id = series.truth.subject.id.empty() ? "rvbench-phantom" : series.truth.subject.id;
+    recon::write_rtstruct(out / "rtstruct.dcm", out / "images", series.contours, p);
+  } else
     recon::write_contours_json(out / "contours.json", series.contours);
   phantoms::write_truth(out / "truth.json", series.truth);
   if (!meshes) return;
@@ -114,8 +121,9 @@ void add_phantom_command(CLI::App& app) {
       ->expected(2);
   cmd->add_option("--mode", o->mode, "Contours: exact or rasterised");
   cmd->add_option("--format", o->format,
-                  "Contours as json (contours.json) or nifti (labels.nii.gz: a label map, "
-                  "label 1, of the truth shapes over each slice's slab; no observer noise)");
+                  "Contours as json (contours.json), nifti (labels.nii.gz: a label map, label 1, "
+                  "of the truth shapes over each slice's slab; no observer noise) or rtstruct "
+                  "(rtstruct.dcm, ROI named as the structure, and the images/ it references)");
   cmd->add_option("--edv", o->edv, "Target end-diastolic volume (mL); 0 keeps the shape's own");
   cmd->add_option("--esv", o->esv, "Target end-systolic volume (mL); 0 = 45 % of EDV");
   cmd->add_option("--noise-radial-mm", o->radial,
@@ -151,8 +159,8 @@ void add_phantom_command(CLI::App& app) {
     if (cmd->count("--noise-radial-mm")) spec.noise.radial_sd_mm = o->radial;
     if (cmd->count("--noise-shift-mm")) spec.noise.shift_sd_mm = o->shift;
     if (cmd->count("--basal-drop")) spec.noise.basal_drop_probability = o->basal;
-    if (o->format != "json" && o->format != "nifti")
-      throw InvalidInputError("--format must be json or nifti");
+    if (o->format != "json" && o->format != "nifti" && o->format != "rtstruct")
+      throw InvalidInputError("--format must be json, nifti or rtstruct");
     const fs::path out = o->out;
     if (o->cohort.empty()) {
       phantoms::Subject subject;

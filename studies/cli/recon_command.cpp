@@ -59,7 +59,8 @@ std::vector<int> parse_frames(const std::string& spec, const recon::ContourSet& 
 }
 
 struct Options {
-  std::string input, out, frames, format = "vtp", params, stage = "mesh", backend, labels;
+  std::string input, out, frames, format = "vtp", params, stage = "mesh", backend, labels, rois,
+                                  images;
   int jobs = 1;
   double alpha = -1;
   bool no_smooth = false, no_remesh = false;
@@ -248,14 +249,21 @@ void throw_on_failures(const std::vector<FrameOutcome>& outcomes) {
 void add_recon_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "recon",
-      "Reconstruct every frame of a contour input (rvbench JSON, biv-me folder, NIfTI label map)");
+      "Reconstruct every frame of a contour input (rvbench JSON, biv-me folder, NIfTI label map, "
+      "DICOM RTSTRUCT)");
   auto o = std::make_shared<Options>();
   cmd->add_option("input", o->input,
-                  "Contour JSON file, biv-me folder, or NIfTI label map (.nii, .nii.gz)")
+                  "Contour JSON file, biv-me folder, NIfTI label map (.nii, .nii.gz) or DICOM RT "
+                  "structure set (.dcm)")
       ->required();
   cmd->add_option("--labels", o->labels,
                   "Label map: which labels are which structure: acdc, mnms, or e.g. RV=1,LV=3 "
                   "(recon/docs/label-maps.md)");
+  cmd->add_option("--roi", o->rois,
+                  "RT structure set: which ROI is which structure, e.g. RV=\"RV endo\" "
+                  "(recon/docs/rtstruct.md)");
+  cmd->add_option("--images", o->images,
+                  "RT structure set: the folder of the images it references (geometry, frames)");
   cmd->add_option("--out", o->out, "Output folder")->required();
   cmd->add_option("--frames", o->frames, "Frames to reconstruct, e.g. 0,5,10-12 (default: all)");
   cmd->add_option("--format", o->format, "Mesh format: vtp, stl, ply, obj or off");
@@ -276,6 +284,8 @@ void add_recon_command(CLI::App& app) {
     const MeshFormat format = mesh_format_from_string(o->format);
     recon::InputOptions input_options;
     input_options.labels = o->labels;
+    input_options.rois = o->rois;
+    input_options.images = o->images;
     const recon::ContourSet set = recon::read_contours(o->input, input_options);
     const std::vector<int> frames = parse_frames(o->frames, set);
     if (o->stage == "points") {
@@ -292,18 +302,25 @@ void add_recon_command(CLI::App& app) {
 void add_convert_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "convert",
-      "Write any contour input (biv-me folder, NIfTI label map, JSON) as rvbench contour JSON");
+      "Write any contour input (biv-me folder, NIfTI label map, RT structure set, JSON) as "
+      "rvbench contour JSON");
   auto input = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
   auto labels = std::make_shared<std::string>();
+  auto rois = std::make_shared<std::string>();
+  auto images = std::make_shared<std::string>();
   cmd->add_option("input", *input, "Contour JSON file, biv-me folder, or NIfTI label map")
       ->required();
   cmd->add_option("--out", *out, "The contour JSON file to write")->required();
   cmd->add_option("--labels", *labels,
                   "Label map: which labels are which structure: acdc, mnms, or e.g. RV=1,LV=3");
-  cmd->callback([input, out, labels] {
+  cmd->add_option("--roi", *rois, "RT structure set: which ROI is which structure");
+  cmd->add_option("--images", *images, "RT structure set: the folder of its images");
+  cmd->callback([input, out, labels, rois, images] {
     recon::InputOptions options;
     options.labels = *labels;
+    options.rois = *rois;
+    options.images = *images;
     const recon::ContourSet set = recon::read_contours(*input, options);
     recon::write_contours_json(*out, set);
     std::size_t contours = 0;

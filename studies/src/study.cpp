@@ -7,6 +7,7 @@
 #include "metrics/core/json_fields.h"
 #include "recon/contours/label_map.h"
 #include "recon/contours/nifti_io.h"
+#include "recon/contours/rtstruct_io.h"
 
 namespace rvbench::studies {
 namespace fs = std::filesystem;
@@ -48,17 +49,30 @@ std::vector<Method> parse_methods(const json& j, const std::string& where,
 }
 
 // Real-data inputs, relative paths from the study file's folder; each must
-// exist. An input is a path, or {"path": ..., "labels": ...} for a label map.
+// exist. An input is a path, or {"path": ..., "labels": ...} for a label map,
+// {"path": ..., "rois": ..., "images": ...} for an RT structure set.
 void parse_inputs(const json& j, const std::string& where, const fs::path& base_dir, Study& s) {
   if (!j["inputs"].is_array()) throw InvalidInputError(where + ": 'inputs' must be an array");
   for (const auto& in : j["inputs"]) {
     std::string path;
     recon::InputOptions options;
     if (in.is_object()) {
-      require_known_keys(in, {"path", "labels"}, where + ".inputs");
+      require_known_keys(in, {"path", "labels", "rois", "images"}, where + ".inputs");
       read_field(in, "path", path, where + ".inputs");
       read_field(in, "labels", options.labels, where + ".inputs");
-      if (!options.labels.empty()) recon::parse_label_mapping(options.labels);  // checked now
+      read_field(in, "rois", options.rois, where + ".inputs");
+      read_field(in, "images", options.images, where + ".inputs");
+      // Checked now, before any case runs.
+      if (!options.labels.empty()) recon::parse_label_mapping(options.labels);
+      if (!options.rois.empty()) recon::parse_roi_mapping(options.rois);
+      if (!options.images.empty()) {
+        fs::path images = options.images;
+        if (images.is_relative()) images = base_dir / images;
+        if (!fs::is_directory(images))
+          throw InvalidInputError(where + ": image folder '" + options.images +
+                                  "' is not a folder (looked at " + images.string() + ")");
+        options.images = images.string();
+      }
     } else if (in.is_string()) {
       path = in.get<std::string>();
     } else {
@@ -70,6 +84,10 @@ void parse_inputs(const json& j, const std::string& where, const fs::path& base_
     if (!fs::exists(p))
       throw InvalidInputError(where + ": input '" + path + "' does not exist (looked at " +
                               p.string() + ")");
+    if (recon::is_dicom_path(p) && options.rois.empty())
+      throw InvalidInputError(where + ": input '" + path +
+                              "' is an RT structure set: give it as {\"path\": ..., \"rois\": "
+                              "\"RV=<ROI name>\", \"images\": \"<folder>\"}");
     if (recon::is_nifti_path(p) && options.labels.empty())
       throw InvalidInputError(where + ": input '" + path +
                               "' is a label map: give it as {\"path\": ..., \"labels\": "

@@ -95,6 +95,13 @@ echo '{"format": "rvbench-study", "version": 1, "name": "x", "inputs": ["lm/labe
 check_error "$d/b6.json" "is a label map"
 echo '{"format": "rvbench-study", "version": 1, "name": "x", "inputs": [{"path": "lm/labels.nii.gz", "labels": "RV=x"}], "methods": [{"name": "m", "kind": "disc-summation"}], "reference": "m"}' > "$d/b7.json"
 check_error "$d/b7.json" "not an integer"
+# An RT structure set with its images as a study input.
+"$bin" phantom --out "$d/rs" --shape ellipsoid --frames 2 --format rtstruct --no-meshes >/dev/null || fail "phantom --format rtstruct"
+echo '{"format": "rvbench-study", "version": 1, "name": "rs", "inputs": [{"path": "rs/rtstruct.dcm", "rois": "RV=RV", "images": "rs/images"}], "methods": [{"name": "gc", "kind": "graph-cut"}, {"name": "disc", "kind": "disc-summation"}], "reference": "disc", "surface_frames": "none"}' > "$d/rs.json"
+"$bin" study run "$d/rs.json" --out "$d/rs-run" --quiet >/dev/null 2>&1 || fail "rtstruct study"
+[ "$(grep -c '"status":"ok"' "$d/rs-run/results.jsonl")" -eq 4 ] || fail "rtstruct study: expected 4 ok cases"
+echo '{"format": "rvbench-study", "version": 1, "name": "x", "inputs": ["rs/rtstruct.dcm"], "methods": [{"name": "m", "kind": "disc-summation"}], "reference": "m"}' > "$d/b8.json"
+check_error "$d/b8.json" "is an RT structure set"
 echo '{"format": "rvbench-study", "version": 1, "name": "x", "methods": [{"name": "m", "kind": "disc-summation"}], "metrics": ["fun"]}' > "$d/b3.json"
 check_error "$d/b3.json" "unknown key 'metrics'"
 echo '{"format": "rvbench-study", "version": 1, "name": "x", "phantom": {"family": "ellipsoid", "shape_params": {"semi_axes_mm": [-1, 2, 3]}}, "methods": [{"name": "m", "kind": "disc-summation"}]}' > "$d/b4.json"

@@ -1,8 +1,9 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Writes the malformed-input corpus (files + cases.tsv) in this folder.
 
-Run by hand after changing it; its output is committed, CI only reads the
-files (tests/cli/malformed_inputs.sh). Each case: the command kind, the
+Run by hand after changing it, with Debian's python3 (its RT structure
+sets are written with python3-pydicom); its output is committed, CI only
+reads the files (tests/cli/malformed_inputs.sh). Each case: the command kind, the
 input, the exit code expected and a text the message must contain."""
 import json, copy, os, math
 import pathlib
@@ -196,6 +197,59 @@ nf("huge-dimensions.nii", nifti_bytes(dims=(4, 32000, 32000, 32000, 32000, 1, 1,
 nf("huge-but-short.nii", nifti_bytes(dims=(3, 4000, 4000, 200, 1, 1, 1, 1), values=[0] * 16), "truncated")
 nf("not-nifti.nii", b"this is not a NIfTI file\n" * 20, "not a NIfTI")
 nf("bad-magic.nii", nifti_bytes(magic=b"xyz\0"), "not a NIfTI")
+
+# DICOM RT structure sets (recon with --roi RV=RV), written with pydicom.
+import pydicom
+from pydicom.dataset import Dataset, FileMetaDataset
+from pydicom.sequence import Sequence
+from pydicom.uid import ExplicitVRLittleEndian
+pydicom.config.settings.writing_validation_mode = pydicom.config.IGNORE
+RTSTRUCT_UID, MR_UID = "1.2.840.10008.5.1.4.1.1.481.3", "1.2.840.10008.5.1.4.1.1.4"
+def square(k, half=10.0, tilt=0.0):
+    return [(-half, -half, 8.0 * k), (half, -half, 8.0 * k + tilt), (half, half, 8.0 * k + tilt), (-half, half, 8.0 * k)]
+def rtstruct_bytes(rois, sop_class=RTSTRUCT_UID, count_fix=0):
+    ds = Dataset()
+    ds.file_meta = FileMetaDataset()
+    ds.file_meta.MediaStorageSOPClassUID = sop_class
+    ds.file_meta.MediaStorageSOPInstanceUID = "1.2.3.4"
+    ds.file_meta.TransferSyntaxUID = ExplicitVRLittleEndian
+    ds.SOPClassUID, ds.SOPInstanceUID = sop_class, "1.2.3.4"
+    ds.Modality = "RTSTRUCT" if sop_class == RTSTRUCT_UID else "MR"
+    ds.StructureSetROISequence, ds.ROIContourSequence = Sequence(), Sequence()
+    for n, (name, contours) in enumerate(rois, start=1):
+        r = Dataset(); r.ROINumber, r.ROIName = n, name
+        ds.StructureSetROISequence.append(r)
+        rc = Dataset(); rc.ReferencedROINumber = n; rc.ContourSequence = Sequence()
+        for pts in contours:
+            c = Dataset()
+            c.ContourGeometricType = "CLOSED_PLANAR"
+            c.NumberOfContourPoints = len(pts) + count_fix
+            c.ContourData = [str(v) for p in pts for v in p]
+            rc.ContourSequence.append(c)
+        ds.ROIContourSequence.append(rc)
+    ds.is_little_endian, ds.is_implicit_VR = True, False
+    import io
+    buf = io.BytesIO()
+    ds.save_as(buf, write_like_original=False)
+    return buf.getvalue()
+def rt(name, data, sub):
+    p = f"rtstruct/{name}"
+    os.makedirs(f"{root}/rtstruct", exist_ok=True)
+    open(f"{root}/{p}", "wb").write(data)
+    cases.append(("recon-rois", p, 2, sub))
+good_rt = rtstruct_bytes([("RV", [square(k) for k in range(3)])])
+rt("not-dicom.dcm", b"not a DICOM file\n" * 30, "not a readable DICOM")
+rt("mr-image.dcm", rtstruct_bytes([("RV", [square(0)])], sop_class=MR_UID), "not an RT Structure Set")
+rt("missing-roi.dcm", rtstruct_bytes([("Right ventricle", [square(k) for k in range(3)])]), "ROIs present: 'Right ventricle'")
+rt("empty-roi.dcm", rtstruct_bytes([("RV", [])]), "no closed planar contours")
+rt("point-count.dcm", rtstruct_bytes([("RV", [square(k) for k in range(3)])], count_fix=1), "values for 5 points")
+rt("nan-point.dcm", rtstruct_bytes([("RV", [square(0), [(float("nan"), 0, 8)] + square(1)[1:], square(2)])]), "finite")
+rt("two-points.dcm", rtstruct_bytes([("RV", [square(0), square(1)[:2], square(2)])]), "fewer than 3 points")
+rt("not-planar.dcm", rtstruct_bytes([("RV", [square(0), square(1)[:3] + [(-10.0, 10.0, 14.0)], square(2)])]), "off the contour's plane")
+rt("not-parallel.dcm", rtstruct_bytes([("RV", [square(0), square(1, tilt=4.0), square(2)])]), "not parallel")
+rt("truncated.dcm", good_rt[: len(good_rt) // 2], "rtstruct/truncated.dcm")
+os.makedirs(f"{ROOT}/tests/fuzz/seeds/rtstruct", exist_ok=True)
+open(f"{ROOT}/tests/fuzz/seeds/rtstruct/three-squares.dcm", "wb").write(good_rt)
 
 # A valid label map: the NIfTI fuzz target's seed.
 os.makedirs(f"{ROOT}/tests/fuzz/seeds/nifti", exist_ok=True)

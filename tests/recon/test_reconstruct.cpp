@@ -21,6 +21,7 @@
 #include "recon/baselines/disc_summation.h"
 #include "recon/contours/contour_io.h"
 #include "recon/contours/nifti_io.h"
+#include "recon/contours/rtstruct_io.h"
 #include "recon/cut/delaunay.h"
 #include "recon/cut/graph_cut.h"
 #include "recon/geometry/polygon.h"
@@ -342,4 +343,41 @@ TEST(Reconstruction, APhantomsLabelMapReconstructsLikeItsRasterisedContours) {
   EXPECT_LT((g.image_position_patient - stack[0].image_position_patient).norm(), 1e-3);
   EXPECT_LT((g.row_direction - stack[0].row_direction).norm(), 1e-5);
   EXPECT_LT((g.column_direction - stack[0].column_direction).norm(), 1e-5);
+}
+
+TEST(Reconstruction, APhantomsRtstructReconstructsLikeItsContours) {
+  // Issue 37's acceptance for RT structure sets: the phantom's contours
+  // written as an RTSTRUCT with its image series (an oblique stack, 1.6 x
+  // 1.3 mm pixels), read back and reconstructed, against the contour JSON.
+  // The points come back to 1e-10 mm (16-character decimal strings, through
+  // patient space), the disc volumes to 1e-11; the graph cut's volume moves
+  // by up to 0.05 % (measured on three frames) under perturbations that
+  // small: the Delaunay and the cut are not continuous in the points at
+  // exact ties (rasterised points on pixel lines). Bound: 0.1 %.
+  namespace fs = std::filesystem;
+  phantoms::PhantomSpec spec;
+  spec.family = "crescent-rv";
+  spec.motion.frames = 1;
+  spec.acquisition.mode = phantoms::ContourMode::Rasterised;
+  spec.acquisition.stack_tilt_deg = 20;
+  spec.acquisition.pixel_spacing_mm = {1.6, 1.3};
+  const auto series = test_support::exact_series(spec);
+  const fs::path dir =
+      fs::temp_directory_path() / ("rvbench-phantom-rtstruct-" + std::to_string(::getpid()));
+  write_rtstruct(dir / "rs.dcm", dir / "images", series.contours);
+  RtstructReadParams p;
+  p.rois = parse_roi_mapping("RV=RV");
+  p.images = dir / "images";
+  const ContourSet rs = read_rtstruct(dir / "rs.dcm", p);
+  fs::remove_all(dir);
+  const FrameReconstruction a = reconstruct_frame(rs, 0);
+  const FrameReconstruction b = reconstruct_frame(series.contours, 0);
+  EXPECT_TRUE(a.validity.valid()) << a.validity.summary();
+  EXPECT_NEAR(a.volume_ml, b.volume_ml, 1e-3 * b.volume_ml);
+  EXPECT_NEAR(a.disc_volume_ml, b.disc_volume_ml, 1e-9 * b.disc_volume_ml);
+  const auto shape = series.truth.frame_shape(0);
+  double sum = 0;
+  for (const auto& v : a.mesh.vertices)
+    sum += std::abs(shape->closest_surface_point(v).signed_distance_mm);
+  EXPECT_LT(sum / static_cast<double>(a.mesh.vertices.size()), 0.5);
 }

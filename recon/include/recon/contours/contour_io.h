@@ -78,11 +78,19 @@ struct InputOptions {
   /// "mnms" or "RV=1,LV=3"). Required for them: the public conventions
   /// disagree on which label is the RV.
   std::string labels;
+  /// ROI mapping of DICOM RT Structure Sets (parse_roi_mapping: "RV=RV
+  /// endo"). Required for them.
+  std::string rois;
+  /// The folder of the images an RT Structure Set references (its slices'
+  /// geometry and frames); empty: slices from the contours' planes.
+  std::string images;
 };
 
-/// Reads any supported input: a .json file, a biv-me folder, or a NIfTI
-/// label map (.nii, .nii.gz; needs options.labels). Throws IoError for a
-/// missing input, InvalidInputError for a label map without a mapping.
+/// Reads any supported input: a .json file, a biv-me folder, a NIfTI label
+/// map (.nii, .nii.gz; needs options.labels) or a DICOM RT Structure Set
+/// (.dcm; needs options.rois, takes options.images). Throws IoError for a
+/// missing input, InvalidInputError for a label map or structure set
+/// without its mapping.
 ContourSet read_contours(const std::filesystem::path& path, const InputOptions& options = {});
 
 }  // namespace rvbench::recon
