@@ -17,6 +17,7 @@ while IFS=$'\t' read -r kind rel rc want; do
     recon) cmd=("$bin" recon "$corpus/$rel" --out "$out" --jobs 1) ;;
     recon-labels) cmd=("$bin" recon "$corpus/$rel" --labels RV=1 --out "$out" --jobs 1) ;;
     recon-rois) cmd=("$bin" recon "$corpus/$rel" --roi RV=RV --out "$out" --jobs 1) ;;
+    recon-rois-images) cmd=("$bin" recon "$corpus/$rel" --roi RV=RV --images "$(dirname "$corpus/$rel")/images" --out "$out" --jobs 1) ;;
     study) cmd=("$bin" study run "$corpus/$rel" --out "$out" --jobs 1) ;;
     measure) cmd=("$bin" measure "$corpus/$rel" --out "$out/measure.json") ;;
     *) echo "FAIL: unknown kind '$kind' in cases.tsv"; failures=$((failures + 1)); continue ;;
@@ -43,7 +44,7 @@ while IFS=$'\t' read -r kind rel rc want; do
     # Nothing is written as if it had worked: no mesh of a rejected recon
     # (its summary.json may list the failed frames), no file at all of a
     # rejected study (it is checked before any case runs).
-    if [ "$kind" = recon ] || [ "$kind" = recon-labels ] || [ "$kind" = recon-rois ]; then written="$(find "$out" -type f -name 'frame_*' 2>/dev/null | head -3)"
+    if [[ "$kind" == recon* ]]; then written="$(find "$out" -type f -name 'frame_*' 2>/dev/null | head -3)"
     else written="$(find "$out" -type f 2>/dev/null | head -3)"; fi
     if [ -n "$written" ]; then
       echo "FAIL: $rel: rejected, but files were written: $written"; failures=$((failures + 1)); continue

@@ -12,7 +12,7 @@ cp -r "$src/tests/fuzz/seeds/$target/." "$work/corpus/" 2>/dev/null || true
 case "$target" in
   contours_json) cp "$src"/recon/examples/*.json "$src"/tests/malformed/contours/*.json "$work/corpus/" ;;
   nifti) cp "$src"/tests/malformed/nifti/* "$work/corpus/" ;;
-  rtstruct) cp "$src"/tests/malformed/rtstruct/* "$work/corpus/" ;;
+  rtstruct) cp "$src"/tests/malformed/rtstruct/* "$src"/tests/malformed/rtstruct-images/*.dcm "$work/corpus/" ;;
   study) cp "$src"/studies/*.json "$src"/tests/malformed/studies/*.json "$work/corpus/" ;;
   bivme)
     # One seed per malformed biv-me folder: SliceInfo, form feed, GPFile.

@@ -207,7 +207,7 @@ pydicom.config.settings.writing_validation_mode = pydicom.config.IGNORE
 RTSTRUCT_UID, MR_UID = "1.2.840.10008.5.1.4.1.1.481.3", "1.2.840.10008.5.1.4.1.1.4"
 def square(k, half=10.0, tilt=0.0):
     return [(-half, -half, 8.0 * k), (half, -half, 8.0 * k + tilt), (half, half, 8.0 * k + tilt), (-half, half, 8.0 * k)]
-def rtstruct_bytes(rois, sop_class=RTSTRUCT_UID, count_fix=0):
+def rtstruct_bytes(rois, sop_class=RTSTRUCT_UID, count_fix=0, refs=None):
     ds = Dataset()
     ds.file_meta = FileMetaDataset()
     ds.file_meta.MediaStorageSOPClassUID = sop_class
@@ -225,6 +225,10 @@ def rtstruct_bytes(rois, sop_class=RTSTRUCT_UID, count_fix=0):
             c.ContourGeometricType = "CLOSED_PLANAR"
             c.NumberOfContourPoints = len(pts) + count_fix
             c.ContourData = [str(v) for p in pts for v in p]
+            if refs is not None:
+                ci = Dataset()
+                ci.ReferencedSOPClassUID, ci.ReferencedSOPInstanceUID = MR_UID, refs[len(rc.ContourSequence)]
+                c.ContourImageSequence = Sequence([ci])
             rc.ContourSequence.append(c)
         ds.ROIContourSequence.append(rc)
     ds.is_little_endian, ds.is_implicit_VR = True, False
@@ -248,6 +252,28 @@ rt("two-points.dcm", rtstruct_bytes([("RV", [square(0), square(1)[:2], square(2)
 rt("not-planar.dcm", rtstruct_bytes([("RV", [square(0), square(1)[:3] + [(-10.0, 10.0, 14.0)], square(2)])]), "off the contour's plane")
 rt("not-parallel.dcm", rtstruct_bytes([("RV", [square(0), square(1, tilt=4.0), square(2)])]), "not parallel")
 rt("truncated.dcm", good_rt[: len(good_rt) // 2], "rtstruct/truncated.dcm")
+# With an image folder (rtstruct-images/images, three axial MR images 8 mm
+# apart): a contour off its image's plane, a reference to an absent image.
+import io
+os.makedirs(f"{root}/rtstruct-images/images", exist_ok=True)
+image_uids = []
+for k in range(3):
+    d = Dataset()
+    d.file_meta = FileMetaDataset()
+    d.file_meta.MediaStorageSOPClassUID, d.file_meta.MediaStorageSOPInstanceUID = MR_UID, f"1.2.3.5.{k}"
+    d.file_meta.TransferSyntaxUID = ExplicitVRLittleEndian
+    d.SOPClassUID, d.SOPInstanceUID, d.Modality = MR_UID, f"1.2.3.5.{k}", "MR"
+    d.ImagePositionPatient, d.ImageOrientationPatient = [-20, -20, 8.0 * k], [1, 0, 0, 0, 1, 0]
+    d.PixelSpacing = [1.5, 1.5]
+    d.is_little_endian, d.is_implicit_VR = True, False
+    d.save_as(f"{root}/rtstruct-images/images/im{k}.dcm", write_like_original=False)
+    image_uids.append(f"1.2.3.5.{k}")
+def rti(name, data, sub):
+    p = f"rtstruct-images/{name}"
+    open(f"{root}/{p}", "wb").write(data)
+    cases.append(("recon-rois-images", p, 2, sub))
+rti("off-plane.dcm", rtstruct_bytes([("RV", [square(0), [(x, y, z + 3.0) for x, y, z in square(1)], square(2)])], refs=image_uids), "off its referenced image's plane")
+rti("absent-image.dcm", rtstruct_bytes([("RV", [square(k) for k in range(3)])], refs=image_uids[:2] + ["1.2.3.5.99"]), "does not hold")
 os.makedirs(f"{ROOT}/tests/fuzz/seeds/rtstruct", exist_ok=True)
 open(f"{ROOT}/tests/fuzz/seeds/rtstruct/three-squares.dcm", "wb").write(good_rt)
 
