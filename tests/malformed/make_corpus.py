@@ -195,6 +195,8 @@ gzipped = gzip.compress(good, mtime=0)
 nf("truncated.nii.gz", gzipped[: len(gzipped) - 30], "truncated", gz=False)
 nf("huge-dimensions.nii", nifti_bytes(dims=(4, 32000, 32000, 32000, 32000, 1, 1, 1), values=[0] * 16), "2^40 voxels")
 nf("huge-but-short.nii", nifti_bytes(dims=(3, 4000, 4000, 200, 1, 1, 1, 1), values=[0] * 16), "truncated")
+# Found by fuzz_nifti: VTK's reader read out of bounds on an unknown datatype.
+nf("unknown-datatype.nii", good[:70] + struct.pack("<hh", 11051, 1024) + good[74:], "not a NIfTI datatype")
 nf("not-nifti.nii", b"this is not a NIfTI file\n" * 20, "not a NIfTI")
 nf("bad-magic.nii", nifti_bytes(magic=b"xyz\0"), "not a NIfTI")
 

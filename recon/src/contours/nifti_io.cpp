@@ -18,6 +18,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <vector>
@@ -64,6 +65,107 @@ bool real_scalar_datatype(int code) {
     default:
       return false;
   }
+}
+
+// Bits per voxel of a datatype code; 0 for an unknown code.
+int bits_of(int code) {
+  switch (code) {
+    case 2:
+    case 256:
+      return 8;
+    case 4:
+    case 512:
+      return 16;
+    case 8:
+    case 16:
+    case 768:
+      return 32;
+    case 32:
+    case 64:
+    case 1024:
+    case 1280:
+      return 64;  // COMPLEX64 is 64 bits too
+    case 128:
+      return 24;  // RGB24
+    case 1536:
+    case 1792:
+      return 128;  // FLOAT128, COMPLEX128
+    case 2048:
+      return 256;  // COMPLEX256
+    case 2304:
+      return 32;  // RGBA32
+    default:
+      return 0;
+  }
+}
+
+// The header's fields checked before VTK's reader sees them: it trusts
+// them (a crafted datatype made vtkNIFTIImageReader::RequestInformation
+// read out of bounds under the fuzzer). Reads NIfTI-1 (348 bytes) and
+// NIfTI-2 (540), either byte order, plain or gzipped (gzread reads both).
+void check_raw_header(const fs::path& path, const std::string& at) {
+  unsigned char h[540] = {};
+  gzFile f = gzopen(path.c_str(), "rb");
+  if (!f) throw IoError(at + " cannot be opened");
+  const int got = gzread(f, h, sizeof h);
+  gzclose_r(f);
+  auto i32 = [&](int o, bool swap) {
+    std::uint32_t v;
+    std::memcpy(&v, h + o, 4);
+    if (swap) v = __builtin_bswap32(v);
+    return static_cast<std::int32_t>(v);
+  };
+  auto i16 = [&](int o, bool swap) {
+    std::uint16_t v;
+    std::memcpy(&v, h + o, 2);
+    if (swap) v = __builtin_bswap16(v);
+    return static_cast<std::int16_t>(v);
+  };
+  auto i64 = [&](int o, bool swap) {
+    std::uint64_t v;
+    std::memcpy(&v, h + o, 8);
+    if (swap) v = __builtin_bswap64(v);
+    return static_cast<std::int64_t>(v);
+  };
+  auto f32 = [&](int o, bool swap) {
+    const std::int32_t b = i32(o, swap);
+    float v;
+    std::memcpy(&v, &b, 4);
+    return static_cast<double>(v);
+  };
+  if (got < 348) throw InvalidInputError(at + ": not a NIfTI file (shorter than a header)");
+  bool swap = false;
+  int version = 0;
+  for (const bool s : {false, true}) {
+    if (i32(0, s) == 348) version = 1, swap = s;
+    if (i32(0, s) == 540) version = 2, swap = s;
+  }
+  if (version == 0 || (version == 2 && got < 540))
+    throw InvalidInputError(at + ": not a NIfTI file (no NIfTI header size)");
+  const bool magic_ok =
+      version == 1 ? (std::memcmp(h + 344, "n+1", 4) == 0 || std::memcmp(h + 344, "ni1", 4) == 0)
+                   : (std::memcmp(h + 4, "n+2", 4) == 0 || std::memcmp(h + 4, "ni2", 4) == 0);
+  if (!magic_ok)
+    throw InvalidInputError(at +
+                            ": not a NIfTI file (no NIfTI magic; an Analyze 7.5 header holds no "
+                            "orientation)");
+  const int datatype = version == 1 ? i16(70, swap) : i16(12, swap);
+  const int bitpix = version == 1 ? i16(72, swap) : i16(14, swap);
+  if (bits_of(datatype) == 0 || bits_of(datatype) != bitpix)
+    throw InvalidInputError(at + ": datatype " + std::to_string(datatype) + " with " +
+                            std::to_string(bitpix) + " bits per voxel is not a NIfTI datatype");
+  std::int64_t dim[8];
+  for (int d = 0; d < 8; ++d) dim[d] = version == 1 ? i16(40 + 2 * d, swap) : i64(16 + 8 * d, swap);
+  if (dim[0] < 1 || dim[0] > 7)
+    throw InvalidInputError(at + ": dim[0] = " + std::to_string(dim[0]) + " is not 1 to 7");
+  for (int d = 1; d <= dim[0]; ++d)
+    if (dim[d] < 1 || dim[d] > (std::int64_t{1} << 31))
+      throw InvalidInputError(at + ": dim[" + std::to_string(d) + "] = " + std::to_string(dim[d]) +
+                              " is not a size");
+  const double offset = version == 1 ? f32(108, swap) : static_cast<double>(i64(168, swap));
+  if (!std::isfinite(offset) || offset < (version == 1 ? 348 : 540) || offset > 1e12)
+    throw InvalidInputError(at + ": vox_offset " + std::to_string(offset) +
+                            " does not lie after the header");
 }
 
 // Millimetres per spatial unit and milliseconds per time unit (xyzt_units).
@@ -150,6 +252,7 @@ LabelVolume read_nifti_label_volume(const fs::path& path) {
     std::ifstream probe(path, std::ios::binary);
     if (!probe) throw IoError(at + " cannot be opened");
   }
+  check_raw_header(path, at);
   VtkErrorCapture capture;
   vtkNew<vtkNIFTIImageReader> reader;
   if (!reader->CanReadFile(path.c_str()))
