@@ -9,6 +9,7 @@ add_library(rvbench_recon
   src/contours/nifti_io.cpp
   src/contours/rtstruct_io.cpp
   src/baselines/disc_summation.cpp
+  src/baselines/voxel_contours.cpp
   src/geometry/polygon.cpp
   src/stack/stack.cpp
   src/geometry/iso_contour.cpp

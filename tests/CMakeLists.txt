@@ -53,7 +53,8 @@ if(RVBENCH_BUILD_TESTS)
     recon/surface/test_low_angle_cleanup.cpp
     recon/surface/test_remeshing.cpp
     recon/surface/test_smoothing.cpp
-    recon/baselines/test_disc_summation.cpp)
+    recon/baselines/test_disc_summation.cpp
+    recon/baselines/test_voxel_contours.cpp)
 
   target_include_directories(test_recon PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/recon)
 

@@ -115,7 +115,9 @@ void add_array(vtkDataSetAttributes* attributes, const std::string& name,
   attributes->AddArray(array);
 }
 
-TriangleMesh from_polydata(vtkPolyData* input, const fs::path& path) {
+}  // namespace
+
+TriangleMesh from_vtk_polydata(vtkPolyData* input, const std::string& what) {
   vtkNew<vtkTriangleFilter> triangulate;
   triangulate->SetInputData(input);
   triangulate->PassLinesOff();
@@ -128,8 +130,7 @@ TriangleMesh from_polydata(vtkPolyData* input, const fs::path& path) {
     double p[3];
     poly->GetPoint(i, p);
     if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
-      throw InvalidInputError("mesh '" + path.string() + "': vertex " + std::to_string(i) +
-                              " is not finite");
+      throw InvalidInputError(what + ": vertex " + std::to_string(i) + " is not finite");
     mesh.vertices[static_cast<std::size_t>(i)] = Eigen::Vector3d(p[0], p[1], p[2]);
   }
   vtkCellArray* polys = poly->GetPolys();
@@ -155,13 +156,12 @@ TriangleMesh from_polydata(vtkPolyData* input, const fs::path& path) {
   copy_arrays(poly->GetPointData(), mesh.point_data, poly->GetNumberOfPoints());
   if (static_cast<vtkIdType>(mesh.triangles.size()) == poly->GetNumberOfCells())
     copy_arrays(poly->GetCellData(), mesh.cell_data, poly->GetNumberOfCells());
-  if (mesh.triangles.empty())
-    throw InvalidInputError("mesh '" + path.string() + "' holds no triangles");
+  if (mesh.triangles.empty()) throw InvalidInputError(what + " holds no triangles");
   return mesh;
 }
 
+namespace {
 using SoupPoint = CGAL::Simple_cartesian<double>::Point_3;
-
 }  // namespace
 
 vtkSmartPointer<vtkPolyData> to_vtk_polydata(const TriangleMesh& mesh, bool with_arrays) {
@@ -299,7 +299,7 @@ TriangleMesh read_mesh(const fs::path& path) {
                             path.extension().string() + " file (" + capture.error() + ")");
   if (!poly || poly->GetNumberOfPoints() == 0)
     throw InvalidInputError("mesh '" + path.string() + "' holds no points");
-  return from_polydata(poly, path);
+  return from_vtk_polydata(poly, "mesh '" + path.string() + "'");
 }
 
 void write_point_cloud_vtp(const fs::path& path, const PointCloud& cloud) {

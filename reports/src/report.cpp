@@ -178,9 +178,13 @@ void write_volume_curves(const json& subjects, Doc& doc) {
 // Mesh quality histograms (the paper's Fig. 11), over all graph-cut cases.
 void write_quality_histograms(const Run& run, Doc& doc) {
   const auto& results = run.results;
+  // Peers (voxel-contours) record histograms too; the figure is the paper's method's.
+  std::set<std::string> graph_cuts;
+  for (const auto& m : run.study.value("methods", json::array()))
+    if (m.value("kind", "") == "graph-cut") graph_cuts.insert(m.value("name", ""));
   std::vector<int> angles, radius;
   for (const auto& c : results) {
-    if (!c.values.contains("angle_histogram_5deg")) continue;
+    if (!c.values.contains("angle_histogram_5deg") || !graph_cuts.count(c.method)) continue;
     const auto a = c.values["angle_histogram_5deg"].get<std::vector<int>>();
     const auto r = c.values["radius_ratio_histogram"].get<std::vector<int>>();
     if (angles.empty()) angles.assign(a.size(), 0);

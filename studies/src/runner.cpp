@@ -19,6 +19,7 @@
 #include "metrics/core/errors.h"
 #include "metrics/distance.h"
 #include "metrics/quality.h"
+#include "metrics/validity.h"
 #include "recon/baselines/disc_summation.h"
 #include "recon/contours/contour_io.h"
 #include "studies/parallel_for.h"
@@ -170,20 +171,37 @@ std::vector<CaseResult> run_unit(const Study& study, const Unit& u, const Series
         c.values["volume_ml"] = ds.volume_ml;
         c.values["contoured_slices"] = ds.contoured_slices;
       } else {
-        const auto r = recon::reconstruct_frame(e.contours, u.frame, m.params);
-        c.values["volume_ml"] = r.volume_ml;
-        c.values["valid"] = r.validity.valid();
-        // A ventricle is a topological sphere: a handle (genus > 0) is a
-        // topology error that volume and distance barely show.
-        c.values["genus"] = r.validity.genus;
-        c.values["triangles"] = r.mesh.triangles.size();
-        c.values["contoured_slices"] = r.contoured_slices;
-        c.values["stage_ms"] = r.timings;
-        // Input repairs and contours left out of the surface, for the report.
-        if (!r.warnings.empty()) c.values["warnings"] = r.warnings;
+        // A surface method: the graph cut or a peer; both measured alike.
+        const TriangleMesh* mesh = nullptr;
+        recon::FrameReconstruction r;
+        recon::VoxelContoursResult vc;
+        if (m.kind == MethodKind::VoxelContours) {
+          vc = recon::voxel_contours_surface(e.contours.frame(u.frame), e.contours.source, m.voxel);
+          const MeshValidity validity = check_validity(vc.mesh);
+          c.values["volume_ml"] = vc.volume_ml;
+          c.values["valid"] = validity.valid();
+          c.values["genus"] = validity.genus;
+          c.values["triangles"] = vc.mesh.triangles.size();
+          c.values["contoured_slices"] = vc.contoured_slices;
+          if (!vc.warnings.empty()) c.values["warnings"] = vc.warnings;
+          mesh = &vc.mesh;
+        } else {
+          r = recon::reconstruct_frame(e.contours, u.frame, m.params);
+          c.values["volume_ml"] = r.volume_ml;
+          c.values["valid"] = r.validity.valid();
+          // A ventricle is a topological sphere: a handle (genus > 0) is a
+          // topology error that volume and distance barely show.
+          c.values["genus"] = r.validity.genus;
+          c.values["triangles"] = r.mesh.triangles.size();
+          c.values["contoured_slices"] = r.contoured_slices;
+          c.values["stage_ms"] = r.timings;
+          // Input repairs and contours left out of the surface, for the report.
+          if (!r.warnings.empty()) c.values["warnings"] = r.warnings;
+          mesh = &r.mesh;
+        }
         MeshQualityParams qp;
         qp.all_measures = false;  // the study records only angle and radius-ratio figures
-        const auto q = mesh_quality(r.mesh, qp);
+        const auto q = mesh_quality(*mesh, qp);
         c.values["share_min_angle_30"] = q.share_min_angle_30;
         c.values["min_angle_deg"] = q.summary.at("min_angle_deg").min;
         c.values["angle_histogram_5deg"] = q.angle_histogram.counts;
@@ -194,7 +212,7 @@ std::vector<CaseResult> run_unit(const Study& study, const Unit& u, const Series
           SurfaceDistanceParams sp;
           sp.sample_spacing_mm = study.surface_sample_spacing_mm;
           const auto d = surface_distance_to_truth(
-              r.mesh,
+              *mesh,
               [&](const Eigen::Vector3d& x) {
                 return shape->closest_surface_point(x).signed_distance_mm;
               },

@@ -30,18 +30,30 @@ std::vector<Method> parse_methods(const json& j, const std::string& where,
       m.kind = MethodKind::GraphCut;
     else if (kind == "disc-summation")
       m.kind = MethodKind::DiscSummation;
+    else if (kind == "voxel-contours")
+      m.kind = MethodKind::VoxelContours;
     else
       throw InvalidInputError(w + ": unknown method kind '" + kind +
-                              "' (known: graph-cut, disc-summation)");
+                              "' (known: graph-cut, disc-summation, voxel-contours)");
     if (m.name.empty() || m.name.find('/') != std::string::npos ||
         m.name.find(',') != std::string::npos)
       throw InvalidInputError(w + ": every method needs a name without '/' or ','");
     if (!names.insert(m.name).second)
       throw InvalidInputError(w + ": method name '" + m.name + "' appears twice");
     if (jm.contains("params")) {
-      if (m.kind != MethodKind::GraphCut)
+      const std::string pw = w + "." + m.name + ".params";
+      if (m.kind == MethodKind::GraphCut) {
+        m.params = recon::recon_params_from_json(jm["params"], pw);
+      } else if (m.kind == MethodKind::VoxelContours) {
+        read_strict(jm["params"], m.voxel, pw);
+        try {
+          recon::validate(m.voxel);
+        } catch (const InvalidInputError& e) {
+          throw InvalidInputError(pw + ": " + e.what());
+        }
+      } else {
         throw InvalidInputError(w + ": method '" + m.name + "' takes no params");
-      m.params = recon::recon_params_from_json(jm["params"], w + "." + m.name + ".params");
+      }
     }
     methods.push_back(std::move(m));
   }

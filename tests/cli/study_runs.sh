@@ -95,6 +95,19 @@ echo '{"format": "rvbench-study", "version": 1, "name": "x", "inputs": ["lm/labe
 check_error "$d/b6.json" "is a label map"
 echo '{"format": "rvbench-study", "version": 1, "name": "x", "inputs": [{"path": "lm/labels.nii.gz", "labels": "RV=x"}], "methods": [{"name": "m", "kind": "disc-summation"}], "reference": "m"}' > "$d/b7.json"
 check_error "$d/b7.json" "not an integer"
+# The voxel-contours peer beside the graph cut: measured alike, its bad
+# parameters rejected before any case.
+echo '{"format": "rvbench-study", "version": 1, "name": "peer", "cohort": {"kind": "draw", "n": 1}, "phantom": {"family": "ellipsoid", "motion": {"frames": 2}}, "methods": [{"name": "gc", "kind": "graph-cut"}, {"name": "voxel", "kind": "voxel-contours", "params": {"resolution_mm": 0.75}}], "reference": "truth", "surface_frames": "all"}' > "$d/peer.json"
+"$bin" study run "$d/peer.json" --out "$d/peer-run" --quiet >/dev/null 2>&1 || fail "voxel-contours study"
+python3 - "$d/peer-run/results.csv" <<'PY' || fail "voxel-contours rows"
+import csv, sys
+rows = [r for r in csv.DictReader(open(sys.argv[1])) if r["method"] == "voxel"]
+assert len(rows) == 2 and all(r["status"] == "ok" and r["valid"] == "1" and r["mean_distance_mm"] for r in rows), rows
+PY
+echo '{"format": "rvbench-study", "version": 1, "name": "x", "methods": [{"name": "v", "kind": "voxel-contours", "params": {"resolution": 1}}]}' > "$d/b9.json"
+check_error "$d/b9.json" "resolution"
+echo '{"format": "rvbench-study", "version": 1, "name": "x", "methods": [{"name": "v", "kind": "voxel-contours", "params": {"resolution_mm": -1}}]}' > "$d/b10.json"
+check_error "$d/b10.json" "resolution_mm must lie in"
 # An RT structure set with its images as a study input.
 "$bin" phantom --out "$d/rs" --shape ellipsoid --frames 2 --format rtstruct --no-meshes >/dev/null || fail "phantom --format rtstruct"
 echo '{"format": "rvbench-study", "version": 1, "name": "rs", "inputs": [{"path": "rs/rtstruct.dcm", "rois": "RV=RV", "images": "rs/images"}], "methods": [{"name": "gc", "kind": "graph-cut"}, {"name": "disc", "kind": "disc-summation"}], "reference": "disc", "surface_frames": "none"}' > "$d/rs.json"

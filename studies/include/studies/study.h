@@ -12,6 +12,7 @@
 
 #include "metrics/agreement.h"
 #include "phantoms/phantom.h"
+#include "recon/baselines/voxel_contours.h"
 #include "recon/contours/contour_io.h"
 #include "recon/reconstruct.h"
 
@@ -19,7 +20,7 @@ namespace rvbench::studies {
 
 inline constexpr int kStudyFormatVersion = 1;
 
-enum class MethodKind { GraphCut, DiscSummation };
+enum class MethodKind { GraphCut, DiscSummation, VoxelContours };
 
 /// Frames a study runs: every frame, or each phantom subject's ED and ES.
 enum class FrameSelection { All, EdEs };
@@ -29,7 +30,8 @@ enum class SurfaceFrames { EdEs, All, None };
 struct Method {
   std::string name;
   MethodKind kind = MethodKind::GraphCut;
-  recon::ReconParams params;  ///< Graph cut only.
+  recon::ReconParams params;         ///< Graph cut only.
+  recon::VoxelContoursParams voxel;  ///< voxel-contours only.
 };
 
 /// One phantom configuration; variants override parts of the base spec.
