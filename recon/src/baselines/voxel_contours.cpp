@@ -13,6 +13,7 @@
 #include "metrics/core/vtk_error_capture.h"
 #include "metrics/volume.h"
 #include "metrics/vtk_adapter.h"
+#include "recon/geometry/polygon.h"
 
 namespace rvbench::recon {
 using Eigen::Vector2d;
@@ -58,18 +59,12 @@ VoxelContoursResult voxel_contours_surface(const Frame& frame, const std::string
   vtkNew<vtkCellArray> polys;
   for (int k = 0; k < K; ++k)
     for (const auto& c : stack.layers[static_cast<std::size_t>(k)].drawn()) {
+      // On the grid; points the rounding merged (the closing one too) once.
+      Polygon2 grid;
+      for (const auto& q : c) grid.push_back((q / h + shift).array().round().matrix());
+      grid = remove_duplicate_points(grid, 0.0);
       std::vector<vtkIdType> ids;
-      Vector2d last(1e300, 1e300);
-      for (const auto& q : c) {
-        const Vector2d g = (q / h + shift).array().round().matrix();
-        if (g == last) continue;  // rounding merged two points
-        last = g;
-        ids.push_back(points->InsertNextPoint(g.x(), g.y(), k));
-      }
-      while (ids.size() > 1 &&
-             points->GetPoint(ids.front())[0] == points->GetPoint(ids.back())[0] &&
-             points->GetPoint(ids.front())[1] == points->GetPoint(ids.back())[1])
-        ids.pop_back();
+      for (const auto& g : grid) ids.push_back(points->InsertNextPoint(g.x(), g.y(), k));
       if (ids.size() >= 3) polys->InsertNextCell(static_cast<vtkIdType>(ids.size()), ids.data());
     }
   vtkNew<vtkPolyData> input;

@@ -12,36 +12,15 @@
 #include "metrics/core/errors.h"
 #include "recon/geometry/iso_contour.h"
 #include "recon/geometry/polygon.h"
+#include "text.h"
 
 namespace rvbench::recon {
 using Eigen::Vector2d;
 using Eigen::Vector3d;
 
-namespace {
-
-std::string trim(const std::string& s) {
-  const auto a = s.find_first_not_of(" \t");
-  if (a == std::string::npos) return "";
-  return s.substr(a, s.find_last_not_of(" \t") - a + 1);
-}
-
-std::vector<std::string> split(const std::string& s, char sep) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  for (std::size_t k = 0; k <= s.size(); ++k)
-    if (k == s.size() || s[k] == sep) {
-      out.push_back(trim(s.substr(start, k - start)));
-      start = k + 1;
-    }
-  return out;
-}
-
-std::string lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
-}  // namespace
+using text::lower;
+using text::split_trimmed;
+using text::trim;
 
 LabelMapping parse_label_mapping(const std::string& text) {
   const std::string what = "label mapping '" + text + "'";
@@ -50,7 +29,7 @@ LabelMapping parse_label_mapping(const std::string& text) {
   if (preset == "mnms" || preset == "m&ms") return parse_label_mapping("RV=3,LV=1,LV_EPI=1+2");
   LabelMapping m;
   std::set<std::string> names;
-  for (const auto& entry : split(text, ',')) {
+  for (const auto& entry : split_trimmed(text, ',')) {
     const auto eq = entry.find('=');
     if (eq == std::string::npos)
       throw InvalidInputError(what + ": '" + entry +
@@ -60,7 +39,7 @@ LabelMapping parse_label_mapping(const std::string& text) {
     if (!names.insert(name).second)
       throw InvalidInputError(what + ": structure '" + name + "' is given twice");
     std::vector<std::int32_t> labels;
-    for (const auto& l : split(entry.substr(eq + 1), '+')) {
+    for (const auto& l : split_trimmed(entry.substr(eq + 1), '+')) {
       std::int32_t v = 0;
       const auto r = std::from_chars(l.data(), l.data() + l.size(), v);
       if (l.empty() || r.ec != std::errc() || r.ptr != l.data() + l.size())

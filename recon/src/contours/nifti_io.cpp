@@ -15,11 +15,11 @@
 #include <zlib.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <fstream>
 #include <limits>
 #include <vector>
 
@@ -109,36 +109,27 @@ void check_raw_header(const fs::path& path, const std::string& at) {
   if (!f) throw IoError(at + " cannot be opened");
   const int got = gzread(f, h, sizeof h);
   gzclose_r(f);
-  auto i32 = [&](int o, bool swap) {
-    std::uint32_t v;
-    std::memcpy(&v, h + o, 4);
-    if (swap) v = __builtin_bswap32(v);
-    return static_cast<std::int32_t>(v);
-  };
-  auto i16 = [&](int o, bool swap) {
-    std::uint16_t v;
-    std::memcpy(&v, h + o, 2);
-    if (swap) v = __builtin_bswap16(v);
-    return static_cast<std::int16_t>(v);
-  };
-  auto i64 = [&](int o, bool swap) {
-    std::uint64_t v;
-    std::memcpy(&v, h + o, 8);
-    if (swap) v = __builtin_bswap64(v);
-    return static_cast<std::int64_t>(v);
-  };
-  auto f32 = [&](int o, bool swap) {
-    const std::int32_t b = i32(o, swap);
-    float v;
-    std::memcpy(&v, &b, 4);
-    return static_cast<double>(v);
-  };
-  if (got < 348) throw InvalidInputError(at + ": not a NIfTI file (shorter than a header)");
   bool swap = false;
+  // The field of type T at byte `o`, in the file's byte order.
+  auto field = [&]<class T>(int o, T) {
+    unsigned char b[sizeof(T)];
+    std::memcpy(b, h + o, sizeof(T));
+    if (swap) std::reverse(b, b + sizeof(T));
+    T v;
+    std::memcpy(&v, b, sizeof(T));
+    return v;
+  };
+  auto i16 = [&](int o) { return field(o, std::int16_t{}); };
+  auto i64 = [&](int o) { return field(o, std::int64_t{}); };
+  if (got < 348) throw InvalidInputError(at + ": not a NIfTI file (shorter than a header)");
   int version = 0;
-  for (const bool s : {false, true}) {
-    if (i32(0, s) == 348) version = 1, swap = s;
-    if (i32(0, s) == 540) version = 2, swap = s;
+  for (const bool swapped : {true, false}) {
+    swap = swapped;
+    const std::int32_t size = field(0, std::int32_t{});
+    if (size == 348 || size == 540) {
+      version = size == 348 ? 1 : 2;
+      break;
+    }
   }
   if (version == 0 || (version == 2 && got < 540))
     throw InvalidInputError(at + ": not a NIfTI file (no NIfTI header size)");
@@ -149,20 +140,25 @@ void check_raw_header(const fs::path& path, const std::string& at) {
     throw InvalidInputError(at +
                             ": not a NIfTI file (no NIfTI magic; an Analyze 7.5 header holds no "
                             "orientation)");
-  const int datatype = version == 1 ? i16(70, swap) : i16(12, swap);
-  const int bitpix = version == 1 ? i16(72, swap) : i16(14, swap);
+  if (std::memcmp(h + (version == 1 ? 344 : 4), version == 1 ? "ni1" : "ni2", 4) == 0)
+    throw InvalidInputError(at +
+                            ": a header without its image (.hdr/.img pair); give a "
+                            "single-file .nii or .nii.gz");
+  const int datatype = version == 1 ? i16(70) : i16(12);
+  const int bitpix = version == 1 ? i16(72) : i16(14);
   if (bits_of(datatype) == 0 || bits_of(datatype) != bitpix)
     throw InvalidInputError(at + ": datatype " + std::to_string(datatype) + " with " +
                             std::to_string(bitpix) + " bits per voxel is not a NIfTI datatype");
   std::int64_t dim[8];
-  for (int d = 0; d < 8; ++d) dim[d] = version == 1 ? i16(40 + 2 * d, swap) : i64(16 + 8 * d, swap);
+  for (int d = 0; d < 8; ++d) dim[d] = version == 1 ? i16(40 + 2 * d) : i64(16 + 8 * d);
   if (dim[0] < 1 || dim[0] > 7)
     throw InvalidInputError(at + ": dim[0] = " + std::to_string(dim[0]) + " is not 1 to 7");
   for (int d = 1; d <= dim[0]; ++d)
     if (dim[d] < 1 || dim[d] > (std::int64_t{1} << 31))
       throw InvalidInputError(at + ": dim[" + std::to_string(d) + "] = " + std::to_string(dim[d]) +
                               " is not a size");
-  const double offset = version == 1 ? f32(108, swap) : static_cast<double>(i64(168, swap));
+  const double offset =
+      version == 1 ? static_cast<double>(field(108, float{})) : static_cast<double>(i64(168));
   if (!std::isfinite(offset) || offset < (version == 1 ? 348 : 540) || offset > 1e12)
     throw InvalidInputError(at + ": vox_offset " + std::to_string(offset) +
                             " does not lie after the header");
@@ -248,11 +244,7 @@ LabelVolume read_nifti_label_volume(const fs::path& path) {
   const std::string at = "label map '" + path.string() + "'";
   if (!fs::exists(path)) throw IoError(at + " does not exist");
   if (fs::is_directory(path)) throw IoError(at + " is a folder, not a NIfTI file");
-  {
-    std::ifstream probe(path, std::ios::binary);
-    if (!probe) throw IoError(at + " cannot be opened");
-  }
-  check_raw_header(path, at);
+  check_raw_header(path, at);  // IoError when it cannot be opened
   VtkErrorCapture capture;
   vtkNew<vtkNIFTIImageReader> reader;
   if (!reader->CanReadFile(path.c_str()))
@@ -262,15 +254,6 @@ LabelVolume read_nifti_label_volume(const fs::path& path) {
   reader->UpdateInformation();
   if (!capture.error().empty()) throw InvalidInputError(at + ": " + capture.error());
   vtkNIFTIImageHeader* h = reader->GetNIFTIHeader();
-  const std::string magic = h->GetMagic();
-  if (magic != "n+1" && magic != "ni1" && magic != "n+2" && magic != "ni2")
-    throw InvalidInputError(at +
-                            ": not a NIfTI file (no NIfTI magic; an Analyze 7.5 header holds no "
-                            "orientation)");
-  if (magic == "ni1" || magic == "ni2")
-    throw InvalidInputError(at +
-                            ": a header without its image (.hdr/.img pair); give a "
-                            "single-file .nii or .nii.gz");
   const auto dims = static_cast<int>(h->GetDim(0));
   if (dims < 2 || dims > 4)
     throw InvalidInputError(at + ": " + std::to_string(dims) +

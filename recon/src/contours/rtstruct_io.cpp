@@ -23,6 +23,7 @@
 #include "metrics/core/atomic_file.h"
 #include "metrics/core/errors.h"
 #include "recon/contours/image_geometry.h"
+#include "text.h"
 
 namespace rvbench::recon {
 namespace fs = std::filesystem;
@@ -37,17 +38,9 @@ bool is_dicom_path(const fs::path& path) {
 
 namespace {
 
-std::string trim(const std::string& s) {
-  const auto a = s.find_first_not_of(" \t\r\n");
-  if (a == std::string::npos) return "";
-  return s.substr(a, s.find_last_not_of(" \t\r\n") - a + 1);
-}
+using text::trim;
 
-std::string folded(const std::string& s) {
-  std::string t = trim(s);
-  for (char& c : t) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return t;
-}
+std::string folded(const std::string& s) { return text::lower(trim(s)); }
 
 // Backslash-separated decimal strings (DS) as numbers; false when one is
 // not a finite number.
@@ -185,15 +178,11 @@ void quiet_dcmtk() {
 
 }  // namespace
 
-RoiMapping parse_roi_mapping(const std::string& text) {
-  const std::string what = "ROI mapping '" + text + "'";
+RoiMapping parse_roi_mapping(const std::string& mapping) {
+  const std::string what = "ROI mapping '" + mapping + "'";
   RoiMapping m;
   std::set<std::string> names;
-  std::size_t start = 0;
-  for (std::size_t k = 0; k <= text.size(); ++k) {
-    if (k < text.size() && text[k] != ',') continue;
-    const std::string entry = trim(text.substr(start, k - start));
-    start = k + 1;
+  for (const std::string& entry : text::split_trimmed(mapping, ',')) {
     const auto eq = entry.find('=');
     if (eq == std::string::npos)
       throw InvalidInputError(what + ": '" + entry +
