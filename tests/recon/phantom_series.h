@@ -3,6 +3,8 @@
 // defaults (8 mm slices, 1.46 mm pixels, exact contours) for the subject of
 // issue 3's acceptance tests, whose shapes keep their own size (no target
 // volumes).
+#include <cmath>
+
 #include "phantoms/phantom.h"
 
 namespace rvbench::test_support {
@@ -28,6 +30,30 @@ inline phantoms::PhantomSeries accuracy_case(const char* family, double slice_mm
   spec.motion.frames = 10;
   spec.acquisition.slice_thickness_mm = slice_mm;
   return phantoms::generate_series(spec, phantoms::Subject{"phantom", 'F', 30, 1.6, 900, 150, 60});
+}
+
+/// One subject's crescent on an oblique stack (tilted by tilt_deg against
+/// its long axis) with non-square pixels (1.6 mm between rows, 1.3 mm
+/// between columns): where a reader that swaps axes, spacings or patient
+/// space conventions lands measurably elsewhere.
+inline phantoms::PhantomSpec oblique_crescent(int frames, phantoms::ContourMode mode,
+                                              double tilt_deg = 20, double slice_mm = 8) {
+  phantoms::PhantomSpec spec;
+  spec.family = "crescent-rv";
+  spec.motion.frames = frames;
+  spec.acquisition.mode = mode;
+  spec.acquisition.stack_tilt_deg = tilt_deg;
+  spec.acquisition.pixel_spacing_mm = {1.6, 1.3};
+  spec.acquisition.slice_thickness_mm = slice_mm;
+  return spec;
+}
+
+/// Mean over the mesh's vertices of their distance to the shape's surface (mm).
+inline double mean_vertex_distance_mm(const TriangleMesh& mesh, const phantoms::Shape& shape) {
+  double sum = 0;
+  for (const auto& v : mesh.vertices)
+    sum += std::abs(shape.closest_surface_point(v).signed_distance_mm);
+  return sum / static_cast<double>(mesh.vertices.size());
 }
 
 }  // namespace rvbench::test_support

@@ -309,13 +309,7 @@ TEST(Reconstruction, APhantomsLabelMapReconstructsLikeItsRasterisedContours) {
   // the image is (RAS to LPS, the spacing order, the slice order): mean
   // vertex distance to the exact surface within 0.5 mm (measured 0.26-0.37).
   namespace fs = std::filesystem;
-  phantoms::PhantomSpec spec;
-  spec.family = "crescent-rv";
-  spec.motion.frames = 1;
-  spec.acquisition.mode = phantoms::ContourMode::Rasterised;
-  spec.acquisition.stack_tilt_deg = 20;
-  spec.acquisition.pixel_spacing_mm = {1.6, 1.3};
-  spec.acquisition.slice_thickness_mm = 9;
+  const auto spec = test_support::oblique_crescent(1, phantoms::ContourMode::Rasterised, 20, 9);
   const auto series = test_support::exact_series(spec);
   const auto shape = series.truth.frame_shape(0);
   std::vector<SliceGeometry> stack;
@@ -332,10 +326,7 @@ TEST(Reconstruction, APhantomsLabelMapReconstructsLikeItsRasterisedContours) {
   EXPECT_TRUE(a.validity.valid()) << a.validity.summary();
   EXPECT_NEAR(a.volume_ml, b.volume_ml, 0.01 * b.volume_ml);
   EXPECT_NEAR(a.disc_volume_ml, b.disc_volume_ml, 0.01 * b.disc_volume_ml);
-  double sum = 0;
-  for (const auto& v : a.mesh.vertices)
-    sum += std::abs(shape->closest_surface_point(v).signed_distance_mm);
-  EXPECT_LT(sum / static_cast<double>(a.mesh.vertices.size()), 0.5);
+  EXPECT_LT(test_support::mean_vertex_distance_mm(a.mesh, *shape), 0.5);
   // A label map written in the wrong patient space (x and y not flipped
   // from LPS to RAS) lands elsewhere: the check above would see it.
   ASSERT_GE(labels.frames[0].slices.size(), 2u);
@@ -355,12 +346,7 @@ TEST(Reconstruction, APhantomsRtstructReconstructsLikeItsContours) {
   // small: the Delaunay and the cut are not continuous in the points at
   // exact ties (rasterised points on pixel lines). Bound: 0.1 %.
   namespace fs = std::filesystem;
-  phantoms::PhantomSpec spec;
-  spec.family = "crescent-rv";
-  spec.motion.frames = 1;
-  spec.acquisition.mode = phantoms::ContourMode::Rasterised;
-  spec.acquisition.stack_tilt_deg = 20;
-  spec.acquisition.pixel_spacing_mm = {1.6, 1.3};
+  const auto spec = test_support::oblique_crescent(1, phantoms::ContourMode::Rasterised);
   const auto series = test_support::exact_series(spec);
   const fs::path dir =
       fs::temp_directory_path() / ("rvbench-phantom-rtstruct-" + std::to_string(::getpid()));
@@ -376,8 +362,5 @@ TEST(Reconstruction, APhantomsRtstructReconstructsLikeItsContours) {
   EXPECT_NEAR(a.volume_ml, b.volume_ml, 1e-3 * b.volume_ml);
   EXPECT_NEAR(a.disc_volume_ml, b.disc_volume_ml, 1e-9 * b.disc_volume_ml);
   const auto shape = series.truth.frame_shape(0);
-  double sum = 0;
-  for (const auto& v : a.mesh.vertices)
-    sum += std::abs(shape->closest_surface_point(v).signed_distance_mm);
-  EXPECT_LT(sum / static_cast<double>(a.mesh.vertices.size()), 0.5);
+  EXPECT_LT(test_support::mean_vertex_distance_mm(a.mesh, *shape), 0.5);
 }

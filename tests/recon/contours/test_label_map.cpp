@@ -10,6 +10,7 @@
 #include "recon/contours/image_geometry.h"
 #include "recon/contours/label_map.h"
 #include "recon/geometry/polygon.h"
+#include "scratch.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;
@@ -17,15 +18,6 @@ using Eigen::Vector2d;
 using Eigen::Vector3d;
 
 namespace {
-
-std::string message_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InvalidInputError& e) {
-    return e.what();
-  }
-  return "no error";
-}
 
 // nx x ny x nz, one frame, an oblique transform with 1.25 mm along i, 1.5 mm
 // along j and 9 mm between slices (i and j orthogonal, k oblique to both).
@@ -61,14 +53,26 @@ TEST(LabelMapping, PresetsAndExplicitLists) {
   EXPECT_EQ(to_string(parse_label_mapping(" ACDC ")), "RV=1,LV=3,LV_EPI=2+3");
   EXPECT_EQ(to_string(parse_label_mapping("mnms")), "RV=3,LV=1,LV_EPI=1+2");
   EXPECT_EQ(to_string(parse_label_mapping("RV=1, LV_EPI = 2+3")), "RV=1,LV_EPI=2+3");
-  EXPECT_NE(message_of([] { parse_label_mapping("acdx"); }).find("NAME=LABEL"), std::string::npos);
-  EXPECT_NE(message_of([] { parse_label_mapping("RV=one"); }).find("not an integer"),
+  EXPECT_NE(
+      test_support::invalid_input_message([] { parse_label_mapping("acdx"); }).find("NAME=LABEL"),
+      std::string::npos);
+  EXPECT_NE(test_support::invalid_input_message([] {
+              parse_label_mapping("RV=one");
+            }).find("not an integer"),
             std::string::npos);
-  EXPECT_NE(message_of([] { parse_label_mapping("RV=1,RV=2"); }).find("twice"), std::string::npos);
-  EXPECT_NE(message_of([] { parse_label_mapping("RV=0"); }).find("background"), std::string::npos);
-  EXPECT_NE(message_of([] { parse_label_mapping("=1"); }).find("names no structure"),
+  EXPECT_NE(
+      test_support::invalid_input_message([] { parse_label_mapping("RV=1,RV=2"); }).find("twice"),
+      std::string::npos);
+  EXPECT_NE(
+      test_support::invalid_input_message([] { parse_label_mapping("RV=0"); }).find("background"),
+      std::string::npos);
+  EXPECT_NE(test_support::invalid_input_message([] {
+              parse_label_mapping("=1");
+            }).find("names no structure"),
             std::string::npos);
-  EXPECT_NE(message_of([] { parse_label_mapping("RV=1+"); }).find("not an integer"),
+  EXPECT_NE(test_support::invalid_input_message([] {
+              parse_label_mapping("RV=1+");
+            }).find("not an integer"),
             std::string::npos);
 }
 
@@ -146,22 +150,29 @@ TEST(LabelMap, ErrorsNameTheFileAndTheProblem) {
   LabelVolume v = blank();
   fill(v, 3, 6, 3, 6, 0, 2);
   fill(v, 3, 6, 3, 6, 1, 7);
-  const std::string none =
-      message_of([&] { trace_label_volume(v, parse_label_mapping("RV=1"), "x.nii"); });
+  const std::string none = test_support::invalid_input_message(
+      [&] { trace_label_volume(v, parse_label_mapping("RV=1"), "x.nii"); });
   EXPECT_NE(none.find("'x.nii'"), std::string::npos) << none;
   EXPECT_NE(none.find("labels present: 0, 2, 7"), std::string::npos) << none;
 
   LabelVolume singular = v;
   singular.voxel_to_patient.block<3, 1>(0, 2).setZero();
-  EXPECT_NE(message_of([&] { validate(singular, "s.nii"); }).find("singular"), std::string::npos);
+  EXPECT_NE(
+      test_support::invalid_input_message([&] { validate(singular, "s.nii"); }).find("singular"),
+      std::string::npos);
   LabelVolume sheared = v;
   sheared.voxel_to_patient.block<3, 1>(0, 1) += sheared.voxel_to_patient.block<3, 1>(0, 0) * 0.1;
-  EXPECT_NE(message_of([&] { validate(sheared, "s.nii"); }).find("shears"), std::string::npos);
+  EXPECT_NE(test_support::invalid_input_message([&] { validate(sheared, "s.nii"); }).find("shears"),
+            std::string::npos);
   LabelVolume short_data = v;
   short_data.labels.pop_back();
-  EXPECT_NE(message_of([&] { validate(short_data, "s.nii"); }).find("holds"), std::string::npos);
+  EXPECT_NE(
+      test_support::invalid_input_message([&] { validate(short_data, "s.nii"); }).find("holds"),
+      std::string::npos);
   LabelVolume not_finite = v;
   not_finite.voxel_to_patient(0, 3) = std::nan("");
-  EXPECT_NE(message_of([&] { validate(not_finite, "s.nii"); }).find("not finite"),
+  EXPECT_NE(test_support::invalid_input_message([&] {
+              validate(not_finite, "s.nii");
+            }).find("not finite"),
             std::string::npos);
 }

@@ -14,6 +14,7 @@
 #include "metrics/core/errors.h"
 #include "recon/contours/contour_io.h"
 #include "recon/contours/nifti_io.h"
+#include "scratch.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;
@@ -21,15 +22,6 @@ namespace fs = std::filesystem;
 using Eigen::Vector3d;
 
 namespace {
-
-fs::path temp_dir() {
-  const fs::path d =
-      fs::temp_directory_path() /
-      ("rvbench-nifti-" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "-" +
-       ::testing::UnitTest::GetInstance()->current_test_info()->name());
-  fs::create_directories(d);
-  return d;
-}
 
 LabelVolume volume(bool left_handed, int frames) {
   LabelVolume v;
@@ -91,7 +83,7 @@ Header base_header(int nx, int ny, int nz) {
 }  // namespace
 
 TEST(NiftiIo, WhatIsWrittenIsReadBack) {
-  const fs::path dir = temp_dir();
+  const fs::path dir = test_support::scratch_dir("nifti");
   for (const bool left : {false, true})
     for (const int frames : {1, 3})
       for (const char* ext : {".nii", ".nii.gz"}) {
@@ -122,7 +114,7 @@ TEST(NiftiIo, WhatIsWrittenIsReadBack) {
 TEST(NiftiIo, SformQformUnitsAndRasToLps) {
   // Written byte by byte (no VTK): 5 x 4 x 3 voxels, label k + 1 at voxel
   // (1, 2, k). Patient position of voxel (i, j, k) = LPS(transform (i, j, k, 1)).
-  const fs::path dir = temp_dir();
+  const fs::path dir = test_support::scratch_dir("nifti");
   const int nx = 5, ny = 4, nz = 3;
   auto check = [&](const fs::path& p, const Eigen::Matrix4d& ras_mm) {
     const LabelVolume v = read_nifti_label_volume(p);
@@ -188,7 +180,7 @@ TEST(NiftiIo, SformQformUnitsAndRasToLps) {
 }
 
 TEST(NiftiIo, ReadContoursNeedsAMappingForLabelMaps) {
-  const fs::path dir = temp_dir();
+  const fs::path dir = test_support::scratch_dir("nifti");
   LabelVolume v = volume(false, 1);
   for (auto& l : v.labels) l = 0;
   for (int k = 0; k < 4; ++k)

@@ -14,6 +14,7 @@
 #include "phantom_series.h"
 #include "recon/contours/image_geometry.h"
 #include "recon/contours/rtstruct_io.h"
+#include "scratch.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;
@@ -22,32 +23,11 @@ using Eigen::Vector3d;
 
 namespace {
 
-fs::path temp_dir() {
-  const fs::path d =
-      fs::temp_directory_path() / ("rvbench-rtstruct-" + std::to_string(::getpid()) + "-" +
-                                   ::testing::UnitTest::GetInstance()->current_test_info()->name());
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
 // Three frames of the crescent on an oblique stack with non-square pixels.
 ContourSet phantom_set(int frames) {
-  phantoms::PhantomSpec spec;
-  spec.family = "crescent-rv";
-  spec.motion.frames = frames;
-  spec.acquisition.stack_tilt_deg = 25;
-  spec.acquisition.pixel_spacing_mm = {1.6, 1.3};
-  return test_support::exact_series(spec).contours;
-}
-
-std::string message_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InvalidInputError& e) {
-    return e.what();
-  }
-  return "no error";
+  return test_support::exact_series(
+             test_support::oblique_crescent(frames, phantoms::ContourMode::Exact, 25))
+      .contours;
 }
 
 }  // namespace
@@ -57,14 +37,19 @@ TEST(RoiMapping, Syntax) {
   ASSERT_EQ(m.structures.size(), 2u);
   EXPECT_EQ(m.structures[0], (std::pair<std::string, std::string>{"RV", "RV endo"}));
   EXPECT_EQ(m.structures[1].second, "LV endocardium");
-  EXPECT_NE(message_of([] { parse_roi_mapping("RV"); }).find("STRUCTURE=ROI NAME"),
+  EXPECT_NE(test_support::invalid_input_message([] {
+              parse_roi_mapping("RV");
+            }).find("STRUCTURE=ROI NAME"),
             std::string::npos);
-  EXPECT_NE(message_of([] { parse_roi_mapping("RV="); }).find("no ROI"), std::string::npos);
-  EXPECT_NE(message_of([] { parse_roi_mapping("RV=a,RV=b"); }).find("twice"), std::string::npos);
+  EXPECT_NE(test_support::invalid_input_message([] { parse_roi_mapping("RV="); }).find("no ROI"),
+            std::string::npos);
+  EXPECT_NE(
+      test_support::invalid_input_message([] { parse_roi_mapping("RV=a,RV=b"); }).find("twice"),
+      std::string::npos);
 }
 
 TEST(Rtstruct, AWrittenSetReadsBackWithItsImages) {
-  const fs::path dir = temp_dir();
+  const fs::path dir = test_support::scratch_dir("rtstruct");
   const ContourSet set = phantom_set(3);
   write_rtstruct(dir / "rs.dcm", dir / "images", set);
   RtstructReadParams p;
@@ -102,7 +87,7 @@ TEST(Rtstruct, AWrittenSetReadsBackWithItsImages) {
 }
 
 TEST(Rtstruct, WithoutImagesThePlanesAreTheSlices) {
-  const fs::path dir = temp_dir();
+  const fs::path dir = test_support::scratch_dir("rtstruct");
   const ContourSet set = phantom_set(1);
   write_rtstruct(dir / "rs.dcm", dir / "images", set);
   RtstructReadParams p;
@@ -137,25 +122,27 @@ TEST(Rtstruct, WithoutImagesThePlanesAreTheSlices) {
 }
 
 TEST(Rtstruct, ErrorsNameTheFileAndTheProblem) {
-  const fs::path dir = temp_dir();
+  const fs::path dir = test_support::scratch_dir("rtstruct");
   write_rtstruct(dir / "rs.dcm", dir / "images", phantom_set(1));
   RtstructReadParams p;
   p.rois = parse_roi_mapping("RV=RV endo");
-  const std::string missing = message_of([&] { read_rtstruct(dir / "rs.dcm", p); });
+  const std::string missing =
+      test_support::invalid_input_message([&] { read_rtstruct(dir / "rs.dcm", p); });
   EXPECT_NE(missing.find("rs.dcm"), std::string::npos) << missing;
   EXPECT_NE(missing.find("no ROI named 'RV endo'"), std::string::npos) << missing;
   EXPECT_NE(missing.find("ROIs present: 'RV'"), std::string::npos) << missing;
   // An image file is not a structure set.
   p.rois = parse_roi_mapping("RV=RV");
   const fs::path image = *fs::directory_iterator(dir / "images");
-  const std::string not_rs = message_of([&] { read_rtstruct(image, p); });
+  const std::string not_rs = test_support::invalid_input_message([&] { read_rtstruct(image, p); });
   EXPECT_NE(not_rs.find("not an RT Structure Set"), std::string::npos) << not_rs;
   // Images of another series: the references do not resolve.
   RtstructWriteParams other;
   other.patient_id = "someone-else";
   write_rtstruct(dir / "other.dcm", dir / "other-images", phantom_set(1), other);
   p.images = dir / "other-images";
-  const std::string unresolved = message_of([&] { read_rtstruct(dir / "rs.dcm", p); });
+  const std::string unresolved =
+      test_support::invalid_input_message([&] { read_rtstruct(dir / "rs.dcm", p); });
   EXPECT_NE(unresolved.find("does not hold"), std::string::npos) << unresolved;
   EXPECT_THROW(read_rtstruct(dir / "none.dcm", p), IoError);
   fs::remove_all(dir);
