@@ -4,12 +4,14 @@ add_library(rvbench_recon
   src/contours/image_geometry.cpp
   src/contours/contour_json.cpp
   src/contours/bivme_reader.cpp
+  src/contours/bivme_writer.cpp
   src/contours/read_contours.cpp
   src/contours/label_map.cpp
   src/contours/nifti_io.cpp
   src/contours/rtstruct_io.cpp
   src/baselines/disc_summation.cpp
   src/baselines/voxel_contours.cpp
+  src/baselines/shape_based.cpp
   src/geometry/polygon.cpp
   src/stack/stack.cpp
   src/geometry/iso_contour.cpp

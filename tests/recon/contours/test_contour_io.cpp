@@ -1,5 +1,6 @@
 // The JSON contour reader: the example loads; bad input is named precisely.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -16,6 +17,7 @@
 #include "phantoms/phantom.h"
 #include "recon/baselines/disc_summation.h"
 #include "recon/contours/contour_io.h"
+#include "recon/contours/image_geometry.h"
 #include "recon/cut/delaunay.h"
 #include "recon/cut/graph_cut.h"
 #include "recon/geometry/polygon.h"
@@ -167,6 +169,47 @@ TEST(RealData, EveryFrameOfBothBivmeCasesLoads) {
   const auto ds = disc_summation_volume(dense.frame(0));
   EXPECT_NEAR(ds.slice_spacing_mm, 8.0, 0.5);
   EXPECT_NEAR(ds.volume_ml, 250.0, 5.0);
+}
+
+TEST(BivmeWriter, APhantomSeriesReadsBackPointForPoint) {
+  // An oblique crescent's contours (RV, LV, LV_EPI) written as a biv-me
+  // folder and read again: the same frames, slices and structures, every
+  // point within 1e-9 mm (17 significant digits), the same disc volumes.
+  const auto series =
+      phantoms::generate_series(test_support::oblique_crescent(2, phantoms::ContourMode::Exact),
+                                phantoms::Subject{"s", 'F', 30, 1.6, 900, 150, 60});
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("rvbench-bivme-writer-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  write_bivme_folder(dir, series.contours);
+  EXPECT_TRUE(std::filesystem::exists(dir / "GPFile_000.txt"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "GPFile_001.txt"));
+  const auto back = read_bivme_folder(dir);
+  ASSERT_EQ(back.frames.size(), series.contours.frames.size());
+  for (std::size_t f = 0; f < back.frames.size(); ++f) {
+    // Slices without contours leave no guide points: the reader has no trace of them.
+    recon::Frame a = series.contours.frames[f];
+    std::erase_if(a.slices, [](const Slice& sl) { return sl.contours.empty(); });
+    const auto& b = back.frames[f];
+    EXPECT_EQ(a.index, b.index);
+    ASSERT_EQ(a.slices.size(), b.slices.size()) << "frame " << f;
+    for (std::size_t k = 0; k < a.slices.size(); ++k) {
+      ASSERT_EQ(a.slices[k].contours.size(), b.slices[k].contours.size());
+      for (std::size_t c = 0; c < a.slices[k].contours.size(); ++c) {
+        const auto& ca = a.slices[k].contours[c];
+        const auto& cb = b.slices[k].contours[c];
+        EXPECT_EQ(ca.structure, cb.structure);
+        ASSERT_EQ(ca.points_px.size(), cb.points_px.size());
+        for (std::size_t q = 0; q < ca.points_px.size(); ++q) {
+          const auto pa = pixel_to_patient(a.slices[k].geometry, ca.points_px[q]);
+          const auto pb = pixel_to_patient(b.slices[k].geometry, cb.points_px[q]);
+          EXPECT_LT((pa - pb).norm(), 1e-9);
+        }
+      }
+    }
+    EXPECT_NEAR(disc_summation_volume(a).volume_ml, disc_summation_volume(b).volume_ml, 1e-9);
+  }
+  std::filesystem::remove_all(dir);
 }
 
 TEST(RealData, RvContoursStoredInPiecesAreJoined) {

@@ -59,6 +59,18 @@ struct BivmeReadParams {
 ContourSet read_bivme_folder(const std::filesystem::path& folder,
                              const BivmeReadParams& params = {});
 
+/// Writes `contours` as a biv-me guide-point folder (created if needed):
+/// SliceInfoFile.txt (one line per slice position, numbered 1, 2, ... in
+/// the order the slices first appear) and GPFile_NNN.txt per frame (NNN =
+/// the frame index). Short-axis "RV" contours are written whole as
+/// SAX_RV_FREEWALL, "LV" as SAX_LV_ENDOCARDIAL, "LV_EPI" as
+/// SAX_LV_EPICARDIAL; long-axis contours keep their structure name when it
+/// starts with "LAX_" and become LAX_<structure> otherwise; other
+/// short-axis structures become SAX_<structure>. Points are written in
+/// patient coordinates with 17 significant digits, so read_bivme_folder
+/// returns the same points. Files are written atomically; throws IoError.
+void write_bivme_folder(const std::filesystem::path& folder, const ContourSet& contours);
+
 /// One GPFile's text: its frame number and name (for messages).
 struct BivmeFrameText {
   int index = 0;
