@@ -5,6 +5,8 @@ add_library(rvbench_studies
   src/gate.cpp
   src/bench_compare.cpp
   src/parallel_for.cpp
+  src/process.cpp
+  src/external_method.cpp
 )
 target_include_directories(rvbench_studies PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rvbench_studies

@@ -54,13 +54,15 @@ if(RVBENCH_BUILD_TESTS)
     recon/surface/test_remeshing.cpp
     recon/surface/test_smoothing.cpp
     recon/baselines/test_disc_summation.cpp
-    recon/baselines/test_voxel_contours.cpp)
+    recon/baselines/test_voxel_contours.cpp
+    recon/baselines/test_shape_based.cpp)
 
   target_include_directories(test_recon PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/recon)
 
   rvbench_gtest(test_studies unit
     studies/test_bench_compare.cpp
-    studies/test_parallel_for.cpp)
+    studies/test_parallel_for.cpp
+    studies/test_process.cpp)
 
   rvbench_gtest(test_metrics unit
     metrics/test_agreement.cpp
@@ -86,7 +88,9 @@ if(RVBENCH_BUILD_TESTS)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/label_map_cycle.sh $<TARGET_FILE:rvbench>)
   add_test(NAME cli.report_checks
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/report_checks.sh $<TARGET_FILE:rvbench>)
-  set_tests_properties(cli.phantom_determinism cli.help_and_errors cli.study_runs cli.malformed_inputs cli.report_checks
+  add_test(NAME cli.external_methods
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/external_methods.sh $<TARGET_FILE:rvbench> ${CMAKE_SOURCE_DIR})
+  set_tests_properties(cli.phantom_determinism cli.help_and_errors cli.study_runs cli.malformed_inputs cli.report_checks cli.external_methods
     cli.nifti_crosscheck cli.rtstruct_crosscheck cli.label_map_cycle PROPERTIES LABELS integration)
   add_test(NAME gate.baseline
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gate/run_gate.sh $<TARGET_FILE:rvbench> ${CMAKE_SOURCE_DIR})

@@ -43,7 +43,7 @@ void add_study_command(CLI::App& app) {
     struct Options {
       std::string file, out, shard;
       int jobs = 1;
-      bool quiet = false, rerun_stale = false;
+      bool quiet = false, rerun_stale = false, retry_failed = false;
     };
     auto o = std::make_shared<Options>();
     run->add_option("file", o->file, "Study JSON file (see studies/docs/study-format.md)")
@@ -52,6 +52,8 @@ void add_study_command(CLI::App& app) {
                   "When the folder holds cases computed by another rvbench build, delete them and "
                   "run everything again "
                   "(default: refuse)");
+    run->add_flag("--retry-failed", o->retry_failed,
+                  "Resuming: run the failed cases again (default: keep them as failed)");
     run->add_option("--out", o->out, "Run folder")->required();
     run->add_option("--jobs,-j", o->jobs, "Cases run in parallel");
     run->add_option("--shard", o->shard,
@@ -64,6 +66,7 @@ void add_study_command(CLI::App& app) {
       ro.progress = !o->quiet;
       ro.build_id = program_build_id();
       ro.rerun_stale = o->rerun_stale;
+      ro.retry_failed = o->retry_failed;
       if (!o->shard.empty()) {
         const auto slash = o->shard.find('/');
         try {
@@ -79,6 +82,7 @@ void add_study_command(CLI::App& app) {
                 << s.ran * static_cast<int>(study.methods.size()) << " run now, "
                 << s.skipped * static_cast<int>(study.methods.size()) << " already done, "
                 << s.failed << " failed";
+      if (s.retried > 0) std::cout << " (" << s.retried << " failed cases run again)";
       if (s.left_out > 0)
         std::cout << " (" << s.left_out << " cases of frames other than ED and ES left out)";
       std::cout << " -> " << o->out << "/results.csv\n";

@@ -20,6 +20,7 @@
 #include "metrics/distance.h"
 #include "metrics/quality.h"
 #include "metrics/validity.h"
+#include "metrics/volume.h"
 #include "recon/baselines/disc_summation.h"
 #include "recon/contours/contour_io.h"
 #include "studies/parallel_for.h"
@@ -141,7 +142,10 @@ class SeriesCache {
   std::map<std::string, std::shared_future<std::shared_ptr<const Entry>>> cache_;
 };
 
-std::vector<CaseResult> run_unit(const Study& study, const Unit& u, const SeriesCache::Entry& e) {
+// The cases of one unit, one per method; `only` (when not empty) names the
+// methods to run. External methods work in work_dir/<method>/.
+std::vector<CaseResult> run_unit(const Study& study, const Unit& u, const SeriesCache::Entry& e,
+                                 const fs::path& work_dir, const std::set<std::string>& only = {}) {
   std::vector<CaseResult> out;
   const bool truth = e.truth.has_value();
   double truth_ml = 0;
@@ -158,6 +162,7 @@ std::vector<CaseResult> run_unit(const Study& study, const Unit& u, const Series
   const auto lacking = recon::incomplete_frames(e.contours);
   const bool complete = std::find(lacking.begin(), lacking.end(), u.frame) == lacking.end();
   for (const auto& m : study.methods) {
+    if (!only.empty() && !only.count(m.name)) continue;
     CaseResult c;
     c.subject = u.subject;
     c.variant = u.variant;
@@ -166,42 +171,75 @@ std::vector<CaseResult> run_unit(const Study& study, const Unit& u, const Series
     c.key = u.key() + "/" + m.name;
     const auto t0 = Clock::now();
     try {
+      // A surface method's mesh (graph cut, peers, external), measured alike.
+      TriangleMesh mesh;
+      bool has_mesh = true;
+      std::optional<MeshValidity> validity;
       if (m.kind == MethodKind::DiscSummation) {
         const auto ds = recon::disc_summation_volume(e.contours.frame(u.frame));
         c.values["volume_ml"] = ds.volume_ml;
         c.values["contoured_slices"] = ds.contoured_slices;
-      } else {
-        // A surface method: the graph cut or a peer; both measured alike.
-        const TriangleMesh* mesh = nullptr;
-        recon::FrameReconstruction r;
-        recon::VoxelContoursResult vc;
+        has_mesh = false;
+      } else if (m.kind == MethodKind::VoxelContours || m.kind == MethodKind::ShapeBased) {
+        std::vector<std::string> warnings;
         if (m.kind == MethodKind::VoxelContours) {
-          vc = recon::voxel_contours_surface(e.contours.frame(u.frame), e.contours.source, m.voxel);
-          const MeshValidity validity = check_validity(vc.mesh);
+          auto vc =
+              recon::voxel_contours_surface(e.contours.frame(u.frame), e.contours.source, m.voxel);
           c.values["volume_ml"] = vc.volume_ml;
-          c.values["valid"] = validity.valid();
-          c.values["genus"] = validity.genus;
-          c.values["triangles"] = vc.mesh.triangles.size();
           c.values["contoured_slices"] = vc.contoured_slices;
-          if (!vc.warnings.empty()) c.values["warnings"] = vc.warnings;
-          mesh = &vc.mesh;
+          warnings = std::move(vc.warnings);
+          mesh = std::move(vc.mesh);
         } else {
-          r = recon::reconstruct_frame(e.contours, u.frame, m.params);
-          c.values["volume_ml"] = r.volume_ml;
-          c.values["valid"] = r.validity.valid();
-          // A ventricle is a topological sphere: a handle (genus > 0) is a
-          // topology error that volume and distance barely show.
-          c.values["genus"] = r.validity.genus;
-          c.values["triangles"] = r.mesh.triangles.size();
-          c.values["contoured_slices"] = r.contoured_slices;
-          c.values["stage_ms"] = r.timings;
-          // Input repairs and contours left out of the surface, for the report.
-          if (!r.warnings.empty()) c.values["warnings"] = r.warnings;
-          mesh = &r.mesh;
+          auto sb =
+              recon::shape_based_surface(e.contours.frame(u.frame), e.contours.source, m.shape);
+          c.values["volume_ml"] = sb.volume_ml;
+          c.values["contoured_slices"] = sb.contoured_slices;
+          warnings = std::move(sb.warnings);
+          mesh = std::move(sb.mesh);
         }
+        if (!warnings.empty()) c.values["warnings"] = warnings;
+      } else if (m.kind == MethodKind::External) {
+        try {
+          auto ex = run_external_method(m.external, e.contours, u.frame, work_dir / m.name);
+          c.values["command_ms"] = ex.wall_ms;
+          if (!ex.warnings.empty()) c.values["warnings"] = ex.warnings;
+          if (ex.mesh) {
+            c.values["volume_ml"] = mesh_volume_ml(*ex.mesh);
+            validity = ex.validity;
+            mesh = std::move(*ex.mesh);
+          } else {
+            c.values["volume_ml"] = ex.volume_ml;
+            has_mesh = false;
+          }
+        } catch (const ExternalMethodError& ex) {
+          c.values["failure_reason"] = ex.reason;
+          c.values["stderr_tail"] = ex.stderr_tail;
+          c.values["command_ms"] = ex.wall_ms;
+          throw;
+        }
+      } else {
+        auto r = recon::reconstruct_frame(e.contours, u.frame, m.params);
+        c.values["volume_ml"] = r.volume_ml;
+        c.values["contoured_slices"] = r.contoured_slices;
+        c.values["stage_ms"] = r.timings;
+        // Input repairs and contours left out of the surface, for the report.
+        if (!r.warnings.empty()) c.values["warnings"] = r.warnings;
+        validity = r.validity;
+        mesh = std::move(r.mesh);
+      }
+      // The method's own time, without the measurements that follow.
+      c.values["method_ms"] = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+      if (has_mesh) {
+        if (!validity) validity = check_validity(mesh);
+        c.values["valid"] = validity->valid();
+        if (!validity->valid()) c.values["defects"] = validity->summary();
+        // A ventricle is a topological sphere: a handle (genus > 0) is a
+        // topology error that volume and distance barely show.
+        c.values["genus"] = validity->genus;
+        c.values["triangles"] = mesh.triangles.size();
         MeshQualityParams qp;
         qp.all_measures = false;  // the study records only angle and radius-ratio figures
-        const auto q = mesh_quality(*mesh, qp);
+        const auto q = mesh_quality(mesh, qp);
         c.values["share_min_angle_30"] = q.share_min_angle_30;
         c.values["min_angle_deg"] = q.summary.at("min_angle_deg").min;
         c.values["angle_histogram_5deg"] = q.angle_histogram.counts;
@@ -212,7 +250,7 @@ std::vector<CaseResult> run_unit(const Study& study, const Unit& u, const Series
           SurfaceDistanceParams sp;
           sp.sample_spacing_mm = study.surface_sample_spacing_mm;
           const auto d = surface_distance_to_truth(
-              *mesh,
+              mesh,
               [&](const Eigen::Vector3d& x) {
                 return shape->closest_surface_point(x).signed_distance_mm;
               },
@@ -408,7 +446,7 @@ void write_results(const std::vector<CaseResult>& results, const json& study_jso
   // Wall times differ from run to run: they go to timings.csv, so that
   // results.csv and results.jsonl are identical for the same study.
   std::ostringstream csv, jsonl, timings;
-  timings << "key,method,time_ms";
+  timings << "key,method,time_ms,method_ms,command_ms";
   for (const auto& st : stages) timings << "," << st;
   timings << "\n";
   csv << "key,subject,variant,frame,method,status";
@@ -421,11 +459,13 @@ void write_results(const std::vector<CaseResult>& results, const json& study_jso
       csv << "," << (c.values.contains(col) ? csv_cell(c.values[col]) : "");
     csv << "," << (c.error.empty() ? "" : csv_cell(c.error)) << "\n";
     json j = case_to_json(c);
-    j["values"].erase("time_ms");
+    for (const char* t : {"time_ms", "method_ms", "command_ms"}) j["values"].erase(t);
     j["values"].erase("stage_ms");
     jsonl << j.dump() << "\n";
     timings << csv_cell(c.key) << "," << csv_cell(c.method) << ","
             << (c.values.contains("time_ms") ? csv_cell(c.values["time_ms"]) : "");
+    for (const char* t : {"method_ms", "command_ms"})
+      timings << "," << (c.values.contains(t) ? csv_cell(c.values[t]) : "");
     for (const auto& st : stages)
       timings << ","
               << (c.values.contains("stage_ms") && c.values["stage_ms"].contains(st)
@@ -470,8 +510,8 @@ RunSummary run_study(const Study& study, const fs::path& out_dir, const RunOptio
                                 ", this one is " + o.build_id +
                                 "): their numbers may differ; use another --out, or --rerun-stale "
                                 "to compute them again");
-      for (const char* name :
-           {"cases", "results.csv", "results.jsonl", "subjects.json", "timings.csv", "report"})
+      for (const char* name : {"cases", "results.csv", "results.jsonl", "subjects.json",
+                               "timings.csv", "report", "work"})
         fs::remove_all(out_dir / name);
     }
   }
@@ -520,7 +560,7 @@ RunSummary run_study(const Study& study, const fs::path& out_dir, const RunOptio
   RunSummary summary;
   summary.cases = static_cast<int>(mine.size() * study.methods.size());
   std::atomic<std::size_t> done{0};
-  std::atomic<int> ran{0}, skipped{0}, failed{0}, left_out{0};
+  std::atomic<int> ran{0}, skipped{0}, failed{0}, left_out{0}, retried{0};
   std::mutex io;
   const bool tty = o.progress && ::isatty(STDERR_FILENO) != 0;
   // One unit: its case file is written atomically, so a killed run resumes.
@@ -528,7 +568,35 @@ RunSummary run_study(const Study& study, const fs::path& out_dir, const RunOptio
     const Unit& u = mine[k];
     const fs::path file = out_dir / "cases" / u.file();
     std::string status = "skipped (done)";
-    if (fs::exists(file)) {
+    const fs::path work_dir = out_dir / "work" / fs::path(u.file()).stem();
+    // Resuming with retry_failed: the frame's failed methods run again.
+    std::set<std::string> failed_methods;
+    json previous;
+    if (o.retry_failed && fs::exists(file)) {
+      previous = json::parse(read_text_file(file));
+      for (const auto& c : previous.at("cases"))
+        if (c.value("status", "") != "ok") failed_methods.insert(c.at("method").get<std::string>());
+    }
+    if (!failed_methods.empty()) {
+      const auto entry = cache.get(u, std::span<const Unit>(mine).subspan(k + 1));
+      const auto again = run_unit(study, u, *entry, work_dir, failed_methods);
+      json j = {{"unit", u.key()}, {"cases", json::array()}};
+      for (const auto& c : previous.at("cases")) {
+        const std::string method = c.at("method").get<std::string>();
+        if (!failed_methods.count(method)) {
+          j["cases"].push_back(c);
+          continue;
+        }
+        for (const auto& r : again)
+          if (r.method == method) {
+            j["cases"].push_back(case_to_json(r));
+            if (r.status != "ok") ++failed;
+          }
+      }
+      write_file_atomically(file, j.dump() + "\n");
+      retried += static_cast<int>(failed_methods.size());
+      status = "retried " + std::to_string(failed_methods.size()) + " failed";
+    } else if (fs::exists(file)) {
       ++skipped;
     } else {
       const auto entry = cache.get(u, std::span<const Unit>(mine).subspan(k + 1));
@@ -536,7 +604,7 @@ RunSummary run_study(const Study& study, const fs::path& out_dir, const RunOptio
       if (study.frames == FrameSelection::EdEs && entry->truth)
         wanted = u.frame == entry->truth->ed_frame || u.frame == entry->truth->es_frame;
       if (wanted) {
-        const auto cases = run_unit(study, u, *entry);
+        const auto cases = run_unit(study, u, *entry, work_dir);
         json j = {{"unit", u.key()}, {"cases", json::array()}};
         for (const auto& c : cases) {
           j["cases"].push_back(case_to_json(c));
@@ -575,6 +643,7 @@ RunSummary run_study(const Study& study, const fs::path& out_dir, const RunOptio
   summary.ran = ran;
   summary.skipped = skipped;
   summary.failed = failed;
+  summary.retried = retried;
   write_results(read_case_results(out_dir), study.source, out_dir);
   return summary;
 }

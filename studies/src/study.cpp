@@ -15,31 +15,66 @@ using nlohmann::json;
 
 namespace {
 // The methods; `names` gets their names.
-std::vector<Method> parse_methods(const json& j, const std::string& where,
+std::vector<Method> parse_methods(const json& j, const std::string& where, const fs::path& base_dir,
                                   std::set<std::string>& names) {
   if (!j.contains("methods") || !j["methods"].is_array() || j["methods"].empty())
     throw InvalidInputError(where + ": 'methods' must be a non-empty array");
   std::vector<Method> methods;
   for (const auto& jm : j["methods"]) {
     const std::string w = where + ".methods";
-    require_known_keys(jm, {"name", "kind", "params"}, w);
     Method m;
-    m.name = field_or<std::string>(jm, "name", "", w);
     const std::string kind = field_or<std::string>(jm, "kind", "", w);
+    if (kind == "external")
+      require_known_keys(
+          jm, {"name", "kind", "command", "input_format", "returns", "output", "timeout_s", "env"},
+          w);
+    else
+      require_known_keys(jm, {"name", "kind", "params"}, w);
+    m.name = field_or<std::string>(jm, "name", "", w);
     if (kind == "graph-cut")
       m.kind = MethodKind::GraphCut;
     else if (kind == "disc-summation")
       m.kind = MethodKind::DiscSummation;
     else if (kind == "voxel-contours")
       m.kind = MethodKind::VoxelContours;
+    else if (kind == "shape-based")
+      m.kind = MethodKind::ShapeBased;
+    else if (kind == "external")
+      m.kind = MethodKind::External;
     else
-      throw InvalidInputError(w + ": unknown method kind '" + kind +
-                              "' (known: graph-cut, disc-summation, voxel-contours)");
+      throw InvalidInputError(
+          w + ": unknown method kind '" + kind +
+          "' (known: graph-cut, disc-summation, voxel-contours, shape-based, external)");
     if (m.name.empty() || m.name.find('/') != std::string::npos ||
         m.name.find(',') != std::string::npos)
       throw InvalidInputError(w + ": every method needs a name without '/' or ','");
     if (!names.insert(m.name).second)
       throw InvalidInputError(w + ": method name '" + m.name + "' appears twice");
+    if (m.kind == MethodKind::External) {
+      const std::string ew = w + "." + m.name;
+      auto& e = m.external;
+      if (!jm.contains("command") || !jm["command"].is_array())
+        throw InvalidInputError(ew + ": 'command' must be an array of strings");
+      for (const auto& a : jm["command"]) {
+        if (!a.is_string()) throw InvalidInputError(ew + ": 'command' must be an array of strings");
+        e.command.push_back(a.get<std::string>());
+      }
+      e.input_format = field_or<std::string>(jm, "input_format", e.input_format, ew);
+      e.returns = field_or<std::string>(jm, "returns", e.returns, ew);
+      e.output = field_or<std::string>(jm, "output", e.output, ew);
+      e.timeout_s = field_or<double>(jm, "timeout_s", e.timeout_s, ew);
+      if (jm.contains("env")) {
+        if (!jm["env"].is_object())
+          throw InvalidInputError(ew + ": 'env' must be an object of strings");
+        for (const auto& [k, v] : jm["env"].items()) {
+          if (!v.is_string() || k.empty() || k.find('=') != std::string::npos)
+            throw InvalidInputError(ew + ": 'env' must map names without '=' to strings");
+          e.env[k] = v.get<std::string>();
+        }
+      }
+      e.study_dir = base_dir;
+      validate(e, ew);
+    }
     if (jm.contains("params")) {
       const std::string pw = w + "." + m.name + ".params";
       if (m.kind == MethodKind::GraphCut) {
@@ -48,6 +83,13 @@ std::vector<Method> parse_methods(const json& j, const std::string& where,
         read_strict(jm["params"], m.voxel, pw);
         try {
           recon::validate(m.voxel);
+        } catch (const InvalidInputError& e) {
+          throw InvalidInputError(pw + ": " + e.what());
+        }
+      } else if (m.kind == MethodKind::ShapeBased) {
+        read_strict(jm["params"], m.shape, pw);
+        try {
+          recon::validate(m.shape);
         } catch (const InvalidInputError& e) {
           throw InvalidInputError(pw + ": " + e.what());
         }
@@ -230,7 +272,7 @@ Study parse_study_fields(const json& j, const std::string& where, const fs::path
     throw InvalidInputError(where + ": 'surface_sample_spacing_mm' must be > 0");
 
   std::set<std::string> names;
-  s.methods = parse_methods(j, where, names);
+  s.methods = parse_methods(j, where, base_dir, names);
   if (j.contains("inputs")) {
     parse_inputs(j, where, base_dir, s);
     if (j.contains("phantom") || j.contains("cohort") || j.contains("variants"))

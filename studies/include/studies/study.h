@@ -12,15 +12,17 @@
 
 #include "metrics/agreement.h"
 #include "phantoms/phantom.h"
+#include "recon/baselines/shape_based.h"
 #include "recon/baselines/voxel_contours.h"
 #include "recon/contours/contour_io.h"
 #include "recon/reconstruct.h"
+#include "studies/external_method.h"
 
 namespace rvbench::studies {
 
 inline constexpr int kStudyFormatVersion = 1;
 
-enum class MethodKind { GraphCut, DiscSummation, VoxelContours };
+enum class MethodKind { GraphCut, DiscSummation, VoxelContours, ShapeBased, External };
 
 /// Frames a study runs: every frame, or each phantom subject's ED and ES.
 enum class FrameSelection { All, EdEs };
@@ -32,6 +34,8 @@ struct Method {
   MethodKind kind = MethodKind::GraphCut;
   recon::ReconParams params;         ///< Graph cut only.
   recon::VoxelContoursParams voxel;  ///< voxel-contours only.
+  recon::ShapeBasedParams shape;     ///< shape-based only.
+  ExternalMethodSpec external;       ///< external only.
 };
 
 /// One phantom configuration; variants override parts of the base spec.
@@ -98,12 +102,16 @@ struct RunOptions {
   /// With a different build_id on record: delete the folder's cases and
   /// results and run everything again.
   bool rerun_stale = false;
+  /// Resuming: run again the cases that failed (only those methods of a
+  /// frame; the frame's other cases are kept as they are).
+  bool retry_failed = false;
 };
 
 struct RunSummary {
   /// Cases of this shard's selected frames (frames "ed-es" leaves the
   /// others out; they are counted in left_out, not in cases).
   int cases = 0, ran = 0, skipped = 0, failed = 0, left_out = 0;
+  int retried = 0;  ///< Failed cases run again (RunOptions::retry_failed).
 };
 
 /// Runs every case not already finished in `out_dir/cases/` (resume), each
