@@ -74,9 +74,28 @@ void apply_observer_noise(std::vector<recon::Slice>& slices, const ObserverNoise
           signed_area += p0.x() * p1.y() - p0.y() * p1.x();
         }
         const double orient = signed_area >= 0 ? 1.0 : -1.0;
-        // An observer draws a simple contour: the SD is capped at 15 % of the
-        // contour's equivalent radius, and halved (up to 4 times) while the
-        // perturbed contour would cross itself; failing that it stays clean.
+        // The slice's other regions of the same structure, where they are
+        // drawn (those before this one already perturbed), shift included.
+        std::vector<std::vector<Eigen::Vector2d>> others;
+        for (std::size_t o = 0; o < slice.contours.size(); ++o) {
+          if (o == c || slice.contours[o].structure != slice.contours[c].structure) continue;
+          std::vector<Eigen::Vector2d> q;
+          for (const auto& px : slice.contours[o].points_px)
+            q.push_back(px.cwiseProduct(spacing_xy) + (o > c ? shift_mm : Eigen::Vector2d::Zero()));
+          others.push_back(std::move(q));
+        }
+        auto overlaps_another = [&](const std::vector<Eigen::Vector2d>& m) {
+          std::vector<Eigen::Vector2d> placed(m.size());
+          for (std::size_t i = 0; i < m.size(); ++i) placed[i] = m[i] + shift_mm;
+          for (const auto& q : others)
+            if (recon::regions_overlap(placed, q)) return true;
+          return false;
+        };
+        // An observer draws a simple contour, and keeps two regions of one
+        // structure apart: the SD is capped at 15 % of the contour's
+        // equivalent radius, and halved (up to 4 times) while the perturbed
+        // contour would cross itself or another region of its structure;
+        // failing that it stays clean.
         const double equivalent_radius = std::sqrt(std::abs(0.5 * signed_area) / std::numbers::pi);
         double scale = std::min(1.0, 0.15 * equivalent_radius / total_sd);
         std::vector<Eigen::Vector2d> moved(n);
@@ -92,7 +111,7 @@ void apply_observer_noise(std::vector<recon::Slice>& slices, const ObserverNoise
             }
             moved[i] = mm[i] + scale * d * outward;
           }
-          if (recon::find_self_intersection(moved).first < 0) break;
+          if (recon::find_self_intersection(moved).first < 0 && !overlaps_another(moved)) break;
           if (attempt == 4) moved = mm;
         }
         mm = std::move(moved);

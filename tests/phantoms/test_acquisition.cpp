@@ -7,8 +7,10 @@
 #include "metrics/core/errors.h"
 #include "phantoms/acquisition.h"
 #include "phantoms/noise.h"
+#include "phantoms/shapes.h"
 #include "recon/baselines/disc_summation.h"
 #include "recon/contours/image_geometry.h"
+#include "recon/geometry/polygon.h"
 
 using namespace rvbench;
 using namespace rvbench::phantoms;
@@ -179,4 +181,39 @@ TEST(Noise, ShiftIsPerSliceAndSameInEveryFrame) {
   bad.basal_drop_probability = 1.5;
   auto copy = clean;
   EXPECT_THROW(apply_observer_noise(copy, bad, 1, 0, 0), InvalidInputError);
+}
+
+TEST(Noise, TwoRegionsOfOneStructureStayApart) {
+  // The RV with outflow tract cuts some short-axis slices in two RV regions
+  // a few mm apart. The paper cohort's observer noise (0.8 mm radial, 0.8 mm
+  // bias) moved them into each other on 6 of 60 noisy method-comparison
+  // frames; an observer keeps them apart, and so must the noise model.
+  const auto shape = make_shape("rv-outflow", nlohmann::json::object());
+  int pairs = 0;
+  for (double slice_mm : {5.0, 8.0, 10.0, 12.0}) {
+    AcquisitionParams acq;
+    acq.slice_thickness_mm = slice_mm;
+    const auto stack = plan_short_axis_stack(*shape, acq);
+    const auto clean = acquire_contours(*shape, stack, acq);
+    ObserverNoiseParams noise;
+    noise.radial_sd_mm = 0.8;
+    noise.bias_sd_mm = 0.8;
+    for (int subject = 0; subject < 10; ++subject) {
+      auto slices = clean;
+      apply_observer_noise(slices, noise, 11, subject, 0);
+      for (const auto& s : slices) {
+        const Eigen::Vector2d px(s.geometry.pixel_spacing[1], s.geometry.pixel_spacing[0]);
+        for (std::size_t a = 0; a < s.contours.size(); ++a)
+          for (std::size_t b = a + 1; b < s.contours.size(); ++b) {
+            recon::Polygon2 pa, pb;
+            for (const auto& q : s.contours[a].points_px) pa.push_back(q.cwiseProduct(px));
+            for (const auto& q : s.contours[b].points_px) pb.push_back(q.cwiseProduct(px));
+            ++pairs;
+            EXPECT_FALSE(recon::regions_overlap(pa, pb))
+                << slice_mm << " mm, subject " << subject << ", slice " << s.id;
+          }
+      }
+    }
+  }
+  EXPECT_GT(pairs, 0);  // the shape does give slices with two regions
 }

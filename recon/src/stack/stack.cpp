@@ -95,8 +95,7 @@ ContourStack build_stack(const Frame& frame, const StructureGroup& group, const 
     if (contours.empty()) continue;
     for (std::size_t a = 0; a < contours.size(); ++a)
       for (std::size_t b = a + 1; b < contours.size(); ++b)
-        if (contours[a].first == contours[b].first &&
-            regions_overlap(contours[a].second, contours[b].second))
+        if (contours[a].first == contours[b].first && regions_overlap(measured[a], measured[b]))
           throw InvalidInputError(at + ": two overlapping " + contours[a].first +
                                   " contours on one slice (one region per structure is expected)");
     // Position along the normal from the slice's own geometry (all points lie in its plane).
