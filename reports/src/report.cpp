@@ -441,6 +441,7 @@ ReportSummary write_report(const fs::path& run_dir, const ReportParams& params) 
   const auto rows = studies::ed_es_rows(run.results, run.reference);
   write_ed_es_table(rows, doc);
   write_accuracy(run, doc);
+  write_method_comparison(run, doc);
   const json subjects = studies::subject_summaries(run.results);
   write_agreement_figures(run, rows, subjects, doc);
   write_volume_curves(subjects, doc);
@@ -448,6 +449,7 @@ ReportSummary write_report(const fs::path& run_dir, const ReportParams& params) 
   write_error_against_spacing(run, doc);
   write_sweep_curves(run, doc);
   write_model_render(run, params, doc);
+  write_failed_cases(run, doc);
   write_warnings(run, doc);
   write_stage_timings(run, doc);
   write_provenance(run, params, doc);

@@ -58,5 +58,10 @@ double value(const studies::CaseResult& c, const char* key, double fallback = NA
 void write_ed_es_table(const std::vector<studies::AgreementRow>& rows, Doc& doc);
 void write_accuracy(const Run& run, Doc& doc);
 void write_stage_timings(const Run& run, Doc& doc);
+/// With more than two methods: each method per slice spacing and contours,
+/// the ranking sentence and (with `plots`) two plots against slice spacing.
+void write_method_comparison(const Run& run, Doc& doc, bool plots = true);
+/// The failed cases with their reasons and the last line of their stderr.
+void write_failed_cases(const Run& run, Doc& doc);
 
 }  // namespace rvbench::reports::detail

@@ -36,6 +36,27 @@ for unit, m in by.items():
 print("wrapper rows equal the built-in ones in", len(by), "frames")
 PY
 
+# The report's method comparison: the wrapper's row equals the built-in
+# one except for the time; the ranking sentence and the failed cases are there.
+"$bin" report "$d/ex" > /dev/null 2>&1 || fail "report of the example study"
+python3 - "$d/ex/report/report.md" <<'PY' || fail "method comparison section"
+import sys
+md = open(sys.argv[1]).read()
+assert "## Method comparison" in md
+section = md[md.index("## Method comparison"):]
+rows = [l.split("|")[1:-1] for l in section.splitlines() if l.startswith("| graph-cut")]
+rows = [r for r in rows if len(r) == 16]  # the comparison table, not the stage timings
+builtin = [r for r in rows if r[0].strip() == "graph-cut"]
+wrapped = [r for r in rows if r[0].strip() == "graph-cut-external"]
+assert len(builtin) == 1 and len(wrapped) == 1, rows
+assert builtin[0][1:-1] == wrapped[0][1:-1], (builtin, wrapped)
+assert "Mean surface distance to truth over all cases with distances: " in section
+assert "Closest to the true surface (lowest mean distance) in " in section
+if "## Failed cases" in md:
+    assert "self-intersecting" in md[md.index("## Failed cases"):]
+print("method comparison rows and ranking present")
+PY
+
 # 2. Curated failures beside the graph cut.
 m="$d/methods"; mkdir -p "$m" "$d/flaky"
 cat > "$m/crash.sh" <<'SH'
