@@ -11,6 +11,8 @@
 #include "phantoms/phantom.h"
 #include "recon/allocator.h"
 #include "recon/baselines/disc_summation.h"
+#include "recon/baselines/shape_based.h"
+#include "recon/baselines/voxel_contours.h"
 #include "recon/contours/contour_io.h"
 #include "recon/reconstruct.h"
 #include "studies/study.h"
@@ -100,6 +102,37 @@ static void BM_WholeFrame(benchmark::State& state) {
   state.counters["validity_ms"] = sum.validity_ms / n;
 }
 BENCHMARK(BM_WholeFrame)->Arg(1)->Arg(2)->Arg(4)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The peers beside the graph cut on the same frame (the benchmark crescent,
+// 8 mm, exact contours), each with its documented defaults: 0 graph cut,
+// 1 voxel-contours, 2 shape-based, 3 disc summation.
+static void BM_Peers(benchmark::State& state) {
+  const auto& set = crescent();
+  const auto& frame = set.frames.at(0);
+  const recon::ReconParams params;
+  double ml = 0;
+  for (auto _ : state) {
+    switch (state.range(0)) {
+      case 0:
+        ml = recon::reconstruct_frame(set, 0, params).volume_ml;
+        break;
+      case 1:
+        ml = recon::voxel_contours_surface(frame, set.source).volume_ml;
+        break;
+      case 2:
+        ml = recon::shape_based_surface(frame, set.source).volume_ml;
+        break;
+      default:
+        ml = recon::disc_summation_volume(frame).volume_ml;
+        break;
+    }
+    benchmark::DoNotOptimize(ml);
+  }
+  static const char* names[] = {"graph-cut", "voxel-contours", "shape-based", "disc-summation"};
+  state.SetLabel(names[state.range(0)]);
+  state.counters["volume_ml"] = ml;
+}
+BENCHMARK(BM_Peers)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Contours of any density (issue 37): three oblique slices whose contours
 // hold range(0) points each, from the JSON text to the surface (parse,
