@@ -347,7 +347,8 @@ ContourSet parse_bivme(const std::string& slice_info_text, const std::string& sl
         for (const auto& [type, pts0] : types) {
           if (type.rfind("LAX_", 0) != 0 && type.rfind("SAX_", 0) != 0) continue;
           auto pts = drop_duplicates(pts0, params.duplicate_tolerance_mm);
-          if (pts.size() >= 3) slice.contours.push_back({type, to_pixels(pts, type)});
+          // biv-me draws long-axis contours as polylines (the valve side open).
+          if (pts.size() >= 3) slice.contours.push_back({type, to_pixels(pts, type), false});
         }
       }
       if (!slice.contours.empty()) frame.slices.push_back(std::move(slice));

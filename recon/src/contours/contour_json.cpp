@@ -127,8 +127,13 @@ ContourSet parse_contours_json(const std::string& text, const std::string& sourc
       for (std::size_t ci = 0; ci < contours.size(); ++ci) {
         Context cc{source, c.at + ", contour " + std::to_string(ci)};
         Contour contour;
-        known_keys(cc, contours[ci], {"structure", "points_px"});
+        known_keys(cc, contours[ci], {"structure", "points_px", "closed"});
         contour.structure = string_field(cc, contours[ci], "structure");
+        if (contours[ci].contains("closed")) {
+          if (!contours[ci]["closed"].is_boolean())
+            fail(cc, "field 'closed' must be true or false");
+          contour.closed = contours[ci]["closed"].get<bool>();
+        }
         const json& pts = field(cc, contours[ci], "points_px");
         if (!pts.is_array()) fail(cc, "field 'points_px' must be an array of [i, j] pairs");
         contour.points_px.reserve(pts.size());
@@ -185,6 +190,7 @@ std::string contours_to_json(const ContourSet& set) {
         json pts = json::array();
         for (const auto& p : contour.points_px) pts.push_back({p[0], p[1]});
         jc["points_px"] = std::move(pts);
+        if (!contour.closed) jc["closed"] = false;
         js["contours"].push_back(std::move(jc));
       }
       jf["slices"].push_back(std::move(js));

@@ -79,9 +79,16 @@ void validate(const ContourSet& set) {
             at + ", contour " + std::to_string(c) + " (" + contour.structure + ")";
         if (contour.structure.empty())
           throw InvalidInputError(at + ", contour " + std::to_string(c) + ": empty structure name");
-        if (contour.points_px.size() < 3)
+        if (contour.closed && contour.points_px.size() < 3)
           throw InvalidInputError(cat + ": a closed contour needs at least 3 points, got " +
                                   std::to_string(contour.points_px.size()));
+        if (!contour.closed && contour.points_px.size() < 2)
+          throw InvalidInputError(cat + ": an open contour needs at least 2 points, got " +
+                                  std::to_string(contour.points_px.size()));
+        if (!contour.closed && s.view != "LAX")
+          throw InvalidInputError(cat +
+                                  ": an open contour on a short-axis slice (only long-axis "
+                                  "contours may be open polylines)");
         for (std::size_t p = 0; p < contour.points_px.size(); ++p)
           if (!contour.points_px[p].allFinite())
             throw InvalidInputError(cat + ": point " + std::to_string(p) + " is not finite");

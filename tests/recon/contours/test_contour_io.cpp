@@ -62,6 +62,31 @@ TEST(ContourJson, ExampleFileLoads) {
 
 TEST(ContourJson, ValidDocumentParses) { EXPECT_EQ(error_of(example()), ""); }
 
+TEST(ContourJson, OpenPolylinesOnlyOnLongAxisSlices) {
+  // A long-axis contour may be an open polyline ("closed": false, two
+  // points at least); it is written back as such; on a short-axis slice it
+  // is an error naming the slice.
+  auto doc = example();
+  auto& slice = doc["frames"][0]["slices"][0];
+  slice["contours"][0]["closed"] = false;
+  EXPECT_NE(error_of(doc).find("slice 'sax-07', contour 0 (RV): an open contour on a short-axis"),
+            std::string::npos)
+      << error_of(doc);
+  slice["view"] = "LAX";
+  slice["contours"][0]["points_px"] = json::parse("[[0, 0], [10, 5]]");
+  EXPECT_EQ(error_of(doc), "");
+  const auto set = parse_contours_json(doc.dump(), "case.json");
+  EXPECT_FALSE(set.frames[0].slices[0].contours[0].closed);
+  EXPECT_NE(contours_to_json(set).find("\"closed\":false"), std::string::npos);
+  slice["contours"][0]["points_px"] = json::parse("[[0, 0]]");
+  EXPECT_NE(error_of(doc).find("an open contour needs at least 2 points"), std::string::npos);
+  slice["contours"][0]["closed"] = "no";
+  EXPECT_NE(error_of(doc).find("'closed' must be true or false"), std::string::npos);
+  // A closed contour's JSON carries no "closed" key: old files stay byte-identical.
+  EXPECT_EQ(contours_to_json(parse_contours_json(example().dump(), "x")).find("closed"),
+            std::string::npos);
+}
+
 TEST(ContourJson, ErrorsNameFileFrameSliceAndProblem) {
   auto doc = example();
   auto& slice = doc["frames"][0]["slices"][0];
@@ -147,8 +172,18 @@ TEST(RealData, EveryFrameOfBothBivmeCasesLoads) {
   for (const auto* name : {"bivme-patient1-dense", "bivme-patient1-sparse"}) {
     const auto set = read_contours(std::string(RVBENCH_SHARED_DATA) + "/" + name);
     EXPECT_EQ(set.frames.size(), 25u) << name;
-    for (const auto& f : set.frames)
+    int lax = 0;
+    for (const auto& f : set.frames) {
       EXPECT_GE(frame_point_sets(set, f.index).size(), 1u) << name << " frame " << f.index;
+      // biv-me's long-axis contours are polylines, read as open ones.
+      for (const auto& s : f.slices)
+        for (const auto& c : s.contours)
+          if (s.view == "LAX") {
+            EXPECT_FALSE(c.closed) << name << " " << s.id << " " << c.structure;
+            ++lax;
+          }
+    }
+    EXPECT_GT(lax, 0) << name;
   }
   const auto dense = read_contours(std::string(RVBENCH_SHARED_DATA) + "/bivme-patient1-dense");
   int rv = 0;

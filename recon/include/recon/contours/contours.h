@@ -36,6 +36,10 @@ struct SliceGeometry {
 struct Contour {
   std::string structure;                   ///< "RV", "RA", "PA", or any other name.
   std::vector<Eigen::Vector2d> points_px;  ///< #N by 2: (i, j) = (column, row) pixel coordinates.
+  /// false: an open polyline, its last point not joined to its first
+  /// (long-axis contours drawn with the valve side left open). Short-axis
+  /// contours are closed.
+  bool closed = true;
 };
 
 /// One image slice of one frame.
