@@ -9,6 +9,7 @@ add_library(rvbench_phantoms
   src/noise.cpp
   src/cohort.cpp
   src/acquisition.cpp
+  src/long_axis.cpp
   src/phantom.cpp
 )
 target_include_directories(rvbench_phantoms PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

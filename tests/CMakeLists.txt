@@ -25,7 +25,8 @@ if(RVBENCH_BUILD_TESTS)
   rvbench_gtest(test_phantoms unit
     phantoms/test_solid.cpp
     phantoms/test_acquisition.cpp
-    phantoms/test_series.cpp)
+    phantoms/test_series.cpp
+    phantoms/test_long_axis.cpp)
   rvbench_gtest(test_recon unit
     recon/test_allocator.cpp
     recon/test_reconstruct.cpp

@@ -96,7 +96,8 @@ std::vector<double> slab_coverage(const Shape& shape, const SliceGeometry& g,
 namespace {
 
 std::vector<recon::Contour> rasterised_contours(const Shape& shape, const SliceGeometry& g,
-                                                const AcquisitionParams& p, const std::string& id) {
+                                                const AcquisitionParams& p, const std::string& id,
+                                                bool keep_holes) {
   std::vector<recon::Contour> out;
   std::vector<double> coverage = slab_coverage(shape, g, p, id);
   if (coverage.empty()) return out;
@@ -106,7 +107,7 @@ std::vector<recon::Contour> rasterised_contours(const Shape& shape, const SliceG
   grid.ny = p.rows;
   grid.values = std::move(coverage);
   for (auto& loop : recon::iso_contours(grid, 0.5, false, 0.25)) {  // sub-pixel specks dropped
-    if (recon::signed_area(loop) < 0)
+    if (recon::signed_area(loop) < 0 && !keep_holes)
       throw AlgorithmError("acquisition: the rasterised section on slice '" + id +
                            "' has a hole, which closed contours cannot represent (area " +
                            std::to_string(recon::signed_area(loop)) + " px^2, " +
@@ -184,17 +185,18 @@ std::vector<SliceGeometry> plan_short_axis_stack(const Shape& shape, const Acqui
 
 std::vector<recon::Slice> acquire_contours(const Shape& shape,
                                            const std::vector<SliceGeometry>& stack,
-                                           const AcquisitionParams& p) {
+                                           const AcquisitionParams& p, const std::string& id_prefix,
+                                           bool keep_holes) {
   std::vector<recon::Slice> out;
   for (std::size_t k = 0; k < stack.size(); ++k) {
     recon::Slice slice;
     char id[32];  // room for any size_t: g++ 12 warns of truncation otherwise
-    std::snprintf(id, sizeof id, "sax-%02zu", k);
-    slice.id = id;
+    std::snprintf(id, sizeof id, "-%02zu", k);
+    slice.id = id_prefix + id;
     slice.geometry = stack[k];
     if (p.mode == ContourMode::Exact) {
       for (const auto& loop : shape.section(plane_of(stack[k]), p.contour_spacing_mm)) {
-        if (loop.exact_signed_area_mm2 < 0)
+        if (loop.exact_signed_area_mm2 < 0 && !keep_holes)
           throw AlgorithmError("acquisition: the section on slice '" + slice.id +
                                "' has a hole, which closed contours cannot represent");
         recon::Contour c;
@@ -205,7 +207,7 @@ std::vector<recon::Slice> acquire_contours(const Shape& shape,
         slice.contours.push_back(std::move(c));
       }
     } else {
-      slice.contours = rasterised_contours(shape, stack[k], p, slice.id);
+      slice.contours = rasterised_contours(shape, stack[k], p, slice.id, keep_holes);
     }
     out.push_back(std::move(slice));
   }

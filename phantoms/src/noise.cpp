@@ -29,7 +29,8 @@ double standard_normal(std::mt19937_64& rng) {
 double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
 void apply_observer_noise(std::vector<recon::Slice>& slices, const ObserverNoiseParams& p,
-                          std::uint64_t seed, int subject, int frame) {
+                          std::uint64_t seed, int subject, int frame,
+                          std::uint64_t first_slice_key) {
   if (p.radial_sd_mm < 0 || p.shift_sd_mm < 0 || p.bias_sd_mm < 0)
     throw InvalidInputError("noise: standard deviations must be >= 0");
   if (!(p.basal_drop_probability >= 0 && p.basal_drop_probability <= 1))
@@ -44,7 +45,8 @@ void apply_observer_noise(std::vector<recon::Slice>& slices, const ObserverNoise
     const Eigen::Vector2d spacing_xy(slice.geometry.pixel_spacing[1],
                                      slice.geometry.pixel_spacing[0]);
     // Per-slice breath-hold shift: the same in every frame.
-    std::mt19937_64 shift_rng(derive_seed(seed, {1, s, k}));
+    const std::uint64_t key = k + first_slice_key;
+    std::mt19937_64 shift_rng(derive_seed(seed, {1, s, key}));
     // Two statements: the order in which a call's arguments are evaluated
     // is unspecified (g++ went right to left, clang++ left to right, so the
     // two builds drew different shifts). The first draw is y, as g++ did.
@@ -57,7 +59,7 @@ void apply_observer_noise(std::vector<recon::Slice>& slices, const ObserverNoise
       std::vector<Eigen::Vector2d> mm(n);
       for (std::size_t i = 0; i < n; ++i) mm[i] = pts[i].cwiseProduct(spacing_xy);
       if (p.radial_sd_mm > 0 || bias_mm != 0) {
-        std::mt19937_64 rng(derive_seed(seed, {2, s, f, k, c}));
+        std::mt19937_64 rng(derive_seed(seed, {2, s, f, key, c}));
         const double mode_sd = p.radial_sd_mm / std::sqrt(static_cast<double>(p.radial_modes));
         const double total_sd = std::max(p.radial_sd_mm + std::abs(bias_mm), 1e-12);
         std::vector<double> a(static_cast<std::size_t>(p.radial_modes)), b(a.size());

@@ -83,6 +83,10 @@ PhantomSeries generate_series(const PhantomSpec& spec, const Subject& subject, i
   scale.translation() = base->apex() - k * base->apex();
   const auto ed = base->transformed(scale);
   const auto stack = plan_short_axis_stack(*ed, spec.acquisition);
+  const auto lax_planes = spec.long_axis.any()
+                              ? plan_long_axis_planes(*ed, stack, spec.acquisition, spec.long_axis,
+                                                      spec.seed, subject_index)
+                              : std::vector<LongAxisPlane>{};
 
   PhantomSeries series;
   auto& set = series.contours;
@@ -110,6 +114,17 @@ PhantomSeries generate_series(const PhantomSpec& spec, const Subject& subject, i
     frame.slices = acquire_contours(*shape, stack, spec.acquisition);
     if (spec.noise.any())
       apply_observer_noise(frame.slices, spec.noise, spec.seed, subject_index, f);
+    if (!lax_planes.empty()) {
+      auto lax = acquire_long_axis(*shape, lax_planes, spec.acquisition);
+      // The observer's radial noise and bias on the long-axis contours too;
+      // their breath-hold offsets are the planes' own (no short-axis shift,
+      // no basal drop), and their streams apart from the short-axis slices'.
+      ObserverNoiseParams lax_noise = spec.noise;
+      lax_noise.shift_sd_mm = 0;
+      lax_noise.basal_drop_probability = 0;
+      if (lax_noise.any()) apply_observer_noise(lax, lax_noise, spec.seed, subject_index, f, 1000);
+      for (auto& s : lax) frame.slices.push_back(std::move(s));
+    }
     set.frames.push_back(std::move(frame));
     FrameTruth ft;
     ft.index = f;
@@ -190,39 +205,45 @@ Truth read_truth(const std::filesystem::path& path) {
 
 json spec_to_json(const PhantomSpec& s) {
   const auto& a = s.acquisition;
-  return {{"family", s.family},
-          {"shape_params", s.shape_params},
-          {"seed", s.seed},
-          {"motion",
-           {{"frames", s.motion.frames},
-            {"es_fraction", s.motion.es_fraction},
-            {"longitudinal_share", s.motion.longitudinal_share}}},
-          {"acquisition",
-           {{"slice_thickness_mm", a.slice_thickness_mm},
-            {"slice_gap_mm", a.slice_gap_mm},
-            {"pixel_spacing_mm", {a.pixel_spacing_mm[0], a.pixel_spacing_mm[1]}},
-            {"rows", a.rows},
-            {"columns", a.columns},
-            {"slice_count", a.slice_count},
-            {"stack_offset_mm", a.stack_offset_mm},
-            {"stack_tilt_deg", a.stack_tilt_deg},
-            {"mode", a.mode == ContourMode::Exact ? "exact" : "rasterised"},
-            {"contour_spacing_mm", a.contour_spacing_mm},
-            {"raster_subrows", a.raster_subrows},
-            {"raster_depth_samples", a.raster_depth_samples},
-            {"structure", a.structure}}},
-          {"noise",
-           {{"radial_sd_mm", s.noise.radial_sd_mm},
-            {"radial_modes", s.noise.radial_modes},
-            {"bias_sd_mm", s.noise.bias_sd_mm},
-            {"shift_sd_mm", s.noise.shift_sd_mm},
-            {"basal_drop_probability", s.noise.basal_drop_probability}}}};
+  json out = {{"family", s.family},
+              {"shape_params", s.shape_params},
+              {"seed", s.seed},
+              {"motion",
+               {{"frames", s.motion.frames},
+                {"es_fraction", s.motion.es_fraction},
+                {"longitudinal_share", s.motion.longitudinal_share}}},
+              {"acquisition",
+               {{"slice_thickness_mm", a.slice_thickness_mm},
+                {"slice_gap_mm", a.slice_gap_mm},
+                {"pixel_spacing_mm", {a.pixel_spacing_mm[0], a.pixel_spacing_mm[1]}},
+                {"rows", a.rows},
+                {"columns", a.columns},
+                {"slice_count", a.slice_count},
+                {"stack_offset_mm", a.stack_offset_mm},
+                {"stack_tilt_deg", a.stack_tilt_deg},
+                {"mode", a.mode == ContourMode::Exact ? "exact" : "rasterised"},
+                {"contour_spacing_mm", a.contour_spacing_mm},
+                {"raster_subrows", a.raster_subrows},
+                {"raster_depth_samples", a.raster_depth_samples},
+                {"structure", a.structure}}},
+              {"noise",
+               {{"radial_sd_mm", s.noise.radial_sd_mm},
+                {"radial_modes", s.noise.radial_modes},
+                {"bias_sd_mm", s.noise.bias_sd_mm},
+                {"shift_sd_mm", s.noise.shift_sd_mm},
+                {"basal_drop_probability", s.noise.basal_drop_probability}}}};
+  // Written only when there are long-axis views: older truth files stay as they were.
+  if (s.long_axis.any())
+    out["long_axis"] = {{"angles_deg", s.long_axis.angles_deg},
+                        {"shift_sd_mm", s.long_axis.shift_sd_mm},
+                        {"through_plane_sd_mm", s.long_axis.through_plane_sd_mm}};
+  return out;
 }
 
 PhantomSpec spec_from_json(const json& j, const std::string& where) {
   PhantomSpec s;
-  require_known_keys(j, {"family", "shape_params", "seed", "motion", "acquisition", "noise"},
-                     where);
+  require_known_keys(
+      j, {"family", "shape_params", "seed", "motion", "acquisition", "noise", "long_axis"}, where);
   read_field(j, "family", s.family, where);
   if (j.contains("shape_params")) s.shape_params = j["shape_params"];
   read_field(j, "seed", s.seed, where);
@@ -281,6 +302,14 @@ PhantomSpec spec_from_json(const json& j, const std::string& where) {
     read_field(n, "radial_modes", s.noise.radial_modes, w);
     read_field(n, "shift_sd_mm", s.noise.shift_sd_mm, w);
     read_field(n, "basal_drop_probability", s.noise.basal_drop_probability, w);
+  }
+  if (j.contains("long_axis")) {
+    const auto& l = j["long_axis"];
+    const std::string w = where + ".long_axis";
+    require_known_keys(l, {"angles_deg", "shift_sd_mm", "through_plane_sd_mm"}, w);
+    read_field(l, "angles_deg", s.long_axis.angles_deg, w);
+    read_field(l, "shift_sd_mm", s.long_axis.shift_sd_mm, w);
+    read_field(l, "through_plane_sd_mm", s.long_axis.through_plane_sd_mm, w);
   }
   return s;
 }

@@ -47,12 +47,17 @@ std::vector<recon::SliceGeometry> plan_short_axis_stack(const Shape& shape,
                                                         const AcquisitionParams& params);
 
 /// Contours of `shape` on each planned slice (one recon::Slice per geometry,
-/// ids "sax-00", "sax-01", ...; slices the shape does not reach hold no contour).
-/// Throws AlgorithmError when a section has a hole (not representable as
-/// contours) or leaves the image matrix.
+/// ids "<id_prefix>-00", "-01", ...; slices the shape does not reach hold no contour).
+/// Throws AlgorithmError when a section has a hole (short-axis contours
+/// are regions without holes) unless `keep_holes`, which keeps each hole as
+/// a contour of its own (regions of one structure then combine by the
+/// even-odd rule, as on long-axis slices), or when a section leaves the
+/// image matrix.
 std::vector<recon::Slice> acquire_contours(const Shape& shape,
                                            const std::vector<recon::SliceGeometry>& stack,
-                                           const AcquisitionParams& params);
+                                           const AcquisitionParams& params,
+                                           const std::string& id_prefix = "sax",
+                                           bool keep_holes = false);
 
 /// Fraction of each pixel of slice `g` covered by `shape` over the slice's
 /// slab (raster_depth_samples planes through the thickness, raster_subrows

@@ -44,7 +44,10 @@ double uniform01(std::mt19937_64& rng);
 /// select the random streams, so results do not depend on call order or
 /// threads. Throws InvalidInputError for negative SDs or a probability
 /// outside [0, 1].
+/// `first_slice_key` is added to each slice's index in the random streams:
+/// a second call on other slices (long-axis ones) draws independent noise.
 void apply_observer_noise(std::vector<recon::Slice>& slices, const ObserverNoiseParams& params,
-                          std::uint64_t seed, int subject, int frame);
+                          std::uint64_t seed, int subject, int frame,
+                          std::uint64_t first_slice_key = 0);
 
 }  // namespace rvbench::phantoms

@@ -11,6 +11,7 @@
 
 #include "phantoms/acquisition.h"
 #include "phantoms/cohort.h"
+#include "phantoms/long_axis.h"
 #include "phantoms/motion.h"
 #include "phantoms/noise.h"
 #include "phantoms/shapes.h"
@@ -24,6 +25,8 @@ struct PhantomSpec {
   CardiacMotionParams motion;
   AcquisitionParams acquisition;
   ObserverNoiseParams noise;
+  /// Long-axis views beside the short-axis stack (none by default).
+  LongAxisParams long_axis;
   std::uint64_t seed = 1;
 };
 
