@@ -14,6 +14,7 @@ add_library(rvbench_recon
   src/baselines/shape_based.cpp
   src/geometry/polygon.cpp
   src/stack/stack.cpp
+  src/stack/breath_hold.cpp
   src/geometry/iso_contour.cpp
   src/points/medial_axis.cpp
   src/points/correspondence.cpp

@@ -38,6 +38,7 @@ if(RVBENCH_BUILD_TESTS)
     recon/geometry/test_iso_contour.cpp
     recon/geometry/test_polygon.cpp
     recon/stack/test_stack.cpp
+    recon/stack/test_breath_hold.cpp
     recon/points/test_correspondence.cpp
     recon/points/test_cut_planes.cpp
     recon/points/test_medial_axis.cpp

@@ -167,11 +167,24 @@ std::string structures_of(const GroupingParams& grouping) {
   return s;
 }
 
+// The frame with breath-hold correction applied where it acts: the
+// estimate in `record` (left empty when there are no long-axis contours).
+Frame corrected_frame(const ContourSet& set, const Frame& frame, const ReconParams& params,
+                      std::optional<BreathHoldResult>& record) {
+  if (!params.points.breath_hold_correction) return frame;
+  BreathHoldResult r = estimate_breath_hold_shifts(frame, set.source, params.breath_hold);
+  if (r.lax_slices == 0 && r.warnings.empty()) return frame;
+  Frame out = apply_breath_hold_shifts(frame, r);
+  record = std::move(r);
+  return out;
+}
+
 }  // namespace
 
 std::vector<DensePointSet> frame_point_sets(const ContourSet& set, int frame_index,
                                             const ReconParams& params) {
-  const Frame& frame = set.frame(frame_index);
+  std::optional<BreathHoldResult> record;
+  const Frame frame = corrected_frame(set, set.frame(frame_index), params, record);
   const PointSetParams pp = effective_point_params(set, params);
   std::vector<DensePointSet> out;
   for (const auto& group : params.grouping.groups) {
@@ -185,10 +198,12 @@ std::vector<DensePointSet> frame_point_sets(const ContourSet& set, int frame_ind
 FrameReconstruction reconstruct_frame(const ContourSet& set, int frame_index,
                                       const ReconParams& params) {
   const auto t_start = Clock::now();
-  const Frame& frame = set.frame(frame_index);
   const std::string at = "'" + set.source + "': frame " + std::to_string(frame_index);
   FrameReconstruction r;
   r.frame = frame_index;
+  const Frame frame = corrected_frame(set, set.frame(frame_index), params, r.breath_hold);
+  if (r.breath_hold)
+    for (const auto& w : r.breath_hold->warnings) r.warnings.push_back(w);
   const PointSetParams point_params = effective_point_params(set, params);
   std::vector<TriangleMesh> meshes;
   std::vector<std::optional<MeshValidity>> checked;
@@ -265,6 +280,7 @@ void to_json(json& j, const FrameReconstruction& r) {
        {"timings", r.timings},
        {"warnings", r.warnings},
        {"groups", r.groups}};
+  if (r.breath_hold) j["breath_hold"] = *r.breath_hold;
 }
 
 namespace {
@@ -291,6 +307,7 @@ json to_json(const ReconParams& p) {
           {"smoothing", p.smoothing},
           {"remesh", p.remesh},
           {"low_angle", p.low_angle},
+          {"breath_hold", p.breath_hold},
           {"disc_structures", p.disc_structures}};
 }
 
@@ -298,10 +315,10 @@ ReconParams recon_params_from_json(const json& j, const std::string& w) {
   ReconParams p;
   if (j.is_object() && j.contains("smooth"))
     throw InvalidInputError(w + ": 'smooth' is now 'smoothing': {\"enabled\": true|false}");
-  require_known_keys(
-      j,
-      {"groups", "stack", "points", "cut", "smoothing", "remesh", "low_angle", "disc_structures"},
-      w);
+  require_known_keys(j,
+                     {"groups", "stack", "points", "cut", "smoothing", "remesh", "low_angle",
+                      "breath_hold", "disc_structures"},
+                     w);
   if (j.contains("groups")) read_json(j["groups"], p.grouping, w);
   if (j.contains("stack")) read_section(j["stack"], p.stack, w + ".stack");
   if (j.contains("points")) read_section(j["points"], p.points, w + ".points");
@@ -309,6 +326,7 @@ ReconParams recon_params_from_json(const json& j, const std::string& w) {
   if (j.contains("smoothing")) read_section(j["smoothing"], p.smoothing, w + ".smoothing");
   if (j.contains("remesh")) read_section(j["remesh"], p.remesh, w + ".remesh");
   if (j.contains("low_angle")) read_section(j["low_angle"], p.low_angle, w + ".low_angle");
+  if (j.contains("breath_hold")) read_section(j["breath_hold"], p.breath_hold, w + ".breath_hold");
   read_field(j, "disc_structures", p.disc_structures, w);
   return p;
 }

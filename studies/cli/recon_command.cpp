@@ -86,6 +86,30 @@ recon::ReconParams params_from(const Options& o) {
   return params;
 }
 
+// --stage registration: the breath-hold shifts of every frame's short-axis
+// slices against its long-axis contours, as registration.json and a table.
+void write_registration(const recon::ContourSet& set, const std::vector<int>& frames,
+                        const recon::ReconParams& params, const fs::path& out) {
+  nlohmann::json j = nlohmann::json::array();
+  for (int f : frames) {
+    const auto r = recon::estimate_breath_hold_shifts(set.frame(f), set.source, params.breath_hold);
+    for (const auto& w : r.warnings) std::cerr << "warning: " << w << "\n";
+    std::cout << "frame " << f << ": " << r.lax_slices << " long-axis slices\n";
+    for (const auto& s : r.slices) {
+      char line[256];
+      std::snprintf(line, sizeof line,
+                    "  %-12s shift %+6.2f %+6.2f mm  crossings %3d  rms %5.2f -> %5.2f mm  %s\n",
+                    s.slice_id.c_str(), s.shift_mm.x(), s.shift_mm.y(), s.crossings,
+                    s.rms_before_mm, s.rms_after_mm, s.estimated ? "" : s.note.c_str());
+      std::cout << line;
+    }
+    nlohmann::json jf = r;
+    jf["frame"] = f;
+    j.push_back(jf);
+  }
+  write_file_atomically(out / "registration.json", j.dump(1) + "\n");
+}
+
 // --stage points: the dense point sets as .vtp, one per frame and group.
 void write_point_sets(const recon::ContourSet& set, const std::vector<int>& frames,
                       const recon::ReconParams& params, const fs::path& out) {
@@ -270,7 +294,9 @@ void add_recon_command(CLI::App& app) {
   cmd->add_option("--params", o->params,
                   "Reconstruction parameters as JSON text or @file (recon/docs/parameters.md)");
   cmd->add_option("--stage", o->stage,
-                  "Stop after a stage: points (dense point sets as .vtp) or mesh (default)");
+                  "Stop after a stage: registration (breath-hold shifts of the short-axis slices "
+                  "against the long-axis contours, registration.json), points (dense point sets "
+                  "as .vtp) or mesh (default)");
   cmd->add_option("--alpha", o->alpha, "Area regularisation alpha (mm)");
   cmd->add_option("--backend", o->backend, "Delaunay backend: tetgen or cgal");
   cmd->add_option("--jobs,-j", o->jobs, "Frames reconstructed in parallel");
@@ -279,8 +305,8 @@ void add_recon_command(CLI::App& app) {
   cmd->callback([o] {
     const recon::ReconParams params = params_from(*o);
     if (o->jobs < 1) throw InvalidInputError("--jobs must be >= 1");
-    if (o->stage != "mesh" && o->stage != "points")
-      throw InvalidInputError("--stage must be points or mesh");
+    if (o->stage != "mesh" && o->stage != "points" && o->stage != "registration")
+      throw InvalidInputError("--stage must be registration, points or mesh");
     const MeshFormat format = mesh_format_from_string(o->format);
     recon::InputOptions input_options;
     input_options.labels = o->labels;
@@ -288,6 +314,11 @@ void add_recon_command(CLI::App& app) {
     input_options.images = o->images;
     const recon::ContourSet set = recon::read_contours(o->input, input_options);
     const std::vector<int> frames = parse_frames(o->frames, set);
+    if (o->stage == "registration") {
+      fs::create_directories(o->out);
+      write_registration(set, frames, params, o->out);
+      return;
+    }
     if (o->stage == "points") {
       write_point_sets(set, frames, params, o->out);
       return;

@@ -16,6 +16,7 @@
 #include "recon/contours/contours.h"
 #include "recon/cut/graph_cut.h"
 #include "recon/points/point_set.h"
+#include "recon/stack/breath_hold.h"
 #include "recon/stack/stack.h"
 #include "recon/surface/low_angle_cleanup.h"
 #include "recon/surface/remeshing.h"
@@ -31,6 +32,8 @@ struct ReconParams {
   HcSmoothingParams smoothing;
   RemeshParams remesh;
   LowAngleCleanupParams low_angle;
+  /// Breath-hold correction against long-axis contours (points.breath_hold_correction).
+  BreathHoldParams breath_hold;
   /// Structures counted by the disc-summation baseline.
   std::vector<std::string> disc_structures{"RV"};
 };
@@ -109,6 +112,8 @@ struct FrameReconstruction {
   StageTimings timings;
   std::vector<std::string>
       warnings;  ///< Input repairs (see ContourStack::warnings), contours left out.
+  /// The short-axis shifts applied (when long-axis contours were present).
+  std::optional<BreathHoldResult> breath_hold;
 };
 /// Volume, area, counts, validity, disc summation, timings, warnings and
 /// groups (the mesh itself is written as a mesh file).

@@ -78,6 +78,14 @@ struct PointSetParams {
   /// (recon/points/sweep_interpolation.h) instead of along the correspondence.
   /// 2 (63 deg) is the value measured (recon/docs/decisions/valve-plane-sweep.md).
   double sweep_slope = 0.0;
+  /// Before anything else, shift each short-axis slice in its plane onto
+  /// the frame's long-axis contours (recon/stack/breath_hold.h, tuned by
+  /// ReconParams::breath_hold). Acts only where long-axis contours of the
+  /// structure are present. Off by default until the reconstruction uses
+  /// long-axis contours too: on the real dense case the long-axis and
+  /// short-axis RV contours disagree by 5-12 mm RMS, more than any shift
+  /// explains (see recon/docs/long-axis.md).
+  bool breath_hold_correction = false;
   /// Planar cuts (recon/points/cut_planes.h): one-to-one pairs of which either
   /// contour has a chord on a detected plane are interpolated as the wall
   /// clipped by that plane's line at each level (before the sweep and the
@@ -134,7 +142,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PointSetParams, layer_spacing_mm
                                                 base_cap_plane, apex_min_fraction,
                                                 apex_max_fraction, apex_tip_fraction, cap_grid_mm,
                                                 proximity_match_fraction, correspondence,
-                                                normal_weight, sweep_slope, cut_planes)
+                                                normal_weight, sweep_slope, breath_hold_correction,
+                                                cut_planes)
 /// Throws InvalidInputError (naming the parameter) for a value outside its
 /// range, the cut planes' included (validate(CutPlaneParams)).
 void validate(const PointSetParams& params);
