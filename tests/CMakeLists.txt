@@ -92,7 +92,9 @@ if(RVBENCH_BUILD_TESTS)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/report_checks.sh $<TARGET_FILE:rvbench>)
   add_test(NAME cli.external_methods
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/external_methods.sh $<TARGET_FILE:rvbench> ${CMAKE_SOURCE_DIR})
-  set_tests_properties(cli.phantom_determinism cli.help_and_errors cli.study_runs cli.malformed_inputs cli.report_checks cli.external_methods
+  add_test(NAME cli.long_axis
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/long_axis.sh $<TARGET_FILE:rvbench>)
+  set_tests_properties(cli.phantom_determinism cli.help_and_errors cli.study_runs cli.malformed_inputs cli.report_checks cli.external_methods cli.long_axis
     cli.nifti_crosscheck cli.rtstruct_crosscheck cli.label_map_cycle PROPERTIES LABELS integration)
   add_test(NAME gate.baseline
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gate/run_gate.sh $<TARGET_FILE:rvbench> ${CMAKE_SOURCE_DIR})

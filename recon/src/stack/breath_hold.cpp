@@ -140,6 +140,8 @@ BreathHoldResult estimate_breath_hold_shifts(const Frame& frame, const std::stri
       lax.push_back(std::move(p));
     }
   }
+  std::map<std::string, int> crossings_of;  // per LAX slice, over every SA plane
+  for (const auto& p : lax) crossings_of[p.slice] += 0;
   for (const auto& s : frame.slices) {
     if (s.view != "SAX") continue;
     std::vector<Polygon2> curves;
@@ -172,6 +174,7 @@ BreathHoldResult estimate_breath_hold_shifts(const Frame& frame, const std::stri
         const Vector3d d = x - g.image_position_patient;
         q.emplace_back(d.dot(g.row_direction), d.dot(g.column_direction));
         crossed = true;
+        ++crossings_of[p.slice];
       }
       if (crossed) directions.push_back(n.cross(p.normal).normalized());
     }
@@ -251,6 +254,11 @@ BreathHoldResult estimate_breath_hold_shifts(const Frame& frame, const std::stri
     out.estimated = true;
     r.slices.push_back(out);
   }
+  for (const auto& [slice, n] : crossings_of)
+    if (n == 0)
+      r.warnings.push_back(where + ", slice '" + slice +
+                           "': its long-axis contours meet no contoured short-axis plane; they "
+                           "constrain nothing");
   return r;
 }
 
