@@ -56,6 +56,9 @@ cj("negative-thickness", mod(lambda o: o["frames"][0]["slices"][0].update(slice_
 cj("coplanar-slices", mod(lambda o: o["frames"][0]["slices"][1].update(image_position_patient=[-100.0, -100.0, 0.0], slice_location_mm=0.0)), sub="plane")
 # A figure-eight (self-intersecting) contour: repaired by the documented rule, with a warning naming it.
 cj("self-intersecting-contour", mod(lambda o: o["frames"][0]["slices"][0]["contours"][0].update(points_px=[[60, 60], [100, 100], [100, 60], [60, 100]])), rc=0, sub="self-intersect")
+# An open polyline on a short-axis slice (only long-axis contours may be open), and a mistyped flag.
+cj("open-short-axis-contour", mod(lambda o: o["frames"][0]["slices"][0]["contours"][0].update(closed=False)), sub="open contour on a short-axis slice")
+cj("closed-not-boolean", mod(lambda o: o["frames"][0]["slices"][0]["contours"][0].update(closed="no")), sub="'closed' must be true or false")
 # Deeply nested arrays (parser recursion).
 cj("deep-nesting", text='{"format":"rvbench-contours","version":1,"frames":' + "[" * 100000 + "]" * 100000 + "}", sub="JSON")
 
@@ -124,6 +127,14 @@ st("cohort-subjects-missing", smod(lambda o: o.update(cohort={"kind": "subjects"
 st("subject-sex-empty", smod(lambda o: o.update(cohort={"kind": "subjects", "subjects": [{"id": "a", "sex": ""}]})), sub="sex")
 st("input-not-a-string", {"format": "rvbench-study", "version": 1, "name": "r", "inputs": [3], "methods": [{"name": "disc", "kind": "disc-summation"}], "reference": "disc"}, sub="must hold paths")
 st("method-params-typo", smod(lambda o: o["methods"][0].update(params={"alpah": 1})), sub="alpah")
+# External methods: a command that is not a list of strings, an output that is a path,
+# an unknown input format, a timeout of zero.
+st("external-command-string", smod(lambda o: o["methods"].append({"name": "x", "kind": "external", "command": "python3 x.py"})), sub="'command' must be")
+st("external-output-path", smod(lambda o: o["methods"].append({"name": "x", "kind": "external", "command": ["true"], "output": "../mesh.vtp"})), sub="file name in the case folder")
+st("external-input-format", smod(lambda o: o["methods"].append({"name": "x", "kind": "external", "command": ["true"], "input_format": "dicom"})), sub="dicom")
+st("external-timeout-zero", smod(lambda o: o["methods"].append({"name": "x", "kind": "external", "command": ["true"], "timeout_s": 0})), sub="timeout_s")
+st("shape-based-params", smod(lambda o: o["methods"].append({"name": "x", "kind": "shape-based", "params": {"end_extension_slices": 5}})), sub="end_extension_slices")
+st("long-axis-typo", smod(lambda o: o.update(phantom={"motion": {"frames": 10}, "long_axis": {"angle": [0]}})), sub="angle")
 st("unreachable-input", {"format": "rvbench-study", "version": 1, "name": "r", "inputs": ["/nonexistent/folder"], "methods": [{"name": "disc", "kind": "disc-summation"}], "reference": "disc"}, sub="/nonexistent/folder")
 
 # meshes (rvbench measure)
