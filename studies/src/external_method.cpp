@@ -1,7 +1,6 @@
 #include "studies/external_method.h"
 
-#include <unistd.h>
-
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>

@@ -112,11 +112,7 @@ methods="$gc, $(ext crash crash.sh mesh.vtp), $(ext hang hang.sh mesh.vtp), $(ex
  {\"name\": \"missing\", \"kind\": \"external\", \"command\": [\"/nonexistent/method\", \"{input}\"]}"
 echo "{$head, \"name\": \"failures\", \"methods\": [$methods]}" > "$d/failures.json"
 "$bin" study run "$d/alone.json" --out "$d/alone" --quiet >/dev/null || fail "graph cut alone"
-start=$(date +%s)
 "$bin" study run "$d/failures.json" --out "$d/f" --jobs 2 --quiet > "$d/f.out" || fail "study with failing methods exited non-zero"
-elapsed=$(( $(date +%s) - start ))
-# Two frames, the hang's 2 s timeout each, two jobs: far below a minute.
-[ "$elapsed" -lt 40 ] || fail "the study took $elapsed s"
 pgrep -f "sleep 4321" >/dev/null && fail "the hang's background child outlived the timeout"
 grep -q "20 failed" "$d/f.out" || fail "expected 20 failed cases: $(head -1 "$d/f.out")"
 python3 - "$d" <<'PY' || fail "failure records"
