@@ -64,7 +64,8 @@ if(RVBENCH_BUILD_TESTS)
   rvbench_gtest(test_studies unit
     studies/test_bench_compare.cpp
     studies/test_parallel_for.cpp
-    studies/test_process.cpp)
+    studies/test_process.cpp
+    studies/test_summaries.cpp)
 
   rvbench_gtest(test_metrics unit
     metrics/test_agreement.cpp
@@ -89,7 +90,7 @@ if(RVBENCH_BUILD_TESTS)
   add_test(NAME cli.label_map_cycle
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/label_map_cycle.sh $<TARGET_FILE:rvbench>)
   add_test(NAME cli.report_checks
-    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/report_checks.sh $<TARGET_FILE:rvbench>)
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/report_checks.sh $<TARGET_FILE:rvbench> ${RVBENCH_SANITIZE})
   add_test(NAME cli.external_methods
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/external_methods.sh $<TARGET_FILE:rvbench> ${CMAKE_SOURCE_DIR})
   add_test(NAME cli.long_axis

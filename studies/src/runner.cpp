@@ -334,7 +334,12 @@ json subject_summaries(const std::vector<CaseResult>& results) {
     std::map<int, double> usable;
     for (const auto& [f, v] : curve)
       if (!skip.count(f)) usable[f] = v;
-    if (usable.empty()) usable = curve;
+    // ED and ES are two frames: with fewer than two complete ones (a study
+    // of ED and ES frames only, one of them lacking a slice) the incomplete
+    // frames are used after all, and said so, rather than one frame
+    // standing for both (a stroke volume of 0).
+    const bool waived = usable.size() < 2 && curve.size() >= 2 && !skip.empty();
+    if (usable.size() < 2) usable = curve;
     auto ed = std::max_element(usable.begin(), usable.end(),
                                [](auto& a, auto& b) { return a.second < b.second; });
     auto es = std::min_element(usable.begin(), usable.end(),
@@ -355,7 +360,9 @@ json subject_summaries(const std::vector<CaseResult>& results) {
                    {"esv_ml", es->second},
                    {"sv_ml", ed->second - es->second},
                    {"ef_percent", 100 * (ed->second - es->second) / ed->second},
-                   {"excluded_frames", std::vector<int>(skip.begin(), skip.end())}});
+                   {"excluded_frames",
+                    waived ? std::vector<int>{} : std::vector<int>(skip.begin(), skip.end())}});
+    if (waived) out.back()["incomplete_frames_used"] = std::vector<int>(skip.begin(), skip.end());
   }
   return out;
 }

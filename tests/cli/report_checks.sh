@@ -16,12 +16,21 @@ cat > "$d/s.json" <<'JSON'
 JSON
 "$bin" study run "$d/s.json" --out "$d/run" --jobs 2 --quiet >/dev/null || fail "study run"
 render=(env)
-command -v xvfb-run >/dev/null 2>&1 && render=(xvfb-run -a)
+rendering=0
+command -v xvfb-run >/dev/null 2>&1 && render=(xvfb-run -a) && rendering=1
+# Under the sanitizers, LeakSanitizer's stop-the-world tracer crashes now
+# and then at exit while Mesa's rendering threads are alive ("Tracer caught
+# signal 11", google/sanitizers#1353): leak checking is off for rendered
+# reports only; address and UB checks stay on, and every other command
+# keeps its leak check.
+if [ "${2:-OFF}" = "ON" ] && [ "$rendering" = 1 ]; then
+  render=(env "ASAN_OPTIONS=${ASAN_OPTIONS:-}:detect_leaks=0" xvfb-run -a)
+fi
 "${render[@]}" "$bin" report "$d/run" > "$d/out.txt" || fail "report"
 html="$d/run/report/report.html"; md="$d/run/report/report.md"
 [ -s "$html" ] && [ -s "$md" ] || fail "report files missing"
 grep -o '!\[[^]]*\]([^)]*\.png)' "$md" | sed 's/.*(\(.*\))/\1/' > "$d/images.txt"
-if [ "${render[0]}" = "xvfb-run" ]; then
+if [ "$rendering" = 1 ]; then
   [ -s "$d/images.txt" ] || fail "no figures in the Markdown report"
   while read -r img; do
     f="$d/run/report/$img"

@@ -137,7 +137,10 @@ void write_results(const std::vector<CaseResult>& results, const nlohmann::json&
                    const std::filesystem::path& out_dir);
 
 /// Per subject and method: the volume curve, ED and ES frames, SV and EF,
-/// with truth beside when known.
+/// with truth beside when known. ED and ES come from the frames that are
+/// complete (CaseResult "complete"; the others are "excluded_frames"); with
+/// fewer than two complete frames every frame is used and the incomplete
+/// ones are listed as "incomplete_frames_used".
 nlohmann::json subject_summaries(const std::vector<CaseResult>& results);
 
 /// One row of the ED/ES table: a method against a reference at ED or ES.
