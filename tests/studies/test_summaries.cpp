@@ -2,18 +2,19 @@
 // from all frames when fewer than two are complete.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "studies/study.h"
 
 using namespace rvbench::studies;
 
 namespace {
 CaseResult frame_case(int frame, double ml, bool complete) {
-  CaseResult c;
-  c.subject = "s";
-  c.variant = "v";
-  c.method = "m";
-  c.frame = frame;
-  c.key = std::string("s/v/").append(std::to_string(frame)).append("/m");
+  char key[64];
+  std::snprintf(key, sizeof key, "subject/variant/%03d/method", frame);
+  // Built in one aggregate: g++ 12 warns falsely (-Wrestrict) on assigning
+  // literals to the string members one by one.
+  CaseResult c{key, "subject", "variant", "method", frame};
   c.values["volume_ml"] = ml;
   c.values["complete"] = complete;
   return c;
