@@ -193,8 +193,12 @@ void write_method_comparison(const Run& run, Doc& doc, bool plots) {
   for (const auto& m : methods) {
     if (!overall.count(m)) continue;
     const Tally& t = overall[m];
-    if (!t.mean_d.empty()) by_distance.emplace_back(mean(t.mean_d), m);
-    if (!t.error.empty()) by_error.emplace_back(mean_abs(t.error), m);
+    // A method with failed cases is ranked on the cases it completed: said.
+    const std::string label = t.ok < t.cases ? m + " (" + std::to_string(t.ok) + " of " +
+                                                   std::to_string(t.cases) + " cases)"
+                                             : m;
+    if (!t.mean_d.empty()) by_distance.emplace_back(mean(t.mean_d), label);
+    if (!t.error.empty()) by_error.emplace_back(mean_abs(t.error), label);
     if (!t.time.empty()) by_time.emplace_back(median(t.time), m);
   }
   std::string text;
