@@ -47,6 +47,14 @@ double mesh_volume_ml(const TriangleMesh& m, bool allow_open) {
   return six_v / 6000.0;
 }
 
+double orient_outward(TriangleMesh& mesh, bool* flipped) {
+  const double ml = mesh_volume_ml(mesh, /*allow_open=*/true);
+  if (flipped) *flipped = ml < 0;
+  if (ml >= 0) return ml;
+  for (auto& t : mesh.triangles) std::swap(t[1], t[2]);
+  return -ml;  // each term of the sum changes sign exactly
+}
+
 double mesh_area_mm2(const TriangleMesh& m) {
   double a = 0;
   for (const auto& t : m.triangles)

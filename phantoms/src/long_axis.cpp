@@ -8,6 +8,7 @@
 
 #include "metrics/core/errors.h"
 #include "phantoms/noise.h"
+#include "recon/geometry/polygon.h"
 
 namespace rvbench::phantoms {
 using Eigen::Vector3d;
@@ -24,20 +25,19 @@ Plane plane_of(const SliceGeometry& g) {
   return p;
 }
 
-// Area and area centroid of a section's loops (holes count negative).
+// Area and area centroid of a section's loops (holes, clockwise, count negative).
 std::pair<double, Vector3d> section_centroid(const Shape& shape, const SliceGeometry& g) {
   const Plane p = plane_of(g);
   double area = 0;
   Eigen::Vector2d moment(0, 0);
   for (const auto& loop : shape.section(p, 1.0)) {
-    const std::size_t n = loop.points.size();
-    for (std::size_t i = 0; i < n; ++i) {
-      const Vector3d a = loop.points[i] - p.origin, b = loop.points[(i + 1) % n] - p.origin;
-      const Eigen::Vector2d x(a.dot(p.u), a.dot(p.v)), y(b.dot(p.u), b.dot(p.v));
-      const double cross = x.x() * y.y() - x.y() * y.x();
-      area += cross / 2;
-      moment += cross * (x + y) / 6;
-    }
+    recon::Polygon2 q;
+    for (const auto& x : loop.points)
+      q.emplace_back((x - p.origin).dot(p.u), (x - p.origin).dot(p.v));
+    const double a = recon::signed_area(q);
+    if (std::abs(a) < 1e-12) continue;  // area_centroid needs an area
+    area += a;
+    moment += a * recon::area_centroid(q);
   }
   if (std::abs(area) < 1e-9) return {0, p.origin};
   const Eigen::Vector2d c = moment / area;

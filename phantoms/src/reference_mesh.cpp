@@ -22,6 +22,7 @@
 #include "metrics/core/errors.h"
 #include "metrics/core/triangle_mesh.h"
 #include "metrics/validity.h"
+#include "metrics/volume.h"
 
 namespace rvbench::phantoms {
 using Eigen::Vector3d;
@@ -100,12 +101,7 @@ TriangleMesh grid_contour(const std::function<double(const Vector3d&)>& implicit
                               static_cast<int>(ids->GetId(2))});
   }
   if (mesh.triangles.empty()) throw AlgorithmError("reference mesh: the implicit surface is empty");
-  // Orient outward: the signed volume of a closed outward surface is positive.
-  double six_volume = 0;
-  for (const auto& t : mesh.triangles)
-    six_volume += mesh.vertices[t[0]].dot(mesh.vertices[t[1]].cross(mesh.vertices[t[2]]));
-  if (six_volume < 0)
-    for (auto& t : mesh.triangles) std::swap(t[1], t[2]);
+  orient_outward(mesh);  // the signed volume of a closed outward surface is positive
   return mesh;
 }
 

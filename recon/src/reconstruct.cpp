@@ -167,24 +167,27 @@ std::string structures_of(const GroupingParams& grouping) {
   return s;
 }
 
-// The frame with breath-hold correction applied where it acts: the
+// The frame to reconstruct: `frame` itself, or, where breath-hold
+// correction acts, the corrected copy (kept in `corrected`) with the
 // estimate in `record` (left empty when there are no long-axis contours).
-Frame corrected_frame(const ContourSet& set, const Frame& frame, const ReconParams& params,
-                      std::optional<BreathHoldResult>& record) {
+const Frame& corrected_frame(const ContourSet& set, const Frame& frame, const ReconParams& params,
+                             std::optional<Frame>& corrected,
+                             std::optional<BreathHoldResult>& record) {
   if (!params.points.breath_hold_correction) return frame;
   BreathHoldResult r = estimate_breath_hold_shifts(frame, set.source, params.breath_hold);
   if (r.lax_slices == 0 && r.warnings.empty()) return frame;
-  Frame out = apply_breath_hold_shifts(frame, r);
+  corrected = apply_breath_hold_shifts(frame, r);
   record = std::move(r);
-  return out;
+  return *corrected;
 }
 
 }  // namespace
 
 std::vector<DensePointSet> frame_point_sets(const ContourSet& set, int frame_index,
                                             const ReconParams& params) {
+  std::optional<Frame> corrected;
   std::optional<BreathHoldResult> record;
-  const Frame frame = corrected_frame(set, set.frame(frame_index), params, record);
+  const Frame& frame = corrected_frame(set, set.frame(frame_index), params, corrected, record);
   const PointSetParams pp = effective_point_params(set, params);
   std::vector<DensePointSet> out;
   for (const auto& group : params.grouping.groups) {
@@ -201,7 +204,9 @@ FrameReconstruction reconstruct_frame(const ContourSet& set, int frame_index,
   const std::string at = "'" + set.source + "': frame " + std::to_string(frame_index);
   FrameReconstruction r;
   r.frame = frame_index;
-  const Frame frame = corrected_frame(set, set.frame(frame_index), params, r.breath_hold);
+  std::optional<Frame> corrected;
+  const Frame& frame =
+      corrected_frame(set, set.frame(frame_index), params, corrected, r.breath_hold);
   if (r.breath_hold)
     for (const auto& w : r.breath_hold->warnings) r.warnings.push_back(w);
   const PointSetParams point_params = effective_point_params(set, params);

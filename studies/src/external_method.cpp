@@ -166,10 +166,13 @@ ExternalResult run_external_method(const ExternalMethodSpec& spec,
   if (v.self_intersecting_pairs > 0)
     throw fail("self-intersecting",
                "'" + output.filename().string() + "' intersects itself (" + v.summary() + ")");
-  if (v.oriented() && mesh_volume_ml(mesh, true) < 0) {
-    for (auto& t : mesh.triangles) std::swap(t[1], t[2]);
+  bool flipped = false;
+  if (v.oriented()) r.volume_ml = orient_outward(mesh, &flipped);
+  if (flipped) {
     r.warnings.push_back("external method: the mesh was oriented inward; turned outward");
-    v = check_validity(mesh);
+    v = check_validity(mesh);  // per-component orientation changed
+  } else if (!v.oriented()) {
+    r.volume_ml = mesh_volume_ml(mesh);
   }
   r.validity = v;
   r.mesh = std::move(mesh);

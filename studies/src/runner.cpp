@@ -20,7 +20,6 @@
 #include "metrics/distance.h"
 #include "metrics/quality.h"
 #include "metrics/validity.h"
-#include "metrics/volume.h"
 #include "recon/baselines/disc_summation.h"
 #include "recon/contours/contour_io.h"
 #include "studies/parallel_for.h"
@@ -181,34 +180,28 @@ std::vector<CaseResult> run_unit(const Study& study, const Unit& u, const Series
         c.values["contoured_slices"] = ds.contoured_slices;
         has_mesh = false;
       } else if (m.kind == MethodKind::VoxelContours || m.kind == MethodKind::ShapeBased) {
-        std::vector<std::string> warnings;
-        if (m.kind == MethodKind::VoxelContours) {
-          auto vc =
-              recon::voxel_contours_surface(e.contours.frame(u.frame), e.contours.source, m.voxel);
-          c.values["volume_ml"] = vc.volume_ml;
-          c.values["contoured_slices"] = vc.contoured_slices;
-          warnings = std::move(vc.warnings);
-          mesh = std::move(vc.mesh);
-        } else {
-          auto sb =
-              recon::shape_based_surface(e.contours.frame(u.frame), e.contours.source, m.shape);
-          c.values["volume_ml"] = sb.volume_ml;
-          c.values["contoured_slices"] = sb.contoured_slices;
-          warnings = std::move(sb.warnings);
-          mesh = std::move(sb.mesh);
-        }
-        if (!warnings.empty()) c.values["warnings"] = warnings;
+        // The peers' results share their fields.
+        auto take = [&](auto&& peer) {
+          c.values["volume_ml"] = peer.volume_ml;
+          c.values["contoured_slices"] = peer.contoured_slices;
+          if (!peer.warnings.empty()) c.values["warnings"] = peer.warnings;
+          mesh = std::move(peer.mesh);
+        };
+        const auto& frame = e.contours.frame(u.frame);
+        if (m.kind == MethodKind::VoxelContours)
+          take(recon::voxel_contours_surface(frame, e.contours.source, m.voxel));
+        else
+          take(recon::shape_based_surface(frame, e.contours.source, m.shape));
       } else if (m.kind == MethodKind::External) {
         try {
           auto ex = run_external_method(m.external, e.contours, u.frame, work_dir / m.name);
           c.values["command_ms"] = ex.wall_ms;
           if (!ex.warnings.empty()) c.values["warnings"] = ex.warnings;
+          c.values["volume_ml"] = ex.volume_ml;
           if (ex.mesh) {
-            c.values["volume_ml"] = mesh_volume_ml(*ex.mesh);
             validity = ex.validity;
             mesh = std::move(*ex.mesh);
           } else {
-            c.values["volume_ml"] = ex.volume_ml;
             has_mesh = false;
           }
         } catch (const ExternalMethodError& ex) {

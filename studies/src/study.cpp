@@ -14,6 +14,17 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
+// A peer method's parameters, strictly, then validated; errors name `where`.
+template <class Params>
+void read_peer_params(const json& j, Params& p, const std::string& where) {
+  read_strict(j, p, where);
+  try {
+    recon::validate(p);
+  } catch (const InvalidInputError& e) {
+    throw InvalidInputError(where + ": " + e.what());
+  }
+}
+
 // The methods; `names` gets their names.
 std::vector<Method> parse_methods(const json& j, const std::string& where, const fs::path& base_dir,
                                   std::set<std::string>& names) {
@@ -80,19 +91,9 @@ std::vector<Method> parse_methods(const json& j, const std::string& where, const
       if (m.kind == MethodKind::GraphCut) {
         m.params = recon::recon_params_from_json(jm["params"], pw);
       } else if (m.kind == MethodKind::VoxelContours) {
-        read_strict(jm["params"], m.voxel, pw);
-        try {
-          recon::validate(m.voxel);
-        } catch (const InvalidInputError& e) {
-          throw InvalidInputError(pw + ": " + e.what());
-        }
+        read_peer_params(jm["params"], m.voxel, pw);
       } else if (m.kind == MethodKind::ShapeBased) {
-        read_strict(jm["params"], m.shape, pw);
-        try {
-          recon::validate(m.shape);
-        } catch (const InvalidInputError& e) {
-          throw InvalidInputError(pw + ": " + e.what());
-        }
+        read_peer_params(jm["params"], m.shape, pw);
       } else {
         throw InvalidInputError(w + ": method '" + m.name + "' takes no params");
       }

@@ -11,6 +11,12 @@ namespace rvbench {
 /// edges (its "volume" would be meaningless).
 double mesh_volume_ml(const TriangleMesh& mesh, bool allow_open = false);
 
+/// Turns a consistently oriented mesh outward: when its signed volume
+/// (mesh_volume_ml with allow_open) is negative, every triangle is flipped.
+/// Returns the volume after, mL; `flipped` (when given) says whether it was
+/// turned. Throws InvalidInputError for an empty mesh.
+double orient_outward(TriangleMesh& mesh, bool* flipped = nullptr);
+
 /// Total triangle area, mm^2.
 double mesh_area_mm2(const TriangleMesh& mesh);
 

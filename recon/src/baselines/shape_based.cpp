@@ -174,12 +174,7 @@ ShapeBasedResult shape_based_surface(const Frame& frame, const std::string& sour
   for (auto& v : mesh.vertices) v = stack.to_patient(Vector2d(v.x(), v.y()), v.z());
   mesh.point_data.clear();
   mesh.cell_data.clear();
-  double ml = mesh_volume_ml(mesh, true);
-  if (ml < 0) {  // outward is wanted
-    for (auto& t : mesh.triangles) std::swap(t[1], t[2]);
-    ml = -ml;
-  }
-  r.volume_ml = ml;
+  r.volume_ml = orient_outward(mesh);
   r.mesh = std::move(mesh);
   return r;
 }

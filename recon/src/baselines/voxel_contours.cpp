@@ -99,12 +99,7 @@ VoxelContoursResult voxel_contours_surface(const Frame& frame, const std::string
   }
   mesh.point_data.clear();
   mesh.cell_data.clear();
-  double ml = mesh_volume_ml(mesh, true);
-  if (ml < 0) {  // marching cubes' orientation: outward is wanted
-    for (auto& t : mesh.triangles) std::swap(t[1], t[2]);
-    ml = -ml;
-  }
-  r.volume_ml = ml;
+  r.volume_ml = orient_outward(mesh);  // marching cubes' orientation may be inward
   r.mesh = std::move(mesh);
   if (r.uneven_spacing)
     r.warnings.push_back("voxel-contours: slice gaps from " + std::to_string(gmin) + " to " +

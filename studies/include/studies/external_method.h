@@ -64,8 +64,8 @@ class ExternalMethodError : public std::runtime_error {
 struct ExternalResult {
   std::optional<TriangleMesh> mesh;  ///< returns "mesh": closed and manifold, outward.
   MeshValidity validity;             ///< Of the mesh, as returned.
-  double volume_ml = 0;
-  double wall_ms = 0;  ///< The command's wall time.
+  double volume_ml = 0;              ///< The volume it returned, or its mesh's.
+  double wall_ms = 0;                ///< The command's wall time.
   std::vector<std::string> warnings;
 };
 

@@ -8,10 +8,12 @@
 #include <numbers>
 #include <string>
 
+#include "circle_stack.h"
 #include "metrics/core/errors.h"
 #include "metrics/validity.h"
 #include "phantom_series.h"
 #include "recon/baselines/shape_based.h"
+#include "scratch.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;
@@ -20,25 +22,8 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-// Concentric circles of radius r[k] (mm) at z[k], 1 mm pixels, 0.25 mm
-// between points.
 Frame circles(const std::vector<double>& r, const std::vector<double>& z) {
-  Frame f;
-  for (std::size_t k = 0; k < z.size(); ++k) {
-    Slice s;
-    s.id = std::string("s").append(std::to_string(k));
-    s.geometry.image_position_patient = {0, 0, z[k]};
-    Contour c;
-    c.structure = "RV";
-    const int n = static_cast<int>(2 * kPi * r[k] / 0.25);
-    for (int q = 0; q < n; ++q) {
-      const double a = 2 * kPi * q / n;
-      c.points_px.emplace_back(100 + r[k] * std::cos(a), 100 + r[k] * std::sin(a));
-    }
-    s.contours.push_back(c);
-    f.slices.push_back(s);
-  }
-  return f;
+  return test_support::circle_stack(r, z);
 }
 
 double frustum_ml(double r0, double r1, double h) {
@@ -126,18 +111,14 @@ TEST(ShapeBased, ParametersTooFewSlicesAndTooLargeAGrid) {
   p = {};
   p.structures.clear();
   EXPECT_THROW(shape_based_surface(circles({20, 20}, {0, 8}), "c", p), InvalidInputError);
-  try {
-    shape_based_surface(circles({20}, {0}), "c");
-    ADD_FAILURE() << "no error";
-  } catch (const InvalidInputError& e) {
-    EXPECT_NE(std::string(e.what()).find("fewer than two"), std::string::npos) << e.what();
-  }
+  EXPECT_NE(test_support::invalid_input_message([] {
+              shape_based_surface(circles({20}, {0}), "c");
+            }).find("fewer than two"),
+            std::string::npos);
   p = {};
   p.resolution_mm = 0.01;
-  try {
-    shape_based_surface(circles({20, 20}, {0, 8}), "c", p);
-    ADD_FAILURE() << "no error";
-  } catch (const InvalidInputError& e) {
-    EXPECT_NE(std::string(e.what()).find("coarser"), std::string::npos) << e.what();
-  }
+  EXPECT_NE(test_support::invalid_input_message([&] {
+              shape_based_surface(circles({20, 20}, {0, 8}), "c", p);
+            }).find("coarser"),
+            std::string::npos);
 }

@@ -6,10 +6,12 @@
 #include <numbers>
 #include <string>
 
+#include "circle_stack.h"
 #include "metrics/core/errors.h"
 #include "metrics/validity.h"
 #include "phantom_series.h"
 #include "recon/baselines/voxel_contours.h"
+#include "scratch.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;
@@ -17,25 +19,9 @@ using Eigen::Vector2d;
 
 namespace {
 
-// Circles of radius r (mm) at the given positions along z, 1 mm pixels,
-// 0.25 mm between points.
+// Circles of radius r (mm) at the given positions along z.
 Frame cylinder(double r, const std::vector<double>& z) {
-  Frame f;
-  for (std::size_t k = 0; k < z.size(); ++k) {
-    Slice s;
-    s.id = std::string("s").append(std::to_string(k));
-    s.geometry.image_position_patient = {0, 0, z[k]};
-    Contour c;
-    c.structure = "RV";
-    const int n = static_cast<int>(2 * std::numbers::pi * r / 0.25);
-    for (int q = 0; q < n; ++q) {
-      const double a = 2 * std::numbers::pi * q / n;
-      c.points_px.emplace_back(100 + r * std::cos(a), 100 + r * std::sin(a));
-    }
-    s.contours.push_back(c);
-    f.slices.push_back(s);
-  }
-  return f;
+  return test_support::circle_stack(std::vector<double>(z.size(), r), z);
 }
 
 }  // namespace
@@ -102,10 +88,8 @@ TEST(VoxelContours, ParametersAndTooFewSlices) {
   p.resolution_mm = 0.5;
   p.structures.clear();
   EXPECT_THROW(voxel_contours_surface(cylinder(20, {0, 8}), "c", p), InvalidInputError);
-  try {
-    voxel_contours_surface(cylinder(20, {0}), "c");
-    ADD_FAILURE() << "no error";
-  } catch (const InvalidInputError& e) {
-    EXPECT_NE(std::string(e.what()).find("fewer than two"), std::string::npos) << e.what();
-  }
+  EXPECT_NE(test_support::invalid_input_message([] {
+              voxel_contours_surface(cylinder(20, {0}), "c");
+            }).find("fewer than two"),
+            std::string::npos);
 }
