@@ -322,11 +322,21 @@ SurfaceDistance surface_distance_to_truth(
   const Mesh ma = to_cgal(a);
   Tree ta(faces(ma).first, faces(ma).second, ma);
   ta.accelerate_distance_queries();
+  if (p.region_count < 0 || (p.region_count > 0 && !p.region_of))
+    throw InvalidInputError("surface distance: regions need a count >= 0 and a region function");
   SurfaceDistance r;
   std::vector<double> all;
+  std::vector<std::vector<double>> by_region(static_cast<std::size_t>(p.region_count));
+  auto add_to_region = [&](const Eigen::Vector3d& x, double d) {
+    if (p.region_count == 0) return;
+    const int k = p.region_of(x);
+    if (k >= 0 && k < p.region_count) by_region[static_cast<std::size_t>(k)].push_back(d);
+  };
   for (const auto& q : samples_of(ma, p.sample_spacing_mm)) {
-    const double d = std::abs(signed_distance(Eigen::Vector3d(q.x(), q.y(), q.z())));
+    const Eigen::Vector3d x(q.x(), q.y(), q.z());
+    const double d = std::abs(signed_distance(x));
     all.push_back(d);
+    add_to_region(x, d);
     r.a_to_b_max_mm = std::max(r.a_to_b_max_mm, d);
   }
   for (const auto& v : a.vertices) {
@@ -337,11 +347,24 @@ SurfaceDistance surface_distance_to_truth(
   for (const auto& t : truth_points) {
     const double d = std::sqrt(ta.squared_distance(K::Point_3(t.x(), t.y(), t.z())));
     all.push_back(d);
+    add_to_region(t, d);
     r.b_to_a_max_mm = std::max(r.b_to_a_max_mm, d);
   }
   r.hausdorff_mm = std::max(r.a_to_b_max_mm, r.b_to_a_max_mm);
   r.bound_mm = truth_bound_mm + std::max(p.sample_spacing_mm, truth_spacing_mm);
   finish(r, all);
+  for (auto& v : by_region) {
+    RegionDistance rd;
+    if (!v.empty()) {
+      SurfaceDistance part;
+      for (double d : v) rd.max_mm = std::max(rd.max_mm, d);
+      finish(part, v);
+      rd.mean_mm = part.mean_mm;
+      rd.p95_mm = part.p95_mm;
+      rd.samples = part.samples;
+    }
+    r.regions.push_back(rd);
+  }
   return r;
 }
 

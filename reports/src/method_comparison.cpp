@@ -284,6 +284,57 @@ void write_method_comparison(const Run& run, Doc& doc, bool plots) {
        "mean surface distance (mm)", true);
 }
 
+void write_region_errors(const Run& run, Doc& doc) {
+  const auto config_of = configurations(run.study);
+  if (config_of.empty()) return;
+  static const char* kRegions[] = {"base", "mid", "apex"};
+  // method -> (variant family part, configuration) -> region -> mean and p95 lists
+  struct Lists {
+    std::vector<double> mean[3], p95[3], max[3];
+  };
+  std::map<std::string, std::map<std::pair<Configuration, std::string>, Lists>> by;
+  bool any = false;
+  for (const auto& c : run.results) {
+    if (c.status != "ok" || !c.values.contains("region_distance")) continue;
+    const auto it = config_of.find(c.variant);
+    if (it == config_of.end()) continue;
+    // The family is the variant name's first word (crescent-8mm-exact: crescent).
+    const std::string family = c.variant.substr(0, c.variant.find('-'));
+    Lists& l = by[c.method][{it->second, family}];
+    const json& rd = c.values.at("region_distance");
+    for (int k = 0; k < 3; ++k) {
+      const json& r = rd.at(kRegions[k]);
+      if (r.value("samples", 0) == 0) continue;
+      l.mean[k].push_back(r.at("mean_mm").get<double>());
+      l.p95[k].push_back(r.at("p95_mm").get<double>());
+      l.max[k].push_back(r.at("max_mm").get<double>());
+      any = true;
+    }
+  }
+  if (!any) return;
+  doc.h(2, "Where the error falls");
+  doc.p(
+      "Surface distance to the exact surface by region: the truth's extent along the short-axis "
+      "stack normal in thirds, base, mid and apex (area samples of the mesh and points of the "
+      "truth, both directions, given to the third they lie in). Per method, slice spacing, "
+      "contours and family: the cases' mean distance, 95th percentile and maximum, averaged.");
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& m : method_order(run)) {
+    if (!by.count(m)) continue;
+    for (const auto& [key, l] : by[m]) {
+      std::vector<std::string> row{esc(m), esc(key.second), num(key.first.spacing_mm, 0),
+                                   esc(key.first.contours), std::to_string(l.mean[0].size())};
+      for (int k = 0; k < 3; ++k)
+        row.push_back(cell(mean(l.mean[k]), 2) + " / " + cell(mean(l.p95[k]), 2) + " / " +
+                      cell(mean(l.max[k]), 1));
+      rows.push_back(std::move(row));
+    }
+  }
+  doc.table({"method", "family", "spacing mm", "contours", "cases", "base mean / p95 / max mm",
+             "mid mean / p95 / max mm", "apex mean / p95 / max mm"},
+            rows);
+}
+
 void write_failed_cases(const Run& run, Doc& doc) {
   std::vector<const CaseResult*> failed;
   for (const auto& c : run.results)

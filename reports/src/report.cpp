@@ -442,6 +442,7 @@ ReportSummary write_report(const fs::path& run_dir, const ReportParams& params) 
   write_ed_es_table(rows, doc);
   write_accuracy(run, doc);
   write_method_comparison(run, doc);
+  write_region_errors(run, doc);
   const json subjects = studies::subject_summaries(run.results);
   write_agreement_figures(run, rows, subjects, doc);
   write_volume_curves(subjects, doc);

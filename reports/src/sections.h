@@ -63,5 +63,8 @@ void write_stage_timings(const Run& run, Doc& doc);
 void write_method_comparison(const Run& run, Doc& doc, bool plots = true);
 /// The failed cases with their reasons and the last line of their stderr.
 void write_failed_cases(const Run& run, Doc& doc);
+/// "Where the error falls": base, mid and apex surface distances per method
+/// and configuration, when the cases recorded them (region_distance).
+void write_region_errors(const Run& run, Doc& doc);
 
 }  // namespace rvbench::reports::detail

@@ -33,6 +33,47 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// Base, mid and apex: thirds of the truth surface's extent along the
+// short-axis stack normal, the base third at the end the input names
+// (metadata "base_end": "first" = the lowest position). Empty when the
+// input does not say which end is the base or has no short-axis slice.
+struct SurfaceThirds {
+  Eigen::Vector3d normal{0, 0, 1};
+  double lo = 0, hi = 0;
+  bool base_low = true;
+  bool valid = false;
+  int region_of(const Eigen::Vector3d& x) const {
+    const double f = std::clamp((normal.dot(x) - lo) / (hi - lo), 0.0, 1.0);
+    const int third = std::min(2, static_cast<int>(f * 3));  // 0 lowest
+    return base_low ? third : 2 - third;                     // 0 base, 1 mid, 2 apex
+  }
+};
+SurfaceThirds surface_thirds(const recon::ContourSet& set, int frame,
+                             const std::vector<Eigen::Vector3d>& truth_points) {
+  SurfaceThirds t;
+  const auto it = set.metadata.find("base_end");
+  if (it == set.metadata.end() || (it->second != "first" && it->second != "last")) return t;
+  t.base_low = it->second == "first";
+  const recon::Frame* f = nullptr;
+  for (const auto& fr : set.frames)
+    if (fr.index == frame) f = &fr;
+  if (!f) return t;
+  for (const auto& s : f->slices)
+    if (s.view == "SAX" && !s.contours.empty()) {
+      t.normal = s.geometry.normal();
+      t.valid = true;
+      break;
+    }
+  if (!t.valid || truth_points.empty()) return t;
+  t.lo = t.hi = t.normal.dot(truth_points.front());
+  for (const auto& p : truth_points) {
+    t.lo = std::min(t.lo, t.normal.dot(p));
+    t.hi = std::max(t.hi, t.normal.dot(p));
+  }
+  t.valid = t.hi > t.lo;
+  return t;
+}
+
 struct Unit {
   std::string subject, variant;
   int subject_index = 0, variant_index = 0, input_index = -1;
@@ -242,6 +283,11 @@ std::vector<CaseResult> run_unit(const Study& study, const Unit& u, const Series
           const auto samples = shape->surface_samples(edge);
           SurfaceDistanceParams sp;
           sp.sample_spacing_mm = study.surface_sample_spacing_mm;
+          const SurfaceThirds thirds = surface_thirds(e.contours, u.frame, samples);
+          if (thirds.valid) {
+            sp.region_count = 3;
+            sp.region_of = [&thirds](const Eigen::Vector3d& x) { return thirds.region_of(x); };
+          }
           const auto d = surface_distance_to_truth(
               mesh,
               [&](const Eigen::Vector3d& x) {
@@ -252,6 +298,19 @@ std::vector<CaseResult> run_unit(const Study& study, const Unit& u, const Series
           c.values["mean_distance_mm"] = d.mean_mm;
           c.values["p95_distance_mm"] = d.p95_mm;
           c.values["distance_bound_mm"] = d.bound_mm;
+          // Where on the surface the error falls.
+          if (thirds.valid) {
+            json regions;
+            const char* names[] = {"base", "mid", "apex"};
+            for (int k = 0; k < 3; ++k) {
+              const auto& rd = d.regions[static_cast<std::size_t>(k)];
+              regions[names[k]] = {{"mean_mm", rd.mean_mm},
+                                   {"p95_mm", rd.p95_mm},
+                                   {"max_mm", rd.max_mm},
+                                   {"samples", rd.samples}};
+            }
+            c.values["region_distance"] = regions;
+          }
         }
       }
       if (truth) {

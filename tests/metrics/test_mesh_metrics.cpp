@@ -200,6 +200,47 @@ TEST(Distance, ToExactTruth) {
   for (double v : d.vertex_distance_mm) EXPECT_NEAR(v, 1.0, 1e-9);  // vertices exactly 1 mm outside
 }
 
+TEST(Distance, ByRegionWhereTheErrorFalls) {
+  // A sphere of radius 20 against the truth of radius 20, except that the
+  // mesh's upper third (z > 20/3) is pushed 2 mm out: the error lies in
+  // region 2 only. Regions: thirds of z in [-20, 20].
+  const auto shape = phantoms::make_ellipsoid({Vector3d(20, 20, 20), {}});
+  auto mesh = shape->reference_mesh(1.0);
+  for (auto& v : mesh.vertices)
+    if (v.z() > 7.5) v *= 22.0 / v.norm();
+  const auto ref = shape->reference_mesh(0.5);
+  SurfaceDistanceParams p;
+  p.region_count = 3;
+  p.region_of = [](const Vector3d& x) {
+    return std::clamp(static_cast<int>((x.z() + 20) / (40.0 / 3)), 0, 2);
+  };
+  const auto d = surface_distance_to_truth(
+      mesh, [&](const Vector3d& q) { return shape->closest_surface_point(q).signed_distance_mm; },
+      shape->distance_bound_mm(), ref.vertices, 0.9, p);
+  ASSERT_EQ(d.regions.size(), 3u);
+  int samples = 0;
+  for (const auto& r : d.regions) samples += r.samples;
+  EXPECT_EQ(samples, d.samples);  // every sample lies in one of the thirds
+  // Lower and middle thirds: the reference mesh's chords only (edge 1 mm on
+  // radius 20: sag below 0.01 mm), except near z = 7.5 where the step
+  // between the pushed and the kept vertices begins (in the middle third).
+  EXPECT_LT(d.regions[0].max_mm, 0.05);
+  EXPECT_LT(d.regions[1].mean_mm, 0.1);
+  // Upper third: pushed 2 mm, its samples (mostly above the step) at about 2.
+  EXPECT_NEAR(d.regions[2].p95_mm, 2.0, 0.05);
+  EXPECT_GT(d.regions[2].mean_mm, 1.5);
+  EXPECT_NEAR(d.regions[2].max_mm, d.hausdorff_mm, 1e-9);
+  // No regions without a function.
+  SurfaceDistanceParams bad;
+  bad.region_count = 3;
+  EXPECT_THROW(
+      surface_distance_to_truth(
+          mesh,
+          [&](const Vector3d& q) { return shape->closest_surface_point(q).signed_distance_mm; },
+          shape->distance_bound_mm(), ref.vertices, 0.9, bad),
+      InvalidInputError);
+}
+
 TEST(Validity, ClosedTetrahedronIsValid) {
   const auto v = check_validity(tetrahedron());
   EXPECT_TRUE(v.valid()) << v.summary();

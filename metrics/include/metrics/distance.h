@@ -25,6 +25,18 @@ struct SurfaceDistanceParams {
   /// CGAL's bounded-error algorithm.
   double hausdorff_bound_mm = 0.05;
   HausdorffAlgorithm hausdorff_algorithm = HausdorffAlgorithm::Subdivision;
+  /// Optional regions (surface_distance_to_truth only): with region_count >
+  /// 0, each sample and truth point is given to region region_of(point) (0
+  /// .. region_count - 1; anything else: none) and the distances are also
+  /// summarised per region (SurfaceDistance::regions).
+  int region_count = 0;
+  std::function<int(const Eigen::Vector3d&)> region_of;
+};
+
+/// The distances of one region's samples (both directions).
+struct RegionDistance {
+  double mean_mm = 0, p95_mm = 0, max_mm = 0;
+  int samples = 0;  ///< 0: no sample fell in the region (the other values are 0)
 };
 
 struct SurfaceDistance {
@@ -37,6 +49,10 @@ struct SurfaceDistance {
   int samples = 0;
   std::vector<double>
       vertex_distance_mm;  ///< #V of mesh a: distance of each vertex to b (signed for truth)
+  /// #SurfaceDistanceParams::region_count: per region, from the same area
+  /// samples of a and truth points (a's vertices, used for the maximum
+  /// above, are not samples and are left out).
+  std::vector<RegionDistance> regions;
 };
 
 struct HausdorffDistance {
