@@ -204,6 +204,24 @@ std::vector<Vector3d> join_rv_pieces(const std::vector<Vector3d>& fw,
   return chain;
 }
 
+// A long-axis RV contour as drawn: a loop round the ventricle whose valve
+// side is not drawn. Read as a cycle (its last point joined to its first),
+// it is cut open at its longest edge, the valve: the polyline starts after
+// that edge and ends before it, so that the reconstruction closes it by
+// the valve chord (recon/stack/long_axis_sections.h).
+std::vector<Vector3d> open_at_longest_gap(const std::vector<Vector3d>& loop) {
+  if (loop.size() < 3) return loop;
+  std::size_t longest = loop.size() - 1;  // the edge from the last point to the first
+  double best = (loop.front() - loop.back()).norm();
+  for (std::size_t i = 0; i + 1 < loop.size(); ++i) {
+    const double d = (loop[i + 1] - loop[i]).norm();
+    if (d > best) best = d, longest = i;
+  }
+  std::vector<Vector3d> out;
+  for (std::size_t k = 1; k <= loop.size(); ++k) out.push_back(loop[(longest + k) % loop.size()]);
+  return out;
+}
+
 }  // namespace
 
 ContourSet read_bivme_folder(const fs::path& folder, const BivmeReadParams& params) {
@@ -344,7 +362,26 @@ ContourSet parse_bivme(const std::string& slice_info_text, const std::string& sl
           if (pts.size() >= 3) slice.contours.push_back({structure, to_pixels(pts, type)});
         }
       } else {
+        // The long-axis RV endocardium, drawn whole or as free wall and
+        // septum, as one open RV polyline (see open_at_longest_gap).
+        std::vector<Vector3d> rv;
+        if (types.count("LAX_RV_ENDOCARDIAL")) {
+          rv = drop_duplicates(types.at("LAX_RV_ENDOCARDIAL"), params.duplicate_tolerance_mm);
+        } else if (types.count("LAX_RV_FREEWALL") || types.count("LAX_RV_SEPTUM")) {
+          auto fw = types.count("LAX_RV_FREEWALL") ? drop_duplicates(types.at("LAX_RV_FREEWALL"),
+                                                                     params.duplicate_tolerance_mm)
+                                                   : std::vector<Vector3d>{};
+          auto sp = types.count("LAX_RV_SEPTUM")
+                        ? drop_duplicates(types.at("LAX_RV_SEPTUM"), params.duplicate_tolerance_mm)
+                        : std::vector<Vector3d>{};
+          int pieces = 0;
+          rv = drop_duplicates(join_rv_pieces(fw, sp, params.freewall_jump_mm, pieces),
+                               params.duplicate_tolerance_mm);
+        }
+        rv = open_at_longest_gap(rv);
+        if (rv.size() >= 3) slice.contours.push_back({"RV", to_pixels(rv, "LAX RV"), false});
         for (const auto& [type, pts0] : types) {
+          if (type.rfind("LAX_RV_", 0) == 0 && type != "LAX_RV_EPICARDIAL") continue;
           if (type.rfind("LAX_", 0) != 0 && type.rfind("SAX_", 0) != 0) continue;
           auto pts = drop_duplicates(pts0, params.duplicate_tolerance_mm);
           // biv-me draws long-axis contours as polylines (the valve side open).

@@ -206,6 +206,36 @@ TEST(RealData, EveryFrameOfBothBivmeCasesLoads) {
   EXPECT_NEAR(ds.volume_ml, 250.0, 5.0);
 }
 
+TEST(RealData, LongAxisRvContoursAreOneOpenPolylineOpenAtTheValve) {
+  // Dense: LAX_RV_ENDOCARDIAL on slices 1 and 2; sparse: LAX_RV_FREEWALL and
+  // LAX_RV_SEPTUM on slices 7, 8 and 11, joined. Each becomes one open RV
+  // polyline whose closing edge (last point to first) is its longest: on
+  // dense slice 1 the 35.4 mm gap across the tricuspid valve, whose two
+  // valve points lie 44.7 mm apart.
+  for (const auto& [name, slices] : std::vector<std::pair<std::string, std::vector<std::string>>>{
+           {"bivme-patient1-dense", {"slice-1", "slice-2"}},
+           {"bivme-patient1-sparse", {"slice-7", "slice-8", "slice-11"}}}) {
+    const auto set = read_contours(std::string(RVBENCH_SHARED_DATA) + "/" + name);
+    std::vector<std::string> found;
+    for (const auto& s : set.frame(0).slices) {
+      if (s.view != "LAX") continue;
+      for (const auto& c : s.contours) {
+        EXPECT_NE(c.structure.rfind("LAX_RV_FREEWALL", 0), 0u) << name << " " << s.id;
+        if (c.structure != "RV") continue;
+        found.push_back(s.id);
+        EXPECT_FALSE(c.closed);
+        std::vector<Eigen::Vector3d> p;
+        for (const auto& ij : c.points_px) p.push_back(pixel_to_patient(s.geometry, ij));
+        const double chord = (p.back() - p.front()).norm();
+        for (std::size_t i = 0; i + 1 < p.size(); ++i)
+          EXPECT_LE((p[i + 1] - p[i]).norm(), chord) << name << " " << s.id << " edge " << i;
+        if (name == "bivme-patient1-dense" && s.id == "slice-1") EXPECT_NEAR(chord, 35.4, 0.1);
+      }
+    }
+    EXPECT_EQ(found, slices) << name;
+  }
+}
+
 TEST(BivmeWriter, APhantomSeriesReadsBackPointForPoint) {
   // An oblique crescent's contours (RV, LV, LV_EPI) written as a biv-me
   // folder and read again: the same frames, slices and structures, every
