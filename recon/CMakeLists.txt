@@ -15,6 +15,7 @@ add_library(rvbench_recon
   src/geometry/polygon.cpp
   src/stack/stack.cpp
   src/stack/breath_hold.cpp
+  src/stack/long_axis_sections.cpp
   src/geometry/iso_contour.cpp
   src/points/medial_axis.cpp
   src/points/correspondence.cpp

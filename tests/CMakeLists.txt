@@ -39,6 +39,7 @@ if(RVBENCH_BUILD_TESTS)
     recon/geometry/test_polygon.cpp
     recon/stack/test_stack.cpp
     recon/stack/test_breath_hold.cpp
+    recon/stack/test_long_axis_sections.cpp
     recon/points/test_correspondence.cpp
     recon/points/test_cut_planes.cpp
     recon/points/test_medial_axis.cpp

@@ -134,6 +134,40 @@ static void BM_Peers(benchmark::State& state) {
 }
 BENCHMARK(BM_Peers)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// Short-axis contours alone (0) against short- and long-axis together (1)
+// on the benchmark crescent with three long-axis planes at 0, 60 and 120
+// degrees: the same input, stack.long_axis off and on; stages as counters.
+static void BM_LongAxis(benchmark::State& state) {
+  static const recon::ContourSet set = [] {
+    phantoms::PhantomSpec spec;
+    spec.family = "crescent-rv";
+    spec.motion.frames = 1;
+    spec.long_axis.angles_deg = {0, 60, 120};
+    return phantoms::generate_series(spec, {"bench", 'F', 30, 1.6, 900, 150, 60}).contours;
+  }();
+  recon::ReconParams params;
+  params.stack.long_axis = state.range(0) == 1;
+  recon::StageTimings sum;
+  double ml = 0;
+  int n = 0;
+  for (auto _ : state) {
+    const auto r = recon::reconstruct_frame(set, 0, params);
+    ml = r.volume_ml;
+    sum.points_ms += r.timings.points_ms;
+    sum.delaunay_ms += r.timings.delaunay_ms;
+    sum.graph_ms += r.timings.graph_ms;
+    sum.maxflow_ms += r.timings.maxflow_ms;
+    ++n;
+  }
+  state.SetLabel(state.range(0) == 1 ? "sa+lax" : "sa-only");
+  state.counters["volume_ml"] = ml;
+  state.counters["points_ms"] = sum.points_ms / n;
+  state.counters["delaunay_ms"] = sum.delaunay_ms / n;
+  state.counters["graph_ms"] = sum.graph_ms / n;
+  state.counters["maxflow_ms"] = sum.maxflow_ms / n;
+}
+BENCHMARK(BM_LongAxis)->DenseRange(0, 1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 // Contours of any density (issue 37): three oblique slices whose contours
 // hold range(0) points each, from the JSON text to the surface (parse,
 // validation, stack and thinning, points, cut, smoothing, remeshing, disc

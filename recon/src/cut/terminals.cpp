@@ -44,6 +44,11 @@ class TerminalAssigner {
     for (int i : order_) positions_.push_back(ps.planes[static_cast<std::size_t>(i)].position_mm);
     on_plane_ = prepare(ps.planes, 0.0);
     between_ = prepare(ps.planes, params.between_plane_margin_mm);
+    for (const auto& sec : ps.long_axis) {
+      lax_.emplace_back();
+      for (const auto& poly : sec.regions)
+        lax_.back().emplace_back(poly, params.between_plane_margin_mm);
+    }
   }
 
   Terminals run() {
@@ -69,9 +74,10 @@ class TerminalAssigner {
         r.fixed[t] = -1;
         continue;
       }
-      constrain_by_face(t, r);
-      if (r.fixed[t] != 0 || order_.size() < 2) continue;
-      constrain_by_votes(t, r);
+      bool sa_measured = false;
+      constrain_by_face(t, r, sa_measured);
+      if (r.fixed[t] == 0 && order_.size() >= 2) constrain_by_votes(t, r, sa_measured);
+      if (!lax_.empty()) combine_long_axis(t, r, sa_measured);
     }
     if (params_.apex_axis_inside && ps_.has_apex) constrain_apex_axis(r.fixed);
     return r;
@@ -88,7 +94,7 @@ class TerminalAssigner {
   }
 
   // A face lying in a constraint plane, on the side toward another one.
-  void constrain_by_face(std::size_t t, Terminals& r) const {
+  void constrain_by_face(std::size_t t, Terminals& r, bool& measured) const {
     const auto& tet = mesh_.tets[t];
     for (int j = 0; j < 4 && r.fixed[t] == 0; ++j) {
       const int a = tet[kFace[j][0]], b = tet[kFace[j][1]], c = tet[kFace[j][2]];
@@ -114,6 +120,7 @@ class TerminalAssigner {
           if (cp.measured) r.held_by_measured[t] = measured_contour_id(pa, k);
         }
       r.fixed[t] = in ? 1 : -1;
+      measured = cp.measured;
     }
   }
 
@@ -122,7 +129,7 @@ class TerminalAssigner {
   // planes (touching both) is tested with its centroid on both. Votes
   // closer than the margin to a contour abstain; conflicting votes leave
   // the tet free for the energy to decide.
-  void constrain_by_votes(std::size_t t, Terminals& r) const {
+  void constrain_by_votes(std::size_t t, Terminals& r, bool& measured) const {
     std::array<double, 4> sv{};
     Vector3d centroid = Vector3d::Zero();
     for (int q = 0; q < 4; ++q) {
@@ -133,6 +140,7 @@ class TerminalAssigner {
                  s_hi = *std::max_element(sv.begin(), sv.end());
     int votes_in = 0, votes_out = 0;
     long long measured_in = -1;
+    bool any_measured = false;
     auto vote = [&](std::size_t q, const Vector3d& x) {
       const Vector2d w = in_plane(x);
       bool in = false;
@@ -145,8 +153,9 @@ class TerminalAssigner {
         in = in || k > 0;
       }
       (in ? votes_in : votes_out)++;
-      if (in && ps_.planes[static_cast<std::size_t>(order_[q])].measured)
-        measured_in = measured_contour_id(order_[q], inside_of);
+      const bool from_measured = ps_.planes[static_cast<std::size_t>(order_[q])].measured;
+      any_measured = any_measured || from_measured;
+      if (in && from_measured) measured_in = measured_contour_id(order_[q], inside_of);
     };
     const auto first = std::upper_bound(positions_.begin(), positions_.end(), s_lo + 1e-9);
     const auto last = std::lower_bound(positions_.begin(), positions_.end(), s_hi - 1e-9);
@@ -177,9 +186,83 @@ class TerminalAssigner {
     if (votes_in > 0 && votes_out == 0) {
       r.fixed[t] = 1;
       r.held_by_measured[t] = measured_in;
+      measured = any_measured;
     } else if (votes_out > 0 && votes_in == 0) {
       r.fixed[t] = -1;
+      measured = any_measured;
     }
+  }
+
+  // The long-axis sections' vote on tet t: +1 inside, -1 outside, 0 none
+  // (no section cuts it, or every vote abstains), 2 conflicting. A section
+  // votes when its plane cuts the tet (corners strictly on both sides) or
+  // holds one of its faces, with the centroid of the cross-section (the
+  // face), inside the section's regions (even-odd) or outside them, farther
+  // than the margin from every region's boundary; closer, it abstains.
+  int long_axis_vote(std::size_t t) const {
+    constexpr double kOnPlane = 1e-6;  // mm: points computed in the plane lie within 1e-12
+    int in = 0, out = 0;
+    for (std::size_t k = 0; k < lax_.size(); ++k) {
+      const LongAxisSection& sec = ps_.long_axis[k];
+      std::array<double, 4> d{};
+      int below = 0, above = 0, on = 0;
+      for (int q = 0; q < 4; ++q) {
+        d[static_cast<std::size_t>(q)] = sec.signed_distance(corner(t, q));
+        const double dq = d[static_cast<std::size_t>(q)];
+        (dq < -kOnPlane ? below : dq > kOnPlane ? above : on)++;
+      }
+      if (on == 4 || (on < 3 && (below == 0 || above == 0))) continue;
+      Vector3d sum = Vector3d::Zero();
+      int n = 0;
+      for (int a = 0; a < 4; ++a) {
+        const double da = d[static_cast<std::size_t>(a)];
+        if (std::abs(da) <= kOnPlane) {
+          sum += corner(t, a);
+          ++n;
+          continue;
+        }
+        if (on == 3) continue;
+        for (int c = a + 1; c < 4; ++c) {
+          const double dc = d[static_cast<std::size_t>(c)];
+          if (std::abs(dc) <= kOnPlane || (da < 0) == (dc < 0)) continue;
+          sum += corner(t, a) + (da / (da - dc)) * (corner(t, c) - corner(t, a));
+          ++n;
+        }
+      }
+      const Vector2d w = sec.in_plane(sum / n);
+      int parity = 0;
+      bool abstain = false;
+      for (const auto& region : lax_[k]) {
+        const int c = region.classify(w);
+        if (c == 0) abstain = true;
+        if (c > 0) parity ^= 1;
+      }
+      if (abstain) continue;
+      (parity ? in : out)++;
+    }
+    if (in > 0 && out > 0) return 2;
+    return in > 0 ? 1 : out > 0 ? -1 : 0;
+  }
+
+  // The rule where short-axis and long-axis constraints meet on a tet:
+  // long-axis votes fix a tet the short-axis planes leave free; they
+  // override a short-axis constraint that comes only from synthetic planes
+  // (interpolated layers, the base cap), since those are guesses where the
+  // long-axis contour is drawn; a conflict with a measured short-axis plane
+  // (misregistration, contouring noise) or between long-axis sections
+  // leaves the tet free, for the energy to decide.
+  void combine_long_axis(std::size_t t, Terminals& r, bool sa_measured) const {
+    const int lax = long_axis_vote(t);
+    if (lax == 0) return;
+    std::int8_t& f = r.fixed[t];
+    if (lax == 2) {
+      if (!sa_measured) f = 0;
+    } else if (f == 0) {
+      f = static_cast<std::int8_t>(lax);
+    } else if (f != lax) {
+      f = sa_measured ? 0 : static_cast<std::int8_t>(lax);
+    }
+    if (f != 1) r.held_by_measured[t] = -1;
   }
 
   // Every free tet the apex axis passes through becomes source (plane
@@ -237,6 +320,7 @@ class TerminalAssigner {
   std::vector<int> order_;         // plane indices by position
   std::vector<double> positions_;  // their positions, ascending
   std::vector<std::vector<PolygonClassifier>> on_plane_, between_;
+  std::vector<std::vector<PolygonClassifier>> lax_;  // per long-axis section, its regions
 };
 
 }  // namespace

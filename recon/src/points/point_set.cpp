@@ -93,6 +93,7 @@ class PointSetBuilder {
       add_base_cap();
       add_branch_ends_and_apex();
     }
+    add_long_axis();
     check_finite();
     return std::move(out_);
   }
@@ -111,6 +112,49 @@ class PointSetBuilder {
   }
   void add_contour_points(const Polygon2& p, double s, PointKind kind, int plane) {
     for (const auto& q : p) add_point(q, s, kind, plane);
+  }
+
+  // How far the long-axis contours reach beyond layer k in direction dir
+  // (PointSetParams::long_axis_ends): per section, the farthest point of its
+  // regions beyond the layer (negative: it ends before), and that point in
+  // the stack's (u, v) frame.
+  struct Reach {
+    double mm;
+    Vector2d at;
+  };
+  std::vector<Reach> long_axis_reach(std::size_t k, int dir) const {
+    std::vector<Reach> out;
+    if (!params_.long_axis_ends) return out;
+    const double s0 = layers_[k].position_mm;
+    for (const auto& sec : stack_.long_axis) {
+      Reach best{-1e300, Vector2d::Zero()};
+      for (const auto& region : sec.regions)
+        for (const auto& w : region) {
+          const Vector3d d = sec.origin + sec.u * w.x() + sec.v * w.y() - stack_.origin;
+          const double reach = dir * (stack_.normal.dot(d) - s0);
+          if (reach > best.mm) best = {reach, Vector2d(d.dot(stack_.u), d.dot(stack_.v))};
+        }
+      out.push_back(best);
+    }
+    return out;
+  }
+
+  // The long-axis sections' points, after every short-axis one (of two
+  // points that the cut domain merges, the earlier is kept).
+  void add_long_axis() {
+    out_.long_axis = stack_.long_axis;
+    for (const auto& sec : out_.long_axis) {
+      for (const auto& p : sec.drawn_points) {
+        out_.points.push_back(p);
+        out_.kinds.push_back(PointKind::Measured);
+        out_.plane_of_point.push_back(kLongAxisPointPlane);
+      }
+      for (const auto& p : sec.chord_points) {
+        out_.points.push_back(p);
+        out_.kinds.push_back(PointKind::Extrapolated);
+        out_.plane_of_point.push_back(kLongAxisPointPlane);
+      }
+    }
   }
 
   // ---- base end and measured layers -----------------------------------------
@@ -534,7 +578,24 @@ class PointSetBuilder {
   void add_base_cap() {
     const std::size_t base_k = base_layer();
     const int dir = base_dir();
-    const double ext = params_.base_extension_fraction * out_.slice_spacing_mm;
+    double ext = params_.base_extension_fraction * out_.slice_spacing_mm;
+    // Long-axis contours that reach beyond the basal slice say where the
+    // base is: the cap stands at the mean of their reaches (a flat cap
+    // through a tilted valve plane keeps its volume), each section counting
+    // that comes within a slice spacing of the basal slice.
+    double sum = 0;
+    int n = 0;
+    bool beyond = false;
+    for (const Reach& r : long_axis_reach(base_k, dir)) {
+      if (r.mm < -out_.slice_spacing_mm) continue;
+      sum += std::max(r.mm, 0.0);
+      ++n;
+      beyond = beyond || r.mm > params_.long_axis_end_margin_mm;
+    }
+    if (beyond) {
+      ext = sum / n;
+      out_.base_from_long_axis = true;
+    }
     const double cap_h = params_.cap_grid_mm > 0 ? params_.cap_grid_mm : spacing_;
     const double s_cap = layers_[base_k].position_mm + dir * ext;
     const int cap_plane =
@@ -654,10 +715,24 @@ class PointSetBuilder {
                 const MedialPoint& pole) {
     const Polygon2& contour = layers_[k].contours[i];
     const double s0 = layers_[k].position_mm;
-    const double d = apex_height(k, i, dir);
+    double d = apex_height(k, i, dir);
     const double w = std::clamp((medial_elongation(axis) - 2.0) / 2.0, 0.0, 1.0);
-    const Vector2d tip =
+    Vector2d tip =
         pole.point + w * (medial_tip_centre(axis, params_.apex_tip_fraction) - pole.point);
+    // Long-axis contours reaching beyond the apical slice over this contour
+    // (their farthest point within a slice spacing of it, in-plane) give the
+    // apex: its height is the farthest reach, its tip that point.
+    for (const Reach& r : long_axis_reach(k, dir)) {
+      if (r.mm <= params_.long_axis_end_margin_mm) continue;
+      if (!point_in_polygon(r.at, contour) &&
+          distance_to_boundary(r.at, contour) > out_.slice_spacing_mm)
+        continue;
+      if (!out_.apex_from_long_axis || r.mm > d) {
+        d = r.mm;
+        tip = r.at;
+      }
+      out_.apex_from_long_axis = true;
+    }
     out_.has_apex = true;
     out_.apex = stack_.to_patient(tip, s0 + dir * d);
     for (const auto& m : axis) out_.apex_medial_axis.push_back(stack_.to_patient(m.point, s0));
@@ -747,6 +822,8 @@ void validate(const PointSetParams& p) {
     throw InvalidInputError("proximity_match_fraction must be >= 0");
   if (!(p.normal_weight >= 0) || !std::isfinite(p.normal_weight))
     throw InvalidInputError("normal_weight must be finite and >= 0");
+  if (!(p.long_axis_end_margin_mm >= 0) || !std::isfinite(p.long_axis_end_margin_mm))
+    throw InvalidInputError("long_axis_end_margin_mm must be finite and >= 0");
   if (!(p.sweep_slope >= 0) || !std::isfinite(p.sweep_slope))
     throw InvalidInputError("sweep_slope must be finite and >= 0 (0: no sweep)");
   validate(p.cut_planes);

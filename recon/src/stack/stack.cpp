@@ -113,6 +113,7 @@ ContourStack build_stack(const Frame& frame, const StructureGroup& group, const 
       throw InvalidInputError("'" + source + "': frame " + std::to_string(frame.index) +
                               ": slices '" + stack.layers[k - 1].slice_id + "' and '" +
                               stack.layers[k].slice_id + "' lie in the same plane");
+  stack.long_axis = build_long_axis_sections(frame, group, stack, source, params, stack.warnings);
   return stack;
 }
 
@@ -145,6 +146,10 @@ void validate(const StackParams& p) {
     throw InvalidInputError("min_point_spacing_mm must be finite and >= 0");
   if (!(p.parallel_tolerance_deg >= 0 && p.parallel_tolerance_deg < 90))
     throw InvalidInputError("parallel_tolerance_deg must lie in [0, 90)");
+  if (!(p.long_axis_min_angle_deg >= 0 && p.long_axis_min_angle_deg < 90))
+    throw InvalidInputError("long_axis_min_angle_deg must lie in [0, 90)");
+  if (!(p.long_axis_max_gap_mm >= 0) || !std::isfinite(p.long_axis_max_gap_mm))
+    throw InvalidInputError("long_axis_max_gap_mm must be finite and >= 0");
 }
 
 }  // namespace rvbench::recon

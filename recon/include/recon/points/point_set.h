@@ -13,6 +13,9 @@
 
 namespace rvbench::recon {
 
+/// DensePointSet::plane_of_point of a long-axis section's points.
+inline constexpr int kLongAxisPointPlane = -3;
+
 enum class PointKind : int { Measured = 0, Interpolated = 1, Extrapolated = 2 };
 
 /// Which end of the stack is the base.
@@ -86,6 +89,15 @@ struct PointSetParams {
   /// short-axis RV contours disagree by 5-12 mm RMS, more than any shift
   /// explains (see recon/docs/long-axis.md).
   bool breath_hold_correction = false;
+  /// Where long-axis contours (ContourStack::long_axis) reach beyond an end
+  /// slice by more than long_axis_end_margin_mm, they set that end's
+  /// extrapolation: the base cap stands at the mean of the sections' reaches
+  /// beyond the basal slice (instead of base_extension_fraction), and the
+  /// apical dome rises to the farthest long-axis point beyond the apical
+  /// slice, its tip there (instead of the area extrapolation). false: the cap
+  /// and the dome as without long-axis contours.
+  bool long_axis_ends = true;
+  double long_axis_end_margin_mm = 0.5;
   /// Planar cuts (recon/points/cut_planes.h): one-to-one pairs of which either
   /// contour has a chord on a detected plane are interpolated as the wall
   /// clipped by that plane's line at each level (before the sweep and the
@@ -116,16 +128,24 @@ struct DensePointSet {
   Eigen::Vector3d origin{0, 0, 0}, u{1, 0, 0}, v{0, 1, 0}, normal{0, 0, 1};
   std::vector<Eigen::Vector3d> points;  ///< #P patient-space points (mm).
   std::vector<PointKind> kinds;         ///< #P
-  std::vector<int> plane_of_point;      ///< #P: index into planes, -1 for cap points.
+  /// #P: index into planes, -1 for cap points, kLongAxisPointPlane for
+  /// the points of the long-axis sections.
+  std::vector<int> plane_of_point;
   std::vector<ConstraintPlane>
       planes;  ///< Measured layers first, then interpolated ones (not sorted).
   std::vector<CutPlane>
       cut_planes;  ///< Planar cuts detected in the measured contours (recon/points/cut_planes.h).
   std::vector<GapMatch> gaps;
+  /// The stack's long-axis sections (ContourStack::long_axis): oblique
+  /// constraint planes of the cut. Their drawn points are measured data
+  /// points, their chord points extrapolated ones, after all others.
+  std::vector<LongAxisSection> long_axis;
   double slice_spacing_mm = 0;
   bool base_is_first = true;
   bool has_apex = false;
-  Eigen::Vector3d apex{0, 0, 0};  ///< Extrapolated apex (patient space).
+  bool base_from_long_axis = false;  ///< the base cap's height came from long-axis contours
+  bool apex_from_long_axis = false;  ///< the apex's height and tip came from long-axis contours
+  Eigen::Vector3d apex{0, 0, 0};     ///< Extrapolated apex (patient space).
   std::vector<Eigen::Vector3d>
       apex_medial_axis;  ///< Medial axis of the apical contour (patient space).
   /// The apical contour's medial pole on its plane (patient space): the
@@ -143,7 +163,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PointSetParams, layer_spacing_mm
                                                 apex_max_fraction, apex_tip_fraction, cap_grid_mm,
                                                 proximity_match_fraction, correspondence,
                                                 normal_weight, sweep_slope, breath_hold_correction,
-                                                cut_planes)
+                                                long_axis_ends, long_axis_end_margin_mm, cut_planes)
 /// Throws InvalidInputError (naming the parameter) for a value outside its
 /// range, the cut planes' included (validate(CutPlaneParams)).
 void validate(const PointSetParams& params);

@@ -7,6 +7,7 @@
 
 #include "recon/contours/contours.h"
 #include "recon/geometry/polygon.h"
+#include "recon/stack/long_axis_sections.h"
 
 namespace rvbench::recon {
 
@@ -42,6 +43,21 @@ struct StackParams {
   /// it encloses (even-odd rule), traced on a 0.25 mm signed-distance grid,
   /// keeping the largest loop. false: it is an error.
   bool repair_self_intersections = true;
+  /// Long-axis contours of the group's structures join the reconstruction
+  /// as oblique constraint sections (recon/stack/long_axis_sections.h,
+  /// recon/docs/long-axis.md). Off by default: on the phantoms it lowers
+  /// the mean and 95th-percentile distance at every spacing but shrinks the
+  /// volume by 0.4-2.7 points more, and on the real sparse case it moves
+  /// the base 11 mm out (153 to 191 mL) with nothing here to check it
+  /// against (recon/docs/long-axis.md).
+  bool long_axis = false;
+  /// Long-axis slices within this angle of the short-axis planes are not
+  /// used (a warning names them) (deg).
+  double long_axis_min_angle_deg = 20.0;
+  /// Long-axis slices whose contours come no nearer than this to the
+  /// bounding box of the short-axis contours are not used (a warning names
+  /// them): they do not meet the stack (mm).
+  double long_axis_max_gap_mm = 10.0;
 };
 
 /// The groups as a JSON array of {"name", "structures"}.
@@ -52,10 +68,13 @@ void read_json(const nlohmann::json& j, GroupingParams& params, const std::strin
 
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(StackParams, parallel_tolerance_deg,
                                                 duplicate_tolerance_mm, min_point_spacing_mm,
-                                                resample_spacing_mm, repair_self_intersections)
+                                                resample_spacing_mm, repair_self_intersections,
+                                                long_axis, long_axis_min_angle_deg,
+                                                long_axis_max_gap_mm)
 /// Throws InvalidInputError for resample_spacing_mm not finite and > 0,
 /// duplicate_tolerance_mm or min_point_spacing_mm not finite and >= 0, or parallel_tolerance_deg
-/// outside [0, 90).
+/// outside [0, 90), long_axis_min_angle_deg outside [0, 90) or
+/// long_axis_max_gap_mm not finite and >= 0.
 void validate(const StackParams& params);
 
 /// One layer of the stack: contours on one plane, in the stack's 2D frame.
@@ -80,6 +99,8 @@ struct ContourStack {
   Eigen::Vector3d u{1, 0, 0}, v{0, 1, 0}, normal{0, 0, 1};
   std::vector<StackLayer> layers;  ///< Sorted by position, at least one contour each.
   double slice_thickness_mm = 0;
+  /// The group's long-axis contours (empty with StackParams::long_axis false).
+  std::vector<LongAxisSection> long_axis;
   /// What was repaired on the way (a self-intersecting contour replaced by
   /// its outline), each naming source, frame, slice and contour.
   std::vector<std::string> warnings;
@@ -95,7 +116,9 @@ struct ContourStack {
 /// (StackParams::min_point_spacing_mm), re-orientation CCW (signed area) and
 /// arc-length resampling. Several contours of one
 /// structure on one slice are kept as separate regions when they do not
-/// overlap. Returns a stack with no layers when the group has no contours.
+/// overlap. The group's long-axis contours become `long_axis`
+/// (build_long_axis_sections; its warnings join `warnings`).
+/// Returns a stack with no layers when the group has no short-axis contours.
 /// Throws InvalidInputError for a bad parameter (validate), and naming
 /// `source`, the frame, slice and contour for:
 /// a self-intersecting contour (unless repaired, see StackParams), fewer than 3 points at least
