@@ -388,7 +388,15 @@ ContourSet parse_bivme(const std::string& slice_info_text, const std::string& sl
           if (pts.size() >= 3) slice.contours.push_back({type, to_pixels(pts, type), false});
         }
       }
-      if (!slice.contours.empty()) frame.slices.push_back(std::move(slice));
+      // Valve and apex points, kept on their slice.
+      for (const auto& [type, pts] : types) {
+        const bool landmark = type == "APEX_POINT" ||
+                              (type.size() > 6 && type.compare(type.size() - 6, 6, "_VALVE") == 0);
+        if (!landmark) continue;
+        for (const auto& px : to_pixels(pts, type)) slice.landmarks.push_back({type, px});
+      }
+      if (!slice.contours.empty() || !slice.landmarks.empty())
+        frame.slices.push_back(std::move(slice));
     }
     set.frames.push_back(std::move(frame));
   }

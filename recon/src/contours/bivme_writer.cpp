@@ -20,7 +20,10 @@ std::string g17(double v) {
 }
 
 std::string guide_point_type(const Slice& slice, const std::string& structure) {
-  if (slice.view == "LAX") return structure.rfind("LAX_", 0) == 0 ? structure : "LAX_" + structure;
+  if (slice.view == "LAX") {
+    if (structure == "RV") return "LAX_RV_ENDOCARDIAL";  // read back as RV
+    return structure.rfind("LAX_", 0) == 0 ? structure : "LAX_" + structure;
+  }
   if (structure == "RV") return "SAX_RV_FREEWALL";
   if (structure == "LV") return "SAX_LV_ENDOCARDIAL";
   if (structure == "LV_EPI") return "SAX_LV_EPICARDIAL";
@@ -62,6 +65,12 @@ void write_bivme_folder(const fs::path& folder, const ContourSet& contours) {
           gp << g17(p.x()) << "\t" << g17(p.y()) << "\t" << g17(p.z()) << "\t" << type << "\t"
              << number.at(s.id) << "\t1.0\t" << f.index << "\n";
         }
+      }
+    for (const auto& s : f.slices)
+      for (const auto& l : s.landmarks) {
+        const Eigen::Vector3d p = pixel_to_patient(s.geometry, l.point_px);
+        gp << g17(p.x()) << "\t" << g17(p.y()) << "\t" << g17(p.z()) << "\t" << l.name << "\t"
+           << number.at(s.id) << "\t1.0\t" << f.index << "\n";
       }
     char name[32];
     std::snprintf(name, sizeof name, "GPFile_%03d.txt", f.index);

@@ -108,9 +108,10 @@ ContourSet parse_contours_json(const std::string& text, const std::string& sourc
       Slice slice;
       slice.id = string_field(c, js, "id");
       c.at = "frame " + std::to_string(frame.index) + ", slice '" + slice.id + "'";
-      known_keys(c, js,
-                 {"id", "view", "image_position_patient", "image_orientation_patient",
-                  "pixel_spacing", "slice_thickness_mm", "slice_location_mm", "contours"});
+      known_keys(
+          c, js,
+          {"id", "view", "image_position_patient", "image_orientation_patient", "pixel_spacing",
+           "slice_thickness_mm", "slice_location_mm", "contours", "landmarks"});
       if (js.contains("view")) slice.view = string_field(c, js, "view");
       auto& g = slice.geometry;
       g.image_position_patient = vector_field<3>(c, js, "image_position_patient");
@@ -145,6 +146,20 @@ ContourSet parse_contours_json(const std::string& text, const std::string& sourc
               number(cc, pts[p][1], "points_px[" + std::to_string(p) + "][1]"));
         }
         slice.contours.push_back(std::move(contour));
+      }
+      if (js.contains("landmarks")) {
+        const json& marks = js["landmarks"];
+        if (!marks.is_array()) fail(c, "field 'landmarks' must be an array");
+        for (std::size_t li = 0; li < marks.size(); ++li) {
+          Context lc{source, c.at + ", landmark " + std::to_string(li)};
+          known_keys(lc, marks[li], {"name", "point_px"});
+          Landmark l;
+          l.name = string_field(lc, marks[li], "name");
+          const json& p = field(lc, marks[li], "point_px");
+          if (!p.is_array() || p.size() != 2) fail(lc, "field 'point_px' must be an [i, j] pair");
+          l.point_px = {number(lc, p[0], "point_px[0]"), number(lc, p[1], "point_px[1]")};
+          slice.landmarks.push_back(std::move(l));
+        }
       }
       frame.slices.push_back(std::move(slice));
     }
@@ -192,6 +207,12 @@ std::string contours_to_json(const ContourSet& set) {
         jc["points_px"] = std::move(pts);
         if (!contour.closed) jc["closed"] = false;
         js["contours"].push_back(std::move(jc));
+      }
+      if (!s.landmarks.empty()) {
+        js["landmarks"] = json::array();
+        for (const auto& l : s.landmarks)
+          js["landmarks"].push_back(
+              {{"name", l.name}, {"point_px", {l.point_px[0], l.point_px[1]}}});
       }
       jf["slices"].push_back(std::move(js));
     }

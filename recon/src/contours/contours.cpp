@@ -96,6 +96,16 @@ void validate(const ContourSet& set) {
             throw InvalidInputError(cat + ": point " + std::to_string(p) +
                                     " lies more than 1e6 pixels from the image origin");
       }
+      for (std::size_t k = 0; k < s.landmarks.size(); ++k) {
+        const auto& l = s.landmarks[k];
+        const std::string lat = at + ", landmark " + std::to_string(k) + " (" + l.name + ")";
+        if (l.name.empty())
+          throw InvalidInputError(at + ", landmark " + std::to_string(k) + ": empty name");
+        if (!l.point_px.allFinite()) throw InvalidInputError(lat + ": the point is not finite");
+        if (l.point_px.cwiseAbs().maxCoeff() > kMaxPixelCoordinate)
+          throw InvalidInputError(lat +
+                                  ": the point lies more than 1e6 pixels from the image origin");
+      }
     }
   }
 }

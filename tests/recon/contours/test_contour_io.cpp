@@ -8,6 +8,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <set>
 #include <thread>
 #include <unordered_map>
 
@@ -234,6 +235,65 @@ TEST(RealData, LongAxisRvContoursAreOneOpenPolylineOpenAtTheValve) {
     }
     EXPECT_EQ(found, slices) << name;
   }
+}
+
+TEST(RealData, ValveAndApexPointsAreKeptOnTheirSlices) {
+  // biv-me's valve and apex points (one row per point) become landmarks of
+  // the slice they were drawn on, in the slice's plane.
+  for (const auto& [name, expected] :
+       std::vector<std::pair<std::string, std::multiset<std::string>>>{
+           {"bivme-patient1-dense",
+            {"APEX_POINT", "AORTA_VALVE", "AORTA_VALVE", "MITRAL_VALVE", "MITRAL_VALVE",
+             "MITRAL_VALVE", "MITRAL_VALVE", "MITRAL_VALVE", "MITRAL_VALVE", "TRICUSPID_VALVE",
+             "TRICUSPID_VALVE"}},
+           {"bivme-patient1-sparse",
+            {"APEX_POINT", "AORTA_VALVE", "AORTA_VALVE", "MITRAL_VALVE", "MITRAL_VALVE",
+             "MITRAL_VALVE", "MITRAL_VALVE", "MITRAL_VALVE", "MITRAL_VALVE", "PULMONARY_VALVE",
+             "PULMONARY_VALVE", "TRICUSPID_VALVE", "TRICUSPID_VALVE"}}}) {
+    const auto set = read_contours(std::string(RVBENCH_SHARED_DATA) + "/" + name);
+    std::multiset<std::string> found;
+    for (const auto& s : set.frame(0).slices)
+      for (const auto& l : s.landmarks) found.insert(l.name);
+    EXPECT_EQ(found, expected) << name;
+  }
+  // The dense case's two tricuspid points, 44.7 mm apart, on slice 1.
+  const auto dense = read_contours(std::string(RVBENCH_SHARED_DATA) + "/bivme-patient1-dense");
+  std::vector<Eigen::Vector3d> tv;
+  for (const auto& s : dense.frame(0).slices)
+    for (const auto& l : s.landmarks)
+      if (l.name == "TRICUSPID_VALVE") {
+        EXPECT_EQ(s.id, "slice-1");
+        tv.push_back(pixel_to_patient(s.geometry, l.point_px));
+      }
+  ASSERT_EQ(tv.size(), 2u);
+  EXPECT_NEAR((tv[0] - tv[1]).norm(), 44.7, 0.05);
+}
+
+TEST(ContourJson, LandmarksRoundTripAndBadOnesAreNamed) {
+  ContourSet set;
+  set.source = "mem";
+  Frame f;
+  Slice s;
+  s.id = "lax-1";
+  s.view = "LAX";
+  s.landmarks.push_back({"TRICUSPID_VALVE", {12.25, 40.5}});
+  f.slices.push_back(s);
+  set.frames.push_back(f);
+  const auto back = parse_contours_json(contours_to_json(set), "mem.json");
+  ASSERT_EQ(back.frames.at(0).slices.at(0).landmarks.size(), 1u);
+  EXPECT_EQ(back.frames[0].slices[0].landmarks[0].name, "TRICUSPID_VALVE");
+  EXPECT_EQ(back.frames[0].slices[0].landmarks[0].point_px, Eigen::Vector2d(12.25, 40.5));
+  auto text = nlohmann::json::parse(contours_to_json(set));
+  text["frames"][0]["slices"][0]["landmarks"][0]["point_px"] = {1.0};
+  try {
+    parse_contours_json(text.dump(), "bad.json");
+    FAIL() << "no error";
+  } catch (const InvalidInputError& e) {
+    EXPECT_NE(std::string(e.what()).find("frame 0, slice 'lax-1', landmark 0"), std::string::npos)
+        << e.what();
+  }
+  set.frames[0].slices[0].landmarks[0].point_px.x() = std::nan("");
+  EXPECT_THROW(validate(set), InvalidInputError);
 }
 
 TEST(BivmeWriter, APhantomSeriesReadsBackPointForPoint) {

@@ -42,6 +42,14 @@ struct Contour {
   bool closed = true;
 };
 
+/// A point marked on a slice: a valve annulus point (biv-me's
+/// TRICUSPID_VALVE, PULMONARY_VALVE, MITRAL_VALVE, AORTA_VALVE) or the apex
+/// (APEX_POINT).
+struct Landmark {
+  std::string name;
+  Eigen::Vector2d point_px{0, 0};  ///< (i, j) = (column, row) pixel coordinates.
+};
+
 /// One image slice of one frame.
 struct Slice {
   std::string id;  ///< Unique within a frame; the same id across frames names the same position.
@@ -49,6 +57,7 @@ struct Slice {
       "SAX";  ///< "SAX" (short axis) or "LAX" (long axis; kept apart from the stack).
   SliceGeometry geometry;
   std::vector<Contour> contours;
+  std::vector<Landmark> landmarks;
 };
 
 /// One time frame of the cardiac cycle.
