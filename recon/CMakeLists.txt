@@ -20,6 +20,7 @@ add_library(rvbench_recon
   src/points/medial_axis.cpp
   src/points/correspondence.cpp
   src/points/point_set.cpp
+  src/points/long_axis_extension.cpp
   src/points/sweep_interpolation.cpp
   src/points/cut_planes.cpp
   src/cut/delaunay_tetgen.cpp

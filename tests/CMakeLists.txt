@@ -42,6 +42,7 @@ if(RVBENCH_BUILD_TESTS)
     recon/stack/test_long_axis_sections.cpp
     recon/points/test_correspondence.cpp
     recon/points/test_cut_planes.cpp
+    recon/points/test_long_axis_extension.cpp
     recon/points/test_medial_axis.cpp
     recon/points/test_point_set.cpp
     recon/points/test_sweep_interpolation.cpp

@@ -126,28 +126,63 @@ GroupSurface reconstruct_group(const ContourStack& stack, const PointSetParams& 
   g.layers = static_cast<int>(stack.layers.size());
 
   // 4-5. Matching, interpolation and apical extrapolation: the dense point set.
-  auto t = Clock::now();
+  // 6. Delaunay, terminals, capacities, max-flow, the labels made a clean
+  // ball, the surface between inside and outside.
   DensePointSet points;
-  try {
-    points = build_point_set(stack, point_params);
-  } catch (const InvalidInputError& e) {
-    throw InvalidInputError(at + ": " + e.what());
+  GraphCutResult cut;
+  auto points_and_cut = [&](const PointSetParams& pp) {
+    auto t = Clock::now();
+    try {
+      points = build_point_set(stack, pp);
+    } catch (const InvalidInputError& e) {
+      throw InvalidInputError(at + ": " + e.what());
+    }
+    r.timings.points_ms += ms_since(t);
+    try {
+      cut = graph_cut_surface(points, params.cut);
+    } catch (const AlgorithmError& e) {
+      throw AlgorithmError(at + ", group " + stack.group + ": " + e.what());
+    }
+  };
+  points_and_cut(point_params);
+  // The stack extended by long-axis contours can leave handles that the
+  // tunnel fill cannot close within its volume bound (misregistered
+  // long-axis contours): then the ends come from the conventions instead.
+  if (cut.tunnel_fill_undone && (points.base_from_long_axis || points.apex_from_long_axis)) {
+    PointSetParams conventional = point_params;
+    conventional.long_axis_ends = false;
+    points_and_cut(conventional);
+    r.warnings.push_back(at + ", group " + stack.group +
+                         ": the stack extended by the long-axis contours gave a surface with "
+                         "handles; its ends were reconstructed with the cap and dome "
+                         "conventions instead");
   }
-  r.timings.points_ms += ms_since(t);
   g.points = static_cast<int>(points.points.size());
   g.has_apex = points.has_apex;
   g.apex = points.apex;
   g.cut_planes = static_cast<int>(points.cut_planes.size());
   for (const auto& gm : points.gaps) g.plane_cut_gaps += gm.plane_cut_interpolated;
-
-  // 6. Delaunay, terminals, capacities, max-flow, the labels made a clean
-  // ball, the surface between inside and outside.
-  GraphCutResult cut;
-  try {
-    cut = graph_cut_surface(points, params.cut);
-  } catch (const AlgorithmError& e) {
-    throw AlgorithmError(at + ", group " + stack.group + ": " + e.what());
+  g.long_axis_sections = static_cast<int>(points.long_axis.size());
+  g.base_from_long_axis = points.base_from_long_axis;
+  g.apex_from_long_axis = points.apex_from_long_axis;
+  g.base_landmarks = points.base_landmarks;
+  if (points.base_landmarks_inside_mm > 0) {
+    char mm[32];
+    std::snprintf(mm, sizeof mm, "%.1f", points.base_landmarks_inside_mm);
+    r.warnings.push_back(at + ", group " + stack.group +
+                         ": every valve point lies inside the basal slice (the farthest " + mm +
+                         " mm inside): the short-axis contours reach past the valve; the valve "
+                         "points are not used to bound the base");
   }
+  for (const auto& [slice, rms] : points.long_axis_end_disagreements) {
+    char mm[32];
+    std::snprintf(mm, sizeof mm, "%.1f", rms);
+    r.warnings.push_back(at + ", slice '" + slice + "': the long-axis contours cross its plane " +
+                         mm +
+                         " mm (RMS) from its contours (more than 2 mm): the stack is not "
+                         "extended beyond it by them; the end convention (cap or dome) is used");
+  }
+
   record_cut(cut, g, r.timings);
   if (!cut.dropped_plane_positions_mm.empty())
     r.warnings.push_back(dropped_contour_warning(at, stack, cut));

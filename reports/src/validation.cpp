@@ -65,6 +65,7 @@ void write_validation_page(const std::vector<fs::path>& run_dirs, const Validati
     write_ed_es_table(studies::ed_es_rows(run.results, run.reference), doc);
     write_accuracy(run, doc);
     write_method_comparison(run, doc, /*plots=*/false);
+    write_region_errors(run, doc);
     write_stage_timings(run, doc);
   }
   write_file_atomically(params.out_file, doc.md.str());

@@ -67,8 +67,10 @@ TEST(Reconstruction, PhantomVolumesSurfacesAndValidity) {
 }
 
 namespace {
-// Issue 4: every frame of a real case reconstructs to a valid mesh, and its
-// volume agrees with disc summation on the same contours within 6 %
+// Issue 4: every frame of a real case reconstructs to a valid mesh from its
+// short-axis contours (stack.long_axis off; the long-axis contours change
+// base and apex, which disc summation does not see), and its volume agrees
+// with disc summation on the same contours within 6 %
 // (measured: dense -4.4 to +2.9 %, sparse -3.3 to +0.1 %; the two methods
 // differ at the base and apex, where the slab convention and the dome
 // extrapolation part ways).
@@ -79,16 +81,24 @@ namespace {
 struct KeptFaces {
   int kept = 0, unrefined = 0;
 };
-KeptFaces every_frame_reconstructs(const char* name) {
+// With the long-axis contours (the defaults), issue 36: every frame valid
+// and genus 0, every short-axis contour point as above.
+KeptFaces every_frame_reconstructs(const char* name, bool long_axis) {
   KeptFaces k;
   const auto set = read_contours(std::string(RVBENCH_SHARED_DATA) + "/" + name);
   EXPECT_EQ(set.frames.size(), 25u);
+  ReconParams params;
+  params.stack.long_axis = long_axis;
   for (const auto& frame : set.frames) {
-    const auto r = reconstruct_frame(set, frame.index);
+    const auto r = reconstruct_frame(set, frame.index, params);
     EXPECT_TRUE(r.validity.valid())
         << name << " frame " << frame.index << ": " << r.validity.summary();
-    EXPECT_NEAR(r.volume_ml, r.disc_volume_ml, 0.06 * r.disc_volume_ml)
-        << name << " frame " << frame.index;
+    if (long_axis) {
+      EXPECT_EQ(r.validity.genus, 0) << name << " frame " << frame.index;
+    } else {
+      EXPECT_NEAR(r.volume_ml, r.disc_volume_ml, 0.06 * r.disc_volume_ml)
+          << name << " frame " << frame.index;
+    }
     // Every measured contour point has a mesh vertex within 5 mm (2.5
     // target edges; the worst found otherwise is 3.1 mm, dense frame 10),
     // or the frame warns that its slice's contour was left out: dense
@@ -102,9 +112,11 @@ KeptFaces every_frame_reconstructs(const char* name) {
                ((static_cast<long long>(std::floor(x.z() / 5.0)) + dk) * 83492791LL);
       };
       for (const auto& v : r.mesh.vertices) grid[key(v, 0, 0, 0)].push_back(v);
-      for (const auto& ps : frame_point_sets(set, frame.index))
+      for (const auto& ps : frame_point_sets(set, frame.index, params))
         for (std::size_t i = 0; i < ps.points.size(); ++i) {
-          if (ps.kinds[i] != PointKind::Measured) continue;
+          // Short-axis contour points: a long-axis contour drawn in another
+          // breath-hold may lie 4-12 mm from them (recon/docs/long-axis.md).
+          if (ps.kinds[i] != PointKind::Measured || ps.plane_of_point[i] < 0) continue;
           const Eigen::Vector3d& x = ps.points[i];
           bool near = false;
           for (int di = -1; di <= 1 && !near; ++di)
@@ -142,12 +154,16 @@ KeptFaces every_frame_reconstructs(const char* name) {
 }  // namespace
 
 TEST(RealData, EveryDenseFrameReconstructsToAValidMesh) {
-  const KeptFaces k = every_frame_reconstructs("bivme-patient1-dense");
+  const KeptFaces k = every_frame_reconstructs("bivme-patient1-dense", false);
   EXPECT_GT(k.kept, 0);  // the dense case folds in a few frames
   EXPECT_LT(k.unrefined, k.kept / 2);
 }
 TEST(RealData, EverySparseFrameReconstructsToAValidMesh) {
-  every_frame_reconstructs("bivme-patient1-sparse");
+  every_frame_reconstructs("bivme-patient1-sparse", false);
+}
+TEST(RealData, EveryFrameReconstructsWithLongAxisToAValidGenusZeroMesh) {
+  every_frame_reconstructs("bivme-patient1-dense", true);
+  every_frame_reconstructs("bivme-patient1-sparse", true);
 }
 
 namespace {

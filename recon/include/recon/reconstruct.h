@@ -77,6 +77,11 @@ struct GroupReconstruction {
   double volume_ml = 0;           ///< After remeshing and clean-up.
   bool has_apex = false;
   Eigen::Vector3d apex{0, 0, 0};
+  /// Long-axis sections used (ContourStack::long_axis), and whether they
+  /// gave the base and the apex (PointSetParams::long_axis_ends).
+  int long_axis_sections = 0;
+  bool base_from_long_axis = false, apex_from_long_axis = false;
+  int base_landmarks = 0;  ///< valve points that bounded the base
   // Smoothing (SafeSmoothingResult): iterations applied, vertices frozen.
   int smoothing_iterations = 0;
   int smoothing_frozen_vertices = 0;
@@ -95,10 +100,10 @@ struct GroupReconstruction {
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(
     GroupReconstruction, name, layers, points, tetrahedra, repaired_tets, repair_filled_held,
     dropped_inside_ml, tunnel_tets, tunnel_fill_undone, tunnel_growth, handle_cut_tets, cut_planes,
-    plane_cut_gaps, volume_cut_ml, volume_smoothed_ml, volume_ml, smoothing_iterations,
-    smoothing_frozen_vertices, remeshed, remesh_kept_faces, remesh_refined_kept,
-    remesh_unrefined_kept_faces, low_angle_before, low_angle_after, low_angle_tips_excised,
-    low_angle_spikes_removed)
+    plane_cut_gaps, long_axis_sections, base_from_long_axis, apex_from_long_axis, base_landmarks,
+    volume_cut_ml, volume_smoothed_ml, volume_ml, smoothing_iterations, smoothing_frozen_vertices,
+    remeshed, remesh_kept_faces, remesh_refined_kept, remesh_unrefined_kept_faces, low_angle_before,
+    low_angle_after, low_angle_tips_excised, low_angle_spikes_removed)
 
 struct FrameReconstruction {
   int frame = 0;

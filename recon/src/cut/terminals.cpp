@@ -74,10 +74,9 @@ class TerminalAssigner {
         r.fixed[t] = -1;
         continue;
       }
-      bool sa_measured = false;
-      constrain_by_face(t, r, sa_measured);
-      if (r.fixed[t] == 0 && order_.size() >= 2) constrain_by_votes(t, r, sa_measured);
-      if (!lax_.empty()) combine_long_axis(t, r, sa_measured);
+      constrain_by_face(t, r);
+      if (r.fixed[t] == 0 && order_.size() >= 2) constrain_by_votes(t, r);
+      if (!lax_.empty()) combine_long_axis(t, r);
     }
     if (params_.apex_axis_inside && ps_.has_apex) constrain_apex_axis(r.fixed);
     return r;
@@ -94,7 +93,7 @@ class TerminalAssigner {
   }
 
   // A face lying in a constraint plane, on the side toward another one.
-  void constrain_by_face(std::size_t t, Terminals& r, bool& measured) const {
+  void constrain_by_face(std::size_t t, Terminals& r) const {
     const auto& tet = mesh_.tets[t];
     for (int j = 0; j < 4 && r.fixed[t] == 0; ++j) {
       const int a = tet[kFace[j][0]], b = tet[kFace[j][1]], c = tet[kFace[j][2]];
@@ -120,7 +119,6 @@ class TerminalAssigner {
           if (cp.measured) r.held_by_measured[t] = measured_contour_id(pa, k);
         }
       r.fixed[t] = in ? 1 : -1;
-      measured = cp.measured;
     }
   }
 
@@ -129,7 +127,7 @@ class TerminalAssigner {
   // planes (touching both) is tested with its centroid on both. Votes
   // closer than the margin to a contour abstain; conflicting votes leave
   // the tet free for the energy to decide.
-  void constrain_by_votes(std::size_t t, Terminals& r, bool& measured) const {
+  void constrain_by_votes(std::size_t t, Terminals& r) const {
     std::array<double, 4> sv{};
     Vector3d centroid = Vector3d::Zero();
     for (int q = 0; q < 4; ++q) {
@@ -140,7 +138,6 @@ class TerminalAssigner {
                  s_hi = *std::max_element(sv.begin(), sv.end());
     int votes_in = 0, votes_out = 0;
     long long measured_in = -1;
-    bool any_measured = false;
     auto vote = [&](std::size_t q, const Vector3d& x) {
       const Vector2d w = in_plane(x);
       bool in = false;
@@ -153,9 +150,8 @@ class TerminalAssigner {
         in = in || k > 0;
       }
       (in ? votes_in : votes_out)++;
-      const bool from_measured = ps_.planes[static_cast<std::size_t>(order_[q])].measured;
-      any_measured = any_measured || from_measured;
-      if (in && from_measured) measured_in = measured_contour_id(order_[q], inside_of);
+      if (in && ps_.planes[static_cast<std::size_t>(order_[q])].measured)
+        measured_in = measured_contour_id(order_[q], inside_of);
     };
     const auto first = std::upper_bound(positions_.begin(), positions_.end(), s_lo + 1e-9);
     const auto last = std::lower_bound(positions_.begin(), positions_.end(), s_hi - 1e-9);
@@ -186,10 +182,8 @@ class TerminalAssigner {
     if (votes_in > 0 && votes_out == 0) {
       r.fixed[t] = 1;
       r.held_by_measured[t] = measured_in;
-      measured = any_measured;
     } else if (votes_out > 0 && votes_in == 0) {
       r.fixed[t] = -1;
-      measured = any_measured;
     }
   }
 
@@ -244,25 +238,18 @@ class TerminalAssigner {
     return in > 0 ? 1 : out > 0 ? -1 : 0;
   }
 
-  // The rule where short-axis and long-axis constraints meet on a tet:
-  // long-axis votes fix a tet the short-axis planes leave free; they
-  // override a short-axis constraint that comes only from synthetic planes
-  // (interpolated layers, the base cap), since those are guesses where the
-  // long-axis contour is drawn; a conflict with a measured short-axis plane
-  // (misregistration, contouring noise) or between long-axis sections
-  // leaves the tet free, for the energy to decide.
-  void combine_long_axis(std::size_t t, Terminals& r, bool sa_measured) const {
+  // The rule where short-axis and long-axis constraints meet on a tet: a
+  // tet the short-axis rules fix (measured and interpolated layers, the
+  // ends, which the long-axis contours shaped where they reach beyond)
+  // keeps its terminal; long-axis votes fix only the tets those leave free,
+  // and conflicting long-axis votes leave them free. Misregistered slices
+  // then cost no volume: letting the long-axis votes override interpolated
+  // layers, or freeing the tets where they disagree, lost 1.6-4 points of
+  // volume on phantoms with 2 mm breath-hold shifts (recon/docs/long-axis.md).
+  void combine_long_axis(std::size_t t, Terminals& r) const {
+    if (r.fixed[t] != 0) return;
     const int lax = long_axis_vote(t);
-    if (lax == 0) return;
-    std::int8_t& f = r.fixed[t];
-    if (lax == 2) {
-      if (!sa_measured) f = 0;
-    } else if (f == 0) {
-      f = static_cast<std::int8_t>(lax);
-    } else if (f != lax) {
-      f = sa_measured ? 0 : static_cast<std::int8_t>(lax);
-    }
-    if (f != 1) r.held_by_measured[t] = -1;
+    if (lax == 1 || lax == -1) r.fixed[t] = static_cast<std::int8_t>(lax);
   }
 
   // Every free tet the apex axis passes through becomes source (plane

@@ -10,6 +10,7 @@
 #include "recon/geometry/iso_contour.h"
 #include "recon/points/correspondence.h"
 #include "recon/points/cut_planes.h"
+#include "recon/points/long_axis_extension.h"
 #include "recon/points/medial_axis.h"
 #include "recon/points/sweep_interpolation.h"
 
@@ -114,29 +115,41 @@ class PointSetBuilder {
     for (const auto& q : p) add_point(q, s, kind, plane);
   }
 
-  // How far the long-axis contours reach beyond layer k in direction dir
-  // (PointSetParams::long_axis_ends): per section, the farthest point of its
-  // regions beyond the layer (negative: it ends before), and that point in
-  // the stack's (u, v) frame.
-  struct Reach {
-    double mm;
-    Vector2d at;
-  };
-  std::vector<Reach> long_axis_reach(std::size_t k, int dir) const {
-    std::vector<Reach> out;
-    if (!params_.long_axis_ends) return out;
-    const double s0 = layers_[k].position_mm;
-    for (const auto& sec : stack_.long_axis) {
-      Reach best{-1e300, Vector2d::Zero()};
-      for (const auto& region : sec.regions)
-        for (const auto& w : region) {
-          const Vector3d d = sec.origin + sec.u * w.x() + sec.v * w.y() - stack_.origin;
-          const double reach = dir * (stack_.normal.dot(d) - s0);
-          if (reach > best.mm) best = {reach, Vector2d(d.dot(stack_.u), d.dot(stack_.v))};
-        }
-      out.push_back(best);
+  // With PointSetParams::long_axis_ends, the stack beyond layer k in
+  // direction dir from the long-axis contours (recon/points/long_axis_extension.h):
+  // each level a synthetic constraint plane with its contour points, the
+  // last one's inside covered by a grid of points like the base cap.
+  // Returns false (nothing added) where the rule does not apply.
+  bool add_long_axis_extension(std::size_t k, int dir,
+                               double max_height_mm = std::numeric_limits<double>::infinity()) {
+    if (!params_.long_axis_ends) return false;
+    LongAxisExtensionParams ep;
+    ep.max_height_mm = max_height_mm;
+    ep.step_mm = layer_spacing_;
+    ep.resample_spacing_mm = spacing_;
+    double disagreement = 0;
+    const auto levels = long_axis_extension(stack_, k, dir, ep, &disagreement);
+    if (disagreement > ep.max_end_disagreement_mm)
+      out_.long_axis_end_disagreements.push_back({layers_[k].slice_id, disagreement});
+    if (levels.empty()) return false;
+    for (const auto& level : levels) {
+      const int plane = add_plane(level.position_mm, level.contours, false);
+      for (const auto& c : level.contours)
+        add_contour_points(c, level.position_mm, PointKind::Extrapolated, plane);
     }
-    return out;
+    const ExtensionLevel& top = levels.back();
+    const double h = params_.cap_grid_mm > 0 ? params_.cap_grid_mm : spacing_;
+    const int top_plane = static_cast<int>(out_.planes.size()) - 1;
+    for (const auto& c : top.contours) {
+      Vector2d lo = c[0], hi = c[0];
+      bounds_of({c}, lo, hi);
+      for (double y = lo.y() + 0.5 * h; y < hi.y(); y += h)
+        for (double x = lo.x() + 0.5 * h; x < hi.x(); x += h)
+          if (point_in_polygon(Vector2d(x, y), c) &&
+              distance_to_boundary(Vector2d(x, y), c) > 0.3 * h)
+            add_point(Vector2d(x, y), top.position_mm, PointKind::Extrapolated, top_plane);
+    }
+    return true;
   }
 
   // The long-axis sections' points, after every short-axis one (of two
@@ -579,22 +592,31 @@ class PointSetBuilder {
     const std::size_t base_k = base_layer();
     const int dir = base_dir();
     double ext = params_.base_extension_fraction * out_.slice_spacing_mm;
-    // Long-axis contours that reach beyond the basal slice say where the
-    // base is: the cap stands at the mean of their reaches (a flat cap
-    // through a tilted valve plane keeps its volume), each section counting
-    // that comes within a slice spacing of the basal slice.
-    double sum = 0;
-    int n = 0;
-    bool beyond = false;
-    for (const Reach& r : long_axis_reach(base_k, dir)) {
-      if (r.mm < -out_.slice_spacing_mm) continue;
-      sum += std::max(r.mm, 0.0);
-      ++n;
-      beyond = beyond || r.mm > params_.long_axis_end_margin_mm;
+    // Valve points bound the base: no farther than the farthest of them
+    // beyond the basal slice; a flat cap stands at their mean.
+    double bound = std::numeric_limits<double>::infinity();
+    if (params_.long_axis_ends && !stack_.base_landmarks.empty()) {
+      double sum = 0, far = -std::numeric_limits<double>::infinity();
+      for (const auto& l : stack_.base_landmarks) {
+        const double r =
+            dir * (stack_.normal.dot(l.point - stack_.origin) - layers_[base_k].position_mm);
+        sum += std::max(r, 0.0);
+        far = std::max(far, r);
+      }
+      if (far > 0) {
+        bound = far;
+        ext = sum / static_cast<double>(stack_.base_landmarks.size());
+        out_.base_landmarks = static_cast<int>(stack_.base_landmarks.size());
+      } else {
+        // Every valve point at or inside the basal slice: the short-axis
+        // contours reach past the valve, and they are kept.
+        out_.base_landmarks_inside_mm = -far;
+      }
     }
-    if (beyond) {
-      ext = sum / n;
+    // Long-axis contours that reach beyond the basal slice give the base.
+    if (add_long_axis_extension(base_k, dir, bound)) {
       out_.base_from_long_axis = true;
+      return;
     }
     const double cap_h = params_.cap_grid_mm > 0 ? params_.cap_grid_mm : spacing_;
     const double s_cap = layers_[base_k].position_mm + dir * ext;
@@ -640,6 +662,9 @@ class PointSetBuilder {
   void add_branch_ends_and_apex() {
     const std::size_t apex_k = out_.base_is_first ? K_ - 1 : 0;
     const int apex_dir = -base_dir();
+    // Long-axis contours beyond the apical slice give the apex.
+    const bool apex_by_long_axis = add_long_axis_extension(apex_k, apex_dir);
+    out_.apex_from_long_axis = apex_by_long_axis;
     for (std::size_t k = 0; k < K_; ++k)
       for (std::size_t i = 0; i < layers_[k].contours.size(); ++i)
         for (int dir : {-1, +1}) {
@@ -650,7 +675,7 @@ class PointSetBuilder {
           const auto axis = medial_axis(contour, 0.5);
           const MedialPoint pole = medial_pole(axis);
           if (k == apex_k && dir == apex_dir) {
-            add_apex(k, i, dir, axis, pole);
+            if (!apex_by_long_axis) add_apex(k, i, dir, axis, pole);
             continue;
           }
           // Another branch end: a dome of half a slice spacing over it.
@@ -715,24 +740,11 @@ class PointSetBuilder {
                 const MedialPoint& pole) {
     const Polygon2& contour = layers_[k].contours[i];
     const double s0 = layers_[k].position_mm;
-    double d = apex_height(k, i, dir);
+    const double d = apex_height(k, i, dir);
     const double w = std::clamp((medial_elongation(axis) - 2.0) / 2.0, 0.0, 1.0);
-    Vector2d tip =
+    const Vector2d tip =
         pole.point + w * (medial_tip_centre(axis, params_.apex_tip_fraction) - pole.point);
-    // Long-axis contours reaching beyond the apical slice over this contour
-    // (their farthest point within a slice spacing of it, in-plane) give the
-    // apex: its height is the farthest reach, its tip that point.
-    for (const Reach& r : long_axis_reach(k, dir)) {
-      if (r.mm <= params_.long_axis_end_margin_mm) continue;
-      if (!point_in_polygon(r.at, contour) &&
-          distance_to_boundary(r.at, contour) > out_.slice_spacing_mm)
-        continue;
-      if (!out_.apex_from_long_axis || r.mm > d) {
-        d = r.mm;
-        tip = r.at;
-      }
-      out_.apex_from_long_axis = true;
-    }
+
     out_.has_apex = true;
     out_.apex = stack_.to_patient(tip, s0 + dir * d);
     for (const auto& m : axis) out_.apex_medial_axis.push_back(stack_.to_patient(m.point, s0));
@@ -822,8 +834,6 @@ void validate(const PointSetParams& p) {
     throw InvalidInputError("proximity_match_fraction must be >= 0");
   if (!(p.normal_weight >= 0) || !std::isfinite(p.normal_weight))
     throw InvalidInputError("normal_weight must be finite and >= 0");
-  if (!(p.long_axis_end_margin_mm >= 0) || !std::isfinite(p.long_axis_end_margin_mm))
-    throw InvalidInputError("long_axis_end_margin_mm must be finite and >= 0");
   if (!(p.sweep_slope >= 0) || !std::isfinite(p.sweep_slope))
     throw InvalidInputError("sweep_slope must be finite and >= 0 (0: no sweep)");
   validate(p.cut_planes);

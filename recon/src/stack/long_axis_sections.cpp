@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <sstream>
 
@@ -163,6 +164,41 @@ std::vector<LongAxisSection> build_long_axis_sections(
     }
     out.push_back(std::move(sec));
   }
+  return out;
+}
+
+std::vector<BaseLandmark> base_landmarks(const Frame& frame, const StructureGroup& group,
+                                         const ContourStack& stack, const std::string& source,
+                                         const StackParams& params,
+                                         std::vector<std::string>& warnings) {
+  std::vector<BaseLandmark> out;
+  if (!params.long_axis || stack.layers.empty()) return out;
+  if (std::find(group.structures.begin(), group.structures.end(),
+                params.base_landmarks_structure) == group.structures.end())
+    return out;
+  for (const auto& slice : frame.slices)
+    for (const auto& l : slice.landmarks) {
+      if (std::find(params.base_landmarks.begin(), params.base_landmarks.end(), l.name) ==
+          params.base_landmarks.end())
+        continue;
+      const Vector3d p = pixel_to_patient(slice.geometry, l.point_px);
+      double nearest = std::numeric_limits<double>::infinity();
+      for (const auto& layer : stack.layers)
+        for (const auto& c : layer.drawn())
+          for (const auto& w : c)
+            nearest = std::min(nearest, (stack.to_patient(w, layer.position_mm) - p).norm());
+      for (const auto& sec : stack.long_axis)
+        for (const auto& q : sec.drawn_points) nearest = std::min(nearest, (q - p).norm());
+      if (nearest > params.base_landmark_max_distance_mm) {
+        warnings.push_back(
+            "'" + source + "': frame " + std::to_string(frame.index) + ", slice '" + slice.id +
+            "', landmark " + l.name + ": " + format_number(std::round(nearest * 10) / 10) +
+            " mm from every contour of group " + group.name + " (more than " +
+            format_number(params.base_landmark_max_distance_mm) + "); not used to bound the base");
+        continue;
+      }
+      out.push_back({l.name, slice.id, p});
+    }
   return out;
 }
 

@@ -114,6 +114,7 @@ ContourStack build_stack(const Frame& frame, const StructureGroup& group, const 
                               ": slices '" + stack.layers[k - 1].slice_id + "' and '" +
                               stack.layers[k].slice_id + "' lie in the same plane");
   stack.long_axis = build_long_axis_sections(frame, group, stack, source, params, stack.warnings);
+  stack.base_landmarks = base_landmarks(frame, group, stack, source, params, stack.warnings);
   return stack;
 }
 
@@ -150,6 +151,8 @@ void validate(const StackParams& p) {
     throw InvalidInputError("long_axis_min_angle_deg must lie in [0, 90)");
   if (!(p.long_axis_max_gap_mm >= 0) || !std::isfinite(p.long_axis_max_gap_mm))
     throw InvalidInputError("long_axis_max_gap_mm must be finite and >= 0");
+  if (!(p.base_landmark_max_distance_mm >= 0) || !std::isfinite(p.base_landmark_max_distance_mm))
+    throw InvalidInputError("base_landmark_max_distance_mm must be finite and >= 0");
 }
 
 }  // namespace rvbench::recon

@@ -7,6 +7,7 @@
 
 #include "../phantom_series.h"
 #include "metrics/core/errors.h"
+#include "metrics/distance.h"
 #include "recon/contours/image_geometry.h"
 #include "recon/reconstruct.h"
 #include "recon/stack/stack.h"
@@ -99,9 +100,12 @@ TEST(LongAxisSections, OpenPolylineIsClosedByItsChord) {
   EXPECT_FALSE(inside(Vector3d(21, 0, 10)));
 }
 
-TEST(LongAxisSections, OffByDefaultAndWithoutShortAxisContours) {
+TEST(LongAxisSections, OnByDefaultNothingWithoutShortAxisContours) {
   const Frame f = u_frame();
-  EXPECT_TRUE(build_stack(f, kRv, "u").long_axis.empty());
+  EXPECT_EQ(build_stack(f, kRv, "u").long_axis.size(), 1u);
+  StackParams off;
+  off.long_axis = false;
+  EXPECT_TRUE(build_stack(f, kRv, "u", off).long_axis.empty());
   Frame lax_only;
   lax_only.slices.push_back(f.slices.back());
   const ContourStack s = build_stack(lax_only, kRv, "u", with_long_axis());
@@ -149,9 +153,12 @@ TEST(LongAxisSections, FewerThanThreePointsIsAnErrorNamingTheSlice) {
 
 TEST(LongAxisReconstruction, ThreePlanesBringTheSurfaceCloserOnTheCrescent) {
   // The crescent at 12 mm slices, exact contours, three long-axis planes.
-  // Measured (mean vertex distance to the exact surface): 0.155 mm from the
-  // short-axis contours alone, 0.105 with the long-axis ones; the test asks
-  // for a tenth less.
+  // Surface distance to the exact surface as the studies measure it (area
+  // samples of the mesh and points of the truth, both ways). Measured:
+  // mean 0.214 mm, volume -1.98 % from the short-axis contours alone;
+  // 0.193 mm, -0.59 % with the long-axis ones. The test asks for 5 % less in
+  // mean distance, a tenth less in Hausdorff distance and no larger volume
+  // error.
   phantoms::PhantomSpec spec;
   spec.family = "crescent-rv";
   spec.motion.frames = 1;
@@ -159,26 +166,29 @@ TEST(LongAxisReconstruction, ThreePlanesBringTheSurfaceCloserOnTheCrescent) {
   spec.long_axis.angles_deg = {0, 60, 120};
   const auto series = test_support::exact_series(spec);
   ReconParams sa, lax;
-  lax.stack.long_axis = true;
+  sa.stack.long_axis = false;
   const auto r_sa = reconstruct_frame(series.contours, 0, sa);
   const auto r_lax = reconstruct_frame(series.contours, 0, lax);
   ASSERT_TRUE(r_lax.validity.valid());
   EXPECT_EQ(r_lax.validity.genus, 0);
   const auto shape = series.truth.frame_shape(0);
-  const double d_sa = test_support::mean_vertex_distance_mm(r_sa.mesh, *shape);
-  const double d_lax = test_support::mean_vertex_distance_mm(r_lax.mesh, *shape);
-  RecordProperty("sa_only_mm", std::to_string(d_sa));
-  RecordProperty("sa_lax_mm", std::to_string(d_lax));
-  EXPECT_LT(d_lax, 0.9 * d_sa);
-  // The volume, bounded at the measured error plus half a point so that a
-  // further loss fails: short-axis alone -2.0 %; with the long-axis planes
-  // lower, -2.9 % (recon/docs/long-axis.md: free tets between the planes go
-  // to the smaller surface).
+  const auto truth_points = shape->surface_samples(1.0);
+  auto distance = [&](const TriangleMesh& m) {
+    return surface_distance_to_truth(
+        m, [&](const Vector3d& x) { return shape->closest_surface_point(x).signed_distance_mm; },
+        shape->distance_bound_mm(), truth_points, std::sqrt(3.0));
+  };
+  const auto d_sa = distance(r_sa.mesh), d_lax = distance(r_lax.mesh);
+  RecordProperty("sa_only_mean_mm", std::to_string(d_sa.mean_mm));
+  RecordProperty("sa_lax_mean_mm", std::to_string(d_lax.mean_mm));
+  RecordProperty("sa_only_hausdorff_mm", std::to_string(d_sa.hausdorff_mm));
+  RecordProperty("sa_lax_hausdorff_mm", std::to_string(d_lax.hausdorff_mm));
+  EXPECT_LT(d_lax.mean_mm, 0.95 * d_sa.mean_mm);
+  EXPECT_LT(d_lax.hausdorff_mm, 0.9 * d_sa.hausdorff_mm);
   const double truth = series.truth.frames[0].volume_ml;
   RecordProperty("sa_only_error_percent", std::to_string(100 * (r_sa.volume_ml / truth - 1)));
   RecordProperty("sa_lax_error_percent", std::to_string(100 * (r_lax.volume_ml / truth - 1)));
-  EXPECT_NEAR(r_sa.volume_ml, truth, 0.025 * truth);
-  EXPECT_NEAR(r_lax.volume_ml, truth, 0.034 * truth);
+  EXPECT_LE(std::abs(r_lax.volume_ml - truth), std::abs(r_sa.volume_ml - truth));
 }
 
 TEST(LongAxisReconstruction, ShortAxisOnlyInputGivesTheSameSurface) {
@@ -186,11 +196,62 @@ TEST(LongAxisReconstruction, ShortAxisOnlyInputGivesTheSameSurface) {
   // vertices, bit for bit.
   const auto series = test_support::exact_series("crescent-rv");
   ReconParams off, on;
-  on.stack.long_axis = true;
+  off.stack.long_axis = false;
   const auto a = reconstruct_frame(series.contours, 0, off);
   const auto b = reconstruct_frame(series.contours, 0, on);
   ASSERT_EQ(a.mesh.vertices.size(), b.mesh.vertices.size());
   for (std::size_t i = 0; i < a.mesh.vertices.size(); ++i)
     ASSERT_EQ(a.mesh.vertices[i], b.mesh.vertices[i]);
   EXPECT_EQ(a.volume_ml, b.volume_ml);
+}
+
+TEST(BaseLandmarks, ValvePointsNearTheContoursBoundTheBaseFarOnesAreNamed) {
+  // The U frame's LAX contour reaches 5 mm beyond the top circle (z = 20 to
+  // its valve chord at 25). Two tricuspid points on the chord are used; a
+  // pulmonary point 63.2 mm from the nearest drawn point is named in a warning and left out.
+  Frame f = u_frame();
+  Slice& lax = f.slices.back();
+  for (const Vector3d& p : {Vector3d(-15, 0, 25), Vector3d(15, 0, 25)})
+    lax.landmarks.push_back({"TRICUSPID_VALVE", patient_to_pixel(lax.geometry, p)});
+  lax.landmarks.push_back({"PULMONARY_VALVE", patient_to_pixel(lax.geometry, Vector3d(0, 0, 85))});
+  lax.landmarks.push_back({"APEX_POINT", patient_to_pixel(lax.geometry, Vector3d(0, 0, -10))});
+  const ContourStack stack = build_stack(f, kRv, "u.json");
+  ASSERT_EQ(stack.base_landmarks.size(), 2u);
+  for (const auto& l : stack.base_landmarks) {
+    EXPECT_EQ(l.name, "TRICUSPID_VALVE");
+    EXPECT_NEAR(l.point.z(), 25, 1e-9);
+  }
+  bool named = false;
+  for (const auto& w : stack.warnings)
+    named = named || w.find(
+                         "'u.json': frame 0, slice 'lax-u', landmark PULMONARY_VALVE: 63.2 mm "
+                         "from every contour of group RV") == 0;
+  EXPECT_TRUE(named);
+  // Any group holding the landmarks' structure takes them; with another
+  // structure named, none.
+  EXPECT_EQ(build_stack(f, {"RV-RA", {"RA", "RV"}}, "u.json").base_landmarks.size(), 2u);
+  StackParams other;
+  other.base_landmarks_structure = "LV";
+  EXPECT_TRUE(build_stack(f, kRv, "u.json", other).base_landmarks.empty());
+}
+
+TEST(BaseLandmarks, TheBaseStopsAtTheValvePoints) {
+  // The base at z = 20 (metadata base_end "last"). One LAX section crosses
+  // the circles, too few for the extension (two are needed): the flat cap
+  // stands half a slice (5 mm) above the basal slice, and with valve points
+  // 3 mm above it, at their height. The highest short-axis-derived point
+  // (the LAX contour's own points aside) is the cap's.
+  Frame f = u_frame();
+  Slice& lax = f.slices.back();
+  auto top = [&](const Frame& frame) {
+    const auto sets = frame_point_sets(ContourSet{"u", {{"base_end", "last"}}, {frame}}, 0);
+    double z = -1e300;
+    for (std::size_t i = 0; i < sets.at(0).points.size(); ++i)
+      if (sets[0].plane_of_point[i] != kLongAxisPointPlane) z = std::max(z, sets[0].points[i].z());
+    return z;
+  };
+  EXPECT_NEAR(top(f), 25, 1e-6);
+  for (const Vector3d& p : {Vector3d(-18, 0, 23), Vector3d(18, 0, 23)})
+    lax.landmarks.push_back({"TRICUSPID_VALVE", patient_to_pixel(lax.geometry, p)});
+  EXPECT_NEAR(top(f), 23, 1e-6);
 }

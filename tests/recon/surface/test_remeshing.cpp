@@ -168,9 +168,11 @@ TEST(Remeshing, SixRoundsRemeshWhatFourCouldNot) {
   // smoothed surface intersects itself after remeshing until the kept
   // faces reach 10 target edges around the spot, in the fifth round. With
   // four rounds the frame kept its smoothed
-  // cut surface, 1235 triangles below 10 deg.
+  // cut surface, 1235 triangles below 10 deg. Short-axis contours only:
+  // the surface this was found on.
   const auto contours = read_contours(std::string(RVBENCH_SHARED_DATA) + "/bivme-patient1-dense");
   ReconParams p;
+  p.stack.long_axis = false;
   p.points.sweep_slope = 2;
   p.remesh.enabled = false;
   const FrameReconstruction smoothed = reconstruct_frame(contours, 23, p);

@@ -41,12 +41,10 @@ constexpr int plane_of_contour_id(long long id) { return static_cast<int>(id / 6
 /// - a tet cut by a long-axis section's plane (DensePointSet::long_axis), or
 ///   with a face in it, votes with the cross-section's (face's) centroid
 ///   against the section's regions (even-odd), abstaining within
-///   params.between_plane_margin_mm of their boundaries. Where the
-///   short-axis rules leave the tet free, the long-axis votes fix it; a
-///   short-axis constraint from synthetic planes only (interpolated layers,
-///   the base cap) gives way to them; a conflict with a measured short-axis
-///   plane, or between long-axis sections, leaves the tet free. Without
-///   long-axis sections the short-axis rules alone apply;
+///   params.between_plane_margin_mm of their boundaries. The votes fix only
+///   tets the short-axis rules leave free (those rules stand wherever they
+///   decide); conflicting votes leave the tet free. Without long-axis
+///   sections the short-axis rules alone apply;
 /// - with params.apex_axis_inside, free tets that the apical dome's axis
 ///   passes through are source.
 /// `mesh` tetrahedralises `domain.points`.

@@ -90,14 +90,14 @@ struct PointSetParams {
   /// explains (see recon/docs/long-axis.md).
   bool breath_hold_correction = false;
   /// Where long-axis contours (ContourStack::long_axis) reach beyond an end
-  /// slice by more than long_axis_end_margin_mm, they set that end's
-  /// extrapolation: the base cap stands at the mean of the sections' reaches
-  /// beyond the basal slice (instead of base_extension_fraction), and the
-  /// apical dome rises to the farthest long-axis point beyond the apical
-  /// slice, its tip there (instead of the area extrapolation). false: the cap
-  /// and the dome as without long-axis contours.
+  /// slice and at least two of them cross its contours, the stack beyond it
+  /// comes from them (recon/points/long_axis_extension.h): synthetic levels
+  /// every layer spacing, in place of the base cap or the apical dome.
+  /// Valve points (ContourStack::base_landmarks) bound the base: the levels
+  /// stop at the farthest of them, and a flat cap, where the levels do not
+  /// apply, stands at their mean height. false: the cap and the dome as
+  /// without long-axis contours.
   bool long_axis_ends = true;
-  double long_axis_end_margin_mm = 0.5;
   /// Planar cuts (recon/points/cut_planes.h): one-to-one pairs of which either
   /// contour has a chord on a detected plane are interpolated as the wall
   /// clipped by that plane's line at each level (before the sweep and the
@@ -143,7 +143,14 @@ struct DensePointSet {
   double slice_spacing_mm = 0;
   bool base_is_first = true;
   bool has_apex = false;
-  bool base_from_long_axis = false;  ///< the base cap's height came from long-axis contours
+  bool base_from_long_axis = false;  ///< the base came from long-axis contours
+  int base_landmarks = 0;            ///< valve points that bounded the base
+  /// > 0: the valve points were not used, the farthest of them lying this
+  /// far inside the basal slice (mm).
+  double base_landmarks_inside_mm = 0;
+  /// End slices whose long-axis extension was refused because the long-axis
+  /// contours disagree with the slice's contours there (slice id, RMS mm).
+  std::vector<std::pair<std::string, double>> long_axis_end_disagreements;
   bool apex_from_long_axis = false;  ///< the apex's height and tip came from long-axis contours
   Eigen::Vector3d apex{0, 0, 0};     ///< Extrapolated apex (patient space).
   std::vector<Eigen::Vector3d>
@@ -163,7 +170,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PointSetParams, layer_spacing_mm
                                                 apex_max_fraction, apex_tip_fraction, cap_grid_mm,
                                                 proximity_match_fraction, correspondence,
                                                 normal_weight, sweep_slope, breath_hold_correction,
-                                                long_axis_ends, long_axis_end_margin_mm, cut_planes)
+                                                long_axis_ends, cut_planes)
 /// Throws InvalidInputError (naming the parameter) for a value outside its
 /// range, the cut planes' included (validate(CutPlaneParams)).
 void validate(const PointSetParams& params);

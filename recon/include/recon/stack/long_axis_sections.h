@@ -42,6 +42,24 @@ struct LongAxisSection {
   double signed_distance(const Eigen::Vector3d& p) const { return normal.dot(p - origin); }
 };
 
+/// A valve point that bounds a group's base (StackParams::base_landmarks).
+struct BaseLandmark {
+  std::string name, slice_id;
+  Eigen::Vector3d point{0, 0, 0};  ///< patient space (mm)
+};
+
+/// The valve points of `frame` that bound the base of `group`: landmarks
+/// named in StackParams::base_landmarks, for a group holding
+/// StackParams::base_landmarks_structure, on any slice. A point farther than
+/// StackParams::base_landmark_max_distance_mm from every contour point of
+/// the group (short-axis layers of `stack` and its long-axis sections) is
+/// not used, and a warning names source, frame, slice and landmark.
+/// Nothing when StackParams::long_axis is false or the stack has no layers.
+std::vector<BaseLandmark> base_landmarks(const Frame& frame, const StructureGroup& group,
+                                         const ContourStack& stack, const std::string& source,
+                                         const StackParams& params,
+                                         std::vector<std::string>& warnings);
+
 /// The LAX sections of `group` in `frame`, for the stack built from its
 /// short-axis slices. A LAX contour belongs to the group when its structure
 /// is one of the group's. Contours are thinned as on short-axis slices

@@ -45,12 +45,10 @@ struct StackParams {
   bool repair_self_intersections = true;
   /// Long-axis contours of the group's structures join the reconstruction
   /// as oblique constraint sections (recon/stack/long_axis_sections.h,
-  /// recon/docs/long-axis.md). Off by default: on the phantoms it lowers
-  /// the mean and 95th-percentile distance at every spacing but shrinks the
-  /// volume by 0.4-2.7 points more, and on the real sparse case it moves
-  /// the base 11 mm out (153 to 191 mL) with nothing here to check it
-  /// against (recon/docs/long-axis.md).
-  bool long_axis = false;
+  /// recon/docs/long-axis.md), with the valve points named below; false:
+  /// short-axis contours only. Input without long-axis contours gives the
+  /// same surface either way.
+  bool long_axis = true;
   /// Long-axis slices within this angle of the short-axis planes are not
   /// used (a warning names them) (deg).
   double long_axis_min_angle_deg = 20.0;
@@ -58,6 +56,14 @@ struct StackParams {
   /// bounding box of the short-axis contours are not used (a warning names
   /// them): they do not meet the stack (mm).
   double long_axis_max_gap_mm = 10.0;
+  /// With long_axis: landmarks with these names (valve annulus points)
+  /// bound the base of the group holding base_landmarks_structure
+  /// (ContourStack::base_landmarks, PointSetParams::long_axis_ends)...
+  std::vector<std::string> base_landmarks{"TRICUSPID_VALVE", "PULMONARY_VALVE"};
+  std::string base_landmarks_structure = "RV";
+  /// ...unless farther than this from every contour point of the group: a
+  /// warning names it (mm).
+  double base_landmark_max_distance_mm = 20.0;
 };
 
 /// The groups as a JSON array of {"name", "structures"}.
@@ -66,15 +72,14 @@ nlohmann::json to_json(const GroupingParams& params);
 /// naming `where` for a non-array, an unknown key or a group without structures.
 void read_json(const nlohmann::json& j, GroupingParams& params, const std::string& where);
 
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(StackParams, parallel_tolerance_deg,
-                                                duplicate_tolerance_mm, min_point_spacing_mm,
-                                                resample_spacing_mm, repair_self_intersections,
-                                                long_axis, long_axis_min_angle_deg,
-                                                long_axis_max_gap_mm)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(
+    StackParams, parallel_tolerance_deg, duplicate_tolerance_mm, min_point_spacing_mm,
+    resample_spacing_mm, repair_self_intersections, long_axis, long_axis_min_angle_deg,
+    long_axis_max_gap_mm, base_landmarks, base_landmarks_structure, base_landmark_max_distance_mm)
 /// Throws InvalidInputError for resample_spacing_mm not finite and > 0,
 /// duplicate_tolerance_mm or min_point_spacing_mm not finite and >= 0, or parallel_tolerance_deg
 /// outside [0, 90), long_axis_min_angle_deg outside [0, 90) or
-/// long_axis_max_gap_mm not finite and >= 0.
+/// long_axis_max_gap_mm or base_landmark_max_distance_mm not finite and >= 0.
 void validate(const StackParams& params);
 
 /// One layer of the stack: contours on one plane, in the stack's 2D frame.
@@ -101,6 +106,9 @@ struct ContourStack {
   double slice_thickness_mm = 0;
   /// The group's long-axis contours (empty with StackParams::long_axis false).
   std::vector<LongAxisSection> long_axis;
+  /// The valve points that bound its base (base_landmarks(); empty with
+  /// StackParams::long_axis false).
+  std::vector<BaseLandmark> base_landmarks;
   /// What was repaired on the way (a self-intersecting contour replaced by
   /// its outline), each naming source, frame, slice and contour.
   std::vector<std::string> warnings;
