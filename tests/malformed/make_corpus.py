@@ -59,6 +59,11 @@ cj("self-intersecting-contour", mod(lambda o: o["frames"][0]["slices"][0]["conto
 # An open polyline on a short-axis slice (only long-axis contours may be open), and a mistyped flag.
 cj("open-short-axis-contour", mod(lambda o: o["frames"][0]["slices"][0]["contours"][0].update(closed=False)), sub="open contour on a short-axis slice")
 cj("closed-not-boolean", mod(lambda o: o["frames"][0]["slices"][0]["contours"][0].update(closed="no")), sub="'closed' must be true or false")
+# Landmarks: a mistyped point, and a valve point far from every contour
+# (reconstructed, the point named in a warning and not used).
+cj("landmark-point-mistyped", mod(lambda o: o["frames"][0]["slices"][0].update(landmarks=[{"name": "TRICUSPID_VALVE", "point_px": "here"}])), sub="landmark 0")
+cj("landmarks-not-array", mod(lambda o: o["frames"][0]["slices"][0].update(landmarks={"name": "x"})), sub="landmarks")
+cj("valve-point-far-away", mod(lambda o: o["frames"][0]["slices"][0].update(landmarks=[{"name": "TRICUSPID_VALVE", "point_px": [5000, 5000]}])), rc=0, sub="landmark TRICUSPID_VALVE")
 # Deeply nested arrays (parser recursion).
 cj("deep-nesting", text='{"format":"rvbench-contours","version":1,"frames":' + "[" * 100000 + "]" * 100000 + "}", sub="JSON")
 
