@@ -84,10 +84,10 @@ struct PointSetParams {
   /// Before anything else, shift each short-axis slice in its plane onto
   /// the frame's long-axis contours (recon/stack/breath_hold.h, tuned by
   /// ReconParams::breath_hold). Acts only where long-axis contours of the
-  /// structure are present. Off by default until the reconstruction uses
-  /// long-axis contours too: on the real dense case the long-axis and
-  /// short-axis RV contours disagree by 5-12 mm RMS, more than any shift
-  /// explains (see recon/docs/long-axis.md).
+  /// structure are present. Off by default: on the real dense case the
+  /// long-axis and short-axis RV contours disagree by 4-12 mm RMS, more than
+  /// any shift explains, and most slices' estimates are refused (see
+  /// recon/docs/long-axis.md).
   bool breath_hold_correction = false;
   /// Where long-axis contours (ContourStack::long_axis) reach beyond an end
   /// slice and at least two of them cross its contours, the stack beyond it
