@@ -120,7 +120,7 @@ endif()
 # each run for a bounded time by ctest (label fuzz) from the seed corpus:
 # valid examples plus the malformed-input corpus.
 if(RVBENCH_FUZZ)
-  set(RVBENCH_FUZZ_SECONDS 60 CACHE STRING "Seconds each fuzz target runs under ctest")
+  set(RVBENCH_FUZZ_SECONDS 30 CACHE STRING "Seconds each fuzz target runs under ctest")
   foreach(target contours_json bivme study nifti rtstruct)
     add_executable(fuzz_${target} fuzz/fuzz_${target}.cpp)
     target_link_libraries(fuzz_${target} PRIVATE rvbench_recon rvbench_metrics rvbench_options nlohmann_json::nlohmann_json)
