@@ -137,19 +137,25 @@ class PointSetBuilder {
       for (const auto& c : level.contours)
         add_contour_points(c, level.position_mm, PointKind::Extrapolated, plane);
     }
-    const ExtensionLevel& top = levels.back();
-    const double h = params_.cap_grid_mm > 0 ? params_.cap_grid_mm : spacing_;
     const int top_plane = static_cast<int>(out_.planes.size()) - 1;
-    for (const auto& c : top.contours) {
-      Vector2d lo = c[0], hi = c[0];
-      bounds_of({c}, lo, hi);
-      for (double y = lo.y() + 0.5 * h; y < hi.y(); y += h)
-        for (double x = lo.x() + 0.5 * h; x < hi.x(); x += h)
-          if (point_in_polygon(Vector2d(x, y), c) &&
-              distance_to_boundary(Vector2d(x, y), c) > 0.3 * h)
-            add_point(Vector2d(x, y), top.position_mm, PointKind::Extrapolated, top_plane);
-    }
+    for (const auto& c : levels.back().contours)
+      add_cap_grid(c, levels.back().position_mm, top_plane);
     return true;
+  }
+
+  // A cap's inner points: a grid over contour c at position s (spacing
+  // PointSetParams::cap_grid_mm, else the resampling spacing), keeping the
+  // nodes inside it farther than 0.3 grid steps from its boundary (the
+  // contour's own points cover the rim).
+  void add_cap_grid(const Polygon2& c, double s, int plane) {
+    const double h = params_.cap_grid_mm > 0 ? params_.cap_grid_mm : spacing_;
+    Vector2d lo = c[0], hi = c[0];
+    bounds_of({c}, lo, hi);
+    for (double y = lo.y() + 0.5 * h; y < hi.y(); y += h)
+      for (double x = lo.x() + 0.5 * h; x < hi.x(); x += h)
+        if (point_in_polygon(Vector2d(x, y), c) &&
+            distance_to_boundary(Vector2d(x, y), c) > 0.3 * h)
+          add_point(Vector2d(x, y), s, PointKind::Extrapolated, plane);
   }
 
   // The long-axis sections' points, after every short-axis one (of two
@@ -618,7 +624,6 @@ class PointSetBuilder {
       out_.base_from_long_axis = true;
       return;
     }
-    const double cap_h = params_.cap_grid_mm > 0 ? params_.cap_grid_mm : spacing_;
     const double s_cap = layers_[base_k].position_mm + dir * ext;
     const int cap_plane =
         ext > 0 && params_.base_cap_plane ? add_plane(s_cap, layers_[base_k].contours, false) : -1;
@@ -628,15 +633,7 @@ class PointSetBuilder {
       for (int r = 1; r <= rings; ++r)
         add_contour_points(c, s_base + dir * ext * r / rings, PointKind::Extrapolated,
                            r == rings ? cap_plane : -1);
-      if (ext > 0) {
-        Vector2d lo = c[0], hi = c[0];
-        bounds_of({c}, lo, hi);
-        for (double y = lo.y() + 0.5 * cap_h; y < hi.y(); y += cap_h)
-          for (double x = lo.x() + 0.5 * cap_h; x < hi.x(); x += cap_h)
-            if (point_in_polygon(Vector2d(x, y), c) &&
-                distance_to_boundary(Vector2d(x, y), c) > 0.3 * cap_h)
-              add_point(Vector2d(x, y), s_base + dir * ext, PointKind::Extrapolated, cap_plane);
-      }
+      if (ext > 0) add_cap_grid(c, s_base + dir * ext, cap_plane);
     }
   }
 

@@ -230,7 +230,9 @@ TEST(RealData, LongAxisRvContoursAreOneOpenPolylineOpenAtTheValve) {
         const double chord = (p.back() - p.front()).norm();
         for (std::size_t i = 0; i + 1 < p.size(); ++i)
           EXPECT_LE((p[i + 1] - p[i]).norm(), chord) << name << " " << s.id << " edge " << i;
-        if (name == "bivme-patient1-dense" && s.id == "slice-1") EXPECT_NEAR(chord, 35.4, 0.1);
+        if (name == "bivme-patient1-dense" && s.id == "slice-1") {
+          EXPECT_NEAR(chord, 35.4, 0.1);
+        }
       }
     }
     EXPECT_EQ(found, slices) << name;
