@@ -59,11 +59,12 @@ endif()
 # libFuzzer's coverage feedback goes into the parsers' sources only (see
 # tests/fuzz): everywhere it would slow the sanitizer test run several-fold.
 set(RVBENCH_FUZZED_SOURCES
-  ${CMAKE_SOURCE_DIR}/recon/src/contours/contour_json.cpp ${CMAKE_SOURCE_DIR}/recon/src/contours/contours.cpp
-  ${CMAKE_SOURCE_DIR}/recon/src/contours/bivme_reader.cpp ${CMAKE_SOURCE_DIR}/recon/src/contours/image_geometry.cpp
+  ${CMAKE_SOURCE_DIR}/recon/src/contours/contour_json.cpp ${CMAKE_SOURCE_DIR}/recon/base/src/contours.cpp
+  ${CMAKE_SOURCE_DIR}/recon/src/contours/bivme_reader.cpp ${CMAKE_SOURCE_DIR}/recon/base/src/image_geometry.cpp
   ${CMAKE_SOURCE_DIR}/recon/src/reconstruct.cpp ${CMAKE_SOURCE_DIR}/studies/src/study.cpp
   ${CMAKE_SOURCE_DIR}/phantoms/src/phantom.cpp ${CMAKE_SOURCE_DIR}/phantoms/src/shapes.cpp)
 
+add_subdirectory(recon/base)
 add_subdirectory(metrics)
 add_subdirectory(recon)
 add_subdirectory(phantoms)
@@ -75,7 +76,7 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/reports/CMakeLists.txt)
 endif()
 if(RVBENCH_FUZZ)
   set_source_files_properties(${RVBENCH_FUZZED_SOURCES}
-    DIRECTORY ${CMAKE_SOURCE_DIR}/recon ${CMAKE_SOURCE_DIR}/studies ${CMAKE_SOURCE_DIR}/phantoms
+    DIRECTORY ${CMAKE_SOURCE_DIR}/recon ${CMAKE_SOURCE_DIR}/recon/base ${CMAKE_SOURCE_DIR}/studies ${CMAKE_SOURCE_DIR}/phantoms
     PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
 endif()
 
@@ -103,3 +104,39 @@ if(RVBENCH_BUILD_TESTS OR RVBENCH_BUILD_BENCHMARKS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# The libraries' layering, checked when CMake configures: the base links
+# nothing of the project, the truth (phantoms) and the measurements (metrics)
+# never link the method under test (rvbench_recon).
+function(rvbench_link_closure target out)
+  set(seen "")
+  set(todo ${target})
+  while(todo)
+    list(POP_FRONT todo t)
+    if(NOT TARGET ${t} OR t IN_LIST seen)
+      continue()
+    endif()
+    list(APPEND seen ${t})
+    foreach(prop LINK_LIBRARIES INTERFACE_LINK_LIBRARIES)
+      get_target_property(libs ${t} ${prop})
+      if(libs)
+        list(APPEND todo ${libs})
+      endif()
+    endforeach()
+  endwhile()
+  set(${out} ${seen} PARENT_SCOPE)
+endfunction()
+foreach(rule "rvbench_base:rvbench_metrics,rvbench_recon,rvbench_phantoms"
+             "rvbench_metrics:rvbench_recon,rvbench_phantoms" "rvbench_phantoms:rvbench_recon")
+  string(REPLACE ":" ";" parts "${rule}")
+  list(GET parts 0 lib)
+  list(GET parts 1 forbidden)
+  string(REPLACE "," ";" forbidden "${forbidden}")
+  rvbench_link_closure(${lib} closure)
+  foreach(f ${forbidden})
+    if(f IN_LIST closure)
+      message(FATAL_ERROR "${lib} links ${f}: the layering is base <- metrics, phantoms <- recon "
+                          "<- studies <- reports (see README, How the folders fit together)")
+    endif()
+  endforeach()
+endforeach()

@@ -15,5 +15,5 @@ add_library(rvbench_phantoms
 target_include_directories(rvbench_phantoms PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(rvbench_phantoms PRIVATE ${NANOFLANN_INCLUDE_DIR})
 target_link_libraries(rvbench_phantoms
-  PUBLIC rvbench_recon rvbench_metrics Eigen3::Eigen nlohmann_json::nlohmann_json
+  PUBLIC rvbench_base rvbench_metrics Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE Boost::boost ${VTK_LIBRARIES} rvbench_options)

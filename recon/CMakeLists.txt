@@ -1,7 +1,5 @@
 # rvbench_recon: the contour data model and readers, and the paper's method.
 add_library(rvbench_recon
-  src/contours/contours.cpp
-  src/contours/image_geometry.cpp
   src/contours/contour_json.cpp
   src/contours/bivme_reader.cpp
   src/contours/bivme_writer.cpp
@@ -12,11 +10,9 @@ add_library(rvbench_recon
   src/baselines/disc_summation.cpp
   src/baselines/voxel_contours.cpp
   src/baselines/shape_based.cpp
-  src/geometry/polygon.cpp
   src/stack/stack.cpp
   src/stack/breath_hold.cpp
   src/stack/long_axis_sections.cpp
-  src/geometry/iso_contour.cpp
   src/points/medial_axis.cpp
   src/points/correspondence.cpp
   src/points/point_set.cpp
@@ -42,6 +38,6 @@ add_library(rvbench_recon
 )
 target_include_directories(rvbench_recon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rvbench_recon
-  PUBLIC rvbench_metrics Eigen3::Eigen nlohmann_json::nlohmann_json
+  PUBLIC rvbench_base rvbench_metrics Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE nlohmann_json::nlohmann_json CGAL::CGAL ZLIB::ZLIB DCMTK::dcmdata ${VTK_LIBRARIES} PkgConfig::MAXFLOW ${TETGEN_LIBRARY} rvbench_options)
 target_include_directories(rvbench_recon PRIVATE ${TETGEN_INCLUDE_DIR} ${NANOFLANN_INCLUDE_DIR})

@@ -22,6 +22,15 @@ function(rvbench_gtest name label)
 endfunction()
 
 if(RVBENCH_BUILD_TESTS)
+  # The base library's tests link the base alone: a base that reached for
+  # the method would not link.
+  add_executable(test_base
+    recon/base/test_atomic_file.cpp
+    recon/base/test_image_geometry.cpp
+    recon/base/test_iso_contour.cpp
+    recon/base/test_polygon.cpp)
+  target_link_libraries(test_base PRIVATE GTest::gtest_main rvbench_base rvbench_options)
+  gtest_discover_tests(test_base PROPERTIES LABELS unit DISCOVERY_TIMEOUT 120)
   rvbench_gtest(test_phantoms unit
     phantoms/test_solid.cpp
     phantoms/test_acquisition.cpp
@@ -31,12 +40,9 @@ if(RVBENCH_BUILD_TESTS)
     recon/test_allocator.cpp
     recon/test_reconstruct.cpp
     recon/contours/test_contour_io.cpp
-    recon/contours/test_image_geometry.cpp
     recon/contours/test_label_map.cpp
     recon/contours/test_nifti_io.cpp
     recon/contours/test_rtstruct_io.cpp
-    recon/geometry/test_iso_contour.cpp
-    recon/geometry/test_polygon.cpp
     recon/stack/test_stack.cpp
     recon/stack/test_breath_hold.cpp
     recon/stack/test_long_axis_sections.cpp
@@ -72,7 +78,6 @@ if(RVBENCH_BUILD_TESTS)
   rvbench_gtest(test_metrics unit
     metrics/test_agreement.cpp
     metrics/test_mesh_metrics.cpp
-    metrics/test_atomic_file.cpp
     metrics/test_self_intersections.cpp)
   # test_self_intersections compares with CGAL's PMP::self_intersections.
   target_link_libraries(test_metrics PRIVATE CGAL::CGAL)

@@ -8,7 +8,7 @@
 #include <numeric>
 #include <string>
 
-#include "metrics/core/errors.h"
+#include "rvbench/errors.h"
 
 namespace rvbench {
 namespace bm = boost::math;

@@ -18,7 +18,7 @@
 #include <thread>
 #include <unordered_map>
 
-#include "metrics/core/errors.h"
+#include "rvbench/errors.h"
 
 namespace rvbench {
 namespace PMP = CGAL::Polygon_mesh_processing;

@@ -27,10 +27,10 @@
 #include <cmath>
 #include <fstream>
 
-#include "metrics/core/atomic_file.h"
-#include "metrics/core/errors.h"
-#include "metrics/core/vtk_error_capture.h"
 #include "metrics/vtk_adapter.h"
+#include "rvbench/atomic_file.h"
+#include "rvbench/errors.h"
+#include "rvbench/vtk_error_capture.h"
 
 namespace rvbench {
 namespace fs = std::filesystem;
@@ -61,17 +61,6 @@ void check_off_header(const fs::path& path) {
 }
 
 }  // namespace
-
-std::pair<Eigen::Vector3d, Eigen::Vector3d> bounding_box(
-    const std::vector<Eigen::Vector3d>& points) {
-  if (points.empty()) throw InvalidInputError("bounding_box: empty point list");
-  Eigen::Vector3d lo = points.front(), hi = points.front();
-  for (const auto& p : points) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-  }
-  return {lo, hi};
-}
 
 MeshFormat mesh_format_from_string(const std::string& name_or_extension) {
   std::string s = name_or_extension;

@@ -12,8 +12,8 @@
 #include <cmath>
 #include <numbers>
 
-#include "metrics/core/errors.h"
 #include "metrics/vtk_adapter.h"
+#include "rvbench/errors.h"
 
 namespace rvbench {
 

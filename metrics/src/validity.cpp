@@ -11,7 +11,7 @@
 #include <sstream>
 #include <unordered_map>
 
-#include "metrics/core/errors.h"
+#include "rvbench/errors.h"
 
 namespace rvbench {
 

@@ -5,15 +5,14 @@
 #include <cstdio>
 #include <numbers>
 
-#include "metrics/core/errors.h"
-#include "recon/contours/image_geometry.h"
-#include "recon/geometry/iso_contour.h"
-#include "recon/geometry/polygon.h"
+#include "rvbench/errors.h"
+#include "rvbench/image_geometry.h"
+#include "rvbench/iso_contour.h"
+#include "rvbench/polygon.h"
 
 namespace rvbench::phantoms {
 using Eigen::Vector2d;
 using Eigen::Vector3d;
-using recon::SliceGeometry;
 
 namespace {
 
@@ -50,7 +49,7 @@ std::vector<double> slab_coverage(const Shape& shape, const SliceGeometry& g,
     std::vector<std::vector<Vector2d>> loops;
     for (const auto& l : loops3) {
       std::vector<Vector2d> px;
-      for (const auto& q : l.points) px.push_back(recon::patient_to_pixel(g, q));
+      for (const auto& q : l.points) px.push_back(patient_to_pixel(g, q));
       check_in_matrix(px, p, id);
       loops.push_back(std::move(px));
     }
@@ -95,22 +94,22 @@ std::vector<double> slab_coverage(const Shape& shape, const SliceGeometry& g,
 
 namespace {
 
-std::vector<recon::Contour> rasterised_contours(const Shape& shape, const SliceGeometry& g,
-                                                const AcquisitionParams& p, const std::string& id,
-                                                bool keep_holes) {
-  std::vector<recon::Contour> out;
+std::vector<Contour> rasterised_contours(const Shape& shape, const SliceGeometry& g,
+                                         const AcquisitionParams& p, const std::string& id,
+                                         bool keep_holes) {
+  std::vector<Contour> out;
   std::vector<double> coverage = slab_coverage(shape, g, p, id);
   if (coverage.empty()) return out;
   // Trace the 50 % iso-line of the slab coverage, in pixel units.
-  recon::ScalarGrid2 grid;
+  ScalarGrid2 grid;
   grid.nx = p.columns;
   grid.ny = p.rows;
   grid.values = std::move(coverage);
-  for (auto& loop : recon::iso_contours(grid, 0.5, false, 0.25)) {  // sub-pixel specks dropped
-    if (recon::signed_area(loop) < 0 && !keep_holes)
+  for (auto& loop : iso_contours(grid, 0.5, false, 0.25)) {  // sub-pixel specks dropped
+    if (signed_area(loop) < 0 && !keep_holes)
       throw AlgorithmError("acquisition: the rasterised section on slice '" + id +
                            "' has a hole, which closed contours cannot represent (area " +
-                           std::to_string(recon::signed_area(loop)) + " px^2, " +
+                           std::to_string(signed_area(loop)) + " px^2, " +
                            std::to_string(loop.size()) + " points)");
     out.push_back({p.structure, std::move(loop)});
   }
@@ -183,13 +182,12 @@ std::vector<SliceGeometry> plan_short_axis_stack(const Shape& shape, const Acqui
   return stack;
 }
 
-std::vector<recon::Slice> acquire_contours(const Shape& shape,
-                                           const std::vector<SliceGeometry>& stack,
-                                           const AcquisitionParams& p, const std::string& id_prefix,
-                                           bool keep_holes) {
-  std::vector<recon::Slice> out;
+std::vector<Slice> acquire_contours(const Shape& shape, const std::vector<SliceGeometry>& stack,
+                                    const AcquisitionParams& p, const std::string& id_prefix,
+                                    bool keep_holes) {
+  std::vector<Slice> out;
   for (std::size_t k = 0; k < stack.size(); ++k) {
-    recon::Slice slice;
+    Slice slice;
     char id[32];  // room for any size_t: g++ 12 warns of truncation otherwise
     std::snprintf(id, sizeof id, "-%02zu", k);
     slice.id = id_prefix + id;
@@ -199,10 +197,9 @@ std::vector<recon::Slice> acquire_contours(const Shape& shape,
         if (loop.exact_signed_area_mm2 < 0 && !keep_holes)
           throw AlgorithmError("acquisition: the section on slice '" + slice.id +
                                "' has a hole, which closed contours cannot represent");
-        recon::Contour c;
+        Contour c;
         c.structure = p.structure;
-        for (const auto& q : loop.points)
-          c.points_px.push_back(recon::patient_to_pixel(stack[k], q));
+        for (const auto& q : loop.points) c.points_px.push_back(patient_to_pixel(stack[k], q));
         check_in_matrix(c.points_px, p, slice.id);
         slice.contours.push_back(std::move(c));
       }
@@ -214,12 +211,12 @@ std::vector<recon::Slice> acquire_contours(const Shape& shape,
   return out;
 }
 
-recon::LabelVolume acquire_label_volume(const std::vector<const Shape*>& frames,
-                                        const std::vector<SliceGeometry>& stack,
-                                        const AcquisitionParams& p, std::int32_t label) {
+LabelVolume acquire_label_volume(const std::vector<const Shape*>& frames,
+                                 const std::vector<SliceGeometry>& stack,
+                                 const AcquisitionParams& p, std::int32_t label) {
   if (frames.empty() || stack.empty()) throw InvalidInputError("label map: no frames or no slices");
   if (label == 0) throw InvalidInputError("label map: label 0 is the background");
-  recon::LabelVolume v;
+  LabelVolume v;
   v.size = {p.columns, p.rows, static_cast<int>(stack.size())};
   v.frames = static_cast<int>(frames.size());
   const SliceGeometry& g0 = stack.front();

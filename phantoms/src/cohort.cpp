@@ -5,8 +5,8 @@
 #include <numbers>
 #include <random>
 
-#include "metrics/core/errors.h"
 #include "phantoms/noise.h"
+#include "rvbench/errors.h"
 
 namespace rvbench::phantoms {
 

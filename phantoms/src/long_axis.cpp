@@ -6,13 +6,12 @@
 #include <numbers>
 #include <random>
 
-#include "metrics/core/errors.h"
 #include "phantoms/noise.h"
-#include "recon/geometry/polygon.h"
+#include "rvbench/errors.h"
+#include "rvbench/polygon.h"
 
 namespace rvbench::phantoms {
 using Eigen::Vector3d;
-using recon::SliceGeometry;
 
 namespace {
 
@@ -31,13 +30,13 @@ std::pair<double, Vector3d> section_centroid(const Shape& shape, const SliceGeom
   double area = 0;
   Eigen::Vector2d moment(0, 0);
   for (const auto& loop : shape.section(p, 1.0)) {
-    recon::Polygon2 q;
+    Polygon2 q;
     for (const auto& x : loop.points)
       q.emplace_back((x - p.origin).dot(p.u), (x - p.origin).dot(p.v));
-    const double a = recon::signed_area(q);
+    const double a = signed_area(q);
     if (std::abs(a) < 1e-12) continue;  // area_centroid needs an area
     area += a;
-    moment += a * recon::area_centroid(q);
+    moment += a * area_centroid(q);
   }
   if (std::abs(area) < 1e-9) return {0, p.origin};
   const Eigen::Vector2d c = moment / area;
@@ -104,16 +103,15 @@ std::vector<LongAxisPlane> plan_long_axis_planes(const Shape& ed,
   return out;
 }
 
-std::vector<recon::Slice> acquire_long_axis(const Shape& shape,
-                                            const std::vector<LongAxisPlane>& planes,
-                                            const AcquisitionParams& a) {
-  std::vector<recon::Slice> out;
+std::vector<Slice> acquire_long_axis(const Shape& shape, const std::vector<LongAxisPlane>& planes,
+                                     const AcquisitionParams& a) {
+  std::vector<Slice> out;
   for (std::size_t k = 0; k < planes.size(); ++k) {
     Eigen::Affine3d move = Eigen::Affine3d::Identity();
     move.translation() = planes[k].offset_mm;
     const auto moved = shape.transformed(move);
     auto slices = acquire_contours(*moved, {planes[k].geometry}, a, "lax", /*keep_holes=*/true);
-    recon::Slice s = std::move(slices.front());
+    Slice s = std::move(slices.front());
     char id[32];
     std::snprintf(id, sizeof id, "lax-%02zu", k);  // plane k, not the first of one
     s.id = id;

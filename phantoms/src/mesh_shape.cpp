@@ -14,11 +14,11 @@
 
 #include <mutex>
 
-#include "metrics/core/errors.h"
 #include "metrics/mesh_io.h"
 #include "metrics/vtk_adapter.h"
 #include "phantoms/shapes.h"
-#include "recon/geometry/polygon.h"
+#include "rvbench/errors.h"
+#include "rvbench/polygon.h"
 
 namespace rvbench::phantoms {
 using Eigen::Affine3d;
@@ -90,11 +90,11 @@ class MeshShape final : public Shape {
       auto loop = loops2[i];
       int depth = 0;
       for (std::size_t j = 0; j < loops2.size(); ++j)
-        if (j != i && recon::point_in_polygon(loop.front(), loops2[j])) ++depth;
+        if (j != i && point_in_polygon(loop.front(), loops2[j])) ++depth;
       const bool hole = depth % 2 == 1;
-      if ((recon::signed_area(loop) > 0) == hole) std::reverse(loop.begin(), loop.end());
+      if ((signed_area(loop) > 0) == hole) std::reverse(loop.begin(), loop.end());
       SectionLoop sl;
-      sl.exact_signed_area_mm2 = recon::signed_area(loop);
+      sl.exact_signed_area_mm2 = signed_area(loop);
       for (std::size_t k = 0; k < loop.size(); ++k) {
         const Vector2d a = loop[k], b = loop[(k + 1) % loop.size()];
         const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / max_spacing_mm)));

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "metrics/core/errors.h"
+#include "rvbench/errors.h"
 
 namespace rvbench::phantoms {
 

@@ -4,8 +4,8 @@
 #include <numbers>
 #include <random>
 
-#include "metrics/core/errors.h"
-#include "recon/geometry/polygon.h"
+#include "rvbench/errors.h"
+#include "rvbench/polygon.h"
 
 namespace rvbench::phantoms {
 
@@ -28,7 +28,7 @@ double standard_normal(std::mt19937_64& rng) {
 }
 double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
-void apply_observer_noise(std::vector<recon::Slice>& slices, const ObserverNoiseParams& p,
+void apply_observer_noise(std::vector<Slice>& slices, const ObserverNoiseParams& p,
                           std::uint64_t seed, int subject, int frame,
                           std::uint64_t first_slice_key) {
   if (p.radial_sd_mm < 0 || p.shift_sd_mm < 0 || p.bias_sd_mm < 0)
@@ -90,7 +90,7 @@ void apply_observer_noise(std::vector<recon::Slice>& slices, const ObserverNoise
           std::vector<Eigen::Vector2d> placed(m.size());
           for (std::size_t i = 0; i < m.size(); ++i) placed[i] = m[i] + shift_mm;
           for (const auto& q : others)
-            if (recon::regions_overlap(placed, q)) return true;
+            if (regions_overlap(placed, q)) return true;
           return false;
         };
         // An observer draws a simple contour, and keeps two regions of one
@@ -113,7 +113,7 @@ void apply_observer_noise(std::vector<recon::Slice>& slices, const ObserverNoise
             }
             moved[i] = mm[i] + scale * d * outward;
           }
-          if (recon::find_self_intersection(moved).first < 0 && !overlaps_another(moved)) break;
+          if (find_self_intersection(moved).first < 0 && !overlaps_another(moved)) break;
           if (attempt == 4) moved = mm;
         }
         mm = std::move(moved);

@@ -3,9 +3,9 @@
 #include <cmath>
 #include <set>
 
-#include "metrics/core/atomic_file.h"
-#include "metrics/core/errors.h"
-#include "metrics/core/json_fields.h"
+#include "rvbench/atomic_file.h"
+#include "rvbench/errors.h"
+#include "rvbench/json_fields.h"
 
 namespace rvbench::phantoms {
 using Eigen::Affine3d;
@@ -108,7 +108,7 @@ PhantomSeries generate_series(const PhantomSpec& spec, const Subject& subject, i
     const Affine3d map =
         motion_map(ed->apex(), ed->long_axis(), volume / edv, spec.motion.longitudinal_share);
     const auto shape = ed->transformed(map);
-    recon::Frame frame;
+    Frame frame;
     frame.index = f;
     frame.time_ms = subject.rr_ms * f / spec.motion.frames;
     frame.slices = acquire_contours(*shape, stack, spec.acquisition);

@@ -19,10 +19,10 @@
 #include <functional>
 #include <vector>
 
-#include "metrics/core/errors.h"
-#include "metrics/core/triangle_mesh.h"
 #include "metrics/validity.h"
 #include "metrics/volume.h"
+#include "rvbench/errors.h"
+#include "rvbench/triangle_mesh.h"
 
 namespace rvbench::phantoms {
 using Eigen::Vector3d;

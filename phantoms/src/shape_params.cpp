@@ -1,8 +1,8 @@
 // Shape families by name, with their parameters from JSON.
 #include <set>
 
-#include "metrics/core/errors.h"
 #include "phantoms/shapes.h"
+#include "rvbench/errors.h"
 
 namespace rvbench::phantoms {
 using Eigen::Vector3d;

@@ -7,10 +7,10 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
-#include "metrics/core/errors.h"
-#include "metrics/core/json_fields.h"
 #include "metrics/volume.h"
 #include "recon/baselines/disc_summation.h"
+#include "rvbench/errors.h"
+#include "rvbench/json_fields.h"
 
 namespace rvbench::recon {
 using nlohmann::json;

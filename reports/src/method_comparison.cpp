@@ -7,8 +7,8 @@
 #include <set>
 
 #include "metrics/agreement.h"
-#include "metrics/core/errors.h"
 #include "reports/plots.h"
+#include "rvbench/errors.h"
 #include "sections.h"
 
 namespace rvbench::reports::detail {

@@ -13,10 +13,10 @@
 #include <set>
 #include <sstream>
 
-#include "metrics/core/atomic_file.h"
-#include "metrics/core/errors.h"
 #include "metrics/distance.h"
 #include "reports/plots.h"
+#include "rvbench/atomic_file.h"
+#include "rvbench/errors.h"
 #include "sections.h"
 #include "studies/study.h"
 

@@ -6,9 +6,9 @@
 #include <map>
 #include <set>
 
-#include "metrics/core/atomic_file.h"
-#include "metrics/core/errors.h"
 #include "reports/plots.h"
+#include "rvbench/atomic_file.h"
+#include "rvbench/errors.h"
 #include "studies/study.h"
 
 namespace rvbench::reports::detail {

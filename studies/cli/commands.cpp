@@ -5,8 +5,6 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "metrics/core/atomic_file.h"
-#include "metrics/core/errors.h"
 #include "metrics/mesh_io.h"
 #include "metrics/validity.h"
 #include "phantoms/acquisition.h"
@@ -14,6 +12,8 @@
 #include "recon/contours/contour_io.h"
 #include "recon/contours/nifti_io.h"
 #include "recon/contours/rtstruct_io.h"
+#include "rvbench/atomic_file.h"
+#include "rvbench/errors.h"
 
 namespace rvbench::cli {
 namespace fs = std::filesystem;
@@ -42,9 +42,9 @@ void write_phantom_label_map(const phantoms::PhantomSeries& series,
     shapes.push_back(series.truth.frame_shape(f.index, *ed));
     frames.push_back(shapes.back().get());
   }
-  std::vector<recon::SliceGeometry> stack;
+  std::vector<SliceGeometry> stack;
   for (const auto& s : series.contours.frames.at(0).slices) stack.push_back(s.geometry);
-  recon::LabelVolume volume = phantoms::acquire_label_volume(frames, stack, acquisition, 1);
+  LabelVolume volume = phantoms::acquire_label_volume(frames, stack, acquisition, 1);
   if (series.truth.frames.size() > 1)
     volume.frame_interval_ms = series.truth.frames[1].time_ms - series.truth.frames[0].time_ms;
   recon::write_nifti_label_volume(path, volume);

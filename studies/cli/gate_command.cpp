@@ -2,8 +2,8 @@
 #include <iostream>
 
 #include "commands.h"
-#include "metrics/core/atomic_file.h"
-#include "metrics/core/errors.h"
+#include "rvbench/atomic_file.h"
+#include "rvbench/errors.h"
 #include "studies/gate.h"
 
 namespace rvbench::cli {

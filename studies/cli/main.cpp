@@ -4,8 +4,8 @@
 #include <iostream>
 
 #include "commands.h"
-#include "metrics/core/errors.h"
 #include "recon/allocator.h"
+#include "rvbench/errors.h"
 
 int main(int argc, char** argv) {
   rvbench::recon::retain_freed_memory();  // frames reuse each other's memory (recon, study)

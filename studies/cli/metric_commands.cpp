@@ -7,14 +7,14 @@
 
 #include "commands.h"
 #include "metrics/agreement.h"
-#include "metrics/core/atomic_file.h"
-#include "metrics/core/errors.h"
 #include "metrics/distance.h"
 #include "metrics/mesh_io.h"
 #include "metrics/quality.h"
 #include "metrics/validity.h"
 #include "metrics/volume.h"
 #include "phantoms/phantom.h"
+#include "rvbench/atomic_file.h"
+#include "rvbench/errors.h"
 
 namespace rvbench::cli {
 using nlohmann::json;

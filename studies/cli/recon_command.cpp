@@ -13,12 +13,12 @@
 #include <sstream>
 
 #include "commands.h"
-#include "metrics/core/atomic_file.h"
-#include "metrics/core/errors.h"
 #include "metrics/mesh_io.h"
 #include "recon/baselines/disc_summation.h"
 #include "recon/contours/contour_io.h"
 #include "recon/reconstruct.h"
+#include "rvbench/atomic_file.h"
+#include "rvbench/errors.h"
 #include "studies/parallel_for.h"
 
 namespace rvbench::cli {
@@ -35,7 +35,7 @@ struct FrameOutcome {
   recon::FrameReconstruction result;
 };
 
-std::vector<int> parse_frames(const std::string& spec, const recon::ContourSet& set) {
+std::vector<int> parse_frames(const std::string& spec, const ContourSet& set) {
   std::vector<int> all;
   for (const auto& f : set.frames) all.push_back(f.index);
   if (spec.empty()) return all;
@@ -88,7 +88,7 @@ recon::ReconParams params_from(const Options& o) {
 
 // --stage registration: the breath-hold shifts of every frame's short-axis
 // slices against its long-axis contours, as registration.json and a table.
-void write_registration(const recon::ContourSet& set, const std::vector<int>& frames,
+void write_registration(const ContourSet& set, const std::vector<int>& frames,
                         const recon::ReconParams& params, const fs::path& out) {
   nlohmann::json j = nlohmann::json::array();
   for (int f : frames) {
@@ -111,7 +111,7 @@ void write_registration(const recon::ContourSet& set, const std::vector<int>& fr
 }
 
 // --stage points: the dense point sets as .vtp, one per frame and group.
-void write_point_sets(const recon::ContourSet& set, const std::vector<int>& frames,
+void write_point_sets(const ContourSet& set, const std::vector<int>& frames,
                       const recon::ReconParams& params, const fs::path& out) {
   for (int f : frames) {
     for (const auto& ps : recon::frame_point_sets(set, f, params)) {
@@ -125,8 +125,7 @@ void write_point_sets(const recon::ContourSet& set, const std::vector<int>& fram
 }
 
 // Every frame, `jobs` at a time, each mesh written as soon as it is made.
-std::vector<FrameOutcome> reconstruct_frames(const recon::ContourSet& set,
-                                             const std::vector<int>& frames,
+std::vector<FrameOutcome> reconstruct_frames(const ContourSet& set, const std::vector<int>& frames,
                                              const recon::ReconParams& params, const fs::path& out,
                                              MeshFormat format, int jobs) {
   std::vector<FrameOutcome> outcomes(frames.size());
@@ -176,8 +175,7 @@ struct Phases {
 };
 
 // summary.json and summary.csv; returns the phases found.
-Phases write_summaries(const Options& o, const recon::ContourSet& set,
-                       const recon::ReconParams& params,
+Phases write_summaries(const Options& o, const ContourSet& set, const recon::ReconParams& params,
                        const std::vector<FrameOutcome>& outcomes) {
   // An incompletely contoured frame (recon::incomplete_frames) is not
   // comparable with its neighbours: it is reported, not used for ED/ES.
@@ -312,7 +310,7 @@ void add_recon_command(CLI::App& app) {
     input_options.labels = o->labels;
     input_options.rois = o->rois;
     input_options.images = o->images;
-    const recon::ContourSet set = recon::read_contours(o->input, input_options);
+    const ContourSet set = recon::read_contours(o->input, input_options);
     const std::vector<int> frames = parse_frames(o->frames, set);
     if (o->stage == "registration") {
       fs::create_directories(o->out);
@@ -352,7 +350,7 @@ void add_convert_command(CLI::App& app) {
     options.labels = *labels;
     options.rois = *rois;
     options.images = *images;
-    const recon::ContourSet set = recon::read_contours(*input, options);
+    const ContourSet set = recon::read_contours(*input, options);
     recon::write_contours_json(*out, set);
     std::size_t contours = 0;
     for (const auto& f : set.frames)

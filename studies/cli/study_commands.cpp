@@ -6,7 +6,7 @@
 #include <iostream>
 
 #include "commands.h"
-#include "metrics/core/errors.h"
+#include "rvbench/errors.h"
 #include "studies/study.h"
 
 namespace rvbench::cli {

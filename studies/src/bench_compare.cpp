@@ -6,8 +6,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "metrics/core/atomic_file.h"
-#include "metrics/core/errors.h"
+#include "rvbench/atomic_file.h"
+#include "rvbench/errors.h"
 
 namespace rvbench::studies {
 namespace fs = std::filesystem;

@@ -6,11 +6,11 @@
 #include <cstring>
 #include <nlohmann/json.hpp>
 
-#include "metrics/core/atomic_file.h"
-#include "metrics/core/errors.h"
 #include "metrics/mesh_io.h"
 #include "metrics/volume.h"
 #include "recon/contours/contour_io.h"
+#include "rvbench/atomic_file.h"
+#include "rvbench/errors.h"
 #include "studies/process.h"
 
 namespace rvbench::studies {
@@ -66,9 +66,8 @@ void validate(const ExternalMethodSpec& s, const std::string& where) {
     throw InvalidInputError(where + ": timeout_s must lie in (0, 86400] s");
 }
 
-ExternalResult run_external_method(const ExternalMethodSpec& spec,
-                                   const recon::ContourSet& contours, int frame_index,
-                                   const fs::path& case_dir) {
+ExternalResult run_external_method(const ExternalMethodSpec& spec, const ContourSet& contours,
+                                   int frame_index, const fs::path& case_dir) {
   validate(spec, "external method");
   std::error_code ec;
   fs::remove_all(case_dir, ec);  // nothing of an earlier attempt may pass for output
@@ -76,7 +75,7 @@ ExternalResult run_external_method(const ExternalMethodSpec& spec,
   if (ec) throw IoError("cannot create '" + case_dir.string() + "': " + ec.message());
   const fs::path dir = fs::absolute(case_dir);
 
-  recon::ContourSet one;
+  ContourSet one;
   one.source = contours.source;
   one.metadata = contours.metadata;
   one.frames.push_back(contours.frame(frame_index));

@@ -6,8 +6,8 @@
 #include <map>
 #include <sstream>
 
-#include "metrics/core/atomic_file.h"
-#include "metrics/core/errors.h"
+#include "rvbench/atomic_file.h"
+#include "rvbench/errors.h"
 #include "studies/study.h"
 
 namespace rvbench::studies {

@@ -12,7 +12,7 @@
 #include <fstream>
 #include <thread>
 
-#include "metrics/core/errors.h"
+#include "rvbench/errors.h"
 
 extern char** environ;
 

@@ -15,13 +15,13 @@
 #include <thread>
 
 #include "metrics/agreement.h"
-#include "metrics/core/atomic_file.h"
-#include "metrics/core/errors.h"
 #include "metrics/distance.h"
 #include "metrics/quality.h"
 #include "metrics/validity.h"
 #include "recon/baselines/disc_summation.h"
 #include "recon/contours/contour_io.h"
+#include "rvbench/atomic_file.h"
+#include "rvbench/errors.h"
 #include "studies/parallel_for.h"
 #include "studies/study.h"
 
@@ -48,13 +48,13 @@ struct SurfaceThirds {
     return base_low ? third : 2 - third;                     // 0 base, 1 mid, 2 apex
   }
 };
-SurfaceThirds surface_thirds(const recon::ContourSet& set, int frame,
+SurfaceThirds surface_thirds(const ContourSet& set, int frame,
                              const std::vector<Eigen::Vector3d>& truth_points) {
   SurfaceThirds t;
   const auto it = set.metadata.find("base_end");
   if (it == set.metadata.end() || (it->second != "first" && it->second != "last")) return t;
   t.base_low = it->second == "first";
-  const recon::Frame* f = nullptr;
+  const Frame* f = nullptr;
   for (const auto& fr : set.frames)
     if (fr.index == frame) f = &fr;
   if (!f) return t;
@@ -113,7 +113,7 @@ class SeriesCache {
  public:
   explicit SeriesCache(const Study& s) : study_(s) {}
   struct Entry {
-    recon::ContourSet contours;
+    ContourSet contours;
     std::optional<phantoms::Truth> truth;
     std::unique_ptr<phantoms::Shape> ed_shape;  ///< Of truth, parsed once for all its frames.
   };

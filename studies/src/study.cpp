@@ -2,12 +2,12 @@
 
 #include <set>
 
-#include "metrics/core/atomic_file.h"
-#include "metrics/core/errors.h"
-#include "metrics/core/json_fields.h"
 #include "recon/contours/label_map.h"
 #include "recon/contours/nifti_io.h"
 #include "recon/contours/rtstruct_io.h"
+#include "rvbench/atomic_file.h"
+#include "rvbench/errors.h"
+#include "rvbench/json_fields.h"
 
 namespace rvbench::studies {
 namespace fs = std::filesystem;

@@ -22,7 +22,7 @@ using namespace rvbench;
 namespace {
 // One frame of a phantom family at the defaults (8 mm slices, 1.46 mm
 // pixels, exact contours).
-recon::ContourSet one_frame(const char* family, const phantoms::Subject& subject) {
+ContourSet one_frame(const char* family, const phantoms::Subject& subject) {
   phantoms::PhantomSpec spec;
   spec.family = family;
   spec.motion.frames = 1;
@@ -30,17 +30,16 @@ recon::ContourSet one_frame(const char* family, const phantoms::Subject& subject
 }
 
 // The benchmark crescent, 150 mL.
-const recon::ContourSet& crescent() {
-  static const recon::ContourSet set =
-      one_frame("crescent-rv", {"bench", 'F', 30, 1.6, 900, 150, 60});
+const ContourSet& crescent() {
+  static const ContourSet set = one_frame("crescent-rv", {"bench", 'F', 30, 1.6, 900, 150, 60});
   return set;
 }
 
 // The RV with its outflow tract at its own size: a branching, a tract
 // rising through the body's valve plane (partial cut planes), the hardest
 // part-1 case of the phantoms.
-const recon::ContourSet& outflow() {
-  static const recon::ContourSet set = one_frame("rv-outflow", {"bench", 'F', 30, 1.6, 900, 0, 0});
+const ContourSet& outflow() {
+  static const ContourSet set = one_frame("rv-outflow", {"bench", 'F', 30, 1.6, 900, 0, 0});
   return set;
 }
 
@@ -138,7 +137,7 @@ BENCHMARK(BM_Peers)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTim
 // on the benchmark crescent with three long-axis planes at 0, 60 and 120
 // degrees: the same input, stack.long_axis off and on; stages as counters.
 static void BM_LongAxis(benchmark::State& state) {
-  static const recon::ContourSet set = [] {
+  static const ContourSet set = [] {
     phantoms::PhantomSpec spec;
     spec.family = "crescent-rv";
     spec.motion.frames = 1;
@@ -181,7 +180,7 @@ static void BM_DenseContours(benchmark::State& state) {
   double stack_ms = 0, points_ms = 0;
   int n = 0;
   for (auto _ : state) {
-    const recon::ContourSet set = recon::parse_contours_json(text, "dense.json");
+    const ContourSet set = recon::parse_contours_json(text, "dense.json");
     const auto r = recon::reconstruct_frame(set, 0);
     benchmark::DoNotOptimize(r.volume_ml);
     stack_ms += r.timings.stack_ms;
@@ -208,7 +207,7 @@ static void BM_PointSetStages(benchmark::State& state) {
   const int arg = static_cast<int>(state.range(0));
   if (arg == 1 || arg == 2) p.points.cut_planes.enabled = false;
   if (arg == 1) p.points.sweep_slope = 2;
-  const recon::ContourSet& set = arg == 3 ? outflow() : crescent();
+  const ContourSet& set = arg == 3 ? outflow() : crescent();
   state.SetLabel(arg == 0   ? "cut planes"
                  : arg == 1 ? "sweep"
                  : arg == 2 ? "correspondence"

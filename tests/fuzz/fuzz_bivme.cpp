@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "metrics/core/errors.h"
 #include "recon/contours/contour_io.h"
+#include "rvbench/errors.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string all(reinterpret_cast<const char*>(data), size);

@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <string>
 
-#include "metrics/core/errors.h"
 #include "recon/contours/contour_io.h"
+#include "rvbench/errors.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

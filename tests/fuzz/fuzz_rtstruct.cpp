@@ -10,8 +10,8 @@
 #include <fstream>
 #include <string>
 
-#include "metrics/core/errors.h"
 #include "recon/contours/rtstruct_io.h"
+#include "rvbench/errors.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   namespace fs = std::filesystem;

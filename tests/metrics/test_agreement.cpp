@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "metrics/agreement.h"
-#include "metrics/core/errors.h"
+#include "rvbench/errors.h"
 
 using namespace rvbench;
 

@@ -4,12 +4,12 @@
 #include <cmath>
 #include <numbers>
 
-#include "metrics/core/errors.h"
 #include "metrics/distance.h"
 #include "metrics/quality.h"
 #include "metrics/validity.h"
 #include "metrics/volume.h"
 #include "phantoms/shapes.h"
+#include "rvbench/errors.h"
 
 using namespace rvbench;
 using Eigen::Vector3d;

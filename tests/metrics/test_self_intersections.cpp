@@ -14,9 +14,9 @@
 #include <map>
 #include <random>
 
-#include "metrics/core/errors.h"
 #include "metrics/validity.h"
 #include "phantoms/shapes.h"
+#include "rvbench/errors.h"
 
 using namespace rvbench;
 using Eigen::Vector3d;

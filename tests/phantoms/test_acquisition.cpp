@@ -4,13 +4,13 @@
 #include <cmath>
 #include <numbers>
 
-#include "metrics/core/errors.h"
 #include "phantoms/acquisition.h"
 #include "phantoms/noise.h"
 #include "phantoms/shapes.h"
 #include "recon/baselines/disc_summation.h"
-#include "recon/contours/image_geometry.h"
-#include "recon/geometry/polygon.h"
+#include "rvbench/errors.h"
+#include "rvbench/image_geometry.h"
+#include "rvbench/polygon.h"
 
 using namespace rvbench;
 using namespace rvbench::phantoms;
@@ -18,7 +18,7 @@ using Eigen::Vector3d;
 constexpr double kPi = std::numbers::pi;
 
 namespace {
-Plane plane_of(const recon::SliceGeometry& g, double depth = 0) {
+Plane plane_of(const SliceGeometry& g, double depth = 0) {
   Plane p;
   p.normal = g.normal();
   p.origin = g.image_position_patient + depth * p.normal;
@@ -90,7 +90,7 @@ TEST(Acquisition, DiscSummationOfEllipsoidAtMidpointsMatchesFormula) {
   acq.slice_thickness_mm = h;
   acq.contour_spacing_mm = 0.05;
   const auto stack = plan_short_axis_stack(*shape, acq);
-  recon::Frame frame;
+  Frame frame;
   frame.slices = acquire_contours(*shape, stack, acq);
   const auto ds = recon::disc_summation_volume(frame);
   const double expected = 4.0 / 3.0 * kPi * a * b * c * (1 + h * h / (8 * c * c)) / 1000.0;
@@ -108,7 +108,7 @@ TEST(Acquisition, ObliqueStackAndNonSquarePixelsRoundTrip) {
   for (const auto& s : slices)
     for (const auto& c : s.contours)
       for (const auto& px : c.points_px) {
-        const Vector3d p = recon::pixel_to_patient(s.geometry, px);
+        const Vector3d p = pixel_to_patient(s.geometry, px);
         // Every contour point lies on the true surface (exact mode); corners on
         // creases are resolved to within the stated distance bound.
         EXPECT_LT(std::abs(shape->closest_surface_point(p).signed_distance_mm),
@@ -205,11 +205,11 @@ TEST(Noise, TwoRegionsOfOneStructureStayApart) {
         const Eigen::Vector2d px(s.geometry.pixel_spacing[1], s.geometry.pixel_spacing[0]);
         for (std::size_t a = 0; a < s.contours.size(); ++a)
           for (std::size_t b = a + 1; b < s.contours.size(); ++b) {
-            recon::Polygon2 pa, pb;
+            Polygon2 pa, pb;
             for (const auto& q : s.contours[a].points_px) pa.push_back(q.cwiseProduct(px));
             for (const auto& q : s.contours[b].points_px) pb.push_back(q.cwiseProduct(px));
             ++pairs;
-            EXPECT_FALSE(recon::regions_overlap(pa, pb))
+            EXPECT_FALSE(regions_overlap(pa, pb))
                 << slice_mm << " mm, subject " << subject << ", slice " << s.id;
           }
       }

@@ -4,10 +4,10 @@
 
 #include <cmath>
 
-#include "metrics/core/errors.h"
 #include "phantoms/phantom.h"
-#include "recon/contours/image_geometry.h"
-#include "recon/geometry/polygon.h"
+#include "rvbench/errors.h"
+#include "rvbench/image_geometry.h"
+#include "rvbench/polygon.h"
 
 using namespace rvbench;
 using namespace rvbench::phantoms;
@@ -25,8 +25,8 @@ PhantomSeries lax_series(const char* family, double shift_sd, double across_sd, 
   return generate_series(spec, Subject{"s", 'F', 30, 1.6, 900, 150, 60});
 }
 
-std::vector<const recon::Slice*> lax_slices(const recon::Frame& f) {
-  std::vector<const recon::Slice*> out;
+std::vector<const Slice*> lax_slices(const Frame& f) {
+  std::vector<const Slice*> out;
   for (const auto& s : f.slices)
     if (s.view == "LAX") out.push_back(&s);
   return out;
@@ -74,7 +74,7 @@ TEST(LongAxis, ExactContoursLieOnTheTrueSurfaceMovedByTheOffset) {
     for (std::size_t k = 0; k < lax.size(); ++k)
       for (const auto& c : lax[k]->contours)
         for (const auto& px : c.points_px) {
-          const Vector3d p = recon::pixel_to_patient(lax[k]->geometry, px);
+          const Vector3d p = pixel_to_patient(lax[k]->geometry, px);
           const double d = shape->closest_surface_point(p - planes[k].offset_mm).signed_distance_mm;
           ASSERT_LT(std::abs(d), shape->distance_bound_mm() + 1e-6)
               << "frame " << frame.index << " " << lax[k]->id;
@@ -125,6 +125,6 @@ TEST(LongAxis, ASectionWithAHoleKeepsTheHoleAsAContour) {
     for (const auto* s : lax_slices(f))
       for (const auto& a : s->contours)
         for (const auto& b : s->contours)
-          if (&a != &b && recon::point_in_polygon(b.points_px.front(), a.points_px)) ++nested;
+          if (&a != &b && point_in_polygon(b.points_px.front(), a.points_px)) ++nested;
   EXPECT_GT(nested, 0);
 }

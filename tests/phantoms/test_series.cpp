@@ -3,9 +3,9 @@
 
 #include <cmath>
 
-#include "metrics/core/errors.h"
 #include "phantoms/phantom.h"
 #include "recon/contours/contour_io.h"
+#include "rvbench/errors.h"
 
 using namespace rvbench;
 using namespace rvbench::phantoms;

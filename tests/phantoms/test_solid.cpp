@@ -6,10 +6,10 @@
 #include <numbers>
 #include <random>
 
-#include "metrics/core/errors.h"
 #include "metrics/validity.h"
 #include "phantoms/shapes.h"
 #include "phantoms/solid.h"
+#include "rvbench/errors.h"
 
 using namespace rvbench;
 using namespace rvbench::phantoms;

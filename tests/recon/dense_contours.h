@@ -10,7 +10,7 @@
 #include <numbers>
 #include <string>
 
-#include "recon/contours/contours.h"
+#include "rvbench/contours.h"
 
 namespace rvbench::test_support {
 
@@ -30,7 +30,7 @@ inline double dense_perimeter(DenseShape shape, int k) {
 
 /// The three slices with `points_of(k)` points on slice k's curve.
 template <class PointsOf>
-recon::ContourSet dense_contour_set(DenseShape shape, PointsOf points_of) {
+ContourSet dense_contour_set(DenseShape shape, PointsOf points_of) {
   using Eigen::Vector2d;
   using Eigen::Vector3d;
   const Eigen::Matrix3d r = (Eigen::AngleAxisd(0.4, Vector3d(1, 2, 0.5).normalized()) *
@@ -39,11 +39,11 @@ recon::ContourSet dense_contour_set(DenseShape shape, PointsOf points_of) {
   const Vector3d x = r.col(0), y = r.col(1), normal = r.col(2);
   const Vector2d spacing(1.2, 0.9);  // PixelSpacing: between rows (along y), between columns
   const Vector2d centre_px(110, 95);
-  recon::ContourSet set;
+  ContourSet set;
   set.source = "dense";
-  recon::Frame frame;
+  Frame frame;
   for (int k = 0; k < 3; ++k) {
-    recon::Slice s;
+    Slice s;
     s.id = std::string("sax-").append(std::to_string(k));
     s.geometry.row_direction = x;
     s.geometry.column_direction = y;
@@ -52,7 +52,7 @@ recon::ContourSet dense_contour_set(DenseShape shape, PointsOf points_of) {
     s.geometry.image_position_patient = Vector3d(-40, 12, 30) + 10.0 * k * normal;
     const double a = kDenseSemiAxes[k][0], b = kDenseSemiAxes[k][1];
     const int n = points_of(k);
-    recon::Contour c;
+    Contour c;
     c.structure = "RV";
     c.points_px.reserve(static_cast<std::size_t>(n));
     const double length = dense_perimeter(shape, k);
@@ -77,12 +77,12 @@ recon::ContourSet dense_contour_set(DenseShape shape, PointsOf points_of) {
 }
 
 /// `points` points per contour.
-inline recon::ContourSet dense_contour_set(DenseShape shape, int points) {
+inline ContourSet dense_contour_set(DenseShape shape, int points) {
   return dense_contour_set(shape, [points](int) { return points; });
 }
 
 /// About `spacing_mm` between consecutive points.
-inline recon::ContourSet spaced_contour_set(DenseShape shape, double spacing_mm) {
+inline ContourSet spaced_contour_set(DenseShape shape, double spacing_mm) {
   return dense_contour_set(shape, [shape, spacing_mm](int k) {
     return static_cast<int>(std::lround(dense_perimeter(shape, k) / spacing_mm));
   });

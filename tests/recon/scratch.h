@@ -8,7 +8,7 @@
 #include <functional>
 #include <string>
 
-#include "metrics/core/errors.h"
+#include "rvbench/errors.h"
 
 namespace rvbench::test_support {
 

@@ -13,7 +13,6 @@
 #include <unordered_map>
 
 #include "dense_contours.h"
-#include "metrics/core/errors.h"
 #include "metrics/validity.h"
 #include "phantom_series.h"
 #include "phantoms/acquisition.h"
@@ -24,11 +23,12 @@
 #include "recon/contours/rtstruct_io.h"
 #include "recon/cut/delaunay.h"
 #include "recon/cut/graph_cut.h"
-#include "recon/geometry/polygon.h"
 #include "recon/points/cut_planes.h"
 #include "recon/points/medial_axis.h"
 #include "recon/reconstruct.h"
 #include "recon/stack/stack.h"
+#include "rvbench/errors.h"
+#include "rvbench/polygon.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;

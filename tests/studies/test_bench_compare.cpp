@@ -4,7 +4,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "metrics/core/errors.h"
+#include "rvbench/errors.h"
 #include "studies/bench_compare.h"
 
 namespace {

@@ -8,7 +8,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "metrics/core/errors.h"
+#include "rvbench/errors.h"
 #include "studies/process.h"
 
 using namespace rvbench;

@@ -3,7 +3,7 @@
 // known surface (a phantom), with stated error bounds.
 #include <functional>
 
-#include "metrics/core/triangle_mesh.h"
+#include "rvbench/triangle_mesh.h"
 
 namespace rvbench {
 

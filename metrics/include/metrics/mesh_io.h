@@ -3,7 +3,7 @@
 #include <filesystem>
 #include <string>
 
-#include "metrics/core/triangle_mesh.h"
+#include "rvbench/triangle_mesh.h"
 
 namespace rvbench {
 

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "metrics/core/triangle_mesh.h"
+#include "rvbench/triangle_mesh.h"
 
 namespace rvbench {
 

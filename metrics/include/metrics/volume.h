@@ -1,6 +1,6 @@
 #pragma once
 // Volume and area of triangle meshes, and volume error against a truth.
-#include "metrics/core/triangle_mesh.h"
+#include "rvbench/triangle_mesh.h"
 
 namespace rvbench {
 

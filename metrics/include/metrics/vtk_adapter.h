@@ -4,7 +4,7 @@
 // public interfaces: include it only where VTK is used anyway.
 #include <vtkSmartPointer.h>
 
-#include "metrics/core/triangle_mesh.h"
+#include "rvbench/triangle_mesh.h"
 
 class vtkPolyData;
 

@@ -4,8 +4,8 @@
 #include <vector>
 
 #include "phantoms/shapes.h"
-#include "recon/contours/contours.h"
-#include "recon/contours/label_map.h"
+#include "rvbench/contours.h"
+#include "rvbench/label_volume.h"
 
 namespace rvbench::phantoms {
 
@@ -43,28 +43,26 @@ struct AcquisitionParams {
 /// stack_offset_mm), spacing = thickness + gap, down to one slice beyond the
 /// apex; image centred on the long axis. Throws InvalidInputError for
 /// non-positive thickness, spacing or matrix, or a stack that misses the shape.
-std::vector<recon::SliceGeometry> plan_short_axis_stack(const Shape& shape,
-                                                        const AcquisitionParams& params);
+std::vector<SliceGeometry> plan_short_axis_stack(const Shape& shape,
+                                                 const AcquisitionParams& params);
 
-/// Contours of `shape` on each planned slice (one recon::Slice per geometry,
+/// Contours of `shape` on each planned slice (one Slice per geometry,
 /// ids "<id_prefix>-00", "-01", ...; slices the shape does not reach hold no contour).
 /// Throws AlgorithmError when a section has a hole (short-axis contours
 /// are regions without holes) unless `keep_holes`, which keeps each hole as
 /// a contour of its own (regions of one structure then combine by the
 /// even-odd rule, as on long-axis slices), or when a section leaves the
 /// image matrix.
-std::vector<recon::Slice> acquire_contours(const Shape& shape,
-                                           const std::vector<recon::SliceGeometry>& stack,
-                                           const AcquisitionParams& params,
-                                           const std::string& id_prefix = "sax",
-                                           bool keep_holes = false);
+std::vector<Slice> acquire_contours(const Shape& shape, const std::vector<SliceGeometry>& stack,
+                                    const AcquisitionParams& params,
+                                    const std::string& id_prefix = "sax", bool keep_holes = false);
 
 /// Fraction of each pixel of slice `g` covered by `shape` over the slice's
 /// slab (raster_depth_samples planes through the thickness, raster_subrows
 /// scan lines per pixel row), row-major (columns fastest); empty when the
 /// slab misses the shape. `id` names the slice in errors (a section that
 /// leaves the image matrix is an AlgorithmError).
-std::vector<double> slab_coverage(const Shape& shape, const recon::SliceGeometry& g,
+std::vector<double> slab_coverage(const Shape& shape, const SliceGeometry& g,
                                   const AcquisitionParams& params, const std::string& id);
 
 /// A segmentation of the acquisition: frame t's shape over each slice's
@@ -74,8 +72,8 @@ std::vector<double> slab_coverage(const Shape& shape, const recon::SliceGeometry
 /// equally spaced on one line (as planned); the voxel-to-patient transform
 /// is theirs. Throws InvalidInputError for no frames or slices, label 0, or
 /// slices off one line.
-recon::LabelVolume acquire_label_volume(const std::vector<const Shape*>& frames,
-                                        const std::vector<recon::SliceGeometry>& stack,
-                                        const AcquisitionParams& params, std::int32_t label = 1);
+LabelVolume acquire_label_volume(const std::vector<const Shape*>& frames,
+                                 const std::vector<SliceGeometry>& stack,
+                                 const AcquisitionParams& params, std::int32_t label = 1);
 
 }  // namespace rvbench::phantoms

@@ -8,7 +8,7 @@
 
 #include "phantoms/acquisition.h"
 #include "phantoms/shapes.h"
-#include "recon/contours/contours.h"
+#include "rvbench/contours.h"
 
 namespace rvbench::phantoms {
 
@@ -27,7 +27,7 @@ struct LongAxisParams {
 };
 
 struct LongAxisPlane {
-  recon::SliceGeometry geometry;  ///< rows run from the base toward the apex
+  SliceGeometry geometry;  ///< rows run from the base toward the apex
   /// Where the heart was during this plane's breath-hold, relative to the
   /// short-axis stack's reference: the section is that of the shape moved
   /// by this offset (patient mm).
@@ -40,7 +40,7 @@ struct LongAxisPlane {
 /// angle or a negative SD, an empty stack, or two planes less than 1 deg
 /// apart.
 std::vector<LongAxisPlane> plan_long_axis_planes(const Shape& ed,
-                                                 const std::vector<recon::SliceGeometry>& stack,
+                                                 const std::vector<SliceGeometry>& stack,
                                                  const AcquisitionParams& acquisition,
                                                  const LongAxisParams& params, std::uint64_t seed,
                                                  int subject);
@@ -52,8 +52,7 @@ std::vector<LongAxisPlane> plan_long_axis_planes(const Shape& ed,
 /// inner surface enclosed by its outer one): the hole is a contour of its
 /// own, and the slice's regions combine by the even-odd rule.
 /// Throws AlgorithmError as acquire_contours does.
-std::vector<recon::Slice> acquire_long_axis(const Shape& shape,
-                                            const std::vector<LongAxisPlane>& planes,
-                                            const AcquisitionParams& acquisition);
+std::vector<Slice> acquire_long_axis(const Shape& shape, const std::vector<LongAxisPlane>& planes,
+                                     const AcquisitionParams& acquisition);
 
 }  // namespace rvbench::phantoms

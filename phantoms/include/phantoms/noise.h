@@ -4,7 +4,7 @@
 #include <random>
 #include <vector>
 
-#include "recon/contours/contours.h"
+#include "rvbench/contours.h"
 
 namespace rvbench::phantoms {
 
@@ -46,7 +46,7 @@ double uniform01(std::mt19937_64& rng);
 /// outside [0, 1].
 /// `first_slice_key` is added to each slice's index in the random streams:
 /// a second call on other slices (long-axis ones) draws independent noise.
-void apply_observer_noise(std::vector<recon::Slice>& slices, const ObserverNoiseParams& params,
+void apply_observer_noise(std::vector<Slice>& slices, const ObserverNoiseParams& params,
                           std::uint64_t seed, int subject, int frame,
                           std::uint64_t first_slice_key = 0);
 

@@ -15,7 +15,7 @@
 #include "phantoms/motion.h"
 #include "phantoms/noise.h"
 #include "phantoms/shapes.h"
-#include "recon/contours/contours.h"
+#include "rvbench/contours.h"
 
 namespace rvbench::phantoms {
 
@@ -56,7 +56,7 @@ struct Truth {
 };
 
 struct PhantomSeries {
-  recon::ContourSet contours;
+  ContourSet contours;
   Truth truth;
 };
 

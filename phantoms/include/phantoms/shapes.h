@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "metrics/core/triangle_mesh.h"
 #include "phantoms/solid.h"
+#include "rvbench/triangle_mesh.h"
 
 namespace rvbench::phantoms {
 

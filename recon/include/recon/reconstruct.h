@@ -11,9 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "metrics/core/triangle_mesh.h"
 #include "metrics/validity.h"
-#include "recon/contours/contours.h"
 #include "recon/cut/graph_cut.h"
 #include "recon/points/point_set.h"
 #include "recon/stack/breath_hold.h"
@@ -21,6 +19,8 @@
 #include "recon/surface/low_angle_cleanup.h"
 #include "recon/surface/remeshing.h"
 #include "recon/surface/smoothing.h"
+#include "rvbench/contours.h"
+#include "rvbench/triangle_mesh.h"
 
 namespace rvbench::recon {
 

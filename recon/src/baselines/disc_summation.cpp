@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "metrics/core/errors.h"
-#include "recon/geometry/iso_contour.h"
-#include "recon/geometry/polygon.h"
+#include "rvbench/errors.h"
+#include "rvbench/iso_contour.h"
+#include "rvbench/polygon.h"
 
 namespace rvbench::recon {
 

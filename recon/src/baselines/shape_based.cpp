@@ -11,12 +11,12 @@
 #include <cmath>
 #include <limits>
 
-#include "metrics/core/errors.h"
-#include "metrics/core/vtk_error_capture.h"
 #include "metrics/volume.h"
 #include "metrics/vtk_adapter.h"
-#include "recon/geometry/polygon.h"
 #include "recon/stack/stack.h"
+#include "rvbench/errors.h"
+#include "rvbench/polygon.h"
+#include "rvbench/vtk_error_capture.h"
 
 namespace rvbench::recon {
 using Eigen::Vector2d;

@@ -9,10 +9,10 @@
 #include <set>
 #include <sstream>
 
-#include "metrics/core/atomic_file.h"
-#include "metrics/core/errors.h"
 #include "recon/contours/contour_io.h"
-#include "recon/contours/image_geometry.h"
+#include "rvbench/atomic_file.h"
+#include "rvbench/errors.h"
+#include "rvbench/image_geometry.h"
 
 namespace rvbench::recon {
 namespace fs = std::filesystem;

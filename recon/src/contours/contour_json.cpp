@@ -1,9 +1,9 @@
 #include <nlohmann/json.hpp>
 
-#include "metrics/core/atomic_file.h"
-#include "metrics/core/errors.h"
-#include "metrics/core/json_fields.h"
 #include "recon/contours/contour_io.h"
+#include "rvbench/atomic_file.h"
+#include "rvbench/errors.h"
+#include "rvbench/json_fields.h"
 
 namespace rvbench::recon {
 namespace fs = std::filesystem;

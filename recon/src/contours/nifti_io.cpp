@@ -23,8 +23,8 @@
 #include <limits>
 #include <vector>
 
-#include "metrics/core/errors.h"
-#include "metrics/core/vtk_error_capture.h"
+#include "rvbench/errors.h"
+#include "rvbench/vtk_error_capture.h"
 
 namespace rvbench::recon {
 namespace fs = std::filesystem;

@@ -1,9 +1,9 @@
 // The input dispatcher: biv-me folder, NIfTI label map, RT structure set or
 // contour JSON.
-#include "metrics/core/errors.h"
 #include "recon/contours/contour_io.h"
 #include "recon/contours/nifti_io.h"
 #include "recon/contours/rtstruct_io.h"
+#include "rvbench/errors.h"
 
 namespace rvbench::recon {
 namespace fs = std::filesystem;

@@ -20,9 +20,9 @@
 #include <numbers>
 #include <set>
 
-#include "metrics/core/atomic_file.h"
-#include "metrics/core/errors.h"
-#include "recon/contours/image_geometry.h"
+#include "rvbench/atomic_file.h"
+#include "rvbench/errors.h"
+#include "rvbench/image_geometry.h"
 #include "text.h"
 
 namespace rvbench::recon {

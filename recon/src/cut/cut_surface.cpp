@@ -3,7 +3,7 @@
 #include <unordered_map>
 
 #include "boundary.h"
-#include "metrics/core/errors.h"
+#include "rvbench/errors.h"
 
 namespace rvbench::recon {
 

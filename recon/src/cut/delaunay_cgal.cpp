@@ -5,10 +5,10 @@
 
 #include <unordered_map>
 
-#include "metrics/core/errors.h"
-#include "metrics/core/json_fields.h"
 #include "recon/cut/delaunay.h"
 #include "recon/cut/graph_cut_params.h"
+#include "rvbench/errors.h"
+#include "rvbench/json_fields.h"
 
 namespace rvbench::recon {
 

@@ -4,8 +4,8 @@
 
 #include <mutex>
 
-#include "metrics/core/errors.h"
 #include "recon/cut/delaunay.h"
+#include "rvbench/errors.h"
 
 namespace rvbench::recon {
 

@@ -9,7 +9,7 @@
 #include <optional>
 
 #include "boundary.h"
-#include "metrics/core/errors.h"
+#include "rvbench/errors.h"
 
 namespace rvbench::recon {
 using detail::kFace;

@@ -2,13 +2,13 @@
 
 #include <chrono>
 
-#include "metrics/core/errors.h"
 #include "recon/cut/cut_domain.h"
 #include "recon/cut/cut_surface.h"
 #include "recon/cut/delaunay.h"
 #include "recon/cut/dual_graph.h"
 #include "recon/cut/label_repair.h"
 #include "recon/cut/terminals.h"
+#include "rvbench/errors.h"
 
 namespace rvbench::recon {
 

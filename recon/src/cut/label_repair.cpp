@@ -12,7 +12,7 @@
 #include <span>
 
 #include "boundary.h"
-#include "metrics/core/errors.h"
+#include "rvbench/errors.h"
 
 namespace rvbench::recon {
 using detail::boundary_faces;

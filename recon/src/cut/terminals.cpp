@@ -6,7 +6,7 @@
 #include <numeric>
 
 #include "boundary.h"
-#include "recon/geometry/polygon.h"
+#include "rvbench/polygon.h"
 
 namespace rvbench::recon {
 using detail::kFace;

@@ -8,7 +8,7 @@
 #include <queue>
 #include <utility>
 
-#include "metrics/core/errors.h"
+#include "rvbench/errors.h"
 
 namespace rvbench::recon {
 

@@ -7,7 +7,7 @@
 #include <limits>
 #include <string>
 
-#include "metrics/core/errors.h"
+#include "rvbench/errors.h"
 
 namespace rvbench::recon {
 using Eigen::Vector2d;

@@ -8,8 +8,8 @@
 #include <optional>
 #include <tuple>
 
-#include "metrics/core/errors.h"
-#include "recon/geometry/iso_contour.h"
+#include "rvbench/errors.h"
+#include "rvbench/iso_contour.h"
 
 namespace rvbench::recon {
 using Eigen::Vector2d;

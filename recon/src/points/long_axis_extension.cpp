@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "recon/geometry/iso_contour.h"
+#include "rvbench/iso_contour.h"
 
 namespace rvbench::recon {
 using Eigen::Vector2d;

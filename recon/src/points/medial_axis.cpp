@@ -6,7 +6,7 @@
 #include <cmath>
 #include <numeric>
 
-#include "metrics/core/errors.h"
+#include "rvbench/errors.h"
 
 namespace rvbench::recon {
 

@@ -6,13 +6,13 @@
 #include <memory>
 #include <numeric>
 
-#include "metrics/core/errors.h"
-#include "recon/geometry/iso_contour.h"
 #include "recon/points/correspondence.h"
 #include "recon/points/cut_planes.h"
 #include "recon/points/long_axis_extension.h"
 #include "recon/points/medial_axis.h"
 #include "recon/points/sweep_interpolation.h"
+#include "rvbench/errors.h"
+#include "rvbench/iso_contour.h"
 
 namespace rvbench::recon {
 using Eigen::Vector2d;

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "metrics/core/errors.h"
-#include "recon/geometry/iso_contour.h"
+#include "rvbench/errors.h"
+#include "rvbench/iso_contour.h"
 
 namespace rvbench::recon {
 namespace {

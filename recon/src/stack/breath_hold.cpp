@@ -6,9 +6,9 @@
 #include <map>
 #include <numbers>
 
-#include "metrics/core/errors.h"
-#include "recon/contours/image_geometry.h"
-#include "recon/geometry/polygon.h"
+#include "rvbench/errors.h"
+#include "rvbench/image_geometry.h"
+#include "rvbench/polygon.h"
 
 namespace rvbench::recon {
 using Eigen::Vector2d;

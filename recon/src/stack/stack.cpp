@@ -6,10 +6,10 @@
 #include <numbers>
 #include <sstream>
 
-#include "metrics/core/errors.h"
-#include "metrics/core/json_fields.h"
-#include "recon/contours/image_geometry.h"
-#include "recon/geometry/iso_contour.h"
+#include "rvbench/errors.h"
+#include "rvbench/image_geometry.h"
+#include "rvbench/iso_contour.h"
+#include "rvbench/json_fields.h"
 
 namespace rvbench::recon {
 using Eigen::Vector2d;

@@ -7,8 +7,8 @@
 #include <string>
 #include <unordered_map>
 
-#include "metrics/core/errors.h"
-#include "metrics/core/triangle_mesh.h"
+#include "rvbench/errors.h"
+#include "rvbench/triangle_mesh.h"
 
 namespace rvbench::recon::detail {
 

@@ -10,7 +10,7 @@
 #include <unordered_set>
 
 #include "cgal_surface_mesh.h"
-#include "metrics/core/errors.h"
+#include "rvbench/errors.h"
 
 namespace rvbench::recon {
 using detail::SurfaceMesh;

@@ -8,7 +8,7 @@
 #include <boost/property_map/function_property_map.hpp>
 
 #include "cgal_surface_mesh.h"
-#include "metrics/core/errors.h"
+#include "rvbench/errors.h"
 
 namespace rvbench::recon {
 namespace PMP = CGAL::Polygon_mesh_processing;

@@ -3,9 +3,9 @@
 #include <cmath>
 #include <unordered_map>
 
-#include "metrics/core/errors.h"
 #include "metrics/validity.h"
 #include "recon/surface/remeshing.h"
+#include "rvbench/errors.h"
 
 namespace rvbench::recon {
 using Eigen::Vector3d;

@@ -4,8 +4,8 @@
 #include <span>
 #include <vector>
 
-#include "metrics/core/errors.h"
 #include "metrics/validity.h"
+#include "rvbench/errors.h"
 
 namespace rvbench::recon {
 using Eigen::Vector3d;

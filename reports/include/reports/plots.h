@@ -6,7 +6,7 @@
 #include <utility>
 #include <vector>
 
-#include "metrics/core/triangle_mesh.h"
+#include "rvbench/triangle_mesh.h"
 
 namespace rvbench::reports {
 

@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "metrics/core/triangle_mesh.h"
 #include "metrics/validity.h"
-#include "recon/contours/contours.h"
+#include "rvbench/contours.h"
+#include "rvbench/triangle_mesh.h"
 
 namespace rvbench::studies {
 
@@ -75,8 +75,7 @@ struct ExternalResult {
 /// manifold but oriented inward is turned outward (with a warning); its
 /// other defects are left for the caller to measure. Throws
 /// ExternalMethodError for every failure of the command or its output.
-ExternalResult run_external_method(const ExternalMethodSpec& spec,
-                                   const recon::ContourSet& contours, int frame_index,
-                                   const std::filesystem::path& case_dir);
+ExternalResult run_external_method(const ExternalMethodSpec& spec, const ContourSet& contours,
+                                   int frame_index, const std::filesystem::path& case_dir);
 
 }  // namespace rvbench::studies

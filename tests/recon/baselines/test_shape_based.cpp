@@ -9,10 +9,10 @@
 #include <string>
 
 #include "circle_stack.h"
-#include "metrics/core/errors.h"
 #include "metrics/validity.h"
 #include "phantom_series.h"
 #include "recon/baselines/shape_based.h"
+#include "rvbench/errors.h"
 #include "scratch.h"
 
 using namespace rvbench;

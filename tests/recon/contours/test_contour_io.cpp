@@ -12,20 +12,20 @@
 #include <thread>
 #include <unordered_map>
 
-#include "metrics/core/errors.h"
 #include "metrics/validity.h"
 #include "phantom_series.h"
 #include "phantoms/phantom.h"
 #include "recon/baselines/disc_summation.h"
 #include "recon/contours/contour_io.h"
-#include "recon/contours/image_geometry.h"
 #include "recon/cut/delaunay.h"
 #include "recon/cut/graph_cut.h"
-#include "recon/geometry/polygon.h"
 #include "recon/points/cut_planes.h"
 #include "recon/points/medial_axis.h"
 #include "recon/reconstruct.h"
 #include "recon/stack/stack.h"
+#include "rvbench/errors.h"
+#include "rvbench/image_geometry.h"
+#include "rvbench/polygon.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;
@@ -315,7 +315,7 @@ TEST(BivmeWriter, APhantomSeriesReadsBackPointForPoint) {
   ASSERT_EQ(back.frames.size(), series.contours.frames.size());
   for (std::size_t f = 0; f < back.frames.size(); ++f) {
     // Slices without contours leave no guide points: the reader has no trace of them.
-    recon::Frame a = series.contours.frames[f];
+    Frame a = series.contours.frames[f];
     std::erase_if(a.slices, [](const Slice& sl) { return sl.contours.empty(); });
     const auto& b = back.frames[f];
     EXPECT_EQ(a.index, b.index);

@@ -6,10 +6,10 @@
 #include <cmath>
 #include <string>
 
-#include "metrics/core/errors.h"
-#include "recon/contours/image_geometry.h"
 #include "recon/contours/label_map.h"
-#include "recon/geometry/polygon.h"
+#include "rvbench/errors.h"
+#include "rvbench/image_geometry.h"
+#include "rvbench/polygon.h"
 #include "scratch.h"
 
 using namespace rvbench;

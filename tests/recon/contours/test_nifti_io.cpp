@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "metrics/core/errors.h"
 #include "recon/contours/contour_io.h"
 #include "recon/contours/nifti_io.h"
+#include "rvbench/errors.h"
 #include "scratch.h"
 
 using namespace rvbench;

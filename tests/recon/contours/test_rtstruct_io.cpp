@@ -9,11 +9,11 @@
 #include <filesystem>
 #include <string>
 
-#include "metrics/core/atomic_file.h"
-#include "metrics/core/errors.h"
 #include "phantom_series.h"
-#include "recon/contours/image_geometry.h"
 #include "recon/contours/rtstruct_io.h"
+#include "rvbench/atomic_file.h"
+#include "rvbench/errors.h"
+#include "rvbench/image_geometry.h"
 #include "scratch.h"
 
 using namespace rvbench;

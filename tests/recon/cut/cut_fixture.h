@@ -25,14 +25,14 @@ struct PrismCut {
 
 inline const PrismCut& prism_cut() {
   static const PrismCut c = [] {
-    recon::Frame f;
+    Frame f;
     for (int k = 0; k < 4; ++k) {
-      recon::Slice s;
+      Slice s;
       s.id = std::string("s").append(std::to_string(k));
       s.geometry.image_position_patient = {-10, -10, 8.0 * k};
       // The L's outline sampled every 0.5 px, as drawn contours are dense.
       const Eigen::Vector2d corners[] = {{0, 0}, {20, 0}, {20, 8}, {8, 8}, {8, 20}, {0, 20}};
-      recon::Contour contour{"RV", {}};
+      Contour contour{"RV", {}};
       for (int e = 0; e < 6; ++e) {
         const Eigen::Vector2d a = corners[e], b = corners[(e + 1) % 6];
         const int n = static_cast<int>(std::lround(2 * (b - a).norm()));

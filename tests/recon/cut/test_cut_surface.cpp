@@ -2,11 +2,11 @@
 // a cube's tetrahedralisation, whose hull is known exactly.
 #include <gtest/gtest.h>
 
-#include "metrics/core/errors.h"
 #include "metrics/validity.h"
 #include "metrics/volume.h"
 #include "recon/cut/cut_surface.h"
 #include "recon/cut/delaunay.h"
+#include "rvbench/errors.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;

@@ -7,8 +7,8 @@
 #include <limits>
 
 #include "cut_fixture.h"
-#include "metrics/core/errors.h"
 #include "recon/cut/dual_graph.h"
+#include "rvbench/errors.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;

@@ -4,12 +4,12 @@
 #include <gtest/gtest.h>
 
 #include "cut_fixture.h"
-#include "metrics/core/errors.h"
 #include "metrics/validity.h"
 #include "metrics/volume.h"
 #include "recon/cut/cut_surface.h"
 #include "recon/cut/dual_graph.h"
 #include "recon/cut/label_repair.h"
+#include "rvbench/errors.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;

@@ -8,7 +8,6 @@
 #include <iostream>
 #include <random>
 
-#include "metrics/core/errors.h"
 #include "metrics/quality.h"
 #include "metrics/validity.h"
 #include "metrics/volume.h"
@@ -17,6 +16,7 @@
 #include "recon/cut/graph_cut.h"
 #include "recon/cut/tet_topology.h"
 #include "recon/reconstruct.h"
+#include "rvbench/errors.h"
 #include "studies/study.h"
 
 using namespace rvbench;

@@ -7,13 +7,13 @@
 #include <numbers>
 #include <random>
 
-#include "metrics/core/errors.h"
-#include "metrics/core/json_fields.h"
 #include "phantoms/phantom.h"
-#include "recon/geometry/polygon.h"
 #include "recon/points/correspondence.h"
 #include "recon/points/point_set.h"
 #include "recon/reconstruct.h"
+#include "rvbench/errors.h"
+#include "rvbench/json_fields.h"
+#include "rvbench/polygon.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;

@@ -6,14 +6,14 @@
 #include <cmath>
 #include <numbers>
 
-#include "metrics/core/errors.h"
 #include "phantom_series.h"
 #include "phantoms/phantom.h"
 #include "recon/contours/contour_io.h"
-#include "recon/geometry/iso_contour.h"
-#include "recon/geometry/polygon.h"
 #include "recon/points/cut_planes.h"
 #include "recon/reconstruct.h"
+#include "rvbench/errors.h"
+#include "rvbench/iso_contour.h"
+#include "rvbench/polygon.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;

@@ -7,6 +7,7 @@
 
 #include "recon/points/long_axis_extension.h"
 
+using namespace rvbench;
 using namespace rvbench::recon;
 using Eigen::Vector2d;
 using Eigen::Vector3d;

@@ -9,7 +9,6 @@
 #include <thread>
 #include <unordered_map>
 
-#include "metrics/core/errors.h"
 #include "metrics/validity.h"
 #include "phantom_series.h"
 #include "phantoms/phantom.h"
@@ -17,11 +16,12 @@
 #include "recon/contours/contour_io.h"
 #include "recon/cut/delaunay.h"
 #include "recon/cut/graph_cut.h"
-#include "recon/geometry/polygon.h"
 #include "recon/points/cut_planes.h"
 #include "recon/points/medial_axis.h"
 #include "recon/reconstruct.h"
 #include "recon/stack/stack.h"
+#include "rvbench/errors.h"
+#include "rvbench/polygon.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;

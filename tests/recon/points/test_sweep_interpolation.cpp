@@ -5,13 +5,13 @@
 #include <cmath>
 #include <numbers>
 
-#include "metrics/core/errors.h"
 #include "phantom_series.h"
 #include "phantoms/phantom.h"
-#include "recon/geometry/polygon.h"
 #include "recon/points/point_set.h"
 #include "recon/points/sweep_interpolation.h"
 #include "recon/reconstruct.h"
+#include "rvbench/errors.h"
+#include "rvbench/polygon.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;

@@ -6,11 +6,11 @@
 #include <cmath>
 #include <random>
 
-#include "metrics/core/errors.h"
 #include "phantoms/noise.h"
 #include "phantoms/phantom.h"
 #include "recon/reconstruct.h"
 #include "recon/stack/breath_hold.h"
+#include "rvbench/errors.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;

@@ -6,11 +6,11 @@
 #include <numbers>
 
 #include "../phantom_series.h"
-#include "metrics/core/errors.h"
 #include "metrics/distance.h"
-#include "recon/contours/image_geometry.h"
 #include "recon/reconstruct.h"
 #include "recon/stack/stack.h"
+#include "rvbench/errors.h"
+#include "rvbench/image_geometry.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;

@@ -8,10 +8,10 @@
 #include <string>
 
 #include "dense_contours.h"
-#include "metrics/core/errors.h"
-#include "recon/contours/image_geometry.h"
-#include "recon/geometry/polygon.h"
 #include "recon/stack/stack.h"
+#include "rvbench/errors.h"
+#include "rvbench/image_geometry.h"
+#include "rvbench/polygon.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;

@@ -7,7 +7,6 @@
 #include <cmath>
 #include <map>
 
-#include "metrics/core/errors.h"
 #include "metrics/quality.h"
 #include "metrics/validity.h"
 #include "metrics/volume.h"
@@ -15,6 +14,7 @@
 #include "recon/contours/contour_io.h"
 #include "recon/reconstruct.h"
 #include "recon/surface/low_angle_cleanup.h"
+#include "rvbench/errors.h"
 #include "studies/study.h"
 
 using namespace rvbench;

@@ -6,14 +6,14 @@
 #include <random>
 
 #include "crescent_cut.h"
-#include "metrics/core/errors.h"
 #include "metrics/quality.h"
 #include "metrics/validity.h"
 #include "phantom_series.h"
 #include "phantoms/phantom.h"
 #include "recon/contours/contour_io.h"
-#include "recon/geometry/polygon.h"
 #include "recon/reconstruct.h"
+#include "rvbench/errors.h"
+#include "rvbench/polygon.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;

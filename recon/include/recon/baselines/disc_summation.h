@@ -3,7 +3,7 @@
 // clinical-standard volume from a short-axis contour stack.
 #include <string>
 
-#include "recon/contours/contours.h"
+#include "rvbench/contours.h"
 
 namespace rvbench::recon {
 

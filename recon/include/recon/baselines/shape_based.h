@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "metrics/core/triangle_mesh.h"
-#include "recon/contours/contours.h"
+#include "rvbench/contours.h"
+#include "rvbench/triangle_mesh.h"
 
 namespace rvbench::recon {
 

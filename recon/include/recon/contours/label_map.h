@@ -2,40 +2,15 @@
 // Segmentation label maps: a volume of integer labels (one per structure, 0
 // background), as segmentation networks and the public benchmarks write
 // them, and the tracing of its labels into the contour model.
-#include <Eigen/Core>
-#include <array>
 #include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
 
-#include "recon/contours/contours.h"
+#include "rvbench/contours.h"
+#include "rvbench/label_volume.h"
 
 namespace rvbench::recon {
-
-/// A stack of label images, one or more frames. Voxel (i, j, k) of frame t
-/// holds labels[i + nx (j + ny (k + nz t))]; i runs along an image row
-/// (DICOM's column index), j down a column (DICOM's row index), k from slice
-/// to slice.
-struct LabelVolume {
-  std::array<int, 3> size{0, 0, 0};  ///< nx, ny, nz.
-  int frames = 1;
-  /// Voxel index (i, j, k, 1) to DICOM patient space (LPS, mm).
-  Eigen::Matrix4d voxel_to_patient = Eigen::Matrix4d::Identity();
-  /// Time between frames (ms); 0 when unknown.
-  double frame_interval_ms = 0;
-  std::vector<std::int32_t> labels;
-
-  std::size_t index(int i, int j, int k, int t) const {
-    return static_cast<std::size_t>(i) +
-           static_cast<std::size_t>(size[0]) *
-               (static_cast<std::size_t>(j) +
-                static_cast<std::size_t>(size[1]) *
-                    (static_cast<std::size_t>(k) +
-                     static_cast<std::size_t>(size[2]) * static_cast<std::size_t>(t)));
-  }
-  std::int32_t at(int i, int j, int k, int t = 0) const { return labels[index(i, j, k, t)]; }
-};
 
 /// Which labels make each structure: a structure is the union of its labels.
 struct LabelMapping {
@@ -54,13 +29,6 @@ LabelMapping parse_label_mapping(const std::string& text);
 
 /// "RV=1,LV=3,LV_EPI=2+3" (the explicit form of a mapping).
 std::string to_string(const LabelMapping& mapping);
-
-/// Checks a volume's invariants: positive size, labels of size nx ny nz
-/// frames, a finite voxel-to-patient map whose in-plane columns are
-/// orthogonal (|cos| <= 1e-3: the contour model's image planes have
-/// orthogonal rows and columns) and whose 3 x 3 part is not singular.
-/// Throws InvalidInputError naming `source`.
-void validate(const LabelVolume& volume, const std::string& source);
 
 /// The label map as contours, frame t -> Frame t (time t x frame interval),
 /// slice k -> Slice "sax-KK" (view SAX) with the DICOM geometry of the

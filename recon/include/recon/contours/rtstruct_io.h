@@ -14,7 +14,7 @@
 #include <utility>
 #include <vector>
 
-#include "recon/contours/contours.h"
+#include "rvbench/contours.h"
 
 namespace rvbench::recon {
 

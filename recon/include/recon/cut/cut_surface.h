@@ -4,8 +4,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "metrics/core/triangle_mesh.h"
 #include "recon/cut/delaunay.h"
+#include "rvbench/triangle_mesh.h"
 
 namespace rvbench::recon {
 

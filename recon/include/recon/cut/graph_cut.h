@@ -8,11 +8,11 @@
 //   (capacities, max-flow) -> label_repair.h (a clean ball) -> cut_surface.h
 #include <vector>
 
-#include "metrics/core/triangle_mesh.h"
 #include "recon/cut/graph_cut_params.h"
 #include "recon/cut/label_repair.h"
 #include "recon/cut/tet_topology.h"
 #include "recon/points/point_set.h"
+#include "rvbench/triangle_mesh.h"
 
 namespace rvbench::recon {
 

@@ -23,7 +23,7 @@
 #include <string>
 #include <vector>
 
-#include "recon/geometry/polygon.h"
+#include "rvbench/polygon.h"
 
 namespace rvbench::recon {
 

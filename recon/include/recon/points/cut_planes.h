@@ -30,9 +30,9 @@
 #include <string>
 #include <vector>
 
-#include "recon/geometry/polygon.h"
 #include "recon/points/correspondence.h"
 #include "recon/stack/stack.h"
+#include "rvbench/polygon.h"
 
 namespace rvbench::recon {
 

@@ -6,8 +6,8 @@
 #include <limits>
 #include <vector>
 
-#include "recon/geometry/polygon.h"
 #include "recon/stack/stack.h"
+#include "rvbench/polygon.h"
 
 namespace rvbench::recon {
 

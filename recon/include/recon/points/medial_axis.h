@@ -3,7 +3,7 @@
 // crescent sections have centroids outside them; their medial axis is inside).
 #include <vector>
 
-#include "recon/geometry/polygon.h"
+#include "rvbench/polygon.h"
 
 namespace rvbench::recon {
 

@@ -6,10 +6,10 @@
 #include <string>
 #include <vector>
 
-#include "metrics/core/triangle_mesh.h"
 #include "recon/points/correspondence.h"
 #include "recon/points/cut_planes.h"
 #include "recon/stack/stack.h"
+#include "rvbench/triangle_mesh.h"
 
 namespace rvbench::recon {
 

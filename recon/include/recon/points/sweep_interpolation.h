@@ -19,7 +19,7 @@
 // stands across the band.
 #include <vector>
 
-#include "recon/geometry/polygon.h"
+#include "rvbench/polygon.h"
 
 namespace rvbench::recon {
 

@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "recon/contours/contours.h"
+#include "rvbench/contours.h"
 
 namespace rvbench::recon {
 

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "recon/contours/contours.h"
-#include "recon/geometry/polygon.h"
+#include "rvbench/contours.h"
+#include "rvbench/polygon.h"
 
 namespace rvbench::recon {
 

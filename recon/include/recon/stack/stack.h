@@ -5,9 +5,9 @@
 #include <string>
 #include <vector>
 
-#include "recon/contours/contours.h"
-#include "recon/geometry/polygon.h"
 #include "recon/stack/long_axis_sections.h"
+#include "rvbench/contours.h"
+#include "rvbench/polygon.h"
 
 namespace rvbench::recon {
 

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "metrics/core/triangle_mesh.h"
 #include "metrics/validity.h"
+#include "rvbench/triangle_mesh.h"
 
 namespace rvbench::recon {
 

@@ -8,7 +8,7 @@
 #include <string>
 #include <type_traits>
 
-#include "metrics/core/errors.h"
+#include "rvbench/errors.h"
 
 namespace rvbench {
 

@@ -10,8 +10,8 @@
 #include <fstream>
 #include <thread>
 
-#include "metrics/core/atomic_file.h"
-#include "metrics/core/errors.h"
+#include "rvbench/atomic_file.h"
+#include "rvbench/errors.h"
 
 namespace {
 using namespace rvbench;

@@ -3,7 +3,7 @@
 #include <Eigen/Core>
 #include <vector>
 
-namespace rvbench::recon {
+namespace rvbench {
 
 /// A closed polygon: #N by 2 points, the last joined back to the first.
 using Polygon2 = std::vector<Eigen::Vector2d>;
@@ -66,4 +66,4 @@ class PolygonClassifier {
 /// True when the regions of a and b overlap (an edge crossing or containment).
 bool regions_overlap(const Polygon2& a, const Polygon2& b);
 
-}  // namespace rvbench::recon
+}  // namespace rvbench

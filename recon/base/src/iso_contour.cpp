@@ -1,4 +1,4 @@
-#include "recon/geometry/iso_contour.h"
+#include "rvbench/iso_contour.h"
 
 #include <vtkCellArray.h>
 #include <vtkDoubleArray.h>
@@ -14,9 +14,9 @@
 #include <cmath>
 #include <nanoflann.hpp>
 
-#include "metrics/core/errors.h"
+#include "rvbench/errors.h"
 
-namespace rvbench::recon {
+namespace rvbench {
 
 namespace {
 
@@ -279,4 +279,4 @@ Polygon2 enclosed_region_outline(const Polygon2& poly) {
   return best;
 }
 
-}  // namespace rvbench::recon
+}  // namespace rvbench

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-namespace rvbench::recon {
+namespace rvbench {
 
 /// DICOM image-plane geometry of one slice (PS3.3 C.7.6.2.1.1).
 struct SliceGeometry {
@@ -91,4 +91,4 @@ inline constexpr double kMaxPixelCoordinate = 1e6;
 /// plausibility bounds above.
 void validate(const ContourSet& contours);
 
-}  // namespace rvbench::recon
+}  // namespace rvbench

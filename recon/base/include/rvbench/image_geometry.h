@@ -2,9 +2,9 @@
 // Equation (1) of the paper: pixel coordinates to patient space and back.
 #include <Eigen/Core>
 
-#include "recon/contours/contours.h"
+#include "rvbench/contours.h"
 
-namespace rvbench::recon {
+namespace rvbench {
 
 /// P = S + X * PixelSpacing[1] * i + Y * PixelSpacing[0] * j  (mm, patient space).
 /// (i, j) = (column, row) index; X and Y as in SliceGeometry. Exact per DICOM.
@@ -18,4 +18,4 @@ Eigen::Vector2d patient_to_pixel(const SliceGeometry& g, const Eigen::Vector3d& 
 /// Signed distance of p from the slice plane along normal(), mm.
 double distance_from_plane(const SliceGeometry& g, const Eigen::Vector3d& p);
 
-}  // namespace rvbench::recon
+}  // namespace rvbench

@@ -1,32 +1,42 @@
-// Planar polygon operations (recon/geometry/polygon.h).
+// Planar polygon operations (rvbench/polygon.h).
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <map>
+#include <numbers>
 #include <random>
 
-#include "metrics/core/errors.h"
-#include "metrics/quality.h"
-#include "metrics/validity.h"
-#include "phantom_series.h"
-#include "phantoms/phantom.h"
-#include "recon/contours/contour_io.h"
-#include "recon/geometry/polygon.h"
-#include "recon/reconstruct.h"
+#include "rvbench/errors.h"
+#include "rvbench/polygon.h"
 
 using namespace rvbench;
-using namespace rvbench::recon;
-using Eigen::Vector3d;
+
+namespace {
+// A crescent: an annular sector of radii 22 and 30 mm over 140 degrees,
+// boundary points about 1.5 mm apart. Concave, with its area centroid
+// (radius 20.2 mm) outside it, as a short-axis RV section has.
+Polygon2 crescent() {
+  Polygon2 poly;
+  const double a0 = 20 * std::numbers::pi / 180, a1 = 160 * std::numbers::pi / 180;
+  const int outer = 70, inner = 52;
+  for (int i = 0; i <= outer; ++i) {
+    const double a = a0 + (a1 - a0) * i / outer;
+    poly.emplace_back(30 * std::cos(a), 30 * std::sin(a));
+  }
+  for (int i = 0; i <= inner; ++i) {
+    const double a = a1 - (a1 - a0) * i / inner;
+    poly.emplace_back(22 * std::cos(a), 22 * std::sin(a));
+  }
+  return poly;
+}
+}  // namespace
 
 TEST(PolygonClassifier, AgreesWithTheDirectTests) {
   // A crescent section (concave, with a centroid outside) and random queries
   // over and around it, including points on the polygon's vertices.
-  const auto shape = phantoms::make_crescent_rv({});
-  const auto loops =
-      shape->section(phantoms::Plane::from_normal(Vector3d(0, 0, -10), Vector3d::UnitZ()), 1.5);
-  ASSERT_EQ(loops.size(), 1u);
-  Polygon2 poly;
-  for (const auto& p : loops[0].points) poly.emplace_back(p.x(), p.y());
+  const Polygon2 poly = crescent();
+  ASSERT_FALSE(point_in_polygon(area_centroid(poly), poly));
   Eigen::Vector2d lo = poly[0], hi = poly[0];
   for (const auto& p : poly) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
   std::mt19937 rng(5);

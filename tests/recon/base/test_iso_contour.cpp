@@ -1,14 +1,14 @@
-// Signed distance grids and their iso-lines (recon/geometry/iso_contour.h).
+// Signed distance grids and their iso-lines (rvbench/iso_contour.h).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 
-#include "recon/geometry/iso_contour.h"
-#include "recon/geometry/polygon.h"
+#include "rvbench/iso_contour.h"
+#include "rvbench/polygon.h"
 
-using namespace rvbench::recon;
+using namespace rvbench;
 using Eigen::Vector2d;
 
 TEST(SignedDistanceGrid, EqualsTheDirectDistanceAndInsideTest) {

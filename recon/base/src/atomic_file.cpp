@@ -1,4 +1,4 @@
-#include "metrics/core/atomic_file.h"
+#include "rvbench/atomic_file.h"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -9,7 +9,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "metrics/core/errors.h"
+#include "rvbench/errors.h"
 
 namespace rvbench {
 namespace fs = std::filesystem;

@@ -1,12 +1,12 @@
-#include "recon/contours/contours.h"
+#include "rvbench/contours.h"
 
 #include <cmath>
 #include <set>
 #include <sstream>
 
-#include "metrics/core/errors.h"
+#include "rvbench/errors.h"
 
-namespace rvbench::recon {
+namespace rvbench {
 
 const Frame& ContourSet::frame(int index) const {
   for (const auto& f : frames)
@@ -110,4 +110,4 @@ void validate(const ContourSet& set) {
   }
 }
 
-}  // namespace rvbench::recon
+}  // namespace rvbench

@@ -1,6 +1,6 @@
-#include "recon/contours/image_geometry.h"
+#include "rvbench/image_geometry.h"
 
-namespace rvbench::recon {
+namespace rvbench {
 
 Eigen::Vector3d pixel_to_patient(const SliceGeometry& g, const Eigen::Vector2d& ij) {
   return g.image_position_patient + g.row_direction * (g.pixel_spacing[1] * ij[0]) +
@@ -17,4 +17,4 @@ double distance_from_plane(const SliceGeometry& g, const Eigen::Vector3d& p) {
   return g.normal().dot(p - g.image_position_patient);
 }
 
-}  // namespace rvbench::recon
+}  // namespace rvbench

@@ -1,12 +1,12 @@
-#include "recon/geometry/polygon.h"
+#include "rvbench/polygon.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-#include "metrics/core/errors.h"
+#include "rvbench/errors.h"
 
-namespace rvbench::recon {
+namespace rvbench {
 using Eigen::Vector2d;
 
 double signed_area(const Polygon2& p) {
@@ -237,4 +237,4 @@ bool regions_overlap(const Polygon2& a, const Polygon2& b) {
   return false;
 }
 
-}  // namespace rvbench::recon
+}  // namespace rvbench

@@ -1,4 +1,4 @@
-#include "metrics/core/vtk_error_capture.h"
+#include "rvbench/vtk_error_capture.h"
 
 #include <vtkLogger.h>
 #include <vtkNew.h>

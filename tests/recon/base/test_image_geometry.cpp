@@ -1,9 +1,9 @@
 // Equation (1): the PixelSpacing order shows only with non-square pixels.
 #include <gtest/gtest.h>
 
-#include "recon/contours/image_geometry.h"
+#include "rvbench/image_geometry.h"
 
-using namespace rvbench::recon;
+using namespace rvbench;
 using Eigen::Vector2d;
 using Eigen::Vector3d;
 

@@ -2,9 +2,9 @@
 // Iso-lines of a scalar field sampled on a regular 2D grid (VTK flying edges).
 #include <vector>
 
-#include "recon/geometry/polygon.h"
+#include "rvbench/polygon.h"
 
-namespace rvbench::recon {
+namespace rvbench {
 
 /// A regular grid: value(i, j) at origin + (i * spacing_x, j * spacing_y),
 /// i in [0, nx), j in [0, ny); values row-major (j * nx + i).
@@ -44,4 +44,4 @@ std::vector<Polygon2> iso_contours(const ScalarGrid2& grid, double level, bool i
 /// that both use the same region.
 Polygon2 enclosed_region_outline(const Polygon2& polygon);
 
-}  // namespace rvbench::recon
+}  // namespace rvbench
