@@ -1,4 +1,5 @@
-# rvbench_recon: the contour data model and readers, and the paper's method.
+# rvbench_recon: the contour readers and writers, the paper's method and the
+# baselines. Public headers in include/recon/; the stages' headers are internal.
 add_library(rvbench_recon
   src/contours/contour_json.cpp
   src/contours/bivme_reader.cpp
@@ -34,10 +35,14 @@ add_library(rvbench_recon
   src/surface/safe_remeshing.cpp
   src/surface/low_angle_cleanup.cpp
   src/reconstruct.cpp
+  src/params.cpp
   src/allocator.cpp
 )
 target_include_directories(rvbench_recon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rvbench_recon
   PUBLIC rvbench_base rvbench_metrics Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE nlohmann_json::nlohmann_json CGAL::CGAL ZLIB::ZLIB DCMTK::dcmdata ${VTK_LIBRARIES} PkgConfig::MAXFLOW ${TETGEN_LIBRARY} rvbench_options)
-target_include_directories(rvbench_recon PRIVATE ${TETGEN_INCLUDE_DIR} ${NANOFLANN_INCLUDE_DIR})
+# The stage headers (src/<stage>/*.h) are internal: recon's sources and its
+# own tests and benchmarks see them, the other libraries only include/.
+target_include_directories(rvbench_recon PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${TETGEN_INCLUDE_DIR}
+  ${NANOFLANN_INCLUDE_DIR})

@@ -67,7 +67,8 @@ if(RVBENCH_BUILD_TESTS)
     recon/baselines/test_voxel_contours.cpp
     recon/baselines/test_shape_based.cpp)
 
-  target_include_directories(test_recon PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/recon)
+  # The recon tests test the stages: they see its internal headers.
+  target_include_directories(test_recon PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/recon ${CMAKE_SOURCE_DIR}/recon/src)
 
   rvbench_gtest(test_studies unit
     studies/test_bench_compare.cpp
@@ -118,7 +119,7 @@ if(RVBENCH_BUILD_BENCHMARKS)
   # BM_CohortCycle reads studies/paper-cohort.json.
   target_link_libraries(bench_recon PRIVATE rvbench_studies)
   target_compile_definitions(bench_recon PRIVATE RVBENCH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-  target_include_directories(bench_recon PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/recon)
+  target_include_directories(bench_recon PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/recon ${CMAKE_SOURCE_DIR}/recon/src)
 endif()
 
 # libFuzzer targets of the input parsers (clang; the asan preset builds them),

@@ -7,10 +7,18 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
+#include "cut/graph_cut.h"
+#include "frame_stages.h"
 #include "metrics/volume.h"
+#include "points/point_set.h"
 #include "recon/baselines/disc_summation.h"
 #include "rvbench/errors.h"
 #include "rvbench/json_fields.h"
+#include "stack/breath_hold.h"
+#include "stack/stack.h"
+#include "surface/low_angle_cleanup.h"
+#include "surface/remeshing.h"
+#include "surface/smoothing.h"
 
 namespace rvbench::recon {
 using nlohmann::json;
@@ -46,7 +54,7 @@ std::string dropped_contour_warning(const std::string& at, const ContourStack& s
     slices += (slices.empty() ? "" : ", ") + name;
   }
   char ml[32];
-  std::snprintf(ml, sizeof ml, "%.2f", cut.dropped_inside_ml);
+  std::snprintf(ml, sizeof ml, "%.2f", cut.stats.repair.dropped_inside_ml);
   return at + ", group " + stack.group + ": " + ml + " mL inside the contours of " + slices +
          " is not connected to the rest of the cut and is left out of the surface (one closed "
          "component is kept)";
@@ -57,14 +65,7 @@ void record_cut(const GraphCutResult& cut, GroupReconstruction& g, StageTimings&
   timings.graph_ms += cut.graph_ms;
   timings.maxflow_ms += cut.maxflow_ms;
   timings.extract_ms += cut.extract_ms;
-  g.tetrahedra = cut.tetrahedra;
-  g.repaired_tets = cut.repaired_tets;
-  g.repair_filled_held = cut.repair_filled_held;
-  g.dropped_inside_ml = cut.dropped_inside_ml;
-  g.tunnel_tets = cut.tunnel_tets;
-  g.tunnel_fill_undone = cut.tunnel_fill_undone;
-  g.tunnel_growth = to_string(cut.tunnel_growth);
-  g.handle_cut_tets = cut.handle_cut_tets;
+  g.cut = cut.stats;
 }
 
 // Step 7 of the method on one group's cut surface: HC smoothing, isotropic
@@ -76,9 +77,7 @@ std::optional<MeshValidity> smooth_and_remesh(TriangleMesh& mesh, const ReconPar
   // Smoothing may fold thin wedges into self-intersections: the vertices
   // there keep their cut positions (see hc_smooth_intersection_free).
   if (params.smoothing.enabled) {
-    const SafeSmoothingResult sr = hc_smooth_intersection_free(mesh, params.smoothing);
-    g.smoothing_iterations = sr.iterations;
-    g.smoothing_frozen_vertices = sr.frozen_vertices;
+    g.smoothing = hc_smooth_intersection_free(mesh, params.smoothing);
   }
   timings.smooth_ms += ms_since(t);
   // Smoothing moves vertices only: the triangles are the cut surface's,
@@ -88,19 +87,13 @@ std::optional<MeshValidity> smooth_and_remesh(TriangleMesh& mesh, const ReconPar
   std::optional<MeshValidity> validity;
   if (params.remesh.enabled) {
     SafeRemeshResult rr = isotropic_remesh_intersection_free(mesh, params.remesh);
-    g.remeshed = rr.remeshed;
-    g.remesh_kept_faces = rr.kept_faces;
-    g.remesh_refined_kept = rr.refined_kept;
-    g.remesh_unrefined_kept_faces = rr.unrefined_kept_faces;
-    if (rr.remeshed) {
+    g.remesh = rr.stats;
+    if (rr.stats.remeshed) {
       mesh = std::move(rr.mesh);
       validity = rr.validity;
       if (params.low_angle.enabled) {
         LowAngleCleanupResult lc = improve_low_angle_triangles(mesh, *validity, params.low_angle);
-        g.low_angle_before = lc.below_before;
-        g.low_angle_after = lc.below_after;
-        g.low_angle_tips_excised = lc.tips_excised;
-        g.low_angle_spikes_removed = lc.spikes_removed;
+        g.low_angle = lc.stats;
         mesh = std::move(lc.mesh);
         validity = lc.validity;
       }
@@ -123,7 +116,6 @@ GroupSurface reconstruct_group(const ContourStack& stack, const PointSetParams& 
   GroupSurface s;
   GroupReconstruction& g = s.record;
   g.name = stack.group;
-  g.layers = static_cast<int>(stack.layers.size());
 
   // 4-5. Matching, interpolation and apical extrapolation: the dense point set.
   // 6. Delaunay, terminals, capacities, max-flow, the labels made a clean
@@ -148,7 +140,8 @@ GroupSurface reconstruct_group(const ContourStack& stack, const PointSetParams& 
   // The stack extended by long-axis contours can leave handles that the
   // tunnel fill cannot close within its volume bound (misregistered
   // long-axis contours): then the ends come from the conventions instead.
-  if (cut.tunnel_fill_undone && (points.base_from_long_axis || points.apex_from_long_axis)) {
+  if (cut.stats.repair.tunnel_fill_undone &&
+      (points.base_from_long_axis || points.apex_from_long_axis)) {
     PointSetParams conventional = point_params;
     conventional.long_axis_ends = false;
     points_and_cut(conventional);
@@ -157,15 +150,7 @@ GroupSurface reconstruct_group(const ContourStack& stack, const PointSetParams& 
                          "handles; its ends were reconstructed with the cap and dome "
                          "conventions instead");
   }
-  g.points = static_cast<int>(points.points.size());
-  g.has_apex = points.has_apex;
-  g.apex = points.apex;
-  g.cut_planes = static_cast<int>(points.cut_planes.size());
-  for (const auto& gm : points.gaps) g.plane_cut_gaps += gm.plane_cut_interpolated;
-  g.long_axis_sections = static_cast<int>(points.long_axis.size());
-  g.base_from_long_axis = points.base_from_long_axis;
-  g.apex_from_long_axis = points.apex_from_long_axis;
-  g.base_landmarks = points.base_landmarks;
+  g.points = point_set_stats(stack, points);
   if (points.base_landmarks_inside_mm > 0) {
     char mm[32];
     std::snprintf(mm, sizeof mm, "%.1f", points.base_landmarks_inside_mm);
@@ -306,6 +291,19 @@ std::vector<DensePointSet> frame_point_sets(const ContourSet& set, int frame_ind
   return frame_point_sets(set, frame_index, defaults);
 }
 
+std::vector<GroupPoints> frame_point_clouds(const ContourSet& set, int frame_index,
+                                            const ReconParams& params) {
+  std::vector<GroupPoints> out;
+  for (const auto& ps : frame_point_sets(set, frame_index, params))
+    out.push_back({ps.group, ps.to_cloud(), static_cast<int>(ps.planes.size())});
+  return out;
+}
+
+BreathHoldResult frame_registration(const ContourSet& set, int frame_index,
+                                    const ReconParams& params) {
+  return estimate_breath_hold_shifts(set.frame(frame_index), set.source, params.breath_hold);
+}
+
 // ---- as JSON --------------------------------------------------------------------
 
 void to_json(json& j, const FrameReconstruction& r) {
@@ -321,54 +319,6 @@ void to_json(json& j, const FrameReconstruction& r) {
        {"warnings", r.warnings},
        {"groups", r.groups}};
   if (r.breath_hold) j["breath_hold"] = *r.breath_hold;
-}
-
-namespace {
-// A section of the parameters, strictly, then validated where the section
-// has a validate().
-template <class T>
-void read_section(const json& j, T& p, const std::string& where) {
-  read_strict(j, p, where);
-  if constexpr (requires { validate(p); }) {
-    try {
-      validate(p);
-    } catch (const InvalidInputError& e) {
-      throw InvalidInputError(where + ": " + e.what());
-    }
-  }
-}
-}  // namespace
-
-json to_json(const ReconParams& p) {
-  return {{"groups", to_json(p.grouping)},
-          {"stack", p.stack},
-          {"points", p.points},
-          {"cut", p.cut},
-          {"smoothing", p.smoothing},
-          {"remesh", p.remesh},
-          {"low_angle", p.low_angle},
-          {"breath_hold", p.breath_hold},
-          {"disc_structures", p.disc_structures}};
-}
-
-ReconParams recon_params_from_json(const json& j, const std::string& w) {
-  ReconParams p;
-  if (j.is_object() && j.contains("smooth"))
-    throw InvalidInputError(w + ": 'smooth' is now 'smoothing': {\"enabled\": true|false}");
-  require_known_keys(j,
-                     {"groups", "stack", "points", "cut", "smoothing", "remesh", "low_angle",
-                      "breath_hold", "disc_structures"},
-                     w);
-  if (j.contains("groups")) read_json(j["groups"], p.grouping, w);
-  if (j.contains("stack")) read_section(j["stack"], p.stack, w + ".stack");
-  if (j.contains("points")) read_section(j["points"], p.points, w + ".points");
-  if (j.contains("cut")) read_section(j["cut"], p.cut, w + ".cut");
-  if (j.contains("smoothing")) read_section(j["smoothing"], p.smoothing, w + ".smoothing");
-  if (j.contains("remesh")) read_section(j["remesh"], p.remesh, w + ".remesh");
-  if (j.contains("low_angle")) read_section(j["low_angle"], p.low_angle, w + ".low_angle");
-  if (j.contains("breath_hold")) read_section(j["breath_hold"], p.breath_hold, w + ".breath_hold");
-  read_field(j, "disc_structures", p.disc_structures, w);
-  return p;
 }
 
 }  // namespace rvbench::recon

@@ -92,7 +92,7 @@ void write_registration(const ContourSet& set, const std::vector<int>& frames,
                         const recon::ReconParams& params, const fs::path& out) {
   nlohmann::json j = nlohmann::json::array();
   for (int f : frames) {
-    const auto r = recon::estimate_breath_hold_shifts(set.frame(f), set.source, params.breath_hold);
+    const auto r = recon::frame_registration(set, f, params);
     for (const auto& w : r.warnings) std::cerr << "warning: " << w << "\n";
     std::cout << "frame " << f << ": " << r.lax_slices << " long-axis slices\n";
     for (const auto& s : r.slices) {
@@ -114,11 +114,11 @@ void write_registration(const ContourSet& set, const std::vector<int>& frames,
 void write_point_sets(const ContourSet& set, const std::vector<int>& frames,
                       const recon::ReconParams& params, const fs::path& out) {
   for (int f : frames) {
-    for (const auto& ps : recon::frame_point_sets(set, f, params)) {
+    for (const auto& ps : recon::frame_point_clouds(set, f, params)) {
       char name[96];
       std::snprintf(name, sizeof name, "points_frame_%03d_%s.vtp", f, ps.group.c_str());
-      write_point_cloud_vtp(out / name, ps.to_cloud());
-      std::cout << name << ": " << ps.points.size() << " points, " << ps.planes.size()
+      write_point_cloud_vtp(out / name, ps.cloud);
+      std::cout << name << ": " << ps.cloud.points.size() << " points, " << ps.constraint_planes
                 << " constraint planes\n";
     }
   }

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "dense_contours.h"
+#include "frame_stages.h"
 #include "phantoms/phantom.h"
 #include "recon/allocator.h"
 #include "recon/baselines/disc_summation.h"

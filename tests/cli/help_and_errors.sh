@@ -20,4 +20,16 @@ out=$("$bin" recon "$(dirname "$0")/../malformed/contours/coplanar-slices.json" 
 [ $rc -eq 2 ] || fail "a frame failing on its input: exit $rc, expected 2"
 [ "$(echo "$out" | grep -c "lie in the same plane")" -eq 1 ] || fail "the failure's message is not printed exactly once: $out"
 echo "$out" | grep -q "see summary.json" || fail "no pointer to summary.json: $out"
+# A bad smoothing, remeshing or clean-up value in --params fails when the
+# parameters are read, naming the key, before any frame runs.
+example="$(dirname "$0")/../../recon/examples/two-slices.json"
+for case in 'smoothing|{"beta":2}|--params.smoothing: HC smoothing: beta' \
+            'remesh|{"target_edge_mm":-1}|--params.remesh: remeshing: target_edge_mm' \
+            'low_angle|{"min_angle_deg":70}|--params.low_angle: low-angle clean-up: min_angle_deg'; do
+  IFS='|' read -r key value expected <<<"$case"
+  out=$("$bin" recon "$example" --out "$d/p-$key" --params "{\"$key\": $value}" 2>&1); rc=$?
+  [ $rc -eq 2 ] || fail "--params $key $value: exit $rc, expected 2"
+  echo "$out" | grep -qF -- "$expected" || fail "--params $key $value: unclear message: $out"
+  [ ! -e "$d/p-$key" ] || fail "--params $key $value: output folder created before the check"
+done
 echo "help and errors: ok"

@@ -12,23 +12,24 @@
 #include <thread>
 #include <unordered_map>
 
+#include "cut/delaunay.h"
+#include "cut/graph_cut.h"
 #include "dense_contours.h"
+#include "frame_stages.h"
 #include "metrics/validity.h"
 #include "phantom_series.h"
 #include "phantoms/acquisition.h"
 #include "phantoms/phantom.h"
+#include "points/cut_planes.h"
+#include "points/medial_axis.h"
 #include "recon/baselines/disc_summation.h"
 #include "recon/contours/contour_io.h"
 #include "recon/contours/nifti_io.h"
 #include "recon/contours/rtstruct_io.h"
-#include "recon/cut/delaunay.h"
-#include "recon/cut/graph_cut.h"
-#include "recon/points/cut_planes.h"
-#include "recon/points/medial_axis.h"
 #include "recon/reconstruct.h"
-#include "recon/stack/stack.h"
 #include "rvbench/errors.h"
 #include "rvbench/polygon.h"
+#include "stack/stack.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;
@@ -141,12 +142,12 @@ KeptFaces every_frame_reconstructs(const char* name, bool long_axis) {
         }
     }
     for (const auto& g : r.groups) {
-      EXPECT_LE(g.remesh_unrefined_kept_faces, g.remesh_kept_faces);
-      if (!g.remesh_refined_kept) {
-        EXPECT_EQ(g.remesh_unrefined_kept_faces, g.remesh_kept_faces);
+      EXPECT_LE(g.remesh.unrefined_kept_faces, g.remesh.kept_faces);
+      if (!g.remesh.refined_kept) {
+        EXPECT_EQ(g.remesh.unrefined_kept_faces, g.remesh.kept_faces);
       }
-      k.kept += g.remesh_kept_faces;
-      k.unrefined += g.remesh_unrefined_kept_faces;
+      k.kept += g.remesh.kept_faces;
+      k.unrefined += g.remesh.unrefined_kept_faces;
     }
   }
   return k;
@@ -201,16 +202,16 @@ TEST(Pipeline, AContourLeftOutOfTheSurfaceIsNamed) {
   const auto r = reconstruct_frame(set, 0);
   ASSERT_TRUE(r.validity.valid());
   ASSERT_EQ(r.groups.size(), 1u);
-  EXPECT_GT(r.groups[0].dropped_inside_ml, 0.0);
+  EXPECT_GT(r.groups[0].cut.repair.dropped_inside_ml, 0.0);
   int named = 0;
   for (const auto& w : r.warnings)
     named += w.find("slice 'far'") != std::string::npos &&
              w.find("is not connected") != std::string::npos;
-  EXPECT_EQ(named, 1) << r.groups[0].dropped_inside_ml << " mL; "
+  EXPECT_EQ(named, 1) << r.groups[0].cut.repair.dropped_inside_ml << " mL; "
                       << (r.warnings.empty() ? "" : r.warnings[0]);
   // The four squares alone drop nothing and warn of nothing.
   const auto clean = reconstruct_frame(square_stack(4), 0);
-  EXPECT_EQ(clean.groups.at(0).dropped_inside_ml, 0.0);
+  EXPECT_EQ(clean.groups.at(0).cut.repair.dropped_inside_ml, 0.0);
   for (const auto& w : clean.warnings)
     EXPECT_EQ(w.find("is not connected"), std::string::npos) << w;
 }

@@ -8,102 +8,33 @@
 //   surface/    HC smoothing, isotropic remeshing, low-angle clean-up
 //   baselines/  disc summation on the same contours
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "metrics/validity.h"
-#include "recon/cut/graph_cut.h"
-#include "recon/points/point_set.h"
-#include "recon/stack/breath_hold.h"
-#include "recon/stack/stack.h"
-#include "recon/surface/low_angle_cleanup.h"
-#include "recon/surface/remeshing.h"
-#include "recon/surface/smoothing.h"
+#include "recon/diagnostics.h"
+#include "recon/params.h"
 #include "rvbench/contours.h"
 #include "rvbench/triangle_mesh.h"
 
 namespace rvbench::recon {
 
-struct ReconParams {
-  GroupingParams grouping;
-  StackParams stack;
-  PointSetParams points;
-  GraphCutParams cut;
-  HcSmoothingParams smoothing;
-  RemeshParams remesh;
-  LowAngleCleanupParams low_angle;
-  /// Breath-hold correction against long-axis contours (points.breath_hold_correction).
-  BreathHoldParams breath_hold;
-  /// Structures counted by the disc-summation baseline.
-  std::vector<std::string> disc_structures{"RV"};
-};
-
-/// Every parameter, as `--params` and a study method's "params" take them.
-nlohmann::json to_json(const ReconParams& params);
-/// Unknown keys or mistyped values give InvalidInputError naming `where`.
-ReconParams recon_params_from_json(const nlohmann::json& j, const std::string& where);
-
-/// Wall time of each stage, ms.
-struct StageTimings {
-  double stack_ms = 0, points_ms = 0, delaunay_ms = 0, graph_ms = 0, maxflow_ms = 0, extract_ms = 0,
-         smooth_ms = 0, remesh_ms = 0, union_ms = 0, validity_ms = 0, total_ms = 0;
-};
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(StageTimings, stack_ms, points_ms, delaunay_ms,
-                                                graph_ms, maxflow_ms, extract_ms, smooth_ms,
-                                                remesh_ms, union_ms, validity_ms, total_ms)
-
 /// What each stage did to one reconstruction group.
 struct GroupReconstruction {
   std::string name;
-  int layers = 0;
-  int points = 0;
-  int tetrahedra = 0;
-  // The label repair (GraphCutResult, recon/cut/label_repair.h).
-  int repaired_tets = 0;
-  bool repair_filled_held = false;
-  /// Inside the cut but apart from the surface's one component, dropped
-  /// (mL); a warning names the slices whose contours it held.
-  double dropped_inside_ml = 0;
-  int tunnel_tets = 0;
-  bool tunnel_fill_undone = false;
-  std::string tunnel_growth = "simple";
-  int handle_cut_tets = 0;
-  /// Planar cuts detected in the measured contours, and the gaps
-  /// interpolated across one (DensePointSet::cut_planes, GapMatch).
-  int cut_planes = 0;
-  int plane_cut_gaps = 0;
+  PointSetStats points;
+  CutStats cut;
+  SmoothingStats smoothing;  ///< All 0 with smoothing off.
+  RemeshStats remesh;
+  LowAngleStats low_angle;
   double volume_cut_ml = 0;       ///< Straight from the graph cut.
-  double volume_smoothed_ml = 0;  ///< After HC smoothing.
+  double volume_smoothed_ml = 0;  ///< After smoothing.
   double volume_ml = 0;           ///< After remeshing and clean-up.
-  bool has_apex = false;
-  Eigen::Vector3d apex{0, 0, 0};
-  /// Long-axis sections used (ContourStack::long_axis), and whether they
-  /// gave the base and the apex (PointSetParams::long_axis_ends).
-  int long_axis_sections = 0;
-  bool base_from_long_axis = false, apex_from_long_axis = false;
-  int base_landmarks = 0;  ///< valve points that bounded the base
-  // Smoothing (SafeSmoothingResult): iterations applied, vertices frozen.
-  int smoothing_iterations = 0;
-  int smoothing_frozen_vertices = 0;
-  // Remeshing (SafeRemeshResult): false when no pass gave a valid result
-  // and the smoothed mesh was kept; faces left unremeshed around folds,
-  // whether those were remeshed finer afterwards, and those left as cut.
-  bool remeshed = false;
-  int remesh_kept_faces = 0;
-  bool remesh_refined_kept = false;
-  int remesh_unrefined_kept_faces = 0;
-  // Low-angle clean-up (LowAngleCleanupResult): triangles below its minimum
-  // angle before and after (0 when it did not run), tips and spikes removed.
-  int low_angle_before = 0, low_angle_after = 0;
-  int low_angle_tips_excised = 0, low_angle_spikes_removed = 0;
 };
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(
-    GroupReconstruction, name, layers, points, tetrahedra, repaired_tets, repair_filled_held,
-    dropped_inside_ml, tunnel_tets, tunnel_fill_undone, tunnel_growth, handle_cut_tets, cut_planes,
-    plane_cut_gaps, long_axis_sections, base_from_long_axis, apex_from_long_axis, base_landmarks,
-    volume_cut_ml, volume_smoothed_ml, volume_ml, smoothing_iterations, smoothing_frozen_vertices,
-    remeshed, remesh_kept_faces, remesh_refined_kept, remesh_unrefined_kept_faces, low_angle_before,
-    low_angle_after, low_angle_tips_excised, low_angle_spikes_removed)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GroupReconstruction, name, points, cut, smoothing,
+                                                remesh, low_angle, volume_cut_ml,
+                                                volume_smoothed_ml, volume_ml)
 
 struct FrameReconstruction {
   int frame = 0;
@@ -133,10 +64,21 @@ FrameReconstruction reconstruct_frame(const ContourSet& contours, int frame_inde
 /// With the default parameters.
 FrameReconstruction reconstruct_frame(const ContourSet& contours, int frame_index);
 
-/// The dense point sets (stage "points") of every non-empty group of a frame.
-std::vector<DensePointSet> frame_point_sets(const ContourSet& contours, int frame_index,
+/// One group's dense point set (stage "points"): the points with arrays
+/// "kind" (0 measured, 1 interpolated, 2 extrapolated) and "plane".
+struct GroupPoints {
+  std::string group;
+  PointCloud cloud;
+  int constraint_planes = 0;  ///< Measured and interpolated planes the cut holds.
+};
+/// The point sets of every non-empty group of a frame (stages up to
+/// "points"). Throws as reconstruct_frame does.
+std::vector<GroupPoints> frame_point_clouds(const ContourSet& contours, int frame_index,
                                             const ReconParams& params);
-/// With the default parameters.
-std::vector<DensePointSet> frame_point_sets(const ContourSet& contours, int frame_index);
+
+/// The breath-hold shifts of the frame's short-axis slices against its
+/// long-axis contours (every shift 0 without long-axis contours).
+BreathHoldResult frame_registration(const ContourSet& contours, int frame_index,
+                                    const ReconParams& params);
 
 }  // namespace rvbench::recon

@@ -13,10 +13,10 @@
 
 #include "metrics/volume.h"
 #include "metrics/vtk_adapter.h"
-#include "recon/stack/stack.h"
 #include "rvbench/errors.h"
 #include "rvbench/polygon.h"
 #include "rvbench/vtk_error_capture.h"
+#include "stack/stack.h"
 
 namespace rvbench::recon {
 using Eigen::Vector2d;

@@ -14,6 +14,7 @@
 #include "rvbench/errors.h"
 #include "rvbench/polygon.h"
 #include "rvbench/vtk_error_capture.h"
+#include "stack/stack.h"
 
 namespace rvbench::recon {
 using Eigen::Vector2d;

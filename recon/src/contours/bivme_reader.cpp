@@ -208,7 +208,7 @@ std::vector<Vector3d> join_rv_pieces(const std::vector<Vector3d>& fw,
 // side is not drawn. Read as a cycle (its last point joined to its first),
 // it is cut open at its longest edge, the valve: the polyline starts after
 // that edge and ends before it, so that the reconstruction closes it by
-// the valve chord (recon/stack/long_axis_sections.h).
+// the valve chord (recon/src/stack/long_axis_sections.h).
 std::vector<Vector3d> open_at_longest_gap(const std::vector<Vector3d>& loop) {
   if (loop.size() < 3) return loop;
   std::size_t longest = loop.size() - 1;  // the edge from the last point to the first

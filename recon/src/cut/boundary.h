@@ -6,7 +6,7 @@
 #include <utility>
 #include <vector>
 
-#include "recon/cut/delaunay.h"
+#include "cut/delaunay.h"
 
 namespace rvbench::recon::detail {
 

@@ -1,4 +1,4 @@
-#include "recon/cut/cut_domain.h"
+#include "cut/cut_domain.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "recon/cut/cut_surface.h"
+#include "cut/cut_surface.h"
 
 #include <unordered_map>
 

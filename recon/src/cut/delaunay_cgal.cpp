@@ -5,8 +5,8 @@
 
 #include <unordered_map>
 
-#include "recon/cut/delaunay.h"
-#include "recon/cut/graph_cut_params.h"
+#include "cut/delaunay.h"
+#include "recon/params/graph_cut_params.h"
 #include "rvbench/errors.h"
 #include "rvbench/json_fields.h"
 
@@ -45,12 +45,6 @@ TetMesh cgal_delaunay(const std::vector<Eigen::Vector3d>& points) {
   return m;
 }
 }  // namespace
-
-DelaunayBackend delaunay_backend_from_string(const std::string& name) {
-  return enum_from_string<DelaunayBackend>(name, "Delaunay backend (tetgen or cgal)");
-}
-
-std::string to_string(DelaunayBackend b) { return enum_to_string(b); }
 
 TetMesh delaunay_tetrahedralize(const std::vector<Eigen::Vector3d>& points,
                                 DelaunayBackend backend) {

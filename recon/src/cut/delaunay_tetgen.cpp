@@ -4,7 +4,7 @@
 
 #include <mutex>
 
-#include "recon/cut/delaunay.h"
+#include "cut/delaunay.h"
 #include "rvbench/errors.h"
 
 namespace rvbench::recon {

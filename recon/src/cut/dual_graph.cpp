@@ -1,4 +1,4 @@
-#include "recon/cut/dual_graph.h"
+#include "cut/dual_graph.h"
 
 #include <maxflow.h>
 

@@ -1,13 +1,13 @@
-#include "recon/cut/graph_cut.h"
+#include "cut/graph_cut.h"
 
 #include <chrono>
 
-#include "recon/cut/cut_domain.h"
-#include "recon/cut/cut_surface.h"
-#include "recon/cut/delaunay.h"
-#include "recon/cut/dual_graph.h"
-#include "recon/cut/label_repair.h"
-#include "recon/cut/terminals.h"
+#include "cut/cut_domain.h"
+#include "cut/cut_surface.h"
+#include "cut/delaunay.h"
+#include "cut/dual_graph.h"
+#include "cut/label_repair.h"
+#include "cut/terminals.h"
 #include "rvbench/errors.h"
 
 namespace rvbench::recon {
@@ -27,7 +27,7 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
   auto t = Clock::now();
   const CutDomain domain = make_cut_domain(ps, params);
   const TetMesh mesh = delaunay_tetrahedralize(domain.points, params.backend);
-  result.tetrahedra = static_cast<int>(mesh.tets.size());
+  result.stats.tetrahedra = static_cast<int>(mesh.tets.size());
   result.delaunay_ms = ms_since(t);
 
   t = Clock::now();
@@ -37,25 +37,20 @@ GraphCutResult graph_cut_surface(const DensePointSet& ps, const GraphCutParams& 
 
   t = Clock::now();
   const MinCut cut = solve_min_cut(graph, terminals);
-  result.graph_edges = cut.graph_edges;
-  result.source_tets = cut.source_tets;
-  result.sink_tets = cut.sink_tets;
-  result.flow = cut.flow;
+  result.stats.graph_edges = cut.graph_edges;
+  result.stats.source_tets = cut.source_tets;
+  result.stats.sink_tets = cut.sink_tets;
+  result.stats.flow = cut.flow;
   result.maxflow_ms = ms_since(t);
 
   t = Clock::now();
-  static_cast<LabelRepair&>(result) =
-      repair_labels(ps, domain, mesh, terminals, graph, cut.inside, params);
+  LabelRepair repaired = repair_labels(ps, domain, mesh, terminals, graph, cut.inside, params);
+  result.inside = std::move(repaired.inside);
+  result.dropped_plane_positions_mm = std::move(repaired.dropped_plane_positions_mm);
+  result.stats.repair = repaired.stats;
   result.surface = extract_cut_surface(mesh, result.inside, domain.points);
   result.extract_ms = ms_since(t);
   return result;
-}
-
-void validate(const GraphCutParams& p) {
-  if (!(p.alpha_mm >= 0)) throw InvalidInputError("graph cut: alpha_mm must be >= 0");
-  if (!(p.box_padding_mm > 0)) throw InvalidInputError("graph cut: box_padding_mm must be > 0");
-  if (!(p.apex_axis_end_fraction > 0.05 && p.apex_axis_end_fraction <= 1))
-    throw InvalidInputError("graph cut: apex_axis_end_fraction must be in (0.05, 1]");
 }
 
 }  // namespace rvbench::recon

@@ -1,4 +1,4 @@
-#include "recon/cut/label_repair.h"
+#include "cut/label_repair.h"
 
 #include <algorithm>
 #include <array>
@@ -81,11 +81,12 @@ class LabelRepairer {
       std::fill(candidate_.begin(), candidate_.end(), 0);
       detected_.clear();
       growth_ = TunnelGrowth::Simple;
-      r_.repaired_tets = r_.tunnel_tets = r_.tunnel_sink_tets = r_.handle_cut_tets = 0;
-      r_.tunnel_fill_undone = false;
-      r_.tunnel_growth = TunnelGrowth::Simple;
+      r_.stats.repaired_tets = r_.stats.tunnel_tets = r_.stats.tunnel_sink_tets =
+          r_.stats.handle_cut_tets = 0;
+      r_.stats.tunnel_fill_undone = false;
+      r_.stats.tunnel_growth = TunnelGrowth::Simple;
       fill_held_ = true;
-      r_.repair_filled_held = true;
+      r_.stats.repair_filled_held = true;
       label();
     }
     r_.inside = std::move(inside_);
@@ -156,7 +157,7 @@ class LabelRepairer {
     // repair's emptying splits off. A contour counts as left out when most
     // of what it holds inside is dropped; fragments (a crescent's horn tips
     // on an apical slice) leave the contour in the surface.
-    r_.dropped_inside_ml = dropped / 6000.0;
+    r_.stats.dropped_inside_ml = dropped / 6000.0;
     std::set<int> planes;
     for (const auto& [id, h] : held)
       if (h.second > 0.5 * h.first) planes.insert(plane_of_contour_id(id));
@@ -182,29 +183,33 @@ class LabelRepairer {
   // outside is grown as a ball and what it cannot reach is inside.
   void fill_tunnels() {
     const std::vector<std::uint8_t> before = inside_;
-    r_.tunnel_tets += fill_outside_tunnels(mesh_, inside_, sink_, growth_);
+    r_.stats.tunnel_tets += fill_outside_tunnels(mesh_, inside_, sink_, growth_);
     for (std::size_t t = 0; t < T_; ++t)
-      r_.tunnel_sink_tets += sink_[t] && inside_[t] && !before[t];
+      r_.stats.tunnel_sink_tets += sink_[t] && inside_[t] && !before[t];
   }
 
   Outcome save() const {
-    return Outcome{inside_,          r_.tunnel_tets,     r_.tunnel_sink_tets,
-                   r_.repaired_tets, r_.handle_cut_tets, r_.tunnel_fill_undone,
-                   r_.tunnel_growth};
+    return Outcome{inside_,
+                   r_.stats.tunnel_tets,
+                   r_.stats.tunnel_sink_tets,
+                   r_.stats.repaired_tets,
+                   r_.stats.handle_cut_tets,
+                   r_.stats.tunnel_fill_undone,
+                   r_.stats.tunnel_growth};
   }
   void restore(const Outcome& o) {
     inside_ = o.inside;
-    r_.tunnel_tets = o.tunnel;
-    r_.tunnel_sink_tets = o.sink;
-    r_.repaired_tets = o.repaired;
-    r_.handle_cut_tets = o.cut;
-    r_.tunnel_fill_undone = o.undone;
-    r_.tunnel_growth = o.growth;
+    r_.stats.tunnel_tets = o.tunnel;
+    r_.stats.tunnel_sink_tets = o.sink;
+    r_.stats.repaired_tets = o.repaired;
+    r_.stats.handle_cut_tets = o.cut;
+    r_.stats.tunnel_fill_undone = o.undone;
+    r_.stats.tunnel_growth = o.growth;
   }
   // Back to the labels (and counts) from before the last fill.
   void undo_fill() {
     restore(before_fill_);
-    r_.tunnel_fill_undone = true;
+    r_.stats.tunnel_fill_undone = true;
   }
   // A plug through the padded box's tets (the box is sink; only a fill can
   // set them inside) puts a box corner on the surface, tens of mm from the
@@ -256,7 +261,7 @@ class LabelRepairer {
       if (boundary_genus(boundary_faces(mesh_, inside_, pts_)) == 0) break;
       if (topology_round == 0) {
         after_repair_ = inside_;
-        repaired_after_repair_ = r_.repaired_tets;
+        repaired_after_repair_ = r_.stats.repaired_tets;
       }
       before_fill_ = save();
       volume_before_fill_ = inside_volume();
@@ -304,15 +309,15 @@ class LabelRepairer {
       edge_bad_.clear();
       std::fill(vertex_bad_.begin(), vertex_bad_.end(), 0);
       std::fill(candidate_.begin(), candidate_.end(), 0);
-      r_.tunnel_tets = r_.tunnel_sink_tets = r_.handle_cut_tets = 0;
-      r_.repaired_tets = repaired_after_repair_;
-      r_.tunnel_fill_undone = false;
-      r_.tunnel_growth = k.growth;
+      r_.stats.tunnel_tets = r_.stats.tunnel_sink_tets = r_.stats.handle_cut_tets = 0;
+      r_.stats.repaired_tets = repaired_after_repair_;
+      r_.stats.tunnel_fill_undone = false;
+      r_.stats.tunnel_growth = k.growth;
       growth_ = k.growth;
       before_fill_ = save();
       volume_before_fill_ = inside_volume();
       if (k.cut)
-        r_.handle_cut_tets = cut_inside_handles(mesh_, inside_, depth, k.growth);
+        r_.stats.handle_cut_tets = cut_inside_handles(mesh_, inside_, depth, k.growth);
       else
         fill_tunnels();
       run_rounds(1);
@@ -560,7 +565,7 @@ class LabelRepairer {
       for (int i : chosen[f]) {
         inside_[static_cast<std::size_t>(around[static_cast<std::size_t>(i)])] =
             best_label == 0 ? 1 : 0;
-        ++r_.repaired_tets;
+        ++r_.stats.repaired_tets;
       }
     }
   }
@@ -578,7 +583,7 @@ class LabelRepairer {
     const std::vector<std::uint8_t> before_blunt =
         fill_held_ ? std::vector<std::uint8_t>{} : inside_;
     const double volume_before_blunt = fill_held_ ? 0.0 : inside_volume();
-    const int repaired_before_blunt = r_.repaired_tets;
+    const int repaired_before_blunt = r_.stats.repaired_tets;
     flip_all(bad_edges, bad_vertices, grow, /*force_fill=*/false, emptied);
     // An emptying that cuts off more than max_tunnel_fill_volume_fraction
     // of the inside (a part held only through the defect, dropped as a
@@ -586,7 +591,7 @@ class LabelRepairer {
     if (!fill_held_ && emptied &&
         inside_volume() < (1 - params_.max_tunnel_fill_volume_fraction) * volume_before_blunt) {
       inside_ = before_blunt;
-      r_.repaired_tets = repaired_before_blunt;
+      r_.stats.repaired_tets = repaired_before_blunt;
       emptied = false;
       flip_all(bad_edges, bad_vertices, grow, /*force_fill=*/true, emptied);
     }
@@ -631,11 +636,11 @@ class LabelRepairer {
       const auto ut = static_cast<std::size_t>(t);
       if (fill && !inside_[ut] && !is_box_tet(t)) {
         inside_[ut] = 1;
-        ++r_.repaired_tets;
+        ++r_.stats.repaired_tets;
       } else if (!fill && inside_[ut]) {
         inside_[ut] = 0;
         emptied = true;
-        ++r_.repaired_tets;
+        ++r_.stats.repaired_tets;
       }
     }
   }

@@ -1,4 +1,4 @@
-#include "recon/cut/terminals.h"
+#include "cut/terminals.h"
 
 #include <algorithm>
 #include <array>

@@ -1,5 +1,5 @@
 // Simple-tetrahedron growth of the outside region (see tet_topology.h).
-#include "recon/cut/tet_topology.h"
+#include "cut/tet_topology.h"
 
 #include <algorithm>
 #include <array>
@@ -156,18 +156,6 @@ class RegionGrowth {
   std::vector<std::uint8_t> grown_;
 };
 }  // namespace
-
-std::string to_string(TunnelGrowth growth) {
-  switch (growth) {
-    case TunnelGrowth::Simple:
-      return "simple";
-    case TunnelGrowth::Shelling:
-      return "shelling";
-    case TunnelGrowth::ShellingThenSimple:
-      return "shelling-then-simple";
-  }
-  return "simple";
-}
 
 int fill_outside_tunnels(const TetMesh& mesh, std::vector<std::uint8_t>& inside,
                          const std::vector<std::uint8_t>& prefer, TunnelGrowth growth) {

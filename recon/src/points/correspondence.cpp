@@ -1,4 +1,4 @@
-#include "recon/points/correspondence.h"
+#include "points/correspondence.h"
 
 #include <algorithm>
 #include <array>

@@ -1,4 +1,4 @@
-#include "recon/points/cut_planes.h"
+#include "points/cut_planes.h"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -716,22 +716,6 @@ std::vector<std::vector<Polygon2>> plane_cut_interpolate(
     out.push_back(std::move(sections));
   }
   return out;
-}
-
-void validate(const CutPlaneParams& p) {
-  if (!finite_positive(p.line_tolerance_mm) || !finite_positive(p.min_chord_mm) ||
-      !finite_positive(p.grid_mm))
-    throw InvalidInputError(
-        "cut planes: line_tolerance_mm, min_chord_mm and grid_mm must be finite and > 0");
-  if (!(p.max_angle_deg >= 0 && p.max_angle_deg < 90))
-    throw InvalidInputError("cut planes: max_angle_deg must lie in [0, 90)");
-  if (p.min_layers < 2) throw InvalidInputError("cut planes: min_layers must be >= 2");
-  if (!(p.max_tilt_deg > 0 && p.max_tilt_deg < 90))
-    throw InvalidInputError("cut planes: max_tilt_deg must lie in (0, 90)");
-  if (!finite_positive(p.support_tolerance_mm))
-    throw InvalidInputError("cut planes: support_tolerance_mm must be finite and > 0");
-  if (!finite_positive(p.partial_max_vertex_spacing_mm))
-    throw InvalidInputError("cut planes: partial_max_vertex_spacing_mm must be finite and > 0");
 }
 
 }  // namespace rvbench::recon

@@ -1,4 +1,4 @@
-#include "recon/points/long_axis_extension.h"
+#include "points/long_axis_extension.h"
 
 #include <algorithm>
 #include <cmath>

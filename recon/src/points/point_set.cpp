@@ -1,4 +1,4 @@
-#include "recon/points/point_set.h"
+#include "points/point_set.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,11 +6,11 @@
 #include <memory>
 #include <numeric>
 
-#include "recon/points/correspondence.h"
-#include "recon/points/cut_planes.h"
-#include "recon/points/long_axis_extension.h"
-#include "recon/points/medial_axis.h"
-#include "recon/points/sweep_interpolation.h"
+#include "points/correspondence.h"
+#include "points/cut_planes.h"
+#include "points/long_axis_extension.h"
+#include "points/medial_axis.h"
+#include "points/sweep_interpolation.h"
 #include "rvbench/errors.h"
 #include "rvbench/iso_contour.h"
 
@@ -116,7 +116,7 @@ class PointSetBuilder {
   }
 
   // With PointSetParams::long_axis_ends, the stack beyond layer k in
-  // direction dir from the long-axis contours (recon/points/long_axis_extension.h):
+  // direction dir from the long-axis contours (recon/src/points/long_axis_extension.h):
   // each level a synthetic constraint plane with its contour points, the
   // last one's inside covered by a grid of points like the base cap.
   // Returns false (nothing added) where the rule does not apply.
@@ -820,20 +820,18 @@ DensePointSet build_point_set(const ContourStack& stack, const PointSetParams& p
   return PointSetBuilder(stack, params).run();
 }
 
-void validate(const PointSetParams& p) {
-  if (!(p.base_extension_fraction >= 0 && p.base_extension_fraction <= 2))
-    throw InvalidInputError("base_extension_fraction must lie in [0, 2]");
-  if (!(p.apex_min_fraction >= 0 && p.apex_max_fraction >= p.apex_min_fraction))
-    throw InvalidInputError("apex fractions must satisfy 0 <= min <= max");
-  if (!(p.apex_tip_fraction > 0 && p.apex_tip_fraction <= 1))
-    throw InvalidInputError("apex_tip_fraction must lie in (0, 1]");
-  if (!(p.proximity_match_fraction >= 0))
-    throw InvalidInputError("proximity_match_fraction must be >= 0");
-  if (!(p.normal_weight >= 0) || !std::isfinite(p.normal_weight))
-    throw InvalidInputError("normal_weight must be finite and >= 0");
-  if (!(p.sweep_slope >= 0) || !std::isfinite(p.sweep_slope))
-    throw InvalidInputError("sweep_slope must be finite and >= 0 (0: no sweep)");
-  validate(p.cut_planes);
+PointSetStats point_set_stats(const ContourStack& stack, const DensePointSet& points) {
+  PointSetStats s;
+  s.layers = static_cast<int>(stack.layers.size());
+  s.points = static_cast<int>(points.points.size());
+  s.cut_planes = static_cast<int>(points.cut_planes.size());
+  for (const auto& gap : points.gaps) s.plane_cut_gaps += gap.plane_cut_interpolated;
+  s.long_axis_sections = static_cast<int>(points.long_axis.size());
+  s.base_from_long_axis = points.base_from_long_axis;
+  s.apex_from_long_axis = points.apex_from_long_axis;
+  s.base_landmarks = points.base_landmarks;
+  s.has_apex = points.has_apex;
+  return s;
 }
 
 }  // namespace rvbench::recon

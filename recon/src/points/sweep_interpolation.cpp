@@ -1,4 +1,4 @@
-#include "recon/points/sweep_interpolation.h"
+#include "points/sweep_interpolation.h"
 
 #include <algorithm>
 #include <cmath>

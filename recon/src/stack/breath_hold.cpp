@@ -1,4 +1,4 @@
-#include "recon/stack/breath_hold.h"
+#include "stack/breath_hold.h"
 
 #include <Eigen/Dense>
 #include <cmath>
@@ -13,17 +13,6 @@
 namespace rvbench::recon {
 using Eigen::Vector2d;
 using Eigen::Vector3d;
-
-void validate(const BreathHoldParams& p) {
-  for (double v : {p.huber_mm, p.max_shift_mm, p.max_residual_mm})
-    if (!std::isfinite(v) || !(v > 0))
-      throw InvalidInputError(
-          "breath-hold correction: huber_mm, max_shift_mm and max_residual_mm must be > 0");
-  if (!(p.min_plane_angle_deg >= 0 && p.min_plane_angle_deg < 90))
-    throw InvalidInputError("breath-hold correction: min_plane_angle_deg must lie in [0, 90)");
-  if (p.min_crossings < 2)
-    throw InvalidInputError("breath-hold correction: min_crossings must be >= 2");
-}
 
 void to_json(nlohmann::json& j, const BreathHoldResult& r) {
   j = nlohmann::json{

@@ -1,4 +1,4 @@
-#include "recon/stack/long_axis_sections.h"
+#include "stack/long_axis_sections.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,10 +6,10 @@
 #include <numbers>
 #include <sstream>
 
-#include "recon/stack/stack.h"
 #include "rvbench/errors.h"
 #include "rvbench/image_geometry.h"
 #include "rvbench/iso_contour.h"
+#include "stack/stack.h"
 
 namespace rvbench::recon {
 using Eigen::Vector2d;

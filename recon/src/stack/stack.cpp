@@ -1,4 +1,4 @@
-#include "recon/stack/stack.h"
+#include "stack/stack.h"
 
 #include <algorithm>
 #include <cmath>
@@ -116,43 +116,6 @@ ContourStack build_stack(const Frame& frame, const StructureGroup& group, const 
   stack.long_axis = build_long_axis_sections(frame, group, stack, source, params, stack.warnings);
   stack.base_landmarks = base_landmarks(frame, group, stack, source, params, stack.warnings);
   return stack;
-}
-
-nlohmann::json to_json(const GroupingParams& p) {
-  nlohmann::json groups = nlohmann::json::array();
-  for (const auto& g : p.groups) groups.push_back({{"name", g.name}, {"structures", g.structures}});
-  return groups;
-}
-
-void read_json(const nlohmann::json& j, GroupingParams& p, const std::string& w) {
-  p.groups.clear();
-  if (!j.is_array()) throw InvalidInputError(w + ": 'groups' must be an array");
-  for (const auto& g : j) {
-    StructureGroup sg;
-    require_known_keys(g, {"name", "structures"}, w + ".groups");
-    read_field(g, "name", sg.name, w + ".groups");
-    read_field(g, "structures", sg.structures, w + ".groups");
-    if (sg.structures.empty())
-      throw InvalidInputError(w + ": group '" + sg.name + "' has no structures");
-    p.groups.push_back(sg);
-  }
-}
-
-void validate(const StackParams& p) {
-  if (!(p.resample_spacing_mm > 0) || !std::isfinite(p.resample_spacing_mm))
-    throw InvalidInputError("resample_spacing_mm must be finite and > 0");
-  if (!(p.duplicate_tolerance_mm >= 0) || !std::isfinite(p.duplicate_tolerance_mm))
-    throw InvalidInputError("duplicate_tolerance_mm must be finite and >= 0");
-  if (!(p.min_point_spacing_mm >= 0) || !std::isfinite(p.min_point_spacing_mm))
-    throw InvalidInputError("min_point_spacing_mm must be finite and >= 0");
-  if (!(p.parallel_tolerance_deg >= 0 && p.parallel_tolerance_deg < 90))
-    throw InvalidInputError("parallel_tolerance_deg must lie in [0, 90)");
-  if (!(p.long_axis_min_angle_deg >= 0 && p.long_axis_min_angle_deg < 90))
-    throw InvalidInputError("long_axis_min_angle_deg must lie in [0, 90)");
-  if (!(p.long_axis_max_gap_mm >= 0) || !std::isfinite(p.long_axis_max_gap_mm))
-    throw InvalidInputError("long_axis_max_gap_mm must be finite and >= 0");
-  if (!(p.base_landmark_max_distance_mm >= 0) || !std::isfinite(p.base_landmark_max_distance_mm))
-    throw InvalidInputError("base_landmark_max_distance_mm must be finite and >= 0");
 }
 
 }  // namespace rvbench::recon

@@ -1,5 +1,5 @@
 // Quality-driven local cleanup of low-angle triangles (see low_angle_cleanup.h).
-#include "recon/surface/low_angle_cleanup.h"
+#include "surface/low_angle_cleanup.h"
 
 #include <CGAL/boost/graph/Euler_operations.h>
 
@@ -136,24 +136,24 @@ class Cleaner {
       for (V v : {m_.source(h), m_.target(h), m_.target(m_.next(h)), m_.target(m_.next(o))})
         touched.insert(v.idx());
       CGAL::Euler::flip_edge(h, m_);
-      ++r.flips;
+      ++r.stats.flips;
     } else if (op.kind == Op::Collapse) {
       const V kept = CGAL::Euler::collapse_edge(m_.edge(op.h), m_);
       m_.point(kept) = detail::Kernel::Point_3(op.p.x(), op.p.y(), op.p.z());
       touched.insert(kept.idx());
-      ++r.collapses;
+      ++r.stats.collapses;
     } else if (op.kind == Op::Remove || op.kind == Op::Spike) {
       for (H g : CGAL::halfedges_around_target(op.h, m_)) touched.insert(m_.source(g).idx());
       CGAL::Euler::remove_center_vertex(op.h, m_);
-      ++r.vertex_removals;
-      if (op.kind == Op::Spike) ++r.spikes_removed;
+      ++r.stats.vertex_removals;
+      if (op.kind == Op::Spike) ++r.stats.spikes_removed;
     } else if (op.kind == Op::Excise || op.kind == Op::ExciseCollapse) {
       for (V v : op.cycle) touched.insert(v.idx());
       for (F g : op.faces) CGAL::Euler::remove_face(m_.halfedge(g), m_);
       const F added = CGAL::Euler::add_face(op.cycle, m_);
       if (added == SurfaceMesh::null_face())
         throw AlgorithmError("low-angle cleanup: a tip excision could not close its hole");
-      ++r.tips_excised;
+      ++r.stats.tips_excised;
       if (op.kind == Op::ExciseCollapse) {
         const auto [h, found] = CGAL::halfedge(op.collapse[0], op.collapse[1], m_);
         if (!found || !CGAL::Euler::does_satisfy_link_condition(m_.edge(h), m_))
@@ -162,13 +162,13 @@ class Cleaner {
         const V kept = CGAL::Euler::collapse_edge(m_.edge(h), m_);
         m_.point(kept) = detail::Kernel::Point_3(op.p.x(), op.p.y(), op.p.z());
         touched.insert(kept.idx());
-        ++r.collapses;
+        ++r.stats.collapses;
       }
     } else if (op.kind == Op::Move) {
       const V w = m_.target(op.h);
       m_.point(w) = detail::Kernel::Point_3(op.p.x(), op.p.y(), op.p.z());
       touched.insert(w.idx());
-      ++r.moves;
+      ++r.stats.moves;
     }
   }
 
@@ -661,8 +661,8 @@ LowAngleCleanupResult cleanup_once(const TriangleMesh& mesh, const MeshValidity&
   LowAngleCleanupResult r;
   r.mesh = mesh;
   r.validity = input_validity;
-  r.below_before = r.below_after = count_below(mesh, p.min_angle_deg);
-  if (r.below_before == 0 || p.max_passes == 0) return r;
+  r.stats.below_before = r.stats.below_after = count_below(mesh, p.min_angle_deg);
+  if (r.stats.below_before == 0 || p.max_passes == 0) return r;
 
   // Points near which an earlier attempt's edits made faces intersect:
   // faces with a corner within keep_out_mm of one are left alone.
@@ -693,7 +693,10 @@ LowAngleCleanupResult cleanup_once(const TriangleMesh& mesh, const MeshValidity&
       }
       if (!any) break;
     }
-    if (tr.flips + tr.collapses + tr.vertex_removals + tr.moves + tr.tips_excised == 0) return r;
+    if (tr.stats.flips + tr.stats.collapses + tr.stats.vertex_removals + tr.stats.moves +
+            tr.stats.tips_excised ==
+        0)
+      return r;
     std::vector<int> changed;
     int index = 0;
     TriangleMesh out = detail::from_surface_mesh(m, [&](F f) {
@@ -709,9 +712,9 @@ LowAngleCleanupResult cleanup_once(const TriangleMesh& mesh, const MeshValidity&
     if (v.valid() && v.genus == input_validity.genus && v.components == input_validity.components) {
       tr.mesh = std::move(out);
       tr.validity = v;
-      tr.below_before = r.below_before;
-      tr.below_after = count_below(tr.mesh, p.min_angle_deg);
-      tr.attempts = attempt + 1;
+      tr.stats.below_before = r.stats.below_before;
+      tr.stats.below_after = count_below(tr.mesh, p.min_angle_deg);
+      tr.stats.attempts = attempt + 1;
       return tr;
     }
     // Only intersections are local; anything else (which local edits with
@@ -724,7 +727,7 @@ LowAngleCleanupResult cleanup_once(const TriangleMesh& mesh, const MeshValidity&
         for (int c : out.triangles[static_cast<std::size_t>(face)])
           keep_out.push_back(out.vertices[static_cast<std::size_t>(c)]);
   }
-  r.reverted = true;
+  r.stats.reverted = true;
   return r;
 }
 }  // namespace
@@ -732,16 +735,7 @@ LowAngleCleanupResult cleanup_once(const TriangleMesh& mesh, const MeshValidity&
 LowAngleCleanupResult improve_low_angle_triangles(const TriangleMesh& mesh,
                                                   const MeshValidity& input_validity,
                                                   const LowAngleCleanupParams& p) {
-  if (!(p.min_angle_deg > 0 && p.min_angle_deg < 60))
-    throw InvalidInputError("low-angle cleanup: min_angle_deg must be in (0, 60)");
-  if (!(p.max_normal_change_deg > 0 && p.max_normal_change_deg <= 90) ||
-      !std::all_of(p.retry_normal_change_deg.begin(), p.retry_normal_change_deg.end(),
-                   [](double n) { return n >= 0 && n <= 90; }) ||
-      !(p.retry_spike_volume_mm3 >= 0) || !(p.retry_surface_offset_mm >= 0) ||
-      !(p.max_surface_offset_mm >= 0) || p.max_passes < 0 ||
-      !(p.spike_angle_sum_deg >= 0 && p.spike_angle_sum_deg <= 360) ||
-      !(p.max_spike_volume_mm3 >= 0) || p.max_tip_faces < 0)
-    throw InvalidInputError("low-angle cleanup: parameters out of range");
+  validate(p);
   if (!input_validity.valid())
     throw InvalidInputError("low-angle cleanup: the input mesh is not valid (" +
                             input_validity.summary() + ")");
@@ -768,19 +762,19 @@ LowAngleCleanupResult improve_low_angle_triangles(const TriangleMesh& mesh,
   }
   if (p.cap_push_retry) wider.emplace_back(q, true);
   for (const auto& [limits, push_caps] : wider) {
-    if (r.below_after == 0 || p.max_passes == 0) break;
+    if (r.stats.below_after == 0 || p.max_passes == 0) break;
     LowAngleCleanupResult next = cleanup_once(r.mesh, r.validity, limits, push_caps);
-    if (next.reverted || next.below_after >= r.below_after) continue;
-    next.below_before = r.below_before;
-    next.flips += r.flips;
-    next.collapses += r.collapses;
-    next.vertex_removals += r.vertex_removals;
-    next.moves += r.moves;
-    next.spikes_removed += r.spikes_removed;
-    next.tips_excised += r.tips_excised;
-    next.attempts += r.attempts;
-    next.reverted = r.reverted;
-    next.retries_kept = r.retries_kept + 1;
+    if (next.stats.reverted || next.stats.below_after >= r.stats.below_after) continue;
+    next.stats.below_before = r.stats.below_before;
+    next.stats.flips += r.stats.flips;
+    next.stats.collapses += r.stats.collapses;
+    next.stats.vertex_removals += r.stats.vertex_removals;
+    next.stats.moves += r.stats.moves;
+    next.stats.spikes_removed += r.stats.spikes_removed;
+    next.stats.tips_excised += r.stats.tips_excised;
+    next.stats.attempts += r.stats.attempts;
+    next.stats.reverted = r.stats.reverted;
+    next.stats.retries_kept = r.stats.retries_kept + 1;
     r = std::move(next);
   }
   return r;

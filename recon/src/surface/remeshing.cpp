@@ -1,5 +1,5 @@
 // CGAL Polygon Mesh Processing: isotropic remeshing and boolean union.
-#include "recon/surface/remeshing.h"
+#include "surface/remeshing.h"
 
 #include <CGAL/Polygon_mesh_processing/corefinement.h>
 #include <CGAL/Polygon_mesh_processing/remesh.h>
@@ -22,8 +22,7 @@ TriangleMesh isotropic_remesh(const TriangleMesh& mesh, const RemeshParams& p,
                               std::vector<std::uint8_t>* from_kept) {
   if (from_kept) from_kept->clear();
   if (mesh.empty()) throw InvalidInputError("remeshing: empty mesh");
-  if (!(p.target_edge_mm > 0)) throw InvalidInputError("remeshing: target_edge_mm must be > 0");
-  if (p.iterations < 1) throw InvalidInputError("remeshing: iterations must be >= 1");
+  validate(p);
   if (!kept.empty() && kept.size() != mesh.triangles.size())
     throw InvalidInputError("remeshing: 'kept' needs one entry per triangle");
   if (!(kept_target_mm >= 0)) throw InvalidInputError("remeshing: kept_target_mm must be >= 0");

@@ -4,8 +4,8 @@
 #include <unordered_map>
 
 #include "metrics/validity.h"
-#include "recon/surface/remeshing.h"
 #include "rvbench/errors.h"
+#include "surface/remeshing.h"
 
 namespace rvbench::recon {
 using Eigen::Vector3d;
@@ -93,7 +93,7 @@ SafeRemeshResult isotropic_remesh_intersection_free(const TriangleMesh& mesh, co
     const int kept_faces = static_cast<int>(std::count(kept.begin(), kept.end(), 1));
     // With kept faces, the refined pass first: when it is valid (the usual
     // case) it is the result, and the unrefined pass is not needed.
-    ++r.rounds;
+    ++r.stats.rounds;
     Attempt a = attempt(mesh, p, kept, kept_faces > 0 ? 0.5 * p.target_edge_mm : 0);
     bool refined = kept_faces > 0;
     int unrefined = 0;
@@ -120,7 +120,7 @@ SafeRemeshResult isotropic_remesh_intersection_free(const TriangleMesh& mesh, co
         // then (a fold again) left unrefined.
         for (std::size_t f = 0; f < mesh.triangles.size(); ++f)
           if (near[f] && (mode[f] == 1 || mode[f] == 3)) mode[f] = mode[f] == 1 ? 3 : 2;
-        ++r.rounds;
+        ++r.stats.rounds;
         a = attempt(mesh, p, mode, 0.5 * p.target_edge_mm);
         in_refined = !a.ran;
         if (a.ran && !a.validity.valid())
@@ -130,7 +130,7 @@ SafeRemeshResult isotropic_remesh_intersection_free(const TriangleMesh& mesh, co
       if (a.ran && a.validity.valid()) {
         unrefined = static_cast<int>(std::count(mode.begin(), mode.end(), 2));
       } else if (in_refined) {
-        ++r.rounds;
+        ++r.stats.rounds;
         a = attempt(mesh, p, kept, 0);
         refined = false;
       }
@@ -139,11 +139,11 @@ SafeRemeshResult isotropic_remesh_intersection_free(const TriangleMesh& mesh, co
     if (a.validity.valid()) {
       r.mesh = std::move(a.out);
       r.validity = a.validity;
-      r.remeshed = true;
-      r.kept_faces = kept_faces;
-      r.keep_radius_mm = kept_faces > 0 ? radius / 1.5 : 0;
-      r.refined_kept = refined;
-      r.unrefined_kept_faces = refined ? unrefined : kept_faces;
+      r.stats.remeshed = true;
+      r.stats.kept_faces = kept_faces;
+      r.stats.keep_radius_mm = kept_faces > 0 ? radius / 1.5 : 0;
+      r.stats.refined_kept = refined;
+      r.stats.unrefined_kept_faces = refined ? unrefined : kept_faces;
       return r;
     }
     const MeshValidity& v = a.validity;
@@ -161,7 +161,7 @@ SafeRemeshResult isotropic_remesh_intersection_free(const TriangleMesh& mesh, co
     radius *= 1.5;
   }
   r.mesh = mesh;
-  r.remeshed = false;
+  r.stats.remeshed = false;
   return r;
 }
 

@@ -1,4 +1,4 @@
-#include "recon/surface/smoothing.h"
+#include "surface/smoothing.h"
 
 #include <algorithm>
 #include <span>
@@ -78,27 +78,22 @@ void smooth(TriangleMesh& mesh, const HcSmoothingParams& p, const OneRings& nb,
   mesh.vertices = q;
 }
 
-void check_params(const HcSmoothingParams& p) {
-  if (p.iterations < 0) throw InvalidInputError("HC smoothing: iterations must be >= 0");
-  if (!(p.alpha >= 0 && p.alpha <= 1) || !(p.beta >= 0 && p.beta <= 1))
-    throw InvalidInputError("HC smoothing: alpha and beta must lie in [0, 1]");
-}
 }  // namespace
 
 void hc_laplacian_smooth(TriangleMesh& mesh, const HcSmoothingParams& p,
                          const std::vector<std::uint8_t>& fixed) {
-  check_params(p);
+  validate(p);
   if (!fixed.empty() && fixed.size() != mesh.vertices.size())
     throw InvalidInputError("HC smoothing: 'fixed' needs one entry per vertex");
   smooth(mesh, p, one_rings(mesh), fixed);
 }
 
-SafeSmoothingResult hc_smooth_intersection_free(TriangleMesh& mesh, const HcSmoothingParams& p,
-                                                int freeze_rings, int max_rounds) {
-  check_params(p);
+SmoothingStats hc_smooth_intersection_free(TriangleMesh& mesh, const HcSmoothingParams& p,
+                                           int freeze_rings, int max_rounds) {
+  validate(p);
   if (freeze_rings < 0 || max_rounds < 1)
     throw InvalidInputError("HC smoothing: freeze_rings >= 0 and max_rounds >= 1");
-  SafeSmoothingResult r;
+  SmoothingStats r;
   if (p.iterations == 0 || mesh.empty()) return r;
   const auto nb = one_rings(mesh);
   std::vector<std::uint8_t> fixed(mesh.vertices.size(), 0);

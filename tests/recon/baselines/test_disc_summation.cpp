@@ -9,19 +9,19 @@
 #include <thread>
 #include <unordered_map>
 
+#include "cut/delaunay.h"
+#include "cut/graph_cut.h"
 #include "metrics/validity.h"
 #include "phantom_series.h"
 #include "phantoms/phantom.h"
+#include "points/cut_planes.h"
+#include "points/medial_axis.h"
 #include "recon/baselines/disc_summation.h"
 #include "recon/contours/contour_io.h"
-#include "recon/cut/delaunay.h"
-#include "recon/cut/graph_cut.h"
-#include "recon/points/cut_planes.h"
-#include "recon/points/medial_axis.h"
 #include "recon/reconstruct.h"
-#include "recon/stack/stack.h"
 #include "rvbench/errors.h"
 #include "rvbench/polygon.h"
+#include "stack/stack.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;

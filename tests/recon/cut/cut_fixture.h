@@ -10,10 +10,10 @@
 #include <cmath>
 #include <string>
 
-#include "recon/cut/cut_domain.h"
-#include "recon/cut/delaunay.h"
-#include "recon/points/point_set.h"
-#include "recon/stack/stack.h"
+#include "cut/cut_domain.h"
+#include "cut/delaunay.h"
+#include "points/point_set.h"
+#include "stack/stack.h"
 
 namespace rvbench::test_support {
 

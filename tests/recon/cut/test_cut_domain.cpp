@@ -1,10 +1,12 @@
-// The cut's vertices (recon/cut/cut_domain.h): near-duplicate points merged in input order.
+// The cut's vertices (recon/src/cut/cut_domain.h): near-duplicate points merged in input order.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <map>
 #include <random>
 
+#include "cut/graph_cut.h"
+#include "frame_stages.h"
 #include "metrics/quality.h"
 #include "metrics/validity.h"
 #include "phantom_series.h"
@@ -44,7 +46,7 @@ TEST(CutDomain, NearDuplicatePointsAreMergedInInputOrder) {
   const GraphCutResult expected =
       graph_cut_surface(with(original, n / 2, Vector3d(0, 0, 1.2 * tol)), params);
   EXPECT_TRUE(check_validity(merged.surface).valid());
-  EXPECT_EQ(merged.tetrahedra, expected.tetrahedra);
+  EXPECT_EQ(merged.stats.tetrahedra, expected.stats.tetrahedra);
   EXPECT_EQ(merged.surface.vertices, expected.surface.vertices);
   EXPECT_EQ(merged.surface.triangles, expected.surface.triangles);
   // With no tolerance the exact copy reaches TetGen, which merges it itself.

@@ -1,11 +1,11 @@
-// The surface between inside and outside tets (recon/cut/cut_surface.h) on
+// The surface between inside and outside tets (recon/src/cut/cut_surface.h) on
 // a cube's tetrahedralisation, whose hull is known exactly.
 #include <gtest/gtest.h>
 
+#include "cut/cut_surface.h"
+#include "cut/delaunay.h"
 #include "metrics/validity.h"
 #include "metrics/volume.h"
-#include "recon/cut/cut_surface.h"
-#include "recon/cut/delaunay.h"
 #include "rvbench/errors.h"
 
 using namespace rvbench;

@@ -1,4 +1,4 @@
-// The Delaunay backends (recon/cut/delaunay.h): the same labelling problem, and thread safety.
+// The Delaunay backends (recon/src/cut/delaunay.h): the same labelling problem, and thread safety.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -9,19 +9,20 @@
 #include <thread>
 #include <unordered_map>
 
+#include "cut/delaunay.h"
+#include "cut/graph_cut.h"
+#include "frame_stages.h"
 #include "metrics/validity.h"
 #include "phantom_series.h"
 #include "phantoms/phantom.h"
+#include "points/cut_planes.h"
+#include "points/medial_axis.h"
 #include "recon/baselines/disc_summation.h"
 #include "recon/contours/contour_io.h"
-#include "recon/cut/delaunay.h"
-#include "recon/cut/graph_cut.h"
-#include "recon/points/cut_planes.h"
-#include "recon/points/medial_axis.h"
 #include "recon/reconstruct.h"
-#include "recon/stack/stack.h"
 #include "rvbench/errors.h"
 #include "rvbench/polygon.h"
+#include "stack/stack.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;

@@ -1,4 +1,4 @@
-// The dual graph and its minimum cut (recon/cut/dual_graph.h): capacities
+// The dual graph and its minimum cut (recon/src/cut/dual_graph.h): capacities
 // against a brute-force nearest-point search, and the max-flow/min-cut
 // theorem (the flow equals the energy of the labelling it leaves).
 #include <gtest/gtest.h>
@@ -6,8 +6,8 @@
 #include <cmath>
 #include <limits>
 
+#include "cut/dual_graph.h"
 #include "cut_fixture.h"
-#include "recon/cut/dual_graph.h"
 #include "rvbench/errors.h"
 
 using namespace rvbench;

@@ -1,4 +1,4 @@
-// The graph cut (recon/cut/graph_cut.h): the flow is the energy of the surface it cuts.
+// The graph cut (recon/src/cut/graph_cut.h): the flow is the energy of the surface it cuts.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -9,19 +9,20 @@
 #include <thread>
 #include <unordered_map>
 
+#include "cut/delaunay.h"
+#include "cut/graph_cut.h"
+#include "frame_stages.h"
 #include "metrics/validity.h"
 #include "phantom_series.h"
 #include "phantoms/phantom.h"
+#include "points/cut_planes.h"
+#include "points/medial_axis.h"
 #include "recon/baselines/disc_summation.h"
 #include "recon/contours/contour_io.h"
-#include "recon/cut/delaunay.h"
-#include "recon/cut/graph_cut.h"
-#include "recon/points/cut_planes.h"
-#include "recon/points/medial_axis.h"
 #include "recon/reconstruct.h"
-#include "recon/stack/stack.h"
 #include "rvbench/errors.h"
 #include "rvbench/polygon.h"
+#include "stack/stack.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;
@@ -43,9 +44,9 @@ TEST(GraphCut, FlowIsTheEnergyOfTheCutSurface) {
   ASSERT_EQ(sets.size(), 1u);
   const GraphCutParams params;
   const GraphCutResult r = graph_cut_surface(sets[0], params);
-  ASSERT_EQ(r.repaired_tets, 0);
-  ASSERT_EQ(r.tunnel_tets, 0);
-  ASSERT_EQ(r.handle_cut_tets, 0);
+  ASSERT_EQ(r.stats.repair.repaired_tets, 0);
+  ASSERT_EQ(r.stats.repair.tunnel_tets, 0);
+  ASSERT_EQ(r.stats.repair.handle_cut_tets, 0);
   double energy = 0;
   for (const auto& t : r.surface.triangles) {
     const Vector3d& a = r.surface.vertices[static_cast<std::size_t>(t[0])];
@@ -57,10 +58,10 @@ TEST(GraphCut, FlowIsTheEnergyOfTheCutSurface) {
     energy += (std::sqrt(d2) + params.alpha_mm) * 0.5 * (b - a).cross(c - a).norm();
   }
   EXPECT_GT(energy, 1000.0);
-  EXPECT_NEAR(r.flow, energy, 1e-9 * energy);
+  EXPECT_NEAR(r.stats.flow, energy, 1e-9 * energy);
   // Edges between two tets held to one terminal (most of the padded box)
   // are left out of the graph: fewer edges than tets, against about two
   // interior facets per tet.
-  EXPECT_LT(r.graph_edges, r.tetrahedra);
-  EXPECT_GT(r.graph_edges, static_cast<int>(r.surface.triangles.size()));
+  EXPECT_LT(r.stats.graph_edges, r.stats.tetrahedra);
+  EXPECT_GT(r.stats.graph_edges, static_cast<int>(r.surface.triangles.size()));
 }

@@ -1,14 +1,14 @@
-// The labels made a clean ball (recon/cut/label_repair.h): one closed
+// The labels made a clean ball (recon/src/cut/label_repair.h): one closed
 // genus-0 manifold, parts apart from it dropped and measured, an empty cut
 // an error.
 #include <gtest/gtest.h>
 
+#include "cut/cut_surface.h"
+#include "cut/dual_graph.h"
+#include "cut/label_repair.h"
 #include "cut_fixture.h"
 #include "metrics/validity.h"
 #include "metrics/volume.h"
-#include "recon/cut/cut_surface.h"
-#include "recon/cut/dual_graph.h"
-#include "recon/cut/label_repair.h"
 #include "rvbench/errors.h"
 
 using namespace rvbench;
@@ -45,8 +45,8 @@ TEST(LabelRepair, TheResultIsAClosedGenusZeroManifoldNearThePrismVolume) {
   // follows the contours within the 0.25 mm band of the terminals.
   const double perimeter = 80, length = 24;
   EXPECT_NEAR(mesh_volume_ml(surface), 6.144, perimeter * length * 0.25 / 1000);
-  EXPECT_EQ(r.dropped_inside_ml, 0);
-  EXPECT_FALSE(r.repair_filled_held);
+  EXPECT_EQ(r.stats.dropped_inside_ml, 0);
+  EXPECT_FALSE(r.stats.repair_filled_held);
 }
 
 TEST(LabelRepair, AnInsidePartApartFromTheSurfaceIsDroppedAndMeasured) {
@@ -67,7 +67,7 @@ TEST(LabelRepair, AnInsidePartApartFromTheSurfaceIsDroppedAndMeasured) {
   const LabelRepair r =
       repair_labels(c.points, c.domain, c.mesh, m.terminals, *m.graph, labels, GraphCutParams{});
   EXPECT_EQ(r.inside[lone], 0);
-  EXPECT_NEAR(r.dropped_inside_ml, m.terminals.six_volume[lone] / 6 / 1000, 1e-12);
+  EXPECT_NEAR(r.stats.dropped_inside_ml, m.terminals.six_volume[lone] / 6 / 1000, 1e-12);
   EXPECT_TRUE(r.dropped_plane_positions_mm.empty());  // it held no measured contour
 }
 

@@ -1,9 +1,9 @@
-// The cut's terminal constraints (recon/cut/terminals.h) against the region
+// The cut's terminal constraints (recon/src/cut/terminals.h) against the region
 // the contours describe: an L-shaped prism (cut_fixture.h).
 #include <gtest/gtest.h>
 
+#include "cut/terminals.h"
 #include "cut_fixture.h"
-#include "recon/cut/terminals.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;

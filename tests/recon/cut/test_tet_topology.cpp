@@ -1,4 +1,4 @@
-// Tunnel and cavity filling of a tet labelling (recon/cut/tet_topology.h), on a
+// Tunnel and cavity filling of a tet labelling (recon/src/cut/tet_topology.h), on a
 // Delaunay mesh of a jittered grid labelled by a solid torus and by a
 // hollow ball, and end to end: crescent reconstructions are genus 0.
 #include <gtest/gtest.h>
@@ -8,15 +8,17 @@
 #include <iostream>
 #include <random>
 
+#include "cut/delaunay.h"
+#include "cut/graph_cut.h"
+#include "cut/tet_topology.h"
+#include "frame_stages.h"
 #include "metrics/quality.h"
 #include "metrics/validity.h"
 #include "metrics/volume.h"
 #include "phantoms/phantom.h"
-#include "recon/cut/delaunay.h"
-#include "recon/cut/graph_cut.h"
-#include "recon/cut/tet_topology.h"
 #include "recon/reconstruct.h"
 #include "rvbench/errors.h"
+#include "rvbench/json_fields.h"
 #include "studies/study.h"
 
 using namespace rvbench;
@@ -182,7 +184,7 @@ TEST(TetTopology, CutsAHandleAcrossItsNarrowestPart) {
        {TunnelGrowth::Shelling, TunnelGrowth::ShellingThenSimple, TunnelGrowth::Simple}) {
     std::vector<std::uint8_t> inside = torus;
     const int cut = cut_inside_handles(g.mesh, inside, depth, growth);
-    EXPECT_EQ(boundary_euler_characteristic(g, inside), 2) << to_string(growth);
+    EXPECT_EQ(boundary_euler_characteristic(g, inside), 2) << enum_to_string(growth);
     // Only inside tets change, and all of them deeper than 0.5 mm within
     // 30 deg of the neck: the fronts from theta = pi meet there. (Shelling
     // also leaves rim tets that no shelling step reaches: see the ball.)
@@ -195,11 +197,11 @@ TEST(TetTopology, CutsAHandleAcrossItsNarrowestPart) {
       const double theta = std::abs(std::atan2(g.centroids[t].y(), g.centroids[t].x()));
       if (growth != TunnelGrowth::Shelling || depth[t] > 0.5) worst = std::max(worst, theta);
     }
-    EXPECT_LT(worst, M_PI / 6) << to_string(growth);
+    EXPECT_LT(worst, M_PI / 6) << enum_to_string(growth);
     // One tet thick across the neck's 19.6 mm^2 disc: a few hundred tets
     // of 1/6 mm^3; the torus holds about 10000.
     EXPECT_GT(cut, 0);
-    EXPECT_LT(cut, 400) << to_string(growth);
+    EXPECT_LT(cut, 400) << enum_to_string(growth);
     if (growth == TunnelGrowth::Shelling) {
       const MeshValidity v = check_validity(boundary_mesh(g, inside));
       EXPECT_TRUE(v.closed() && v.manifold() && v.oriented()) << v.summary();
@@ -391,13 +393,13 @@ CohortCut cohort_cut(std::size_t subject, int frame) {
 
 TEST(TetTopology, RetryWithShellingClosesWhatTheSimpleFillLeft) {
   const auto [series, sets, r] = cohort_cut(6, 12);
-  EXPECT_NE(r.tunnel_growth, TunnelGrowth::Simple);
-  EXPECT_FALSE(r.tunnel_fill_undone);
+  EXPECT_NE(r.stats.repair.tunnel_growth, TunnelGrowth::Simple);
+  EXPECT_FALSE(r.stats.repair.tunnel_fill_undone);
   // The frame's record says which growth was kept; the final mesh is genus 0.
   const FrameReconstruction fr = reconstruct_frame(series.contours, 12);
   ASSERT_EQ(fr.groups.size(), 1u);
-  EXPECT_EQ(fr.groups[0].tunnel_growth, to_string(r.tunnel_growth));
-  EXPECT_EQ(fr.groups[0].tunnel_tets, r.tunnel_tets);
+  EXPECT_EQ(fr.groups[0].cut.repair.tunnel_growth, r.stats.repair.tunnel_growth);
+  EXPECT_EQ(fr.groups[0].cut.repair.tunnel_tets, r.stats.repair.tunnel_tets);
   EXPECT_EQ(fr.validity.genus, 0);
   // Without tunnel filling the handles are there: the test checks something.
   GraphCutParams off;
@@ -414,10 +416,10 @@ TEST(TetTopology, RetryWithShellingClosesWhatTheSimpleFillLeft) {
 // below 10 degrees is left in the frame.
 TEST(TetTopology, RetryCutsHandlesWherePluggingCostsMore) {
   const auto [series, sets, r] = cohort_cut(2, 9);
-  EXPECT_GT(r.handle_cut_tets, 0);
-  EXPECT_LT(r.handle_cut_tets, 100);
-  EXPECT_EQ(r.tunnel_tets, 0);
-  EXPECT_FALSE(r.tunnel_fill_undone);
+  EXPECT_GT(r.stats.repair.handle_cut_tets, 0);
+  EXPECT_LT(r.stats.repair.handle_cut_tets, 100);
+  EXPECT_EQ(r.stats.repair.tunnel_tets, 0);
+  EXPECT_FALSE(r.stats.repair.tunnel_fill_undone);
   // The handles cost little volume: within 1 % of the cut with them.
   GraphCutParams off;
   off.fill_tunnels = false;
@@ -427,7 +429,7 @@ TEST(TetTopology, RetryCutsHandlesWherePluggingCostsMore) {
               0.01 * mesh_volume_ml(plain.surface));
   const FrameReconstruction fr = reconstruct_frame(series.contours, 9);
   ASSERT_EQ(fr.groups.size(), 1u);
-  EXPECT_EQ(fr.groups[0].handle_cut_tets, r.handle_cut_tets);
+  EXPECT_EQ(fr.groups[0].cut.repair.handle_cut_tets, r.stats.repair.handle_cut_tets);
   EXPECT_TRUE(fr.validity.valid()) << fr.validity.summary();
   EXPECT_EQ(fr.validity.genus, 0);
   EXPECT_EQ(mesh_quality(fr.mesh).count_min_angle_below_10, 0);
@@ -468,7 +470,7 @@ TEST(TetTopology, FillsThatReachThePaddedBoxAreUndone) {
   const GraphCutResult r = graph_cut_surface(sets[0]);
   EXPECT_TRUE(check_validity(r.surface).valid());
   EXPECT_EQ(check_validity(r.surface).genus, 0);
-  EXPECT_GT(r.handle_cut_tets, 0);
+  EXPECT_GT(r.stats.repair.handle_cut_tets, 0);
   int off_data = 0;
   for (const auto& v : r.surface.vertices) {
     double nearest = 1e300;
@@ -684,10 +686,10 @@ TEST(TetTopology, BluntRepairFallsBackToFillingHeldTets) {
   const auto series = phantoms::generate_series(variant->spec, study.subjects.at(0), 0);
   const FrameReconstruction r = reconstruct_frame(series.contours, 0, method->params);
   ASSERT_EQ(r.groups.size(), 1u);
-  EXPECT_TRUE(r.groups[0].repair_filled_held);
+  EXPECT_TRUE(r.groups[0].cut.repair.repair_filled_held);
   EXPECT_TRUE(r.validity.valid()) << r.validity.summary();
   EXPECT_EQ(r.validity.genus, 0);
   EXPECT_NEAR(r.volume_ml, 168.10, 0.01);
   // With interpolated layers (the default) the same frame needs no fallback.
-  EXPECT_FALSE(reconstruct_frame(series.contours, 0).groups.at(0).repair_filled_held);
+  EXPECT_FALSE(reconstruct_frame(series.contours, 0).groups.at(0).cut.repair.repair_filled_held);
 }

@@ -1,4 +1,4 @@
-// Point correspondence between neighbouring contours (recon/points/correspondence.h).
+// Point correspondence between neighbouring contours (recon/src/points/correspondence.h).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -7,9 +7,10 @@
 #include <numbers>
 #include <random>
 
+#include "frame_stages.h"
 #include "phantoms/phantom.h"
-#include "recon/points/correspondence.h"
-#include "recon/points/point_set.h"
+#include "points/correspondence.h"
+#include "points/point_set.h"
 #include "recon/reconstruct.h"
 #include "rvbench/errors.h"
 #include "rvbench/json_fields.h"

@@ -1,4 +1,4 @@
-// Planar cuts across a contour stack (recon/points/cut_planes.h): detection from
+// Planar cuts across a contour stack (recon/src/points/cut_planes.h): detection from
 // the chords of measured contours, and interpolation across them.
 #include <gtest/gtest.h>
 
@@ -6,10 +6,11 @@
 #include <cmath>
 #include <numbers>
 
+#include "frame_stages.h"
 #include "phantom_series.h"
 #include "phantoms/phantom.h"
+#include "points/cut_planes.h"
 #include "recon/contours/contour_io.h"
-#include "recon/points/cut_planes.h"
 #include "recon/reconstruct.h"
 #include "rvbench/errors.h"
 #include "rvbench/iso_contour.h"

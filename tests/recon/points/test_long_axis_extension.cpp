@@ -1,11 +1,11 @@
 // The stack beyond an end slice from long-axis contours
-// (recon/points/long_axis_extension.h), on a shape with an exact answer.
+// (recon/src/points/long_axis_extension.h), on a shape with an exact answer.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 
-#include "recon/points/long_axis_extension.h"
+#include "points/long_axis_extension.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;

@@ -1,4 +1,4 @@
-// The dense point set (recon/points/point_set.h) against the phantoms' exact surfaces.
+// The dense point set (recon/src/points/point_set.h) against the phantoms' exact surfaces.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -9,19 +9,20 @@
 #include <thread>
 #include <unordered_map>
 
+#include "cut/delaunay.h"
+#include "cut/graph_cut.h"
+#include "frame_stages.h"
 #include "metrics/validity.h"
 #include "phantom_series.h"
 #include "phantoms/phantom.h"
+#include "points/cut_planes.h"
+#include "points/medial_axis.h"
 #include "recon/baselines/disc_summation.h"
 #include "recon/contours/contour_io.h"
-#include "recon/cut/delaunay.h"
-#include "recon/cut/graph_cut.h"
-#include "recon/points/cut_planes.h"
-#include "recon/points/medial_axis.h"
 #include "recon/reconstruct.h"
-#include "recon/stack/stack.h"
 #include "rvbench/errors.h"
 #include "rvbench/polygon.h"
+#include "stack/stack.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;
@@ -60,7 +61,7 @@ TEST(PointSet, CrescentUnderAFlatValvePlaneInterpolatesWithinOneMillimetre) {
   // per 8 mm slice, and the septal crease moves along the septal arc between
   // two slices: a straight (or cubic) path between corresponding points cuts
   // the arc's sagitta, 3.5 mm, whatever the correspondence; the plane found
-  // from the basal chords removes it (the next test, recon/points/cut_planes.h).
+  // from the basal chords removes it (the next test, recon/src/points/cut_planes.h).
   phantoms::PhantomSpec spec;
   spec.family = "crescent-rv";
   spec.shape_params = {{"base_tilt_deg", 0}};
@@ -87,7 +88,7 @@ TEST(PointSet, CrescentUnderItsTiltedValvePlaneInterpolatesWithinOneMillimetre) 
   // Issue 3's 1 mm on the crescent with its default 15 deg valve plane, over
   // a beating cycle (10 frames): the plane is found from the chords of the
   // basal contours and the gaps it crosses are interpolated across it
-  // (recon/points/cut_planes.h). Measured: worst 0.72-0.85 mm per
+  // (recon/src/points/cut_planes.h). Measured: worst 0.72-0.85 mm per
   // frame, near the apex. Along the correspondence alone (points.cut_planes
   // off) the same frames reach 2.6-5.4 mm, 1.5-3 % of points beyond 1 mm.
   const auto series = test_support::exact_series("crescent-rv", 10);
@@ -218,9 +219,9 @@ TEST(PointSet, OutflowTractJunctionRemeshesWithoutLowAngles) {
   const auto r = reconstruct_frame(series.contours, 0);
   ASSERT_TRUE(r.validity.valid()) << r.validity.summary();
   ASSERT_EQ(r.groups.size(), 1u);
-  EXPECT_GT(r.groups[0].remesh_kept_faces, 0);            // the fold is still met ...
-  EXPECT_EQ(r.groups[0].remesh_unrefined_kept_faces, 0);  // ... and remeshed finer
-  EXPECT_EQ(r.groups[0].low_angle_after, 0);
+  EXPECT_GT(r.groups[0].remesh.kept_faces, 0);            // the fold is still met ...
+  EXPECT_EQ(r.groups[0].remesh.unrefined_kept_faces, 0);  // ... and remeshed finer
+  EXPECT_EQ(r.groups[0].low_angle.below_after, 0);
   EXPECT_NEAR(r.volume_ml, 148.6, 0.1);  // -0.95 % against the exact 150 mL
 }
 

@@ -1,14 +1,15 @@
-// The sweep interpolation between overlapping sections (recon/points/sweep_interpolation.h).
+// The sweep interpolation between overlapping sections (recon/src/points/sweep_interpolation.h).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 
+#include "frame_stages.h"
 #include "phantom_series.h"
 #include "phantoms/phantom.h"
-#include "recon/points/point_set.h"
-#include "recon/points/sweep_interpolation.h"
+#include "points/point_set.h"
+#include "points/sweep_interpolation.h"
 #include "recon/reconstruct.h"
 #include "rvbench/errors.h"
 #include "rvbench/polygon.h"

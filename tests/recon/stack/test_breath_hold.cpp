@@ -1,4 +1,4 @@
-// Breath-hold correction (recon/stack/breath_hold.h) on phantoms whose
+// Breath-hold correction (recon/src/stack/breath_hold.h) on phantoms whose
 // short-axis shifts are known: the noise model draws each slice's shift
 // from (seed, subject, slice), so the test draws the same numbers.
 #include <gtest/gtest.h>
@@ -9,8 +9,8 @@
 #include "phantoms/noise.h"
 #include "phantoms/phantom.h"
 #include "recon/reconstruct.h"
-#include "recon/stack/breath_hold.h"
 #include "rvbench/errors.h"
+#include "stack/breath_hold.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;

@@ -1,16 +1,17 @@
 // Long-axis contours as oblique constraint sections
-// (recon/stack/long_axis_sections.h) and the reconstruction that uses them.
+// (recon/src/stack/long_axis_sections.h) and the reconstruction that uses them.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 
 #include "../phantom_series.h"
+#include "frame_stages.h"
 #include "metrics/distance.h"
 #include "recon/reconstruct.h"
-#include "recon/stack/stack.h"
 #include "rvbench/errors.h"
 #include "rvbench/image_geometry.h"
+#include "stack/stack.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;

@@ -1,4 +1,4 @@
-// The contour stack (recon/stack/stack.h): equation (1) with non-square
+// The contour stack (recon/src/stack/stack.h): equation (1) with non-square
 // pixels, re-orientation, resampling, and the errors it names.
 #include <gtest/gtest.h>
 
@@ -8,10 +8,10 @@
 #include <string>
 
 #include "dense_contours.h"
-#include "recon/stack/stack.h"
 #include "rvbench/errors.h"
 #include "rvbench/image_geometry.h"
 #include "rvbench/polygon.h"
+#include "stack/stack.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;

@@ -1,5 +1,7 @@
 #pragma once
 // The smoothing and remeshing tests' shared input.
+#include "cut/graph_cut.h"
+#include "frame_stages.h"
 #include "phantoms/phantom.h"
 #include "recon/reconstruct.h"
 

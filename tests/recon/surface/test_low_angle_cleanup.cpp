@@ -1,4 +1,4 @@
-// The low-angle cleanup after remeshing (recon/surface/low_angle_cleanup.h): a
+// The low-angle cleanup after remeshing (recon/src/surface/low_angle_cleanup.h): a
 // sphere mesh with one needle, one cap or one valence-3 fan made by hand
 // comes back without triangles below 10 degrees, valid, and on the sphere.
 #include <gtest/gtest.h>
@@ -13,9 +13,9 @@
 #include "phantoms/phantom.h"
 #include "recon/contours/contour_io.h"
 #include "recon/reconstruct.h"
-#include "recon/surface/low_angle_cleanup.h"
 #include "rvbench/errors.h"
 #include "studies/study.h"
+#include "surface/low_angle_cleanup.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;
@@ -111,11 +111,11 @@ void expect_cleaned(const TriangleMesh& in, const char* what) {
   ASSERT_TRUE(v.valid()) << v.summary();
   ASSERT_GT(mesh_quality(in).count_min_angle_below_10, 0);  // the defect is there
   const LowAngleCleanupResult r = improve_low_angle_triangles(in, v);
-  EXPECT_FALSE(r.reverted);
-  EXPECT_GT(r.below_before, 0);
-  EXPECT_EQ(r.below_after, 0);
+  EXPECT_FALSE(r.stats.reverted);
+  EXPECT_GT(r.stats.below_before, 0);
+  EXPECT_EQ(r.stats.below_after, 0);
   EXPECT_EQ(mesh_quality(r.mesh).count_min_angle_below_10, 0);
-  EXPECT_GT(r.flips + r.collapses + r.vertex_removals + r.moves, 0);
+  EXPECT_GT(r.stats.flips + r.stats.collapses + r.stats.vertex_removals + r.stats.moves, 0);
   // The cleanup's own check agrees with a full one.
   const MeshValidity full = check_validity(r.mesh);
   EXPECT_TRUE(full.valid()) << full.summary();
@@ -135,8 +135,8 @@ TEST(LowAngleCleanup, SphereMeshHasNoLowAngleTriangles) {
   EXPECT_EQ(mesh_quality(m).count_min_angle_below_10, 0);
   // Nothing to do: the mesh comes back as it was.
   const LowAngleCleanupResult r = improve_low_angle_triangles(m, check_validity(m));
-  EXPECT_EQ(r.below_before, 0);
-  EXPECT_EQ(r.attempts, 0);
+  EXPECT_EQ(r.stats.below_before, 0);
+  EXPECT_EQ(r.stats.attempts, 0);
   EXPECT_EQ(r.mesh.vertices, m.vertices);
   EXPECT_EQ(r.mesh.triangles, m.triangles);
 }
@@ -231,14 +231,14 @@ TEST(LowAngleCleanup, ReconstructionOfCrescentHasFewerLowAngleTriangles) {
   const auto& g = r.groups[0];
   EXPECT_TRUE(r.validity.valid()) << r.validity.summary();
   EXPECT_TRUE(check_validity(r.mesh).valid());
-  ASSERT_GT(g.low_angle_before, 0);
-  EXPECT_LT(g.low_angle_after, g.low_angle_before);
-  EXPECT_EQ(mesh_quality(r.mesh).count_min_angle_below_10, g.low_angle_after);
+  ASSERT_GT(g.low_angle.below_before, 0);
+  EXPECT_LT(g.low_angle.below_after, g.low_angle.below_before);
+  EXPECT_EQ(mesh_quality(r.mesh).count_min_angle_below_10, g.low_angle.below_after);
   ReconParams off = arc;
   off.low_angle.enabled = false;
   const FrameReconstruction r0 = reconstruct_frame(series.contours, 0, off);
-  EXPECT_EQ(r0.groups[0].low_angle_before, 0);
-  EXPECT_EQ(mesh_quality(r0.mesh).count_min_angle_below_10, g.low_angle_before);
+  EXPECT_EQ(r0.groups[0].low_angle.below_before, 0);
+  EXPECT_EQ(mesh_quality(r0.mesh).count_min_angle_below_10, g.low_angle.below_before);
 }
 
 // Paper cohort subject 7, frame 8, interpolated without its valve plane
@@ -264,14 +264,14 @@ TEST(LowAngleCleanup, SecondRunWithAWiderNormalLimitClearsSharpCreases) {
   LowAngleCleanupParams one;
   no_retries(one);
   const LowAngleCleanupResult first = improve_low_angle_triangles(fr.mesh, fr.validity, one);
-  ASSERT_GT(first.below_after, 0)
+  ASSERT_GT(first.stats.below_after, 0)
       << "the first run alone clears this frame: the test checks nothing";
-  EXPECT_EQ(first.retries_kept, 0);
+  EXPECT_EQ(first.stats.retries_kept, 0);
   const LowAngleCleanupResult both = improve_low_angle_triangles(fr.mesh, fr.validity);
-  EXPECT_GE(both.retries_kept, 1);
-  EXPECT_EQ(both.below_before, before);
-  EXPECT_LT(both.below_after, first.below_after);
-  EXPECT_EQ(mesh_quality(both.mesh).count_min_angle_below_10, both.below_after);
+  EXPECT_GE(both.stats.retries_kept, 1);
+  EXPECT_EQ(both.stats.below_before, before);
+  EXPECT_LT(both.stats.below_after, first.stats.below_after);
+  EXPECT_EQ(mesh_quality(both.mesh).count_min_angle_below_10, both.stats.below_after);
   const MeshValidity v = check_validity(both.mesh);
   EXPECT_TRUE(v.valid()) << v.summary();
   EXPECT_EQ(v.genus, fr.validity.genus);
@@ -279,9 +279,10 @@ TEST(LowAngleCleanup, SecondRunWithAWiderNormalLimitClearsSharpCreases) {
   // few mm^2: the volume stays within 0.01 mL.
   EXPECT_NEAR(mesh_volume_ml(both.mesh), mesh_volume_ml(fr.mesh), 0.01);
   // The counts add up over the two runs.
-  EXPECT_GE(
-      both.flips + both.collapses + both.vertex_removals + both.moves + both.tips_excised,
-      first.flips + first.collapses + first.vertex_removals + first.moves + first.tips_excised);
+  EXPECT_GE(both.stats.flips + both.stats.collapses + both.stats.vertex_removals +
+                both.stats.moves + both.stats.tips_excised,
+            first.stats.flips + first.stats.collapses + first.stats.vertex_removals +
+                first.stats.moves + first.stats.tips_excised);
 }
 
 namespace {
@@ -359,12 +360,14 @@ TEST(LowAngleCleanup, LastRetryRemovesALongNeedle) {
   two.retry_spike_volume_mm3 = 0;
   two.retry_surface_offset_mm = 0;
   const LowAngleCleanupResult before = improve_low_angle_triangles(s.mesh, v, two);
-  ASSERT_GT(before.below_after, 0) << "nothing left for the last retry: the test checks nothing";
+  ASSERT_GT(before.stats.below_after, 0)
+      << "nothing left for the last retry: the test checks nothing";
   const LowAngleCleanupResult all = improve_low_angle_triangles(s.mesh, v);
-  EXPECT_EQ(all.below_after, 0);
-  EXPECT_GT(all.spikes_removed + all.tips_excised, before.spikes_removed + before.tips_excised);
+  EXPECT_EQ(all.stats.below_after, 0);
+  EXPECT_GT(all.stats.spikes_removed + all.stats.tips_excised,
+            before.stats.spikes_removed + before.stats.tips_excised);
   EXPECT_FALSE(has_vertex_near(all.mesh, s.mesh.vertices[static_cast<std::size_t>(s.tip)]));
-  EXPECT_EQ(mesh_quality(all.mesh).count_min_angle_below_10, all.below_after);
+  EXPECT_EQ(mesh_quality(all.mesh).count_min_angle_below_10, all.stats.below_after);
   const MeshValidity after = check_validity(all.mesh);
   EXPECT_TRUE(after.valid()) << after.summary();
   // The volume falls by the tetrahedron cut off, and by the few other edits
@@ -384,7 +387,7 @@ TEST(LowAngleCleanup, RemovesASpikeTipWhateverItsHeight) {
   // The tip stands 3 mm off its base: far beyond max_surface_offset_mm
   // (0.25), so only the spike rule may remove it.
   const LowAngleCleanupResult r = improve_low_angle_triangles(s.mesh, v);
-  EXPECT_EQ(r.spikes_removed, 1);
+  EXPECT_EQ(r.stats.spikes_removed, 1);
   EXPECT_FALSE(has_vertex_near(r.mesh, tip));
   EXPECT_TRUE(check_validity(r.mesh).valid()) << check_validity(r.mesh).summary();
   // The volume falls by the tetrahedron cut off, and by the few other edits
@@ -400,7 +403,7 @@ TEST(LowAngleCleanup, RemovesASpikeTipWhateverItsHeight) {
   off.spike_angle_sum_deg = 0;
   off.max_tip_faces = 0;
   const LowAngleCleanupResult kept = improve_low_angle_triangles(s.mesh, v, off);
-  EXPECT_EQ(kept.spikes_removed, 0);
+  EXPECT_EQ(kept.stats.spikes_removed, 0);
   EXPECT_TRUE(has_vertex_near(kept.mesh, tip));
   LowAngleCleanupParams small;
   small.max_spike_volume_mm3 = 0.5 * s.spike_volume_mm3;
@@ -483,9 +486,9 @@ TEST(LowAngleCleanup, ExcisesAThinTipBehindAThreeCycle) {
   const LowAngleCleanupResult r = improve_low_angle_triangles(s.mesh, v, p);
   // The apex's 3 faces behind the second ring first, then the 7 left
   // behind the base; or all 9 at once.
-  EXPECT_GE(r.tips_excised, 1);
-  EXPECT_LE(r.tips_excised, 2);
-  EXPECT_EQ(r.below_after, 0);
+  EXPECT_GE(r.stats.tips_excised, 1);
+  EXPECT_LE(r.stats.tips_excised, 2);
+  EXPECT_EQ(r.stats.below_after, 0);
   EXPECT_EQ(mesh_quality(r.mesh).count_min_angle_below_10, 0);
   for (const Vector3d& x : s.tip_points) EXPECT_FALSE(has_vertex_near(r.mesh, x));
   const MeshValidity full = check_validity(r.mesh);
@@ -506,13 +509,13 @@ TEST(LowAngleCleanup, ExcisesAThinTipBehindAThreeCycle) {
     change(q);
     no_retries(q);  // the retries' wider limits would take it
     const LowAngleCleanupResult k = improve_low_angle_triangles(s.mesh, v, q);
-    EXPECT_LE(k.tips_excised, 1);
+    EXPECT_LE(k.stats.tips_excised, 1);
     EXPECT_TRUE(has_vertex_near(k.mesh, s.tip_points[0]));
     EXPECT_TRUE(check_validity(k.mesh).valid());
   }
   LowAngleCleanupParams off = p;
   off.max_tip_faces = 0;
-  EXPECT_EQ(improve_low_angle_triangles(s.mesh, v, off).tips_excised, 0);
+  EXPECT_EQ(improve_low_angle_triangles(s.mesh, v, off).stats.tips_excised, 0);
   LowAngleCleanupParams bad;
   bad.max_tip_faces = -1;
   EXPECT_THROW(improve_low_angle_triangles(s.mesh, v, bad), InvalidInputError);
@@ -525,9 +528,9 @@ TEST(LowAngleCleanup, ExcisesATipAndCollapsesTheNeedleItLeaves) {
   LowAngleCleanupParams p;
   p.spike_angle_sum_deg = 0;
   const LowAngleCleanupResult r = improve_low_angle_triangles(s.mesh, v, p);
-  EXPECT_GE(r.tips_excised, 1);
-  EXPECT_GE(r.collapses, 1);
-  EXPECT_EQ(r.below_after, 0);
+  EXPECT_GE(r.stats.tips_excised, 1);
+  EXPECT_GE(r.stats.collapses, 1);
+  EXPECT_EQ(r.stats.below_after, 0);
   for (const Vector3d& x : s.tip_points) EXPECT_FALSE(has_vertex_near(r.mesh, x));
   const MeshValidity full = check_validity(r.mesh);
   EXPECT_TRUE(full.valid()) << full.summary();
@@ -561,12 +564,13 @@ TEST(LowAngleCleanup, CapOnASharpRidgeIsPushedOpen) {
   LowAngleCleanupParams no_push;
   no_push.cap_push_retry = false;
   const LowAngleCleanupResult without = improve_low_angle_triangles(fr.mesh, fr.validity, no_push);
-  ASSERT_GT(without.below_after, 0) << "the other edits clear this frame: the test checks nothing";
+  ASSERT_GT(without.stats.below_after, 0)
+      << "the other edits clear this frame: the test checks nothing";
   const LowAngleCleanupResult r = improve_low_angle_triangles(fr.mesh, fr.validity);
-  EXPECT_FALSE(r.reverted);
-  EXPECT_EQ(r.below_after, 0);
-  EXPECT_EQ(r.retries_kept, without.retries_kept + 1);
-  EXPECT_GT(r.moves, without.moves);
+  EXPECT_FALSE(r.stats.reverted);
+  EXPECT_EQ(r.stats.below_after, 0);
+  EXPECT_EQ(r.stats.retries_kept, without.stats.retries_kept + 1);
+  EXPECT_GT(r.stats.moves, without.stats.moves);
   const auto q = mesh_quality(r.mesh);
   EXPECT_EQ(q.count_min_angle_below_10, 0);
   const MeshValidity v = check_validity(r.mesh);
@@ -578,5 +582,5 @@ TEST(LowAngleCleanup, CapOnASharpRidgeIsPushedOpen) {
   // The same through reconstruct_frame, as the study runs it.
   const FrameReconstruction full = reconstruct_frame(series.contours, 8);
   EXPECT_EQ(mesh_quality(full.mesh).count_min_angle_below_10, 0);
-  EXPECT_EQ(full.groups.at(0).low_angle_after, 0);
+  EXPECT_EQ(full.groups.at(0).low_angle.below_after, 0);
 }

@@ -1,4 +1,4 @@
-// Remeshing that folds no thin wedge, and kept faces (recon/surface/remeshing.h).
+// Remeshing that folds no thin wedge, and kept faces (recon/src/surface/remeshing.h).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -14,6 +14,8 @@
 #include "recon/reconstruct.h"
 #include "rvbench/errors.h"
 #include "rvbench/polygon.h"
+#include "surface/remeshing.h"
+#include "surface/smoothing.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;
@@ -24,10 +26,10 @@ TEST(Remeshing, IntersectionFreeRemeshingIsValidWithGoodTriangles) {
   TriangleMesh smoothed = crescent_cut();
   hc_smooth_intersection_free(smoothed);
   const auto r = isotropic_remesh_intersection_free(smoothed);
-  ASSERT_TRUE(r.remeshed);
+  ASSERT_TRUE(r.stats.remeshed);
   const auto v = check_validity(r.mesh);
   EXPECT_TRUE(v.valid()) << v.summary();
-  EXPECT_LT(r.kept_faces, static_cast<int>(0.05 * smoothed.triangles.size()));
+  EXPECT_LT(r.stats.kept_faces, static_cast<int>(0.05 * smoothed.triangles.size()));
   // Issue 4's quality target (95 % of triangles >= 30 degrees) holds even
   // with the kept cut facets.
   EXPECT_GT(mesh_quality(r.mesh).share_min_angle_30, 0.95);
@@ -177,10 +179,10 @@ TEST(Remeshing, SixRoundsRemeshWhatFourCouldNot) {
   p.remesh.enabled = false;
   const FrameReconstruction smoothed = reconstruct_frame(contours, 23, p);
   ASSERT_TRUE(smoothed.validity.valid()) << smoothed.validity.summary();
-  EXPECT_FALSE(isotropic_remesh_intersection_free(smoothed.mesh, p.remesh, 4).remeshed);
+  EXPECT_FALSE(isotropic_remesh_intersection_free(smoothed.mesh, p.remesh, 4).stats.remeshed);
   const auto r = isotropic_remesh_intersection_free(smoothed.mesh, p.remesh);
-  ASSERT_TRUE(r.remeshed);
-  EXPECT_EQ(r.rounds, 5);
+  ASSERT_TRUE(r.stats.remeshed);
+  EXPECT_EQ(r.stats.rounds, 5);
   EXPECT_TRUE(check_validity(r.mesh).valid());
   EXPECT_GT(mesh_quality(r.mesh).share_min_angle_30, 0.95);
 }

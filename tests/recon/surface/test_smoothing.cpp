@@ -1,4 +1,4 @@
-// HC smoothing that folds no thin wedge (recon/surface/smoothing.h), on the crescent RV whose
+// HC smoothing that folds no thin wedge (recon/src/surface/smoothing.h), on the crescent RV whose
 // septal insertions are wedges between two ellipsoids.
 #include <gtest/gtest.h>
 
@@ -15,6 +15,7 @@
 #include "recon/reconstruct.h"
 #include "rvbench/errors.h"
 #include "rvbench/polygon.h"
+#include "surface/smoothing.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;

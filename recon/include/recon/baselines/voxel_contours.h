@@ -9,7 +9,6 @@
 #include <string>
 #include <vector>
 
-#include "recon/stack/stack.h"
 #include "rvbench/contours.h"
 #include "rvbench/triangle_mesh.h"
 

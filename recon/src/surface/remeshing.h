@@ -8,25 +8,11 @@
 #include <vector>
 
 #include "metrics/validity.h"
+#include "recon/diagnostics.h"
+#include "recon/params/surface_params.h"
 #include "rvbench/triangle_mesh.h"
 
 namespace rvbench::recon {
-
-struct RemeshParams {
-  bool enabled = true;
-  double target_edge_mm = 2.0;
-  /// Split/collapse/flip/relax passes (recon/docs/decisions/remeshing-passes.md).
-  int iterations = 3;
-  /// Tangential relaxation steps per pass: 1 (CGAL's default); more push
-  /// vertices through thin wedges.
-  int relaxation_steps = 1;
-};
-
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(RemeshParams, enabled, target_edge_mm, iterations,
-                                                relaxation_steps)
-// Vertices are not projected back onto the input (CGAL do_project false):
-// the input is the smoothed cut surface, whose facets are what remeshing
-// should leave behind (recon/docs/decisions/remeshing-passes.md).
 
 /// Isotropic remeshing of a closed triangle mesh. Faces with kept[f] != 0
 /// are left as they are (`kept` is empty or has one entry per triangle); the
@@ -47,13 +33,8 @@ TriangleMesh isotropic_remesh(const TriangleMesh& mesh, const RemeshParams& para
 /// How intersection-free remeshing went (see isotropic_remesh_intersection_free).
 struct SafeRemeshResult {
   TriangleMesh mesh;
-  MeshValidity validity;         ///< check_validity of `mesh` when remeshed (valid), else default.
-  bool remeshed = false;         ///< False when every attempt failed and the input was returned.
-  int rounds = 0;                ///< Remeshing passes run (a round is one or two).
-  int kept_faces = 0;            ///< Input faces left out of the main pass.
-  bool refined_kept = false;     ///< Kept faces were remeshed at half the target afterwards ...
-  int unrefined_kept_faces = 0;  ///< ... except these (all kept faces when !refined_kept).
-  double keep_radius_mm = 0;
+  MeshValidity validity;  ///< check_validity of `mesh` when remeshed (valid), else default.
+  RemeshStats stats;
 };
 
 /// Remeshing that never introduces self-intersections. Where two sheets are

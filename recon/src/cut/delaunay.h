@@ -5,11 +5,9 @@
 #include <string>
 #include <vector>
 
-namespace rvbench::recon {
+#include "recon/params/graph_cut_params.h"
 
-enum class DelaunayBackend { TetGen, Cgal };
-DelaunayBackend delaunay_backend_from_string(const std::string& name);  ///< "tetgen" or "cgal"
-std::string to_string(DelaunayBackend backend);
+namespace rvbench::recon {
 
 /// Tetrahedra over the input points (indices into them, no Steiner points).
 /// neighbors[t][j] is the tetrahedron sharing the face opposite corner j of

@@ -6,8 +6,8 @@
 #include <limits>
 #include <vector>
 
-#include "recon/stack/stack.h"
 #include "rvbench/polygon.h"
+#include "stack/stack.h"
 
 namespace rvbench::recon {
 

@@ -4,8 +4,8 @@
 #include <cstddef>
 #include <vector>
 
-#include "recon/cut/graph_cut_params.h"
-#include "recon/points/point_set.h"
+#include "points/point_set.h"
+#include "recon/params/graph_cut_params.h"
 
 namespace rvbench::recon {
 

@@ -3,10 +3,10 @@
 #include <cstdint>
 #include <vector>
 
-#include "recon/cut/cut_domain.h"
-#include "recon/cut/delaunay.h"
-#include "recon/cut/graph_cut_params.h"
-#include "recon/points/point_set.h"
+#include "cut/cut_domain.h"
+#include "cut/delaunay.h"
+#include "points/point_set.h"
+#include "recon/params/graph_cut_params.h"
 
 namespace rvbench::recon {
 

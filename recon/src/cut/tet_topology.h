@@ -6,29 +6,10 @@
 #include <string>
 #include <vector>
 
-#include "recon/cut/delaunay.h"
+#include "cut/delaunay.h"
+#include "recon/diagnostics.h"
 
 namespace rvbench::recon {
-
-/// How the outside grows in fill_outside_tunnels.
-enum class TunnelGrowth {
-  /// A tet is taken when its intersection with what was grown is
-  /// contractible: the grown region stays a ball, but its boundary may
-  /// pinch (a tet that meets it in a face and, elsewhere, an edge), and the
-  /// inside left over then has non-manifold edges and vertices to repair.
-  Simple,
-  /// Only when that intersection is one, two or three whole faces of the
-  /// tet and nothing else (a shelling step): the grown region stays a ball
-  /// whose boundary is a 2-manifold sphere, so the inside left over has a
-  /// manifold genus-0 boundary, without repair. It may stop earlier
-  /// (filling more).
-  Shelling,
-  /// Shelling until it is stuck, then simple steps from there.
-  ShellingThenSimple
-};
-
-/// "simple", "shelling" or "shelling-then-simple".
-std::string to_string(TunnelGrowth growth);
 
 /// Fills the tunnels and cavities of the outside region. The outside is
 /// grown from the mesh's convex hull (as if the space beyond it were

@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "recon/cut/delaunay.h"
+#include "cut/delaunay.h"
 #include "rvbench/triangle_mesh.h"
 
 namespace rvbench::recon {

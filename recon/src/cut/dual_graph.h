@@ -6,9 +6,9 @@
 #include <memory>
 #include <vector>
 
-#include "recon/cut/cut_domain.h"
-#include "recon/cut/delaunay.h"
-#include "recon/cut/terminals.h"
+#include "cut/cut_domain.h"
+#include "cut/delaunay.h"
+#include "cut/terminals.h"
 
 namespace rvbench::recon {
 

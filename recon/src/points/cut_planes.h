@@ -30,54 +30,11 @@
 #include <string>
 #include <vector>
 
-#include "recon/points/correspondence.h"
-#include "recon/stack/stack.h"
+#include "points/correspondence.h"
 #include "rvbench/polygon.h"
+#include "stack/stack.h"
 
 namespace rvbench::recon {
-
-struct CutPlaneParams {
-  bool enabled = true;
-  /// Largest distance of a chord's vertices from its line (mm).
-  double line_tolerance_mm = 0.05;
-  /// Shortest chord (mm).
-  double min_chord_mm = 8;
-  /// Largest angle between the chords of one plane on different layers (deg).
-  double max_angle_deg = 2;
-  /// Fewest layers with a chord on one plane.
-  int min_layers = 2;
-  /// Steepest plane used, as the angle between its normal and the stack
-  /// normal (deg). A plane tilted by theta moves its line gap / tan(theta)
-  /// across a section per gap: at 60 deg about half the gap, which the
-  /// point correspondence follows (the sweep's threshold, sweep_slope 2,
-  /// is 63 deg).
-  double max_tilt_deg = 60;
-  /// How far any contour vertex of any layer may lie beyond the plane's line
-  /// on its slice (mm): a plane that bounds the shape has every section on
-  /// its inside.
-  double support_tolerance_mm = 1.0;
-  /// Grid spacing of the signed-distance fields of the interpolation (mm).
-  double grid_mm = 0.75;
-  /// Also find planes from partial chords (partial_straight_runs): planes
-  /// that bound one structure of a union while another crosses them (the
-  /// body's valve plane, which the outflow tract rises through), and planes
-  /// whose chords are all whole but that bound one side. On the
-  /// RV-with-outflow phantom the worst interpolated point falls from 6.28 to
-  /// 2.85 mm off the true surface (recon/docs/decisions/valve-plane-sweep.md).
-  bool partial_planes = true;
-  /// A partial plane's chords must hold a vertex at least every this many
-  /// mm (exact sections are sampled at 0.5 mm; a contour traced along the
-  /// pixel grid has a vertex per pixel, 1.25 mm in the real cases, and
-  /// straight runs on every axis-aligned wall).
-  double partial_max_vertex_spacing_mm = 0.75;
-};
-
-/// Throws InvalidInputError (naming the parameter) for a value outside its range.
-void validate(const CutPlaneParams& params);
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CutPlaneParams, enabled, line_tolerance_mm,
-                                                min_chord_mm, max_angle_deg, min_layers,
-                                                max_tilt_deg, support_tolerance_mm, grid_mm,
-                                                partial_planes, partial_max_vertex_spacing_mm)
 
 /// A straight run of a measured contour.
 struct Chord {

@@ -2,7 +2,7 @@
 // Long-axis (LAX) contours as oblique constraint sections of one
 // reconstruction group: the graph cut holds the tetrahedra a LAX plane cuts
 // to that plane's contours, as it holds those between short-axis planes
-// (recon/cut/terminals.h), and the contour points join the data points.
+// (recon/src/cut/terminals.h), and the contour points join the data points.
 #include <Eigen/Core>
 #include <string>
 #include <vector>

@@ -5,36 +5,22 @@
 #include <cstdint>
 #include <vector>
 
-#include "recon/cut/cut_domain.h"
-#include "recon/cut/delaunay.h"
-#include "recon/cut/dual_graph.h"
-#include "recon/cut/graph_cut_params.h"
-#include "recon/cut/terminals.h"
-#include "recon/cut/tet_topology.h"
-#include "recon/points/point_set.h"
+#include "cut/cut_domain.h"
+#include "cut/delaunay.h"
+#include "cut/dual_graph.h"
+#include "cut/terminals.h"
+#include "cut/tet_topology.h"
+#include "points/point_set.h"
+#include "recon/params/graph_cut_params.h"
 
 namespace rvbench::recon {
 
 struct LabelRepair {
   std::vector<std::uint8_t> inside;  ///< #T final labels, 1 inside.
-  int repaired_tets = 0;             ///< Labels changed to make the surface manifold.
-  /// Inside parts the minimum cut left apart from the largest, dropped (mL),
-  /// and the sorted positions of the measured planes with a contour of which
-  /// more than half of what it holds inside (tet volume) was dropped.
-  double dropped_inside_ml = 0;
+  /// Sorted positions of the measured planes with a contour of which more
+  /// than half of what it holds inside (tet volume) was dropped.
   std::vector<double> dropped_plane_positions_mm;
-  /// The manifold repair needed the fallback rule, which may also fill tets
-  /// held outside (see repair_labels).
-  bool repair_filled_held = false;
-  int tunnel_tets = 0;       ///< Outside tets set inside by fill_outside_tunnels.
-  int tunnel_sink_tets = 0;  ///< ... of them held outside (a constraint given up to plug a tunnel).
-  int handle_cut_tets =
-      0;  ///< Inside tets set outside by cut_inside_handles (0 unless that was kept).
-  /// A fill's repair failed or changed the volume by more than
-  /// max_tunnel_fill_volume_fraction, and the labels before it were kept.
-  bool tunnel_fill_undone = false;
-  /// The growth of the fill (or handle cut) that was kept.
-  TunnelGrowth tunnel_growth = TunnelGrowth::Simple;
+  LabelRepairStats stats;
 };
 
 /// From the cut's labels `cut_inside` (#T):

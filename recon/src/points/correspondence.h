@@ -23,16 +23,10 @@
 #include <string>
 #include <vector>
 
+#include "recon/params/point_set_params.h"
 #include "rvbench/polygon.h"
 
 namespace rvbench::recon {
-
-enum class CorrespondenceMethod { ArcLength, MinimalArea, MatchedNormals };
-
-NLOHMANN_JSON_SERIALIZE_ENUM(CorrespondenceMethod,
-                             {{CorrespondenceMethod::MatchedNormals, "matched-normals"},
-                              {CorrespondenceMethod::MinimalArea, "minimal-area"},
-                              {CorrespondenceMethod::ArcLength, "arc-length"}})
 
 struct CorrespondenceParams {
   CorrespondenceMethod method = CorrespondenceMethod::MatchedNormals;

@@ -6,26 +6,23 @@
 // runs the stages, each with a header of its own in recon/cut/:
 //   cut_domain.h (points + box) -> delaunay.h -> terminals.h -> dual_graph.h
 //   (capacities, max-flow) -> label_repair.h (a clean ball) -> cut_surface.h
+#include <cstdint>
 #include <vector>
 
-#include "recon/cut/graph_cut_params.h"
-#include "recon/cut/label_repair.h"
-#include "recon/cut/tet_topology.h"
-#include "recon/points/point_set.h"
+#include "cut/label_repair.h"
+#include "cut/tet_topology.h"
+#include "points/point_set.h"
+#include "recon/diagnostics.h"
+#include "recon/params/graph_cut_params.h"
 #include "rvbench/triangle_mesh.h"
 
 namespace rvbench::recon {
 
-/// The surface, and what the label repair did to the cut's labels (the
-/// LabelRepair part: its final labels and counts).
-struct GraphCutResult : LabelRepair {
-  TriangleMesh surface;  ///< Closed, outward-oriented 2-manifold of one component.
-  int tetrahedra = 0;
-  int graph_edges =
-      0;  ///< Edges in the flow graph (facets between tets not both held to one terminal).
-  int source_tets = 0;  ///< Constrained inside.
-  int sink_tets = 0;    ///< Constrained outside (box tets and outside-contour faces).
-  double flow = 0;      ///< The maximum flow: the minimum cut's energy (mm^3).
+struct GraphCutResult {
+  TriangleMesh surface;              ///< Closed, outward-oriented 2-manifold of one component.
+  std::vector<std::uint8_t> inside;  ///< #T final labels (LabelRepair::inside).
+  std::vector<double> dropped_plane_positions_mm;  ///< LabelRepair::dropped_plane_positions_mm.
+  CutStats stats;
   /// Wall time (ms) of: merging and the box plus the tetrahedralisation;
   /// terminals and capacities; max-flow; label repair and extraction.
   double delaunay_ms = 0, graph_ms = 0, maxflow_ms = 0, extract_ms = 0;
