@@ -1,7 +1,18 @@
 # rvbench_studies: study files, the case runner (resume, shards), summaries.
 add_library(rvbench_studies
   src/study.cpp
-  src/runner.cpp
+  src/case_result.cpp
+  src/series_cache.cpp
+  src/run_unit.cpp
+  src/run_folder.cpp
+  src/results_io.cpp
+  src/summaries.cpp
+  src/methods/registry.cpp
+  src/methods/graph_cut.cpp
+  src/methods/disc_summation.cpp
+  src/methods/voxel_contours.cpp
+  src/methods/shape_based.cpp
+  src/methods/external.cpp
   src/gate.cpp
   src/bench_compare.cpp
   src/parallel_for.cpp

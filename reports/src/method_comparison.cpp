@@ -55,32 +55,27 @@ struct Tally {
   std::vector<double> error, error_ml, volume, truth, mean_d, p95_d, haus_d, share30, time;
   void add(const CaseResult& c) {
     ++cases;
-    if (c.status != "ok") return;
+    if (!c.ok()) return;
     ++ok;
-    const double e = value(c, "error_percent");
-    if (std::isfinite(e)) {
-      error.push_back(e);
-      error_ml.push_back(value(c, "error_ml"));
-      volume.push_back(value(c, "volume_ml"));
-      truth.push_back(value(c, "truth_ml"));
+    if (c.truth && std::isfinite(c.truth->error_percent)) {
+      error.push_back(c.truth->error_percent);
+      error_ml.push_back(c.truth->error_ml);
+      volume.push_back(c.volume_ml.value_or(NAN));
+      truth.push_back(c.truth->truth_ml);
     }
-    if (std::isfinite(value(c, "mean_distance_mm"))) {
-      mean_d.push_back(value(c, "mean_distance_mm"));
-      p95_d.push_back(value(c, "p95_distance_mm"));
-      haus_d.push_back(value(c, "hausdorff_mm"));
+    if (c.surface && std::isfinite(c.surface->mean_mm)) {
+      mean_d.push_back(c.surface->mean_mm);
+      p95_d.push_back(c.surface->p95_mm);
+      haus_d.push_back(c.surface->hausdorff_mm);
     }
-    if (std::isfinite(value(c, "share_min_angle_30")))
-      share30.push_back(value(c, "share_min_angle_30"));
-    if (c.values.contains("valid")) {
+    if (c.mesh) {
+      if (std::isfinite(c.mesh->share_min_angle_30)) share30.push_back(c.mesh->share_min_angle_30);
       ++with_validity;
-      valid += c.values["valid"].get<bool>() ? 1 : 0;
-    }
-    if (c.values.contains("genus") && c.values["genus"].is_number()) {
+      valid += c.mesh->valid ? 1 : 0;
       ++with_genus;
-      genus0 += c.values["genus"].get<int>() == 0 ? 1 : 0;
+      genus0 += c.mesh->genus == 0 ? 1 : 0;
     }
-    const double t = value(c, "method_ms");
-    if (std::isfinite(t)) time.push_back(t);
+    if (c.method_ms && std::isfinite(*c.method_ms)) time.push_back(*c.method_ms);
   }
 };
 
@@ -287,7 +282,6 @@ void write_method_comparison(const Run& run, Doc& doc, bool plots) {
 void write_region_errors(const Run& run, Doc& doc) {
   const auto config_of = configurations(run.study);
   if (config_of.empty()) return;
-  static const char* kRegions[] = {"base", "mid", "apex"};
   // method -> (variant family part, configuration) -> region -> mean and p95 lists
   struct Lists {
     std::vector<double> mean[3], p95[3], max[3];
@@ -295,19 +289,18 @@ void write_region_errors(const Run& run, Doc& doc) {
   std::map<std::string, std::map<std::pair<Configuration, std::string>, Lists>> by;
   bool any = false;
   for (const auto& c : run.results) {
-    if (c.status != "ok" || !c.values.contains("region_distance")) continue;
+    if (!c.ok() || !c.surface || !c.surface->regions) continue;
     const auto it = config_of.find(c.variant);
     if (it == config_of.end()) continue;
     // The family is the variant name's first word (crescent-8mm-exact: crescent).
     const std::string family = c.variant.substr(0, c.variant.find('-'));
     Lists& l = by[c.method][{it->second, family}];
-    const json& rd = c.values.at("region_distance");
-    for (int k = 0; k < 3; ++k) {
-      const json& r = rd.at(kRegions[k]);
-      if (r.value("samples", 0) == 0) continue;
-      l.mean[k].push_back(r.at("mean_mm").get<double>());
-      l.p95[k].push_back(r.at("p95_mm").get<double>());
-      l.max[k].push_back(r.at("max_mm").get<double>());
+    for (std::size_t k = 0; k < 3; ++k) {
+      const auto& r = (*c.surface->regions)[k];
+      if (r.samples == 0) continue;
+      l.mean[k].push_back(r.mean_mm);
+      l.p95[k].push_back(r.p95_mm);
+      l.max[k].push_back(r.max_mm);
       any = true;
     }
   }
@@ -338,11 +331,11 @@ void write_region_errors(const Run& run, Doc& doc) {
 void write_failed_cases(const Run& run, Doc& doc) {
   std::vector<const CaseResult*> failed;
   for (const auto& c : run.results)
-    if (c.status != "ok") failed.push_back(&c);
+    if (!c.ok()) failed.push_back(&c);
   if (failed.empty()) return;
   doc.h(2, "Failed cases");
   std::map<std::string, int> reasons;
-  for (const auto* c : failed) ++reasons[c->values.value("failure_reason", std::string("error"))];
+  for (const auto* c : failed) ++reasons[c->failure_reason.value_or("error")];
   std::string text = std::to_string(failed.size()) + " cases failed (";
   bool first = true;
   for (const auto& [r, n] : reasons) {
@@ -357,13 +350,12 @@ void write_failed_cases(const Run& run, Doc& doc) {
   std::vector<std::vector<std::string>> rows;
   for (std::size_t i = 0; i < failed.size() && i < kShown; ++i) {
     const auto& c = *failed[i];
-    std::string tail = c.values.value("stderr_tail", std::string());
+    std::string tail = c.stderr_tail.value_or("");
     while (!tail.empty() && tail.back() == '\n') tail.pop_back();
     const auto nl = tail.rfind('\n');
     if (nl != std::string::npos) tail = tail.substr(nl + 1);
     if (tail.size() > 160) tail = tail.substr(0, 157) + "...";
-    rows.push_back({esc(c.key), esc(c.values.value("failure_reason", std::string("error"))),
-                    esc(c.error), esc(tail)});
+    rows.push_back({esc(c.key), esc(c.failure_reason.value_or("error")), esc(c.error), esc(tail)});
   }
   doc.table({"case", "reason", "error", "last line of stderr"}, rows);
 }

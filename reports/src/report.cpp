@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "metrics/distance.h"
+#include "recon/reconstruct.h"
 #include "reports/plots.h"
 #include "rvbench/atomic_file.h"
 #include "rvbench/errors.h"
@@ -51,7 +52,7 @@ void write_completeness(const Run& run, Doc& doc, ReportSummary& summary) {
     units.insert(c.subject + "/" + c.variant + "/" + std::to_string(c.frame));
   }
   int failed = 0;
-  for (const auto& c : results) failed += c.status != "ok";
+  for (const auto& c : results) failed += !c.ok();
   {
     std::ostringstream os;
     os << results.size() << " cases (" << units.size() << " frames x " << methods.size()
@@ -184,9 +185,9 @@ void write_quality_histograms(const Run& run, Doc& doc) {
     if (m.value("kind", "") == "graph-cut") graph_cuts.insert(m.value("name", ""));
   std::vector<int> angles, radius;
   for (const auto& c : results) {
-    if (!c.values.contains("angle_histogram_5deg") || !graph_cuts.count(c.method)) continue;
-    const auto a = c.values["angle_histogram_5deg"].get<std::vector<int>>();
-    const auto r = c.values["radius_ratio_histogram"].get<std::vector<int>>();
+    if (!c.mesh || !graph_cuts.count(c.method)) continue;
+    const auto& a = c.mesh->angle_histogram_5deg;
+    const auto& r = c.mesh->radius_ratio_histogram;
     if (angles.empty()) angles.assign(a.size(), 0);
     if (radius.empty()) radius.assign(r.size(), 0);
     for (std::size_t i = 0; i < a.size() && i < angles.size(); ++i) angles[i] += a[i];
@@ -228,8 +229,8 @@ void write_error_against_spacing(const Run& run, Doc& doc) {
       std::map<std::string, std::map<double, std::pair<double, int>>>
           acc;  // family/method -> spacing -> (sum |err|, n)
       for (const auto& c : results) {
-        const double e = value(c, "error_percent");
-        if (c.status != "ok" || !std::isfinite(e) || !spacing_of.count(c.variant)) continue;
+        const double e = c.truth ? c.truth->error_percent : NAN;
+        if (!c.ok() || !std::isfinite(e) || !spacing_of.count(c.variant)) continue;
         auto& a = acc[family_of[c.variant] + " / " + c.method][spacing_of[c.variant]];
         a.first += std::abs(e);
         a.second++;
@@ -284,8 +285,8 @@ void write_sweep_curves(const Run& run, Doc& doc) {
       std::map<std::pair<std::string, std::string>, std::pair<double, int>>
           acc;  // (variant, method) -> (sum |err|, n)
       for (const auto& c : results) {
-        const double e = value(c, "error_percent");
-        if (c.status != "ok" || !std::isfinite(e)) continue;
+        const double e = c.truth ? c.truth->error_percent : NAN;
+        if (!c.ok() || !std::isfinite(e)) continue;
         auto& a = acc[{c.variant, c.method}];
         a.first += std::abs(e);
         a.second++;
@@ -334,10 +335,11 @@ void write_model_render(const Run& run, const ReportParams& params, Doc& doc) {
       const auto study = studies::parse_study(study_json, "study.json", run_dir);
       const studies::Method* gc = nullptr;
       for (const auto& m : study.methods)
-        if (m.kind == studies::MethodKind::GraphCut) gc = &m;
+        if (studies::graph_cut_params(m)) gc = &m;
       if (gc && !study.subjects.empty() && !study.variants.empty()) {
         const auto series = phantoms::generate_series(study.variants[0].spec, study.subjects[0], 0);
-        auto r = recon::reconstruct_frame(series.contours, series.truth.ed_frame, gc->params);
+        auto r = recon::reconstruct_frame(series.contours, series.truth.ed_frame,
+                                          *studies::graph_cut_params(*gc));
         const auto shape = series.truth.frame_shape(series.truth.ed_frame);
         std::vector<double> d;
         for (const auto& v : r.mesh.vertices)
@@ -363,10 +365,9 @@ void write_warnings(const Run& run, Doc& doc) {
   std::vector<std::pair<std::string, std::string>> listed;
   int cases_warned = 0, left_out = 0;
   for (const auto& c : results) {
-    if (!c.values.contains("warnings")) continue;
+    if (c.warnings.empty()) continue;
     ++cases_warned;
-    for (const auto& w : c.values["warnings"]) {
-      const std::string text = w.get<std::string>();
+    for (const auto& text : c.warnings) {
       left_out += text.find("is not connected") != std::string::npos;
       listed.emplace_back(c.key, text);
     }

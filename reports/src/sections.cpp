@@ -106,11 +106,6 @@ void Doc::image(const std::string& name, const std::string& caption,
   md << "![" << caption << "](" << name << ".png)\n\n";
 }
 
-double value(const CaseResult& c, const char* key, double fallback) {
-  return c.values.contains(key) && c.values[key].is_number() ? c.values[key].get<double>()
-                                                             : fallback;
-}
-
 Run load_run(const fs::path& run_dir) {
   Run run;
   run.dir = run_dir;
@@ -184,27 +179,26 @@ void write_accuracy(const Run& run, Doc& doc) {
     double abs_err = 0, err = 0, haus = 0, meand = 0, share30 = 0;
     int n = 0, nd = 0, nq = 0, valid = 0, ok = 0, ng = 0, sphere = 0;
     for (const auto* c : cs) {
-      if (c->status != "ok") continue;
+      if (!c->ok()) continue;
       ++ok;
-      const double e = value(*c, "error_percent");
-      if (std::isfinite(e)) {
-        abs_err += std::abs(e);
-        err += e;
+      if (c->truth && std::isfinite(c->truth->error_percent)) {
+        abs_err += std::abs(c->truth->error_percent);
+        err += c->truth->error_percent;
         ++n;
       }
-      if (std::isfinite(value(*c, "hausdorff_mm"))) {
-        haus += value(*c, "hausdorff_mm");
-        meand += value(*c, "mean_distance_mm");
+      if (c->surface && std::isfinite(c->surface->hausdorff_mm)) {
+        haus += c->surface->hausdorff_mm;
+        meand += c->surface->mean_mm;
         ++nd;
       }
-      if (std::isfinite(value(*c, "share_min_angle_30"))) {
-        share30 += value(*c, "share_min_angle_30");
+      if (c->mesh && std::isfinite(c->mesh->share_min_angle_30)) {
+        share30 += c->mesh->share_min_angle_30;
         ++nq;
       }
-      if (c->values.value("valid", true)) ++valid;
-      if (c->values.contains("genus") && c->values["genus"].is_number()) {
+      if (!c->mesh || c->mesh->valid) ++valid;  // a volume-only method has nothing invalid
+      if (c->mesh) {
         ++ng;
-        sphere += c->values["genus"].get<int>() == 0 ? 1 : 0;
+        sphere += c->mesh->genus == 0 ? 1 : 0;
       }
     }
     t.push_back({k.first, k.second, std::to_string(cs.size()),
@@ -225,8 +219,9 @@ void write_stage_timings(const Run& run, Doc& doc) {
   const auto& results = run.results;
   std::map<std::string, std::map<std::string, std::pair<double, int>>> t;
   for (const auto& c : results) {
-    if (!c.values.contains("stage_ms")) continue;
-    for (const auto& [k, v] : c.values["stage_ms"].items()) {
+    if (!c.stage_ms) continue;
+    const json stages = *c.stage_ms;
+    for (const auto& [k, v] : stages.items()) {
       auto& a = t[c.method][k];
       a.first += v.get<double>();
       a.second++;

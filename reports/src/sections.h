@@ -53,7 +53,6 @@ struct Run {
 Run load_run(const std::filesystem::path& run_dir);
 
 /// A number from a case's values, `fallback` when absent or not a number.
-double value(const studies::CaseResult& c, const char* key, double fallback = NAN);
 
 void write_ed_es_table(const std::vector<studies::AgreementRow>& rows, Doc& doc);
 void write_accuracy(const Run& run, Doc& doc);

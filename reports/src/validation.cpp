@@ -27,9 +27,8 @@ void write_counts(const Run& run, Doc& doc) {
   std::map<std::string, std::vector<double>> times;
   std::map<std::string, int> failed;
   for (const auto& c : run.results) {
-    if (c.status != "ok") ++failed[c.method];
-    const double t = value(c, "time_ms");
-    if (c.status == "ok" && std::isfinite(t)) times[c.method].push_back(t);
+    if (!c.ok()) ++failed[c.method];
+    if (c.ok() && c.time_ms && std::isfinite(*c.time_ms)) times[c.method].push_back(*c.time_ms);
   }
   std::vector<std::vector<std::string>> rows;
   for (const auto& [method, t] : times)

@@ -23,7 +23,7 @@ const std::vector<std::string> kMeshExtensions = {".vtp", ".stl", ".ply", ".obj"
 
 std::string default_output(const ExternalMethodSpec& s) {
   if (!s.output.empty()) return s.output;
-  return s.returns == "volume" ? "volume.json" : "mesh.vtp";
+  return s.returns == ExternalReturns::Volume ? "volume.json" : "mesh.vtp";
 }
 
 std::string replace_all(std::string s, const std::string& from, const std::string& to) {
@@ -43,23 +43,17 @@ std::string self_executable() {
 void validate(const ExternalMethodSpec& s, const std::string& where) {
   if (s.command.empty() || s.command[0].empty())
     throw InvalidInputError(where + ": 'command' must be a non-empty array of strings");
-  if (s.input_format != "rvbench-json" && s.input_format != "bivme")
-    throw InvalidInputError(where + ": unknown input_format '" + s.input_format +
-                            "' (known: rvbench-json, bivme)");
-  if (s.returns != "mesh" && s.returns != "volume")
-    throw InvalidInputError(where + ": unknown 'returns' '" + s.returns +
-                            "' (known: mesh, volume)");
   const fs::path out = default_output(s);
   if (out.has_parent_path() || out.filename() != out || out == "." || out == "..")
     throw InvalidInputError(where + ": 'output' must be a file name in the case folder, not '" +
                             out.string() + "'");
   const std::string ext = out.extension().string();
-  if (s.returns == "mesh" &&
+  if (s.returns == ExternalReturns::Mesh &&
       std::find(kMeshExtensions.begin(), kMeshExtensions.end(), ext) == kMeshExtensions.end())
     throw InvalidInputError(where +
                             ": a mesh output must end in .vtp, .stl, .ply, .obj or .off, not '" +
                             out.string() + "'");
-  if (s.returns == "volume" && ext != ".json")
+  if (s.returns == ExternalReturns::Volume && ext != ".json")
     throw InvalidInputError(where + ": a volume output must be a .json file, not '" + out.string() +
                             "'");
   if (!std::isfinite(s.timeout_s) || !(s.timeout_s > 0 && s.timeout_s <= 86400))
@@ -80,7 +74,7 @@ ExternalResult run_external_method(const ExternalMethodSpec& spec, const Contour
   one.metadata = contours.metadata;
   one.frames.push_back(contours.frame(frame_index));
   fs::path input;
-  if (spec.input_format == "bivme") {
+  if (spec.input_format == ExternalInputFormat::Bivme) {
     input = dir / "bivme";
     recon::write_bivme_folder(input, one);
   } else {
@@ -136,7 +130,7 @@ ExternalResult run_external_method(const ExternalMethodSpec& spec, const Contour
     throw fail("no-output", shown + " exited 0 but wrote no '" + output.filename().string() + "'");
   ExternalResult r;
   r.wall_ms = pr.wall_ms;
-  if (spec.returns == "volume") {
+  if (spec.returns == ExternalReturns::Volume) {
     json j;
     try {
       j = json::parse(read_text_file(output));

@@ -25,28 +25,26 @@ json gate_metrics(const fs::path& run_dir) {
   std::map<std::string, Acc> acc;
   for (const auto& c : results) {
     auto& a = acc[c.method];
-    if (c.status != "ok") {
+    if (!c.ok()) {
       ++a.failed;
-      if (c.values.contains("time_ms")) a.times.push_back(c.values["time_ms"].get<double>());
+      if (c.time_ms) a.times.push_back(*c.time_ms);
       continue;
     }
-    if (c.values.contains("error_percent")) {
-      a.abs_err += std::abs(c.values["error_percent"].get<double>());
+    if (c.truth) {
+      a.abs_err += std::abs(c.truth->error_percent);
       ++a.n_err;
     }
-    if (c.values.contains("mean_distance_mm")) {
-      a.dist += c.values["mean_distance_mm"].get<double>();
+    if (c.surface) {
+      a.dist += c.surface->mean_mm;
       ++a.n_dist;
     }
-    if (c.values.contains("share_min_angle_30")) {
-      a.share += c.values["share_min_angle_30"].get<double>();
+    if (c.mesh) {
+      a.share += c.mesh->share_min_angle_30;
       ++a.n_share;
-    }
-    if (c.values.contains("valid")) {
       ++a.graph;
-      a.valid += c.values["valid"].get<bool>() ? 1 : 0;
+      a.valid += c.mesh->valid ? 1 : 0;
     }
-    if (c.values.contains("time_ms")) a.times.push_back(c.values["time_ms"].get<double>());
+    if (c.time_ms) a.times.push_back(*c.time_ms);
   }
   json out = json::object();
   for (auto& [m, a] : acc) {

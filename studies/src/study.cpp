@@ -14,15 +14,39 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
-// A peer method's parameters, strictly, then validated; errors name `where`.
-template <class Params>
-void read_peer_params(const json& j, Params& p, const std::string& where) {
-  read_strict(j, p, where);
-  try {
-    recon::validate(p);
-  } catch (const InvalidInputError& e) {
-    throw InvalidInputError(where + ": " + e.what());
-  }
+
+const MethodRegistration* find_kind(const std::string& kind) {
+  for (const auto& r : method_registry())
+    if (r.kind == kind) return &r;
+  return nullptr;
+}
+
+std::string known_kinds() {
+  std::string s;
+  for (const auto& r : method_registry()) s += (s.empty() ? "" : ", ") + r.kind;
+  return s;
+}
+
+// One method entry: its kind's registration builds the backend.
+Method parse_method(const json& jm, const std::string& w, const fs::path& base_dir,
+                    std::set<std::string>& names) {
+  Method m;
+  m.kind = field_or<std::string>(jm, "kind", "", w);
+  const MethodRegistration* reg = find_kind(m.kind);
+  std::set<std::string> keys{"name", "kind"};
+  for (const auto& k : reg ? reg->keys : std::vector<std::string>{"params"}) keys.insert(k);
+  require_known_keys(jm, keys, w);
+  m.name = field_or<std::string>(jm, "name", "", w);
+  if (!reg)
+    throw InvalidInputError(w + ": unknown method kind '" + m.kind + "' (known: " + known_kinds() +
+                            ")");
+  if (m.name.empty() || m.name.find('/') != std::string::npos ||
+      m.name.find(',') != std::string::npos)
+    throw InvalidInputError(w + ": every method needs a name without '/' or ','");
+  if (!names.insert(m.name).second)
+    throw InvalidInputError(w + ": method name '" + m.name + "' appears twice");
+  m.backend = reg->make(MethodEntry{jm, m.name, w, base_dir});
+  return m;
 }
 
 // The methods; `names` gets their names.
@@ -31,75 +55,8 @@ std::vector<Method> parse_methods(const json& j, const std::string& where, const
   if (!j.contains("methods") || !j["methods"].is_array() || j["methods"].empty())
     throw InvalidInputError(where + ": 'methods' must be a non-empty array");
   std::vector<Method> methods;
-  for (const auto& jm : j["methods"]) {
-    const std::string w = where + ".methods";
-    Method m;
-    const std::string kind = field_or<std::string>(jm, "kind", "", w);
-    if (kind == "external")
-      require_known_keys(
-          jm, {"name", "kind", "command", "input_format", "returns", "output", "timeout_s", "env"},
-          w);
-    else
-      require_known_keys(jm, {"name", "kind", "params"}, w);
-    m.name = field_or<std::string>(jm, "name", "", w);
-    if (kind == "graph-cut")
-      m.kind = MethodKind::GraphCut;
-    else if (kind == "disc-summation")
-      m.kind = MethodKind::DiscSummation;
-    else if (kind == "voxel-contours")
-      m.kind = MethodKind::VoxelContours;
-    else if (kind == "shape-based")
-      m.kind = MethodKind::ShapeBased;
-    else if (kind == "external")
-      m.kind = MethodKind::External;
-    else
-      throw InvalidInputError(
-          w + ": unknown method kind '" + kind +
-          "' (known: graph-cut, disc-summation, voxel-contours, shape-based, external)");
-    if (m.name.empty() || m.name.find('/') != std::string::npos ||
-        m.name.find(',') != std::string::npos)
-      throw InvalidInputError(w + ": every method needs a name without '/' or ','");
-    if (!names.insert(m.name).second)
-      throw InvalidInputError(w + ": method name '" + m.name + "' appears twice");
-    if (m.kind == MethodKind::External) {
-      const std::string ew = w + "." + m.name;
-      auto& e = m.external;
-      if (!jm.contains("command") || !jm["command"].is_array())
-        throw InvalidInputError(ew + ": 'command' must be an array of strings");
-      for (const auto& a : jm["command"]) {
-        if (!a.is_string()) throw InvalidInputError(ew + ": 'command' must be an array of strings");
-        e.command.push_back(a.get<std::string>());
-      }
-      e.input_format = field_or<std::string>(jm, "input_format", e.input_format, ew);
-      e.returns = field_or<std::string>(jm, "returns", e.returns, ew);
-      e.output = field_or<std::string>(jm, "output", e.output, ew);
-      e.timeout_s = field_or<double>(jm, "timeout_s", e.timeout_s, ew);
-      if (jm.contains("env")) {
-        if (!jm["env"].is_object())
-          throw InvalidInputError(ew + ": 'env' must be an object of strings");
-        for (const auto& [k, v] : jm["env"].items()) {
-          if (!v.is_string() || k.empty() || k.find('=') != std::string::npos)
-            throw InvalidInputError(ew + ": 'env' must map names without '=' to strings");
-          e.env[k] = v.get<std::string>();
-        }
-      }
-      e.study_dir = base_dir;
-      validate(e, ew);
-    }
-    if (jm.contains("params")) {
-      const std::string pw = w + "." + m.name + ".params";
-      if (m.kind == MethodKind::GraphCut) {
-        m.params = recon::recon_params_from_json(jm["params"], pw);
-      } else if (m.kind == MethodKind::VoxelContours) {
-        read_peer_params(jm["params"], m.voxel, pw);
-      } else if (m.kind == MethodKind::ShapeBased) {
-        read_peer_params(jm["params"], m.shape, pw);
-      } else {
-        throw InvalidInputError(w + ": method '" + m.name + "' takes no params");
-      }
-    }
-    methods.push_back(std::move(m));
-  }
+  for (const auto& jm : j["methods"])
+    methods.push_back(parse_method(jm, where + ".methods", base_dir, names));
   return methods;
 }
 

@@ -58,7 +58,7 @@ const Cohort& cohort() {
     for (std::size_t k = 0; k < out.study.subjects.size(); ++k)
       out.series.push_back(phantoms::generate_series(out.study.variants.at(0).spec,
                                                      out.study.subjects[k], static_cast<int>(k)));
-    out.params = out.study.methods.at(0).params;
+    out.params = *studies::graph_cut_params(out.study.methods.at(0));
     return out;
   }();
   return c;
@@ -311,7 +311,7 @@ static void BM_CohortDensity(benchmark::State& state) {
   const Cohort& c = cohort();
   std::vector<studies::Method> methods;
   for (const auto& m : studies::read_study(RVBENCH_SOURCE_DIR "/studies/density.json").methods)
-    if (m.kind == studies::MethodKind::GraphCut) methods.push_back(m);
+    if (studies::graph_cut_params(m)) methods.push_back(m);
   if (methods.empty()) {
     state.SkipWithError("studies/density.json has no graph-cut method");
     return;
@@ -323,7 +323,8 @@ static void BM_CohortDensity(benchmark::State& state) {
         if (frame.index % 5 != 0) continue;
         double first = 0;
         for (std::size_t s = 0; s < methods.size(); ++s) {
-          const auto r = recon::reconstruct_frame(series.contours, frame.index, methods[s].params);
+          const auto r = recon::reconstruct_frame(series.contours, frame.index,
+                                                  *studies::graph_cut_params(methods[s]));
           benchmark::DoNotOptimize(r.volume_ml);
           if (s == 0) first = r.timings.total_ms;
           total[s].push_back(r.timings.total_ms);

@@ -14,9 +14,14 @@ CaseResult frame_case(int frame, double ml, bool complete) {
   std::snprintf(key, sizeof key, "subject/variant/%03d/method", frame);
   // Built in one aggregate: g++ 12 warns falsely (-Wrestrict) on assigning
   // literals to the string members one by one.
-  CaseResult c{key, "subject", "variant", "method", frame, "ok", "", nlohmann::json::object()};
-  c.values["volume_ml"] = ml;
-  c.values["complete"] = complete;
+  CaseResult c;
+  c.key = key;
+  c.subject = "subject";
+  c.variant = "variant";
+  c.method = "method";
+  c.frame = frame;
+  c.volume_ml = ml;
+  c.complete = complete;
   return c;
 }
 }  // namespace

@@ -5,6 +5,7 @@
 // The contract, with the exact files, is in studies/docs/external-methods.md.
 #include <filesystem>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -13,8 +14,22 @@
 #include "metrics/validity.h"
 #include "rvbench/contours.h"
 #include "rvbench/triangle_mesh.h"
+#include "studies/method.h"
 
 namespace rvbench::studies {
+
+/// What the command receives: rvbench's contour JSON ({input} =
+/// contours.json, one frame) or a biv-me folder ({input} = bivme/ with
+/// SliceInfoFile.txt and one GPFile).
+enum class ExternalInputFormat { RvbenchJson, Bivme };
+NLOHMANN_JSON_SERIALIZE_ENUM(ExternalInputFormat,
+                             {{ExternalInputFormat::RvbenchJson, "rvbench-json"},
+                              {ExternalInputFormat::Bivme, "bivme"}})
+/// What it returns: a closed surface (.vtp .stl .ply .obj .off) or a JSON
+/// object with a finite positive "volume_ml".
+enum class ExternalReturns { Mesh, Volume };
+NLOHMANN_JSON_SERIALIZE_ENUM(ExternalReturns,
+                             {{ExternalReturns::Mesh, "mesh"}, {ExternalReturns::Volume, "volume"}})
 
 struct ExternalMethodSpec {
   /// argv, no shell. Placeholders, replaced inside every argument:
@@ -23,14 +38,10 @@ struct ExternalMethodSpec {
   /// directory), {frame} the frame index, {study_dir} the study file's
   /// folder, {rvbench} this rvbench executable.
   std::vector<std::string> command;
-  /// "rvbench-json" ({input} = contours.json, one frame) or "bivme"
-  /// ({input} = a biv-me folder bivme/ with SliceInfoFile.txt and one GPFile).
-  std::string input_format = "rvbench-json";
-  /// "mesh" (a closed surface: .vtp .stl .ply .obj .off) or "volume" (a
-  /// JSON object with a finite positive "volume_ml").
-  std::string returns = "mesh";
+  ExternalInputFormat input_format = ExternalInputFormat::RvbenchJson;
+  ExternalReturns returns = ExternalReturns::Mesh;
   /// File name the command writes in the case folder; default mesh.vtp
-  /// (returns "mesh") or volume.json (returns "volume").
+  /// (Mesh) or volume.json (Volume).
   std::string output;
   double timeout_s = 60;
   /// Environment variables set on top of rvbench's own.
@@ -41,24 +52,15 @@ struct ExternalMethodSpec {
   std::filesystem::path study_dir = ".";
 };
 
-/// Throws InvalidInputError naming `where` for an empty command, an unknown
-/// input format or return kind, an output name that is a path or has an
-/// extension the kind cannot read, or a timeout not in (0, 86400] s.
+/// Throws InvalidInputError naming `where` for an empty command, an output name that is a path or
+/// has an extension the kind cannot read, or a timeout not in (0, 86400] s.
 void validate(const ExternalMethodSpec& spec, const std::string& where);
 
 /// A failed external case: `reason` is one of start, exit, signal, timeout,
 /// no-output, not-a-mesh, open-mesh, self-intersecting, bad-volume.
-class ExternalMethodError : public std::runtime_error {
+class ExternalMethodError : public MethodError {
  public:
-  ExternalMethodError(std::string reason, const std::string& message, std::string stderr_tail,
-                      double wall_ms)
-      : std::runtime_error(message),
-        reason(std::move(reason)),
-        stderr_tail(std::move(stderr_tail)),
-        wall_ms(wall_ms) {}
-  std::string reason;
-  std::string stderr_tail;  ///< The last 4000 bytes the command wrote to stderr.
-  double wall_ms = 0;
+  using MethodError::MethodError;
 };
 
 struct ExternalResult {

@@ -12,31 +12,18 @@
 
 #include "metrics/agreement.h"
 #include "phantoms/phantom.h"
-#include "recon/baselines/shape_based.h"
-#include "recon/baselines/voxel_contours.h"
 #include "recon/contours/contour_io.h"
-#include "recon/reconstruct.h"
-#include "studies/external_method.h"
+#include "studies/case_result.h"
+#include "studies/method.h"
 
 namespace rvbench::studies {
 
 inline constexpr int kStudyFormatVersion = 1;
 
-enum class MethodKind { GraphCut, DiscSummation, VoxelContours, ShapeBased, External };
-
 /// Frames a study runs: every frame, or each phantom subject's ED and ES.
 enum class FrameSelection { All, EdEs };
 /// Frames where surface distances to truth are measured (phantoms only).
 enum class SurfaceFrames { EdEs, All, None };
-
-struct Method {
-  std::string name;
-  MethodKind kind = MethodKind::GraphCut;
-  recon::ReconParams params;         ///< Graph cut only.
-  recon::VoxelContoursParams voxel;  ///< voxel-contours only.
-  recon::ShapeBasedParams shape;     ///< shape-based only.
-  ExternalMethodSpec external;       ///< external only.
-};
 
 /// One phantom configuration; variants override parts of the base spec.
 struct Variant {
@@ -79,16 +66,6 @@ Study parse_study(const nlohmann::json& j, const std::string& where,
                   const std::filesystem::path& base_dir = ".",
                   const StudyParseOptions& options = {});
 Study read_study(const std::filesystem::path& path);
-
-/// One case result: a flat record written as a CSV row and a JSON line.
-struct CaseResult {
-  std::string key;  ///< subject/variant/frame/method, unique and sortable
-  std::string subject, variant, method;
-  int frame = 0;
-  std::string status = "ok";
-  std::string error;
-  nlohmann::json values;  ///< volume_ml, truth_ml, error_percent, distances, quality, time_ms, ...
-};
 
 struct RunOptions {
   int jobs = 1;

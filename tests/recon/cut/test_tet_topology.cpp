@@ -684,7 +684,8 @@ TEST(TetTopology, BluntRepairFallsBackToFillingHeldTets) {
   ASSERT_NE(variant, study.variants.end());
   ASSERT_NE(method, study.methods.end());
   const auto series = phantoms::generate_series(variant->spec, study.subjects.at(0), 0);
-  const FrameReconstruction r = reconstruct_frame(series.contours, 0, method->params);
+  const FrameReconstruction r =
+      reconstruct_frame(series.contours, 0, *studies::graph_cut_params(*method));
   ASSERT_EQ(r.groups.size(), 1u);
   EXPECT_TRUE(r.groups[0].cut.repair.repair_filled_held);
   EXPECT_TRUE(r.validity.valid()) << r.validity.summary();
