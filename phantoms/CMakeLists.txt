@@ -1,6 +1,10 @@
 # rvbench_phantoms: analytic shapes with exact truth, motion, acquisition, noise.
 add_library(rvbench_phantoms
   src/solid.cpp
+  src/solid_section.cpp
+  src/solid_volume.cpp
+  src/solid_distance.cpp
+  src/solid_json.cpp
   src/shapes.cpp
   src/shape_params.cpp
   src/reference_mesh.cpp

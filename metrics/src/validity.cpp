@@ -388,10 +388,7 @@ std::vector<int> degenerate_face_indices(const TriangleMesh& m) {
 }
 
 namespace {
-MeshValidity check_validity_impl(const TriangleMesh& m,
-                                 std::vector<std::pair<int, int>>* intersecting_pairs,
-                                 const std::vector<int>* changed) {
-  if (intersecting_pairs) intersecting_pairs->clear();
+void check_indices(const TriangleMesh& m, const std::vector<int>* changed) {
   if (m.empty()) throw InvalidInputError("validity: the mesh has no triangles");
   if (changed)
     for (int f : *changed)
@@ -401,6 +398,13 @@ MeshValidity check_validity_impl(const TriangleMesh& m,
   for (const auto& t : m.triangles)
     for (int v : t)
       if (v < 0 || v >= nv) throw InvalidInputError("validity: a triangle index is out of range");
+}
+
+MeshValidity check_validity_impl(const TriangleMesh& m,
+                                 std::vector<std::pair<int, int>>* intersecting_pairs,
+                                 const std::vector<int>* changed) {
+  if (intersecting_pairs) intersecting_pairs->clear();
+  check_indices(m, changed);
   MeshValidity r;
   r.faces = static_cast<int>(m.triangles.size());
   // Edge records sorted by undirected edge: one run per edge. Sorting flat
