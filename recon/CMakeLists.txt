@@ -20,6 +20,7 @@ add_library(rvbench_recon
   src/points/long_axis_extension.cpp
   src/points/sweep_interpolation.cpp
   src/points/cut_planes.cpp
+  src/points/cut_plane_interpolation.cpp
   src/cut/delaunay_tetgen.cpp
   src/cut/delaunay_cgal.cpp
   src/cut/cut_domain.cpp

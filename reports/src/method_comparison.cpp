@@ -127,33 +127,10 @@ std::string ranked(std::vector<std::pair<double, std::string>> v, int digits,
   return s;
 }
 
-}  // namespace
+using Tallies = std::map<std::string, std::map<Configuration, Tally>>;  // method -> config
 
-void write_method_comparison(const Run& run, Doc& doc, bool plots) {
-  const auto methods = method_order(run);
-  if (methods.size() <= 2) return;
-  const auto config_of = configurations(run.study);
-  const bool phantoms = !config_of.empty();
-  std::map<std::string, std::map<Configuration, Tally>> by;  // method -> configuration -> tally
-  std::map<std::string, Tally> overall;
-  for (const auto& c : run.results) {
-    Configuration k{0, "input"};
-    if (phantoms) {
-      const auto it = config_of.find(c.variant);
-      if (it == config_of.end()) continue;
-      k = it->second;
-    }
-    by[c.method][k].add(c);
-    overall[c.method].add(c);
-  }
-  doc.h(2, "Method comparison");
-  doc.p(
-      "Every method on the same cases, per slice spacing and contours (phantom families and "
-      "frames pooled). Volume error against the exact volume; Pearson r and ICC(3,1) of the "
-      "method's volumes against the exact ones; surface distances to the exact surface (mean "
-      "of the cases' mean, 95th percentile and Hausdorff distances); valid: closed, manifold, "
-      "outward, no degenerate or intersecting faces; time: the method alone, median per "
-      "frame, measured in this run.");
+void write_comparison_table(const std::vector<std::string>& methods, Tallies& by, bool phantoms,
+                            Doc& doc) {
   std::vector<std::vector<std::string>> rows;
   for (const auto& m : methods) {
     if (!by.count(m)) continue;
@@ -182,26 +159,11 @@ void write_method_comparison(const Run& run, Doc& doc, bool plots) {
        "bias mL", "r", "ICC", "mean dist mm", "p95 dist mm", "Hausdorff mm", "valid %", "genus 0 %",
        "angles >= 30 deg %", "time ms"},
       rows);
+}
 
-  // The ranking, from the numbers above.
-  std::vector<std::pair<double, std::string>> by_distance, by_error, by_time;
-  for (const auto& m : methods) {
-    if (!overall.count(m)) continue;
-    const Tally& t = overall[m];
-    // A method with failed cases is ranked on the cases it completed: said.
-    const std::string label = t.ok < t.cases ? m + " (" + std::to_string(t.ok) + " of " +
-                                                   std::to_string(t.cases) + " cases)"
-                                             : m;
-    if (!t.mean_d.empty()) by_distance.emplace_back(mean(t.mean_d), label);
-    if (!t.error.empty()) by_error.emplace_back(mean_abs(t.error), label);
-    if (!t.time.empty()) by_time.emplace_back(median(t.time), m);
-  }
-  std::string text;
-  if (!by_distance.empty())
-    text += "Mean surface distance to truth over all cases with distances: " +
-            ranked(by_distance, 2, " mm") + ". ";
-  if (!by_error.empty()) text += "Mean absolute volume error: " + ranked(by_error, 2, " %") + ". ";
-  // Per configuration: which method is closest to the true surface.
+// Per configuration, which method is closest to the true surface: "in N of M
+// configurations: method; in K: other".
+std::string surface_wins(const std::vector<std::string>& methods, Tallies& by) {
   std::map<std::string, int> wins;
   int configs = 0;
   std::set<Configuration> all;
@@ -220,22 +182,46 @@ void write_method_comparison(const Run& run, Doc& doc, bool plots) {
       ++configs;
     }
   }
-  if (configs > 0) {
-    std::vector<std::pair<double, std::string>> w;
-    for (const auto& [m, n] : wins) w.emplace_back(-n, m);
-    std::sort(w.begin(), w.end());
-    text += "Closest to the true surface (lowest mean distance) in ";
-    for (std::size_t i = 0; i < w.size(); ++i)
-      text += (i ? "; in " : "") + std::to_string(static_cast<int>(-w[i].first)) +
-              (i ? "" : " of " + std::to_string(configs) + " configurations") + ": " + w[i].second;
-    text += ". ";
+  if (configs == 0) return "";
+  std::vector<std::pair<double, std::string>> w;
+  for (const auto& [m, n] : wins) w.emplace_back(-n, m);
+  std::sort(w.begin(), w.end());
+  std::string text = "Closest to the true surface (lowest mean distance) in ";
+  for (std::size_t i = 0; i < w.size(); ++i)
+    text += (i ? "; in " : "") + std::to_string(static_cast<int>(-w[i].first)) +
+            (i ? "" : " of " + std::to_string(configs) + " configurations") + ": " + w[i].second;
+  return text + ". ";
+}
+
+// The ranking, from the numbers of the table.
+void write_ranking(const std::vector<std::string>& methods, Tallies& by,
+                   std::map<std::string, Tally>& overall, Doc& doc) {
+  std::vector<std::pair<double, std::string>> by_distance, by_error, by_time;
+  for (const auto& m : methods) {
+    if (!overall.count(m)) continue;
+    const Tally& t = overall[m];
+    // A method with failed cases is ranked on the cases it completed: said.
+    const std::string label = t.ok < t.cases ? m + " (" + std::to_string(t.ok) + " of " +
+                                                   std::to_string(t.cases) + " cases)"
+                                             : m;
+    if (!t.mean_d.empty()) by_distance.emplace_back(mean(t.mean_d), label);
+    if (!t.error.empty()) by_error.emplace_back(mean_abs(t.error), label);
+    if (!t.time.empty()) by_time.emplace_back(median(t.time), m);
   }
+  std::string text;
+  if (!by_distance.empty())
+    text += "Mean surface distance to truth over all cases with distances: " +
+            ranked(by_distance, 2, " mm") + ". ";
+  if (!by_error.empty()) text += "Mean absolute volume error: " + ranked(by_error, 2, " %") + ". ";
+  text += surface_wins(methods, by);
   if (!by_time.empty()) text += "Median time per frame: " + ranked(by_time, 0, " ms") + ".";
   if (!text.empty()) doc.p(text);
+}
 
-  // Against slice spacing, one line per method (solid: exact contours,
-  // other patterns: the other contour kinds).
-  if (!phantoms || !plots) return;
+// Against slice spacing, one line per method (solid: exact contours, other
+// patterns: the other contour kinds).
+void write_comparison_plots(const std::vector<std::string>& methods, Tallies& by,
+                            const std::map<std::string, Configuration>& config_of, Doc& doc) {
   std::set<double> spacings;
   std::map<std::string, int> pattern_of;
   for (const auto& [v, k] : config_of) {
@@ -277,6 +263,38 @@ void write_method_comparison(const Run& run, Doc& doc, bool plots) {
        "Mean surface distance to truth against slice spacing, one line per method and contour "
        "kind",
        "mean surface distance (mm)", true);
+}
+
+}  // namespace
+
+void write_method_comparison(const Run& run, Doc& doc, bool plots) {
+  const auto methods = method_order(run);
+  if (methods.size() <= 2) return;
+  const auto config_of = configurations(run.study);
+  const bool phantoms = !config_of.empty();
+  Tallies by;
+  std::map<std::string, Tally> overall;
+  for (const auto& c : run.results) {
+    Configuration k{0, "input"};
+    if (phantoms) {
+      const auto it = config_of.find(c.variant);
+      if (it == config_of.end()) continue;
+      k = it->second;
+    }
+    by[c.method][k].add(c);
+    overall[c.method].add(c);
+  }
+  doc.h(2, "Method comparison");
+  doc.p(
+      "Every method on the same cases, per slice spacing and contours (phantom families and "
+      "frames pooled). Volume error against the exact volume; Pearson r and ICC(3,1) of the "
+      "method's volumes against the exact ones; surface distances to the exact surface (mean "
+      "of the cases' mean, 95th percentile and Hausdorff distances); valid: closed, manifold, "
+      "outward, no degenerate or intersecting faces; time: the method alone, median per "
+      "frame, measured in this run.");
+  write_comparison_table(methods, by, phantoms, doc);
+  write_ranking(methods, by, overall, doc);
+  if (phantoms && plots) write_comparison_plots(methods, by, config_of, doc);
 }
 
 void write_region_errors(const Run& run, Doc& doc) {

@@ -81,29 +81,91 @@ void write_phantom_outputs(const phantoms::PhantomSeries& series,
   }
 }
 
+// The options of `rvbench phantom`.
+struct PhantomOptions {
+  std::string out;
+  std::string spec_file;
+  std::string family = "crescent-rv";
+  std::string params;
+  std::string cohort;
+  std::uint64_t seed = 1;
+  int frames = 25;
+  double thickness = 8, gap = 0;
+  std::vector<double> pixel{1.46, 1.46};
+  std::string mode = "exact";
+  std::string format = "json";
+  double edv = 0, esv = 0;
+  double radial = 0, shift = 0, basal = 0;
+  double mesh_edge = 1.0;
+  bool no_meshes = false, all_meshes = false;
+};
+
+// The phantom spec: the --spec file, the flags given on top of it.
+phantoms::PhantomSpec phantom_spec(const PhantomOptions& o, const CLI::App& cmd) {
+  phantoms::PhantomSpec spec;
+  if (!o.spec_file.empty())
+    spec =
+        phantoms::spec_from_json(parse_json_argument("@" + o.spec_file, o.spec_file), o.spec_file);
+  if (cmd.count("--shape") || o.spec_file.empty()) spec.family = o.family;
+  if (!o.params.empty()) spec.shape_params = parse_json_argument(o.params, "--params");
+  if (cmd.count("--seed")) spec.seed = o.seed;
+  if (cmd.count("--frames") || o.spec_file.empty()) spec.motion.frames = o.frames;
+  if (cmd.count("--slice-thickness")) spec.acquisition.slice_thickness_mm = o.thickness;
+  if (cmd.count("--gap")) spec.acquisition.slice_gap_mm = o.gap;
+  if (cmd.count("--pixel")) spec.acquisition.pixel_spacing_mm = {o.pixel[0], o.pixel[1]};
+  if (cmd.count("--mode")) {
+    if (o.mode == "exact")
+      spec.acquisition.mode = phantoms::ContourMode::Exact;
+    else if (o.mode == "rasterised" || o.mode == "rasterized")
+      spec.acquisition.mode = phantoms::ContourMode::Rasterised;
+    else
+      throw InvalidInputError("--mode must be exact or rasterised");
+  }
+  if (cmd.count("--noise-radial-mm")) spec.noise.radial_sd_mm = o.radial;
+  if (cmd.count("--noise-shift-mm")) spec.noise.shift_sd_mm = o.shift;
+  if (cmd.count("--basal-drop")) spec.noise.basal_drop_probability = o.basal;
+  if (o.format != "json" && o.format != "nifti" && o.format != "rtstruct")
+    throw InvalidInputError("--format must be json, nifti or rtstruct");
+  return spec;
+}
+
+// Writes the phantom (one subject, or the paper's cohort) and prints its volumes.
+void run_phantom(const PhantomOptions& o, const CLI::App& cmd) {
+  const phantoms::PhantomSpec spec = phantom_spec(o, cmd);
+  const fs::path out = o.out;
+  if (o.cohort.empty()) {
+    phantoms::Subject subject;
+    subject.id = "subject-01";
+    subject.edv_ml = o.edv;
+    subject.esv_ml = o.esv;
+    const auto series = phantoms::generate_series(spec, subject, 0);
+    write_phantom_outputs(series, spec.acquisition, o.format, out, !o.no_meshes, o.all_meshes,
+                          o.mesh_edge);
+    std::cout << "phantom " << spec.family << ": " << series.contours.frames.size()
+              << " frames, EDV " << series.truth.frames[series.truth.ed_frame].volume_ml
+              << " mL (frame " << series.truth.ed_frame << "), ESV "
+              << series.truth.frames[series.truth.es_frame].volume_ml << " mL (frame "
+              << series.truth.es_frame << ") -> " << out.string() << "\n";
+    return;
+  }
+  if (o.cohort != "paper") throw InvalidInputError("--cohort: only 'paper' is known");
+  auto subjects = phantoms::paper_table1_subjects();
+  phantoms::draw_normal_volumes(subjects, spec.seed);
+  for (std::size_t k = 0; k < subjects.size(); ++k) {
+    const auto series = phantoms::generate_series(spec, subjects[k], static_cast<int>(k));
+    write_phantom_outputs(series, spec.acquisition, o.format, out / subjects[k].id, !o.no_meshes,
+                          o.all_meshes, o.mesh_edge);
+    std::cout << subjects[k].id << " (" << subjects[k].sex << ", " << subjects[k].age_years
+              << " y): EDV " << subjects[k].edv_ml << " mL, ESV " << subjects[k].esv_ml << " mL\n";
+  }
+}
+
 }  // namespace
 
 void add_phantom_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "phantom", "Generate a phantom series: contours, exact truth and reference meshes");
-  struct Options {
-    std::string out;
-    std::string spec_file;
-    std::string family = "crescent-rv";
-    std::string params;
-    std::string cohort;
-    std::uint64_t seed = 1;
-    int frames = 25;
-    double thickness = 8, gap = 0;
-    std::vector<double> pixel{1.46, 1.46};
-    std::string mode = "exact";
-    std::string format = "json";
-    double edv = 0, esv = 0;
-    double radial = 0, shift = 0, basal = 0;
-    double mesh_edge = 1.0;
-    bool no_meshes = false, all_meshes = false;
-  };
-  auto o = std::make_shared<Options>();
+  auto o = std::make_shared<PhantomOptions>();
   cmd->add_option("--out", o->out, "Output folder")->required();
   cmd->add_option("--spec", o->spec_file,
                   "Phantom spec JSON file (family, shape_params, motion, acquisition, noise, "
@@ -136,59 +198,7 @@ void add_phantom_command(CLI::App& app) {
   cmd->add_flag("--no-meshes", o->no_meshes, "Do not write reference meshes");
   cmd->add_flag("--all-meshes", o->all_meshes,
                 "Write a reference mesh for every frame (default: ED and ES)");
-  cmd->callback([o, cmd] {
-    phantoms::PhantomSpec spec;
-    if (!o->spec_file.empty())
-      spec = phantoms::spec_from_json(parse_json_argument("@" + o->spec_file, o->spec_file),
-                                      o->spec_file);
-    if (cmd->count("--shape") || o->spec_file.empty()) spec.family = o->family;
-    if (!o->params.empty()) spec.shape_params = parse_json_argument(o->params, "--params");
-    if (cmd->count("--seed")) spec.seed = o->seed;
-    if (cmd->count("--frames") || o->spec_file.empty()) spec.motion.frames = o->frames;
-    if (cmd->count("--slice-thickness")) spec.acquisition.slice_thickness_mm = o->thickness;
-    if (cmd->count("--gap")) spec.acquisition.slice_gap_mm = o->gap;
-    if (cmd->count("--pixel")) spec.acquisition.pixel_spacing_mm = {o->pixel[0], o->pixel[1]};
-    if (cmd->count("--mode")) {
-      if (o->mode == "exact")
-        spec.acquisition.mode = phantoms::ContourMode::Exact;
-      else if (o->mode == "rasterised" || o->mode == "rasterized")
-        spec.acquisition.mode = phantoms::ContourMode::Rasterised;
-      else
-        throw InvalidInputError("--mode must be exact or rasterised");
-    }
-    if (cmd->count("--noise-radial-mm")) spec.noise.radial_sd_mm = o->radial;
-    if (cmd->count("--noise-shift-mm")) spec.noise.shift_sd_mm = o->shift;
-    if (cmd->count("--basal-drop")) spec.noise.basal_drop_probability = o->basal;
-    if (o->format != "json" && o->format != "nifti" && o->format != "rtstruct")
-      throw InvalidInputError("--format must be json, nifti or rtstruct");
-    const fs::path out = o->out;
-    if (o->cohort.empty()) {
-      phantoms::Subject subject;
-      subject.id = "subject-01";
-      subject.edv_ml = o->edv;
-      subject.esv_ml = o->esv;
-      const auto series = phantoms::generate_series(spec, subject, 0);
-      write_phantom_outputs(series, spec.acquisition, o->format, out, !o->no_meshes, o->all_meshes,
-                            o->mesh_edge);
-      std::cout << "phantom " << spec.family << ": " << series.contours.frames.size()
-                << " frames, EDV " << series.truth.frames[series.truth.ed_frame].volume_ml
-                << " mL (frame " << series.truth.ed_frame << "), ESV "
-                << series.truth.frames[series.truth.es_frame].volume_ml << " mL (frame "
-                << series.truth.es_frame << ") -> " << out.string() << "\n";
-      return;
-    }
-    if (o->cohort != "paper") throw InvalidInputError("--cohort: only 'paper' is known");
-    auto subjects = phantoms::paper_table1_subjects();
-    phantoms::draw_normal_volumes(subjects, spec.seed);
-    for (std::size_t k = 0; k < subjects.size(); ++k) {
-      const auto series = phantoms::generate_series(spec, subjects[k], static_cast<int>(k));
-      write_phantom_outputs(series, spec.acquisition, o->format, out / subjects[k].id,
-                            !o->no_meshes, o->all_meshes, o->mesh_edge);
-      std::cout << subjects[k].id << " (" << subjects[k].sex << ", " << subjects[k].age_years
-                << " y): EDV " << subjects[k].edv_ml << " mL, ESV " << subjects[k].esv_ml
-                << " mL\n";
-    }
-  });
+  cmd->callback([o, cmd] { run_phantom(*o, *cmd); });
 }
 
 }  // namespace rvbench::cli

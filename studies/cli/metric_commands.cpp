@@ -157,6 +157,127 @@ void add_measure_command(CLI::App& app) {
   });
 }
 
+namespace {
+
+// Columns x and y of a CSV file with a header line, as numbers; every row
+// needs both.
+std::pair<std::vector<double>, std::vector<double>> read_columns(const std::string& file,
+                                                                 const std::string& x_name,
+                                                                 const std::string& y_name) {
+  std::istringstream in(read_text_file(file));
+  std::string line;
+  if (!std::getline(in, line)) throw InvalidInputError("'" + file + "' is empty");
+  auto split = [](const std::string& s) {
+    std::vector<std::string> out;
+    std::stringstream ss(s);
+    for (std::string c; std::getline(ss, c, ',');) {
+      while (!c.empty() && (c.back() == '\r' || c.back() == ' ')) c.pop_back();
+      out.push_back(c);
+    }
+    return out;
+  };
+  const auto header = split(line);
+  auto column = [&](const std::string& name) {
+    for (std::size_t k = 0; k < header.size(); ++k)
+      if (header[k] == name) return k;
+    throw InvalidInputError("'" + file + "' has no column '" + name + "'");
+  };
+  const std::size_t cx = column(x_name), cy = column(y_name);
+  std::vector<double> x, y;
+  int line_no = 1;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty()) continue;
+    const auto cells = split(line);
+    auto value = [&](std::size_t c) {
+      if (c >= cells.size() || cells[c].empty())
+        throw InvalidInputError("'" + file + "' line " + std::to_string(line_no) +
+                                ": missing value in column " + header[c]);
+      try {
+        std::size_t used = 0;
+        const double v = std::stod(cells[c], &used);
+        if (used != cells[c].size()) throw std::invalid_argument("x");
+        return v;
+      } catch (const std::exception&) {
+        throw InvalidInputError("'" + file + "' line " + std::to_string(line_no) + ": '" +
+                                cells[c] + "' is not a number");
+      }
+    };
+    x.push_back(value(cx));
+    y.push_back(value(cy));
+  }
+  return {x, y};
+}
+
+json agreement_json(const AgreementResult& a, const std::string& x, const std::string& y) {
+  const auto& ba = a.bland_altman;
+  return {{"n", a.n},
+          {"x", x},
+          {"y", y},
+          {"mean_x", a.mean_x},
+          {"sd_x", a.sd_x},
+          {"mean_y", a.mean_y},
+          {"sd_y", a.sd_y},
+          {"pearson",
+           {{"r", a.pearson.r},
+            {"t", a.pearson.t},
+            {"p", a.pearson.p},
+            {"ci95", {a.pearson.ci_low, a.pearson.ci_high}}}},
+          {"spearman_rho", a.spearman_rho},
+          {"regression",
+           {{"slope", a.regression.slope},
+            {"intercept", a.regression.intercept},
+            {"r_squared", a.regression.r_squared}}},
+          {"paired_t",
+           {{"mean_difference", a.paired_t.mean_difference},
+            {"t", a.paired_t.t},
+            {"df", a.paired_t.df},
+            {"p", a.paired_t.p}}},
+          {"bland_altman",
+           {{"bias", ba.bias},
+            {"sd", ba.sd},
+            {"limits", {ba.lower_limit, ba.upper_limit}},
+            {"bias_ci95", {ba.bias_ci_low, ba.bias_ci_high}},
+            {"lower_limit_ci95", {ba.lower_limit_ci_low, ba.lower_limit_ci_high}},
+            {"upper_limit_ci95", {ba.upper_limit_ci_low, ba.upper_limit_ci_high}},
+            {"cv_percent", ba.cv_percent},
+            {"within_subject_cv_percent", ba.within_subject_cv_percent},
+            {"repeatability_coefficient", ba.repeatability_coefficient}}},
+          {"icc",
+           {{"icc_2_1", a.icc.icc_2_1},
+            {"icc_2_1_ci95", {a.icc.ci_2_1_low, a.icc.ci_2_1_high}},
+            {"icc_3_1", a.icc.icc_3_1},
+            {"icc_3_1_ci95", {a.icc.ci_3_1_low, a.icc.ci_3_1_high}}}}};
+}
+
+void print_agreement(const AgreementResult& a, const std::string& x, const std::string& y) {
+  const auto& ba = a.bland_altman;
+  std::cout << std::setprecision(4);
+  std::cout << "n = " << a.n << "\n"
+            << x << ": mean " << a.mean_x << ", SD " << a.sd_x << "\n"
+            << y << ": mean " << a.mean_y << ", SD " << a.sd_y << "\n"
+            << "Pearson r = " << a.pearson.r << ", t(" << a.n - 2 << ") = " << a.pearson.t
+            << ", p = " << p_text(a.pearson.p) << ", 95% CI [" << a.pearson.ci_low << ", "
+            << a.pearson.ci_high << "]\n"
+            << "Spearman rho = " << a.spearman_rho << "\n"
+            << "Regression " << y << " = " << a.regression.slope << " * " << x << " + "
+            << a.regression.intercept << ", R^2 = " << a.regression.r_squared << "\n"
+            << "Paired t: mean difference " << a.paired_t.mean_difference << ", t(" << a.paired_t.df
+            << ") = " << a.paired_t.t << ", p = " << p_text(a.paired_t.p) << "\n"
+            << "Bland-Altman: bias " << ba.bias << " [" << ba.bias_ci_low << ", " << ba.bias_ci_high
+            << "], SD " << ba.sd << ", limits of agreement " << ba.lower_limit << " ["
+            << ba.lower_limit_ci_low << ", " << ba.lower_limit_ci_high << "] to " << ba.upper_limit
+            << " [" << ba.upper_limit_ci_low << ", " << ba.upper_limit_ci_high << "]\n"
+            << "Coefficient of variation SD(diff)/mean " << ba.cv_percent << " %, within-subject "
+            << ba.within_subject_cv_percent << " %, repeatability coefficient "
+            << ba.repeatability_coefficient << "\n"
+            << "ICC(2,1) = " << a.icc.icc_2_1 << " [" << a.icc.ci_2_1_low << ", "
+            << a.icc.ci_2_1_high << "], ICC(3,1) = " << a.icc.icc_3_1 << " [" << a.icc.ci_3_1_low
+            << ", " << a.icc.ci_3_1_high << "]\n";
+}
+
+}  // namespace
+
 void add_agree_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("agree", "Agreement statistics between two columns of a CSV file");
   struct Options {
@@ -169,114 +290,12 @@ void add_agree_command(CLI::App& app) {
   cmd->add_option("--y", o->y, "Column of the reference")->required();
   cmd->add_flag("--json", o->as_json, "Print JSON instead of a table");
   cmd->callback([o] {
-    std::istringstream in(read_text_file(o->file));
-    std::string line;
-    if (!std::getline(in, line)) throw InvalidInputError("'" + o->file + "' is empty");
-    auto split = [](const std::string& s) {
-      std::vector<std::string> out;
-      std::stringstream ss(s);
-      for (std::string c; std::getline(ss, c, ',');) {
-        while (!c.empty() && (c.back() == '\r' || c.back() == ' ')) c.pop_back();
-        out.push_back(c);
-      }
-      return out;
-    };
-    const auto header = split(line);
-    auto column = [&](const std::string& name) {
-      for (std::size_t k = 0; k < header.size(); ++k)
-        if (header[k] == name) return k;
-      throw InvalidInputError("'" + o->file + "' has no column '" + name + "'");
-    };
-    const std::size_t cx = column(o->x), cy = column(o->y);
-    std::vector<double> x, y;
-    int line_no = 1;
-    while (std::getline(in, line)) {
-      ++line_no;
-      if (line.empty()) continue;
-      const auto cells = split(line);
-      auto value = [&](std::size_t c) {
-        if (c >= cells.size() || cells[c].empty())
-          throw InvalidInputError("'" + o->file + "' line " + std::to_string(line_no) +
-                                  ": missing value in column " + header[c]);
-        try {
-          std::size_t used = 0;
-          const double v = std::stod(cells[c], &used);
-          if (used != cells[c].size()) throw std::invalid_argument("x");
-          return v;
-        } catch (const std::exception&) {
-          throw InvalidInputError("'" + o->file + "' line " + std::to_string(line_no) + ": '" +
-                                  cells[c] + "' is not a number");
-        }
-      };
-      x.push_back(value(cx));
-      y.push_back(value(cy));
-    }
+    const auto [x, y] = read_columns(o->file, o->x, o->y);
     const auto a = agreement(x, y);
-    const auto& ba = a.bland_altman;
-    if (o->as_json) {
-      json j = {{"n", a.n},
-                {"x", o->x},
-                {"y", o->y},
-                {"mean_x", a.mean_x},
-                {"sd_x", a.sd_x},
-                {"mean_y", a.mean_y},
-                {"sd_y", a.sd_y},
-                {"pearson",
-                 {{"r", a.pearson.r},
-                  {"t", a.pearson.t},
-                  {"p", a.pearson.p},
-                  {"ci95", {a.pearson.ci_low, a.pearson.ci_high}}}},
-                {"spearman_rho", a.spearman_rho},
-                {"regression",
-                 {{"slope", a.regression.slope},
-                  {"intercept", a.regression.intercept},
-                  {"r_squared", a.regression.r_squared}}},
-                {"paired_t",
-                 {{"mean_difference", a.paired_t.mean_difference},
-                  {"t", a.paired_t.t},
-                  {"df", a.paired_t.df},
-                  {"p", a.paired_t.p}}},
-                {"bland_altman",
-                 {{"bias", ba.bias},
-                  {"sd", ba.sd},
-                  {"limits", {ba.lower_limit, ba.upper_limit}},
-                  {"bias_ci95", {ba.bias_ci_low, ba.bias_ci_high}},
-                  {"lower_limit_ci95", {ba.lower_limit_ci_low, ba.lower_limit_ci_high}},
-                  {"upper_limit_ci95", {ba.upper_limit_ci_low, ba.upper_limit_ci_high}},
-                  {"cv_percent", ba.cv_percent},
-                  {"within_subject_cv_percent", ba.within_subject_cv_percent},
-                  {"repeatability_coefficient", ba.repeatability_coefficient}}},
-                {"icc",
-                 {{"icc_2_1", a.icc.icc_2_1},
-                  {"icc_2_1_ci95", {a.icc.ci_2_1_low, a.icc.ci_2_1_high}},
-                  {"icc_3_1", a.icc.icc_3_1},
-                  {"icc_3_1_ci95", {a.icc.ci_3_1_low, a.icc.ci_3_1_high}}}}};
-      std::cout << j.dump(1) << "\n";
-      return;
-    }
-    std::cout << std::setprecision(4);
-    std::cout << "n = " << a.n << "\n"
-              << o->x << ": mean " << a.mean_x << ", SD " << a.sd_x << "\n"
-              << o->y << ": mean " << a.mean_y << ", SD " << a.sd_y << "\n"
-              << "Pearson r = " << a.pearson.r << ", t(" << a.n - 2 << ") = " << a.pearson.t
-              << ", p = " << p_text(a.pearson.p) << ", 95% CI [" << a.pearson.ci_low << ", "
-              << a.pearson.ci_high << "]\n"
-              << "Spearman rho = " << a.spearman_rho << "\n"
-              << "Regression " << o->y << " = " << a.regression.slope << " * " << o->x << " + "
-              << a.regression.intercept << ", R^2 = " << a.regression.r_squared << "\n"
-              << "Paired t: mean difference " << a.paired_t.mean_difference << ", t("
-              << a.paired_t.df << ") = " << a.paired_t.t << ", p = " << p_text(a.paired_t.p) << "\n"
-              << "Bland-Altman: bias " << ba.bias << " [" << ba.bias_ci_low << ", "
-              << ba.bias_ci_high << "], SD " << ba.sd << ", limits of agreement " << ba.lower_limit
-              << " [" << ba.lower_limit_ci_low << ", " << ba.lower_limit_ci_high << "] to "
-              << ba.upper_limit << " [" << ba.upper_limit_ci_low << ", " << ba.upper_limit_ci_high
-              << "]\n"
-              << "Coefficient of variation SD(diff)/mean " << ba.cv_percent << " %, within-subject "
-              << ba.within_subject_cv_percent << " %, repeatability coefficient "
-              << ba.repeatability_coefficient << "\n"
-              << "ICC(2,1) = " << a.icc.icc_2_1 << " [" << a.icc.ci_2_1_low << ", "
-              << a.icc.ci_2_1_high << "], ICC(3,1) = " << a.icc.icc_3_1 << " [" << a.icc.ci_3_1_low
-              << ", " << a.icc.ci_3_1_high << "]\n";
+    if (o->as_json)
+      std::cout << agreement_json(a, o->x, o->y).dump(1) << "\n";
+    else
+      print_agreement(a, o->x, o->y);
   });
 }
 

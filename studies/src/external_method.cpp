@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <functional>
 #include <nlohmann/json.hpp>
 
 #include "metrics/mesh_io.h"
@@ -60,31 +61,31 @@ void validate(const ExternalMethodSpec& s, const std::string& where) {
     throw InvalidInputError(where + ": timeout_s must lie in (0, 86400] s");
 }
 
-ExternalResult run_external_method(const ExternalMethodSpec& spec, const ContourSet& contours,
-                                   int frame_index, const fs::path& case_dir) {
-  validate(spec, "external method");
-  std::error_code ec;
-  fs::remove_all(case_dir, ec);  // nothing of an earlier attempt may pass for output
-  fs::create_directories(case_dir, ec);
-  if (ec) throw IoError("cannot create '" + case_dir.string() + "': " + ec.message());
-  const fs::path dir = fs::absolute(case_dir);
+namespace {
 
+// Writes frame `frame_index` of `contours` into `dir` in the spec's input
+// format; returns the path {input} names.
+fs::path write_case_input(const ExternalMethodSpec& spec, const ContourSet& contours,
+                          int frame_index, const fs::path& dir) {
   ContourSet one;
   one.source = contours.source;
   one.metadata = contours.metadata;
   one.frames.push_back(contours.frame(frame_index));
-  fs::path input;
   if (spec.input_format == ExternalInputFormat::Bivme) {
-    input = dir / "bivme";
-    recon::write_bivme_folder(input, one);
-  } else {
-    input = dir / "contours.json";
-    recon::write_contours_json(input, one);
+    recon::write_bivme_folder(dir / "bivme", one);
+    return dir / "bivme";
   }
-  const fs::path output = dir / default_output(spec);
-  const fs::path study_dir = fs::absolute(spec.study_dir);
+  recon::write_contours_json(dir / "contours.json", one);
+  return dir / "contours.json";
+}
 
-  ProcessParams pp;
+// The command's arguments with the placeholders replaced; a relative path
+// of the study's folder (a script beside the study) made absolute.
+std::vector<std::string> case_argv(const ExternalMethodSpec& spec, const fs::path& input,
+                                   const fs::path& output, const fs::path& dir, int frame_index) {
+  const fs::path study_dir = fs::absolute(spec.study_dir);
+  std::vector<std::string> argv;
+  std::error_code ec;
   for (const auto& arg : spec.command) {
     std::string a = arg;
     a = replace_all(a, "{input}", input.string());
@@ -93,58 +94,41 @@ ExternalResult run_external_method(const ExternalMethodSpec& spec, const Contour
     a = replace_all(a, "{frame}", std::to_string(frame_index));
     a = replace_all(a, "{study_dir}", study_dir.string());
     a = replace_all(a, "{rvbench}", self_executable());
-    // A relative path of the study's folder (a script beside the study).
     if (a == arg && !a.empty() && fs::path(a).is_relative() &&
         fs::is_regular_file(study_dir / a, ec))
       a = (study_dir / a).string();
-    pp.argv.push_back(a);
+    argv.push_back(a);
   }
-  pp.working_dir = dir;
-  pp.env = spec.env;
-  pp.timeout_s = spec.timeout_s;
-  pp.stdout_file = dir / "stdout.txt";
-  pp.stderr_file = dir / "stderr.txt";
-  const ProcessResult pr = run_process(pp);
-  const std::string tail = file_tail(pp.stderr_file);
-  // The command as the study wrote it, for messages.
+  return argv;
+}
+
+// The command as the study wrote it, for messages.
+std::string shown_command(const ExternalMethodSpec& spec) {
   std::string shown;
   for (const auto& a : spec.command) shown += (shown.empty() ? "" : " ") + a;
   if (shown.size() > 120) shown = shown.substr(0, 117) + "...";
-  shown = "'" + shown + "'";
-  auto fail = [&](const std::string& reason, const std::string& message) {
-    return ExternalMethodError(reason, "external method: " + message, tail, pr.wall_ms);
-  };
-  if (!pr.started) throw fail("start", pr.start_error);
-  if (pr.timed_out) {
-    char limit[32];
-    std::snprintf(limit, sizeof limit, "%g", spec.timeout_s);
-    throw fail("timeout", shown + " did not finish within " + limit +
-                              " s and was killed with its process group");
+  return "'" + shown + "'";
+}
+
+using Fail = std::function<ExternalMethodError(const std::string&, const std::string&)>;
+
+double read_volume_output(const fs::path& output, const Fail& fail) {
+  json j;
+  try {
+    j = json::parse(read_text_file(output));
+  } catch (const std::exception& e) {
+    throw fail("bad-volume", "'" + output.filename().string() + "' is not JSON (" + e.what() + ")");
   }
-  if (pr.signal != 0)
-    throw fail("signal", shown + " was ended by signal " + std::to_string(pr.signal) + " (" +
-                             strsignal(pr.signal) + ")");
-  if (pr.exit_code != 0)
-    throw fail("exit", shown + " exited with status " + std::to_string(pr.exit_code));
-  if (!fs::is_regular_file(output, ec))
-    throw fail("no-output", shown + " exited 0 but wrote no '" + output.filename().string() + "'");
-  ExternalResult r;
-  r.wall_ms = pr.wall_ms;
-  if (spec.returns == ExternalReturns::Volume) {
-    json j;
-    try {
-      j = json::parse(read_text_file(output));
-    } catch (const std::exception& e) {
-      throw fail("bad-volume",
-                 "'" + output.filename().string() + "' is not JSON (" + e.what() + ")");
-    }
-    if (!j.is_object() || !j.contains("volume_ml") || !j["volume_ml"].is_number() ||
-        !std::isfinite(j["volume_ml"].get<double>()) || !(j["volume_ml"].get<double>() > 0))
-      throw fail("bad-volume", "'" + output.filename().string() +
-                                   "' holds no finite positive number 'volume_ml'");
-    r.volume_ml = j["volume_ml"].get<double>();
-    return r;
-  }
+  if (!j.is_object() || !j.contains("volume_ml") || !j["volume_ml"].is_number() ||
+      !std::isfinite(j["volume_ml"].get<double>()) || !(j["volume_ml"].get<double>() > 0))
+    throw fail("bad-volume",
+               "'" + output.filename().string() + "' holds no finite positive number 'volume_ml'");
+  return j["volume_ml"].get<double>();
+}
+
+// The mesh output, closed, manifold and intersection-free, turned outward
+// where it was oriented inward (with a warning).
+void read_mesh_output(const fs::path& output, const Fail& fail, ExternalResult& r) {
   TriangleMesh mesh;
   try {
     mesh = read_mesh(output);
@@ -169,6 +153,53 @@ ExternalResult run_external_method(const ExternalMethodSpec& spec, const Contour
   }
   r.validity = v;
   r.mesh = std::move(mesh);
+}
+
+}  // namespace
+
+ExternalResult run_external_method(const ExternalMethodSpec& spec, const ContourSet& contours,
+                                   int frame_index, const fs::path& case_dir) {
+  validate(spec, "external method");
+  std::error_code ec;
+  fs::remove_all(case_dir, ec);  // nothing of an earlier attempt may pass for output
+  fs::create_directories(case_dir, ec);
+  if (ec) throw IoError("cannot create '" + case_dir.string() + "': " + ec.message());
+  const fs::path dir = fs::absolute(case_dir);
+  const fs::path input = write_case_input(spec, contours, frame_index, dir);
+  const fs::path output = dir / default_output(spec);
+  ProcessParams pp;
+  pp.argv = case_argv(spec, input, output, dir, frame_index);
+  pp.working_dir = dir;
+  pp.env = spec.env;
+  pp.timeout_s = spec.timeout_s;
+  pp.stdout_file = dir / "stdout.txt";
+  pp.stderr_file = dir / "stderr.txt";
+  const ProcessResult pr = run_process(pp);
+  const std::string tail = file_tail(pp.stderr_file);
+  const std::string shown = shown_command(spec);
+  const Fail fail = [&](const std::string& reason, const std::string& message) {
+    return ExternalMethodError(reason, "external method: " + message, tail, pr.wall_ms);
+  };
+  if (!pr.started) throw fail("start", pr.start_error);
+  if (pr.timed_out) {
+    char limit[32];
+    std::snprintf(limit, sizeof limit, "%g", spec.timeout_s);
+    throw fail("timeout", shown + " did not finish within " + limit +
+                              " s and was killed with its process group");
+  }
+  if (pr.signal != 0)
+    throw fail("signal", shown + " was ended by signal " + std::to_string(pr.signal) + " (" +
+                             strsignal(pr.signal) + ")");
+  if (pr.exit_code != 0)
+    throw fail("exit", shown + " exited with status " + std::to_string(pr.exit_code));
+  if (!fs::is_regular_file(output, ec))
+    throw fail("no-output", shown + " exited 0 but wrote no '" + output.filename().string() + "'");
+  ExternalResult r;
+  r.wall_ms = pr.wall_ms;
+  if (spec.returns == ExternalReturns::Volume)
+    r.volume_ml = read_volume_output(output, fail);
+  else
+    read_mesh_output(output, fail, r);
   return r;
 }
 

@@ -8,6 +8,7 @@
 #include <vtkNew.h>
 #include <vtkPointData.h>
 #include <vtkPolyData.h>
+#include <vtkSmartPointer.h>
 #include <vtkStripper.h>
 
 #include <algorithm>
@@ -150,10 +151,80 @@ ScalarGrid2 signed_distance_grid(const std::vector<Polygon2>& polys, const Eigen
   return g;
 }
 
-std::vector<Polygon2> iso_contours(const ScalarGrid2& g, double level, bool inside_below,
-                                   double min_area) {
-  if (g.nx < 2 || g.ny < 2 || g.values.size() != static_cast<std::size_t>(g.nx) * g.ny)
-    throw InvalidInputError("iso_contours: grid size and value count disagree");
+namespace {
+
+// The stripper may leave one closed iso-line as several polylines that end
+// on the same points (seen: a loop of 3512 segments as two halves): open
+// polylines are chained at shared end points, so that only lines that
+// really end (at the border) stay open.
+std::vector<std::vector<vtkIdType>> joined_polylines(vtkPolyData* lines) {
+  std::vector<std::vector<vtkIdType>> chains;
+  vtkNew<vtkIdList> ids;
+  lines->GetLines()->InitTraversal();
+  while (lines->GetLines()->GetNextCell(ids)) {
+    std::vector<vtkIdType> c(static_cast<std::size_t>(ids->GetNumberOfIds()));
+    for (vtkIdType k = 0; k < ids->GetNumberOfIds(); ++k)
+      c[static_cast<std::size_t>(k)] = ids->GetId(k);
+    if (c.size() >= 2) chains.push_back(std::move(c));
+  }
+  std::vector<char> merged(chains.size(), 0);
+  for (std::size_t a = 0; a < chains.size(); ++a) {
+    if (merged[a]) continue;
+    for (bool grew = true; grew && chains[a].front() != chains[a].back();) {
+      grew = false;
+      for (std::size_t b = 0; b < chains.size() && !grew; ++b) {
+        if (b == a || merged[b]) continue;
+        auto& ca = chains[a];
+        auto& cb = chains[b];
+        if (cb.back() == ca.back()) std::reverse(cb.begin(), cb.end());
+        if (cb.front() == ca.back()) {
+          ca.insert(ca.end(), cb.begin() + 1, cb.end());
+        } else {
+          if (cb.front() == ca.front()) std::reverse(cb.begin(), cb.end());
+          if (cb.back() != ca.front()) continue;
+          ca.insert(ca.begin(), cb.begin(), cb.end() - 1);
+        }
+        merged[b] = 1;
+        grew = true;
+      }
+    }
+  }
+  std::vector<std::vector<vtkIdType>> kept;
+  for (std::size_t a = 0; a < chains.size(); ++a)
+    if (!merged[a]) kept.push_back(std::move(chains[a]));
+  return kept;
+}
+
+// Whether the region (values below `level` with inside_below, else above)
+// lies left of `loop`: every edge votes, weighted by its length, with a
+// probe just to its left (one probe beside one tiny edge could land on the
+// wrong side).
+bool region_on_left(const Polygon2& loop, const ScalarGrid2& g, double level, bool inside_below) {
+  const double probe_step = 0.05 * std::min(g.spacing.x(), g.spacing.y());
+  auto at = [&](int i, int j) { return g.values[static_cast<std::size_t>(j) * g.nx + i]; };
+  auto sample = [&](const Eigen::Vector2d& q) {
+    const double fx = (q.x() - g.origin.x()) / g.spacing.x(),
+                 fy = (q.y() - g.origin.y()) / g.spacing.y();
+    const int i0 = std::clamp(static_cast<int>(std::floor(fx)), 0, g.nx - 2);
+    const int j0 = std::clamp(static_cast<int>(std::floor(fy)), 0, g.ny - 2);
+    const double tx = fx - i0, ty = fy - j0;
+    return (1 - tx) * (1 - ty) * at(i0, j0) + tx * (1 - ty) * at(i0 + 1, j0) +
+           (1 - tx) * ty * at(i0, j0 + 1) + tx * ty * at(i0 + 1, j0 + 1);
+  };
+  double vote = 0;
+  for (std::size_t k = 0; k < loop.size(); ++k) {
+    const Eigen::Vector2d a = loop[k], b = loop[(k + 1) % loop.size()];
+    const double len = (b - a).norm();
+    if (len < 1e-6 * probe_step) continue;
+    const Eigen::Vector2d left(-(b - a).y() / len, (b - a).x() / len);
+    const double v = sample(0.5 * (a + b) + probe_step * left);
+    const bool inside = inside_below ? v < level : v > level;
+    vote += inside ? len : -len;
+  }
+  return vote > 0;
+}
+
+vtkSmartPointer<vtkPolyData> iso_lines(const ScalarGrid2& g, double level) {
   vtkNew<vtkImageData> image;
   image->SetDimensions(g.nx, g.ny, 1);
   image->SetOrigin(g.origin.x(), g.origin.y(), 0);
@@ -170,50 +241,18 @@ std::vector<Polygon2> iso_contours(const ScalarGrid2& g, double level, bool insi
   stripper->SetInputConnection(iso->GetOutputPort());
   stripper->JoinContiguousSegmentsOn();
   stripper->Update();
-  vtkPolyData* lines = stripper->GetOutput();
-  // The stripper may leave one closed iso-line as several polylines that
-  // end on the same points (seen: a loop of 3512 segments as two halves):
-  // open polylines are chained at shared end points here, so that only
-  // lines that really end (at the border) stay open.
-  std::vector<std::vector<vtkIdType>> chains;
-  {
-    vtkNew<vtkIdList> ids;
-    lines->GetLines()->InitTraversal();
-    while (lines->GetLines()->GetNextCell(ids)) {
-      std::vector<vtkIdType> c(static_cast<std::size_t>(ids->GetNumberOfIds()));
-      for (vtkIdType k = 0; k < ids->GetNumberOfIds(); ++k)
-        c[static_cast<std::size_t>(k)] = ids->GetId(k);
-      if (c.size() >= 2) chains.push_back(std::move(c));
-    }
-    std::vector<char> merged(chains.size(), 0);
-    for (std::size_t a = 0; a < chains.size(); ++a) {
-      if (merged[a]) continue;
-      for (bool grew = true; grew && chains[a].front() != chains[a].back();) {
-        grew = false;
-        for (std::size_t b = 0; b < chains.size() && !grew; ++b) {
-          if (b == a || merged[b]) continue;
-          auto& ca = chains[a];
-          auto& cb = chains[b];
-          if (cb.back() == ca.back()) std::reverse(cb.begin(), cb.end());
-          if (cb.front() == ca.back()) {
-            ca.insert(ca.end(), cb.begin() + 1, cb.end());
-          } else {
-            if (cb.front() == ca.front()) std::reverse(cb.begin(), cb.end());
-            if (cb.back() != ca.front()) continue;
-            ca.insert(ca.begin(), cb.begin(), cb.end() - 1);
-          }
-          merged[b] = 1;
-          grew = true;
-        }
-      }
-    }
-    std::vector<std::vector<vtkIdType>> kept;
-    for (std::size_t a = 0; a < chains.size(); ++a)
-      if (!merged[a]) kept.push_back(std::move(chains[a]));
-    chains = std::move(kept);
-  }
+  return stripper->GetOutput();
+}
+
+}  // namespace
+
+std::vector<Polygon2> iso_contours(const ScalarGrid2& g, double level, bool inside_below,
+                                   double min_area) {
+  if (g.nx < 2 || g.ny < 2 || g.values.size() != static_cast<std::size_t>(g.nx) * g.ny)
+    throw InvalidInputError("iso_contours: grid size and value count disagree");
+  const vtkSmartPointer<vtkPolyData> lines = iso_lines(g, level);
   std::vector<Polygon2> out;
-  for (const auto& ids : chains) {
+  for (const auto& ids : joined_polylines(lines)) {
     const std::size_t nids = ids.size();
     if (nids < 4) continue;
     if (ids.front() != ids.back()) {
@@ -230,32 +269,8 @@ std::vector<Polygon2> iso_contours(const ScalarGrid2& g, double level, bool insi
     }
     loop = remove_duplicate_points(loop, 1e-9);
     if (loop.size() < 3) continue;
-    // Orientation: CCW when the region is on the left. Every edge votes,
-    // weighted by its length, with a probe just to its left (one probe beside
-    // one tiny edge could land on the wrong side).
-    const double probe_step = 0.05 * std::min(g.spacing.x(), g.spacing.y());
-    auto at = [&](int i, int j) { return g.values[static_cast<std::size_t>(j) * g.nx + i]; };
-    auto sample = [&](const Eigen::Vector2d& q) {
-      const double fx = (q.x() - g.origin.x()) / g.spacing.x(),
-                   fy = (q.y() - g.origin.y()) / g.spacing.y();
-      const int i0 = std::clamp(static_cast<int>(std::floor(fx)), 0, g.nx - 2);
-      const int j0 = std::clamp(static_cast<int>(std::floor(fy)), 0, g.ny - 2);
-      const double tx = fx - i0, ty = fy - j0;
-      return (1 - tx) * (1 - ty) * at(i0, j0) + tx * (1 - ty) * at(i0 + 1, j0) +
-             (1 - tx) * ty * at(i0, j0 + 1) + tx * ty * at(i0 + 1, j0 + 1);
-    };
-    double vote = 0;
-    for (std::size_t k = 0; k < loop.size(); ++k) {
-      const Eigen::Vector2d a = loop[k], b = loop[(k + 1) % loop.size()];
-      const double len = (b - a).norm();
-      if (len < 1e-6 * probe_step) continue;
-      const Eigen::Vector2d left(-(b - a).y() / len, (b - a).x() / len);
-      const double v = sample(0.5 * (a + b) + probe_step * left);
-      const bool inside = inside_below ? v < level : v > level;
-      vote += inside ? len : -len;
-    }
-    const bool left_inside = vote > 0;
-    if (!left_inside) std::reverse(loop.begin(), loop.end());
+    // Orientation: CCW when the region is on the left.
+    if (!region_on_left(loop, g, level, inside_below)) std::reverse(loop.begin(), loop.end());
     if (std::abs(signed_area(loop)) < min_area) continue;
     out.push_back(std::move(loop));
   }

@@ -72,6 +72,46 @@ std::vector<float> signed_distance_image(const std::vector<Polygon2>& regions, c
   return d;
 }
 
+// The slices of the signed-distance volume at z0 + s hz (s < nz): between
+// two layers the blend of their images, beyond the end layers the end
+// image capped by the distance to the cap plane (z_lo, z_hi).
+struct ZSamples {
+  double z0 = 0, hz = 1;
+  int nz = 0;
+};
+void fill_distance_volume(const std::vector<std::vector<float>>& images,
+                          const std::vector<double>& z, const ZSamples& zs_grid, double z_lo,
+                          double z_hi, double min_spacing_mm, float* out) {
+  const int K = static_cast<int>(z.size());
+  const std::size_t plane = images.front().size();
+  int k = 0;  // z[k] <= zs < z[k + 1] inside the stack
+  for (int s = 0; s < zs_grid.nz; ++s) {
+    const double zs = zs_grid.z0 + s * zs_grid.hz;
+    float* dst = out + static_cast<std::size_t>(s) * plane;
+    if (zs <= z.front() || zs >= z.back()) {
+      const bool below = zs <= z.front();
+      const auto& end = below ? images.front() : images.back();
+      const float cap = static_cast<float>(below ? z_lo - zs : zs - z_hi);
+      for (std::size_t i = 0; i < plane; ++i) dst[i] = std::max(end[i], cap);
+      continue;
+    }
+    while (k + 1 < K - 1 && zs >= z[static_cast<std::size_t>(k + 1)]) ++k;
+    const double t = (zs - z[static_cast<std::size_t>(k)]) /
+                     (z[static_cast<std::size_t>(k + 1)] - z[static_cast<std::size_t>(k)]);
+    const auto& a = images[static_cast<std::size_t>(k)];
+    const auto& b = images[static_cast<std::size_t>(k + 1)];
+    const float ta = static_cast<float>(1 - t), tb = static_cast<float>(t);
+    for (std::size_t i = 0; i < plane; ++i) dst[i] = ta * a[i] + tb * b[i];
+  }
+  // A sample exactly on the level set gives marching cubes coincident
+  // vertices (degenerate and touching triangles): such values move off zero
+  // by a hundredth of a sample (no triangle smaller than that around a
+  // sample), which moves the surface by at most as much.
+  const float nudge = static_cast<float>(1e-2 * min_spacing_mm);
+  for (std::size_t i = 0; i < plane * static_cast<std::size_t>(zs_grid.nz); ++i)
+    if (std::abs(out[i]) < nudge) out[i] = out[i] < 0 ? -nudge : nudge;
+}
+
 }  // namespace
 
 ShapeBasedResult shape_based_surface(const Frame& frame, const std::string& source,
@@ -124,33 +164,7 @@ ShapeBasedResult shape_based_surface(const Frame& frame, const std::string& sour
   vtkNew<vtkFloatArray> values;
   values->SetNumberOfTuples(static_cast<vtkIdType>(plane * static_cast<std::size_t>(nz)));
   float* out = values->GetPointer(0);
-  int k = 0;  // z[k] <= zs < z[k + 1] inside the stack
-  for (int s = 0; s < nz; ++s) {
-    const double zs = z0 + s * hz;
-    float* dst = out + static_cast<std::size_t>(s) * plane;
-    if (zs <= z.front() || zs >= z.back()) {
-      // The end contour's distance, capped by the distance to the cap plane.
-      const bool below = zs <= z.front();
-      const auto& end = below ? images.front() : images.back();
-      const float cap = static_cast<float>(below ? z_lo - zs : zs - z_hi);
-      for (std::size_t i = 0; i < plane; ++i) dst[i] = std::max(end[i], cap);
-      continue;
-    }
-    while (k + 1 < K - 1 && zs >= z[static_cast<std::size_t>(k + 1)]) ++k;
-    const double t = (zs - z[static_cast<std::size_t>(k)]) /
-                     (z[static_cast<std::size_t>(k + 1)] - z[static_cast<std::size_t>(k)]);
-    const auto& a = images[static_cast<std::size_t>(k)];
-    const auto& b = images[static_cast<std::size_t>(k + 1)];
-    const float ta = static_cast<float>(1 - t), tb = static_cast<float>(t);
-    for (std::size_t i = 0; i < plane; ++i) dst[i] = ta * a[i] + tb * b[i];
-  }
-  // A sample exactly on the level set gives marching cubes coincident
-  // vertices (degenerate and touching triangles): such values move off zero
-  // by a hundredth of a sample (no triangle smaller than that around a
-  // sample), which moves the surface by at most as much.
-  const float nudge = static_cast<float>(1e-2 * std::min(h, hz));
-  for (std::size_t i = 0; i < plane * static_cast<std::size_t>(nz); ++i)
-    if (std::abs(out[i]) < nudge) out[i] = out[i] < 0 ? -nudge : nudge;
+  fill_distance_volume(images, z, {z0, hz, nz}, z_lo, z_hi, std::min(h, hz), out);
   vtkNew<vtkImageData> volume;
   volume->SetDimensions(g.nx, g.ny, nz);
   volume->SetOrigin(g.x0, g.y0, z0);

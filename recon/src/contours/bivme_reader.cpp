@@ -243,37 +243,43 @@ ContourSet read_bivme_folder(const fs::path& folder, const BivmeReadParams& para
   return parse_bivme(info_text, info_path.string(), files, folder.string(), params);
 }
 
-ContourSet parse_bivme(const std::string& slice_info_text, const std::string& slice_info_name,
-                       std::vector<BivmeFrameText> files, const std::string& source,
-                       const BivmeReadParams& params) {
-  std::istringstream info_in(slice_info_text);
-  const auto info = parse_slice_info(info_in, slice_info_name);
-  std::sort(files.begin(), files.end(),
-            [](const BivmeFrameText& a, const BivmeFrameText& b) { return a.index < b.index; });
-  for (std::size_t k = 1; k < files.size(); ++k)
-    if (files[k].index == files[k - 1].index)
-      throw InvalidInputError("'" + files[k].name + "': frame " + std::to_string(files[k].index) +
-                              " given twice");
+namespace {
 
-  // Read every frame first: stack orientation and coplanar slices are
-  // decided over all frames, so the decision is the same in every frame.
+using TypedPoints = std::map<std::string, std::vector<Vector3d>>;
+
+// Each frame's guide points, and the short-axis points per slice (over all
+// frames: stack orientation and coplanar slices are decided over all frames,
+// so the decision is the same in every frame).
+struct GuideFrames {
   std::map<int, std::vector<GuidePoint>> frames;
   std::map<int, std::size_t> sax_points_per_slice;
+};
+GuideFrames read_guide_frames(const std::vector<BivmeFrameText>& files,
+                              const std::map<int, SliceInfo>& info) {
+  GuideFrames g;
   for (const auto& file : files) {
     std::istringstream in(file.text);
-    const int index = file.index;
-    frames[index] = parse_gp_file(in, file.name);
-    for (const auto& g : frames[index]) {
-      if (!info.count(g.slice))
-        throw InvalidInputError("'" + file.name + "': point on slice " + std::to_string(g.slice) +
+    g.frames[file.index] = parse_gp_file(in, file.name);
+    for (const auto& p : g.frames[file.index]) {
+      if (!info.count(p.slice))
+        throw InvalidInputError("'" + file.name + "': point on slice " + std::to_string(p.slice) +
                                 ", which SliceInfoFile.txt does not list");
-      if (g.type.rfind("SAX_", 0) == 0) ++sax_points_per_slice[g.slice];
+      if (p.type.rfind("SAX_", 0) == 0) ++g.sax_points_per_slice[p.slice];
     }
   }
-  std::vector<std::string> notes;
-  // Stack normal: the normal shared by most short-axis slices.
+  return g;
+}
+
+// Which slices form the short-axis stack (the normal most short-axis slices
+// share), and which coplanar ones are dropped (the one with fewer points).
+struct SliceRoles {
+  std::set<int> stack, dropped;
+};
+SliceRoles slice_roles(const std::map<int, SliceInfo>& info, std::map<int, std::size_t>& sax_points,
+                       const std::string& source, const BivmeReadParams& params,
+                       std::vector<std::string>& notes) {
   std::vector<int> sax;
-  for (const auto& [id, n] : sax_points_per_slice) sax.push_back(id);
+  for (const auto& [id, n] : sax_points) sax.push_back(id);
   if (sax.empty()) throw InvalidInputError("'" + source + "': no short-axis contours (SAX_*)");
   Vector3d stack_normal = info.at(sax[0]).geometry.normal();
   std::size_t best_votes = 0;
@@ -287,125 +293,169 @@ ContourSet parse_bivme(const std::string& slice_info_text, const std::string& sl
       stack_normal = n;
     }
   }
-  std::set<int> stack_slices, off_stack;
+  SliceRoles r;
   for (int id : sax) {
-    if (std::abs(info.at(id).geometry.normal().dot(stack_normal)) > cos_tol)
-      stack_slices.insert(id);
-    else {
-      off_stack.insert(id);
+    if (std::abs(info.at(id).geometry.normal().dot(stack_normal)) > cos_tol) {
+      r.stack.insert(id);
+    } else {
       notes.push_back("slice " + std::to_string(id) +
                       " has short-axis contours but another orientation: held apart as LAX");
     }
   }
-  // Coplanar stack slices: keep the one with more contour points overall.
-  std::set<int> dropped;
-  for (int a : stack_slices)
-    for (int b : stack_slices) {
-      if (a >= b || dropped.count(a) || dropped.count(b)) continue;
+  for (int a : r.stack)
+    for (int b : r.stack) {
+      if (a >= b || r.dropped.count(a) || r.dropped.count(b)) continue;
       const auto& ga = info.at(a).geometry;
       const auto& gb = info.at(b).geometry;
       if (std::abs(stack_normal.dot(ga.image_position_patient - gb.image_position_patient)) <
           params.coplanar_tolerance_mm) {
-        const int drop = sax_points_per_slice[a] >= sax_points_per_slice[b] ? b : a;
-        dropped.insert(drop);
+        const int drop = sax_points[a] >= sax_points[b] ? b : a;
+        r.dropped.insert(drop);
         notes.push_back("slices " + std::to_string(a) + " and " + std::to_string(b) +
                         " are coplanar: slice " + std::to_string(drop) + " dropped");
       }
     }
+  return r;
+}
+
+std::vector<Vector3d> typed(const TypedPoints& types, const char* type, double tolerance_mm) {
+  return types.count(type) ? drop_duplicates(types.at(type), tolerance_mm)
+                           : std::vector<Vector3d>{};
+}
+
+// One slice's points of one frame as pixel coordinates, each checked to lie
+// on the slice plane.
+class SliceBuilder {
+ public:
+  SliceBuilder(const SliceInfo& si, std::string where, const BivmeReadParams& params)
+      : si_(si), where_(std::move(where)), params_(params) {}
+
+  std::vector<Eigen::Vector2d> to_pixels(const std::vector<Vector3d>& pts,
+                                         const std::string& what) const {
+    std::vector<Eigen::Vector2d> px;
+    for (const auto& p : pts) {
+      const double off = std::abs(distance_from_plane(si_.geometry, p));
+      if (off > params_.plane_tolerance_mm)
+        throw InvalidInputError(where_ + ": a " + what + " point lies " + std::to_string(off) +
+                                " mm from the slice plane");
+      px.push_back(patient_to_pixel(si_.geometry, p));
+    }
+    return px;
+  }
+
+  // Short axis: the RV from free wall and septum (`multi_piece` counts RV
+  // contours stored in more than two pieces), the LV endo- and epicardium.
+  void add_short_axis(const TypedPoints& types, Slice& slice, int& multi_piece) const {
+    const double tol = params_.duplicate_tolerance_mm;
+    int pieces = 0;
+    std::vector<Vector3d> rv =
+        join_rv_pieces(typed(types, "SAX_RV_FREEWALL", tol), typed(types, "SAX_RV_SEPTUM", tol),
+                       params_.freewall_jump_mm, pieces);
+    if (pieces > 2) ++multi_piece;
+    rv = drop_duplicates(rv, tol);
+    if (rv.size() >= 3) slice.contours.push_back({"RV", to_pixels(rv, "RV")});
+    for (const auto& [type, structure] :
+         {std::pair<std::string, std::string>{"SAX_LV_ENDOCARDIAL", "LV"},
+          {"SAX_LV_EPICARDIAL", "LV_EPI"}}) {
+      if (!types.count(type)) continue;
+      auto pts = drop_duplicates(types.at(type), tol);
+      if (pts.size() >= 3) slice.contours.push_back({structure, to_pixels(pts, type)});
+    }
+  }
+
+  // Long axis: the RV endocardium, drawn whole or as free wall and septum,
+  // as one open RV polyline (see open_at_longest_gap); the other contours
+  // as the open polylines biv-me draws (the valve side open).
+  void add_long_axis(const TypedPoints& types, Slice& slice) const {
+    const double tol = params_.duplicate_tolerance_mm;
+    std::vector<Vector3d> rv;
+    if (types.count("LAX_RV_ENDOCARDIAL")) {
+      rv = drop_duplicates(types.at("LAX_RV_ENDOCARDIAL"), tol);
+    } else if (types.count("LAX_RV_FREEWALL") || types.count("LAX_RV_SEPTUM")) {
+      int pieces = 0;
+      rv = drop_duplicates(
+          join_rv_pieces(typed(types, "LAX_RV_FREEWALL", tol), typed(types, "LAX_RV_SEPTUM", tol),
+                         params_.freewall_jump_mm, pieces),
+          tol);
+    }
+    rv = open_at_longest_gap(rv);
+    if (rv.size() >= 3) slice.contours.push_back({"RV", to_pixels(rv, "LAX RV"), false});
+    for (const auto& [type, pts0] : types) {
+      if (type.rfind("LAX_RV_", 0) == 0 && type != "LAX_RV_EPICARDIAL") continue;
+      if (type.rfind("LAX_", 0) != 0 && type.rfind("SAX_", 0) != 0) continue;
+      auto pts = drop_duplicates(pts0, tol);
+      if (pts.size() >= 3) slice.contours.push_back({type, to_pixels(pts, type), false});
+    }
+  }
+
+  // Valve and apex points, kept on their slice.
+  void add_landmarks(const TypedPoints& types, Slice& slice) const {
+    for (const auto& [type, pts] : types) {
+      const bool landmark = type == "APEX_POINT" ||
+                            (type.size() > 6 && type.compare(type.size() - 6, 6, "_VALVE") == 0);
+      if (!landmark) continue;
+      for (const auto& px : to_pixels(pts, type)) slice.landmarks.push_back({type, px});
+    }
+  }
+
+ private:
+  const SliceInfo& si_;
+  const std::string where_;
+  const BivmeReadParams& params_;
+};
+
+}  // namespace
+
+ContourSet parse_bivme(const std::string& slice_info_text, const std::string& slice_info_name,
+                       std::vector<BivmeFrameText> files, const std::string& source,
+                       const BivmeReadParams& params) {
+  std::istringstream info_in(slice_info_text);
+  const auto info = parse_slice_info(info_in, slice_info_name);
+  std::sort(files.begin(), files.end(),
+            [](const BivmeFrameText& a, const BivmeFrameText& b) { return a.index < b.index; });
+  for (std::size_t k = 1; k < files.size(); ++k)
+    if (files[k].index == files[k - 1].index)
+      throw InvalidInputError("'" + files[k].name + "': frame " + std::to_string(files[k].index) +
+                              " given twice");
+  GuideFrames guide = read_guide_frames(files, info);
+  std::vector<std::string> notes;
+  const SliceRoles roles = slice_roles(info, guide.sax_points_per_slice, source, params, notes);
 
   ContourSet set;
   set.source = source;
   set.metadata["reader"] = "biv-me guide points";
   int multi_piece = 0;  // RV contours joined from more than two polylines
-  for (const auto& [index, points] : frames) {
+  for (const auto& [index, points] : guide.frames) {
     Frame frame;
     frame.index = index;
-    std::map<int, std::map<std::string, std::vector<Vector3d>>> by_slice;
+    std::map<int, TypedPoints> by_slice;
     for (const auto& g : points) by_slice[g.slice][g.type].push_back(g.p);
     for (const auto& [id, types] : by_slice) {
-      if (dropped.count(id)) continue;
+      if (roles.dropped.count(id)) continue;
       const SliceInfo& si = info.at(id);
       Slice slice;
       slice.id = "slice-" + std::to_string(id);
       slice.geometry = si.geometry;
-      slice.view = stack_slices.count(id) ? "SAX" : "LAX";
-      const std::string where =
-          "'" + source + "': frame " + std::to_string(index) + ", slice " + std::to_string(id);
-      auto to_pixels = [&](const std::vector<Vector3d>& pts, const std::string& what) {
-        std::vector<Eigen::Vector2d> px;
-        for (const auto& p : pts) {
-          const double off = std::abs(distance_from_plane(si.geometry, p));
-          if (off > params.plane_tolerance_mm)
-            throw InvalidInputError(where + ": a " + what + " point lies " + std::to_string(off) +
-                                    " mm from the slice plane");
-          px.push_back(patient_to_pixel(si.geometry, p));
-        }
-        return px;
-      };
-      if (slice.view == "SAX") {
-        auto fw = types.count("SAX_RV_FREEWALL")
-                      ? drop_duplicates(types.at("SAX_RV_FREEWALL"), params.duplicate_tolerance_mm)
-                      : std::vector<Vector3d>{};
-        auto sp = types.count("SAX_RV_SEPTUM")
-                      ? drop_duplicates(types.at("SAX_RV_SEPTUM"), params.duplicate_tolerance_mm)
-                      : std::vector<Vector3d>{};
-        int pieces = 0;
-        std::vector<Vector3d> rv = join_rv_pieces(fw, sp, params.freewall_jump_mm, pieces);
-        if (pieces > 2) ++multi_piece;
-        rv = drop_duplicates(rv, params.duplicate_tolerance_mm);
-        if (rv.size() >= 3) slice.contours.push_back({"RV", to_pixels(rv, "RV")});
-        for (const auto& [type, structure] :
-             {std::pair<std::string, std::string>{"SAX_LV_ENDOCARDIAL", "LV"},
-              {"SAX_LV_EPICARDIAL", "LV_EPI"}}) {
-          if (!types.count(type)) continue;
-          auto pts = drop_duplicates(types.at(type), params.duplicate_tolerance_mm);
-          if (pts.size() >= 3) slice.contours.push_back({structure, to_pixels(pts, type)});
-        }
-      } else {
-        // The long-axis RV endocardium, drawn whole or as free wall and
-        // septum, as one open RV polyline (see open_at_longest_gap).
-        std::vector<Vector3d> rv;
-        if (types.count("LAX_RV_ENDOCARDIAL")) {
-          rv = drop_duplicates(types.at("LAX_RV_ENDOCARDIAL"), params.duplicate_tolerance_mm);
-        } else if (types.count("LAX_RV_FREEWALL") || types.count("LAX_RV_SEPTUM")) {
-          auto fw = types.count("LAX_RV_FREEWALL") ? drop_duplicates(types.at("LAX_RV_FREEWALL"),
-                                                                     params.duplicate_tolerance_mm)
-                                                   : std::vector<Vector3d>{};
-          auto sp = types.count("LAX_RV_SEPTUM")
-                        ? drop_duplicates(types.at("LAX_RV_SEPTUM"), params.duplicate_tolerance_mm)
-                        : std::vector<Vector3d>{};
-          int pieces = 0;
-          rv = drop_duplicates(join_rv_pieces(fw, sp, params.freewall_jump_mm, pieces),
-                               params.duplicate_tolerance_mm);
-        }
-        rv = open_at_longest_gap(rv);
-        if (rv.size() >= 3) slice.contours.push_back({"RV", to_pixels(rv, "LAX RV"), false});
-        for (const auto& [type, pts0] : types) {
-          if (type.rfind("LAX_RV_", 0) == 0 && type != "LAX_RV_EPICARDIAL") continue;
-          if (type.rfind("LAX_", 0) != 0 && type.rfind("SAX_", 0) != 0) continue;
-          auto pts = drop_duplicates(pts0, params.duplicate_tolerance_mm);
-          // biv-me draws long-axis contours as polylines (the valve side open).
-          if (pts.size() >= 3) slice.contours.push_back({type, to_pixels(pts, type), false});
-        }
-      }
-      // Valve and apex points, kept on their slice.
-      for (const auto& [type, pts] : types) {
-        const bool landmark = type == "APEX_POINT" ||
-                              (type.size() > 6 && type.compare(type.size() - 6, 6, "_VALVE") == 0);
-        if (!landmark) continue;
-        for (const auto& px : to_pixels(pts, type)) slice.landmarks.push_back({type, px});
-      }
+      slice.view = roles.stack.count(id) ? "SAX" : "LAX";
+      const SliceBuilder builder(
+          si, "'" + source + "': frame " + std::to_string(index) + ", slice " + std::to_string(id),
+          params);
+      if (slice.view == "SAX")
+        builder.add_short_axis(types, slice, multi_piece);
+      else
+        builder.add_long_axis(types, slice);
+      builder.add_landmarks(types, slice);
       if (!slice.contours.empty() || !slice.landmarks.empty())
         frame.slices.push_back(std::move(slice));
     }
     set.frames.push_back(std::move(frame));
   }
-  std::string joined;
   if (multi_piece > 0)
     notes.push_back(std::to_string(multi_piece) +
                     " short-axis RV contours were stored in more than two pieces (free wall and "
                     "septum split at jumps); "
                     "joined by nearest ends");
+  std::string joined;
   for (const auto& n : notes) joined += (joined.empty() ? "" : "; ") + n;
   set.metadata["reader_notes"] = joined;
   validate(set);

@@ -60,6 +60,89 @@ std::string string_field(const Context& c, const json& obj, const char* name) {
   return v.get<std::string>();
 }
 
+Contour parse_contour(const Context& cc, const json& jc) {
+  Contour contour;
+  known_keys(cc, jc, {"structure", "points_px", "closed"});
+  contour.structure = string_field(cc, jc, "structure");
+  if (jc.contains("closed")) {
+    if (!jc["closed"].is_boolean()) fail(cc, "field 'closed' must be true or false");
+    contour.closed = jc["closed"].get<bool>();
+  }
+  const json& pts = field(cc, jc, "points_px");
+  if (!pts.is_array()) fail(cc, "field 'points_px' must be an array of [i, j] pairs");
+  contour.points_px.reserve(pts.size());
+  for (std::size_t p = 0; p < pts.size(); ++p) {
+    if (!pts[p].is_array() || pts[p].size() != 2)
+      fail(cc, "points_px[" + std::to_string(p) + "] must be an [i, j] pair");
+    contour.points_px.emplace_back(
+        number(cc, pts[p][0], "points_px[" + std::to_string(p) + "][0]"),
+        number(cc, pts[p][1], "points_px[" + std::to_string(p) + "][1]"));
+  }
+  return contour;
+}
+
+Landmark parse_landmark(const Context& lc, const json& jl) {
+  known_keys(lc, jl, {"name", "point_px"});
+  Landmark l;
+  l.name = string_field(lc, jl, "name");
+  const json& p = field(lc, jl, "point_px");
+  if (!p.is_array() || p.size() != 2) fail(lc, "field 'point_px' must be an [i, j] pair");
+  l.point_px = {number(lc, p[0], "point_px[0]"), number(lc, p[1], "point_px[1]")};
+  return l;
+}
+
+// Slice `si` of a frame; `c.at` names the frame.
+Slice parse_slice(Context c, const json& js, int frame_index, std::size_t si) {
+  c.at = "frame " + std::to_string(frame_index) + ", slices[" + std::to_string(si) + "]";
+  Slice slice;
+  slice.id = string_field(c, js, "id");
+  c.at = "frame " + std::to_string(frame_index) + ", slice '" + slice.id + "'";
+  known_keys(c, js,
+             {"id", "view", "image_position_patient", "image_orientation_patient", "pixel_spacing",
+              "slice_thickness_mm", "slice_location_mm", "contours", "landmarks"});
+  if (js.contains("view")) slice.view = string_field(c, js, "view");
+  auto& g = slice.geometry;
+  g.image_position_patient = vector_field<3>(c, js, "image_position_patient");
+  const auto iop = vector_field<6>(c, js, "image_orientation_patient");
+  g.row_direction = iop.head<3>();
+  g.column_direction = iop.tail<3>();
+  g.pixel_spacing = vector_field<2>(c, js, "pixel_spacing");
+  if (js.contains("slice_thickness_mm"))
+    g.slice_thickness_mm = number(c, js["slice_thickness_mm"], "slice_thickness_mm");
+  if (js.contains("slice_location_mm"))
+    g.slice_location_mm = number(c, js["slice_location_mm"], "slice_location_mm");
+  const json& contours = field(c, js, "contours");
+  if (!contours.is_array()) fail(c, "field 'contours' must be an array");
+  for (std::size_t ci = 0; ci < contours.size(); ++ci)
+    slice.contours.push_back(
+        parse_contour(Context{c.source, c.at + ", contour " + std::to_string(ci)}, contours[ci]));
+  if (js.contains("landmarks")) {
+    const json& marks = js["landmarks"];
+    if (!marks.is_array()) fail(c, "field 'landmarks' must be an array");
+    for (std::size_t li = 0; li < marks.size(); ++li)
+      slice.landmarks.push_back(
+          parse_landmark(Context{c.source, c.at + ", landmark " + std::to_string(li)}, marks[li]));
+  }
+  return slice;
+}
+
+Frame parse_frame(Context c, const json& jf, std::size_t fi) {
+  c.at = "frames[" + std::to_string(fi) + "]";
+  Frame frame;
+  known_keys(c, jf, {"index", "time_ms", "slices"});
+  const json& index = field(c, jf, "index");
+  if (!index.is_number_integer()) fail(c, "field 'index' must be an integer");
+  frame.index = index.get<int>();
+  c.at = "frame " + std::to_string(frame.index);
+  if (auto it = jf.find("time_ms"); it != jf.end() && !it->is_null())
+    frame.time_ms = number(c, *it, "time_ms");
+  const json& slices = field(c, jf, "slices");
+  if (!slices.is_array()) fail(c, "field 'slices' must be an array");
+  for (std::size_t si = 0; si < slices.size(); ++si)
+    frame.slices.push_back(parse_slice(c, slices[si], frame.index, si));
+  return frame;
+}
+
 }  // namespace
 
 ContourSet parse_contours_json(const std::string& text, const std::string& source) {
@@ -79,7 +162,6 @@ ContourSet parse_contours_json(const std::string& text, const std::string& sourc
   if (version.get<int>() != kContourFormatVersion)
     fail(c, "unknown schema version " + std::to_string(version.get<int>()) +
                 " (this build reads version " + std::to_string(kContourFormatVersion) + ")");
-
   ContourSet set;
   set.source = source;
   if (auto it = doc.find("metadata"); it != doc.end()) {
@@ -89,82 +171,8 @@ ContourSet parse_contours_json(const std::string& text, const std::string& sourc
   }
   const json& frames = field(c, doc, "frames");
   if (!frames.is_array()) fail(c, "field 'frames' must be an array");
-  for (std::size_t fi = 0; fi < frames.size(); ++fi) {
-    const json& jf = frames[fi];
-    c.at = "frames[" + std::to_string(fi) + "]";
-    Frame frame;
-    known_keys(c, jf, {"index", "time_ms", "slices"});
-    const json& index = field(c, jf, "index");
-    if (!index.is_number_integer()) fail(c, "field 'index' must be an integer");
-    frame.index = index.get<int>();
-    c.at = "frame " + std::to_string(frame.index);
-    if (auto it = jf.find("time_ms"); it != jf.end() && !it->is_null())
-      frame.time_ms = number(c, *it, "time_ms");
-    const json& slices = field(c, jf, "slices");
-    if (!slices.is_array()) fail(c, "field 'slices' must be an array");
-    for (std::size_t si = 0; si < slices.size(); ++si) {
-      const json& js = slices[si];
-      c.at = "frame " + std::to_string(frame.index) + ", slices[" + std::to_string(si) + "]";
-      Slice slice;
-      slice.id = string_field(c, js, "id");
-      c.at = "frame " + std::to_string(frame.index) + ", slice '" + slice.id + "'";
-      known_keys(
-          c, js,
-          {"id", "view", "image_position_patient", "image_orientation_patient", "pixel_spacing",
-           "slice_thickness_mm", "slice_location_mm", "contours", "landmarks"});
-      if (js.contains("view")) slice.view = string_field(c, js, "view");
-      auto& g = slice.geometry;
-      g.image_position_patient = vector_field<3>(c, js, "image_position_patient");
-      const auto iop = vector_field<6>(c, js, "image_orientation_patient");
-      g.row_direction = iop.head<3>();
-      g.column_direction = iop.tail<3>();
-      g.pixel_spacing = vector_field<2>(c, js, "pixel_spacing");
-      if (js.contains("slice_thickness_mm"))
-        g.slice_thickness_mm = number(c, js["slice_thickness_mm"], "slice_thickness_mm");
-      if (js.contains("slice_location_mm"))
-        g.slice_location_mm = number(c, js["slice_location_mm"], "slice_location_mm");
-      const json& contours = field(c, js, "contours");
-      if (!contours.is_array()) fail(c, "field 'contours' must be an array");
-      for (std::size_t ci = 0; ci < contours.size(); ++ci) {
-        Context cc{source, c.at + ", contour " + std::to_string(ci)};
-        Contour contour;
-        known_keys(cc, contours[ci], {"structure", "points_px", "closed"});
-        contour.structure = string_field(cc, contours[ci], "structure");
-        if (contours[ci].contains("closed")) {
-          if (!contours[ci]["closed"].is_boolean())
-            fail(cc, "field 'closed' must be true or false");
-          contour.closed = contours[ci]["closed"].get<bool>();
-        }
-        const json& pts = field(cc, contours[ci], "points_px");
-        if (!pts.is_array()) fail(cc, "field 'points_px' must be an array of [i, j] pairs");
-        contour.points_px.reserve(pts.size());
-        for (std::size_t p = 0; p < pts.size(); ++p) {
-          if (!pts[p].is_array() || pts[p].size() != 2)
-            fail(cc, "points_px[" + std::to_string(p) + "] must be an [i, j] pair");
-          contour.points_px.emplace_back(
-              number(cc, pts[p][0], "points_px[" + std::to_string(p) + "][0]"),
-              number(cc, pts[p][1], "points_px[" + std::to_string(p) + "][1]"));
-        }
-        slice.contours.push_back(std::move(contour));
-      }
-      if (js.contains("landmarks")) {
-        const json& marks = js["landmarks"];
-        if (!marks.is_array()) fail(c, "field 'landmarks' must be an array");
-        for (std::size_t li = 0; li < marks.size(); ++li) {
-          Context lc{source, c.at + ", landmark " + std::to_string(li)};
-          known_keys(lc, marks[li], {"name", "point_px"});
-          Landmark l;
-          l.name = string_field(lc, marks[li], "name");
-          const json& p = field(lc, marks[li], "point_px");
-          if (!p.is_array() || p.size() != 2) fail(lc, "field 'point_px' must be an [i, j] pair");
-          l.point_px = {number(lc, p[0], "point_px[0]"), number(lc, p[1], "point_px[1]")};
-          slice.landmarks.push_back(std::move(l));
-        }
-      }
-      frame.slices.push_back(std::move(slice));
-    }
-    set.frames.push_back(std::move(frame));
-  }
+  for (std::size_t fi = 0; fi < frames.size(); ++fi)
+    set.frames.push_back(parse_frame(c, frames[fi], fi));
   validate(set);
   return set;
 }

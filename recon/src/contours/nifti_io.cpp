@@ -238,6 +238,65 @@ std::uintmax_t uncompressed_size(const fs::path& path, const std::string& at) {
   return total;
 }
 
+// The voxels the header declares must be in the file before VTK allocates
+// them: a corrupt header must not ask for gigabytes.
+void check_declared_size(vtkNIFTIImageHeader* h, int dims, const fs::path& path,
+                         const std::string& at) {
+  std::uintmax_t voxels = 1;
+  for (int d = 1; d <= std::max(dims, 3); ++d) {
+    const auto n = static_cast<std::uintmax_t>(std::max<vtkTypeInt64>(1, h->GetDim(d)));
+    if (voxels > (std::uintmax_t{1} << 40) / n)
+      throw InvalidInputError(at + ": the header declares more than 2^40 voxels");
+    voxels *= n;
+  }
+  const std::uintmax_t need =
+      static_cast<std::uintmax_t>(std::max<vtkTypeInt64>(0, h->GetVoxOffset())) +
+      voxels * static_cast<std::uintmax_t>(std::max(1, h->GetBitPix() / 8));
+  const std::uintmax_t have = uncompressed_size(path, at);
+  if (have < need)
+    throw InvalidInputError(at + ": truncated: the header declares " + std::to_string(need) +
+                            " bytes, the file holds " + std::to_string(have));
+  if (voxels > kMaxLabelVoxels)
+    throw InvalidInputError(at + ": " + std::to_string(voxels) + " voxels, more than the " +
+                            std::to_string(kMaxLabelVoxels) + " a label map may hold");
+}
+
+// The image's values as integer labels in (i, j, k, t) order, rescaled by
+// the header's slope and intercept; VTK orders slices so that (i, j, k) is
+// right-handed: with qfac = -1 (`reversed`) its slice K is the file's slice
+// nz - 1 - K.
+void copy_labels(vtkDataArray& data, bool reversed, double slope, double inter,
+                 const std::string& at, LabelVolume& v) {
+  const bool rescale = slope != 0 && std::isfinite(slope) && (slope != 1 || inter != 0);
+  v.labels.resize(static_cast<std::size_t>(v.size[0]) * static_cast<std::size_t>(v.size[1]) *
+                  static_cast<std::size_t>(v.size[2]) * static_cast<std::size_t>(v.frames));
+  const int nx = v.size[0], ny = v.size[1], nz = v.size[2];
+  for (int K = 0; K < nz; ++K) {
+    const int k = reversed ? nz - 1 - K : K;
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        const vtkIdType tuple = static_cast<vtkIdType>(i) +
+                                static_cast<vtkIdType>(nx) *
+                                    (static_cast<vtkIdType>(j) + static_cast<vtkIdType>(ny) * K);
+        for (int t = 0; t < v.frames; ++t) {
+          double value = data.GetComponent(tuple, t);
+          if (rescale) value = value * slope + inter;
+          if (!std::isfinite(value) || value != std::floor(value) ||
+              std::abs(value) > std::numeric_limits<std::int32_t>::max()) {
+            std::string what = std::isnan(value)   ? "NaN"
+                               : std::isinf(value) ? "infinite"
+                                                   : "not an integer";
+            throw InvalidInputError(at + ": voxel (" + std::to_string(i) + ", " +
+                                    std::to_string(j) + ", " + std::to_string(k) + ") of frame " +
+                                    std::to_string(t) + " holds " + std::to_string(value) + " (" +
+                                    what + "): a label map holds integer labels");
+          }
+          v.labels[v.index(i, j, k, t)] = static_cast<std::int32_t>(value);
+        }
+      }
+  }
+}
+
 }  // namespace
 
 LabelVolume read_nifti_label_volume(const fs::path& path) {
@@ -279,25 +338,7 @@ LabelVolume read_nifti_label_volume(const fs::path& path) {
   if (dims == 4 && h->GetPixDim(4) > 0)
     v.frame_interval_ms = h->GetPixDim(4) * ms_per_unit(h->GetXYZTUnits());
 
-  // The voxels the header declares must be in the file before VTK allocates
-  // them: a corrupt header must not ask for gigabytes.
-  std::uintmax_t voxels = 1;
-  for (int d = 1; d <= std::max(dims, 3); ++d) {
-    const auto n = static_cast<std::uintmax_t>(std::max<vtkTypeInt64>(1, h->GetDim(d)));
-    if (voxels > (std::uintmax_t{1} << 40) / n)
-      throw InvalidInputError(at + ": the header declares more than 2^40 voxels");
-    voxels *= n;
-  }
-  const std::uintmax_t need =
-      static_cast<std::uintmax_t>(std::max<vtkTypeInt64>(0, h->GetVoxOffset())) +
-      voxels * static_cast<std::uintmax_t>(std::max(1, h->GetBitPix() / 8));
-  const std::uintmax_t have = uncompressed_size(path, at);
-  if (have < need)
-    throw InvalidInputError(at + ": truncated: the header declares " + std::to_string(need) +
-                            " bytes, the file holds " + std::to_string(have));
-  if (voxels > kMaxLabelVoxels)
-    throw InvalidInputError(at + ": " + std::to_string(voxels) + " voxels, more than the " +
-                            std::to_string(kMaxLabelVoxels) + " a label map may hold");
+  check_declared_size(h, dims, path, at);
   reader->Update();
   if (!capture.error().empty()) throw InvalidInputError(at + ": " + capture.error());
   vtkImageData* image = reader->GetOutput();
@@ -307,38 +348,7 @@ LabelVolume read_nifti_label_volume(const fs::path& path) {
   if (!data || ext[1] - ext[0] + 1 != v.size[0] || ext[3] - ext[2] + 1 != v.size[1] ||
       ext[5] - ext[4] + 1 != v.size[2] || data->GetNumberOfComponents() != v.frames)
     throw InvalidInputError(at + ": the voxel data does not match the header (a truncated file?)");
-  // VTK orders slices so that (i, j, k) is right-handed: with qfac = -1 its
-  // slice K is the file's slice nz - 1 - K.
-  const bool reversed = reader->GetQFac() < 0;
-  const double slope = h->GetSclSlope(), inter = h->GetSclInter();
-  const bool rescale = slope != 0 && std::isfinite(slope) && (slope != 1 || inter != 0);
-  v.labels.resize(static_cast<std::size_t>(v.size[0]) * static_cast<std::size_t>(v.size[1]) *
-                  static_cast<std::size_t>(v.size[2]) * static_cast<std::size_t>(v.frames));
-  const int nx = v.size[0], ny = v.size[1], nz = v.size[2];
-  for (int K = 0; K < nz; ++K) {
-    const int k = reversed ? nz - 1 - K : K;
-    for (int j = 0; j < ny; ++j)
-      for (int i = 0; i < nx; ++i) {
-        const vtkIdType tuple = static_cast<vtkIdType>(i) +
-                                static_cast<vtkIdType>(nx) *
-                                    (static_cast<vtkIdType>(j) + static_cast<vtkIdType>(ny) * K);
-        for (int t = 0; t < v.frames; ++t) {
-          double value = data->GetComponent(tuple, t);
-          if (rescale) value = value * slope + inter;
-          if (!std::isfinite(value) || value != std::floor(value) ||
-              std::abs(value) > std::numeric_limits<std::int32_t>::max()) {
-            std::string what = std::isnan(value)   ? "NaN"
-                               : std::isinf(value) ? "infinite"
-                                                   : "not an integer";
-            throw InvalidInputError(at + ": voxel (" + std::to_string(i) + ", " +
-                                    std::to_string(j) + ", " + std::to_string(k) + ") of frame " +
-                                    std::to_string(t) + " holds " + std::to_string(value) + " (" +
-                                    what + "): a label map holds integer labels");
-          }
-          v.labels[v.index(i, j, k, t)] = static_cast<std::int32_t>(value);
-        }
-      }
-  }
+  copy_labels(*data, reader->GetQFac() < 0, h->GetSclSlope(), h->GetSclInter(), at, v);
   validate(v, path.string());
   return v;
 }

@@ -197,6 +197,219 @@ RoiMapping parse_roi_mapping(const std::string& mapping) {
   return m;
 }
 
+namespace {
+
+// The mapping's ROI numbers, each with its structure.
+std::map<Sint32, std::string> mapped_rois(DcmDataset* ds, const RoiMapping& rois,
+                                          const std::string& at) {
+  std::map<std::string, Sint32> roi_number;  // folded name -> number
+  std::vector<std::string> present;
+  DcmItem* item = nullptr;
+  for (long i = 0; ds->findAndGetSequenceItem(DCM_StructureSetROISequence, item, i).good(); ++i) {
+    Sint32 number = 0;
+    if (item->findAndGetSint32(DCM_ROINumber, number).bad()) continue;
+    const std::string name = get_string(item, DCM_ROIName);
+    present.push_back("'" + name + "'");
+    roi_number.emplace(folded(name), number);
+  }
+  std::map<Sint32, std::string> structure_of;
+  for (const auto& [structure, roi] : rois.structures) {
+    const auto it = roi_number.find(folded(roi));
+    if (it == roi_number.end()) {
+      std::string list;
+      for (const auto& p : present) list += (list.empty() ? "" : ", ") + p;
+      throw InvalidInputError(at + ": no ROI named '" + roi + "' (for " + structure +
+                              "); ROIs present: " + (list.empty() ? "none" : list));
+    }
+    structure_of[it->second] = structure;
+  }
+  return structure_of;
+}
+
+// One closed planar contour: its structure, points (patient space, mm) and
+// referenced image UID.
+struct Drawn {
+  std::string structure, image;
+  std::vector<Vector3d> points;
+  std::string where;
+};
+
+// Contour k of an ROI's ContourSequence item `c`.
+Drawn read_contour(DcmItem* c, const std::string& structure, const std::string& where) {
+  std::vector<double> xyz;
+  if (!get_decimals(c, DCM_ContourData, xyz))
+    throw InvalidInputError(where +
+                            ": ContourData is missing or holds a value that is not a "
+                            "finite number");
+  Sint32 declared = -1;
+  c->findAndGetSint32(DCM_NumberOfContourPoints, declared);
+  if (xyz.size() % 3 != 0 ||
+      (declared >= 0 && static_cast<std::size_t>(declared) * 3 != xyz.size()))
+    throw InvalidInputError(where + ": ContourData holds " + std::to_string(xyz.size()) +
+                            " values for " + std::to_string(declared) + " points");
+  if (xyz.size() < 9) throw InvalidInputError(where + ": fewer than 3 points");
+  Drawn d;
+  d.structure = structure;
+  d.where = where;
+  for (std::size_t q = 0; q + 2 < xyz.size(); q += 3)
+    d.points.emplace_back(xyz[q], xyz[q + 1], xyz[q + 2]);
+  DcmItem* ci = nullptr;
+  if (c->findAndGetSequenceItem(DCM_ContourImageSequence, ci, 0).good())
+    d.image = get_string(ci, DCM_ReferencedSOPInstanceUID);
+  return d;
+}
+
+// The mapped ROIs' closed planar contours; other geometric types are
+// counted in `skipped` by type. Throws when a mapped ROI has none.
+std::vector<Drawn> drawn_contours(DcmDataset* ds, const std::map<Sint32, std::string>& structure_of,
+                                  const RoiMapping& rois, const std::string& at,
+                                  std::map<std::string, int>& skipped) {
+  std::vector<Drawn> drawn;
+  std::map<std::string, int> counts;
+  DcmItem* item = nullptr;
+  for (long r = 0; ds->findAndGetSequenceItem(DCM_ROIContourSequence, item, r).good(); ++r) {
+    Sint32 ref = 0;
+    if (item->findAndGetSint32(DCM_ReferencedROINumber, ref).bad()) continue;
+    const auto s = structure_of.find(ref);
+    if (s == structure_of.end()) continue;
+    DcmItem* c = nullptr;
+    for (long k = 0; item->findAndGetSequenceItem(DCM_ContourSequence, c, k).good(); ++k) {
+      const std::string type = get_string(c, DCM_ContourGeometricType);
+      if (type != "CLOSED_PLANAR") {
+        ++skipped[type.empty() ? std::string("(no type)") : type];
+        continue;
+      }
+      drawn.push_back(read_contour(c, s->second,
+                                   at + ", ROI " + std::to_string(ref) + " (" + s->second +
+                                       "), contour " + std::to_string(k)));
+      ++counts[s->second];
+    }
+  }
+  for (const auto& [structure, roi] : rois.structures)
+    if (!counts.count(structure))
+      throw InvalidInputError(at + ": ROI '" + roi + "' (" + structure +
+                              ") has no closed planar contours");
+  return drawn;
+}
+
+using SliceSlots = std::map<std::pair<int, int>, Slice>;  // (frame, slice)
+
+std::string slice_id(int k) {
+  char id[32];
+  std::snprintf(id, sizeof id, "sax-%02d", k);
+  return std::string(id);
+}
+
+// Slices and frames from the referenced images: each contour on its image's plane.
+SliceSlots slices_from_images(const std::map<std::string, ImageInfo>& images,
+                              const std::vector<Drawn>& drawn, const RtstructReadParams& params) {
+  SliceSlots slots;
+  for (const auto& [uid, im] : images) {
+    Slice& s = slots[{im.frame, im.slice}];
+    s.id = slice_id(im.slice);
+    s.geometry = im.geometry;
+  }
+  for (const auto& d : drawn) {
+    const auto it = images.find(d.image);
+    if (it == images.end())
+      throw InvalidInputError(d.where + ": references image '" + d.image + "', which the folder '" +
+                              params.images.string() + "' does not hold");
+    const SliceGeometry& g = it->second.geometry;
+    Contour c;
+    c.structure = d.structure;
+    for (std::size_t q = 0; q < d.points.size(); ++q) {
+      const double off = std::abs(distance_from_plane(g, d.points[q]));
+      if (off > params.plane_tolerance_mm)
+        throw InvalidInputError(d.where + ": point " + std::to_string(q) + " lies " +
+                                std::to_string(off) + " mm off its referenced image's plane");
+      c.points_px.push_back(patient_to_pixel(g, d.points[q]));
+    }
+    slots[{it->second.frame, it->second.slice}].contours.push_back(std::move(c));
+  }
+  return slots;
+}
+
+// Each contour's position along the first contour's normal n0, its plane
+// checked to be parallel to n0's and its points to lie on it.
+std::vector<double> contour_levels(const std::vector<Drawn>& drawn, const Vector3d& n0,
+                                   const RtstructReadParams& params) {
+  const double cos_tol = std::cos(params.parallel_tolerance_deg * std::numbers::pi / 180.0);
+  std::vector<double> level(drawn.size());
+  for (std::size_t k = 0; k < drawn.size(); ++k) {
+    const auto [n, c] = plane_of(drawn[k].points);
+    if (n.norm() == 0) throw InvalidInputError(drawn[k].where + ": the contour encloses no area");
+    for (std::size_t q = 0; q < drawn[k].points.size(); ++q) {
+      const double off = std::abs(n.dot(drawn[k].points[q] - c));
+      if (off > params.plane_tolerance_mm)
+        throw InvalidInputError(drawn[k].where + ": point " + std::to_string(q) + " lies " +
+                                std::to_string(off) + " mm off the contour's plane");
+    }
+    if (std::abs(n.dot(n0)) < cos_tol)
+      throw InvalidInputError(drawn[k].where +
+                              ": its plane is not parallel to the first contour's");
+    level[k] = n0.dot(c);
+  }
+  return level;
+}
+
+// Without images: one frame, slices by the contours' positions along a
+// common normal, each plane with its own frame (X the patient x axis
+// projected onto it, or y).
+SliceSlots slices_from_planes(const std::vector<Drawn>& drawn, const RtstructReadParams& params) {
+  const auto [n0, c0] = plane_of(drawn.front().points);
+  if (n0.norm() == 0)
+    throw InvalidInputError(drawn.front().where + ": the contour encloses no area");
+  const std::vector<double> level = contour_levels(drawn, n0, params);
+  std::vector<double> sorted = level;
+  std::sort(sorted.begin(), sorted.end());
+  std::vector<double> levels;
+  for (double p : sorted)
+    if (levels.empty() || p - levels.back() > params.plane_tolerance_mm) levels.push_back(p);
+  Vector3d x = Vector3d::UnitX() - n0 * n0.x();
+  if (x.norm() < 0.5) x = Vector3d::UnitY() - n0 * n0.y();
+  x.normalize();
+  const Vector3d y = n0.cross(x);
+  SliceSlots slots;
+  for (std::size_t k = 0; k < levels.size(); ++k) {
+    Slice& s = slots[{0, static_cast<int>(k)}];
+    s.id = slice_id(static_cast<int>(k));
+    s.geometry.row_direction = x;
+    s.geometry.column_direction = y;
+    s.geometry.pixel_spacing = {1, 1};
+    s.geometry.image_position_patient = n0 * levels[k];
+    s.geometry.slice_location_mm = levels[k];
+  }
+  for (std::size_t k = 0; k < drawn.size(); ++k) {
+    const int slice = static_cast<int>(
+        std::lower_bound(levels.begin(), levels.end(), level[k] - params.plane_tolerance_mm) -
+        levels.begin());
+    Slice& s = slots[{0, slice}];
+    Contour c;
+    c.structure = drawn[k].structure;
+    for (const auto& p : drawn[k].points) c.points_px.push_back(patient_to_pixel(s.geometry, p));
+    s.contours.push_back(std::move(c));
+  }
+  return slots;
+}
+
+// The slots as frames (in order), each with its first image's trigger time.
+void add_frames(SliceSlots& slots, const std::map<std::string, ImageInfo>& images,
+                ContourSet& set) {
+  std::map<int, double> trigger_ms;
+  for (const auto& [uid, im] : images) trigger_ms.emplace(im.frame, im.trigger_ms);
+  for (auto& [key, slice] : slots) {
+    if (set.frames.empty() || set.frames.back().index != key.first) {
+      Frame f;
+      f.index = key.first;
+      if (const auto t = trigger_ms.find(key.first); t != trigger_ms.end()) f.time_ms = t->second;
+      set.frames.push_back(std::move(f));
+    }
+    set.frames.back().slices.push_back(std::move(slice));
+  }
+}
+
+}  // namespace
+
 ContourSet read_rtstruct(const fs::path& path, const RtstructReadParams& params) {
   const std::string at = "RT structure set '" + path.string() + "'";
   if (!fs::exists(path)) throw IoError(at + " does not exist");
@@ -212,183 +425,28 @@ ContourSet read_rtstruct(const fs::path& path, const RtstructReadParams& params)
   if (sop_class != UID_RTStructureSetStorage)
     throw InvalidInputError(at + ": not an RT Structure Set (SOP class '" + sop_class +
                             "', modality '" + get_string(ds, DCM_Modality) + "')");
-  // ROI numbers by name.
-  std::map<std::string, Sint32> roi_number;  // folded name -> number
-  std::vector<std::string> present;
-  DcmItem* item = nullptr;
-  for (long i = 0; ds->findAndGetSequenceItem(DCM_StructureSetROISequence, item, i).good(); ++i) {
-    Sint32 number = 0;
-    if (item->findAndGetSint32(DCM_ROINumber, number).bad()) continue;
-    const std::string name = get_string(item, DCM_ROIName);
-    present.push_back("'" + name + "'");
-    roi_number.emplace(folded(name), number);
-  }
-  std::map<Sint32, std::string> structure_of;
-  for (const auto& [structure, roi] : params.rois.structures) {
-    const auto it = roi_number.find(folded(roi));
-    if (it == roi_number.end()) {
-      std::string list;
-      for (const auto& p : present) list += (list.empty() ? "" : ", ") + p;
-      throw InvalidInputError(at + ": no ROI named '" + roi + "' (for " + structure +
-                              "); ROIs present: " + (list.empty() ? "none" : list));
-    }
-    structure_of[it->second] = structure;
-  }
+  const auto structure_of = mapped_rois(ds, params.rois, at);
   int slices = 0;
   std::map<std::string, ImageInfo> images;
   if (!params.images.empty())
     images = read_images(params.images, params.plane_tolerance_mm, slices);
-
-  // The contours: (structure, points, referenced image UID).
-  struct Drawn {
-    std::string structure, image;
-    std::vector<Vector3d> points;
-    std::string where;
-  };
-  std::vector<Drawn> drawn;
-  std::map<std::string, int> counts, skipped;
-  for (long r = 0; ds->findAndGetSequenceItem(DCM_ROIContourSequence, item, r).good(); ++r) {
-    Sint32 ref = 0;
-    if (item->findAndGetSint32(DCM_ReferencedROINumber, ref).bad()) continue;
-    const auto s = structure_of.find(ref);
-    if (s == structure_of.end()) continue;
-    DcmItem* c = nullptr;
-    for (long k = 0; item->findAndGetSequenceItem(DCM_ContourSequence, c, k).good(); ++k) {
-      const std::string where = at + ", ROI " + std::to_string(ref) + " (" + s->second +
-                                "), contour " + std::to_string(k);
-      const std::string type = get_string(c, DCM_ContourGeometricType);
-      if (type != "CLOSED_PLANAR") {
-        ++skipped[type.empty() ? std::string("(no type)") : type];
-        continue;
-      }
-      std::vector<double> xyz;
-      if (!get_decimals(c, DCM_ContourData, xyz))
-        throw InvalidInputError(where +
-                                ": ContourData is missing or holds a value that is not a "
-                                "finite number");
-      Sint32 declared = -1;
-      c->findAndGetSint32(DCM_NumberOfContourPoints, declared);
-      if (xyz.size() % 3 != 0 ||
-          (declared >= 0 && static_cast<std::size_t>(declared) * 3 != xyz.size()))
-        throw InvalidInputError(where + ": ContourData holds " + std::to_string(xyz.size()) +
-                                " values for " + std::to_string(declared) + " points");
-      if (xyz.size() < 9) throw InvalidInputError(where + ": fewer than 3 points");
-      Drawn d;
-      d.structure = s->second;
-      d.where = where;
-      for (std::size_t q = 0; q + 2 < xyz.size(); q += 3)
-        d.points.emplace_back(xyz[q], xyz[q + 1], xyz[q + 2]);
-      DcmItem* ci = nullptr;
-      if (c->findAndGetSequenceItem(DCM_ContourImageSequence, ci, 0).good())
-        d.image = get_string(ci, DCM_ReferencedSOPInstanceUID);
-      ++counts[s->second];
-      drawn.push_back(std::move(d));
-    }
-  }
-  for (const auto& [structure, roi] : params.rois.structures)
-    if (!counts.count(structure))
-      throw InvalidInputError(at + ": ROI '" + roi + "' (" + structure +
-                              ") has no closed planar contours");
+  std::map<std::string, int> skipped;
+  const std::vector<Drawn> drawn = drawn_contours(ds, structure_of, params.rois, at, skipped);
 
   ContourSet set;
   set.source = path.string();
   std::string notes;
   for (const auto& [type, n] : skipped)
     notes += (notes.empty() ? "" : "; ") + std::to_string(n) + " " + type + " contour(s) skipped";
-  std::map<std::pair<int, int>, Slice> slots;  // (frame, slice)
-  auto slice_id = [](int k) {
-    char id[32];
-    std::snprintf(id, sizeof id, "sax-%02d", k);
-    return std::string(id);
-  };
+  SliceSlots slots;
   if (!images.empty()) {
-    for (auto& [uid, im] : images) {
-      Slice& s = slots[{im.frame, im.slice}];
-      s.id = slice_id(im.slice);
-      s.geometry = im.geometry;
-    }
-    for (auto& d : drawn) {
-      const auto it = images.find(d.image);
-      if (it == images.end())
-        throw InvalidInputError(d.where + ": references image '" + d.image +
-                                "', which the folder '" + params.images.string() +
-                                "' does not hold");
-      const SliceGeometry& g = it->second.geometry;
-      Contour c;
-      c.structure = d.structure;
-      for (std::size_t q = 0; q < d.points.size(); ++q) {
-        const double off = std::abs(distance_from_plane(g, d.points[q]));
-        if (off > params.plane_tolerance_mm)
-          throw InvalidInputError(d.where + ": point " + std::to_string(q) + " lies " +
-                                  std::to_string(off) + " mm off its referenced image's plane");
-        c.points_px.push_back(patient_to_pixel(g, d.points[q]));
-      }
-      slots[{it->second.frame, it->second.slice}].contours.push_back(std::move(c));
-    }
+    slots = slices_from_images(images, drawn, params);
   } else {
-    // Planes from the contours: a common normal, slices by position.
-    const auto [n0, c0] = plane_of(drawn.front().points);
-    if (n0.norm() == 0)
-      throw InvalidInputError(drawn.front().where + ": the contour encloses no area");
-    const double cos_tol = std::cos(params.parallel_tolerance_deg * std::numbers::pi / 180.0);
-    std::vector<double> level(drawn.size());
-    for (std::size_t k = 0; k < drawn.size(); ++k) {
-      const auto [n, c] = plane_of(drawn[k].points);
-      if (n.norm() == 0) throw InvalidInputError(drawn[k].where + ": the contour encloses no area");
-      for (std::size_t q = 0; q < drawn[k].points.size(); ++q) {
-        const double off = std::abs(n.dot(drawn[k].points[q] - c));
-        if (off > params.plane_tolerance_mm)
-          throw InvalidInputError(drawn[k].where + ": point " + std::to_string(q) + " lies " +
-                                  std::to_string(off) + " mm off the contour's plane");
-      }
-      if (std::abs(n.dot(n0)) < cos_tol)
-        throw InvalidInputError(drawn[k].where +
-                                ": its plane is not parallel to the first contour's");
-      level[k] = n0.dot(c);
-    }
-    std::vector<double> sorted = level;
-    std::sort(sorted.begin(), sorted.end());
-    std::vector<double> levels;
-    for (double p : sorted)
-      if (levels.empty() || p - levels.back() > params.plane_tolerance_mm) levels.push_back(p);
-    // Each plane's own frame: X the patient x axis projected onto it (or y).
-    Vector3d x = Vector3d::UnitX() - n0 * n0.x();
-    if (x.norm() < 0.5) x = Vector3d::UnitY() - n0 * n0.y();
-    x.normalize();
-    const Vector3d y = n0.cross(x);
-    for (std::size_t k = 0; k < levels.size(); ++k) {
-      Slice& s = slots[{0, static_cast<int>(k)}];
-      s.id = slice_id(static_cast<int>(k));
-      s.geometry.row_direction = x;
-      s.geometry.column_direction = y;
-      s.geometry.pixel_spacing = {1, 1};
-      s.geometry.image_position_patient = n0 * levels[k];
-      s.geometry.slice_location_mm = levels[k];
-    }
-    for (std::size_t k = 0; k < drawn.size(); ++k) {
-      const int slice = static_cast<int>(
-          std::lower_bound(levels.begin(), levels.end(), level[k] - params.plane_tolerance_mm) -
-          levels.begin());
-      Slice& s = slots[{0, slice}];
-      Contour c;
-      c.structure = drawn[k].structure;
-      for (const auto& p : drawn[k].points) c.points_px.push_back(patient_to_pixel(s.geometry, p));
-      s.contours.push_back(std::move(c));
-    }
+    slots = slices_from_planes(drawn, params);
     notes += std::string(notes.empty() ? "" : "; ") +
              "no image folder: slices from the contours' planes, one frame";
   }
-  std::map<int, double> trigger_ms;  // per frame, of its first image
-  for (const auto& [uid, im] : images) trigger_ms.emplace(im.frame, im.trigger_ms);
-  for (auto& [key, slice] : slots) {
-    if (set.frames.empty() || set.frames.back().index != key.first) {
-      Frame f;
-      f.index = key.first;
-      if (const auto t = trigger_ms.find(key.first); t != trigger_ms.end()) f.time_ms = t->second;
-      set.frames.push_back(std::move(f));
-    }
-    set.frames.back().slices.push_back(std::move(slice));
-  }
+  add_frames(slots, images, set);
   if (!notes.empty()) set.metadata["reader_notes"] = notes;
   std::string mapping;
   for (const auto& [structure, roi] : params.rois.structures)
@@ -468,60 +526,113 @@ void put_common(DcmItem* ds_, const RtstructWriteParams& p, const std::string& s
   put(ds_, DCM_StudyID, "1");
 }
 
+// The UIDs of a written series, derived from its source and patient id.
+struct SeriesUids {
+  std::string base, study, images_series, frame_of_reference;
+  explicit SeriesUids(const std::string& b)
+      : base(b),
+        study(derived_uid(b + "/study")),
+        images_series(derived_uid(b + "/images")),
+        frame_of_reference(derived_uid(b + "/frame-of-reference")) {}
+};
+
+// A blank MR image carrying slice `s` of frame `f`'s geometry.
+void write_image(const Frame& f, const Slice& s, int k, const std::string& uid, const SeriesUids& u,
+                 const RtstructWriteParams& p, const fs::path& file) {
+  DcmFileFormat ff;
+  DcmItem* d = ff.getDataset();
+  put(d, DCM_SOPClassUID, UID_MRImageStorage);
+  put(d, DCM_SOPInstanceUID, uid);
+  put(d, DCM_Modality, "MR");
+  put_common(d, p, u.study, u.frame_of_reference);
+  put(d, DCM_SeriesInstanceUID, u.images_series);
+  put(d, DCM_SeriesNumber, "1");
+  put(d, DCM_InstanceNumber, std::to_string(f.index * 1000 + k + 1));
+  const auto& g = s.geometry;
+  put(d, DCM_ImagePositionPatient,
+      ds_list({g.image_position_patient.x(), g.image_position_patient.y(),
+               g.image_position_patient.z()}));
+  put(d, DCM_ImageOrientationPatient,
+      ds_list({g.row_direction.x(), g.row_direction.y(), g.row_direction.z(),
+               g.column_direction.x(), g.column_direction.y(), g.column_direction.z()}));
+  put(d, DCM_PixelSpacing, ds_list({g.pixel_spacing[0], g.pixel_spacing[1]}));
+  if (g.slice_thickness_mm > 0) put(d, DCM_SliceThickness, ds(g.slice_thickness_mm));
+  put(d, DCM_SliceLocation, ds(g.slice_location_mm));
+  put(d, DCM_TriggerTime, ds(f.time_ms.value_or(static_cast<double>(f.index))));
+  put(d, DCM_SamplesPerPixel, "1");
+  put(d, DCM_PhotometricInterpretation, "MONOCHROME2");
+  put(d, DCM_Rows, std::to_string(p.rows));
+  put(d, DCM_Columns, std::to_string(p.columns));
+  put(d, DCM_BitsAllocated, "16");
+  put(d, DCM_BitsStored, "16");
+  put(d, DCM_HighBit, "15");
+  put(d, DCM_PixelRepresentation, "0");
+  const std::vector<Uint16> blank(
+      static_cast<std::size_t>(p.rows) * static_cast<std::size_t>(p.columns), 0);
+  if (d->putAndInsertUint16Array(DCM_PixelData, blank.data(),
+                                 static_cast<unsigned long>(blank.size()))
+          .bad())
+    throw AlgorithmError("DICOM writer: cannot set the pixel data");
+  save(ff, file);
+}
+
+// ROI `r` (number r + 1) of the structure set: its contours on every
+// frame's short-axis slices, each referencing its image.
+void put_roi(DcmItem* d, std::size_t r, const std::string& structure, const ContourSet& set,
+             const std::map<std::pair<int, std::string>, std::string>& image_uid,
+             const SeriesUids& u) {
+  const std::string number = std::to_string(r + 1);
+  DcmItem* roi = append(d, DCM_StructureSetROISequence);
+  put(roi, DCM_ROINumber, number);
+  put(roi, DCM_ReferencedFrameOfReferenceUID, u.frame_of_reference);
+  put(roi, DCM_ROIName, structure);
+  put(roi, DCM_ROIGenerationAlgorithm, "AUTOMATIC");
+  DcmItem* rc = append(d, DCM_ROIContourSequence);
+  put(rc, DCM_ReferencedROINumber, number);
+  put(rc, DCM_ROIDisplayColor, "255\\0\\0");
+  for (const auto& f : set.frames)
+    for (const auto& s : f.slices)
+      for (const auto& c : s.contours) {
+        if (c.structure != structure || s.view != "SAX") continue;
+        DcmItem* ct = append(rc, DCM_ContourSequence);
+        DcmItem* ci = append(ct, DCM_ContourImageSequence);
+        put(ci, DCM_ReferencedSOPClassUID, UID_MRImageStorage);
+        put(ci, DCM_ReferencedSOPInstanceUID, image_uid.at({f.index, s.id}));
+        put(ct, DCM_ContourGeometricType, "CLOSED_PLANAR");
+        put(ct, DCM_NumberOfContourPoints, std::to_string(c.points_px.size()));
+        std::vector<double> xyz;
+        xyz.reserve(3 * c.points_px.size());
+        for (const auto& q : c.points_px) {
+          const Vector3d x = pixel_to_patient(s.geometry, q);
+          xyz.insert(xyz.end(), {x.x(), x.y(), x.z()});
+        }
+        put(ct, DCM_ContourData, ds_list(xyz));
+      }
+  DcmItem* obs = append(d, DCM_RTROIObservationsSequence);
+  put(obs, DCM_ObservationNumber, number);
+  put(obs, DCM_ReferencedROINumber, number);
+  put(obs, DCM_RTROIInterpretedType, "ORGAN");
+  put(obs, DCM_ROIInterpreter, "");
+}
+
 }  // namespace
 
 void write_rtstruct(const fs::path& path, const fs::path& image_dir, const ContourSet& set,
                     const RtstructWriteParams& p) {
   validate(set);
   quiet_dcmtk();
-  const std::string base = set.source + "/" + p.patient_id;
-  const std::string study = derived_uid(base + "/study"),
-                    images_series = derived_uid(base + "/images"),
-                    frame_of_reference = derived_uid(base + "/frame-of-reference");
+  const SeriesUids u(set.source + "/" + p.patient_id);
   std::map<std::pair<int, std::string>, std::string> image_uid;  // (frame, slice id)
   for (const auto& f : set.frames) {
     int k = 0;
     for (const auto& s : f.slices) {
       if (s.view != "SAX") continue;
-      const std::string uid = derived_uid(base + "/image/" + std::to_string(f.index) + "/" + s.id);
+      const std::string uid =
+          derived_uid(u.base + "/image/" + std::to_string(f.index) + "/" + s.id);
       image_uid[{f.index, s.id}] = uid;
-      DcmFileFormat ff;
-      DcmItem* d = ff.getDataset();
-      put(d, DCM_SOPClassUID, UID_MRImageStorage);
-      put(d, DCM_SOPInstanceUID, uid);
-      put(d, DCM_Modality, "MR");
-      put_common(d, p, study, frame_of_reference);
-      put(d, DCM_SeriesInstanceUID, images_series);
-      put(d, DCM_SeriesNumber, "1");
-      put(d, DCM_InstanceNumber, std::to_string(f.index * 1000 + k + 1));
-      const auto& g = s.geometry;
-      put(d, DCM_ImagePositionPatient,
-          ds_list({g.image_position_patient.x(), g.image_position_patient.y(),
-                   g.image_position_patient.z()}));
-      put(d, DCM_ImageOrientationPatient,
-          ds_list({g.row_direction.x(), g.row_direction.y(), g.row_direction.z(),
-                   g.column_direction.x(), g.column_direction.y(), g.column_direction.z()}));
-      put(d, DCM_PixelSpacing, ds_list({g.pixel_spacing[0], g.pixel_spacing[1]}));
-      if (g.slice_thickness_mm > 0) put(d, DCM_SliceThickness, ds(g.slice_thickness_mm));
-      put(d, DCM_SliceLocation, ds(g.slice_location_mm));
-      put(d, DCM_TriggerTime, ds(f.time_ms.value_or(static_cast<double>(f.index))));
-      put(d, DCM_SamplesPerPixel, "1");
-      put(d, DCM_PhotometricInterpretation, "MONOCHROME2");
-      put(d, DCM_Rows, std::to_string(p.rows));
-      put(d, DCM_Columns, std::to_string(p.columns));
-      put(d, DCM_BitsAllocated, "16");
-      put(d, DCM_BitsStored, "16");
-      put(d, DCM_HighBit, "15");
-      put(d, DCM_PixelRepresentation, "0");
-      const std::vector<Uint16> blank(
-          static_cast<std::size_t>(p.rows) * static_cast<std::size_t>(p.columns), 0);
-      if (d->putAndInsertUint16Array(DCM_PixelData, blank.data(),
-                                     static_cast<unsigned long>(blank.size()))
-              .bad())
-        throw AlgorithmError("DICOM writer: cannot set the pixel data");
       char name[64];
       std::snprintf(name, sizeof name, "IM_%03d_%03d.dcm", f.index, k);
-      save(ff, image_dir / name);
+      write_image(f, s, k, uid, u, p, image_dir / name);
       ++k;
     }
   }
@@ -529,20 +640,20 @@ void write_rtstruct(const fs::path& path, const fs::path& image_dir, const Conto
   DcmFileFormat ff;
   DcmItem* d = ff.getDataset();
   put(d, DCM_SOPClassUID, UID_RTStructureSetStorage);
-  put(d, DCM_SOPInstanceUID, derived_uid(base + "/rtstruct"));
+  put(d, DCM_SOPInstanceUID, derived_uid(u.base + "/rtstruct"));
   put(d, DCM_Modality, "RTSTRUCT");
-  put_common(d, p, study, frame_of_reference);
-  put(d, DCM_SeriesInstanceUID, derived_uid(base + "/rtstruct-series"));
+  put_common(d, p, u.study, u.frame_of_reference);
+  put(d, DCM_SeriesInstanceUID, derived_uid(u.base + "/rtstruct-series"));
   put(d, DCM_SeriesNumber, "2");
   put(d, DCM_StructureSetLabel, "rvbench");
   {
     DcmItem* rfor = append(d, DCM_ReferencedFrameOfReferenceSequence);
-    put(rfor, DCM_FrameOfReferenceUID, frame_of_reference);
+    put(rfor, DCM_FrameOfReferenceUID, u.frame_of_reference);
     DcmItem* rstudy = append(rfor, DCM_RTReferencedStudySequence);
     put(rstudy, DCM_ReferencedSOPClassUID, "1.2.840.10008.3.1.2.3.1");  // Detached Study Management
-    put(rstudy, DCM_ReferencedSOPInstanceUID, study);
+    put(rstudy, DCM_ReferencedSOPInstanceUID, u.study);
     DcmItem* rseries = append(rstudy, DCM_RTReferencedSeriesSequence);
-    put(rseries, DCM_SeriesInstanceUID, images_series);
+    put(rseries, DCM_SeriesInstanceUID, u.images_series);
     for (const auto& [key, uid] : image_uid) {
       DcmItem* ci = append(rseries, DCM_ContourImageSequence);
       put(ci, DCM_ReferencedSOPClassUID, UID_MRImageStorage);
@@ -555,40 +666,8 @@ void write_rtstruct(const fs::path& path, const fs::path& image_dir, const Conto
       for (const auto& c : s.contours)
         if (std::find(structures.begin(), structures.end(), c.structure) == structures.end())
           structures.push_back(c.structure);
-  for (std::size_t r = 0; r < structures.size(); ++r) {
-    const std::string number = std::to_string(r + 1);
-    DcmItem* roi = append(d, DCM_StructureSetROISequence);
-    put(roi, DCM_ROINumber, number);
-    put(roi, DCM_ReferencedFrameOfReferenceUID, frame_of_reference);
-    put(roi, DCM_ROIName, structures[r]);
-    put(roi, DCM_ROIGenerationAlgorithm, "AUTOMATIC");
-    DcmItem* rc = append(d, DCM_ROIContourSequence);
-    put(rc, DCM_ReferencedROINumber, number);
-    put(rc, DCM_ROIDisplayColor, "255\\0\\0");
-    for (const auto& f : set.frames)
-      for (const auto& s : f.slices)
-        for (const auto& c : s.contours) {
-          if (c.structure != structures[r] || s.view != "SAX") continue;
-          DcmItem* ct = append(rc, DCM_ContourSequence);
-          DcmItem* ci = append(ct, DCM_ContourImageSequence);
-          put(ci, DCM_ReferencedSOPClassUID, UID_MRImageStorage);
-          put(ci, DCM_ReferencedSOPInstanceUID, image_uid.at({f.index, s.id}));
-          put(ct, DCM_ContourGeometricType, "CLOSED_PLANAR");
-          put(ct, DCM_NumberOfContourPoints, std::to_string(c.points_px.size()));
-          std::vector<double> xyz;
-          xyz.reserve(3 * c.points_px.size());
-          for (const auto& q : c.points_px) {
-            const Vector3d x = pixel_to_patient(s.geometry, q);
-            xyz.insert(xyz.end(), {x.x(), x.y(), x.z()});
-          }
-          put(ct, DCM_ContourData, ds_list(xyz));
-        }
-    DcmItem* obs = append(d, DCM_RTROIObservationsSequence);
-    put(obs, DCM_ObservationNumber, number);
-    put(obs, DCM_ReferencedROINumber, number);
-    put(obs, DCM_RTROIInterpretedType, "ORGAN");
-    put(obs, DCM_ROIInterpreter, "");
-  }
+  for (std::size_t r = 0; r < structures.size(); ++r)
+    put_roi(d, r, structures[r], set, image_uid, u);
   save(ff, path);
 }
 

@@ -147,17 +147,8 @@ std::vector<double> arc_lengths(const Polygon2& c) {
   return arc;
 }
 
-}  // namespace
-
-std::vector<ExtensionLevel> long_axis_extension(const ContourStack& stack, std::size_t k, int dir,
-                                                const LongAxisExtensionParams& params,
-                                                double* end_disagreement_mm) {
-  std::vector<ExtensionLevel> out;
-  if (end_disagreement_mm) *end_disagreement_mm = 0;
-  if (stack.long_axis.empty() || k >= stack.layers.size()) return out;
-  const StackLayer& layer = stack.layers[k];
-  const double s0 = layer.position_mm;
-  // How far the sections reach beyond the layer.
+// How far the sections reach beyond the layer at s0 in direction dir (mm).
+double section_reach(const ContourStack& stack, double s0, int dir) {
   double reach = 0;
   for (const auto& sec : stack.long_axis)
     for (const auto& region : sec.regions)
@@ -165,10 +156,14 @@ std::vector<ExtensionLevel> long_axis_extension(const ContourStack& stack, std::
         const Vector3d p = sec.origin + sec.u * w.x() + sec.v * w.y();
         reach = std::max(reach, dir * (stack.normal.dot(p - stack.origin) - s0));
       }
-  if (std::min(reach, params.max_height_mm) < params.step_mm) return out;
-  // At least two sections' lines cross the layer's contours at the layer,
-  // and there the sections' interval ends meet the contours' (each
-  // contour end against the nearest section end on the same side).
+  return reach;
+}
+
+// At the layer itself: how many sections' lines cross its contours, and the
+// RMS distance between the contours' interval ends and the nearest section
+// end on the same side (mm).
+std::pair<int, double> end_layer_agreement(const ContourStack& stack, const StackLayer& layer) {
+  const double s0 = layer.position_mm;
   int crossing = 0;
   double sum2 = 0;
   int ends = 0;
@@ -189,8 +184,119 @@ std::vector<ExtensionLevel> long_axis_extension(const ContourStack& stack, std::
       }
     crossing += any;
   }
+  return {crossing, crossing > 0 && ends > 0 ? std::sqrt(sum2 / ends) : 0.0};
+}
+
+// The largest inscribed radius of a contour, for walls that have ended (mm).
+double inscribed_radius(const Polygon2& c, double grid_mm) {
+  Vector2d lo = c.front(), hi = c.front();
+  for (const auto& w : c) {
+    lo = lo.cwiseMin(w);
+    hi = hi.cwiseMax(w);
+  }
+  double inscribed = 0;
+  for (double v : signed_distance_grid({c}, lo, hi, grid_mm).values)
+    inscribed = std::max(inscribed, -v);
+  return inscribed;
+}
+
+using Samples = std::vector<std::pair<double, double>>;  // (arc length, displacement), sorted
+
+// Per level, the displacement samples along contour c: where a section's
+// line crosses c, the signed distance of the nearest section end on the
+// same side; a wall that has ended closes at 45 deg from the level below,
+// down to minus the inscribed radius. `grow` gets the largest displacement.
+std::vector<Samples> displacement_samples(const ContourStack& stack, const Polygon2& c,
+                                          const std::vector<double>& heights,
+                                          const std::vector<ExtensionLevel>& levels,
+                                          const LongAxisExtensionParams& params, double& grow) {
+  const std::vector<double> arc = arc_lengths(c);
+  const double inscribed = inscribed_radius(c, params.grid_mm);
+  std::vector<Samples> samples(heights.size());
+  grow = 0;
+  for (std::size_t li = 0; li < heights.size(); ++li) {
+    const double h = heights[li], s = levels[li].position_mm;
+    // A wall inclined up to 72 deg from the axis moves 3 mm in-plane per
+    // mm of height; farther, the nearest section end is another wall's.
+    const double max_move = 3.0 * h + 2.0;
+    for (const auto& sec : stack.long_axis) {
+      const LevelLine line = level_line(stack, sec, s);
+      if (!line.valid) continue;
+      const auto ce = contour_ends(c, arc, line);
+      if (ce.empty()) continue;
+      const auto se = section_ends(stack, sec, line, s);
+      for (const End& e : ce) {
+        double best = std::numeric_limits<double>::infinity(), tau = 0;
+        for (const End& f : se)
+          if (f.entering == e.entering && std::abs(f.tau - e.tau) < best) {
+            best = std::abs(f.tau - e.tau);
+            tau = f.tau;
+          }
+        double delta = -inscribed;
+        if (best <= max_move)
+          delta = signed_distance(c, line.w0 + tau * line.t);
+        else if (li > 0 && !samples[li - 1].empty())
+          delta = std::max(-inscribed,
+                           interpolate(samples[li - 1], e.arc, arc.back()) - params.step_mm);
+        samples[li].emplace_back(e.arc, delta);
+        grow = std::max(grow, delta);
+      }
+    }
+    std::sort(samples[li].begin(), samples[li].end());
+  }
+  return samples;
+}
+
+// The levels' regions of contour c, each within the one below it (a level
+// above the first never reaches beyond the level under it: the base and the
+// apex narrow toward their end); one region per level, the largest: a level
+// that splits or keeps a small island would join its neighbours by handles.
+void add_level_regions(const Polygon2& c, const std::vector<Samples>& samples, double grow,
+                       const LongAxisExtensionParams& params, std::vector<ExtensionLevel>& out) {
+  const std::vector<double> arc = arc_lengths(c);
+  const ContourField field(c, arc, grow, params.grid_mm);
+  ScalarGrid2 level_grid = field.grid, below;
+  for (std::size_t li = 0; li < samples.size(); ++li) {
+    if (samples[li].empty()) break;
+    for (std::size_t v = 0; v < level_grid.values.size(); ++v) {
+      level_grid.values[v] =
+          field.grid.values[v] - interpolate(samples[li], field.foot[v], arc.back());
+      if (li > 0) level_grid.values[v] = std::max(level_grid.values[v], below.values[v]);
+    }
+    below = level_grid;
+    Polygon2 largest;
+    double largest_area = 0;
+    for (auto& poly :
+         iso_contours(level_grid, 0.0, /*inside_below=*/true, params.grid_mm * params.grid_mm)) {
+      const double a = signed_area(poly);  // holes (clockwise) are never the largest
+      if (a > largest_area) {
+        largest_area = a;
+        largest = std::move(poly);
+      }
+    }
+    if (largest_area > 0) {
+      Polygon2 r = resample_spacing(largest, params.resample_spacing_mm);
+      if (r.size() >= 3) out[li].contours.push_back(std::move(r));
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<ExtensionLevel> long_axis_extension(const ContourStack& stack, std::size_t k, int dir,
+                                                const LongAxisExtensionParams& params,
+                                                double* end_disagreement_mm) {
+  std::vector<ExtensionLevel> out;
+  if (end_disagreement_mm) *end_disagreement_mm = 0;
+  if (stack.long_axis.empty() || k >= stack.layers.size()) return out;
+  const StackLayer& layer = stack.layers[k];
+  const double s0 = layer.position_mm;
+  const double reach = section_reach(stack, s0, dir);
+  if (std::min(reach, params.max_height_mm) < params.step_mm) return out;
+  // At least two sections' lines cross the layer's contours at the layer,
+  // and there the sections' interval ends meet the contours'.
+  const auto [crossing, rms] = end_layer_agreement(stack, layer);
   if (crossing < 2) return out;
-  const double rms = std::sqrt(sum2 / ends);
   if (end_disagreement_mm) *end_disagreement_mm = rms;
   if (rms > params.max_end_disagreement_mm) return out;
 
@@ -200,83 +306,9 @@ std::vector<ExtensionLevel> long_axis_extension(const ContourStack& stack, std::
   out.resize(heights.size());
   for (std::size_t i = 0; i < heights.size(); ++i) out[i].position_mm = s0 + dir * heights[i];
   for (const auto& c : layer.contours) {
-    const std::vector<double> arc = arc_lengths(c);
-    // The largest inscribed radius, for walls that have ended.
-    double inscribed = 0;
-    {
-      Vector2d lo = c.front(), hi = c.front();
-      for (const auto& w : c) {
-        lo = lo.cwiseMin(w);
-        hi = hi.cwiseMax(w);
-      }
-      const ScalarGrid2 g = signed_distance_grid({c}, lo, hi, params.grid_mm);
-      for (double v : g.values) inscribed = std::max(inscribed, -v);
-    }
-    // Each level's displacement samples along C.
-    std::vector<std::vector<std::pair<double, double>>> samples(heights.size());
     double grow = 0;
-    for (std::size_t li = 0; li < heights.size(); ++li) {
-      const double h = heights[li], s = out[li].position_mm;
-      // A wall inclined up to 72 deg from the axis moves 3 mm in-plane per
-      // mm of height; farther, the nearest section end is another wall's.
-      const double max_move = 3.0 * h + 2.0;
-      for (const auto& sec : stack.long_axis) {
-        const LevelLine line = level_line(stack, sec, s);
-        if (!line.valid) continue;
-        const auto ce = contour_ends(c, arc, line);
-        if (ce.empty()) continue;
-        const auto se = section_ends(stack, sec, line, s);
-        for (const End& e : ce) {
-          double best = std::numeric_limits<double>::infinity(), tau = 0;
-          for (const End& f : se)
-            if (f.entering == e.entering && std::abs(f.tau - e.tau) < best) {
-              best = std::abs(f.tau - e.tau);
-              tau = f.tau;
-            }
-          // A wall that has ended closes at 45 deg from the level below.
-          double delta = -inscribed;
-          if (best <= max_move)
-            delta = signed_distance(c, line.w0 + tau * line.t);
-          else if (li > 0 && !samples[li - 1].empty())
-            delta = std::max(-inscribed,
-                             interpolate(samples[li - 1], e.arc, arc.back()) - params.step_mm);
-          samples[li].emplace_back(e.arc, delta);
-          grow = std::max(grow, delta);
-        }
-      }
-      std::sort(samples[li].begin(), samples[li].end());
-    }
-    // The levels' regions, each within the one below it (a level above
-    // the first never reaches beyond the level under it: the base and the
-    // apex narrow toward their end).
-    const ContourField field(c, arc, grow, params.grid_mm);
-    ScalarGrid2 level_grid = field.grid, below;
-    for (std::size_t li = 0; li < heights.size(); ++li) {
-      if (samples[li].empty()) break;
-      for (std::size_t v = 0; v < level_grid.values.size(); ++v) {
-        level_grid.values[v] =
-            field.grid.values[v] - interpolate(samples[li], field.foot[v], arc.back());
-        if (li > 0) level_grid.values[v] = std::max(level_grid.values[v], below.values[v]);
-      }
-      below = level_grid;
-      // One region per end contour and level, the largest: a level that
-      // splits or keeps a small island would join its neighbours by
-      // handles.
-      Polygon2 largest;
-      double largest_area = 0;
-      for (auto& poly :
-           iso_contours(level_grid, 0.0, /*inside_below=*/true, params.grid_mm * params.grid_mm)) {
-        const double a = signed_area(poly);  // holes (clockwise) are never the largest
-        if (a > largest_area) {
-          largest_area = a;
-          largest = std::move(poly);
-        }
-      }
-      if (largest_area > 0) {
-        Polygon2 r = resample_spacing(largest, params.resample_spacing_mm);
-        if (r.size() >= 3) out[li].contours.push_back(std::move(r));
-      }
-    }
+    const auto samples = displacement_samples(stack, c, heights, out, params, grow);
+    add_level_regions(c, samples, grow, params, out);
   }
   // The levels up to the first empty one.
   std::size_t keep = 0;

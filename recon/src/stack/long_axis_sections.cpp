@@ -56,6 +56,60 @@ struct Box {
   }
 };
 
+// One long-axis contour in its section's plane: thinned like the short-axis
+// contours (an open polyline keeps both ends), its region (the polygon, a
+// self-intersecting one repaired), its drawn and chord points. Returns false
+// (with a warning) when it encloses no area.
+bool add_section_contour(const Slice& slice, const Contour& contour, const std::string& cat,
+                         const StackParams& params, LongAxisSection& sec,
+                         std::vector<std::string>& warnings) {
+  const double thin_mm = std::max(params.duplicate_tolerance_mm, params.min_point_spacing_mm);
+  Polygon2 poly;
+  for (const auto& px : contour.points_px) {
+    if (!px.allFinite()) throw InvalidInputError(cat + ": a point is not finite");
+    poly.push_back(sec.in_plane(pixel_to_patient(slice.geometry, px)));
+  }
+  // The closing duplicate rule of remove_duplicate_points would drop an
+  // open polyline's end lying near the other.
+  Polygon2 thinned;
+  for (const auto& q : poly)
+    if (thinned.empty() || (q - thinned.back()).norm() > thin_mm) thinned.push_back(q);
+  if (contour.closed) thinned = remove_duplicate_points(thinned, thin_mm);
+  if (thinned.size() < 3)
+    throw InvalidInputError(cat + ": fewer than 3 distinct points (at least " +
+                            format_number(thin_mm) + " mm apart)");
+  Polygon2 region = thinned;
+  const auto [i, j] = find_self_intersection(region);
+  if (i >= 0) {
+    const std::string what =
+        cat + ": the contour" + std::string(contour.closed ? "" : ", closed by its chord,") +
+        " intersects itself (edges " + std::to_string(i) + " and " + std::to_string(j) + ")";
+    if (!params.repair_self_intersections) throw InvalidInputError(what);
+    region = enclosed_region_outline(region);
+    warnings.push_back(what + "; replaced by the outline of the region it encloses");
+  }
+  if (region.size() < 3 || std::abs(signed_area(region)) < 1e-6) {
+    warnings.push_back(cat + ": the contour encloses no area; not used");
+    return false;
+  }
+  sec.regions.push_back(region);
+  auto to_patient = [&](const Eigen::Vector2d& w) {
+    return sec.origin + sec.u * w.x() + sec.v * w.y();
+  };
+  if (contour.closed) {
+    for (const auto& w : resample_spacing(thinned, params.resample_spacing_mm))
+      sec.drawn_points.push_back(to_patient(w));
+    return true;
+  }
+  for (const auto& w : resample_open(thinned, params.resample_spacing_mm))
+    sec.drawn_points.push_back(to_patient(w));
+  const Polygon2 chord{thinned.back(), thinned.front()};
+  const auto on_chord = resample_open(chord, params.resample_spacing_mm);
+  for (std::size_t k = 1; k + 1 < on_chord.size(); ++k)
+    sec.chord_points.push_back(to_patient(on_chord[k]));
+  return true;
+}
+
 }  // namespace
 
 std::vector<LongAxisSection> build_long_axis_sections(
@@ -75,8 +129,6 @@ std::vector<LongAxisSection> build_long_axis_sections(
     for (const auto& c : layer.drawn())
       for (const auto& w : c) sa_box.add(Vector3d(w.x(), w.y(), layer.position_mm));
   const double cos_limit = std::cos(params.long_axis_min_angle_deg * std::numbers::pi / 180.0);
-  const double thin_mm = std::max(params.duplicate_tolerance_mm, params.min_point_spacing_mm);
-
   for (const auto& slice : frame.slices) {
     if (slice.view != "LAX") continue;
     bool any = false;
@@ -105,52 +157,9 @@ std::vector<LongAxisSection> build_long_axis_sections(
       if (!in_group(contour.structure)) continue;
       const std::string cat =
           at + ", contour " + std::to_string(ci) + " (" + contour.structure + ")";
-      Polygon2 poly;
-      for (const auto& px : contour.points_px) {
-        if (!px.allFinite()) throw InvalidInputError(cat + ": a point is not finite");
-        poly.push_back(sec.in_plane(pixel_to_patient(slice.geometry, px)));
-      }
-      // An open polyline keeps both ends: the closing duplicate rule of
-      // remove_duplicate_points would drop an end lying near the other.
-      Polygon2 thinned;
-      for (const auto& q : poly)
-        if (thinned.empty() || (q - thinned.back()).norm() > thin_mm) thinned.push_back(q);
-      if (contour.closed) thinned = remove_duplicate_points(thinned, thin_mm);
-      if (thinned.size() < 3)
-        throw InvalidInputError(cat + ": fewer than 3 distinct points (at least " +
-                                format_number(thin_mm) + " mm apart)");
-      Polygon2 region = thinned;
-      const auto [i, j] = find_self_intersection(region);
-      if (i >= 0) {
-        if (!params.repair_self_intersections)
-          throw InvalidInputError(
-              cat + ": the contour" + std::string(contour.closed ? "" : ", closed by its chord,") +
-              " intersects itself (edges " + std::to_string(i) + " and " + std::to_string(j) + ")");
-        region = enclosed_region_outline(region);
-        warnings.push_back(
-            cat + ": the contour" + std::string(contour.closed ? "" : ", closed by its chord,") +
-            " intersects itself (edges " + std::to_string(i) + " and " + std::to_string(j) +
-            "); replaced by the outline of the region it "
-            "encloses");
-      }
-      if (region.size() < 3 || std::abs(signed_area(region)) < 1e-6) {
-        warnings.push_back(cat + ": the contour encloses no area; not used");
-        continue;
-      }
-      sec.regions.push_back(region);
-      if (contour.closed) {
-        for (const auto& w : resample_spacing(thinned, params.resample_spacing_mm))
-          sec.drawn_points.push_back(sec.origin + sec.u * w.x() + sec.v * w.y());
-      } else {
-        for (const auto& w : resample_open(thinned, params.resample_spacing_mm))
-          sec.drawn_points.push_back(sec.origin + sec.u * w.x() + sec.v * w.y());
-        const Polygon2 chord{thinned.back(), thinned.front()};
-        const auto on_chord = resample_open(chord, params.resample_spacing_mm);
-        for (std::size_t k = 1; k + 1 < on_chord.size(); ++k)
-          sec.chord_points.push_back(sec.origin + sec.u * on_chord[k].x() +
-                                     sec.v * on_chord[k].y());
-      }
-      for (const auto& w : region) box.add(to_stack(sec.origin + sec.u * w.x() + sec.v * w.y()));
+      if (!add_section_contour(slice, contour, cat, params, sec, warnings)) continue;
+      for (const auto& w : sec.regions.back())
+        box.add(to_stack(sec.origin + sec.u * w.x() + sec.v * w.y()));
     }
     if (sec.regions.empty()) continue;
     const double gap = box.distance(sa_box);
