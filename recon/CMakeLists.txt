@@ -17,6 +17,9 @@ add_library(rvbench_recon
   src/points/medial_axis.cpp
   src/points/correspondence.cpp
   src/points/point_set.cpp
+  src/points/point_set_matching.cpp
+  src/points/point_set_interpolation.cpp
+  src/points/point_set_ends.cpp
   src/points/long_axis_extension.cpp
   src/points/sweep_interpolation.cpp
   src/points/cut_planes.cpp
@@ -35,6 +38,8 @@ add_library(rvbench_recon
   src/surface/remeshing.cpp
   src/surface/safe_remeshing.cpp
   src/surface/low_angle_cleanup.cpp
+  src/surface/low_angle_edits.cpp
+  src/surface/low_angle_tips.cpp
   src/reconstruct.cpp
   src/params.cpp
   src/allocator.cpp
