@@ -115,7 +115,7 @@ std::vector<Slice> acquire_long_axis(const Shape& shape, const std::vector<LongA
     char id[32];
     std::snprintf(id, sizeof id, "lax-%02zu", k);  // plane k, not the first of one
     s.id = id;
-    s.view = "LAX";
+    s.view = SliceView::LongAxis;
     out.push_back(std::move(s));
   }
   return out;

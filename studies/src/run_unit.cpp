@@ -48,7 +48,7 @@ SurfaceThirds surface_thirds(const ContourSet& set, int frame,
     if (fr.index == frame) f = &fr;
   if (!f) return t;
   for (const auto& s : f->slices)
-    if (s.view == "SAX" && !s.contours.empty()) {
+    if (s.view == SliceView::ShortAxis && !s.contours.empty()) {
       t.normal = s.geometry.normal();
       t.valid = true;
       break;

@@ -28,7 +28,7 @@ PhantomSeries lax_series(const char* family, double shift_sd, double across_sd, 
 std::vector<const Slice*> lax_slices(const Frame& f) {
   std::vector<const Slice*> out;
   for (const auto& s : f.slices)
-    if (s.view == "LAX") out.push_back(&s);
+    if (s.view == SliceView::LongAxis) out.push_back(&s);
   return out;
 }
 

@@ -14,6 +14,14 @@ const Frame& ContourSet::frame(int index) const {
   throw InvalidInputError("'" + source + "': no frame " + std::to_string(index));
 }
 
+const char* to_string(SliceView view) { return view == SliceView::LongAxis ? "LAX" : "SAX"; }
+
+SliceView slice_view_from_string(const std::string& name) {
+  if (name == "SAX") return SliceView::ShortAxis;
+  if (name == "LAX") return SliceView::LongAxis;
+  throw InvalidInputError("view must be \"SAX\" or \"LAX\", got \"" + name + "\"");
+}
+
 namespace {
 std::string where(const ContourSet& set, const Frame& f, const Slice* s) {
   std::ostringstream os;
@@ -36,8 +44,6 @@ void validate(const ContourSet& set) {
         throw InvalidInputError(where(set, f, nullptr) + ": a slice has an empty id");
       if (!ids.insert(s.id).second)
         throw InvalidInputError(at + ": slice id appears twice in the frame");
-      if (s.view != "SAX" && s.view != "LAX")
-        throw InvalidInputError(at + ": view must be \"SAX\" or \"LAX\", got \"" + s.view + "\"");
       const auto& g = s.geometry;
       if (!g.image_position_patient.allFinite())
         throw InvalidInputError(at + ": ImagePositionPatient is not finite");
@@ -85,7 +91,7 @@ void validate(const ContourSet& set) {
         if (!contour.closed && contour.points_px.size() < 2)
           throw InvalidInputError(cat + ": an open contour needs at least 2 points, got " +
                                   std::to_string(contour.points_px.size()));
-        if (!contour.closed && s.view != "LAX")
+        if (!contour.closed && s.view != SliceView::LongAxis)
           throw InvalidInputError(cat +
                                   ": an open contour on a short-axis slice (only long-axis "
                                   "contours may be open polylines)");

@@ -46,7 +46,7 @@ DiscSummationResult disc_summation_volume(const Frame& frame, const DiscSummatio
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();
   std::vector<Eigen::Vector3d> origins;
   for (const auto& s : frame.slices) {
-    if (s.view != "SAX") continue;
+    if (s.view != SliceView::ShortAxis) continue;
     double area = 0;
     for (const auto& c : s.contours)
       if (std::find(params.structures.begin(), params.structures.end(), c.structure) !=
@@ -101,7 +101,7 @@ std::vector<int> incomplete_frames(const ContourSet& set,
     order.push_back(f.index);
     auto& ids = contoured[f.index];
     for (const auto& s : f.slices) {
-      if (s.view != "SAX") continue;
+      if (s.view != SliceView::ShortAxis) continue;
       const Eigen::Vector3d n = s.geometry.row_direction.cross(s.geometry.column_direction);
       if (!position.count(s.id)) position[s.id] = n.dot(s.geometry.image_position_patient);
       for (const auto& c : s.contours)

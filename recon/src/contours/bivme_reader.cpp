@@ -436,11 +436,11 @@ ContourSet parse_bivme(const std::string& slice_info_text, const std::string& sl
       Slice slice;
       slice.id = "slice-" + std::to_string(id);
       slice.geometry = si.geometry;
-      slice.view = roles.stack.count(id) ? "SAX" : "LAX";
+      slice.view = roles.stack.count(id) ? SliceView::ShortAxis : SliceView::LongAxis;
       const SliceBuilder builder(
           si, "'" + source + "': frame " + std::to_string(index) + ", slice " + std::to_string(id),
           params);
-      if (slice.view == "SAX")
+      if (slice.view == SliceView::ShortAxis)
         builder.add_short_axis(types, slice, multi_piece);
       else
         builder.add_long_axis(types, slice);

@@ -20,7 +20,7 @@ std::string g17(double v) {
 }
 
 std::string guide_point_type(const Slice& slice, const std::string& structure) {
-  if (slice.view == "LAX") {
+  if (slice.view == SliceView::LongAxis) {
     if (structure == "RV") return "LAX_RV_ENDOCARDIAL";  // read back as RV
     return structure.rfind("LAX_", 0) == 0 ? structure : "LAX_" + structure;
   }

@@ -100,7 +100,13 @@ Slice parse_slice(Context c, const json& js, int frame_index, std::size_t si) {
   known_keys(c, js,
              {"id", "view", "image_position_patient", "image_orientation_patient", "pixel_spacing",
               "slice_thickness_mm", "slice_location_mm", "contours", "landmarks"});
-  if (js.contains("view")) slice.view = string_field(c, js, "view");
+  if (js.contains("view")) {
+    try {
+      slice.view = slice_view_from_string(string_field(c, js, "view"));
+    } catch (const InvalidInputError& e) {
+      fail(c, e.what());
+    }
+  }
   auto& g = slice.geometry;
   g.image_position_patient = vector_field<3>(c, js, "image_position_patient");
   const auto iop = vector_field<6>(c, js, "image_orientation_patient");
@@ -197,7 +203,7 @@ std::string contours_to_json(const ContourSet& set) {
       const auto& g = s.geometry;
       json js;
       js["id"] = s.id;
-      js["view"] = s.view;
+      js["view"] = to_string(s.view);
       js["image_position_patient"] = {g.image_position_patient.x(), g.image_position_patient.y(),
                                       g.image_position_patient.z()};
       js["image_orientation_patient"] = {g.row_direction.x(),    g.row_direction.y(),

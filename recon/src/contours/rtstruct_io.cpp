@@ -593,7 +593,7 @@ void put_roi(DcmItem* d, std::size_t r, const std::string& structure, const Cont
   for (const auto& f : set.frames)
     for (const auto& s : f.slices)
       for (const auto& c : s.contours) {
-        if (c.structure != structure || s.view != "SAX") continue;
+        if (c.structure != structure || s.view != SliceView::ShortAxis) continue;
         DcmItem* ct = append(rc, DCM_ContourSequence);
         DcmItem* ci = append(ct, DCM_ContourImageSequence);
         put(ci, DCM_ReferencedSOPClassUID, UID_MRImageStorage);
@@ -626,7 +626,7 @@ void write_rtstruct(const fs::path& path, const fs::path& image_dir, const Conto
   for (const auto& f : set.frames) {
     int k = 0;
     for (const auto& s : f.slices) {
-      if (s.view != "SAX") continue;
+      if (s.view != SliceView::ShortAxis) continue;
       const std::string uid =
           derived_uid(u.base + "/image/" + std::to_string(f.index) + "/" + s.id);
       image_uid[{f.index, s.id}] = uid;

@@ -100,7 +100,7 @@ std::vector<LaxPolyline> lax_polylines(const Frame& frame, const Vector3d& sa_no
   const double cos_limit = std::cos(params.min_plane_angle_deg * std::numbers::pi / 180);
   std::vector<LaxPolyline> lax;
   for (const auto& s : frame.slices) {
-    if (s.view != "LAX") continue;
+    if (s.view != SliceView::LongAxis) continue;
     bool any = false;
     for (const auto& c : s.contours) any = any || is_lax_structure(c.structure);
     if (!any) continue;
@@ -257,7 +257,7 @@ BreathHoldResult estimate_breath_hold_shifts(const Frame& frame, const std::stri
   const std::string where = "'" + source + "': frame " + std::to_string(frame.index);
   const Slice* first_sa = nullptr;
   for (const auto& s : frame.slices)
-    if (s.view == "SAX" && !s.contours.empty()) {
+    if (s.view == SliceView::ShortAxis && !s.contours.empty()) {
       first_sa = &s;
       break;
     }
@@ -267,7 +267,7 @@ BreathHoldResult estimate_breath_hold_shifts(const Frame& frame, const std::stri
   std::map<std::string, int> crossings_of;  // per LAX slice, over every SA plane
   for (const auto& p : lax) crossings_of[p.slice] += 0;
   for (const auto& s : frame.slices) {
-    if (s.view != "SAX") continue;
+    if (s.view != SliceView::ShortAxis) continue;
     std::vector<Polygon2> curves;
     for (const auto& c : s.contours)
       if (c.structure == params.structure) curves.push_back(in_plane_mm(s.geometry, c));
@@ -296,7 +296,7 @@ Frame apply_breath_hold_shifts(const Frame& frame, const BreathHoldResult& shift
     if (s.estimated) by_slice[s.slice_id] = s.shift_mm;
   Frame out = frame;
   for (auto& s : out.slices) {
-    if (s.view != "SAX") continue;
+    if (s.view != SliceView::ShortAxis) continue;
     const auto it = by_slice.find(s.id);
     if (it == by_slice.end()) continue;
     const Vector2d px(it->second.x() / s.geometry.pixel_spacing[1],

@@ -130,7 +130,7 @@ std::vector<LongAxisSection> build_long_axis_sections(
       for (const auto& w : c) sa_box.add(Vector3d(w.x(), w.y(), layer.position_mm));
   const double cos_limit = std::cos(params.long_axis_min_angle_deg * std::numbers::pi / 180.0);
   for (const auto& slice : frame.slices) {
-    if (slice.view != "LAX") continue;
+    if (slice.view != SliceView::LongAxis) continue;
     bool any = false;
     for (const auto& c : slice.contours) any = any || in_group(c.structure);
     if (!any) continue;

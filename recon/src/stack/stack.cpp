@@ -34,7 +34,7 @@ ContourStack build_stack(const Frame& frame, const StructureGroup& group, const 
   bool have_frame = false;
   const double cos_tol = std::cos(params.parallel_tolerance_deg * std::numbers::pi / 180.0);
   for (const auto& slice : frame.slices) {
-    if (slice.view != "SAX") continue;
+    if (slice.view != SliceView::ShortAxis) continue;
     const std::string at =
         "'" + source + "': frame " + std::to_string(frame.index) + ", slice '" + slice.id + "'";
     std::vector<std::pair<std::string, Polygon2>> contours;

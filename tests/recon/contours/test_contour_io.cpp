@@ -180,7 +180,7 @@ TEST(RealData, EveryFrameOfBothBivmeCasesLoads) {
       // biv-me's long-axis contours are polylines, read as open ones.
       for (const auto& s : f.slices)
         for (const auto& c : s.contours)
-          if (s.view == "LAX") {
+          if (s.view == SliceView::LongAxis) {
             EXPECT_FALSE(c.closed) << name << " " << s.id << " " << c.structure;
             ++lax;
           }
@@ -190,7 +190,7 @@ TEST(RealData, EveryFrameOfBothBivmeCasesLoads) {
   const auto dense = read_contours(std::string(RVBENCH_SHARED_DATA) + "/bivme-patient1-dense");
   int rv = 0;
   for (const auto& s : dense.frame(0).slices)
-    if (s.view == "SAX")
+    if (s.view == SliceView::ShortAxis)
       for (const auto& c : s.contours) rv += c.structure == "RV";
   EXPECT_TRUE(rv == 13 || rv == 14) << rv;
   // Slices 18 and 19 are coplanar (one kept), slice 4 is off the stack.
@@ -220,7 +220,7 @@ TEST(RealData, LongAxisRvContoursAreOneOpenPolylineOpenAtTheValve) {
     const auto set = read_contours(std::string(RVBENCH_SHARED_DATA) + "/" + name);
     std::vector<std::string> found;
     for (const auto& s : set.frame(0).slices) {
-      if (s.view != "LAX") continue;
+      if (s.view != SliceView::LongAxis) continue;
       for (const auto& c : s.contours) {
         EXPECT_NE(c.structure.rfind("LAX_RV_FREEWALL", 0), 0u) << name << " " << s.id;
         if (c.structure != "RV") continue;
@@ -278,7 +278,7 @@ TEST(ContourJson, LandmarksRoundTripAndBadOnesAreNamed) {
   Frame f;
   Slice s;
   s.id = "lax-1";
-  s.view = "LAX";
+  s.view = SliceView::LongAxis;
   s.landmarks.push_back({"TRICUSPID_VALVE", {12.25, 40.5}});
   f.slices.push_back(s);
   set.frames.push_back(f);

@@ -103,7 +103,7 @@ TEST(BreathHold, UnshiftedSlicesStayAndApplyingUndoesTheShift) {
   const auto r = estimate_breath_hold_shifts(shifted, "c");
   const Frame corrected = apply_breath_hold_shifts(shifted, r);
   for (std::size_t k = 0; k < clean.slices.size(); ++k) {
-    if (clean.slices[k].view != "SAX" || clean.slices[k].contours.empty()) continue;
+    if (clean.slices[k].view != SliceView::ShortAxis || clean.slices[k].contours.empty()) continue;
     const bool estimated = [&] {
       for (const auto& s : r.slices)
         if (s.slice_id == clean.slices[k].id) return s.estimated;
@@ -132,12 +132,12 @@ TEST(BreathHold, NoLongAxisParallelPlanesAndTooFewCrossings) {
                 .contours.frames[0];
   Slice parallel;
   for (const auto& s : f.slices)
-    if (s.view == "SAX" && !s.contours.empty()) {
+    if (s.view == SliceView::ShortAxis && !s.contours.empty()) {
       parallel = s;
       break;
     }
   parallel.id = "lax-parallel";
-  parallel.view = "LAX";
+  parallel.view = SliceView::LongAxis;
   f.slices.push_back(parallel);
   const auto r = estimate_breath_hold_shifts(f, "case.json");
   EXPECT_EQ(r.lax_slices, 3);

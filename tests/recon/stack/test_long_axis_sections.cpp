@@ -35,7 +35,7 @@ Slice slice_of(const std::string& id, const std::string& view, const Vector3d& o
                bool closed = true) {
   Slice s;
   s.id = id;
-  s.view = view;
+  s.view = slice_view_from_string(view);
   s.geometry.image_position_patient = origin;
   s.geometry.row_direction = x;
   s.geometry.column_direction = y;
@@ -118,7 +118,7 @@ TEST(LongAxisSections, ParallelAndFarSlicesAreNamedAndLeftOut) {
   Frame f = u_frame();
   Slice parallel = f.slices[1];
   parallel.id = "lax-parallel";
-  parallel.view = "LAX";
+  parallel.view = SliceView::LongAxis;
   parallel.geometry.image_position_patient.z() += 5;
   Slice far = f.slices.back();
   far.id = "lax-far";

@@ -92,7 +92,7 @@ TEST(Stack, ResamplingSpacesPointsByArcLength) {
 TEST(Stack, OtherStructuresAndOtherViewsAreLeftOut) {
   Frame f = rectangle_frame(false);
   f.slices[0].contours[0].structure = "LV";
-  f.slices[1].view = "LAX";
+  f.slices[1].view = SliceView::LongAxis;
   const ContourStack stack = build_stack(f, kRv, "test");
   ASSERT_EQ(stack.layers.size(), 1u);
   EXPECT_EQ(stack.layers[0].slice_id, "s2");

@@ -50,11 +50,17 @@ struct Landmark {
   Eigen::Vector2d point_px{0, 0};  ///< (i, j) = (column, row) pixel coordinates.
 };
 
+/// A slice's view: the short-axis stack, or a long-axis view kept apart from it.
+enum class SliceView { ShortAxis, LongAxis };
+/// "SAX" or "LAX", as the contour formats write them.
+const char* to_string(SliceView view);
+/// "SAX" or "LAX"; throws InvalidInputError for any other name.
+SliceView slice_view_from_string(const std::string& name);
+
 /// One image slice of one frame.
 struct Slice {
   std::string id;  ///< Unique within a frame; the same id across frames names the same position.
-  std::string view =
-      "SAX";  ///< "SAX" (short axis) or "LAX" (long axis; kept apart from the stack).
+  SliceView view = SliceView::ShortAxis;
   SliceGeometry geometry;
   std::vector<Contour> contours;
   std::vector<Landmark> landmarks;
