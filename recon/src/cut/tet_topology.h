@@ -44,12 +44,11 @@ int fill_outside_tunnels(const TetMesh& mesh, std::vector<std::uint8_t>& inside,
 /// the cut falls, where the inside is thinnest: across a handle's narrowest
 /// part. Every inside tet not grown is set outside: what is left is one
 /// ball, without handles (with Shelling, its boundary is a 2-manifold
-/// sphere, but shelling also leaves rim tets behind that no shelling step
-/// reaches: 26 on a ball of 7 mm radius in 1 mm tets, 506 tets or 1.4 % of
-/// the volume on a cohort frame; the default goes on with simple steps
-/// once shelling is stuck, which leaves none). Returns the number of tets
-/// set outside. `depth` is e.g. the
-/// distance from a tet's centroid to the nearest surface point (mm).
+/// sphere, but shelling leaves rim tets behind that no shelling step
+/// reaches; the default goes on with simple steps once shelling is stuck,
+/// which leaves none: recon/docs/decisions/tunnel-fill.md). Returns the
+/// number of tets set outside. `depth` is e.g. the distance from a tet's
+/// centroid to the nearest surface point (mm).
 /// Deterministic. Throws InvalidInputError when `inside` or `depth` does
 /// not have one entry per tet, or a depth is not finite.
 int cut_inside_handles(const TetMesh& mesh, std::vector<std::uint8_t>& inside,

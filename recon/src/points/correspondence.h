@@ -1,24 +1,8 @@
 #pragma once
 // Point correspondence between two closed contours on neighbouring parallel
-// planes, the matching step of the paper's section II.B.
-//
-// A correspondence is a monotone path through (fa, fb), the arc-length
-// fractions on the two contours: walking once around a, the partner walks
-// once around b in the same sense. Two methods:
-//  - arc_length: fb = fa + shift, the cyclic shift of least summed squared
-//    distance. Right for similar shapes; wrong where part of one contour
-//    has no like part on the other (a basal contour cut by a tilted valve
-//    plane next to a full one: the straight cut takes a larger share of one
-//    perimeter than of the other, and equal fractions pair the cut with the
-//    free wall).
-//  - minimal_area: the triangulated band between the two contours (3D, the
-//    planes gap_mm apart) of least total area, found by dynamic programming
-//    over the contours' vertices (Fuchs, Kedem & Uselton 1977). A band
-//    between two sections of a smooth or planar-faced surface is a good
-//    approximation of the surface itself, and the least-area one follows it:
-//    flat parts pair with flat parts, the free wall with the free wall.
-//    The cyclic start is the arc_length shift's pair, then the pair halfway
-//    along the first path (the better band is kept).
+// planes, the matching step of the paper's section II.B: a monotone path
+// through both contours' arc-length fractions, by matched normals, least
+// area or equal arc fractions (recon/docs/method.md, "Point correspondence").
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>

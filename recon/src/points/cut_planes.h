@@ -1,30 +1,8 @@
 #pragma once
 // Planar cuts across a contour stack (a valve plane, the end of an outflow
-// tract) and interpolation across them.
-//
-// Where a plane that is not a slice plane bounds the shape, every section it
-// crosses is cut along the line where it meets that slice: a straight chord
-// that the whole section lies on one side of. Between two slices the line
-// moves across the section (8 mm / tan 15 deg = 30 mm per gap for a valve
-// plane tilted 15 deg). A path between corresponding points of the two
-// contours cannot follow that: where the crease between wall and plane
-// slides along the wall, the path cuts the wall's arc (3.5 mm on the
-// crescent phantom). Knowing the plane, the section at any level is the
-// interpolated wall clipped by the plane's line at that level.
-//
-// Detection: straight runs of the measured contours (three vertices or more,
-// every vertex within
-// line_tolerance_mm of the line through the run's ends, at least
-// min_chord_mm long, the whole contour on the region's side of that line),
-// grouped across layers into planes (at least min_layers layers, chord
-// directions within max_angle_deg, on consecutive layers, tilted at most
-// max_tilt_deg from the slice planes, every chord point within
-// 2 line_tolerance_mm of the fitted plane, the region on the same side, and
-// every contour of every layer on the inside within support_tolerance_mm).
-// Hand-drawn and rasterised contours have no such chords at the default
-// tolerance, so their interpolation is unchanged; exact sections of a
-// planar cut (phantoms, or a contouring tool that draws the valve as a
-// straight line) have them.
+// tract): their detection from straight chords of the measured contours, and
+// interpolation across them as the wall clipped by the plane's line at each
+// level (recon/docs/method.md, "Planar cuts").
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 #include <string>

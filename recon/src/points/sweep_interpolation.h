@@ -1,22 +1,9 @@
 #pragma once
-// Interpolation between two overlapping sections by a sweep: where a plane
-// that is not a slice plane (a valve plane) cuts the shape, the cut moves
-// across the section from one slice to the next while the walls stay.
-// Straight paths between corresponding points do not follow that (they cut
-// the arc along which a crease slides: 3.5 mm on the crescent phantom), nor
-// do blended signed distances (inside a thin crescent the distance to its
-// walls saturates at half its thickness, so the blended cut barely moves).
-//
-// The rule, per region where one section reaches beyond the other (X \ Y):
-// d(x) is the distance from x to Y, and L(x) the distance to Y at the end
-// of x's steepest-ascent path of d within X \ Y (where that path leaves X:
-// plus the rest of the way to X's boundary). The section at fraction t holds
-// the overlap X n Y, the points of A \ B with d / L <= 1 - t and the points
-// of B \ A with d / L <= t. On an annulus (a concentric section that
-// shrinks) this is linear interpolation of the radius; in a band cut at
-// both ends (a crescent under a valve plane) the cut moves along the band
-// at constant speed, parallel to the cut on the other section where that
-// stands across the band.
+// Interpolation between two overlapping sections by a sweep: the part of
+// one section that the other lacks recedes at constant speed along the
+// steepest-ascent paths of the distance to the other, as a valve plane's cut
+// moves across the section while the walls stay (recon/docs/method.md,
+// "The sweep").
 #include <vector>
 
 #include "rvbench/polygon.h"

@@ -1,14 +1,9 @@
 #pragma once
 // Removal of the few triangles that isotropic remeshing leaves below a
-// minimum angle: needles (one short edge), caps (one angle near 180 degrees)
-// and the fans of valence-3 vertices, by local operations that each raise
-// the smallest angle where they act.
-//
-// CGAL 5.5's PMP::experimental::remove_almost_degenerate_faces flips and
-// collapses without asking whether the result is better: on the paper
-// cohort it removed 37 % of the triangles below 10 degrees and left the
-// rest. This pass takes an operation only when it raises the local minimum
-// angle and keeps the surface where it was.
+// minimum angle (needles, caps, fans of valence-3 vertices) by local edits
+// that each raise the smallest angle where they act and keep the surface in
+// place (recon/docs/method.md, "Low-angle clean-up"; CGAL's own clean-up was
+// measured and rejected: recon/docs/decisions/low-angle-retries.md).
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>

@@ -18,7 +18,7 @@ using detail::to_surface_mesh;
 using Mesh = detail::SurfaceMesh;
 
 TriangleMesh isotropic_remesh(const TriangleMesh& mesh, const RemeshParams& p,
-                              const std::vector<std::uint8_t>& kept, double kept_target_mm,
+                              const std::vector<FaceRemesh>& kept, double kept_target_mm,
                               std::vector<std::uint8_t>* from_kept) {
   if (from_kept) from_kept->clear();
   if (mesh.empty()) throw InvalidInputError("remeshing: empty mesh");
@@ -27,20 +27,18 @@ TriangleMesh isotropic_remesh(const TriangleMesh& mesh, const RemeshParams& p,
     throw InvalidInputError("remeshing: 'kept' needs one entry per triangle");
   if (!(kept_target_mm >= 0)) throw InvalidInputError("remeshing: kept_target_mm must be >= 0");
   Mesh m = to_surface_mesh(mesh, "remeshing");
-  // Patch 1: the kept faces. The remesher keeps the patch of every face it
-  // splits, so the kept region can be found again for its own pass.
+  // Each face's patch is its FaceRemesh value. The remesher keeps the patch
+  // of every face it splits, so the kept region can be found again for its
+  // own pass.
   auto patch = m.add_property_map<Mesh::Face_index, int>("f:rvbench_patch", 0).first;
   bool any_remeshed = false;
   // Surface_mesh numbers faces in insertion order: face f is triangle f.
   for (auto f : m.faces()) {
-    const std::uint8_t k =
-        kept.empty() ? 0 : kept[static_cast<std::size_t>(static_cast<Mesh::size_type>(f))];
-    if (k != 0)
-      patch[f] = k == 2   ? 2
-                 : k == 3 ? 3
-                          : 1;  // 2: kept and never refined; 3: refined at half the kept target
-    else
-      any_remeshed = true;
+    const FaceRemesh k = kept.empty()
+                             ? FaceRemesh::Remesh
+                             : kept[static_cast<std::size_t>(static_cast<Mesh::size_type>(f))];
+    patch[f] = static_cast<int>(k);
+    any_remeshed = any_remeshed || k == FaceRemesh::Remesh;
   }
   // CGAL 5.5 builds an AABB tree of the input for projection unless a
   // projection functor is given, even with do_project(false); the tree was
@@ -96,19 +94,21 @@ TriangleMesh isotropic_remesh(const TriangleMesh& mesh, const RemeshParams& p,
               .relax_constraints(false));
     }
   };
-  if (any_remeshed) run(0, p.target_edge_mm, p.relaxation_steps);
+  if (any_remeshed) run(static_cast<int>(FaceRemesh::Remesh), p.target_edge_mm, p.relaxation_steps);
   if (kept_target_mm > 0) {
     // Without tangential relaxation: in these thin wedges every face around
     // a vertex can become degenerate, and CGAL 5.5's relaxation then reads
     // through a null halfedge (CGAL issue #7345; a sensitivity case
     // segfaulted here). Splits, collapses and flips still improve them.
-    run(1, kept_target_mm, 0);
-    run(3, 0.5 * kept_target_mm, 0);
+    run(static_cast<int>(FaceRemesh::KeepThenRefine), kept_target_mm, 0);
+    run(static_cast<int>(FaceRemesh::KeepThenRefineHalf), 0.5 * kept_target_mm, 0);
   }
   m.collect_garbage();
   if (!from_kept) return from_surface_mesh(m);
   return from_surface_mesh(
-      m, [&](Mesh::Face_index f) { from_kept->push_back(patch[f] != 0 ? 1 : 0); });
+      m, [&](Mesh::Face_index f) {
+        from_kept->push_back(patch[f] != static_cast<int>(FaceRemesh::Remesh) ? 1 : 0);
+      });
 }
 
 TriangleMesh mesh_union(const std::vector<TriangleMesh>& meshes) {

@@ -69,7 +69,7 @@ struct Attempt {
 };
 
 Attempt attempt(const TriangleMesh& mesh, const RemeshParams& p,
-                const std::vector<std::uint8_t>& kept, double kept_target_mm) {
+                const std::vector<FaceRemesh>& kept, double kept_target_mm) {
   Attempt a;
   try {
     a.out = isotropic_remesh(mesh, p, kept, kept_target_mm, &a.from_kept);
@@ -86,11 +86,12 @@ SafeRemeshResult isotropic_remesh_intersection_free(const TriangleMesh& mesh, co
                                                     int max_rounds) {
   if (max_rounds < 1) throw InvalidInputError("remeshing: max_rounds must be >= 1");
   SafeRemeshResult r;
-  std::vector<std::uint8_t> kept(mesh.triangles.size(), 0);
+  std::vector<FaceRemesh> kept(mesh.triangles.size(), FaceRemesh::Remesh);
   double radius = 2 * p.target_edge_mm;
   std::vector<Vector3d> trouble;
   for (int round = 0; round < max_rounds; ++round) {
-    const int kept_faces = static_cast<int>(std::count(kept.begin(), kept.end(), 1));
+    const int kept_faces =
+        static_cast<int>(std::count(kept.begin(), kept.end(), FaceRemesh::KeepThenRefine));
     // With kept faces, the refined pass first: when it is valid (the usual
     // case) it is the result, and the unrefined pass is not needed.
     ++r.stats.rounds;
@@ -105,9 +106,9 @@ SafeRemeshResult isotropic_remesh_intersection_free(const TriangleMesh& mesh, co
       if (a.ran)
         for (int f : trouble_faces(a.out, a.pairs))
           if (a.from_kept[static_cast<std::size_t>(f)]) in_refined = true;
-      // Leave the kept faces near the intersecting refined ones unrefined
-      // (kept value 2) and try again, twice at most.
-      std::vector<std::uint8_t> mode = kept;
+      // Refine the kept faces near the intersecting refined ones finer, or
+      // leave them unrefined (Keep), and try again, at most three times.
+      std::vector<FaceRemesh> mode = kept;
       std::vector<Vector3d> bad_refined;
       for (int retry = 0; retry < 3 && in_refined; ++retry) {
         if (!a.ran) break;
@@ -119,7 +120,10 @@ SafeRemeshResult isotropic_remesh_intersection_free(const TriangleMesh& mesh, co
         // Near a fold of the refined faces: a quarter of the target first,
         // then (a fold again) left unrefined.
         for (std::size_t f = 0; f < mesh.triangles.size(); ++f)
-          if (near[f] && (mode[f] == 1 || mode[f] == 3)) mode[f] = mode[f] == 1 ? 3 : 2;
+          if (near[f] && mode[f] == FaceRemesh::KeepThenRefine)
+            mode[f] = FaceRemesh::KeepThenRefineHalf;
+          else if (near[f] && mode[f] == FaceRemesh::KeepThenRefineHalf)
+            mode[f] = FaceRemesh::Keep;
         ++r.stats.rounds;
         a = attempt(mesh, p, mode, 0.5 * p.target_edge_mm);
         in_refined = !a.ran;
@@ -128,7 +132,7 @@ SafeRemeshResult isotropic_remesh_intersection_free(const TriangleMesh& mesh, co
             if (a.from_kept[static_cast<std::size_t>(f)]) in_refined = true;
       }
       if (a.ran && a.validity.valid()) {
-        unrefined = static_cast<int>(std::count(mode.begin(), mode.end(), 2));
+        unrefined = static_cast<int>(std::count(mode.begin(), mode.end(), FaceRemesh::Keep));
       } else if (in_refined) {
         ++r.stats.rounds;
         a = attempt(mesh, p, kept, 0);
@@ -157,7 +161,7 @@ SafeRemeshResult isotropic_remesh_intersection_free(const TriangleMesh& mesh, co
     // Keep every input face with a vertex near a trouble point.
     const auto near = faces_near(mesh, trouble, radius);
     for (std::size_t f = 0; f < mesh.triangles.size(); ++f)
-      if (near[f]) kept[f] = 1;
+      if (near[f]) kept[f] = FaceRemesh::KeepThenRefine;
     radius *= 1.5;
   }
   r.mesh = mesh;

@@ -36,15 +36,15 @@ TEST(Remeshing, IntersectionFreeRemeshingIsValidWithGoodTriangles) {
 }
 
 namespace {
-// Of the kept faces of `m` (kept[f] != 0) whose corners are all away from
+// Of the kept faces of `m` (kept[f] not Remesh) whose corners are all away from
 // the remeshed faces: how many there are, and how many come out unchanged
 // (the same three corners) in `out`.
 std::pair<int, int> kept_interior_unchanged(const TriangleMesh& m,
-                                            const std::vector<std::uint8_t>& kept,
+                                            const std::vector<FaceRemesh>& kept,
                                             const TriangleMesh& out) {
   std::vector<std::uint8_t> border_vertex(m.vertices.size(), 0);
   for (std::size_t f = 0; f < m.triangles.size(); ++f)
-    if (!kept[f])
+    if (kept[f] == FaceRemesh::Remesh)
       for (int v : m.triangles[f]) border_vertex[static_cast<std::size_t>(v)] = 1;
   auto corners_of = [](const TriangleMesh& mesh, const std::array<int, 3>& t) {
     std::array<std::array<double, 3>, 3> c;
@@ -59,7 +59,7 @@ std::pair<int, int> kept_interior_unchanged(const TriangleMesh& m,
   for (const auto& t : out.triangles) out_faces[corners_of(out, t)]++;
   int interior = 0, found = 0;
   for (std::size_t f = 0; f < m.triangles.size(); ++f) {
-    if (!kept[f]) continue;
+    if (kept[f] == FaceRemesh::Remesh) continue;
     const auto& t = m.triangles[f];
     if (border_vertex[static_cast<std::size_t>(t[0])] ||
         border_vertex[static_cast<std::size_t>(t[1])] ||
@@ -90,35 +90,35 @@ double mean_area_ratio(const TriangleMesh& out, double mid) {
   return (area[1] / count[1]) / (area[0] / count[0]);
 }
 
-std::vector<std::uint8_t> left_half(const TriangleMesh& m, std::uint8_t value) {
+std::vector<FaceRemesh> left_half(const TriangleMesh& m, FaceRemesh value) {
   auto [lo, hi] = bounding_box(m.vertices);
   const double mid = 0.5 * (lo.x() + hi.x());
-  std::vector<std::uint8_t> kept(m.triangles.size(), 0);
+  std::vector<FaceRemesh> kept(m.triangles.size(), FaceRemesh::Remesh);
   for (std::size_t f = 0; f < m.triangles.size(); ++f)
-    kept[f] = m.vertices[static_cast<std::size_t>(m.triangles[f][0])].x() < mid ? value : 0;
+    if (m.vertices[static_cast<std::size_t>(m.triangles[f][0])].x() < mid) kept[f] = value;
   return kept;
 }
 }  // namespace
 
 TEST(Remeshing, KeptFacesAreLeftAsTheyWere) {
   const TriangleMesh& m = crescent_cut();
-  const auto kept = left_half(m, 1);
+  const auto kept = left_half(m, FaceRemesh::KeepThenRefine);
   const auto [interior, found] = kept_interior_unchanged(m, kept, isotropic_remesh(m, {}, kept));
   EXPECT_GT(interior, 1000);
   EXPECT_EQ(found, interior);
-  EXPECT_THROW(isotropic_remesh(m, {}, std::vector<std::uint8_t>(2, 0)), InvalidInputError);
+  EXPECT_THROW(isotropic_remesh(m, {}, std::vector<FaceRemesh>(2)), InvalidInputError);
 }
 
-TEST(Remeshing, KeptFacesMarkedTwoAreNotRefined) {
-  // kept[f] == 2: left as they are even when the kept region is refined
-  // (what the safe driver uses where refined faces folded); kept[f] == 1
-  // faces are refined, so hardly any of them survive.
+TEST(Remeshing, KeptFacesMarkedKeepAreNotRefined) {
+  // Keep: left as they are even when the kept region is refined (what the
+  // safe driver uses where refined faces folded); KeepThenRefine faces are
+  // refined, so hardly any of them survive.
   const TriangleMesh& m = crescent_cut();
-  const auto raw = left_half(m, 2);
+  const auto raw = left_half(m, FaceRemesh::Keep);
   const auto [interior, found] = kept_interior_unchanged(m, raw, isotropic_remesh(m, {}, raw, 1.0));
   EXPECT_GT(interior, 1000);
   EXPECT_EQ(found, interior);
-  const auto refined = left_half(m, 1);
+  const auto refined = left_half(m, FaceRemesh::KeepThenRefine);
   const auto [interior1, found1] =
       kept_interior_unchanged(m, refined, isotropic_remesh(m, {}, refined, 1.0));
   EXPECT_EQ(interior1, interior);
@@ -131,9 +131,7 @@ TEST(Remeshing, KeptFacesCanBeRemeshedFinerAfterwards) {
   const TriangleMesh& m = crescent_cut();
   auto [lo, hi] = bounding_box(m.vertices);
   const double mid = 0.5 * (lo.x() + hi.x());
-  std::vector<std::uint8_t> kept(m.triangles.size(), 0);
-  for (std::size_t f = 0; f < m.triangles.size(); ++f)
-    kept[f] = m.vertices[static_cast<std::size_t>(m.triangles[f][0])].x() < mid;
+  const auto kept = left_half(m, FaceRemesh::KeepThenRefine);
   const TriangleMesh out = isotropic_remesh(m, {}, kept, 1.0);
   // Closed and manifold; self-intersections at the wedges are the safe
   // driver's business (this is the raw cut, which folds).
@@ -146,16 +144,17 @@ TEST(Remeshing, KeptFacesCanBeRemeshedFinerAfterwards) {
   EXPECT_THROW(isotropic_remesh(m, {}, kept, -1), InvalidInputError);
 }
 
-TEST(Remeshing, KeptFacesMarkedThreeAreRefinedAtHalfTheKeptTarget) {
-  // kept[f] == 3 (where faces refined at half the target folded, the safe
-  // driver's next try): toward half of kept_target_mm, so its triangles
-  // are about a quarter of the kept[f] == 1 ones' size.
+TEST(Remeshing, KeptFacesMarkedRefineHalfAreRefinedAtHalfTheKeptTarget) {
+  // KeepThenRefineHalf (where faces refined at half the target folded, the
+  // safe driver's next try): toward half of kept_target_mm, so its
+  // triangles are about a quarter of the KeepThenRefine ones' size.
   const TriangleMesh& m = crescent_cut();
   auto [lo, hi] = bounding_box(m.vertices);
   const double mid = 0.5 * (lo.x() + hi.x());
-  std::vector<std::uint8_t> kept(m.triangles.size(), 1);
+  std::vector<FaceRemesh> kept(m.triangles.size(), FaceRemesh::KeepThenRefine);
   for (std::size_t f = 0; f < m.triangles.size(); ++f)
-    if (m.vertices[static_cast<std::size_t>(m.triangles[f][0])].x() < mid) kept[f] = 3;
+    if (m.vertices[static_cast<std::size_t>(m.triangles[f][0])].x() < mid)
+      kept[f] = FaceRemesh::KeepThenRefineHalf;
   const TriangleMesh out = isotropic_remesh(m, {}, kept, 2.0);
   const auto v = check_validity(out);
   EXPECT_TRUE(v.closed() && v.manifold() && v.oriented()) << v.summary();
