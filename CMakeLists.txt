@@ -40,6 +40,16 @@ find_path(TETGEN_INCLUDE_DIR tetgen.h REQUIRED)
 find_library(TETGEN_LIBRARY NAMES tet REQUIRED)
 find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)
 
+# A compiler cache (Debian's ccache) when one is installed: the test command
+# builds twice (release, sanitizers) and CI builds from a clean clone. Paths
+# are made relative to the source folder so that caches carry across clones
+# (bootstrap.sh sets CCACHE_BASEDIR and CCACHE_NOHASHDIR).
+find_program(RVBENCH_CCACHE ccache)
+if(RVBENCH_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_C_COMPILER_LAUNCHER ${RVBENCH_CCACHE})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${RVBENCH_CCACHE})
+endif()
+
 find_package(Git QUIET)
 set(RVBENCH_GIT_COMMIT "unknown")
 if(GIT_FOUND AND EXISTS "${CMAKE_SOURCE_DIR}/.git")

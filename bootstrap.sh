@@ -3,8 +3,9 @@
 # into build/, then runs the main job or the test suite.
 #   bash bootstrap.sh         install, build, run the default study and its report
 #   bash bootstrap.sh test    install, check the formatting, build, run the whole test
-#                             suite (ctest), then again under ASan+UBSan with the fuzz
-#                             targets (build-asan/)
+#                             suite (ctest), then build with ASan+UBSan (build-asan/) and
+#                             run there the unit tier, the malformed-input corpus and
+#                             the fuzz targets
 #   bash bootstrap.sh validation  install, build, run every shipped study and write
 #                             studies/docs/validation.md from their run folders
 #   bash bootstrap.sh format  format every C++ source with .clang-format
@@ -16,6 +17,8 @@ packages=(cmake make g++ pkg-config git
   libcgal-dev libtet1.5-dev libvtk9-dev libeigen3-dev libboost-math-dev
   libgtest-dev libbenchmark-dev libmaxflow-dev nlohmann-json3-dev
   libcli11-dev libnanoflann-dev xvfb xauth
+  ccache                     # a compiler cache: the test command builds twice, CI from clean clones
+  universal-ctags            # function extents for tests/lint/function_size.sh
   clang libclang-rt-14-dev   # clang: the sanitizer and libFuzzer build of the test suite
   clang-format               # the formatting check of the test mode
   python3                    # python3: table checks in tests/cli/report_checks.sh and tests/gate
@@ -51,6 +54,9 @@ if [ "$mode" = test ]; then
 fi
 
 jobs="$(nproc 2>/dev/null || echo 2)"
+# The compiler cache serves any clone of the repository: paths relative to
+# it, and the build folder left out of the hash (ccache(1), base_dir).
+export CCACHE_BASEDIR="$PWD" CCACHE_NOHASHDIR=1
 # Configure when build/ is missing or not a release build; otherwise the
 # build re-runs CMake by itself when a CMakeLists changes (configuring every
 # time cost 0.8 s of each main job).
@@ -65,9 +71,10 @@ fi
 case "$mode" in
   test)
     ctest --preset release -j "$jobs"
-    # The same suite built with clang, AddressSanitizer and UBSan (build-asan/),
-    # then every input parser's libFuzzer target for a bounded time (label fuzz).
-    # The gate label runs in the release build only: it gates release numbers.
+    # Built again with clang, AddressSanitizer and UBSan (build-asan/): the unit
+    # tier, the malformed-input corpus (label parsers) and every input parser's
+    # libFuzzer target for a bounded time (label fuzz). The study-sized tests
+    # and the gate run in the release build only (the asan test preset).
     cmake --preset asan >/dev/null
     cmake --build --preset asan -j "$jobs"
     ctest --preset asan -j "$jobs"

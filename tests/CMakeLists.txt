@@ -1,23 +1,35 @@
-# Tests mirror the source tree. Labels: unit (seconds), integration
-# (end to end on small inputs), gate (baseline comparison).
+# Tests mirror the source tree. Every test has one tier label:
+#   unit         seconds each; the inner loop (ctest -L unit)
+#   integration  end to end on small inputs (the CLI), and reconstructions
+#                of whole real cases (tests/integration)
+#   study        shipped studies run, reported and merged end to end
+#   fuzz         the parsers' libFuzzer targets (the asan preset builds them)
+#   gate         the regression gate against its committed baseline
+# and, where the sanitizer build runs it beside the unit tier, the extra
+# label parsers (the malformed-input corpus).
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
 get_filename_component(RVBENCH_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" ABSOLUTE)
 
+# The paths the tests use, compiled into one file (tests/support/test_paths.h).
+add_library(rvbench_test_paths STATIC support/test_paths.cpp)
+target_include_directories(rvbench_test_paths PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_compile_definitions(rvbench_test_paths PRIVATE
+  RVBENCH_SHARED_DATA="${RVBENCH_SHARED_DATA}"
+  RVBENCH_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  RVBENCH_BINARY="$<TARGET_FILE:rvbench>")
+target_link_libraries(rvbench_test_paths PRIVATE rvbench_options)
+
 function(rvbench_gtest name label)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE GTest::gtest_main rvbench_phantoms rvbench_recon rvbench_metrics
-    nlohmann_json::nlohmann_json rvbench_options)
+  target_link_libraries(${name} PRIVATE GTest::gtest_main rvbench_test_paths rvbench_phantoms
+    rvbench_recon rvbench_metrics nlohmann_json::nlohmann_json rvbench_options)
   foreach(lib rvbench_studies rvbench_reports)
     if(TARGET ${lib})
       target_link_libraries(${name} PRIVATE ${lib})
     endif()
   endforeach()
-  target_compile_definitions(${name} PRIVATE
-    RVBENCH_SHARED_DATA="${RVBENCH_SHARED_DATA}"
-    RVBENCH_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-    RVBENCH_BINARY="$<TARGET_FILE:rvbench>")
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 120)
 endfunction()
 
@@ -70,6 +82,11 @@ if(RVBENCH_BUILD_TESTS)
   # The recon tests test the stages: they see its internal headers.
   target_include_directories(test_recon PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/recon ${CMAKE_SOURCE_DIR}/recon/src)
 
+  # Study-sized reconstructions: tens of seconds each.
+  rvbench_gtest(test_integration integration
+    integration/test_study_sized.cpp)
+  target_include_directories(test_integration PRIVATE ${CMAKE_SOURCE_DIR}/recon/src)
+
   rvbench_gtest(test_studies unit
     studies/test_bench_compare.cpp
     studies/test_parallel_for.cpp
@@ -103,8 +120,14 @@ if(RVBENCH_BUILD_TESTS)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/external_methods.sh $<TARGET_FILE:rvbench> ${CMAKE_SOURCE_DIR})
   add_test(NAME cli.long_axis
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/long_axis.sh $<TARGET_FILE:rvbench>)
-  set_tests_properties(cli.phantom_determinism cli.help_and_errors cli.study_runs cli.malformed_inputs cli.report_checks cli.external_methods cli.long_axis
-    cli.nifti_crosscheck cli.rtstruct_crosscheck cli.label_map_cycle PROPERTIES LABELS integration)
+  set_tests_properties(cli.phantom_determinism cli.long_axis cli.nifti_crosscheck
+    cli.rtstruct_crosscheck cli.label_map_cycle PROPERTIES LABELS integration)
+  set_tests_properties(cli.help_and_errors cli.malformed_inputs PROPERTIES LABELS "integration;parsers")
+  set_tests_properties(cli.study_runs cli.report_checks cli.external_methods PROPERTIES LABELS study)
+  # No function over 100 lines outside tests/ (Universal Ctags reads them).
+  add_test(NAME lint.function_size
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lint/function_size.sh ${CMAKE_SOURCE_DIR} 100)
+  set_tests_properties(lint.function_size PROPERTIES LABELS unit)
   add_test(NAME gate.baseline
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gate/run_gate.sh $<TARGET_FILE:rvbench> ${CMAKE_SOURCE_DIR})
   set_tests_properties(gate.baseline PROPERTIES LABELS gate)
@@ -118,7 +141,7 @@ if(RVBENCH_BUILD_BENCHMARKS)
   endforeach()
   # BM_CohortCycle reads studies/paper-cohort.json.
   target_link_libraries(bench_recon PRIVATE rvbench_studies)
-  target_compile_definitions(bench_recon PRIVATE RVBENCH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  target_link_libraries(bench_recon PRIVATE rvbench_test_paths)
   target_include_directories(bench_recon PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/recon ${CMAKE_SOURCE_DIR}/recon/src)
 endif()
 

@@ -17,6 +17,7 @@
 #include "recon/contours/contour_io.h"
 #include "recon/reconstruct.h"
 #include "studies/study.h"
+#include "test_paths.h"
 
 using namespace rvbench;
 
@@ -54,7 +55,8 @@ struct Cohort {
 };
 const Cohort& cohort() {
   static const Cohort c = [] {
-    Cohort out{studies::read_study(RVBENCH_SOURCE_DIR "/studies/paper-cohort.json"), {}, {}};
+    Cohort out{
+        studies::read_study(test_paths::source_dir() + "/studies/paper-cohort.json"), {}, {}};
     for (std::size_t k = 0; k < out.study.subjects.size(); ++k)
       out.series.push_back(phantoms::generate_series(out.study.variants.at(0).spec,
                                                      out.study.subjects[k], static_cast<int>(k)));
@@ -310,7 +312,8 @@ BENCHMARK(BM_CohortAtSlices)
 static void BM_CohortDensity(benchmark::State& state) {
   const Cohort& c = cohort();
   std::vector<studies::Method> methods;
-  for (const auto& m : studies::read_study(RVBENCH_SOURCE_DIR "/studies/density.json").methods)
+  for (const auto& m :
+       studies::read_study(test_paths::source_dir() + "/studies/density.json").methods)
     if (studies::graph_cut_params(m)) methods.push_back(m);
   if (methods.empty()) {
     state.SkipWithError("studies/density.json has no graph-cut method");

@@ -27,6 +27,7 @@
 #include "rvbench/image_geometry.h"
 #include "rvbench/polygon.h"
 #include "stack/stack.h"
+#include "test_paths.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;
@@ -52,8 +53,7 @@ std::string error_of(const json& doc) {
 }  // namespace
 
 TEST(ContourJson, ExampleFileLoads) {
-  const auto set =
-      read_contours_json(std::string(RVBENCH_SOURCE_DIR) + "/recon/examples/two-slices.json");
+  const auto set = read_contours_json(test_paths::source_dir() + "/recon/examples/two-slices.json");
   ASSERT_EQ(set.frames.size(), 1u);
   ASSERT_EQ(set.frames[0].slices.size(), 2u);
   // Square of 40 x 40 pixels at 1.25 mm (columns) x 1.5 mm (rows): 50 x 60 mm.
@@ -172,7 +172,7 @@ TEST(ContourJson, NonFiniteAndTruncatedInputs) {
 
 TEST(RealData, EveryFrameOfBothBivmeCasesLoads) {
   for (const auto* name : {"bivme-patient1-dense", "bivme-patient1-sparse"}) {
-    const auto set = read_contours(std::string(RVBENCH_SHARED_DATA) + "/" + name);
+    const auto set = read_contours(test_paths::shared_data() + "/" + name);
     EXPECT_EQ(set.frames.size(), 25u) << name;
     int lax = 0;
     for (const auto& f : set.frames) {
@@ -187,7 +187,7 @@ TEST(RealData, EveryFrameOfBothBivmeCasesLoads) {
     }
     EXPECT_GT(lax, 0) << name;
   }
-  const auto dense = read_contours(std::string(RVBENCH_SHARED_DATA) + "/bivme-patient1-dense");
+  const auto dense = read_contours(test_paths::shared_data() + "/bivme-patient1-dense");
   int rv = 0;
   for (const auto& s : dense.frame(0).slices)
     if (s.view == SliceView::ShortAxis)
@@ -217,7 +217,7 @@ TEST(RealData, LongAxisRvContoursAreOneOpenPolylineOpenAtTheValve) {
   for (const auto& [name, slices] : std::vector<std::pair<std::string, std::vector<std::string>>>{
            {"bivme-patient1-dense", {"slice-1", "slice-2"}},
            {"bivme-patient1-sparse", {"slice-7", "slice-8", "slice-11"}}}) {
-    const auto set = read_contours(std::string(RVBENCH_SHARED_DATA) + "/" + name);
+    const auto set = read_contours(test_paths::shared_data() + "/" + name);
     std::vector<std::string> found;
     for (const auto& s : set.frame(0).slices) {
       if (s.view != SliceView::LongAxis) continue;
@@ -253,14 +253,14 @@ TEST(RealData, ValveAndApexPointsAreKeptOnTheirSlices) {
             {"APEX_POINT", "AORTA_VALVE", "AORTA_VALVE", "MITRAL_VALVE", "MITRAL_VALVE",
              "MITRAL_VALVE", "MITRAL_VALVE", "MITRAL_VALVE", "MITRAL_VALVE", "PULMONARY_VALVE",
              "PULMONARY_VALVE", "TRICUSPID_VALVE", "TRICUSPID_VALVE"}}}) {
-    const auto set = read_contours(std::string(RVBENCH_SHARED_DATA) + "/" + name);
+    const auto set = read_contours(test_paths::shared_data() + "/" + name);
     std::multiset<std::string> found;
     for (const auto& s : set.frame(0).slices)
       for (const auto& l : s.landmarks) found.insert(l.name);
     EXPECT_EQ(found, expected) << name;
   }
   // The dense case's two tricuspid points, 44.7 mm apart, on slice 1.
-  const auto dense = read_contours(std::string(RVBENCH_SHARED_DATA) + "/bivme-patient1-dense");
+  const auto dense = read_contours(test_paths::shared_data() + "/bivme-patient1-dense");
   std::vector<Eigen::Vector3d> tv;
   for (const auto& s : dense.frame(0).slices)
     for (const auto& l : s.landmarks)
@@ -346,7 +346,7 @@ TEST(RealData, RvContoursStoredInPiecesAreJoined) {
   // simple with the area of its neighbours; restarting after the largest
   // jump only left a chord that collapsed it to ~0 mm^2 and cut the stack
   // in two (119 mL against 212 mL by disc summation).
-  const auto dense = read_contours(std::string(RVBENCH_SHARED_DATA) + "/bivme-patient1-dense");
+  const auto dense = read_contours(test_paths::shared_data() + "/bivme-patient1-dense");
   EXPECT_NE(dense.metadata.at("reader_notes").find("more than two pieces"), std::string::npos);
   const auto& frame = dense.frame(24);
   const auto stack = build_stack(frame, StructureGroup{"RV", {"RV"}}, dense.source);

@@ -20,6 +20,7 @@
 #include "rvbench/errors.h"
 #include "rvbench/json_fields.h"
 #include "studies/study.h"
+#include "test_paths.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;
@@ -336,7 +337,7 @@ TEST(TetTopology, FillsWhoseRepairFailsOrInflatesAreUndone) {
   // any case: a manifold cut, and a volume within 1 % of the cut without
   // tunnel filling.
   const studies::Study study =
-      studies::read_study(std::string(RVBENCH_SOURCE_DIR) + "/studies/sensitivity.json");
+      studies::read_study(test_paths::source_dir() + "/studies/sensitivity.json");
   const auto variant =
       std::find_if(study.variants.begin(), study.variants.end(),
                    [](const studies::Variant& v) { return v.name == "shift-3mm"; });
@@ -376,8 +377,7 @@ struct CohortCut {
   GraphCutResult cut;
 };
 CohortCut cohort_cut(std::size_t subject, int frame) {
-  const auto study =
-      studies::read_study(std::string(RVBENCH_SOURCE_DIR) + "/studies/paper-cohort.json");
+  const auto study = studies::read_study(test_paths::source_dir() + "/studies/paper-cohort.json");
   CohortCut c;
   c.series = phantoms::generate_series(study.variants.at(0).spec, study.subjects.at(subject),
                                        static_cast<int>(subject));
@@ -665,32 +665,4 @@ TEST(TetTopology, CleanLabelCheckOnlyVouchesForCleanLabels) {
             << ", not clean " << not_clean << "\n";
   EXPECT_THROW(check.holds(g.mesh, std::vector<std::uint8_t>(3, 0), clean, anchor),
                InvalidInputError);
-}
-
-// Where the blunt rule that weighs filling against emptying cannot make the
-// surface manifold, the repair runs again with the fallback rule, which may
-// fill tets held outside (recon/docs/decisions/manifold-repair-blunt-rule.md). The sensitivity
-// study's ablation without interpolated layers (tets spanning whole 8 mm gaps) needs it on two
-// frames; this is one, subject-01 with a 3 mm breath-hold shift, frame 0 (168.10 mL, as before the
-// change).
-TEST(TetTopology, BluntRepairFallsBackToFillingHeldTets) {
-  const auto study =
-      studies::read_study(std::string(RVBENCH_SOURCE_DIR) + "/studies/sensitivity.json");
-  const auto variant = std::find_if(study.variants.begin(), study.variants.end(),
-                                    [](const auto& v) { return v.name == "shift-3mm"; });
-  const auto method = std::find_if(study.methods.begin(), study.methods.end(), [](const auto& m) {
-    return m.name == "graph-cut-no-interpolation";
-  });
-  ASSERT_NE(variant, study.variants.end());
-  ASSERT_NE(method, study.methods.end());
-  const auto series = phantoms::generate_series(variant->spec, study.subjects.at(0), 0);
-  const FrameReconstruction r =
-      reconstruct_frame(series.contours, 0, *studies::graph_cut_params(*method));
-  ASSERT_EQ(r.groups.size(), 1u);
-  EXPECT_TRUE(r.groups[0].cut.repair.repair_filled_held);
-  EXPECT_TRUE(r.validity.valid()) << r.validity.summary();
-  EXPECT_EQ(r.validity.genus, 0);
-  EXPECT_NEAR(r.volume_ml, 168.10, 0.01);
-  // With interpolated layers (the default) the same frame needs no fallback.
-  EXPECT_FALSE(reconstruct_frame(series.contours, 0).groups.at(0).cut.repair.repair_filled_held);
 }

@@ -15,6 +15,7 @@
 #include "rvbench/errors.h"
 #include "rvbench/iso_contour.h"
 #include "rvbench/polygon.h"
+#include "test_paths.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;
@@ -420,7 +421,7 @@ TEST(CutPlanes, RealCasesUsePlanesOnlyAtTheBase) {
   // frame's volume 254.2 -> 252.6 mL).
   int planes = 0;
   for (const char* name : {"bivme-patient1-dense", "bivme-patient1-sparse"}) {
-    const auto set = read_contours(std::string(RVBENCH_SHARED_DATA) + "/" + name);
+    const auto set = read_contours(test_paths::shared_data() + "/" + name);
     for (int f = 0; f < static_cast<int>(set.frames.size()); ++f)
       for (const auto& ps : frame_point_sets(set, f)) {
         int measured = 0;

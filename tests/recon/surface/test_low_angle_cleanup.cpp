@@ -16,6 +16,7 @@
 #include "rvbench/errors.h"
 #include "studies/study.h"
 #include "surface/low_angle_cleanup.h"
+#include "test_paths.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;
@@ -250,8 +251,7 @@ TEST(LowAngleCleanup, ReconstructionOfCrescentHasFewerLowAngleTriangles) {
 // degrees, from the first run's result, removes them, and the surface stays
 // valid and in place.
 TEST(LowAngleCleanup, SecondRunWithAWiderNormalLimitClearsSharpCreases) {
-  const auto study =
-      studies::read_study(std::string(RVBENCH_SOURCE_DIR) + "/studies/paper-cohort.json");
+  const auto study = studies::read_study(test_paths::source_dir() + "/studies/paper-cohort.json");
   ASSERT_GE(study.subjects.size(), 7u);
   const auto series = phantoms::generate_series(study.variants.at(0).spec, study.subjects[6], 6);
   ReconParams raw;
@@ -548,8 +548,7 @@ TEST(LowAngleCleanup, ExcisesATipAndCollapsesTheNeedleItLeaves) {
 // 10 in the study's rows of default parameters without it). That run
 // moves the corner away from the opposite edge within the cap's plane.
 TEST(LowAngleCleanup, CapOnASharpRidgeIsPushedOpen) {
-  const auto study =
-      studies::read_study(std::string(RVBENCH_SOURCE_DIR) + "/studies/sensitivity.json");
+  const auto study = studies::read_study(test_paths::source_dir() + "/studies/sensitivity.json");
   const auto variant =
       std::find_if(study.variants.begin(), study.variants.end(),
                    [](const studies::Variant& v) { return v.name == "shift-3mm"; });

@@ -16,6 +16,7 @@
 #include "rvbench/polygon.h"
 #include "surface/remeshing.h"
 #include "surface/smoothing.h"
+#include "test_paths.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;
@@ -171,7 +172,7 @@ TEST(Remeshing, SixRoundsRemeshWhatFourCouldNot) {
   // four rounds the frame kept its smoothed
   // cut surface, 1235 triangles below 10 deg. Short-axis contours only:
   // the surface this was found on.
-  const auto contours = read_contours(std::string(RVBENCH_SHARED_DATA) + "/bivme-patient1-dense");
+  const auto contours = read_contours(test_paths::shared_data() + "/bivme-patient1-dense");
   ReconParams p;
   p.stack.long_axis = false;
   p.points.sweep_slope = 2;
