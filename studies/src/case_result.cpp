@@ -87,12 +87,25 @@ std::optional<SurfaceDistanceResult> surface_from_json(const json& v) {
   return s;
 }
 
+// The optional scalar fields of a case by their names in "values": one list
+// for writing and reading.
+template <class Case, class Visit>
+void visit_optional_fields(Case& c, Visit&& visit) {
+  visit("volume_ml", c.volume_ml);
+  visit("contoured_slices", c.contoured_slices);
+  visit("failure_reason", c.failure_reason);
+  visit("stderr_tail", c.stderr_tail);
+  visit("time_ms", c.time_ms);
+  visit("method_ms", c.method_ms);
+  visit("command_ms", c.command_ms);
+  visit("stage_ms", c.stage_ms);
+}
+
 }  // namespace
 
 void to_json(json& j, const CaseResult& c) {
   json v = json::object();
-  put(v, "volume_ml", c.volume_ml);
-  put(v, "contoured_slices", c.contoured_slices);
+  visit_optional_fields(c, [&v](const char* key, const auto& field) { put(v, key, field); });
   if (!c.warnings.empty()) v["warnings"] = c.warnings;
   if (c.mesh) mesh_to_json(v, *c.mesh);
   if (c.surface) surface_to_json(v, *c.surface);
@@ -102,12 +115,6 @@ void to_json(json& j, const CaseResult& c) {
     v["error_percent"] = c.truth->error_percent;
   }
   v["complete"] = c.complete;
-  put(v, "failure_reason", c.failure_reason);
-  put(v, "stderr_tail", c.stderr_tail);
-  put(v, "time_ms", c.time_ms);
-  put(v, "method_ms", c.method_ms);
-  put(v, "command_ms", c.command_ms);
-  put(v, "stage_ms", c.stage_ms);
   j = {{"key", c.key},       {"subject", c.subject}, {"variant", c.variant}, {"frame", c.frame},
        {"method", c.method}, {"status", c.status},   {"error", c.error},     {"values", v}};
 }
@@ -125,8 +132,7 @@ void from_json(const json& j, CaseResult& c) {
   c.status = status == "ok" ? CaseStatus::Ok : CaseStatus::Failed;
   c.error = j.value("error", "");
   const json v = j.value("values", json::object());
-  get(v, "volume_ml", c.volume_ml);
-  get(v, "contoured_slices", c.contoured_slices);
+  visit_optional_fields(c, [&v](const char* key, auto& field) { get(v, key, field); });
   c.warnings = v.value("warnings", std::vector<std::string>{});
   c.mesh = mesh_from_json(v);
   c.surface = surface_from_json(v);
@@ -134,12 +140,6 @@ void from_json(const json& j, CaseResult& c) {
     c.truth =
         TruthComparison{number(v, "truth_ml"), number(v, "error_ml"), number(v, "error_percent")};
   c.complete = v.value("complete", true);
-  get(v, "failure_reason", c.failure_reason);
-  get(v, "stderr_tail", c.stderr_tail);
-  get(v, "time_ms", c.time_ms);
-  get(v, "method_ms", c.method_ms);
-  get(v, "command_ms", c.command_ms);
-  get(v, "stage_ms", c.stage_ms);
 }
 
 }  // namespace rvbench::studies

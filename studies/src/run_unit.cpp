@@ -130,7 +130,27 @@ SurfaceDistanceResult measure_surface(const Study& study, const Unit& u,
   return s;
 }
 
-// One method on the unit's frame, measured.
+// Any method's output measured alike: what it returned, its mesh's quality
+// and validity, its surface's distance to the truth and its volume's error.
+void measure_case(const Study& study, const Unit& u, const SeriesCache::Entry& e,
+                  const UnitTruth& truth, MethodOutput out, CaseResult& c) {
+  c.volume_ml = out.volume_ml;
+  c.contoured_slices = out.contoured_slices;
+  c.warnings = std::move(out.warnings);
+  c.stage_ms = out.stage_ms;
+  c.command_ms = out.command_ms;
+  if (out.mesh) {
+    const MeshValidity validity = out.validity ? *out.validity : check_validity(*out.mesh);
+    c.mesh = measure_mesh(*out.mesh, validity);
+    if (truth.shape) c.surface = measure_surface(study, u, e, *truth.shape, *out.mesh);
+  }
+  if (truth.volume_ml) {
+    const double t = *truth.volume_ml;
+    c.truth = TruthComparison{t, out.volume_ml - t, 100 * (out.volume_ml - t) / t};
+  }
+}
+
+// One method on the unit's frame: dispatch to its backend, then measure.
 CaseResult run_case(const Study& study, const Unit& u, const SeriesCache::Entry& e,
                     const UnitTruth& truth, const Method& m, const fs::path& work_dir) {
   CaseResult c;
@@ -143,20 +163,7 @@ CaseResult run_case(const Study& study, const Unit& u, const SeriesCache::Entry&
   try {
     MethodOutput out = m.backend->run(MethodCase{e.contours, u.frame, work_dir / m.name});
     c.method_ms = ms_since(t0);  // the method's own time, without the measurements
-    c.volume_ml = out.volume_ml;
-    c.contoured_slices = out.contoured_slices;
-    c.warnings = std::move(out.warnings);
-    c.stage_ms = out.stage_ms;
-    c.command_ms = out.command_ms;
-    if (out.mesh) {
-      const MeshValidity validity = out.validity ? *out.validity : check_validity(*out.mesh);
-      c.mesh = measure_mesh(*out.mesh, validity);
-      if (truth.shape) c.surface = measure_surface(study, u, e, *truth.shape, *out.mesh);
-    }
-    if (truth.volume_ml) {
-      const double t = *truth.volume_ml;
-      c.truth = TruthComparison{t, out.volume_ml - t, 100 * (out.volume_ml - t) / t};
-    }
+    measure_case(study, u, e, truth, std::move(out), c);
   } catch (const MethodError& ex) {
     c.status = CaseStatus::Failed;
     c.error = ex.what();

@@ -36,15 +36,32 @@ Params read_peer_params(const MethodEntry& e) {
   return p;
 }
 
-/// A peer's result (mesh, volume, contoured slices, warnings) as a method's output.
-template <class PeerResult>
-MethodOutput peer_output(PeerResult&& r) {
-  MethodOutput out;
-  out.volume_ml = r.volume_ml;
-  out.contoured_slices = r.contoured_slices;
-  out.warnings = std::move(r.warnings);
-  out.mesh = std::move(r.mesh);
-  return out;
+/// A peer method (recon/baselines/): `surface(frame, source, params)`
+/// returns a mesh, a volume, the contoured slices and warnings; its
+/// parameters are the entry's "params", read by read_peer_params.
+template <class Params, auto Surface>
+class PeerMethod : public MethodBackend {
+ public:
+  explicit PeerMethod(Params params) : params_(std::move(params)) {}
+  MethodOutput run(const MethodCase& c) const override {
+    auto r = Surface(c.contours.frame(c.frame), c.contours.source, params_);
+    MethodOutput out;
+    out.volume_ml = r.volume_ml;
+    out.contoured_slices = r.contoured_slices;
+    out.warnings = std::move(r.warnings);
+    out.mesh = std::move(r.mesh);
+    return out;
+  }
+
+ private:
+  Params params_;
+};
+
+template <class Params, auto Surface>
+MethodRegistration peer_registration(const char* kind) {
+  return {kind, {"params"}, [](const MethodEntry& e) {
+            return std::make_shared<const PeerMethod<Params, Surface>>(read_peer_params<Params>(e));
+          }};
 }
 
 }  // namespace rvbench::studies

@@ -4,27 +4,9 @@
 #include "registry.h"
 
 namespace rvbench::studies {
-namespace {
-
-class ShapeBasedMethod : public MethodBackend {
- public:
-  explicit ShapeBasedMethod(recon::ShapeBasedParams params) : params_(std::move(params)) {}
-  MethodOutput run(const MethodCase& c) const override {
-    return peer_output(
-        recon::shape_based_surface(c.contours.frame(c.frame), c.contours.source, params_));
-  }
-
- private:
-  recon::ShapeBasedParams params_;
-};
-
-}  // namespace
 
 MethodRegistration shape_based_method() {
-  return {"shape-based", {"params"}, [](const MethodEntry& e) {
-            return std::make_shared<const ShapeBasedMethod>(
-                read_peer_params<recon::ShapeBasedParams>(e));
-          }};
+  return peer_registration<recon::ShapeBasedParams, &recon::shape_based_surface>("shape-based");
 }
 
 }  // namespace rvbench::studies

@@ -4,27 +4,10 @@
 #include "registry.h"
 
 namespace rvbench::studies {
-namespace {
-
-class VoxelContoursMethod : public MethodBackend {
- public:
-  explicit VoxelContoursMethod(recon::VoxelContoursParams params) : params_(std::move(params)) {}
-  MethodOutput run(const MethodCase& c) const override {
-    return peer_output(
-        recon::voxel_contours_surface(c.contours.frame(c.frame), c.contours.source, params_));
-  }
-
- private:
-  recon::VoxelContoursParams params_;
-};
-
-}  // namespace
 
 MethodRegistration voxel_contours_method() {
-  return {"voxel-contours", {"params"}, [](const MethodEntry& e) {
-            return std::make_shared<const VoxelContoursMethod>(
-                read_peer_params<recon::VoxelContoursParams>(e));
-          }};
+  return peer_registration<recon::VoxelContoursParams, &recon::voxel_contours_surface>(
+      "voxel-contours");
 }
 
 }  // namespace rvbench::studies
