@@ -105,10 +105,9 @@ TriangleMesh isotropic_remesh(const TriangleMesh& mesh, const RemeshParams& p,
   }
   m.collect_garbage();
   if (!from_kept) return from_surface_mesh(m);
-  return from_surface_mesh(
-      m, [&](Mesh::Face_index f) {
-        from_kept->push_back(patch[f] != static_cast<int>(FaceRemesh::Remesh) ? 1 : 0);
-      });
+  return from_surface_mesh(m, [&](Mesh::Face_index f) {
+    from_kept->push_back(patch[f] != static_cast<int>(FaceRemesh::Remesh) ? 1 : 0);
+  });
 }
 
 TriangleMesh mesh_union(const std::vector<TriangleMesh>& meshes) {

@@ -16,10 +16,10 @@ namespace rvbench::recon {
 
 /// How isotropic_remesh treats each input face.
 enum class FaceRemesh : std::uint8_t {
-  Remesh = 0,               ///< Remeshed toward the target edge length.
-  KeepThenRefine = 1,       ///< Left out of the main pass, then remeshed alone toward kept_target_mm.
-  Keep = 2,                 ///< Left as it is.
-  KeepThenRefineHalf = 3,   ///< As KeepThenRefine, toward half of kept_target_mm.
+  Remesh = 0,          ///< Remeshed toward the target edge length.
+  KeepThenRefine = 1,  ///< Left out of the main pass, then remeshed alone toward kept_target_mm.
+  Keep = 2,            ///< Left as it is.
+  KeepThenRefineHalf = 3,  ///< As KeepThenRefine, toward half of kept_target_mm.
 };
 
 /// Isotropic remeshing of a closed triangle mesh. `kept` is empty (every
