@@ -10,7 +10,6 @@
 #include <vtkNew.h>
 #include <vtkOBJReader.h>
 #include <vtkOBJWriter.h>
-#include <vtkPLYReader.h>
 #include <vtkPLYWriter.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
@@ -26,6 +25,7 @@
 #include <cctype>
 #include <cmath>
 #include <fstream>
+#include <sstream>
 
 #include "metrics/vtk_adapter.h"
 #include "rvbench/atomic_file.h"
@@ -58,6 +58,78 @@ void check_off_header(const fs::path& path) {
                             std::to_string(long(nv)) + " vertices and " + std::to_string(long(nf)) +
                             " faces, more than the file's " + std::to_string(long(bytes)) +
                             " bytes can hold (truncated or corrupt)");
+}
+
+using SoupPoint = CGAL::Simple_cartesian<double>::Point_3;
+
+// A PLY header's element counts against the file size, before CGAL's reader
+// reserves memory for them (VTK 9.1's PLY reader frees an invalid pointer on
+// a truncated file, so PLY is read by CGAL).
+void check_ply_header(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  std::getline(in, line);
+  if (line.rfind("ply", 0) != 0)
+    throw InvalidInputError("mesh '" + path.string() + "': not a PLY file (no ply header)");
+  double vertices = 0, faces = 0;
+  bool ended = false;
+  for (int n = 0; n < 1000 && std::getline(in, line); ++n) {
+    if (line.rfind("end_header", 0) == 0) {
+      ended = true;
+      break;
+    }
+    std::istringstream words(line);
+    std::string word, name;
+    double count = -1;
+    words >> word >> name >> count;
+    if (word != "element") continue;
+    if (!words || count < 0 || count != std::floor(count))
+      throw InvalidInputError("mesh '" + path.string() + "': the PLY header's line '" + line +
+                              "' has no valid count");
+    (name == "vertex" ? vertices : faces) += count;
+  }
+  if (!ended)
+    throw InvalidInputError("mesh '" + path.string() + "': the PLY header has no end_header");
+  const double left = static_cast<double>(fs::file_size(path)) - static_cast<double>(in.tellg());
+  // At least 3 bytes per vertex (a digit and a separator per coordinate in
+  // ASCII, more in binary) and 4 per face or other element.
+  if (3 * vertices + 4 * faces > left)
+    throw InvalidInputError(
+        "mesh '" + path.string() + "': the PLY header declares " + std::to_string(long(vertices)) +
+        " vertices and " + std::to_string(long(faces)) + " other elements, more than the file's " +
+        std::to_string(long(left)) + " bytes of data can hold (truncated or corrupt)");
+}
+
+// OFF and PLY through CGAL's polygon soup reader, fans triangulated.
+TriangleMesh read_soup(const fs::path& path, MeshFormat format) {
+  const std::string what = format == MeshFormat::Off ? "OFF" : "PLY";
+  if (format == MeshFormat::Off)
+    check_off_header(path);
+  else
+    check_ply_header(path);
+  std::vector<SoupPoint> points;
+  std::vector<std::vector<std::size_t>> faces;
+  if (!CGAL::IO::read_polygon_soup(path.string(), points, faces, CGAL::parameters::verbose(false)))
+    throw InvalidInputError("mesh '" + path.string() + "': not a valid " + what +
+                            " mesh (CGAL's reader rejected it: truncated, a face index out of "
+                            "range or a value that is not a number?)");
+  TriangleMesh mesh;
+  for (const auto& p : points) mesh.vertices.emplace_back(p.x(), p.y(), p.z());
+  for (const auto& f : faces) {
+    for (std::size_t k = 1; k + 1 < f.size(); ++k) {
+      for (std::size_t idx : {f[0], f[k], f[k + 1]})
+        if (idx >= points.size())
+          throw InvalidInputError("mesh '" + path.string() + "': face index out of range");
+      mesh.triangles.push_back({int(f[0]), int(f[k]), int(f[k + 1])});
+    }
+  }
+  for (std::size_t i = 0; i < mesh.vertices.size(); ++i)
+    if (!mesh.vertices[i].allFinite())
+      throw InvalidInputError("mesh '" + path.string() + "': vertex " + std::to_string(i) +
+                              " is not finite");
+  if (mesh.triangles.empty())
+    throw InvalidInputError("mesh '" + path.string() + "' holds no triangles");
+  return mesh;
 }
 
 }  // namespace
@@ -127,6 +199,12 @@ TriangleMesh from_vtk_polydata(vtkPolyData* input, const std::string& what) {
   polys->InitTraversal();
   while (polys->GetNextCell(ids)) {
     if (ids->GetNumberOfIds() != 3) continue;
+    for (vtkIdType k = 0; k < 3; ++k)
+      if (ids->GetId(k) < 0 || ids->GetId(k) >= poly->GetNumberOfPoints())
+        throw InvalidInputError(what + ": triangle " + std::to_string(mesh.triangles.size()) +
+                                " has a vertex index out of range (" +
+                                std::to_string(ids->GetId(k)) + " of " +
+                                std::to_string(poly->GetNumberOfPoints()) + " points)");
     mesh.triangles.push_back({static_cast<int>(ids->GetId(0)), static_cast<int>(ids->GetId(1)),
                               static_cast<int>(ids->GetId(2))});
   }
@@ -148,10 +226,6 @@ TriangleMesh from_vtk_polydata(vtkPolyData* input, const std::string& what) {
   if (mesh.triangles.empty()) throw InvalidInputError(what + " holds no triangles");
   return mesh;
 }
-
-namespace {
-using SoupPoint = CGAL::Simple_cartesian<double>::Point_3;
-}  // namespace
 
 vtkSmartPointer<vtkPolyData> to_vtk_polydata(const TriangleMesh& mesh, bool with_arrays) {
   auto poly = vtkSmartPointer<vtkPolyData>::New();
@@ -228,33 +302,7 @@ TriangleMesh read_mesh(const fs::path& path) {
   if (!fs::is_regular_file(path))
     throw IoError("mesh file '" + path.string() + "' is not a regular file");
   const MeshFormat format = mesh_format_from_string(path.extension().string());
-  if (format == MeshFormat::Off) {
-    check_off_header(path);
-    std::vector<SoupPoint> points;
-    std::vector<std::vector<std::size_t>> faces;
-    if (!CGAL::IO::read_polygon_soup(path.string(), points, faces))
-      throw InvalidInputError(
-          "mesh '" + path.string() +
-          "': not a valid OFF mesh (CGAL's reader rejected it: truncated, a face index out of "
-          "range or a value that is not a number?)");
-    TriangleMesh mesh;
-    for (const auto& p : points) mesh.vertices.emplace_back(p.x(), p.y(), p.z());
-    for (const auto& f : faces) {
-      for (std::size_t k = 1; k + 1 < f.size(); ++k) {
-        for (std::size_t idx : {f[0], f[k], f[k + 1]})
-          if (idx >= points.size())
-            throw InvalidInputError("mesh '" + path.string() + "': face index out of range");
-        mesh.triangles.push_back({int(f[0]), int(f[k]), int(f[k + 1])});
-      }
-    }
-    for (std::size_t i = 0; i < mesh.vertices.size(); ++i)
-      if (!mesh.vertices[i].allFinite())
-        throw InvalidInputError("mesh '" + path.string() + "': vertex " + std::to_string(i) +
-                                " is not finite");
-    if (mesh.triangles.empty())
-      throw InvalidInputError("mesh '" + path.string() + "' holds no triangles");
-    return mesh;
-  }
+  if (format == MeshFormat::Off || format == MeshFormat::Ply) return read_soup(path, format);
   vtkSmartPointer<vtkPolyData> poly;
   VtkErrorCapture capture;
   if (format == MeshFormat::Vtp) {
@@ -268,13 +316,6 @@ TriangleMesh read_mesh(const fs::path& path) {
     vtkNew<vtkSTLReader> reader;
     reader->SetFileName(path.c_str());
     reader->MergingOn();
-    reader->Update();
-    poly = reader->GetOutput();
-  } else if (format == MeshFormat::Ply) {
-    vtkNew<vtkPLYReader> reader;
-    if (!reader->CanReadFile(path.c_str()))
-      throw InvalidInputError("mesh '" + path.string() + "': not a readable .ply file");
-    reader->SetFileName(path.c_str());
     reader->Update();
     poly = reader->GetOutput();
   } else {

@@ -24,7 +24,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     frames.push_back(
         {static_cast<int>(k - 1), "GPFile_" + std::to_string(k - 1) + ".txt", parts[k]});
   try {
-    rvbench::recon::parse_bivme(parts[0], "SliceInfoFile.txt", frames, "fuzz-folder");
+    // A folder that parses is a valid contour set: its JSON reads back to
+    // the same text.
+    const auto set =
+        rvbench::recon::parse_bivme(parts[0], "SliceInfoFile.txt", frames, "fuzz-folder");
+    const std::string written = rvbench::recon::contours_to_json(set);
+    const auto again = rvbench::recon::parse_contours_json(written, "round-trip.json");
+    if (rvbench::recon::contours_to_json(again) != written) __builtin_trap();
   } catch (const rvbench::InvalidInputError&) {
   }
   return 0;

@@ -1,7 +1,10 @@
 // libFuzzer target: the RT structure set reader (DCMTK). DCMTK's loadFile
 // reads files: each input is written to a scratch .dcm file and read with
-// the ROI mapping RV=RV (no image folder). Any input must be read or raise
-// InvalidInputError / IoError.
+// the ROI mapping RV=RV twice, without images (slices from the planes) and
+// with the image series of the malformed corpus (tests/malformed/
+// rtstruct-images/images, whose SOP instances the seeds reference). Any
+// input must be read or raise InvalidInputError / IoError; a set that is
+// read is a valid contour set, and its JSON reads back to the same text.
 #include <unistd.h>
 
 #include <cstddef>
@@ -10,6 +13,7 @@
 #include <fstream>
 #include <string>
 
+#include "recon/contours/contour_io.h"
 #include "recon/contours/rtstruct_io.h"
 #include "rvbench/errors.h"
 
@@ -26,10 +30,20 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     p.rois = rvbench::recon::parse_roi_mapping("RV=RV");
     return p;
   }();
-  try {
-    rvbench::recon::read_rtstruct(file, params);
-  } catch (const rvbench::InvalidInputError&) {
-  } catch (const rvbench::IoError&) {
+  static const rvbench::recon::RtstructReadParams with_images = [] {
+    rvbench::recon::RtstructReadParams p = params;
+    p.images = fs::path(RVBENCH_SOURCE_DIR) / "tests/malformed/rtstruct-images/images";
+    return p;
+  }();
+  for (const auto* p : {&params, &with_images}) {
+    try {
+      const auto set = rvbench::recon::read_rtstruct(file, *p);
+      const std::string written = rvbench::recon::contours_to_json(set);
+      const auto again = rvbench::recon::parse_contours_json(written, "round-trip.json");
+      if (rvbench::recon::contours_to_json(again) != written) __builtin_trap();
+    } catch (const rvbench::InvalidInputError&) {
+    } catch (const rvbench::IoError&) {
+    }
   }
   std::error_code ec;
   fs::remove(file, ec);

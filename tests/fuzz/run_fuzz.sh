@@ -11,7 +11,13 @@ mkdir -p "$work/corpus"
 cp -r "$src/tests/fuzz/seeds/$target/." "$work/corpus/" 2>/dev/null || true
 case "$target" in
   contours_json) cp "$src"/recon/examples/*.json "$src"/tests/malformed/contours/*.json "$work/corpus/" ;;
-  nifti) cp "$src"/tests/malformed/nifti/* "$work/corpus/" ;;
+  nifti)
+    cp "$src"/tests/malformed/nifti/* "$work/corpus/"
+    # The same maps gzip-compressed: the .nii.gz path of the reader.
+    for f in "$src"/tests/fuzz/seeds/nifti/* "$src"/tests/malformed/nifti/*; do
+      gzip -n -c "$f" > "$work/corpus/$(basename "$f").gz"
+    done ;;
+  mesh) cp "$src"/tests/malformed/meshes/* "$work/corpus/" ;;
   rtstruct) cp "$src"/tests/malformed/rtstruct/* "$src"/tests/malformed/rtstruct-images/*.dcm "$work/corpus/" ;;
   study) cp "$src"/studies/*.json "$src"/tests/malformed/studies/*.json "$work/corpus/" ;;
   bivme)
@@ -19,6 +25,13 @@ case "$target" in
     for d in "$src"/tests/malformed/bivme/*/; do
       n="$(basename "$d")"
       { cat "$d/SliceInfoFile.txt" 2>/dev/null || true; printf '\f'; cat "$d/GPFile_000.txt" 2>/dev/null || true; } > "$work/corpus/$n"
+    done
+    # The real cases (../shared/data): SliceInfo and frame 0, cut to the
+    # fuzzer's 64 KiB input length at a line end.
+    for d in "$src"/../shared/data/bivme-*/; do
+      [ -f "$d/SliceInfoFile.txt" ] || continue
+      { cat "$d/SliceInfoFile.txt"; printf '\f'; cat "$d/GPFile_000.txt"; } > "$work/whole"
+      head -c 65000 "$work/whole" | sed '$d' > "$work/corpus/real-$(basename "$d")"
     done ;;
 esac
 echo "fuzz_$target: $(ls "$work/corpus" | wc -l) seeds, ${seconds} s"

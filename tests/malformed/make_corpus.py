@@ -112,7 +112,8 @@ def st(name, obj=None, text=None, sub=""):
     os.makedirs(f"{root}/studies", exist_ok=True)
     open(f"{root}/{p}", "w").write(text if text is not None else json.dumps(obj, indent=1))
     cases.append(("study", p, 2, sub))
-gate = json.load(open(ROOT + "/studies/gate.json"))
+# A small valid study, each case below breaks one thing of it.
+gate = json.loads(r"""{"format": "rvbench-study", "version": 1, "name": "gate", "description": "Small enough for CI: ellipsoid, truncated ellipsoid and crescent RV at 8 mm, exact contours, ED and ES of one subject; accuracy, surface distance, validity, quality and time of the graph cut, beside disc summation.", "seed": 1, "cohort": {"kind": "subjects", "subjects": [{"id": "gate", "sex": "F", "edv_ml": 150, "esv_ml": 60}]}, "phantom": {"motion": {"frames": 10}}, "variants": [{"name": "ellipsoid", "phantom": {"family": "ellipsoid"}}, {"name": "truncated", "phantom": {"family": "truncated-ellipsoid"}}, {"name": "crescent", "phantom": {"family": "crescent-rv"}}], "methods": [{"name": "graph-cut", "kind": "graph-cut"}, {"name": "disc-summation", "kind": "disc-summation"}], "reference": "truth", "frames": "ed-es", "surface_frames": "ed-es"}""")
 def smod(fn):
     o = copy.deepcopy(gate); fn(o); return o
 st("truncated", text=json.dumps(gate)[:40], sub="JSON")
@@ -155,6 +156,10 @@ me("nan-vertex.off", "OFF\n4 4 0\n0 0 0\n1 0 0\nnan 1 0\n0 0 1\n3 0 2 1\n3 0 1 3
 me("truncated.vtp", '<?xml version="1.0"?>\n<VTKFile type="PolyData" version="1.0">\n<PolyData>\n<Piece NumberOfPoints="4" NumberOfPolys="4">\n<Points>\n<DataArray type="Float32" NumberOfComponents="3" format="ascii">\n0 0 0 1 0', sub="truncated.vtp")
 me("not-a-mesh.stl", "this is not an STL file\n", sub="not-a-mesh.stl")
 me("huge-counts.off", "OFF\n2000000000 2000000000 0\n0 0 0\n", sub="more than the file")
+me("truncated.ply", "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n", sub="more than the file")
+me("truncated-body.ply", "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement face 2\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1\n", sub="not a valid PLY")
+me("face-index-out-of-range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", sub="out of range")
+me("vertices-only.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n", sub="no triangles")
 
 # NIfTI-1 label maps (recon with --labels RV=1), written byte by byte here
 # (struct, gzip), independently of the reader's library.
