@@ -98,9 +98,16 @@ add_executable(rvbench studies/cli/main.cpp studies/cli/commands.cpp studies/cli
 # generator rebuilds every object of a target whose flags change): a new
 # commit recompiles that one file.
 add_library(rvbench_build_info STATIC studies/cli/build_info.cpp)
+if(RVBENCH_SANITIZE)
+  set(RVBENCH_SANITIZERS "address,undefined")
+else()
+  set(RVBENCH_SANITIZERS "none")
+endif()
 target_compile_definitions(rvbench_build_info PRIVATE
-  RVBENCH_VERSION="${PROJECT_VERSION}" RVBENCH_GIT_COMMIT="${RVBENCH_GIT_COMMIT}")
-target_link_libraries(rvbench_build_info PRIVATE CLI11::CLI11 rvbench_options)
+  RVBENCH_VERSION="${PROJECT_VERSION}" RVBENCH_GIT_COMMIT="${RVBENCH_GIT_COMMIT}"
+  RVBENCH_COMPILER="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}"
+  RVBENCH_BUILD_TYPE="${CMAKE_BUILD_TYPE}" RVBENCH_SANITIZERS="${RVBENCH_SANITIZERS}")
+target_link_libraries(rvbench_build_info PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json rvbench_options)
 target_link_libraries(rvbench PRIVATE rvbench_build_info rvbench_phantoms rvbench_recon rvbench_metrics
   nlohmann_json::nlohmann_json CLI11::CLI11 rvbench_options)
 foreach(lib rvbench_studies rvbench_reports)

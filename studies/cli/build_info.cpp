@@ -6,5 +6,10 @@ namespace rvbench::cli {
 
 const char* version() { return RVBENCH_VERSION; }
 const char* git_commit() { return RVBENCH_GIT_COMMIT; }
+nlohmann::json build_configuration() {
+  return {{"compiler", RVBENCH_COMPILER},
+          {"build_type", RVBENCH_BUILD_TYPE},
+          {"sanitizers", RVBENCH_SANITIZERS}};
+}
 
 }  // namespace rvbench::cli

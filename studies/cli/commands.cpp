@@ -9,11 +9,9 @@
 #include "metrics/validity.h"
 #include "phantoms/acquisition.h"
 #include "phantoms/phantom.h"
-#include "recon/contours/contour_io.h"
-#include "recon/contours/nifti_io.h"
-#include "recon/contours/rtstruct_io.h"
 #include "rvbench/atomic_file.h"
 #include "rvbench/errors.h"
+#include "studies/phantom_export.h"
 
 namespace rvbench::cli {
 namespace fs = std::filesystem;
@@ -31,39 +29,12 @@ json parse_json_argument(const std::string& text, const std::string& what) {
   }
 }
 
-// The series as a label map (label 1 = the phantom's structure): every
-// frame's truth shape rasterised over the planned slices' slabs.
-void write_phantom_label_map(const phantoms::PhantomSeries& series,
-                             const phantoms::AcquisitionParams& acquisition, const fs::path& path) {
-  const auto ed = phantoms::shape_from_json(series.truth.ed_shape);
-  std::vector<std::unique_ptr<phantoms::Shape>> shapes;
-  std::vector<const phantoms::Shape*> frames;
-  for (const auto& f : series.truth.frames) {
-    shapes.push_back(series.truth.frame_shape(f.index, *ed));
-    frames.push_back(shapes.back().get());
-  }
-  std::vector<SliceGeometry> stack;
-  for (const auto& s : series.contours.frames.at(0).slices) stack.push_back(s.geometry);
-  LabelVolume volume = phantoms::acquire_label_volume(frames, stack, acquisition, 1);
-  if (series.truth.frames.size() > 1)
-    volume.frame_interval_ms = series.truth.frames[1].time_ms - series.truth.frames[0].time_ms;
-  recon::write_nifti_label_volume(path, volume);
-}
-
 void write_phantom_outputs(const phantoms::PhantomSeries& series,
                            const phantoms::AcquisitionParams& acquisition,
                            const std::string& format, const fs::path& out, bool meshes,
                            bool all_meshes, double mesh_edge_mm) {
-  if (format == "nifti") {
-    write_phantom_label_map(series, acquisition, out / "labels.nii.gz");
-  } else if (format == "rtstruct") {
-    recon::RtstructWriteParams p;
-    p.rows = acquisition.rows;
-    p.columns = acquisition.columns;
-    p.patient_id = series.truth.subject.id.empty() ? "rvbench-phantom" : series.truth.subject.id;
-    recon::write_rtstruct(out / "rtstruct.dcm", out / "images", series.contours, p);
-  } else
-    recon::write_contours_json(out / "contours.json", series.contours);
+  studies::write_phantom_input(series, acquisition,
+                               studies::phantom_format_from_string(format, "--format"), out);
   phantoms::write_truth(out / "truth.json", series.truth);
   if (!meshes) return;
   for (const auto& f : series.truth.frames) {
@@ -124,8 +95,7 @@ phantoms::PhantomSpec phantom_spec(const PhantomOptions& o, const CLI::App& cmd)
   if (cmd.count("--noise-radial-mm")) spec.noise.radial_sd_mm = o.radial;
   if (cmd.count("--noise-shift-mm")) spec.noise.shift_sd_mm = o.shift;
   if (cmd.count("--basal-drop")) spec.noise.basal_drop_probability = o.basal;
-  if (o.format != "json" && o.format != "nifti" && o.format != "rtstruct")
-    throw InvalidInputError("--format must be json, nifti or rtstruct");
+  studies::phantom_format_from_string(o.format, "--format");
   return spec;
 }
 

@@ -2,6 +2,7 @@
 // Subcommands of the rvbench program. Each add_* registers its options and
 // a callback that runs it; failures surface as exceptions to main().
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 namespace rvbench::cli {
 
@@ -19,5 +20,8 @@ void add_bench_command(CLI::App& app);
 /// The program's version and the git commit it was configured at.
 const char* version();
 const char* git_commit();
+/// Compiler, build type and sanitizers: runs of one configuration give the
+/// same numbers to the last digit (studies record it; the gate checks it).
+nlohmann::json build_configuration();
 
 }  // namespace rvbench::cli

@@ -1,4 +1,4 @@
-// rvbench study run | merge | table
+// rvbench study run | check | merge | table
 #include <array>
 #include <cstdint>
 #include <cstdio>
@@ -33,11 +33,29 @@ std::string program_build_id() {
   std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
   return std::string(version()) + "-" + hex;
 }
+// rvbench study check FILE...: parse and validate without running.
+void add_study_check(CLI::App& cmd) {
+  auto* check = cmd.add_subcommand(
+      "check", "Parse and validate study files (shapes built, inputs found) without running them");
+  auto files = std::make_shared<std::vector<std::string>>();
+  check->add_option("files", *files, "Study JSON files")->required();
+  check->callback([files] {
+    for (const auto& f : *files) {
+      const auto study = studies::read_study(f);
+      std::cout << f << ": study " << study.name << ", "
+                << (study.has_truth() ? std::to_string(study.subjects.size()) + " subjects x " +
+                                            std::to_string(study.variants.size()) + " variants"
+                                      : std::to_string(study.inputs.size()) + " inputs")
+                << ", " << study.methods.size() << " methods: ok\n";
+    }
+  });
+}
 }  // namespace
 
 void add_study_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("study", "Run reproducible validation studies");
   cmd->require_subcommand(1);
+  add_study_check(*cmd);
   {
     auto* run = cmd->add_subcommand("run", "Run every case of a study file (resumes a killed run)");
     struct Options {
@@ -65,6 +83,7 @@ void add_study_command(CLI::App& app) {
       ro.jobs = o->jobs;
       ro.progress = !o->quiet;
       ro.build_id = program_build_id();
+      ro.build_config = build_configuration();
       ro.rerun_stale = o->rerun_stale;
       ro.retry_failed = o->retry_failed;
       if (!o->shard.empty()) {

@@ -50,13 +50,14 @@ void claim_run_folder(const Study& study, const fs::path& out_dir, const RunOpti
                                 "): their numbers may differ; use another --out, or --rerun-stale "
                                 "to compute them again");
       for (const char* name : {"cases", "results.csv", "results.jsonl", "subjects.json",
-                               "timings.csv", "report", "work"})
+                               "timings.csv", "report", "work", "meshes"})
         fs::remove_all(out_dir / name);
     }
   }
   write_file_atomically(study_file, study.source.dump(1) + "\n");
   if (!o.build_id.empty())
-    write_file_atomically(out_dir / "build.json", json{{"build_id", o.build_id}}.dump(1) + "\n");
+    write_file_atomically(out_dir / "build.json",
+                          json{{"build_id", o.build_id}, {"build", o.build_config}}.dump(1) + "\n");
 }
 
 void write_cohort(const Study& study, const fs::path& out_dir) {
@@ -91,6 +92,11 @@ std::vector<Unit> shard_units(const Study& study, const RunOptions& o) {
         units.push_back(Unit{id, "input", 0, 0, static_cast<int>(i), f.index});
     }
   }
+  if (study.frames == FrameSelection::List)
+    std::erase_if(units, [&](const Unit& u) {
+      return std::find(study.frame_list.begin(), study.frame_list.end(), u.frame) ==
+             study.frame_list.end();
+    });
   std::vector<Unit> mine;
   for (std::size_t k = 0; k < units.size(); ++k)
     if (static_cast<int>(k % static_cast<std::size_t>(o.shard_count)) == o.shard_index)
@@ -110,7 +116,11 @@ class ShardRun {
  public:
   ShardRun(const Study& study, const fs::path& out_dir, const RunOptions& o,
            std::vector<Unit> units)
-      : study_(study), out_dir_(out_dir), o_(o), units_(std::move(units)), cache_(study) {}
+      : study_(study),
+        out_dir_(out_dir),
+        o_(o),
+        units_(std::move(units)),
+        cache_(study, out_dir / "work") {}
 
   RunSummary run() {
     tty_ = o_.progress && ::isatty(STDERR_FILENO) != 0;
@@ -157,6 +167,7 @@ class ShardRun {
   }
 
   fs::path work_dir(const Unit& u) const { return out_dir_ / "work" / fs::path(u.file()).stem(); }
+  fs::path mesh_dir() const { return study_.save_meshes ? out_dir_ / "meshes" : fs::path(); }
 
   std::string run_new(std::size_t k, const fs::path& file) {
     const Unit& u = units_[k];
@@ -167,7 +178,7 @@ class ShardRun {
       return "not an ED/ES frame";
     }
     std::vector<json> cases;
-    for (const auto& c : run_unit(study_, u, *entry, work_dir(u))) {
+    for (const auto& c : run_unit(study_, u, *entry, work_dir(u), mesh_dir())) {
       cases.push_back(c);
       if (!c.ok()) ++failed_;
     }
@@ -181,7 +192,7 @@ class ShardRun {
              const std::set<std::string>& failed_methods) {
     const Unit& u = units_[k];
     const auto entry = cache_.get(u, std::span<const Unit>(units_).subspan(k + 1));
-    const auto again = run_unit(study_, u, *entry, work_dir(u), failed_methods);
+    const auto again = run_unit(study_, u, *entry, work_dir(u), mesh_dir(), failed_methods);
     std::vector<json> cases;
     for (const auto& c : previous.at("cases")) {
       const std::string method = c.at("method").get<std::string>();
@@ -223,12 +234,24 @@ class ShardRun {
   std::mutex io_;
 };
 
-// The build of a shard folder, "unrecorded" when it has none on record.
-std::string shard_build(const fs::path& d) {
-  std::string b = "unrecorded";
-  if (fs::exists(d / "build.json"))
-    b = json::parse(read_text_file(d / "build.json")).value("build_id", b);
+// The build record of a shard folder ({"build_id": "unrecorded"} without one).
+json shard_build(const fs::path& d) {
+  if (!fs::exists(d / "build.json")) return json{{"build_id", "unrecorded"}};
+  json b = json::parse(read_text_file(d / "build.json"));
+  if (!b.contains("build_id")) b["build_id"] = "unrecorded";
   return b;
+}
+
+// A shard's case files (and saved meshes) into the merged folder.
+void copy_shard(const fs::path& d, const fs::path& out_dir) {
+  if (fs::equivalent(d, out_dir)) return;
+  for (const char* sub : {"cases", "meshes"}) {
+    if (!fs::is_directory(d / sub)) continue;
+    fs::create_directories(out_dir / sub);
+    for (const auto& e : fs::directory_iterator(d / sub))
+      fs::copy_file(e.path(), out_dir / sub / e.path().filename(),
+                    fs::copy_options::overwrite_existing);
+  }
 }
 
 }  // namespace
@@ -247,8 +270,7 @@ RunSummary run_study(const Study& study, const fs::path& out_dir, const RunOptio
 
 void merge_results(const std::vector<fs::path>& run_dirs, const fs::path& out_dir) {
   if (run_dirs.empty()) throw InvalidInputError("merge: no run folders");
-  json study;
-  std::string build;
+  json study, build;
   std::map<std::string, CaseResult> all;
   for (const auto& d : run_dirs) {
     const json s = json::parse(read_text_file(d / "study.json"));
@@ -257,27 +279,23 @@ void merge_results(const std::vector<fs::path>& run_dirs, const fs::path& out_di
     else if (s != study)
       throw InvalidInputError("merge: '" + d.string() + "' holds a different study");
     // Shards of one study from different builds are not one run.
-    const std::string b = shard_build(d);
-    if (build.empty())
+    const json b = shard_build(d);
+    if (build.is_null())
       build = b;
     else if (b != build)
-      throw InvalidInputError("merge: '" + d.string() +
-                              "' was computed by another rvbench build (" + b + ", not " + build +
-                              ")");
+      throw InvalidInputError(
+          "merge: '" + d.string() + "' was computed by another rvbench build (" +
+          b["build_id"].get<std::string>() + ", not " + build["build_id"].get<std::string>() + ")");
     for (auto& c : read_case_results(d)) all[c.key] = c;
   }
   std::vector<CaseResult> results;
   for (auto& [k, c] : all) results.push_back(c);
   fs::create_directories(out_dir / "cases");
   // Keep the merged folder a complete run folder: copy the case files.
-  for (const auto& d : run_dirs)
-    for (const auto& e : fs::directory_iterator(d / "cases"))
-      if (!fs::equivalent(d, out_dir))
-        fs::copy_file(e.path(), out_dir / "cases" / e.path().filename(),
-                      fs::copy_options::overwrite_existing);
+  for (const auto& d : run_dirs) copy_shard(d, out_dir);
   write_results(results, study, out_dir);
-  if (build != "unrecorded")
-    write_file_atomically(out_dir / "build.json", json{{"build_id", build}}.dump(1) + "\n");
+  if (build["build_id"] != "unrecorded")
+    write_file_atomically(out_dir / "build.json", build.dump(1) + "\n");
 }
 
 }  // namespace rvbench::studies

@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "metrics/distance.h"
+#include "metrics/mesh_io.h"
 #include "metrics/quality.h"
 #include "metrics/validity.h"
 #include "recon/baselines/disc_summation.h"
@@ -152,7 +153,8 @@ void measure_case(const Study& study, const Unit& u, const SeriesCache::Entry& e
 
 // One method on the unit's frame: dispatch to its backend, then measure.
 CaseResult run_case(const Study& study, const Unit& u, const SeriesCache::Entry& e,
-                    const UnitTruth& truth, const Method& m, const fs::path& work_dir) {
+                    const UnitTruth& truth, const Method& m, const fs::path& work_dir,
+                    const fs::path& mesh_dir) {
   CaseResult c;
   c.subject = u.subject;
   c.variant = u.variant;
@@ -163,6 +165,12 @@ CaseResult run_case(const Study& study, const Unit& u, const SeriesCache::Entry&
   try {
     MethodOutput out = m.backend->run(MethodCase{e.contours, u.frame, work_dir / m.name});
     c.method_ms = ms_since(t0);  // the method's own time, without the measurements
+    if (!mesh_dir.empty() && out.mesh) {
+      std::string name = c.key;
+      std::replace(name.begin(), name.end(), '/', '_');
+      fs::create_directories(mesh_dir);
+      write_mesh(mesh_dir / (name + ".vtp"), *out.mesh);
+    }
     measure_case(study, u, e, truth, std::move(out), c);
   } catch (const MethodError& ex) {
     c.status = CaseStatus::Failed;
@@ -182,12 +190,13 @@ CaseResult run_case(const Study& study, const Unit& u, const SeriesCache::Entry&
 }  // namespace
 
 std::vector<CaseResult> run_unit(const Study& study, const Unit& u, const SeriesCache::Entry& e,
-                                 const fs::path& work_dir, const std::set<std::string>& only) {
+                                 const fs::path& work_dir, const fs::path& mesh_dir,
+                                 const std::set<std::string>& only) {
   const UnitTruth truth = unit_truth(study, u, e);
   std::vector<CaseResult> out;
   for (const auto& m : study.methods)
     if (only.empty() || only.count(m.name))
-      out.push_back(run_case(study, u, e, truth, m, work_dir));
+      out.push_back(run_case(study, u, e, truth, m, work_dir, mesh_dir));
   return out;
 }
 

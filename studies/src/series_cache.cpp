@@ -64,10 +64,17 @@ std::shared_ptr<const SeriesCache::Entry> SeriesCache::build(const Unit& u) cons
     e->contours = recon::read_contours(study_.inputs[i], study_.input_options[i]);
     return e;
   }
+  const Variant& v = study_.variants[static_cast<std::size_t>(u.variant_index)];
   auto series = phantoms::generate_series(
-      study_.variants[static_cast<std::size_t>(u.variant_index)].spec,
-      study_.subjects[static_cast<std::size_t>(u.subject_index)], u.subject_index);
-  e->contours = std::move(series.contours);
+      v.spec, study_.subjects[static_cast<std::size_t>(u.subject_index)], u.subject_index);
+  if (v.input_format == PhantomFormat::Contours) {
+    e->contours = std::move(series.contours);
+  } else {
+    const auto dir = work_dir_ / (u.subject + "_" + u.variant);
+    const auto file = write_phantom_input(series, v.spec.acquisition, v.input_format, dir);
+    e->contours =
+        recon::read_contours(file, phantom_input_options(v.input_format, v.spec.acquisition, dir));
+  }
   e->truth = std::move(series.truth);
   // Parsed once: the frames' shapes are transformed from it and share its
   // crease samples (computed by the first query, on the ED solid).

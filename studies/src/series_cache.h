@@ -1,5 +1,6 @@
 #pragma once
 // The runner's units of work and the inputs they share.
+#include <filesystem>
 #include <future>
 #include <map>
 #include <memory>
@@ -30,7 +31,10 @@ struct Unit {
 /// Loads each (subject, variant) series or input once, shared between threads.
 class SeriesCache {
  public:
-  explicit SeriesCache(const Study& s) : study_(s) {}
+  /// Variants read back from a clinical format write it under
+  /// work_dir/<subject>_<variant>/.
+  SeriesCache(const Study& s, std::filesystem::path work_dir)
+      : study_(s), work_dir_(std::move(work_dir)) {}
   struct Entry {
     ContourSet contours;
     std::optional<phantoms::Truth> truth;
@@ -49,6 +53,7 @@ class SeriesCache {
   std::shared_ptr<const Entry> build(const Unit& u) const;
 
   const Study& study_;
+  std::filesystem::path work_dir_;
   std::mutex mutex_;
   std::map<std::string, Future> cache_;
 };

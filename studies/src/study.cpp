@@ -1,5 +1,6 @@
 #include "studies/study.h"
 
+#include <map>
 #include <set>
 
 #include "recon/contours/label_map.h"
@@ -157,15 +158,19 @@ std::vector<Variant> parse_variants(const json& j, std::uint64_t seed,
                                     const StudyParseOptions& options, const std::string& where) {
   const json base = j.value("phantom", json::object());
   std::vector<std::pair<std::string, json>> variant_specs;
+  std::map<std::string, PhantomFormat> formats;
   if (j.contains("variants")) {
     for (const auto& jv : j["variants"]) {
-      require_known_keys(jv, {"name", "phantom"}, where + ".variants");
+      require_known_keys(jv, {"name", "phantom", "input_format"}, where + ".variants");
       json spec = base;
       spec.merge_patch(jv.value("phantom", json::object()));
       const std::string name = field_or<std::string>(jv, "name", "", where + ".variants");
       if (name.empty() || name.find('/') != std::string::npos)
         throw InvalidInputError(where + ".variants: every variant needs a name without '/'");
       variant_specs.emplace_back(name, spec);
+      formats[name] = phantom_format_from_string(
+          field_or<std::string>(jv, "input_format", "json", where + ".variants." + name),
+          where + ".variants." + name + ".input_format");
     }
   } else {
     variant_specs.emplace_back("base", base);
@@ -179,6 +184,11 @@ std::vector<Variant> parse_variants(const json& j, std::uint64_t seed,
     v.name = name;
     v.spec = phantoms::spec_from_json(spec, where + ".variants." + name + ".phantom");
     v.spec.seed = seed;
+    if (const auto f = formats.find(name); f != formats.end()) v.input_format = f->second;
+    if (v.input_format == PhantomFormat::Nifti && v.spec.noise.any())
+      throw InvalidInputError(where + ".variants." + name +
+                              ": a label map is the truth shapes' rasterisation; observer noise "
+                              "does not apply to input_format nifti");
     if (options.build_shapes) {
       const auto shape = phantoms::make_shape(v.spec.family, v.spec.shape_params);
       phantoms::plan_short_axis_stack(*shape, v.spec.acquisition);
@@ -191,11 +201,11 @@ std::vector<Variant> parse_variants(const json& j, std::uint64_t seed,
 
 Study parse_study_fields(const json& j, const std::string& where, const fs::path& base_dir,
                          const StudyParseOptions& options) {
-  require_known_keys(
-      j,
-      {"format", "version", "name", "description", "seed", "cohort", "phantom", "variants",
-       "inputs", "methods", "reference", "frames", "surface_frames", "surface_sample_spacing_mm"},
-      where);
+  require_known_keys(j,
+                     {"format", "version", "name", "description", "seed", "cohort", "phantom",
+                      "variants", "inputs", "methods", "reference", "frames", "surface_frames",
+                      "surface_sample_spacing_mm", "save_meshes"},
+                     where);
   if (field_or<std::string>(j, "format", "", where) != "rvbench-study")
     throw InvalidInputError(where + ": 'format' must be \"rvbench-study\"");
   const int version = field_or<int>(j, "version", -1, where);
@@ -209,15 +219,29 @@ Study parse_study_fields(const json& j, const std::string& where, const fs::path
   if (s.name.empty()) throw InvalidInputError(where + ": 'name' is required");
   s.seed = field_or<std::uint64_t>(j, "seed", 1, where);
   s.reference = field_or<std::string>(j, "reference", "truth", where);
-  const std::string frames = field_or<std::string>(j, "frames", "all", where);
+  const std::string frames = j.contains("frames") && j["frames"].is_array()
+                                 ? "list"
+                                 : field_or<std::string>(j, "frames", "all", where);
+  read_field(j, "save_meshes", s.save_meshes, where);
   const std::string surface_frames = field_or<std::string>(j, "surface_frames", "ed-es", where);
   s.surface_sample_spacing_mm = field_or<double>(j, "surface_sample_spacing_mm", 1.0, where);
   if (frames == "all")
     s.frames = FrameSelection::All;
   else if (frames == "ed-es")
     s.frames = FrameSelection::EdEs;
+  else if (frames == "list")
+    s.frames = FrameSelection::List;
   else
-    throw InvalidInputError(where + ": 'frames' must be \"all\" or \"ed-es\"");
+    throw InvalidInputError(where +
+                            ": 'frames' must be \"all\", \"ed-es\" or a list of frame indices");
+  if (s.frames == FrameSelection::List) {
+    read_field(j, "frames", s.frame_list, where);
+    std::set<int> seen;
+    for (int f : s.frame_list)
+      if (f < 0 || !seen.insert(f).second)
+        throw InvalidInputError(where + ": 'frames' must list distinct frame indices >= 0");
+    if (s.frame_list.empty()) throw InvalidInputError(where + ": 'frames' lists no frame");
+  }
   if (surface_frames == "ed-es")
     s.surface_frames = SurfaceFrames::EdEs;
   else if (surface_frames == "all")

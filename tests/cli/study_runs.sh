@@ -121,8 +121,11 @@ echo '{"format": "rvbench-study", "version": 1, "name": "x", "phantom": {"family
 check_error "$d/b4.json" "semi-axes"
 echo '{"format": "rvbench-study", "version": 1, "name": "x", "methods": [{"name": "m"' > "$d/b5.json"
 check_error "$d/b5.json" "not valid JSON"
-# Shipped studies all parse and validate.
+# Shipped studies all parse and validate (shapes built, inputs found).
 for s in "$src"/studies/*.json; do
-  "$bin" study run "$s" --out "$d/dry" --shard 0/1000000 --quiet >/dev/null 2>&1 || true
+  "$bin" study check "$s" > "$d/check.txt" 2>&1 || fail "shipped study $s: $(cat "$d/check.txt")"
 done
+# and check says why a bad one is not.
+"$bin" study check "$d/b4.json" > "$d/check.txt" 2>&1 && fail "study check passed a bad study"
+grep -q "semi-axes" "$d/check.txt" || fail "study check: $(cat "$d/check.txt")"
 echo "studies: ok"

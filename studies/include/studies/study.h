@@ -15,13 +15,15 @@
 #include "recon/contours/contour_io.h"
 #include "studies/case_result.h"
 #include "studies/method.h"
+#include "studies/phantom_export.h"
 
 namespace rvbench::studies {
 
 inline constexpr int kStudyFormatVersion = 1;
 
-/// Frames a study runs: every frame, or each phantom subject's ED and ES.
-enum class FrameSelection { All, EdEs };
+/// Frames a study runs: every frame, each phantom subject's ED and ES, or
+/// the frames a list names ("frames": [0, 12]).
+enum class FrameSelection { All, EdEs, List };
 /// Frames where surface distances to truth are measured (phantoms only).
 enum class SurfaceFrames { EdEs, All, None };
 
@@ -29,6 +31,10 @@ enum class SurfaceFrames { EdEs, All, None };
 struct Variant {
   std::string name;
   phantoms::PhantomSpec spec;
+  /// "input_format": the series as it reaches the methods. Contours: the
+  /// generator's contours as they are; Nifti / Rtstruct: written to the run's
+  /// work folder in that format and read back by the clinical readers.
+  PhantomFormat input_format = PhantomFormat::Contours;
 };
 
 struct Study {
@@ -42,7 +48,11 @@ struct Study {
   std::vector<recon::InputOptions> input_options;
   std::vector<Method> methods;
   std::string reference = "truth";              ///< "truth" or a method name.
-  FrameSelection frames = FrameSelection::All;  ///< "frames": "all" or "ed-es".
+  FrameSelection frames = FrameSelection::All;  ///< "frames": "all", "ed-es" or a list.
+  std::vector<int> frame_list;                  ///< FrameSelection::List: the frame indices.
+  /// "save_meshes": every surface method's mesh is written to the run
+  /// folder's meshes/ (the gate compares real cases' surfaces between builds).
+  bool save_meshes = false;
   SurfaceFrames surface_frames =
       SurfaceFrames::EdEs;  ///< "surface_frames": "ed-es", "all" or "none".
   double surface_sample_spacing_mm = 1.0;
@@ -76,6 +86,9 @@ struct RunOptions {
   /// cases another build computed is refused (their numbers may differ from
   /// this build's), unless rerun_stale. Empty: not checked, not recorded.
   std::string build_id;
+  /// The build's configuration (compiler, build type, sanitizers), recorded
+  /// beside build_id: the gate refuses runs of another configuration.
+  nlohmann::json build_config = nlohmann::json::object();
   /// With a different build_id on record: delete the folder's cases and
   /// results and run everything again.
   bool rerun_stale = false;
