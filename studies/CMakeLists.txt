@@ -14,6 +14,7 @@ add_library(rvbench_studies
   src/methods/shape_based.cpp
   src/methods/external.cpp
   src/gate.cpp
+  src/gate_compare.cpp
   src/phantom_export.cpp
   src/bench_compare.cpp
   src/parallel_for.cpp

@@ -91,7 +91,8 @@ if(RVBENCH_BUILD_TESTS)
     studies/test_bench_compare.cpp
     studies/test_parallel_for.cpp
     studies/test_process.cpp
-    studies/test_summaries.cpp)
+    studies/test_summaries.cpp
+    studies/test_gate.cpp)
 
   rvbench_gtest(test_metrics unit
     metrics/test_agreement.cpp
@@ -128,9 +129,14 @@ if(RVBENCH_BUILD_TESTS)
   add_test(NAME lint.function_size
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lint/function_size.sh ${CMAKE_SOURCE_DIR} 100)
   set_tests_properties(lint.function_size PROPERTIES LABELS unit)
+  # Copies of a run degraded just past one rule each (tests/gate/run_gate.sh).
+  add_executable(gate_degrade gate/degrade_run.cpp)
+  target_link_libraries(gate_degrade PRIVATE rvbench_studies rvbench_metrics rvbench_options)
   add_test(NAME gate.baseline
-    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gate/run_gate.sh $<TARGET_FILE:rvbench> ${CMAKE_SOURCE_DIR})
-  set_tests_properties(gate.baseline PROPERTIES LABELS gate)
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gate/run_gate.sh $<TARGET_FILE:rvbench>
+      ${CMAKE_SOURCE_DIR} $<TARGET_FILE:gate_degrade>)
+  # The longest test: started first, so that it runs beside the others.
+  set_tests_properties(gate.baseline PROPERTIES LABELS gate COST 10000)
 endif()
 
 if(RVBENCH_BUILD_BENCHMARKS)
@@ -150,8 +156,9 @@ endif()
 # valid examples plus the malformed-input corpus.
 if(RVBENCH_FUZZ)
   set(RVBENCH_FUZZ_SECONDS 30 CACHE STRING "Seconds each fuzz target runs under ctest")
-  foreach(target contours_json bivme study nifti rtstruct)
+  foreach(target contours_json bivme study nifti rtstruct mesh)
     add_executable(fuzz_${target} fuzz/fuzz_${target}.cpp)
+    target_compile_definitions(fuzz_${target} PRIVATE RVBENCH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
     target_link_libraries(fuzz_${target} PRIVATE rvbench_recon rvbench_metrics rvbench_options nlohmann_json::nlohmann_json)
     if(target STREQUAL "study")
       target_link_libraries(fuzz_${target} PRIVATE rvbench_studies)

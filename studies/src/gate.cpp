@@ -1,11 +1,15 @@
 #include "studies/gate.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <iomanip>
 #include <map>
+#include <set>
 #include <sstream>
 
+#include "metrics/distance.h"
+#include "metrics/mesh_io.h"
 #include "rvbench/atomic_file.h"
 #include "rvbench/errors.h"
 #include "studies/study.h"
@@ -14,140 +18,117 @@ namespace rvbench::studies {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-json gate_metrics(const fs::path& run_dir) {
-  const auto results = read_case_results(run_dir);
-  if (results.empty()) throw InvalidInputError("gate: '" + run_dir.string() + "' holds no results");
-  struct Acc {
-    double abs_err = 0, dist = 0, share = 0;
-    int n_err = 0, n_dist = 0, n_share = 0, valid = 0, graph = 0, failed = 0;
-    std::vector<double> times;
-  };
-  std::map<std::string, Acc> acc;
-  for (const auto& c : results) {
-    auto& a = acc[c.method];
-    if (!c.ok()) {
-      ++a.failed;
-      if (c.time_ms) a.times.push_back(*c.time_ms);
-      continue;
-    }
-    if (c.truth) {
-      a.abs_err += std::abs(c.truth->error_percent);
-      ++a.n_err;
-    }
-    if (c.surface) {
-      a.dist += c.surface->mean_mm;
-      ++a.n_dist;
-    }
-    if (c.mesh) {
-      a.share += c.mesh->share_min_angle_30;
-      ++a.n_share;
-      ++a.graph;
-      a.valid += c.mesh->valid ? 1 : 0;
-    }
-    if (c.time_ms) a.times.push_back(*c.time_ms);
-  }
-  json out = json::object();
-  for (auto& [m, a] : acc) {
-    json j;
-    if (a.n_err) j["mean_abs_volume_error_percent"] = a.abs_err / a.n_err;
-    if (a.n_dist) j["mean_distance_mm"] = a.dist / a.n_dist;
-    if (a.graph) j["valid_percent"] = 100.0 * a.valid / (a.graph + a.failed);
-    if (a.n_share) j["share_min_angle_30_percent"] = 100.0 * a.share / a.n_share;
-    j["failed_cases"] = a.failed;
-    if (!a.times.empty()) {
-      std::sort(a.times.begin(), a.times.end());
-      j["median_time_ms"] = a.times[a.times.size() / 2];
-    }
-    out[m] = j;
+namespace {
+
+double median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+double mean(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return v.empty() ? NAN : s / static_cast<double>(v.size());
+}
+
+// Per case key: time_ms from timings.csv (wall times are kept out of the
+// results files).
+std::map<std::string, double> case_times(const fs::path& run_dir) {
+  std::map<std::string, double> out;
+  if (!fs::exists(run_dir / "timings.csv")) return out;
+  std::istringstream in(read_text_file(run_dir / "timings.csv"));
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    const auto a = line.find(','), b = line.find(',', a + 1), c = line.find(',', b + 1);
+    if (a == std::string::npos || b == std::string::npos) continue;
+    std::string key = line.substr(0, a);
+    key.erase(std::remove(key.begin(), key.end(), '"'), key.end());
+    const std::string t = line.substr(b + 1, c == std::string::npos ? c : c - b - 1);
+    if (!t.empty()) out[key] = std::stod(t);
   }
   return out;
 }
 
-json default_gate_rules() {
-  return {{"mean_abs_volume_error_percent", {{"max_increase", 0.2}}},
-          {"mean_distance_mm", {{"max_increase", 0.2}}},
-          {"valid_percent", {{"max_decrease", 0.0}}},
-          {"share_min_angle_30_percent", {{"max_decrease", 1.0}}},
-          {"failed_cases", {{"max_increase", 0.0}}},
-          {"median_time_ms", {{"report_only", true}}}};
-}
+// The metrics of one configuration's cases.
+struct Tally {
+  int cases = 0, failed = 0, with_mesh = 0, valid = 0, max_genus = 0;
+  std::vector<double> error, abs_error, mean_d, p95_d, haus_d, share, times;
+  std::array<std::vector<double>, 3> region_d;  // base, mid, apex thirds
+  json volumes = json::array();
 
-bool GateResult::passed() const {
-  return std::all_of(lines.begin(), lines.end(), [](const GateLine& l) { return l.passed; });
-}
-
-std::string GateResult::table() const {
-  std::ostringstream os;
-  os << std::left << std::setw(18) << "method" << std::setw(32) << "metric" << std::right
-     << std::setw(12) << "baseline" << std::setw(12) << "now"
-     << "  " << std::left << std::setw(22) << "rule"
-     << "result\n";
-  for (const auto& l : lines)
-    os << std::left << std::setw(18) << l.method << std::setw(32) << l.metric << std::right
-       << std::fixed << std::setprecision(3) << std::setw(12) << l.baseline << std::setw(12)
-       << l.now << "  " << std::left << std::setw(22) << l.rule << (l.passed ? "pass" : "FAIL")
-       << "\n";
-  os << (passed() ? "gate: PASSED\n" : "gate: FAILED\n");
-  return os.str();
-}
-
-GateResult run_gate(const json& baseline, const json& now) {
-  if (!baseline.is_object() || baseline.value("format", "") != "rvbench-gate-baseline" ||
-      baseline.value("version", 0) != 1)
-    throw InvalidInputError("gate: the baseline is not an rvbench-gate-baseline version 1 file");
-  const json rules = baseline.value("rules", default_gate_rules());
-  GateResult r;
-  for (const auto& [method, metrics] : baseline.at("metrics").items()) {
-    if (!now.contains(method))
-      throw InvalidInputError("gate: method '" + method +
-                              "' of the baseline is missing from the results");
-    for (const auto& [metric, base_value] : metrics.items()) {
-      if (!rules.contains(metric)) continue;
-      GateLine l;
-      l.method = method;
-      l.metric = metric;
-      l.baseline = base_value.get<double>();
-      if (!now[method].contains(metric)) {
-        l.now = NAN;
-        l.passed = false;
-        l.rule = "metric missing now";
-        r.lines.push_back(l);
-        continue;
-      }
-      l.now = now[method][metric].get<double>();
-      const json& rule = rules[metric];
-      std::ostringstream rs;
-      if (rule.value("report_only", false)) {
-        l.passed = true;
-        rs << "shown, not gated";
-      } else if (rule.contains("max_increase")) {
-        const double m = rule["max_increase"].get<double>();
-        l.passed = l.now <= l.baseline + m + 1e-12;
-        rs << "rise <= " << m;
-      } else if (rule.contains("max_decrease")) {
-        const double m = rule["max_decrease"].get<double>();
-        l.passed = l.now >= l.baseline - m - 1e-12;
-        rs << "fall <= " << m;
-      } else if (rule.contains("max_ratio")) {
-        const double m = rule["max_ratio"].get<double>();
-        const double floor = rule.value("floor", 0.0);  // below it, times are noise
-        l.passed = l.now <= std::max(l.baseline, floor) * m;
-        rs << "ratio <= " << m;
-        if (floor > 0) rs << " (>= " << floor << ")";
-      }
-      l.rule = rs.str();
-      r.lines.push_back(l);
+  void add(const CaseResult& c, const std::map<std::string, double>& times_by_key) {
+    ++cases;
+    if (const auto t = times_by_key.find(c.key); t != times_by_key.end())
+      times.push_back(t->second);
+    if (!c.ok()) {
+      ++failed;
+      return;
+    }
+    if (c.volume_ml) volumes.push_back(json::array({c.frame, *c.volume_ml}));
+    if (c.truth) {
+      error.push_back(c.truth->error_percent);
+      abs_error.push_back(std::abs(c.truth->error_percent));
+    }
+    if (c.surface) {
+      mean_d.push_back(c.surface->mean_mm);
+      p95_d.push_back(c.surface->p95_mm);
+      haus_d.push_back(c.surface->hausdorff_mm);
+      if (c.surface->regions)
+        for (std::size_t k = 0; k < 3; ++k)
+          if ((*c.surface->regions)[k].samples > 0)
+            region_d[k].push_back((*c.surface->regions)[k].mean_mm);
+    }
+    if (c.mesh) {
+      ++with_mesh;
+      valid += c.mesh->valid ? 1 : 0;
+      max_genus = std::max(max_genus, c.mesh->genus);
+      share.push_back(c.mesh->share_min_angle_30);
     }
   }
-  return r;
-}
 
-json make_baseline(const json& metrics, const std::string& study_name) {
-  return {{"format", "rvbench-gate-baseline"},
-          {"version", 1},
-          {"study", study_name},
-          {"rules", default_gate_rules()},
-          {"metrics", metrics}};
+  json metrics() const {
+    json j = {{"cases", cases}, {"failed_cases", failed}, {"volumes_ml", volumes}};
+    if (!error.empty()) {
+      j["volume_bias_percent"] = mean(error);
+      j["mean_abs_volume_error_percent"] = mean(abs_error);
+    }
+    if (!mean_d.empty()) {
+      j["mean_distance_mm"] = mean(mean_d);
+      j["p95_distance_mm"] = mean(p95_d);
+      j["hausdorff_mm"] = *std::max_element(haus_d.begin(), haus_d.end());
+      const char* names[] = {"base_mean_distance_mm", "mid_mean_distance_mm",
+                             "apex_mean_distance_mm"};
+      for (std::size_t k = 0; k < 3; ++k)
+        if (!region_d[k].empty()) j[names[k]] = mean(region_d[k]);
+    }
+    if (with_mesh > 0) {
+      j["valid_percent"] = 100.0 * valid / with_mesh;
+      j["max_genus"] = max_genus;
+      j["share_min_angle_30_percent"] = 100.0 * mean(share);
+    }
+    if (!times.empty()) j["median_time_ms"] = median(times);
+    return j;
+  }
+};
+
+}  // namespace
+
+json gate_metrics(const fs::path& run_dir) {
+  const auto results = read_case_results(run_dir);
+  if (results.empty()) throw InvalidInputError("gate: '" + run_dir.string() + "' holds no results");
+  const json study = json::parse(read_text_file(run_dir / "study.json"));
+  json build = json::object();
+  if (fs::exists(run_dir / "build.json"))
+    build = json::parse(read_text_file(run_dir / "build.json")).value("build", json::object());
+  const auto times = case_times(run_dir);
+  std::map<std::string, Tally> tallies;
+  for (const auto& c : results) tallies[c.subject + "/" + c.variant + "/" + c.method].add(c, times);
+  json configurations = json::object();
+  for (const auto& [key, t] : tallies) configurations[key] = t.metrics();
+  return {{"study", study.value("name", "")}, {"build", build}, {"configurations", configurations}};
 }
 
 }  // namespace rvbench::studies

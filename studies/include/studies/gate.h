@@ -1,6 +1,9 @@
 #pragma once
-// Regression gate: a study's results against a committed baseline under
-// per-metric rules.
+// The regression gate: study runs against a committed baseline. Every
+// metric of every configuration (phantom variant or real input) and method
+// is compared; the numbers are deterministic, so the tolerances are the last
+// digits of a double, and any real change fails until the baseline is
+// updated on purpose (studies/docs/gate.md).
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -8,38 +11,69 @@
 
 namespace rvbench::studies {
 
-/// Per-method gate metrics from a run folder: mean_abs_volume_error_percent,
-/// mean_distance_mm, valid_percent, share_min_angle_30_percent,
-/// failed_cases, median_time_ms (from timings.csv).
+/// One study run's gate metrics:
+///   {"study": NAME, "build": {...build.json's configuration...},
+///    "configurations": {"VARIANT/METHOD": {METRIC: value, ...}, ...}}
+/// Metrics of a configuration (those its cases have): cases, failed_cases,
+/// volume_bias_percent (mean signed error against truth),
+/// mean_abs_volume_error_percent, mean_distance_mm and p95_distance_mm (mean
+/// over the cases), hausdorff_mm (the largest), base_, mid_ and
+/// apex_mean_distance_mm (the thirds along the stack, where the cases have
+/// them), valid_percent, max_genus,
+/// share_min_angle_30_percent (mean), volumes_ml (every case's volume, by
+/// frame), median_time_ms (from timings.csv; shown, not gated). Throws
+/// InvalidInputError for a folder that is not a study run.
 nlohmann::json gate_metrics(const std::filesystem::path& run_dir);
 
+/// Where a metric moved (lower is better for errors, distances, failures
+/// and genus; higher for validity and angle share; nearer 0 for the bias).
+enum class GateDirection { Unchanged, Better, Worse, Changed };
+
 struct GateLine {
-  std::string method, metric, rule;
-  double baseline = 0, now = 0;
+  std::string study, configuration, metric;
+  std::string baseline, now;  ///< Values as text (numbers, lists, "missing").
+  std::string rule;           ///< The rule and where its tolerance comes from.
+  GateDirection direction = GateDirection::Unchanged;
   bool passed = true;
 };
 
 struct GateResult {
   std::vector<GateLine> lines;
   bool passed() const;
-  std::string table() const;
+  /// Every line that failed, then one line per study with the counts.
+  std::string table(bool all_lines = false) const;
 };
 
-/// Default rules: mean |volume error| may rise by <= 0.2 percentage points;
-/// mean surface distance by <= 0.2 mm; valid meshes stay 100 % (no fewer
-/// than the baseline); the share of triangles with minimum angle >= 30 deg
-/// may fall by <= 1 point; failed cases may not increase. The median wall
-/// time per case is shown but not gated: wall time in a test depends on the
-/// load of the machine (seen: 3x under concurrent runs); speed is measured
-/// by the Google Benchmark programs. A baseline may still set
-/// {"max_ratio": r, "floor": ms} for it on a quiet machine.
+/// The rules: every gated metric unchanged within kGateRelativeTolerance
+/// (mesh distances to the baseline's surfaces within kGateMeshTolerance);
+/// times shown only. A baseline's "rules" object may relax a metric, e.g.
+/// {"share_min_angle_30_percent": {"may_improve": true}} lets it rise without
+/// an update.
 nlohmann::json default_gate_rules();
 
-/// Compares; throws InvalidInputError for a malformed baseline or a method
-/// missing from the results.
-GateResult run_gate(const nlohmann::json& baseline, const nlohmann::json& now);
+/// Relative tolerance of a deterministic number: the runs print 17
+/// significant digits and sum in a fixed order, so two runs of one build
+/// agree to the last digit; 1e-9 leaves room for nothing else.
+inline constexpr double kGateRelativeTolerance = 1e-9;
+/// A saved surface against the baseline build's: the same triangles and
+/// every vertex within this distance (mm). One build writes the same mesh
+/// to the last digit; 1e-6 mm is below anything a change of the method
+/// moves. A surface that moved further is reported with its Hausdorff and
+/// mean distance to the baseline's.
+inline constexpr double kGateMeshTolerance = 1e-6;
 
-/// A baseline from current metrics (for --update).
-nlohmann::json make_baseline(const nlohmann::json& metrics, const std::string& study_name);
+/// Compares runs (one per study of the baseline) with the baseline. Throws
+/// InvalidInputError for a malformed baseline, a run of a study the baseline
+/// does not hold, a study of the baseline without a run, or a run from
+/// another build configuration (naming both).
+GateResult run_gate(const nlohmann::json& baseline, const std::vector<nlohmann::json>& now,
+                    const std::vector<std::filesystem::path>& run_dirs,
+                    const std::filesystem::path& baseline_meshes);
+
+/// A baseline from the runs' metrics (--update); the runs' saved meshes are
+/// copied under `baseline_meshes/<study>/`.
+nlohmann::json make_baseline(const std::vector<nlohmann::json>& now,
+                             const std::vector<std::filesystem::path>& run_dirs,
+                             const std::filesystem::path& baseline_meshes);
 
 }  // namespace rvbench::studies
