@@ -111,14 +111,17 @@ std::string ed_es_table(const std::vector<CaseResult>& results, const std::strin
   os << std::fixed;
   const auto rows = ed_es_rows(results, reference);
   // Columns as wide as the longest method name, so long names stay apart.
-  int width = 16;
-  for (const auto& r : rows) width = std::max(width, static_cast<int>(r.method.size()) + 2);
-  os << std::left << std::setw(4) << "" << std::setw(width) << "method" << std::setw(14)
+  int width = 16, against = 14;
+  for (const auto& r : rows) {
+    width = std::max(width, static_cast<int>(r.method.size()) + 2);
+    against = std::max(against, static_cast<int>(r.against.size()) + 2);
+  }
+  os << std::left << std::setw(4) << "" << std::setw(width) << "method" << std::setw(against)
      << "against"
      << "  n   mean +- SD      ref +- SD       r         p  95% CI of r       bias [limits of "
         "agreement]  ICC(3,1)\n";
   for (const auto& r : rows) {
-    os << std::left << std::setw(4) << r.phase << std::setw(width) << r.method << std::setw(14)
+    os << std::left << std::setw(4) << r.phase << std::setw(width) << r.method << std::setw(against)
        << r.against;
     if (!r.computed) {
       os << r.note << "\n";
