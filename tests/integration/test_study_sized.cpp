@@ -10,6 +10,7 @@
 #include <unordered_map>
 
 #include "frame_stages.h"
+#include "mesh_checks.h"
 #include "phantoms/phantom.h"
 #include "recon/baselines/disc_summation.h"
 #include "recon/contours/contour_io.h"
@@ -140,7 +141,7 @@ TEST(TetTopology, BluntRepairFallsBackToFillingHeldTets) {
       reconstruct_frame(series.contours, 0, *studies::graph_cut_params(*method));
   ASSERT_EQ(r.groups.size(), 1u);
   EXPECT_TRUE(r.groups[0].cut.repair.repair_filled_held);
-  EXPECT_TRUE(r.validity.valid()) << r.validity.summary();
+  EXPECT_TRUE(test_support::is_closed_sphere(r.mesh)) << r.validity.summary();
   EXPECT_EQ(r.validity.genus, 0);
   EXPECT_NEAR(r.volume_ml, 168.10, 0.01);
   // With interpolated layers (the default) the same frame needs no fallback.

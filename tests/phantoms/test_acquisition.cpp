@@ -49,17 +49,24 @@ TEST(Acquisition, ExactContourAreasMatchExactSectionAreas) {
 }
 
 TEST(Acquisition, RasterisedAreasStayWithinPixelAndSlabBound) {
-  // Bound: the traced 50 % iso-line of the slab-averaged coverage differs from
-  // the mid-plane section by (a) the section's variation across the slab,
-  // max |A(s +- t/2) - A(s)|, plus (b) pixel quantisation: each boundary point
-  // moves by at most half a pixel diagonal, so the area by at most P * d / 2
-  // (P the perimeter, d the pixel diagonal).
+  // The traced 50 % iso-line of the slab-averaged coverage against the
+  // mid-plane section. Where the boundary moves monotonically through the
+  // slab, the 50 % line is the mid-plane's (the median of a monotone
+  // function over a symmetric interval is its middle value); what remains
+  // is (a) the slab's second-order term |(A(s + t/2) + A(s - t/2)) / 2 -
+  // A(s)| where it is not (the apical tip, the caps), and (b) the sub-pixel
+  // tracing: linear interpolation of the box-filtered edge moves a boundary
+  // point by a fraction of a pixel on a curved edge, bounded here by a
+  // quarter pixel over the perimeter P. Measured on the crescent: 0.4-1.9 %
+  // of the section below it mid-ventricle (0.02-0.2 mm of boundary offset),
+  // at most half the bound on every slice of at least 50 mm^2 but the apical
+  // tip (66 mm^2 of section, 0.78 of its bound: the shape ends in its slab).
   AcquisitionParams acq;
   acq.mode = ContourMode::Rasterised;
   const auto shape = make_crescent_rv({});
   const auto stack = plan_short_axis_stack(*shape, acq);
   const auto slices = acquire_contours(*shape, stack, acq);
-  const double diag = std::hypot(acq.pixel_spacing_mm[0], acq.pixel_spacing_mm[1]);
+  const double pixel = std::max(acq.pixel_spacing_mm[0], acq.pixel_spacing_mm[1]);
   int checked = 0;
   for (const auto& s : slices) {
     const double mid = shape->section_area_mm2(plane_of(s.geometry));
@@ -72,7 +79,7 @@ TEST(Acquisition, RasterisedAreasStayWithinPixelAndSlabBound) {
         perimeter += (l.points[(i + 1) % l.points.size()] - l.points[i]).norm();
     double area = 0;
     for (const auto& c : s.contours) area += recon::contour_area_mm2(c, s.geometry);
-    const double bound = std::max(std::abs(up - mid), std::abs(down - mid)) + perimeter * diag / 2;
+    const double bound = std::abs(0.5 * (up + down) - mid) + perimeter * pixel / 4;
     EXPECT_NEAR(area, mid, bound) << s.id;
     ++checked;
   }

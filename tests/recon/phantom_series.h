@@ -56,4 +56,20 @@ inline double mean_vertex_distance_mm(const TriangleMesh& mesh, const phantoms::
   return sum / static_cast<double>(mesh.vertices.size());
 }
 
+/// Mean over the mesh's triangles, weighted by area, of their centroid's
+/// distance to the shape's surface (mm): where a surface through points on
+/// the truth deviates, between its vertices.
+inline double mean_face_distance_mm(const TriangleMesh& mesh, const phantoms::Shape& shape) {
+  double sum = 0, area = 0;
+  for (const auto& t : mesh.triangles) {
+    const auto& a = mesh.vertices[static_cast<std::size_t>(t[0])];
+    const auto& b = mesh.vertices[static_cast<std::size_t>(t[1])];
+    const auto& c = mesh.vertices[static_cast<std::size_t>(t[2])];
+    const double w = 0.5 * (b - a).cross(c - a).norm();
+    sum += w * std::abs(shape.closest_surface_point((a + b + c) / 3).signed_distance_mm);
+    area += w;
+  }
+  return sum / area;
+}
+
 }  // namespace rvbench::test_support

@@ -16,6 +16,7 @@
 #include "cut/graph_cut.h"
 #include "dense_contours.h"
 #include "frame_stages.h"
+#include "mesh_checks.h"
 #include "metrics/validity.h"
 #include "phantom_series.h"
 #include "phantoms/acquisition.h"
@@ -37,21 +38,23 @@ using Eigen::Vector2d;
 using Eigen::Vector3d;
 
 TEST(Reconstruction, PhantomVolumesSurfacesAndValidity) {
-  // Targets of issue 4 that hold today (8 mm slices, 1.46 mm pixels, exact
-  // contours): ellipsoid within 1 %, truncated ellipsoid and crescent within
-  // 2 %; every vertex within 4 mm (half the slice spacing) of the true
-  // surface and mean distance <= 1 mm; every mesh closed, manifold, outward,
-  // self-intersection free.
+  // 8 mm slices, 1.46 mm pixels, exact contours. Measured volume errors
+  // -0.04 % (ellipsoid), -0.36 % (truncated ellipsoid), -0.27 % (crescent);
+  // mean vertex distances to the true surface 0.143, 0.051, 0.066 mm; worst
+  // vertex 3.2, 1.1, 3.6 mm (at the apex, extrapolated beyond the last
+  // contour). Bounds: |error| within the measured value plus 0.25 points,
+  // mean distance within the measured value plus 0.05 mm, worst vertex
+  // within half the slice spacing (4 mm); every mesh a closed sphere.
   struct Case {
     const char* family;
-    double max_error_percent;
+    double max_error_percent, max_mean_mm;
   };
-  for (const Case c :
-       {Case{"ellipsoid", 1.0}, Case{"truncated-ellipsoid", 2.0}, Case{"crescent-rv", 2.0}}) {
+  for (const Case c : {Case{"ellipsoid", 0.3, 0.19}, Case{"truncated-ellipsoid", 0.6, 0.1},
+                       Case{"crescent-rv", 0.5, 0.12}}) {
     const auto series = test_support::exact_series(c.family);
     const auto shape = series.truth.frame_shape(0);
     const auto r = reconstruct_frame(series.contours, 0);
-    EXPECT_TRUE(r.validity.valid()) << c.family << ": " << r.validity.summary();
+    EXPECT_TRUE(test_support::is_closed_sphere(r.mesh)) << c.family;
     const double truth = series.truth.frames[0].volume_ml;
     EXPECT_LT(std::abs(100 * (r.volume_ml - truth) / truth), c.max_error_percent)
         << c.family << " " << r.volume_ml;
@@ -62,7 +65,7 @@ TEST(Reconstruction, PhantomVolumesSurfacesAndValidity) {
       sum += d;
     }
     EXPECT_LT(worst, 4.0) << c.family;
-    EXPECT_LT(sum / r.mesh.vertices.size(), 1.0) << c.family;
+    EXPECT_LT(sum / static_cast<double>(r.mesh.vertices.size()), c.max_mean_mm) << c.family;
     EXPECT_GT(r.disc_volume_ml, 0);
   }
 }
@@ -100,7 +103,7 @@ TEST(Pipeline, AContourLeftOutOfTheSurfaceIsNamed) {
   far.contours.push_back({"RV", {{110, 110}, {120, 110}, {120, 120}, {110, 120}}});
   set.frames[0].slices.push_back(far);
   const auto r = reconstruct_frame(set, 0);
-  ASSERT_TRUE(r.validity.valid());
+  ASSERT_TRUE(test_support::is_closed_sphere(r.mesh));
   ASSERT_EQ(r.groups.size(), 1u);
   EXPECT_GT(r.groups[0].cut.repair.dropped_inside_ml, 0.0);
   int named = 0;
@@ -150,12 +153,23 @@ TEST(BadInput, ClearErrors) {
 }
 
 TEST(BadInput, FarFromTheOriginStillReconstructs) {
+  // The same stack 173 km from the origin: coordinates keep about 1e-11 mm
+  // of precision there, and the square stack's many co-spherical points
+  // break their ties differently, so the meshes differ (1807 against 1813
+  // vertices) but not the shape: volume within 0.05 % of the stack's at the
+  // origin (measured 0.011 %), its bounding box within 0.25 mm of the other's
+  // (measured 0.15 mm: the smoothed corners follow the triangulation).
+  const Vector3d offset(1e5, -1e5, 1e5);
   auto far = square_stack(4);
-  for (auto& s : far.frames[0].slices)
-    s.geometry.image_position_patient += Vector3d(1e5, -1e5, 1e5);
+  for (auto& s : far.frames[0].slices) s.geometry.image_position_patient += offset;
   const auto r = reconstruct_frame(far, 0);
-  EXPECT_TRUE(r.validity.valid());
-  EXPECT_GT(r.volume_ml, 0);
+  const auto near = reconstruct_frame(square_stack(4), 0);
+  EXPECT_TRUE(test_support::is_closed_sphere(r.mesh));
+  EXPECT_NEAR(r.volume_ml, near.volume_ml, 5e-4 * near.volume_ml);
+  const auto [lo_far, hi_far] = bounding_box(r.mesh.vertices);
+  const auto [lo, hi] = bounding_box(near.mesh.vertices);
+  EXPECT_LT((lo_far - offset - lo).norm(), 0.25);
+  EXPECT_LT((hi_far - offset - hi).norm(), 0.25);
 }
 
 TEST(BadInput, ApexAxisAndSpikeParametersRoundTripAndAreChecked) {
@@ -193,7 +207,7 @@ TEST(Reconstruction, DenseContoursGiveTheVolumeOfOneMillimetreContours) {
     const ContourSet spaced = test_support::spaced_contour_set(shape, 1.0);
     const FrameReconstruction a = reconstruct_frame(dense, 0);
     const FrameReconstruction b = reconstruct_frame(spaced, 0);
-    EXPECT_TRUE(a.validity.valid()) << name;
+    EXPECT_TRUE(test_support::is_closed_sphere(a.mesh)) << name;
     ASSERT_EQ(a.groups.size(), 1u);
     ASSERT_EQ(b.groups.size(), 1u);
     EXPECT_NEAR(a.groups[0].volume_cut_ml, b.groups[0].volume_cut_ml,
@@ -240,7 +254,7 @@ TEST(Reconstruction, APhantomsLabelMapReconstructsLikeItsRasterisedContours) {
   ASSERT_EQ(labels.frames.size(), 1u);
   const FrameReconstruction a = reconstruct_frame(labels, 0);
   const FrameReconstruction b = reconstruct_frame(series.contours, 0);
-  EXPECT_TRUE(a.validity.valid()) << a.validity.summary();
+  EXPECT_TRUE(test_support::is_closed_sphere(a.mesh));
   EXPECT_NEAR(a.volume_ml, b.volume_ml, 0.01 * b.volume_ml);
   EXPECT_NEAR(a.disc_volume_ml, b.disc_volume_ml, 0.01 * b.disc_volume_ml);
   EXPECT_LT(test_support::mean_vertex_distance_mm(a.mesh, *shape), 0.5);
@@ -275,7 +289,7 @@ TEST(Reconstruction, APhantomsRtstructReconstructsLikeItsContours) {
   fs::remove_all(dir);
   const FrameReconstruction a = reconstruct_frame(rs, 0);
   const FrameReconstruction b = reconstruct_frame(series.contours, 0);
-  EXPECT_TRUE(a.validity.valid()) << a.validity.summary();
+  EXPECT_TRUE(test_support::is_closed_sphere(a.mesh));
   EXPECT_NEAR(a.volume_ml, b.volume_ml, 1e-3 * b.volume_ml);
   EXPECT_NEAR(a.disc_volume_ml, b.disc_volume_ml, 1e-9 * b.disc_volume_ml);
   const auto shape = series.truth.frame_shape(0);

@@ -68,17 +68,17 @@ TEST(VoxelContours, APhantomEllipsoidIsAClosedSurfaceNearTheTruth) {
   const VoxelContoursResult r = voxel_contours_surface(series.contours.frames[0], "ellipsoid");
   const MeshValidity v = check_validity(r.mesh);
   EXPECT_TRUE(v.valid()) << v.summary();
-  // The caps beyond the end contours are left out: below the truth, by
-  // less than the two end slabs (measured -2.4 % at 8 mm on the study's
-  // 150 mL ellipsoid).
+  // The caps beyond the end contours are left out: below the truth
+  // (measured -3.07 % on this ellipsoid at 8 mm). Bound: the measured value
+  // plus or minus 0.5 points.
   const double truth = series.truth.frames[0].volume_ml;
-  EXPECT_LT(r.volume_ml, truth);
-  EXPECT_GT(r.volume_ml, 0.9 * truth);
+  EXPECT_NEAR(100 * (r.volume_ml - truth) / truth, -3.07, 0.5);
   const auto shape = series.truth.frame_shape(0);
   double sum = 0;
   for (const auto& p : r.mesh.vertices)
     sum += std::abs(shape->closest_surface_point(p).signed_distance_mm);
-  EXPECT_LT(sum / static_cast<double>(r.mesh.vertices.size()), 1.0);
+  // Mean vertex distance measured 0.62 mm (the capped ends): bound 0.75.
+  EXPECT_LT(sum / static_cast<double>(r.mesh.vertices.size()), 0.75);
 }
 
 TEST(VoxelContours, ParametersAndTooFewSlices) {

@@ -67,14 +67,22 @@ TEST(DualGraph, TheMaximumFlowIsTheEnergyOfTheMinimumCut) {
   // solver's rounding (sums of about 1e5 terms).
   EXPECT_NEAR(g.energy(cut.inside), cut.flow, 1e-9 * cut.flow);
   // Any other labelling that keeps the terminals costs at least as much:
-  // flipping one free tet next to the cut.
-  for (std::size_t i = 0; i < t.fixed.size(); ++i) {
+  // flipping any one free tet next to the cut (a face neighbour on the other
+  // side), where a wrong capacity or a cut that is not minimal would show
+  // first. Up to 300 of them, each alone.
+  int flipped = 0;
+  for (std::size_t i = 0; i < t.fixed.size() && flipped < 300; ++i) {
     if (t.fixed[i] != 0) continue;
+    bool next_to_cut = false;
+    for (int n : c.mesh.neighbors[i])
+      next_to_cut |= n >= 0 && cut.inside[static_cast<std::size_t>(n)] != cut.inside[i];
+    if (!next_to_cut) continue;
     std::vector<std::uint8_t> other = cut.inside;
     other[i] ^= 1;
-    EXPECT_GE(g.energy(other), cut.flow * (1 - 1e-9));
-    break;
+    EXPECT_GE(g.energy(other), cut.flow * (1 - 1e-9)) << "tet " << i;
+    ++flipped;
   }
+  EXPECT_GT(flipped, 20);
   int counted = 0;
   for (auto f : t.fixed) counted += f != 0;
   EXPECT_EQ(cut.source_tets + cut.sink_tets, counted);

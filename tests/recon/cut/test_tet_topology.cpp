@@ -12,6 +12,7 @@
 #include "cut/graph_cut.h"
 #include "cut/tet_topology.h"
 #include "frame_stages.h"
+#include "mesh_checks.h"
 #include "metrics/quality.h"
 #include "metrics/validity.h"
 #include "metrics/volume.h"
@@ -308,7 +309,7 @@ TEST(TetTopology, CrescentReconstructionsAreTopologicalSpheres) {
       phantoms::generate_series(spec, phantoms::Subject{"s", 'F', 30, 1.6, 900, 150, 60});
   for (int frame : {0, 4}) {
     const FrameReconstruction d = reconstruct_frame(series.contours, frame);
-    EXPECT_TRUE(d.validity.valid()) << frame << ": " << d.validity.summary();
+    EXPECT_TRUE(test_support::is_closed_sphere(d.mesh)) << frame << ": " << d.validity.summary();
     EXPECT_EQ(d.validity.genus, 0) << "frame " << frame;
     ReconParams arc;
     arc.points.correspondence = CorrespondenceMethod::ArcLength;
@@ -317,7 +318,7 @@ TEST(TetTopology, CrescentReconstructionsAreTopologicalSpheres) {
     // cut the septal arc there.
     arc.points.cut_planes.enabled = false;
     const FrameReconstruction r = reconstruct_frame(series.contours, frame, arc);
-    EXPECT_TRUE(r.validity.valid()) << frame << ": " << r.validity.summary();
+    EXPECT_TRUE(test_support::is_closed_sphere(r.mesh)) << frame << ": " << r.validity.summary();
     EXPECT_EQ(r.validity.genus, 0) << "frame " << frame;
     ReconParams off = arc;
     off.cut.fill_tunnels = false;
@@ -430,7 +431,7 @@ TEST(TetTopology, RetryCutsHandlesWherePluggingCostsMore) {
   const FrameReconstruction fr = reconstruct_frame(series.contours, 9);
   ASSERT_EQ(fr.groups.size(), 1u);
   EXPECT_EQ(fr.groups[0].cut.repair.handle_cut_tets, r.stats.repair.handle_cut_tets);
-  EXPECT_TRUE(fr.validity.valid()) << fr.validity.summary();
+  EXPECT_TRUE(test_support::is_closed_sphere(fr.mesh)) << fr.validity.summary();
   EXPECT_EQ(fr.validity.genus, 0);
   EXPECT_EQ(mesh_quality(fr.mesh).count_min_angle_below_10, 0);
 }

@@ -159,11 +159,12 @@ TEST(BreathHold, NoLongAxisParallelPlanesAndTooFewCrossings) {
 
 TEST(BreathHold, CorrectedReconstructionHasTheUnshiftedVolume) {
   // The crescent at 8 mm with 2 mm SD shifts per short-axis slice and
-  // three long-axis views: with points.breath_hold_correction the graph
-  // cut's volume is within 1 % of the unshifted reconstruction's (the
-  // acceptance target; measured 149.67 unshifted, 149.93 shifted, 149.41 mL
-  // corrected); the result records the shifts it applied. The mean distance
-  // of the vertices to the true surface drops back too.
+  // three long-axis views, with points.breath_hold_correction: the result
+  // records the shifts it applied, and the surface comes back to the true
+  // one (the distances below). The volume alone cannot show the correction:
+  // in-plane shifts hardly change it (measured 149.67 mL unshifted, 149.93
+  // shifted, 149.41 corrected); the correction must keep it within 0.3 % of
+  // the unshifted reconstruction's (measured 0.17 %).
   const auto clean = phantoms::generate_series(
       spec_with("crescent-rv", 0.0, phantoms::ContourMode::Exact), kSubject);
   const auto shifted = phantoms::generate_series(
@@ -176,7 +177,7 @@ TEST(BreathHold, CorrectedReconstructionHasTheUnshiftedVolume) {
   EXPECT_FALSE(r1.breath_hold.has_value());
   ASSERT_TRUE(r2.breath_hold.has_value());
   EXPECT_EQ(r2.breath_hold->lax_slices, 3);
-  EXPECT_NEAR(r2.volume_ml, r0.volume_ml, 0.01 * r0.volume_ml)
+  EXPECT_NEAR(r2.volume_ml, r0.volume_ml, 0.003 * r0.volume_ml)
       << "unshifted " << r0.volume_ml << ", shifted " << r1.volume_ml;
   const auto shape = clean.truth.frame_shape(0);
   auto mean_distance = [&](const TriangleMesh& m) {

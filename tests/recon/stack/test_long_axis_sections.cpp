@@ -7,6 +7,7 @@
 
 #include "../phantom_series.h"
 #include "frame_stages.h"
+#include "mesh_checks.h"
 #include "metrics/distance.h"
 #include "recon/reconstruct.h"
 #include "rvbench/errors.h"
@@ -170,7 +171,7 @@ TEST(LongAxisReconstruction, ThreePlanesBringTheSurfaceCloserOnTheCrescent) {
   sa.stack.long_axis = false;
   const auto r_sa = reconstruct_frame(series.contours, 0, sa);
   const auto r_lax = reconstruct_frame(series.contours, 0, lax);
-  ASSERT_TRUE(r_lax.validity.valid());
+  ASSERT_TRUE(test_support::is_closed_sphere(r_lax.mesh));
   EXPECT_EQ(r_lax.validity.genus, 0);
   const auto shape = series.truth.frame_shape(0);
   const auto truth_points = shape->surface_samples(1.0);

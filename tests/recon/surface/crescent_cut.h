@@ -13,13 +13,25 @@ namespace rvbench::test_support {
 /// correspondence: with matched normals (the default) the
 /// basal wedges that fold are gone from this frame, and the repair needs a
 /// surface that has them.
-inline const TriangleMesh& crescent_cut() {
-  static const TriangleMesh mesh = [] {
+inline const phantoms::PhantomSeries& crescent_series() {
+  static const phantoms::PhantomSeries series = [] {
     phantoms::PhantomSpec spec;
     spec.family = "crescent-rv";
     spec.motion.frames = 10;
-    const auto series =
-        phantoms::generate_series(spec, phantoms::Subject{"s", 'F', 30, 1.6, 900, 150, 60});
+    return phantoms::generate_series(spec, phantoms::Subject{"s", 'F', 30, 1.6, 900, 150, 60});
+  }();
+  return series;
+}
+
+/// The true shape of crescent_cut's frame.
+inline const phantoms::Shape& crescent_truth() {
+  static const auto shape = crescent_series().truth.frame_shape(0);
+  return *shape;
+}
+
+inline const TriangleMesh& crescent_cut() {
+  static const TriangleMesh mesh = [] {
+    const auto& series = crescent_series();
     recon::ReconParams p;
     p.points.correspondence = recon::CorrespondenceMethod::ArcLength;
     const auto sets = recon::frame_point_sets(series.contours, 0, p);

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <map>
 
+#include "mesh_checks.h"
 #include "metrics/quality.h"
 #include "metrics/validity.h"
 #include "metrics/volume.h"
@@ -230,8 +231,7 @@ TEST(LowAngleCleanup, ReconstructionOfCrescentHasFewerLowAngleTriangles) {
   const FrameReconstruction r = reconstruct_frame(series.contours, 0, arc);
   ASSERT_EQ(r.groups.size(), 1u);
   const auto& g = r.groups[0];
-  EXPECT_TRUE(r.validity.valid()) << r.validity.summary();
-  EXPECT_TRUE(check_validity(r.mesh).valid());
+  EXPECT_TRUE(test_support::is_closed_sphere(r.mesh));
   ASSERT_GT(g.low_angle.below_before, 0);
   EXPECT_LT(g.low_angle.below_after, g.low_angle.below_before);
   EXPECT_EQ(mesh_quality(r.mesh).count_min_angle_below_10, g.low_angle.below_after);
@@ -258,7 +258,7 @@ TEST(LowAngleCleanup, SecondRunWithAWiderNormalLimitClearsSharpCreases) {
   raw.low_angle.enabled = false;
   raw.points.cut_planes.enabled = false;
   const FrameReconstruction fr = reconstruct_frame(series.contours, 8, raw);
-  ASSERT_TRUE(fr.validity.valid()) << fr.validity.summary();
+  ASSERT_TRUE(test_support::is_closed_sphere(fr.mesh)) << fr.validity.summary();
   const int before = mesh_quality(fr.mesh).count_min_angle_below_10;
   ASSERT_GT(before, 0);
   LowAngleCleanupParams one;
@@ -558,7 +558,7 @@ TEST(LowAngleCleanup, CapOnASharpRidgeIsPushedOpen) {
   ReconParams raw;
   raw.low_angle.enabled = false;
   const FrameReconstruction fr = reconstruct_frame(series.contours, 8, raw);
-  ASSERT_TRUE(fr.validity.valid()) << fr.validity.summary();
+  ASSERT_TRUE(test_support::is_closed_sphere(fr.mesh)) << fr.validity.summary();
   ASSERT_GT(mesh_quality(fr.mesh).count_min_angle_below_10, 0);
   LowAngleCleanupParams no_push;
   no_push.cap_push_retry = false;

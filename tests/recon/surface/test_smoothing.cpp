@@ -9,6 +9,7 @@
 #include "crescent_cut.h"
 #include "metrics/quality.h"
 #include "metrics/validity.h"
+#include "metrics/volume.h"
 #include "phantom_series.h"
 #include "phantoms/phantom.h"
 #include "recon/contours/contour_io.h"
@@ -66,4 +67,25 @@ TEST(Smoothing, IntersectionFreeSmoothingFreezesOnlyTheWedges) {
   TriangleMesh again = crescent_cut();
   hc_smooth_intersection_free(again);
   EXPECT_EQ(again.vertices, m.vertices);
+}
+
+TEST(Smoothing, ShrinksTheVolumeAndMovesTheSurfaceLittle) {
+  // The cut surface's vertices are the points (on the true surface) and its
+  // facets run across the tets between them; HC smoothing moves the
+  // vertices off the points toward their neighbours' mean, which on a
+  // convex surface is inward. Measured on this frame: volume 150.008 ->
+  // 149.806 mL (-0.135 %), area-weighted mean distance of the triangles to
+  // the true surface 0.0656 -> 0.0726 mm. Bounds: the volume falls by less
+  // than 0.25 % (and falls: a smoothing that inflated would be new), the
+  // distance grows by less than 0.015 mm (twice the measured change).
+  TriangleMesh m = crescent_cut();
+  const auto& truth = test_support::crescent_truth();
+  const double v0 = mesh_volume_ml(m), d0 = test_support::mean_face_distance_mm(m, truth);
+  hc_smooth_intersection_free(m);
+  const double v1 = mesh_volume_ml(m), d1 = test_support::mean_face_distance_mm(m, truth);
+  EXPECT_LT(v1, v0);
+  EXPECT_GT(v1, v0 * (1 - 0.0025));
+  EXPECT_LT(d1, d0 + 0.015);
+  RecordProperty("volumes_ml", std::to_string(v0) + " " + std::to_string(v1));
+  RecordProperty("face_distance_mm", std::to_string(d0) + " " + std::to_string(d1));
 }
