@@ -36,6 +36,7 @@ add_library(rvbench_recon
   src/cut/tet_topology.cpp
   src/surface/smoothing.cpp
   src/surface/remeshing.cpp
+  src/surface/volume_restore.cpp
   src/surface/safe_remeshing.cpp
   src/surface/low_angle_cleanup.cpp
   src/surface/low_angle_edits.cpp

@@ -75,6 +75,7 @@ if(RVBENCH_BUILD_TESTS)
     recon/surface/test_low_angle_cleanup.cpp
     recon/surface/test_remeshing.cpp
     recon/surface/test_smoothing.cpp
+    recon/surface/test_volume_restore.cpp
     recon/baselines/test_disc_summation.cpp
     recon/baselines/test_voxel_contours.cpp
     recon/baselines/test_shape_based.cpp)

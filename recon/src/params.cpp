@@ -125,6 +125,11 @@ void validate(const RemeshParams& p) {
   if (p.relaxation_steps < 0) throw InvalidInputError("remeshing: relaxation_steps must be >= 0");
 }
 
+void validate(const VolumeRestoreParams& p) {
+  if (p.max_iterations < 1)
+    throw InvalidInputError("volume restoration: max_iterations must be >= 1");
+}
+
 void validate(const LowAngleCleanupParams& p) {
   const std::string at = "low-angle clean-up: ";
   if (!(p.min_angle_deg > 0 && p.min_angle_deg < 60))
@@ -171,17 +176,38 @@ json to_json(const ReconParams& p) {
           {"smoothing", p.smoothing},
           {"remesh", p.remesh},
           {"low_angle", p.low_angle},
+          {"volume_restore", p.volume_restore},
           {"breath_hold", p.breath_hold},
           {"disc_structures", p.disc_structures}};
 }
 
-ReconParams recon_params_from_json(const json& j, const std::string& w) {
+ReconParams preset_params(const std::string& name, const std::string& w) {
   ReconParams p;
+  if (name == "default") return p;
+  if (name == "paper") {  // the published method: stays as it is when the defaults move
+    p.volume_restore.enabled = false;
+    return p;
+  }
+  if (name == "volume-restore") {
+    p.volume_restore.enabled = true;
+    return p;
+  }
+  throw InvalidInputError(w + ": unknown parameter preset '" + name +
+                          "' (default, paper or volume-restore)");
+}
+
+ReconParams recon_params_from_json(const json& j, const std::string& w) {
+  if (j.is_string()) return preset_params(j.get<std::string>(), w);
+  ReconParams p;
+  if (j.is_object() && j.contains("preset")) {
+    if (!j["preset"].is_string()) throw InvalidInputError(w + ".preset: must be a preset name");
+    p = preset_params(j["preset"].get<std::string>(), w + ".preset");
+  }
   if (j.is_object() && j.contains("smooth"))
     throw InvalidInputError(w + ": 'smooth' is now 'smoothing': {\"enabled\": true|false}");
   require_known_keys(j,
-                     {"groups", "stack", "points", "cut", "smoothing", "remesh", "low_angle",
-                      "breath_hold", "disc_structures"},
+                     {"preset", "groups", "stack", "points", "cut", "smoothing", "remesh",
+                      "low_angle", "volume_restore", "breath_hold", "disc_structures"},
                      w);
   if (j.contains("groups")) read_json(j["groups"], p.grouping, w);
   if (j.contains("stack")) read_section(j["stack"], p.stack, w + ".stack");
@@ -190,6 +216,8 @@ ReconParams recon_params_from_json(const json& j, const std::string& w) {
   if (j.contains("smoothing")) read_section(j["smoothing"], p.smoothing, w + ".smoothing");
   if (j.contains("remesh")) read_section(j["remesh"], p.remesh, w + ".remesh");
   if (j.contains("low_angle")) read_section(j["low_angle"], p.low_angle, w + ".low_angle");
+  if (j.contains("volume_restore"))
+    read_section(j["volume_restore"], p.volume_restore, w + ".volume_restore");
   if (j.contains("breath_hold")) read_section(j["breath_hold"], p.breath_hold, w + ".breath_hold");
   read_field(j, "disc_structures", p.disc_structures, w);
   return p;

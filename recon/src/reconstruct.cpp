@@ -19,6 +19,7 @@
 #include "surface/low_angle_cleanup.h"
 #include "surface/remeshing.h"
 #include "surface/smoothing.h"
+#include "surface/volume_restore.h"
 
 namespace rvbench::recon {
 using nlohmann::json;
@@ -68,12 +69,33 @@ void record_cut(const GraphCutResult& cut, GroupReconstruction& g, StageTimings&
   g.cut = cut.stats;
 }
 
+// The final surface offset to the cut's volume plus the facets' deficit
+// (VolumeRestoreParams); kept only when valid.
+void restore_volume(TriangleMesh& mesh, std::optional<MeshValidity>& validity, double deficit_mm3,
+                    const VolumeRestoreParams& p, GroupReconstruction& g) {
+  VolumeRestoreStats& st = g.volume_restore;
+  st.deficit_ml = deficit_mm3 / 1000;
+  st.target_ml = g.volume_cut_ml + st.deficit_ml;
+  TriangleMesh moved = mesh;
+  const auto [offset, iterations] = offset_to_volume(moved, 1000 * st.target_ml, p.max_iterations);
+  st.offset_mm = offset;
+  st.iterations = iterations;
+  MeshValidity v = check_validity(moved);
+  if (!v.valid()) return;
+  mesh = std::move(moved);
+  validity = v;
+  st.restored = true;
+}
+
 // Step 7 of the method on one group's cut surface: HC smoothing, isotropic
-// remeshing and the low-angle clean-up. Returns the validity of the result
-// when remeshing checked it.
+// remeshing and the low-angle clean-up, then the volume restoration.
+// Returns the validity of the result when remeshing or the restoration
+// checked it.
 std::optional<MeshValidity> smooth_and_remesh(TriangleMesh& mesh, const ReconParams& params,
                                               GroupReconstruction& g, StageTimings& timings) {
   auto t = Clock::now();
+  const VolumeRestoreParams& vr = params.volume_restore;
+  const TriangleMesh cut = vr.enabled && vr.local ? mesh : TriangleMesh{};
   // Smoothing may fold thin wedges into self-intersections: the vertices
   // there keep their cut positions (see hc_smooth_intersection_free).
   if (params.smoothing.enabled) {
@@ -83,6 +105,14 @@ std::optional<MeshValidity> smooth_and_remesh(TriangleMesh& mesh, const ReconPar
   // Smoothing moves vertices only: the triangles are the cut surface's,
   // whose closedness mesh_volume_ml checked before.
   g.volume_smoothed_ml = mesh_volume_ml(mesh, /*allow_open=*/true);
+  t = Clock::now();
+  const double deficit = vr.enabled && vr.facet_deficit ? facet_deficit_mm3(mesh) : 0.0;
+  if (vr.enabled && vr.local) {
+    TriangleMesh moved = mesh;
+    offset_vertices(moved, local_restore_offsets(cut, mesh, vr.local_passes));
+    if (self_intersecting_face_pairs(moved).empty()) mesh = std::move(moved);
+  }
+  timings.restore_ms += ms_since(t);
   t = Clock::now();
   std::optional<MeshValidity> validity;
   if (params.remesh.enabled) {
@@ -100,6 +130,9 @@ std::optional<MeshValidity> smooth_and_remesh(TriangleMesh& mesh, const ReconPar
     }
   }
   timings.remesh_ms += ms_since(t);
+  t = Clock::now();
+  if (vr.enabled) restore_volume(mesh, validity, deficit, vr, g);
+  timings.restore_ms += ms_since(t);
   return validity;
 }
 

@@ -2,6 +2,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cctype>
 #include <cstdio>
 #include <filesystem>
 #include <iomanip>
@@ -71,6 +72,10 @@ recon::ReconParams params_from(const Options& o) {
   if (!o.params.empty()) {
     std::string text = o.params;
     if (text[0] == '@') text = read_text_file(text.substr(1));
+    // A bare word is a preset's name (paper, volume-restore).
+    if (std::isalpha(static_cast<unsigned char>(text[0])) &&
+        text.find_first_of("{}[]\":") == std::string::npos)
+      text = json(text).dump();
     json j;
     try {
       j = json::parse(text);
@@ -186,7 +191,7 @@ Phases write_summaries(const Options& o, const ContourSet& set, const recon::Rec
   csv << "frame,status,volume_ml,area_mm2,vertices,triangles,valid,disc_volume_ml,contoured_slices,"
          "complete,total_ms,"
          "stack_ms,points_ms,delaunay_ms,graph_ms,maxflow_ms,extract_ms,smooth_ms,remesh_ms,"
-         "validity_ms,error\n";
+         "restore_ms,validity_ms,error\n";
   Phases ph;
   for (const auto& oc : outcomes) {
     if (!oc.ok) {
@@ -197,7 +202,7 @@ Phases write_summaries(const Options& o, const ContourSet& set, const recon::Rec
            {"error_kind", oc.invalid_input ? "invalid input" : "algorithm"}});
       std::string err = oc.error;
       std::replace(err.begin(), err.end(), '"', '\'');
-      csv << oc.frame << ",failed,,,,,,,,,,,,,,,,,,,\"" << err << "\"\n";
+      csv << oc.frame << ",failed,,,,,,,,,,,,,,,,,,,,\"" << err << "\"\n";
       continue;
     }
     const auto& r = oc.result;
@@ -213,7 +218,8 @@ Phases write_summaries(const Options& o, const ContourSet& set, const recon::Rec
         << (r.validity.valid() ? 1 : 0) << "," << r.disc_volume_ml << "," << r.contoured_slices
         << "," << (complete ? 1 : 0) << "," << t.total_ms << "," << t.stack_ms << "," << t.points_ms
         << "," << t.delaunay_ms << "," << t.graph_ms << "," << t.maxflow_ms << "," << t.extract_ms
-        << "," << t.smooth_ms << "," << t.remesh_ms << "," << t.validity_ms << ",\n";
+        << "," << t.smooth_ms << "," << t.remesh_ms << "," << t.restore_ms << "," << t.validity_ms
+        << ",\n";
     if (complete && r.volume_ml > ph.edv) ph.edv = r.volume_ml, ph.ed = oc.frame;
     if (complete && r.volume_ml < ph.esv) ph.esv = r.volume_ml, ph.es = oc.frame;
   }
@@ -290,7 +296,8 @@ void add_recon_command(CLI::App& app) {
   cmd->add_option("--frames", o->frames, "Frames to reconstruct, e.g. 0,5,10-12 (default: all)");
   cmd->add_option("--format", o->format, "Mesh format: vtp, stl, ply, obj or off");
   cmd->add_option("--params", o->params,
-                  "Reconstruction parameters as JSON text or @file (recon/docs/parameters.md)");
+                  "Reconstruction parameters as JSON text or @file, or a preset's name: paper "
+                  "(the published method), volume-restore (recon/docs/parameters.md)");
   cmd->add_option("--stage", o->stage,
                   "Stop after a stage: registration (breath-hold shifts of the short-axis slices "
                   "against the long-axis contours, registration.json), points (dense point sets "

@@ -93,6 +93,8 @@ template <class Case, class Visit>
 void visit_optional_fields(Case& c, Visit&& visit) {
   visit("volume_ml", c.volume_ml);
   visit("contoured_slices", c.contoured_slices);
+  visit("volume_cut_ml", c.volume_cut_ml);
+  visit("volume_smoothed_ml", c.volume_smoothed_ml);
   visit("failure_reason", c.failure_reason);
   visit("stderr_tail", c.stderr_tail);
   visit("time_ms", c.time_ms);

@@ -32,10 +32,10 @@ const std::vector<std::string> kResultColumns = {
     "volume_ml",          "truth_ml",         "error_ml",        "error_percent",
     "hausdorff_mm",       "mean_distance_mm", "p95_distance_mm", "distance_bound_mm",
     "share_min_angle_30", "min_angle_deg",    "valid",           "genus",
-    "triangles",          "contoured_slices"};
+    "triangles",          "contoured_slices", "volume_cut_ml",   "volume_smoothed_ml"};
 const std::vector<std::string> kStageColumns = {
-    "stack_ms",   "points_ms", "delaunay_ms", "graph_ms",    "maxflow_ms",
-    "extract_ms", "smooth_ms", "remesh_ms",   "validity_ms", "total_ms"};
+    "stack_ms",  "points_ms", "delaunay_ms", "graph_ms",    "maxflow_ms", "extract_ms",
+    "smooth_ms", "remesh_ms", "restore_ms",  "validity_ms", "total_ms"};
 
 std::string optional_cell(const json& values, const std::string& key) {
   return values.contains(key) ? csv_cell(values[key]) : "";

@@ -137,6 +137,8 @@ void measure_case(const Study& study, const Unit& u, const SeriesCache::Entry& e
                   const UnitTruth& truth, MethodOutput out, CaseResult& c) {
   c.volume_ml = out.volume_ml;
   c.contoured_slices = out.contoured_slices;
+  c.volume_cut_ml = out.volume_cut_ml;
+  c.volume_smoothed_ml = out.volume_smoothed_ml;
   c.warnings = std::move(out.warnings);
   c.stage_ms = out.stage_ms;
   c.command_ms = out.command_ms;

@@ -24,8 +24,9 @@ for unit, m in by.items():
     a, b = m["graph-cut"], m["graph-cut-external"]
     assert a["status"] == b["status"] == "ok", unit
     for col in a:
-        # The command reports no slice count: everything else is measured.
-        if col in ("key", "method", "contoured_slices"):
+        # The command reports no slice count and no stage volumes: everything
+        # else is measured.
+        if col in ("key", "method", "contoured_slices", "volume_cut_ml", "volume_smoothed_ml"):
             continue
         assert a[col] == b[col], (unit, col, a[col], b[col])
     assert a["mean_distance_mm"] != "" and a["volume_ml"] != ""

@@ -88,6 +88,17 @@ struct RemeshStats {
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(RemeshStats, remeshed, rounds, kept_faces,
                                                 refined_kept, unrefined_kept_faces, keep_radius_mm)
 
+/// Volume restoration (VolumeRestoreParams; all 0 when it did not run).
+struct VolumeRestoreStats {
+  bool restored = false;  ///< False: off, or the offset surface was not valid and was dropped.
+  double deficit_ml = 0;  ///< Estimated volume between the smooth surface and the faceted one.
+  double target_ml = 0;   ///< The cut's volume plus deficit_ml.
+  double offset_mm = 0;   ///< The normal offset that reached it.
+  int iterations = 0;
+};
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(VolumeRestoreStats, restored, deficit_ml, target_ml,
+                                                offset_mm, iterations)
+
 /// Low-angle clean-up stage (all 0 when it did not run).
 struct LowAngleStats {
   int below_before = 0;  ///< Triangles below LowAngleCleanupParams::min_angle_deg in...
@@ -128,10 +139,11 @@ void to_json(nlohmann::json& j, const BreathHoldResult& r);
 /// Wall time of each stage (ms).
 struct StageTimings {
   double stack_ms = 0, points_ms = 0, delaunay_ms = 0, graph_ms = 0, maxflow_ms = 0, extract_ms = 0,
-         smooth_ms = 0, remesh_ms = 0, union_ms = 0, validity_ms = 0, total_ms = 0;
+         smooth_ms = 0, remesh_ms = 0, restore_ms = 0, union_ms = 0, validity_ms = 0, total_ms = 0;
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(StageTimings, stack_ms, points_ms, delaunay_ms,
                                                 graph_ms, maxflow_ms, extract_ms, smooth_ms,
-                                                remesh_ms, union_ms, validity_ms, total_ms)
+                                                remesh_ms, restore_ms, union_ms, validity_ms,
+                                                total_ms)
 
 }  // namespace rvbench::recon

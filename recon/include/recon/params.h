@@ -22,6 +22,7 @@ struct ReconParams {
   HcSmoothingParams smoothing;
   RemeshParams remesh;
   LowAngleCleanupParams low_angle;
+  VolumeRestoreParams volume_restore;
   /// Applied with points.breath_hold_correction.
   BreathHoldParams breath_hold;
   /// Structures counted by the disc-summation baseline.
@@ -30,8 +31,16 @@ struct ReconParams {
 
 /// Every parameter, as `--params` and a study method's "params" take them.
 nlohmann::json to_json(const ReconParams& params);
-/// Throws InvalidInputError naming `where` and the key for an unknown key, a
-/// mistyped value or a value outside its range (each section's validate()).
+/// Named parameter sets: "default" (ReconParams{}), "paper" (the paper's
+/// method as published, whatever the defaults become: no volume
+/// restoration) and "volume-restore" (the defaults with VolumeRestoreParams
+/// on). Throws
+/// InvalidInputError naming `where` for any other name.
+ReconParams preset_params(const std::string& name, const std::string& where);
+/// A preset's name ("paper"), or an object of sections, optionally on top of
+/// a preset ({"preset": "paper", "cut": {...}}). Throws InvalidInputError
+/// naming `where` and the key for an unknown key or preset, a mistyped value
+/// or a value outside its range (each section's validate()).
 ReconParams recon_params_from_json(const nlohmann::json& j, const std::string& where);
 
 }  // namespace rvbench::recon

@@ -28,12 +28,13 @@ struct GroupReconstruction {
   SmoothingStats smoothing;  ///< All 0 with smoothing off.
   RemeshStats remesh;
   LowAngleStats low_angle;
+  VolumeRestoreStats volume_restore;
   double volume_cut_ml = 0;       ///< Straight from the graph cut.
   double volume_smoothed_ml = 0;  ///< After smoothing.
   double volume_ml = 0;           ///< After remeshing and clean-up.
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GroupReconstruction, name, points, cut, smoothing,
-                                                remesh, low_angle, volume_cut_ml,
+                                                remesh, low_angle, volume_restore, volume_cut_ml,
                                                 volume_smoothed_ml, volume_ml)
 
 struct FrameReconstruction {

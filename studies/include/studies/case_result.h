@@ -59,6 +59,8 @@ struct CaseResult {
 
   std::optional<double> volume_ml;
   std::optional<int> contoured_slices;
+  /// The graph cut's volume from the cut and after smoothing (mL).
+  std::optional<double> volume_cut_ml, volume_smoothed_ml;
   std::vector<std::string> warnings;  ///< Input repairs, contours left out, ...
   std::optional<MeshMeasures> mesh;   ///< Surface methods.
   std::optional<SurfaceDistanceResult> surface;

@@ -26,6 +26,9 @@ namespace rvbench::studies {
 struct MethodOutput {
   double volume_ml = 0;
   std::optional<int> contoured_slices;
+  /// The graph cut's volume straight from the cut and after smoothing (mL,
+  /// summed over its groups): where its volume error comes from.
+  std::optional<double> volume_cut_ml, volume_smoothed_ml;
   std::optional<TriangleMesh> mesh;      ///< Surface methods; measured by the runner.
   std::optional<MeshValidity> validity;  ///< Of `mesh`, when the method checked it itself.
   std::optional<recon::StageTimings> stage_ms;

@@ -15,6 +15,13 @@ class GraphCutMethod : public MethodBackend {
     MethodOutput out;
     out.volume_ml = r.volume_ml;
     out.contoured_slices = r.contoured_slices;
+    double cut = 0, smoothed = 0;
+    for (const auto& g : r.groups) {
+      cut += g.volume_cut_ml;
+      smoothed += g.volume_smoothed_ml;
+    }
+    out.volume_cut_ml = cut;
+    out.volume_smoothed_ml = smoothed;
     out.stage_ms = r.timings;
     out.warnings = std::move(r.warnings);  // input repairs and contours left out
     out.validity = r.validity;             // reconstruct_frame checked it

@@ -38,6 +38,39 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(RemeshParams, enabled, target_ed
 /// and > 0, iterations < 1 or relaxation_steps < 0.
 void validate(const RemeshParams& params);
 
+/// Volume restoration after smoothing and remeshing (recon/docs/
+/// decisions/volume-restoration.md). The cut surface's vertices are the
+/// points, which lie on the true surface, and its faces are chords between
+/// them: a faceted surface inscribed in a smooth one holds less volume, and
+/// smoothing and remeshing shrink it further. The smooth surface's volume is
+/// estimated as the cut's plus the volume between each face of the smoothed
+/// mesh and its curved point-normal (PN) patch; the final surface is then
+/// offset along its vertex normals until it encloses that volume. An offset
+/// surface that is not valid is dropped (the unrestored one is kept).
+/// Off by default (the preset "volume-restore" turns it on): it removes
+/// most of the volume bias and brings exact phantoms' mean distance closer,
+/// but moves the Hausdorff distance and noisy contours' surfaces the wrong
+/// way on some configurations (the decision record's numbers).
+struct VolumeRestoreParams {
+  bool enabled = false;
+  /// Add the facets' deficit to the cut's volume; false: restore the cut's
+  /// volume only (undo what smoothing and remeshing took).
+  bool facet_deficit = true;
+  /// Before remeshing, each vertex of the smoothed surface is moved along its
+  /// normal by smoothing's drift there plus its share of the facet deficit
+  /// (averaged over local_passes rings of neighbours), so that convex and
+  /// concave parts move each their own way; the offset after remeshing is
+  /// then only what is left. False: one common offset after remeshing.
+  bool local = true;
+  int local_passes = 3;
+  /// Offset iterations (each one exact to first order in the offset).
+  int max_iterations = 4;
+};
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(VolumeRestoreParams, enabled, facet_deficit, local,
+                                                local_passes, max_iterations)
+/// Throws InvalidInputError naming the field for max_iterations < 1.
+void validate(const VolumeRestoreParams& params);
+
 /// Local edits (flips, collapses, valence-3 removals, moves, spike and tip
 /// removal) that raise the smallest angle of the triangles remeshing leaves
 /// below min_angle_deg, each kept only where it improves and keeps the
