@@ -31,35 +31,40 @@ Vector3d edge_point(const Vector3d& p, const Vector3d& q, const Vector3d& n) {
   return (2 * p + q - (q - p).dot(n) * n) / 3;
 }
 
+// A face's area and the mean height of its PN patch over it, along the
+// face normal (area 0 for a degenerate face): the six edge control points
+// against the flat triangle's (the edge's thirds) and the centre one
+// against the centroid, each weighted 1/10.
+std::pair<double, double> face_patch(const TriangleMesh& m, const std::vector<Vector3d>& normals,
+                                     const std::array<int, 3>& t) {
+  const Vector3d p[3] = {corner(m, t, 0), corner(m, t, 1), corner(m, t, 2)};
+  const Vector3d w = (p[1] - p[0]).cross(p[2] - p[0]);
+  const double area = 0.5 * w.norm();
+  if (area <= 0) return {0.0, 0.0};
+  const Vector3d nf = w.normalized();
+  double sum = 0;
+  Vector3d e = Vector3d::Zero();
+  for (int i = 0; i < 3; ++i)
+    for (int j : {(i + 1) % 3, (i + 2) % 3}) {
+      const Vector3d b =
+          edge_point(p[i], p[j], normals[static_cast<std::size_t>(t[static_cast<std::size_t>(i)])]);
+      sum += (b - (2 * p[i] + p[j]) / 3).dot(nf);
+      e += b;
+    }
+  e /= 6;
+  const Vector3d v = (p[0] + p[1] + p[2]) / 3;
+  sum += (e + (e - v) / 2 - v).dot(nf);
+  return {area, sum / 10};
+}
+
 }  // namespace
 
 double facet_deficit_mm3(const TriangleMesh& mesh) {
   const auto normals = vertex_normals(mesh);
   double deficit = 0;
   for (const auto& t : mesh.triangles) {
-    const Vector3d p[3] = {corner(mesh, t, 0), corner(mesh, t, 1), corner(mesh, t, 2)};
-    const Vector3d n[3] = {normals[static_cast<std::size_t>(t[0])],
-                           normals[static_cast<std::size_t>(t[1])],
-                           normals[static_cast<std::size_t>(t[2])]};
-    const Vector3d w = (p[1] - p[0]).cross(p[2] - p[0]);
-    const double area = 0.5 * w.norm();
-    if (area <= 0) continue;
-    const Vector3d nf = w.normalized();
-    // The six edge control points against the flat triangle's (the edge's
-    // thirds), and the centre one against the centroid.
-    double sum = 0;
-    Vector3d e = Vector3d::Zero();
-    for (int i = 0; i < 3; ++i)
-      for (int j : {(i + 1) % 3, (i + 2) % 3}) {
-        const Vector3d b = edge_point(p[i], p[j], n[i]);
-        sum += (b - (2 * p[i] + p[j]) / 3).dot(nf);
-        e += b;
-      }
-    e /= 6;
-    const Vector3d v = (p[0] + p[1] + p[2]) / 3;
-    const Vector3d b111 = e + (e - v) / 2;
-    sum += (b111 - v).dot(nf);
-    deficit += area * sum / 10;
+    const auto [area, height] = face_patch(mesh, normals, t);
+    deficit += area * height;
   }
   return deficit;
 }
@@ -71,27 +76,7 @@ std::vector<double> local_restore_offsets(const TriangleMesh& cut, const Triangl
   std::vector<double> offset(nv, 0.0), area(nv, 0.0);
   // Each face's facet deficit as a mean height over the face, to its corners.
   for (const auto& t : smoothed.triangles) {
-    const Vector3d a = corner(smoothed, t, 0), b = corner(smoothed, t, 1),
-                   c = corner(smoothed, t, 2);
-    const double af = 0.5 * (b - a).cross(c - a).norm();
-    if (af <= 0) continue;
-    const Vector3d nf = (b - a).cross(c - a).normalized();
-    const Vector3d p[3] = {a, b, c};
-    const Vector3d n[3] = {normals[static_cast<std::size_t>(t[0])],
-                           normals[static_cast<std::size_t>(t[1])],
-                           normals[static_cast<std::size_t>(t[2])]};
-    double sum = 0;
-    Vector3d e = Vector3d::Zero();
-    for (int i = 0; i < 3; ++i)
-      for (int j : {(i + 1) % 3, (i + 2) % 3}) {
-        const Vector3d q = edge_point(p[i], p[j], n[i]);
-        sum += (q - (2 * p[i] + p[j]) / 3).dot(nf);
-        e += q;
-      }
-    e /= 6;
-    const Vector3d v = (a + b + c) / 3;
-    sum += (e + (e - v) / 2 - v).dot(nf);
-    const double height = sum / 10;  // the patch's mean height over the face
+    const auto [af, height] = face_patch(smoothed, normals, t);
     for (int k : t) {
       offset[static_cast<std::size_t>(k)] += af * height;
       area[static_cast<std::size_t>(k)] += af;

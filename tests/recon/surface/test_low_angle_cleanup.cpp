@@ -15,6 +15,7 @@
 #include "recon/contours/contour_io.h"
 #include "recon/reconstruct.h"
 #include "rvbench/errors.h"
+#include "sphere_mesh.h"
 #include "studies/study.h"
 #include "surface/low_angle_cleanup.h"
 #include "test_paths.h"
@@ -30,40 +31,7 @@ Vector3d onto_sphere(const Vector3d& x) { return kRadius * x.normalized(); }
 
 // An icosahedron subdivided three times onto the sphere: 1280 faces, edges
 // 2.7-3.5 mm, smallest angle above 50 degrees.
-TriangleMesh sphere() {
-  const double g = (1 + std::sqrt(5.0)) / 2;
-  TriangleMesh m;
-  for (const Vector3d& v :
-       {Vector3d(-1, g, 0), Vector3d(1, g, 0), Vector3d(-1, -g, 0), Vector3d(1, -g, 0),
-        Vector3d(0, -1, g), Vector3d(0, 1, g), Vector3d(0, -1, -g), Vector3d(0, 1, -g),
-        Vector3d(g, 0, -1), Vector3d(g, 0, 1), Vector3d(-g, 0, -1), Vector3d(-g, 0, 1)})
-    m.vertices.push_back(onto_sphere(v));
-  m.triangles = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
-                 {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
-                 {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
-                 {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
-  for (int level = 0; level < 3; ++level) {
-    std::map<std::pair<int, int>, int> mid;
-    auto midpoint = [&](int a, int b) {
-      const auto key = std::minmax(a, b);
-      auto it = mid.find(key);
-      if (it != mid.end()) return it->second;
-      m.vertices.push_back(onto_sphere(m.vertices[static_cast<std::size_t>(a)] +
-                                       m.vertices[static_cast<std::size_t>(b)]));
-      return mid[key] = static_cast<int>(m.vertices.size()) - 1;
-    };
-    std::vector<std::array<int, 3>> next;
-    for (const auto& t : m.triangles) {
-      const int ab = midpoint(t[0], t[1]), bc = midpoint(t[1], t[2]), ca = midpoint(t[2], t[0]);
-      next.push_back({t[0], ab, ca});
-      next.push_back({t[1], bc, ab});
-      next.push_back({t[2], ca, bc});
-      next.push_back({ab, bc, ca});
-    }
-    m.triangles = std::move(next);
-  }
-  return m;
-}
+TriangleMesh sphere() { return test_support::icosphere(kRadius, 3); }
 
 // A vertex of triangle 0 moved 90 % of the way to its neighbour: needles.
 TriangleMesh with_needle() {

@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <map>
 #include <numbers>
 
 #include "mesh_checks.h"
@@ -13,52 +12,18 @@
 #include "recon/params.h"
 #include "recon/reconstruct.h"
 #include "rvbench/errors.h"
+#include "sphere_mesh.h"
 #include "surface/volume_restore.h"
 
 using namespace rvbench;
 using namespace rvbench::recon;
 using Eigen::Vector3d;
 
-namespace {
-// An icosahedron subdivided `levels` times, every vertex on the sphere of
-// radius r: a faceted surface inscribed in a smooth one.
-TriangleMesh icosphere(double r, int levels) {
-  const double g = (1 + std::sqrt(5.0)) / 2;
-  TriangleMesh m;
-  for (const auto& v :
-       {Vector3d(-1, g, 0), Vector3d(1, g, 0), Vector3d(-1, -g, 0), Vector3d(1, -g, 0),
-        Vector3d(0, -1, g), Vector3d(0, 1, g), Vector3d(0, -1, -g), Vector3d(0, 1, -g),
-        Vector3d(g, 0, -1), Vector3d(g, 0, 1), Vector3d(-g, 0, -1), Vector3d(-g, 0, 1)})
-    m.vertices.push_back(r * v.normalized());
-  m.triangles = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
-                 {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
-                 {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
-                 {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
-  for (int l = 0; l < levels; ++l) {
-    std::map<std::pair<int, int>, int> mid;
-    auto midpoint = [&](int a, int b) {
-      const auto key = std::minmax(a, b);
-      if (auto it = mid.find(key); it != mid.end()) return it->second;
-      m.vertices.push_back(r * (m.vertices[a] + m.vertices[b]).normalized());
-      return mid[key] = static_cast<int>(m.vertices.size()) - 1;
-    };
-    std::vector<std::array<int, 3>> next;
-    for (const auto& t : m.triangles) {
-      const int ab = midpoint(t[0], t[1]), bc = midpoint(t[1], t[2]), ca = midpoint(t[2], t[0]);
-      next.push_back({t[0], ab, ca});
-      next.push_back({t[1], bc, ab});
-      next.push_back({t[2], ca, bc});
-      next.push_back({ab, bc, ca});
-    }
-    m.triangles = next;
-  }
-  return m;
-}
-}  // namespace
+using test_support::icosphere;
 
 TEST(VolumeRestore, FacetDeficitOfAnInscribedSphereIsItsMissingVolume) {
   // A 20 mm sphere inscribed with 4 and 5 subdivisions of an icosahedron
-  // (edges about 1.3 and 0.66 mm): the PN patches give back 99.4 % and
+  // (edges 1.4-1.8 and 0.7-0.9 mm): the PN patches give back 99.4 % and
   // 99.7 % of the volume it misses (measured). Bound: within 2 %.
   const double r = 20, exact = 4.0 / 3.0 * std::numbers::pi * r * r * r;
   for (int levels : {4, 5}) {
