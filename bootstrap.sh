@@ -92,7 +92,7 @@ case "$mode" in
     ;;
   validation)
     # Every shipped study, then the page generated from their run folders.
-    studies=(paper-cohort method-comparison long-axis long-axis-real phantom-accuracy sensitivity real-bivme density gate)
+    studies=(paper-cohort method-comparison long-axis long-axis-real phantom-accuracy sensitivity real-bivme density label-map gate gate-real)
     for s in "${studies[@]}"; do
       ./build/rvbench study run "studies/$s.json" --out "out/$s" --jobs "$jobs" --rerun-stale --quiet
     done

@@ -4,6 +4,7 @@ add_library(rvbench_reports
   src/report.cpp
   src/sections.cpp
   src/method_comparison.cpp
+  src/volume_bias.cpp
   src/validation.cpp
 )
 target_include_directories(rvbench_reports PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -13,6 +13,7 @@ add_library(rvbench_studies
   src/methods/voxel_contours.cpp
   src/methods/shape_based.cpp
   src/methods/external.cpp
+  src/methods/voxel_count.cpp
   src/gate.cpp
   src/gate_compare.cpp
   src/phantom_export.cpp

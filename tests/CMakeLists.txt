@@ -93,7 +93,8 @@ if(RVBENCH_BUILD_TESTS)
     studies/test_parallel_for.cpp
     studies/test_process.cpp
     studies/test_summaries.cpp
-    studies/test_gate.cpp)
+    studies/test_gate.cpp
+    studies/test_voxel_count.cpp)
 
   rvbench_gtest(test_metrics unit
     metrics/test_agreement.cpp

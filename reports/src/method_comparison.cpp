@@ -16,39 +16,64 @@ using nlohmann::json;
 using studies::CaseResult;
 
 namespace {
-
-struct Configuration {
-  double spacing_mm = 0;
-  std::string contours;  ///< "exact", "rasterised", with "+ noise" when observer noise is on
-  bool operator<(const Configuration& o) const {
-    return std::tie(spacing_mm, contours) < std::tie(o.spacing_mm, o.contours);
-  }
-};
-
 bool has_noise(const json& noise) {
   for (const auto& [k, v] : noise.items())
     if (v.is_number() && v.get<double>() != 0) return true;
   return false;
 }
 
-// Each variant's configuration, from the study file as run.
+}  // namespace
+
 std::map<std::string, Configuration> configurations(const json& study) {
   std::map<std::string, Configuration> out;
   const json base = study.value("phantom", json::object());
   const json base_acq = base.value("acquisition", json::object());
-  for (const auto& v : study.value("variants", json::array())) {
+  // A phantom study without variants runs its "phantom" as variant "base".
+  json variants = study.value("variants", json::array());
+  if (variants.empty() && !study.contains("inputs")) variants.push_back({{"name", "base"}});
+  for (const auto& v : variants) {
     const json ph = v.value("phantom", json::object());
     const json acq = ph.value("acquisition", json::object());
     Configuration c;
     c.spacing_mm = acq.value("slice_thickness_mm", base_acq.value("slice_thickness_mm", 8.0)) +
                    acq.value("slice_gap_mm", base_acq.value("slice_gap_mm", 0.0));
     c.contours = acq.value("mode", base_acq.value("mode", std::string("exact")));
+    c.family = ph.value("family", base.value("family", std::string("crescent-rv")));
+    const std::string format = v.value("input_format", std::string("json"));
+    if (format == "nifti") c.contours = "label map";
+    if (format == "rtstruct") c.contours += " (RTSTRUCT)";
     if (has_noise(ph.contains("noise") ? ph["noise"] : base.value("noise", json::object())))
       c.contours += " + noise";
     out[v.value("name", std::string())] = c;
   }
   return out;
 }
+
+double mean(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return v.empty() ? NAN : s / static_cast<double>(v.size());
+}
+
+double sd(const std::vector<double>& v) {
+  if (v.size() < 2) return NAN;
+  const double m = mean(v);
+  double s = 0;
+  for (double x : v) s += (x - m) * (x - m);
+  return std::sqrt(s / static_cast<double>(v.size() - 1));
+}
+
+std::string cell(double v, int digits) { return std::isfinite(v) ? num(v, digits) : "-"; }
+
+// The methods in the order of the study file.
+std::vector<std::string> method_order(const Run& run) {
+  std::vector<std::string> out;
+  for (const auto& m : run.study.value("methods", json::array()))
+    out.push_back(m.value("name", std::string()));
+  return out;
+}
+
+namespace {
 
 struct Tally {
   int cases = 0, ok = 0, valid = 0, with_validity = 0, genus0 = 0, with_genus = 0;
@@ -79,18 +104,6 @@ struct Tally {
   }
 };
 
-double mean(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x;
-  return v.empty() ? NAN : s / static_cast<double>(v.size());
-}
-double sd(const std::vector<double>& v) {
-  if (v.size() < 2) return NAN;
-  const double m = mean(v);
-  double s = 0;
-  for (double x : v) s += (x - m) * (x - m);
-  return std::sqrt(s / static_cast<double>(v.size() - 1));
-}
 double mean_abs(const std::vector<double>& v) {
   std::vector<double> a;
   for (double x : v) a.push_back(std::abs(x));
@@ -102,17 +115,8 @@ double median(std::vector<double> v) {
   const std::size_t n = v.size();
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
-std::string cell(double v, int digits) { return std::isfinite(v) ? num(v, digits) : "-"; }
 std::string share(int part, int whole) {
   return whole ? num(100.0 * part / whole, 0) : std::string("-");
-}
-
-// The methods in the order of the study file.
-std::vector<std::string> method_order(const Run& run) {
-  std::vector<std::string> out;
-  for (const auto& m : run.study.value("methods", json::array()))
-    out.push_back(m.value("name", std::string()));
-  return out;
 }
 
 // "a 0.21 mm, b 0.30 mm and c 0.33 mm": the methods by a statistic, lowest first.
@@ -275,7 +279,7 @@ void write_method_comparison(const Run& run, Doc& doc, bool plots) {
   Tallies by;
   std::map<std::string, Tally> overall;
   for (const auto& c : run.results) {
-    Configuration k{0, "input"};
+    Configuration k{0, "input", ""};
     if (phantoms) {
       const auto it = config_of.find(c.variant);
       if (it == config_of.end()) continue;

@@ -444,6 +444,7 @@ ReportSummary write_report(const fs::path& run_dir, const ReportParams& params) 
   write_accuracy(run, doc);
   write_method_comparison(run, doc);
   write_region_errors(run, doc);
+  write_volume_bias(run, doc);
   const json subjects = studies::subject_summaries(run.results);
   write_agreement_figures(run, rows, subjects, doc);
   write_volume_curves(subjects, doc);

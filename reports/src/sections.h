@@ -4,9 +4,11 @@
 // report and the validation page share.
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "studies/study.h"
@@ -52,7 +54,26 @@ struct Run {
 /// a study of another format version, or no finished case.
 Run load_run(const std::filesystem::path& run_dir);
 
-/// A number from a case's values, `fallback` when absent or not a number.
+/// A phantom variant's slice spacing and contours ("exact", "rasterised",
+/// "label map", "RTSTRUCT", with " + noise" when observer noise is on).
+struct Configuration {
+  double spacing_mm = 0;
+  std::string contours;
+  std::string family;  ///< The phantom family (not part of the order).
+  bool operator<(const Configuration& o) const {
+    return std::tie(spacing_mm, contours) < std::tie(o.spacing_mm, o.contours);
+  }
+};
+/// Each variant's configuration, from the study file as run (empty for a
+/// real-input study).
+std::map<std::string, Configuration> configurations(const nlohmann::json& study);
+/// The methods in the order of the study file.
+std::vector<std::string> method_order(const Run& run);
+/// Mean and sample standard deviation (NaN when empty, or fewer than two).
+double mean(const std::vector<double>& v);
+double sd(const std::vector<double>& v);
+/// `v` with `digits` decimals, "-" when not finite.
+std::string cell(double v, int digits);
 
 void write_ed_es_table(const std::vector<studies::AgreementRow>& rows, Doc& doc);
 void write_accuracy(const Run& run, Doc& doc);
@@ -65,5 +86,10 @@ void write_failed_cases(const Run& run, Doc& doc);
 /// "Where the error falls": base, mid and apex surface distances per method
 /// and configuration, when the cases recorded them (region_distance).
 void write_region_errors(const Run& run, Doc& doc);
+/// "Volume bias": mean signed volume error with its 95 % confidence
+/// interval per method, family, slice spacing and contours (and, for the
+/// graph cut, the cut's and the smoothed surface's), and with `plots` the
+/// signed error against slice spacing, one line per method.
+void write_volume_bias(const Run& run, Doc& doc, bool plots = true);
 
 }  // namespace rvbench::reports::detail

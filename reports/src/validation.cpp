@@ -65,6 +65,7 @@ void write_validation_page(const std::vector<fs::path>& run_dirs, const Validati
     write_accuracy(run, doc);
     write_method_comparison(run, doc, /*plots=*/false);
     write_region_errors(run, doc);
+    write_volume_bias(run, doc, /*plots=*/false);
     write_stage_timings(run, doc);
   }
   write_file_atomically(params.out_file, doc.md.str());

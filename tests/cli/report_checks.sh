@@ -68,6 +68,19 @@ if warned:
 else:
     assert "## Reconstruction warnings" not in md
 PY
+# The volume-bias row of the graph cut: the mean signed error of its cases.
+python3 - "$d/run" <<'PY' || fail "volume-bias section does not match the results"
+import json, sys
+run = sys.argv[1]
+rows = [json.loads(l) for l in open(f"{run}/results.jsonl") if l.strip()]
+e = [r["values"]["error_percent"] for r in rows if r["method"] == "graph-cut" and r["status"] == "ok"]
+md = open(f"{run}/report/report.md").read()
+assert "## Volume bias" in md
+row = [l for l in md.splitlines() if l.startswith("| graph-cut | ellipsoid |")]
+assert row, "no graph-cut row in the volume-bias table"
+m = sum(e) / len(e)
+assert f"| {len(e)} | {'+' if m >= 0 else ''}{m:.2f} &plusmn;" in row[0], (m, len(e), row[0])
+PY
 cp "$md" "$d/first.md"
 "$bin" report "$d/run" --no-model >/dev/null || fail "report rebuild"
 diff <(grep '^|' "$d/first.md" | grep -v -e generated -e machine) <(grep '^|' "$md" | grep -v -e generated -e machine) >/dev/null || fail "rebuilt tables differ"

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 
 #include "rvbench/errors.h"
@@ -132,6 +133,12 @@ ContourSet trace_label_volume(const LabelVolume& v, const LabelMapping& mapping,
   set.metadata["label_mapping"] = to_string(mapping);
   const int nx = v.size[0], ny = v.size[1], nz = v.size[2];
   std::map<std::string, int> holes, voxels;
+  // Voxel counts per structure and frame, as the public benchmarks' own
+  // evaluations measure volumes (count times the voxel's volume).
+  const double voxel_ml = std::abs(v.voxel_to_patient.topLeftCorner<3, 3>().determinant()) / 1000;
+  std::map<std::string, std::vector<double>> volumes;
+  for (const auto& [name, labels] : mapping.structures)
+    volumes[name].assign(static_cast<std::size_t>(v.frames), 0.0);
   std::vector<double> mask(static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny));
   for (int t = 0; t < v.frames; ++t) {
     Frame frame;
@@ -155,6 +162,7 @@ ContourSet trace_label_volume(const LabelVolume& v, const LabelMapping& mapping,
           }
         if (count == 0) continue;
         voxels[name] += count;
+        volumes[name][static_cast<std::size_t>(t)] += count * voxel_ml;
         for (auto& loop : region_loops(trace_mask(mask, nx, ny), holes[name]))
           slice.contours.push_back({name, std::move(loop)});
       }
@@ -176,6 +184,7 @@ ContourSet trace_label_volume(const LabelVolume& v, const LabelMapping& mapping,
     throw InvalidInputError("label map '" + source + "': no voxel carries a label of the mapping " +
                             to_string(mapping) + " (labels present: " + list + ")");
   }
+  set.metadata["label_volumes_ml"] = nlohmann::json(volumes).dump();
   std::string notes;
   auto note = [&](const std::string& n) { notes += (notes.empty() ? "" : "; ") + n; };
   for (const auto& [name, labels] : mapping.structures) {

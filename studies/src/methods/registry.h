@@ -14,6 +14,7 @@ namespace rvbench::studies {
   X(disc_summation)                \
   X(voxel_contours)                \
   X(shape_based)                   \
+  X(voxel_count)                   \
   X(external)
 
 #define RVBENCH_DECLARE_METHOD(name) MethodRegistration name##_method();

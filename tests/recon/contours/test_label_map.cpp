@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "recon/contours/label_map.h"
@@ -109,6 +110,12 @@ TEST(LabelMap, ABlockTracesToItsPixelAreaLessHalfAPixel) {
               std::abs(f.slices[1].geometry.normal().dot(z)), 1e-12);
   EXPECT_NEAR(f.slices[1].geometry.slice_thickness_mm, 9.0, 1e-12);
   EXPECT_EQ(set.metadata.at("label_mapping"), "RV=1");
+  // The voxel counts: 2 x 70 voxels of 1.25 x 1.5 mm pixels, and the volume
+  // between slices is the determinant's (9 mm along the normal: the k axis'
+  // in-plane part adds no volume).
+  const auto volumes = nlohmann::json::parse(set.metadata.at("label_volumes_ml"));
+  ASSERT_EQ(volumes["RV"].size(), 1u);
+  EXPECT_NEAR(volumes["RV"][0].get<double>(), 140 * 1.25 * 1.5 * 9.0 / 1000, 1e-12);
 }
 
 TEST(LabelMap, ComponentsHolesUnionsAndFrames) {
@@ -141,6 +148,13 @@ TEST(LabelMap, ComponentsHolesUnionsAndFrames) {
   // Frame 1's block: filled, the hole noted.
   ASSERT_EQ(set.frames[1].slices[0].contours.size(), 1u);
   EXPECT_NEAR(area_px(set.frames[1].slices[0].contours[0]), 49 - 0.5, 1e-9);
+  // Per frame and structure: frame 0's RV 16 + 9 voxels, frame 1's 48.
+  const auto volumes = nlohmann::json::parse(set.metadata.at("label_volumes_ml"));
+  const double voxel_ml = 1.25 * 1.5 * 9.0 / 1000;
+  EXPECT_NEAR(volumes["RV"][0].get<double>(), 25 * voxel_ml, 1e-12);
+  EXPECT_NEAR(volumes["RV"][1].get<double>(), 48 * voxel_ml, 1e-12);
+  EXPECT_NEAR(volumes["LV_EPI"][0].get<double>(), 121 * voxel_ml, 1e-12);
+  EXPECT_EQ(volumes["LV"][1].get<double>(), 0.0);
   const std::string notes = set.metadata.at("reader_notes");
   EXPECT_NE(notes.find("hole(s) in RV regions filled"), std::string::npos) << notes;
   EXPECT_NE(notes.find("hole(s) in MYO regions filled"), std::string::npos) << notes;

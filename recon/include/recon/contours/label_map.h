@@ -42,7 +42,10 @@ std::string to_string(const LabelMapping& mapping);
 /// cavity) are filled, noted in metadata["reader_notes"], as are structures
 /// no voxel carries. A volume that carries none of the mapping's labels is an
 /// error naming the labels it holds. metadata["label_mapping"] records the
-/// mapping.
+/// mapping, metadata["label_volumes_ml"] (JSON text: {"RV": [mL per
+/// frame], ...}) each structure's voxel count times
+/// the voxel volume (|det| of the voxel-to-patient map's 3 x 3 part: pixel
+/// area times slice spacing, ACDC's evaluation), one value per frame.
 ContourSet trace_label_volume(const LabelVolume& volume, const LabelMapping& mapping,
                               const std::string& source);
 
