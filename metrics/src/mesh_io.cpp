@@ -24,6 +24,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <sstream>
 
@@ -61,6 +62,28 @@ void check_off_header(const fs::path& path) {
 }
 
 using SoupPoint = CGAL::Simple_cartesian<double>::Point_3;
+
+// A binary STL's triangle count against the file size before VTK's reader
+// allocates for it (a corrupt count took it past 2 GB); an ASCII STL
+// ("solid" and a "facet" in its first kilobyte) is left to the reader.
+void check_stl(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string head(1024, '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<std::size_t>(in.gcount()));
+  if (head.rfind("solid", 0) == 0 && head.find("facet") != std::string::npos) return;
+  const auto bytes = fs::file_size(path);
+  if (bytes < 84 || head.size() < 84)
+    throw InvalidInputError("mesh '" + path.string() + "': not an STL file (" +
+                            std::to_string(bytes) + " bytes, no ASCII facets)");
+  std::uint32_t n = 0;
+  for (int k = 3; k >= 0; --k)
+    n = (n << 8) | static_cast<unsigned char>(head[80 + static_cast<std::size_t>(k)]);
+  if (84 + 50.0 * n > static_cast<double>(bytes))
+    throw InvalidInputError("mesh '" + path.string() + "': the binary STL header declares " +
+                            std::to_string(n) + " triangles, more than the file's " +
+                            std::to_string(bytes) + " bytes hold (truncated or not an STL file)");
+}
 
 // A PLY header's element counts against the file size, before CGAL's reader
 // reserves memory for them (VTK 9.1's PLY reader frees an invalid pointer on
@@ -313,6 +336,7 @@ TriangleMesh read_mesh(const fs::path& path) {
     reader->Update();
     poly = reader->GetOutput();
   } else if (format == MeshFormat::Stl) {
+    check_stl(path);
     vtkNew<vtkSTLReader> reader;
     reader->SetFileName(path.c_str());
     reader->MergingOn();

@@ -159,7 +159,14 @@ class ShardRun {
       retry(k, file, previous, failed_methods);
       status = "retried " + std::to_string(failed_methods.size()) + " failed";
     } else if (fs::exists(file)) {
+      // Done before: its failed cases still count, and say so.
       ++skipped_;
+      std::vector<std::string> failed;
+      const json done = json::parse(read_text_file(file));
+      for (const auto& c : done.at("cases"))
+        if (c.value("status", "") != "ok") failed.push_back(c.at("method").get<std::string>());
+      failed_ += static_cast<int>(failed.size());
+      if (!failed.empty()) status = "skipped (done; " + failed_list(failed) + ")";
     } else {
       status = run_new(k, file);
     }
@@ -178,13 +185,22 @@ class ShardRun {
       return "not an ED/ES frame";
     }
     std::vector<json> cases;
+    std::vector<std::string> failed;
     for (const auto& c : run_unit(study_, u, *entry, work_dir(u), mesh_dir())) {
       cases.push_back(c);
-      if (!c.ok()) ++failed_;
+      if (!c.ok()) failed.push_back(c.method);
     }
+    failed_ += static_cast<int>(failed.size());
     write_file_atomically(file, unit_file(u, cases).dump() + "\n");
     ++ran_;
-    return "ok";
+    return failed.empty() ? "ok" : failed_list(failed);
+  }
+
+  // "graph-cut failed", "a, b failed".
+  static std::string failed_list(const std::vector<std::string>& methods) {
+    std::string s;
+    for (const auto& m : methods) s += (s.empty() ? "" : ", ") + m;
+    return s + " failed";
   }
 
   // The frame's failed methods run again; its other cases are kept as they are.

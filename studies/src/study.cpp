@@ -297,7 +297,9 @@ Study read_study(const fs::path& path) {
   const std::string where =
       std::string("'") + path.string() + "'";  // (not "x" + string&&: a false g++ 12 -Wrestrict)
   try {
-    return parse_study(j, where, path.parent_path());
+    // A bare file name's folder is the working directory ("", which
+    // std::filesystem cannot make absolute, would fail every external case).
+    return parse_study(j, where, path.has_parent_path() ? path.parent_path() : fs::path("."));
   } catch (const InvalidInputError& e) {
     // Errors raised deeper (phantom, acquisition, cohort) do not know the file.
     const std::string what = e.what();

@@ -37,6 +37,16 @@ for unit, m in by.items():
 print("wrapper rows equal the built-in ones in", len(by), "frames")
 PY
 
+# 1b. The same study given as a bare file name from its own folder (the
+# study's folder is then the working directory, not an empty path).
+(cd "$src/studies/examples" && "$bin" study run external-methods.json --out "$d/bare" --jobs 2 --quiet >/dev/null) \
+  || fail "example study by a bare file name"
+python3 - "$d/bare/results.csv" <<'PY' || fail "a bare study file name fails the external cases"
+import csv, sys
+rows = [r for r in csv.DictReader(open(sys.argv[1])) if r["method"] == "graph-cut-external"]
+assert rows and all(r["status"] == "ok" for r in rows), [(r["key"], r["error"]) for r in rows]
+PY
+
 # The report's method comparison: the wrapper's row equals the built-in
 # one except for the time; the ranking sentence and the failed cases are there.
 "$bin" report "$d/ex" > /dev/null 2>&1 || fail "report of the example study"
@@ -158,8 +168,13 @@ cmp "$d/gc_with.jsonl" "$d/gc_alone.jsonl" || fail "the failing methods changed 
 
 # 3. Resuming keeps failed cases; --retry-failed runs only them again.
 cp "$d/f/results.jsonl" "$d/before.jsonl"
-"$bin" study run "$d/failures.json" --out "$d/f" --quiet > "$d/again.out" || fail "resume"
+"$bin" study run "$d/failures.json" --out "$d/f" > "$d/again.out" 2> "$d/again.err" || fail "resume"
 cmp "$d/f/results.jsonl" "$d/before.jsonl" || fail "a plain resume changed results"
+# The resumed run still counts the failed cases, and its progress lines name them.
+n_failed=$(grep -c '"status":"failed"' "$d/before.jsonl")
+grep -q "0 run now, [0-9]* already done, $n_failed failed" "$d/again.out" || fail "resume summary: $(head -1 "$d/again.out")"
+grep -q "skipped (done; .* failed)" "$d/again.err" || fail "resume progress does not name the failed methods: $(head -3 "$d/again.err")"
+! grep -q ": ok$" <(grep -F "failed" "$d/again.err") || fail "a frame with failed methods shown as ok"
 "$bin" study run "$d/failures.json" --out "$d/f" --retry-failed --quiet > "$d/retry.out" || fail "retry"
 grep -q "18 failed (20 failed cases run again)" "$d/retry.out" || fail "retry summary: $(head -1 "$d/retry.out")"
 python3 - "$d" <<'PY' || fail "retried results"

@@ -32,4 +32,20 @@ for case in 'smoothing|{"beta":2}|--params.smoothing: HC smoothing: beta' \
   echo "$out" | grep -qF -- "$expected" || fail "--params $key $value: unclear message: $out"
   [ ! -e "$d/p-$key" ] || fail "--params $key $value: output folder created before the check"
 done
+# Command-line mistakes are invalid input (exit 2, not CLI11's 105-109), and
+# a mistyped option gets the one it was probably meant to be.
+out=$("$bin" recon "$example" --output "$d/o" 2>&1); rc=$?
+[ $rc -eq 2 ] || fail "an unknown option: exit $rc, expected 2"
+echo "$out" | grep -qF -- "--output: did you mean --out?" || fail "no suggestion: $out"
+out=$("$bin" recon "$example" --out "$d/o" --frame 0 2>&1); rc=$?
+[ $rc -eq 2 ] || fail "--frame: exit $rc, expected 2"
+echo "$out" | grep -qF -- "--frame: did you mean --frames?" || fail "no suggestion for --frame: $out"
+out=$("$bin" recon 2>&1); rc=$?
+[ $rc -eq 2 ] || fail "a missing argument: exit $rc, expected 2"
+"$bin" recon --help >/dev/null || fail "recon --help does not exit 0"
+# A preset's name as --params; an unknown one is named.
+out=$("$bin" recon "$example" --out "$d/pp" --params fancy 2>&1); rc=$?
+[ $rc -eq 2 ] || fail "--params fancy: exit $rc, expected 2"
+echo "$out" | grep -q "unknown parameter preset 'fancy'" || fail "unclear preset message: $out"
+"$bin" recon "$example" --out "$d/paper" --params paper >/dev/null 2>&1 || fail "--params paper"
 echo "help and errors: ok"

@@ -159,6 +159,11 @@ me("huge-counts.off", "OFF\n2000000000 2000000000 0\n0 0 0\n", sub="more than th
 me("truncated.ply", "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n", sub="more than the file")
 me("truncated-body.ply", "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement face 2\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1\n", sub="not a valid PLY")
 me("face-index-out-of-range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", sub="out of range")
+# A PLY file's bytes named .stl: read as binary STL its header "declares"
+# two billion triangles (VTK's reader allocated past 2 GB for it).
+p = "meshes/ply-bytes.stl"
+open(f"{root}/{p}", "wb").write(open(ROOT + "/tests/fuzz/seeds/mesh/tetra-binary.ply", "rb").read())
+cases.append(("measure", p, 2, "more than the file's"))
 me("vertices-only.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n", sub="no triangles")
 
 # NIfTI-1 label maps (recon with --labels RV=1), written byte by byte here

@@ -232,7 +232,9 @@ std::string contours_to_json(const ContourSet& set) {
     }
     doc["frames"].push_back(std::move(jf));
   }
-  return doc.dump() + "\n";
+  // Readers hand over UTF-8; should a byte that is not reach here, it is
+  // written as U+FFFD rather than failing the whole file.
+  return doc.dump(-1, ' ', false, json::error_handler_t::replace) + "\n";
 }
 
 void write_contours_json(const fs::path& path, const ContourSet& contours) {

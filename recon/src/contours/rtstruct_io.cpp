@@ -61,10 +61,47 @@ bool parse_decimals(const OFString& text, std::vector<double>& out) {
   return true;
 }
 
+// The length of the valid UTF-8 sequence at s[i], or 0.
+std::size_t utf8_sequence(const std::string& s, std::size_t i) {
+  const auto b = static_cast<unsigned char>(s[i]);
+  const std::size_t n = b < 0x80         ? 1
+                        : (b >> 5) == 6  ? 2
+                        : (b >> 4) == 14 ? 3
+                        : (b >> 3) == 30 ? 4
+                                         : 0;
+  if (n == 0 || i + n > s.size() || (n == 2 && b < 0xC2) || b > 0xF4) return 0;
+  for (std::size_t k = 1; k < n; ++k)
+    if ((static_cast<unsigned char>(s[i + k]) >> 6) != 2) return 0;
+  // No overlong forms, surrogates or code points beyond U+10FFFF.
+  const auto c1 = n > 1 ? static_cast<unsigned char>(s[i + 1]) : 0;
+  if ((b == 0xE0 && c1 < 0xA0) || (b == 0xED && c1 >= 0xA0) || (b == 0xF0 && c1 < 0x90) ||
+      (b == 0xF4 && c1 >= 0x90))
+    return 0;
+  return n;
+}
+
+// DICOM strings as UTF-8: valid UTF-8 as it is, any other byte read as
+// ISO 8859-1 (Latin-1, the most common Specific Character Set after
+// ASCII), so that every name and warning can be written as JSON.
+std::string to_utf8(const std::string& s) {
+  std::string out;
+  for (std::size_t i = 0; i < s.size();) {
+    if (const std::size_t n = utf8_sequence(s, i); n > 0) {
+      out.append(s, i, n);
+      i += n;
+      continue;
+    }
+    const auto b = static_cast<unsigned char>(s[i++]);
+    out += static_cast<char>(0xC0 | (b >> 6));
+    out += static_cast<char>(0x80 | (b & 0x3F));
+  }
+  return out;
+}
+
 std::string get_string(DcmItem* item, const DcmTagKey& tag) {
   OFString s;
   if (item->findAndGetOFStringArray(tag, s).bad()) return "";
-  return trim(s.c_str());
+  return to_utf8(trim(s.c_str()));
 }
 
 bool get_decimals(DcmItem* item, const DcmTagKey& tag, std::vector<double>& out) {
