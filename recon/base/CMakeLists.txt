@@ -6,6 +6,7 @@
 # nanoflann inside its sources. No CGAL, TetGen, max-flow or DICOM library.
 add_library(rvbench_base
   src/atomic_file.cpp
+  src/format_kind.cpp
   src/vtk_error_capture.cpp
   src/triangle_mesh.cpp
   src/contours.cpp

@@ -8,6 +8,7 @@
 #include "recon/contours/rtstruct_io.h"
 #include "rvbench/atomic_file.h"
 #include "rvbench/errors.h"
+#include "rvbench/format_kind.h"
 #include "rvbench/json_fields.h"
 
 namespace rvbench::studies {
@@ -201,6 +202,7 @@ std::vector<Variant> parse_variants(const json& j, std::uint64_t seed,
 
 Study parse_study_fields(const json& j, const std::string& where, const fs::path& base_dir,
                          const StudyParseOptions& options) {
+  require_format_kind(j, "rvbench-study", where);
   require_known_keys(j,
                      {"format", "version", "name", "description", "seed", "cohort", "phantom",
                       "variants", "inputs", "methods", "reference", "frames", "surface_frames",

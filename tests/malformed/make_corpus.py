@@ -112,6 +112,9 @@ def st(name, obj=None, text=None, sub=""):
     os.makedirs(f"{root}/studies", exist_ok=True)
     open(f"{root}/{p}", "w").write(text if text is not None else json.dumps(obj, indent=1))
     cases.append(("study", p, 2, sub))
+# Files of another rvbench format say what they are.
+cj("truth-file", {"format": "rvbench-truth", "version": 1, "ed_frame": 0, "es_frame": 4}, sub="is a phantom truth file (format")
+st("contours-file", base, sub="is a contour file (format")
 # A small valid study, each case below breaks one thing of it.
 gate = json.loads(r"""{"format": "rvbench-study", "version": 1, "name": "gate", "description": "Small enough for CI: ellipsoid, truncated ellipsoid and crescent RV at 8 mm, exact contours, ED and ES of one subject; accuracy, surface distance, validity, quality and time of the graph cut, beside disc summation.", "seed": 1, "cohort": {"kind": "subjects", "subjects": [{"id": "gate", "sex": "F", "edv_ml": 150, "esv_ml": 60}]}, "phantom": {"motion": {"frames": 10}}, "variants": [{"name": "ellipsoid", "phantom": {"family": "ellipsoid"}}, {"name": "truncated", "phantom": {"family": "truncated-ellipsoid"}}, {"name": "crescent", "phantom": {"family": "crescent-rv"}}], "methods": [{"name": "graph-cut", "kind": "graph-cut"}, {"name": "disc-summation", "kind": "disc-summation"}], "reference": "truth", "frames": "ed-es", "surface_frames": "ed-es"}""")
 def smod(fn):

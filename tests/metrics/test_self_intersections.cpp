@@ -17,6 +17,7 @@
 #include "metrics/validity.h"
 #include "phantoms/shapes.h"
 #include "rvbench/errors.h"
+#include "sphere_mesh.h"
 
 using namespace rvbench;
 using Eigen::Vector3d;
@@ -56,27 +57,7 @@ TriangleMesh convex_ellipsoid(int n) {
                 Vector3d(0, -1, 0), Vector3d(0, 0, 1),  Vector3d(0, 0, -1)};
   m.triangles = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4},
                  {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
-  for (int level = 0; level < n; ++level) {
-    std::map<std::pair<int, int>, int> mid;
-    auto midpoint = [&](int a, int b) {
-      const auto key = std::minmax(a, b);
-      auto it = mid.find(key);
-      if (it != mid.end()) return it->second;
-      m.vertices.push_back(
-          (m.vertices[static_cast<std::size_t>(a)] + m.vertices[static_cast<std::size_t>(b)])
-              .normalized());
-      return mid[key] = static_cast<int>(m.vertices.size()) - 1;
-    };
-    std::vector<std::array<int, 3>> next;
-    for (const auto& t : m.triangles) {
-      const int ab = midpoint(t[0], t[1]), bc = midpoint(t[1], t[2]), ca = midpoint(t[2], t[0]);
-      next.push_back({t[0], ab, ca});
-      next.push_back({ab, t[1], bc});
-      next.push_back({ca, bc, t[2]});
-      next.push_back({ab, bc, ca});
-    }
-    m.triangles = std::move(next);
-  }
+  m = test_support::subdivide_onto_sphere(std::move(m), n, 1.0);
   for (auto& v : m.vertices) v = v.cwiseProduct(Vector3d(30, 20, 15));
   return m;
 }

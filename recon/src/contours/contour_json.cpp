@@ -3,6 +3,7 @@
 #include "recon/contours/contour_io.h"
 #include "rvbench/atomic_file.h"
 #include "rvbench/errors.h"
+#include "rvbench/format_kind.h"
 #include "rvbench/json_fields.h"
 
 namespace rvbench::recon {
@@ -160,6 +161,7 @@ ContourSet parse_contours_json(const std::string& text, const std::string& sourc
   }
   Context c{source, ""};
   if (!doc.is_object()) fail(c, "top level must be a JSON object");
+  require_format_kind(doc, "rvbench-contours", "'" + source + "'");
   known_keys(c, doc, {"format", "version", "metadata", "frames"});
   if (string_field(c, doc, "format") != "rvbench-contours")
     fail(c, "field 'format' must be \"rvbench-contours\"");
