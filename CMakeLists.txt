@@ -72,7 +72,9 @@ set(RVBENCH_FUZZED_SOURCES
   ${CMAKE_SOURCE_DIR}/recon/src/contours/contour_json.cpp ${CMAKE_SOURCE_DIR}/recon/base/src/contours.cpp
   ${CMAKE_SOURCE_DIR}/recon/src/contours/bivme_reader.cpp ${CMAKE_SOURCE_DIR}/recon/base/src/image_geometry.cpp
   ${CMAKE_SOURCE_DIR}/recon/src/reconstruct.cpp ${CMAKE_SOURCE_DIR}/studies/src/study.cpp
-  ${CMAKE_SOURCE_DIR}/phantoms/src/phantom.cpp ${CMAKE_SOURCE_DIR}/phantoms/src/shapes.cpp)
+  ${CMAKE_SOURCE_DIR}/phantoms/src/phantom.cpp ${CMAKE_SOURCE_DIR}/phantoms/src/shapes.cpp
+  ${CMAKE_SOURCE_DIR}/recon/src/contours/nifti_io.cpp ${CMAKE_SOURCE_DIR}/recon/src/contours/label_map.cpp
+  ${CMAKE_SOURCE_DIR}/recon/src/contours/rtstruct_io.cpp ${CMAKE_SOURCE_DIR}/metrics/src/mesh_io.cpp)
 
 add_subdirectory(recon/base)
 add_subdirectory(metrics)
@@ -87,6 +89,7 @@ endif()
 if(RVBENCH_FUZZ)
   set_source_files_properties(${RVBENCH_FUZZED_SOURCES}
     DIRECTORY ${CMAKE_SOURCE_DIR}/recon ${CMAKE_SOURCE_DIR}/recon/base ${CMAKE_SOURCE_DIR}/studies ${CMAKE_SOURCE_DIR}/phantoms
+      ${CMAKE_SOURCE_DIR}/metrics
     PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
 endif()
 

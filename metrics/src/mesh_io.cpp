@@ -8,7 +8,6 @@
 #include <vtkDoubleArray.h>
 #include <vtkIdList.h>
 #include <vtkNew.h>
-#include <vtkOBJReader.h>
 #include <vtkOBJWriter.h>
 #include <vtkPLYWriter.h>
 #include <vtkPointData.h>
@@ -25,6 +24,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -42,6 +42,44 @@ namespace {
 // against the file's size first (each vertex takes at least 6 bytes, each
 // face 8) so that a corrupt header is an error, not an allocation of
 // gigabytes.
+// A count read from a header as text (any size: no conversion to an integer type).
+std::string count_text(double n) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.0f", n);
+  return buf;
+}
+
+// The faces of an OFF file after its header: each a vertex count of at
+// least 3 and that many indices, integers in [0, nv) (CGAL 5.5's scanner
+// casts a negative index or a 20-digit count to size_t: undefined
+// behaviour). Blank and '#' lines are skipped, as the format allows.
+void check_off_faces(std::istream& in, long long nv, long long nf, const fs::path& path) {
+  std::string line;
+  std::getline(in, line);  // the rest of the counts' line
+  long long vertices = 0, face = 0;
+  while (face < nf && std::getline(in, line)) {
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    if (vertices < nv) {
+      ++vertices;
+      continue;
+    }
+    std::istringstream words(line);
+    long long k = -1;
+    if (!(words >> k) || k < 3 || k > nv)
+      throw InvalidInputError("mesh '" + path.string() + "': OFF face " + std::to_string(face) +
+                              " has no valid vertex count (line '" + line.substr(0, 60) + "')");
+    for (long long j = 0; j < k; ++j) {
+      long long index = -1;
+      if (!(words >> index) || index < 0 || index >= nv)
+        throw InvalidInputError("mesh '" + path.string() + "': OFF face " + std::to_string(face) +
+                                ": a vertex index out of range (line '" + line.substr(0, 60) +
+                                "')");
+    }
+    ++face;
+  }
+}
+
 void check_off_header(const fs::path& path) {
   std::ifstream in(path);
   std::string magic;
@@ -56,22 +94,33 @@ void check_off_header(const fs::path& path) {
   const double bytes = static_cast<double>(fs::file_size(path));
   if (6 * nv + 8 * nf > bytes + 64)
     throw InvalidInputError("mesh '" + path.string() + "': the OFF header declares " +
-                            std::to_string(long(nv)) + " vertices and " + std::to_string(long(nf)) +
-                            " faces, more than the file's " + std::to_string(long(bytes)) +
+                            count_text(nv) + " vertices and " + count_text(nf) +
+                            " faces, more than the file's " + count_text(bytes) +
                             " bytes can hold (truncated or corrupt)");
+  check_off_faces(in, static_cast<long long>(nv), static_cast<long long>(nf), path);
 }
 
 using SoupPoint = CGAL::Simple_cartesian<double>::Point_3;
 
 // A binary STL's triangle count against the file size before VTK's reader
-// allocates for it (a corrupt count took it past 2 GB); an ASCII STL
-// ("solid" and a "facet" in its first kilobyte) is left to the reader.
+// allocates for it (a corrupt count took it past 2 GB). VTK reads a file as
+// ASCII when fewer than 5 % of its first 256 bytes are not text (vtksys'
+// DetectFileType); such a file that starts with "solid" and holds a
+// "facet" in its first kilobyte is left to the reader, any other is
+// checked as binary.
 void check_stl(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   std::string head(1024, '\0');
   in.read(head.data(), static_cast<std::streamsize>(head.size()));
   head.resize(static_cast<std::size_t>(in.gcount()));
-  if (head.rfind("solid", 0) == 0 && head.find("facet") != std::string::npos) return;
+  const std::size_t probe = std::min<std::size_t>(head.size(), 256);
+  std::size_t binary = 0;
+  for (std::size_t i = 0; i < probe; ++i) {
+    const auto c = static_cast<unsigned char>(head[i]);
+    binary += !((c >= 0x20 && c <= 0x7F) || c == '\n' || c == '\r' || c == '\t');
+  }
+  const bool text = probe > 0 && static_cast<double>(binary) < 0.05 * static_cast<double>(probe);
+  if (text && head.rfind("solid", 0) == 0 && head.find("facet") != std::string::npos) return;
   const auto bytes = fs::file_size(path);
   if (bytes < 84 || head.size() < 84)
     throw InvalidInputError("mesh '" + path.string() + "': not an STL file (" +
@@ -95,17 +144,39 @@ void check_ply_header(const fs::path& path) {
   if (line.rfind("ply", 0) != 0)
     throw InvalidInputError("mesh '" + path.string() + "': not a PLY file (no ply header)");
   double vertices = 0, faces = 0;
-  bool ended = false;
+  bool ended = false, seen_element = false, in_vertex = false;
   for (int n = 0; n < 1000 && std::getline(in, line); ++n) {
-    if (line.rfind("end_header", 0) == 0) {
-      ended = true;
-      break;
-    }
     std::istringstream words(line);
     std::string word, name;
     double count = -1;
     words >> word >> name >> count;
+    // Keywords as CGAL's reader reads them: the line's first word.
+    if (word == "end_header") {
+      ended = true;
+      break;
+    }
+    // CGAL's reader adds a property to the last element it has seen: one
+    // before any element is undefined behaviour there.
+    if (word == "property" && !seen_element)
+      throw InvalidInputError("mesh '" + path.string() + "': the PLY header's line '" + line +
+                              "' declares a property before any element");
+    // CGAL's reader takes a vertex's x, y and z as float or double: another
+    // type there is undefined behaviour in it.
+    if (word == "property" && in_vertex && name != "list") {
+      std::string prop;
+      std::istringstream again(line);
+      again >> word >> name >> prop;
+      const bool coordinate = prop == "x" || prop == "y" || prop == "z";
+      const bool real =
+          name == "float" || name == "double" || name == "float32" || name == "float64";
+      if (coordinate && !real)
+        throw InvalidInputError("mesh '" + path.string() + "': the PLY header's line '" + line +
+                                "' gives a coordinate the type " + name +
+                                " (float or double expected)");
+    }
     if (word != "element") continue;
+    seen_element = true;
+    in_vertex = name == "vertex";
     if (!words || count < 0 || count != std::floor(count))
       throw InvalidInputError("mesh '" + path.string() + "': the PLY header's line '" + line +
                               "' has no valid count");
@@ -117,25 +188,26 @@ void check_ply_header(const fs::path& path) {
   // At least 3 bytes per vertex (a digit and a separator per coordinate in
   // ASCII, more in binary) and 4 per face or other element.
   if (3 * vertices + 4 * faces > left)
-    throw InvalidInputError(
-        "mesh '" + path.string() + "': the PLY header declares " + std::to_string(long(vertices)) +
-        " vertices and " + std::to_string(long(faces)) + " other elements, more than the file's " +
-        std::to_string(long(left)) + " bytes of data can hold (truncated or corrupt)");
+    throw InvalidInputError("mesh '" + path.string() + "': the PLY header declares " +
+                            count_text(vertices) + " vertices and " + count_text(faces) +
+                            " other elements, more than the file's " + count_text(left) +
+                            " bytes of data can hold (truncated or corrupt)");
 }
 
-// OFF and PLY through CGAL's polygon soup reader, fans triangulated.
+// OFF, PLY and OBJ through CGAL's polygon soup reader, fans triangulated
+// (VTK 9.1's OBJ reader dereferences a null pointer on some malformed files).
 TriangleMesh read_soup(const fs::path& path, MeshFormat format) {
-  const std::string what = format == MeshFormat::Off ? "OFF" : "PLY";
-  if (format == MeshFormat::Off)
-    check_off_header(path);
-  else
-    check_ply_header(path);
+  const std::string what = format == MeshFormat::Off   ? "OFF"
+                           : format == MeshFormat::Ply ? "PLY"
+                                                       : "OBJ";
+  if (format == MeshFormat::Off) check_off_header(path);
+  if (format == MeshFormat::Ply) check_ply_header(path);
   std::vector<SoupPoint> points;
   std::vector<std::vector<std::size_t>> faces;
   if (!CGAL::IO::read_polygon_soup(path.string(), points, faces, CGAL::parameters::verbose(false)))
     throw InvalidInputError("mesh '" + path.string() + "': not a valid " + what +
-                            " mesh (CGAL's reader rejected it: truncated, a face index out of "
-                            "range or a value that is not a number?)");
+                            " mesh (CGAL's reader rejected it: truncated, no faces, a face index "
+                            "out of range or a value that is not a number?)");
   TriangleMesh mesh;
   for (const auto& p : points) mesh.vertices.emplace_back(p.x(), p.y(), p.z());
   for (const auto& f : faces) {
@@ -325,7 +397,8 @@ TriangleMesh read_mesh(const fs::path& path) {
   if (!fs::is_regular_file(path))
     throw IoError("mesh file '" + path.string() + "' is not a regular file");
   const MeshFormat format = mesh_format_from_string(path.extension().string());
-  if (format == MeshFormat::Off || format == MeshFormat::Ply) return read_soup(path, format);
+  if (format == MeshFormat::Off || format == MeshFormat::Ply || format == MeshFormat::Obj)
+    return read_soup(path, format);
   vtkSmartPointer<vtkPolyData> poly;
   VtkErrorCapture capture;
   if (format == MeshFormat::Vtp) {
@@ -340,11 +413,6 @@ TriangleMesh read_mesh(const fs::path& path) {
     vtkNew<vtkSTLReader> reader;
     reader->SetFileName(path.c_str());
     reader->MergingOn();
-    reader->Update();
-    poly = reader->GetOutput();
-  } else {
-    vtkNew<vtkOBJReader> reader;
-    reader->SetFileName(path.c_str());
     reader->Update();
     poly = reader->GetOutput();
   }

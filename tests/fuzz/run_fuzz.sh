@@ -37,5 +37,10 @@ esac
 echo "fuzz_$target: $(ls "$work/corpus" | wc -l) seeds, ${seconds} s"
 # -rss_limit_mb bounds memory, -timeout flags a hang of a single input.
 # -seed=1: the same exploration on every CI run, so a finding reproduces.
+# The mesh readers' target: VTK's own leaks on malformed files are
+# suppressed (lsan-vtk-readers.supp names them); every other leak counts.
+if [ "$target" = mesh ]; then
+  export LSAN_OPTIONS="${LSAN_OPTIONS:+$LSAN_OPTIONS:}suppressions=$src/tests/fuzz/lsan-vtk-readers.supp"
+fi
 "$fuzzer" -seed=1 -max_total_time="$seconds" -timeout=20 -rss_limit_mb=2048 -max_len=65536 \
   -print_final_stats=1 -artifact_prefix="$PWD/fuzz-$target-" "$work/corpus"

@@ -167,7 +167,7 @@ me("face-index-out-of-range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", sub="o
 p = "meshes/ply-bytes.stl"
 open(f"{root}/{p}", "wb").write(open(ROOT + "/tests/fuzz/seeds/mesh/tetra-binary.ply", "rb").read())
 cases.append(("measure", p, 2, "more than the file's"))
-me("vertices-only.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n", sub="no triangles")
+me("vertices-only.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n", sub="no faces")
 
 # NIfTI-1 label maps (recon with --labels RV=1), written byte by byte here
 # (struct, gzip), independently of the reader's library.

@@ -1,3 +1,4 @@
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "recon/contours/contour_io.h"
@@ -199,7 +200,7 @@ std::string contours_to_json(const ContourSet& set) {
   for (const auto& f : set.frames) {
     json jf;
     jf["index"] = f.index;
-    if (f.time_ms) jf["time_ms"] = *f.time_ms;
+    if (f.time_ms && std::isfinite(*f.time_ms)) jf["time_ms"] = *f.time_ms;
     jf["slices"] = json::array();
     for (const auto& s : f.slices) {
       const auto& g = s.geometry;

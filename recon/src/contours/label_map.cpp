@@ -143,7 +143,8 @@ ContourSet trace_label_volume(const LabelVolume& v, const LabelMapping& mapping,
   for (int t = 0; t < v.frames; ++t) {
     Frame frame;
     frame.index = t;
-    if (v.frame_interval_ms > 0) frame.time_ms = t * v.frame_interval_ms;
+    if (std::isfinite(v.frame_interval_ms) && v.frame_interval_ms > 0)
+      frame.time_ms = t * v.frame_interval_ms;
     for (int k = 0; k < nz; ++k) {
       Slice slice;
       char id[32];

@@ -337,6 +337,9 @@ LabelVolume read_nifti_label_volume(const fs::path& path) {
   v.voxel_to_patient = ras_to_lps * ras;
   if (dims == 4 && h->GetPixDim(4) > 0)
     v.frame_interval_ms = h->GetPixDim(4) * ms_per_unit(h->GetXYZTUnits());
+  // A time step that is not a finite positive number is unknown (0), never
+  // a NaN frame time (an infinite pixdim[4] gave frame 0 the time 0 x inf).
+  if (!std::isfinite(v.frame_interval_ms) || v.frame_interval_ms < 0) v.frame_interval_ms = 0;
 
   check_declared_size(h, dims, path, at);
   reader->Update();
