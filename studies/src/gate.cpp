@@ -3,13 +3,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <iomanip>
 #include <map>
-#include <set>
 #include <sstream>
 
-#include "metrics/distance.h"
-#include "metrics/mesh_io.h"
 #include "rvbench/atomic_file.h"
 #include "rvbench/errors.h"
 #include "studies/study.h"

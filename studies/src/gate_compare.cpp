@@ -94,7 +94,7 @@ GateLine compare_metric(const std::string& study, const std::string& configurati
     l.rule = "shown, not gated (wall time: the benchmarks gate speed)";
     return l;
   }
-  l.rule = "unchanged within " + std::string(kind == "mesh" ? "1e-6 mm" : "1e-9 relative");
+  l.rule = "unchanged within 1e-9 relative";
   if (now.is_null()) {
     l.direction = GateDirection::Changed;
     l.passed = false;
@@ -210,7 +210,7 @@ void compare_meshes(const std::string& study, const json& base, const fs::path& 
 }  // namespace
 
 json default_gate_rules() {
-  return {{"median_time_ms", {{"kind", "shown"}}}, {"mesh_distance_mm", {{"kind", "mesh"}}}};
+  return {{"median_time_ms", {{"kind", "shown"}}}};
 }
 
 bool GateResult::passed() const {
