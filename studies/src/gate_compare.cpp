@@ -209,9 +209,7 @@ void compare_meshes(const std::string& study, const json& base, const fs::path& 
 
 }  // namespace
 
-json default_gate_rules() {
-  return {{"median_time_ms", {{"kind", "shown"}}}};
-}
+json default_gate_rules() { return {{"median_time_ms", {{"kind", "shown"}}}}; }
 
 bool GateResult::passed() const {
   return std::all_of(lines.begin(), lines.end(), [](const GateLine& l) { return l.passed; });
