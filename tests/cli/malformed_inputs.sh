@@ -26,19 +26,19 @@ while IFS=$'\t' read -r kind rel rc want; do
   if [ "$got" -eq 124 ]; then
     echo "FAIL: $rel: hangs (killed after 60 s)"; failures=$((failures + 1)); continue
   fi
-  if [ "$got" -ge 128 ] || echo "$msg" | grep -q "AddressSanitizer\|runtime error:\|terminate called"; then
+  if [ "$got" -ge 128 ] || grep -q "AddressSanitizer\|runtime error:\|terminate called" <<<"$msg"; then
     echo "FAIL: $rel: crashed (exit $got): $(echo "$msg" | head -3)"; failures=$((failures + 1)); continue
   fi
   if [ "$got" -ne "$rc" ]; then
     echo "FAIL: $rel: exit $got, expected $rc: $(echo "$msg" | head -3)"; failures=$((failures + 1)); continue
   fi
-  if ! echo "$msg" | grep -qiF -- "$want"; then
+  if ! grep -qiF -- "$want" <<<"$msg"; then
     echo "FAIL: $rel: message lacks '$want': $(echo "$msg" | head -3)"; failures=$((failures + 1)); continue
   fi
   if [ "$rc" -ne 0 ]; then
     # The message names the input it rejects.
     name="$(basename "$rel")"
-    if ! echo "$msg" | grep -qF -- "$name"; then
+    if ! grep -qF -- "$name" <<<"$msg"; then
       echo "FAIL: $rel: message does not name the input: $(echo "$msg" | head -3)"; failures=$((failures + 1)); continue
     fi
     # Nothing is written as if it had worked: no mesh of a rejected recon

@@ -86,7 +86,7 @@ cp "$md" "$d/first.md"
 diff <(grep '^|' "$d/first.md" | grep -v -e generated -e machine) <(grep '^|' "$md" | grep -v -e generated -e machine) >/dev/null || fail "rebuilt tables differ"
 mkdir -p "$d/empty"
 out=$("$bin" report "$d/empty" 2>&1); [ $? -ne 0 ] || fail "empty folder accepted"
-echo "$out" | grep -q "not a study run folder" || fail "unclear message: $out"
+grep -q "not a study run folder" <<<"$out" || fail "unclear message: $out"
 # The validation page: one section per run folder, stamped with the build,
 # its ED/ES row the report's, and its case counts those of results.jsonl.
 "$bin" validation "$d/run" "$d/run" --out "$d/validation.md" >/dev/null || fail "validation page"
@@ -105,6 +105,6 @@ n = sum(1 for r in rows if r["method"] == "graph-cut" and r["status"] == "ok")
 assert any(l.startswith(f"| graph-cut | {n} | 0 |") for l in page.splitlines()), n
 PY
 out=$("$bin" validation "$d/empty" --out "$d/v2.md" 2>&1); [ $? -eq 2 ] || fail "validation of an empty folder: exit $?"
-echo "$out" | grep -q "not a study run folder" || fail "unclear validation message: $out"
+grep -q "not a study run folder" <<<"$out" || fail "unclear validation message: $out"
 [ ! -e "$d/v2.md" ] || fail "validation page written for a failed run"
 echo "report checks: ok"

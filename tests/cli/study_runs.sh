@@ -40,16 +40,16 @@ cp -r "$d/j1" "$d/stale"
 echo '{"build_id": "0.0.0-someotherbuild"}' > "$d/stale/build.json"
 out=$("$bin" study run "$d/small.json" --out "$d/stale" --quiet 2>&1); rc=$?
 [ $rc -eq 2 ] || fail "a stale folder was accepted (exit $rc)"
-echo "$out" | grep -q "another rvbench build (0.0.0-someotherbuild" || fail "unclear stale message: $out"
+grep -q "another rvbench build (0.0.0-someotherbuild" <<<"$out" || fail "unclear stale message: $out"
 cmp "$d/j1/results.jsonl" "$d/stale/results.jsonl" || fail "a refused run touched the results"
 out=$("$bin" study run "$d/small.json" --out "$d/stale" --rerun-stale --quiet 2>&1) || fail "--rerun-stale: $out"
-echo "$out" | grep -q "16 cases, 16 run now, 0 already done" || fail "--rerun-stale did not recompute: $out"
+grep -q "16 cases, 16 run now, 0 already done" <<<"$out" || fail "--rerun-stale did not recompute: $out"
 cmp "$d/j1/results.jsonl" "$d/stale/results.jsonl" || fail "recomputed results differ"
 cmp "$d/j1/build.json" "$d/stale/build.json" || fail "build.json not updated"
 # frames "ed-es": the summary counts only the ED and ES cases it runs.
 sed 's/"surface_frames": "none"}/"surface_frames": "none", "frames": "ed-es"}/' "$d/small.json" > "$d/edes.json"
 out=$("$bin" study run "$d/edes.json" --out "$d/edes" --quiet 2>&1) || fail "ed-es run: $out"
-echo "$out" | grep -q "8 cases, 8 run now, 0 already done, 0 failed (8 cases of frames other than ED and ES left out)" ||
+grep -q "8 cases, 8 run now, 0 already done, 0 failed (8 cases of frames other than ED and ES left out)" <<<"$out" ||
   fail "ed-es summary miscounts: $out"
 [ "$(wc -l < "$d/edes/results.jsonl")" -eq 8 ] || fail "expected 8 ED/ES cases"
 # Kill part-way, rerun: every case exactly once, same numbers.
@@ -72,13 +72,13 @@ cmp "$d/j1/results.jsonl" "$d/k/results.jsonl" || fail "resumed run differs from
 cmp "$d/j1/results.jsonl" "$d/m/results.jsonl" || fail "merged shards differ"
 echo '{"build_id": "0.0.0-someotherbuild"}' > "$d/s1/build.json"
 out=$("$bin" study merge "$d/s0" "$d/s1" --out "$d/m2" 2>&1) && fail "merged shards of two builds"
-echo "$out" | grep -q "another rvbench build" || fail "unclear merge message: $out"
+grep -q "another rvbench build" <<<"$out" || fail "unclear merge message: $out"
 # Clear errors before any case runs.
 check_error() {
   local file="$1" text="$2"
   out=$("$bin" study run "$file" --out "$d/bad" 2>&1); rc=$?
   [ $rc -ne 0 ] || fail "accepted: $file"
-  echo "$out" | grep -q "$text" || fail "unclear message for $file: $out"
+  grep -q "$text" <<<"$out" || fail "unclear message for $file: $out"
   [ ! -d "$d/bad/cases" ] || fail "cases ran despite the error"
 }
 echo '{"format": "rvbench-study", "version": 1, "name": "x", "methods": [{"name": "m", "kind": "magic"}]}' > "$d/b1.json"
