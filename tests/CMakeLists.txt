@@ -121,9 +121,11 @@ if(RVBENCH_BUILD_TESTS)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/report_checks.sh $<TARGET_FILE:rvbench> ${RVBENCH_SANITIZE})
   add_test(NAME cli.external_methods
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/external_methods.sh $<TARGET_FILE:rvbench> ${CMAKE_SOURCE_DIR})
+  add_test(NAME cli.first_hour
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/first_hour.sh $<TARGET_FILE:rvbench>)
   add_test(NAME cli.long_axis
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/long_axis.sh $<TARGET_FILE:rvbench>)
-  set_tests_properties(cli.phantom_determinism cli.long_axis cli.nifti_crosscheck
+  set_tests_properties(cli.phantom_determinism cli.long_axis cli.first_hour cli.nifti_crosscheck
     cli.rtstruct_crosscheck cli.label_map_cycle PROPERTIES LABELS integration)
   set_tests_properties(cli.help_and_errors cli.malformed_inputs PROPERTIES LABELS "integration;parsers")
   set_tests_properties(cli.study_runs cli.report_checks cli.external_methods PROPERTIES LABELS study)

@@ -326,6 +326,14 @@ void write_sweep_curves(const Run& run, Doc& doc) {
   }
 }
 
+// Whether the study runs a graph-cut method (the model rendered is its).
+bool has_graph_cut(const json& study) {
+  if (!study.contains("methods") || !study["methods"].is_array()) return false;
+  for (const auto& m : study["methods"])
+    if (m.is_object() && m.value("kind", "") == "graph-cut") return true;
+  return false;
+}
+
 // A rendered model with its distance to truth.
 void write_model_render(const Run& run, const ReportParams& params, Doc& doc) {
   const json& study_json = run.study;
@@ -354,8 +362,9 @@ void write_model_render(const Run& run, const ReportParams& params, Doc& doc) {
     } catch (const std::exception& e) {
       doc.p(std::string("Model render skipped: ") + e.what());
     }
-  } else if (params.render_model && !can_render()) {
+  } else if (params.render_model && study_json.contains("cohort") && has_graph_cut(study_json)) {
     doc.p("[Model renders: not rendered, no display available; run under xvfb-run]");
+    ++doc.not_rendered;
   }
 }
 
@@ -462,7 +471,7 @@ ReportSummary write_report(const fs::path& run_dir, const ReportParams& params) 
   write_file_atomically(summary.html, doc.html.str());
   write_file_atomically(summary.markdown, doc.md.str());
   summary.images = doc.images;
-  summary.rendered = doc.rendered;
+  summary.not_rendered = doc.not_rendered;
   return summary;
 }
 

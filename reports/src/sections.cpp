@@ -92,9 +92,9 @@ void Doc::image(const std::string& name, const std::string& caption,
         "[" + caption + ": not rendered, no display available; run under xvfb-run]";
     html << "<p class=\"missing\">" << esc(note) << "</p>\n";
     md << note << "\n\n";
+    ++not_rendered;
     return;
   }
-  rendered = true;
   ++images;
   html << "<figure><img alt=\"" << esc(caption) << "\" src=\"data:image/png;base64," << base64(png)
        << "\"/><figcaption>" << esc(caption) << "</figcaption></figure>\n";

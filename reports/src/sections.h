@@ -27,7 +27,7 @@ struct Doc {
   std::ostringstream html, md;
   std::filesystem::path dir;
   int images = 0;
-  bool rendered = false;
+  int not_rendered = 0;  // figures left out: no display to render them
   /// Added to every heading level (a page that nests the sections under its own headings).
   int level_offset = 0;
   void h(int level, const std::string& text);

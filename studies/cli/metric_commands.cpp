@@ -1,8 +1,10 @@
 // rvbench measure and rvbench agree.
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <regex>
 #include <sstream>
 
 #include "commands.h"
@@ -78,6 +80,37 @@ json measure_json(const TriangleMesh& mesh, const MeshValidity& v) {
   return j;
 }
 
+namespace {
+
+// The truth frame a mesh is compared with: --frame, else the frame its file
+// name states (frame_NNN.*), else the only frame the truth holds. A frame the
+// truth does not hold, or a mesh that does not say which frame it is, is an
+// error: comparing it with another frame's truth gives a wrong number.
+int measured_frame(const std::string& mesh, int option, const phantoms::Truth& truth) {
+  static const std::regex named(R"(^frame_([0-9]+)\.[A-Za-z]+$)");
+  std::smatch m;
+  const std::string name = std::filesystem::path(mesh).filename().string();
+  const int from_name = std::regex_match(name, m, named) ? std::stoi(m[1].str()) : -1;
+  if (truth.frames.empty()) throw InvalidInputError("the truth file holds no frames");
+  int frame = option;
+  if (frame < 0) frame = from_name;
+  if (frame < 0 && truth.frames.size() == 1) frame = truth.frames.front().index;
+  if (frame < 0)
+    throw InvalidInputError("'" + mesh +
+                            "': give --frame: the file name does not say which of the " +
+                            std::to_string(truth.frames.size()) + " frames of the truth it is");
+  if (option >= 0 && from_name >= 0 && option != from_name)
+    std::cerr << "warning: '" << mesh << "' is named for frame " << from_name
+              << ", compared with frame " << option << " (--frame)\n";
+  for (const auto& f : truth.frames)
+    if (f.index == frame) return frame;
+  throw InvalidInputError("'" + mesh + "': the truth holds no frame " + std::to_string(frame) +
+                          " (frames " + std::to_string(truth.frames.front().index) + "-" +
+                          std::to_string(truth.frames.back().index) + ")");
+}
+
+}  // namespace
+
 void add_measure_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "measure", "Volume, area, validity, quality and distances of a mesh (JSON out)");
@@ -91,7 +124,9 @@ void add_measure_command(CLI::App& app) {
   cmd->add_option("--reference", o->reference, "Reference mesh for surface distances");
   cmd->add_option("--phantom", o->phantom,
                   "Phantom truth.json: distances to the exact surface, volume error");
-  cmd->add_option("--frame", o->frame, "Phantom frame (default: the truth's ED frame)");
+  cmd->add_option("--frame", o->frame,
+                  "Phantom frame (default: the NNN of a mesh named frame_NNN.*, as rvbench recon "
+                  "writes them; required for other names when the truth holds several frames)");
   cmd->add_option("--bound", o->bound, "Hausdorff error bound between meshes (mm)");
   cmd->add_option("--hausdorff-algorithm", o->algorithm,
                   "Hausdorff between meshes: subdivision (default) or cgal (CGAL's bounded-error, "
@@ -121,7 +156,7 @@ void add_measure_command(CLI::App& app) {
       per_vertex = d.vertex_distance_mm;
     } else if (!o->phantom.empty()) {
       const auto truth = phantoms::read_truth(o->phantom);
-      const int frame = o->frame >= 0 ? o->frame : truth.ed_frame;
+      const int frame = measured_frame(o->mesh, o->frame, truth);
       const auto shape = truth.frame_shape(frame);
       const double edge = 0.75;
       const auto samples = shape->surface_samples(edge);

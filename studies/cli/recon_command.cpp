@@ -10,6 +10,7 @@
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <set>
 #include <sstream>
 
@@ -172,6 +173,36 @@ std::vector<FrameOutcome> reconstruct_frames(const ContourSet& set, const std::v
   return outcomes;
 }
 
+// Meshes of an earlier run in the output folder (frame_NNN.<mesh format>)
+// that this run did not write: a frame it did not reconstruct, or one that
+// failed now, or another format. Left beside the new ones they would read as
+// this run's results; summary.json lists only this run's frames.
+void remove_stale_meshes(const fs::path& out, const std::vector<FrameOutcome>& outcomes,
+                         MeshFormat format) {
+  static const std::regex mesh_name(R"(^frame_[0-9]{3,}\.(vtp|stl|ply|obj|off)$)");
+  std::set<std::string> written;
+  for (const auto& oc : outcomes)
+    if (oc.ok) {
+      char name[64];
+      std::snprintf(name, sizeof name, "frame_%03d", oc.frame);
+      written.insert(std::string(name) + extension_of(format));
+    }
+  std::vector<std::string> removed;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(out, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (!entry.is_regular_file() || !std::regex_match(name, mesh_name) || written.count(name))
+      continue;
+    if (fs::remove(entry.path(), ec)) removed.push_back(name);
+  }
+  if (removed.empty()) return;
+  std::sort(removed.begin(), removed.end());
+  std::cerr << "note: removed " << removed.size() << " mesh file"
+            << (removed.size() == 1 ? "" : "s") << " of an earlier run from " << out.string()
+            << " (" << removed.front() << (removed.size() > 1 ? " ... " + removed.back() : "")
+            << ")\n";
+}
+
 // ED and ES among the complete frames: the largest and smallest volume.
 struct Phases {
   int ed = -1, es = -1;
@@ -223,8 +254,9 @@ Phases write_summaries(const Options& o, const ContourSet& set, const recon::Rec
     if (complete && r.volume_ml > ph.edv) ph.edv = r.volume_ml, ph.ed = oc.frame;
     if (complete && r.volume_ml < ph.esv) ph.esv = r.volume_ml, ph.es = oc.frame;
   }
+  // One complete frame is no ED/ES pair: es_frame -1.
   summary["ed_frame"] = ph.ed;
-  summary["es_frame"] = ph.es;
+  summary["es_frame"] = ph.es == ph.ed ? -1 : ph.es;
   summary["incomplete_frames"] = ph.incomplete;
   const fs::path out = o.out;
   write_file_atomically(out / "summary.json", summary.dump(1) + "\n");
@@ -250,7 +282,9 @@ void print_summary(const std::vector<FrameOutcome>& outcomes, const Phases& ph) 
     for (int f : ph.incomplete) std::cout << " " << f;
     std::cout << "\n";
   }
-  if (ph.ed >= 0 && ph.es >= 0) {
+  if (ph.ed >= 0 && ph.ed == ph.es) {
+    std::cout << "one complete frame: no ED/ES pair, so no stroke volume or ejection fraction\n";
+  } else if (ph.ed >= 0 && ph.es >= 0) {
     std::cout << "ED frame " << ph.ed << " (" << ph.edv << " mL), ES frame " << ph.es << " ("
               << ph.esv << " mL), stroke volume " << ph.edv - ph.esv << " mL, ejection fraction "
               << 100 * (ph.edv - ph.esv) / ph.edv << " %\n";
@@ -329,6 +363,7 @@ void add_recon_command(CLI::App& app) {
       return;
     }
     const auto outcomes = reconstruct_frames(set, frames, params, o->out, format, o->jobs);
+    remove_stale_meshes(o->out, outcomes, format);
     const Phases phases = write_summaries(*o, set, params, outcomes);
     print_summary(outcomes, phases);
     throw_on_failures(outcomes);

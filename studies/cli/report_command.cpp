@@ -28,7 +28,9 @@ void add_report_command(CLI::App& app) {
     const auto s = reports::write_report(*dir, p);
     std::cout << "report: " << s.html.string() << " and " << s.markdown.string() << " (" << s.images
               << " figures"
-              << (s.rendered ? "" : "; no display: figures not rendered, run under xvfb-run")
+              << (s.not_rendered == 0 ? ""
+                                      : "; " + std::to_string(s.not_rendered) +
+                                            " not rendered: no display, run under xvfb-run")
               << ")\n";
   });
 }

@@ -107,4 +107,16 @@ PY
 out=$("$bin" validation "$d/empty" --out "$d/v2.md" 2>&1); [ $? -eq 2 ] || fail "validation of an empty folder: exit $?"
 grep -q "not a study run folder" <<<"$out" || fail "unclear validation message: $out"
 [ ! -e "$d/v2.md" ] || fail "validation page written for a failed run"
+# A study with nothing to draw (one subject, volumes only, two frames) says
+# nothing about a display, with or without one.
+cat > "$d/v.json" <<'JSON'
+{"format": "rvbench-study", "version": 1, "name": "volumes-only", "seed": 5,
+ "phantom": {"family": "ellipsoid", "motion": {"frames": 2}},
+ "methods": [{"name": "disc-summation", "kind": "disc-summation"}],
+ "reference": "truth", "surface_frames": "none"}
+JSON
+"$bin" study run "$d/v.json" --out "$d/vrun" --quiet >/dev/null || fail "volumes-only study run"
+out=$(env -u DISPLAY "$bin" report "$d/vrun" 2>&1) || fail "volumes-only report: $out"
+grep -q "(0 figures)" <<<"$out" || fail "volumes-only report drew figures: $out"
+! grep -qi "display" <<<"$out" || fail "a display asked for with nothing to draw: $out"
 echo "report checks: ok"

@@ -18,7 +18,8 @@ struct ReportParams {
 struct ReportSummary {
   std::filesystem::path html, markdown;
   int images = 0;
-  bool rendered = false;  ///< false when no display was available
+  /// Figures the report would hold but could not render: no display.
+  int not_rendered = 0;
   int cases = 0;
   int expected_cases = 0;
 };
