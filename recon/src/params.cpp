@@ -108,6 +108,7 @@ void validate(const GraphCutParams& p) {
   if (!(p.box_padding_mm > 0)) throw InvalidInputError("graph cut: box_padding_mm must be > 0");
   if (!(p.apex_axis_end_fraction > 0.05 && p.apex_axis_end_fraction <= 1))
     throw InvalidInputError("graph cut: apex_axis_end_fraction must be in (0.05, 1]");
+  if (!(p.dome_margin_mm >= 0)) throw InvalidInputError("graph cut: dome_margin_mm must be >= 0");
 }
 
 void validate(const HcSmoothingParams& p) {
@@ -186,6 +187,7 @@ ReconParams preset_params(const std::string& name, const std::string& w) {
   if (name == "default") return p;
   if (name == "paper") {  // the published method: stays as it is when the defaults move
     p.volume_restore.enabled = false;
+    p.cut.dome_inside = false;
     return p;
   }
   if (name == "volume-restore") {

@@ -41,7 +41,11 @@ class TerminalAssigner {
       return ps.planes[static_cast<std::size_t>(a)].position_mm <
              ps.planes[static_cast<std::size_t>(b)].position_mm;
     });
-    for (int i : order_) positions_.push_back(ps.planes[static_cast<std::size_t>(i)].position_mm);
+    for (int i : order_) {
+      const ConstraintPlane& plane = ps.planes[static_cast<std::size_t>(i)];
+      positions_.push_back(plane.position_mm);
+      if (plane.measured) measured_.push_back(plane.position_mm);
+    }
     on_plane_ = prepare(ps.planes, 0.0);
     between_ = prepare(ps.planes, params.between_plane_margin_mm);
     for (const auto& sec : ps.long_axis) {
@@ -72,6 +76,10 @@ class TerminalAssigner {
       if (box) {
         r.box_tet[t] = 1;
         r.fixed[t] = -1;
+        continue;
+      }
+      if (params_.dome_inside && inside_dome(t)) {
+        r.fixed[t] = 1;
         continue;
       }
       constrain_by_face(t, r);
@@ -238,6 +246,32 @@ class TerminalAssigner {
     return in > 0 ? 1 : out > 0 ? -1 : 0;
   }
 
+  // A tet whose centroid lies inside an end dome, farther than the margin
+  // below its surface, and that neither touches nor crosses a measured
+  // plane. The interpolated planes a branch end's dome reaches into hold
+  // only the other contours' interpolants, which leave the dome out: the
+  // dome overrides them, the measured planes it does not.
+  bool inside_dome(std::size_t t) const {
+    Vector3d centroid = Vector3d::Zero();
+    double s_lo = 1e300, s_hi = -1e300;
+    for (int q = 0; q < 4; ++q) {
+      centroid += 0.25 * corner(t, q);
+      s_lo = std::min(s_lo, position(corner(t, q)));
+      s_hi = std::max(s_hi, position(corner(t, q)));
+    }
+    const double s = position(centroid);
+    const Vector2d w = in_plane(centroid);
+    const double m = params_.dome_margin_mm;
+    for (const auto& dome : ps_.domes) {
+      if (!dome.apex && !params_.branch_dome_inside) continue;
+      const double h = dome.dir * (s - dome.position_mm);
+      if (h <= m || h >= dome.height_mm || dome.depth_below(w, h) <= m) continue;
+      const auto hit = std::lower_bound(measured_.begin(), measured_.end(), s_lo - 1e-9);
+      return hit == measured_.end() || *hit > s_hi + 1e-9;
+    }
+    return false;
+  }
+
   // The rule where short-axis and long-axis constraints meet on a tet: a
   // tet the short-axis rules fix (measured and interpolated layers, the
   // ends, which the long-axis contours shaped where they reach beyond)
@@ -306,6 +340,7 @@ class TerminalAssigner {
   double first_pos_ = 1e300, last_pos_ = -1e300;
   std::vector<int> order_;         // plane indices by position
   std::vector<double> positions_;  // their positions, ascending
+  std::vector<double> measured_;   // the measured planes' positions, ascending
   std::vector<std::vector<PolygonClassifier>> on_plane_, between_;
   std::vector<std::vector<PolygonClassifier>> lax_;  // per long-axis section, its regions
 };

@@ -45,6 +45,26 @@ struct GapMatch {
   int plane_cut_interpolated = 0;
 };
 
+/// An extrapolated dome over an end contour (the apex, or a branch end
+/// without a partner): over w in the contour, at distance delta from its
+/// boundary, the dome stands height_mm * r * (2 - r) high, r = delta /
+/// depth_mm, and a point at height h shifts by lean * h / height_mm. The
+/// dome's points (PointSetBuilder::add_dome) lie on it.
+struct EndDome {
+  Polygon2 contour;        ///< The end contour, stack (u, v) frame, CCW.
+  double position_mm = 0;  ///< Its layer's position along the normal.
+  int dir = 1;             ///< +1: the dome rises along the normal, -1 against it.
+  double height_mm = 0;    ///< > 0.
+  double depth_mm = 0;     ///< The largest distance to the boundary sampled, > 0.
+  Eigen::Vector2d lean{0, 0};
+  bool apex = false;  ///< The apical dome (not a branch end).
+
+  /// How far a point at in-plane position w (stack frame) and height h
+  /// above the contour's plane lies below the dome (mm, along the normal):
+  /// > 0 inside it, <= 0 above it or beside the contour.
+  double depth_below(const Eigen::Vector2d& w, double h) const;
+};
+
 struct DensePointSet {
   std::string group;
   Eigen::Vector3d origin{0, 0, 0}, u{1, 0, 0}, v{0, 1, 0}, normal{0, 0, 1};
@@ -80,6 +100,8 @@ struct DensePointSet {
   /// The apical contour's medial pole on its plane (patient space): the
   /// apical dome's axis runs from here to `apex`.
   Eigen::Vector3d apex_foot{0, 0, 0};
+  /// The extrapolated domes (the apex's, and one per branch end).
+  std::vector<EndDome> domes;
 
   /// The points with arrays "kind" (0 measured, 1 interpolated, 2
   /// extrapolated) and "plane", to write as .vtp.

@@ -160,7 +160,9 @@ void PointSetBuilder::add_apex(std::size_t k, std::size_t i, int dir,
   out_.apex = stack_.to_patient(tip, s0 + dir * d);
   for (const auto& m : axis) out_.apex_medial_axis.push_back(stack_.to_patient(m.point, s0));
   out_.apex_foot = stack_.to_patient(pole.point, s0);
+  const std::size_t dome = out_.domes.size();
   add_dome(contour, s0, dir, d, tip - pole.point);
+  if (out_.domes.size() > dome) out_.domes.back().apex = true;
   add_point(tip, s0 + dir * d, PointKind::Extrapolated, -1);
 }
 
@@ -181,11 +183,20 @@ void PointSetBuilder::add_dome(const Polygon2& contour, double s0, int dir, doub
       dmax = std::max(dmax, delta);
     }
   if (inner.empty() || dmax <= 0) return;
+  out_.domes.push_back({contour, s0, dir, d, dmax, lean, false});
   for (const auto& [w, delta] : inner) {
     const double r = delta / dmax;
     const double height = d * r * (2 - r);
     add_point(w + lean * (height / d), s0 + dir * height, PointKind::Extrapolated, -1);
   }
+}
+
+double EndDome::depth_below(const Vector2d& w, double h) const {
+  if (h <= 0 || h >= height_mm) return h <= 0 ? 0.0 : height_mm - h;
+  const Vector2d base = w - lean * (h / height_mm);
+  if (!point_in_polygon(base, contour)) return 0.0;
+  const double r = std::min(distance_to_boundary(base, contour) / depth_mm, 1.0);
+  return height_mm * r * (2 - r) - h;
 }
 
 }  // namespace rvbench::recon

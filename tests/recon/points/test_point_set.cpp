@@ -14,6 +14,7 @@
 #include "frame_stages.h"
 #include "mesh_checks.h"
 #include "metrics/validity.h"
+#include "metrics/volume.h"
 #include "phantom_series.h"
 #include "phantoms/phantom.h"
 #include "points/cut_planes.h"
@@ -291,8 +292,9 @@ TEST(PointSet, ApexOfCrescentAndOutflowPhantoms) {
           (1 - GraphCutParams{}.apex_axis_end_fraction) * (sets[0].apex - sets[0].apex_foot).norm();
       EXPECT_LT(nearest, 1.0 + unconstrained)
           << family << " " << edv << ", unconstrained end " << unconstrained << " mm";
-      GraphCutParams off;
+      GraphCutParams off;  // nothing holds the dome: neither its axis nor its tets
       off.apex_axis_inside = false;
+      off.dome_inside = false;
       if (std::string(family) == "rv-outflow" && edv == 0) {
         // Without the axis constraint the area term cut this dome 4 mm short.
         const auto short_cut = graph_cut_surface(sets[0], off);
@@ -302,4 +304,54 @@ TEST(PointSet, ApexOfCrescentAndOutflowPhantoms) {
         EXPECT_GT(n2, 3.0);
       }
     }
+}
+
+TEST(PointSet, EndDomeDepthIsTheParaboloidOverTheMedialAxis) {
+  // A circle of radius 10 mm, dome 6 mm high: over the centre (r = 1) the
+  // dome stands 6 mm, at 5 mm from the rim (r = 0.5) 6 * 0.5 * 1.5 = 4.5 mm.
+  EndDome dome;
+  for (int i = 0; i < 360; ++i) {
+    const double a = 2 * std::numbers::pi * i / 360;
+    dome.contour.emplace_back(10 * std::cos(a), 10 * std::sin(a));
+  }
+  dome.height_mm = 6;
+  dome.depth_mm = 10;
+  // The polygon's rim lies within 10 * (1 - cos(0.5 deg)) = 4e-4 mm of the circle.
+  EXPECT_NEAR(dome.depth_below({0, 0}, 2.0), 4.0, 1e-3);
+  EXPECT_NEAR(dome.depth_below({5, 0}, 1.5), 3.0, 1e-3);
+  EXPECT_LT(dome.depth_below({5, 0}, 5.0), 0);     // above the dome there
+  EXPECT_EQ(dome.depth_below({11, 0}, 0.5), 0.0);  // beside the contour
+  EXPECT_EQ(dome.depth_below({0, 0}, -1.0), 0.0);  // below its plane
+  // Leaning by (2, 0) mm: at half height the dome's section is centred on (1, 0).
+  dome.lean = {2, 0};
+  EXPECT_NEAR(dome.depth_below({1, 0}, 3.0), 3.0, 1e-3);
+}
+
+TEST(PointSet, TheCutKeepsTheApicalDomeHeldInside) {
+  // The outflow phantom at 8 mm: its apex lies 6.9 mm beyond the apical
+  // slice, the dome's height from the sections' area trend likewise. Left
+  // free (the preset "paper") the area term cuts the dome down to a cone
+  // around its axis: the cut surface held 22 of the dome's 114 points and
+  // 1.35 mL less than the truth (115.65 mL). With the dome's tets held
+  // inside (cut.dome_inside, the default) the cut keeps the dome: measured
+  // 0.66 mL more in the cut (recon/docs/decisions/end-domes.md). The test
+  // asks for half of that, and for a cut still short of the truth (the
+  // dome is inscribed: its points lie on the truth's surface).
+  phantoms::PhantomSpec spec;
+  spec.family = "rv-outflow";
+  spec.motion.frames = 1;
+  spec.acquisition.slice_thickness_mm = 8;
+  const auto series = phantoms::generate_series(spec, phantoms::Subject{});
+  const auto sets = frame_point_sets(series.contours, 0);
+  ASSERT_EQ(sets.size(), 1u);
+  ASSERT_FALSE(sets[0].domes.empty());
+  GraphCutParams free_dome;
+  free_dome.dome_inside = false;
+  const double held = mesh_volume_ml(graph_cut_surface(sets[0], GraphCutParams{}).surface);
+  const double free = mesh_volume_ml(graph_cut_surface(sets[0], free_dome).surface);
+  const double truth = series.truth.frames[0].volume_ml;
+  RecordProperty("held_ml", std::to_string(held));
+  RecordProperty("free_ml", std::to_string(free));
+  EXPECT_GT(held - free, 0.33) << held << " vs " << free << " mL, truth " << truth;
+  EXPECT_LT(held, truth);
 }

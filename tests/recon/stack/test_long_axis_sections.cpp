@@ -9,6 +9,7 @@
 #include "frame_stages.h"
 #include "mesh_checks.h"
 #include "metrics/distance.h"
+#include "recon/params.h"
 #include "recon/reconstruct.h"
 #include "rvbench/errors.h"
 #include "rvbench/image_geometry.h"
@@ -160,14 +161,18 @@ TEST(LongAxisReconstruction, ThreePlanesBringTheSurfaceCloserOnTheCrescent) {
   // mean 0.214 mm, volume -1.98 % from the short-axis contours alone;
   // 0.193 mm, -0.59 % with the long-axis ones. The test asks for 5 % less in
   // mean distance, a tenth less in Hausdorff distance and no larger volume
-  // error.
+  // error. Both with the paper's parameters: with the apical dome held
+  // inside (the default) the short axis alone comes to 0.182 mm and
+  // +0.50 %, and the long-axis contours' apex (they reach beyond the apical
+  // slice, so they replace the dome) is then the worse one: 0.193 mm,
+  // Hausdorff 7.9 against 4.9 mm (recon/docs/limitations.md).
   phantoms::PhantomSpec spec;
   spec.family = "crescent-rv";
   spec.motion.frames = 1;
   spec.acquisition.slice_thickness_mm = 12;
   spec.long_axis.angles_deg = {0, 60, 120};
   const auto series = test_support::exact_series(spec);
-  ReconParams sa, lax;
+  ReconParams sa = recon_params_from_json("paper", "paper"), lax = sa;
   sa.stack.long_axis = false;
   const auto r_sa = reconstruct_frame(series.contours, 0, sa);
   const auto r_lax = reconstruct_frame(series.contours, 0, lax);

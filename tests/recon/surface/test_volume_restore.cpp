@@ -59,8 +59,12 @@ TEST(VolumeRestore, PresetsAndTheirErrors) {
   EXPECT_THROW(
       recon_params_from_json(nlohmann::json{{"volume_restore", {{"max_iterations", 0}}}}, "t"),
       InvalidInputError);
-  // The paper preset is today's defaults to the last digit.
-  EXPECT_EQ(to_json(recon_params_from_json("paper", "t")), to_json(ReconParams{}));
+  // The paper preset is the defaults without the apical dome held inside
+  // (recon/docs/decisions/end-domes.md), and nothing else.
+  ReconParams paper;
+  paper.cut.dome_inside = false;
+  EXPECT_EQ(to_json(recon_params_from_json("paper", "t")), to_json(paper));
+  EXPECT_TRUE(ReconParams{}.cut.dome_inside);
 }
 
 TEST(VolumeRestore, ThePresetBringsAPhantomsVolumeCloserToTruth) {

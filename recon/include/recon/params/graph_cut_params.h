@@ -33,6 +33,18 @@ struct GraphCutParams {
   bool apex_axis_inside = true;
   /// Longer makes a needle (recon/docs/decisions/apex-axis-end.md). In (0.05, 1].
   double apex_axis_end_fraction = 0.85;
+  /// Free tets whose centroid lies inside an extrapolated dome (the apex's
+  /// and the branch ends', recon/src/points/point_set.h EndDome), farther
+  /// than between_plane_margin_mm below it, are source: without them the
+  /// area term cuts the domes flat (recon/docs/decisions/end-domes.md).
+  /// The preset "paper" leaves them free.
+  bool dome_inside = true;
+  /// How far below a dome's surface a tet's centroid must lie to be held
+  /// inside (mm): thin parts of a dome (a crescent's horns) stay free.
+  double dome_margin_mm = 0.75;
+  /// The same for the domes over branch ends (a contour without a partner
+  /// on one side that is not the apex's).
+  bool branch_dome_inside = false;
   /// Fill the outside region's tunnels after the cut: a ventricle is a
   /// topological sphere.
   bool fill_tunnels = true;
@@ -43,9 +55,10 @@ struct GraphCutParams {
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GraphCutParams, alpha_mm, box_padding_mm, backend,
                                                 merge_tolerance_mm, between_plane_margin_mm,
                                                 apex_axis_inside, apex_axis_end_fraction,
+                                                dome_inside, dome_margin_mm, branch_dome_inside,
                                                 fill_tunnels, max_tunnel_fill_volume_fraction)
-/// Throws InvalidInputError for alpha_mm < 0, box_padding_mm <= 0 or
-/// apex_axis_end_fraction outside (0.05, 1].
+/// Throws InvalidInputError for alpha_mm < 0, box_padding_mm <= 0,
+/// apex_axis_end_fraction outside (0.05, 1] or dome_margin_mm < 0.
 void validate(const GraphCutParams& params);
 
 }  // namespace rvbench::recon
