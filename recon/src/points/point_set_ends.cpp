@@ -85,7 +85,8 @@ void PointSetBuilder::add_branch_ends_and_apex() {
   const std::size_t apex_k = out_.base_is_first ? K_ - 1 : 0;
   const int apex_dir = -base_dir();
   // Long-axis contours beyond the apical slice give the apex.
-  const bool apex_by_long_axis = add_long_axis_extension(apex_k, apex_dir);
+  const bool apex_by_long_axis =
+      params_.long_axis_apex && add_long_axis_extension(apex_k, apex_dir);
   out_.apex_from_long_axis = apex_by_long_axis;
   for (std::size_t k = 0; k < K_; ++k)
     for (std::size_t i = 0; i < layers_[k].contours.size(); ++i)

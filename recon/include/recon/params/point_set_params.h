@@ -104,6 +104,11 @@ struct PointSetParams {
   /// comes from them, bounded at the base by the valve points; false: the
   /// cap and dome conventions (recon/docs/long-axis.md).
   bool long_axis_ends = true;
+  /// With long_axis_ends, the apex too comes from the long-axis contours
+  /// where they reach beyond the apical slice; false: the apical dome,
+  /// held inside the cut (cut.dome_inside), at the apex, and the long-axis
+  /// contours only at the base.
+  bool long_axis_apex = true;
   /// Planar cuts; only planes whose chords lie in the basal half of the stack are used.
   CutPlaneParams cut_planes;
 };
@@ -113,7 +118,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PointSetParams, layer_spacing_mm
                                                 apex_max_fraction, apex_tip_fraction, cap_grid_mm,
                                                 proximity_match_fraction, correspondence,
                                                 normal_weight, sweep_slope, breath_hold_correction,
-                                                long_axis_ends, cut_planes)
+                                                long_axis_ends, long_axis_apex, cut_planes)
 /// Throws InvalidInputError (naming the parameter) for a value outside its
 /// range, the cut planes' included.
 void validate(const PointSetParams& params);
