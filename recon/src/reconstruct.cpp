@@ -56,7 +56,7 @@ std::string dropped_contour_warning(const std::string& at, const ContourStack& s
   }
   char ml[32];
   std::snprintf(ml, sizeof ml, "%.2f", cut.stats.repair.dropped_inside_ml);
-  return at + ", group " + stack.group + ": " + ml + " mL inside the contours of " + slices +
+  return at + ", group " + group_label(stack) + ": " + ml + " mL inside the contours of " + slices +
          " is not connected to the rest of the cut and is left out of the surface (one closed "
          "component is kept)";
 }
@@ -166,7 +166,7 @@ GroupSurface reconstruct_group(const ContourStack& stack, const PointSetParams& 
     try {
       cut = graph_cut_surface(points, params.cut);
     } catch (const AlgorithmError& e) {
-      throw AlgorithmError(at + ", group " + stack.group + ": " + e.what());
+      throw AlgorithmError(at + ", group " + group_label(stack) + ": " + e.what());
     }
   };
   points_and_cut(point_params);
@@ -178,7 +178,7 @@ GroupSurface reconstruct_group(const ContourStack& stack, const PointSetParams& 
     PointSetParams conventional = point_params;
     conventional.long_axis_ends = false;
     points_and_cut(conventional);
-    r.warnings.push_back(at + ", group " + stack.group +
+    r.warnings.push_back(at + ", group " + group_label(stack) +
                          ": the stack extended by the long-axis contours gave a surface with "
                          "handles; its ends were reconstructed with the cap and dome "
                          "conventions instead");
@@ -187,22 +187,33 @@ GroupSurface reconstruct_group(const ContourStack& stack, const PointSetParams& 
   if (points.base_landmarks_inside_mm > 0) {
     char mm[32];
     std::snprintf(mm, sizeof mm, "%.1f", points.base_landmarks_inside_mm);
-    r.warnings.push_back(at + ", group " + stack.group +
+    r.warnings.push_back(at + ", group " + group_label(stack) +
                          ": every valve point lies inside the basal slice (the farthest " + mm +
                          " mm inside): the short-axis contours reach past the valve; the valve "
                          "points are not used to bound the base");
   }
-  for (const auto& [slice, rms] : points.long_axis_end_disagreements) {
-    char mm[32];
-    std::snprintf(mm, sizeof mm, "%.1f", rms);
-    r.warnings.push_back(at + ", slice '" + slice + "': the long-axis contours cross its plane " +
-                         mm +
-                         " mm (RMS) from its contours (more than 2 mm): the stack is not "
-                         "extended beyond it by them; the end convention (cap or dome) is used");
+  for (const auto& [slice, a] : points.long_axis_end_disagreements) {
+    char what[160];
+    if (a.unmatched > 0)
+      std::snprintf(what, sizeof what,
+                    "at %d of the %d places where the long-axis planes cross its contours no "
+                    "long-axis contour reaches its plane",
+                    a.unmatched, a.ends);
+    else
+      std::snprintf(what, sizeof what,
+                    "the long-axis contours cross its plane %.1f mm (RMS) from its contours "
+                    "(more than 2 mm)",
+                    a.rms_mm);
+    r.warnings.push_back(at + ", slice '" + slice + "': " + what +
+                         ": the stack is not extended beyond it by them; the end convention (cap "
+                         "or dome) is used");
   }
 
   record_cut(cut, g, r.timings);
-  if (!cut.dropped_plane_positions_mm.empty())
+  // Below 0.005 mL (0.00 as printed) the part left out is a sliver of the
+  // tets at a contour: recorded in the summary (cut.repair.dropped_inside_ml),
+  // not worth a warning.
+  if (!cut.dropped_plane_positions_mm.empty() && cut.stats.repair.dropped_inside_ml >= 0.005)
     r.warnings.push_back(dropped_contour_warning(at, stack, cut));
   s.mesh = std::move(cut.surface);
   g.volume_cut_ml = mesh_volume_ml(s.mesh);

@@ -216,8 +216,11 @@ Phases write_summaries(const Options& o, const ContourSet& set, const recon::Rec
   // An incompletely contoured frame (recon::incomplete_frames) is not
   // comparable with its neighbours: it is reported, not used for ED/ES.
   const std::vector<int> lacking = recon::incomplete_frames(set, params.disc_structures);
-  json summary = {
-      {"input", o.input}, {"parameters", recon::to_json(params)}, {"frames", json::array()}};
+  // Every field is described in recon/docs/summary.md (tests/cli/first_hour.sh checks it).
+  json summary = {{"rvbench", {{"version", version()}, {"commit", git_commit()}}},
+                  {"input", o.input},
+                  {"parameters", recon::to_json(params)},
+                  {"frames", json::array()}};
   std::ostringstream csv;
   csv << "frame,status,volume_ml,area_mm2,vertices,triangles,valid,disc_volume_ml,contoured_slices,"
          "complete,total_ms,"

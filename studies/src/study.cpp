@@ -57,8 +57,14 @@ std::vector<Method> parse_methods(const json& j, const std::string& where, const
   if (!j.contains("methods") || !j["methods"].is_array() || j["methods"].empty())
     throw InvalidInputError(where + ": 'methods' must be a non-empty array");
   std::vector<Method> methods;
-  for (const auto& jm : j["methods"])
-    methods.push_back(parse_method(jm, where + ".methods", base_dir, names));
+  for (std::size_t i = 0; i < j["methods"].size(); ++i) {
+    // Messages name the entry as written: .methods[1] ("disc").
+    const json& jm = j["methods"][i];
+    std::string at = where + ".methods[" + std::to_string(i) + "]";
+    if (jm.is_object() && jm.contains("name") && jm["name"].is_string())
+      at += " (\"" + jm["name"].get<std::string>() + "\")";
+    methods.push_back(parse_method(jm, at, base_dir, names));
+  }
   return methods;
 }
 
@@ -152,6 +158,20 @@ std::vector<phantoms::Subject> parse_cohort(const json& cohort, std::uint64_t se
   return subjects;
 }
 
+// A variant's phantom: the base merged with its own. A mistake is named
+// where it was written: in the top-level "phantom" when the base alone has
+// it (or there are no variants), else in the variant.
+phantoms::PhantomSpec variant_spec(const json& base, const json& merged, const std::string& where,
+                                   const std::string& name, bool has_variants) {
+  if (!has_variants) return phantoms::spec_from_json(merged, where + ".phantom");
+  try {
+    return phantoms::spec_from_json(merged, where + ".variants." + name + ".phantom");
+  } catch (const InvalidInputError&) {
+    phantoms::spec_from_json(base, where + ".phantom");  // throws when the mistake is there
+    throw;
+  }
+}
+
 // The phantom variants: each merged (JSON merge patch) into the base
 // "phantom", parsed, and with build_shapes built and planned now, so that a
 // bad shape or acquisition parameter is caught before any case runs.
@@ -183,7 +203,7 @@ std::vector<Variant> parse_variants(const json& j, std::uint64_t seed,
       throw InvalidInputError(where + ": variant '" + name + "' appears twice");
     Variant v;
     v.name = name;
-    v.spec = phantoms::spec_from_json(spec, where + ".variants." + name + ".phantom");
+    v.spec = variant_spec(base, spec, where, name, j.contains("variants"));
     v.spec.seed = seed;
     if (const auto f = formats.find(name); f != formats.end()) v.input_format = f->second;
     if (v.input_format == PhantomFormat::Nifti && v.spec.noise.any())

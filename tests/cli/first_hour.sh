@@ -36,4 +36,82 @@ grep -qF "no ED/ES pair" <<<"$out" || fail "one frame reported as an ED/ES pair:
 ! grep -q "ejection fraction [0-9]" <<<"$out" || fail "an ejection fraction of one frame: $out"
 es=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["es_frame"])' "$d/r/summary.json")
 [ "$es" = "-1" ] || fail "summary.json: es_frame $es for one frame"
+
+# A study's mistakes are named where they were written: the method entry by
+# index and name, a top-level phantom key at .phantom, not at a variant.
+cat > "$d/typo.json" <<'JSON'
+{"format": "rvbench-study", "version": 1, "name": "t", "seed": 1,
+ "phantom": {"family": "ellipsoid", "motion": {"frames": 2}},
+ "methods": [{"name": "graph-cut", "kind": "graph-cut"}, {"name": "d", "kind": "disc-sumation"}],
+ "reference": "truth"}
+JSON
+out=$("$bin" study check "$d/typo.json" 2>&1); rc=$?
+[ $rc -eq 2 ] || fail "a method kind typo: exit $rc"
+grep -qF '.methods[1] ("d"): unknown method kind' <<<"$out" || fail "method not named: $out"
+sed -i 's/"disc-sumation"/"disc-summation"/; s/"frames": 2}/"frames": 2, "frobnicate": 1}/' "$d/typo.json"
+out=$("$bin" study check "$d/typo.json" 2>&1); rc=$?
+[ $rc -eq 2 ] || fail "a phantom key typo: exit $rc"
+grep -qF "typo.json'.phantom.motion: unknown key 'frobnicate'" <<<"$out" || fail "wrong path: $out"
+python3 - "$d/typo.json" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+s["variants"] = [{"name": "a", "phantom": {"acquisition": {"slice_thickness_mm": 8}}}]
+json.dump(s, open(sys.argv[1], "w"))
+PY
+out=$("$bin" study check "$d/typo.json" 2>&1)
+grep -qF "typo.json'.phantom.motion: unknown key 'frobnicate'" <<<"$out" || fail "base mistake named at a variant: $out"
+python3 - "$d/typo.json" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+del s["phantom"]["motion"]["frobnicate"]
+s["variants"][0]["phantom"]["acquisition"]["slice_thicknes_mm"] = 8
+json.dump(s, open(sys.argv[1], "w"))
+PY
+out=$("$bin" study check "$d/typo.json" 2>&1)
+grep -qF ".variants.a.phantom.acquisition: unknown key 'slice_thicknes_mm'" <<<"$out" || fail "variant mistake: $out"
+# An RT structure set of several phases read without --images: every phase
+# lands on one plane; the message says so and how to split them.
+"$bin" phantom --out "$d/rs" --shape ellipsoid --frames 2 --format rtstruct --no-meshes >/dev/null || fail "phantom rtstruct"
+out=$("$bin" recon "$d/rs/rtstruct.dcm" --roi RV=RV --out "$d/rs-out" 2>&1); rc=$?
+[ $rc -eq 2 ] || fail "rtstruct without --images: exit $rc"
+grep -qF "give --images FOLDER" <<<"$out" || fail "no hint at --images: $out"
+grep -qF "overlapping RV contours" <<<"$out" || fail "unclear message: $out"
+"$bin" recon "$d/rs/rtstruct.dcm" --roi RV=RV --images "$d/rs/images" --out "$d/rs-out" >/dev/null 2>&1 || fail "rtstruct with --images"
+# An RV-only input's group is named with the structures it holds.
+"$bin" phantom --out "$d/n" --shape crescent-rv --frames 10 --no-meshes --noise-radial-mm 0.8 \
+  --noise-shift-mm 1 --seed 1 >/dev/null || fail "noisy phantom"
+out=$("$bin" recon "$d/n/contours.json" --out "$d/n-out" --frames 2 2>&1) || fail "noisy recon: $out"
+grep -qF "group RV-RA (contours: RV): 0.01 mL" <<<"$out" || fail "group not labelled by its contours: $out"
+# Every field a reconstruction writes to summary.json is described in
+# recon/docs/summary.md; the run records the program's version and commit.
+"$bin" recon "$(dirname "$0")/../malformed/contours/coplanar-slices.json" --out "$d/bad" >/dev/null 2>&1
+python3 - "$(dirname "$0")/../../recon/docs/summary.md" "$d/r/summary.json" "$d/n-out/summary.json" "$d/bad/summary.json" <<'PY' || fail "summary.json fields not in recon/docs/summary.md"
+import json, sys
+doc = open(sys.argv[1]).read().splitlines()
+keys = set()
+def walk(o, path):
+    if isinstance(o, dict) and o:
+        for k, v in o.items():
+            walk(v, f"{path}.{k}" if path else k)
+    elif isinstance(o, list) and o and isinstance(o[0], (dict, list)):
+        for v in o:
+            walk(v, path + "[]")
+    else:
+        keys.add(path)
+for f in sys.argv[2:]:
+    s = json.load(open(f))
+    assert s["rvbench"]["version"] and s["rvbench"]["commit"], f
+    walk({k: v for k, v in s.items() if k != "parameters"}, "")
+def described(key):
+    if key.startswith("frames[].groups[]."):
+        key = key[len("frames[]."):]
+    if any(f"`{key}`" in line for line in doc):
+        return True
+    parent, leaf = key.rsplit(".", 1) if "." in key else ("", key)
+    return any(f"`{parent}." in line and f"`{leaf}`" in line for line in doc)
+missing = sorted(k for k in keys if not described(k))
+assert len(keys) > 60, keys
+assert not missing, missing
+print(f"summary.json: {len(keys)} fields, all described")
+PY
 echo "ok"

@@ -23,6 +23,7 @@
 #include "rvbench/atomic_file.h"
 #include "rvbench/errors.h"
 #include "rvbench/image_geometry.h"
+#include "rvbench/polygon.h"
 #include "text.h"
 
 namespace rvbench::recon {
@@ -389,6 +390,26 @@ std::vector<double> contour_levels(const std::vector<Drawn>& drawn, const Vector
   return level;
 }
 
+// Without images every contour on one plane lands in one frame: two
+// overlapping regions of one structure there are most likely two phases of
+// a cine series, which only the images' frames tell apart.
+void check_one_phase_per_plane(const SliceSlots& slots, const std::vector<Drawn>& drawn) {
+  for (const auto& [key, s] : slots) {
+    std::vector<Polygon2> regions;
+    for (const auto& c : s.contours) regions.emplace_back(c.points_px.begin(), c.points_px.end());
+    for (std::size_t a = 0; a < s.contours.size(); ++a)
+      for (std::size_t b = a + 1; b < s.contours.size(); ++b)
+        if (s.contours[a].structure == s.contours[b].structure &&
+            regions_overlap(regions[a], regions[b]))
+          throw InvalidInputError(
+              drawn.front().where.substr(0, drawn.front().where.find(", ROI ")) + ": plane " +
+              s.id + " holds overlapping " + s.contours[a].structure +
+              " contours: without --images every contour drawn on one plane lands in one frame, "
+              "and these look like several phases of a cine series; give --images FOLDER (the "
+              "images the structure set references) to split them into frames");
+  }
+}
+
 // Without images: one frame, slices by the contours' positions along a
 // common normal, each plane with its own frame (X the patient x axis
 // projected onto it, or y).
@@ -426,6 +447,7 @@ SliceSlots slices_from_planes(const std::vector<Drawn>& drawn, const RtstructRea
     for (const auto& p : drawn[k].points) c.points_px.push_back(patient_to_pixel(s.geometry, p));
     s.contours.push_back(std::move(c));
   }
+  check_one_phase_per_plane(slots, drawn);
   return slots;
 }
 

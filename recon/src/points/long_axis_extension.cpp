@@ -162,11 +162,12 @@ double section_reach(const ContourStack& stack, double s0, int dir) {
 // At the layer itself: how many sections' lines cross its contours, and the
 // RMS distance between the contours' interval ends and the nearest section
 // end on the same side (mm).
-std::pair<int, double> end_layer_agreement(const ContourStack& stack, const StackLayer& layer) {
+std::pair<int, EndAgreement> end_layer_agreement(const ContourStack& stack,
+                                                 const StackLayer& layer) {
   const double s0 = layer.position_mm;
   int crossing = 0;
   double sum2 = 0;
-  int ends = 0;
+  EndAgreement a;
   for (const auto& sec : stack.long_axis) {
     const LevelLine line = level_line(stack, sec, s0);
     if (!line.valid) continue;
@@ -178,13 +179,18 @@ std::pair<int, double> end_layer_agreement(const ContourStack& stack, const Stac
         double best = std::numeric_limits<double>::infinity();
         for (const End& f : se)
           if (f.entering == e.entering) best = std::min(best, std::abs(f.tau - e.tau));
-        best = std::min(best, 1e3);  // a section that misses the end layer altogether
-        sum2 += best * best;
-        ++ends;
+        ++a.ends;
+        if (std::isfinite(best)) {
+          sum2 += best * best;
+        } else {
+          ++a.unmatched;  // the section does not reach the end layer there
+        }
       }
     crossing += any;
   }
-  return {crossing, crossing > 0 && ends > 0 ? std::sqrt(sum2 / ends) : 0.0};
+  const int matched = a.ends - a.unmatched;
+  a.rms_mm = matched > 0 ? std::sqrt(sum2 / matched) : 0.0;
+  return {crossing, a};
 }
 
 // The largest inscribed radius of a contour, for walls that have ended (mm).
@@ -285,9 +291,9 @@ void add_level_regions(const Polygon2& c, const std::vector<Samples>& samples, d
 
 std::vector<ExtensionLevel> long_axis_extension(const ContourStack& stack, std::size_t k, int dir,
                                                 const LongAxisExtensionParams& params,
-                                                double* end_disagreement_mm) {
+                                                EndAgreement* agreement) {
   std::vector<ExtensionLevel> out;
-  if (end_disagreement_mm) *end_disagreement_mm = 0;
+  if (agreement) *agreement = {};
   if (stack.long_axis.empty() || k >= stack.layers.size()) return out;
   const StackLayer& layer = stack.layers[k];
   const double s0 = layer.position_mm;
@@ -295,10 +301,11 @@ std::vector<ExtensionLevel> long_axis_extension(const ContourStack& stack, std::
   if (std::min(reach, params.max_height_mm) < params.step_mm) return out;
   // At least two sections' lines cross the layer's contours at the layer,
   // and there the sections' interval ends meet the contours'.
-  const auto [crossing, rms] = end_layer_agreement(stack, layer);
+  auto [crossing, a] = end_layer_agreement(stack, layer);
   if (crossing < 2) return out;
-  if (end_disagreement_mm) *end_disagreement_mm = rms;
-  if (rms > params.max_end_disagreement_mm) return out;
+  a.refused = a.unmatched > 0 || a.rms_mm > params.max_end_disagreement_mm;
+  if (agreement) *agreement = a;
+  if (a.refused) return out;
 
   std::vector<double> heights;
   const double top = std::min(reach, params.max_height_mm);

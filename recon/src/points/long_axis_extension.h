@@ -31,6 +31,15 @@ struct LongAxisExtensionParams {
   double max_end_disagreement_mm = 2.0;
 };
 
+/// How the long-axis sections meet an end layer's contours at the layer.
+struct EndAgreement {
+  int ends = 0;       ///< Contour interval ends on the sections' lines.
+  int unmatched = 0;  ///< Of them, ends with no section end on the same side.
+  double rms_mm = 0;  ///< RMS distance of the matched ends to their section ends.
+  /// The rule does not apply: an end is unmatched or rms_mm exceeds the limit.
+  bool refused = false;
+};
+
 /// Levels at step_mm, 2 step_mm, ... beyond layer `k` of `stack` in
 /// direction `dir` (+1 / -1 along the normal), up to the farthest reach of
 /// its long-axis sections and at most params.max_height_mm. At each level every long-axis section's
@@ -44,10 +53,10 @@ struct LongAxisExtensionParams {
 /// signed distance to C. Levels end at the first empty one. Empty (the rule does not apply) when no
 /// section reaches a step beyond the layer, when fewer than two sections' lines cross a contour of
 /// the layer at the layer itself, or when there the sections disagree with the contours by more
-/// than params.max_end_disagreement_mm; that RMS disagreement is written to `end_disagreement_mm`
-/// when given (0 when not measured).
+/// than params.max_end_disagreement_mm, or a contour end on a section's line has no section end
+/// on its side; what was measured is written to `agreement` when given (zeros when not measured).
 std::vector<ExtensionLevel> long_axis_extension(const ContourStack& stack, std::size_t k, int dir,
                                                 const LongAxisExtensionParams& params = {},
-                                                double* end_disagreement_mm = nullptr);
+                                                EndAgreement* agreement = nullptr);
 
 }  // namespace rvbench::recon

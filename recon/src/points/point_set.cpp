@@ -64,10 +64,10 @@ bool PointSetBuilder::add_long_axis_extension(std::size_t k, int dir, double max
   ep.max_height_mm = max_height_mm;
   ep.step_mm = layer_spacing_;
   ep.resample_spacing_mm = spacing_;
-  double disagreement = 0;
-  const auto levels = long_axis_extension(stack_, k, dir, ep, &disagreement);
-  if (disagreement > ep.max_end_disagreement_mm)
-    out_.long_axis_end_disagreements.push_back({layers_[k].slice_id, disagreement});
+  EndAgreement agreement;
+  const auto levels = long_axis_extension(stack_, k, dir, ep, &agreement);
+  if (agreement.refused)
+    out_.long_axis_end_disagreements.push_back({layers_[k].slice_id, agreement});
   if (levels.empty()) return false;
   for (const auto& level : levels) {
     const int plane = add_plane(level.position_mm, level.contours, false);

@@ -8,6 +8,7 @@
 
 #include "points/correspondence.h"
 #include "points/cut_planes.h"
+#include "points/long_axis_extension.h"
 #include "recon/diagnostics.h"
 #include "recon/params/point_set_params.h"
 #include "rvbench/triangle_mesh.h"
@@ -92,7 +93,7 @@ struct DensePointSet {
   double base_landmarks_inside_mm = 0;
   /// End slices whose long-axis extension was refused because the long-axis
   /// contours disagree with the slice's contours there (slice id, RMS mm).
-  std::vector<std::pair<std::string, double>> long_axis_end_disagreements;
+  std::vector<std::pair<std::string, EndAgreement>> long_axis_end_disagreements;
   bool apex_from_long_axis = false;  ///< the apex's height and tip came from long-axis contours
   Eigen::Vector3d apex{0, 0, 0};     ///< Extrapolated apex (patient space).
   std::vector<Eigen::Vector3d>

@@ -23,11 +23,22 @@ std::string format_mm(double mm) {
 }
 }  // namespace
 
+std::string group_label(const ContourStack& stack) {
+  if (stack.structures.empty() || stack.structures.size() == stack.group_structures.size())
+    return stack.group;
+  std::string present;
+  for (const auto& s : stack.group_structures)
+    if (std::find(stack.structures.begin(), stack.structures.end(), s) != stack.structures.end())
+      present += (present.empty() ? "" : ", ") + s;
+  return stack.group + " (contours: " + present + ")";
+}
+
 ContourStack build_stack(const Frame& frame, const StructureGroup& group, const std::string& source,
                          const StackParams& params) {
   validate(params);
   ContourStack stack;
   stack.group = group.name;
+  stack.group_structures = group.structures;
   auto in_group = [&](const std::string& s) {
     return std::find(group.structures.begin(), group.structures.end(), s) != group.structures.end();
   };
@@ -42,6 +53,9 @@ ContourStack build_stack(const Frame& frame, const StructureGroup& group, const 
     for (std::size_t c = 0; c < slice.contours.size(); ++c) {
       const auto& contour = slice.contours[c];
       if (!in_group(contour.structure)) continue;
+      if (std::find(stack.structures.begin(), stack.structures.end(), contour.structure) ==
+          stack.structures.end())
+        stack.structures.push_back(contour.structure);
       const std::string cat =
           at + ", contour " + std::to_string(c) + " (" + contour.structure + ")";
       std::vector<Vector3d> patient;

@@ -30,6 +30,8 @@ struct StackLayer {
 /// P = origin + u * w.x + v * w.y + normal * position (orthonormal u, v, normal).
 struct ContourStack {
   std::string group;
+  /// The group's structures, and those of them with short-axis contours here.
+  std::vector<std::string> group_structures, structures;
   Eigen::Vector3d origin{0, 0, 0};
   Eigen::Vector3d u{1, 0, 0}, v{0, 1, 0}, normal{0, 0, 1};
   std::vector<StackLayer> layers;  ///< Sorted by position, at least one contour each.
@@ -47,6 +49,10 @@ struct ContourStack {
     return origin + u * w.x() + v * w.y() + normal * position;
   }
 };
+
+/// "RV-RA", or "RV-RA (contours: RV)" when not every structure of the
+/// group has contours in the stack: how messages name the group.
+std::string group_label(const ContourStack& stack);
 
 /// Builds the stack of `group` from the short-axis slices of `frame`:
 /// equation (1) to patient space, projection into a common frame (normal =

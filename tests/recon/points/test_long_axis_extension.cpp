@@ -81,3 +81,28 @@ TEST(LongAxisExtension, AppliesOnlyWhereTheSectionsSayEnough) {
   far.step_mm = 11;
   EXPECT_TRUE(long_axis_extension(cylinder_with_cone({0, 90}), 2, +1, far).empty());
 }
+
+TEST(LongAxisExtension, ASectionThatDoesNotReachTheEndSliceIsNamedAsSuch) {
+  // A third section, at 45 deg, whose region stops at z = 15: its line
+  // crosses the circle at z = 20 twice with no section end there. That is
+  // not a distance: the two ends are counted unmatched, the RMS is over the
+  // four matched ends (exact, 0 mm), and the rule does not apply.
+  ContourStack s = cylinder_with_cone({0, 90});
+  LongAxisSection short_sec = s.long_axis[0];
+  const double a = std::numbers::pi / 4;
+  short_sec.u = Vector3d(std::cos(a), std::sin(a), 0);
+  short_sec.normal = short_sec.u.cross(short_sec.v);
+  short_sec.regions = {{{-20, -5}, {20, -5}, {20, 15}, {-20, 15}}};
+  s.long_axis.push_back(short_sec);
+  EndAgreement agreement;
+  EXPECT_TRUE(long_axis_extension(s, 2, +1, {}, &agreement).empty());
+  EXPECT_EQ(agreement.ends, 6);
+  EXPECT_EQ(agreement.unmatched, 2);
+  EXPECT_NEAR(agreement.rms_mm, 0.0, 0.01);
+  EXPECT_TRUE(agreement.refused);
+  // Without it, everything matches: applied.
+  EndAgreement all;
+  EXPECT_FALSE(long_axis_extension(cylinder_with_cone({0, 90}), 2, +1, {}, &all).empty());
+  EXPECT_EQ(all.unmatched, 0);
+  EXPECT_FALSE(all.refused);
+}
