@@ -154,6 +154,11 @@ json truth_to_json(const Truth& t) {
                       {"map_from_ed", affine(f.map_from_ed)}});
   return {{"format", "rvbench-truth"},
           {"version", 1},
+          {"notes",
+           "subject.edv_ml and subject.esv_ml are the cycle's target volumes at the exact ED and "
+           "ES times; the truth to compare a frame's reconstruction with is that frame's "
+           "frames[].volume_ml (the ES time falls between frames). subject.age_years and bsa_m2 "
+           "are 0 for a subject without them (a single phantom)."},
           {"subject", subject_json(t.subject)},
           {"ed_frame", t.ed_frame},
           {"es_frame", t.es_frame},

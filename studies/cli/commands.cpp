@@ -136,6 +136,7 @@ void add_phantom_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "phantom", "Generate a phantom series: contours, exact truth and reference meshes");
   auto o = std::make_shared<PhantomOptions>();
+  cmd->option_defaults()->always_capture_default();  // --help shows each default
   cmd->add_option("--out", o->out, "Output folder")->required();
   cmd->add_option("--spec", o->spec_file,
                   "Phantom spec JSON file (family, shape_params, motion, acquisition, noise, "
@@ -155,7 +156,8 @@ void add_phantom_command(CLI::App& app) {
   cmd->add_option("--format", o->format,
                   "Contours as json (contours.json), nifti (labels.nii.gz: a label map, label 1, "
                   "of the truth shapes over each slice's slab; no observer noise) or rtstruct "
-                  "(rtstruct.dcm, ROI named as the structure, and the images/ it references)");
+                  "(rtstruct.dcm, one ROI named RV, read with --roi RV=RV, and the images/ it "
+                  "references)");
   cmd->add_option("--edv", o->edv, "Target end-diastolic volume (mL); 0 keeps the shape's own");
   cmd->add_option("--esv", o->esv, "Target end-systolic volume (mL); 0 = 45 % of EDV");
   cmd->add_option("--noise-radial-mm", o->radial,

@@ -1,6 +1,7 @@
 // rvbench recon: the whole method on any supported contour input.
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cctype>
 #include <cstdio>
@@ -383,19 +384,28 @@ void add_convert_command(CLI::App& app) {
   auto labels = std::make_shared<std::string>();
   auto rois = std::make_shared<std::string>();
   auto images = std::make_shared<std::string>();
-  cmd->add_option("input", *input, "Contour JSON file, biv-me folder, or NIfTI label map")
+  auto frames = std::make_shared<std::string>();
+  cmd->add_option("input", *input,
+                  "Contour JSON file, biv-me folder, NIfTI label map (.nii, .nii.gz) or DICOM RT "
+                  "structure set (.dcm)")
       ->required();
   cmd->add_option("--out", *out, "The contour JSON file to write")->required();
   cmd->add_option("--labels", *labels,
                   "Label map: which labels are which structure: acdc, mnms, or e.g. RV=1,LV=3");
   cmd->add_option("--roi", *rois, "RT structure set: which ROI is which structure");
   cmd->add_option("--images", *images, "RT structure set: the folder of its images");
-  cmd->callback([input, out, labels, rois, images] {
+  cmd->add_option("--frames", *frames,
+                  "Frames to keep, e.g. 0,5,10-12 (default: all), for example a small test file");
+  cmd->callback([input, out, labels, rois, images, frames] {
     recon::InputOptions options;
     options.labels = *labels;
     options.rois = *rois;
     options.images = *images;
-    const ContourSet set = recon::read_contours(*input, options);
+    ContourSet set = recon::read_contours(*input, options);
+    const std::vector<int> keep = parse_frames(*frames, set);
+    std::erase_if(set.frames, [&](const Frame& f) {
+      return std::find(keep.begin(), keep.end(), f.index) == keep.end();
+    });
     recon::write_contours_json(*out, set);
     std::size_t contours = 0;
     for (const auto& f : set.frames)

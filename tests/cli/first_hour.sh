@@ -114,4 +114,11 @@ assert len(keys) > 60, keys
 assert not missing, missing
 print(f"summary.json: {len(keys)} fields, all described")
 PY
+# The study-format page's example parses as it stands.
+awk '/^```json$/{f=1;next}/^```$/{if(f)exit}f' "$(dirname "$0")/../../studies/docs/study-format.md" > "$d/example.json"
+"$bin" study check "$d/example.json" >/dev/null 2>&1 || fail "the study-format example does not parse: $(cat "$d/example.json")"
+# convert --frames cuts a small test file.
+"$bin" convert "$d/p/contours.json" --out "$d/one.json" --frames 1 >/dev/null || fail "convert --frames"
+n=$(python3 -c 'import json,sys; print([f["index"] for f in json.load(open(sys.argv[1]))["frames"]])' "$d/one.json")
+[ "$n" = "[1]" ] || fail "convert --frames 1 kept frames $n"
 echo "ok"
