@@ -101,20 +101,35 @@ void write_registration(const ContourSet& set, const std::vector<int>& frames,
   for (int f : frames) {
     const auto r = recon::frame_registration(set, f, params);
     for (const auto& w : r.warnings) std::cerr << "warning: " << w << "\n";
-    std::cout << "frame " << f << ": " << r.lax_slices << " long-axis slices\n";
+    std::cout << "frame " << f << ": " << r.lax_slices
+              << " long-axis slices; shift of each short-axis slice along its image row (X) and "
+                 "column (Y) directions\n";
+    int large = 0;
     for (const auto& s : r.slices) {
-      char line[256];
+      // Beyond kLargeShiftMm the shift is flagged: a slice moved that far is
+      // more often a contour or registration problem than a breath-hold.
+      constexpr double kLargeShiftMm = 5.0;
+      const bool is_large = s.estimated && s.shift_mm.norm() > kLargeShiftMm;
+      large += is_large ? 1 : 0;
+      char line[320];
       std::snprintf(line, sizeof line,
-                    "  %-12s shift %+6.2f %+6.2f mm  crossings %3d  rms %5.2f -> %5.2f mm  %s\n",
+                    "  %-12s X %+6.2f  Y %+6.2f mm  crossings %3d  rms %5.2f -> %5.2f mm  %s%s\n",
                     s.slice_id.c_str(), s.shift_mm.x(), s.shift_mm.y(), s.crossings,
-                    s.rms_before_mm, s.rms_after_mm, s.estimated ? "" : s.note.c_str());
+                    s.rms_before_mm, s.rms_after_mm, s.estimated ? "" : s.note.c_str(),
+                    is_large ? "LARGE: over 5 mm, check this slice's contours and crossings" : "");
       std::cout << line;
     }
+    if (large > 0)
+      std::cout << "  " << large << " slice" << (large == 1 ? "" : "s")
+                << " moved over 5 mm: check them before applying the shifts\n";
     nlohmann::json jf = r;
     jf["frame"] = f;
     j.push_back(jf);
   }
   write_file_atomically(out / "registration.json", j.dump(1) + "\n");
+  std::cout << "shifts written to " << (out / "registration.json").string()
+            << "; to reconstruct with them applied: --params "
+               "'{\"points\": {\"breath_hold_correction\": true}}' (recon/docs/long-axis.md)\n";
 }
 
 // --stage points: the dense point sets as .vtp, one per frame and group.

@@ -121,4 +121,18 @@ awk '/^```json$/{f=1;next}/^```$/{if(f)exit}f' "$(dirname "$0")/../../studies/do
 "$bin" convert "$d/p/contours.json" --out "$d/one.json" --frames 1 >/dev/null || fail "convert --frames"
 n=$(python3 -c 'import json,sys; print([f["index"] for f in json.load(open(sys.argv[1]))["frames"]])' "$d/one.json")
 [ "$n" = "[1]" ] || fail "convert --frames 1 kept frames $n"
+# --stage registration names its axes, flags shifts over 5 mm, and says how
+# to apply the shifts.
+echo '{"family": "crescent-rv", "motion": {"frames": 1}, "long_axis": {"angles_deg": [0, 60, 120]},
+       "noise": {"shift_sd_mm": 4}, "seed": 3}' > "$d/lax-spec.json"
+"$bin" phantom --spec "$d/lax-spec.json" --out "$d/lax" --no-meshes >/dev/null || fail "long-axis phantom"
+out=$("$bin" recon "$d/lax/contours.json" --out "$d/reg" --stage registration 2>/dev/null) || fail "registration"
+grep -qF "along its image row (X) and column (Y)" <<<"$out" || fail "no axis names: $out"
+grep -qF '"breath_hold_correction": true' <<<"$out" || fail "no hint how to apply: $out"
+large=$(python3 -c '
+import json, sys
+r = json.load(open(sys.argv[1]))
+print(sum(1 for f in r for s in f["slices"] if s["estimated"] and (s["shift_mm"][0]**2 + s["shift_mm"][1]**2) ** 0.5 > 5))' "$d/reg/registration.json")
+[ "$(grep -c "LARGE: over 5 mm" <<<"$out")" -eq "$large" ] || fail "flagged shifts do not match registration.json ($large over 5 mm): $out"
+[ "$large" -gt 0 ] || fail "the test's 4 mm SD shifts drew none over 5 mm: $out"
 echo "ok"
