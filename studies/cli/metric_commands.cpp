@@ -1,4 +1,6 @@
 // rvbench measure and rvbench agree.
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -194,40 +196,76 @@ void add_measure_command(CLI::App& app) {
 
 namespace {
 
-// Columns x and y of a CSV file with a header line, as numbers; every row
-// needs both.
-std::pair<std::vector<double>, std::vector<double>> read_columns(const std::string& file,
-                                                                 const std::string& x_name,
-                                                                 const std::string& y_name) {
+// One CSV line's cells: commas split them, except inside double quotes
+// ("" is a quote inside them); trailing blanks and CRs are trimmed.
+std::vector<std::string> csv_cells(const std::string& line) {
+  std::vector<std::string> out(1);
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char ch = line[i];
+    if (quoted && ch == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+      out.back() += '"';
+      ++i;
+    } else if (ch == '"') {
+      quoted = !quoted;
+    } else if (ch == ',' && !quoted) {
+      out.emplace_back();
+    } else {
+      out.back() += ch;
+    }
+  }
+  for (auto& c : out)
+    while (!c.empty() && (c.back() == '\r' || c.back() == ' ')) c.pop_back();
+  return out;
+}
+
+struct ColumnQuery {
+  std::string x, y;
+  std::vector<std::pair<std::string, std::string>> where;  // column, value: every one must hold
+  bool skip_missing = false;
+};
+
+struct Columns {
+  std::vector<double> x, y;
+  int skipped = 0;  // rows left out for a missing value (skip_missing)
+};
+
+// Columns x and y of a CSV file with a header line, as numbers, from the
+// rows that match every `where`; a row lacking x or y is an error, or left
+// out and counted with skip_missing.
+Columns read_columns(const std::string& file, const ColumnQuery& q) {
   std::istringstream in(read_text_file(file));
   std::string line;
   if (!std::getline(in, line)) throw InvalidInputError("'" + file + "' is empty");
-  auto split = [](const std::string& s) {
-    std::vector<std::string> out;
-    std::stringstream ss(s);
-    for (std::string c; std::getline(ss, c, ',');) {
-      while (!c.empty() && (c.back() == '\r' || c.back() == ' ')) c.pop_back();
-      out.push_back(c);
-    }
-    return out;
-  };
-  const auto header = split(line);
+  const auto header = csv_cells(line);
   auto column = [&](const std::string& name) {
     for (std::size_t k = 0; k < header.size(); ++k)
       if (header[k] == name) return k;
     throw InvalidInputError("'" + file + "' has no column '" + name + "'");
   };
-  const std::size_t cx = column(x_name), cy = column(y_name);
-  std::vector<double> x, y;
+  const std::size_t cx = column(q.x), cy = column(q.y);
+  std::vector<std::pair<std::size_t, std::string>> where;
+  for (const auto& [name, value] : q.where) where.emplace_back(column(name), value);
+  Columns out;
   int line_no = 1;
   while (std::getline(in, line)) {
     ++line_no;
     if (line.empty()) continue;
-    const auto cells = split(line);
+    const auto cells = csv_cells(line);
+    auto cell = [&](std::size_t c) { return c < cells.size() ? cells[c] : std::string(); };
+    if (!std::all_of(where.begin(), where.end(),
+                     [&](const auto& w) { return cell(w.first) == w.second; }))
+      continue;
+    if (cell(cx).empty() || cell(cy).empty()) {
+      if (q.skip_missing) {
+        ++out.skipped;
+        continue;
+      }
+      throw InvalidInputError("'" + file + "' line " + std::to_string(line_no) +
+                              ": missing value in column " + header[cell(cx).empty() ? cx : cy] +
+                              " (--skip-missing leaves such rows out)");
+    }
     auto value = [&](std::size_t c) {
-      if (c >= cells.size() || cells[c].empty())
-        throw InvalidInputError("'" + file + "' line " + std::to_string(line_no) +
-                                ": missing value in column " + header[c]);
       try {
         std::size_t used = 0;
         const double v = std::stod(cells[c], &used);
@@ -235,13 +273,13 @@ std::pair<std::vector<double>, std::vector<double>> read_columns(const std::stri
         return v;
       } catch (const std::exception&) {
         throw InvalidInputError("'" + file + "' line " + std::to_string(line_no) + ": '" +
-                                cells[c] + "' is not a number");
+                                cells[c] + "' in column " + header[c] + " is not a number");
       }
     };
-    x.push_back(value(cx));
-    y.push_back(value(cy));
+    out.x.push_back(value(cx));
+    out.y.push_back(value(cy));
   }
-  return {x, y};
+  return out;
 }
 
 json agreement_json(const AgreementResult& a, const std::string& x, const std::string& y) {
@@ -295,14 +333,16 @@ void print_agreement(const AgreementResult& a, const std::string& x, const std::
             << ", p = " << p_text(a.pearson.p) << ", 95% CI [" << a.pearson.ci_low << ", "
             << a.pearson.ci_high << "]\n"
             << "Spearman rho = " << a.spearman_rho << "\n"
-            << "Regression " << y << " = " << a.regression.slope << " * " << x << " + "
-            << a.regression.intercept << ", R^2 = " << a.regression.r_squared << "\n"
+            << "Regression " << y << " = " << a.regression.slope << " * " << x
+            << (a.regression.intercept < 0 ? " - " : " + ") << std::abs(a.regression.intercept)
+            << ", R^2 = " << a.regression.r_squared << "\n"
             << "Paired t: mean difference " << a.paired_t.mean_difference << ", t(" << a.paired_t.df
             << ") = " << a.paired_t.t << ", p = " << p_text(a.paired_t.p) << "\n"
-            << "Bland-Altman: bias " << ba.bias << " [" << ba.bias_ci_low << ", " << ba.bias_ci_high
-            << "], SD " << ba.sd << ", limits of agreement " << ba.lower_limit << " ["
-            << ba.lower_limit_ci_low << ", " << ba.lower_limit_ci_high << "] to " << ba.upper_limit
-            << " [" << ba.upper_limit_ci_low << ", " << ba.upper_limit_ci_high << "]\n"
+            << "Bland-Altman of " << x << " - " << y << ": bias " << ba.bias << " ["
+            << ba.bias_ci_low << ", " << ba.bias_ci_high << "], SD " << ba.sd
+            << ", limits of agreement " << ba.lower_limit << " [" << ba.lower_limit_ci_low << ", "
+            << ba.lower_limit_ci_high << "] to " << ba.upper_limit << " [" << ba.upper_limit_ci_low
+            << ", " << ba.upper_limit_ci_high << "]\n"
             << "Coefficient of variation SD(diff)/mean " << ba.cv_percent << " %, within-subject "
             << ba.within_subject_cv_percent << " %, repeatability coefficient "
             << ba.repeatability_coefficient << "\n"
@@ -316,21 +356,40 @@ void print_agreement(const AgreementResult& a, const std::string& x, const std::
 void add_agree_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("agree", "Agreement statistics between two columns of a CSV file");
   struct Options {
-    std::string file, x, y;
+    std::string file;
+    ColumnQuery q;
+    std::vector<std::string> where;
     bool as_json = false;
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("file", o->file, "CSV file with a header line")->required();
-  cmd->add_option("--x", o->x, "Column of the method")->required();
-  cmd->add_option("--y", o->y, "Column of the reference")->required();
+  cmd->add_option("--x", o->q.x,
+                  "Column of the values tested, e.g. volume_ml (differences are x - y; the "
+                  "regression is y on x)")
+      ->required();
+  cmd->add_option("--y", o->q.y, "Column they are compared with, e.g. truth_ml")->required();
+  cmd->add_option("--where", o->where,
+                  "Only rows where COLUMN=VALUE, e.g. method=graph-cut for a study's "
+                  "results.csv (repeatable: every one must hold)");
+  cmd->add_flag("--skip-missing", o->q.skip_missing,
+                "Leave out rows with an empty x or y (a failed case) instead of stopping");
   cmd->add_flag("--json", o->as_json, "Print JSON instead of a table");
   cmd->callback([o] {
-    const auto [x, y] = read_columns(o->file, o->x, o->y);
+    for (const auto& w : o->where) {
+      const auto eq = w.find('=');
+      if (eq == std::string::npos || eq == 0)
+        throw InvalidInputError("--where '" + w + "': expected COLUMN=VALUE");
+      o->q.where.emplace_back(w.substr(0, eq), w.substr(eq + 1));
+    }
+    const auto [x, y, skipped] = read_columns(o->file, o->q);
+    if (skipped > 0)
+      std::cerr << "note: " << skipped << " row" << (skipped == 1 ? "" : "s")
+                << " with a missing value left out\n";
     const auto a = agreement(x, y);
     if (o->as_json)
-      std::cout << agreement_json(a, o->x, o->y).dump(1) << "\n";
+      std::cout << agreement_json(a, o->q.x, o->q.y).dump(1) << "\n";
     else
-      print_agreement(a, o->x, o->y);
+      print_agreement(a, o->q.x, o->q.y);
   });
 }
 

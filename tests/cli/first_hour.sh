@@ -135,4 +135,24 @@ r = json.load(open(sys.argv[1]))
 print(sum(1 for f in r for s in f["slices"] if s["estimated"] and (s["shift_mm"][0]**2 + s["shift_mm"][1]**2) ** 0.5 > 5))' "$d/reg/registration.json")
 [ "$(grep -c "LARGE: over 5 mm" <<<"$out")" -eq "$large" ] || fail "flagged shifts do not match registration.json ($large over 5 mm): $out"
 [ "$large" -gt 0 ] || fail "the test's 4 mm SD shifts drew none over 5 mm: $out"
+# agree filters a long-format file by method, reads quoted cells, and says
+# how to leave out a failed case's empty value.
+cat > "$d/long.csv" <<'CSV'
+key,method,error,volume_ml,truth_ml
+a,gc,,101,100
+b,gc,,152,150
+c,gc,"failed, on its input",,120
+d,gc,,205,200
+e,disc,,90,100
+f,gc,,61,60
+CSV
+out=$("$bin" agree "$d/long.csv" --x volume_ml --y truth_ml --where method=gc 2>&1); rc=$?
+[ $rc -eq 2 ] || fail "agree over a missing value: exit $rc"
+grep -qF "line 4: missing value in column volume_ml (--skip-missing" <<<"$out" || fail "unclear: $out"
+out=$("$bin" agree "$d/long.csv" --x volume_ml --y truth_ml --where method=gc --skip-missing 2>&1) || fail "agree --skip-missing: $out"
+grep -qF "n = 4" <<<"$out" || fail "--where/--skip-missing kept the wrong rows: $out"
+grep -qF "1 row with a missing value left out" <<<"$out" || fail "no note of the skipped row: $out"
+grep -qF "Bland-Altman of volume_ml - truth_ml: bias 2.25 " <<<"$out" || fail "bias not labelled: $out"
+grep -q "Regression truth_ml = [0-9.]* \* volume_ml [+-] [0-9]" <<<"$out" || fail "regression sign: $out"
+! grep -qF "+ -" <<<"$out" || fail "'+ -' in the regression: $out"
 echo "ok"
