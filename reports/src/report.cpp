@@ -78,11 +78,15 @@ void write_subjects(const Run& run, Doc& doc) {
   if (!cohort.empty()) {
     doc.h(2, "Table I: subjects");
     std::vector<std::vector<std::string>> rows;
-    for (const auto& s : cohort)
+    // 0 is "not given": no age or BSA, the shape's own EDV, ESV 45 % of EDV.
+    auto given = [](double v, int digits) { return v > 0 ? num(v, digits) : std::string("-"); };
+    for (const auto& s : cohort) {
+      const double edv = s["edv_ml"].get<double>(), esv = s["esv_ml"].get<double>();
       rows.push_back({s["id"].get<std::string>(), s["sex"].get<std::string>(),
-                      std::to_string(s["age_years"].get<int>()), num(s["bsa_m2"].get<double>(), 1),
-                      num(s["rr_ms"].get<double>(), 0), num(s["edv_ml"].get<double>(), 1),
-                      num(s["esv_ml"].get<double>(), 1)});
+                      given(s["age_years"].get<int>(), 0), given(s["bsa_m2"].get<double>(), 1),
+                      num(s["rr_ms"].get<double>(), 0), edv > 0 ? num(edv, 1) : "the shape's own",
+                      esv > 0 ? num(esv, 1) : "45 % of EDV"});
+    }
     doc.table(
         {"Patient", "Gender", "Age", "BSA (m^2)", "RR (ms)", "target EDV (mL)", "target ESV (mL)"},
         rows);
@@ -168,6 +172,8 @@ void write_volume_curves(const json& subjects, Doc& doc) {
                           {s["edv_ml"].get<double>(), s["esv_ml"].get<double>()},
                           false});
   }
+  for (auto& [id, m] : marks)
+    if (m.size() >= 2) m.resize(m.size() - 2);  // the last "; "
   int k = 0;
   for (const auto& [id, series] : curves) {
     doc.image("curve_" + std::to_string(k++),

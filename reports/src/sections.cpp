@@ -141,7 +141,11 @@ void write_ed_es_table(const std::vector<studies::AgreementRow>& rows, Doc& doc)
     std::vector<std::vector<std::string>> t;
     for (const auto& r : rows) {
       if (!r.computed) {
-        t.push_back({r.phase, r.method, r.against, r.note, "", "", "", "", "", "", ""});
+        // Too few pairs: their number and means, and why nothing else.
+        const bool any = !r.x.empty();
+        t.push_back({r.phase, r.method, r.against, std::to_string(r.x.size()),
+                     any ? num(r.mean_x()) : "", any ? num(r.mean_y()) : "", r.note, "", "", "",
+                     ""});
         continue;
       }
       const auto& a = r.stats;
@@ -195,16 +199,16 @@ void write_accuracy(const Run& run, Doc& doc) {
         share30 += c->mesh->share_min_angle_30;
         ++nq;
       }
-      if (!c->mesh || c->mesh->valid) ++valid;  // a volume-only method has nothing invalid
-      if (c->mesh) {
+      if (c->mesh) {  // a volume-only method has no surface: "-", as in the other tables
         ++ng;
+        valid += c->mesh->valid ? 1 : 0;
         sphere += c->mesh->genus == 0 ? 1 : 0;
       }
     }
     t.push_back({k.first, k.second, std::to_string(cs.size()),
                  std::to_string(static_cast<int>(cs.size()) - ok), n ? num(err / n, 2) : "-",
                  n ? num(abs_err / n, 2) : "-", nd ? num(haus / nd, 2) : "-",
-                 nd ? num(meand / nd, 2) : "-", ok ? num(100.0 * valid / ok, 1) : "-",
+                 nd ? num(meand / nd, 2) : "-", ng ? num(100.0 * valid / ng, 1) : "-",
                  ng ? num(100.0 * sphere / ng, 1) : "-", nq ? num(100 * share30 / nq, 1) : "-"});
   }
   doc.h(2, "Accuracy, validity and mesh quality per configuration");

@@ -131,7 +131,8 @@ std::vector<phantoms::Subject> parse_cohort(const json& cohort, std::uint64_t se
     subjects = phantoms::draw_cohort(field_or<int>(cohort, "n", 10, w),
                                      field_or<double>(cohort, "female_fraction", 0.5, w), seed);
   } else if (kind == "single") {
-    subjects = {phantoms::Subject{"subject-01", 'F', 40, 1.7, 800, 0, 0}};
+    // No age or BSA (0: not given); the shape's own volumes.
+    subjects = {phantoms::Subject{"subject-01", 'F', 0, 0.0, 800, 0, 0}};
   } else if (kind == "subjects") {
     if (!cohort.contains("subjects") || !cohort["subjects"].is_array() ||
         cohort["subjects"].empty())
@@ -143,8 +144,8 @@ std::vector<phantoms::Subject> parse_cohort(const json& cohort, std::uint64_t se
       if (sex != "F" && sex != "M")
         throw InvalidInputError(w + ": 'sex' must be \"F\" or \"M\", got \"" + sex + "\"");
       sub.sex = sex[0];
-      sub.age_years = field_or<int>(js, "age_years", 40, w);
-      sub.bsa_m2 = field_or<double>(js, "bsa_m2", 1.7, w);
+      sub.age_years = field_or<int>(js, "age_years", 0, w);  // 0: not given
+      sub.bsa_m2 = field_or<double>(js, "bsa_m2", 0, w);
       sub.rr_ms = field_or<double>(js, "rr_ms", 800, w);
       sub.edv_ml = field_or<double>(js, "edv_ml", 0, w);
       sub.esv_ml = field_or<double>(js, "esv_ml", 0, w);

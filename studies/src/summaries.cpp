@@ -65,6 +65,17 @@ json subject_summaries(const std::vector<CaseResult>& results) {
   return out;
 }
 
+namespace {
+double mean_of(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return v.empty() ? 0.0 : s / static_cast<double>(v.size());
+}
+}  // namespace
+
+double AgreementRow::mean_x() const { return mean_of(x); }
+double AgreementRow::mean_y() const { return mean_of(y); }
+
 std::vector<AgreementRow> ed_es_rows(const std::vector<CaseResult>& results,
                                      const std::string& reference) {
   const json summaries = subject_summaries(results);
@@ -91,8 +102,12 @@ std::vector<AgreementRow> ed_es_rows(const std::vector<CaseResult>& results,
       r.stats = agreement(x, y);
       r.computed = true;
     } catch (const InvalidInputError& e) {
-      r.note = e.what();
+      r.note = x.size() < 3 ? std::to_string(x.size()) + " pair" + (x.size() == 1 ? "" : "s") +
+                                  ": too few for r, p and limits of agreement (needs 3)"
+                            : std::string(e.what());
     }
+    r.x = std::move(x);
+    r.y = std::move(y);
     rows.push_back(r);
   };
   std::vector<std::string> methods;
@@ -124,7 +139,10 @@ std::string ed_es_table(const std::vector<CaseResult>& results, const std::strin
     os << std::left << std::setw(4) << r.phase << std::setw(width) << r.method << std::setw(against)
        << r.against;
     if (!r.computed) {
-      os << r.note << "\n";
+      if (!r.x.empty())
+        os << std::right << std::setw(3) << r.x.size() << std::setprecision(1) << std::setw(8)
+           << r.mean_x() << "        " << std::setw(8) << r.mean_y() << "        ";
+      os << "  " << r.note << "\n";
       continue;
     }
     const auto& a = r.stats;

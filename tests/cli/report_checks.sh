@@ -115,8 +115,16 @@ cat > "$d/v.json" <<'JSON'
  "methods": [{"name": "disc-summation", "kind": "disc-summation"}],
  "reference": "truth", "surface_frames": "none"}
 JSON
-"$bin" study run "$d/v.json" --out "$d/vrun" --quiet >/dev/null || fail "volumes-only study run"
+out=$("$bin" study run "$d/v.json" --out "$d/vrun" --quiet 2>&1) || fail "volumes-only study run: $out"
+# One subject: the pair's volumes and why no statistics, not only the reason.
+grep -q "^ED  disc-summation  *truth  *1  *[0-9.]* .*1 pair: too few for r, p and limits" <<<"$out" || fail "one pair not shown: $out"
 out=$(env -u DISPLAY "$bin" report "$d/vrun" 2>&1) || fail "volumes-only report: $out"
 grep -q "(0 figures)" <<<"$out" || fail "volumes-only report drew figures: $out"
 ! grep -qi "display" <<<"$out" || fail "a display asked for with nothing to draw: $out"
+vmd="$d/vrun/report/report.md"
+# Table I shows what the subject holds: no age or BSA, the shape's own volumes.
+grep -qF "| subject-01 | F | - | - | 800 | the shape's own | 45 % of EDV |" "$vmd" || fail "Table I: $(grep -A3 'Table I' "$vmd")"
+# A volume-only method has no surface to be valid: '-' in every table.
+grep -qF "| base | disc-summation | 2 | 0 |" "$vmd" || fail "no accuracy row: $(grep disc-summation "$vmd")"
+grep "| base | disc-summation | 2 | 0 |" "$vmd" | grep -q "| - | - | - | - | - |$" || fail "disc summation given a validity: $(grep '| base | disc-summation' "$vmd")"
 echo "report checks: ok"
