@@ -26,15 +26,6 @@ void check(const std::vector<double>& x, const std::vector<double>& y, const cha
       throw InvalidInputError(std::string(what) + ": value " + std::to_string(i) +
                               " is not finite");
 }
-double mean(const std::vector<double>& v) {
-  return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
-}
-double sd(const std::vector<double>& v) {
-  const double m = mean(v);
-  double s = 0;
-  for (double x : v) s += (x - m) * (x - m);
-  return std::sqrt(s / static_cast<double>(v.size() - 1));
-}
 std::vector<double> ranks(const std::vector<double>& v) {
   std::vector<std::size_t> idx(v.size());
   std::iota(idx.begin(), idx.end(), 0);
@@ -108,7 +99,7 @@ PairedTTest paired_t_test(const std::vector<double>& x, const std::vector<double
   check(x, y, "paired t-test");
   std::vector<double> d(x.size());
   for (std::size_t i = 0; i < x.size(); ++i) d[i] = x[i] - y[i];
-  const double s = sd(d);
+  const double s = sample_sd(d);
   if (s <= 0) throw InvalidInputError("paired t-test: the differences have zero variance");
   PairedTTest t;
   t.mean_difference = mean(d);
@@ -129,7 +120,7 @@ BlandAltmanResult bland_altman(const std::vector<double>& x, const std::vector<d
   }
   BlandAltmanResult r;
   r.bias = mean(d);
-  r.sd = sd(d);
+  r.sd = sample_sd(d);
   if (r.sd <= 0) throw InvalidInputError("Bland-Altman: the differences have zero variance");
   constexpr double z = 1.96;
   r.lower_limit = r.bias - z * r.sd;
@@ -219,9 +210,9 @@ AgreementResult agreement(const std::vector<double>& x, const std::vector<double
   AgreementResult r;
   r.n = static_cast<int>(x.size());
   r.mean_x = mean(x);
-  r.sd_x = sd(x);
+  r.sd_x = sample_sd(x);
   r.mean_y = mean(y);
-  r.sd_y = sd(y);
+  r.sd_y = sample_sd(y);
   r.pearson = pearson(x, y);
   r.spearman_rho = spearman(x, y);
   r.regression = linear_regression(x, y);
@@ -231,6 +222,19 @@ AgreementResult agreement(const std::vector<double>& x, const std::vector<double
   for (std::size_t i = 0; i < x.size(); ++i) rows.push_back({x[i], y[i]});
   r.icc = intraclass_correlation(rows);
   return r;
+}
+
+double mean(const std::vector<double>& v) {
+  if (v.empty()) return NAN;
+  return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+}
+
+double sample_sd(const std::vector<double>& v) {
+  if (v.size() < 2) return NAN;
+  const double m = mean(v);
+  double s = 0;
+  for (double x : v) s += (x - m) * (x - m);
+  return std::sqrt(s / static_cast<double>(v.size() - 1));
 }
 
 }  // namespace rvbench

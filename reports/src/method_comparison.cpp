@@ -49,20 +49,6 @@ std::map<std::string, Configuration> configurations(const json& study) {
   return out;
 }
 
-double mean(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x;
-  return v.empty() ? NAN : s / static_cast<double>(v.size());
-}
-
-double sd(const std::vector<double>& v) {
-  if (v.size() < 2) return NAN;
-  const double m = mean(v);
-  double s = 0;
-  for (double x : v) s += (x - m) * (x - m);
-  return std::sqrt(s / static_cast<double>(v.size() - 1));
-}
-
 std::string cell(double v, int digits) { return std::isfinite(v) ? num(v, digits) : "-"; }
 
 // The methods in the order of the study file.
@@ -151,7 +137,8 @@ void write_comparison_table(const std::vector<std::string>& methods, Tallies& by
       rows.push_back(
           {esc(m), phantoms ? num(k.spacing_mm, 0) : "-", esc(k.contours), std::to_string(t.cases),
            std::to_string(t.cases - t.ok),
-           t.error.empty() ? "-" : cell(mean(t.error), 2) + " &plusmn; " + cell(sd(t.error), 2),
+           t.error.empty() ? "-"
+                           : cell(mean(t.error), 2) + " &plusmn; " + cell(sample_sd(t.error), 2),
            cell(mean(t.error_ml), 2), r, icc, cell(mean(t.mean_d), 2), cell(mean(t.p95_d), 2),
            cell(mean(t.haus_d), 2), share(t.valid, t.with_validity), share(t.genus0, t.with_genus),
            t.share30.empty() ? "-" : num(100 * mean(t.share30), 1),

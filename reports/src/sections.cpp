@@ -144,8 +144,7 @@ void write_ed_es_table(const std::vector<studies::AgreementRow>& rows, Doc& doc)
         // Too few pairs: their number and means, and why nothing else.
         const bool any = !r.x.empty();
         t.push_back({r.phase, r.method, r.against, std::to_string(r.x.size()),
-                     any ? num(r.mean_x()) : "", any ? num(r.mean_y()) : "", r.note, "", "", "",
-                     ""});
+                     any ? num(mean(r.x)) : "", any ? num(mean(r.y)) : "", r.note, "", "", "", ""});
         continue;
       }
       const auto& a = r.stats;

@@ -11,6 +11,7 @@
 #include <tuple>
 #include <vector>
 
+#include "metrics/agreement.h"
 #include "studies/study.h"
 
 namespace rvbench::reports::detail {
@@ -69,9 +70,6 @@ struct Configuration {
 std::map<std::string, Configuration> configurations(const nlohmann::json& study);
 /// The methods in the order of the study file.
 std::vector<std::string> method_order(const Run& run);
-/// Mean and sample standard deviation (NaN when empty, or fewer than two).
-double mean(const std::vector<double>& v);
-double sd(const std::vector<double>& v);
 /// `v` with `digits` decimals, "-" when not finite.
 std::string cell(double v, int digits);
 

@@ -29,7 +29,7 @@ struct BiasLists {
 double ci_half_width(const std::vector<double>& v) {
   if (v.size() < 2) return NAN;
   const boost::math::students_t t(static_cast<double>(v.size() - 1));
-  return boost::math::quantile(boost::math::complement(t, 0.025)) * sd(v) /
+  return boost::math::quantile(boost::math::complement(t, 0.025)) * sample_sd(v) /
          std::sqrt(static_cast<double>(v.size()));
 }
 

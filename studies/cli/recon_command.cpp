@@ -146,6 +146,13 @@ void write_point_sets(const ContourSet& set, const std::vector<int>& frames,
   }
 }
 
+// frame_NNN.<extension>: the name of a frame's mesh in the output folder.
+std::string mesh_file_name(int frame, MeshFormat format) {
+  char name[64];
+  std::snprintf(name, sizeof name, "frame_%03d", frame);
+  return name + extension_of(format);
+}
+
 // Every frame, `jobs` at a time, each mesh written as soon as it is made.
 std::vector<FrameOutcome> reconstruct_frames(const ContourSet& set, const std::vector<int>& frames,
                                              const recon::ReconParams& params, const fs::path& out,
@@ -159,9 +166,7 @@ std::vector<FrameOutcome> reconstruct_frames(const ContourSet& set, const std::v
     oc.frame = frames[k];
     try {
       oc.result = recon::reconstruct_frame(set, frames[k], params);
-      char name[64];
-      std::snprintf(name, sizeof name, "frame_%03d", frames[k]);
-      write_mesh(out / (std::string(name) + extension_of(format)), oc.result.mesh, format);
+      write_mesh(out / mesh_file_name(frames[k], format), oc.result.mesh, format);
       oc.ok = true;
     } catch (const InvalidInputError& e) {
       oc.error = e.what();
@@ -195,19 +200,25 @@ std::vector<FrameOutcome> reconstruct_frames(const ContourSet& set, const std::v
 // this run's results; summary.json lists only this run's frames.
 void remove_stale_meshes(const fs::path& out, const std::vector<FrameOutcome>& outcomes,
                          MeshFormat format) {
-  static const std::regex mesh_name(R"(^frame_[0-9]{3,}\.(vtp|stl|ply|obj|off)$)");
+  static const std::regex frame_name(R"(^frame_[0-9]{3,}(\.[A-Za-z]+)$)");
+  auto is_mesh_extension = [](const std::string& ext) {
+    try {
+      mesh_format_from_string(ext);
+      return true;
+    } catch (const InvalidInputError&) {
+      return false;
+    }
+  };
   std::set<std::string> written;
   for (const auto& oc : outcomes)
-    if (oc.ok) {
-      char name[64];
-      std::snprintf(name, sizeof name, "frame_%03d", oc.frame);
-      written.insert(std::string(name) + extension_of(format));
-    }
+    if (oc.ok) written.insert(mesh_file_name(oc.frame, format));
   std::vector<std::string> removed;
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(out, ec)) {
     const std::string name = entry.path().filename().string();
-    if (!entry.is_regular_file() || !std::regex_match(name, mesh_name) || written.count(name))
+    std::smatch m;
+    if (!entry.is_regular_file() || !std::regex_match(name, m, frame_name) ||
+        !is_mesh_extension(m[1].str()) || written.count(name))
       continue;
     if (fs::remove(entry.path(), ec)) removed.push_back(name);
   }

@@ -6,6 +6,7 @@
 #include <map>
 #include <sstream>
 
+#include "metrics/agreement.h"
 #include "rvbench/atomic_file.h"
 #include "rvbench/errors.h"
 #include "studies/study.h"
@@ -21,12 +22,6 @@ double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const std::size_t n = v.size();
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-double mean(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x;
-  return v.empty() ? NAN : s / static_cast<double>(v.size());
 }
 
 // Per case key: time_ms from timings.csv (wall times are kept out of the

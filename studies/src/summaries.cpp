@@ -65,17 +65,6 @@ json subject_summaries(const std::vector<CaseResult>& results) {
   return out;
 }
 
-namespace {
-double mean_of(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x;
-  return v.empty() ? 0.0 : s / static_cast<double>(v.size());
-}
-}  // namespace
-
-double AgreementRow::mean_x() const { return mean_of(x); }
-double AgreementRow::mean_y() const { return mean_of(y); }
-
 std::vector<AgreementRow> ed_es_rows(const std::vector<CaseResult>& results,
                                      const std::string& reference) {
   const json summaries = subject_summaries(results);
@@ -141,7 +130,7 @@ std::string ed_es_table(const std::vector<CaseResult>& results, const std::strin
     if (!r.computed) {
       if (!r.x.empty())
         os << std::right << std::setw(3) << r.x.size() << std::setprecision(1) << std::setw(8)
-           << r.mean_x() << "        " << std::setw(8) << r.mean_y() << "        ";
+           << mean(r.x) << "        " << std::setw(8) << mean(r.y) << "        ";
       os << "  " << r.note << "\n";
       continue;
     }

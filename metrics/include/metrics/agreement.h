@@ -72,4 +72,10 @@ BlandAltmanResult bland_altman(const std::vector<double>& x, const std::vector<d
 IccResult intraclass_correlation(const std::vector<std::vector<double>>& rows);
 AgreementResult agreement(const std::vector<double>& x, const std::vector<double>& y);
 
+/// Arithmetic mean, summed in order; NaN for an empty series.
+double mean(const std::vector<double>& v);
+/// Sample standard deviation (n - 1 in the denominator); NaN for fewer than
+/// two values.
+double sample_sd(const std::vector<double>& v);
+
 }  // namespace rvbench

@@ -395,12 +395,10 @@ std::vector<double> contour_levels(const std::vector<Drawn>& drawn, const Vector
 // a cine series, which only the images' frames tell apart.
 void check_one_phase_per_plane(const SliceSlots& slots, const std::vector<Drawn>& drawn) {
   for (const auto& [key, s] : slots) {
-    std::vector<Polygon2> regions;
-    for (const auto& c : s.contours) regions.emplace_back(c.points_px.begin(), c.points_px.end());
     for (std::size_t a = 0; a < s.contours.size(); ++a)
       for (std::size_t b = a + 1; b < s.contours.size(); ++b)
         if (s.contours[a].structure == s.contours[b].structure &&
-            regions_overlap(regions[a], regions[b]))
+            regions_overlap(s.contours[a].points_px, s.contours[b].points_px))
           throw InvalidInputError(
               drawn.front().where.substr(0, drawn.front().where.find(", ROI ")) + ": plane " +
               s.id + " holds overlapping " + s.contours[a].structure +

@@ -252,6 +252,7 @@ class TerminalAssigner {
   // only the other contours' interpolants, which leave the dome out: the
   // dome overrides them, the measured planes it does not.
   bool inside_dome(std::size_t t) const {
+    if (ps_.domes.empty()) return false;
     Vector3d centroid = Vector3d::Zero();
     double s_lo = 1e300, s_hi = -1e300;
     for (int q = 0; q < 4; ++q) {

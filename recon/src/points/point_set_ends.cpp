@@ -193,7 +193,8 @@ void PointSetBuilder::add_dome(const Polygon2& contour, double s0, int dir, doub
 }
 
 double EndDome::depth_below(const Vector2d& w, double h) const {
-  if (h <= 0 || h >= height_mm) return h <= 0 ? 0.0 : height_mm - h;
+  if (h <= 0) return 0.0;
+  if (h >= height_mm) return height_mm - h;
   const Vector2d base = w - lean * (h / height_mm);
   if (!point_in_polygon(base, contour)) return 0.0;
   const double r = std::min(distance_to_boundary(base, contour) / depth_mm, 1.0);

@@ -141,9 +141,6 @@ struct AgreementRow {
   std::string note;  ///< why not computed
   AgreementResult stats;
   std::vector<double> x, y;  ///< The pairs (method, against), also when too few to compute.
-  /// Mean of x and of y; 0 without pairs.
-  double mean_x() const;
-  double mean_y() const;
 };
 std::vector<AgreementRow> ed_es_rows(const std::vector<CaseResult>& results,
                                      const std::string& reference);
